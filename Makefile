@@ -270,15 +270,16 @@ run-can-vm: build/config.mk
 
 # ---------------------------------------------------------------- the main job (tools/run.py)
 # make run [SCENARIO=scenarios/F.ini] [TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0]
-#          [MODE=realtime|lockstep] [DURATION=S] [WATCHDOG=N periods, default 50: this VM's
-#          wake-ups of 10-70 ms would trip the controller's own default of 3]
+#          [MODE=realtime|lockstep] [DURATION=S] [WATCHDOG=N periods for both processes; default:
+#          the scenario's [controller] watchdog_periods, else 50: this VM's wake-ups of 10-70 ms
+#          would trip the controller's own default of 3]
 #          [LCMLOG=1: lcm-logger records the LCM traffic into the run folder, lcm.log]
 .PHONY: run
 run: build/config.mk
 	@$(MAKE) --no-print-directory $(BUILD)/bin/controller $(BUILD)/bin/host_sim $(BUILD)/bin/harness
 	@$(VENV_PY) tools/run.py --build $(BUILD) $(if $(SCENARIO),--scenario '$(SCENARIO)') \
 	    --transport '$(or $(TRANSPORT),lcm)' --mode '$(or $(MODE),realtime)' \
-	    $(if $(DURATION),--duration '$(DURATION)') --watchdog-periods '$(or $(WATCHDOG),50)' \
+	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)') \
 	    --netns '$(or $(NETNS),auto)' --baseline '$(or $(BASELINE),1)' --lcm-log '$(or $(LCMLOG),0)'
 
 # `make plots`: every scenario through $(BUILD)/bin/harness (plant data sets: host_sim run), the
@@ -315,6 +316,7 @@ help:
 	@echo "make run      the main job: simulator + controller over LCM, Problem 8.11, report in out/<run>/"
 	@echo "               SCENARIO=scenarios/X.ini TRANSPORT=lcm|lcm://PROVIDER|socketcan://IF"
 	@echo "               MODE=realtime|lockstep DURATION=S WATCHDOG=N NETNS=auto|host BASELINE=1|0"
+	@echo "               (WATCHDOG default: the scenario's [controller] watchdog_periods, else 50)"
 	@echo "               LCMLOG=1 (lcm-logger records the run's LCM traffic: RUN/lcm.log, in the report)"
 	@echo "make          build everything (binaries in build/bin, tests in build/tests)"
 	@echo "make test     every test: unit (CMocka), sanitizer build, Python, integration"

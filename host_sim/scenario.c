@@ -115,7 +115,7 @@ static const field_t fields[] = {
 };
 #define N_FIELDS (sizeof(fields) / sizeof(fields[0]))
 static const char *const sections = "[plant] [sim] [initial] [input] [arm2] [motor] [joint] "
-                                    "[base] [plane] [sensors]";
+                                    "[base] [plane] [sensors] [faults]";
 
 typedef struct {
     scenario_file_t file; /* the input, line syntax and first error (msgs/host/scenario_file.h) */
@@ -261,6 +261,11 @@ static int handler(void *user, const char *sec, const char *key, const char *val
     if (is_controller_section(sec)) {
         return 1;
     }
+    if (strcmp(sec, LINK_FAULTS_SECTION) == 0) { /* both processes' section: link_faults.h */
+        char fexp[300];
+        const int fr = link_faults_key(&c->s->faults, key, value, fexp, sizeof fexp);
+        return fr == LINK_FAULTS_OK ? 1 : fail(c, sec, key, fexp, fr == LINK_FAULTS_UNKNOWN_KEY ? key : value);
+    }
     for (i = 0; i < N_FIELDS; ++i) {
         if (strcmp(fields[i].section, sec) == 0) {
             known_section = 1;
@@ -287,6 +292,7 @@ void scenario_default(scenario_t *s)
     s->input.act[0].mode = plant_in_off;
     s->input.act[1].mode = plant_in_off;
     s->duration_s = 1.0;
+    link_faults_init(&s->faults);
 }
 
 int scenario_load(const char *path, scenario_t *s, char *err, size_t err_len)

@@ -1,7 +1,8 @@
 /* scenario.h - scenario files (INI, parsed with inih) for the plant simulator.
  *
  * Format: docs/scenario-format.md (every key, unit, default). Sections [controller],
- * [controller.*], [trajectory] and [trajectory.*] belong to the controller and are skipped; every
+ * [controller.*], [trajectory] and [trajectory.*] belong to the controller and are skipped;
+ * [faults] is read by both processes (msgs/link/link_faults.h, the same key parser); every
  * other section is the simulator's, and an unknown section or key, a malformed or out-of-range
  * value, or an INI syntax error is an error reported as ONE line
  *   FILE:LINE: [section] key: expected ..., got '...'
@@ -18,11 +19,14 @@
 #include <stddef.h>
 
 #include "host_sim/plant.h"
+#include "msgs/link/link_faults.h"
 
 typedef struct {
     plant_config_t plant;
     plant_input_t input;  /* constant open-loop input of `host_sim run` */
     double duration_s;    /* run length, s (default 1) */
+    link_faults_t faults; /* [faults]: fault injection of both processes (msgs/link/link_faults.h);
+                             serve uses state_inject, inject_seed, inject_delay_msgs */
 } scenario_t;
 
 /* Defaults of docs/scenario-format.md (plant_config_default, zero input, 1 s). */

@@ -48,6 +48,8 @@ typedef struct {
     unsigned watchdog_periods;
     int priority;
     uint64_t seed;
+    int have_seed;
+    unsigned delay_msgs;     /* --inject-delay, 0: not given */
     int quiet;
 } sopts_t;
 
@@ -74,7 +76,7 @@ typedef struct {
     wire_cmd_t cmd;             /* newest valid command */
     uint64_t cmd_rx_ns;
     uint32_t stale;             /* periods since a new command */
-    uint64_t cmds_rx, cmds_dup, safe_periods, safe_events, late_wakeups, extra_steps;
+    uint64_t cmds_rx, cmds_dup, cmds_stale, safe_periods, safe_events, late_wakeups, extra_steps;
     uint64_t states_sent, send_errors;
     int safed;
     inject_t inj;
@@ -94,9 +96,12 @@ static const char serve_usage[] =
     "  -w, --watchdog-periods N  safe the plant after N periods without a command (default 3)\n"
     "  -p, --priority P          SCHED_FIFO priority, 0 = don't ask (default 80)\n"
     "  -i, --inject SPEC         fault injection on the states sent, e.g.\n"
-    "                            corrupt:0.01,drop:0.01,repeat:0.01,reorder:0.01; socketcan://\n"
-    "                            also truncate:P,unknown_id:P,wrong_node:P (per frame)\n"
-    "      --seed N              injection PRNG seed (default 1)\n"
+    "                            corrupt:0.01,drop:0.01,repeat:0.01,reorder:0.01,delay:0.01;\n"
+    "                            socketcan:// also truncate:P,unknown_id:P,wrong_node:P (per\n"
+    "                            frame); default: the scenario's [faults] state_inject\n"
+    "      --seed N              injection PRNG seed (default: [faults] inject_seed, else 1)\n"
+    "      --inject-delay N      delay: sent after N newer states, 2..30 (default:\n"
+    "                            [faults] inject_delay_msgs, else 3)\n"
     "  -q, --quiet               no progress output\n"
     "  -h, --help                this text\n";
 
@@ -109,6 +114,7 @@ static int parse_sopts(int argc, char **argv, sopts_t *o, double p[LINK_INJ_KIND
         {"out", required_argument, NULL, 'o'},      {"watchdog-periods", required_argument, NULL, 'w'},
         {"priority", required_argument, NULL, 'p'}, {"inject", required_argument, NULL, 'i'},
         {"seed", required_argument, NULL, 'S'},     {"quiet", no_argument, NULL, 'q'},
+        {"inject-delay", required_argument, NULL, 'D'},
         {"help", no_argument, NULL, 'h'},           {NULL, 0, NULL, 0}};
     int ch;
     char *end;
@@ -165,8 +171,8 @@ static int parse_sopts(int argc, char **argv, sopts_t *o, double p[LINK_INJ_KIND
             o->inject = optarg;
             if (link_inject_parse(optarg, p, why, sizeof why) != 0) {
                 fprintf(stderr, "host_sim serve: --inject: expected KIND:P[,KIND:P...] with KIND in "
-                                "corrupt|drop|repeat|reorder|truncate|unknown_id|wrong_node and P in "
-                                "[0, 0.2] (%s), got '%s'\n",
+                                "corrupt|drop|repeat|reorder|truncate|unknown_id|wrong_node|delay and P "
+                                "in [0, 0.2] (%s), got '%s'\n",
                         why, optarg);
                 return 2;
             }
@@ -179,6 +185,18 @@ static int parse_sopts(int argc, char **argv, sopts_t *o, double p[LINK_INJ_KIND
                 return 2;
             }
             o->seed = (uint64_t)v;
+            o->have_seed = 1;
+            break;
+        }
+        case 'D': {
+            const long v = strtol(optarg, &end, 10);
+            if (end == optarg || *end != '\0' || v < (long)LINK_INJECT_DELAY_MIN ||
+                v > (long)LINK_INJECT_DELAY_MAX) {
+                fprintf(stderr, "host_sim serve: --inject-delay: expected an integer in 2..30 (states), "
+                                "got '%s'\n", optarg);
+                return 2;
+            }
+            o->delay_msgs = (unsigned)v;
             break;
         }
         case 'q': o->quiet = 1; break;
@@ -260,8 +278,11 @@ static int loop_lockstep(serve_t *s)
             return 1;
         }
         if (r == link_timeout) {
-            if (link_now_ns() - last_send >= LOCKSTEP_RESEND_NS) {
-                send_state(s, 0); /* the controller may not have been listening yet */
+            /* state 0 until the first command: the controller may not have been listening yet.
+             * Afterwards the controller re-sends a command whose answer it lacks (and a re-sent
+             * state here would make its stale-state count depend on timing). */
+            if (!s->have_cmd && link_now_ns() - last_send >= LOCKSTEP_RESEND_NS) {
+                send_state(s, 0);
                 last_send = link_now_ns();
             }
             continue;
@@ -271,6 +292,12 @@ static int loop_lockstep(serve_t *s)
             s->cmds_dup++; /* the controller lost our answer: send it again, don't step */
             send_state(s, 0);
             last_send = link_now_ns();
+            continue;
+        }
+        if (s->have_cmd && (int32_t)(c.seq - s->cmd.seq) < 0) {
+            /* Older than the newest applied: a late (delayed) command that passed E2E (its 4-bit
+             * counter wrapped: a delay of 12..14 messages). Never applied, never answered. */
+            s->cmds_stale++;
             continue;
         }
         s->cmd = c;
@@ -314,7 +341,12 @@ static int loop_realtime(serve_t *s)
             }
             s->cmds_rx++;
             if (s->have_cmd && (int32_t)(c.seq - s->cmd.seq) <= 0) {
-                s->cmds_dup++;
+                /* the same again, or older (a late command that passed E2E): not applied */
+                if (c.seq == s->cmd.seq) {
+                    s->cmds_dup++;
+                } else {
+                    s->cmds_stale++;
+                }
                 continue;
             }
             s->cmd = c;
@@ -389,9 +421,9 @@ static int write_stats(const serve_t *s)
     const link_stats_t *ls = link_get_stats(&s->link);
     fprintf(f, "{\"mode\": \"%s\", \"periods\": %" PRIu64 ", \"log_rows\": %" PRIu64
                ", \"commands_received\": %" PRIu64 ", \"commands_repeated\": %" PRIu64
-               ", \"states_sent\": %" PRIu64 ", \"send_errors\": %" PRIu64 ",\n",
+               ", \"commands_stale\": %" PRIu64 ", \"states_sent\": %" PRIu64 ", \"send_errors\": %" PRIu64 ",\n",
             s->o.lockstep ? "lockstep" : "realtime", s->period, s->rows_written, s->cmds_rx,
-            s->cmds_dup, s->states_sent, s->send_errors);
+            s->cmds_dup, s->cmds_stale, s->states_sent, s->send_errors);
     fprintf(f, " \"safe_events\": %" PRIu64 ", \"safe_periods\": %" PRIu64 ", \"late_wakeups\": %" PRIu64
                ", \"extra_steps\": %" PRIu64 ",\n",
             s->safe_events, s->safe_periods, s->late_wakeups, s->extra_steps);
@@ -400,17 +432,9 @@ static int write_stats(const serve_t *s)
     for (int k = 0; k < E2E_STATUS_COUNT; ++k) {
         fprintf(f, "%s\"%s\": %u", k ? ", " : "", e2e_status_name((e2e_status_t)k), (unsigned)ls->e2e[k]);
     }
-    const link_inject_t *li = &s->inj.li;
-    fprintf(f, "}, \"rx_errors\": %u},\n \"inject\": {\"enabled\": %s, \"unit\": \"%s\", \"published\": %" PRIu64
-               ", \"emit_errors\": %" PRIu64 ", \"undetectable\": %" PRIu64 ", \"corrupt_bits\": [%" PRIu64
-               ", %" PRIu64 ", %" PRIu64 "]",
-            (unsigned)ls->rx_errors, s->inj.on ? "true" : "false",
-            s->link.kind == link_kind_socketcan ? "frame" : "message", li->published, li->emit_errors,
-            li->undetectable, li->corrupt_bits[0], li->corrupt_bits[1], li->corrupt_bits[2]);
-    for (int k = 0; k < (int)LINK_INJ_KINDS; ++k) {
-        fprintf(f, ", \"%s\": %" PRIu64, link_inject_kind_name(k), li->count[k]);
-    }
-    fputs("},\n \"plant_err\": {", f);
+    fprintf(f, "}, \"rx_errors\": %u},\n \"inject\": ", (unsigned)ls->rx_errors);
+    link_inject_write_json(f, s->inj.on ? &s->inj.li : NULL, s->link.kind == link_kind_socketcan);
+    fputs(",\n \"plant_err\": {", f);
     fprintf(f, "\"bad_input_mode\": %u, \"bad_input_value\": %u, \"non_finite\": %u, "
                "\"cmd_rejected\": %u}}\n",
             (unsigned)s->plant.err.bad_input_mode, (unsigned)s->plant.err.bad_input_value,
@@ -449,11 +473,26 @@ int serve_main(int argc, char **argv)
         fprintf(stderr, "host_sim serve: %s\n", err);
         return 2;
     }
-    if (s.o.inject != NULL) {
-        link_inject_init(&s.inj.li, s.inj.p, s.o.seed, INJECT_COOLDOWN);
+    /* [faults] of the scenario (msgs/link/link_faults.h); an option overrides its key */
+    const link_faults_t *fa = &s.sc.faults;
+    if (s.o.inject == NULL && fa->state_inject.have) {
+        memcpy(s.inj.p, fa->state_inject.p, sizeof s.inj.p);
+    }
+    if (s.o.inject != NULL || fa->state_inject.have) {
+        link_inject_init(&s.inj.li, s.inj.p, s.o.have_seed ? s.o.seed : (fa->have_seed ? fa->seed : 1u),
+                         INJECT_COOLDOWN);
+        const unsigned d = s.o.delay_msgs ? s.o.delay_msgs : fa->delay_msgs;
+        if (d != 0u) {
+            (void)link_inject_set_delay(&s.inj.li, d); /* range checked by the option / the file */
+        }
         if (link_set_inject(&s.link, &s.inj.li) != 0) {
-            fputs("host_sim serve: --inject: truncate, unknown_id and wrong_node need a socketcan:// "
-                  "link\n", stderr);
+            if (s.o.inject != NULL) {
+                fputs("host_sim serve: --inject: truncate, unknown_id and wrong_node need a socketcan:// "
+                      "link\n", stderr);
+            } else {
+                fprintf(stderr, "%s: [faults] state_inject: truncate, unknown_id and wrong_node need a "
+                                "socketcan:// link, got %s\n", s.o.scenario, s.o.link_url);
+            }
             link_close(&s.link);
             return 2;
         }

@@ -76,35 +76,64 @@ int can_codec_is_state_id(uint32_t id)
     return id == ID_ENC0 || id == ID_ENC1 || id == ID_AUX0 || id == ID_AUX1;
 }
 
-void can_codec_cmd_tx_init(can_codec_cmd_tx_t *self)
+static void err_zero(can_codec_err_t *err)
+{
+    err->saturated = err->bad_field = err->incomplete = 0u;
+    err->complete = err->rejected = 0u;
+}
+
+/* Senders of n frames with these ids; -1 if the profile is unknown (then Profile 1). */
+static int tx_init(e2e_tx_t *e2e, const uint32_t *ids, unsigned n, e2e_profile_t profile)
 {
     unsigned k;
-    for (k = 0u; k < (unsigned)CAN_CODEC_CMD_FRAMES; k++) {
-        e2e_tx_init(&self->e2e[k], (uint16_t)cmd_ids[k]);
+    int rc = 0;
+    for (k = 0u; k < n; k++) {
+        rc |= e2e_tx_init_profile(&e2e[k], profile, (uint16_t)ids[k]);
     }
-    self->err.saturated = self->err.bad_field = self->err.incomplete = 0u;
-    self->err.complete = self->err.rejected = 0u;
+    return rc != 0 ? -1 : 0;
+}
+
+int can_codec_cmd_tx_init_profile(can_codec_cmd_tx_t *self, e2e_profile_t profile)
+{
+    err_zero(&self->err);
+    return tx_init(self->e2e, cmd_ids, (unsigned)CAN_CODEC_CMD_FRAMES, profile);
+}
+
+int can_codec_state_tx_init_profile(can_codec_state_tx_t *self, e2e_profile_t profile)
+{
+    err_zero(&self->err);
+    return tx_init(self->e2e, state_ids, (unsigned)CAN_CODEC_STATE_FRAMES, profile);
+}
+
+void can_codec_cmd_tx_init(can_codec_cmd_tx_t *self)
+{
+    (void)can_codec_cmd_tx_init_profile(self, CAN_CODEC_E2E_DEFAULT);
 }
 
 void can_codec_state_tx_init(can_codec_state_tx_t *self)
 {
-    unsigned k;
-    for (k = 0u; k < (unsigned)CAN_CODEC_STATE_FRAMES; k++) {
-        e2e_tx_init(&self->e2e[k], (uint16_t)state_ids[k]);
-    }
-    self->err.saturated = self->err.bad_field = self->err.incomplete = 0u;
-    self->err.complete = self->err.rejected = 0u;
+    (void)can_codec_state_tx_init_profile(self, CAN_CODEC_E2E_DEFAULT);
 }
 
 int can_codec_cmd_rx_init(can_codec_cmd_rx_t *self, uint8_t max_delta_counter)
 {
+    return can_codec_cmd_rx_init_profile(self, CAN_CODEC_E2E_DEFAULT, max_delta_counter);
+}
+
+int can_codec_state_rx_init(can_codec_state_rx_t *self, uint8_t max_delta_counter)
+{
+    return can_codec_state_rx_init_profile(self, CAN_CODEC_E2E_DEFAULT, max_delta_counter);
+}
+
+int can_codec_cmd_rx_init_profile(can_codec_cmd_rx_t *self, e2e_profile_t profile,
+                                  uint8_t max_delta_counter)
+{
     unsigned k;
     int rc = 0;
     for (k = 0u; k < (unsigned)CAN_CODEC_CMD_FRAMES; k++) {
-        rc |= e2e_rx_init(&self->e2e[k], (uint16_t)cmd_ids[k], max_delta_counter);
+        rc |= e2e_rx_init_profile(&self->e2e[k], profile, (uint16_t)cmd_ids[k], max_delta_counter);
     }
-    self->err.saturated = self->err.bad_field = self->err.incomplete = 0u;
-    self->err.complete = self->err.rejected = 0u;
+    err_zero(&self->err);
     self->have = 0u;
     self->seq16 = 0u;
     self->worst = 0u;
@@ -117,15 +146,15 @@ int can_codec_cmd_rx_init(can_codec_cmd_rx_t *self, uint8_t max_delta_counter)
     return rc != 0 ? -1 : 0;
 }
 
-int can_codec_state_rx_init(can_codec_state_rx_t *self, uint8_t max_delta_counter)
+int can_codec_state_rx_init_profile(can_codec_state_rx_t *self, e2e_profile_t profile,
+                                    uint8_t max_delta_counter)
 {
     unsigned k;
     int rc = 0;
     for (k = 0u; k < (unsigned)CAN_CODEC_STATE_FRAMES; k++) {
-        rc |= e2e_rx_init(&self->e2e[k], (uint16_t)state_ids[k], max_delta_counter);
+        rc |= e2e_rx_init_profile(&self->e2e[k], profile, (uint16_t)state_ids[k], max_delta_counter);
     }
-    self->err.saturated = self->err.bad_field = self->err.incomplete = 0u;
-    self->err.complete = self->err.rejected = 0u;
+    err_zero(&self->err);
     self->have = 0u;
     self->key16_valid = 0u;
     self->key16 = 0u;
@@ -199,7 +228,7 @@ void can_codec_cmd_encode(can_codec_cmd_tx_t *self, const wire_cmd_t *cmd,
             m1.seq = m.seq; m1.u = m.u; m1.t_send_us_part = m.t_send_us_part;
             (void)robot_joint1_cmd_pack(out[j].data, &m1, sizeof out[j].data);
         }
-        (void)e2e_p01_protect(&self->e2e[j], out[j].data, CAN_CODEC_DLC);
+        (void)e2e_protect(&self->e2e[j], out[j].data, CAN_CODEC_DLC);
     }
 }
 
@@ -250,7 +279,7 @@ void can_codec_state_encode(can_codec_state_tx_t *self, const wire_state_t *stat
     }
     for (k = 0u; k < (unsigned)CAN_CODEC_STATE_FRAMES; k++) {
         out[k].dlc = CAN_CODEC_DLC;
-        (void)e2e_p01_protect(&self->e2e[k], out[k].data, CAN_CODEC_DLC);
+        (void)e2e_protect(&self->e2e[k], out[k].data, CAN_CODEC_DLC);
     }
 }
 
@@ -273,7 +302,7 @@ can_codec_result_t can_codec_cmd_put(can_codec_cmd_rx_t *self, const can_codec_f
     } else {
         return can_codec_not_ours;
     }
-    st = e2e_p01_check(&self->e2e[j], frame->data, frame->dlc);
+    st = e2e_check(&self->e2e[j], frame->data, frame->dlc);
     if (status != NULL) {
         *status = st;
     }
@@ -334,7 +363,7 @@ can_codec_result_t can_codec_state_put(can_codec_state_rx_t *self, const can_cod
     if (k == (unsigned)CAN_CODEC_STATE_FRAMES) {
         return can_codec_not_ours;
     }
-    st = e2e_p01_check(&self->e2e[k], frame->data, frame->dlc);
+    st = e2e_check(&self->e2e[k], frame->data, frame->dlc);
     if (status != NULL) {
         *status = st;
     }

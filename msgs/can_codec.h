@@ -1,5 +1,6 @@
 /*
- * msgs/can_codec.h - wire_cmd_t / wire_state_t <-> classic CAN frames, with E2E Profile 1.
+ * msgs/can_codec.h - wire_cmd_t / wire_state_t <-> classic CAN frames, with E2E protection
+ * (AUTOSAR Profile 2 by default, Profile 1 selectable: msgs/e2e.h says why).
  *
  * Pure C99: no heap, no stdio, no OS, no mutable globals; cross-compiles for the firmware.
  * The frame layouts, ids, scaling and units are those of msgs/robot.dbc (the single source of
@@ -13,8 +14,9 @@
  *   cmd_id 0x0A AUX  plant -> controller  one per joint: wheel counts mod 2^16, force (x on joint
  *                                          0, y on joint 1), a 16-bit us stamp, 4 bits of cmd_seq
  * So one command is 2 frames and one state 4 frames: 6 frames per 1 ms period (docs/wire.md has
- * the bus load). Every frame: byte 0 CRC-8 J1850 over (frame id, bytes 1..7), byte 1 bits 0-3
- * alive counter 0..14; the data id of each frame is its CAN id.
+ * the bus load). Every frame: byte 0 the E2E CRC, byte 1 bits 0-3 the E2E counter; the data id of
+ * each frame is its CAN id. Profile 2 (default): CRC-8H2F over (bytes 1..7, id low byte), counter
+ * 0..15. Profile 1: CRC-8 SAE J1850 over (id low byte, id high byte, bytes 1..7), counter 0..14.
  *
  * What the narrow fields cost (the receiver reconstructs the wide ones):
  *   seq, cmd_seq     16 bits, unwrapped to 32 bits against the last value received: exact while
@@ -48,6 +50,9 @@
 
 #define CAN_CODEC_CMD_FRAMES 2   /**< frames per wire_cmd_t */
 #define CAN_CODEC_STATE_FRAMES 4 /**< frames per wire_state_t */
+
+/** The E2E profile of the CAN frames unless an init_profile call says otherwise. */
+#define CAN_CODEC_E2E_DEFAULT e2e_profile_02
 
 /** Largest counter step still accepted as ok_some_lost by default (2 frames lost). */
 #define CAN_CODEC_MAX_DELTA_DEFAULT 3u
@@ -126,16 +131,30 @@ typedef struct {
     uint32_t n_states;
 } can_codec_state_rx_t;
 
-/** Sender init: E2E counters start at 0, error counters at 0. Cannot fail. */
+/**
+ * Sender init with CAN_CODEC_E2E_DEFAULT: E2E counters start at 0, error counters at 0. Cannot
+ * fail.
+ */
 void can_codec_cmd_tx_init(can_codec_cmd_tx_t *self);
 void can_codec_state_tx_init(can_codec_state_tx_t *self);
 
+/** Sender init with the given E2E profile. Returns 0, or -1 for an unknown profile (Profile 1). */
+int can_codec_cmd_tx_init_profile(can_codec_cmd_tx_t *self, e2e_profile_t profile);
+int can_codec_state_tx_init_profile(can_codec_state_tx_t *self, e2e_profile_t profile);
+
 /**
- * Receiver init with the E2E max delta counter (1..14; CAN_CODEC_MAX_DELTA_DEFAULT is a sane
- * choice). Returns 0, or -1 if max_delta_counter is out of range (then 1 is used).
+ * Receiver init with CAN_CODEC_E2E_DEFAULT and the E2E max delta counter (1..14 for Profile 1,
+ * 1..15 for Profile 2; CAN_CODEC_MAX_DELTA_DEFAULT is a sane choice). Returns 0, or -1 if
+ * max_delta_counter is out of range (then 1 is used).
  */
 int can_codec_cmd_rx_init(can_codec_cmd_rx_t *self, uint8_t max_delta_counter);
 int can_codec_state_rx_init(can_codec_state_rx_t *self, uint8_t max_delta_counter);
+
+/** Receiver init with the given profile; -1 also for an unknown profile (then Profile 1). */
+int can_codec_cmd_rx_init_profile(can_codec_cmd_rx_t *self, e2e_profile_t profile,
+                                  uint8_t max_delta_counter);
+int can_codec_state_rx_init_profile(can_codec_state_rx_t *self, e2e_profile_t profile,
+                                    uint8_t max_delta_counter);
 
 /**
  * Encode one command into CAN_CODEC_CMD_FRAMES frames (out[j] = JOINTj_CMD), E2E protected.

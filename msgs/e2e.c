@@ -1,9 +1,9 @@
 /* msgs/e2e.c - see e2e.h for the contract. */
 #include "msgs/e2e.h"
 
-/* Running J1850 register without the final xor, so the data id and the frame bytes form one
- * continuous CRC. Bitwise (no table) to keep ROM small; 8 steps per byte. */
-static uint8_t crc8_update(uint8_t crc, const uint8_t *data, size_t len)
+/* Running CRC-8 register (poly, not reflected) without the final xor, so the data id and the
+ * frame bytes form one continuous CRC. Bitwise (no table) to keep ROM small; 8 steps per byte. */
+static uint8_t crc8_update_poly(uint8_t crc, const uint8_t *data, size_t len, unsigned poly)
 {
     size_t i;
     for (i = 0u; i < len; i++) {
@@ -11,10 +11,44 @@ static uint8_t crc8_update(uint8_t crc, const uint8_t *data, size_t len)
         crc = (uint8_t)(crc ^ data[i]);
         for (bit = 0u; bit < 8u; bit++) {
             unsigned shifted = (unsigned)crc << 1;
-            crc = (uint8_t)(((crc & 0x80u) != 0u ? (shifted ^ 0x1Du) : shifted) & 0xFFu);
+            crc = (uint8_t)(((crc & 0x80u) != 0u ? (shifted ^ poly) : shifted) & 0xFFu);
         }
     }
     return crc;
+}
+
+#define POLY_J1850 0x1Du
+#define POLY_H2F 0x2Fu
+
+static uint8_t crc8_update(uint8_t crc, const uint8_t *data, size_t len)
+{
+    return crc8_update_poly(crc, data, len, POLY_J1850);
+}
+
+uint8_t e2e_crc8_h2f(const uint8_t *data, size_t len)
+{
+    return (uint8_t)(crc8_update_poly(0xFFu, data, len, POLY_H2F) ^ 0xFFu);
+}
+
+unsigned e2e_counter_mod(e2e_profile_t profile)
+{
+    return profile == e2e_profile_01 ? E2E_COUNTER_MOD
+                                     : (profile == e2e_profile_02 ? E2E_P02_COUNTER_MOD : 0u);
+}
+
+uint8_t e2e_p02_data_id(uint16_t data_id, uint8_t counter)
+{
+    (void)counter; /* a constant list: see the header */
+    return (uint8_t)(data_id & 0xFFu);
+}
+
+/* len in [E2E_P01_MIN_LEN, E2E_P01_MAX_LEN] */
+static uint8_t p02_crc(uint16_t data_id, const uint8_t *data, size_t len)
+{
+    const uint8_t id = e2e_p02_data_id(data_id, (uint8_t)(data[1] & 0x0Fu));
+    uint8_t crc = crc8_update_poly(0xFFu, &data[1], len - 1u, POLY_H2F);
+    crc = crc8_update_poly(crc, &id, 1u, POLY_H2F);
+    return (uint8_t)(crc ^ 0xFFu);
 }
 
 uint8_t e2e_crc8_j1850(const uint8_t *data, size_t len)
@@ -49,20 +83,28 @@ static uint8_t p01_crc(uint16_t data_id, const uint8_t *data, size_t len)
 
 void e2e_tx_init(e2e_tx_t *self, uint16_t data_id)
 {
+    (void)e2e_tx_init_profile(self, e2e_profile_01, data_id);
+}
+
+int e2e_tx_init_profile(e2e_tx_t *self, e2e_profile_t profile, uint16_t data_id)
+{
+    const int known = e2e_counter_mod(profile) != 0u;
     self->data_id = data_id;
     self->counter = 0u;
+    self->profile = (uint8_t)(known ? profile : e2e_profile_01);
+    return known ? 0 : -1;
 }
 
 uint8_t e2e_tx_next_counter(e2e_tx_t *self)
 {
     uint8_t c = self->counter;
-    self->counter = (uint8_t)((c + 1u) % E2E_COUNTER_MOD);
+    self->counter = (uint8_t)((c + 1u) % e2e_counter_mod((e2e_profile_t)self->profile));
     return c;
 }
 
 int e2e_p01_protect(e2e_tx_t *self, uint8_t *data, size_t len)
 {
-    if (len < E2E_P01_MIN_LEN || len > E2E_P01_MAX_LEN) {
+    if (len < E2E_P01_MIN_LEN || len > E2E_P01_MAX_LEN || self->profile != (uint8_t)e2e_profile_01) {
         return -1;
     }
     data[1] = (uint8_t)((data[1] & 0xF0u) | e2e_tx_next_counter(self));
@@ -70,12 +112,41 @@ int e2e_p01_protect(e2e_tx_t *self, uint8_t *data, size_t len)
     return 0;
 }
 
+int e2e_p02_protect(e2e_tx_t *self, uint8_t *data, size_t len)
+{
+    if (len < E2E_P01_MIN_LEN || len > E2E_P01_MAX_LEN || self->profile != (uint8_t)e2e_profile_02) {
+        return -1;
+    }
+    data[1] = (uint8_t)((data[1] & 0xF0u) | e2e_tx_next_counter(self));
+    data[0] = p02_crc(self->data_id, data, len);
+    return 0;
+}
+
+int e2e_protect(e2e_tx_t *self, uint8_t *data, size_t len)
+{
+    return self->profile == (uint8_t)e2e_profile_02 ? e2e_p02_protect(self, data, len)
+                                                    : e2e_p01_protect(self, data, len);
+}
+
 int e2e_rx_init(e2e_rx_t *self, uint16_t data_id, uint8_t max_delta_counter)
+{
+    return e2e_rx_init_profile(self, e2e_profile_01, data_id, max_delta_counter);
+}
+
+int e2e_rx_init_profile(e2e_rx_t *self, e2e_profile_t profile, uint16_t data_id,
+                        uint8_t max_delta_counter)
 {
     unsigned i;
     int rc = 0;
+    unsigned mod = e2e_counter_mod(profile);
+    if (mod == 0u) {
+        profile = e2e_profile_01;
+        mod = E2E_COUNTER_MOD;
+        rc = -1;
+    }
     self->data_id = data_id;
-    if (max_delta_counter < 1u || max_delta_counter >= E2E_COUNTER_MOD) {
+    self->profile = (uint8_t)profile;
+    if (max_delta_counter < 1u || max_delta_counter >= mod) {
         max_delta_counter = 1u;
         rc = -1;
     }
@@ -97,15 +168,16 @@ void e2e_rx_reset(e2e_rx_t *self)
 e2e_status_t e2e_rx_update(e2e_rx_t *self, int crc_ok, uint8_t counter)
 {
     e2e_status_t st;
-    if (crc_ok == 0 || counter >= E2E_COUNTER_MOD) {
+    const unsigned mod = e2e_counter_mod((e2e_profile_t)self->profile);
+    if (crc_ok == 0 || counter >= mod) {
         st = e2e_status_wrong_crc;
     } else if (self->wait_first != 0u) {
         st = e2e_status_initial;
         self->wait_first = 0u;
         self->last_counter = counter;
     } else {
-        /* Both in 0..14, so counter + 15 - last is in 1..29 and never wraps. */
-        unsigned delta = ((unsigned)counter + E2E_COUNTER_MOD - self->last_counter) % E2E_COUNTER_MOD;
+        /* Both in 0..mod-1, so counter + mod - last is in 1..2 mod - 1 and never wraps. */
+        unsigned delta = ((unsigned)counter + mod - self->last_counter) % mod;
         if (delta == 0u) {
             st = e2e_status_repeated;
         } else if (delta == 1u) {
@@ -127,14 +199,39 @@ e2e_status_t e2e_rx_update(e2e_rx_t *self, int crc_ok, uint8_t counter)
     return st;
 }
 
-e2e_status_t e2e_p01_check(e2e_rx_t *self, const uint8_t *data, size_t len)
+static e2e_status_t check_as(e2e_rx_t *self, e2e_profile_t profile, const uint8_t *data, size_t len)
 {
-    int crc_ok;
-    if (len < E2E_P01_MIN_LEN || len > E2E_P01_MAX_LEN) {
+    if (self->profile != (uint8_t)profile) {
         return e2e_rx_update(self, 0, 0u);
     }
-    crc_ok = p01_crc(self->data_id, data, len) == data[0];
-    return e2e_rx_update(self, crc_ok, (uint8_t)(data[1] & 0x0Fu));
+    return e2e_rx_update(self, e2e_frame_crc_ok(profile, self->data_id, data, len),
+                         len >= E2E_P01_MIN_LEN ? (uint8_t)(data[1] & 0x0Fu) : 0u);
+}
+
+e2e_status_t e2e_p01_check(e2e_rx_t *self, const uint8_t *data, size_t len)
+{
+    return check_as(self, e2e_profile_01, data, len);
+}
+
+e2e_status_t e2e_p02_check(e2e_rx_t *self, const uint8_t *data, size_t len)
+{
+    return check_as(self, e2e_profile_02, data, len);
+}
+
+e2e_status_t e2e_check(e2e_rx_t *self, const uint8_t *data, size_t len)
+{
+    return check_as(self, (e2e_profile_t)self->profile, data, len);
+}
+
+int e2e_frame_crc_ok(e2e_profile_t profile, uint16_t data_id, const uint8_t *data, size_t len)
+{
+    if (len < E2E_P01_MIN_LEN || len > E2E_P01_MAX_LEN) {
+        return 0;
+    }
+    if (profile == e2e_profile_01) {
+        return p01_crc(data_id, data, len) == data[0] && (data[1] & 0x0Fu) < E2E_COUNTER_MOD;
+    }
+    return profile == e2e_profile_02 && p02_crc(data_id, data, len) == data[0];
 }
 
 int e2e_status_usable(e2e_status_t status)

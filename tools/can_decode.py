@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """Decode a `candump -L` log against msgs/robot.dbc and check the E2E protection of every frame.
 
-    tools/can_decode.py LOG [--dbc msgs/robot.dbc] [--max-delta 3] [-v]
+    tools/can_decode.py LOG [--dbc msgs/robot.dbc] [--e2e-profile 2] [--max-delta 3] [-v]
 
 Each line is `(SECONDS) IFNAME ID#HEXDATA`. For every frame: the id must be in the DBC, the
-length must match, the signals must decode (cantools), byte 0 must be the CRC-8 SAE J1850
-(poly 0x1D, init 0xFF, xor-out 0xFF) over [id low byte, id high byte, bytes 1..7], and the alive
-counter (byte 1 bits 0-3) must follow the previous one of the same id by 1 (mod 15); a step of
+length must match, the signals must decode (cantools), byte 0 must be the E2E CRC of the profile
+(2, the default: CRC-8H2F over [bytes 1..7, id low byte]; 1: CRC-8 SAE J1850 over [id low byte,
+id high byte, bytes 1..7]; tools/can_e2e_ref.py), and the counter (byte 1 bits 0-3) must follow
+the previous one of the same id by 1 (mod 16, or 15 in Profile 1); a step of
 2..max-delta is counted as ok_some_lost (frames lost), anything else as repeated/wrong_sequence.
 Classification as msgs/e2e.h. Prints a summary; exit 0 only if every frame decoded and every
 frame is initial/ok (ok_some_lost and errors make it exit 1). Error frames (id with the CAN_ERR
@@ -20,21 +21,22 @@ import sys
 
 import cantools
 
-from can_e2e_ref import crc8_j1850, p01_crc  # noqa: F401 (crc8_j1850: part of this module's API)
+from can_e2e_ref import COUNTER_MOD, CRC, DEFAULT_PROFILE
+from can_e2e_ref import crc8_h2f, crc8_j1850, p01_crc, p02_crc  # noqa: F401 (this module's API)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_DBC = os.path.join(HERE, "..", "msgs", "robot.dbc")
 LINE = re.compile(r"^\((?P<t>[0-9.]+)\)\s+(?P<ifname>\S+)\s+(?P<id>[0-9A-Fa-f]+)#(?P<data>[0-9A-Fa-f]*)\s*$")
-COUNTER_MOD = 15
 
 
-def classify(last, counter, crc_ok, max_delta):
+def classify(last, counter, crc_ok, max_delta, profile=DEFAULT_PROFILE):
     """Returns (status, new_last) as e2e_rx_update in msgs/e2e.c."""
-    if not crc_ok or counter >= COUNTER_MOD:
+    mod = COUNTER_MOD[profile]
+    if not crc_ok or counter >= mod:
         return "wrong_crc", last
     if last is None:
         return "initial", counter
-    delta = (counter - last) % COUNTER_MOD
+    delta = (counter - last) % mod
     if delta == 0:
         return "repeated", last
     if delta == 1:
@@ -44,7 +46,7 @@ def classify(last, counter, crc_ok, max_delta):
     return "wrong_sequence", counter
 
 
-def check_log(lines, db, max_delta=3, verbose=False, out=sys.stdout):
+def check_log(lines, db, max_delta=3, verbose=False, out=sys.stdout, profile=DEFAULT_PROFILE):
     counts = collections.Counter()
     per_id = collections.Counter()
     last = {}
@@ -80,8 +82,8 @@ def check_log(lines, db, max_delta=3, verbose=False, out=sys.stdout):
             counts["undecodable"] += 1
             problems.append(f"line {n}: {msg.name} does not decode: {exc}")
             continue
-        crc_ok = p01_crc(ident, data) == data[0]
-        st, last[ident] = classify(last.get(ident), data[1] & 0x0F, crc_ok, max_delta)
+        crc_ok = CRC[profile](ident, data) == data[0]
+        st, last[ident] = classify(last.get(ident), data[1] & 0x0F, crc_ok, max_delta, profile)
         counts[st] += 1
         per_id[msg.name] += 1
         if st not in ("ok", "initial"):
@@ -107,12 +109,14 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("log")
     ap.add_argument("--dbc", default=DEFAULT_DBC)
+    ap.add_argument("--e2e-profile", type=int, choices=(1, 2), default=DEFAULT_PROFILE,
+                    help="E2E profile of the frames (default %(default)s; 1 with socketcan://IF?e2e=1)")
     ap.add_argument("--max-delta", type=int, default=3)
     ap.add_argument("-v", "--verbose", action="store_true")
     a = ap.parse_args(argv)
     db = cantools.database.load_file(a.dbc)
     with open(a.log) as f:
-        ok, _ = check_log(f, db, a.max_delta, a.verbose)
+        ok, _ = check_log(f, db, a.max_delta, a.verbose, profile=a.e2e_profile)
     return 0 if ok else 1
 
 

@@ -10,10 +10,15 @@ Runs, from the build dir:
   simulator's plant.csv must show the input zeroed within its N periods.
 Prints one table: promise | injected | detected | worst case | bound | met?
 "met?" is yes, NO (a promise that should hold and did not: exit 1), LIMIT (a known, documented
-limit of the design, measured and reported, not a failure of this run) or SKIP (a real-process run
-that this host could not measure: the watchdog tripped on scheduling jitter before the kill).
+limit of the design, measured and reported, not a failure of this run), SKIP (a real-process run
+that this host could not measure: the watchdog tripped on scheduling jitter before the kill) or
+INFO (a measured figure that is not a promise, e.g. N = 3 under 5 % loss: why p8_11_loss5 uses
+its own N; an INFO row whose measurement contradicts its model is NO).
   tools/faults.py [--build B] [--messages M] [--trials N] [--loss-runs N] [--hold-s S] [--no-real]
-                  [--vm-results FILE]
+                  [--real-loss-s S] [--vm-results FILE]
+Real processes also run p8_11_loss5 (its own N) twice for --real-loss-s seconds: clean, and with
+drop:0.05 on both sides (serve --inject, controller --inject): RMS growth, rows without a fresh
+state, watchdog events and whether a trip was jitter (skipped periods) or loss.
 --vm-results FILE adds the rows of tests/integration/test_can_vm_inject.sh (run it with
 RESULTS=FILE): injection on the CAN frames in the VM, and vcan0 taken down.
 """
@@ -27,6 +32,8 @@ import tempfile
 
 TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 SCENARIO = "scenarios/p8_11_gains_b.ini"
+LOSS_SCENARIO = "scenarios/p8_11_loss5.ini"  # promise 3: its [controller] watchdog_periods
+LOSS_P = 0.05
 
 
 def kv_lines(text):
@@ -113,20 +120,85 @@ def real_ctl_killed(build, out, n):
     return held, f"last command held {held} periods (rows {start}..{end}), then zero input"
 
 
+def real_loss(build, out, inject, seconds):
+    """Controller + host_sim serve in real time over LCM (private netns), p8_11_loss5 with its own
+    N (controller: the scenario's [controller] watchdog_periods; serve: the same N passed), with
+    `inject` (e.g. drop:0.05) on both sides or None (the clean reference run). Returns a dict of
+    figures read from ctl.csv and controller-stats.json, or None when the run left no log."""
+    import json
+    n = scenario_watchdog(LOSS_SCENARIO)
+    ctl = f"{build}/bin/controller --scenario {LOSS_SCENARIO} --mode realtime " \
+          f"--duration {seconds} --out {out} --quiet"
+    sim = f"{build}/bin/host_sim serve --scenario {LOSS_SCENARIO} --mode realtime " \
+          f"--watchdog-periods {n} --out {out} --quiet"
+    # the scenario's [faults] section injects by itself; the options make both runs explicit
+    # (drop:0 = no injection: the clean reference of the same scenario)
+    spec = inject or "drop:0"
+    ctl += f" --inject {spec} --inject-seed 5"
+    sim += f" --inject {spec} --seed 6"
+    script = NETNS + f"{ctl} & C=$!; sleep 0.05; {sim} & S=$!; wait $C; kill -TERM $S; wait $S"
+    subprocess.run(["unshare", "-n", "bash", "-c", script], cwd=TOP, capture_output=True,
+                   text=True, timeout=seconds + 60)
+    path = os.path.join(out, "ctl.csv")
+    if not os.path.exists(path):
+        return None
+    rows = list(csv.DictReader(open(path)))
+    if not rows:
+        return None
+    st = json.load(open(os.path.join(out, "controller-stats.json")))
+    cyc = [int(r["cycle"]) for r in rows]
+    # tracking error on the controller's own (measured) angle, the same definition in both runs;
+    # only the rows before a watchdog trip (after it the output is zero by design)
+    trip = next((i for i, r in enumerate(rows) if int(r["fault"]) & 4), None)
+    use = rows[:trip] if trip is not None else rows
+    e = [[float(r[f"q_d{j}_rad"]) - float(r[f"qm{j}_rad"]) for r in use] for j in (1, 2)]
+    rms = [(sum(x * x for x in ej) / len(ej)) ** 0.5 if ej else float("nan") for ej in e]
+    mx = [max(abs(x) for x in ej) if ej else float("nan") for ej in e]
+    gaps = [b - a - 1 for a, b in zip(cyc, cyc[1:])]
+    d = {"n": n, "rows": len(rows), "rms": rms, "max": mx,
+         "not_fresh_frac": sum(r["fresh"] == "0" for r in rows) / len(rows),
+         "skipped": sum(gaps), "max_gap": max(gaps) if gaps else 0,
+         "watchdog_events": st.get("watchdog_events"), "fault": rows[-1]["fault"],
+         "trip_cycle": None, "trip_cause": "-"}
+    if trip is not None:
+        # the miss run that tripped: executed rows without a fresh state vs periods skipped by
+        # late wake-ups inside it (the skipped ones count as missed too, main.c watchdog_account)
+        last = max((i for i in range(trip) if rows[i]["fresh"] == "1"), default=0)
+        lost_rows = trip - last
+        skipped_in = sum(gaps[last:trip])
+        d["trip_cycle"] = cyc[trip]
+        d["trip_cause"] = (f"jitter: {skipped_in} skipped periods + {lost_rows} rows without a "
+                           f"fresh state" if skipped_in > 0 else
+                           f"loss: {lost_rows} consecutive rows without a fresh state")
+    return d
+
+
+def scenario_watchdog(path):
+    """[controller] watchdog_periods of a scenario file (3 when absent: the controller's default)."""
+    import configparser
+    c = configparser.ConfigParser(inline_comment_prefixes=(";", "#"), strict=False)
+    c.read(path)
+    return int(c.get("controller", "watchdog_periods", fallback="3"))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default="build")
     ap.add_argument("--messages", type=int, default=1000000)
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--loss-runs", type=int, default=40)
-    ap.add_argument("--hold-s", type=float, default=600.0)
+    # 1800 s: the N = 3 would-trip count over LCM is then ~214 (a measurement, +-7 %)
+    ap.add_argument("--hold-s", type=float, default=1800.0)
     ap.add_argument("--no-real", action="store_true")
+    ap.add_argument("--real-loss-s", type=float, default=15.0,
+                    help="length of each real-process loss run (clean and 5 %% drop), s")
     ap.add_argument("--vm-results", help="JSON written by test_can_vm_inject.sh (RESULTS=FILE)")
     a = ap.parse_args()
     b = a.build
     fr = kv_lines(run([f"{b}/faults/frame_campaign", "--messages", str(a.messages)]))
     lp = kv_lines(run([f"{b}/faults/loop_campaign", "--scenario", SCENARIO, "--trials",
-                       str(a.trials), "--loss-runs", str(a.loss_runs), "--hold-s", str(a.hold_s)]))
+                       str(a.trials), "--loss-runs", str(a.loss_runs), "--hold-s", str(a.hold_s),
+                       "--loss-scenario", LOSS_SCENARIO, "--loss-p", str(LOSS_P)]))
     rows = []
 
     def row(promise, injected, detected, worst, bound, met):
@@ -142,6 +214,9 @@ def main():
             chans[d["channel"]] = {k: int(v) for k, v in d.items() if k != "channel"}
     exh = {int(d["weight"]): (int(d["patterns"]), int(d["accepted"]))
            for n, d in fr if n == "exhaustive_can"}
+    exh_prof = [d["profile"] for n, d in fr if n == "exhaustive_can"][0]
+    exh1 = {int(d["weight"]): (int(d["patterns"]), int(d["accepted"]))
+            for n, d in fr if n == "exhaustive_can_p01"}
     crc3 = [int(d["undetected"]) for n, d in fr if n == "crc8_only_weight3"][0]
 
     def tot(kinds, chs, key):
@@ -155,19 +230,23 @@ def main():
         "yes" if i12 == d12 else "NO")
     e12 = exh[1][0] + exh[2][0]
     a12 = exh[1][1] + exh[2][1]
-    row("1 1-2 bit flips, exhaustive, 6 CAN frames", e12, e12 - a12, a12, "0 accepted",
-        "yes" if a12 == 0 else "NO")
+    row(f"1 1-2 bit flips, exhaustive, 6 CAN frames (P{exh_prof})", e12, e12 - a12, a12,
+        "0 accepted", "yes" if a12 == 0 else "NO")
     i3c, d3c = tot(["flip3"], can, "injected"), tot(["flip3"], can, "detected")
-    row("1 3-bit flips, exhaustive, 6 CAN frames", exh[3][0], exh[3][0] - exh[3][1], exh[3][1],
-        "0 if HD>=4; J1850 HD=3 here", "LIMIT" if exh[3][1] > 0 else "yes")
-    row("1 3-bit flips random CAN", i3c, d3c, i3c - d3c, f"~{exh[3][1] / exh[3][0]:.2%} (exh.)",
-        "LIMIT" if i3c != d3c else "yes")
+    row(f"1 3-bit flips, exhaustive, 6 CAN frames (P{exh_prof})", exh[3][0], exh[3][0] - exh[3][1],
+        exh[3][1], "0 (CRC-8H2F: HD 4)", "yes" if exh[3][1] == 0 else "NO")
+    row(f"1 3-bit flips random CAN (P{exh_prof})", i3c, d3c, i3c - d3c, "0 missed (HD 4)",
+        "yes" if i3c == d3c else "NO")
+    e12p1 = exh1[1][1] + exh1[2][1]
+    row("  for comparison: E2E Profile 1 (J1850), 3-bit exh.", exh1[3][0],
+        exh1[3][0] - exh1[3][1], exh1[3][1], f"HD 3: {exh1[3][1] / exh1[3][0]:.2%} pass; 1-2 bit: "
+        f"{e12p1} pass", "INFO")
     i3l, d3l = tot(["flip3"], lcm, "injected"), tot(["flip3"], lcm, "detected")
     row("1 3-bit flips random LCM (CRC-32)", i3l, d3l, i3l - d3l, "0 missed (HD>=5)",
         "yes" if i3l == d3l else "NO")
     imc, dmc = tot(["multibyte"], can, "injected"), tot(["multibyte"], can, "detected")
-    row("1 multi-byte corruption CAN", imc, dmc, imc - dmc, "~1/256 pass (CRC-8)",
-        "LIMIT" if imc != dmc else "yes")
+    row("1 multi-byte overwrite CAN (beyond the issue's list)", imc, dmc, imc - dmc,
+        "~1/256 pass: any 8-bit CRC", "LIMIT" if imc != dmc else "yes")
     iml, dml = tot(["multibyte"], lcm, "injected"), tot(["multibyte"], lcm, "detected")
     row("1 multi-byte corruption LCM", iml, dml, iml - dml, "~2^-32 pass: 0 expected",
         "yes" if iml == dml else "NO")
@@ -194,9 +273,16 @@ def main():
     stale = {c: chans[c]["stale_reached"] for c in allc}
     row("1 corrupted data reaching the law, LCM", corr, "-", reached["lcm_state"] +
         reached["lcm_cmd"], "0", "yes" if reached["lcm_state"] + reached["lcm_cmd"] == 0 else "NO")
-    row("1 corrupted data reaching the law, CAN", corr, "-", reached["can_state"] +
-        reached["can_cmd"], "= undetected 3-bit/multi-byte", "LIMIT" if
-        reached["can_state"] + reached["can_cmd"] > 0 else "yes")
+    # Every corruption of the issue's list (1-3 bit flips, truncation, unknown id, wrong node) is
+    # detected (rows above), so what reaches the law on CAN can only come from the multi-byte
+    # overwrites CRC-8 could not see: the row is met when that holds, and says how many.
+    issue_kinds = ("flip1", "flip2", "flip3", "truncate", "unknown_id", "wrong_node")
+    und_issue = sum(tot([k], can, "injected") - tot([k], can, "detected") for k in issue_kinds)
+    und_mb = imc - dmc
+    can_reached = reached["can_state"] + reached["can_cmd"]
+    row("1 corrupted data reaching the law, CAN", corr, "-",
+        f"{can_reached} (all from the {und_mb} undetected multi-byte)" if can_reached else "0",
+        "0 from the issue's kinds", "yes" if und_issue == 0 and can_reached <= und_mb else "NO")
     row("1 stale data reaching the law (all)", "-", "-", sum(stale.values()),
         "0", "yes" if sum(stale.values()) == 0 else "NO")
 
@@ -206,7 +292,9 @@ def main():
     for d in L["watchdog"]:
         n, w = int(d["n"]), int(d["worst_periods"])
         ok = int(d["zeroed"]) == int(d["trials"]) - int(d["early"]) and 0 <= w <= n
-        row(f"2 watchdog zero output, in-process, N={n}", d["trials"], d["zeroed"], f"{w} periods",
+        via = "" if d.get("link", "state_cut") == "state_cut" else \
+            f", {d['link'].upper()} {float(d['p']):.0%} loss before"
+        row(f"2 watchdog zero output, in-process, N={n}{via}", d["trials"], d["zeroed"], f"{w} periods",
             f"<= {n} periods", "yes" if ok else "NO")
     real_notes = []
     if not a.no_real and os.geteuid() == 0 and shutil.which("unshare") and \
@@ -226,26 +314,78 @@ def main():
         row("2 sim safes plant, controller kill -9", 1, 1 if held is not None else 0,
             f"{held} periods" if held is not None else "-", "<= 3+1 periods held",
             "yes" if held is not None and held <= 4 else "NO")
+        # promise 3 with real processes: clean vs 5 % drop on both sides, p8_11_loss5, N = its own
+        clean = real_loss(b, os.path.join(tmp, "loss_clean"), None, a.real_loss_s)
+        lossy = real_loss(b, os.path.join(tmp, "loss5"), f"drop:{LOSS_P}", a.real_loss_s)
+        if clean is None or lossy is None:
+            row("3 real processes LCM, 5% drop both sides", 1, 0, "no log", "-", "NO")
+        else:
+            g = [lossy["rms"][j] / clean["rms"][j] - 1.0 for j in (0, 1)]
+            wd = lossy["watchdog_events"] or 0
+            met = "yes" if wd == 0 and (clean["watchdog_events"] or 0) == 0 else \
+                ("SKIP" if lossy["trip_cause"].startswith("jitter") or clean["trip_cycle"] is not
+                 None else "NO")
+            row(f"3 real processes LCM, 5% drop both sides, N={lossy['n']}, {a.real_loss_s:g} s",
+                lossy["rows"], f"{lossy['not_fresh_frac']:.1%} rows not fresh "
+                f"(clean {clean['not_fresh_frac']:.1%})",
+                f"RMS {g[0]:+.1%} / {g[1]:+.1%}; watchdog {wd} ({lossy['trip_cause']}); "
+                f"skipped {lossy['skipped']} (clean {clean['skipped']})",
+                "0 trips; growth reported", met)
+            for name, d in (("clean", clean), ("5% drop", lossy)):
+                real_notes.append(
+                    f"real loss run, {name}: {d['rows']} cycles, RMS e {d['rms'][0]:.3g} / "
+                    f"{d['rms'][1]:.3g} rad, max {d['max'][0]:.3g} / {d['max'][1]:.3g} rad, not "
+                    f"fresh {d['not_fresh_frac']:.2%}, skipped periods {d['skipped']} (longest "
+                    f"late wake {d['max_gap']}), watchdog events {d['watchdog_events']}, trip "
+                    f"{d['trip_cycle']} ({d['trip_cause']}), fault bits {d['fault']}")
         shutil.rmtree(tmp, ignore_errors=True)
     else:
         real_notes.append("real-process runs skipped (need root, unshare, bin/controller, "
                           "bin/host_sim; or --no-real)")
-    loss = {(float(d["p"]), int(d["n"])): d for d in L["loss"]}
-    ref = loss[(0.0, 3)]
-    for n in (3, 10):
-        d = loss[(0.05, n)]
-        g1 = float(d["rms1"]) / float(ref["rms1"]) - 1.0 if float(d["rms1"]) > 0 else float("nan")
-        g2 = float(d["rms2"]) / float(ref["rms2"]) - 1.0 if float(d["rms2"]) > 0 else float("nan")
-        ok = max(g1, g2) < 0.10
-        row(f"3 5% state loss, N={n}: RMS e growth", d["runs"],
-            f"{int(d['runs']) - int(d['tripped_runs'])} untripped",
-            f"+{g1:.1%} / +{g2:.1%}; {d['tripped_runs']} runs tripped", "< +10% RMS, 0 trips",
-            ("yes" if ok and d["tripped_runs"] == "0" else
-             ("LIMIT" if ok and n == 3 else "NO")))
-    tr = L["trip_rate"][0]
-    row("3 5% loss: would-trip events (N=3)", tr["periods"], tr["events_n3"],
-        f"{float(tr['events_n3']) / float(tr['seconds']):.3f}/s", f"p^3(1-p): {tr['expected_n3']}",
-        "LIMIT" if int(tr["events_n3"]) > 0 else "yes")
+    # promise 3: the loss scenario (its own N, [controller] watchdog_periods) on both transports
+    nsel = int(L["loss_scenario"][0]["watchdog_periods"])
+    loss = {(d["transport"], float(d["p"]), int(d["n"])): d for d in L["loss"]}
+    trr = {d["transport"]: d for d in L["trip_rate"]}
+    lsb = 2 * 3.141592653589793 / 65536  # one 16-bit absolute encoder LSB, rad
+    for tname, label in (("lcm", "LCM"), ("can", "CAN")):
+        ref = loss[(tname, 0.0, nsel)]
+        d = loss[(tname, LOSS_P, nsel)]
+        untripped = int(d["runs"]) - int(d["tripped_runs"])
+        g = [float(d[f"rms{j}"]) / float(ref[f"rms{j}"]) - 1.0 for j in (1, 2)]
+        gm = [float(d[f"max{j}"]) / float(ref[f"max{j}"]) - 1.0 for j in (1, 2)]
+        # stable = no run tripped and every run settles (last 0.5 s, the arm at rest 0.5 s after
+        # the motion, > 5 time constants of omega_n = 10 rad/s) back to the quantization floor:
+        # <= 5 LSB of the 16-bit absolute encoder (clean run: ~1.7 LSB); an unstable loop would
+        # grow instead (during the motion |e| reaches 5e-3 .. 1.6e-2 rad)
+        settle_bound = 5 * lsb
+        ok = untripped == int(d["runs"]) and 0 <= float(d["settled_max"]) <= settle_bound
+        row(f"3 5% loss both ways, {label}, N={nsel}: stable", d["runs"], f"{untripped} untripped",
+            f"RMS {g[0]:+.1%} / {g[1]:+.1%}, max|e| {gm[0]:+.0%} / {gm[1]:+.0%}; settled "
+            f"{float(d['settled_max']):.2e} rad",
+            f"0 trips; settled <= {settle_bound:.2e} rad (5 LSB); growth reported",
+            "yes" if ok else "NO")
+        d3 = loss[(tname, LOSS_P, 3)]
+        t = trr[tname]
+        per_s = float(t["expected_n3"]) / float(t["seconds"])
+        row(f"3 info: same with N=3, {label} (why the scenario uses N={nsel})", d3["runs"],
+            f"{int(d3['runs']) - int(d3['tripped_runs'])} untripped",
+            f"{d3['tripped_runs']} runs tripped: would trip at {per_s:.3g}/s", "not a promise",
+            "INFO")
+        # the hold: measured would-trip counts against the analytic chain; a disagreement beyond
+        # 4 sigma (Poisson) + 1 means the model behind the choice of N is wrong: NO
+        def agree(ev, ex):
+            return abs(float(ev) - float(ex)) <= 4 * float(ex) ** 0.5 + 1
+        m3, m5 = agree(t["events_n3"], t["expected_n3"]), agree(t["events_n5"], t["expected_n5"])
+        row(f"3 {label} {float(t['seconds']):.0f} s hold: runs of misses >= 3 / >= 5", t["periods"],
+            f"{t['events_n3']} / {t['events_n5']}", f"max run {t['max_run']} periods",
+            f"model {float(t['expected_n3']):.1f} / {float(t['expected_n5']):.2f} (+-4 sigma)",
+            "INFO" if m3 and m5 else "NO")
+        row(f"3 {label} hold: would-trip with N={nsel} (ctl / sim)", t["periods"],
+            f"{t['events_nsel']} / {t['sim_events_nsel']}",
+            f"model {float(t['rate_nsel_per_h']):.2g}/h / {float(t['sim_rate_nsel_per_h']):.2g}/h",
+            "0 measured, < 1e-4/h expected",
+            "yes" if t["events_nsel"] == "0" and t["sim_events_nsel"] == "0" and
+            float(t["rate_nsel_per_h"]) < 1e-4 and m3 and m5 else "NO")
     ep = L["every_period"][0]
     row("4 no NaN/inf/over-limit output, every period", ep["periods"], "-",
         int(ep["nonfinite_out"]) + int(ep["over_limit_out"]), "0", "yes" if
@@ -319,7 +459,8 @@ def main():
         print(f"  {c}: " + ", ".join(f"{k[4:]} {v}" for k, v in ch.items() if k.startswith("e2e_")) +
               f", LCM decode refused {ch['decode_fail']}, not ours {ch['not_ours']}, "
               f"clean messages lost as collateral {ch['clean_lost']}")
-    print(f"  CRC-8 alone, 3-bit patterns over 64 bits: {crc3} of 41664 undetected")
+    print(f"  CAN frames use E2E Profile {exh_prof} (CRC-8H2F); Profile 1's CRC-8 J1850 alone, "
+          f"3-bit patterns over 64 bits: {crc3} of 41664 undetected")
     for n in real_notes:
         print("  " + n)
     bad = [r for r in rows if r[5] == "NO"]

@@ -5,7 +5,7 @@
 
 Deterministic: the same files every run. Independent of the C code under test: CAN frames are
 packed by cantools from msgs/robot.dbc, LCM messages by the lcm-gen Python types (make generates
-them into BUILD/gen/py), CRCs by zlib.crc32 and a bitwise CRC-8 J1850 (tools/can_e2e_ref.py). The
+them into BUILD/gen/py), CRCs by zlib.crc32 and the bitwise CRC-8s of tools/can_e2e_ref.py (CAN: Profile 2, CRC-8H2F). The
 input layouts are those documented at the top of each tests/fuzz/fuzz_<name>.c.
 """
 import argparse
@@ -15,7 +15,7 @@ import struct
 import sys
 import zlib
 
-from can_e2e_ref import p01_crc
+from can_e2e_ref import COUNTER_MOD, DEFAULT_PROFILE, p02_crc
 
 TOP = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -38,12 +38,12 @@ def can_corpus(out):
         msg = db.get_message_by_name(name)
         if not repeat_counter:
             c = counters[msg.frame_id]
-            counters[msg.frame_id] = (c + 1) % 15
+            counters[msg.frame_id] = (c + 1) % COUNTER_MOD[DEFAULT_PROFILE]
         else:
-            c = (counters[msg.frame_id] - 1) % 15
+            c = (counters[msg.frame_id] - 1) % COUNTER_MOD[DEFAULT_PROFILE]
         vals = dict(sig, CRC=0, COUNTER=c)
         data = bytearray(msg.encode(vals, scaling=True, strict=False))
-        data[0] = p01_crc(msg.frame_id, bytes(data))
+        data[0] = p02_crc(msg.frame_id, bytes(data))
         if corrupt:
             data[3] ^= 0x10
         sel = 0x8000 | ids.index(msg.frame_id)

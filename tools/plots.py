@@ -304,6 +304,12 @@ FIGURES = {
                          "Fig. S8.12 right",
                          [("p8_11_gains_b", "float"), ("p8_11_gains_b_q", "Q16.16")],
                          _err_pair(""), (2, 1)),
+    # p8_11_loss5 is p8_11_gains_b on a lossy link ([faults]): the harness has no link, so its
+    # figure is the lossless loop; the loss figures are docs/faults.md "Promise 3" (make faults)
+    "p8_11_loss5": F("Problem 8.11, gains B, scenario of the 5 % frame-loss runs (in process: "
+                     "no link, so no loss; see docs/faults.md)", "Fig. S8.12 right",
+                     [("p8_11_gains_b", "gains B"), ("p8_11_loss5", "p8_11_loss5, no link")],
+                     _err_pair(""), (2, 1)),
     "p8_12": F("Problem 8.12: inverse dynamics control (K_P = 100, K_D = 16), load mass "
                "non-compensated vs compensated",
                "Fig. S8.14 (left: non-compensated, right: compensated; overlaid here)",

@@ -5,7 +5,9 @@ usage: tools/run.py [--build DIR] [--scenario F] [--transport T] [--mode M] [--d
                     [--out DIR] [--watchdog-periods N] [--netns auto|host] [--baseline 1|0]
                     [--lcm-log 1|0]
 (`make run SCENARIO=... TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0 MODE=realtime|lockstep
-DURATION=S LCMLOG=1` passes these; the default duration is the scenario's [sim] duration_s.)
+DURATION=S WATCHDOG=N LCMLOG=1` passes these; the default duration is the scenario's [sim]
+duration_s. Watchdog N: --watchdog-periods given -> both processes; else the scenario's
+[controller] watchdog_periods (the controller reads it, serve is passed the same N); else 50.)
 
 Steps: checks the inputs (an unknown transport, a missing CAN interface, a bad scenario, a
 scenario without a [controller] section (a plant data set, scenarios/plant/) or one whose
@@ -88,6 +90,7 @@ def scenario_info(path):
             "period_s": ini_number(g("sim", "period_s", "0.001")),
             "duration_s": ini_number(g("sim", "duration_s", "1")),
             "has_controller": cp.has_section("controller"),
+            "watchdog_periods": g("controller", "watchdog_periods", ""),
             "ctl": g("controller", "kind", "zero"),
             "joints": {"1": [1], "2": [2], "1,2": [1, 2], "both": [1, 2]}.get(
                 g("controller", "joints", "none").replace(" ", ""), [])}
@@ -127,7 +130,7 @@ def resolve_transport(t):
     if t.startswith("lcm://"):
         return t
     if t.startswith("socketcan://"):
-        ifname = t[len("socketcan://"):]
+        ifname = t[len("socketcan://"):].split("?", 1)[0]  # ?e2e=1: the E2E profile (link.h)
         if not ifname:
             die("TRANSPORT=socketcan:// needs an interface name, e.g. socketcan://vcan0")
         if not os.path.exists(f"/sys/class/net/{ifname}"):
@@ -375,7 +378,8 @@ def main():
     ap.add_argument("--mode", default="realtime")
     ap.add_argument("--duration", default="")
     ap.add_argument("--out", default="")
-    ap.add_argument("--watchdog-periods", default="50")
+    # "" = not given (make run without WATCHDOG): see the rule at `common` below
+    ap.add_argument("--watchdog-periods", default="")
     ap.add_argument("--baseline", default="1",
                     help="1: take a cyclictest baseline after a real-time run; 0: don't")
     ap.add_argument("--netns", default="auto",
@@ -443,11 +447,18 @@ def main():
     os.makedirs(run, exist_ok=True)
     print(f"make run: {scenario}, {a.mode}, {duration} s over {url} -> {run}", file=sys.stderr)
 
-    common = ["--scenario", scenario, "--link", url, "--mode", a.mode,
-              "--watchdog-periods", a.watchdog_periods, "--out", run]
-    ctl_cmd = [ctl_bin] + common + ["--duration", duration]
+    # Watchdog N (WATCHDOG): given -> both processes get it (it overrides the scenario's key);
+    # else the scenario's [controller] watchdog_periods -> the controller reads it from the file and
+    # the simulator (which skips the controller's sections) gets the same N; else 50 for both
+    # (this VM's wake-ups of 10-70 ms would trip the controller's own default of 3).
+    common = ["--scenario", scenario, "--link", url, "--mode", a.mode, "--out", run]
+    wd_file = info["watchdog_periods"]
+    wd = a.watchdog_periods or wd_file or "50"
+    ctl_wd = [] if (not a.watchdog_periods and wd_file) else ["--watchdog-periods", wd]
+    ctl_cmd = [ctl_bin] + common + ctl_wd + ["--duration", duration]
     # The simulator runs until stopped in real time; in lockstep it stops after the same length.
-    sim_cmd = [sim_bin, "serve"] + common + (["--duration", duration] if a.mode == "lockstep" else [])
+    sim_cmd = [sim_bin, "serve"] + common + ["--watchdog-periods", wd] + \
+        (["--duration", duration] if a.mode == "lockstep" else [])
     sim_cmd += ["--quiet"]
     interrupted = False
     # after the re-exec into the namespace: the logger hears the run's own traffic

@@ -212,6 +212,7 @@ void app_reset(app_t *self)
     self->mon = (app_monitor_t){0};
     self->fault_bits = 0u;
     self->seq = 0u;
+    self->held_periods = 0u;
     if (self->ctl != NULL && self->ctl->reset != NULL) {
         self->ctl->reset(self);
     }
@@ -409,7 +410,8 @@ static void sense_joint(app_t *self, unsigned j, const wire_state_t *in)
         return;
     }
     s->q_rad = angle - s->q_offset_rad;
-    s->qd_rad_s = velest_diff_f32_step(&s->vel, vel_counts(self, j, in));
+    /* the state is held_periods + 1 periods newer than the last one sensed */
+    s->qd_rad_s = velest_diff_f32_step_n(&s->vel, vel_counts(self, j, in), self->held_periods + 1u);
     if (s->xcheck_on != 0u) {
         xcheck_joint(self, j, in, 0);
     }
@@ -490,7 +492,8 @@ static void sense_joint_q(app_t *self, unsigned j, const wire_state_t *in)
             return;
         }
         s->th_q16_16 = q16_16_sub_sat_flag(angle, s->th_offset_q16_16, &sat);
-        s->thd_q16_16 = velest_diff_q16_16_step(&s->vel_q, vel_counts_core(e, &s->enc_q.core, in, j));
+        s->thd_q16_16 = velest_diff_q16_16_step_n(&s->vel_q, vel_counts_core(e, &s->enc_q.core, in, j),
+                                                  self->held_periods + 1u);
         if (s->xcheck_on != 0u) {
             xcheck_joint_q(self, j, in, 0);
         }
@@ -521,7 +524,8 @@ static void traj_sample(const app_traj_cfg_t *t, const traj_trap_f32_t *trap, fl
 }
 
 /* ------------------------------------------------------------ the 1 kHz step */
-void app_step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t *out)
+/* One period; in == NULL: no new state this period (app_step_held), sensing holds. */
+static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t *out)
 {
     if (out == NULL) {
         return;
@@ -531,23 +535,27 @@ void app_step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t *o
         return;
     }
     out->seq = self->seq++;
-    if (self->ctl == NULL || in == NULL) {
-        return; /* not initialised: every joint off */
+    if (self->ctl == NULL || (in == NULL && self->sense[0].started == 0u)) {
+        return; /* not initialised, or no state yet since init / reset: every joint off */
     }
     const float t_s = (float)cycle * APP_TS_S;
     self->mon.t_s = t_s;
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
-        self->mon.wheel_counts[j] = in->wheel_counts[j];
-        self->mon.force_raw[j] = in->force_raw[j];
+    if (in != NULL) {
+        for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+            self->mon.wheel_counts[j] = in->wheel_counts[j];
+            self->mon.force_raw[j] = in->force_raw[j];
+        }
     }
     const int fixed = self->cfg.arith == app_arith_q16_16;
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
-        if (fixed) {
-            sense_joint_q(self, j, in); /* the laws read sense[j].th_q16_16, thd_q16_16 */
-        } else {
-            sense_joint(self, j, in);
-            self->mon.q_rad[j] = self->sense[j].q_rad;
-            self->mon.qd_rad_s[j] = self->sense[j].qd_rad_s;
+        if (in != NULL) {
+            if (fixed) {
+                sense_joint_q(self, j, in); /* the laws read sense[j].th_q16_16, thd_q16_16 */
+            } else {
+                sense_joint(self, j, in);
+                self->mon.q_rad[j] = self->sense[j].q_rad;
+                self->mon.qd_rad_s[j] = self->sense[j].qd_rad_s;
+            }
         }
         traj_sample(&self->cfg.traj[j], &self->trap[j], t_s, &self->mon.q_d_rad[j],
                     &self->mon.qd_d_rad_s[j], &self->mon.qdd_d_rad_s2[j]);
@@ -596,4 +604,28 @@ void app_step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t *o
         out->u[j] = u[j];
         self->mon.u[j] = u[j];
     }
+    if (in != NULL) {
+        self->held_periods = 0u;
+    } else if (self->held_periods < UINT32_MAX - 1u) {
+        self->held_periods++;
+    }
+}
+
+void app_step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t *out)
+{
+    if (in == NULL) { /* documented: no state at all -> every joint off */
+        if (out != NULL) {
+            *out = (wire_cmd_t){0};
+            if (self != NULL) {
+                out->seq = self->seq++;
+            }
+        }
+        return;
+    }
+    step(self, in, cycle, out);
+}
+
+void app_step_held(app_t *self, uint32_t cycle, wire_cmd_t *out)
+{
+    step(self, NULL, cycle, out);
 }

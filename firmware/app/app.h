@@ -11,7 +11,8 @@
  *   2. velocity estimate (firmware/core/velest.h, velest_diff_f32): backward difference of the
  *      motor-side incremental counter (vel_source = incremental) or of the unwrapped absolute count
  *      (vel_source = absolute), through a first-order low-pass of bandwidth vel_filter_rad_s
- *      (0: no filter); held while the encoder rejects samples;
+ *      (0: no filter); held while the encoder rejects samples and in periods without a new
+ *      state (app_step_held: the next difference is spread over the periods since the last one);
  *   3. trajectory sample (q_d, qd_d, qdd_d) per joint at t = cycle * T_s;
  *   4. the control law selected by cfg.ctl (table of {init, reset, step}, app_ctl.h);
  *   5. per-joint clamp |u| <= servo.u_max, NaN/inf check, fault gate, command mode.
@@ -451,6 +452,7 @@ struct app_s {
     app_err_t err;
     uint32_t fault_bits;       /* APP_FAULT_* latched reasons, 0 = no fault */
     uint32_t seq;              /* command sequence counter */
+    uint32_t held_periods;     /* app_step_held periods since the last app_step (sensed state) */
 };
 
 /* Fills cfg with a safe default: app_ctl_zero, float, both joints off, 16-bit encoders on the
@@ -470,6 +472,14 @@ void app_reset(app_t *self);
  * trajectory (t = cycle * APP_TS_S); out: filled completely (seq, mode, u, flags; t_send_ns 0,
  * the port stamps it). Cannot fail. Cost: see top. */
 void app_step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t *out);
+
+/* One control period in which no new plant state arrived (lost or late frames): the law runs on
+ * the last sensed q and qd, which hold (the velocity is held, not taken as zero; the next
+ * app_step's velocity difference is spread over the periods since the last sensed state:
+ * velest_diff_*_step_n). The trajectory, the law's own state and the fault gate advance as in
+ * app_step. Before any state since app_init / app_reset / app_clear_fault: every joint off, as
+ * app_step with in == NULL. Cannot fail. Cost: app_step minus the sensing. */
+void app_step_held(app_t *self, uint32_t cycle, wire_cmd_t *out);
 
 /* The port calls this when no valid state arrived for its watchdog time: latches
  * APP_FAULT_WATCHDOG (zero output from the next app_step on). */

@@ -154,10 +154,27 @@ void velest_diff_f32_reset(velest_diff_f32_t *self, uint32_t counts, float vel_r
 
 float velest_diff_f32_step(velest_diff_f32_t *self, uint32_t counts)
 {
-    const float r = (float)diff_u32(counts, self->last) * self->scale;
+    return velest_diff_f32_step_n(self, counts, 1u);
+}
+
+float velest_diff_f32_step_n(velest_diff_f32_t *self, uint32_t counts, uint32_t n_periods)
+{
+    float r = (float)diff_u32(counts, self->last) * self->scale;
+    uint32_t i;
+    if (n_periods > 1u) {
+        r /= (float)n_periods;
+    } else {
+        n_periods = 1u;
+    }
     self->last = counts;
-    /* No filter: v = r exactly (v + 1 (r - v) would cancel catastrophically after a large v). */
-    self->vel_rad_s = self->has_filter ? self->vel_rad_s + self->beta * (r - self->vel_rad_s) : r;
+    if (!self->has_filter) {
+        /* v = r exactly (v + 1 (r - v) would cancel catastrophically after a large v) */
+        self->vel_rad_s = r;
+        return r;
+    }
+    for (i = 0u; i < n_periods; i++) {
+        self->vel_rad_s = self->vel_rad_s + self->beta * (r - self->vel_rad_s);
+    }
     return self->vel_rad_s;
 }
 
@@ -189,26 +206,51 @@ void velest_diff_q16_16_reset(velest_diff_q16_16_t *self, uint32_t counts, q16_1
 
 q16_16_t velest_diff_q16_16_step(velest_diff_q16_16_t *self, uint32_t counts)
 {
+    return velest_diff_q16_16_step_n(self, counts, 1u);
+}
+
+/* round(x / n), ties away from zero, n >= 2: |result| <= 2^62 (no overflow for any x). */
+static int64_t div_round_s64(int64_t x, uint32_t n)
+{
+    const uint64_t m = x < 0 ? (uint64_t)0 - (uint64_t)x : (uint64_t)x;
+    const uint64_t q = (m + (uint64_t)(n / 2u)) / (uint64_t)n;
+    return x < 0 ? -(int64_t)q : (int64_t)q;
+}
+
+q16_16_t velest_diff_q16_16_step_n(velest_diff_q16_16_t *self, uint32_t counts, uint32_t n_periods)
+{
     bool sat = false;
+    uint32_t i;
     /* d as the Q16.16 value d 2^-16 (exact in Q17.47), times scale 2^16: r in Q17.47. */
-    const int64_t r = q17_47_mul_gain_sat_flag(q17_47_from_q16_16(diff_u32(counts, self->last)),
-                                               self->scale, &sat);
+    int64_t r = q17_47_mul_gain_sat_flag(q17_47_from_q16_16(diff_u32(counts, self->last)),
+                                         self->scale, &sat);
+    if (n_periods > 1u) {
+        r = div_round_s64(r, n_periods);
+    } else {
+        n_periods = 1u;
+    }
     self->last = counts;
     int64_t v = r;
-    if (self->has_filter) {
-        /* |v| <= 2^62 and |r| < 2^63: r - v is formed with saturation (never negates INT64_MIN). */
-        const int64_t dv = fixq_add_s64_sat_flag(r, -self->vel_q17_47, &sat);
-        v = fixq_add_s64_sat_flag(self->vel_q17_47, q17_47_mul_gain_sat_flag(dv, self->beta, &sat),
-                                  &sat);
+    for (i = 0u; i < n_periods; i++) {
+        if (self->has_filter) {
+            /* |v| <= 2^62 and |r| < 2^63: r - v is formed with saturation (never negates
+             * INT64_MIN). */
+            const int64_t dv = fixq_add_s64_sat_flag(r, -self->vel_q17_47, &sat);
+            v = fixq_add_s64_sat_flag(self->vel_q17_47, q17_47_mul_gain_sat_flag(dv, self->beta, &sat),
+                                      &sat);
+        }
+        if (v > VEL_LIM) {
+            v = VEL_LIM;
+            sat = true;
+        } else if (v < -VEL_LIM) {
+            v = -VEL_LIM; /* = -32768 rad/s, representable: counted here, not by the conversion */
+            sat = true;
+        }
+        self->vel_q17_47 = v;
+        if (!self->has_filter) {
+            break; /* v = r: the same for every period */
+        }
     }
-    if (v > VEL_LIM) {
-        v = VEL_LIM;
-        sat = true;
-    } else if (v < -VEL_LIM) {
-        v = -VEL_LIM; /* = -32768 rad/s, representable: counted here, not by the conversion */
-        sat = true;
-    }
-    self->vel_q17_47 = v;
     const q16_16_t out = q16_16_from_q17_47_sat_flag(v, &sat);
     if (sat && self->err.sat < UINT32_MAX) {
         self->err.sat++;

@@ -130,6 +130,13 @@ velest_status_t velest_diff_f32_init(velest_diff_f32_t *self, const velest_diff_
 void velest_diff_f32_reset(velest_diff_f32_t *self, uint32_t counts, float vel_rad_s);
 /* One period with the counter word; returns v_k, rad/s. Cannot fail. */
 float velest_diff_f32_step(velest_diff_f32_t *self, uint32_t counts);
+/* A counter word that is n_periods (>= 1) periods newer than the previous one (the periods in
+ * between brought no sample, e.g. lost frames): the difference is taken as n_periods equal
+ * steps, r = d rad_per_count / (n_periods T), and the filter advances n_periods periods on that
+ * r (v = r + (1 - beta)^n (v - r), computed by n multiply-adds). n_periods = 1 is exactly
+ * velest_diff_f32_step; n_periods = 0 is taken as 1. Between the samples the caller simply does
+ * not step: the estimate holds (a hold, not a zero). Cost: n_periods filter steps. */
+float velest_diff_f32_step_n(velest_diff_f32_t *self, uint32_t counts, uint32_t n_periods);
 
 /* Q16.16 twin: r_k = d_k * (rad_per_count / T) formed in Q17.47 from the exact integer d_k (one
  * gain product, rounded <= 0.5 LSB of Q17.47, gain mantissa 2^-31 relative); the filter state v in
@@ -149,5 +156,9 @@ velest_status_t velest_diff_q16_16_init(velest_diff_q16_16_t *self, const velest
 void velest_diff_q16_16_reset(velest_diff_q16_16_t *self, uint32_t counts, q16_16_t vel_rad_s_q16_16);
 /* Returns v_k, Q16.16 rad/s. Cannot fail. */
 q16_16_t velest_diff_q16_16_step(velest_diff_q16_16_t *self, uint32_t counts);
+/* Q16.16 twin of velest_diff_f32_step_n: r = (d (rad_per_count / T) in Q17.47) / n_periods,
+ * the division rounded to nearest (ties away from zero, <= 0.5 LSB of Q17.47 more), then
+ * n_periods filter steps. n_periods = 1 is exactly velest_diff_q16_16_step; 0 is taken as 1. */
+q16_16_t velest_diff_q16_16_step_n(velest_diff_q16_16_t *self, uint32_t counts, uint32_t n_periods);
 
 #endif /* FIRMWARE_CORE_VELEST_H */

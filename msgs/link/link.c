@@ -154,7 +154,7 @@ link_result_t link_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_u
 
 int link_set_inject(link_t *self, link_inject_t *inj)
 {
-    if (self->role != link_role_plant || (self->kind != link_kind_lcm && self->kind != link_kind_socketcan) ||
+    if ((self->kind != link_kind_lcm && self->kind != link_kind_socketcan) ||
         (inj != NULL && self->kind == link_kind_lcm && link_inject_uses_can_only(inj))) {
         return -1;
     }

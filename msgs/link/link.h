@@ -9,7 +9,9 @@
  *                      the scheme must be one liblcm 1.5.3 has: udpm, mpudpm, memq, tcpq, file
  *   lcm://             the default provider udpm://239.255.76.67:7667?ttl=0
  *   socketcan://<if>   raw AF_CAN socket on interface <if> (e.g. socketcan://vcan0), filtered to
- *                      the frame ids of the peer, error frames enabled, SO_TIMESTAMPNS stamps
+ *                      the frame ids of the peer, error frames enabled, SO_TIMESTAMPNS stamps;
+ *                      frames protected with E2E Profile 2 (msgs/e2e.h says why)
+ *   socketcan://<if>?e2e=1   the same with E2E Profile 1 (CRC-8 SAE J1850); both ends must agree
  * Channels (LCM) and frames (CAN): docs/wire.md.
  *
  * Roles: the controller sends commands (and status/timing) and receives states; the plant sends
@@ -107,14 +109,16 @@ link_result_t link_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_u
                               link_rx_info_t *info);
 
 /**
- * Plant: route every state sent from now on through the injector inj (msgs/link/link_inject.h;
- * caller-owned, must outlive the link; NULL detaches). LCM: one unit per state message; CAN: one
- * unit per frame (4 per state). Returns 0, or -1 (nothing attached) if the link is not a plant
- * link or inj uses a CAN-only kind on an LCM link. Send errors still count in stats.send_errors.
+ * Route every message of this role sent from now on through the injector inj
+ * (msgs/link/link_inject.h; caller-owned, must outlive the link; NULL detaches): the plant's
+ * states, the controller's commands (status and timing never). LCM: one unit per message; CAN:
+ * one unit per frame (a state 4, a command 2). Returns 0, or -1 (nothing attached) if the link is
+ * not open or inj uses a CAN-only kind on an LCM link. Send errors still count in
+ * stats.send_errors.
  */
 int link_set_inject(link_t *self, link_inject_t *inj);
 
-/** Plant: send a unit the injector still holds (a reorder at the end of a run). 0 or -1. */
+/** Send a unit the injector still holds (a reorder or delay at the end of a run). 0 or -1. */
 int link_flush_inject(link_t *self);
 
 /** The counters (valid until link_close). */

@@ -14,7 +14,7 @@ link_result_t link_lcm_recv_state(link_t *self, wire_state_t *msg, int64_t timeo
 void link_lcm_close(link_t *self);
 int link_lcm_flush_inject(link_t *self);
 
-int link_can_open(link_t *self, const char *ifname, char *err, size_t err_len);
+int link_can_open(link_t *self, const char *url_rest, char *err, size_t err_len); /* IFNAME[?e2e=1|2] */
 link_result_t link_can_send_cmd(link_t *self, const wire_cmd_t *cmd);
 link_result_t link_can_send_state(link_t *self, const wire_state_t *state);
 link_result_t link_can_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info);

@@ -1,14 +1,15 @@
 /* msgs/link/link_inject.c - send-side fault injection; see link_inject.h. */
 #include "msgs/link/link_inject.h"
 
+#include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "msgs/e2e.h"
 
-static const char *const kind_names[LINK_INJ_KINDS] = {"corrupt",  "drop",       "repeat",    "reorder",
-                                                       "truncate", "unknown_id", "wrong_node"};
+static const char *const kind_names[LINK_INJ_KINDS] = {"corrupt",  "drop",       "repeat",     "reorder",
+                                                       "truncate", "unknown_id", "wrong_node", "delay"};
 
 #define NODE_SHIFT 5u
 #define NODE_BITS 0x7E0u     /* bits 5..10 of an 11-bit id: the node */
@@ -47,7 +48,7 @@ int link_inject_parse(const char *spec, double p[LINK_INJ_KINDS], char *err, siz
         }
         if (k == (int)LINK_INJ_KINDS) {
             (void)snprintf(err, err_len, "unknown kind '%s' (corrupt|drop|repeat|reorder|truncate|"
-                           "unknown_id|wrong_node)", tok);
+                           "unknown_id|wrong_node|delay)", tok);
             return -1;
         }
         const double v = strtod(colon + 1, &end);
@@ -95,6 +96,16 @@ void link_inject_init(link_inject_t *self, const double p[LINK_INJ_KINDS], uint6
     self->cooldown = cooldown;
     self->rng = seed;
     self->ev = -1;
+    self->delay_msgs = LINK_INJECT_DELAY_DEFAULT;
+}
+
+int link_inject_set_delay(link_inject_t *self, unsigned delay_msgs)
+{
+    if (delay_msgs < LINK_INJECT_DELAY_MIN || delay_msgs > LINK_INJECT_DELAY_MAX) {
+        return -1;
+    }
+    self->delay_msgs = delay_msgs;
+    return 0;
 }
 
 int link_inject_uses_can_only(const link_inject_t *self)
@@ -129,7 +140,8 @@ void link_inject_begin(link_inject_t *self, unsigned n_units)
     }
     if (self->ev >= 0) {
         self->ev_unit = n_units > 1u ? rng_below(self, n_units) : 0u;
-        self->cool_left = self->cooldown;
+        /* a delayed unit is still held for delay_msgs messages: the cooldown starts after it */
+        self->cool_left = self->cooldown + (self->ev == (int)link_inj_delay ? self->delay_msgs : 0u);
     }
 }
 
@@ -143,17 +155,11 @@ static int emit1(link_inject_t *self, const link_inject_unit_t *u, link_inject_e
     return 0;
 }
 
-/* Would a CAN receiver's E2E Profile 1 check accept this frame's CRC (data id = its id)? */
-static int p01_crc_matches(const link_inject_unit_t *u)
+/* Would a CAN receiver's E2E check (the frame's profile, data id = its id) accept its CRC? */
+static int can_crc_matches(const link_inject_unit_t *u)
 {
-    uint8_t b[2u + 7u];
-    if (u->len < 2u || u->len > 8u || (u->data[1] & 0x0Fu) == 0x0Fu) {
-        return 0;
-    }
-    b[0] = (uint8_t)(u->id & 0xFFu);
-    b[1] = (uint8_t)((u->id >> 8) & 0xFFu);
-    memcpy(&b[2], &u->data[1], (size_t)u->len - 1u);
-    return e2e_crc8_j1850(b, (size_t)u->len + 1u) == u->data[0];
+    return e2e_frame_crc_ok((e2e_profile_t)u->e2e_profile, (uint16_t)(u->id & 0xFFFFu), u->data,
+                            u->len);
 }
 
 int link_inject_put(link_inject_t *self, const link_inject_unit_t *unit, link_inject_emit_t emit,
@@ -168,7 +174,7 @@ int link_inject_put(link_inject_t *self, const link_inject_unit_t *unit, link_in
     switch ((link_inj_kind_t)self->ev) {
     case link_inj_corrupt: {
         /* LCM: skip the 8-byte fingerprint (see the header) */
-        const uint32_t skip = u.p01 ? 0u : 8u;
+        const uint32_t skip = u.e2e_profile != 0u ? 0u : 8u;
         const uint32_t nbits = u.len > skip ? ((uint32_t)u.len - skip) * 8u : 0u;
         const uint32_t nflip = 1u + rng_below(self, 3u);
         uint32_t done[3] = {0u, 0u, 0u};
@@ -208,17 +214,21 @@ int link_inject_put(link_inject_t *self, const link_inject_unit_t *unit, link_in
         self->count[link_inj_repeat]++;
         return emit1(self, &u, emit, ctx) != 0 || emit1(self, &u, emit, ctx) != 0 ? -1 : 0;
     case link_inj_reorder:
-        if (self->held) { /* cannot happen with cooldown >= 1; send the old one rather than lose it */
+    case link_inj_delay:
+        if (self->held) { /* cannot happen (the cooldown outlasts a hold); send the old one rather
+                             than lose it */
             (void)link_inject_flush(self, emit, ctx);
         }
         self->held_unit = u;
         self->held = 1;
-        self->held_msgs = 0;
+        self->held_kind = self->ev;
+        self->held_need = self->ev == (int)link_inj_delay ? self->delay_msgs : 1u;
+        self->held_msgs = 0u;
         return 0;
     case link_inj_corrupt:
     case link_inj_truncate:
     case link_inj_wrong_node:
-        if (u.p01 && p01_crc_matches(&u)) {
+        if (u.e2e_profile != 0u && can_crc_matches(&u)) {
             self->undetectable++;
         }
         self->count[self->ev]++;
@@ -232,11 +242,11 @@ int link_inject_put(link_inject_t *self, const link_inject_unit_t *unit, link_in
 
 int link_inject_end(link_inject_t *self, link_inject_emit_t emit, void *ctx)
 {
-    if (!self->held || self->held_msgs < 1) {
+    if (!self->held || self->held_msgs < self->held_need) {
         return 0;
     }
     self->held = 0;
-    self->count[link_inj_reorder]++;
+    self->count[self->held_kind]++;
     return emit1(self, &self->held_unit, emit, ctx);
 }
 
@@ -247,4 +257,24 @@ int link_inject_flush(link_inject_t *self, link_inject_emit_t emit, void *ctx)
     }
     self->held = 0;
     return emit1(self, &self->held_unit, emit, ctx);
+}
+
+void link_inject_write_json(FILE *f, const link_inject_t *self, int can)
+{
+    link_inject_t off;
+    const link_inject_t *li = self;
+    if (li == NULL) {
+        memset(&off, 0, sizeof off);
+        li = &off;
+    }
+    fprintf(f, "{\"enabled\": %s, \"unit\": \"%s\", \"delay_msgs\": %u, \"published\": %" PRIu64
+               ", \"emit_errors\": %" PRIu64 ", \"undetectable\": %" PRIu64 ", \"corrupt_bits\": [%" PRIu64
+               ", %" PRIu64 ", %" PRIu64 "]",
+            self != NULL ? "true" : "false", can ? "frame" : "message", li->delay_msgs, li->published,
+            li->emit_errors, li->undetectable, li->corrupt_bits[0], li->corrupt_bits[1],
+            li->corrupt_bits[2]);
+    for (int k = 0; k < (int)LINK_INJ_KINDS; ++k) {
+        fprintf(f, ", \"%s\": %" PRIu64, link_inject_kind_name(k), li->count[k]);
+    }
+    fputc('}', f);
 }

@@ -3,10 +3,11 @@
  * for both transports.
  *
  * The injector sits between a backend's encoder and its transmit call: link_lcm.c hands it each
- * encoded state message (one unit), link_socketcan.c each of the 4 frames of a state (4 units),
- * AFTER E2E protection, so a dropped unit consumes its alive counter exactly as a lost one would.
- * The owner (host_sim serve) attaches it with link_set_inject() and says per message whether an
- * event may start (link_inject_t.may_inject). Only states are injected (the plant's send path).
+ * encoded message (one unit), link_socketcan.c each frame of a message (a state: 4 units, a
+ * command: 2), AFTER E2E protection, so a dropped unit consumes its alive counter exactly as a
+ * lost one would. The owner attaches it with link_set_inject() and says per message whether an
+ * event may start (link_inject_t.may_inject): host_sim serve on the plant's link (states), the
+ * controller on its link (commands). Status and timing messages are never injected.
  *
  * Per message: if may_inject and no cooldown is running, one uniform draw picks at most one event
  * (kind k with probability p[k], sum <= 1), and a second draw picks the unit it hits (CAN: which
@@ -18,6 +19,13 @@
  *   drop         the unit is not sent (its counter is consumed).
  *   repeat       the unit is sent twice in a row (a stale counter: delta 0).
  *   reorder      the unit is held and sent after every unit of the NEXT message (counted then).
+ *   delay        the unit is held and sent after every unit of the delay_msgs-th newer message
+ *                (D = delay_msgs, 2..30, default 3; counted then): "delayed by D whole periods"
+ *                at one message per period. reorder is the same with D = 1. The receiver sees its
+ *                E2E counter (mod 15) step by -D: wrong_sequence for D mod 15 in 1..11, repeated
+ *                for D = 15 and 30, and ACCEPTED (ok / ok_some_lost, delta 15 - D mod 15 <= 3)
+ *                for D mod 15 in 12..14: then only the message's own sequence number can tell
+ *                it is stale (controller: state_fresh.h; plant: host_sim serve's newer-seq rule).
  *   truncate     CAN only: sent with a random dlc 0..7 (the bytes beyond it not sent).
  *   unknown_id   CAN only: sent under the id of node 3 (not in msgs/robot.dbc), so the receiver's
  *                filter drops it and its own id misses one frame.
@@ -37,9 +45,15 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 /** Largest unit (an encoded LCM state is ~70 bytes; a CAN frame 8). */
 #define LINK_INJECT_MAX_UNIT 256u
+
+/** delay: the unit is sent after this many newer messages, default and range. */
+#define LINK_INJECT_DELAY_DEFAULT 3u
+#define LINK_INJECT_DELAY_MIN 2u
+#define LINK_INJECT_DELAY_MAX 30u
 
 typedef enum {
     link_inj_corrupt = 0,
@@ -49,6 +63,7 @@ typedef enum {
     link_inj_truncate,   /* CAN only */
     link_inj_unknown_id, /* CAN only */
     link_inj_wrong_node, /* CAN only */
+    link_inj_delay,      /* both links; after the CAN-only kinds so their indices stay */
     LINK_INJ_KINDS
 } link_inj_kind_t;
 
@@ -56,7 +71,8 @@ typedef enum {
 typedef struct {
     uint32_t id;
     uint16_t len;
-    uint8_t p01;                          /**< 1: CAN E2E Profile 1 frame, data id = id */
+    uint8_t e2e_profile;                  /**< 0: LCM unit; else the e2e_profile_t of a CAN frame
+                                               (data id = id) */
     uint8_t data[LINK_INJECT_MAX_UNIT];
 } link_inject_unit_t;
 
@@ -66,7 +82,9 @@ typedef int (*link_inject_emit_t)(void *ctx, const link_inject_unit_t *unit);
 typedef struct {
     /* configuration (link_inject_init) */
     double p[LINK_INJ_KINDS];     /**< probability per message, each in [0, 0.2] */
-    unsigned cooldown;            /**< clean messages after each event */
+    unsigned cooldown;            /**< clean messages after each event (after a delay: after
+                                       the late unit went out, i.e. delay_msgs + cooldown) */
+    unsigned delay_msgs;          /**< delay: newer messages before the late unit (2..30) */
     /* set by the owner before each send */
     int may_inject;               /**< 1: an event may start with this message */
     /* counters (never cleared) */
@@ -80,8 +98,10 @@ typedef struct {
     unsigned cool_left;
     int ev;                       /* event of the current message, -1 none */
     unsigned ev_unit, unit_ix;
-    int held;                     /* a reorder unit is held */
-    int held_msgs;                /* messages begun since it was held */
+    int held;                     /* a reorder or delay unit is held */
+    int held_kind;                /* link_inj_reorder or link_inj_delay */
+    unsigned held_need;           /* messages to begin before it goes out (1 or delay_msgs) */
+    unsigned held_msgs;           /* messages begun since it was held */
     link_inject_unit_t held_unit;
 } link_inject_t;
 
@@ -94,12 +114,18 @@ int link_inject_kind_can_only(int kind);
 /**
  * Parse "KIND:P[,KIND:P...]" (KIND a name above, P in [0, 0.2], sum of P <= 1) into p[]
  * (kinds not named are left unchanged). Returns 0, or -1 with a one-line reason in err.
+ * The delay D is not part of the spec: link_inject_set_delay (--inject-delay, inject_delay_msgs).
  */
 int link_inject_parse(const char *spec, double p[LINK_INJ_KINDS], char *err, size_t err_len);
 
-/** Set up with probabilities, PRNG seed and cooldown (messages). Counters at 0. Cannot fail. */
+/** Set up with probabilities, PRNG seed and cooldown (messages). Counters at 0, delay_msgs
+ *  LINK_INJECT_DELAY_DEFAULT. Cannot fail. */
 void link_inject_init(link_inject_t *self, const double p[LINK_INJ_KINDS], uint64_t seed,
                       unsigned cooldown);
+
+/** Set the delay D of the delay kind (before the first message). Returns 0, or -1 (unchanged)
+ *  if D is outside [LINK_INJECT_DELAY_MIN, LINK_INJECT_DELAY_MAX]. */
+int link_inject_set_delay(link_inject_t *self, unsigned delay_msgs);
 
 /** 1 if any probability of a CAN-only kind is > 0. */
 int link_inject_uses_can_only(const link_inject_t *self);
@@ -114,11 +140,24 @@ void link_inject_begin(link_inject_t *self, unsigned n_units);
 int link_inject_put(link_inject_t *self, const link_inject_unit_t *unit, link_inject_emit_t emit,
                     void *ctx);
 
-/** End of the message: emits a unit held by the PREVIOUS message's reorder (after this one's
- *  units: the reorder completes and is counted). Returns 0, or -1 if the transmit failed. */
+/** End of the message: emits a unit held by a reorder (the PREVIOUS message's) or a delay (the
+ *  delay_msgs-th message before this one), after this one's units: the event completes and is
+ *  counted. Returns 0, or -1 if the transmit failed. */
 int link_inject_end(link_inject_t *self, link_inject_emit_t emit, void *ctx);
 
-/** Emit a held unit now (end of a run: sent, not counted as a reorder). 0, or -1 on failure. */
+/** Emit a held unit now (end of a run: sent, not counted as a reorder or delay). 0, or -1 on
+ *  failure. */
 int link_inject_flush(link_inject_t *self, link_inject_emit_t emit, void *ctx);
+
+/**
+ * Write the injector's counters as one JSON object (no newline), the "inject" object of
+ * sim-stats.json and controller-stats.json (same shape in both):
+ *   {"enabled": B, "unit": "message"|"frame", "delay_msgs": D, "published": N, "emit_errors": N,
+ *    "undetectable": N, "corrupt_bits": [N1, N2, N3], "corrupt": N, ..., "delay": N}
+ * (one count per kind, by link_inject_kind_name). self NULL: injection off (enabled false, every
+ * count 0, delay_msgs 0). can: the unit is a CAN frame. Host code (stdio); the caller checks the
+ * stream's error state.
+ */
+void link_inject_write_json(FILE *f, const link_inject_t *self, int can);
 
 #endif /* MSGS_LINK_LINK_INJECT_H */

@@ -261,6 +261,36 @@ static link_result_t published(link_t *self, int rc)
     return link_ok;
 }
 
+/* Injection (link_inject.h): the encoded message is the unit, published raw on the channel of
+ * the role's message (plant: states, controller: commands), so every kind acts on exactly the
+ * bytes a receiver sees. */
+static int emit_unit(void *ctx, const link_inject_unit_t *u)
+{
+    lcm_impl_t *im = ctx;
+    const char *ch = im->owner->role == link_role_plant ? LINK_CHANNEL_STATE : LINK_CHANNEL_CMD;
+    return lcm_publish(im->lcm, ch, u->data, u->len) == 0 ? 0 : -1;
+}
+
+/* One encoded message through the injector (T: its lcm-gen type). */
+#define DEFINE_SEND_INJECTED(NAME, T)                                                              \
+    static link_result_t NAME(link_t *self, const T *m)                                            \
+    {                                                                                              \
+        link_inject_unit_t u;                                                                      \
+        const int n = T##_encoded_size(m);                                                         \
+        int rc;                                                                                    \
+        memset(&u, 0, sizeof u);                                                                   \
+        if (n <= 0 || n > (int)LINK_INJECT_MAX_UNIT || T##_encode(u.data, 0, n, m) != n) {         \
+            return published(self, -1);                                                            \
+        }                                                                                          \
+        u.len = (uint16_t)n;                                                                       \
+        link_inject_begin(self->inject, 1u);                                                       \
+        rc = link_inject_put(self->inject, &u, emit_unit, self->impl);                             \
+        rc |= link_inject_end(self->inject, emit_unit, self->impl);                                \
+        return published(self, rc);                                                                \
+    }
+DEFINE_SEND_INJECTED(send_cmd_injected, robot_joint_cmd_t)
+DEFINE_SEND_INJECTED(send_state_injected, robot_joint_state_t)
+
 link_result_t link_lcm_send_cmd(link_t *self, const wire_cmd_t *cmd)
 {
     lcm_impl_t *im = self->impl;
@@ -277,31 +307,10 @@ link_result_t link_lcm_send_cmd(link_t *self, const wire_cmd_t *cmd)
     if (seal_robot_joint_cmd_t(&im->tx[tx_cmd], &m) != 0) {
         return published(self, -1);
     }
-    return published(self, robot_joint_cmd_t_publish(im->lcm, LINK_CHANNEL_CMD, &m));
-}
-
-/* Injection (link_inject.h): the encoded message is the unit, published raw on the state
- * channel, so corrupt/drop/repeat/reorder act on exactly the bytes a receiver sees. */
-static int emit_state(void *ctx, const link_inject_unit_t *u)
-{
-    lcm_impl_t *im = ctx;
-    return lcm_publish(im->lcm, LINK_CHANNEL_STATE, u->data, u->len) == 0 ? 0 : -1;
-}
-
-static link_result_t send_state_injected(link_t *self, const robot_joint_state_t *m)
-{
-    link_inject_unit_t u;
-    const int n = robot_joint_state_t_encoded_size(m);
-    int rc;
-    memset(&u, 0, sizeof u);
-    if (n <= 0 || n > (int)LINK_INJECT_MAX_UNIT || robot_joint_state_t_encode(u.data, 0, n, m) != n) {
-        return published(self, -1);
+    if (self->inject != NULL) {
+        return send_cmd_injected(self, &m);
     }
-    u.len = (uint16_t)n;
-    link_inject_begin(self->inject, 1u);
-    rc = link_inject_put(self->inject, &u, emit_state, self->impl);
-    rc |= link_inject_end(self->inject, emit_state, self->impl);
-    return published(self, rc);
+    return published(self, robot_joint_cmd_t_publish(im->lcm, LINK_CHANNEL_CMD, &m));
 }
 
 link_result_t link_lcm_send_state(link_t *self, const wire_state_t *s)
@@ -332,7 +341,7 @@ link_result_t link_lcm_send_state(link_t *self, const wire_state_t *s)
 
 int link_lcm_flush_inject(link_t *self)
 {
-    return link_inject_flush(self->inject, emit_state, self->impl);
+    return link_inject_flush(self->inject, emit_unit, self->impl);
 }
 
 link_result_t link_lcm_send_status(link_t *self, const wire_status_t *s)

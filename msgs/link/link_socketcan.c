@@ -33,9 +33,39 @@ typedef struct {
     can_codec_state_rx_t state_rx;
     uint32_t last_cmd_seq_sent;
     int have_sent;
+    uint8_t e2e_profile; /* e2e_profile_t of every frame (URL ?e2e=, default 2) */
 } can_impl_t;
 
-int link_can_open(link_t *self, const char *ifname, char *err, size_t err_len)
+/* "IFNAME" or "IFNAME?e2e=1|2" -> ifname (a NUL-terminated copy) and the E2E profile. */
+static int parse_can_url(const char *spec, char ifname[IFNAMSIZ], e2e_profile_t *profile, char *err,
+                         size_t err_len)
+{
+    const char *q = strchr(spec, '?');
+    const size_t n = q != NULL ? (size_t)(q - spec) : strlen(spec);
+    *profile = CAN_CODEC_E2E_DEFAULT;
+    if (n == 0u || n >= IFNAMSIZ) {
+        (void)snprintf(err, err_len, "socketcan: bad interface name '%.*s' in 'socketcan://%s'",
+                       (int)n, spec, spec);
+        return -1;
+    }
+    memcpy(ifname, spec, n);
+    ifname[n] = '\0';
+    if (q != NULL) {
+        if (strcmp(q, "?e2e=1") == 0) {
+            *profile = e2e_profile_01;
+        } else if (strcmp(q, "?e2e=2") == 0) {
+            *profile = e2e_profile_02;
+        } else {
+            (void)snprintf(err, err_len,
+                           "socketcan: unknown option '%s' in 'socketcan://%s' (the only one: "
+                           "?e2e=1 or ?e2e=2, the E2E profile; default 2)", q + 1, spec);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+int link_can_open(link_t *self, const char *url_rest, char *err, size_t err_len)
 {
     can_impl_t *im;
     struct ifreq ifr;
@@ -44,8 +74,9 @@ int link_can_open(link_t *self, const char *ifname, char *err, size_t err_len)
     can_err_mask_t err_mask = CAN_ERR_MASK;
     int one = 1, fd;
     unsigned n = 0u;
-    if (ifname[0] == '\0' || strlen(ifname) >= IFNAMSIZ) {
-        (void)snprintf(err, err_len, "socketcan: bad interface name '%s'", ifname);
+    char ifname[IFNAMSIZ];
+    e2e_profile_t profile;
+    if (parse_can_url(url_rest, ifname, &profile, err, err_len) != 0) {
         return -1;
     }
     fd = socket(PF_CAN, SOCK_RAW, CAN_RAW);
@@ -105,10 +136,11 @@ int link_can_open(link_t *self, const char *ifname, char *err, size_t err_len)
         return -1;
     }
     im->fd = fd;
-    can_codec_cmd_tx_init(&im->cmd_tx);
-    can_codec_state_tx_init(&im->state_tx);
-    (void)can_codec_cmd_rx_init(&im->cmd_rx, CAN_CODEC_MAX_DELTA_DEFAULT);
-    (void)can_codec_state_rx_init(&im->state_rx, CAN_CODEC_MAX_DELTA_DEFAULT);
+    im->e2e_profile = (uint8_t)profile;
+    (void)can_codec_cmd_tx_init_profile(&im->cmd_tx, profile);
+    (void)can_codec_state_tx_init_profile(&im->state_tx, profile);
+    (void)can_codec_cmd_rx_init_profile(&im->cmd_rx, profile, CAN_CODEC_MAX_DELTA_DEFAULT);
+    (void)can_codec_state_rx_init_profile(&im->state_rx, profile, CAN_CODEC_MAX_DELTA_DEFAULT);
     self->impl = im;
     return 0;
 }
@@ -150,7 +182,7 @@ static link_result_t send_frames(link_t *self, const can_codec_frame_t *f, unsig
             memset(&u, 0, sizeof u);
             u.id = f[k].id;
             u.len = f[k].dlc;
-            u.p01 = 1u;
+            u.e2e_profile = im->e2e_profile;
             memcpy(u.data, f[k].data, 8u);
             rc = link_inject_put(self->inject, &u, emit_frame, im);
         } else {

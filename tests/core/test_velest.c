@@ -240,6 +240,64 @@ static void test_diff_unfiltered_exact(void **state)
     assert_true(q.err.sat >= sat_expected && q.err.sat <= sat_expected + near_limit);
 }
 
+/* step_n: a counter word n periods newer than the last one (the periods in between brought no
+ * sample). Reference in double from the config: r = d rad_per_count / (n T) and
+ * v = r + (1 - beta)^n (v0 - r). Bounds: float 1e-6 |r| + 1e-6 |v0| (the beta rounding argument of
+ * test_diff_step_analytic, n <= 16 multiply-adds of ~1 ulp each); fixed the same plus 1 LSB of
+ * Q16.16. n = 1 must be bit-identical to step (both twins), and a hold (no call) keeps v. Not
+ * vacuous: the plain step on the same word would give n times r (the test checks it differs). */
+static void test_diff_step_n(void **state)
+{
+    (void)state;
+    const double rpc = 6.283185307179586 / 1048576.0;
+    const velest_diff_cfg_t cfg = {1e-3f, (float)rpc, 400.0f};
+    const velest_diff_cfg_t cfg0 = {1e-3f, (float)rpc, 0.0f};
+    const double beta = 1.0 - exp(-400.0 * 1e-3);
+    velest_diff_f32_t f, f1, g;
+    velest_diff_q16_16_t q, q1, h;
+    assert_int_equal(velest_diff_f32_init(&f, &cfg), velest_status_ok);
+    assert_int_equal(velest_diff_q16_16_init(&q, &cfg), velest_status_ok);
+    assert_int_equal(velest_diff_f32_init(&g, &cfg0), velest_status_ok);
+    assert_int_equal(velest_diff_q16_16_init(&h, &cfg0), velest_status_ok);
+    f1 = f;
+    q1 = q;
+    /* n = 1 (and 0) is exactly step: 1000 random increments, bit for bit */
+    uint64_t lcg = 11u;
+    uint32_t c = 0u;
+    for (int k = 0; k < 1000; k++) {
+        lcg = lcg * UINT64_C(6364136223846793005) + UINT64_C(1442695040888963407);
+        c += (uint32_t)(lcg >> 52) - 2048u;
+        const float a = velest_diff_f32_step(&f, c);
+        const float b = velest_diff_f32_step_n(&f1, c, (k & 1) ? 1u : 0u);
+        assert_memory_equal(&a, &b, sizeof a);
+        assert_int_equal(velest_diff_q16_16_step(&q, c), velest_diff_q16_16_step_n(&q1, c, 1u));
+    }
+    /* n = 2..16 against the closed form, from v0 = the current estimate */
+    for (uint32_t n = 2u; n <= 16u; n++) {
+        const int32_t d = (int32_t)(n * 37u) - 300;
+        const double v0f = (double)f.vel_rad_s;
+        const double v0q = (double)q.vel_q17_47 / 140737488355328.0; /* 2^47 */
+        const double r = (double)d * rpc / (1e-3 * (double)n);
+        const double keep = pow(1.0 - beta, (double)n);
+        c += (uint32_t)d;
+        const double vf = (double)velest_diff_f32_step_n(&f, c, n);
+        const double vq = (double)q16_16_to_f32(velest_diff_q16_16_step_n(&q, c, n));
+        const double reff = r + keep * (v0f - r), refq = r + keep * (v0q - r);
+        if (!(fabs(vf - reff) <= 1e-6 * (fabs(r) + fabs(v0f))) ||
+            !(fabs(vq - refq) <= 1e-6 * (fabs(r) + fabs(v0q)) + 1.0 / 65536.0)) {
+            fail_msg("n=%u d=%d vf=%.9g (ref %.9g) vq=%.9g (ref %.9g)", n, d, vf, reff, vq, refq);
+        }
+        /* unfiltered: v = r, and not the n-times-too-large one-period difference */
+        const double vg = (double)velest_diff_f32_step_n(&g, g.last + (uint32_t)d, n);
+        const double vh = (double)q16_16_to_f32(velest_diff_q16_16_step_n(&h, h.last + (uint32_t)d, n));
+        assert_true(fabs(vg - r) <= 3.0 * fabs(r) / 16777216.0);
+        assert_true(fabs(vh - r) <= 1.0 / 65536.0 + 3.0 * fabs(r) / 16777216.0);
+        assert_true(fabs(vg * (double)n - r) > 0.5 * fabs(r));
+    }
+    assert_int_equal(q.err.sat, 0u);
+    assert_int_equal(h.err.sat, 0u);
+}
+
 static void test_diff_bad_cfg(void **state)
 {
     (void)state;
@@ -280,6 +338,7 @@ int main(void)
         cmocka_unit_test(test_bad_cfg),
         cmocka_unit_test(test_diff_step_analytic),
         cmocka_unit_test(test_diff_unfiltered_exact),
+        cmocka_unit_test(test_diff_step_n),
         cmocka_unit_test(test_diff_bad_cfg),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

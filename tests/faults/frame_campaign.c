@@ -687,7 +687,9 @@ typedef struct {
     uint64_t tried[4], passed[4];
 } exh_t;
 
-static void exhaustive_can(exh_t *ex)
+/* Every 1-, 2- and 3-bit pattern over the 64 bits of each of the six frame types, protected with
+ * this E2E profile, against a receiver that expects the frame's counter. */
+static void exhaustive_can(exh_t *ex, e2e_profile_t profile)
 {
     can_codec_state_tx_t stx;
     can_codec_cmd_tx_t ctx;
@@ -695,8 +697,8 @@ static void exhaustive_can(exh_t *ex)
     wire_state_t s;
     wire_cmd_t m;
     memset(ex, 0, sizeof *ex);
-    can_codec_state_tx_init(&stx);
-    can_codec_cmd_tx_init(&ctx);
+    (void)can_codec_state_tx_init_profile(&stx, profile);
+    (void)can_codec_cmd_tx_init_profile(&ctx, profile);
     make_state(12345u, &s);
     make_cmd(12345u, &m);
     for (int rep = 0; rep < 5; ++rep) { /* mid-stream counters */
@@ -706,12 +708,13 @@ static void exhaustive_can(exh_t *ex)
     for (unsigned f = 0; f < 6u; ++f) {
         e2e_rx_t rx;
         const uint8_t cnt = (uint8_t)(fr[f].data[1] & 0x0Fu);
-        (void)e2e_rx_init(&rx, (uint16_t)fr[f].id, CAN_CODEC_MAX_DELTA_DEFAULT);
+        const unsigned mod = e2e_counter_mod(profile);
+        (void)e2e_rx_init_profile(&rx, profile, (uint16_t)fr[f].id, CAN_CODEC_MAX_DELTA_DEFAULT);
         rx.wait_first = 0u;
-        rx.last_counter = (uint8_t)((cnt + E2E_COUNTER_MOD - 1u) % E2E_COUNTER_MOD);
+        rx.last_counter = (uint8_t)((cnt + mod - 1u) % mod);
         {
             e2e_rx_t t = rx; /* sanity: the clean frame is accepted */
-            if (!e2e_status_usable(e2e_p01_check(&t, fr[f].data, 8u))) {
+            if (!e2e_status_usable(e2e_check(&t, fr[f].data, 8u))) {
                 fprintf(stderr, "frame_campaign: clean frame refused in exhaustive check\n");
                 exit(1);
             }
@@ -741,7 +744,7 @@ static void exhaustive_can(exh_t *ex)
                     }
                     e2e_rx_t t = rx;
                     ex->tried[w]++;
-                    if (e2e_status_usable(e2e_p01_check(&t, d, 8u))) {
+                    if (e2e_status_usable(e2e_check(&t, d, 8u))) {
                         ex->passed[w]++;
                     }
                 }
@@ -750,7 +753,7 @@ static void exhaustive_can(exh_t *ex)
     }
 }
 
-/* CRC-only view: undetected 3-bit patterns of the CRC alone (counter ignored). */
+/* CRC-only view: undetected 3-bit patterns of the Profile 1 CRC (J1850) alone (counter ignored). */
 static uint64_t crc_only_w3(void)
 {
     uint8_t base[10] = {0x29, 0x00, 0, 1, 2, 3, 4, 5, 6, 7};
@@ -863,8 +866,9 @@ int main(int argc, char **argv)
         (void)close(devnull);
     }
 
-    exh_t ex;
-    exhaustive_can(&ex);
+    exh_t ex, ex1;
+    exhaustive_can(&ex, CAN_CODEC_E2E_DEFAULT);
+    exhaustive_can(&ex1, e2e_profile_01);
     const uint64_t crc_w3 = crc_only_w3();
 
     uint64_t tot_corrupt = 0, tot_inj = 0;
@@ -899,8 +903,13 @@ int main(int argc, char **argv)
         }
     }
     for (unsigned w = 1; w <= 3u; ++w) {
-        printf("exhaustive_can weight %u patterns %llu accepted %llu\n", w,
-               (unsigned long long)ex.tried[w], (unsigned long long)ex.passed[w]);
+        printf("exhaustive_can weight %u patterns %llu accepted %llu profile %d\n", w,
+               (unsigned long long)ex.tried[w], (unsigned long long)ex.passed[w],
+               (int)CAN_CODEC_E2E_DEFAULT);
+    }
+    for (unsigned w = 1; w <= 3u; ++w) { /* for comparison: the issue-4 profile */
+        printf("exhaustive_can_p01 weight %u patterns %llu accepted %llu\n", w,
+               (unsigned long long)ex1.tried[w], (unsigned long long)ex1.passed[w]);
     }
     printf("crc8_only_weight3 patterns 41664 undetected %llu\n", (unsigned long long)crc_w3);
     printf("total injected %llu corruptions %llu\n", (unsigned long long)tot_inj,

@@ -1,15 +1,26 @@
 /*
  * tests/faults/loop_campaign.c - closed-loop fault injection (docs/faults.md, promises 2-5).
  *
- *   loop_campaign [--scenario F] [--trials N] [--loss-runs N] [--seed S]
+ *   loop_campaign [--scenario F] [--loss-scenario F] [--trials N] [--loss-runs N] [--hold-s S]
+ *                 [--seed S]
  *
  * The in-process loop of tests/harness (plant host_sim/plant.h + app firmware/app/app.h), stepped
  * here period by period so that the state delivered to the app can be lost or altered. The port's
  * logic around app_step is reproduced from firmware/port/linux/main.c (realtime loop):
  *   - a lost state leaves the previous one held (the app is stepped with the last state again);
+ *   - a delivered state is fresh by the port's own rule (state_fresh_check, state_fresh.h: over
+ *     LCM its seq is newer; over CAN it must answer a command newer than the last accepted
+ *     state's), else it is stale and treated as lost;
  *   - watchdog_account(): missed = 0 on a fresh state, else +1; missed >= N periods ->
  *     app_watchdog_expired() BEFORE app_step of that period (default N = 3);
  *   - clear = app_clear_fault() (the controller's SIGUSR1).
+ * and the simulator's command path from host_sim/serve.c (realtime loop): a lost command leaves
+ * the last received one applied (zero-order hold continues); after sim_wd periods without a
+ * command the input is zero (safe, not latched) until the next one; the state it sends answers
+ * the last command it received (its cmd_seq).
+ * Loss per transport (loss experiments): LCM, one message = one frame: lost with p; CAN, a state
+ * is CAN_CODEC_STATE_FRAMES frames and a command CAN_CODEC_CMD_FRAMES, each frame lost with p
+ * independently, the message lost if any frame is.
  * Deterministic (seeded splitmix64). Every period of every run checks that the command leaving
  * the app is finite and within +-u_max of its joint (promise 4); violations are counted.
  *
@@ -17,10 +28,13 @@
  *   watchdog   N in {3, 10}: trials with the state stream cut at a random time (after random 5 %
  *              loss before the cut): periods from the last valid state to the first all-zero
  *              output with APP_FAULT_WATCHDOG; worst case over the trials.
- *   loss       the 8.11 trajectory with 5 % i.i.d. loss of state frames, N = 3 and N = 10 (and 0 %
- *              as the reference): RMS / max tracking error, watchdog trips; plus a 600 s hold run
- *              counting the periods where missed reached 3 (would-trip events) against the
- *              analytic rate p^3 (1 - p) per period.
+ *   loss       --loss-scenario (default scenarios/p8_11_loss5.ini, its [controller]
+ *              watchdog_periods = N_sel): 5 % i.i.d. frame loss in BOTH directions, per transport
+ *              (LCM, CAN), N = 3 and N = N_sel (and 0 % as the reference): RMS / max tracking
+ *              error, watchdog trips; plus a long hold run per transport (--hold-s) counting the
+ *              would-trip events (the miss run reaching N = 3, 5, N_sel; the watchdog never
+ *              latches there) and the simulator's (commands) against the analytic rates
+ *              (trip_rate_chain below), and the watchdog experiment with N_sel under CAN loss.
  *   nonfinite  NaN / +inf written into the law's integrator state at a random period (a soft
  *              error): the output must stay finite; NaN -> APP_FAULT_NONFINITE latched and
  *              counted; +inf -> whatever the PI does with it, counted (fault or saturation).
@@ -43,13 +57,28 @@
 #include "firmware/app/app.h"
 #include "firmware/core/gray.h"
 #include "host_sim/plant.h"
+#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/linux/state_fresh.h"
 #include "host_sim/plant_wire.h"
+#include "msgs/can_codec.h"
 #include "msgs/wire.h"
 #include "tests/common/test_rng.h"
 #include "tests/harness/harness.h"
 
-/* What the injector does to period k's state before delivery. */
+/* What the injector does to period k's state (or command) before delivery. */
 typedef enum { st_deliver = 0, st_lose = 1 } deliver_t;
+
+/* The link being modelled: the freshness rule (state_fresh.h) and frames per message. */
+typedef enum { tr_lcm = 0, tr_can = 1 } transport_t;
+static const char *const tr_name[2] = {"lcm", "can"};
+static unsigned state_frames(transport_t t)
+{
+    return t == tr_can ? (unsigned)CAN_CODEC_STATE_FRAMES : 1u;
+}
+static unsigned cmd_frames(transport_t t)
+{
+    return t == tr_can ? (unsigned)CAN_CODEC_CMD_FRAMES : 1u;
+}
 
 typedef struct {
     harness_t h;                /* plant + app (harness_load); its own step is not used */
@@ -62,6 +91,18 @@ typedef struct {
     int64_t wd_trip_k;          /* first period with the watchdog latched, -1 */
     int64_t zero_k;             /* first period with zero output after the watchdog, -1 */
     uint32_t wd_would_trip;     /* periods where missed reached N from below */
+    /* the controller's freshness bookkeeping (main.c take_state) */
+    transport_t tr;
+    int state_before_cmd;       /* the held state was accepted before any command was sent */
+    int have_sent;
+    uint32_t last_cmd_sent;
+    uint64_t stale_states;      /* delivered but not fresh (CAN: answers no newer command) */
+    /* the simulator's command path (host_sim/serve.c realtime) */
+    wire_cmd_t sim_cmd;         /* last command received */
+    int sim_have_cmd;
+    uint32_t sim_stale;         /* periods without a command */
+    unsigned sim_wd;            /* serve's --watchdog-periods */
+    uint64_t sim_safe_periods;
     /* checks of every period */
     uint64_t periods, nonfinite_out, over_limit_out;
     double sum_sq_e[APP_N_JOINTS], max_abs_e[APP_N_JOINTS];
@@ -78,6 +119,8 @@ static int loop_init(loop_t *L, const char *scenario, unsigned wd_periods)
         return -1;
     }
     L->wd_periods = wd_periods;
+    L->sim_wd = wd_periods; /* make run / tools/run.py give both processes the same N */
+    L->tr = tr_lcm;
     L->last_fresh_k = -1;
     L->wd_trip_k = -1;
     L->zero_k = -1;
@@ -90,19 +133,30 @@ static void sense(loop_t *L, wire_state_t *s)
     plant_sense(&L->h.plant, &L->h.sens);
     memset(s, 0, sizeof *s);
     s->seq = L->k;
-    s->cmd_seq = L->h.cmd.seq;
+    s->cmd_seq = L->sim_have_cmd ? L->sim_cmd.seq : UINT32_MAX; /* serve: NO_SEQ before any */
     plant_wire_state(&L->h.plant, &L->h.sens, s); /* the simulator's mapping (plant_wire.h) */
 }
 
-/* One period with state s (already altered by the caller) delivered or lost. */
-static void loop_step(loop_t *L, const wire_state_t *s, deliver_t d, int clear)
+/* One period with state s (already altered by the caller) delivered or lost (d), and the
+ * command of this period delivered to the simulator or lost (dc). */
+static void loop_step2(loop_t *L, const wire_state_t *s, deliver_t d, deliver_t dc, int clear)
 {
     app_t *a = &L->h.app;
-    const int fresh = (d == st_deliver);
-    if (fresh) {
-        L->held = *s;
-        L->have = 1;
-        L->last_fresh_k = L->k;
+    int fresh = 0;
+    if (d == st_deliver) {
+        /* take_state() of main.c: a state taken before the first command answers none */
+        const state_fresh_t f =
+            state_fresh_check(L->have && !L->state_before_cmd, &L->held, s, L->tr == tr_lcm,
+                              L->have_sent, L->last_cmd_sent);
+        if (f == state_fresh_yes) {
+            fresh = 1;
+            L->held = *s;
+            L->have = 1;
+            L->state_before_cmd = !L->have_sent;
+            L->last_fresh_k = L->k;
+        } else {
+            L->stale_states++;
+        }
     }
     if (clear) {
         app_clear_fault(a);
@@ -123,8 +177,16 @@ static void loop_step(loop_t *L, const wire_state_t *s, deliver_t d, int clear)
             L->wd_trip_k = L->k;
         }
     }
-    app_step(a, L->have ? &L->held : NULL, L->k, &L->h.cmd);
+    /* main.c's step: a state not used by an earlier step goes to app_step; otherwise this period
+     * brought nothing new and the app holds its sensing (app_step_held) */
+    if (fresh || clear || !L->have) { /* after a clear: restart from the held state (main.c) */
+        app_step(a, L->have ? &L->held : NULL, L->k, &L->h.cmd);
+    } else {
+        app_step_held(a, L->k, &L->h.cmd);
+    }
     const wire_cmd_t *c = &L->h.cmd;
+    L->have_sent = 1;
+    L->last_cmd_sent = c->seq;
     int all_zero = 1;
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
         if (!isfinite(c->u[j])) {
@@ -148,10 +210,39 @@ static void loop_step(loop_t *L, const wire_state_t *s, deliver_t d, int clear)
         }
     }
     L->stats_n++;
+    /* host_sim serve (realtime): newest command, else hold the last; safe after sim_wd */
+    if (dc == st_deliver) {
+        L->sim_cmd = *c;
+        L->sim_have_cmd = 1;
+        L->sim_stale = 0u;
+    } else {
+        L->sim_stale++;
+    }
     plant_input_t in;
-    (void)plant_wire_input(&L->h.plant, c, &in); /* the simulator's path, with its range check */
+    if (!L->sim_have_cmd || L->sim_stale >= L->sim_wd) {
+        plant_wire_input_off(&in);
+        L->sim_safe_periods++;
+    } else {
+        (void)plant_wire_input(&L->h.plant, &L->sim_cmd, &in); /* with its range check */
+    }
     plant_step(&L->h.plant, &in);
     L->k++;
+}
+
+static void loop_step(loop_t *L, const wire_state_t *s, deliver_t d, int clear)
+{
+    loop_step2(L, s, d, st_deliver, clear);
+}
+
+/* A message of n frames, each lost with probability p (all n drawn: a fixed number of draws per
+ * message keeps the random stream aligned across transports). */
+static deliver_t lose_frames(test_rng_t *r, double p, unsigned n)
+{
+    int lost = 0;
+    for (unsigned i = 0; i < n; ++i) {
+        lost |= test_rng_unit(r) < p;
+    }
+    return lost ? st_lose : st_deliver;
 }
 
 static double rms(const loop_t *L, unsigned j)
@@ -168,8 +259,77 @@ static void account(const loop_t *L)
     g_over += L->over_limit_out;
 }
 
+/* ------------------------------------------------------------------ the analytic trip rate */
+#define CHAIN_MAX_N 64u
+
+/* Stationary per-period rate of would-trip events (a run of periods without a fresh state
+ * reaching n), the reference the long hold is compared with. Independent of the loop above: a
+ * Markov chain of the link alone. Each period the command sent in the previous one arrives with
+ * probability 1 - q_c and the state with 1 - q_s, independently. LCM (strict = 0): every state
+ * that arrives is fresh, so the chain reduces to the closed form q_s^n (1 - q_s). CAN (strict =
+ * 1, state_fresh.h: cmd_seq strictly newer): a state is fresh only if some command newer than
+ * the last accepted state's has arrived since (flag nw). Chain state (nw, m), m = periods since
+ * the last fresh state, capped at n; rate = sum over (nw, n - 1) of pi * P(no fresh state next).
+ * Power iteration (every step resets to (0, 0) with probability >= (1 - q_s)(1 - q_c): 2000
+ * steps converge far below double precision). n > CHAIN_MAX_N: returns the LCM closed form
+ * times 2 (an upper bound of the CAN rate for q_c <= q_s: reported, never that large here). */
+static double trip_rate_chain(double q_s, double q_c, int strict, unsigned n)
+{
+    if (!strict || n > CHAIN_MAX_N || n < 1u) {
+        return (strict ? 2.0 : 1.0) * pow(q_s, (double)n) * (1.0 - q_s);
+    }
+    static double pi[2][CHAIN_MAX_N + 1u], nx[2][CHAIN_MAX_N + 1u];
+    memset(pi, 0, sizeof pi);
+    pi[0][0] = 1.0;
+    double rate = 0.0;
+    for (unsigned it = 0; it < 2000u; ++it) {
+        memset(nx, 0, sizeof nx);
+        rate = 0.0;
+        for (unsigned nw = 0; nw < 2u; ++nw) {
+            for (unsigned m = 0; m <= n; ++m) {
+                const double w = pi[nw][m];
+                for (unsigned cok = 0; cok < 2u; ++cok) {
+                    for (unsigned sok = 0; sok < 2u; ++sok) {
+                        const double pr = w * (cok ? 1.0 - q_c : q_c) * (sok ? 1.0 - q_s : q_s);
+                        const unsigned nw2 = nw | cok;
+                        if (sok && nw2) {
+                            nx[0][0] += pr;
+                        } else {
+                            const unsigned m2 = m + 1u > n ? n : m + 1u;
+                            nx[nw2][m2] += pr;
+                            rate += (m + 1u == n) ? pr : 0.0;
+                        }
+                    }
+                }
+            }
+        }
+        memcpy(pi, nx, sizeof pi);
+    }
+    return rate;
+}
+
+/* The link of one loss experiment. */
+typedef struct {
+    transport_t tr;
+    double p;   /* per-frame loss probability, both directions */
+} lossy_t;
+
+/* Draws this period's state and command fates for the link (no loss in period 0, as before). */
+static void draw_loss(const lossy_t *lk, uint32_t k, test_rng_t *r, deliver_t *ds, deliver_t *dc)
+{
+    *ds = lose_frames(r, lk->p, state_frames(lk->tr));
+    *dc = lose_frames(r, lk->p, cmd_frames(lk->tr));
+    if (k == 0u) {
+        *ds = st_deliver;
+        *dc = st_deliver;
+    }
+}
+
 /* ------------------------------------------------------------------ experiments */
-static int exp_watchdog(const char *sc, unsigned n_wd, unsigned trials, test_rng_t *r)
+/* lk NULL: the state stream is cut, no loss before (N <= 3) or 5 % state loss before (N > 3,
+ * as before); lk given: that link's loss in both directions before the cut. */
+static int exp_watchdog(const char *sc, unsigned n_wd, unsigned trials, test_rng_t *r,
+                        const lossy_t *lk)
 {
     static loop_t L;
     int64_t worst = -1, best = INT64_MAX;
@@ -178,18 +338,22 @@ static int exp_watchdog(const char *sc, unsigned n_wd, unsigned trials, test_rng
         if (loop_init(&L, sc, n_wd) != 0) {
             return -1;
         }
+        L.tr = lk ? lk->tr : tr_lcm;
         const uint32_t cut = 300u + (uint32_t)(test_rng_next(r) % 1700u); /* 0.3 .. 2.0 s */
         const uint32_t end = cut + n_wd + 200u;
         for (uint32_t k = 0; k < end; ++k) {
             wire_state_t s;
             sense(&L, &s);
-            deliver_t d = st_deliver;
-            if (k >= cut) {
-                d = st_lose;
+            deliver_t d = st_deliver, dc = st_deliver;
+            if (lk != NULL) {
+                draw_loss(lk, k, r, &d, &dc);
             } else if (k > 10u && test_rng_unit(r) < 0.05 && n_wd > 3u) {
                 d = st_lose; /* random 5 % loss before the cut (N = 10: never trips on it) */
             }
-            loop_step(&L, &s, d, 0);
+            if (k >= cut) {
+                d = st_lose;
+            }
+            loop_step2(&L, &s, d, dc, 0);
         }
         account(&L);
         if (L.wd_trip_k >= 0 && L.wd_trip_k < (int64_t)cut) {
@@ -204,27 +368,48 @@ static int exp_watchdog(const char *sc, unsigned n_wd, unsigned trials, test_rng
         worst = lat > worst ? lat : worst;
         best = lat < best ? lat : best;
     }
-    printf("watchdog n %u trials %u zeroed %u early %u worst_periods %lld best_periods %lld\n", n_wd,
-           trials, tripped, early, (long long)worst, (long long)(best == INT64_MAX ? -1 : best));
+    printf("watchdog n %u trials %u zeroed %u early %u worst_periods %lld best_periods %lld "
+           "link %s p %.3f\n",
+           n_wd, trials, tripped, early, (long long)worst, (long long)(best == INT64_MAX ? -1 : best),
+           lk ? tr_name[lk->tr] : "state_cut", lk ? lk->p : 0.0);
     return 0;
 }
 
-static int exp_loss(const char *sc, double p, unsigned n_wd, unsigned runs, test_rng_t *r)
+/* The 8.11 run (the scenario's [sim] duration) under loss in both directions: RMS and max
+ * tracking error averaged over the runs that did not trip (a tripped run's error is that of a
+ * stopped arm, not of the loop under loss), trips, and the measured loss fractions. */
+static int exp_loss(const char *sc, const lossy_t *lk, unsigned n_wd, unsigned runs,
+                    test_rng_t *r)
 {
     static loop_t L;
     double rms_sum[APP_N_JOINTS] = {0, 0}, max_e[APP_N_JOINTS] = {0, 0};
+    double settled = 0.0; /* max |e| of both joints over the last 0.5 s (at rest after the motion) */
     unsigned trips = 0, ok_runs = 0;
+    uint64_t n_all = 0, st_lost = 0, cmd_lost = 0, stale = 0, sim_safe = 0;
     for (unsigned t = 0; t < runs; ++t) {
         if (loop_init(&L, sc, n_wd) != 0) {
             return -1;
         }
+        L.tr = lk->tr;
         const uint32_t n = (uint32_t)lround(L.h.duration_s / (double)APP_TS_S);
         for (uint32_t k = 0; k < n; ++k) {
             wire_state_t s;
             sense(&L, &s);
-            loop_step(&L, &s, (k > 0u && test_rng_unit(r) < p) ? st_lose : st_deliver, 0);
+            deliver_t d, dc;
+            draw_loss(lk, k, r, &d, &dc);
+            st_lost += d == st_lose;
+            cmd_lost += dc == st_lose;
+            loop_step2(&L, &s, d, dc, 0);
+            if (k + 500u >= n && L.wd_trip_k < 0) {
+                for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+                    settled = fabs(L.last_e[j]) > settled ? fabs(L.last_e[j]) : settled;
+                }
+            }
         }
         account(&L);
+        n_all += n;
+        stale += L.stale_states;
+        sim_safe += L.sim_safe_periods;
         if (L.wd_trip_k >= 0) {
             trips++;
             continue;
@@ -235,33 +420,65 @@ static int exp_loss(const char *sc, double p, unsigned n_wd, unsigned runs, test
             max_e[j] = L.max_abs_e[j] > max_e[j] ? L.max_abs_e[j] : max_e[j];
         }
     }
-    printf("loss p %.3f n %u runs %u tripped_runs %u rms1 %.6g rms2 %.6g max1 %.6g max2 %.6g\n", p,
-           n_wd, runs, trips, ok_runs ? rms_sum[0] / ok_runs : -1.0,
-           ok_runs ? rms_sum[1] / ok_runs : -1.0, max_e[0], max_e[1]);
+    printf("loss transport %s p %.3f n %u runs %u tripped_runs %u rms1 %.6g rms2 %.6g max1 %.6g "
+           "max2 %.6g settled_max %.6g state_lost_frac %.4f cmd_lost_frac %.4f stale_frac %.4f "
+           "sim_safe_periods %llu\n",
+           tr_name[lk->tr], lk->p, n_wd, runs, trips, ok_runs ? rms_sum[0] / ok_runs : -1.0,
+           ok_runs ? rms_sum[1] / ok_runs : -1.0, max_e[0], max_e[1], settled,
+           (double)st_lost / (double)n_all, (double)cmd_lost / (double)n_all,
+           (double)stale / (double)n_all, (unsigned long long)(sim_safe > runs ? sim_safe - runs : 0u));
     return 0;
 }
 
-/* Long hold with loss: count would-trip events (missed reaching 3) against p^3 (1 - p). */
-static int exp_trip_rate(const char *sc, double p, double seconds, test_rng_t *r)
+/* Long hold under loss: would-trip events of the controller (its miss run reaching 3, 5 and
+ * n_sel; the watchdog itself never latches here, N huge) and of the simulator (its command-less
+ * run reaching 3 and n_sel; its own watchdog at n_sel, as configured), against the analytic
+ * rates (trip_rate_chain) times the number of periods. */
+static int exp_trip_rate(const char *sc, const lossy_t *lk, unsigned n_sel, double seconds,
+                         test_rng_t *r)
 {
     static loop_t L;
     if (loop_init(&L, sc, 1000000u) != 0) { /* N huge: count events, never latch */
         return -1;
     }
+    L.tr = lk->tr;
+    L.sim_wd = n_sel;
+    const unsigned thr[3] = {3u, 5u, n_sel};
+    uint32_t ev[3] = {0, 0, 0}, sim_ev[2] = {0, 0}, max_run = 0, sim_max_run = 0;
     const uint32_t n = (uint32_t)lround(seconds / (double)APP_TS_S);
-    uint32_t run = 0, events3 = 0;
     for (uint32_t k = 0; k < n; ++k) {
         wire_state_t s;
         sense(&L, &s);
-        const int lose = (k > 0u && test_rng_unit(r) < p);
-        run = lose ? run + 1u : 0u;
-        events3 += (run == 3u);
-        loop_step(&L, &s, lose ? st_lose : st_deliver, 0);
+        deliver_t d, dc;
+        draw_loss(lk, k, r, &d, &dc);
+        loop_step2(&L, &s, d, dc, 0);
+        for (unsigned i = 0; i < 3u; ++i) {
+            ev[i] += L.missed == thr[i]; /* missed grows by 1: equals thr once per run */
+        }
+        sim_ev[0] += L.sim_stale == 3u;
+        sim_ev[1] += L.sim_stale == n_sel;
+        max_run = L.missed > max_run ? L.missed : max_run;
+        sim_max_run = L.sim_stale > sim_max_run ? L.sim_stale : sim_max_run;
     }
     account(&L);
-    printf("trip_rate p %.3f seconds %.0f periods %u events_n3 %u expected_n3 %.1f "
-           "rms1 %.6g rms2 %.6g\n",
-           p, seconds, n, events3, p * p * p * (1.0 - p) * (double)n, rms(&L, 0), rms(&L, 1));
+    const double q_s = 1.0 - pow(1.0 - lk->p, (double)state_frames(lk->tr));
+    const double q_c = 1.0 - pow(1.0 - lk->p, (double)cmd_frames(lk->tr));
+    const int strict = lk->tr == tr_can;
+    double ex[3];
+    for (unsigned i = 0; i < 3u; ++i) {
+        ex[i] = trip_rate_chain(q_s, q_c, strict, thr[i]) * (double)n;
+    }
+    const double sim_r3 = pow(q_c, 3.0) * (1.0 - q_c), sim_rs = pow(q_c, (double)n_sel) * (1.0 - q_c);
+    /* events_n3 / expected_n3 keep the keys of the earlier state-only line */
+    printf("trip_rate transport %s p %.3f seconds %.0f periods %u q_state %.5f q_cmd %.5f "
+           "events_n3 %u expected_n3 %.4g iid_n3 %.4g events_n5 %u expected_n5 %.4g "
+           "n_sel %u events_nsel %u expected_nsel %.4g rate_nsel_per_h %.4g max_run %u "
+           "sim_events_n3 %u sim_expected_n3 %.4g sim_events_nsel %u sim_expected_nsel %.4g "
+           "sim_rate_nsel_per_h %.4g sim_max_run %u rms1 %.6g rms2 %.6g\n",
+           tr_name[lk->tr], lk->p, seconds, n, q_s, q_c, ev[0], ex[0],
+           pow(q_s, 3.0) * (1.0 - q_s) * (double)n, ev[1], ex[1], n_sel, ev[2], ex[2],
+           ex[2] / (double)n * 3.6e6, max_run, sim_ev[0], sim_r3 * (double)n, sim_ev[1],
+           sim_rs * (double)n, sim_rs * 3.6e6, sim_max_run, rms(&L, 0), rms(&L, 1));
     return 0;
 }
 
@@ -458,12 +675,18 @@ static int exp_latch(const char *sc)
 int main(int argc, char **argv)
 {
     const char *sc = "scenarios/p8_11_gains_b.ini";
+    const char *sc_loss = "scenarios/p8_11_loss5.ini";
+    double loss_p = 0.05;
     unsigned trials = 200, loss_runs = 40;
     double hold_s = 600.0;
     uint64_t seed = 7;
     for (int i = 1; i < argc; ++i) {
         if (strcmp(argv[i], "--scenario") == 0 && i + 1 < argc) {
             sc = argv[++i];
+        } else if (strcmp(argv[i], "--loss-scenario") == 0 && i + 1 < argc) {
+            sc_loss = argv[++i];
+        } else if (strcmp(argv[i], "--loss-p") == 0 && i + 1 < argc) {
+            loss_p = strtod(argv[++i], NULL);
         } else if (strcmp(argv[i], "--trials") == 0 && i + 1 < argc) {
             trials = (unsigned)strtoul(argv[++i], NULL, 10);
         } else if (strcmp(argv[i], "--loss-runs") == 0 && i + 1 < argc) {
@@ -473,21 +696,48 @@ int main(int argc, char **argv)
         } else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc) {
             seed = strtoull(argv[++i], NULL, 10);
         } else {
-            fprintf(stderr, "usage: loop_campaign [--scenario F] [--trials N] [--loss-runs N] "
-                            "[--hold-s S] [--seed S]\n");
+            fprintf(stderr, "usage: loop_campaign [--scenario F] [--loss-scenario F] [--loss-p P] "
+                            "[--trials N] [--loss-runs N] [--hold-s S] [--seed S]\n");
             return 2;
         }
     }
-    if (trials < 3u || loss_runs < 1u) {
-        fprintf(stderr, "loop_campaign: --trials >= 3 and --loss-runs >= 1\n");
+    if (trials < 3u || loss_runs < 1u || !(loss_p >= 0.0 && loss_p < 1.0)) {
+        fprintf(stderr, "loop_campaign: --trials >= 3, --loss-runs >= 1, 0 <= --loss-p < 1\n");
         return 2;
     }
     test_rng_t r = {seed};
     printf("loop_campaign scenario %s seed %llu\n", sc, (unsigned long long)seed);
-    if (exp_watchdog(sc, 3u, trials, &r) || exp_watchdog(sc, 10u, trials, &r) ||
-        exp_loss(sc, 0.0, 3u, 1u, &r) || exp_loss(sc, 0.05, 3u, loss_runs, &r) ||
-        exp_loss(sc, 0.05, 10u, loss_runs, &r) || exp_trip_rate(sc, 0.05, hold_s, &r) ||
-        exp_nonfinite(sc, trials, &r) || exp_encoder(sc, trials, &r) || exp_plant(sc) ||
+    /* N_sel: the loss scenario's [controller] watchdog_periods (the controller's own reading) */
+    unsigned n_sel = 3u;
+    {
+        app_config_t cfg;
+        ctl_scenario_port_t port;
+        char err[256];
+        if (ctl_scenario_load_port(sc_loss, &cfg, &port, err, sizeof err) != ctl_scenario_ok) {
+            fprintf(stderr, "loop_campaign: %s\n", err);
+            return 2;
+        }
+        n_sel = port.watchdog_periods > 0u ? port.watchdog_periods : 3u;
+    }
+    printf("loss_scenario file %s watchdog_periods %u p %.3f\n", sc_loss, n_sel, loss_p);
+    if (exp_watchdog(sc, 3u, trials, &r, NULL) || exp_watchdog(sc, 10u, trials, &r, NULL)) {
+        return 1;
+    }
+    for (unsigned t = 0; t < 2u; ++t) {
+        const lossy_t clean = {(transport_t)t, 0.0}, lossy = {(transport_t)t, loss_p};
+        if (exp_loss(sc_loss, &clean, n_sel, 1u, &r) || exp_loss(sc_loss, &lossy, 3u, loss_runs, &r) ||
+            exp_loss(sc_loss, &lossy, n_sel, loss_runs, &r) ||
+            exp_trip_rate(sc_loss, &lossy, n_sel, hold_s, &r)) {
+            return 1;
+        }
+    }
+    {
+        const lossy_t can_loss = {tr_can, loss_p};
+        if (exp_watchdog(sc_loss, n_sel, trials, &r, &can_loss)) {
+            return 1;
+        }
+    }
+    if (exp_nonfinite(sc, trials, &r) || exp_encoder(sc, trials, &r) || exp_plant(sc) ||
         exp_latch(sc)) {
         return 1;
     }

@@ -1,7 +1,7 @@
 /*
  * tests/fuzz/fuzz_can_rx.c - libFuzzer target: received CAN frames -> msgs/can_codec.h decoders
- * (both the plant's command receiver and the controller's state receiver) and the E2E Profile 1
- * check of msgs/e2e.h.
+ * (both the plant's command receiver and the controller's state receiver, E2E Profile 2 as the
+ * codec's default) and the E2E Profile 1 and 2 checks of msgs/e2e.h.
  *
  * Input: [rx_ns u64][max_delta u8][seq_ref u8 + u32], then frames until the input ends:
  *   [id sel u16][dlc u8][data 8 bytes][dt_us u16]
@@ -12,8 +12,10 @@
  * Invariants (abort on violation):
  *   - not_ours exactly for ids outside the receiver's set (taken from the DBC's CAN_CODEC_ID
  *     layout), and then the receiver state is byte-identical;
- *   - a frame whose CRC-8 J1850 (computed here bit by bit, independently of e2e.c) does not match,
- *     or whose counter is 15, or whose dlc is outside 2..8, is rejected with wrong_crc; a frame
+ *   - a frame whose Profile 2 CRC-8H2F (computed here bit by bit, independently of e2e.c) does
+ *     not match, or whose dlc is outside 2..8, is rejected by the codecs with wrong_crc; the
+ *     Profile 1 check alone says wrong_crc iff this file's CRC-8 J1850 does not match or the
+ *     counter is 15, the Profile 2 check alone iff its CRC-8H2F does not match; a frame
  *     with a dlc other than 8 is never accepted; the E2E status equals that of a shadow e2e_rx_t
  *     fed this file's own CRC verdict (a completing frame reports the worst status of its
  *     message's frames, so there it is at least as severe), and a frame is accepted iff that
@@ -27,7 +29,8 @@
  *     and cmd_seq mod 2^16 equal the fields of the accepted frames, t_cmd_rx_ns <= t_send_ns <= rx_ns,
  *     and successive incremental counts differ by at most 32768 (nearest unwrapping) unless
  *     saturated at the int32 limits;
- *   - e2e_p01_check on an exact-length heap copy of the data never reads past it (ASan).
+ *   - e2e_p01_check and e2e_p02_check on an exact-length heap copy of the data never read past
+ *     it (ASan).
  */
 #include <string.h>
 
@@ -40,8 +43,8 @@ static const uint32_t known_ids[6] = {
     CAN_CODEC_ID(1u, CAN_CODEC_CMD_ENC), CAN_CODEC_ID(2u, CAN_CODEC_CMD_ENC),
     CAN_CODEC_ID(1u, CAN_CODEC_CMD_AUX), CAN_CODEC_ID(2u, CAN_CODEC_CMD_AUX)};
 
-/* CRC-8 SAE J1850 (poly 0x1D, init 0xFF, xor-out 0xFF), one bit at a time. */
-static uint8_t ref_crc8(const uint8_t *d, size_t n)
+/* CRC-8 (poly: 0x1D SAE J1850, 0x2F AUTOSAR 8H2F; init 0xFF, xor-out 0xFF), one bit at a time. */
+static uint8_t ref_crc8(const uint8_t *d, size_t n, unsigned poly)
 {
     unsigned crc = 0xFFu;
     size_t i;
@@ -49,14 +52,14 @@ static uint8_t ref_crc8(const uint8_t *d, size_t n)
     for (i = 0u; i < n; i++) {
         crc ^= d[i];
         for (b = 0; b < 8; b++) {
-            crc = (crc & 0x80u) != 0u ? ((crc << 1) ^ 0x1Du) & 0xFFu : (crc << 1) & 0xFFu;
+            crc = (crc & 0x80u) != 0u ? ((crc << 1) ^ poly) & 0xFFu : (crc << 1) & 0xFFu;
         }
     }
     return (uint8_t)(crc ^ 0xFFu);
 }
 
 /* Profile 1 CRC verdict of this file: dlc 2..8, CRC over (id lo, id hi, data[1..dlc-1]). */
-static int ref_crc_ok(uint32_t id, const uint8_t *data, unsigned dlc)
+static int ref_p01_crc_ok(uint32_t id, const uint8_t *data, unsigned dlc)
 {
     uint8_t buf[10];
     if (dlc < 2u || dlc > 8u) {
@@ -65,7 +68,19 @@ static int ref_crc_ok(uint32_t id, const uint8_t *data, unsigned dlc)
     buf[0] = (uint8_t)(id & 0xFFu);
     buf[1] = (uint8_t)((id >> 8) & 0xFFu);
     memcpy(buf + 2, data + 1, dlc - 1u);
-    return ref_crc8(buf, dlc + 1u) == data[0];
+    return ref_crc8(buf, dlc + 1u, 0x1Du) == data[0];
+}
+
+/* Profile 2 CRC verdict of this file: dlc 2..8, CRC over (data[1..dlc-1], id lo). */
+static int ref_p02_crc_ok(uint32_t id, const uint8_t *data, unsigned dlc)
+{
+    uint8_t buf[8];
+    if (dlc < 2u || dlc > 8u) {
+        return 0;
+    }
+    memcpy(buf, data + 1, dlc - 1u);
+    buf[dlc - 1u] = (uint8_t)(id & 0xFFu);
+    return ref_crc8(buf, dlc, 0x2Fu) == data[0];
 }
 
 static uint16_t le16(const uint8_t *p)
@@ -175,7 +190,7 @@ static void check_state(ctx_t *c, const wire_state_t *o, uint64_t rx_ns)
 static void feed(ctx_t *c, const can_codec_frame_t *fr, uint64_t rx_ns)
 {
     const int k = id_index(fr->id);
-    const int crc_ok = ref_crc_ok(fr->id, fr->data, fr->dlc);
+    const int crc_ok = ref_p02_crc_ok(fr->id, fr->data, fr->dlc);
     e2e_status_t want = e2e_status_wrong_crc;
     e2e_status_t st = (e2e_status_t)99;
     can_codec_result_t r;
@@ -191,8 +206,13 @@ static void feed(ctx_t *c, const can_codec_frame_t *fr, uint64_t rx_ns)
         memcpy(h, fr->data, n);
         (void)e2e_rx_init(&rx, (uint16_t)fr->id, 14u);
         st = e2e_p01_check(&rx, h, fr->dlc);
-        FUZZ_CHECK((st == e2e_status_wrong_crc) == !(crc_ok && (fr->data[1] & 0xFu) != 15u),
+        FUZZ_CHECK((st == e2e_status_wrong_crc) ==
+                       !(ref_p01_crc_ok(fr->id, fr->data, fr->dlc) && (fr->data[1] & 0xFu) != 15u),
                    "e2e_p01_check: wrong_crc iff this file's CRC/counter verdict fails");
+        (void)e2e_rx_init_profile(&rx, e2e_profile_02, (uint16_t)fr->id, 15u);
+        st = e2e_p02_check(&rx, h, fr->dlc);
+        FUZZ_CHECK((st == e2e_status_wrong_crc) == !crc_ok,
+                   "e2e_p02_check: wrong_crc iff this file's CRC verdict fails");
         free(h);
     }
 
@@ -274,11 +294,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     rx_ns = fuzz_u64(&in) >> 1; /* < 2^63: room for the per-frame steps below */
     max_delta = fuzz_u8(&in);
     {
-        const int want_ok = max_delta >= 1u && max_delta <= 14u;
+        const int want_ok = max_delta >= 1u && max_delta <= 15u; /* Profile 2: counter mod 16 */
         FUZZ_CHECK((can_codec_cmd_rx_init(&c.cmd, max_delta) == 0) == want_ok, "cmd rx init range");
         FUZZ_CHECK((can_codec_state_rx_init(&c.state, max_delta) == 0) == want_ok, "state rx init range");
         for (k = 0; k < 6; k++) {
-            (void)e2e_rx_init(&c.shadow[k], (uint16_t)known_ids[k], max_delta);
+            (void)e2e_rx_init_profile(&c.shadow[k], e2e_profile_02, (uint16_t)known_ids[k], max_delta);
         }
     }
     if ((fuzz_u8(&in) & 1u) != 0u) {

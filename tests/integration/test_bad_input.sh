@@ -42,6 +42,17 @@ s_cfirst_f=$tmp/cfirst.ini; sed 's/^kp = 25/kp = 25\nkp 26/' "$good" > "$s_cfirs
 cfirst_line=$(grep -n '^kp 26$' "$s_cfirst_f" | cut -d: -f1)
 s_crange_f=$tmp/crange.ini; sed 's/^kp = 25/kp = -25/' "$good" > "$s_crange_f"
 grep -q '^kp = -25' "$s_crange_f" || { echo "FAIL: $good no longer has 'kp = 25' (update this test)"; exit 1; }
+# [faults] (msgs/link/link_faults.h): read by BOTH parsers, so every program reports the same line
+fline=$(($(wc -l <"$good") + 2))   # the key's line: after the file and the [faults] header
+mkf() { { cat "$good"; printf '[faults]\n%s\n' "$2"; } > "$tmp/$1.ini"; echo "$tmp/$1.ini"; }
+[ "$(tail -c 1 "$good" | od -An -c | tr -d ' ')" = '\n' ] || { echo "FAIL: $good must end with a newline"; exit 1; }
+f_spec=$(mkf fspec 'state_inject = drop:0.5')
+f_cmd=$(mkf fcmd 'cmd_inject = bogus:0.1')
+f_delay=$(mkf fdelay 'inject_delay_msgs = 40')
+f_seed=$(mkf fseed 'inject_seed = abc')
+f_key=$(mkf fkey 'inject_sed = 1')
+f_can_s=$(mkf fcans 'state_inject = truncate:0.01')    # CAN-only kinds on an LCM link
+f_can_c=$(mkf fcanc 'cmd_inject = wrong_node:0.01')
 
 # check PROG CASE WANT_SUBSTRINGS(| separated) -- argv...
 check() {
@@ -99,6 +110,15 @@ plant_cases() { # prog label argv-prefix...
   check "$prog" "${l}first error wins" "first.ini:4:|no equals here" -- "$@" "$s_first"
   check "$prog" "${l}carriage return in a value" 'cr.ini:2:|jo\rint' -- "$@" "$s_cr"
 }
+# [faults] errors, for every program that reads a scenario (both parsers read the section)
+faults_cases() { # prog label argv-prefix...
+  local prog=$1 l=$2; shift 2
+  check "$prog" "${l}[faults] bad state_inject" "fspec.ini:$fline:|[faults] state_inject|drop:0.5" -- "$@" "$f_spec"
+  check "$prog" "${l}[faults] unknown kind" "fcmd.ini:$fline:|[faults] cmd_inject|bogus" -- "$@" "$f_cmd"
+  check "$prog" "${l}[faults] delay out of range" "fdelay.ini:$fline:|inject_delay_msgs|2..30" -- "$@" "$f_delay"
+  check "$prog" "${l}[faults] bad seed" "fseed.ini:$fline:|inject_seed|abc" -- "$@" "$f_seed"
+  check "$prog" "${l}[faults] unknown key" "fkey.ini:$fline:|[faults] inject_sed" -- "$@" "$f_key"
+}
 # controller-side scenario errors, for every program that reads the controller sections
 ctl_cases() { # prog label argv-prefix...
   local prog=$1 l=$2; shift 2
@@ -122,6 +142,11 @@ for bindir in "${sets[@]}"; do
       plant_cases host_sim "$sub: " "$hs" $sub --scenario
     done
     plant_cases host_sim "serve: " "$hs" serve --out "$tmp/serve-out" --link lcm://memq:// --scenario
+    faults_cases host_sim "serve: " "$hs" serve --out "$tmp/serve-out" --link lcm://memq:// --scenario
+    faults_cases host_sim "run: " "$hs" run --scenario
+    check host_sim "serve: [faults] CAN-only kind on LCM" "fcans.ini|[faults] state_inject|socketcan" -- "$hs" serve --out "$tmp/so" --link lcm://memq:// --scenario "$f_can_s"
+    check host_sim "serve: bad --inject-delay" "--inject-delay|31" -- "$hs" serve --scenario "$good" --inject-delay 31
+    check host_sim "serve: --inject delay P too big" "--inject|delay:0.3" -- "$hs" serve --scenario "$good" --inject delay:0.3
     check host_sim "unknown command" "frobnicate" -- "$hs" frobnicate
     check host_sim "no command" "command" -- "$hs"
     check host_sim "model: unknown model" "arm3" -- "$hs" model arm3 --scenario "$good"
@@ -148,6 +173,14 @@ for bindir in "${sets[@]}"; do
   if [ -x "$ctl" ]; then
     ran=1
     ctl_cases controller "" "$ctl" --out "$tmp/ctl-out" --link lcm://memq:// --scenario
+    faults_cases controller "" "$ctl" --out "$tmp/ctl-out" --link lcm://memq:// --scenario
+    check controller "[faults] CAN-only kind on LCM" "fcanc.ini|[faults] cmd_inject|socketcan" -- "$ctl" --out "$tmp/co" --link lcm://memq:// --scenario "$f_can_c"
+    check controller "bad --inject" "--inject|bogus:0.1" -- "$ctl" --scenario "$good" --inject bogus:0.1
+    check controller "--inject P too big" "--inject|drop:0.5" -- "$ctl" --scenario "$good" --inject drop:0.5
+    check controller "--inject CAN-only kind on LCM" "--inject|socketcan" -- "$ctl" --scenario "$good" --out "$tmp/co" --link lcm://memq:// --inject truncate:0.01
+    check controller "bad --inject-seed" "--inject-seed|-3" -- "$ctl" --scenario "$good" --inject-seed -3
+    check controller "--inject-delay 1" "--inject-delay|1" -- "$ctl" --scenario "$good" --inject-delay 1
+    check controller "--inject-delay 31" "--inject-delay|31" -- "$ctl" --scenario "$good" --inject-delay 31
     check controller "missing file" "does_not_exist.ini" -- "$ctl" --out "$tmp/co" --scenario "$s_missing"
     check controller "unknown option" "--bogus" -- "$ctl" --bogus --scenario "$good"
     check controller "bad --mode" "--mode|sideways" -- "$ctl" --scenario "$good" --mode sideways
@@ -169,6 +202,7 @@ for bindir in "${sets[@]}"; do
     ran=1
     plant_cases harness "" "$hn" --quiet --scenario
     ctl_cases harness "" "$hn" --quiet --scenario
+    faults_cases harness "" "$hn" --quiet --scenario
     check harness "unknown option" "--bogus" -- "$hn" --bogus --scenario "$good"
     check harness "bad --duration" "--duration|abc" -- "$hn" --scenario "$good" --duration abc
     check harness "no --scenario" "--scenario" -- "$hn"

@@ -7,10 +7,12 @@
 # 1. inject: lockstep, DURATION s (default 1) of p8_11_gains_b, `host_sim serve --inject
 #    corrupt:P,drop:P,repeat:P,reorder:P,truncate:P,unknown_id:P,wrong_node:P --seed SEED`
 #    (msgs/link/link_inject.h: per state at most one event, on one random frame of its 4, then 4
-#    clean states; none in the last 50 periods). In lockstep every lost state is re-sent by the
-#    simulator (its 50 ms re-send timer, before the controller's 100 ms command re-send; a
-#    controller re-send also makes it re-send, counted both sides), so each event has exactly one
-#    classification per frame at the controller (LCM-style max delta 3, per-id alive counters):
+#    clean states; none in the last 50 periods), AND `controller --inject` with the same 7 kinds
+#    plus delay (CMD_INJECT, --inject-seed CMD_SEED, --inject-delay CMD_DELAY = 3) on the command
+#    frames (2 per command). In lockstep a lost state or command is recovered by the controller's
+#    100 ms command re-send (the simulator answers a re-sent command it has applied with the
+#    same state again), so each event has exactly one classification per frame at its receiver
+#    (LCM-style max delta 3, per-id alive counters); states:
 #      corrupt/truncate/wrong_node -> wrong_crc + ok_some_lost (the re-sent frame of that id)
 #      drop/unknown_id             -> ok_some_lost (unknown_id: the kernel filter drops it)
 #      repeat                      -> repeated
@@ -18,8 +20,8 @@
 #    Checks, all EXACT (vcan loses nothing; an unplanned loss or extra frame fails the test):
 #      controller e2e per class as above; initial == 4 (one per state frame id); link.rejected ==
 #      corrupt+truncate+wrong_node+repeat+reorder; sum of e2e == state frames on the bus (candump)
-#      == frames the simulator published - unknown_id; controller lockstep_resends ==
-#      simulator commands_repeated; stale_states == future_cmd_states == 0;
+#      == frames the simulator published - unknown_id; simulator commands_repeated == state events
+#      that lose a state (one re-send each); stale_states == future_cmd_states == 0;
 #      incomplete <= state-losing events (a partial state is dropped at most once per event);
 #      the bus (tools/can_decode.py's classifier on the candump log): wrong_crc == corrupt +
 #      wrong_node, bad_length == truncate, unknown_id == unknown_id, repeated == repeat,
@@ -28,6 +30,14 @@
 #      the run is deterministic for a fixed seed, and this seed draws none; were one drawn, the
 #      exact classes above would not hold, so it is checked rather than assumed);
 #      every kind injected >= 3 times, so the test cannot pass with injection inert.
+#    Commands (the simulator's per-frame E2E counts, tests/integration/lockstep_inject_model.py
+#    per frame id: truncate and wrong_node count as corrupt, unknown_id as drop): every non-ok
+#    class exactly, initial == 2, link.rejected; sum == command frames on the bus (candump) ==
+#    frames the controller published - unknown_id; controller lockstep_resends == the model's
+#    command re-sends + the state re-sends above; simulator commands_stale == 0 and periods ==
+#    controller cycles (no late, corrupt or repeated command applied: a late single frame never
+#    completes a command, the codec groups a command's frames by seq);
+#    the bus classifier adds the command events to its classes (bad_length, unknown_id, ...).
 # 2. down: realtime, RT_DURATION s (default 3), both watchdogs N = WATCHDOG periods (default 100:
 #    TCG wakes 10-70 ms late, N must exceed that), `ip link set vcan0 down` at DOWN_AT (1.0) s,
 #    up UP_AFTER (0.5) s later, SIGUSR1 to the controller CLEAR_AFTER (0.5) s after that. Checks:
@@ -52,6 +62,8 @@ duration=${DURATION:-1}
 seed=${SEED:-3}
 p=${P:-0.008}
 inject=${INJECT:-corrupt:$p,drop:$p,repeat:$p,reorder:$p,truncate:$p,unknown_id:$p,wrong_node:$p}
+cmd_inject=${CMD_INJECT-corrupt:$p,drop:$p,repeat:$p,reorder:$p,truncate:$p,unknown_id:$p,wrong_node:$p,delay:$p}
+cmd_seed=${CMD_SEED:-5}
 rt_duration=${RT_DURATION:-3}
 watchdog=${WATCHDOG:-100}
 
@@ -71,7 +83,8 @@ esac
 
 out=$work/out
 mkdir -p "$out"
-envs=(DURATION="$duration" INJECT="$inject" SEED="$seed" RT_DURATION="$rt_duration"
+envs=(DURATION="$duration" INJECT="$inject" SEED="$seed" CMD_INJECT="$cmd_inject" CMD_SEED="$cmd_seed" CMD_DELAY=3
+      RT_DURATION="$rt_duration"
       WATCHDOG="$watchdog" DOWN_AT=1.0 UP_AFTER=0.5 CLEAR_AFTER=0.5)
 if vm_try_native vcaninj; then
   mode=native
@@ -130,25 +143,63 @@ for k, v in exp.items():
     need(e[k] == v, f"controller e2e {k}: {e[k]} != {v}")
 need(l["rejected"] == i["corrupt"] + i["truncate"] + i["wrong_node"] + i["repeat"] + i["reorder"],
      f"controller link.rejected {l['rejected']}")
-# a lost state is re-sent by the simulator's own 50 ms timer (serve.c loop_lockstep), before the
-# controller's 100 ms command re-send; every controller re-send arrives as a repeated command
-need(s["commands_repeated"] == c["lockstep_resends"],
-     f"simulator commands_repeated {s['commands_repeated']} != controller resends {c['lockstep_resends']}")
+# a lost state: the controller re-sends the command after 100 ms, serve answers the repeat with the
+# same state (serve.c loop_lockstep); a lost command: re-sent too, but new to serve (not a repeat)
+need(s["commands_repeated"] == lossy,
+     f"simulator commands_repeated {s['commands_repeated']} != {lossy} state-losing events")
 need(c["stale_states"] == 0 and c["future_cmd_states"] == 0, "stale/future states")
 need(l["incomplete"] <= lossy, f"incomplete {l['incomplete']} > {lossy}")
 for k in K:
     need(i[k] >= 3, f"only {i[k]} {k} events")
 state_ids = {0x29, 0x49, 0x2A, 0x4A}
+cmd_ids = {0x21, 0x41}
 lines = open(f"{d}/candump.log").read().splitlines()
 n_state = sum(1 for x in lines if x.split() and int(x.split()[2].split("#")[0], 16) in state_ids)
+n_cmd = sum(1 for x in lines if x.split() and int(x.split()[2].split("#")[0], 16) in cmd_ids)
+# ---- commands (controller --inject): the simulator's per-frame E2E counts against the model
+sys.path.insert(0, "tests/integration")
+import lockstep_inject_model as model
+ci, se, sl = c["inject"], s["link"]["e2e"], s["link"]
+cmd_on = ci["enabled"]
+cexp, c_resends = {k: 0 for k in ("repeated", "wrong_sequence", "wrong_crc", "ok_some_lost")}, 0
+if cmd_on:
+    print("inject: commands injected " + ", ".join(f"{k} {ci[k]}" for k in K + ("delay",)) +
+          f" (D {ci['delay_msgs']}); frames published {ci['published']}; undetectable {ci['undetectable']}")
+    print(f"inject: simulator E2E {se}, rejected {sl['rejected']}, commands_stale {s['commands_stale']}, "
+          f"periods {s['periods']}")
+    as_model = {"corrupt": ci["corrupt"] + ci["truncate"] + ci["wrong_node"], "drop": ci["drop"] + ci["unknown_id"],
+                "repeat": ci["repeat"], "reorder": ci["reorder"], "delay": ci["delay"]}
+    mcls, c_resends, _ = model.expected(as_model, ci["delay_msgs"])
+    for k in cexp:
+        cexp[k] = mcls.get(k, 0)
+    for k, v in cexp.items():
+        need(se[k] == v, f"simulator e2e {k}: {se[k]} != {v}")
+    need(se["initial"] == 2, f"simulator e2e initial {se['initial']} != 2 (one per command frame id)")
+    need(sl["rejected"] == cexp["repeated"] + cexp["wrong_sequence"] + cexp["wrong_crc"],
+         f"simulator link.rejected {sl['rejected']}")
+    need(sum(se.values()) == n_cmd, f"simulator classified {sum(se.values())} != {n_cmd} command frames on the bus")
+    need(n_cmd == ci["published"] - ci["unknown_id"], f"bus command frames {n_cmd} != published - unknown_id")
+    need(ci["undetectable"] == 0, f"{ci['undetectable']} CRC-undetectable command injections (pick another seed)")
+    need(ci["unit"] == "frame" and ci["emit_errors"] == 0, "command injection not on the frame path / emit errors")
+    for k in K + ("delay",):
+        need(ci[k] >= 3, f"only {ci[k]} {k} command events")
+    need(s["commands_stale"] == 0, f"simulator commands_stale {s['commands_stale']} (a late frame completed a command)")
+    need(s["periods"] == c["cycles"], f"simulator periods {s['periods']} != controller cycles {c['cycles']}")
+need(c["lockstep_resends"] == lossy + c_resends,
+     f"controller resends {c['lockstep_resends']} != {lossy} (states) + {c_resends} (commands, model)")
 need(sum(e.values()) == n_state, f"controller classified {sum(e.values())} != {n_state} state frames on the bus")
 need(n_state == i["published"] - i["unknown_id"], f"bus state frames {n_state} != published - unknown_id")
 db = cantools.database.load_file("msgs/robot.dbc")
 with open(os.devnull, "w") as dn:
     _, bus = check_log(lines, db, 3, out=dn)
 print(f"inject: bus (candump, can_decode) {dict(bus)}")
-bexp = {"wrong_crc": i["corrupt"] + i["wrong_node"], "bad_length": i["truncate"], "unknown_id": i["unknown_id"],
-        "repeated": i["repeat"], "wrong_sequence": i["reorder"], "ok_some_lost": e["ok_some_lost"],
+cz = ci if cmd_on else {k: 0 for k in K + ("delay",)}
+# the bus sees both directions: a truncated frame is bad_length there (wrong_crc at the receiver),
+# so the command side's wrong_crc on the bus is the model's minus the truncations
+bexp = {"wrong_crc": i["corrupt"] + i["wrong_node"] + cexp["wrong_crc"] - cz["truncate"],
+        "bad_length": i["truncate"] + cz["truncate"], "unknown_id": i["unknown_id"] + cz["unknown_id"],
+        "repeated": i["repeat"] + cexp["repeated"], "wrong_sequence": i["reorder"] + cexp["wrong_sequence"],
+        "ok_some_lost": e["ok_some_lost"] + cexp["ok_some_lost"],
         "error_frame": 0, "undecodable": 0, "unparsable": 0}
 for k, v in bexp.items():
     need(bus.get(k, 0) == v, f"bus {k}: {bus.get(k, 0)} != {v}")
@@ -215,6 +266,9 @@ if results:
     json.dump({"mode": mode, "boot_s": boot, "guest_script_s": script_s,
                "inject": {k: i[k] for k in K + ("published", "undetectable")},
                "controller_e2e": e, "bus": dict(bus), "exact": not bad,
+               "cmd_inject": ({k: ci[k] for k in K + ("delay", "delay_msgs", "published", "undetectable")} |
+                              {"sim_e2e": se, "sim_rejected": sl["rejected"], "commands_stale": s["commands_stale"],
+                               "resends": c["lockstep_resends"]}) if cmd_on else None,
                "down": {"watchdog_n": N, "latency_periods": lat, "controller_send_errors": l["send_errors"],
                         "controller_rx_errors": l["rx_errors"], "sim_send_errors": s["send_errors"],
                         "plant_held_periods": held, "sim_safe_periods": s["safe_periods"],

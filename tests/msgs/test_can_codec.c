@@ -44,6 +44,8 @@ static void test_cmd_layout(void **state)
     wire_cmd_t c;
     const uint8_t expect[8] = {0, 0x60, 0x34, 0x12, 0xE8, 0x03, 0x00, 0xCD};
     uint8_t crc_in[9] = {0x21, 0x00};
+    uint8_t crc2_in[8];
+    can_codec_cmd_tx_t tx1;
     (void)state;
     memset(&c, 0, sizeof c);
     c.seq = 0x71234u;
@@ -57,9 +59,18 @@ static void test_cmd_layout(void **state)
     assert_int_equal(f[1].id, 0x41);
     assert_int_equal(f[0].dlc, 8);
     assert_memory_equal(&f[0].data[1], &expect[1], 7u);
+    /* default Profile 2: CRC-8H2F over bytes 1..7, then the id's low byte */
+    memcpy(crc2_in, &expect[1], 7u);
+    crc2_in[7] = 0x21;
+    assert_int_equal(f[0].data[0], e2e_crc8_h2f(crc2_in, 8u));
+    assert_int_equal(f[1].data[7], 0xAB); /* the high byte of the 16-bit stamp rides on joint 1 */
+    /* Profile 1 on request: the same payload, CRC-8 J1850 over (id lo, id hi, bytes 1..7) */
+    assert_int_equal(can_codec_cmd_tx_init_profile(&tx1, e2e_profile_01), 0);
+    can_codec_cmd_encode(&tx1, &c, f);
+    assert_memory_equal(&f[0].data[1], &expect[1], 7u);
     memcpy(&crc_in[2], &expect[1], 7u);
     assert_int_equal(f[0].data[0], e2e_crc8_j1850(crc_in, 9u));
-    assert_int_equal(f[1].data[7], 0xAB); /* the high byte of the 16-bit stamp rides on joint 1 */
+    assert_int_equal(can_codec_cmd_tx_init_profile(&tx1, (e2e_profile_t)9), -1);
 }
 
 static void test_cmd_round_trip_extremes(void **state)

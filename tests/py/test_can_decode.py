@@ -1,6 +1,8 @@
 """tools/can_decode.py on logs generated here: known-good frames pass, each kind of corruption is
-caught and classified. The frames are built with cantools from msgs/robot.dbc and protected with a
-CRC written here from the definition; the CRC itself is pinned by the catalogue check value 0x4B."""
+caught and classified. The frames are built with cantools from msgs/robot.dbc and protected with the
+CRC of tools/can_e2e_ref.py, which is pinned by the catalogue check values (CRC-8H2F 0xDF, CRC-8
+SAE J1850 0x4B) and, for the frame layout, by tests/msgs/test_e2e.c's definition tests of the C code
+(the same bytes in the same order)."""
 import os
 import subprocess
 import sys
@@ -16,40 +18,54 @@ DB = cantools.database.load_file(os.path.join(TOP, "msgs", "robot.dbc"))
 
 def test_crc_check_value():
     assert can_decode.crc8_j1850(b"123456789") == 0x4B  # exact: published check value
+    assert can_decode.crc8_h2f(b"123456789") == 0xDF  # exact: published check value (CRC-8/AUTOSAR)
 
 
-def frame(name, counter, **sig):
+def frame(name, counter, profile=2, **sig):
     msg = DB.get_message_by_name(name)
     values = {s.name: 0 for s in msg.signals}
     values.update(sig)
     values["COUNTER"] = counter
     values["CRC"] = 0
     data = bytearray(msg.encode(values))
-    data[0] = can_decode.p01_crc(msg.frame_id, bytes(data))
+    data[0] = (can_decode.p02_crc if profile == 2 else can_decode.p01_crc)(msg.frame_id, bytes(data))
     return msg.frame_id, bytes(data)
 
 
-def good_log(n=40):
+def good_log(n=40, profile=2):
     lines = []
     t = 1000.0
+    mod = 16 if profile == 2 else 15
     for i in range(n):
         for j in (0, 1):
-            fid, d = frame(f"JOINT{j}_CMD", i % 15, MODE=2, FLAGS=0, SEQ=i, U=-12.5 + i, T_SEND_US_PART=i)
+            fid, d = frame(f"JOINT{j}_CMD", i % mod, profile, MODE=2, FLAGS=0, SEQ=i, U=-12.5 + i,
+                           T_SEND_US_PART=i)
             lines.append(f"({t:.6f}) vcan0 {fid:03X}#{d.hex().upper()}")
-            fid, d = frame(f"JOINT{j}_ENC", i % 15, CMD_SEQ=i, ENC_GRAY=i ^ (i >> 1), ENC_INCR=-i)
+            fid, d = frame(f"JOINT{j}_ENC", i % mod, profile, CMD_SEQ=i, ENC_GRAY=i ^ (i >> 1),
+                           ENC_INCR=-i)
             lines.append(f"({t:.6f}) vcan0 {fid:03X}#{d.hex().upper()}")
         t += 0.001
     return lines
 
 
-def run(lines):
-    return can_decode.check_log(lines, DB, out=open(os.devnull, "w"))
+def run(lines, profile=2):
+    return can_decode.check_log(lines, DB, out=open(os.devnull, "w"), profile=profile)
 
 
 def test_good_log_passes():
     ok, counts = run(good_log())
     assert ok  # every frame of a correctly generated log must pass
     assert counts["initial"] == 4 and counts["ok"] == 4 * 39  # 4 ids, 40 frames each: exact
+
+
+def test_profile_1_log_and_mismatch():
+    ok, counts = run(good_log(profile=1), profile=1)
+    assert ok and counts["ok"] == 4 * 39  # Profile 1 frames pass the Profile 1 check: exact
+    ok, counts = run(good_log(profile=1), profile=2)
+    # a Profile 1 log read as Profile 2: a frame's J1850 CRC equals its CRC-8H2F by coincidence
+    # with probability 1/256, so about 159.4 of 160 must be wrong_crc; the content is fixed, so
+    # the count is deterministic (158 here); >= 152 leaves room without hiding a real mismatch
+    assert not ok and counts["wrong_crc"] >= 152
 
 
 def test_bit_flip_is_wrong_crc():
@@ -85,4 +101,8 @@ def test_unknown_id_and_length(tmp_path):
     p.write_text("\n".join(good_log(3)) + "\n")
     r = subprocess.run([sys.executable, os.path.join(TOP, "tools", "can_decode.py"), str(p)],
                        capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout
+    p.write_text("\n".join(good_log(3, profile=1)) + "\n")
+    r = subprocess.run([sys.executable, os.path.join(TOP, "tools", "can_decode.py"), str(p),
+                        "--e2e-profile", "1"], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout

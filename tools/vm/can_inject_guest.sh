@@ -1,9 +1,12 @@
 # Guest side (busybox sh, in the CAN test VM or natively on a host with vcan) of
 # tests/integration/test_can_vm_inject.sh. Two runs on $IFACE, one after the other:
 #
-# inject/  lockstep, fault injection on the simulator's CAN send path:
+# inject/  lockstep, fault injection on BOTH CAN send paths (states and commands):
 #   candump -L $IFACE > inject/candump.log           (started first, stopped last)
-#   controller --mode lockstep --duration $DURATION   (started first: it sees every state frame)
+#   controller --mode lockstep --duration $DURATION --watchdog-periods 10
+#              [--inject $CMD_INJECT --inject-seed $CMD_SEED --inject-delay $CMD_DELAY]
+#                                                    (started first: it sees every state frame;
+#                                                    no --inject when CMD_INJECT is empty)
 #   host_sim serve --mode lockstep --duration $DURATION --inject $INJECT --seed $SEED
 # down/    realtime, the interface taken down and brought back:
 #   candump -D -L $IFACE > down/candump.log          (-D: survive the interface going down)
@@ -14,7 +17,8 @@
 #   (the explicit fault clear). events.env: uptime stamps of start, down, up and clear.
 # Each run writes job.env (exit statuses). Exit status: 0 if every program exited 0.
 # Environment: IFACE (vcan0), BIN (/work), SCEN (/work/scenarios/p8_11_gains_b.ini), OUT, DURATION,
-# INJECT, SEED, RT_DURATION, WATCHDOG, DOWN_AT, UP_AFTER, CLEAR_AFTER.
+# INJECT, SEED, CMD_INJECT (''), CMD_SEED (5), CMD_DELAY (3), RT_DURATION, WATCHDOG, DOWN_AT,
+# UP_AFTER, CLEAR_AFTER.
 set -u
 BIN=${BIN:-/work}
 SCEN=${SCEN:-/work/scenarios/p8_11_gains_b.ini}
@@ -38,8 +42,10 @@ overall=0
 d=$OUT/inject
 mkdir -p "$d/run"
 start_dump "$d/candump.log"
+set --
+[ -n "${CMD_INJECT:-}" ] && set -- --inject "$CMD_INJECT" --inject-seed "${CMD_SEED:-5}" --inject-delay "${CMD_DELAY:-3}"
 "$BIN/controller" --scenario "$SCEN" --link "socketcan://$IFACE" --mode lockstep \
-  --duration "$DURATION" --out "$d/run" --quiet > "$d/ctl.txt" 2>&1 &
+  --duration "$DURATION" --watchdog-periods 10 --out "$d/run" --quiet "$@" > "$d/ctl.txt" 2>&1 &
 cpid=$!
 sleep 0.3   # the controller's socket is bound before the first state frame is sent
 "$BIN/host_sim" serve --scenario "$SCEN" --link "socketcan://$IFACE" --mode lockstep \

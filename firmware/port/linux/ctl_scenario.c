@@ -13,6 +13,7 @@
 
 typedef struct {
     app_config_t *cfg;
+    ctl_scenario_port_t port; /* the port's keys (ctl_scenario.h), copied out by finish() */
     scenario_file_t file; /* the input, line syntax and first error (msgs/host/scenario_file.h) */
 } ctx_t;
 
@@ -411,8 +412,16 @@ static int handler(void *user, const char *section, const char *key, const char 
             } else {
                 set_err(c, section, key, "1|2|1,2|both|none", value);
             }
+        } else if (strcmp(key, "watchdog_periods") == 0) { /* the port's watchdog (main.c) */
+            long n;
+            if (parse_long(value, 1, 10000, &n) != 0) {
+                set_err(c, section, key, "an integer in 1..10000 (periods)", value);
+            } else {
+                c->port.watchdog_periods = (unsigned)n;
+            }
         } else {
-            set_err(c, section, key, "one of kind, arithmetic, ff_decentralized, joints", key);
+            set_err(c, section, key,
+                    "one of kind, arithmetic, ff_decentralized, joints, watchdog_periods", key);
         }
     } else if ((jr = joint_index(section, "controller.joint", &j)) != 0) {
         if (jr < 0) {
@@ -457,6 +466,12 @@ static int handler(void *user, const char *section, const char *key, const char 
             set_err(c, section, "(section)", "trajectory.joint1 or trajectory.joint2", section);
         } else if (!traj_key(c, &cfg->traj[j], section, key, value)) {
             set_err(c, section, key, "kind, q_i_rad, q_f_rad, t0_s, tf_s or qd_c_rad_s", key);
+        }
+    } else if (strcmp(section, LINK_FAULTS_SECTION) == 0) { /* both processes' (link_faults.h) */
+        char fexp[300];
+        const int fr = link_faults_key(&c->port.faults, key, value, fexp, sizeof fexp);
+        if (fr != LINK_FAULTS_OK) {
+            set_err(c, section, key, fexp, fr == LINK_FAULTS_UNKNOWN_KEY ? key : value);
         }
     } else if (strncmp(section, "controller.", 11) == 0 ||
                strncmp(section, "trajectory.", 11) == 0) {
@@ -516,8 +531,8 @@ static ctl_scenario_status_t finish(ctx_t *c, int rc, const char *name, app_conf
     return ctl_scenario_ok;
 }
 
-ctl_scenario_status_t ctl_scenario_load(const char *path, app_config_t *cfg, char *err,
-                                        size_t err_len)
+ctl_scenario_status_t ctl_scenario_load_port(const char *path, app_config_t *cfg,
+                                             ctl_scenario_port_t *port, char *err, size_t err_len)
 {
     ctx_t c;
     memset(&c, 0, sizeof c);
@@ -525,6 +540,9 @@ ctl_scenario_status_t ctl_scenario_load(const char *path, app_config_t *cfg, cha
     c.cfg = cfg;
     FILE *f = fopen(path, "r");
     if (f == NULL) {
+        if (port != NULL) {
+            *port = c.port;
+        }
         return finish(&c, -1, path, cfg, err, err_len);
     }
     scenario_file_init_file(&c.file, f);
@@ -533,11 +551,21 @@ ctl_scenario_status_t ctl_scenario_load(const char *path, app_config_t *cfg, cha
         rc = -1;
     }
     (void)fclose(f);
+    if (port != NULL) {
+        *port = c.port;
+    }
     return finish(&c, rc, path, cfg, err, err_len);
 }
 
-ctl_scenario_status_t ctl_scenario_load_string(const char *text, const char *name,
-                                               app_config_t *cfg, char *err, size_t err_len)
+ctl_scenario_status_t ctl_scenario_load(const char *path, app_config_t *cfg, char *err,
+                                        size_t err_len)
+{
+    return ctl_scenario_load_port(path, cfg, NULL, err, err_len);
+}
+
+ctl_scenario_status_t ctl_scenario_load_string_port(const char *text, const char *name,
+                                                    app_config_t *cfg, ctl_scenario_port_t *port,
+                                                    char *err, size_t err_len)
 {
     ctx_t c;
     memset(&c, 0, sizeof c);
@@ -545,5 +573,14 @@ ctl_scenario_status_t ctl_scenario_load_string(const char *text, const char *nam
     c.cfg = cfg;
     scenario_file_init_string(&c.file, text);
     const int rc = ini_parse_stream(scenario_file_reader, &c.file, handler, &c);
+    if (port != NULL) {
+        *port = c.port;
+    }
     return finish(&c, rc, name, cfg, err, err_len);
+}
+
+ctl_scenario_status_t ctl_scenario_load_string(const char *text, const char *name,
+                                               app_config_t *cfg, char *err, size_t err_len)
+{
+    return ctl_scenario_load_string_port(text, name, cfg, NULL, err, err_len);
 }

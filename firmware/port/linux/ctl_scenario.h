@@ -3,7 +3,7 @@
  * into app_config_t (firmware/app/app.h). Host (POSIX) code; uses inih.
  *
  * Sections owned by the controller (docs/scenario-format.md, "Controller sections"):
- *   [controller]            kind, arithmetic, ff_decentralized, joints
+ *   [controller]            kind, arithmetic, ff_decentralized, joints, watchdog_periods (port)
  *   [controller.joint1|2]   servo gains, transducer constants, encoder decoding, motor data
  *   [controller.arm]        the controller's arm estimate (arm2_params_t) for ct_ff
  *   [trajectory]            defaults for both joints (same keys as [trajectory.jointN])
@@ -21,6 +21,7 @@
 #include <stddef.h>
 
 #include "firmware/app/app.h"
+#include "msgs/link/link_faults.h"
 
 typedef enum {
     ctl_scenario_ok = 0,
@@ -42,6 +43,27 @@ typedef enum {
  * same reader as the plant's parser. */
 ctl_scenario_status_t ctl_scenario_load(const char *path, app_config_t *cfg, char *err,
                                         size_t err_len);
+
+/* Keys of the scenario that configure the port (firmware/port/linux/main.c), not the app, so
+ * they are not in app_config_t:
+ *   [controller] watchdog_periods = N   1..10000 periods without a fresh state before the
+ *                                       watchdog fault (docs/faults.md promise 2); 0 here = the
+ *                                       file does not set it (the controller's default is 3;
+ *                                       --watchdog-periods overrides the file).
+ * Zeroed, then filled, by the _port loaders (even when they fail). */
+typedef struct {
+    unsigned watchdog_periods;
+    link_faults_t faults; /* [faults] (read by both processes; msgs/link/link_faults.h): the
+                             controller uses cmd_inject, inject_seed, inject_delay_msgs */
+} ctl_scenario_port_t;
+
+/* ctl_scenario_load / ctl_scenario_load_string that also return the port's keys in *port (if
+ * not NULL). Same errors and messages. */
+ctl_scenario_status_t ctl_scenario_load_port(const char *path, app_config_t *cfg,
+                                             ctl_scenario_port_t *port, char *err, size_t err_len);
+ctl_scenario_status_t ctl_scenario_load_string_port(const char *text, const char *name,
+                                                    app_config_t *cfg, ctl_scenario_port_t *port,
+                                                    char *err, size_t err_len);
 
 /* Same, from a NUL-terminated string (tests); `name` is used in the messages. */
 ctl_scenario_status_t ctl_scenario_load_string(const char *text, const char *name,

@@ -7,6 +7,7 @@
  *
  *   controller --scenario F [--link URL] [--mode lockstep|realtime] [--duration S] [--out DIR]
  *              [--watchdog-periods N] [--priority P] [--startup-timeout S] [--quiet]
+ *              [--inject SPEC] [--inject-seed N] [--inject-delay N]
  *
  * Modes:
  *   realtime  period from clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME), 1 ms. Each cycle drains
@@ -36,6 +37,12 @@
  *                                  harness log, same formats), then cycle,state_seq,fresh,missed
  *   controller-stats.json          counters: cycles, overruns, skipped, watchdog, link E2E, app err
  *   controller.log                 warnings (SCHED_FIFO/mlockall refused, ...) and the summary
+ *
+ * Fault injection on the commands sent (--inject SPEC, --inject-seed N, --inject-delay N, or the
+ * scenario's [faults] cmd_inject / inject_seed / inject_delay_msgs; msgs/link/link_inject.h): the
+ * link's injector, told per command whether an event may start (not in the first 10 periods nor
+ * the last 50 of a --duration run; never on a lockstep re-send). controller-stats.json "inject"
+ * has the counts, in the shape of sim-stats.json's. docs/faults.md "Over the bus".
  *
  * Exit status: 0 run completed, 1 runtime failure (no state at start-up, link error, watchdog in
  * lockstep), 2 bad usage, bad scenario or link that cannot open (one line on stderr).
@@ -67,6 +74,13 @@
 #define ANSWER_MARGIN_NS 200000LL    /* realtime: stop waiting for the answer this long before the
                                         next deadline (back in clock_nanosleep in time) */
 #define NO_SEQ UINT32_MAX
+/* Command-side injection (--inject): as host_sim serve's on the states, an event may start only
+ * after the first periods (the plant has its first command, its E2E receiver a reference) and
+ * not in the last periods of a --duration run (a held unit still goes out and every loss is
+ * re-sent before the end); after each event INJECT_COOLDOWN clean commands. */
+#define INJECT_HEAD_PERIODS 10u
+#define INJECT_TAIL_PERIODS 50u
+#define INJECT_COOLDOWN 4u
 
 /* Signal flags: the only file-scope mutable state of the port, because a signal handler can
  * reach nothing else (async-signal-safe: sig_atomic_t stores only). */
@@ -94,9 +108,17 @@ typedef struct {
     double duration_s;       /* <= 0: until stopped */
     int have_duration;
     unsigned watchdog_periods;
+    int have_watchdog;       /* --watchdog-periods given: overrides the scenario's key */
     int priority;            /* 0: do not ask for SCHED_FIFO */
     double startup_timeout_s;
     int quiet;
+    /* fault injection on the commands sent (msgs/link/link_inject.h); each overrides the
+     * scenario's [faults] key (cmd_inject, inject_seed, inject_delay_msgs) */
+    const char *inject;      /* --inject SPEC, NULL: not given */
+    double inject_p[LINK_INJ_KINDS];
+    uint64_t inject_seed;
+    int have_inject_seed;
+    unsigned inject_delay;   /* --inject-delay, 0: not given */
 } opts_t;
 
 /* One executed cycle. */
@@ -121,6 +143,7 @@ typedef struct {
     /* state bookkeeping */
     wire_state_t state;      /* newest usable state */
     int have_state;
+    int state_unused;        /* c->state not yet given to app_step (else: app_step_held) */
     int state_before_cmd;    /* the newest state was accepted before any command was sent */
     uint32_t last_used_seq;
     int have_sent;           /* a command was sent: last_cmd_sent is valid */
@@ -145,6 +168,10 @@ typedef struct {
     char scenario_name[128];
     char start_utc[32];
     uint64_t t_start_ns;
+    /* command-side fault injection: the link's injector, fed may_inject per command */
+    link_inject_t inj;
+    int inj_on;
+    size_t n_periods;        /* the run's length in periods, 0: unbounded */
 } ctl_t;
 
 static const char usage_text[] =
@@ -157,9 +184,17 @@ static const char usage_text[] =
     "  -d, --duration S          run length, s (default: the scenario's [sim] duration_s;\n"
     "                            0 = until SIGINT/SIGTERM)\n"
     "  -o, --out DIR             run folder (default out/<scenario>-<UTC time>)\n"
-    "  -w, --watchdog-periods N  FAULT after N periods without a fresh valid state (default 3)\n"
+    "  -w, --watchdog-periods N  FAULT after N periods without a fresh valid state (default:\n"
+    "                            the scenario's [controller] watchdog_periods, else 3)\n"
     "  -p, --priority P          SCHED_FIFO priority, 1..99, 0 = don't ask (default 80)\n"
     "      --startup-timeout S   wait this long for the first state (default 5)\n"
+    "  -i, --inject SPEC         fault injection on the commands sent, e.g.\n"
+    "                            corrupt:0.01,drop:0.01,repeat:0.01,reorder:0.01,delay:0.01;\n"
+    "                            socketcan:// also truncate:P,unknown_id:P,wrong_node:P (per\n"
+    "                            frame); default: the scenario's [faults] cmd_inject\n"
+    "      --inject-seed N       injection PRNG seed (default: [faults] inject_seed, else 1)\n"
+    "      --inject-delay N      delay: sent after N newer commands, 2..30 (default:\n"
+    "                            [faults] inject_delay_msgs, else 3)\n"
     "  -q, --quiet               no progress line\n"
     "  -h, --help                this text\n"
     "Signals: SIGINT/SIGTERM stop cleanly (files still written), SIGUSR1 clears a latched fault.\n"
@@ -247,6 +282,8 @@ static int parse_opts(int argc, char **argv, opts_t *o)
         {"mode", required_argument, NULL, 'm'},      {"duration", required_argument, NULL, 'd'},
         {"out", required_argument, NULL, 'o'},       {"watchdog-periods", required_argument, NULL, 'w'},
         {"priority", required_argument, NULL, 'p'},  {"startup-timeout", required_argument, NULL, 'T'},
+        {"inject", required_argument, NULL, 'i'},    {"inject-seed", required_argument, NULL, 'S'},
+        {"inject-delay", required_argument, NULL, 'D'},
         {"quiet", no_argument, NULL, 'q'},           {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
     int ch;
@@ -257,7 +294,7 @@ static int parse_opts(int argc, char **argv, opts_t *o)
     o->priority = 80;
     o->startup_timeout_s = 5.0;
     opterr = 0;
-    while ((ch = getopt_long(argc, argv, ":s:l:m:d:o:w:p:qh", lo, NULL)) != -1) {
+    while ((ch = getopt_long(argc, argv, ":s:l:m:d:o:w:p:i:qh", lo, NULL)) != -1) {
         switch (ch) {
         case 's': o->scenario = optarg; break;
         case 'l': o->link_url = optarg; break;
@@ -287,6 +324,7 @@ static int parse_opts(int argc, char **argv, opts_t *o)
                 return 2;
             }
             o->watchdog_periods = (unsigned)v;
+            o->have_watchdog = 1;
             break;
         case 'p':
             if (parse_double(optarg, 0.0, 99.0, &v) != 0 || floor(v) < v) {
@@ -301,6 +339,40 @@ static int parse_opts(int argc, char **argv, opts_t *o)
                         optarg);
                 return 2;
             }
+            break;
+        case 'i': {
+            char why[160];
+            o->inject = optarg;
+            if (link_inject_parse(optarg, o->inject_p, why, sizeof why) != 0) {
+                fprintf(stderr, "controller: --inject: expected KIND:P[,KIND:P...] with KIND in "
+                                "corrupt|drop|repeat|reorder|truncate|unknown_id|wrong_node|delay and P "
+                                "in [0, 0.2] (%s), got '%s'\n",
+                        why, optarg);
+                return 2;
+            }
+            break;
+        }
+        case 'S': {
+            char *end;
+            errno = 0;
+            const unsigned long long u = strtoull(optarg, &end, 0);
+            if (end == optarg || *end != '\0' || optarg[0] == '-' || errno == ERANGE) {
+                fprintf(stderr, "controller: --inject-seed: expected an unsigned integer, got '%s'\n",
+                        optarg);
+                return 2;
+            }
+            o->inject_seed = (uint64_t)u;
+            o->have_inject_seed = 1;
+            break;
+        }
+        case 'D':
+            if (parse_double(optarg, (double)LINK_INJECT_DELAY_MIN, (double)LINK_INJECT_DELAY_MAX, &v) != 0 ||
+                floor(v) < v) {
+                fprintf(stderr, "controller: --inject-delay: expected an integer in 2..30 (commands), "
+                                "got '%s'\n", optarg);
+                return 2;
+            }
+            o->inject_delay = (unsigned)v;
             break;
         case 'q': o->quiet = 1; break;
         case 'h': fputs(usage_text, stdout); return -1;
@@ -345,6 +417,7 @@ static int take_state(ctl_t *c, const wire_state_t *st, const link_rx_info_t *in
     if (f == state_fresh_yes) {
         c->state = *st;
         c->have_state = 1;
+        c->state_unused = 1;
         c->state_before_cmd = !c->have_sent;
         return 1;
     }
@@ -432,11 +505,19 @@ static int control_and_send(ctl_t *c, rec_t *r, uint32_t period)
         app_clear_fault(&c->app);
         c->missed = 0u;
         c->clears++;
+        c->state_unused = c->have_state; /* the app restarts from the held state (bumpless) */
     }
     const uint64_t t_use = link_now_ns();
     r->state_age_ns = c->have_state ? (int64_t)(t_use - c->state.t_send_ns) : -1;
     r->state_seq = c->have_state ? c->state.seq : NO_SEQ;
-    app_step(&c->app, c->have_state ? &c->state : NULL, period, &cmd);
+    /* A state already used by an earlier period is not stepped on again: app_step_held keeps
+     * the app's last q and qd (velocity held, not zero; firmware/app/app.h). */
+    if (c->state_unused || !c->have_state) {
+        app_step(&c->app, c->have_state ? &c->state : NULL, period, &cmd);
+        c->state_unused = 0;
+    } else {
+        app_step_held(&c->app, period, &cmd);
+    }
     c->last_used_seq = r->state_seq;
     r->period = period;
     r->cmd_seq = cmd.seq;
@@ -453,6 +534,9 @@ static int control_and_send(ctl_t *c, rec_t *r, uint32_t period)
     r->rtt_ns = r->up_ns = r->sim_ns = r->down_ns = -1;
     c->have_sent = 1;
     c->last_cmd_sent = cmd.seq;
+    /* read by the link's injector if one is attached (lockstep re-sends: never) */
+    c->inj.may_inject = period >= INJECT_HEAD_PERIODS &&
+                        (c->n_periods == 0u || (size_t)period + INJECT_TAIL_PERIODS < c->n_periods);
     return link_send_cmd(&c->link, &cmd) == link_ok ? 0 : -1;
 }
 
@@ -631,13 +715,18 @@ static int loop_lockstep(ctl_t *c, size_t n_periods)
         if (n_periods != 0u && k + 1u == n_periods) {
             break; /* the last command needs no answer (as the harness's last period) */
         }
-        /* Wait for the state answering this command; resend while waiting. */
+        /* Wait for the state answering this command; resend while waiting. The resend interval
+         * runs from the send: states that are not the answer (a late copy, the simulator's
+         * re-sent state) do not restart it, or a lost command would never be re-sent. */
         unsigned waits = 0;
+        uint64_t resend_at = link_now_ns() + (uint64_t)LOCKSTEP_RESEND_MS * 1000000u;
         for (;;) {
             wire_state_t st;
             link_rx_info_t info;
+            const uint64_t t_now = link_now_ns();
             const link_result_t lr =
-                link_recv_state(&c->link, &st, (int64_t)LOCKSTEP_RESEND_MS * 1000, &info);
+                t_now >= resend_at ? link_timeout
+                                   : link_recv_state(&c->link, &st, (int64_t)((resend_at - t_now) / 1000u), &info);
             if (g_stop) {
                 break;
             }
@@ -651,6 +740,9 @@ static int loop_lockstep(ctl_t *c, size_t n_periods)
                     break; /* the answer (newer seq than the state used: take_state kept it) */
                 }
                 continue; /* a late copy of an older state */
+            }
+            if (link_now_ns() < resend_at) {
+                continue; /* the receive timeout ended early */
             }
             /* timeout: one missed lockstep period */
             if (++waits >= c->o.watchdog_periods) {
@@ -672,7 +764,9 @@ static int loop_lockstep(ctl_t *c, size_t n_periods)
             again.u[1] = r->u[1];
             again.flags = (uint8_t)(r->fault != 0u ? WIRE_CMD_FLAG_BRAKE : 0u);
             again.t_send_ns = link_now_ns();
+            c->inj.may_inject = 0;
             (void)link_send_cmd(&c->link, &again);
+            resend_at = link_now_ns() + (uint64_t)LOCKSTEP_RESEND_MS * 1000000u;
         }
     }
     if (tty && !c->o.quiet) {
@@ -828,6 +922,9 @@ static int write_stats(const ctl_t *c)
                ", \"fault_clears\": %" PRIu64 ", \"fault_bits\": %u,\n",
             c->watchdog_events, c->watchdog_cycle, c->clears, (unsigned)c->app.fault_bits);
     fprintf(f, " \"send_failure_runs\": %" PRIu64 ",\n", c->send_fail_runs);
+    fputs(" \"inject\": ", f); /* the commands sent: same shape as sim-stats.json's (states) */
+    link_inject_write_json(f, c->inj_on ? &c->inj : NULL, c->link.kind == link_kind_socketcan);
+    fputs(",\n", f);
     fprintf(f, " \"link\": {\"sent\": %u, \"send_errors\": %u, \"received\": %u, \"rejected\": %u, "
                "\"incomplete\": %u, \"bus_errors\": %u, \"saturated\": %u, \"rx_errors\": %u, \"e2e\": {",
             (unsigned)ls->sent, (unsigned)ls->send_errors, (unsigned)ls->received,
@@ -908,9 +1005,13 @@ int main(int argc, char **argv)
 
     /* scenario -> app config */
     app_config_t cfg;
-    if (ctl_scenario_load(c.o.scenario, &cfg, err, sizeof err) != ctl_scenario_ok) {
+    ctl_scenario_port_t port;
+    if (ctl_scenario_load_port(c.o.scenario, &cfg, &port, err, sizeof err) != ctl_scenario_ok) {
         fprintf(stderr, "%s\n", err);
         return 2;
+    }
+    if (!c.o.have_watchdog && port.watchdog_periods > 0u) {
+        c.o.watchdog_periods = port.watchdog_periods; /* [controller] watchdog_periods */
     }
     if (app_init(&c.app, &cfg) != app_ok) {
         fprintf(stderr, "%s: app_init rejected the configuration\n", c.o.scenario);
@@ -956,9 +1057,35 @@ int main(int argc, char **argv)
         fprintf(stderr, "controller: %s\n", err);
         return 2;
     }
+    /* command-side injection: --inject, else the scenario's [faults] cmd_inject */
+    {
+        const link_faults_t *fa = &port.faults;
+        if (c.o.inject != NULL || fa->cmd_inject.have) {
+            link_inject_init(&c.inj, c.o.inject != NULL ? c.o.inject_p : fa->cmd_inject.p,
+                             c.o.have_inject_seed ? c.o.inject_seed : (fa->have_seed ? fa->seed : 1u),
+                             INJECT_COOLDOWN);
+            const unsigned d = c.o.inject_delay ? c.o.inject_delay : fa->delay_msgs;
+            if (d != 0u) {
+                (void)link_inject_set_delay(&c.inj, d); /* range checked by the option / the file */
+            }
+            if (link_set_inject(&c.link, &c.inj) != 0) {
+                if (c.o.inject != NULL) {
+                    fputs("controller: --inject: truncate, unknown_id and wrong_node need a socketcan:// "
+                          "link\n", stderr);
+                } else {
+                    fprintf(stderr, "%s: [faults] cmd_inject: truncate, unknown_id and wrong_node need a "
+                                    "socketcan:// link, got %s\n", c.o.scenario, c.o.link_url);
+                }
+                link_close(&c.link);
+                return 2;
+            }
+            c.inj_on = 1;
+        }
+    }
 
     /* records: allocated and touched now, before mlockall pins them and the loop starts */
     const size_t n_periods = (size_t)llround(c.o.duration_s / (double)APP_TS_S);
+    c.n_periods = n_periods;
     c.cap = n_periods > 0u ? n_periods + 16u : (size_t)MAX_UNBOUNDED_S * 1000u;
     c.rec = calloc(c.cap, sizeof *c.rec);
     if (c.rec == NULL) {
@@ -999,6 +1126,9 @@ int main(int argc, char **argv)
                 (void)take_state(&c, &st, &info);
             }
         }
+    }
+    if (c.inj_on && link_flush_inject(&c.link) != 0) { /* held at the end: sent, not counted */
+        warnf(&c, "injection: the command held at the end could not be sent");
     }
     int wrc = 0;
     wrc |= write_timing(&c);
