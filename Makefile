@@ -291,14 +291,23 @@ plots: build/config.mk
 
 # ---------------------------------------------------------------- fault injection and soak
 # docs/faults.md. tests/faults/*.c (campaign programs, not CMocka) -> $(BUILD)/faults/<name>.
-# `make faults`: the campaign and its one table. `make soak DURATION=60`: the real-time endurance run.
+# `make faults`: the campaign and its one table, with the CAN rows of the VM run
+# (tests/integration/test_can_vm_inject.sh: injection on both sides, vcan0 taken down; VM=0 skips
+# it). `make soak DURATION=60`: the real-time endurance run.
 FAULT_BIN := $(patsubst tests/faults/%.c,$(BUILD)/faults/%,$(wildcard tests/faults/*.c))
 $(BUILD)/faults/%: $(BUILD)/obj/tests/faults/%.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS) -o $@ -Wl,--start-group $^ -Wl,--end-group $(HOST_LIBS)
 .PHONY: faults soak
-faults: $(FAULT_BIN)
-	@$(VENV_PY) tools/faults.py --build $(BUILD)
+faults: $(FAULT_BIN) $(BINS)
+	@vm=; res=$(BUILD)/faults/vm-results.json; rm -f $$res; \
+	if [ "$(VM)" != 0 ]; then \
+	  echo "make faults: CAN injection and vcan0 down in the VM (about 30 s; VM=0 skips it)"; \
+	  BUILD_DIR=$(BUILD) RESULTS=$$res bash tests/integration/test_can_vm_inject.sh \
+	    > $(BUILD)/faults/vm.log 2>&1 || echo "make faults: the VM run failed or was skipped: $(BUILD)/faults/vm.log"; \
+	  [ -s $$res ] && vm="--vm-results $$res"; \
+	fi; \
+	$(VENV_PY) tools/faults.py --build $(BUILD) $$vm
 soak: build/config.mk
 	@bash tools/soak.sh --build $(BUILD) --duration $(or $(DURATION),60)
 

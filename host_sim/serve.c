@@ -28,7 +28,6 @@
 /* lockstep: 1 s of rows. The controller waits for every answer (its watchdog: N x 100 ms); writing
  * 60000 rows at once takes longer than that and stopped lockstep runs longer than 60 s. */
 #define LOCKSTEP_CHUNK_ROWS 1000u
-#define INJECT_COOLDOWN 4u       /* clean states after every injected event */
 #define INJECT_TAIL_PERIODS 50u  /* no injection in the last periods of a --duration run */
 #define LOCKSTEP_RESEND_NS 50000000ULL
 
@@ -41,15 +40,13 @@ static void on_stop(int sig)
 }
 
 typedef struct {
-    const char *scenario, *link_url, *out_dir, *inject;
+    const char *scenario, *link_url, *out_dir;
     int lockstep;
     double duration_s;
     int have_duration;
     unsigned watchdog_periods;
     int priority;
-    uint64_t seed;
-    int have_seed;
-    unsigned delay_msgs;     /* --inject-delay, 0: not given */
+    link_faults_opt_t inj;   /* --inject (p: serve_t.inj.p), --seed, --inject-delay, --inject-cooldown */
     int quiet;
 } sopts_t;
 
@@ -102,6 +99,8 @@ static const char serve_usage[] =
     "      --seed N              injection PRNG seed (default: [faults] inject_seed, else 1)\n"
     "      --inject-delay N      delay: sent after N newer states, 2..30 (default:\n"
     "                            [faults] inject_delay_msgs, else 3)\n"
+    "      --inject-cooldown N   clean states after each event, 0..1000; 0: independent events,\n"
+    "                            e.g. i.i.d. drop (default: [faults] inject_cooldown, else 4)\n"
     "  -q, --quiet               no progress output\n"
     "  -h, --help                this text\n";
 
@@ -114,7 +113,7 @@ static int parse_sopts(int argc, char **argv, sopts_t *o, double p[LINK_INJ_KIND
         {"out", required_argument, NULL, 'o'},      {"watchdog-periods", required_argument, NULL, 'w'},
         {"priority", required_argument, NULL, 'p'}, {"inject", required_argument, NULL, 'i'},
         {"seed", required_argument, NULL, 'S'},     {"quiet", no_argument, NULL, 'q'},
-        {"inject-delay", required_argument, NULL, 'D'},
+        {"inject-delay", required_argument, NULL, 'D'}, {"inject-cooldown", required_argument, NULL, 'C'},
         {"help", no_argument, NULL, 'h'},           {NULL, 0, NULL, 0}};
     int ch;
     char *end;
@@ -123,7 +122,6 @@ static int parse_sopts(int argc, char **argv, sopts_t *o, double p[LINK_INJ_KIND
     o->out_dir = ".";
     o->watchdog_periods = 3u;
     o->priority = 80;
-    o->seed = 1u;
     optind = 1;
     opterr = 0;
     while ((ch = getopt_long(argc, argv, ":s:l:m:d:o:w:p:i:qh", lo, NULL)) != -1) {
@@ -166,39 +164,14 @@ static int parse_sopts(int argc, char **argv, sopts_t *o, double p[LINK_INJ_KIND
             o->priority = (int)v;
             break;
         }
-        case 'i': {
-            char why[160];
-            o->inject = optarg;
-            if (link_inject_parse(optarg, p, why, sizeof why) != 0) {
-                fprintf(stderr, "host_sim serve: --inject: expected KIND:P[,KIND:P...] with KIND in "
-                                "corrupt|drop|repeat|reorder|truncate|unknown_id|wrong_node|delay and P "
-                                "in [0, 0.2] (%s), got '%s'\n",
-                        why, optarg);
+        case 'i': /* LINK_FAULTS_GETOPT_CODES: parsed as the scenario's [faults] keys */
+        case 'S':
+        case 'D':
+        case 'C':
+            if (link_faults_getopt(&o->inj, p, ch, optarg, "host_sim serve", "seed") != 0) {
                 return 2;
             }
             break;
-        }
-        case 'S': {
-            const unsigned long long v = strtoull(optarg, &end, 0);
-            if (end == optarg || *end != '\0') {
-                fprintf(stderr, "host_sim serve: --seed: expected an integer, got '%s'\n", optarg);
-                return 2;
-            }
-            o->seed = (uint64_t)v;
-            o->have_seed = 1;
-            break;
-        }
-        case 'D': {
-            const long v = strtol(optarg, &end, 10);
-            if (end == optarg || *end != '\0' || v < (long)LINK_INJECT_DELAY_MIN ||
-                v > (long)LINK_INJECT_DELAY_MAX) {
-                fprintf(stderr, "host_sim serve: --inject-delay: expected an integer in 2..30 (states), "
-                                "got '%s'\n", optarg);
-                return 2;
-            }
-            o->delay_msgs = (unsigned)v;
-            break;
-        }
         case 'q': o->quiet = 1; break;
         case 'h': fputs(serve_usage, stdout); return -1;
         default: cli_opt_error(stderr, "host_sim serve", ch, optopt, argv, optind); return 2;
@@ -474,29 +447,17 @@ int serve_main(int argc, char **argv)
         return 2;
     }
     /* [faults] of the scenario (msgs/link/link_faults.h); an option overrides its key */
-    const link_faults_t *fa = &s.sc.faults;
-    if (s.o.inject == NULL && fa->state_inject.have) {
-        memcpy(s.inj.p, fa->state_inject.p, sizeof s.inj.p);
-    }
-    if (s.o.inject != NULL || fa->state_inject.have) {
-        link_inject_init(&s.inj.li, s.inj.p, s.o.have_seed ? s.o.seed : (fa->have_seed ? fa->seed : 1u),
-                         INJECT_COOLDOWN);
-        const unsigned d = s.o.delay_msgs ? s.o.delay_msgs : fa->delay_msgs;
-        if (d != 0u) {
-            (void)link_inject_set_delay(&s.inj.li, d); /* range checked by the option / the file */
-        }
-        if (link_set_inject(&s.link, &s.inj.li) != 0) {
-            if (s.o.inject != NULL) {
-                fputs("host_sim serve: --inject: truncate, unknown_id and wrong_node need a socketcan:// "
-                      "link\n", stderr);
-            } else {
-                fprintf(stderr, "%s: [faults] state_inject: truncate, unknown_id and wrong_node need a "
-                                "socketcan:// link, got %s\n", s.o.scenario, s.o.link_url);
-            }
+    {
+        int from_file = 0;
+        const int a = link_faults_attach(&s.link, &s.inj.li, &s.o.inj, &s.sc.faults,
+                                         &s.sc.faults.state_inject, "state_inject", s.o.link_url,
+                                         &from_file, err, sizeof err);
+        if (a < 0) {
+            fprintf(stderr, "%s: %s\n", from_file ? s.o.scenario : "host_sim serve", err);
             link_close(&s.link);
             return 2;
         }
-        s.inj.on = 1;
+        s.inj.on = a == 1;
     }
     char path[1200];
     (void)snprintf(path, sizeof path, "%s/plant.csv", s.o.out_dir);

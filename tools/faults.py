@@ -134,8 +134,9 @@ def real_loss(build, out, inject, seconds):
     # the scenario's [faults] section injects by itself; the options make both runs explicit
     # (drop:0 = no injection: the clean reference of the same scenario)
     spec = inject or "drop:0"
-    ctl += f" --inject {spec} --inject-seed 5"
-    sim += f" --inject {spec} --seed 6"
+    # cooldown 0: every message dropped independently (i.i.d., as the in-process model)
+    ctl += f" --inject {spec} --inject-seed 5 --inject-cooldown 0"
+    sim += f" --inject {spec} --seed 6 --inject-cooldown 0"
     script = NETNS + f"{ctl} & C=$!; sleep 0.05; {sim} & S=$!; wait $C; kill -TERM $S; wait $S"
     subprocess.run(["unshare", "-n", "bash", "-c", script], cwd=TOP, capture_output=True,
                    text=True, timeout=seconds + 60)
@@ -245,8 +246,6 @@ def main():
     row("1 3-bit flips random LCM (CRC-32)", i3l, d3l, i3l - d3l, "0 missed (HD>=5)",
         "yes" if i3l == d3l else "NO")
     imc, dmc = tot(["multibyte"], can, "injected"), tot(["multibyte"], can, "detected")
-    row("1 multi-byte overwrite CAN (beyond the issue's list)", imc, dmc, imc - dmc,
-        "~1/256 pass: any 8-bit CRC", "LIMIT" if imc != dmc else "yes")
     iml, dml = tot(["multibyte"], lcm, "injected"), tot(["multibyte"], lcm, "detected")
     row("1 multi-byte corruption LCM", iml, dml, iml - dml, "~2^-32 pass: 0 expected",
         "yes" if iml == dml else "NO")
@@ -280,9 +279,14 @@ def main():
     und_issue = sum(tot([k], can, "injected") - tot([k], can, "detected") for k in issue_kinds)
     und_mb = imc - dmc
     can_reached = reached["can_state"] + reached["can_cmd"]
-    row("1 corrupted data reaching the law, CAN", corr, "-",
-        f"{can_reached} (all from the {und_mb} undetected multi-byte)" if can_reached else "0",
-        "0 from the issue's kinds", "yes" if und_issue == 0 and can_reached <= und_mb else "NO")
+    # A rejected frame cannot reach the law, so with 0 undetected of the issue's kinds none of
+    # what reached it came from them.
+    row("1 corrupted data reaching the law, CAN (issue's kinds)", corr - imc, "-",
+        0 if und_issue == 0 else f"<= {und_issue}", "0", "yes" if und_issue == 0 and
+        can_reached <= und_mb else "NO")
+    row("1 multi-byte overwrite CAN (beyond the issue's list)", imc, dmc,
+        f"{imc - dmc} passed E2E, {can_reached} reached the law", "~1/256 pass: any 8-bit CRC",
+        "LIMIT" if imc != dmc else "yes")
     row("1 stale data reaching the law (all)", "-", "-", sum(stale.values()),
         "0", "yes" if sum(stale.values()) == 0 else "NO")
 
@@ -360,7 +364,7 @@ def main():
         settle_bound = 5 * lsb
         ok = untripped == int(d["runs"]) and 0 <= float(d["settled_max"]) <= settle_bound
         row(f"3 5% loss both ways, {label}, N={nsel}: stable", d["runs"], f"{untripped} untripped",
-            f"RMS {g[0]:+.1%} / {g[1]:+.1%}, max|e| {gm[0]:+.0%} / {gm[1]:+.0%}; settled "
+            f"RMS {g[0]:+.1%} / {g[1]:+.1%}, max|e| {gm[0]:+.1%} / {gm[1]:+.1%}; settled "
             f"{float(d['settled_max']):.2e} rad",
             f"0 trips; settled <= {settle_bound:.2e} rad (5 LSB); growth reported",
             "yes" if ok else "NO")
@@ -434,6 +438,14 @@ def main():
         row("1 CAN bus injection (VM), all 7 kinds, exact E2E", n_inj,
             n_inj if vm["exact"] else "-", f"{len(vm['failures'])} mismatches; undetectable "
             f"{vi['undetectable']}", "controller+bus counts exact", "yes" if vm["exact"] else "NO")
+        ci = vm.get("cmd_inject")
+        if ci:
+            ckinds = kinds + ("delay",)
+            n_ci = sum(ci.get(k, 0) for k in ckinds)
+            row("1 CAN command injection (VM), all 8 kinds, exact", n_ci,
+                n_ci if vm["exact"] else "-", f"{ci['commands_stale']} stale applied; undetectable "
+                f"{ci['undetectable']}", "simulator's counts exact, 0 applied", "yes" if vm["exact"]
+                and ci["undetectable"] == 0 else "NO")
         lat = dn["latency_periods"]
         n_wd = dn["watchdog_n"]
         row(f"2 vcan0 down (VM): FAULT, N={n_wd}", 1, 1 if lat is not None else 0,
@@ -443,6 +455,10 @@ def main():
             f"held {dn['plant_held_periods']} periods", f"<= {n_wd}+1 (+ late-wake steps)",
             "yes" if dn["plant_held_periods"] is not None and vm["exact"] else "NO")
         real_notes.append(f"VM results from {a.vm_results} ({vm['mode']}, boot {vm['boot_s']} s)")
+    else:
+        real_notes.append("no CAN bus rows (injection over vcan0, vcan0 taken down): they come from "
+                          "tests/integration/test_can_vm_inject.sh, which `make faults` runs unless "
+                          "VM=0 (--vm-results FILE)")
 
     hdr = ("promise", "injected", "detected", "worst case", "bound", "met?")
     w = [max(len(str(r[i])) for r in rows + [hdr]) for i in range(6)]

@@ -22,9 +22,10 @@
  *   delay        the unit is held and sent after every unit of the delay_msgs-th newer message
  *                (D = delay_msgs, 2..30, default 3; counted then): "delayed by D whole periods"
  *                at one message per period. reorder is the same with D = 1. The receiver sees its
- *                E2E counter (mod 15) step by -D: wrong_sequence for D mod 15 in 1..11, repeated
- *                for D = 15 and 30, and ACCEPTED (ok / ok_some_lost, delta 15 - D mod 15 <= 3)
- *                for D mod 15 in 12..14: then only the message's own sequence number can tell
+ *                E2E counter step by -D (mod M: 15 on LCM and CAN Profile 1, 16 on CAN
+ *                Profile 2): wrong_sequence for D mod M in 1..M-4, repeated for D mod M = 0,
+ *                and ACCEPTED (ok / ok_some_lost, delta M - D mod M <= 3) for D mod M in
+ *                M-3..M-1: then only the message's own sequence number can tell
  *                it is stale (controller: state_fresh.h; plant: host_sim serve's newer-seq rule).
  *   truncate     CAN only: sent with a random dlc 0..7 (the bytes beyond it not sent).
  *   unknown_id   CAN only: sent under the id of node 3 (not in msgs/robot.dbc), so the receiver's
@@ -34,9 +35,10 @@
  * CAN-only kinds on an LCM link are refused by link_set_inject (returns -1).
  *
  * Undetectable events (counted, never hidden): a CAN corrupt/truncate/wrong_node unit whose
- * CRC-8 still matches (CRC-8 J1850 has HD 3 at this length: ~0.44 % of 3-bit patterns pass, and a
- * truncated frame passes with ~1/256). Tests that expect exact receiver counts use a fixed seed and
- * check that `undetectable` is 0.
+ * E2E CRC still matches (e2e_frame_crc_ok with the frame's profile). Profile 2 (CRC-8H2F, the
+ * default) detects every 1-3 bit corruption; under Profile 1 (CRC-8 J1850, HD 3 here) ~0.44 % of
+ * 3-bit patterns pass; a truncated frame passes an 8-bit CRC with ~1/256 in either. Tests that
+ * expect exact receiver counts use a fixed seed and check that `undetectable` is 0.
  *
  * Memory: caller-owned, no allocation; not thread-safe (one per link). Cost per unit: constant.
  */
@@ -51,6 +53,8 @@
 #define LINK_INJECT_MAX_UNIT 256u
 
 /** delay: the unit is sent after this many newer messages, default and range. */
+/** Clean messages after every event unless configured otherwise ([faults] inject_cooldown). */
+#define LINK_INJECT_COOLDOWN_DEFAULT 4u
 #define LINK_INJECT_DELAY_DEFAULT 3u
 #define LINK_INJECT_DELAY_MIN 2u
 #define LINK_INJECT_DELAY_MAX 30u
@@ -90,7 +94,7 @@ typedef struct {
     /* counters (never cleared) */
     uint64_t count[LINK_INJ_KINDS]; /**< events completed, per kind */
     uint64_t corrupt_bits[3];     /**< corrupt events with 1, 2, 3 bits flipped */
-    uint64_t undetectable;        /**< CAN corrupt/truncate/wrong_node whose CRC-8 still matches */
+    uint64_t undetectable;        /**< CAN corrupt/truncate/wrong_node whose E2E CRC still matches */
     uint64_t published;           /**< units handed to the transmit call (repeats twice) */
     uint64_t emit_errors;         /**< transmit calls that failed */
     /* internal */

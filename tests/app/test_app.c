@@ -60,6 +60,66 @@ static void app_start(app_t *a, const app_config_t *c, wire_state_t *s)
     make_state(s, 0.0, 0.0);
 }
 
+/* State whose joint-1 absolute count is exactly `counts` (joint 2 at 0). */
+static void make_state_counts(wire_state_t *s, uint32_t counts)
+{
+    memset(s, 0, sizeof *s);
+    s->enc_gray[0] = gray_of(counts & 0xFFFFu);
+}
+
+/* app_step_held (a period without a new state). Constant speed of 10 counts per period, no
+ * velocity filter, so the backward difference is exactly 10 LSB16 / 1 ms = 0.9587 rad/s (float:
+ * bound 1e-5 relative). During 3 held periods q and qd must hold bit for bit; the next state,
+ * 4 periods newer (40 counts), must give the same speed (the difference spread over the 4
+ * periods: velest_diff_f32_step_n), not 4 times it. Not vacuous: the same sequence stepped on
+ * the held state (what the port did before) gives 0 in the gap and 4 v after it, which the test
+ * also checks. Before any state and after a clear, a held period is all off. */
+static void test_step_held(void **state)
+{
+    (void)state;
+    app_t a, b;
+    app_config_t c;
+    wire_state_t s;
+    wire_cmd_t cmd;
+    cfg_pos_vel(&c);
+    c.enc[0].vel_filter_rad_s = 0.0f;
+    assert_int_equal(app_init(&a, &c), app_ok);
+    assert_int_equal(app_init(&b, &c), app_ok);
+    app_step_held(&a, 0u, &cmd);
+    assert_int_equal(cmd.mode[0], wire_mode_off);
+    assert_float_equal(cmd.u[0], 0.0f, 0.0f);
+    assert_int_equal(cmd.seq, 0u);
+    const double v = 10.0 * LSB16 / 1e-3;
+    for (uint32_t k = 1u; k <= 20u; ++k) {
+        make_state_counts(&s, 10u * k);
+        app_step(&a, &s, k, &cmd);
+        app_step(&b, &s, k, &cmd);
+    }
+    assert_true(fabs((double)a.mon.qd_rad_s[0] - v) <= 1e-5 * v);
+    const float q_hold = a.mon.q_rad[0], qd_hold = a.mon.qd_rad_s[0];
+    for (uint32_t k = 21u; k <= 23u; ++k) {
+        app_step_held(&a, k, &cmd);
+        assert_int_equal(cmd.mode[0], wire_mode_voltage);
+        assert_memory_equal(&a.mon.q_rad[0], &q_hold, sizeof q_hold);
+        assert_memory_equal(&a.mon.qd_rad_s[0], &qd_hold, sizeof qd_hold);
+        app_step(&b, &s, k, &cmd); /* the held state again */
+        assert_float_equal(b.mon.qd_rad_s[0], 0.0f, 0.0f);
+    }
+    assert_int_equal(a.held_periods, 3u);
+    make_state_counts(&s, 10u * 24u);
+    app_step(&a, &s, 24u, &cmd);
+    app_step(&b, &s, 24u, &cmd);
+    assert_true(fabs((double)a.mon.qd_rad_s[0] - v) <= 1e-5 * v);
+    assert_true(fabs((double)b.mon.qd_rad_s[0] - 4.0 * v) <= 4e-5 * v);
+    assert_int_equal(a.held_periods, 0u);
+    assert_int_equal(a.seq, b.seq + 1u); /* one command per period either way; a also had cycle 0 */
+    app_clear_fault(&a);
+    app_step_held(&a, 25u, &cmd);
+    assert_int_equal(cmd.mode[0], wire_mode_off); /* restarts only from a new state */
+    app_step(&a, &s, 26u, &cmd);
+    assert_int_equal(cmd.mode[0], wire_mode_voltage);
+}
+
 static void test_init_rejects(void **state)
 {
     (void)state;
@@ -407,6 +467,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_init_rejects),
+        cmocka_unit_test(test_step_held),
         cmocka_unit_test(test_pos_vel_law),
         cmocka_unit_test(test_q16_twin_matches_float),
         cmocka_unit_test(test_encoder_unwrap),

@@ -49,6 +49,8 @@ mkf() { { cat "$good"; printf '[faults]\n%s\n' "$2"; } > "$tmp/$1.ini"; echo "$t
 f_spec=$(mkf fspec 'state_inject = drop:0.5')
 f_cmd=$(mkf fcmd 'cmd_inject = bogus:0.1')
 f_delay=$(mkf fdelay 'inject_delay_msgs = 40')
+f_cool=$(mkf fcool 'inject_cooldown = 1001')
+f_cool0=$(mkf fcool0 "$(printf 'cmd_inject = reorder:0.01\nstate_inject = delay:0.01\ninject_cooldown = 0')")
 f_seed=$(mkf fseed 'inject_seed = abc')
 f_key=$(mkf fkey 'inject_sed = 1')
 f_can_s=$(mkf fcans 'state_inject = truncate:0.01')    # CAN-only kinds on an LCM link
@@ -116,6 +118,7 @@ faults_cases() { # prog label argv-prefix...
   check "$prog" "${l}[faults] bad state_inject" "fspec.ini:$fline:|[faults] state_inject|drop:0.5" -- "$@" "$f_spec"
   check "$prog" "${l}[faults] unknown kind" "fcmd.ini:$fline:|[faults] cmd_inject|bogus" -- "$@" "$f_cmd"
   check "$prog" "${l}[faults] delay out of range" "fdelay.ini:$fline:|inject_delay_msgs|2..30" -- "$@" "$f_delay"
+  check "$prog" "${l}[faults] cooldown out of range" "fcool.ini:$fline:|inject_cooldown|0..1000|1001" -- "$@" "$f_cool"
   check "$prog" "${l}[faults] bad seed" "fseed.ini:$fline:|inject_seed|abc" -- "$@" "$f_seed"
   check "$prog" "${l}[faults] unknown key" "fkey.ini:$fline:|[faults] inject_sed" -- "$@" "$f_key"
 }
@@ -146,6 +149,9 @@ for bindir in "${sets[@]}"; do
     faults_cases host_sim "run: " "$hs" run --scenario
     check host_sim "serve: [faults] CAN-only kind on LCM" "fcans.ini|[faults] state_inject|socketcan" -- "$hs" serve --out "$tmp/so" --link lcm://memq:// --scenario "$f_can_s"
     check host_sim "serve: bad --inject-delay" "--inject-delay|31" -- "$hs" serve --scenario "$good" --inject-delay 31
+    check host_sim "serve: bad --inject-cooldown" "--inject-cooldown|0..1000|-2" -- "$hs" serve --scenario "$good" --inject-cooldown -2
+    check host_sim "serve: cooldown 0 with delay" "fcool0.ini|[faults] state_inject|cooldown >= 1" -- "$hs" serve --out "$tmp/so" --link lcm://memq:// --scenario "$f_cool0"
+    check host_sim "serve: unknown socketcan option" "socketcan|e2e=3|e2e=1 or ?e2e=2" -- "$hs" serve --scenario "$good" --out "$tmp/so" --link "socketcan://vcan0?e2e=3"
     check host_sim "serve: --inject delay P too big" "--inject|delay:0.3" -- "$hs" serve --scenario "$good" --inject delay:0.3
     check host_sim "unknown command" "frobnicate" -- "$hs" frobnicate
     check host_sim "no command" "command" -- "$hs"
@@ -181,6 +187,11 @@ for bindir in "${sets[@]}"; do
     check controller "bad --inject-seed" "--inject-seed|-3" -- "$ctl" --scenario "$good" --inject-seed -3
     check controller "--inject-delay 1" "--inject-delay|1" -- "$ctl" --scenario "$good" --inject-delay 1
     check controller "--inject-delay 31" "--inject-delay|31" -- "$ctl" --scenario "$good" --inject-delay 31
+    check controller "--inject-cooldown 1.5" "--inject-cooldown|0..1000|1.5" -- "$ctl" --scenario "$good" --inject-cooldown 1.5
+    check controller "cooldown 0 with reorder" "fcool0.ini|[faults] cmd_inject|cooldown >= 1" -- "$ctl" --out "$tmp/co" --link lcm://memq:// --scenario "$f_cool0"
+    check controller "--inject reorder, --inject-cooldown 0" "controller: --inject|cooldown >= 1" -- "$ctl" --out "$tmp/co" --link lcm://memq:// --scenario "$good" --inject reorder:0.01 --inject-cooldown 0
+    check controller "unknown socketcan option" "socketcan|e2e=3|e2e=1 or ?e2e=2" -- "$ctl" --scenario "$good" --out "$tmp/co" --link "socketcan://vcan0?e2e=3"
+    check controller "socketcan option without interface" "bad interface name" -- "$ctl" --scenario "$good" --out "$tmp/co" --link "socketcan://?e2e=1"
     check controller "missing file" "does_not_exist.ini" -- "$ctl" --out "$tmp/co" --scenario "$s_missing"
     check controller "unknown option" "--bogus" -- "$ctl" --bogus --scenario "$good"
     check controller "bad --mode" "--mode|sideways" -- "$ctl" --scenario "$good" --mode sideways

@@ -38,7 +38,7 @@
 #    controller cycles (no late, corrupt or repeated command applied: a late single frame never
 #    completes a command, the codec groups a command's frames by seq);
 #    the bus classifier adds the command events to its classes (bad_length, unknown_id, ...).
-# 2. down: realtime, RT_DURATION s (default 3), both watchdogs N = WATCHDOG periods (default 100:
+# 2. down: realtime, RT_DURATION s (default 5), both watchdogs N = WATCHDOG periods (default 100:
 #    TCG wakes 10-70 ms late, N must exceed that), `ip link set vcan0 down` at DOWN_AT (1.0) s,
 #    up UP_AFTER (0.5) s later, SIGUSR1 to the controller CLEAR_AFTER (0.5) s after that. Checks:
 #      both exit 0 (no crash on ENETDOWN); controller: link.send_errors >= 1 and rx_errors >= 1
@@ -64,7 +64,7 @@ p=${P:-0.008}
 inject=${INJECT:-corrupt:$p,drop:$p,repeat:$p,reorder:$p,truncate:$p,unknown_id:$p,wrong_node:$p}
 cmd_inject=${CMD_INJECT-corrupt:$p,drop:$p,repeat:$p,reorder:$p,truncate:$p,unknown_id:$p,wrong_node:$p,delay:$p}
 cmd_seed=${CMD_SEED:-5}
-rt_duration=${RT_DURATION:-3}
+rt_duration=${RT_DURATION:-5}  # down + up + clear take ~1 s of ip(8) start-up under TCG beyond their sleeps: 3 s was too tight
 watchdog=${WATCHDOG:-100}
 
 case $(basename "$build") in

@@ -306,7 +306,107 @@ static void test_faults_keys(void **state)
     assert_int_equal(faults_ini("inject_seed = -1\n", &f, msg, sizeof msg), LINK_FAULTS_BAD_VALUE);
     assert_string_equal(msg, "an unsigned 64-bit integer");
     assert_int_equal(faults_ini("state_injekt = drop:0.1\n", &f, msg, sizeof msg), LINK_FAULTS_UNKNOWN_KEY);
-    assert_string_equal(msg, "one of state_inject, cmd_inject, inject_seed, inject_delay_msgs");
+    assert_string_equal(msg, "one of state_inject, cmd_inject, inject_seed, inject_delay_msgs, "
+                             "inject_cooldown");
+    assert_int_equal(faults_ini("inject_cooldown = 0\n", &f, msg, sizeof msg), 0);
+    assert_int_equal(f.have_cooldown, 1);
+    assert_int_equal(f.cooldown, 0u);
+    assert_int_equal(faults_ini("inject_cooldown = 1001\n", &f, msg, sizeof msg), LINK_FAULTS_BAD_VALUE);
+    assert_string_equal(msg, "an integer in 0..1000 (messages)");
+    assert_int_equal(faults_ini("inject_cooldown = -1\n", &f, msg, sizeof msg), LINK_FAULTS_BAD_VALUE);
+}
+
+/* link_faults_attach: option over file over default, per setting; refusals. LCM memq:// link. */
+static void test_faults_attach(void **state)
+{
+    (void)state;
+    link_t l;
+    link_inject_t inj;
+    link_faults_t f;
+    char err[300], msg[400];
+    int from_file = -1;
+    double opt_p[LINK_INJ_KINDS];
+    assert_int_equal(link_open(&l, "lcm://memq://", link_role_controller, err, sizeof err), 0);
+    /* nothing asked: 0, injector untouched */
+    link_faults_init(&f);
+    link_faults_opt_t none = {NULL, 0, 0u, 0u, 0, 0u};
+    memset(&inj, 0x5A, sizeof inj);
+    assert_int_equal(link_faults_attach(&l, &inj, &none, &f, &f.cmd_inject, "cmd_inject", "lcm://memq://", &from_file,
+                                        err, sizeof err), 0);
+    assert_int_equal(inj.cooldown, 0x5A5A5A5Au);
+    /* the file alone: its SPEC, seed, delay, cooldown */
+    assert_int_equal(faults_ini("cmd_inject = drop:0.05\ninject_seed = 9\ninject_delay_msgs = 7\n"
+                                "inject_cooldown = 0\n", &f, msg, sizeof msg), 0);
+    assert_int_equal(link_faults_attach(&l, &inj, &none, &f, &f.cmd_inject, "cmd_inject", "lcm://memq://", &from_file,
+                                        err, sizeof err), 1);
+    assert_int_equal(from_file, 1);
+    assert_int_equal(inj.cooldown, 0u);
+    assert_int_equal(inj.delay_msgs, 7u);
+    assert_true(inj.p[link_inj_drop] > 0.0499 && inj.p[link_inj_drop] < 0.0501);
+    /* options override each setting they give; the others stay the file's */
+    memset(opt_p, 0, sizeof opt_p);
+    opt_p[link_inj_repeat] = 0.1;
+    const link_faults_opt_t some = {opt_p, 0, 0u, 0u, 1, 6u};
+    assert_int_equal(link_faults_attach(&l, &inj, &some, &f, &f.cmd_inject, "cmd_inject", "lcm://memq://", &from_file,
+                                        err, sizeof err), 1);
+    assert_int_equal(from_file, 0);
+    assert_int_equal(inj.cooldown, 6u);
+    assert_int_equal(inj.delay_msgs, 7u);
+    assert_true(inj.p[link_inj_drop] <= 0.0 && inj.p[link_inj_repeat] > 0.0999);
+    /* defaults when neither gives them */
+    link_faults_init(&f);
+    assert_int_equal(link_faults_attach(&l, &inj, &(link_faults_opt_t){opt_p, 0, 0u, 0u, 0, 0u}, &f,
+                                        &f.cmd_inject, "cmd_inject", "lcm://memq://", &from_file, err, sizeof err), 1);
+    assert_int_equal(inj.cooldown, LINK_INJECT_COOLDOWN_DEFAULT);
+    assert_int_equal(inj.delay_msgs, LINK_INJECT_DELAY_DEFAULT);
+    /* refusals, one line naming where the SPEC came from */
+    assert_int_equal(faults_ini("cmd_inject = reorder:0.01\ninject_cooldown = 0\n", &f, msg, sizeof msg), 0);
+    assert_int_equal(link_faults_attach(&l, &inj, &none, &f, &f.cmd_inject, "cmd_inject", "lcm://memq://", &from_file,
+                                        err, sizeof err), -1);
+    assert_string_equal(err, "[faults] cmd_inject: reorder and delay need an injection cooldown >= 1 "
+                             "(they hold a unit), got cooldown 0");
+    memset(opt_p, 0, sizeof opt_p);
+    opt_p[link_inj_wrong_node] = 0.01;
+    assert_int_equal(link_faults_attach(&l, &inj, &(link_faults_opt_t){opt_p, 0, 0u, 0u, 1, 4u}, &f,
+                                        &f.cmd_inject, "cmd_inject", "lcm://memq://", &from_file, err, sizeof err), -1);
+    assert_int_equal(from_file, 0);
+    assert_string_equal(err, "--inject: truncate, unknown_id and wrong_node need a socketcan:// link");
+    link_close(&l);
+}
+
+/* Cooldown 0: drop events are independent message to message (i.i.d. loss). 2e5 messages at
+ * p = 0.05: drops n p = 10000 +- 4 sigma (sigma = sqrt(n p (1-p)) = 97.5) and consecutive pairs
+ * n p^2 = 500 +- 4 sqrt(500) (Poisson); the default cooldown 4 gives no pair at all (the
+ * difference these bounds tell apart). */
+static void test_cooldown_zero_iid(void **state)
+{
+    (void)state;
+    double p[LINK_INJ_KINDS];
+    memset(p, 0, sizeof p);
+    p[link_inj_drop] = 0.05;
+    for (unsigned cd = 0u; cd <= LINK_INJECT_COOLDOWN_DEFAULT; cd += LINK_INJECT_COOLDOWN_DEFAULT) {
+        link_inject_t inj;
+        rec_t r;
+        unsigned drops = 0u, pairs = 0u, prev_sent = 1u;
+        link_inject_init(&inj, p, 12345u, cd);
+        for (unsigned m = 0; m < 200000u; ++m) {
+            r.n = 0u;
+            send_msg(&inj, &r, m & 0xFFu, 1u, 1);
+            const unsigned dropped = r.n == 0u;
+            drops += dropped;
+            pairs += dropped && !prev_sent;
+            prev_sent = !dropped;
+        }
+        assert_int_equal(inj.count[link_inj_drop], drops);
+        if (cd == 0u) {
+            assert_true(drops >= 10000u - 390u && drops <= 10000u + 390u);
+            assert_true(pairs >= 500u - 90u && pairs <= 500u + 90u);
+        } else {
+            assert_int_equal(pairs, 0u);
+            /* events only every cd + 1 messages at most: n p / (1 + cd p) = 8333 */
+            assert_true(drops < 9000u);
+        }
+    }
 }
 
 int main(void)
@@ -320,6 +420,8 @@ int main(void)
         cmocka_unit_test(test_parse_delay),
         cmocka_unit_test(test_controller_link_commands),
         cmocka_unit_test(test_faults_keys),
+        cmocka_unit_test(test_faults_attach),
+        cmocka_unit_test(test_cooldown_zero_iid),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

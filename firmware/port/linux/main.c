@@ -77,10 +77,9 @@
 /* Command-side injection (--inject): as host_sim serve's on the states, an event may start only
  * after the first periods (the plant has its first command, its E2E receiver a reference) and
  * not in the last periods of a --duration run (a held unit still goes out and every loss is
- * re-sent before the end); after each event INJECT_COOLDOWN clean commands. */
+ * re-sent before the end); after each event the cooldown's clean commands (link_faults.h). */
 #define INJECT_HEAD_PERIODS 10u
 #define INJECT_TAIL_PERIODS 50u
-#define INJECT_COOLDOWN 4u
 
 /* Signal flags: the only file-scope mutable state of the port, because a signal handler can
  * reach nothing else (async-signal-safe: sig_atomic_t stores only). */
@@ -114,11 +113,8 @@ typedef struct {
     int quiet;
     /* fault injection on the commands sent (msgs/link/link_inject.h); each overrides the
      * scenario's [faults] key (cmd_inject, inject_seed, inject_delay_msgs) */
-    const char *inject;      /* --inject SPEC, NULL: not given */
-    double inject_p[LINK_INJ_KINDS];
-    uint64_t inject_seed;
-    int have_inject_seed;
-    unsigned inject_delay;   /* --inject-delay, 0: not given */
+    link_faults_opt_t inj;   /* --inject, --inject-seed, --inject-delay, --inject-cooldown */
+    double inject_p[LINK_INJ_KINDS]; /* --inject SPEC (inj.p points here when given) */
 } opts_t;
 
 /* One executed cycle. */
@@ -195,6 +191,9 @@ static const char usage_text[] =
     "      --inject-seed N       injection PRNG seed (default: [faults] inject_seed, else 1)\n"
     "      --inject-delay N      delay: sent after N newer commands, 2..30 (default:\n"
     "                            [faults] inject_delay_msgs, else 3)\n"
+    "      --inject-cooldown N   clean commands after each event, 0..1000; 0: independent\n"
+    "                            events, e.g. i.i.d. drop (default: [faults] inject_cooldown,\n"
+    "                            else 4)\n"
     "  -q, --quiet               no progress line\n"
     "  -h, --help                this text\n"
     "Signals: SIGINT/SIGTERM stop cleanly (files still written), SIGUSR1 clears a latched fault.\n"
@@ -283,7 +282,7 @@ static int parse_opts(int argc, char **argv, opts_t *o)
         {"out", required_argument, NULL, 'o'},       {"watchdog-periods", required_argument, NULL, 'w'},
         {"priority", required_argument, NULL, 'p'},  {"startup-timeout", required_argument, NULL, 'T'},
         {"inject", required_argument, NULL, 'i'},    {"inject-seed", required_argument, NULL, 'S'},
-        {"inject-delay", required_argument, NULL, 'D'},
+        {"inject-delay", required_argument, NULL, 'D'}, {"inject-cooldown", required_argument, NULL, 'C'},
         {"quiet", no_argument, NULL, 'q'},           {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
     int ch;
@@ -340,39 +339,13 @@ static int parse_opts(int argc, char **argv, opts_t *o)
                 return 2;
             }
             break;
-        case 'i': {
-            char why[160];
-            o->inject = optarg;
-            if (link_inject_parse(optarg, o->inject_p, why, sizeof why) != 0) {
-                fprintf(stderr, "controller: --inject: expected KIND:P[,KIND:P...] with KIND in "
-                                "corrupt|drop|repeat|reorder|truncate|unknown_id|wrong_node|delay and P "
-                                "in [0, 0.2] (%s), got '%s'\n",
-                        why, optarg);
-                return 2;
-            }
-            break;
-        }
-        case 'S': {
-            char *end;
-            errno = 0;
-            const unsigned long long u = strtoull(optarg, &end, 0);
-            if (end == optarg || *end != '\0' || optarg[0] == '-' || errno == ERANGE) {
-                fprintf(stderr, "controller: --inject-seed: expected an unsigned integer, got '%s'\n",
-                        optarg);
-                return 2;
-            }
-            o->inject_seed = (uint64_t)u;
-            o->have_inject_seed = 1;
-            break;
-        }
+        case 'i': /* LINK_FAULTS_GETOPT_CODES: parsed as the scenario's [faults] keys */
+        case 'S':
         case 'D':
-            if (parse_double(optarg, (double)LINK_INJECT_DELAY_MIN, (double)LINK_INJECT_DELAY_MAX, &v) != 0 ||
-                floor(v) < v) {
-                fprintf(stderr, "controller: --inject-delay: expected an integer in 2..30 (commands), "
-                                "got '%s'\n", optarg);
+        case 'C':
+            if (link_faults_getopt(&o->inj, o->inject_p, ch, optarg, "controller", "inject-seed") != 0) {
                 return 2;
             }
-            o->inject_delay = (unsigned)v;
             break;
         case 'q': o->quiet = 1; break;
         case 'h': fputs(usage_text, stdout); return -1;
@@ -1057,30 +1030,17 @@ int main(int argc, char **argv)
         fprintf(stderr, "controller: %s\n", err);
         return 2;
     }
-    /* command-side injection: --inject, else the scenario's [faults] cmd_inject */
+    /* command-side injection: the options, else the scenario's [faults] (link_faults.h) */
     {
-        const link_faults_t *fa = &port.faults;
-        if (c.o.inject != NULL || fa->cmd_inject.have) {
-            link_inject_init(&c.inj, c.o.inject != NULL ? c.o.inject_p : fa->cmd_inject.p,
-                             c.o.have_inject_seed ? c.o.inject_seed : (fa->have_seed ? fa->seed : 1u),
-                             INJECT_COOLDOWN);
-            const unsigned d = c.o.inject_delay ? c.o.inject_delay : fa->delay_msgs;
-            if (d != 0u) {
-                (void)link_inject_set_delay(&c.inj, d); /* range checked by the option / the file */
-            }
-            if (link_set_inject(&c.link, &c.inj) != 0) {
-                if (c.o.inject != NULL) {
-                    fputs("controller: --inject: truncate, unknown_id and wrong_node need a socketcan:// "
-                          "link\n", stderr);
-                } else {
-                    fprintf(stderr, "%s: [faults] cmd_inject: truncate, unknown_id and wrong_node need a "
-                                    "socketcan:// link, got %s\n", c.o.scenario, c.o.link_url);
-                }
-                link_close(&c.link);
-                return 2;
-            }
-            c.inj_on = 1;
+        int from_file = 0;
+        const int a = link_faults_attach(&c.link, &c.inj, &c.o.inj, &port.faults, &port.faults.cmd_inject,
+                                         "cmd_inject", c.o.link_url, &from_file, err, sizeof err);
+        if (a < 0) {
+            fprintf(stderr, "%s: %s\n", from_file ? c.o.scenario : "controller", err);
+            link_close(&c.link);
+            return 2;
         }
+        c.inj_on = a == 1;
     }
 
     /* records: allocated and touched now, before mlockall pins them and the loop starts */
