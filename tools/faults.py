@@ -86,11 +86,17 @@ def real_sim_killed(build, out, n):
     if early:
         return None, f"watchdog tripped before the kill (cycle {rows[early[0]]['cycle']}): " \
                      "scheduling jitter on this host exceeded N periods"
+    # periods from t_s (ctl.csv's `cycle` counts executed cycles; a late wake-up skips periods,
+    # which the watchdog counts as missed: main.c watchdog_account)
+    per = [round(float(r["t_s"]) / 1e-3) for r in rows]
     for i in range(last + 1, len(rows)):
         r = rows[i]
         if int(r["fault"]) & 4 and float(r["u1"]) == 0.0 and float(r["u2"]) == 0.0:
-            lat = int(r["cycle"]) - int(rows[last]["cycle"])
-            return lat, f"last fresh cycle {rows[last]['cycle']}, zero output at cycle {r['cycle']}"
+            lat = per[i] - per[last]
+            skipped = lat - (i - last)
+            return (lat, skipped), (f"last fresh period {per[last]}, zero output at period "
+                                    f"{per[i]}: {lat} periods, {skipped} of them skipped by late "
+                                    f"wake-ups")
     return None, "output never zero"
 
 
@@ -147,7 +153,8 @@ def real_loss(build, out, inject, seconds):
     if not rows:
         return None
     st = json.load(open(os.path.join(out, "controller-stats.json")))
-    cyc = [int(r["cycle"]) for r in rows]
+    # ctl.csv's `cycle` counts executed cycles; the period (skipped ones included) is t_s / T_s
+    cyc = [round(float(r["t_s"]) / 1e-3) for r in rows]
     # tracking error on the controller's own (measured) angle, the same definition in both runs;
     # only the rows before a watchdog trip (after it the output is zero by design)
     trip = next((i for i, r in enumerate(rows) if int(r["fault"]) & 4), None)
@@ -309,9 +316,12 @@ def main():
             real_notes.append(f"simulator killed, N={n_wd}: " + note)
             if lat is not None:
                 break
+        # the controller cannot act in periods a late wake-up skipped: met when the periods it
+        # ran without a fresh state are <= N (and the skipped ones are shown)
         row(f"2 watchdog, real processes, sim kill -9, N={n_wd}", 1, 1 if lat is not None else 0,
-            f"{lat} periods" if lat is not None else "-", f"<= {n_wd} periods (+ late wake)",
-            "yes" if lat is not None and lat <= n_wd else
+            f"{lat[0]} periods ({lat[1]} skipped by late wake-ups)" if lat is not None else "-",
+            f"<= {n_wd} periods (+ skipped)",
+            "yes" if lat is not None and lat[0] - lat[1] <= n_wd else
             ("SKIP" if lat is None and "before the kill" in note else "NO"))
         held, note = real_ctl_killed(b, os.path.join(tmp, "ctlkill"), 3)
         real_notes.append("controller killed: " + note)

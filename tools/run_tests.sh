@@ -20,9 +20,16 @@ count_cmocka() { # file -> sets p f
 }
 
 for b in "$@"; do
-  for t in $(find "$b/tests" -type f -name 'test_*' -perm -u+x 2>/dev/null | sort); do
-    name=${t#"$b"/tests/}; out="$log/$(echo "$b-$name" | tr / _).log"
+  # one CMocka binary per source tests/<area>/test_*.c (a stale binary whose source is gone is not
+  # run; a missing one is a failure)
+  for src in $(ls tests/*/test_*.c 2>/dev/null | sort); do
+    name=${src#tests/}; name=${name%.c}; t=$b/tests/$name
+    out="$log/$(echo "$b-$name" | tr / _).log"
     echo "=== $b: $name"
+    if [ ! -x "$t" ]; then
+      echo "missing: $t (not built)" | tee "$out"; fail=$((fail + 1)); failed_names+=("$b:$name (not built)")
+      continue
+    fi
     timeout 900 "$t" >"$out" 2>&1; rc=$?
     cat "$out"
     count_cmocka "$out"
