@@ -385,7 +385,7 @@ def main():
             f"{int(d3['runs']) - int(d3['tripped_runs'])} untripped",
             f"{d3['tripped_runs']} runs tripped: would trip at {per_s:.3g}/s", "not a promise",
             "INFO")
-        # the hold: measured would-trip counts against the analytic chain; a disagreement beyond
+        # the hold: measured would-trip counts against the analytic rate; a disagreement beyond
         # 4 sigma (Poisson) + 1 means the model behind the choice of N is wrong: NO
         def agree(ev, ex):
             return abs(float(ev) - float(ex)) <= 4 * float(ex) ** 0.5 + 1

@@ -34,7 +34,7 @@
  *              error, watchdog trips; plus a long hold run per transport (--hold-s) counting the
  *              would-trip events (the miss run reaching N = 3, 5, N_sel; the watchdog never
  *              latches there) and the simulator's (commands) against the analytic rates
- *              (trip_rate_chain below), and the watchdog experiment with N_sel under CAN loss.
+ *              (trip_rate below), and the watchdog experiment with N_sel under CAN loss.
  *   nonfinite  NaN / +inf written into the law's integrator state at a random period (a soft
  *              error): the output must stay finite; NaN -> APP_FAULT_NONFINITE latched and
  *              counted; +inf -> whatever the PI does with it, counted (fault or saturation).
@@ -134,6 +134,7 @@ static void sense(loop_t *L, wire_state_t *s)
     memset(s, 0, sizeof *s);
     s->seq = L->k;
     s->cmd_seq = L->sim_have_cmd ? L->sim_cmd.seq : UINT32_MAX; /* serve: NO_SEQ before any */
+    s->t_send_ns = (uint64_t)L->k * 1000000u; /* serve stamps every state it sends */
     plant_wire_state(&L->h.plant, &L->h.sens, s); /* the simulator's mapping (plant_wire.h) */
 }
 
@@ -260,52 +261,16 @@ static void account(const loop_t *L)
 }
 
 /* ------------------------------------------------------------------ the analytic trip rate */
-#define CHAIN_MAX_N 64u
-
 /* Stationary per-period rate of would-trip events (a run of periods without a fresh state
- * reaching n), the reference the long hold is compared with. Independent of the loop above: a
- * Markov chain of the link alone. Each period the command sent in the previous one arrives with
- * probability 1 - q_c and the state with 1 - q_s, independently. LCM (strict = 0): every state
- * that arrives is fresh, so the chain reduces to the closed form q_s^n (1 - q_s). CAN (strict =
- * 1, state_fresh.h: cmd_seq strictly newer): a state is fresh only if some command newer than
- * the last accepted state's has arrived since (flag nw). Chain state (nw, m), m = periods since
- * the last fresh state, capped at n; rate = sum over (nw, n - 1) of pi * P(no fresh state next).
- * Power iteration (every step resets to (0, 0) with probability >= (1 - q_s)(1 - q_c): 2000
- * steps converge far below double precision). n > CHAIN_MAX_N: returns the LCM closed form
- * times 2 (an upper bound of the CAN rate for q_c <= q_s: reported, never that large here). */
-static double trip_rate_chain(double q_s, double q_c, int strict, unsigned n)
+ * reaching n), the reference the long hold is compared with; independent of the loop above.
+ * Every state that arrives is fresh (state_fresh.h: over LCM its seq is newer; over CAN its
+ * cmd_seq is newer, or it answers the same command again with a newer send stamp, as after a
+ * lost command), so the runs are those of i.i.d. state losses: q_s^n (1 - q_s). (Before the
+ * send-stamp rule a CAN state answering a lost command was stale, which needed a Markov chain
+ * of both directions and tripped ~1.8 times as often.) */
+static double trip_rate(double q_s, unsigned n)
 {
-    if (!strict || n > CHAIN_MAX_N || n < 1u) {
-        return (strict ? 2.0 : 1.0) * pow(q_s, (double)n) * (1.0 - q_s);
-    }
-    static double pi[2][CHAIN_MAX_N + 1u], nx[2][CHAIN_MAX_N + 1u];
-    memset(pi, 0, sizeof pi);
-    pi[0][0] = 1.0;
-    double rate = 0.0;
-    for (unsigned it = 0; it < 2000u; ++it) {
-        memset(nx, 0, sizeof nx);
-        rate = 0.0;
-        for (unsigned nw = 0; nw < 2u; ++nw) {
-            for (unsigned m = 0; m <= n; ++m) {
-                const double w = pi[nw][m];
-                for (unsigned cok = 0; cok < 2u; ++cok) {
-                    for (unsigned sok = 0; sok < 2u; ++sok) {
-                        const double pr = w * (cok ? 1.0 - q_c : q_c) * (sok ? 1.0 - q_s : q_s);
-                        const unsigned nw2 = nw | cok;
-                        if (sok && nw2) {
-                            nx[0][0] += pr;
-                        } else {
-                            const unsigned m2 = m + 1u > n ? n : m + 1u;
-                            nx[nw2][m2] += pr;
-                            rate += (m + 1u == n) ? pr : 0.0;
-                        }
-                    }
-                }
-            }
-        }
-        memcpy(pi, nx, sizeof pi);
-    }
-    return rate;
+    return pow(q_s, (double)n) * (1.0 - q_s);
 }
 
 /* The link of one loss experiment. */
@@ -463,10 +428,9 @@ static int exp_trip_rate(const char *sc, const lossy_t *lk, unsigned n_sel, doub
     account(&L);
     const double q_s = 1.0 - pow(1.0 - lk->p, (double)state_frames(lk->tr));
     const double q_c = 1.0 - pow(1.0 - lk->p, (double)cmd_frames(lk->tr));
-    const int strict = lk->tr == tr_can;
     double ex[3];
     for (unsigned i = 0; i < 3u; ++i) {
-        ex[i] = trip_rate_chain(q_s, q_c, strict, thr[i]) * (double)n;
+        ex[i] = trip_rate(q_s, thr[i]) * (double)n;
     }
     const double sim_r3 = pow(q_c, 3.0) * (1.0 - q_c), sim_rs = pow(q_c, (double)n_sel) * (1.0 - q_c);
     /* events_n3 / expected_n3 keep the keys of the earlier state-only line */

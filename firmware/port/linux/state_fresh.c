@@ -23,8 +23,12 @@ state_fresh_t state_fresh_check(int have_last, const wire_state_t *last, const w
         return state_fresh_yes;
     }
     const int64_t dc = seq_delta(st->cmd_seq, last->cmd_seq);
-    if (dc < 0 || (!seq_from_sender && dc == 0)) {
+    if (dc < 0) {
         return state_fresh_old_cmd;
+    }
+    if (!seq_from_sender && dc == 0 &&
+        !(st->t_send_ns >= last->t_send_ns && st->t_send_ns - last->t_send_ns >= STATE_FRESH_MIN_DT_NS)) {
+        return state_fresh_old_stamp;
     }
     if (seq_from_sender && seq_delta(st->seq, last->seq) <= 0) {
         return state_fresh_old_seq;

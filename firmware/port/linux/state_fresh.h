@@ -12,8 +12,15 @@
  *       (a state with the same cmd_seq and a newer seq is a newer measurement: a real-time
  *       simulator answers on its own tick, so it may answer one command twice);
  *     seq_from_sender == 0 (CAN: the receiver numbers the states itself, so seq says nothing):
- *       cmd_seq strictly newer. A CAN state delayed by 12..14 states passes the 4-bit E2E alive
- *       counter; its cmd_seq is 12..14 behind and this rule stops it.
+ *       cmd_seq strictly newer, or the same cmd_seq and a send stamp t_send_ns at least
+ *       STATE_FRESH_MIN_DT_NS (half a period) newer than the last accepted state's: the
+ *       real-time simulator answers the same command again on its next tick when a command was
+ *       lost, and that state is a newer measurement. A CAN state delayed by 13..15 states passes
+ *       the 4-bit E2E counter (mod 16); its cmd_seq is behind, or equal with an older stamp, and
+ *       this rule stops it. The stamp is the 16-bit microsecond part of AUX0, extended by
+ *       can_codec against the receiver's clock: exact while the one-way delay is below 65.5 ms
+ *       (a state stuck longer than that, with the same cmd_seq as the newest one, would need
+ *       65 ms without any newer command accepted: the watchdog's N periods are far shorter).
  * Also rejected, when have_sent: a cmd_seq newer than the last command sent (answers a command
  * that does not exist yet: only a corrupted frame that passed the CRC can carry it); this bounds
  * what such a frame can do to the rule above (it cannot lock out the genuine states).
@@ -32,10 +39,15 @@
 typedef enum {
     state_fresh_yes = 0,        /* newer: use it, feed the watchdog */
     state_fresh_old_seq = 1,    /* same or older seq (sender's seq) */
-    state_fresh_old_cmd = 2,    /* cmd_seq older than (or, CAN, equal to) the last accepted */
+    state_fresh_old_cmd = 2,    /* cmd_seq older than the last accepted */
     state_fresh_future_cmd = 3, /* cmd_seq newer than the last command sent */
-    state_fresh_null = 4
+    state_fresh_null = 4,
+    state_fresh_old_stamp = 5   /* CAN: same cmd_seq, send stamp not half a period newer */
 } state_fresh_t;
+
+/** Half a 1 ms period: the smallest send-stamp step that makes a CAN state with the same cmd_seq
+ * a newer measurement. */
+#define STATE_FRESH_MIN_DT_NS 500000u
 
 /* have_last: 0 before any state was accepted (then only the future-command check applies);
  * last: the newest accepted state; st: the candidate; seq_from_sender: see above;
