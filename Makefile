@@ -338,7 +338,7 @@ help:
 	@echo "make bench-sim  host_sim speed on the p8_11 arm: real-time factor, ns and instructions per period"
 	@echo "make static-can  static CAN-only controller, host_sim, harness_can in \$$(BUILD)/static/bin (VM)"
 	@echo "make run-can-vm  make run over real SocketCAN in the VM (no vcan here), out/<scenario>-can-vm-<time>"
-	@echo "make faults  fault-injection campaign, one table of promises (docs/faults.md)"
+	@echo "make faults  fault-injection campaign, one table of promises (docs/faults.md); VM=0: without the CAN VM rows"
 	@echo "make soak DURATION=60  real-time endurance run: misses, faults, RSS, latency per 10 s"
 	@echo "make fuzz     libFuzzer targets of tests/fuzz, FUZZ_SECONDS (60) each, in build/fuzz"
 	@echo "make clean    remove build/ and out/"
