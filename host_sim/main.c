@@ -95,15 +95,9 @@ static int parse_opts(const char *cmd, int argc, char **argv, opts_t *o)
         }
         }
     }
-    if (optind != argc) {
-        fprintf(stderr, "host_sim %s: unexpected argument '%s'\n", cmd, argv[optind]);
-        return 2;
-    }
-    if (o->scenario == NULL) {
-        fprintf(stderr, "host_sim %s: --scenario F is required\n", cmd);
-        return 2;
-    }
-    return 0;
+    char prog[64];
+    snprintf(prog, sizeof prog, "host_sim %s", cmd);
+    return cli_args_end(stderr, prog, argc, argv, optind, o->scenario);
 }
 
 static int load(const opts_t *o, scenario_t *s)

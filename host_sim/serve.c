@@ -177,15 +177,7 @@ static int parse_sopts(int argc, char **argv, sopts_t *o, double p[LINK_INJ_KIND
         default: cli_opt_error(stderr, "host_sim serve", ch, optopt, argv, optind); return 2;
         }
     }
-    if (optind != argc) {
-        fprintf(stderr, "host_sim serve: unexpected argument '%s'\n", argv[optind]);
-        return 2;
-    }
-    if (o->scenario == NULL) {
-        fputs("host_sim serve: --scenario F is required\n", stderr);
-        return 2;
-    }
-    return 0;
+    return cli_args_end(stderr, "host_sim serve", argc, argv, optind, o->scenario);
 }
 
 /* ------------------------------------------------------------------ helpers */

@@ -12,3 +12,17 @@ void cli_opt_error(FILE *out, const char *prog, int ch, int opt, char *const arg
             ch == ':' ? "option" : "unknown option", name, ch == ':' ? " needs a value" : "",
             prog);
 }
+
+int cli_args_end(FILE *out, const char *prog, int argc, char *const argv[], int ind,
+                 const char *scenario)
+{
+    if (ind < argc) {
+        fprintf(out, "%s: unexpected argument '%s' (see %s --help)\n", prog, argv[ind], prog);
+        return 2;
+    }
+    if (scenario == NULL) {
+        fprintf(out, "%s: --scenario FILE is required (see %s --help)\n", prog, prog);
+        return 2;
+    }
+    return 0;
+}

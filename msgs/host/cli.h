@@ -23,4 +23,12 @@
  * when it returns '?' or ':'. Cost: one fprintf. */
 void cli_opt_error(FILE *out, const char *prog, int ch, int opt, char *const argv[], int ind);
 
+/* After the getopt_long loop: every program takes no operands and needs --scenario. Returns 0,
+ * or 2 after ONE line on out:
+ *   "PROG: unexpected argument 'WORD' (see PROG --help)\n"   when ind < argc (argv[ind] = WORD)
+ *   "PROG: --scenario FILE is required (see PROG --help)\n"  when scenario is NULL
+ * Cost: at most one fprintf. */
+int cli_args_end(FILE *out, const char *prog, int argc, char *const argv[], int ind,
+                 const char *scenario);
+
 #endif /* MSGS_HOST_CLI_H */

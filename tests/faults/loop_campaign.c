@@ -398,7 +398,7 @@ static int exp_loss(const char *sc, const lossy_t *lk, unsigned n_wd, unsigned r
 /* Long hold under loss: would-trip events of the controller (its miss run reaching 3, 5 and
  * n_sel; the watchdog itself never latches here, N huge) and of the simulator (its command-less
  * run reaching 3 and n_sel; its own watchdog at n_sel, as configured), against the analytic
- * rates (trip_rate_chain) times the number of periods. */
+ * rates (trip_rate) times the number of periods. */
 static int exp_trip_rate(const char *sc, const lossy_t *lk, unsigned n_sel, double seconds,
                          test_rng_t *r)
 {

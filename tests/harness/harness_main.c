@@ -56,12 +56,7 @@ int main(int argc, char **argv)
         default: cli_opt_error(stderr, "harness", c, optopt, argv, optind); return 2;
         }
     }
-    if (optind != argc) {
-        fprintf(stderr, "harness: unexpected argument '%s' (see harness --help)\n", argv[optind]);
-        return 2;
-    }
-    if (scenario == NULL) {
-        fputs("harness: --scenario FILE is required (see harness --help)\n", stderr);
+    if (cli_args_end(stderr, "harness", argc, argv, optind, scenario) != 0) {
         return 2;
     }
     static harness_t h; /* large: plant + app; one instance per process */

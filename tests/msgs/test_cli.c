@@ -83,11 +83,40 @@ static void test_missing_value(void **state)
     check_cases(cases, sizeof cases / sizeof cases[0]);
 }
 
+/* cli_args_end: exactly one line per error, none when all is well (exact strings). */
+static const char *end_line(int argc, char **argv, int ind, const char *scenario, int *rc)
+{
+    static char out[256];
+    memset(out, 0, sizeof out);
+    FILE *f = fmemopen(out, sizeof out, "w");
+    assert_non_null(f);
+    *rc = cli_args_end(f, "prog x", argc, argv, ind, scenario);
+    fclose(f);
+    return out;
+}
+
+static void test_args_end(void **state)
+{
+    (void)state;
+    char a0[] = "prog", a1[] = "--scenario", a2[] = "s.ini", a3[] = "stray";
+    char *argv[] = {a0, a1, a2, a3, NULL};
+    int rc = -1;
+    assert_string_equal(end_line(3, argv, 3, "s.ini", &rc), "");
+    assert_int_equal(rc, 0);
+    assert_string_equal(end_line(4, argv, 3, "s.ini", &rc),
+                        "prog x: unexpected argument 'stray' (see prog x --help)\n");
+    assert_int_equal(rc, 2);
+    assert_string_equal(end_line(1, argv, 1, NULL, &rc),
+                        "prog x: --scenario FILE is required (see prog x --help)\n");
+    assert_int_equal(rc, 2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_unknown),
         cmocka_unit_test(test_missing_value),
+        cmocka_unit_test(test_args_end),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -61,6 +61,17 @@ static void only_delay(double p[LINK_INJ_KINDS])
     p[link_inj_delay] = 1.0;
 }
 
+/* An injector that delays every message it may (P = 1), with this seed, cooldown and D, and an
+ * empty record. */
+static void delay_setup(link_inject_t *inj, rec_t *r, uint64_t seed, unsigned cooldown, unsigned d)
+{
+    double p[LINK_INJ_KINDS];
+    only_delay(p);
+    memset(r, 0, sizeof *r);
+    link_inject_init(inj, p, seed, cooldown);
+    assert_int_equal(link_inject_set_delay(inj, d), 0);
+}
+
 /* Every D in 2..30, one unit per message (LCM): message 0 is held and goes out right after
  * message D, i.e. after D newer messages; the event is counted then, not before. */
 static void test_delay_position_every_d(void **state)
@@ -69,11 +80,7 @@ static void test_delay_position_every_d(void **state)
     for (unsigned d = LINK_INJECT_DELAY_MIN; d <= LINK_INJECT_DELAY_MAX; ++d) {
         link_inject_t inj;
         rec_t r;
-        double p[LINK_INJ_KINDS];
-        only_delay(p);
-        memset(&r, 0, sizeof r);
-        link_inject_init(&inj, p, 7u, 4u);
-        assert_int_equal(link_inject_set_delay(&inj, d), 0);
+        delay_setup(&inj, &r, 7u, 4u, d);
         send_msg(&inj, &r, 0u, 1u, 1);
         for (unsigned m = 1; m <= d; ++m) {
             send_msg(&inj, &r, m, 1u, 0);
@@ -100,11 +107,7 @@ static void test_delay_multi_unit(void **state)
     (void)state;
     link_inject_t inj;
     rec_t r;
-    double p[LINK_INJ_KINDS];
-    only_delay(p);
-    memset(&r, 0, sizeof r);
-    link_inject_init(&inj, p, 99u, 4u);
-    assert_int_equal(link_inject_set_delay(&inj, 5u), 0);
+    delay_setup(&inj, &r, 99u, 4u, 5u);
     send_msg(&inj, &r, 0u, 2u, 1);
     assert_int_equal(r.n, 1u); /* one of the 2 frames of message 0 held, the other sent */
     const uint8_t held_unit = (uint8_t)(1u - r.unit[0]);
@@ -126,12 +129,8 @@ static void test_delay_cooldown(void **state)
     (void)state;
     link_inject_t inj;
     rec_t r;
-    double p[LINK_INJ_KINDS];
     const unsigned d = 3u, c = 4u, period = d + c + 1u;
-    only_delay(p);
-    memset(&r, 0, sizeof r);
-    link_inject_init(&inj, p, 1u, c);
-    assert_int_equal(link_inject_set_delay(&inj, d), 0);
+    delay_setup(&inj, &r, 1u, c, d);
     for (unsigned m = 0; m < 4u * period; ++m) {
         send_msg(&inj, &r, m, 1u, 1);
     }
@@ -152,10 +151,7 @@ static void test_delay_flush(void **state)
     (void)state;
     link_inject_t inj;
     rec_t r;
-    double p[LINK_INJ_KINDS];
-    only_delay(p);
-    memset(&r, 0, sizeof r);
-    link_inject_init(&inj, p, 1u, 4u);
+    delay_setup(&inj, &r, 1u, 4u, LINK_INJECT_DELAY_DEFAULT);
     send_msg(&inj, &r, 0u, 1u, 1);
     send_msg(&inj, &r, 1u, 1u, 0); /* default D = 3: still held after 1 newer message */
     assert_int_equal(r.n, 1u);

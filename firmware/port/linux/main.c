@@ -352,15 +352,7 @@ static int parse_opts(int argc, char **argv, opts_t *o)
         default: cli_opt_error(stderr, "controller", ch, optopt, argv, optind); return 2;
         }
     }
-    if (optind != argc) {
-        fprintf(stderr, "controller: unexpected argument '%s'\n", argv[optind]);
-        return 2;
-    }
-    if (o->scenario == NULL) {
-        fputs("controller: --scenario F is required (see --help)\n", stderr);
-        return 2;
-    }
-    return 0;
+    return cli_args_end(stderr, "controller", argc, argv, optind, o->scenario);
 }
 
 /* ------------------------------------------------------------------ per-state bookkeeping */
