@@ -38,7 +38,8 @@
 #    controller cycles (no late, corrupt or repeated command applied: a late single frame never
 #    completes a command, the codec groups a command's frames by seq);
 #    the bus classifier adds the command events to its classes (bad_length, unknown_id, ...).
-# 2. down: realtime, RT_DURATION s (default 5), both watchdogs N = WATCHDOG periods (default 100:
+# 2. down: realtime, ended by SIGTERM HOLD_AFTER (1.5) s after the clear (RT_DURATION, default 30 s,
+#    is only a cap: a fixed 5 s run once ended before the clear on a loaded host), both watchdogs N = WATCHDOG periods (default 100:
 #    TCG wakes 10-70 ms late, N must exceed that), `ip link set vcan0 down` at DOWN_AT (1.0) s,
 #    up UP_AFTER (0.5) s later, SIGUSR1 to the controller CLEAR_AFTER (0.5) s after that. Checks:
 #      both exit 0 (no crash on ENETDOWN); controller: link.send_errors >= 1 and rx_errors >= 1
@@ -64,7 +65,7 @@ p=${P:-0.008}
 inject=${INJECT:-corrupt:$p,drop:$p,repeat:$p,reorder:$p,truncate:$p,unknown_id:$p,wrong_node:$p}
 cmd_inject=${CMD_INJECT-corrupt:$p,drop:$p,repeat:$p,reorder:$p,truncate:$p,unknown_id:$p,wrong_node:$p,delay:$p}
 cmd_seed=${CMD_SEED:-5}
-rt_duration=${RT_DURATION:-5}  # down + up + clear take ~1 s of ip(8) start-up under TCG beyond their sleeps: 3 s was too tight
+rt_duration=${RT_DURATION:-30}  # a cap only: the guest stops both programs 1.5 s after the clear
 watchdog=${WATCHDOG:-100}
 
 case $(basename "$build") in
@@ -85,7 +86,7 @@ out=$work/out
 mkdir -p "$out"
 envs=(DURATION="$duration" INJECT="$inject" SEED="$seed" CMD_INJECT="$cmd_inject" CMD_SEED="$cmd_seed" CMD_DELAY=3
       RT_DURATION="$rt_duration"
-      WATCHDOG="$watchdog" DOWN_AT=1.0 UP_AFTER=0.5 CLEAR_AFTER=0.5)
+      WATCHDOG="$watchdog" DOWN_AT=1.0 UP_AFTER=0.5 CLEAR_AFTER=0.5 HOLD_AFTER=1.5)
 if vm_try_native vcaninj; then
   mode=native
   set +e
@@ -261,7 +262,7 @@ need(s["send_errors"] >= 1 and s["safe_events"] >= 1, "simulator: send errors / 
 # controller and safes the plant at the end, so look after the outage's zero run, not at the end)
 need(z is not None and any(v != (0.0, 0.0) for v in u[z:]), "plant input never non-zero after the outage (no resume)")
 ev = dict(x.split("=") for x in open(f"{d}/events.env").read().split())
-print(f"down: guest events (uptime s): start {ev['T_START']}, down {ev['T_DOWN']}, up {ev['T_UP']}, clear {ev['T_CLEAR']}")
+print(f"down: guest events (uptime s): start {ev['T_START']}, down {ev['T_DOWN']}, up {ev['T_UP']}, clear {ev['T_CLEAR']}, stop {ev['T_STOP']}")
 if results:
     json.dump({"mode": mode, "boot_s": boot, "guest_script_s": script_s,
                "inject": {k: i[k] for k in K + ("published", "undetectable")},

@@ -14,11 +14,16 @@
 #   controller --mode realtime --duration $RT_DURATION --watchdog-periods $WATCHDOG
 #   at $DOWN_AT s after the controller started: /usr/local/bin/ip link set $IFACE down;
 #   $UP_AFTER s later: ip link set $IFACE up; $CLEAR_AFTER s later: kill -USR1 controller
-#   (the explicit fault clear). events.env: uptime stamps of start, down, up and clear.
+#   (the explicit fault clear); $HOLD_AFTER s later SIGTERM to the controller (a clean stop, files
+#   written), 0.5 s after its exit SIGTERM to the simulator. The run ends on these events, not on
+#   a fixed length: under TCG on a loaded host each ip(8) or sleep can take a second longer than
+#   asked, and a fixed 5 s run once ended before the clear. RT_DURATION is only a cap (if it is
+#   reached first the script says so and the host's checks fail). events.env: uptime stamps of
+#   start, down, up, clear and stop.
 # Each run writes job.env (exit statuses). Exit status: 0 if every program exited 0.
 # Environment: IFACE (vcan0), BIN (/work), SCEN (/work/scenarios/p8_11_gains_b.ini), OUT, DURATION,
 # INJECT, SEED, CMD_INJECT (''), CMD_SEED (5), CMD_DELAY (3), RT_DURATION, WATCHDOG, DOWN_AT,
-# UP_AFTER, CLEAR_AFTER.
+# UP_AFTER, CLEAR_AFTER, HOLD_AFTER (1.5).
 set -u
 BIN=${BIN:-/work}
 SCEN=${SCEN:-/work/scenarios/p8_11_gains_b.ini}
@@ -77,16 +82,23 @@ sleep "$UP_AFTER"
 "$IP" link set "$IFACE" up
 t_up=$(uptime_s)
 sleep "$CLEAR_AFTER"
+kill -0 "$cpid" 2>/dev/null ||
+  echo "down: the controller ended before the clear (RT_DURATION $RT_DURATION s cap reached: this VM is too slow for it)"
 kill -USR1 "$cpid"
 t_clear=$(uptime_s)
+sleep "${HOLD_AFTER:-1.5}"
+kill -TERM "$cpid" 2>/dev/null
+t_stop=$(uptime_s)
 wait "$cpid"
 crc=$?
+sleep 0.5
+kill -TERM "$spid" 2>/dev/null
 wait "$spid"
 src=$?
 stop_dump
-printf 'T_START=%s\nT_DOWN=%s\nT_UP=%s\nT_CLEAR=%s\n' "$t_start" "$t_down" "$t_up" "$t_clear" > "$d/events.env"
+printf 'T_START=%s\nT_DOWN=%s\nT_UP=%s\nT_CLEAR=%s\nT_STOP=%s\n' "$t_start" "$t_down" "$t_up" "$t_clear" "$t_stop" > "$d/events.env"
 printf 'CTL_RC=%s\nSIM_RC=%s\n' "$crc" "$src" > "$d/job.env"
 "$IP" -s link show "$IFACE" > "$d/iface.txt" 2>&1
-echo "down: controller $crc, host_sim $src; start $t_start down $t_down up $t_up clear $t_clear"
+echo "down: controller $crc, host_sim $src; start $t_start down $t_down up $t_up clear $t_clear stop $t_stop"
 [ "$crc" -eq 0 ] && [ "$src" -eq 0 ] || { overall=1; cat "$d/ctl.txt" "$d/sim.txt"; }
 exit "$overall"
