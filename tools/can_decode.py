@@ -11,7 +11,8 @@ the previous one of the same id by 1 (mod 16, or 15 in Profile 1); a step of
 2..max-delta is counted as ok_some_lost (frames lost), anything else as repeated/wrong_sequence.
 Classification as msgs/e2e.h. Prints a summary; exit 0 only if every frame decoded and every
 frame is initial/ok (ok_some_lost and errors make it exit 1). Error frames (id with the CAN_ERR
-flag, i.e. 8 hex digits >= 0x20000000) are counted and fail the check too.
+flag, i.e. 8 hex digits >= 0x20000000) are counted and fail the check too, and so does a
+`candump -d` DROPCOUNT line (counted as monitor_dropped: the log misses frames).
 """
 import argparse
 import collections
@@ -23,10 +24,16 @@ import cantools
 
 from can_e2e_ref import COUNTER_MOD, CRC, DEFAULT_PROFILE
 from can_e2e_ref import crc8_h2f, crc8_j1850, p01_crc, p02_crc  # noqa: F401 (this module's API)
+from timing.buslogs import candump_dropped
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_DBC = os.path.join(HERE, "..", "msgs", "robot.dbc")
 LINE = re.compile(r"^\((?P<t>[0-9.]+)\)\s+(?P<ifname>\S+)\s+(?P<id>[0-9A-Fa-f]+)#(?P<data>[0-9A-Fa-f]*)\s*$")
+
+
+def frame_ids(lines):
+    """The CAN id of every frame line of a candump -L log (DROPCOUNT and blank lines skipped)."""
+    return [int(m["id"], 16) for m in (LINE.match(x.strip()) for x in lines) if m]
 
 
 def classify(last, counter, crc_ok, max_delta, profile=DEFAULT_PROFILE):
@@ -54,6 +61,11 @@ def check_log(lines, db, max_delta=3, verbose=False, out=sys.stdout, profile=DEF
     for n, raw in enumerate(lines, 1):
         raw = raw.strip()
         if not raw:
+            continue
+        n_drop = candump_dropped(raw)
+        if n_drop is not None:
+            counts["monitor_dropped"] += n_drop
+            problems.append(f"line {n}: candump's socket dropped {n_drop} frame(s): the log is incomplete")
             continue
         m = LINE.match(raw)
         if not m:

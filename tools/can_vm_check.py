@@ -14,7 +14,8 @@ Checks (each with its bound; any failure -> exit 1):
   2. The bus: every frame of candump.log decodes with msgs/robot.dbc, its CRC-8 is right and its
      alive counter follows the previous one of its id by exactly 1 (tools/can_decode.py: zero
      wrong_crc, repeated, wrong_sequence, ok_some_lost, error frames). Exact: vcan loses nothing
-     and candump sees every frame sent.
+     and candump sees every frame sent (the guest runs it with -d and lets it drain its socket
+     before stopping it, tools/vm/guest_lib.sh; a DROPCOUNT line fails this check by name).
   3. Frame accounting, exact: command frames (0x21, 0x41) = 2 x the commands host_sim received,
      state frames (0x29, 0x49, 0x2A, 0x4A) = 4 x the states it sent; lockstep also: host_sim
      classified every command frame, and the controller every state frame except those of the
@@ -134,16 +135,19 @@ def check(job_dir, harness_log=None, host_ref_plant=None):
         lines = f.readlines()
     sink = open(os.devnull, "w")
     ok, counts = can_decode.check_log(lines, db, out=sink)
-    frames = sum(1 for ln in lines if ln.strip())
+    ids = can_decode.frame_ids(lines)
+    frames = len(ids)
     res["frames"] = frames
     res["crc_errors"] = counts.get("wrong_crc", 0)
     res["counter_errors"] = sum(counts.get(k, 0) for k in ("repeated", "wrong_sequence", "ok_some_lost"))
     res["other_errors"] = sum(counts.get(k, 0) for k in ("unparsable", "error_frame", "unknown_id",
                                                          "bad_length", "undecodable"))
     need(ok and frames > 0, f"can_decode: {dict(counts)}")
+    need(counts.get("monitor_dropped", 0) == 0,
+         f"candump's socket dropped {counts.get('monitor_dropped', 0)} frames (the monitor fell "
+         "behind, not the bus): the log is incomplete, so the frame accounting below cannot hold")
 
     # 3. frame accounting
-    ids = [int(ln.split()[2].split("#")[0], 16) for ln in lines if ln.strip()]
     n_cmd = sum(1 for i in ids if i in CMD_IDS)
     n_state = sum(1 for i in ids if i in STATE_IDS)
     need(n_cmd == 2 * sst["commands_received"],

@@ -117,7 +117,7 @@ vm_times "$work/run.log"
 import csv, json, os, sys
 sys.path.insert(0, "tools")
 import cantools
-from can_decode import check_log
+from can_decode import check_log, frame_ids
 out, N, mode, boot, script_s, results = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5], sys.argv[6]
 bad = []
 def need(ok, what):
@@ -155,8 +155,9 @@ for k in K:
 state_ids = {0x29, 0x49, 0x2A, 0x4A}
 cmd_ids = {0x21, 0x41}
 lines = open(f"{d}/candump.log").read().splitlines()
-n_state = sum(1 for x in lines if x.split() and int(x.split()[2].split("#")[0], 16) in state_ids)
-n_cmd = sum(1 for x in lines if x.split() and int(x.split()[2].split("#")[0], 16) in cmd_ids)
+ids = frame_ids(lines)
+n_state = sum(1 for x in ids if x in state_ids)
+n_cmd = sum(1 for x in ids if x in cmd_ids)
 # ---- commands (controller --inject): the simulator's per-frame E2E counts against the model
 sys.path.insert(0, "tests/integration")
 import lockstep_inject_model as model

@@ -106,3 +106,17 @@ def test_unknown_id_and_length(tmp_path):
     r = subprocess.run([sys.executable, os.path.join(TOP, "tools", "can_decode.py"), str(p),
                         "--e2e-profile", "1"], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout
+
+
+def test_dropcount_line_fails_the_check_and_is_counted():
+    # candump -d writes "DROPCOUNT: ..." when its socket overflowed: the log misses frames, so
+    # the check must fail and say how many (exact: the line's own number), and frame_ids must
+    # skip the line instead of misreading it as a frame.
+    lines = good_log()
+    n_frames = len(lines)
+    lines.insert(5, "DROPCOUNT: dropped 7 CAN frames on 'vcan0' socket (total drops 7)")
+    ok, counts = run(lines)
+    assert not ok and counts["monitor_dropped"] == 7
+    assert len(can_decode.frame_ids(lines)) == n_frames
+    ok, counts = run(good_log())
+    assert ok and counts["monitor_dropped"] == 0

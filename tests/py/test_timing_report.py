@@ -370,6 +370,12 @@ def test_candump_summary(tmp_path):
     lo, hi = s["load_pct_range"]
     assert lo == pytest.approx(100 * (3 * 111 + 67) / 2000, rel=1e-12)
     assert hi == pytest.approx(100 * (3 * 135 + 67 + 13) / 2000, rel=1e-12)
+    assert s["monitor_dropped"] == 0
+    # a candump -d DROPCOUNT line is not a frame: skipped, its count kept (exact), and the
+    # report says the log is incomplete
+    p.write_text(p.read_text() + "DROPCOUNT: dropped 1 CAN frame on 'vcan0' socket (total drops 1)\n")
+    s = buslogs.candump_summary(str(p), 1_000_000)
+    assert s["frames"] == 4 and s["monitor_dropped"] == 1
     bad = tmp_path / "bad.log"
     bad.write_text("vcan0 101 [8] 00 11\n")   # plain candump output, not -L
     with pytest.raises(buslogs.BusLogFormatError, match="not a candump -L line"):

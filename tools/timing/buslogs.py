@@ -23,6 +23,16 @@ import numpy as np
 
 from . import stats
 
+# candump -d writes this line when its socket overflowed (frames lost to the log, not the bus)
+_DROPCOUNT = re.compile(r"^DROPCOUNT: dropped (\d+) CAN frames? on ")
+
+
+def candump_dropped(line):
+    """Frames a `candump -d` DROPCOUNT line says its socket dropped; None for any other line."""
+    m = _DROPCOUNT.match(line.strip())
+    return int(m.group(1)) if m else None
+
+
 _CANDUMP = re.compile(r"^\((\d+)\.(\d+)\)\s+(\S+)\s+([0-9A-Fa-f]{1,8})#(#?)([0-9A-Fa-f.]*|R\d*)\s*$")
 
 
@@ -32,11 +42,17 @@ class BusLogFormatError(ValueError):
 
 def parse_candump(path):
     """Returns {"t_us": int64 array, "id": int array, "ext": bool array, "dlc": int array,
-    "fd": bool array, "iface": set}. Raises BusLogFormatError on a line that is not candump -L."""
+    "fd": bool array, "iface": set, "monitor_dropped": frames candump -d said its socket dropped}.
+    Raises BusLogFormatError on a line that is neither candump -L nor a DROPCOUNT line."""
     t, ids, ext, dlc, fd, ifaces = [], [], [], [], [], set()
+    dropped = 0
     with open(path, encoding="utf-8", errors="replace") as f:
         for lineno, line in enumerate(f, 1):
             if not line.strip():
+                continue
+            n_drop = candump_dropped(line)
+            if n_drop is not None:
+                dropped += n_drop
                 continue
             m = _CANDUMP.match(line.strip())
             if not m:
@@ -59,7 +75,7 @@ def parse_candump(path):
     if not t:
         raise BusLogFormatError(f"{path}: no frames")
     return {"t_us": np.array(t, dtype=np.int64), "id": np.array(ids), "ext": np.array(ext),
-            "dlc": np.array(dlc), "fd": np.array(fd), "iface": ifaces}
+            "dlc": np.array(dlc), "fd": np.array(fd), "iface": ifaces, "monitor_dropped": dropped}
 
 
 def can_frame_bits(dlc, ext):
@@ -77,7 +93,7 @@ def candump_summary(path, bitrate_bps):
     span_us = int(t[-1] - t[0])
     out = {"source": path, "frames": int(t.size), "interfaces": sorted(fr["iface"]),
            "span_s": span_us / 1e6, "fd_frames": int(np.count_nonzero(fr["fd"])),
-           "bitrate_bps": bitrate_bps,
+           "bitrate_bps": bitrate_bps, "monitor_dropped": fr["monitor_dropped"],
            "inter_frame_ns": stats.summarize(np.diff(np.sort(t)) * 1000) if t.size > 1 else None,
            "per_id": {}}
     for cid in np.unique(fr["id"]):

@@ -388,6 +388,10 @@ def render_markdown(s, run_dir, extras):
         L += ["## CAN frames (candump -L log)", "",
               f"{cd['frames']} frames on {', '.join(cd['interfaces'])} over {cd['span_s']:.3f} s "
               f"({cd['fd_frames']} CAN FD)."]
+        if cd.get("monitor_dropped"):
+            L.append(f"**The log is incomplete: candump's socket dropped {cd['monitor_dropped']} "
+                     "frames** (the monitor fell behind; the bus itself loses nothing on vcan), so "
+                     "these counts and the load are lower bounds.")
         if lr:
             L.append(f"Bus load over the log's span at {cd['bitrate_bps']} bit/s"
                      + (" (assumed: the run states no bitrate; a vcan interface has none, so this "

@@ -2,14 +2,15 @@
 # tests/integration/test_can_vm_inject.sh. Two runs on $IFACE, one after the other:
 #
 # inject/  lockstep, fault injection on BOTH CAN send paths (states and commands):
-#   candump -L $IFACE > inject/candump.log           (started first, stopped last)
+#   candump -d -L $IFACE > inject/candump.log        (started first, stopped last, drained:
+#                                                    guest_lib.sh)
 #   controller --mode lockstep --duration $DURATION --watchdog-periods 10
 #              [--inject $CMD_INJECT --inject-seed $CMD_SEED --inject-delay $CMD_DELAY]
 #                                                    (started first: it sees every state frame;
 #                                                    no --inject when CMD_INJECT is empty)
 #   host_sim serve --mode lockstep --duration $DURATION --inject $INJECT --seed $SEED
 # down/    realtime, the interface taken down and brought back:
-#   candump -D -L $IFACE > down/candump.log          (-D: survive the interface going down)
+#   candump -D -d -L $IFACE > down/candump.log       (-D: survive the interface going down)
 #   host_sim serve --mode realtime --duration $RT_DURATION+0.5 --watchdog-periods $WATCHDOG
 #   controller --mode realtime --duration $RT_DURATION --watchdog-periods $WATCHDOG
 #   at $DOWN_AT s after the controller started: /usr/local/bin/ip link set $IFACE down;
@@ -31,22 +32,13 @@ IFACE=${IFACE:-vcan0}
 IP=/usr/local/bin/ip
 [ -x "$IP" ] || IP=ip   # native run: the host's iproute2
 uptime_s() { cut -d' ' -f1 /proc/uptime; }
-start_dump() { # start_dump LOG [candump options]: waits until its socket is registered
-  log=$1; shift
-  candump "$@" -L -r 8388608 "$IFACE" > "$log" 2> "$log.err" &
-  dump=$!
-  i=0
-  until grep -v 'no entry' /proc/net/can/rcvlist_all 2>/dev/null | grep -qw "$IFACE"; do
-    i=$((i + 1)); [ "$i" -le 200 ] || { echo "candump did not start"; exit 1; }; sleep 0.05
-  done
-}
-stop_dump() { sleep 0.3; kill -INT "$dump"; wait "$dump"; }
+. "$(dirname "$0")/guest_lib.sh"   # dump_start, dump_stop
 overall=0
 
 # ---------------------------------------------------------------- inject (lockstep)
 d=$OUT/inject
 mkdir -p "$d/run"
-start_dump "$d/candump.log"
+dump_start "$d/candump.log"
 set --
 [ -n "${CMD_INJECT:-}" ] && set -- --inject "$CMD_INJECT" --inject-seed "${CMD_SEED:-5}" --inject-delay "${CMD_DELAY:-3}"
 "$BIN/controller" --scenario "$SCEN" --link "socketcan://$IFACE" --mode lockstep \
@@ -58,7 +50,7 @@ sleep 0.3   # the controller's socket is bound before the first state frame is s
 src=$?
 wait "$cpid"
 crc=$?
-stop_dump
+dump_stop
 printf 'CTL_RC=%s\nSIM_RC=%s\n' "$crc" "$src" > "$d/job.env"
 echo "inject: controller $crc, host_sim $src"
 [ "$crc" -eq 0 ] && [ "$src" -eq 0 ] || { overall=1; cat "$d/ctl.txt" "$d/sim.txt"; }
@@ -66,7 +58,7 @@ echo "inject: controller $crc, host_sim $src"
 # ---------------------------------------------------------------- down (realtime)
 d=$OUT/down
 mkdir -p "$d/run"
-start_dump "$d/candump.log" -D
+dump_start "$d/candump.log" -D
 "$BIN/host_sim" serve --scenario "$SCEN" --link "socketcan://$IFACE" --mode realtime \
   --duration "$(echo "$RT_DURATION" | awk '{print $1 + 0.5}')" --watchdog-periods "$WATCHDOG" \
   --out "$d/run" --quiet > "$d/sim.txt" 2>&1 &
@@ -95,7 +87,7 @@ sleep 0.5
 kill -TERM "$spid" 2>/dev/null
 wait "$spid"
 src=$?
-stop_dump
+dump_stop
 printf 'T_START=%s\nT_DOWN=%s\nT_UP=%s\nT_CLEAR=%s\nT_STOP=%s\n' "$t_start" "$t_down" "$t_up" "$t_clear" "$t_stop" > "$d/events.env"
 printf 'CTL_RC=%s\nSIM_RC=%s\n' "$crc" "$src" > "$d/job.env"
 "$IP" -s link show "$IFACE" > "$d/iface.txt" 2>&1

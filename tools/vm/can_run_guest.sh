@@ -3,7 +3,8 @@
 # SocketCAN. For each job "SCENARIO:MODE" of $JOBS (SCENARIO names $SCEN_DIR/SCENARIO.ini, MODE is
 # lockstep or realtime; "SCENARIO:MODE:san" runs the sanitizer builds from $BIN_SAN into
 # SCENARIO-MODE-san/), one after the other on $IFACE:
-#   candump -L $IFACE > $OUT/SCENARIO-MODE/candump.log      (started first, stopped last)
+#   candump -d -L $IFACE > $OUT/SCENARIO-MODE/candump.log   (started first, stopped last, after it
+#                                                        drained its socket: guest_lib.sh)
 #   host_sim serve --link socketcan://$IFACE --mode MODE ... --out $OUT/SCENARIO-MODE/run
 #   controller    --link socketcan://$IFACE --mode MODE --duration $DURATION --out (same folder)
 #   lockstep only: harness_can (the in-process loop through the CAN codec) -> ref.csv, ref_plant.csv
@@ -23,6 +24,7 @@ IFACE=${IFACE:-vcan0}
 DURATION=${DURATION-2}   # empty: the scenario's [sim] duration_s (realtime serve: until stopped)
 WATCHDOG=${WATCHDOG:-50}
 uptime_s() { cut -d' ' -f1 /proc/uptime 2>/dev/null || date +%s; }
+. "$(dirname "$0")/guest_lib.sh"   # dump_start, dump_stop
 overall=0
 for job in $JOBS; do
   sc=${job%%:*}
@@ -33,12 +35,7 @@ for job in $JOBS; do
     *:san) mode=${mode%:san}; B=$BIN_SAN; d=$OUT/$sc-$mode-san ;;
   esac
   mkdir -p "$d/run"
-  candump -L -r 8388608 "$IFACE" > "$d/candump.log" &
-  cpid=$!
-  i=0   # wait until candump's socket is registered on the interface
-  until grep -v 'no entry' /proc/net/can/rcvlist_all 2>/dev/null | grep -qw "$IFACE"; do
-    i=$((i + 1)); [ "$i" -le 200 ] || { echo "candump did not start"; exit 1; }; sleep 0.05
-  done
+  dump_start "$d/candump.log"
   t0=$(uptime_s)
   dur='' dur_sim=''
   if [ -n "$DURATION" ]; then
@@ -69,9 +66,7 @@ for job in $JOBS; do
   fi
   wait "$spid"
   src=$?
-  sleep 0.3
-  kill -INT "$cpid"
-  wait "$cpid"
+  dump_stop
   refrc=0
   if [ "$mode" = lockstep ]; then
     # shellcheck disable=SC2086

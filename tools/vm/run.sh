@@ -11,7 +11,8 @@
 #               default, /work/<basename>. Dynamic ELF files get their shared libraries (ldd) too,
 #               but static binaries (gcc -static) are the simple, robust choice. HOSTPATH must not
 #               contain ':'.
-#   --script    a host shell script run in the guest as `sh /vm/script`, cwd /work, with busybox,
+#   --script    a host shell script run in the guest as `sh /vm/script` (tools/vm/guest_lib.sh beside
+#               it as /vm/guest_lib.sh), cwd /work, with busybox,
 #               candump/cansend/cangen, iproute2's ip and the --env variables; OUT=/out and VM=1.
 #               Whatever it writes under $OUT comes back to HOSTDIR.
 #   --out       host directory (created) that receives the guest's $OUT and console.log.
@@ -136,6 +137,7 @@ fi
 root="$work/user"
 mkdir -p "$root/vm" "$root/work" "$root/out"
 cp "$script" "$root/vm/script"
+cp "$here/guest_lib.sh" "$root/vm/guest_lib.sh"   # the guest scripts' shared functions
 : > "$root/vm/env"
 for e in "${envs[@]}"; do
   [[ $e =~ ^[A-Za-z_][A-Za-z0-9_]*= ]] || die "--env wants NAME=VALUE, got $e" 2
