@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "msgs/host/scenario_file.h"
+
 void link_faults_init(link_faults_t *self)
 {
     memset(self, 0, sizeof *self);
@@ -136,7 +138,7 @@ int link_faults_opt_parse(link_faults_opt_t *o, double p_store[LINK_INJ_KINDS],
 int link_faults_getopt(link_faults_opt_t *o, double p_store[LINK_INJ_KINDS], int code,
                        const char *value, const char *prog, const char *seed_opt)
 {
-    char expected[300];
+    char expected[300], got[256];
     const link_faults_opt_kind_t k = code == 'i' ? link_faults_opt_inject
                                      : code == 'S' ? link_faults_opt_seed
                                      : code == 'D' ? link_faults_opt_delay
@@ -147,7 +149,7 @@ int link_faults_getopt(link_faults_opt_t *o, double p_store[LINK_INJ_KINDS], int
                 : k == link_faults_opt_seed  ? seed_opt
                 : k == link_faults_opt_delay ? "inject-delay"
                                              : "inject-cooldown",
-                expected, value);
+                expected, scenario_file_escape(got, sizeof got, value, strlen(value)));
         return -1;
     }
     return 0;

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "msgs/e2e.h"
+#include "msgs/host/scenario_file.h"
 
 static const char *const kind_names[LINK_INJ_KINDS] = {"corrupt",  "drop",       "repeat",     "reorder",
                                                        "truncate", "unknown_id", "wrong_node", "delay"};
@@ -35,12 +36,16 @@ int link_inject_parse(const char *spec, double p[LINK_INJ_KINDS], char *err, siz
         return -1;
     }
     memcpy(buf, spec, strlen(spec) + 1u);
+    /* echoed pieces of the spec are escaped (scenario_file_escape): the message stays one line
+     * whatever bytes a scenario file or an option carried */
+    char e[4u * sizeof buf];
     for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok != NULL; tok = strtok_r(NULL, ",", &save)) {
         char *colon = strchr(tok, ':');
         char *end;
         int k;
         if (colon == NULL) {
-            (void)snprintf(err, err_len, "'%s' is not KIND:P", tok);
+            (void)snprintf(err, err_len, "'%s' is not KIND:P",
+                           scenario_file_escape(e, sizeof e, tok, strlen(tok)));
             return -1;
         }
         *colon = '\0';
@@ -48,12 +53,14 @@ int link_inject_parse(const char *spec, double p[LINK_INJ_KINDS], char *err, siz
         }
         if (k == (int)LINK_INJ_KINDS) {
             (void)snprintf(err, err_len, "unknown kind '%s' (corrupt|drop|repeat|reorder|truncate|"
-                           "unknown_id|wrong_node|delay)", tok);
+                           "unknown_id|wrong_node|delay)",
+                           scenario_file_escape(e, sizeof e, tok, strlen(tok)));
             return -1;
         }
         const double v = strtod(colon + 1, &end);
         if (end == colon + 1 || *end != '\0' || !(v >= 0.0 && v <= 0.2)) {
-            (void)snprintf(err, err_len, "%s: P must be in [0, 0.2], got '%s'", tok, colon + 1);
+            (void)snprintf(err, err_len, "%s: P must be in [0, 0.2], got '%s'", tok,
+                           scenario_file_escape(e, sizeof e, colon + 1, strlen(colon + 1)));
             return -1;
         }
         p[k] = v;

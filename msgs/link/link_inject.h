@@ -117,7 +117,8 @@ int link_inject_kind_can_only(int kind);
 
 /**
  * Parse "KIND:P[,KIND:P...]" (KIND a name above, P in [0, 0.2], sum of P <= 1) into p[]
- * (kinds not named are left unchanged). Returns 0, or -1 with a one-line reason in err.
+ * (kinds not named are left unchanged). Returns 0, or -1 with a one-line reason in err (pieces of
+ * the spec it echoes are escaped with scenario_file_escape: no control character reaches err).
  * The delay D is not part of the spec: link_inject_set_delay (--inject-delay, inject_delay_msgs).
  */
 int link_inject_parse(const char *spec, double p[LINK_INJ_KINDS], char *err, size_t err_len);

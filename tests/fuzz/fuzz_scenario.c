@@ -120,9 +120,15 @@ static void check_ctl(const uint8_t *data, size_t size)
         st_file = ctl_scenario_load(path, &cfg_file, err_file, sizeof err_file);
         FUZZ_CHECK(st_file == st, "file and string readers give the same status");
         if (st != ctl_scenario_ok) {
+            /* the same message after the name; a message that filled the buffer is cut at
+             * ERR_LEN - 1 bytes, and the longer path cuts it earlier: then the shorter tail must
+             * be a prefix of the other (found by the fuzzer once escaping made messages longer) */
             const size_t pl = strlen(path);
+            const char *tf = err_file + pl, *ts = err + sizeof name - 1u;
+            const size_t lf = strlen(tf), ls = strlen(ts);
+            const int cut = strlen(err_file) == ERR_LEN - 1u || strlen(err) == ERR_LEN - 1u;
             FUZZ_CHECK(strncmp(err_file, path, pl) == 0 &&
-                           strcmp(err_file + pl, err + sizeof name - 1u) == 0,
+                           (cut ? strncmp(tf, ts, lf < ls ? lf : ls) == 0 : strcmp(tf, ts) == 0),
                        "file and string readers give the same message");
         }
     }

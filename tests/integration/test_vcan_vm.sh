@@ -55,7 +55,7 @@ if [ -n "$pp_src" ] && compgen -G 'msgs/link/*.c' >/dev/null; then
   gen_can=$(ls "$build"/gen/can/robot.c 2>/dev/null || true)
   # shellcheck disable=SC2046,SC2086
   gcc -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -DLINK_NO_LCM -O2 -static -I. \
-    -I"$build/gen/can" -o "$bin/can_link_pingpong" "$pp_src" msgs/link/*.c \
+    -I"$build/gen/can" -o "$bin/can_link_pingpong" "$pp_src" msgs/link/*.c msgs/host/*.c \
     msgs/*.c $gen_can -lm || fail "cannot build $pp_src statically"
   pingpong=$bin/can_link_pingpong
   files+=(--file "$pingpong:/work/can_link_pingpong")

@@ -198,6 +198,15 @@ static void test_parse_delay(void **state)
     assert_int_equal(link_inject_kind_can_only(link_inj_delay), 0); /* both links */
     assert_int_equal(link_inject_parse("delay:0.3", p, err, sizeof err), -1);
     assert_int_equal(link_inject_parse("delay3", p, err, sizeof err), -1);
+    /* echoed pieces are escaped, so the message stays one printable line (found by fuzz_scenario:
+     * a 0x11 byte in a [faults] value reached the one-line error raw). Exact texts. */
+    assert_int_equal(link_inject_parse("drop:\x11", p, err, sizeof err), -1);
+    assert_string_equal(err, "drop: P must be in [0, 0.2], got '\\x11'");
+    assert_int_equal(link_inject_parse("dr\top:0.1", p, err, sizeof err), -1);
+    assert_string_equal(err, "unknown kind 'dr\\top' (corrupt|drop|repeat|reorder|truncate|unknown_id|"
+                             "wrong_node|delay)");
+    assert_int_equal(link_inject_parse("x\r", p, err, sizeof err), -1);
+    assert_string_equal(err, "'x\\r' is not KIND:P");
 }
 
 /* The controller's side: a controller link takes an injector (it used to be refused) and its
