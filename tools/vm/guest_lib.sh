@@ -6,11 +6,12 @@
 #   dump_stop                         for after the programs on the bus have exited: waits until
 #                                     candump has drained its socket (LOG unchanged for 0.6 s, at
 #                                     most 30 s), then SIGINT and wait
-# Why the drain: on the 1-vCPU guest the SCHED_FIFO controller and simulator starve candump
-# (SCHED_OTHER) for most of a realtime run, so its socket holds a backlog when they stop; a fixed
-# 0.3 s before SIGINT once cut 766 frames off the log. -d makes candump write a "DROPCOUNT:" line
-# if its socket ever overflows (tools/can_decode.py counts it as monitor_dropped: the log is then
-# incomplete, and the checks say so instead of miscounting).
+# Why the drain: on the 1-vCPU guest the SCHED_FIFO controller and simulator can starve candump
+# (SCHED_OTHER) during a realtime run, so its socket may hold a backlog when they stop. With a
+# fixed 0.3 s before SIGINT, one CI run's log came up 766 state frames short of what the simulator
+# sent (not reproduced since; the cause, a cut drain or socket drops, is inferred). -d makes
+# candump write a "DROPCOUNT:" line if its socket overflows (tools/can_decode.py counts it as
+# monitor_dropped), so the two causes are told apart and the checks name the second one.
 dump_start() {
   dump_log=$1; shift
   candump "$@" -d -L -r 8388608 "$IFACE" > "$dump_log" 2> "$dump_log.err" &
