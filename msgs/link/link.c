@@ -193,3 +193,18 @@ void link_close(link_t *self)
     self->kind = link_kind_none;
     self->impl = NULL;
 }
+
+const char *link_transport(const link_t *self)
+{
+    return self->kind == link_kind_lcm ? "lcm" : self->kind == link_kind_socketcan ? "can" : "none";
+}
+
+int link_seq_from_sender(const link_t *self)
+{
+    return self->kind != link_kind_socketcan;
+}
+
+int link_unit_is_frame(const link_t *self)
+{
+    return self->kind == link_kind_socketcan;
+}

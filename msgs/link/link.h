@@ -121,6 +121,14 @@ int link_set_inject(link_t *self, link_inject_t *inj);
 /** Send a unit the injector still holds (a reorder or delay at the end of a run). 0 or -1. */
 int link_flush_inject(link_t *self);
 
+/** "lcm" or "can" for an open link ("none" otherwise): the transport, for run metadata. */
+const char *link_transport(const link_t *self);
+/** 1 when wire_state_t.seq is the sender's period index (LCM), 0 when the receiver numbers the
+ *  states itself (CAN): selects the controller's freshness rule (firmware/app/state_fresh.h). */
+int link_seq_from_sender(const link_t *self);
+/** 1 when the fault injector's unit is a CAN frame (socketcan), 0 when it is a whole message. */
+int link_unit_is_frame(const link_t *self);
+
 /** The counters (valid until link_close). */
 const link_stats_t *link_get_stats(const link_t *self);
 

@@ -1,4 +1,4 @@
-/* The controller's freshness rule for received states (firmware/port/linux/state_fresh.h).
+/* The controller's freshness rule for received states (firmware/app/state_fresh.h).
  * Every case is an exact classification: the rule is integer logic, so the bound is "exact";
  * the reason for each expected value is at the assertion. */
 #include <setjmp.h>
@@ -9,7 +9,7 @@
 
 #include <cmocka.h>
 
-#include "firmware/port/linux/state_fresh.h"
+#include "firmware/app/state_fresh.h"
 
 static wire_state_t st(uint32_t seq, uint32_t cmd_seq, uint64_t t_send_ns)
 {

@@ -25,7 +25,7 @@
  *   drop               one frame (LCM: the message) lost
  *   burst              B = 2..40 consecutive whole messages lost
  * "Reaches the control law" = the receiver path returns the message AND it is newer than the
- * last one returned (the controller's freshness rule, firmware/port/linux/state_fresh.h as
+ * last one returned (the controller's freshness rule, firmware/app/state_fresh.h as
  * main.c's take_state calls it: over CAN the state seq is numbered by the receiver, so there the
  * rule is "cmd_seq strictly newer than the last accepted, and not beyond the newest sent").
  * Oracle: every message returned is compared field by field with the message that was sent
@@ -50,7 +50,7 @@
  * link_lcm.o is then not linked (every symbol it defines is defined here). */
 #include "msgs/link/link_lcm.c"
 
-#include "firmware/port/linux/state_fresh.h"
+#include "firmware/app/state_fresh.h"
 #include "msgs/can_codec.h"
 #include "msgs/e2e.h"
 #include "msgs/link/link.h"

@@ -5,15 +5,14 @@
  *                 [--seed S]
  *
  * The in-process loop of tests/harness (plant host_sim/plant.h + app firmware/app/app.h), stepped
- * here period by period so that the state delivered to the app can be lost or altered. The port's
- * logic around app_step is reproduced from firmware/port/linux/main.c (realtime loop):
- *   - a lost state leaves the previous one held (the app is stepped with the last state again);
- *   - a delivered state is fresh by the port's own rule (state_fresh_check, state_fresh.h: over
- *     LCM its seq is newer; over CAN it must answer a command newer than the last accepted
- *     state's), else it is stale and treated as lost;
- *   - watchdog_account(): missed = 0 on a fresh state, else +1; missed >= N periods ->
- *     app_watchdog_expired() BEFORE app_step of that period (default N = 3);
- *   - clear = app_clear_fault() (the controller's SIGUSR1).
+ * here period by period so that the state delivered to the app can be lost or altered. Around
+ * app_step runs the controller's own runtime, firmware/app/cycle.h, as every port drives it:
+ *   - a delivered state is offered to it and kept only if fresh (state_fresh.h: over LCM its seq
+ *     is newer; over CAN it answers a newer command, or the same one with a newer stamp); a lost
+ *     or stale state leaves the app held (app_step_held);
+ *   - its watchdog: N periods without a fresh state latch APP_FAULT_WATCHDOG before that
+ *     period's app_step (default N = 3);
+ *   - clear = the runtime's explicit clear (the controller's SIGUSR1).
  * and the simulator's command path from host_sim/serve.c (realtime loop): a lost command leaves
  * the last received one applied (zero-order hold continues); after sim_wd periods without a
  * command the input is zero (safe, not latched) until the next one; the state it sends answers
@@ -58,7 +57,7 @@
 #include "firmware/core/gray.h"
 #include "host_sim/plant.h"
 #include "firmware/port/linux/ctl_scenario.h"
-#include "firmware/port/linux/state_fresh.h"
+#include "firmware/app/cycle.h"
 #include "host_sim/plant_wire.h"
 #include "msgs/can_codec.h"
 #include "msgs/wire.h"
@@ -82,21 +81,12 @@ static unsigned cmd_frames(transport_t t)
 
 typedef struct {
     harness_t h;                /* plant + app (harness_load); its own step is not used */
-    wire_state_t held;          /* newest state delivered (what the port keeps) */
-    int have;
-    unsigned wd_periods;        /* N */
-    uint32_t missed;
+    unsigned wd_periods;        /* N (the runtime's: h.cyc) */
     uint32_t k;                 /* period */
     int64_t last_fresh_k;       /* last period with a fresh state */
     int64_t wd_trip_k;          /* first period with the watchdog latched, -1 */
     int64_t zero_k;             /* first period with zero output after the watchdog, -1 */
-    uint32_t wd_would_trip;     /* periods where missed reached N from below */
-    /* the controller's freshness bookkeeping (main.c take_state) */
-    transport_t tr;
-    int state_before_cmd;       /* the held state was accepted before any command was sent */
-    int have_sent;
-    uint32_t last_cmd_sent;
-    uint64_t stale_states;      /* delivered but not fresh (CAN: answers no newer command) */
+    transport_t tr;             /* the freshness rule of the runtime: set with loop_transport */
     /* the simulator's command path (host_sim/serve.c realtime) */
     wire_cmd_t sim_cmd;         /* last command received */
     int sim_have_cmd;
@@ -110,6 +100,15 @@ typedef struct {
     double last_e[APP_N_JOINTS];
 } loop_t;
 
+/* The link modelled: the runtime's freshness rule (LCM: seq from the sender; CAN: not) and N.
+ * Before the first period only (it restarts the runtime). */
+static void loop_transport(loop_t *L, transport_t tr)
+{
+    const cycle_cfg_t cc = {L->wd_periods, (uint8_t)(tr == tr_lcm)};
+    L->tr = tr;
+    cycle_init(&L->h.cyc, &cc);
+}
+
 static int loop_init(loop_t *L, const char *scenario, unsigned wd_periods)
 {
     char err[256];
@@ -120,10 +119,10 @@ static int loop_init(loop_t *L, const char *scenario, unsigned wd_periods)
     }
     L->wd_periods = wd_periods;
     L->sim_wd = wd_periods; /* make run / tools/run.py give both processes the same N */
-    L->tr = tr_lcm;
     L->last_fresh_k = -1;
     L->wd_trip_k = -1;
     L->zero_k = -1;
+    loop_transport(L, tr_lcm);
     return 0;
 }
 
@@ -143,51 +142,17 @@ static void sense(loop_t *L, wire_state_t *s)
 static void loop_step2(loop_t *L, const wire_state_t *s, deliver_t d, deliver_t dc, int clear)
 {
     app_t *a = &L->h.app;
-    int fresh = 0;
-    if (d == st_deliver) {
-        /* take_state() of main.c: a state taken before the first command answers none */
-        const state_fresh_t f =
-            state_fresh_check(L->have && !L->state_before_cmd, &L->held, s, L->tr == tr_lcm,
-                              L->have_sent, L->last_cmd_sent);
-        if (f == state_fresh_yes) {
-            fresh = 1;
-            L->held = *s;
-            L->have = 1;
-            L->state_before_cmd = !L->have_sent;
-            L->last_fresh_k = L->k;
-        } else {
-            L->stale_states++;
-        }
+    /* the controller's runtime (firmware/app/cycle.h), as the port drives it */
+    if (d == st_deliver && cycle_offer_state(&L->h.cyc, s) == state_fresh_yes) {
+        L->last_fresh_k = L->k;
     }
-    if (clear) {
-        app_clear_fault(a);
-        L->missed = 0u;
-    }
-    /* watchdog_account() of the controller's realtime loop */
-    if (fresh) {
-        L->missed = 0u;
-    } else {
-        L->missed++;
-        if (L->missed == L->wd_periods) {
-            L->wd_would_trip++;
-        }
-    }
-    if (L->missed >= L->wd_periods && (a->fault_bits & APP_FAULT_WATCHDOG) == 0u) {
-        app_watchdog_expired(a);
-        if (L->wd_trip_k < 0) {
-            L->wd_trip_k = L->k;
-        }
-    }
-    /* main.c's step: a state not used by an earlier step goes to app_step; otherwise this period
-     * brought nothing new and the app holds its sensing (app_step_held) */
-    if (fresh || clear || !L->have) { /* after a clear: restart from the held state (main.c) */
-        app_step(a, L->have ? &L->held : NULL, L->k, &L->h.cmd);
-    } else {
-        app_step_held(a, L->k, &L->h.cmd);
+    const cycle_in_t cin = {L->k, 1u, (uint8_t)clear};
+    cycle_rec_t rec;
+    cycle_step(&L->h.cyc, a, &cin, &L->h.cmd, &rec);
+    if (rec.tripped && L->wd_trip_k < 0) {
+        L->wd_trip_k = L->k;
     }
     const wire_cmd_t *c = &L->h.cmd;
-    L->have_sent = 1;
-    L->last_cmd_sent = c->seq;
     int all_zero = 1;
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
         if (!isfinite(c->u[j])) {
@@ -303,7 +268,7 @@ static int exp_watchdog(const char *sc, unsigned n_wd, unsigned trials, test_rng
         if (loop_init(&L, sc, n_wd) != 0) {
             return -1;
         }
-        L.tr = lk ? lk->tr : tr_lcm;
+        loop_transport(&L, lk ? lk->tr : tr_lcm);
         const uint32_t cut = 300u + (uint32_t)(test_rng_next(r) % 1700u); /* 0.3 .. 2.0 s */
         const uint32_t end = cut + n_wd + 200u;
         for (uint32_t k = 0; k < end; ++k) {
@@ -355,7 +320,7 @@ static int exp_loss(const char *sc, const lossy_t *lk, unsigned n_wd, unsigned r
         if (loop_init(&L, sc, n_wd) != 0) {
             return -1;
         }
-        L.tr = lk->tr;
+        loop_transport(&L, lk->tr);
         const uint32_t n = (uint32_t)lround(L.h.duration_s / (double)APP_TS_S);
         for (uint32_t k = 0; k < n; ++k) {
             wire_state_t s;
@@ -373,7 +338,7 @@ static int exp_loss(const char *sc, const lossy_t *lk, unsigned n_wd, unsigned r
         }
         account(&L);
         n_all += n;
-        stale += L.stale_states;
+        stale += L.h.cyc.err.stale_states;
         sim_safe += L.sim_safe_periods;
         if (L.wd_trip_k >= 0) {
             trips++;
@@ -403,10 +368,11 @@ static int exp_trip_rate(const char *sc, const lossy_t *lk, unsigned n_sel, doub
                          test_rng_t *r)
 {
     static loop_t L;
-    if (loop_init(&L, sc, 1000000u) != 0) { /* N huge: count events, never latch */
+    /* N the largest the runtime takes: 10 s without a state, at 5 % loss never (0.05^10000) */
+    if (loop_init(&L, sc, CYCLE_WATCHDOG_MAX) != 0) {
         return -1;
     }
-    L.tr = lk->tr;
+    loop_transport(&L, lk->tr);
     L.sim_wd = n_sel;
     const unsigned thr[3] = {3u, 5u, n_sel};
     uint32_t ev[3] = {0, 0, 0}, sim_ev[2] = {0, 0}, max_run = 0, sim_max_run = 0;
@@ -418,11 +384,11 @@ static int exp_trip_rate(const char *sc, const lossy_t *lk, unsigned n_sel, doub
         draw_loss(lk, k, r, &d, &dc);
         loop_step2(&L, &s, d, dc, 0);
         for (unsigned i = 0; i < 3u; ++i) {
-            ev[i] += L.missed == thr[i]; /* missed grows by 1: equals thr once per run */
+            ev[i] += L.h.cyc.missed == thr[i]; /* missed grows by 1: equals thr once per run */
         }
         sim_ev[0] += L.sim_stale == 3u;
         sim_ev[1] += L.sim_stale == n_sel;
-        max_run = L.missed > max_run ? L.missed : max_run;
+        max_run = L.h.cyc.missed > max_run ? L.h.cyc.missed : max_run;
         sim_max_run = L.sim_stale > sim_max_run ? L.sim_stale : sim_max_run;
     }
     account(&L);

@@ -18,6 +18,8 @@ int harness_init(harness_t *h, const plant_config_t *pc, const app_config_t *ac)
     if (st != app_ok) {
         return -2 - (int)st;
     }
+    const cycle_cfg_t cc = {CYCLE_WATCHDOG_DEFAULT, 1u}; /* seq from the sender, as over LCM */
+    cycle_init(&h->cyc, &cc);
     return 0;
 }
 
@@ -80,7 +82,9 @@ void harness_step(harness_t *h)
     s->cmd_seq = h->cmd.seq;
     /* the simulator process's mapping (host_sim/plant_wire.h): lockstep == harness */
     plant_wire_state(&h->plant, &h->sens, s);
-    app_step(&h->app, s, h->cycle, &h->cmd);
+    (void)cycle_offer_state(&h->cyc, s);
+    const cycle_in_t cin = {h->cycle, 1u, 0u};
+    cycle_step(&h->cyc, &h->app, &cin, &h->cmd, NULL);
 
     plant_input_t in;
     (void)plant_wire_input(&h->plant, &h->cmd, &in); /* counted in plant.err.cmd_rejected */

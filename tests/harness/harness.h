@@ -5,7 +5,8 @@
  *
  * One period k (t_k = k T_s):
  *   plant_sense -> wire_state_t (raw encoder words, as the bus would carry them)
- *   app_step(state, k) -> wire_cmd_t
+ *   cycle_offer_state + cycle_step (firmware/app/cycle.h: the runtime every port drives; here
+ *   every state arrives, so every step is app_step(state, k)) -> wire_cmd_t
  *   wire_cmd_t -> plant_input_t (mode and value, held over the period: zero-order hold)
  *   plant_step (RK4 substeps)
  * Deterministic: no clock, no threads; the same scenario gives a bit-identical log.
@@ -21,6 +22,7 @@
 #include <stdio.h>
 
 #include "firmware/app/app.h"
+#include "firmware/app/cycle.h"
 #include "host_sim/plant.h"
 #include "msgs/wire.h"
 
@@ -34,6 +36,7 @@ typedef struct {
 typedef struct {
     plant_t plant;
     app_t app;
+    cycle_t cyc;           /* the controller's runtime (cycle.h), as every port drives it */
     uint32_t cycle;
     wire_state_t state;
     wire_cmd_t cmd;

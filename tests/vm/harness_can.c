@@ -109,7 +109,9 @@ static void step_can(harness_t *h, can_hop_t *c, simlog_t *plog)
     s.t_cmd_rx_ns = t_ns;
     plant_wire_state(&h->plant, &h->sens, &s); /* the simulator's mapping (plant_wire.h) */
     state_hop(c, &s, h->cmd.seq, h->cycle > 0u, t_ns, &h->state);
-    app_step(&h->app, &h->state, h->cycle, &h->cmd);
+    (void)cycle_offer_state(&h->cyc, &h->state); /* the controller's runtime, as on the bus */
+    const cycle_in_t cin = {h->cycle, 1u, 0u};
+    cycle_step(&h->cyc, &h->app, &cin, &h->cmd, NULL);
     h->cmd.t_send_ns = t_ns;
     cmd_hop(c, &h->cmd, t_ns);
 
@@ -182,6 +184,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         return 2;
     }
+    const cycle_cfg_t cc = {CYCLE_WATCHDOG_DEFAULT, 0u}; /* CAN: the receiver numbers states */
+    cycle_init(&h.cyc, &cc);
     can_codec_state_tx_init(&c.state_tx);
     can_codec_cmd_tx_init(&c.cmd_tx);
     if (can_codec_state_rx_init(&c.state_rx, CAN_CODEC_MAX_DELTA_DEFAULT) != 0 ||

@@ -1,6 +1,6 @@
 /*
- * firmware/port/linux/state_fresh.h - the controller's freshness rule for a received state
- * (issue 7, docs/faults.md promise 1): which states may feed the watchdog and reach app_step.
+ * firmware/app/state_fresh.h - the controller's freshness rule for a received state
+ * (docs/faults.md promise 1): which states may feed the watchdog and reach app_step.
  *
  * A state passed E2E in the link layer. It is FRESH when it is newer than the newest state
  * accepted so far, judged by what the sender put in it:
@@ -29,8 +29,8 @@
  *
  * Pure function, no state, O(1). Cannot fail (NULL last or st: not fresh, state_fresh_null).
  */
-#ifndef FIRMWARE_PORT_LINUX_STATE_FRESH_H
-#define FIRMWARE_PORT_LINUX_STATE_FRESH_H
+#ifndef FIRMWARE_APP_STATE_FRESH_H
+#define FIRMWARE_APP_STATE_FRESH_H
 
 #include <stdint.h>
 
@@ -55,4 +55,4 @@ typedef enum {
 state_fresh_t state_fresh_check(int have_last, const wire_state_t *last, const wire_state_t *st,
                                 int seq_from_sender, int have_sent, uint32_t last_cmd_sent);
 
-#endif /* FIRMWARE_PORT_LINUX_STATE_FRESH_H */
+#endif /* FIRMWARE_APP_STATE_FRESH_H */

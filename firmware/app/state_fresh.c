@@ -1,5 +1,5 @@
 /* state_fresh.c - see state_fresh.h. */
-#include "firmware/port/linux/state_fresh.h"
+#include "firmware/app/state_fresh.h"
 
 #include <stddef.h>
 

@@ -1,0 +1,130 @@
+/*
+ * firmware/app/cycle.h - the controller's per-period runtime: what turns the control application
+ * (app.h) into a controller. Every port (the Linux process, a bare-metal image) and every
+ * in-process loop (tests/harness, the loop fault campaign) drives this one module; none keeps a
+ * copy of its rules.
+ *
+ * Clock-free and transport-free: time enters only as period counts given by the caller, and the
+ * link only as the states it delivers (after its E2E check) and the command it is handed.
+ *
+ * Use, per control period:
+ *   1. cycle_offer_state() for every state that passed E2E since the previous step (any number
+ *      of calls, also between steps: a real-time port's answer window after it sent a command);
+ *   2. cycle_step() once, with how many periods passed since the previous step (1, or
+ *      1 + skipped after a late wake-up) and whether an explicit clear was requested;
+ *   3. send the command cycle_step() wrote and record what it reported (cycle_rec_t).
+ * A port that waits instead of stepping (lockstep: no state answered the command within its
+ * resend time) reports each such wait with cycle_idle(), which may trip the watchdog.
+ *
+ * Freshness (cycle_offer_state): state_fresh.h's rule, with cfg.seq_from_sender selecting the
+ * transport's variant (1: LCM, wire_state_t.seq is the sender's period index; 0: CAN, the
+ * receiver numbers the states, so only cmd_seq and the send stamp tell a delayed state). A state
+ * taken before any command was sent answers no command: the first state after the first send is
+ * judged as if no state had been accepted. Only a fresh state is kept, feeds the watchdog and
+ * reaches app_step; the others are counted (err.stale_states, of which err.future_states answered
+ * a command not sent yet).
+ *
+ * Watchdog: missed = periods since the last fresh state. A step after a fresh state sets
+ * missed = 0; otherwise, and in cycle_idle, missed += periods (saturating at UINT32_MAX).
+ * missed >= cfg.watchdog_periods (N) latches APP_FAULT_WATCHDOG (app_watchdog_expired) BEFORE
+ * the period's app_step, so the command of that period is already zero: the first zero command
+ * leaves exactly N periods after the last period that had a fresh state. One latch is one event
+ * (err.watchdog_events); it stays latched until an explicit clear.
+ * Clear (in.clear): after the period's watchdog accounting, app_clear_fault, missed = 0, and the
+ * app restarts from the newest state (bumpless: app_step on it, not app_step_held).
+ * Step: app_step with the newest state if no step has used it yet (none at all yet: NULL, the
+ * app outputs mode off), else app_step_held (the velocity is held, app.h).
+ *
+ * Ownership: one caller-owned cycle_t per controller, next to the one app_t it drives (passed to
+ * each call, never stored). No heap, no stdio, no globals. Cost: O(1) per call plus the app's
+ * step. Nothing here can fail: NULL arguments make a call do nothing (cycle_offer_state returns
+ * state_fresh_null).
+ */
+#ifndef FIRMWARE_APP_CYCLE_H
+#define FIRMWARE_APP_CYCLE_H
+
+#include <stdint.h>
+
+#include "firmware/app/app.h"
+#include "firmware/app/state_fresh.h"
+#include "msgs/wire.h"
+
+#define CYCLE_NO_SEQ UINT32_MAX        /* no state yet (cycle_rec_t.state_seq) */
+#define CYCLE_WATCHDOG_DEFAULT 3u      /* N when the configuration gives 0 */
+#define CYCLE_WATCHDOG_MAX 10000u      /* largest N accepted; larger values are clamped */
+
+typedef struct {
+    uint32_t watchdog_periods;  /* N, periods, 1..CYCLE_WATCHDOG_MAX (0: CYCLE_WATCHDOG_DEFAULT) */
+    uint8_t seq_from_sender;    /* freshness variant: 1 LCM, 0 CAN (above) */
+} cycle_cfg_t;
+
+/* What the port tells a step. */
+typedef struct {
+    uint32_t period;            /* the app's period index (trajectory time / T_s), skipped ones
+                                   included */
+    uint32_t periods_elapsed;   /* periods since the previous step, >= 1 (0 is taken as 1) */
+    uint8_t clear;              /* 1: an explicit fault clear was requested */
+} cycle_in_t;
+
+/* What a step did: the application's columns of the controller's log. */
+typedef struct {
+    uint32_t period;            /* in.period */
+    uint32_t cmd_seq;           /* seq of the command written */
+    uint32_t state_seq;         /* seq of the newest fresh state, CYCLE_NO_SEQ none */
+    uint32_t missed;            /* periods since the last fresh state, after this step */
+    uint32_t fault_bits;        /* app fault bits after the step */
+    uint8_t fresh;              /* a fresh state arrived since the previous step */
+    uint8_t held;               /* 1: app_step_held (no new state to step on) */
+    uint8_t tripped;            /* 1: the watchdog latched in this period */
+    uint8_t cleared;            /* 1: the clear of in.clear was applied */
+    float q_d_rad[APP_N_JOINTS];  /* the app's monitor after the step (app_monitor_t) */
+    float q_rad[APP_N_JOINTS];
+    float qd_rad_s[APP_N_JOINTS];
+    float u[APP_N_JOINTS];        /* the command written */
+    uint8_t mode[APP_N_JOINTS];
+} cycle_rec_t;
+
+/* Counters since cycle_init; never cleared (saturating at UINT32_MAX). */
+typedef struct {
+    uint32_t states_offered;    /* cycle_offer_state calls with a state */
+    uint32_t fresh_states;
+    uint32_t stale_states;      /* offered, not fresh (state_fresh.h) */
+    uint32_t future_states;     /* ... of which answered a command not sent yet */
+    uint32_t watchdog_events;   /* latches of the watchdog */
+    uint32_t clears;            /* clears applied */
+    uint32_t held_steps;        /* steps with app_step_held */
+} cycle_err_t;
+
+typedef struct {
+    cycle_cfg_t cfg;
+    wire_state_t state;         /* the newest fresh state (valid when have_state) */
+    uint8_t have_state;
+    uint8_t state_unused;       /* no step has used state yet */
+    uint8_t state_before_cmd;   /* state was accepted before any command was sent */
+    uint8_t fresh_since_step;
+    uint8_t have_sent;          /* a command was written: last_cmd_seq is valid */
+    uint32_t last_cmd_seq;
+    uint32_t missed;
+    uint32_t steps;             /* cycle_step calls */
+    int64_t first_trip_step;    /* steps before the first watchdog latch, -1 none */
+    cycle_err_t err;
+} cycle_t;
+
+/* Sets up self from cfg (copied; N clamped into 1..CYCLE_WATCHDOG_MAX, 0 -> default). */
+void cycle_init(cycle_t *self, const cycle_cfg_t *cfg);
+
+/* A state that passed E2E. Returns state_fresh_yes when it is fresh (kept), else why not. */
+state_fresh_t cycle_offer_state(cycle_t *self, const wire_state_t *st);
+
+/* periods (>= 1; 0 is taken as 1) passed without a step and without a fresh state: missed grows
+ * and the watchdog may latch. Returns 1 when it latched in this call, else 0. */
+int cycle_idle(cycle_t *self, app_t *app, uint32_t periods);
+
+/* One control period (above): writes the command to send into *cmd (t_send_ns 0: the port stamps
+ * it) and what happened into *rec (may be NULL). */
+void cycle_step(cycle_t *self, app_t *app, const cycle_in_t *in, wire_cmd_t *cmd, cycle_rec_t *rec);
+
+/* The newest fresh state, NULL before the first. */
+const wire_state_t *cycle_state(const cycle_t *self);
+
+#endif /* FIRMWARE_APP_CYCLE_H */

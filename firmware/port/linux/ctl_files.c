@@ -1,0 +1,218 @@
+/* ctl_files.c - the controller process's output files; see ctl_run.h. */
+#include "firmware/port/linux/ctl_run.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/utsname.h>
+#include <unistd.h>
+
+static FILE *open_out(const ctl_t *c, const char *name)
+{
+    char path[1200];
+    (void)snprintf(path, sizeof path, "%s/%s", c->o.out_dir, name);
+    FILE *f = fopen(path, "w");
+    if (f == NULL) {
+        fprintf(stderr, "controller: cannot write %s: %s\n", path, strerror(errno));
+    }
+    return f;
+}
+
+/* Closes f; a failed write anywhere in it (ferror) or a failed close is one line. */
+static int close_out(const ctl_t *c, FILE *f, const char *name)
+{
+    const int bad = ferror(f) != 0;
+    if (fclose(f) != 0 || bad) {
+        fprintf(stderr, "controller: error writing %s/%s\n", c->o.out_dir, name);
+        return -1;
+    }
+    return 0;
+}
+
+static int64_t seq_col(uint32_t seq)
+{
+    return seq == CYCLE_NO_SEQ ? (int64_t)-1 : (int64_t)seq;
+}
+
+static int write_timing(const ctl_t *c)
+{
+    FILE *f = open_out(c, "timing.csv");
+    if (f == NULL) {
+        return -1;
+    }
+    fputs("cycle,t_sched_ns,wake_latency_ns,compute_ns,state_age_ns,rtt_ns,up_ns,sim_ns,down_ns,"
+          "overrun,skipped,cmd_seq,state_seq,fresh\n",
+          f);
+    for (size_t k = 0; k < c->n; ++k) {
+        const ctl_rec_t *r = &c->rec[k];
+        fprintf(f, "%zu,%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64
+                   ",%" PRId64 ",%" PRId64 ",%u,%u,%u,%" PRId64 ",%u\n",
+                k, r->t_sched_ns, r->wake_latency_ns, r->compute_ns, r->state_age_ns, r->rtt_ns,
+                r->up_ns, r->sim_ns, r->down_ns, (unsigned)r->overrun, (unsigned)r->skipped,
+                (unsigned)r->a.cmd_seq, seq_col(r->a.state_seq), (unsigned)r->a.fresh);
+    }
+    return close_out(c, f, "timing.csv");
+}
+
+static int write_ctl_csv(const ctl_t *c)
+{
+    FILE *f = open_out(c, "ctl.csv");
+    if (f == NULL) {
+        return -1;
+    }
+    fputs("t_s,q_d1_rad,q_d2_rad,qm1_rad,qm2_rad,qd1_rad_s,qd2_rad_s,u1,u2,mode1,mode2,fault,"
+          "cycle,state_seq,fresh,missed\n",
+          f);
+    for (size_t k = 0; k < c->n; ++k) {
+        const cycle_rec_t *r = &c->rec[k].a;
+        /* Same expressions and formats as the harness log (tests/harness/harness.c). */
+        fprintf(f, "%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%u,%u,%zu,%" PRId64 ",%u,%u\n",
+                (double)r->period * 1e-3, (double)r->q_d_rad[0], (double)r->q_d_rad[1],
+                (double)r->q_rad[0], (double)r->q_rad[1], (double)r->qd_rad_s[0],
+                (double)r->qd_rad_s[1], (double)r->u[0], (double)r->u[1], (unsigned)r->mode[0],
+                (unsigned)r->mode[1], (unsigned)r->fault_bits, k, seq_col(r->state_seq),
+                (unsigned)r->fresh, (unsigned)r->missed);
+    }
+    return close_out(c, f, "ctl.csv");
+}
+
+static int preempt_rt(const struct utsname *u)
+{
+    FILE *f = fopen("/sys/kernel/realtime", "r");
+    int v = 0;
+    if (f != NULL) {
+        if (fscanf(f, "%d", &v) != 1) {
+            v = 0;
+        }
+        fclose(f);
+    }
+    return v == 1 || strstr(u->version, "PREEMPT_RT") != NULL;
+}
+
+static int write_meta(const ctl_t *c)
+{
+    FILE *f = open_out(c, "timing-meta.json");
+    if (f == NULL) {
+        return -1;
+    }
+    struct utsname u;
+    double la[3] = {0.0, 0.0, 0.0};
+    if (uname(&u) != 0) {
+        memset(&u, 0, sizeof u);
+    }
+    FILE *lf = fopen("/proc/loadavg", "r");
+    if (lf != NULL) {
+        if (fscanf(lf, "%lf %lf %lf", &la[0], &la[1], &la[2]) != 3) {
+            la[0] = la[1] = la[2] = 0.0;
+        }
+        fclose(lf);
+    }
+    const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+    fprintf(f, "{\"period_ns\": %d, \"priority\": %d, \"sched_fifo\": %s, \"mlockall\": %s, ",
+            1000000, c->o.priority, c->rt.g.fifo_granted ? "true" : "false",
+            c->rt.g.mlock_granted ? "true" : "false");
+    fputs("\"transport\": ", f);
+    proc_json_str(f, link_transport(&c->link));
+    fputs(", \"kernel\": ", f);
+    proc_json_str(f, u.release);
+    fprintf(f, ", \"preempt_rt\": %s, \"cpus\": %ld, \"loadavg\": [%.2f, %.2f, %.2f], ",
+            preempt_rt(&u) ? "true" : "false", cpus > 0 ? cpus : 1L, la[0], la[1], la[2]);
+    fputs("\"scenario\": ", f);
+    proc_json_str(f, c->scenario_name);
+    fputs(", \"start_utc\": ", f);
+    proc_json_str(f, c->start_utc);
+    fputs(", \"mode\": ", f);
+    proc_json_str(f, c->o.lockstep ? "lockstep" : "realtime");
+    fputs(", \"link\": ", f);
+    proc_json_str(f, c->o.link_url);
+    fprintf(f, ", \"watchdog_periods\": %u}\n", (unsigned)c->cyc.cfg.watchdog_periods);
+    return close_out(c, f, "timing-meta.json");
+}
+
+static void write_link_json(FILE *f, const link_stats_t *ls)
+{
+    fprintf(f, " \"link\": {\"sent\": %u, \"send_errors\": %u, \"received\": %u, \"rejected\": %u, "
+               "\"incomplete\": %u, \"bus_errors\": %u, \"saturated\": %u, \"rx_errors\": %u, \"e2e\": {",
+            (unsigned)ls->sent, (unsigned)ls->send_errors, (unsigned)ls->received,
+            (unsigned)ls->rejected, (unsigned)ls->incomplete, (unsigned)ls->bus_errors,
+            (unsigned)ls->saturated, (unsigned)ls->rx_errors);
+    for (int s = 0; s < E2E_STATUS_COUNT; ++s) {
+        fprintf(f, "%s\"%s\": %u", s ? ", " : "", e2e_status_name((e2e_status_t)s),
+                (unsigned)ls->e2e[s]);
+    }
+    fputs("}},\n", f);
+}
+
+static int write_stats(const ctl_t *c)
+{
+    FILE *f = open_out(c, "controller-stats.json");
+    if (f == NULL) {
+        return -1;
+    }
+    const app_err_t *e = &c->app.err;
+    const cycle_err_t *ce = &c->cyc.err;
+    uint64_t no_answer = 0;
+    for (size_t k = 0; k < c->n; ++k) {
+        no_answer += c->rec[k].rtt_ns < 0 ? 1u : 0u;
+    }
+    fprintf(f, "{\"cycles\": %zu, \"dropped_records\": %zu, \"overruns\": %" PRIu64
+               ", \"skipped_periods\": %" PRIu64 ", \"lockstep_resends\": %" PRIu64
+               ", \"states_received\": %" PRIu64 ", \"cycles_without_answer\": %" PRIu64 ",\n",
+            c->n, c->dropped_records, c->overruns, c->skipped_total, c->resends, c->states_rx,
+            no_answer);
+    fprintf(f, " \"stale_states\": %u, \"future_cmd_states\": %u, \"answers_in_cycle\": %" PRIu64
+               ", \"held_cycles\": %u, \"untrusted_stamps\": %" PRIu64 ",\n",
+            (unsigned)ce->stale_states, (unsigned)ce->future_states, c->answers_in_cycle,
+            (unsigned)ce->held_steps, c->bad_stamps);
+    fprintf(f, " \"watchdog_events\": %u, \"watchdog_cycle\": %" PRId64
+               ", \"fault_clears\": %u, \"fault_bits\": %u,\n",
+            (unsigned)ce->watchdog_events, c->cyc.first_trip_step, (unsigned)ce->clears,
+            (unsigned)c->app.fault_bits);
+    fprintf(f, " \"send_failure_runs\": %" PRIu64 ",\n", c->send_fail_runs);
+    fputs(" \"inject\": ", f); /* the commands sent: same shape as sim-stats.json's (states) */
+    link_inject_write_json(f, c->inj_on ? &c->inj : NULL, link_unit_is_frame(&c->link));
+    fputs(",\n", f);
+    write_link_json(f, link_get_stats(&c->link));
+    fprintf(f, " \"app\": {\"u_sat\": %u, \"integ_hold\": %u, \"nonfinite\": %u, \"enc_jump\": %u, "
+               "\"fault_periods\": %u, \"watchdog\": %u, \"q_overflow\": %u, \"enc_xcheck\": %u},\n ",
+            (unsigned)e->u_sat, (unsigned)e->integ_hold, (unsigned)e->nonfinite,
+            (unsigned)e->enc_jump, (unsigned)e->fault_periods, (unsigned)e->watchdog,
+            (unsigned)e->q_overflow, (unsigned)e->enc_xcheck);
+    proc_rt_write_json(f, &c->rt);
+    fputs("}\n", f);
+    return close_out(c, f, "controller-stats.json");
+}
+
+static int write_log(const ctl_t *c)
+{
+    FILE *f = open_out(c, "controller.log");
+    if (f == NULL) {
+        return -1;
+    }
+    fprintf(f, "controller: scenario %s, controller %s, mode %s, link %s, start %s\n", c->o.scenario,
+            app_ctl_name(c->app.cfg.ctl), c->o.lockstep ? "lockstep" : "realtime", c->o.link_url,
+            c->start_utc);
+    fprintf(f, "SCHED_FIFO priority %d: %s; mlockall: %s\n", c->o.priority,
+            c->rt.g.fifo_granted ? "granted" : "NOT granted",
+            c->rt.g.mlock_granted ? "granted" : "NOT granted");
+    for (unsigned i = 0; i < c->rt.n_warn; ++i) {
+        fprintf(f, "warning: %s\n", c->rt.warn[i]);
+    }
+    fprintf(f, "cycles %zu, overruns %" PRIu64 ", skipped periods %" PRIu64 ", watchdog events %u"
+               " (first at cycle %" PRId64 "), fault bits 0x%x, lockstep resends %" PRIu64 "\n",
+            c->n, c->overruns, c->skipped_total, (unsigned)c->cyc.err.watchdog_events,
+            c->cyc.first_trip_step, (unsigned)c->app.fault_bits, c->resends);
+    return close_out(c, f, "controller.log");
+}
+
+int ctl_write_files(const ctl_t *c)
+{
+    int rc = 0;
+    rc |= write_timing(c);
+    rc |= write_ctl_csv(c);
+    rc |= write_meta(c);
+    rc |= write_stats(c);
+    rc |= write_log(c);
+    return rc;
+}

@@ -1,0 +1,69 @@
+/*
+ * firmware/port/linux/ctl_run.h - the Linux controller process's run state (bin/controller,
+ * main.c) and its output files (ctl_files.c). The per-period rules (freshness, watchdog, held
+ * step, clear) are firmware/app/cycle.h; this is what the Linux port adds around them: the link,
+ * timing capture and the records written at the end.
+ *
+ * Files written into the run folder (also after SIGINT/SIGTERM), from records allocated and
+ * touched before the loop starts (nothing is allocated or written on the 1 kHz path):
+ *   timing.csv, timing-meta.json   docs/timing-format.md (+ columns cmd_seq, state_seq, fresh)
+ *   ctl.csv                        per cycle: t_s,q_d1_rad,q_d2_rad,qm1_rad,qm2_rad,qd1_rad_s,
+ *                                  qd2_rad_s,u1,u2,mode1,mode2,fault (the app's columns of the
+ *                                  harness log, same formats), then cycle,state_seq,fresh,missed
+ *   controller-stats.json          counters: cycles, overruns, skipped, watchdog, link E2E, app err
+ *   controller.log                 warnings (SCHED_FIFO/mlockall refused, ...) and the summary
+ */
+#ifndef FIRMWARE_PORT_LINUX_CTL_RUN_H
+#define FIRMWARE_PORT_LINUX_CTL_RUN_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "firmware/app/app.h"
+#include "firmware/app/cycle.h"
+#include "msgs/host/proc.h"
+#include "msgs/link/link.h"
+
+/* One executed cycle: the runtime's record and the port's timing of it. */
+typedef struct {
+    cycle_rec_t a;
+    int64_t t_sched_ns, wake_latency_ns, compute_ns, state_age_ns;
+    int64_t rtt_ns, up_ns, sim_ns, down_ns;   /* -1: no answer measured */
+    uint64_t t_cmd_send_ns;
+    uint32_t skipped;        /* periods skipped before this cycle (late wake-up) */
+    uint8_t overrun;
+} ctl_rec_t;
+
+typedef struct {
+    proc_opts_t o;
+    double startup_timeout_s;
+    app_t app;
+    cycle_t cyc;
+    link_t link;
+    ctl_rec_t *rec;
+    size_t cap, n;
+    size_t dropped_records;
+    size_t n_periods;        /* the run's length in periods, 0: unbounded */
+    uint32_t seq0;           /* app seq of cycle 0 */
+    wire_cmd_t last_cmd;     /* the last command sent (a lockstep re-send repeats it) */
+    uint64_t answers_in_cycle; /* realtime: commands whose answer arrived within their cycle */
+    uint64_t overruns, skipped_total, resends, states_rx;
+    uint64_t bad_stamps;     /* answers whose peer stamps give a negative leg (not trusted) */
+    /* send errors (e.g. ENETDOWN while a CAN interface is down): counted in link.send_errors,
+     * warned once per run of consecutive failures */
+    uint64_t send_fail_runs;
+    uint64_t send_fail_len;
+    proc_rt_t rt;
+    char scenario_name[128];
+    char start_utc[32];
+    char out_buf[512];
+    uint64_t t_start_ns;
+    link_inject_t inj;       /* command-side fault injection */
+    int inj_on;
+} ctl_t;
+
+/* Writes the files listed above into c->o.out_dir. Returns 0, or -1 after one line on stderr per
+ * file that could not be written. */
+int ctl_write_files(const ctl_t *c);
+
+#endif /* FIRMWARE_PORT_LINUX_CTL_RUN_H */
