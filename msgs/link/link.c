@@ -1,4 +1,4 @@
-/* msgs/link/link.c - URL dispatch and role checks; see link.h. */
+/* msgs/link/link.c - the backend table, URL dispatch and role checks; see link.h and link_impl.h. */
 #include "msgs/link/link.h"
 
 #include <stdio.h>
@@ -6,6 +6,25 @@
 #include <time.h>
 
 #include "msgs/link/link_impl.h"
+
+/* The backends of this build, tried in order on the URL's scheme. A new backend: one line here
+ * (link_impl.h). */
+static const link_ops_t *const link_backends[] = {
+#ifndef LINK_NO_LCM
+    &link_ops_lcm,
+#endif
+    &link_ops_socketcan,
+};
+#define LINK_N_BACKENDS (sizeof link_backends / sizeof link_backends[0])
+
+/* Schemes of backends a build can leave out, and what link_open says for their URLs then (a
+ * build that has the backend never gets here: link_backends matches first). */
+static const struct {
+    const char *scheme;
+    const char *reason;
+} link_left_out[] = {
+    {"lcm://", "this build has no LCM (built with -DLINK_NO_LCM)"},
+};
 
 uint64_t link_now_ns(void)
 {
@@ -21,141 +40,123 @@ void link_count_e2e(link_t *self, e2e_status_t st)
     }
 }
 
+static int has_prefix(const char *s, const char *prefix)
+{
+    return strncmp(s, prefix, strlen(prefix)) == 0;
+}
+
+/* "A", "A or B", "A, B or C": every backend's scheme + url_arg, for the error lines. */
+static const char *url_forms(char *buf, size_t n)
+{
+    size_t i, len = 0u;
+    buf[0] = '\0';
+    for (i = 0u; i < LINK_N_BACKENDS && len < n; i++) {
+        const char *sep = i == 0u ? "" : (i + 1u == LINK_N_BACKENDS ? " or " : ", ");
+        const int w = snprintf(buf + len, n - len, "%s%s%s", sep, link_backends[i]->scheme,
+                               link_backends[i]->url_arg);
+        len = w < 0 ? n : len + (size_t)w;
+    }
+    return buf;
+}
+
 int link_open(link_t *self, const char *url, link_role_t role, char *err, size_t err_len)
 {
-    static const char lcm_prefix[] = "lcm://";
-    static const char can_prefix[] = "socketcan://";
+    char forms[128];
+    size_t i;
     memset(self, 0, sizeof *self);
     self->role = role;
     if (err_len > 0u) {
         err[0] = '\0';
     }
     if (url == NULL) {
-        (void)snprintf(err, err_len, "link: no URL (use lcm://... or socketcan://IFNAME)");
+        (void)snprintf(err, err_len, "link: no URL (use %s)", url_forms(forms, sizeof forms));
         return -1;
     }
-    if (strncmp(url, lcm_prefix, sizeof lcm_prefix - 1u) == 0) {
-#ifdef LINK_NO_LCM
-        (void)snprintf(err, err_len, "link: %s: this build has no LCM (built with -DLINK_NO_LCM)", url);
-        return -1;
-#else
-        const char *provider = url + sizeof lcm_prefix - 1u;
-        if (provider[0] == '\0') {
-            provider = LINK_DEFAULT_LCM_URL;
+    for (i = 0u; i < LINK_N_BACKENDS; i++) {
+        const link_ops_t *ops = link_backends[i];
+        if (has_prefix(url, ops->scheme)) {
+            if (ops->open(self, url + strlen(ops->scheme), err, err_len) != 0) {
+                return -1;
+            }
+            self->ops = ops;
+            self->kind = ops->unit_is_frame ? link_kind_socketcan : link_kind_lcm;
+            return 0;
         }
-        if (link_lcm_open(self, provider, err, err_len) != 0) {
+    }
+    for (i = 0u; i < sizeof link_left_out / sizeof link_left_out[0]; i++) {
+        if (has_prefix(url, link_left_out[i].scheme)) {
+            (void)snprintf(err, err_len, "link: %s: %s", url, link_left_out[i].reason);
             return -1;
         }
-        self->kind = link_kind_lcm;
-        return 0;
-#endif
     }
-    if (strncmp(url, can_prefix, sizeof can_prefix - 1u) == 0) {
-        if (link_can_open(self, url + sizeof can_prefix - 1u, err, err_len) != 0) {
-            return -1;
-        }
-        self->kind = link_kind_socketcan;
-        return 0;
-    }
-    (void)snprintf(err, err_len, "link: unknown URL scheme in '%s' (use lcm://PROVIDER or socketcan://IFNAME)",
-                   url);
+    (void)snprintf(err, err_len, "link: unknown URL scheme in '%s' (use %s)", url,
+                   url_forms(forms, sizeof forms));
     return -1;
 }
 
 link_result_t link_send_cmd(link_t *self, const wire_cmd_t *cmd)
 {
-    if (self->role != link_role_controller) {
+    if (self->role != link_role_controller || self->ops == NULL) {
         return link_error;
     }
-    switch (self->kind) {
-#ifndef LINK_NO_LCM
-    case link_kind_lcm: return link_lcm_send_cmd(self, cmd);
-#endif
-    case link_kind_socketcan: return link_can_send_cmd(self, cmd);
-    default: return link_error;
-    }
+    return self->ops->send_cmd(self, cmd);
 }
 
 link_result_t link_send_state(link_t *self, const wire_state_t *state)
 {
-    if (self->role != link_role_plant) {
+    if (self->role != link_role_plant || self->ops == NULL) {
         return link_error;
     }
-    switch (self->kind) {
-#ifndef LINK_NO_LCM
-    case link_kind_lcm: return link_lcm_send_state(self, state);
-#endif
-    case link_kind_socketcan: return link_can_send_state(self, state);
-    default: return link_error;
-    }
+    return self->ops->send_state(self, state);
 }
 
 link_result_t link_send_status(link_t *self, const wire_status_t *status)
 {
-    switch (self->kind) {
-#ifndef LINK_NO_LCM
-    case link_kind_lcm: return link_lcm_send_status(self, status);
-#endif
-    case link_kind_socketcan: self->stats.sent++; return link_ok;
-    default: (void)status; return link_error;
+    if (self->ops == NULL) {
+        return link_error;
     }
+    if (self->ops->send_status == NULL) {
+        self->stats.sent++;
+        return link_ok;
+    }
+    return self->ops->send_status(self, status);
 }
 
 link_result_t link_send_timing(link_t *self, const wire_timing_t *timing)
 {
-    if (self->role != link_role_controller) {
+    if (self->role != link_role_controller || self->ops == NULL) {
         return link_error;
     }
-    switch (self->kind) {
-#ifndef LINK_NO_LCM
-    case link_kind_lcm: return link_lcm_send_timing(self, timing);
-#endif
-    case link_kind_socketcan: self->stats.sent++; return link_ok;
-    default: (void)timing; return link_error;
+    if (self->ops->send_timing == NULL) {
+        self->stats.sent++;
+        return link_ok;
     }
+    return self->ops->send_timing(self, timing);
 }
 
 link_result_t link_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info)
 {
     link_rx_info_t dummy;
-    if (self->role != link_role_plant) {
+    if (self->role != link_role_plant || self->ops == NULL) {
         return link_error;
     }
-    if (info == NULL) {
-        info = &dummy;
-    }
-    switch (self->kind) {
-#ifndef LINK_NO_LCM
-    case link_kind_lcm: return link_lcm_recv_cmd(self, msg, timeout_us, info);
-#endif
-    case link_kind_socketcan: return link_can_recv_cmd(self, msg, timeout_us, info);
-    default: return link_error;
-    }
+    return self->ops->recv_cmd(self, msg, timeout_us, info != NULL ? info : &dummy);
 }
 
 link_result_t link_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
                               link_rx_info_t *info)
 {
     link_rx_info_t dummy;
-    if (self->role != link_role_controller) {
+    if (self->role != link_role_controller || self->ops == NULL) {
         return link_error;
     }
-    if (info == NULL) {
-        info = &dummy;
-    }
-    switch (self->kind) {
-#ifndef LINK_NO_LCM
-    case link_kind_lcm: return link_lcm_recv_state(self, msg, timeout_us, info);
-#endif
-    case link_kind_socketcan: return link_can_recv_state(self, msg, timeout_us, info);
-    default: return link_error;
-    }
+    return self->ops->recv_state(self, msg, timeout_us, info != NULL ? info : &dummy);
 }
 
 int link_set_inject(link_t *self, link_inject_t *inj)
 {
-    if ((self->kind != link_kind_lcm && self->kind != link_kind_socketcan) ||
-        (inj != NULL && self->kind == link_kind_lcm && link_inject_uses_can_only(inj))) {
+    if (self->ops == NULL ||
+        (inj != NULL && !self->ops->unit_is_frame && link_inject_uses_can_only(inj))) {
         return -1;
     }
     self->inject = inj;
@@ -167,13 +168,10 @@ int link_flush_inject(link_t *self)
     if (self->inject == NULL) {
         return 0;
     }
-    switch (self->kind) {
-#ifndef LINK_NO_LCM
-    case link_kind_lcm: return link_lcm_flush_inject(self);
-#endif
-    case link_kind_socketcan: return link_can_flush_inject(self);
-    default: return -1;
+    if (self->ops == NULL) {
+        return -1;
     }
+    return self->ops->flush_inject(self);
 }
 
 const link_stats_t *link_get_stats(const link_t *self)
@@ -181,15 +179,27 @@ const link_stats_t *link_get_stats(const link_t *self)
     return &self->stats;
 }
 
+const char *link_transport(const link_t *self)
+{
+    return self->ops != NULL ? self->ops->transport : "none";
+}
+
+int link_seq_from_sender(const link_t *self)
+{
+    return self->ops != NULL && self->ops->seq_from_sender;
+}
+
+int link_unit_is_frame(const link_t *self)
+{
+    return self->ops != NULL && self->ops->unit_is_frame;
+}
+
 void link_close(link_t *self)
 {
-    switch (self->kind) {
-#ifndef LINK_NO_LCM
-    case link_kind_lcm: link_lcm_close(self); break;
-#endif
-    case link_kind_socketcan: link_can_close(self); break;
-    default: break;
+    if (self->ops != NULL) {
+        self->ops->close(self);
     }
+    self->ops = NULL;
     self->kind = link_kind_none;
     self->impl = NULL;
 }

@@ -22,6 +22,12 @@
  * classified wrong_crc, repeated or wrong_sequence are dropped and counted; the receive call keeps
  * waiting for a usable one until the timeout. A build with -DLINK_NO_LCM has SocketCAN only (no
  * glib/liblcm needed, e.g. for a static binary in the CAN test VM).
+ *
+ * Backends: link.c holds a table of backends (one operations table each, msgs/link/link_impl.h),
+ * looks the URL scheme up in it and dispatches every call below through the chosen one. What
+ * differs between transports is asked through link_transport, link_seq_from_sender and
+ * link_unit_is_frame, never from the fields of link_t. A new transport is one new file plus one
+ * line in that table (link_impl.h says how).
  */
 #ifndef MSGS_LINK_LINK_H
 #define MSGS_LINK_LINK_H
@@ -68,23 +74,33 @@ typedef struct {
                                              (the interface went down; the call keeps waiting) */
 } link_stats_t;
 
+/** A backend's operations table (internal: msgs/link/link_impl.h). */
+typedef struct link_ops_s link_ops_t;
+
+/** Deprecated, kept only until the last callers use link_transport / link_unit_is_frame /
+ *  link_seq_from_sender: socketcan for a backend whose injector unit is a CAN frame, lcm for the
+ *  others, none when not open. */
 typedef enum { link_kind_none = 0, link_kind_lcm = 1, link_kind_socketcan = 2 } link_kind_t;
 
-/** Caller-owned link; the fields are internal except through the functions below. */
+/** Caller-owned link; the fields are internal: read them only through the functions below. */
 typedef struct {
-    link_kind_t kind;
+    const link_ops_t *ops; /* the backend, NULL: not open */
     link_role_t role;
     void *impl;          /* backend state, allocated by link_open */
     link_stats_t stats;
     link_inject_t *inject; /* caller-owned send-side injector (link_set_inject), NULL: none */
+    link_kind_t kind;    /* deprecated (see link_kind_t), set by link_open and link_close */
 } link_t;
 
 /**
  * Open a link. Returns 0, or -1 with a one-line reason in err (always NUL-terminated when
- * err_len > 0): unknown URL scheme, no CAN support in the kernel ("socketcan: this kernel has no
- * CAN support (AF_CAN: Address family not supported)"), missing CAN interface, unknown LCM
- * provider scheme (checked before liblcm sees it, so liblcm prints nothing), LCM provider
- * failure (liblcm may print its own lines first, e.g. tcpq); for udpm without a multicast route the reason names the two commands
+ * err_len > 0): unknown URL scheme ("link: unknown URL scheme in 'URL' (use lcm://PROVIDER or
+ * socketcan://IFNAME)", naming the schemes of this build), an lcm:// URL in a -DLINK_NO_LCM
+ * build ("link: URL: this build has no LCM (built with -DLINK_NO_LCM)"), no CAN support in the
+ * kernel ("socketcan: this kernel has no CAN support (AF_CAN: Address family not supported)"),
+ * missing CAN interface, unknown LCM provider scheme (checked before liblcm sees it, so liblcm
+ * prints nothing), LCM provider failure (liblcm may print its own lines first, e.g. tcpq); for
+ * udpm without a multicast route the reason names the two commands
  * `ip link set lo multicast on` and `ip route add 224.0.0.0/4 dev lo`.
  * The caller prints err and exits 2.
  */
@@ -123,6 +139,23 @@ int link_flush_inject(link_t *self);
 
 /** The counters (valid until link_close). */
 const link_stats_t *link_get_stats(const link_t *self);
+
+/** The transport of an open link: "lcm" or "can" (socketcan://); "none" when not open. */
+const char *link_transport(const link_t *self);
+
+/**
+ * 1 when a received wire_state_t.seq is the sender's period index (LCM carries it whole), 0 when
+ * the receiving link numbers the states itself (CAN has no room for it); 0 when not open. Selects
+ * the controller's freshness rule (firmware/port/linux/state_fresh.h).
+ */
+int link_seq_from_sender(const link_t *self);
+
+/**
+ * 1 when the fault injector's unit is a CAN frame (socketcan://; the CAN-only kinds are allowed),
+ * 0 when it is a whole message (LCM) or the link is not open. The `can` argument of
+ * link_inject_write_json.
+ */
+int link_unit_is_frame(const link_t *self);
 
 /** Close and free; safe on a link that failed to open or is already closed. */
 void link_close(link_t *self);

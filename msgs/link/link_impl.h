@@ -1,26 +1,54 @@
-/* msgs/link/link_impl.h - internal: the backends behind link.c. Not for users of the link. */
+/*
+ * msgs/link/link_impl.h - internal: the backends behind link.c. Not for users of the link.
+ *
+ * A backend is one file that defines one `const link_ops_t`, its operations and properties, and
+ * keeps its state in link_t.impl (allocated by open, freed by close). link.c picks the backend
+ * whose scheme prefixes the URL, stores its table in link_t.ops and dispatches every call of
+ * link.h through it; the role checks, the not-open checks and the injector attachment stay in
+ * link.c, so a backend's operations are called only on an open link in the right role.
+ *
+ * Adding a backend (e.g. a serial-line slcan://):
+ *   1. a new file msgs/link/link_<name>.c that defines `const link_ops_t link_ops_<name>` (every
+ *      operation but send_status/send_timing is required) and the extern below;
+ *   2. one line `&link_ops_<name>,` in the backend table of link.c (link_backends).
+ * A backend that needs libraries some builds lack compiles to nothing under its own -D switch
+ * (as link_lcm.c under -DLINK_NO_LCM): its table line goes inside the matching #ifndef, and an
+ * entry in link_left_out (link.c) makes link_open say so for its URLs in such a build.
+ */
 #ifndef MSGS_LINK_LINK_IMPL_H
 #define MSGS_LINK_LINK_IMPL_H
 
 #include "msgs/link/link.h"
 
-int link_lcm_open(link_t *self, const char *provider, char *err, size_t err_len);
-link_result_t link_lcm_send_cmd(link_t *self, const wire_cmd_t *cmd);
-link_result_t link_lcm_send_state(link_t *self, const wire_state_t *state);
-link_result_t link_lcm_send_status(link_t *self, const wire_status_t *status);
-link_result_t link_lcm_send_timing(link_t *self, const wire_timing_t *timing);
-link_result_t link_lcm_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info);
-link_result_t link_lcm_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us, link_rx_info_t *info);
-void link_lcm_close(link_t *self);
-int link_lcm_flush_inject(link_t *self);
+/** One backend's operations and properties (the table link_t.ops points at). */
+struct link_ops_s {
+    const char *scheme;     /**< URL prefix it takes, with "://" (e.g. "lcm://") */
+    const char *url_arg;    /**< what follows the scheme, named in link_open's unknown-scheme
+                                 error as scheme + url_arg (e.g. "PROVIDER") */
+    const char *transport;  /**< link_transport: "lcm", "can" */
+    int seq_from_sender;    /**< link_seq_from_sender: 1 wire_state_t.seq is the sender's */
+    int unit_is_frame;      /**< link_unit_is_frame: 1 the injector's unit is a CAN frame (the
+                                 CAN-only injection kinds are then allowed), 0 a whole message */
+    /** Open on the URL after the scheme (role already in self->role); 0, or -1 with a one-line
+     *  reason in err and self->impl untouched. */
+    int (*open)(link_t *self, const char *url_rest, char *err, size_t err_len);
+    link_result_t (*send_cmd)(link_t *self, const wire_cmd_t *cmd);
+    link_result_t (*send_state)(link_t *self, const wire_state_t *state);
+    /** NULL: the transport carries no status/timing; link.c counts the call as sent. */
+    link_result_t (*send_status)(link_t *self, const wire_status_t *status);
+    link_result_t (*send_timing)(link_t *self, const wire_timing_t *timing);
+    /** info is never NULL here (link.c passes its own when the caller's is). */
+    link_result_t (*recv_cmd)(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info);
+    link_result_t (*recv_state)(link_t *self, wire_state_t *msg, int64_t timeout_us,
+                                link_rx_info_t *info);
+    /** Called only with self->inject != NULL. */
+    int (*flush_inject)(link_t *self);
+    /** Free self->impl; called once for every successful open. */
+    void (*close)(link_t *self);
+};
 
-int link_can_open(link_t *self, const char *url_rest, char *err, size_t err_len); /* IFNAME[?e2e=1|2] */
-link_result_t link_can_send_cmd(link_t *self, const wire_cmd_t *cmd);
-link_result_t link_can_send_state(link_t *self, const wire_state_t *state);
-link_result_t link_can_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info);
-link_result_t link_can_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us, link_rx_info_t *info);
-void link_can_close(link_t *self);
-int link_can_flush_inject(link_t *self);
+extern const link_ops_t link_ops_lcm;        /* link_lcm.c: lcm://PROVIDER */
+extern const link_ops_t link_ops_socketcan;  /* link_socketcan.c: socketcan://IFNAME */
 
 /* Count one E2E classification in the link stats. */
 void link_count_e2e(link_t *self, e2e_status_t st);

@@ -1,4 +1,5 @@
-/* msgs/link/link_lcm.c - the LCM backend of link.h (lcm-gen types of msgs/lcm/). */
+/* msgs/link/link_lcm.c - the LCM backend of link.h (lcm-gen types of msgs/lcm/): link_ops_lcm,
+ * lcm://PROVIDER (link_impl.h). Nothing under -DLINK_NO_LCM. */
 #ifndef LINK_NO_LCM
 #include <arpa/inet.h>
 #include <errno.h>
@@ -201,8 +202,10 @@ static int provider_scheme_known(const char *provider)
     return 0;
 }
 
-int link_lcm_open(link_t *self, const char *provider, char *err, size_t err_len)
+/* url_rest: the LCM provider URL, "" for LINK_DEFAULT_LCM_URL. */
+static int link_lcm_open(link_t *self, const char *url_rest, char *err, size_t err_len)
 {
+    const char *provider = url_rest[0] != '\0' ? url_rest : LINK_DEFAULT_LCM_URL;
     lcm_impl_t *im;
     if (!provider_scheme_known(provider)) {
         (void)snprintf(err, err_len,
@@ -291,7 +294,7 @@ static int emit_unit(void *ctx, const link_inject_unit_t *u)
 DEFINE_SEND_INJECTED(send_cmd_injected, robot_joint_cmd_t)
 DEFINE_SEND_INJECTED(send_state_injected, robot_joint_state_t)
 
-link_result_t link_lcm_send_cmd(link_t *self, const wire_cmd_t *cmd)
+static link_result_t link_lcm_send_cmd(link_t *self, const wire_cmd_t *cmd)
 {
     lcm_impl_t *im = self->impl;
     robot_joint_cmd_t m;
@@ -313,7 +316,7 @@ link_result_t link_lcm_send_cmd(link_t *self, const wire_cmd_t *cmd)
     return published(self, robot_joint_cmd_t_publish(im->lcm, LINK_CHANNEL_CMD, &m));
 }
 
-link_result_t link_lcm_send_state(link_t *self, const wire_state_t *s)
+static link_result_t link_lcm_send_state(link_t *self, const wire_state_t *s)
 {
     lcm_impl_t *im = self->impl;
     robot_joint_state_t m;
@@ -339,12 +342,12 @@ link_result_t link_lcm_send_state(link_t *self, const wire_state_t *s)
     return published(self, robot_joint_state_t_publish(im->lcm, LINK_CHANNEL_STATE, &m));
 }
 
-int link_lcm_flush_inject(link_t *self)
+static int link_lcm_flush_inject(link_t *self)
 {
     return link_inject_flush(self->inject, emit_unit, self->impl);
 }
 
-link_result_t link_lcm_send_status(link_t *self, const wire_status_t *s)
+static link_result_t link_lcm_send_status(link_t *self, const wire_status_t *s)
 {
     lcm_impl_t *im = self->impl;
     robot_status_t m;
@@ -362,7 +365,7 @@ link_result_t link_lcm_send_status(link_t *self, const wire_status_t *s)
     return published(self, robot_status_t_publish(im->lcm, LINK_CHANNEL_STATUS, &m));
 }
 
-link_result_t link_lcm_send_timing(link_t *self, const wire_timing_t *t)
+static link_result_t link_lcm_send_timing(link_t *self, const wire_timing_t *t)
 {
     lcm_impl_t *im = self->impl;
     robot_timing_t m;
@@ -426,7 +429,7 @@ static link_result_t wait_usable(link_t *self, int64_t timeout_us, link_rx_info_
     return link_ok;
 }
 
-link_result_t link_lcm_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info)
+static link_result_t link_lcm_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info)
 {
     lcm_impl_t *im = self->impl;
     link_result_t r = wait_usable(self, timeout_us, info);
@@ -436,7 +439,7 @@ link_result_t link_lcm_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_u
     return r;
 }
 
-link_result_t link_lcm_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
+static link_result_t link_lcm_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
                                   link_rx_info_t *info)
 {
     lcm_impl_t *im = self->impl;
@@ -447,7 +450,7 @@ link_result_t link_lcm_recv_state(link_t *self, wire_state_t *msg, int64_t timeo
     return r;
 }
 
-void link_lcm_close(link_t *self)
+static void link_lcm_close(link_t *self)
 {
     lcm_impl_t *im = self->impl;
     if (im == NULL) {
@@ -462,6 +465,23 @@ void link_lcm_close(link_t *self)
     lcm_destroy(im->lcm);
     free(im);
 }
+
+const link_ops_t link_ops_lcm = {
+    .scheme = "lcm://",
+    .url_arg = "PROVIDER",
+    .transport = "lcm",
+    .seq_from_sender = 1,
+    .unit_is_frame = 0,
+    .open = link_lcm_open,
+    .send_cmd = link_lcm_send_cmd,
+    .send_state = link_lcm_send_state,
+    .send_status = link_lcm_send_status,
+    .send_timing = link_lcm_send_timing,
+    .recv_cmd = link_lcm_recv_cmd,
+    .recv_state = link_lcm_recv_state,
+    .flush_inject = link_lcm_flush_inject,
+    .close = link_lcm_close,
+};
 #else
 /* ISO C forbids an empty translation unit. */
 typedef int link_lcm_disabled_t;

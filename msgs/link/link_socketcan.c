@@ -1,4 +1,5 @@
-/* msgs/link/link_socketcan.c - the Linux SocketCAN backend of link.h (frames: msgs/can_codec.h). */
+/* msgs/link/link_socketcan.c - the Linux SocketCAN backend of link.h (frames: msgs/can_codec.h):
+ * link_ops_socketcan, socketcan://IFNAME[?e2e=1|2] (link_impl.h). */
 #include <errno.h>
 #include <net/if.h>
 #include <poll.h>
@@ -65,7 +66,8 @@ static int parse_can_url(const char *spec, char ifname[IFNAMSIZ], e2e_profile_t 
     return 0;
 }
 
-int link_can_open(link_t *self, const char *url_rest, char *err, size_t err_len)
+/* url_rest: IFNAME[?e2e=1|2]. */
+static int link_can_open(link_t *self, const char *url_rest, char *err, size_t err_len)
 {
     can_impl_t *im;
     struct ifreq ifr;
@@ -200,12 +202,12 @@ static link_result_t send_frames(link_t *self, const can_codec_frame_t *f, unsig
     return link_ok;
 }
 
-int link_can_flush_inject(link_t *self)
+static int link_can_flush_inject(link_t *self)
 {
     return link_inject_flush(self->inject, emit_frame, self->impl);
 }
 
-link_result_t link_can_send_cmd(link_t *self, const wire_cmd_t *cmd)
+static link_result_t link_can_send_cmd(link_t *self, const wire_cmd_t *cmd)
 {
     can_impl_t *im = self->impl;
     can_codec_frame_t f[CAN_CODEC_CMD_FRAMES];
@@ -217,7 +219,7 @@ link_result_t link_can_send_cmd(link_t *self, const wire_cmd_t *cmd)
     return send_frames(self, f, CAN_CODEC_CMD_FRAMES);
 }
 
-link_result_t link_can_send_state(link_t *self, const wire_state_t *state)
+static link_result_t link_can_send_state(link_t *self, const wire_state_t *state)
 {
     can_impl_t *im = self->impl;
     can_codec_frame_t f[CAN_CODEC_STATE_FRAMES];
@@ -398,14 +400,14 @@ static link_result_t recv_msg(link_t *self, int64_t timeout_us, link_rx_info_t *
     }
 }
 
-link_result_t link_can_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info)
+static link_result_t link_can_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info)
 {
     can_impl_t *im = self->impl;
     return recv_msg(self, timeout_us, info, put_cmd, msg, im->cmd_rx.e2e, (unsigned)CAN_CODEC_CMD_FRAMES,
                     &im->cmd_rx.err.incomplete);
 }
 
-link_result_t link_can_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
+static link_result_t link_can_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
                                   link_rx_info_t *info)
 {
     can_impl_t *im = self->impl;
@@ -418,7 +420,7 @@ link_result_t link_can_recv_state(link_t *self, wire_state_t *msg, int64_t timeo
                     (unsigned)CAN_CODEC_STATE_FRAMES, &im->state_rx.err.incomplete);
 }
 
-void link_can_close(link_t *self)
+static void link_can_close(link_t *self)
 {
     can_impl_t *im = self->impl;
     if (im == NULL) {
@@ -427,3 +429,22 @@ void link_can_close(link_t *self)
     (void)close(im->fd);
     free(im);
 }
+
+/* Status and timing have no CAN frames: send_status/send_timing NULL (link.c counts them as sent).
+ * seq_from_sender 0: a state's 4 frames have no room for its seq; the codec numbers them. */
+const link_ops_t link_ops_socketcan = {
+    .scheme = "socketcan://",
+    .url_arg = "IFNAME",
+    .transport = "can",
+    .seq_from_sender = 0,
+    .unit_is_frame = 1,
+    .open = link_can_open,
+    .send_cmd = link_can_send_cmd,
+    .send_state = link_can_send_state,
+    .send_status = NULL,
+    .send_timing = NULL,
+    .recv_cmd = link_can_recv_cmd,
+    .recv_state = link_can_recv_state,
+    .flush_inject = link_can_flush_inject,
+    .close = link_can_close,
+};
