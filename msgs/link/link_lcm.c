@@ -203,7 +203,7 @@ static int provider_scheme_known(const char *provider)
 }
 
 /* url_rest: the LCM provider URL, "" for LINK_DEFAULT_LCM_URL. */
-static int link_lcm_open(link_t *self, const char *url_rest, char *err, size_t err_len)
+static int open_link(link_t *self, const char *url_rest, char *err, size_t err_len)
 {
     const char *provider = url_rest[0] != '\0' ? url_rest : LINK_DEFAULT_LCM_URL;
     lcm_impl_t *im;
@@ -294,7 +294,7 @@ static int emit_unit(void *ctx, const link_inject_unit_t *u)
 DEFINE_SEND_INJECTED(send_cmd_injected, robot_joint_cmd_t)
 DEFINE_SEND_INJECTED(send_state_injected, robot_joint_state_t)
 
-static link_result_t link_lcm_send_cmd(link_t *self, const wire_cmd_t *cmd)
+static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
 {
     lcm_impl_t *im = self->impl;
     robot_joint_cmd_t m;
@@ -316,7 +316,7 @@ static link_result_t link_lcm_send_cmd(link_t *self, const wire_cmd_t *cmd)
     return published(self, robot_joint_cmd_t_publish(im->lcm, LINK_CHANNEL_CMD, &m));
 }
 
-static link_result_t link_lcm_send_state(link_t *self, const wire_state_t *s)
+static link_result_t send_state(link_t *self, const wire_state_t *s)
 {
     lcm_impl_t *im = self->impl;
     robot_joint_state_t m;
@@ -342,12 +342,12 @@ static link_result_t link_lcm_send_state(link_t *self, const wire_state_t *s)
     return published(self, robot_joint_state_t_publish(im->lcm, LINK_CHANNEL_STATE, &m));
 }
 
-static int link_lcm_flush_inject(link_t *self)
+static int flush_inject(link_t *self)
 {
     return link_inject_flush(self->inject, emit_unit, self->impl);
 }
 
-static link_result_t link_lcm_send_status(link_t *self, const wire_status_t *s)
+static link_result_t send_status(link_t *self, const wire_status_t *s)
 {
     lcm_impl_t *im = self->impl;
     robot_status_t m;
@@ -365,7 +365,7 @@ static link_result_t link_lcm_send_status(link_t *self, const wire_status_t *s)
     return published(self, robot_status_t_publish(im->lcm, LINK_CHANNEL_STATUS, &m));
 }
 
-static link_result_t link_lcm_send_timing(link_t *self, const wire_timing_t *t)
+static link_result_t send_timing(link_t *self, const wire_timing_t *t)
 {
     lcm_impl_t *im = self->impl;
     robot_timing_t m;
@@ -429,7 +429,7 @@ static link_result_t wait_usable(link_t *self, int64_t timeout_us, link_rx_info_
     return link_ok;
 }
 
-static link_result_t link_lcm_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info)
+static link_result_t recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info)
 {
     lcm_impl_t *im = self->impl;
     link_result_t r = wait_usable(self, timeout_us, info);
@@ -439,8 +439,7 @@ static link_result_t link_lcm_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t ti
     return r;
 }
 
-static link_result_t link_lcm_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
-                                  link_rx_info_t *info)
+static link_result_t recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us, link_rx_info_t *info)
 {
     lcm_impl_t *im = self->impl;
     link_result_t r = wait_usable(self, timeout_us, info);
@@ -450,7 +449,7 @@ static link_result_t link_lcm_recv_state(link_t *self, wire_state_t *msg, int64_
     return r;
 }
 
-static void link_lcm_close(link_t *self)
+static void close_link(link_t *self)
 {
     lcm_impl_t *im = self->impl;
     if (im == NULL) {
@@ -472,15 +471,15 @@ const link_ops_t link_ops_lcm = {
     .transport = "lcm",
     .seq_from_sender = 1,
     .unit_is_frame = 0,
-    .open = link_lcm_open,
-    .send_cmd = link_lcm_send_cmd,
-    .send_state = link_lcm_send_state,
-    .send_status = link_lcm_send_status,
-    .send_timing = link_lcm_send_timing,
-    .recv_cmd = link_lcm_recv_cmd,
-    .recv_state = link_lcm_recv_state,
-    .flush_inject = link_lcm_flush_inject,
-    .close = link_lcm_close,
+    .open = open_link,
+    .send_cmd = send_cmd,
+    .send_state = send_state,
+    .send_status = send_status,
+    .send_timing = send_timing,
+    .recv_cmd = recv_cmd,
+    .recv_state = recv_state,
+    .flush_inject = flush_inject,
+    .close = close_link,
 };
 #else
 /* ISO C forbids an empty translation unit. */

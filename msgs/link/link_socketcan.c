@@ -67,7 +67,7 @@ static int parse_can_url(const char *spec, char ifname[IFNAMSIZ], e2e_profile_t 
 }
 
 /* url_rest: IFNAME[?e2e=1|2]. */
-static int link_can_open(link_t *self, const char *url_rest, char *err, size_t err_len)
+static int open_link(link_t *self, const char *url_rest, char *err, size_t err_len)
 {
     can_impl_t *im;
     struct ifreq ifr;
@@ -202,12 +202,12 @@ static link_result_t send_frames(link_t *self, const can_codec_frame_t *f, unsig
     return link_ok;
 }
 
-static int link_can_flush_inject(link_t *self)
+static int flush_inject(link_t *self)
 {
     return link_inject_flush(self->inject, emit_frame, self->impl);
 }
 
-static link_result_t link_can_send_cmd(link_t *self, const wire_cmd_t *cmd)
+static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
 {
     can_impl_t *im = self->impl;
     can_codec_frame_t f[CAN_CODEC_CMD_FRAMES];
@@ -219,7 +219,7 @@ static link_result_t link_can_send_cmd(link_t *self, const wire_cmd_t *cmd)
     return send_frames(self, f, CAN_CODEC_CMD_FRAMES);
 }
 
-static link_result_t link_can_send_state(link_t *self, const wire_state_t *state)
+static link_result_t send_state(link_t *self, const wire_state_t *state)
 {
     can_impl_t *im = self->impl;
     can_codec_frame_t f[CAN_CODEC_STATE_FRAMES];
@@ -400,15 +400,14 @@ static link_result_t recv_msg(link_t *self, int64_t timeout_us, link_rx_info_t *
     }
 }
 
-static link_result_t link_can_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info)
+static link_result_t recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info)
 {
     can_impl_t *im = self->impl;
     return recv_msg(self, timeout_us, info, put_cmd, msg, im->cmd_rx.e2e, (unsigned)CAN_CODEC_CMD_FRAMES,
                     &im->cmd_rx.err.incomplete);
 }
 
-static link_result_t link_can_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
-                                  link_rx_info_t *info)
+static link_result_t recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us, link_rx_info_t *info)
 {
     can_impl_t *im = self->impl;
     /* Before the first command, a state can only answer none: cmd_seq NO_SEQ (UINT32_MAX), 0xFFFF
@@ -420,7 +419,7 @@ static link_result_t link_can_recv_state(link_t *self, wire_state_t *msg, int64_
                     (unsigned)CAN_CODEC_STATE_FRAMES, &im->state_rx.err.incomplete);
 }
 
-static void link_can_close(link_t *self)
+static void close_link(link_t *self)
 {
     can_impl_t *im = self->impl;
     if (im == NULL) {
@@ -438,13 +437,13 @@ const link_ops_t link_ops_socketcan = {
     .transport = "can",
     .seq_from_sender = 0,
     .unit_is_frame = 1,
-    .open = link_can_open,
-    .send_cmd = link_can_send_cmd,
-    .send_state = link_can_send_state,
+    .open = open_link,
+    .send_cmd = send_cmd,
+    .send_state = send_state,
     .send_status = NULL,
     .send_timing = NULL,
-    .recv_cmd = link_can_recv_cmd,
-    .recv_state = link_can_recv_state,
-    .flush_inject = link_can_flush_inject,
-    .close = link_can_close,
+    .recv_cmd = recv_cmd,
+    .recv_state = recv_state,
+    .flush_inject = flush_inject,
+    .close = close_link,
 };
