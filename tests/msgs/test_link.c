@@ -18,30 +18,32 @@
 
 #include "msgs/link/link.h"
 
-/* Every call of a link that is not open fails without effect; the accessors say "not open". */
-static void assert_not_open(link_t *l)
-{
+/* One message of each type, all zero (their contents do not matter here). */
+typedef struct {
     wire_cmd_t c;
     wire_state_t s;
     wire_status_t st;
     wire_timing_t t;
+} msgs_t;
+
+/* Every call of a link that is not open fails without effect; the accessors say "not open". */
+static void assert_not_open(link_t *l)
+{
+    msgs_t m;
     link_inject_t inj;
     double p[LINK_INJ_KINDS];
-    memset(&c, 0, sizeof c);
-    memset(&s, 0, sizeof s);
-    memset(&st, 0, sizeof st);
-    memset(&t, 0, sizeof t);
+    memset(&m, 0, sizeof m);
     memset(p, 0, sizeof p);
     link_inject_init(&inj, p, 1u, 0u);
     assert_string_equal(link_transport(l), "none");
     assert_int_equal(link_seq_from_sender(l), 0);
     assert_int_equal(link_unit_is_frame(l), 0);
-    assert_int_equal(link_send_cmd(l, &c), link_error);
-    assert_int_equal(link_send_state(l, &s), link_error);
-    assert_int_equal(link_send_status(l, &st), link_error);
-    assert_int_equal(link_send_timing(l, &t), link_error);
-    assert_int_equal(link_recv_cmd(l, &c, 0, NULL), link_error);
-    assert_int_equal(link_recv_state(l, &s, 0, NULL), link_error);
+    assert_int_equal(link_send_cmd(l, &m.c), link_error);
+    assert_int_equal(link_send_state(l, &m.s), link_error);
+    assert_int_equal(link_send_status(l, &m.st), link_error);
+    assert_int_equal(link_send_timing(l, &m.t), link_error);
+    assert_int_equal(link_recv_cmd(l, &m.c, 0, NULL), link_error);
+    assert_int_equal(link_recv_state(l, &m.s, 0, NULL), link_error);
     assert_int_equal(link_set_inject(l, &inj), -1);
     assert_int_equal(link_flush_inject(l), 0); /* no injector attached: nothing to flush */
     link_close(l); /* safe on a link that is not open */
@@ -93,14 +95,8 @@ static void test_lcm_accessors_and_roles(void **state)
     (void)state;
     link_t l;
     char err[256];
-    wire_cmd_t c;
-    wire_state_t s;
-    wire_status_t st;
-    wire_timing_t t;
-    memset(&c, 0, sizeof c);
-    memset(&s, 0, sizeof s);
-    memset(&st, 0, sizeof st);
-    memset(&t, 0, sizeof t);
+    msgs_t m;
+    memset(&m, 0, sizeof m);
 
     assert_int_equal(link_open(&l, "lcm://memq://", link_role_controller, err, sizeof err), 0);
     assert_string_equal(err, "");
@@ -108,29 +104,29 @@ static void test_lcm_accessors_and_roles(void **state)
     assert_int_equal(link_seq_from_sender(&l), 1);
     assert_int_equal(link_unit_is_frame(&l), 0);
     /* the plant's calls are refused and leave the counters alone */
-    assert_int_equal(link_send_state(&l, &s), link_error);
-    assert_int_equal(link_recv_cmd(&l, &c, 0, NULL), link_error);
+    assert_int_equal(link_send_state(&l, &m.s), link_error);
+    assert_int_equal(link_recv_cmd(&l, &m.c, 0, NULL), link_error);
     assert_int_equal(link_get_stats(&l)->sent, 0u);
     /* the controller's: command, status and timing are each one message sent */
-    assert_int_equal(link_send_cmd(&l, &c), link_ok);
-    assert_int_equal(link_send_status(&l, &st), link_ok);
-    assert_int_equal(link_send_timing(&l, &t), link_ok);
+    assert_int_equal(link_send_cmd(&l, &m.c), link_ok);
+    assert_int_equal(link_send_status(&l, &m.st), link_ok);
+    assert_int_equal(link_send_timing(&l, &m.t), link_ok);
     assert_int_equal(link_get_stats(&l)->sent, 3u);
     assert_int_equal(link_get_stats(&l)->send_errors, 0u);
     /* nobody sends states on this memq: a poll times out */
-    assert_int_equal(link_recv_state(&l, &s, 0, NULL), link_timeout);
+    assert_int_equal(link_recv_state(&l, &m.s, 0, NULL), link_timeout);
     link_close(&l);
     assert_not_open(&l);
 
     assert_int_equal(link_open(&l, "lcm://memq://", link_role_plant, err, sizeof err), 0);
     assert_string_equal(link_transport(&l), "lcm");
-    assert_int_equal(link_send_cmd(&l, &c), link_error);
-    assert_int_equal(link_send_timing(&l, &t), link_error); /* timing is the controller's */
-    assert_int_equal(link_recv_state(&l, &s, 0, NULL), link_error);
-    assert_int_equal(link_send_state(&l, &s), link_ok);
-    assert_int_equal(link_send_status(&l, &st), link_ok); /* status: either role */
+    assert_int_equal(link_send_cmd(&l, &m.c), link_error);
+    assert_int_equal(link_send_timing(&l, &m.t), link_error); /* timing is the controller's */
+    assert_int_equal(link_recv_state(&l, &m.s, 0, NULL), link_error);
+    assert_int_equal(link_send_state(&l, &m.s), link_ok);
+    assert_int_equal(link_send_status(&l, &m.st), link_ok); /* status: either role */
     assert_int_equal(link_get_stats(&l)->sent, 2u);
-    assert_int_equal(link_recv_cmd(&l, &c, 0, NULL), link_timeout);
+    assert_int_equal(link_recv_cmd(&l, &m.c, 0, NULL), link_timeout);
     link_close(&l);
     link_close(&l); /* twice: still safe */
     assert_not_open(&l);
