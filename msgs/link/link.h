@@ -26,8 +26,8 @@
  * Backends: link.c holds a table of backends (one operations table each, msgs/link/link_impl.h),
  * looks the URL scheme up in it and dispatches every call below through the chosen one. What
  * differs between transports is asked through link_transport, link_seq_from_sender and
- * link_unit_is_frame, never from the fields of link_t. A new transport is one new file plus one
- * line in that table (link_impl.h says how).
+ * link_unit_is_frame, never from the fields of link_t. A new transport is one new file plus its
+ * line in that table and its extern in link_impl.h (link_impl.h says how).
  */
 #ifndef MSGS_LINK_LINK_H
 #define MSGS_LINK_LINK_H
