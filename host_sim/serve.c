@@ -18,7 +18,7 @@
 #include "host_sim/scenario.h"
 #include "host_sim/sensors.h"
 #include "msgs/e2e.h"
-#include "msgs/host/cli.h"
+#include "msgs/host/proc.h"
 #include "msgs/host/rt.h"
 #include "msgs/link/link.h"
 
@@ -39,27 +39,17 @@ static void on_stop(int sig)
     g_stop = 1;
 }
 
-typedef struct {
-    const char *scenario, *link_url, *out_dir;
-    int lockstep;
-    double duration_s;
-    int have_duration;
-    unsigned watchdog_periods;
-    int priority;
-    link_faults_opt_t inj;   /* --inject (p: serve_t.inj.p), --seed, --inject-delay, --inject-cooldown */
-    int quiet;
-} sopts_t;
 
 /* Fault injection happens in the link's send path (msgs/link/link_inject.h); serve owns the
  * injector and says per state whether an event may start. */
 typedef struct {
-    double p[LINK_INJ_KINDS];
     int on;
     link_inject_t li;
 } inject_t;
 
 typedef struct {
-    sopts_t o;
+    proc_opts_t o;
+    proc_rt_t rt;
     scenario_t sc;
     plant_t plant;
     link_t link;
@@ -80,104 +70,28 @@ typedef struct {
     uint64_t period, n_periods;
 } serve_t;
 
-static const char serve_usage[] =
-    "usage: host_sim serve --scenario F [options]\n"
-    "  -s, --scenario F          scenario INI (plant sections, docs/scenario-format.md)\n"
-    "  -l, --link URL            lcm://PROVIDER (default lcm://" LINK_DEFAULT_LCM_URL ")\n"
-    "                            or socketcan://IFNAME\n"
-    "  -m, --mode M              realtime (own 1 kHz clock, default) or lockstep (one period per\n"
-    "                            command, deterministic)\n"
-    "  -d, --duration S          stop after S s of simulated time (lockstep default: the\n"
-    "                            scenario's duration_s; realtime default: until SIGINT/SIGTERM)\n"
-    "  -o, --out DIR             where plant.csv and sim-stats.json go (default .)\n"
-    "  -w, --watchdog-periods N  safe the plant after N periods without a command (default 3)\n"
-    "  -p, --priority P          SCHED_FIFO priority, 0 = don't ask (default 80)\n"
-    "  -i, --inject SPEC         fault injection on the states sent, e.g.\n"
-    "                            corrupt:0.01,drop:0.01,repeat:0.01,reorder:0.01,delay:0.01;\n"
-    "                            socketcan:// also truncate:P,unknown_id:P,wrong_node:P (per\n"
-    "                            frame); default: the scenario's [faults] state_inject\n"
-    "      --seed N              injection PRNG seed (default: [faults] inject_seed, else 1)\n"
-    "      --inject-delay N      delay: sent after N newer states, 2..30 (default:\n"
-    "                            [faults] inject_delay_msgs, else 3)\n"
-    "      --inject-cooldown N   clean states after each event, 0..1000; 0: independent events,\n"
-    "                            e.g. i.i.d. drop (default: [faults] inject_cooldown, else 4)\n"
-    "  -q, --quiet               no progress output\n"
-    "  -h, --help                this text\n";
+#define PROG "host_sim serve"
 
 /* ------------------------------------------------------------------ options */
-static int parse_sopts(int argc, char **argv, sopts_t *o, double p[LINK_INJ_KINDS])
+static int parse_sopts(int argc, char **argv, proc_opts_t *o)
 {
-    static const struct option lo[] = {
-        {"scenario", required_argument, NULL, 's'}, {"link", required_argument, NULL, 'l'},
-        {"mode", required_argument, NULL, 'm'},     {"duration", required_argument, NULL, 'd'},
-        {"out", required_argument, NULL, 'o'},      {"watchdog-periods", required_argument, NULL, 'w'},
-        {"priority", required_argument, NULL, 'p'}, {"inject", required_argument, NULL, 'i'},
-        {"seed", required_argument, NULL, 'S'},     {"quiet", no_argument, NULL, 'q'},
-        {"inject-delay", required_argument, NULL, 'D'}, {"inject-cooldown", required_argument, NULL, 'C'},
-        {"help", no_argument, NULL, 'h'},           {NULL, 0, NULL, 0}};
-    int ch;
-    char *end;
-    memset(o, 0, sizeof *o);
-    o->link_url = "lcm://" LINK_DEFAULT_LCM_URL;
-    o->out_dir = ".";
-    o->watchdog_periods = 3u;
-    o->priority = 80;
-    optind = 1;
-    opterr = 0;
-    while ((ch = getopt_long(argc, argv, ":s:l:m:d:o:w:p:i:qh", lo, NULL)) != -1) {
-        switch (ch) {
-        case 's': o->scenario = optarg; break;
-        case 'l': o->link_url = optarg; break;
-        case 'm':
-            if (strcmp(optarg, "lockstep") == 0) {
-                o->lockstep = 1;
-            } else if (strcmp(optarg, "realtime") != 0) {
-                fprintf(stderr, "host_sim serve: --mode: expected realtime or lockstep, got '%s'\n", optarg);
-                return 2;
-            }
-            break;
-        case 'd':
-            o->duration_s = strtod(optarg, &end);
-            if (end == optarg || *end != '\0' || !(o->duration_s >= 0.0 && o->duration_s <= 86400.0)) {
-                fprintf(stderr, "host_sim serve: --duration: expected seconds in [0, 86400], got '%s'\n",
-                        optarg);
-                return 2;
-            }
-            o->have_duration = 1;
-            break;
-        case 'o': o->out_dir = optarg; break;
-        case 'w': {
-            const long v = strtol(optarg, &end, 10);
-            if (end == optarg || *end != '\0' || v < 1 || v > 10000) {
-                fprintf(stderr, "host_sim serve: --watchdog-periods: expected 1..10000, got '%s'\n", optarg);
-                return 2;
-            }
-            o->watchdog_periods = (unsigned)v;
-            break;
-        }
-        case 'p': {
-            const long v = strtol(optarg, &end, 10);
-            if (end == optarg || *end != '\0' || v < 0 || v > 99) {
-                fprintf(stderr, "host_sim serve: --priority: expected 0..99, got '%s'\n", optarg);
-                return 2;
-            }
-            o->priority = (int)v;
-            break;
-        }
-        case 'i': /* LINK_FAULTS_GETOPT_CODES: parsed as the scenario's [faults] keys */
-        case 'S':
-        case 'D':
-        case 'C':
-            if (link_faults_getopt(&o->inj, p, ch, optarg, "host_sim serve", "seed") != 0) {
-                return 2;
-            }
-            break;
-        case 'q': o->quiet = 1; break;
-        case 'h': fputs(serve_usage, stdout); return -1;
-        default: cli_opt_error(stderr, "host_sim serve", ch, optopt, argv, optind); return 2;
-        }
+    const proc_desc_t d = {
+        .prog = PROG,
+        .sends = "states",
+        .inject_key = "state_inject",
+        .out_default = ".",
+        .duration_default = "lockstep: the scenario's duration_s;\n"
+                            "                            realtime: until SIGINT/SIGTERM",
+        .watchdog_help = "safe the plant after N periods without a command,\n"
+                         "                            1..10000 (default 3)",
+        .mode_help = "realtime (own 1 kHz clock, default) or lockstep (one period per\n"
+                     "                            command, deterministic)",
+        .footer = "Exit: 0 ok, 1 runtime error, 2 bad usage/scenario/link.\n"};
+    const int rc = proc_parse_opts(argc, argv, &d, o);
+    if (rc == 0 && o->out_dir == NULL) {
+        o->out_dir = ".";
     }
-    return cli_args_end(stderr, "host_sim serve", argc, argv, optind, o->scenario);
+    return rc;
 }
 
 /* ------------------------------------------------------------------ helpers */
@@ -239,7 +153,7 @@ static int loop_lockstep(serve_t *s)
         link_rx_info_t info;
         const link_result_t r = link_recv_cmd(&s->link, &c, 20000, &info);
         if (r == link_error) {
-            fputs("host_sim serve: link receive error\n", stderr);
+            fputs(PROG ": link receive error\n", stderr);
             return 1;
         }
         if (r == link_timeout) {
@@ -301,7 +215,7 @@ static int loop_realtime(serve_t *s)
                 break;
             }
             if (r != link_ok) {
-                fputs("host_sim serve: link receive error\n", stderr);
+                fputs(PROG ": link receive error\n", stderr);
                 return 1;
             }
             s->cmds_rx++;
@@ -380,7 +294,7 @@ static int write_stats(const serve_t *s)
     (void)snprintf(path, sizeof path, "%s/sim-stats.json", s->o.out_dir);
     FILE *f = fopen(path, "w");
     if (f == NULL) {
-        fprintf(stderr, "host_sim serve: cannot write %s: %s\n", path, strerror(errno));
+        fprintf(stderr, PROG ": cannot write %s: %s\n", path, strerror(errno));
         return -1;
     }
     const link_stats_t *ls = link_get_stats(&s->link);
@@ -398,7 +312,9 @@ static int write_stats(const serve_t *s)
         fprintf(f, "%s\"%s\": %u", k ? ", " : "", e2e_status_name((e2e_status_t)k), (unsigned)ls->e2e[k]);
     }
     fprintf(f, "}, \"rx_errors\": %u},\n \"inject\": ", (unsigned)ls->rx_errors);
-    link_inject_write_json(f, s->inj.on ? &s->inj.li : NULL, s->link.kind == link_kind_socketcan);
+    link_inject_write_json(f, s->inj.on ? &s->inj.li : NULL, link_unit_is_frame(&s->link));
+    fputs(",\n ", f);
+    proc_rt_write_json(f, &s->rt);
     fputs(",\n \"plant_err\": {", f);
     fprintf(f, "\"bad_input_mode\": %u, \"bad_input_value\": %u, \"non_finite\": %u, "
                "\"cmd_rejected\": %u}}\n",
@@ -407,91 +323,88 @@ static int write_stats(const serve_t *s)
     return fclose(f) == 0 ? 0 : -1;
 }
 
-int serve_main(int argc, char **argv)
+/* Scenario, plant, run folder, link, injection, log and its buffer. Returns 0 or an exit status. */
+static int setup(serve_t *s, char *path, size_t path_len)
 {
-    static serve_t s; /* large (plant + buffers): static storage, one per process */
     char err[512];
-    memset(&s, 0, sizeof s);
-    int rc = parse_sopts(argc, argv, &s.o, s.inj.p);
-    if (rc != 0) {
-        return rc < 0 ? 0 : rc;
-    }
-    if (scenario_load(s.o.scenario, &s.sc, err, sizeof err) != 0) {
+    if (scenario_load(s->o.scenario, &s->sc, err, sizeof err) != 0) {
         fprintf(stderr, "%s\n", err);
         return 2;
     }
-    if (plant_init(&s.plant, &s.sc.plant) != 0) {
-        fprintf(stderr, "%s: plant_init rejected the plant configuration\n", s.o.scenario);
+    if (plant_init(&s->plant, &s->sc.plant) != 0) {
+        fprintf(stderr, PROG ": %s: plant_init rejected the plant configuration\n", s->o.scenario);
         return 2;
     }
-    const double dur = s.o.have_duration ? s.o.duration_s : (s.o.lockstep ? s.sc.duration_s : 0.0);
-    s.n_periods = (uint64_t)llround(dur / s.sc.plant.period_s);
-    if (fabs(s.sc.plant.period_s - 1e-3) > 1e-12) {
-        fprintf(stderr, "%s: serve runs at 1 kHz; [sim] period_s must be 0.001\n", s.o.scenario);
+    const double dur = s->o.have_duration ? s->o.duration_s : (s->o.lockstep ? s->sc.duration_s : 0.0);
+    s->n_periods = (uint64_t)proc_periods(dur);
+    if (fabs(s->sc.plant.period_s - PROC_PERIOD_S) > 1e-12) {
+        fprintf(stderr, PROG ": %s: serve runs at 1 kHz; [sim] period_s must be 0.001\n", s->o.scenario);
         return 2;
     }
-    if (mkdir(s.o.out_dir, 0777) != 0 && errno != EEXIST) {
-        fprintf(stderr, "host_sim serve: cannot create %s: %s\n", s.o.out_dir, strerror(errno));
+    if (proc_make_out_dir(PROG, s->o.out_dir) != 0) {
         return 2;
     }
-    if (link_open(&s.link, s.o.link_url, link_role_plant, err, sizeof err) != 0) {
-        fprintf(stderr, "host_sim serve: %s\n", err);
+    if (link_open(&s->link, s->o.link_url, link_role_plant, err, sizeof err) != 0) {
+        fprintf(stderr, PROG ": %s\n", err);
         return 2;
     }
     /* [faults] of the scenario (msgs/link/link_faults.h); an option overrides its key */
-    {
-        int from_file = 0;
-        const int a = link_faults_attach(&s.link, &s.inj.li, &s.o.inj, &s.sc.faults,
-                                         &s.sc.faults.state_inject, "state_inject", s.o.link_url,
-                                         &from_file, err, sizeof err);
-        if (a < 0) {
-            fprintf(stderr, "%s: %s\n", from_file ? s.o.scenario : "host_sim serve", err);
-            link_close(&s.link);
-            return 2;
-        }
-        s.inj.on = a == 1;
-    }
-    char path[1200];
-    (void)snprintf(path, sizeof path, "%s/plant.csv", s.o.out_dir);
-    if (log_open(&s.log, path) != 0) {
-        fprintf(stderr, "host_sim serve: cannot write %s: %s\n", path, strerror(errno));
-        link_close(&s.link);
+    int from_file = 0;
+    const int a = link_faults_attach(&s->link, &s->inj.li, &s->o.inj, &s->sc.faults,
+                                     &s->sc.faults.state_inject, "state_inject", s->o.link_url,
+                                     &from_file, err, sizeof err);
+    if (a < 0) {
+        fprintf(stderr, "%s: %s\n", from_file ? s->o.scenario : PROG, err);
         return 2;
     }
-    const size_t chunk = s.o.lockstep ? LOCKSTEP_CHUNK_ROWS : LOG_CHUNK_ROWS;
-    s.cap_rows = s.n_periods > 0u && s.n_periods + 1u < chunk ? (size_t)s.n_periods + 1u : chunk;
-    s.rows = calloc(s.cap_rows, sizeof *s.rows);
-    if (s.rows == NULL) {
-        fputs("host_sim serve: out of memory for the log buffer\n", stderr);
+    s->inj.on = a == 1;
+    (void)snprintf(path, path_len, "%s/plant.csv", s->o.out_dir);
+    if (log_open(&s->log, path) != 0) {
+        fprintf(stderr, PROG ": cannot write %s: %s\n", path, strerror(errno));
+        return 2;
+    }
+    const size_t chunk = s->o.lockstep ? LOCKSTEP_CHUNK_ROWS : LOG_CHUNK_ROWS;
+    s->cap_rows = s->n_periods > 0u && s->n_periods + 1u < chunk ? (size_t)s->n_periods + 1u : chunk;
+    s->rows = calloc(s->cap_rows, sizeof *s->rows);
+    if (s->rows == NULL) {
+        fputs(PROG ": out of memory for the log buffer\n", stderr);
         return 1;
     }
-    memset(s.rows, 0, s.cap_rows * sizeof *s.rows);
+    memset(s->rows, 0, s->cap_rows * sizeof *s->rows);
+    return 0;
+}
 
+int serve_main(int argc, char **argv)
+{
+    static serve_t s; /* large (plant + buffers): static storage, one per process */
+    char path[1200];
+    memset(&s, 0, sizeof s);
+    int rc = parse_sopts(argc, argv, &s.o);
+    if (rc != 0) {
+        return rc < 0 ? 0 : rc;
+    }
+    rc = setup(&s, path, sizeof path);
+    if (rc != 0) {
+        link_close(&s.link);
+        free(s.rows);
+        return rc;
+    }
     rt_on_stop_signals(on_stop);
-    rt_grant_t rt; /* lockstep has no clock to keep: SCHED_FIFO only in realtime */
-    rt_setup(s.o.lockstep ? 0 : s.o.priority, &rt);
-    if (!rt.mlock_granted && !s.o.quiet) {
-        fprintf(stderr, "host_sim serve: warning: mlockall refused (%s)\n", strerror(rt.mlock_errno));
-    }
-    if (rt.fifo_errno != 0 && !s.o.quiet) {
-        fprintf(stderr, "host_sim serve: warning: SCHED_FIFO priority %d refused (%s)\n",
-                s.o.priority, strerror(rt.fifo_errno));
-    }
+    proc_rt_setup(&s.rt, PROG, s.o.lockstep ? 0 : s.o.priority); /* lockstep keeps no clock */
 
     rc = s.o.lockstep ? loop_lockstep(&s) : loop_realtime(&s);
     if (s.inj.on && link_flush_inject(&s.link) != 0) { /* held at the end: sent, not reordered */
         s.send_errors++;
     }
-
     if (flush_rows(&s) != 0 || log_close(&s.log) != 0) {
-        fprintf(stderr, "host_sim serve: error writing %s\n", path);
+        fprintf(stderr, PROG ": error writing %s\n", path);
         rc = rc ? rc : 1;
     }
     if (write_stats(&s) != 0) {
         rc = rc ? rc : 1;
     }
     if (!s.o.quiet) {
-        fprintf(stderr, "host_sim serve: %" PRIu64 " periods, %" PRIu64 " commands, %" PRIu64
+        fprintf(stderr, PROG ": %" PRIu64 " periods, %" PRIu64 " commands, %" PRIu64
                         " states, safe events %" PRIu64 "%s -> %s\n",
                 s.period, s.cmds_rx, s.states_sent, s.safe_events, g_stop ? " (stopped by signal)" : "",
                 s.o.out_dir);

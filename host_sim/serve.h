@@ -2,9 +2,10 @@
  * (msgs/link/link.h, LCM or SocketCAN), answering the controller process.
  *
  *   host_sim serve --scenario F [--link URL] [--mode lockstep|realtime] [--duration S]
- *                  [--out DIR] [--watchdog-periods N] [--priority P]
+ *                  [--out DIR] [--watchdog-periods N] [--priority P] (msgs/host/proc.h: the
+ *                  options common with the controller)
  *                  [--inject corrupt:P,drop:P,repeat:P,reorder:P,delay:P[,truncate:P,unknown_id:P,
- *                  wrong_node:P]] [--seed N] [--inject-delay N] [--quiet]
+ *                  wrong_node:P]] [--inject-seed N] [--inject-delay N] [--quiet]
  *
  * Modes:
  *   lockstep  one period per NEW command (by sequence number): apply it (zero-order hold),
@@ -32,7 +33,7 @@
  * with the given probabilities: corrupt (1-3 bits flipped), drop, repeat (sent twice), reorder
  * (held and sent after the next state), delay (held and sent after D newer states, D =
  * --inject-delay, 2..30, default 3), and on socketcan:// only truncate (dlc 0..7), unknown_id
- * (node 3) and wrong_node (the other node's id). Without --inject / --seed / --inject-delay the
+ * (node 3) and wrong_node (the other node's id). Without --inject / --inject-seed / --inject-delay the
  * scenario's [faults] state_inject / inject_seed / inject_delay_msgs apply (msgs/link/link_faults.h;
  * the controller's commands: its own --inject or [faults] cmd_inject). Injection starts with the first command (the
  * controller listens by then), stops in the last 50 periods of a --duration run (both modes), and

@@ -142,7 +142,7 @@ def real_loss(build, out, inject, seconds):
     spec = inject or "drop:0"
     # cooldown 0: every message dropped independently (i.i.d., as the in-process model)
     ctl += f" --inject {spec} --inject-seed 5 --inject-cooldown 0"
-    sim += f" --inject {spec} --seed 6 --inject-cooldown 0"
+    sim += f" --inject {spec} --inject-seed 6 --inject-cooldown 0"
     script = NETNS + f"{ctl} & C=$!; sleep 0.05; {sim} & S=$!; wait $C; kill -TERM $S; wait $S"
     subprocess.run(["unshare", "-n", "bash", "-c", script], cwd=TOP, capture_output=True,
                    text=True, timeout=seconds + 60)

@@ -46,10 +46,10 @@ static void usage(const proc_desc_t *d)
            "                            else 4)\n"
            "%s"
            "  -q, --quiet               no progress or summary lines\n"
-           "  -h, --help                this text\n",
+           "  -h, --help                this text\n%s",
            d->prog, LINK_DEFAULT_LCM_URL, d->mode_help, d->duration_default, d->out_default,
            d->watchdog_help, d->sends, d->inject_key, d->sends, d->sends,
-           d->extra_usage != NULL ? d->extra_usage : "");
+           d->extra_usage != NULL ? d->extra_usage : "", d->footer != NULL ? d->footer : "");
 }
 
 /* An integer in [lo, hi]: the whole word, no fraction. */

@@ -66,6 +66,7 @@ typedef struct {
     const struct option *extra;
     const char *extra_short;     /* short letters of extra with their ':' ("" or NULL: none) */
     const char *extra_usage;     /* usage lines of extra */
+    const char *footer;          /* lines after the options (signals, exit status) */
     int (*extra_opt)(void *user, int code, const char *arg);
     void *user;
 } proc_desc_t;

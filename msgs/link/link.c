@@ -79,7 +79,6 @@ int link_open(link_t *self, const char *url, link_role_t role, char *err, size_t
                 return -1;
             }
             self->ops = ops;
-            self->kind = ops->unit_is_frame ? link_kind_socketcan : link_kind_lcm;
             return 0;
         }
     }
@@ -200,21 +199,5 @@ void link_close(link_t *self)
         self->ops->close(self);
     }
     self->ops = NULL;
-    self->kind = link_kind_none;
     self->impl = NULL;
-}
-
-const char *link_transport(const link_t *self)
-{
-    return self->kind == link_kind_lcm ? "lcm" : self->kind == link_kind_socketcan ? "can" : "none";
-}
-
-int link_seq_from_sender(const link_t *self)
-{
-    return self->kind != link_kind_socketcan;
-}
-
-int link_unit_is_frame(const link_t *self)
-{
-    return self->kind == link_kind_socketcan;
 }

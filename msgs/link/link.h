@@ -77,11 +77,6 @@ typedef struct {
 /** A backend's operations table (internal: msgs/link/link_impl.h). */
 typedef struct link_ops_s link_ops_t;
 
-/** Deprecated, kept only until the last callers use link_transport / link_unit_is_frame /
- *  link_seq_from_sender: socketcan for a backend whose injector unit is a CAN frame, lcm for the
- *  others, none when not open. */
-typedef enum { link_kind_none = 0, link_kind_lcm = 1, link_kind_socketcan = 2 } link_kind_t;
-
 /** Caller-owned link; the fields are internal: read them only through the functions below. */
 typedef struct {
     const link_ops_t *ops; /* the backend, NULL: not open */
@@ -89,7 +84,6 @@ typedef struct {
     void *impl;          /* backend state, allocated by link_open */
     link_stats_t stats;
     link_inject_t *inject; /* caller-owned send-side injector (link_set_inject), NULL: none */
-    link_kind_t kind;    /* deprecated (see link_kind_t), set by link_open and link_close */
 } link_t;
 
 /**
@@ -136,14 +130,6 @@ int link_set_inject(link_t *self, link_inject_t *inj);
 
 /** Send a unit the injector still holds (a reorder or delay at the end of a run). 0 or -1. */
 int link_flush_inject(link_t *self);
-
-/** "lcm" or "can" for an open link ("none" otherwise): the transport, for run metadata. */
-const char *link_transport(const link_t *self);
-/** 1 when wire_state_t.seq is the sender's period index (LCM), 0 when the receiver numbers the
- *  states itself (CAN): selects the controller's freshness rule (firmware/app/state_fresh.h). */
-int link_seq_from_sender(const link_t *self);
-/** 1 when the fault injector's unit is a CAN frame (socketcan), 0 when it is a whole message. */
-int link_unit_is_frame(const link_t *self);
 
 /** The counters (valid until link_close). */
 const link_stats_t *link_get_stats(const link_t *self);

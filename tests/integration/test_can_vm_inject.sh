@@ -5,7 +5,7 @@
 # Natively where the host kernel has vcan. docs/faults.md has the table of expected classifications.
 #
 # 1. inject: lockstep, DURATION s (default 1) of p8_11_gains_b, `host_sim serve --inject
-#    corrupt:P,drop:P,repeat:P,reorder:P,truncate:P,unknown_id:P,wrong_node:P --seed SEED`
+#    corrupt:P,drop:P,repeat:P,reorder:P,truncate:P,unknown_id:P,wrong_node:P --inject-seed SEED`
 #    (msgs/link/link_inject.h: per state at most one event, on one random frame of its 4, then 4
 #    clean states; none in the last 50 periods), AND `controller --inject` with the same 7 kinds
 #    plus delay (CMD_INJECT, --inject-seed CMD_SEED, --inject-delay CMD_DELAY = 3) on the command

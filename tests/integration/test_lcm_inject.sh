@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # sanitizer: yes (tools/run_tests.sh runs it again with the ASan + UBSan binaries)
 # Corrupted, dropped, repeated and reordered frames are detected and counted (issue 4).
-# `host_sim serve --inject corrupt:0.01,drop:0.01,repeat:0.01,reorder:0.01 --seed 7 --duration 4`
+# `host_sim serve --inject corrupt:0.01,drop:0.01,repeat:0.01,reorder:0.01 --inject-seed 7 --duration 4`
 # (real time over LCM; the simulator encodes the states itself and owns the E2E counter, see
 # host_sim/serve.h) against `controller --duration 4.5`. Events are isolated (4 clean states
 # after each), start with the first command and stop 50 periods before the simulator's end, so
@@ -25,7 +25,7 @@ s=scenarios/p8_11_gains_b.ini
 cp=$!
 sleep 0.05
 "$B/host_sim" serve --scenario "$s" --link "$URL" --out "$work" --duration 4 --quiet \
-  --inject corrupt:0.01,drop:0.01,repeat:0.01,reorder:0.01 --seed 7 || fail "host_sim serve exit $?"
+  --inject corrupt:0.01,drop:0.01,repeat:0.01,reorder:0.01 --inject-seed 7 || fail "host_sim serve exit $?"
 wait $cp || fail "controller exit $?"
 "$top/.venv/bin/python" - "$work" <<'PY'
 import json, sys

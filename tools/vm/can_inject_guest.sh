@@ -8,7 +8,7 @@
 #              [--inject $CMD_INJECT --inject-seed $CMD_SEED --inject-delay $CMD_DELAY]
 #                                                    (started first: it sees every state frame;
 #                                                    no --inject when CMD_INJECT is empty)
-#   host_sim serve --mode lockstep --duration $DURATION --inject $INJECT --seed $SEED
+#   host_sim serve --mode lockstep --duration $DURATION --inject $INJECT --inject-seed $SEED
 # down/    realtime, the interface taken down and brought back:
 #   candump -D -d -L $IFACE > down/candump.log       (-D: survive the interface going down)
 #   host_sim serve --mode realtime --duration $RT_DURATION+0.5 --watchdog-periods $WATCHDOG
@@ -46,7 +46,7 @@ set --
 cpid=$!
 sleep 0.3   # the controller's socket is bound before the first state frame is sent
 "$BIN/host_sim" serve --scenario "$SCEN" --link "socketcan://$IFACE" --mode lockstep \
-  --duration "$DURATION" --inject "$INJECT" --seed "$SEED" --out "$d/run" --quiet > "$d/sim.txt" 2>&1
+  --duration "$DURATION" --inject "$INJECT" --inject-seed "$SEED" --out "$d/run" --quiet > "$d/sim.txt" 2>&1
 src=$?
 wait "$cpid"
 crc=$?

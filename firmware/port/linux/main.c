@@ -86,16 +86,23 @@ static int parse_opts(int argc, char **argv, ctl_t *c)
     static const struct option extra[] = {{"startup-timeout", required_argument, NULL, 'T'},
                                           {NULL, 0, NULL, 0}};
     const proc_desc_t d = {
-        PROG, "commands", "cmd_inject", "out/<scenario>-<UTC time>",
-        "the scenario's [sim] duration_s; 0 = until SIGINT/SIGTERM",
-        "FAULT after N periods without a fresh valid state, 1..10000 (default:\n"
-        "                            the scenario's [controller] watchdog_periods, else 3)",
-        "realtime (1 kHz clock, default) or lockstep (one cycle per\n"
-        "                            state, deterministic)",
-        extra, "", "      --startup-timeout S   wait this long for the first state (default 5)\n"
-                   "Signals: SIGINT/SIGTERM stop cleanly (files still written), SIGUSR1 clears a "
-                   "latched fault.\nExit: 0 ok, 1 runtime failure, 2 bad usage/scenario/link.\n",
-        extra_opt, c};
+        .prog = PROG,
+        .sends = "commands",
+        .inject_key = "cmd_inject",
+        .out_default = "out/<scenario>-<UTC time>",
+        .duration_default = "the scenario's [sim] duration_s;\n"
+                            "                            0 = until SIGINT/SIGTERM",
+        .watchdog_help = "FAULT after N periods without a fresh valid state, 1..10000\n"
+                         "                            (default: the scenario's [controller]\n"
+                         "                            watchdog_periods, else 3)",
+        .mode_help = "realtime (1 kHz clock, default) or lockstep (one cycle per\n"
+                     "                            state, deterministic)",
+        .extra = extra,
+        .extra_usage = "      --startup-timeout S   wait this long for the first state (default 5)\n",
+        .footer = "Signals: SIGINT/SIGTERM stop cleanly (files still written), SIGUSR1 clears a "
+                  "latched fault.\nExit: 0 ok, 1 runtime failure, 2 bad usage/scenario/link.\n",
+        .extra_opt = extra_opt,
+        .user = c};
     c->startup_timeout_s = 5.0;
     return proc_parse_opts(argc, argv, &d, &c->o);
 }
