@@ -9,7 +9,7 @@
 #define TWO_PI_F 6.28318530718f
 
 /* Controller table (crazyflie-style): index = app_ctl_kind_t, [arith]. NULL = not implemented
- * (reserved kinds, or no fixed-point twin). Adding a law means filling its row. */
+ * (no fixed-point twin of that law). Adding a law means filling its row. */
 typedef struct {
     const char *name;
     const app_ctl_vtable_t *vt[2]; /* [app_arith_f32], [app_arith_q16_16] */

@@ -64,7 +64,7 @@
 typedef enum {
     app_ok = 0,
     app_err_null = 1,      /* a pointer argument was NULL */
-    app_err_kind = 2,      /* unknown controller kind, or a reserved kind not yet implemented */
+    app_err_kind = 2,      /* unknown controller kind (outside the table of app.c) */
     app_err_gain = 3,      /* a gain or time constant is out of range or not finite */
     app_err_traj = 4,      /* trajectory spec infeasible (e.g. trapezoid cruise velocity) */
     app_err_encoder = 5,   /* encoder config out of range */
@@ -74,9 +74,8 @@ typedef enum {
                               sense_init_q: e.g. gear_enc / servo.gear outside [1e-3, 1e5]) */
 } app_status_t;
 
-/* Controller kinds. The table in app.c maps each to {init, reset, step}; kinds marked "reserved"
- * have an enum value and an empty table slot until their law is added (app_init returns
- * app_err_kind for them until then). */
+/* Controller kinds. The table in app.c maps each to {init, reset, step} (float and, where a
+ * twin exists, Q16.16). */
 typedef enum {
     app_ctl_zero = 0,            /* outputs 0 with mode voltage (commissioning) */
     app_ctl_joint_pos_pi,        /* Problem 8.4: position feedback, PI (Fig. 5.10) */
@@ -87,11 +86,11 @@ typedef enum {
     app_ctl_inverse_dynamics,    /* Problem 8.12: inverse dynamics (torque) */
     app_ctl_robust,              /* Problem 8.13: robust, boundary layer (torque) */
     app_ctl_adaptive,            /* Problem 8.14: Slotine-Li adaptive on m_L (torque) */
-    app_ctl_impedance,           /* reserved: Problem 9.3 */
-    app_ctl_hybrid,              /* reserved: Problem 9.10 */
-    app_ctl_base_posture,        /* reserved: Problem 11.18 */
-    app_ctl_base_cartesian,      /* reserved: Problem 11.16 */
-    app_ctl_current_pi,          /* reserved: Problem 5.3 */
+    app_ctl_impedance,           /* Problem 9.3: impedance control (torque) */
+    app_ctl_hybrid,              /* Problem 9.10: hybrid force/motion (torque) */
+    app_ctl_base_posture,        /* Problem 11.18: posture regulator of the base */
+    app_ctl_base_cartesian,      /* Problem 11.16: Cartesian regulator of the base */
+    app_ctl_current_pi,          /* Problem 5.3: current loop PI (own period) */
     app_ctl_count
 } app_ctl_kind_t;
 
