@@ -153,11 +153,10 @@ static int set_field(ctx_t *c, const field_t *f, const char *sec, const char *ke
     char expected[128];
     switch (f->type) {
     case t_double: {
-        double d;
-        errno = 0;
-        d = strtod(v, &end);
-        if (*v == '\0' || *end != '\0' || errno == ERANGE || !isfinite(d) ||
-            (f->lo_open ? !(d > f->lo) : !(d >= f->lo)) || !(d <= f->hi)) {
+        double d = 0.0;
+        const scenario_number_status_t st = scenario_number_parse(v, &d);
+        if (st != scenario_number_ok || (f->lo_open ? !(d > f->lo) : !(d >= f->lo)) ||
+            !(d <= f->hi)) {
             if (f->hi >= BIG && f->lo <= -BIG) {
                 snprintf(expected, sizeof(expected), "a finite number");
             } else if (f->hi >= BIG) {
@@ -167,7 +166,9 @@ static int set_field(ctx_t *c, const field_t *f, const char *sec, const char *ke
                 snprintf(expected, sizeof(expected), "a number in %s%g, %g]",
                          f->lo_open ? "(" : "[", f->lo, f->hi);
             }
-            return fail(c, sec, key, expected, v);
+            scenario_file_fail_why(&c->file, sec, key, expected, v,
+                                   st != scenario_number_ok ? scenario_number_why(st) : NULL);
+            return 0;
         }
         memcpy(base, &d, sizeof(d));
         return 1;

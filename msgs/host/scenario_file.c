@@ -2,6 +2,9 @@
 #include "msgs/host/scenario_file.h"
 
 #include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 typedef enum { line_blank, line_section, line_key, line_continuation, line_unclosed,
@@ -51,8 +54,8 @@ const char *scenario_file_escape(char *dst, size_t n, const char *src, size_t sr
     return dst;
 }
 
-void scenario_file_fail(scenario_file_t *self, const char *section, const char *key,
-                        const char *expected, const char *got)
+void scenario_file_fail_why(scenario_file_t *self, const char *section, const char *key,
+                            const char *expected, const char *got, const char *why)
 {
     char esec[128], ekey[128], egot[256];
     if (self->failed) {
@@ -60,10 +63,106 @@ void scenario_file_fail(scenario_file_t *self, const char *section, const char *
     }
     self->failed = 1;
     self->err_line = self->line;
-    snprintf(self->msg, sizeof self->msg, "[%s] %s: expected %s, got '%s'",
+    snprintf(self->msg, sizeof self->msg, "[%s] %s: expected %s, got '%s'%s%s%s",
              scenario_file_escape(esec, sizeof esec, section, strlen(section)),
              scenario_file_escape(ekey, sizeof ekey, key, strlen(key)), expected,
-             scenario_file_escape(egot, sizeof egot, got, strlen(got)));
+             scenario_file_escape(egot, sizeof egot, got, strlen(got)), why != NULL ? " (" : "",
+             why != NULL ? why : "", why != NULL ? ")" : "");
+}
+
+void scenario_file_fail(scenario_file_t *self, const char *section, const char *key,
+                        const char *expected, const char *got)
+{
+    scenario_file_fail_why(self, section, key, expected, got, NULL);
+}
+
+static const char *skip_blanks(const char *p)
+{
+    while (isspace((unsigned char)*p)) {
+        ++p;
+    }
+    return p;
+}
+
+/* strtod at *p: 0 and *p moved past the number, or the status (*p unchanged). */
+static scenario_number_status_t c_float(const char **p, double *x)
+{
+    char *end = NULL;
+    errno = 0;
+    *x = strtod(*p, &end);
+    if (end == *p) {
+        return scenario_number_malformed;
+    }
+    if (errno == ERANGE) {
+        return scenario_number_out_of_range;
+    }
+    *p = end;
+    return scenario_number_ok;
+}
+
+scenario_number_status_t scenario_number_parse(const char *text, double *out)
+{
+    static const double pi = 3.14159265358979323846;
+    const char *p = skip_blanks(text);
+    double a = 1.0, b = 1.0;
+    int has_pi = 0;
+    scenario_number_status_t st;
+    if (*p == '\0') {
+        return scenario_number_empty;
+    }
+    if (strncmp(p, "pi", 2) == 0 || strncmp(p, "-pi", 3) == 0) {
+        if (*p == '-') {
+            a = -1.0;
+            ++p;
+        }
+        p += 2;
+        has_pi = 1;
+    } else {
+        if ((st = c_float(&p, &a)) != scenario_number_ok) {
+            return st;
+        }
+        if (*p == '*') {
+            if (strncmp(p + 1, "pi", 2) != 0) {
+                return scenario_number_trailing;
+            }
+            p += 3;
+            has_pi = 1;
+        }
+    }
+    if (has_pi && *p == '/') {
+        ++p;
+        if ((st = c_float(&p, &b)) != scenario_number_ok) {
+            return st == scenario_number_malformed ? scenario_number_trailing : st;
+        }
+        if (!(fabs(b) > 0.0)) {
+            return isnan(b) ? scenario_number_not_finite : scenario_number_zero_divisor;
+        }
+    }
+    if (*skip_blanks(p) != '\0') {
+        return scenario_number_trailing;
+    }
+    {
+        const double x = has_pi ? a * pi / b : a;
+        if (!isfinite(x) || !isfinite(a) || !isfinite(b)) {
+            return scenario_number_not_finite;
+        }
+        *out = x;
+    }
+    return scenario_number_ok;
+}
+
+const char *scenario_number_why(scenario_number_status_t st)
+{
+    switch (st) {
+    case scenario_number_ok: return "";
+    case scenario_number_empty: return "empty";
+    case scenario_number_malformed: return "not a number";
+    case scenario_number_trailing: return "text after the number";
+    case scenario_number_zero_divisor: return "B is 0";
+    case scenario_number_out_of_range: return "beyond the range of a double";
+    case scenario_number_not_finite: return "not finite";
+    default: return "?";
+    }
 }
 
 /* inih's ini_find_chars_or_comment on [s, e): the first of chars, an inline ';' after

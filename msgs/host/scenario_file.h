@@ -85,6 +85,46 @@ char *scenario_file_reader(char *str, int num, void *stream);
 void scenario_file_fail(scenario_file_t *self, const char *section, const char *key,
                         const char *expected, const char *got);
 
+/* Records, like scenario_file_fail, "[SECTION] KEY: expected EXPECTED, got 'GOT' (WHY)": WHY is
+ * the caller's reason, copied as is (e.g. scenario_number_why's text); NULL omits " (WHY)". */
+void scenario_file_fail_why(scenario_file_t *self, const char *section, const char *key,
+                            const char *expected, const char *got, const char *why);
+
+/* ---------------------------------------------------------------- scenario numbers
+ * The one grammar of a numeric value in a scenario file, for both readers (and, through
+ * `host_sim values`, the Python tools). Blanks (isspace) before and after the form are ignored.
+ * Forms, where A and B are C floats as strtod reads them (decimal or hex, optional sign and
+ * exponent; B may have blanks before it, as strtod skips them) and pi is the letters "pi":
+ *   A          the double strtod gives
+ *   pi  -pi    pi = 3.14159265358979323846 as a double, and its negative
+ *   A*pi       A * pi
+ *   pi/B       pi / B          -pi/B   (-pi) / B
+ *   A*pi/B     (A * pi) / B, in this order, each step rounded to double
+ * Nothing else: no blanks around '*', no "+pi", no "pi*A", no "pi/B/C", no other names.
+ * Rejected, with the status that says why: an empty value; text that starts with none of the
+ * forms ("zero", "*pi", "pi/x"); a form followed by more text ("1e-3abc", "2 * pi", "pi*2");
+ * B = 0; A or B beyond the range of a double (strtod's ERANGE: overflow, and underflow to 0 or
+ * to a subnormal); a value that is not finite ("inf", "nan", or A*pi overflowing).
+ * A reader then checks its own range (the float range for the controller's keys). */
+typedef enum {
+    scenario_number_ok = 0,
+    scenario_number_empty,        /* nothing but blanks */
+    scenario_number_malformed,    /* starts with none of the forms */
+    scenario_number_trailing,     /* a form followed by other text */
+    scenario_number_zero_divisor, /* B is 0 */
+    scenario_number_out_of_range, /* A or B beyond the double range (strtod ERANGE) */
+    scenario_number_not_finite    /* inf, nan, or a result that overflows */
+} scenario_number_status_t;
+
+/* Parses the NUL-terminated text (not NULL). On scenario_number_ok stores the value in *out;
+ * otherwise leaves *out unchanged. Cost: O(length of text), no heap, no globals (errno is used
+ * and left set by strtod). */
+scenario_number_status_t scenario_number_parse(const char *text, double *out);
+
+/* The reason of a status for an error line, e.g. "text after the number"; "" for
+ * scenario_number_ok. A static string, never NULL. */
+const char *scenario_number_why(scenario_number_status_t st);
+
 /* Copies the first src_len bytes of src (fewer if a NUL comes first) into dst with every control
  * character escaped as above, cut at a whole character to fit n - 1 bytes, and NUL-terminates it.
  * n > 0. Returns dst. Cost: O(src_len). */

@@ -120,7 +120,7 @@ static void test_bad_inputs(void **state)
     expect_error("[arm2]\na1_m = 1\nm_l1_kg = -5\n", 3,
                  "[arm2] m_l1_kg: expected a number > 0, got '-5'");
     expect_error("[arm2]\ng_m_s2 = 9.81x\n", 2,
-                 "[arm2] g_m_s2: expected a number >= 0, got '9.81x'");
+                 "[arm2] g_m_s2: expected a number >= 0, got '9.81x' (text after the number)");
     expect_error("[arm2]\nmass = 3\n", 2,
                  "[arm2] mass: expected a key of this section (docs/scenario-format.md), "
                  "got 'mass'");
@@ -165,7 +165,7 @@ static void test_syntax_errors(void **state)
                  "got 'bogus'");
     /* an indented line after a key is inih's continuation of that value, not a header */
     expect_error("[sim]\nperiod_s = 0.001\n  [x\n", 3,
-                 "[sim] period_s: expected a number in (0, 1], got '[x'");
+                 "[sim] period_s: expected a number in (0, 1], got '[x' (not a number)");
     /* control characters in echoed text are escaped: still one line */
     expect_error("[plant]\nkind = jo\rint\n", 2,
                  "[plant] kind: expected one of arm2, joint, motor, base, got 'jo\\rint'");

@@ -17,67 +17,187 @@ typedef struct {
     scenario_file_t file; /* the input, line syntax and first error (msgs/host/scenario_file.h) */
 } ctx_t;
 
+/* The controller's sections. A group names the keys of entries[] a section takes; joints says
+ * which joints' fields a per-joint key sets (bit 0: joint 1): [trajectory] sets both, a later
+ * [trajectory.jointN] overrides one. unknown_key: the `expected` text for a key not in the group
+ * (NULL: "one of" the group's keys). */
+typedef struct {
+    const char *name;
+    const char *group;
+    unsigned joints;
+    const char *unknown_key;
+} section_t;
+
+static const section_t sections[] = {
+    {"controller", "controller", 1u, NULL},
+    {"controller.joint1", "controller.joint", 1u,
+     "a servo, encoder or motor key (docs/scenario-format.md)"},
+    {"controller.joint2", "controller.joint", 2u,
+     "a servo, encoder or motor key (docs/scenario-format.md)"},
+    {"controller.arm", "controller.arm", 1u, "an arm2_params_t field (docs/scenario-format.md)"},
+    {"controller.model", "controller.model", 1u,
+     "a model-based law key (docs/scenario-format.md)"},
+    {"controller.interaction", "controller.interaction", 1u,
+     "an interaction-law key (docs/scenario-format.md)"},
+    {"controller.base", "controller.base", 1u, "a base-regulator key (docs/scenario-format.md)"},
+    {"controller.current", "controller.current", 1u,
+     "a current-loop key (docs/scenario-format.md)"},
+    {"trajectory", "trajectory", 3u, NULL},
+    {"trajectory.joint1", "trajectory", 1u, NULL},
+    {"trajectory.joint2", "trajectory", 2u, NULL},
+};
+
+typedef enum {
+    v_f32,   /* float: a scenario number (msgs/host/scenario_file.h) within the float range */
+    v_int,   /* integer (strtol, base 10) in [lo, hi] */
+    v_sign,  /* integer +1 or -1 */
+    v_enum,  /* one of names (values[i] for names[i]); names NULL: the controller kinds */
+    v_ticks  /* seconds, a whole number of APP_TS_S ticks in 1..1000, stored as the count */
+} vtype_t;
+
+/* One key. The field is at offset in app_config_t (or, port = 1, in ctl_scenario_port_t),
+ * size bytes (integers and enums); a per-joint key's joint 2 field is stride bytes after joint
+ * 1's (stride 0: one field); both = 1 sets both joints' fields whatever the section. */
+typedef struct {
+    const char *group;
+    const char *key;
+    vtype_t type;
+    int port;
+    size_t offset;
+    size_t size;
+    size_t stride;
+    int both;
+    long lo, hi;              /* v_int */
+    const char *note;         /* v_int: said after the range in the error, or NULL */
+    const char *const *names; /* v_enum: NULL-terminated */
+    const long *values;       /* v_enum: NULL = the index */
+} entry_t;
+
+#define FIELD(member) offsetof(app_config_t, member), sizeof(((app_config_t *)0)->member)
+#define STRIDE(arr) (offsetof(app_config_t, arr[1]) - offsetof(app_config_t, arr[0]))
+/* a float in one struct, the servo/encoder/motor/trajectory of a joint, both joints at once */
+#define F(g, k, member) {g, k, v_f32, 0, FIELD(member), 0u, 0, 0, 0, NULL, NULL, NULL}
+#define FJ(g, k, arr, field) \
+    {g, k, v_f32, 0, FIELD(arr[0].field), STRIDE(arr), 0, 0, 0, NULL, NULL, NULL}
+#define F2(g, k, arr) {g, k, v_f32, 0, FIELD(arr[0]), STRIDE(arr), 1, 0, 0, NULL, NULL, NULL}
+#define IJ(g, k, arr, field, lo, hi, note) \
+    {g, k, v_int, 0, FIELD(arr[0].field), STRIDE(arr), 0, lo, hi, note, NULL, NULL}
+#define EJ(g, k, arr, field, names, values) \
+    {g, k, v_enum, 0, FIELD(arr[0].field), STRIDE(arr), 0, 0, 0, NULL, names, values}
+#define E(g, k, member, names, values) \
+    {g, k, v_enum, 0, FIELD(member), 0u, 0, 0, 0, NULL, names, values}
+
+static const char *const arith_names[] = {"float", "q16_16", NULL};
+static const long arith_values[] = {app_arith_f32, app_arith_q16_16};
+static const char *const bool_names[] = {"1", "true", "yes", "on", "0", "false", "no", "off",
+                                         NULL};
+static const long bool_values[] = {1, 1, 1, 1, 0, 0, 0, 0};
+static const char *const joints_names[] = {"1", "2", "1,2", "both", "none", NULL};
+static const long joints_values[] = {1, 2, 3, 3, 0};
+static const char *const vel_names[] = {"absolute", "incremental", NULL};
+static const long vel_values[] = {app_vel_absolute, app_vel_incremental};
+static const char *const xcheck_names[] = {"auto", "on", "off", NULL};
+static const long xcheck_values[] = {app_xcheck_auto, app_xcheck_on, app_xcheck_off};
+static const char *const odom_names[] = {"euler", "rk2", "exact", NULL};
+static const long odom_values[] = {odom_method_euler, odom_method_rk2, odom_method_exact};
+static const char *const traj_names[] = {"hold", "step", "trapezoid", NULL};
+static const long traj_values[] = {app_traj_hold, app_traj_step, app_traj_trapezoid};
+
+#define C "controller"
+#define J "controller.joint"
+#define A "controller.arm"
+#define M "controller.model"
+#define X "controller.interaction"
+#define B "controller.base"
+#define I "controller.current"
+#define T "trajectory"
+static const entry_t entries[] = {
+    {C, "kind", v_enum, 0, FIELD(ctl), 0u, 0, 0, 0, NULL, NULL, NULL}, /* app_ctl_name's */
+    E(C, "arithmetic", arith, arith_names, arith_values),
+    E(C, "ff_decentralized", ff_decentralized, bool_names, bool_values),
+    E(C, "joints", joint_mask, joints_names, joints_values),
+    {C, "watchdog_periods", v_int, 1, offsetof(ctl_scenario_port_t, watchdog_periods),
+     sizeof(unsigned), 0u, 0, 1, 10000, "(periods)", NULL, NULL}, /* the port's watchdog */
+    /* [controller.jointN]: servo (Sect. 8.3), encoder decoding, motor data */
+    FJ(J, "k_tp", servo, k_tp), FJ(J, "k_tv", servo, k_tv), FJ(J, "k_ta", servo, k_ta),
+    FJ(J, "kp", servo, kp), FJ(J, "tp_s", servo, tp_s), FJ(J, "kv", servo, kv),
+    FJ(J, "tv_s", servo, tv_s), FJ(J, "ka", servo, ka), FJ(J, "ta_s", servo, ta_s),
+    FJ(J, "kf_rad_s", servo, kf_rad_s), FJ(J, "km_rad_v_s", servo, km_rad_v_s),
+    FJ(J, "tm_s", servo, tm_s), FJ(J, "gear", servo, gear), FJ(J, "u_max_v", servo, u_max),
+    FJ(J, "enc_offset_rad", enc, offset_rad), FJ(J, "enc_gear", enc, gear_enc),
+    FJ(J, "incr_cpr", enc, incr_cpr), FJ(J, "incr_gear", enc, incr_gear),
+    FJ(J, "vel_filter_rad_s", enc, vel_filter_rad_s),
+    FJ(J, "enc_xcheck_tol_rad", enc, xcheck_tol_rad),
+    FJ(J, "r_a_ohm", motor, r_a_ohm), FJ(J, "k_t_nm_a", motor, k_t_nm_a),
+    FJ(J, "g_v", motor, g_v),
+    IJ(J, "enc_bits", enc, bits, 1, 16, NULL),
+    {J, "enc_dir", v_sign, 0, FIELD(enc[0].dir), STRIDE(enc), 0, 0, 0, NULL, NULL, NULL},
+    {J, "incr_dir", v_sign, 0, FIELD(enc[0].incr_dir), STRIDE(enc), 0, 0, 0, NULL, NULL, NULL},
+    IJ(J, "enc_max_jump_counts", enc, max_jump_counts, 1, 32767, NULL),
+    EJ(J, "vel_source", enc, vel_source, vel_names, vel_values),
+    EJ(J, "enc_xcheck", enc, xcheck, xcheck_names, xcheck_values), /* app.h app_xcheck_t */
+    IJ(J, "enc_xcheck_periods", enc, xcheck_periods, 0, 1000, "(0: default 3)"),
+    /* [controller.arm]: arm2_params_t */
+    F(A, "a1_m", arm.a1_m), F(A, "a2_m", arm.a2_m), F(A, "l1_m", arm.l1_m),
+    F(A, "l2_m", arm.l2_m), F(A, "m_l1_kg", arm.m_l1_kg), F(A, "m_l2_kg", arm.m_l2_kg),
+    F(A, "i_l1_kgm2", arm.i_l1_kgm2), F(A, "i_l2_kgm2", arm.i_l2_kgm2), F(A, "k_r1", arm.k_r1),
+    F(A, "k_r2", arm.k_r2), F(A, "m_m1_kg", arm.m_m1_kg), F(A, "m_m2_kg", arm.m_m2_kg),
+    F(A, "i_m1_kgm2", arm.i_m1_kgm2), F(A, "i_m2_kgm2", arm.i_m2_kgm2),
+    F(A, "m_load_kg", arm.m_load_kg), F(A, "g_m_s2", arm.g_m_s2),
+    /* [controller.model] (app_mb_cfg_t): "kp" sets both joints, "kp1"/"kp2" one */
+    F(M, "rho_rad_s2", mb.rho_rad_s2), F(M, "eps", mb.eps), F(M, "p_lyap", mb.p_lyap),
+    F(M, "k_pi", mb.k_pi), F(M, "kp1", mb.kp[0]), F(M, "kp2", mb.kp[1]), F(M, "kd1", mb.kd[0]),
+    F(M, "kd2", mb.kd[1]), F(M, "lambda1_1_s", mb.lambda_1_s[0]),
+    F(M, "lambda2_1_s", mb.lambda_1_s[1]), F(M, "fv1_nm_s_rad", mb.fv_nm_s_rad[0]),
+    F(M, "fv2_nm_s_rad", mb.fv_nm_s_rad[1]), F2(M, "kp", mb.kp), F2(M, "kd", mb.kd),
+    F2(M, "lambda_1_s", mb.lambda_1_s), F2(M, "fv_nm_s_rad", mb.fv_nm_s_rad),
+    /* [controller.interaction] (app_ix_cfg_t, 9.3/9.10): per-axis x_c, y_c; per-joint 1, 2 */
+    F(X, "plane_angle_rad", ix.plane_angle_rad), F(X, "p0_x_m", ix.p0_m[0]),
+    F(X, "p0_y_m", ix.p0_m[1]), F(X, "path_len_m", ix.path_len_m),
+    F(X, "path_tf_s", ix.path_tf_s), F(X, "path_vel_m_s", ix.path_vel_m_s),
+    F(X, "path_t0_s", ix.path_t0_s), F(X, "y_off_m", ix.y_off_m), F(X, "md_x_kg", ix.md_kg[0]),
+    F(X, "md_y_kg", ix.md_kg[1]), F(X, "kd_x_n_s_m", ix.kd_n_s_m[0]),
+    F(X, "kd_y_n_s_m", ix.kd_n_s_m[1]), F(X, "kp_x_n_m", ix.kp_n_m[0]),
+    F(X, "kp_y_n_m", ix.kp_n_m[1]), F(X, "kp_nu_1_s", ix.kp_nu_1_s),
+    F(X, "ki_nu_1_s2", ix.ki_nu_1_s2), F(X, "kd_lambda_1_s", ix.kd_lambda_1_s),
+    F(X, "kp_lambda_1_s2", ix.kp_lambda_1_s2), F(X, "f_d_n", ix.f_d_n),
+    F(X, "k_env_hat_n_m", ix.k_env_hat_n_m), F(X, "fv1_nm_s_rad", ix.fv_nm_s_rad[0]),
+    F(X, "fv2_nm_s_rad", ix.fv_nm_s_rad[1]), F(X, "force_lsb_n", ix.force_lsb_n),
+    /* [controller.base] (app_base_cfg_t, 11.16/11.18) */
+    F(B, "r_m", base.r_m), F(B, "d_m", base.d_m), F(B, "x0_m", base.pose0[0]),
+    F(B, "y0_m", base.pose0[1]), F(B, "theta0_rad", base.pose0[2]), F(B, "k1", base.k1),
+    F(B, "k2", base.k2), F(B, "k3", base.k3),
+    {B, "counts_per_rev", v_int, 0, FIELD(base.counts_per_rev), 0u, 0, 1, 1L << 30, "(2^30)", NULL,
+     NULL},
+    E(B, "odometry", base.odom_method, odom_names, odom_values),
+    {B, "ts_s", v_ticks, 0, FIELD(base.ts_ticks), 0u, 0, 0, 0, NULL, NULL, NULL},
+    /* [controller.current] (app_cur_cfg_t, 5.3) */
+    F(I, "k_ci_1_s", cur.k_ci_1_s), F(I, "t_ci_s", cur.t_ci_s), F(I, "k_i_v_a", cur.k_i_v_a),
+    F(I, "ts_s", cur.ts_s), F(I, "v_step_v", cur.v_step_v), F(I, "t_step_s", cur.t_step_s),
+    F(I, "i_lsb_a", cur.i_lsb_a),
+    /* [trajectory], [trajectory.jointN] (app_traj_cfg_t) */
+    EJ(T, "kind", traj, kind, traj_names, traj_values), FJ(T, "q_i_rad", traj, q_i_rad),
+    FJ(T, "q_f_rad", traj, q_f_rad), FJ(T, "t0_s", traj, t0_s), FJ(T, "tf_s", traj, tf_s),
+    FJ(T, "qd_c_rad_s", traj, qd_c_rad_s),
+};
+#undef C
+#undef J
+#undef A
+#undef M
+#undef X
+#undef B
+#undef I
+#undef T
+#define N_SECTIONS (sizeof sections / sizeof sections[0])
+#define N_ENTRIES (sizeof entries / sizeof entries[0])
+
+/* Bytes of the `expected` texts built here: below scenario_file_fail's room (its header). */
+#define EXPECTED_LEN 260
+
 static void set_err(ctx_t *c, const char *section, const char *key, const char *expected,
                     const char *value)
 {
     scenario_file_fail(&c->file, section, key, expected, value);
-}
-
-/* Number or A*pi/B forms. Returns 0 on success. */
-static int parse_float(const char *v, float *out)
-{
-    const char *p = v;
-    char *end = NULL;
-    double a = 1.0;
-    double b = 1.0;
-    int has_pi = 0;
-    while (*p == ' ') {
-        ++p;
-    }
-    if (strncmp(p, "pi", 2) == 0 || strncmp(p, "-pi", 3) == 0) {
-        if (*p == '-') {
-            a = -1.0;
-            ++p;
-        }
-        p += 2;
-        has_pi = 1;
-    } else {
-        errno = 0;
-        a = strtod(p, &end);
-        if (end == p || errno != 0) {
-            return -1;
-        }
-        p = end;
-        if (*p == '*') {
-            ++p;
-            if (strncmp(p, "pi", 2) != 0) {
-                return -1;
-            }
-            p += 2;
-            has_pi = 1;
-        }
-    }
-    if (has_pi && *p == '/') {
-        ++p;
-        errno = 0;
-        b = strtod(p, &end);
-        if (end == p || errno != 0 || !(fabs(b) > 0.0)) {
-            return -1;
-        }
-        p = end;
-    }
-    while (*p == ' ') {
-        ++p;
-    }
-    if (*p != '\0') {
-        return -1;
-    }
-    const double x = (has_pi ? a * 3.14159265358979323846 / b : a);
-    if (!isfinite(x) || fabs(x) > 3.0e38) {
-        return -1;
-    }
-    *out = (float)x;
-    return 0;
 }
 
 static int parse_long(const char *v, long lo, long hi, long *out)
@@ -92,380 +212,175 @@ static int parse_long(const char *v, long lo, long hi, long *out)
     return 0;
 }
 
-static int parse_bool(const char *v, uint8_t *out)
+/* A float key: the scenario number grammar, then the float range. 0 and *out, or -1 with the
+ * reason in *why. */
+static int parse_f32(const char *v, float *out, const char **why)
 {
-    if (strcmp(v, "1") == 0 || strcmp(v, "true") == 0 || strcmp(v, "yes") == 0 ||
-        strcmp(v, "on") == 0) {
-        *out = 1u;
-        return 0;
+    double x = 0.0;
+    const scenario_number_status_t st = scenario_number_parse(v, &x);
+    if (st != scenario_number_ok) {
+        *why = scenario_number_why(st);
+        return -1;
     }
-    if (strcmp(v, "0") == 0 || strcmp(v, "false") == 0 || strcmp(v, "no") == 0 ||
-        strcmp(v, "off") == 0) {
-        *out = 0u;
-        return 0;
+    if (fabs(x) > 3.0e38) {
+        *why = "beyond the range of a float";
+        return -1;
     }
-    return -1;
-}
-
-/* Float fields addressed by name. */
-typedef struct {
-    const char *key;
-    size_t offset;
-} fkey_t;
-
-#define SK(name, field) {name, offsetof(app_servo_cfg_t, field)}
-static const fkey_t servo_keys[] = {
-    SK("k_tp", k_tp), SK("k_tv", k_tv), SK("k_ta", k_ta), SK("kp", kp),
-    SK("tp_s", tp_s), SK("kv", kv), SK("tv_s", tv_s), SK("ka", ka),
-    SK("ta_s", ta_s), SK("kf_rad_s", kf_rad_s), SK("km_rad_v_s", km_rad_v_s), SK("tm_s", tm_s),
-    SK("gear", gear), SK("u_max_v", u_max),
-};
-#define EK(name, field) {name, offsetof(app_enc_cfg_t, field)}
-static const fkey_t enc_keys[] = {
-    EK("enc_offset_rad", offset_rad), EK("enc_gear", gear_enc), EK("incr_cpr", incr_cpr),
-    EK("incr_gear", incr_gear), EK("vel_filter_rad_s", vel_filter_rad_s),
-    EK("enc_xcheck_tol_rad", xcheck_tol_rad),
-};
-#define MK(name, field) {name, offsetof(app_motor_cfg_t, field)}
-static const fkey_t motor_keys[] = {
-    MK("r_a_ohm", r_a_ohm), MK("k_t_nm_a", k_t_nm_a), MK("g_v", g_v),
-};
-#define AK(name) {#name, offsetof(arm2_params_t, name)}
-static const fkey_t arm_keys[] = {
-    AK(a1_m), AK(a2_m), AK(l1_m), AK(l2_m), AK(m_l1_kg), AK(m_l2_kg),
-    AK(i_l1_kgm2), AK(i_l2_kgm2), AK(k_r1), AK(k_r2), AK(m_m1_kg), AK(m_m2_kg),
-    AK(i_m1_kgm2), AK(i_m2_kgm2), AK(m_load_kg), AK(g_m_s2),
-};
-#define TK(name, field) {name, offsetof(app_traj_cfg_t, field)}
-static const fkey_t traj_keys[] = {
-    TK("q_i_rad", q_i_rad), TK("q_f_rad", q_f_rad), TK("t0_s", t0_s), TK("tf_s", tf_s),
-    TK("qd_c_rad_s", qd_c_rad_s),
-};
-
-/* 1: key found (set or error recorded), 0: not in the table. */
-static int set_fkey(ctx_t *c, const fkey_t *tab, size_t n, void *base, const char *section,
-                    const char *key, const char *value)
-{
-    for (size_t i = 0; i < n; ++i) {
-        if (strcmp(tab[i].key, key) == 0) {
-            float x;
-            if (parse_float(value, &x) != 0) {
-                set_err(c, section, key, "a number (or A*pi/B)", value);
-            } else {
-                memcpy((char *)base + tab[i].offset, &x, sizeof x);
-            }
-            return 1;
-        }
-    }
+    *out = (float)x;
     return 0;
 }
 
-/* [controller.model] (model-based laws, app_mb_cfg_t): scalar keys, and per-joint diagonals
- * where "kp" sets both joints and "kp1"/"kp2" one of them (same for kd, lambda_1_s, fv_nm_s_rad). */
-#define MBK(name, field) {name, offsetof(app_mb_cfg_t, field)}
-static const fkey_t mb_keys[] = {
-    MBK("rho_rad_s2", rho_rad_s2), MBK("eps", eps), MBK("p_lyap", p_lyap), MBK("k_pi", k_pi),
-    MBK("kp1", kp[0]), MBK("kp2", kp[1]), MBK("kd1", kd[0]), MBK("kd2", kd[1]),
-    MBK("lambda1_1_s", lambda_1_s[0]), MBK("lambda2_1_s", lambda_1_s[1]),
-    MBK("fv1_nm_s_rad", fv_nm_s_rad[0]), MBK("fv2_nm_s_rad", fv_nm_s_rad[1]),
-};
-static const fkey_t mb_both_keys[] = {
-    MBK("kp", kp), MBK("kd", kd), MBK("lambda_1_s", lambda_1_s), MBK("fv_nm_s_rad", fv_nm_s_rad),
-};
-
-static int model_key(ctx_t *c, const char *section, const char *key, const char *value)
+/* The i-th name of an enum entry (NULL past the last) and its value. */
+static const char *enum_name(const entry_t *e, unsigned i, long *value)
 {
-    app_mb_cfg_t *mb = &c->cfg->mb;
-    for (size_t i = 0; i < sizeof mb_both_keys / sizeof mb_both_keys[0]; ++i) {
-        if (strcmp(mb_both_keys[i].key, key) == 0) {
-            float x;
-            if (parse_float(value, &x) != 0) {
-                set_err(c, section, key, "a number (or A*pi/B)", value);
-            } else {
-                for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
-                    memcpy((char *)mb + mb_both_keys[i].offset + j * sizeof x, &x, sizeof x);
-                }
+    if (e->names == NULL) {
+        *value = (long)i;
+        return i < (unsigned)app_ctl_count ? app_ctl_name((app_ctl_kind_t)i) : NULL;
+    }
+    *value = e->values != NULL ? e->values[i] : (long)i;
+    return e->names[i];
+}
+
+/* Appends "SEP ITEM" (no separator before the first) to dst, cut to n bytes. */
+static void join(char *dst, size_t n, const char *sep, const char *item)
+{
+    const size_t used = strlen(dst);
+    (void)snprintf(dst + used, n - used, "%s%s", used > 0u ? sep : "", item);
+}
+
+/* Stores v in the integer (or enum) field of size bytes at p; two's complement, as int8_t. */
+static void store_int(void *p, size_t size, long v)
+{
+    if (size == 1u) {
+        const uint8_t u = (uint8_t)((unsigned long)v & 0xffu);
+        memcpy(p, &u, 1u);
+    } else if (size == 2u) {
+        const uint16_t u = (uint16_t)((unsigned long)v & 0xffffu);
+        memcpy(p, &u, 2u);
+    } else {
+        const uint32_t u = (uint32_t)((unsigned long)v & 0xffffffffu);
+        memcpy(p, &u, 4u);
+    }
+}
+
+/* Parses value for entry e into *bits (size bytes, the field's representation). 0, or -1 with
+ * the error recorded. */
+static int parse_value(ctx_t *c, const entry_t *e, const char *section, const char *key,
+                       const char *value, unsigned char *bits)
+{
+    char expected[EXPECTED_LEN] = "";
+    const char *why = NULL;
+    long x = 0;
+    float f = 0.0f;
+    switch (e->type) {
+    case v_f32:
+        if (parse_f32(value, &f, &why) == 0) {
+            memcpy(bits, &f, sizeof f);
+            return 0;
+        }
+        scenario_file_fail_why(&c->file, section, key, "a number (or A*pi/B)", value, why);
+        return -1;
+    case v_int:
+        if (parse_long(value, e->lo, e->hi, &x) == 0) {
+            store_int(bits, e->size, x);
+            return 0;
+        }
+        (void)snprintf(expected, sizeof expected, "an integer in %ld..%ld%s%s", e->lo, e->hi,
+                       e->note != NULL ? " " : "", e->note != NULL ? e->note : "");
+        break;
+    case v_sign:
+        if (parse_long(value, -1, 1, &x) == 0 && x != 0) {
+            store_int(bits, e->size, x);
+            return 0;
+        }
+        (void)snprintf(expected, sizeof expected, "+1 or -1");
+        break;
+    case v_enum: {
+        const char *name;
+        for (unsigned i = 0u; (name = enum_name(e, i, &x)) != NULL; ++i) {
+            if (strcmp(value, name) == 0) {
+                store_int(bits, e->size, x);
+                return 0;
             }
-            return 1;
+            join(expected, sizeof expected, "|", name);
         }
+        break;
     }
-    return set_fkey(c, mb_keys, sizeof mb_keys / sizeof mb_keys[0], mb, section, key, value);
-}
-
-
-/* [controller.interaction] (app_ix_cfg_t, 9.3/9.10), [controller.base] (app_base_cfg_t,
- * 11.16/11.18), [controller.current] (app_cur_cfg_t, 5.3). Keys = field names; the per-axis
- * impedance diagonals are md_x_kg/md_y_kg etc. (x_c, y_c), per-joint fv1/fv2. */
-#define IXK(name, field) {name, offsetof(app_ix_cfg_t, field)}
-static const fkey_t ix_keys[] = {
-    IXK("plane_angle_rad", plane_angle_rad), IXK("p0_x_m", p0_m[0]), IXK("p0_y_m", p0_m[1]),
-    IXK("path_len_m", path_len_m), IXK("path_tf_s", path_tf_s),
-    IXK("path_vel_m_s", path_vel_m_s), IXK("path_t0_s", path_t0_s), IXK("y_off_m", y_off_m),
-    IXK("md_x_kg", md_kg[0]), IXK("md_y_kg", md_kg[1]), IXK("kd_x_n_s_m", kd_n_s_m[0]),
-    IXK("kd_y_n_s_m", kd_n_s_m[1]), IXK("kp_x_n_m", kp_n_m[0]), IXK("kp_y_n_m", kp_n_m[1]),
-    IXK("kp_nu_1_s", kp_nu_1_s), IXK("ki_nu_1_s2", ki_nu_1_s2),
-    IXK("kd_lambda_1_s", kd_lambda_1_s), IXK("kp_lambda_1_s2", kp_lambda_1_s2),
-    IXK("f_d_n", f_d_n), IXK("k_env_hat_n_m", k_env_hat_n_m),
-    IXK("fv1_nm_s_rad", fv_nm_s_rad[0]), IXK("fv2_nm_s_rad", fv_nm_s_rad[1]),
-    IXK("force_lsb_n", force_lsb_n),
-};
-#define BK(name, field) {name, offsetof(app_base_cfg_t, field)}
-static const fkey_t base_keys[] = {
-    BK("r_m", r_m), BK("d_m", d_m), BK("x0_m", pose0[0]), BK("y0_m", pose0[1]),
-    BK("theta0_rad", pose0[2]), BK("k1", k1), BK("k2", k2), BK("k3", k3),
-};
-#define CK(name, field) {name, offsetof(app_cur_cfg_t, field)}
-static const fkey_t cur_keys[] = {
-    CK("k_ci_1_s", k_ci_1_s), CK("t_ci_s", t_ci_s), CK("k_i_v_a", k_i_v_a), CK("ts_s", ts_s),
-    CK("v_step_v", v_step_v), CK("t_step_s", t_step_s), CK("i_lsb_a", i_lsb_a),
-};
-
-static int base_key(ctx_t *c, const char *section, const char *key, const char *value)
-{
-    app_base_cfg_t *b = &c->cfg->base;
-    long x;
-    float t;
-    if (strcmp(key, "counts_per_rev") == 0) {
-        if (parse_long(value, 1, 1L << 30, &x) != 0) {
-            set_err(c, section, key, "an integer in 1..2^30", value);
-        } else {
-            b->counts_per_rev = (uint32_t)x;
+    case v_ticks:
+    default: {
+        /* A whole number of 1 ms ticks, 1..1000; the float of the key, as every float key. */
+        const double ticks = parse_f32(value, &f, &why) == 0 ? (double)f / (double)APP_TS_S : -1.0;
+        if (ticks > 0.5 && ticks < 1000.5 && fabs(ticks - floor(ticks + 0.5)) <= 1e-3) {
+            store_int(bits, e->size, (long)floor(ticks + 0.5));
+            return 0;
         }
-        return 1;
+        scenario_file_fail_why(&c->file, section, key, "a multiple of 0.001 s in [0.001, 1]",
+                               value, why);
+        return -1;
     }
-    if (strcmp(key, "odometry") == 0) {
-        if (strcmp(value, "euler") == 0) {
-            b->odom_method = (uint8_t)odom_method_euler;
-        } else if (strcmp(value, "rk2") == 0) {
-            b->odom_method = (uint8_t)odom_method_rk2;
-        } else if (strcmp(value, "exact") == 0) {
-            b->odom_method = (uint8_t)odom_method_exact;
-        } else {
-            set_err(c, section, key, "euler|rk2|exact", value);
-        }
-        return 1;
     }
-    if (strcmp(key, "ts_s") == 0) {
-        /* A whole number of 1 ms ticks, 1..1000. */
-        const double ticks = (parse_float(value, &t) == 0) ? (double)t / (double)APP_TS_S : -1.0;
-        if (!(ticks > 0.5 && ticks < 1000.5) || fabs(ticks - floor(ticks + 0.5)) > 1e-3) {
-            set_err(c, section, key, "a multiple of 0.001 s in [0.001, 1]", value);
-        } else {
-            b->ts_ticks = (uint32_t)floor(ticks + 0.5);
-        }
-        return 1;
-    }
-    return set_fkey(c, base_keys, sizeof base_keys / sizeof base_keys[0], b, section, key, value);
-}
-
-
-static int traj_key(ctx_t *c, app_traj_cfg_t *t, const char *section, const char *key,
-                    const char *value)
-{
-    if (strcmp(key, "kind") == 0) {
-        if (strcmp(value, "hold") == 0) {
-            t->kind = app_traj_hold;
-        } else if (strcmp(value, "step") == 0) {
-            t->kind = app_traj_step;
-        } else if (strcmp(value, "trapezoid") == 0) {
-            t->kind = app_traj_trapezoid;
-        } else {
-            set_err(c, section, key, "hold|step|trapezoid", value);
-        }
-        return 1;
-    }
-    return set_fkey(c, traj_keys, sizeof traj_keys / sizeof traj_keys[0], t, section, key, value);
-}
-
-static int joint_key(ctx_t *c, unsigned j, const char *section, const char *key,
-                     const char *value)
-{
-    app_config_t *cfg = c->cfg;
-    app_enc_cfg_t *e = &cfg->enc[j];
-    long x;
-    if (set_fkey(c, servo_keys, sizeof servo_keys / sizeof servo_keys[0], &cfg->servo[j],
-                 section, key, value) ||
-        set_fkey(c, enc_keys, sizeof enc_keys / sizeof enc_keys[0], e, section, key, value) ||
-        set_fkey(c, motor_keys, sizeof motor_keys / sizeof motor_keys[0], &cfg->motor[j], section,
-                 key, value)) {
-        return 1;
-    }
-    if (strcmp(key, "enc_bits") == 0) {
-        if (parse_long(value, 1, 16, &x) != 0) {
-            set_err(c, section, key, "an integer in 1..16", value);
-        } else {
-            e->bits = (uint8_t)x;
-        }
-        return 1;
-    }
-    if (strcmp(key, "enc_dir") == 0 || strcmp(key, "incr_dir") == 0) {
-        if (parse_long(value, -1, 1, &x) != 0 || x == 0) {
-            set_err(c, section, key, "+1 or -1", value);
-        } else if (key[0] == 'e') {
-            e->dir = (int8_t)x;
-        } else {
-            e->incr_dir = (int8_t)x;
-        }
-        return 1;
-    }
-    if (strcmp(key, "enc_max_jump_counts") == 0) {
-        if (parse_long(value, 1, 32767, &x) != 0) {
-            set_err(c, section, key, "an integer in 1..32767", value);
-        } else {
-            e->max_jump_counts = (uint32_t)x;
-        }
-        return 1;
-    }
-    if (strcmp(key, "vel_source") == 0) {
-        if (strcmp(value, "absolute") == 0) {
-            e->vel_source = app_vel_absolute;
-        } else if (strcmp(value, "incremental") == 0) {
-            e->vel_source = app_vel_incremental;
-        } else {
-            set_err(c, section, key, "absolute|incremental", value);
-        }
-        return 1;
-    }
-    if (strcmp(key, "enc_xcheck") == 0) { /* absolute vs incremental cross-check (app.h) */
-        if (strcmp(value, "auto") == 0) {
-            e->xcheck = app_xcheck_auto;
-        } else if (strcmp(value, "on") == 0) {
-            e->xcheck = app_xcheck_on;
-        } else if (strcmp(value, "off") == 0) {
-            e->xcheck = app_xcheck_off;
-        } else {
-            set_err(c, section, key, "auto|on|off", value);
-        }
-        return 1;
-    }
-    if (strcmp(key, "enc_xcheck_periods") == 0) {
-        if (parse_long(value, 0, 1000, &x) != 0) {
-            set_err(c, section, key, "an integer in 0..1000 (0: default 3)", value);
-        } else {
-            e->xcheck_periods = (uint32_t)x;
-        }
-        return 1;
-    }
-    return 0;
-}
-
-static int joint_index(const char *section, const char *prefix, unsigned *j)
-{
-    const size_t n = strlen(prefix);
-    if (strncmp(section, prefix, n) != 0) {
-        return 0;
-    }
-    if (strcmp(section + n, "1") == 0) {
-        *j = 0u;
-        return 1;
-    }
-    if (strcmp(section + n, "2") == 0) {
-        *j = 1u;
-        return 1;
-    }
+    set_err(c, section, key, expected, value);
     return -1;
+}
+
+/* Sets entry e's fields of the joints the section (or the entry) selects. */
+static void set_entry(ctx_t *c, const entry_t *e, const section_t *sec, const char *section,
+                      const char *key, const char *value)
+{
+    unsigned char bits[sizeof(double)];
+    const unsigned joints = e->both ? 3u : e->stride > 0u ? sec->joints : 1u;
+    const size_t size = e->type == v_f32 ? sizeof(float) : e->size;
+    char *base = e->port ? (char *)&c->port : (char *)c->cfg;
+    if (parse_value(c, e, section, key, value, bits) != 0) {
+        return;
+    }
+    for (unsigned j = 0u; j < APP_N_JOINTS; ++j) {
+        if (joints & (1u << j)) {
+            memcpy(base + e->offset + j * e->stride, bits, size);
+        }
+    }
+}
+
+static void unknown_key(ctx_t *c, const section_t *sec, const char *section, const char *key)
+{
+    char expected[EXPECTED_LEN] = "";
+    if (sec->unknown_key != NULL) {
+        set_err(c, section, key, sec->unknown_key, key);
+        return;
+    }
+    for (size_t i = 0u; i < N_ENTRIES; ++i) {
+        if (strcmp(entries[i].group, sec->group) == 0) {
+            join(expected, sizeof expected, ", ", entries[i].key);
+        }
+    }
+    {
+        char one_of[EXPECTED_LEN + 8];
+        (void)snprintf(one_of, sizeof one_of, "one of %s", expected);
+        set_err(c, section, key, one_of, key);
+    }
 }
 
 static int handler(void *user, const char *section, const char *key, const char *value)
 {
     ctx_t *c = user;
-    app_config_t *cfg = c->cfg;
     const int was_error = c->file.failed;
-    unsigned j = 0u;
-    int jr;
-    if (strcmp(section, "controller") == 0) {
-        if (strcmp(key, "kind") == 0) {
-            int found = 0;
-            for (unsigned k = 0; k < (unsigned)app_ctl_count; ++k) {
-                if (strcmp(value, app_ctl_name((app_ctl_kind_t)k)) == 0) {
-                    cfg->ctl = (app_ctl_kind_t)k;
-                    found = 1;
-                }
+    const section_t *sec = NULL;
+    for (size_t i = 0u; i < N_SECTIONS && sec == NULL; ++i) {
+        if (strcmp(sections[i].name, section) == 0) {
+            sec = &sections[i];
+        }
+    }
+    if (sec != NULL) {
+        const entry_t *e = NULL;
+        for (size_t i = 0u; i < N_ENTRIES && e == NULL; ++i) {
+            if (strcmp(entries[i].group, sec->group) == 0 && strcmp(entries[i].key, key) == 0) {
+                e = &entries[i];
             }
-            if (!found) {
-                set_err(c, section, key,
-                        "zero|joint_pos_pi|joint_pos_vel|joint_pos_vel_acc|ct_ff|pd_gravity|"
-                        "inverse_dynamics|robust|adaptive|...",
-                        value);
-            }
-        } else if (strcmp(key, "arithmetic") == 0) {
-            if (strcmp(value, "float") == 0) {
-                cfg->arith = app_arith_f32;
-            } else if (strcmp(value, "q16_16") == 0) {
-                cfg->arith = app_arith_q16_16;
-            } else {
-                set_err(c, section, key, "float|q16_16", value);
-            }
-        } else if (strcmp(key, "ff_decentralized") == 0) {
-            if (parse_bool(value, &cfg->ff_decentralized) != 0) {
-                set_err(c, section, key, "a boolean (0|1|true|false)", value);
-            }
-        } else if (strcmp(key, "joints") == 0) {
-            if (strcmp(value, "1") == 0) {
-                cfg->joint_mask = 1u;
-            } else if (strcmp(value, "2") == 0) {
-                cfg->joint_mask = 2u;
-            } else if (strcmp(value, "1,2") == 0 || strcmp(value, "both") == 0) {
-                cfg->joint_mask = 3u;
-            } else if (strcmp(value, "none") == 0) {
-                cfg->joint_mask = 0u;
-            } else {
-                set_err(c, section, key, "1|2|1,2|both|none", value);
-            }
-        } else if (strcmp(key, "watchdog_periods") == 0) { /* the port's watchdog (main.c) */
-            long n;
-            if (parse_long(value, 1, 10000, &n) != 0) {
-                set_err(c, section, key, "an integer in 1..10000 (periods)", value);
-            } else {
-                c->port.watchdog_periods = (unsigned)n;
-            }
+        }
+        if (e != NULL) {
+            set_entry(c, e, sec, section, key, value);
         } else {
-            set_err(c, section, key,
-                    "one of kind, arithmetic, ff_decentralized, joints, watchdog_periods", key);
-        }
-    } else if ((jr = joint_index(section, "controller.joint", &j)) != 0) {
-        if (jr < 0) {
-            set_err(c, section, "(section)", "controller.joint1 or controller.joint2", section);
-        } else if (!joint_key(c, j, section, key, value)) {
-            set_err(c, section, key, "a servo, encoder or motor key (docs/scenario-format.md)",
-                    key);
-        }
-    } else if (strcmp(section, "controller.arm") == 0) {
-        if (!set_fkey(c, arm_keys, sizeof arm_keys / sizeof arm_keys[0], &cfg->arm, section, key,
-                      value)) {
-            set_err(c, section, key, "an arm2_params_t field (docs/scenario-format.md)", key);
-        }
-    } else if (strcmp(section, "controller.interaction") == 0) {
-        if (!set_fkey(c, ix_keys, sizeof ix_keys / sizeof ix_keys[0], &cfg->ix, section, key,
-                      value)) {
-            set_err(c, section, key, "an interaction-law key (docs/scenario-format.md)", key);
-        }
-    } else if (strcmp(section, "controller.base") == 0) {
-        if (!base_key(c, section, key, value)) {
-            set_err(c, section, key, "a base-regulator key (docs/scenario-format.md)", key);
-        }
-    } else if (strcmp(section, "controller.current") == 0) {
-        if (!set_fkey(c, cur_keys, sizeof cur_keys / sizeof cur_keys[0], &cfg->cur, section, key,
-                      value)) {
-            set_err(c, section, key, "a current-loop key (docs/scenario-format.md)", key);
-        }
-    } else if (strcmp(section, "controller.model") == 0) {
-        if (!model_key(c, section, key, value)) {
-            set_err(c, section, key, "a model-based law key (docs/scenario-format.md)", key);
-        }
-    } else if (strcmp(section, "trajectory") == 0) {
-        /* Defaults for both joints: applied to both now; a later [trajectory.jointN] overrides. */
-        for (unsigned k = 0; k < APP_N_JOINTS; ++k) {
-            if (!traj_key(c, &cfg->traj[k], section, key, value)) {
-                set_err(c, section, key, "kind, q_i_rad, q_f_rad, t0_s, tf_s or qd_c_rad_s", key);
-                break;
-            }
-        }
-    } else if ((jr = joint_index(section, "trajectory.joint", &j)) != 0) {
-        if (jr < 0) {
-            set_err(c, section, "(section)", "trajectory.joint1 or trajectory.joint2", section);
-        } else if (!traj_key(c, &cfg->traj[j], section, key, value)) {
-            set_err(c, section, key, "kind, q_i_rad, q_f_rad, t0_s, tf_s or qd_c_rad_s", key);
+            unknown_key(c, sec, section, key);
         }
     } else if (strcmp(section, LINK_FAULTS_SECTION) == 0) { /* both processes' (link_faults.h) */
         char fexp[300];
@@ -473,6 +388,10 @@ static int handler(void *user, const char *section, const char *key, const char 
         if (fr != LINK_FAULTS_OK) {
             set_err(c, section, key, fexp, fr == LINK_FAULTS_UNKNOWN_KEY ? key : value);
         }
+    } else if (strncmp(section, "controller.joint", 16) == 0) {
+        set_err(c, section, "(section)", "controller.joint1 or controller.joint2", section);
+    } else if (strncmp(section, "trajectory.joint", 16) == 0) {
+        set_err(c, section, "(section)", "trajectory.joint1 or trajectory.joint2", section);
     } else if (strncmp(section, "controller.", 11) == 0 ||
                strncmp(section, "trajectory.", 11) == 0) {
         set_err(c, section, "(section)", "a known controller/trajectory section", section);
