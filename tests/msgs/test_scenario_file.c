@@ -2,7 +2,9 @@
  * tests/msgs/test_scenario_file.c - the shared scenario-file line reader (msgs/host/scenario_file.h)
  * driven through the real inih (ini_parse_stream), as both parsers use it: escaping of every byte
  * value, the line classes of the header, the exact error messages and their line numbers, the
- * length limit at its edge, first-error-wins, and the FILE and string inputs agreeing.
+ * length limit at its edge, first-error-wins, and the FILE and string inputs agreeing; the
+ * scenario-number grammar (scenario_number_parse): every accepted form against its defining
+ * double expression, every rejected class with its status.
  *
  * Every property is exact (strings and line numbers): the bound of each assertion is equality.
  */
@@ -295,6 +297,138 @@ static void test_reader_edges(void **state)
     assert_int_equal(sf.failed, 0);
 }
 
+/* ---------------------------------------------------------------- scenario numbers */
+
+/* pi as the header defines it: the double nearest 3.14159265358979323846 */
+#define PI 3.14159265358979323846
+
+typedef struct {
+    const char *text;
+    double want;
+} accepted_t;
+
+/* Bit-exact: the header defines each form as a sequence of double operations, so the expected
+ * value is that expression, evaluated here by the compiler (FLT_EVAL_METHOD 0 on the host). */
+static void assert_same_double(double got, double want, const char *text)
+{
+    if (memcmp(&got, &want, sizeof got) != 0) {
+        print_error("'%s': got %.17g, want %.17g\n", text, got, want);
+        fail();
+    }
+}
+
+/* Every accepted form. "0.001*pi/3" and "5*pi/3" tell the header's order (0.001 * pi) / 3 from
+ * 0.001 * (pi / 3) and from 0.001 / 3 * pi: those differ in the last bit for these inputs. */
+static void test_number_accepted(void **state)
+{
+    static const accepted_t cases[] = {
+        {"0", 0.0},
+        {"1e-3", 1e-3},
+        {"-2.5", -2.5},
+        {"+4", 4.0},
+        {"0x1p-3", 0.125},
+        {"  7 \t", 7.0},
+        {"1e308", 1e308},
+        {"pi", PI},
+        {"-pi", -PI},
+        {" pi ", PI},
+        {"2*pi", 2.0 * PI},
+        {"-0.5*pi", -0.5 * PI},
+        {"pi/4", PI / 4.0},
+        {"-pi/2", -PI / 2.0},
+        {"pi/-2", PI / -2.0},
+        {"pi/ 2", PI / 2.0},
+        {"3*pi/4", (3.0 * PI) / 4.0},
+        {"0.001*pi/3", (0.001 * PI) / 3.0},
+        {"5*pi/3", (5.0 * PI) / 3.0},
+        {"1e-3*pi/1e3", (1e-3 * PI) / 1e3},
+    };
+    (void)state;
+    for (size_t i = 0u; i < sizeof cases / sizeof cases[0]; ++i) {
+        double x = -1.0;
+        assert_int_equal(scenario_number_parse(cases[i].text, &x), scenario_number_ok);
+        assert_same_double(x, cases[i].want, cases[i].text);
+    }
+    {
+        /* the order matters for the rounding: this test would see a*(pi/b) */
+        const double ab = 0.001 * (PI / 3.0), ordered = (0.001 * PI) / 3.0;
+        assert_memory_not_equal(&ab, &ordered, sizeof ab);
+    }
+}
+
+typedef struct {
+    const char *text;
+    scenario_number_status_t want;
+} rejected_t;
+
+/* Every rejected class, with its status; *out stays as it was. */
+static void test_number_rejected(void **state)
+{
+    static const rejected_t cases[] = {
+        {"", scenario_number_empty},
+        {" \t ", scenario_number_empty},
+        {"zero", scenario_number_malformed},
+        {"*pi", scenario_number_malformed},
+        {"+pi", scenario_number_malformed},
+        {"- pi", scenario_number_malformed},
+        {"/2", scenario_number_malformed},
+        {"1e-3abc", scenario_number_trailing},
+        {"9.81x", scenario_number_trailing},
+        {"1 2", scenario_number_trailing},
+        {"2 * pi", scenario_number_trailing},
+        {"2*p", scenario_number_trailing},
+        {"2*", scenario_number_trailing},
+        {"pi*2", scenario_number_trailing},
+        {"pi2", scenario_number_trailing},
+        {"pie", scenario_number_trailing},
+        {"pi/2/2", scenario_number_trailing},
+        {"pi/x", scenario_number_trailing},
+        {"pi/", scenario_number_trailing},
+        {"2/3", scenario_number_trailing},
+        {"pi/0", scenario_number_zero_divisor},
+        {"3*pi/-0.0", scenario_number_zero_divisor},
+        {"1e400", scenario_number_out_of_range},
+        {"-1e400", scenario_number_out_of_range},
+        {"1e-400", scenario_number_out_of_range},
+        {"1e-310", scenario_number_out_of_range}, /* subnormal: strtod's ERANGE in glibc */
+        {"pi/1e400", scenario_number_out_of_range},
+        {"inf", scenario_number_not_finite},
+        {"-inf", scenario_number_not_finite},
+        {"nan", scenario_number_not_finite},
+        {"inf*pi", scenario_number_not_finite},
+        {"1e308*pi", scenario_number_not_finite}, /* A * pi overflows */
+        {"pi/nan", scenario_number_not_finite},
+        {"pi/inf", scenario_number_not_finite},
+    };
+    (void)state;
+    for (size_t i = 0u; i < sizeof cases / sizeof cases[0]; ++i) {
+        double x = 42.0;
+        const scenario_number_status_t st = scenario_number_parse(cases[i].text, &x);
+        if (st != cases[i].want) {
+            print_error("'%s': status %d, want %d\n", cases[i].text, (int)st, (int)cases[i].want);
+            fail();
+        }
+        assert_same_double(x, 42.0, cases[i].text);
+        assert_true(strlen(scenario_number_why(st)) > 0u);
+    }
+    assert_string_equal(scenario_number_why(scenario_number_ok), "");
+}
+
+/* scenario_file_fail_why appends " (WHY)"; NULL is scenario_file_fail's format. */
+static void test_fail_why_format(void **state)
+{
+    static scenario_file_t sf;
+    (void)state;
+    scenario_file_init_string(&sf, "");
+    scenario_file_fail_why(&sf, "sim", "period_s", "a number in (0, 1]", "1e-3x\r",
+                           scenario_number_why(scenario_number_trailing));
+    assert_string_equal(sf.msg, "[sim] period_s: expected a number in (0, 1], got '1e-3x\\r' "
+                                "(text after the number)");
+    scenario_file_init_string(&sf, "");
+    scenario_file_fail_why(&sf, "sim", "period_s", "E", "v", NULL);
+    assert_string_equal(sf.msg, "[sim] period_s: expected E, got 'v'");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -302,6 +436,8 @@ int main(void)
         cmocka_unit_test(test_accepted_lines),    cmocka_unit_test(test_line_errors),
         cmocka_unit_test(test_line_length),       cmocka_unit_test(test_first_error_wins),
         cmocka_unit_test(test_fail_format),       cmocka_unit_test(test_reader_edges),
+        cmocka_unit_test(test_number_accepted),   cmocka_unit_test(test_number_rejected),
+        cmocka_unit_test(test_fail_why_format),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,5 +1,5 @@
 /* Tests of host_sim/scenario: good files load with the values given (exact: decimal literals
- * that strtod parses to the same double as the C literal), defaults stay where no key is given,
+ * that strtod parses to the same double as the C literal; the pi forms of the number grammar), defaults stay where no key is given,
  * controller sections are skipped, and each kind of bad input gives exactly the expected
  * one-line message "FILE:LINE: [section] key: expected ..., got '...'". */
 #include <setjmp.h>
@@ -189,6 +189,28 @@ static void test_syntax_errors(void **state)
     assert_int_equal(s.plant.kind, plant_kind_joint);
 }
 
+/* The plant reads numbers with the shared grammar (msgs/host/scenario_file.h): the pi forms
+ * give the header's double expression exactly (bound: equality of the bits), a number error
+ * names its reason, and a range error stays without one. */
+static void test_pi_numbers(void **state)
+{
+    static const double pi = 3.14159265358979323846;
+    const double want[3] = {-pi / 2.0, (3.0 * pi) / 4.0, pi};
+    scenario_t s;
+    char err[512];
+    (void)state;
+    assert_int_equal(load_text("[initial]\nq1_rad = -pi/2\nq2_rad = 3*pi/4\ntheta_rad = pi\n", &s,
+                               err, sizeof(err)),
+                     0);
+    assert_memory_equal(&s.plant.q0_rad[0], &want[0], sizeof(double));
+    assert_memory_equal(&s.plant.q0_rad[1], &want[1], sizeof(double));
+    assert_memory_equal(&s.plant.pose0[2], &want[2], sizeof(double));
+    expect_error("[initial]\nq1_rad = pi/0\n", 2,
+                 "[initial] q1_rad: expected a finite number, got 'pi/0' (B is 0)");
+    expect_error("[sim]\nperiod_s = 2*pi\n", 2,
+                 "[sim] period_s: expected a number in (0, 1], got '2*pi'");
+}
+
 static void test_missing_file(void **state)
 {
     scenario_t s;
@@ -206,6 +228,7 @@ int main(void)
         cmocka_unit_test(test_bad_inputs),
         cmocka_unit_test(test_syntax_errors),
         cmocka_unit_test(test_missing_file),
+        cmocka_unit_test(test_pi_numbers),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -248,6 +248,14 @@ static void join(char *dst, size_t n, const char *sep, const char *item)
     (void)snprintf(dst + used, n - used, "%s%s", used > 0u ? sep : "", item);
 }
 
+/* store_int writes 1, 2 or 4 bytes: the enum and unsigned fields of entries[] are 4 bytes here. */
+typedef char ctl_scenario_field_sizes_ok[(sizeof(app_ctl_kind_t) == 4u && sizeof(app_arith_t) == 4u &&
+                                          sizeof(app_vel_source_t) == 4u &&
+                                          sizeof(app_xcheck_t) == 4u &&
+                                          sizeof(app_traj_kind_t) == 4u && sizeof(unsigned) == 4u)
+                                             ? 1
+                                             : -1];
+
 /* Stores v in the integer (or enum) field of size bytes at p; two's complement, as int8_t. */
 static void store_int(void *p, size_t size, long v)
 {
