@@ -37,6 +37,10 @@ static const char usage[] =
     "  bench --scenario F [--duration S]\n"
     "                            headless run as fast as possible; prints the real-time factor\n"
     "                            and the ns per control period\n"
+    "  values --scenario F SECTION.KEY...\n"
+    "                            each key's number as the scenario readers parse it (pi forms\n"
+    "                            too; any section, the controller's as well), one line per key:\n"
+    "                            %.17g, or '-' when the file does not set it\n"
     "\n"
     "options:\n"
     "  -s, --scenario F   scenario file (INI, docs/scenario-format.md)\n"
@@ -50,10 +54,12 @@ typedef struct {
     const char *log;
     double duration_s;
     int have_duration;
+    int first; /* argv index of the first operand (values) */
 } opts_t;
 
-/* cmd names the command in messages ("run", "bench", "model arm2"). */
-static int parse_opts(const char *cmd, int argc, char **argv, opts_t *o)
+/* cmd names the command in messages ("run", "bench", "model arm2"); operands: 1 if the command
+ * takes operands after its options (values). */
+static int parse_opts(const char *cmd, int argc, char **argv, int operands, opts_t *o)
 {
     static const struct option longopts[] = {{"scenario", required_argument, NULL, 's'},
                                              {"log", required_argument, NULL, 'l'},
@@ -97,7 +103,8 @@ static int parse_opts(const char *cmd, int argc, char **argv, opts_t *o)
     }
     char prog[64];
     snprintf(prog, sizeof prog, "host_sim %s", cmd);
-    return cli_args_end(stderr, prog, argc, argv, optind, o->scenario);
+    o->first = optind;
+    return cli_args_end(stderr, prog, operands ? optind : argc, argv, optind, o->scenario);
 }
 
 static int load(const opts_t *o, scenario_t *s)
@@ -217,6 +224,39 @@ static int cmd_run(const scenario_t *s, const opts_t *o)
     return 0;
 }
 
+static int cmd_values(const opts_t *o, int argc, char **argv)
+{
+    const size_t n = (size_t)(argc - o->first);
+    double *v = calloc(n + 1u, sizeof *v);
+    int *found = calloc(n + 1u, sizeof *found);
+    char err[512];
+    int rc = 0;
+    if (n == 0u) {
+        fputs("host_sim values: expected SECTION.KEY operands after the options (see host_sim "
+              "--help)\n", stderr);
+        rc = 2;
+    } else if (v == NULL || found == NULL) {
+        fputs("host_sim values: out of memory\n", stderr);
+        rc = 1;
+    } else if (scenario_numbers(o->scenario, (const char *const *)(argv + o->first), n, v, found,
+                                err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        rc = 2;
+    } else {
+        for (size_t i = 0u; i < n; ++i) {
+            if (found[i]) {
+                printf("%.17g\n", v[i]);
+            } else {
+                puts("-");
+            }
+        }
+        rc = ferror(stdout) ? 1 : 0;
+    }
+    free(v);
+    free(found);
+    return rc;
+}
+
 static double now_s(void)
 {
     struct timespec ts;
@@ -270,7 +310,7 @@ int main(int argc, char **argv)
             return 2;
         }
         rc = parse_opts(strcmp(argv[2], "arm2") == 0 ? "model arm2" : "model motor", argc - 2,
-                        argv + 2, &o);
+                        argv + 2, 0, &o);
         if (rc != 0) {
             return rc < 0 ? 0 : rc;
         }
@@ -282,8 +322,12 @@ int main(int argc, char **argv)
     if (strcmp(cmd, "serve") == 0) {
         return serve_main(argc - 1, argv + 1);
     }
+    if (strcmp(cmd, "values") == 0) {
+        rc = parse_opts(cmd, argc - 1, argv + 1, 1, &o);
+        return rc != 0 ? (rc < 0 ? 0 : rc) : cmd_values(&o, argc - 1, argv + 1);
+    }
     if (strcmp(cmd, "run") == 0 || strcmp(cmd, "bench") == 0) {
-        rc = parse_opts(cmd, argc - 1, argv + 1, &o);
+        rc = parse_opts(cmd, argc - 1, argv + 1, 0, &o);
         if (rc != 0) {
             return rc < 0 ? 0 : rc;
         }
@@ -293,11 +337,11 @@ int main(int argc, char **argv)
         return strcmp(cmd, "run") == 0 ? cmd_run(&s, &o) : cmd_bench(&s);
     }
     if (argc < 2) {
-        fputs("host_sim: no command given (want model arm2|model motor|run|serve|bench; see "
-              "host_sim --help)\n", stderr);
+        fputs("host_sim: no command given (want model arm2|model motor|run|serve|bench|values; "
+              "see host_sim --help)\n", stderr);
     } else {
         fprintf(stderr, "host_sim: unknown command '%s' (want model arm2|model motor|run|serve|"
-                "bench; see host_sim --help)\n", cmd);
+                "bench|values; see host_sim --help)\n", cmd);
     }
     return 2;
 }

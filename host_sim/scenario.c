@@ -335,3 +335,80 @@ int scenario_load(const char *path, scenario_t *s, char *err, size_t err_len)
     }
     return 0;
 }
+
+typedef struct {
+    scenario_file_t file;
+    const char *const *keys;
+    size_t n;
+    double *values;
+    int *found;
+} numbers_ctx_t;
+
+/* 1 if "SECTION.KEY" names section sec, key key. */
+static int key_matches(const char *want, const char *sec, const char *key)
+{
+    const char *dot = strrchr(want, '.');
+    const size_t sec_len = (size_t)(dot - want);
+    return dot != NULL && strlen(sec) == sec_len && strncmp(want, sec, sec_len) == 0 &&
+           strcmp(dot + 1, key) == 0;
+}
+
+static int numbers_handler(void *user, const char *sec, const char *key, const char *value)
+{
+    numbers_ctx_t *c = (numbers_ctx_t *)user;
+    for (size_t i = 0; i < c->n; ++i) {
+        if (key_matches(c->keys[i], sec, key)) {
+            double d = 0.0;
+            const scenario_number_status_t st = scenario_number_parse(value, &d);
+            if (st != scenario_number_ok) {
+                scenario_file_fail_why(&c->file, sec, key, "a number", value,
+                                       scenario_number_why(st));
+                return 0;
+            }
+            c->values[i] = d;
+            c->found[i] = 1;
+        }
+    }
+    return 1;
+}
+
+int scenario_numbers(const char *path, const char *const *keys, size_t n, double *values,
+                     int *found, char *err, size_t err_len)
+{
+    numbers_ctx_t c;
+    FILE *f;
+    int rc;
+    for (size_t i = 0; i < n; ++i) {
+        found[i] = 0;
+        if (strchr(keys[i], '.') == NULL) {
+            char ekey[128];
+            scenario_file_escape(ekey, sizeof ekey, keys[i], strlen(keys[i]));
+            snprintf(err, err_len, "%s:0: [] %s: expected SECTION.KEY, got '%s'", path, ekey,
+                     ekey);
+            return -1;
+        }
+    }
+    f = fopen(path, "r");
+    if (f == NULL) {
+        snprintf(err, err_len, "%s:0: [] : expected a readable scenario file, got '%s'", path,
+                 strerror(errno));
+        return -1;
+    }
+    scenario_file_init_file(&c.file, f);
+    c.keys = keys;
+    c.n = n;
+    c.values = values;
+    c.found = found;
+    rc = ini_parse_stream(scenario_file_reader, &c.file, numbers_handler, &c);
+    fclose(f);
+    if (c.file.failed) {
+        snprintf(err, err_len, "%s:%d: %s", path, c.file.err_line, c.file.msg);
+        return -1;
+    }
+    if (rc != 0) {
+        snprintf(err, err_len, "%s:%d: expected '[section]', 'key = value' or a comment, got a "
+                 "line inih cannot parse", path, rc);
+        return -1;
+    }
+    return 0;
+}

@@ -10,7 +10,9 @@
  *   FILE:LINE: expected ']' to close the section header, got '[sim'
  * Only the FIRST error of the file is reported; control characters in echoed text are escaped
  * (\r, \t, \xNN) so the message stays one line. The line-level rules and messages are those of
- * msgs/host/scenario_file.h, the same reader as the controller's parser. Set-up code only: uses
+ * msgs/host/scenario_file.h, the same reader as the controller's parser, and so is the grammar
+ * of a number (scenario_number_parse: C floats and the pi forms; a number error ends in its
+ * reason, "got '9.81x' (text after the number)"). Set-up code only: uses
  * stdio; allocates nothing.
  */
 #ifndef HOST_SIM_SCENARIO_H
@@ -35,5 +37,18 @@ void scenario_default(scenario_t *s);
 /* Loads path over the defaults. Returns 0, or -1 with the one-line message (no newline) in
  * err (err_len bytes, truncated if shorter). The result has passed plant_config_check. */
 int scenario_load(const char *path, scenario_t *s, char *err, size_t err_len);
+
+/* The numbers of keys[0..n) ("SECTION.KEY", split at the last '.': "controller.interaction.
+ * f_d_n" is key f_d_n of [controller.interaction]) as the file at path gives them, in ANY
+ * section, the controller's too: each value read with the scenario-number grammar
+ * (msgs/host/scenario_file.h, the one both parsers use), the last one if a key is set twice.
+ * found[i] = 1 and values[i] set for a key the file sets, found[i] = 0 (values[i] untouched)
+ * for one it does not. Only the asked keys are read: no other check of the sections than the
+ * line syntax (scenario_load checks the plant's, ctl_scenario_load the controller's).
+ * Returns 0, or -1 with ONE line in err as scenario_load's, e.g.
+ *   "F:12: [controller.interaction] f_d_n: expected a number, got 'x' (not a number)"
+ * (an asked key without a '.' is "F:0: [] KEY: expected SECTION.KEY, got 'KEY'"). */
+int scenario_numbers(const char *path, const char *const *keys, size_t n, double *values,
+                     int *found, char *err, size_t err_len);
 
 #endif /* HOST_SIM_SCENARIO_H */

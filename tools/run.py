@@ -64,42 +64,54 @@ def die(msg, code=2):
     sys.exit(code)
 
 
-def ini_number(text):
-    """A scenario number: a C float, or pi, A*pi, pi/B, A*pi/B (docs/scenario-format.md)."""
-    import math
-    t = text.replace(" ", "")
-    num, _, den = t.partition("/")
-    a, star, b = num.partition("*")
-    if b == "pi":
-        v = float(a) * math.pi
-    elif num == "pi":
-        v = math.pi
-    else:
-        v = float(num)
-    return v / float(den) if den else v
+# The numbers run.py needs: {name: (SECTION.KEY, default when the file does not set it)}; the
+# defaults are the readers' (docs/scenario-format.md).
+SCENARIO_NUMBERS = {
+    "period_s": ("sim.period_s", 0.001), "duration_s": ("sim.duration_s", 1.0),
+    "plane_angle_rad": ("controller.interaction.plane_angle_rad", 0.0),
+    "p0_x_m": ("controller.interaction.p0_x_m", 0.0),
+    "p0_y_m": ("controller.interaction.p0_y_m", 0.0),
+    "path_len_m": ("controller.interaction.path_len_m", 0.0),
+    "y_off_m": ("controller.interaction.y_off_m", 0.0),
+    "f_d_n": ("controller.interaction.f_d_n", 0.0),
+}
 
 
-def scenario_info(path):
-    """What the run and its summary need from the INI: plant kind, period, the controller."""
+def scenario_numbers(sim_bin, path, keys):
+    """The numbers of keys (SECTION.KEY) in the scenario file, None where the file does not set
+    one, as `host_sim values` reads them: the scenario readers' own grammar (a C float, pi, A*pi,
+    pi/B, A*pi/B; msgs/host/scenario_file.h), so run.py cannot read a value differently.
+    A value that is not a number: one line, exit 2."""
+    r = subprocess.run([sim_bin, "values", "--scenario", path] + list(keys),
+                       capture_output=True, text=True)
+    lines = r.stdout.split()
+    if r.returncode != 0 or len(lines) != len(keys):
+        die(f"bad scenario: {(r.stderr.strip().splitlines() or ['host_sim values failed'])[0]}")
+    return [None if v == "-" else float(v) for v in lines]
+
+
+def scenario_info(path, sim_bin):
+    """What the run and its summary need from the INI: plant kind, period, the controller.
+    Numbers come from sim_bin (`host_sim values`), the words from configparser."""
     import configparser
     cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"), strict=False)
     cp.read(path)
     g = lambda sec, key, dflt: cp.get(sec, key, fallback=dflt).strip()
+    got = scenario_numbers(sim_bin, path, [k for k, _ in SCENARIO_NUMBERS.values()])
+    num = {name: dflt if v is None else v
+           for (name, (_, dflt)), v in zip(SCENARIO_NUMBERS.items(), got)}
     info = {"kind": g("plant", "kind", "arm2"), "drive": g("plant", "drive", "torque"),
             "plane": g("plant", "plane", "false").lower() in ("true", "1"),
-            "period_s": ini_number(g("sim", "period_s", "0.001")),
-            "duration_s": ini_number(g("sim", "duration_s", "1")),
+            "period_s": num["period_s"], "duration_s": num["duration_s"],
             "has_controller": cp.has_section("controller"),
             "watchdog_periods": g("controller", "watchdog_periods", ""),
             "ctl": g("controller", "kind", "zero"),
             "joints": {"1": [1], "2": [2], "1,2": [1, 2], "both": [1, 2]}.get(
                 g("controller", "joints", "none").replace(" ", ""), [])}
-    ix = "controller.interaction"
-    info["plane_angle_rad"] = ini_number(g(ix, "plane_angle_rad", "0"))
-    info["p0_m"] = (ini_number(g(ix, "p0_x_m", "0")), ini_number(g(ix, "p0_y_m", "0")))
-    info["path_len_m"] = ini_number(g(ix, "path_len_m", "0"))
-    info["y_off_m"] = ini_number(g(ix, "y_off_m", "0"))
-    info["f_d_n"] = ini_number(g(ix, "f_d_n", "0"))
+    info["plane_angle_rad"] = num["plane_angle_rad"]
+    info["p0_m"] = (num["p0_x_m"], num["p0_y_m"])
+    for k in ("path_len_m", "y_off_m", "f_d_n"):
+        info[k] = num[k]
     return info
 
 
@@ -412,7 +424,7 @@ def main():
     if chk.returncode == 2:
         msg = (chk.stderr.strip().splitlines() or ["bad scenario"])[0]
         die(f"bad scenario: {msg}")
-    info = scenario_info(scenario)
+    info = scenario_info(scenario, sim_bin)
     if not info["has_controller"]:
         die(f"{scenario} has no [controller] section: a plant data set (run it open loop with "
             f"`{sim_bin} run --scenario {scenario}`), not a closed-loop scenario")

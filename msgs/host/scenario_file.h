@@ -1,5 +1,6 @@
 /*
- * msgs/host/scenario_file.h - the line level of a scenario INI file, shared by its two readers.
+ * msgs/host/scenario_file.h - the line level of a scenario INI file and the grammar of its
+ * numbers, shared by its two readers.
  *
  * Why here: one scenario file configures both processes. host_sim/scenario.c reads the plant's
  * sections and firmware/port/linux/ctl_scenario.c the controller's, and both must agree on what

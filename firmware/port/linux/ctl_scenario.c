@@ -1,5 +1,7 @@
-/* Controller sections of a scenario file -> app_config_t (ctl_scenario.h). The line level (reader,
- * syntax check, first error, escaping) is msgs/host/scenario_file.h, shared with host_sim. */
+/* Controller sections of a scenario file -> app_config_t (ctl_scenario.h), driven by two const
+ * tables: sections[] and entries[] (a new key is one row). The line level (reader, syntax check,
+ * first error, escaping) and the number grammar are msgs/host/scenario_file.h, shared with
+ * host_sim. */
 #include "firmware/port/linux/ctl_scenario.h"
 
 #include <errno.h>

@@ -9,8 +9,10 @@
  *   [trajectory]            defaults for both joints (same keys as [trajectory.jointN])
  *   [trajectory.joint1|2]   kind, q_i_rad, q_f_rad, t0_s, tf_s, qd_c_rad_s
  * Every other section belongs to the plant and is skipped. Within these sections an unknown key
- * or a malformed value is an error. Numbers are C floats, or the forms "pi", "A*pi", "pi/B",
- * "A*pi/B" (for the manual's 3pi/4 and pi/3 rad/s).
+ * or a malformed value is an error. Numbers are the scenario-number grammar of
+ * msgs/host/scenario_file.h (C floats, or "pi", "A*pi", "pi/B", "A*pi/B": the manual's 3pi/4 and
+ * pi/3 rad/s), the plant's reader's too, stored as float (magnitude <= 3e38). The keys are one
+ * const table in ctl_scenario.c; the controller kinds are app_ctl_name's (firmware/app/app.c).
  *
  * The file is read once at start-up; no 1 kHz constraints. Not reentrant-safe across threads only
  * because inih isn't documented so; uses no globals itself.
@@ -33,7 +35,8 @@ typedef enum {
 /* Starts from app_config_default(cfg), applies the controller sections of `path`, then checks the
  * result with app_init on a scratch app_t. On error, err (if not NULL, err_len > 0) receives ONE
  * line without newline, e.g.
- *   "scenarios/p8_5.ini:12: [controller.joint1] kv: expected a number, got 'abc'"
+ *   "scenarios/p8_5.ini:12: [controller.joint1] kv: expected a number (or A*pi/B), got 'abc'
+ *    (not a number)"  (one line; the reason after a number error: msgs/host/scenario_file.h)
  *   "scenarios/p8_5.ini: [trajectory.joint1]: trapezoid infeasible (app_init: traj)"
  *   "scenarios/p8_5.ini:34: expected ']' to close the section header, got '[controller'"
  * and the caller should exit with status 2. Every line of the file is checked for INI syntax
