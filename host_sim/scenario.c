@@ -296,29 +296,39 @@ void scenario_default(scenario_t *s)
     link_faults_init(&s->faults);
 }
 
-int scenario_load(const char *path, scenario_t *s, char *err, size_t err_len)
+/* Reads path through the shared reader into file (inside user, the handler's context): 0, or
+ * -1 with the one-line message in err. */
+static int read_file(const char *path, scenario_file_t *file, ini_handler h, void *user,
+                     char *err, size_t err_len)
 {
-    ctx_t c;
-    FILE *f;
+    FILE *f = fopen(path, "r");
     int rc;
-    scenario_default(s);
-    f = fopen(path, "r");
     if (f == NULL) {
         snprintf(err, err_len, "%s:0: [] : expected a readable scenario file, got '%s'", path,
                  strerror(errno));
         return -1;
     }
-    scenario_file_init_file(&c.file, f);
-    c.s = s;
-    rc = ini_parse_stream(scenario_file_reader, &c.file, handler, &c);
+    scenario_file_init_file(file, f);
+    rc = ini_parse_stream(scenario_file_reader, file, h, user);
     fclose(f);
-    if (c.file.failed) {
-        snprintf(err, err_len, "%s:%d: %s", path, c.file.err_line, c.file.msg);
+    if (file->failed) {
+        snprintf(err, err_len, "%s:%d: %s", path, file->err_line, file->msg);
         return -1;
     }
     if (rc != 0) { /* a line scenario_file_reader accepted but inih did not (not expected) */
         snprintf(err, err_len, "%s:%d: expected '[section]', 'key = value' or a comment, got a "
                  "line inih cannot parse", path, rc);
+        return -1;
+    }
+    return 0;
+}
+
+int scenario_load(const char *path, scenario_t *s, char *err, size_t err_len)
+{
+    ctx_t c;
+    scenario_default(s);
+    c.s = s;
+    if (read_file(path, &c.file, handler, &c, err, err_len) != 0) {
         return -1;
     }
     /* keys that set one value for both encoders / per-axis settings */
@@ -376,8 +386,6 @@ int scenario_numbers(const char *path, const char *const *keys, size_t n, double
                      int *found, char *err, size_t err_len)
 {
     numbers_ctx_t c;
-    FILE *f;
-    int rc;
     for (size_t i = 0; i < n; ++i) {
         found[i] = 0;
         if (strchr(keys[i], '.') == NULL) {
@@ -388,27 +396,9 @@ int scenario_numbers(const char *path, const char *const *keys, size_t n, double
             return -1;
         }
     }
-    f = fopen(path, "r");
-    if (f == NULL) {
-        snprintf(err, err_len, "%s:0: [] : expected a readable scenario file, got '%s'", path,
-                 strerror(errno));
-        return -1;
-    }
-    scenario_file_init_file(&c.file, f);
     c.keys = keys;
     c.n = n;
     c.values = values;
     c.found = found;
-    rc = ini_parse_stream(scenario_file_reader, &c.file, numbers_handler, &c);
-    fclose(f);
-    if (c.file.failed) {
-        snprintf(err, err_len, "%s:%d: %s", path, c.file.err_line, c.file.msg);
-        return -1;
-    }
-    if (rc != 0) {
-        snprintf(err, err_len, "%s:%d: expected '[section]', 'key = value' or a comment, got a "
-                 "line inih cannot parse", path, rc);
-        return -1;
-    }
-    return 0;
+    return read_file(path, &c.file, numbers_handler, &c, err, err_len);
 }
