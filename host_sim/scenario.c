@@ -153,11 +153,10 @@ static int set_field(ctx_t *c, const field_t *f, const char *sec, const char *ke
     char expected[128];
     switch (f->type) {
     case t_double: {
-        double d;
-        errno = 0;
-        d = strtod(v, &end);
-        if (*v == '\0' || *end != '\0' || errno == ERANGE || !isfinite(d) ||
-            (f->lo_open ? !(d > f->lo) : !(d >= f->lo)) || !(d <= f->hi)) {
+        double d = 0.0;
+        const scenario_number_status_t st = scenario_number_parse(v, &d);
+        if (st != scenario_number_ok || (f->lo_open ? !(d > f->lo) : !(d >= f->lo)) ||
+            !(d <= f->hi)) {
             if (f->hi >= BIG && f->lo <= -BIG) {
                 snprintf(expected, sizeof(expected), "a finite number");
             } else if (f->hi >= BIG) {
@@ -167,7 +166,9 @@ static int set_field(ctx_t *c, const field_t *f, const char *sec, const char *ke
                 snprintf(expected, sizeof(expected), "a number in %s%g, %g]",
                          f->lo_open ? "(" : "[", f->lo, f->hi);
             }
-            return fail(c, sec, key, expected, v);
+            scenario_file_fail_why(&c->file, sec, key, expected, v,
+                                   st != scenario_number_ok ? scenario_number_why(st) : NULL);
+            return 0;
         }
         memcpy(base, &d, sizeof(d));
         return 1;
@@ -295,29 +296,39 @@ void scenario_default(scenario_t *s)
     link_faults_init(&s->faults);
 }
 
-int scenario_load(const char *path, scenario_t *s, char *err, size_t err_len)
+/* Reads path through the shared reader into file (inside user, the handler's context): 0, or
+ * -1 with the one-line message in err. */
+static int read_file(const char *path, scenario_file_t *file, ini_handler h, void *user,
+                     char *err, size_t err_len)
 {
-    ctx_t c;
-    FILE *f;
+    FILE *f = fopen(path, "r");
     int rc;
-    scenario_default(s);
-    f = fopen(path, "r");
     if (f == NULL) {
         snprintf(err, err_len, "%s:0: [] : expected a readable scenario file, got '%s'", path,
                  strerror(errno));
         return -1;
     }
-    scenario_file_init_file(&c.file, f);
-    c.s = s;
-    rc = ini_parse_stream(scenario_file_reader, &c.file, handler, &c);
+    scenario_file_init_file(file, f);
+    rc = ini_parse_stream(scenario_file_reader, file, h, user);
     fclose(f);
-    if (c.file.failed) {
-        snprintf(err, err_len, "%s:%d: %s", path, c.file.err_line, c.file.msg);
+    if (file->failed) {
+        snprintf(err, err_len, "%s:%d: %s", path, file->err_line, file->msg);
         return -1;
     }
     if (rc != 0) { /* a line scenario_file_reader accepted but inih did not (not expected) */
         snprintf(err, err_len, "%s:%d: expected '[section]', 'key = value' or a comment, got a "
                  "line inih cannot parse", path, rc);
+        return -1;
+    }
+    return 0;
+}
+
+int scenario_load(const char *path, scenario_t *s, char *err, size_t err_len)
+{
+    ctx_t c;
+    scenario_default(s);
+    c.s = s;
+    if (read_file(path, &c.file, handler, &c, err, err_len) != 0) {
         return -1;
     }
     /* keys that set one value for both encoders / per-axis settings */
@@ -333,4 +344,61 @@ int scenario_load(const char *path, scenario_t *s, char *err, size_t err_len)
         return -1;
     }
     return 0;
+}
+
+typedef struct {
+    scenario_file_t file;
+    const char *const *keys;
+    size_t n;
+    double *values;
+    int *found;
+} numbers_ctx_t;
+
+/* 1 if "SECTION.KEY" names section sec, key key. */
+static int key_matches(const char *want, const char *sec, const char *key)
+{
+    const char *dot = strrchr(want, '.');
+    const size_t sec_len = (size_t)(dot - want);
+    return dot != NULL && strlen(sec) == sec_len && strncmp(want, sec, sec_len) == 0 &&
+           strcmp(dot + 1, key) == 0;
+}
+
+static int numbers_handler(void *user, const char *sec, const char *key, const char *value)
+{
+    numbers_ctx_t *c = (numbers_ctx_t *)user;
+    for (size_t i = 0; i < c->n; ++i) {
+        if (key_matches(c->keys[i], sec, key)) {
+            double d = 0.0;
+            const scenario_number_status_t st = scenario_number_parse(value, &d);
+            if (st != scenario_number_ok) {
+                scenario_file_fail_why(&c->file, sec, key, "a number", value,
+                                       scenario_number_why(st));
+                return 0;
+            }
+            c->values[i] = d;
+            c->found[i] = 1;
+        }
+    }
+    return 1;
+}
+
+int scenario_numbers(const char *path, const char *const *keys, size_t n, double *values,
+                     int *found, char *err, size_t err_len)
+{
+    numbers_ctx_t c;
+    for (size_t i = 0; i < n; ++i) {
+        found[i] = 0;
+        if (strchr(keys[i], '.') == NULL) {
+            char ekey[128];
+            scenario_file_escape(ekey, sizeof ekey, keys[i], strlen(keys[i]));
+            snprintf(err, err_len, "%s:0: [] %s: expected SECTION.KEY, got '%s'", path, ekey,
+                     ekey);
+            return -1;
+        }
+    }
+    c.keys = keys;
+    c.n = n;
+    c.values = values;
+    c.found = found;
+    return read_file(path, &c.file, numbers_handler, &c, err, err_len);
 }
