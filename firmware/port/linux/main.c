@@ -43,6 +43,7 @@
 #include "firmware/port/linux/ctl_run.h"
 #include "firmware/port/linux/ctl_scenario.h"
 #include "msgs/host/rt.h"
+#include "msgs/host/scenario_file.h"
 
 #define PERIOD_NS 1000000ULL          /* 1 kHz: APP_TS_S */
 #define MAX_UNBOUNDED_S 600           /* record capacity when the run is unbounded */
@@ -414,12 +415,13 @@ static int loop_lockstep(ctl_t *c)
 }
 
 /* ------------------------------------------------------------------ set-up and main */
-/* [sim] duration_s of the scenario (the plant's section; here only the default run length). */
+/* [sim] duration_s of the scenario (the plant's section; here only the default run length), in
+ * the one number grammar of both readers. */
 static int dur_handler(void *user, const char *section, const char *name, const char *value)
 {
-    char *end;
-    const double v = strtod(value, &end);
-    if (strcmp(section, "sim") == 0 && strcmp(name, "duration_s") == 0 && end != value && v >= 0.0) {
+    double v;
+    if (strcmp(section, "sim") == 0 && strcmp(name, "duration_s") == 0 &&
+        scenario_number_parse(value, &v) == scenario_number_ok && v >= 0.0) {
         *(double *)user = v;
     }
     return 1;
