@@ -1,0 +1,84 @@
+/*
+ * msgs/slcan.h - classic CAN frames as Lawicel serial-line ASCII (SLCAN), the wire of a
+ * controller board on a UART, as Linux slcand, python-can's `slcan` interface and USB-CAN
+ * adapters in slcan mode speak it. Bare-metal clean (C99, no heap, stdio or OS calls, no
+ * globals): the same code runs in the Cortex-M4F image and in the host's slcan:// link backend.
+ *
+ * Lines (each ends with '\r'; a '\n' before or after it is ignored):
+ *   tIIILDD..   standard data frame: III = 11-bit id, 3 hex digits (<= 7FF); L = dlc 0..8;
+ *               DD = L data bytes, 2 hex digits each (upper or lower case accepted, upper sent)
+ *   TIIIIIIIILDD..  extended data frame (29-bit id): parsed and counted, never delivered (our
+ *               DBC has standard ids only)
+ *   rIIIL / RIIIIIIIIL  remote frames: counted, not delivered
+ *   O C Sn sxxyy V v N F Z0 Z1 M.. m.. X..  adapter commands: delivered as slcan_ev_cmd so that a
+ *               device can answer them ('\r' OK, '\a' error; V -> "V1013\r", N -> "N0001\r",
+ *               F -> "F00\r")
+ *   '\r' alone, '\a'   an adapter's OK / error answer: delivered as slcan_ev_ack / slcan_ev_nak
+ *   z Z (after a frame)  an adapter's transmit acknowledgement "z\r" / "Z\r": slcan_ev_ack
+ * Bounds: a line longer than SLCAN_LINE_MAX characters is dropped whole (counted once, up to its
+ * '\r'); a byte above 0x7E or a control character other than '\r', '\n', '\a' makes its line
+ * bad; bad hex, a dlc above 8 or a length that disagrees with the dlc make a frame bad. Every
+ * malformed line is counted in err and dropped; nothing blocks, the parser never fails.
+ *
+ * Cost: slcan_rx_put is O(1) per byte (the frame is decoded at the '\r', O(line)).
+ * slcan_encode writes at most SLCAN_FRAME_CHARS characters.
+ */
+#ifndef MSGS_SLCAN_H
+#define MSGS_SLCAN_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "msgs/can_codec.h"
+
+#define SLCAN_LINE_MAX 30u        /* longest line accepted, '\r' excluded (T + 8 + 1 + 16 = 26) */
+#define SLCAN_FRAME_CHARS 22u     /* "tIIIL" + 16 hex + '\r': longest line slcan_encode writes */
+
+/* What one byte completed. */
+typedef enum {
+    slcan_ev_none = 0,   /* nothing complete yet (or a malformed line was dropped: see err) */
+    slcan_ev_frame = 1,  /* a standard data frame: *out filled */
+    slcan_ev_cmd = 2,    /* an adapter command line: slcan_rx_line() has it (without '\r') */
+    slcan_ev_ack = 3,    /* '\r' alone, "z", "Z": the peer's OK */
+    slcan_ev_nak = 4     /* '\a': the peer's error */
+} slcan_ev_t;
+
+/* Counters since slcan_rx_init; never cleared (saturate at UINT32_MAX). */
+typedef struct {
+    uint32_t lines;        /* lines ended by '\r' (any kind) */
+    uint32_t frames;       /* standard data frames delivered */
+    uint32_t too_long;     /* lines longer than SLCAN_LINE_MAX */
+    uint32_t bad_char;     /* lines with a byte above 0x7E or a stray control character */
+    uint32_t bad_hex;      /* frame lines with a non-hex digit */
+    uint32_t bad_len;      /* frame lines whose length disagrees with the dlc, or dlc > 8, or
+                              id > 0x7FF */
+    uint32_t unknown;      /* lines whose first character is no SLCAN command */
+    uint32_t ext_or_rtr;   /* extended or remote frames (not delivered) */
+    uint32_t cmds;         /* adapter command lines delivered */
+    uint32_t naks;         /* '\a' received */
+} slcan_err_t;
+
+/* Caller-owned receiver: one per byte stream. */
+typedef struct {
+    char line[SLCAN_LINE_MAX + 1u];
+    uint8_t len;
+    uint8_t overflow;      /* the current line is too long: drop it up to its '\r' */
+    uint8_t bad;           /* the current line had a bad character */
+    slcan_err_t err;
+} slcan_rx_t;
+
+void slcan_rx_init(slcan_rx_t *self);
+
+/* Feeds one byte. On slcan_ev_frame *out holds the frame (out may be NULL: then it is only
+ * counted). Never fails. */
+slcan_ev_t slcan_rx_put(slcan_rx_t *self, uint8_t byte, can_codec_frame_t *out);
+
+/* The last command line delivered (slcan_ev_cmd), NUL-terminated, without '\r'. */
+const char *slcan_rx_line(const slcan_rx_t *self);
+
+/* Writes frame f as "tIIIL" + data + '\r' into buf (n bytes, at least SLCAN_FRAME_CHARS + 1; a
+ * NUL follows). Returns the number of characters (without the NUL), or 0 when n is too small,
+ * f->id > 0x7FF or f->dlc > 8 (nothing written). */
+size_t slcan_encode(const can_codec_frame_t *f, char *buf, size_t n);
+
+#endif /* MSGS_SLCAN_H */
