@@ -50,6 +50,7 @@
 #include <stdint.h>
 
 #include "firmware/core/arm2.h"
+#include "firmware/core/dfilt.h"
 #include "firmware/core/encoder.h"
 #include "firmware/core/odom.h"
 #include "firmware/core/pid.h"
@@ -363,7 +364,7 @@ typedef struct {
 typedef struct {
     pid_f32_t pi;         /* the textbook PI of the law (8.4 position, 8.5/8.11 velocity, 8.6
                              acceleration), clamp +/- servo.u_max, conditional integration */
-    float w_hat_rad_s;    /* acceleration-filter state (Fig. 8.11) */
+    dfilt_f32_t acc;      /* 8.6: acceleration filter k_f s/(s + k_f) on thetadot (Fig. 8.11) */
 } app_servo_f32_t;
 
 /* Q16.16 servo state (ctl_joint_indep_q.c): the PI is pid_q16_16 (Q17.47 integrator); the gains
@@ -376,9 +377,7 @@ typedef struct {
     fixq_gain_t kta;          /* 8.6: k_TA */
     fixq_gain_t ff_vel;       /* 8.4 ff: 1/k_m */
     fixq_gain_t ff_acc;       /* 8.4 ff: T_m/k_m; 8.5: 1/(k_m K_V); 8.6: k_TA + 1/(k_m K_A) */
-    fixq_gain_t kf;           /* 8.6: k_f, rad/s */
-    fixq_gain_t one_m_af;     /* 8.6: 1 - exp(-k_f T_s) */
-    int64_t w_hat_q17_47;     /* 8.6: acceleration-filter state, rad/s (theta side) */
+    dfilt_q16_16_t acc;       /* 8.6: acceleration filter on thetadot (theta side) */
 } app_servo_q16_16_t;
 
 /* State of the model-based laws (ctl_model_based.c). */

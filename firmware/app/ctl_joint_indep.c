@@ -34,11 +34,11 @@ void app_servo_reset(app_t *self)
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
         if (self->cfg.arith == app_arith_q16_16) {
             pid_q16_16_reset(&self->cs.q[j].pi, 0, 0, 0);
-            self->cs.q[j].w_hat_q17_47 = q17_47_from_q16_16(self->sense[j].thd_q16_16);
+            dfilt_q16_16_reset(&self->cs.q[j].acc, self->sense[j].thd_q16_16);
         } else {
             const float w = self->mon.qd_rad_s[j] * self->cfg.servo[j].gear;
             pid_f32_reset(&self->cs.f[j].pi, 0.0f, 0.0f, 0.0f);
-            self->cs.f[j].w_hat_rad_s = w;
+            dfilt_f32_reset(&self->cs.f[j].acc, w);
         }
     }
 }
@@ -144,8 +144,9 @@ static void pos_vel_step(app_t *self, float u[APP_N_JOINTS])
 /* ------------------------------------------------------------ Problem 8.6 (+8.7)
  * Position, velocity and acceleration feedback (Fig. 8.6), C_A(s) = K_A (1 + s T_A)/s, T_A = T_m.
  * Acceleration reconstructed from velocity by the first-order filter of Fig. 8.11,
- * A(s) = k_f s / (s + k_f) Thetadot(s), exact ZOH discretization:
- *   a_k = k_f (thetadot_k - w_k),  w_(k+1) = thetadot_k + (w_k - thetadot_k) exp(-k_f T_s)
+ * A(s) = k_f s / (s + k_f) Thetadot(s), discretized by firmware/core/dfilt.h (pole matched,
+ * unit low-frequency gain, the continuous block's k_TA = 1):
+ *   a_k = (b/T_s) (thetadot_k - w_k),  w_(k+1) = w_k + b (thetadot_k - w_k),  b = 1 - exp(-k_f T_s)
  *   e_a,k = K_V (K_P k_TP (theta_d - theta) + k_TV (ff thetadot_d - thetadot))
  *           + ff (k_TA + 1/(k_m K_A)) thetaddot_d - k_TA a_k
  *   v_k = K_A T_A e_a,k + x_k,   x_(k+1) = x_k + K_A T_s e_a,k
@@ -159,9 +160,13 @@ static app_status_t pos_vel_acc_init(app_t *self)
         if (!controlled(self, j)) {
             continue;
         }
-        if (!(s->kp > 0.0f && s->kv > 0.0f && s->ka > 0.0f && s->kf_rad_s > 0.0f &&
-              s->kf_rad_s <= 0.5f * 3.14159265f / APP_TS_S)) {
-            return app_err_gain; /* k_f must stay below the Nyquist frequency pi/T_s */
+        /* dfilt checks k_f: 0 < k_f T_s <= pi/2, below the Nyquist frequency pi/T_s */
+        const dfilt_cfg_t fc = {s->kf_rad_s, APP_TS_S};
+        const dfilt_status_t fs = (self->cfg.arith == app_arith_q16_16)
+                                      ? dfilt_q16_16_init(&self->cs.q[j].acc, &fc)
+                                      : dfilt_f32_init(&self->cs.f[j].acc, &fc);
+        if (!(s->kp > 0.0f && s->kv > 0.0f && s->ka > 0.0f) || fs != dfilt_status_ok) {
+            return app_err_gain;
         }
         if (app_pi_init(self, j, s->ka, s->ta_s) != app_ok) {
             return app_err_gain;
@@ -178,8 +183,7 @@ static void pos_vel_acc_step(app_t *self, float u[APP_N_JOINTS])
         const float g = s->gear;
         const float ffk = (self->cfg.ff_decentralized != 0u) ? 1.0f : 0.0f;
         const float w = g * self->mon.qd_rad_s[j];
-        const float a = s->kf_rad_s * (w - st->w_hat_rad_s);
-        st->w_hat_rad_s = w + (st->w_hat_rad_s - w) * expf(-s->kf_rad_s * APP_TS_S);
+        const float a = dfilt_f32_step(&st->acc, w);
         const float ea =
             s->kv * (s->kp * s->k_tp * g * (self->mon.q_d_rad[j] - self->mon.q_rad[j]) +
                      s->k_tv * (ffk * g * self->mon.qd_d_rad_s[j] - w)) +

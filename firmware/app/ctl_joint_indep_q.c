@@ -213,20 +213,15 @@ static void pos_vel_q_step(app_t *self, float u[APP_N_JOINTS])
 }
 
 /* ------------------------------------------------------------ Problem 8.6 (+8.7), Q16.16
- * Acceleration filter (Fig. 8.11, ZOH), state w_hat in Q17.47:
- *   a = k_f (thetadot - w_hat),  w_hat += (1 - exp(-k_f T_s)) (thetadot - w_hat)
- * (the float law's w_hat+ = thetadot + (w_hat - thetadot) exp(-k_f T_s), rearranged);
+ * Acceleration filter (Fig. 8.11): dfilt_q16_16 (firmware/core/dfilt.h, the float law's
+ * dfilt_f32 in Q17.47): a = (b/T_s) (thetadot - w_hat),  w_hat += b (thetadot - w_hat);
  *   e_a = K_V (K_P k_TP (theta_d - theta) + k_TV (thetadot_d - thetadot))
  *         + (k_TA + 1/(k_m K_A)) thetaddot_d - k_TA a
  *   v = clamp(K_A T_A e_a + x),  x += K_A T_s e_a    (pid_q16_16, K_A, T_A) */
-#define W_LIM (INT64_C(1) << 62) /* the Q16.16 range in Q17.47 */
-
 static int pos_vel_acc_q_gains(const app_servo_cfg_t *s, app_servo_q16_16_t *q)
 {
     return gain(s->kp * s->k_tp, &q->kp_ktp) && gain(s->k_tv, &q->ktv) && gain(s->kv, &q->kv) &&
-           gain(s->k_ta, &q->kta) && gain(s->k_ta + 1.0f / (s->km_rad_v_s * s->ka), &q->ff_acc) &&
-           gain(s->kf_rad_s, &q->kf) &&
-           gain(1.0f - expf(-s->kf_rad_s * APP_TS_S), &q->one_m_af);
+           gain(s->k_ta, &q->kta) && gain(s->k_ta + 1.0f / (s->km_rad_v_s * s->ka), &q->ff_acc);
 }
 
 static app_status_t pos_vel_acc_q_init(app_t *self)
@@ -238,11 +233,7 @@ static app_status_t pos_vel_acc_q_init(app_t *self)
 static float pos_vel_acc_q_law(app_t *self, unsigned j, const sig_q_t *x, bool *sat)
 {
     app_servo_q16_16_t *q = &self->cs.q[j];
-    /* |w| <= 2^62 and |w_hat| <= W_LIM: the difference is exact. */
-    const int64_t dw = q17_47_from_q16_16(x->w) - q->w_hat_q17_47;
-    const int64_t a = mulg(dw, q->kf, sat);
-    int64_t wh = fixq_add_s64_sat_flag(q->w_hat_q17_47, mulg(dw, q->one_m_af, sat), sat);
-    q->w_hat_q17_47 = (wh > W_LIM) ? W_LIM : ((wh < -W_LIM) ? -W_LIM : wh);
+    const int64_t a = dfilt_q16_16_step_q17_47(&q->acc, x->w, sat);
     const int64_t inner = pos_vel_err(x, q, sat);
     int64_t ea = fixq_add_s64_sat_flag(mulg(inner, q->kv, sat),
                                        mulg(q17_47_from_q16_16(x->acc_d), q->ff_acc, sat), sat);

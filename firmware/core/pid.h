@@ -5,13 +5,17 @@
  *   u_raw[k] = kp e[k] + I[k] + D[k]
  *   u[k]     = clamp(u_raw[k], u_min, u_max)
  *   I[k+1]   = clamp(I[k] + ki Ts e[k], u_min, u_max)      (skipped by anti-windup, see below)
- *   D[k]     = -(kd / Tf) (y[k] - z[k]),  z[k+1] = z[k] + (1 - a)(y[k] - z[k]),  a = exp(-Ts/Tf)
+ *   D[k]     = -kd ((1 - a) / Ts) (y[k] - z[k]),  z[k+1] = z[k] + (1 - a)(y[k] - z[k]),  a = exp(-Ts/Tf)
  * - I: ki/s discretized with a zero-order hold on e (exact for piecewise-constant e: the output at
  *   t = kTs uses the integral of e over [0, kTs), which does not contain e[k]).
  * - D: derivative on the measurement only (no kick on setpoint steps), filtered:
- *   -kd s / (1 + s Tf) Y(s), discretized with a zero-order hold on y (step invariant): after a
- *   measurement step of height h at k0 from rest, D[k0 + n] = -(kd h / Tf) a^n, the samples of the
- *   continuous response.
+ *   -kd s / (1 + s Tf) Y(s), discretized as the difference of the zero-order-hold low-pass z
+ *   (D[k] = -kd (z[k+1] - z[k]) / Ts, the scheme of firmware/core/dfilt.h): the pole a of the
+ *   continuous block and its low-frequency gain (a ramp y = r t gives D = -kd r exactly). After a
+ *   measurement step of height h at k0 from rest, D[k0 + n] = -(kd h / Ts)(1 - a) a^n, the average
+ *   of the continuous response -(kd h / Tf) e^(-t/Tf) over the period that D is held. (Holding
+ *   its samples, -(kd h / Tf) a^n, would scale the derivative by (Ts/Tf) / (1 - a): 1.05 at
+ *   Tf = 10 Ts, 1.58 at Tf = Ts.)
  * - Textbook PI (Siciliano et al., C(s) = K (1 + sT)/s, Problems 5.3, 8.4, 8.5, 8.11, "PI discretized
  *   with zero-order hold"): C(s) = K T + K/s, so kp = K T, ki = K, kd = 0 (pid_cfg_textbook_pi).
  *   Difference equation: u[k] = K T e[k] + K Ts sum_{j<k} e[j].
@@ -85,7 +89,7 @@ pid_status_t pid_cfg_textbook_pi(pid_cfg_t *cfg, float k, float t_s, float ts_s,
 typedef struct {
     pid_cfg_t cfg;
     float ki_ts;      /* ki * Ts */
-    float kd_tf;      /* kd / Tf */
+    float kd_b_ts;    /* kd (1 - a) / Ts */
     float one_m_a;    /* 1 - exp(-Ts/Tf) */
     float integ;      /* I[k] [u] */
     float z;          /* filtered measurement [e] */
@@ -108,7 +112,7 @@ float pid_f32_step(pid_f32_t *self, float sp, float y);
 float pid_f32_step_ff(pid_f32_t *self, float sp, float y, float ff);
 
 /* ------------------------------------------------------------------ fixed-point twin
- * Signals sp, y, u in Q16.16 (any value; [-32768, 32768) in their unit). Gains kp, ki*Ts, kd/Tf and
+ * Signals sp, y, u in Q16.16 (any value; [-32768, 32768) in their unit). Gains kp, ki*Ts, kd(1-a)/Ts and
  * (1 - a) as fixq_gain_t (31-bit mantissa, power-of-two exponent: any gain in [2^-41, 2^31), relative
  * resolution 2^-31, so the manual's 0.0013 * 1e-3 and 21592 both fit with full float precision).
  * States I and z in Q17.47 (int64, LSB 7.1e-15): an increment ki Ts e of 1.3e-6 * 1 LSB = 2e-11 is
@@ -117,7 +121,7 @@ float pid_f32_step_ff(pid_f32_t *self, float sp, float y, float ff);
 typedef struct {
     fixq_gain_t kp;
     fixq_gain_t ki_ts;
-    fixq_gain_t kd_tf;
+    fixq_gain_t kd_b_ts;
     fixq_gain_t one_m_a;
     int64_t u_min_q17_47;
     int64_t u_max_q17_47;
@@ -129,7 +133,7 @@ typedef struct {
 } pid_q16_16_t;
 
 /* Same checks as pid_f32_init, plus: gains within the fixq_gain_t range and limits within Q16.16.
- * Derived constants (ki Ts, kd/Tf, 1 - a) are computed in float, then converted exactly. */
+ * Derived constants (ki Ts, kd (1 - a)/Ts, 1 - a) are computed in float, then converted exactly. */
 pid_status_t pid_q16_16_init(pid_q16_16_t *self, const pid_cfg_t *cfg);
 /* Bumpless reset, as pid_f32_reset. */
 void pid_q16_16_reset(pid_q16_16_t *self, q16_16_t u0, q16_16_t sp0, q16_16_t y0);

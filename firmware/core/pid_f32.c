@@ -1,8 +1,9 @@
 /* pid (float twin): see pid.h for the contract and the control law.
  *
- * Control law (pid.h): u[k] = kp e[k] + I[k] - (kd/Tf)(y[k] - z[k]), clamped;
+ * Control law (pid.h): u[k] = kp e[k] + I[k] - kd ((1 - a)/Ts)(y[k] - z[k]), clamped;
  *   I[k+1] = I[k] + ki Ts e[k] (ZOH of ki/s; textbook PI K(1+sT)/s with kp = KT, ki = K),
- *   z[k+1] = z[k] + (1 - exp(-Ts/Tf))(y[k] - z[k]) (ZOH of -kd s/(1+sTf) on y). */
+ *   z[k+1] = z[k] + (1 - a)(y[k] - z[k]), a = exp(-Ts/Tf) (z: ZOH low-pass of y; D is
+ *   -kd (z[k+1] - z[k])/Ts, unit low-frequency gain of -kd s/(1+sTf)). */
 #include "firmware/core/pid.h"
 
 #include <math.h>
@@ -73,10 +74,10 @@ pid_status_t pid_f32_init(pid_f32_t *self, const pid_cfg_t *cfg)
     self->cfg = *cfg;
     self->ki_ts = cfg->ki * cfg->ts_s;
     if (cfg->kd > 0.0f) {
-        self->kd_tf = cfg->kd / cfg->tf_s;
         self->one_m_a = -expm1f(-cfg->ts_s / cfg->tf_s);
+        self->kd_b_ts = cfg->kd * self->one_m_a / cfg->ts_s;
     } else {
-        self->kd_tf = 0.0f;
+        self->kd_b_ts = 0.0f;
         self->one_m_a = 0.0f;
     }
     self->err.sat_output = 0u;
@@ -115,7 +116,7 @@ static float step_impl(pid_f32_t *self, float sp, float y, float ff)
     const pid_cfg_t *c = &self->cfg;
     const float e = sp - y;
     const float dy = y - self->z;
-    const float u_raw = (c->kp * e + self->integ - self->kd_tf * dy) + ff;
+    const float u_raw = (c->kp * e + self->integ - self->kd_b_ts * dy) + ff;
     const float u = clampf(u_raw, c->u_min, c->u_max);
     if (u_raw > c->u_max || u_raw < c->u_min) {
         count(&self->err.sat_output);

@@ -1,7 +1,7 @@
 /* pid (fixed-point twin): see pid.h for the contract and the control law.
  *
  * Same difference equations as pid_f32.c, in Q17.47 (int64):
- *   u[k] = kp e[k] + I[k] - (kd/Tf)(y[k] - z[k]), clamped, rounded once to Q16.16;
+ *   u[k] = kp e[k] + I[k] - kd ((1 - a)/Ts)(y[k] - z[k]), clamped, rounded once to Q16.16;
  *   I[k+1] = I[k] + (ki Ts) e[k]  (ZOH of ki/s; textbook PI K(1+sT)/s with kp = KT, ki = K);
  *   z[k+1] = z[k] + (1 - exp(-Ts/Tf))(y[k] - z[k]).
  * Q16.16 inputs are exact in Q17.47, and the difference of two of them fits, so only the gain
@@ -46,11 +46,11 @@ pid_status_t pid_q16_16_init(pid_q16_16_t *self, const pid_cfg_t *cfg)
         return pid_status_bad_limits;
     }
     /* Derived constants in float, exactly as the float twin, then converted exactly. */
-    const float kd_tf = (cfg->kd > 0.0f) ? cfg->kd / cfg->tf_s : 0.0f;
     const float one_m_a = (cfg->kd > 0.0f) ? -expm1f(-cfg->ts_s / cfg->tf_s) : 0.0f;
+    const float kd_b_ts = (cfg->kd > 0.0f) ? cfg->kd * one_m_a / cfg->ts_s : 0.0f;
     if (!fixq_gain_from_f32(cfg->kp, &self->kp) ||
         !fixq_gain_from_f32(cfg->ki * cfg->ts_s, &self->ki_ts) ||
-        !fixq_gain_from_f32(kd_tf, &self->kd_tf) || !fixq_gain_from_f32(one_m_a, &self->one_m_a)) {
+        !fixq_gain_from_f32(kd_b_ts, &self->kd_b_ts) || !fixq_gain_from_f32(one_m_a, &self->one_m_a)) {
         return pid_status_bad_gain;
     }
     self->u_min_q17_47 = q17_47_from_q16_16(lo);
@@ -89,7 +89,7 @@ static q16_16_t step_impl(pid_q16_16_t *self, q16_16_t sp, q16_16_t y, q16_16_t 
     const int64_t e = q17_47_from_q16_16(sp) - y47; /* exact, |e| < 2^63 */
     const int64_t dy = y47 - self->z_q17_47;        /* exact, |z| <= 2^62 */
     const int64_t p = q17_47_mul_gain_sat_flag(e, self->kp, &sat);
-    const int64_t d = q17_47_mul_gain_sat_flag(dy, self->kd_tf, &sat);
+    const int64_t d = q17_47_mul_gain_sat_flag(dy, self->kd_b_ts, &sat);
     const int64_t u_pid =
         fixq_add_s64_sat_flag(fixq_add_s64_sat_flag(p, self->integ_q17_47, &sat), neg64_sat(d), &sat);
     /* The clamp and the conditional integration act on the sum PID + ff. */

@@ -100,8 +100,13 @@ q16_16_t velest_q16_16_step(velest_q16_16_t *self, q16_16_t pos_meas_rad_q16_16)
  *   d_k   = (c_k - c_(k-1)) mod 2^32, as a signed value in [-2^31, 2^31)   counts per period
  *   r_k   = d_k * rad_per_count / T                                          raw velocity, rad/s
  *   v_k   = v_(k-1) + beta (r_k - v_(k-1)),  beta = 1 - exp(-bw T)          (bw = 0: v_k = r_k)
- * The filter is the zero-order-hold (step-invariant) discretization of bw / (s + bw) on r:
- * V(z)/R(z) = beta / (1 - (1 - beta) z^-1); from v = 0 a constant r gives v_k = r (1 - (1-beta)^(k+1)).
+ * V(z)/R(z) = beta / (1 - (1 - beta) z^-1): unit low-frequency gain (a constant r gives r), the
+ * pole e^(-bw T) of the continuous low-pass bw / (s + bw); from v = 0 a constant r gives
+ * v_k = r (1 - (1-beta)^(k+1)). r_k is the mean velocity over (t_(k-1), t_k], so for a velocity
+ * that steps at t_(k-1) and then stays constant v_k is exactly the continuous low-pass of the
+ * true velocity at t_k (the step-invariant discretization advanced by the one period that the
+ * difference already delays); on a velocity ramp the estimate lags by T/beta - T/2 (2.533 ms at
+ * bw = 400 rad/s, T = 1 ms), the continuous block's 1/bw plus less than T/2.
  * The counter may wrap (modular difference); a move of 2^31 counts or more in one period cannot be
  * told from a move the other way (not checked: the caller's encoder bounds the speed).
  *

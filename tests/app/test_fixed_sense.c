@@ -61,7 +61,7 @@ static void poison(app_t *a)
         a->cs.f[j].pi.integ = nan;
         a->cs.f[j].pi.u_last = nan;
         a->cs.f[j].pi.ki_ts = nan;
-        a->cs.f[j].w_hat_rad_s = nan;
+        a->cs.f[j].acc.z = nan;
     }
 }
 

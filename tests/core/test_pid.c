@@ -145,9 +145,12 @@ static void test_step_response_closed_form(void **state)
     }
 }
 
-/* Derivative on measurement, ZOH filter: a measurement step h at k0 from rest gives
- * D[k0+n] = -(kd h / Tf) a^n, a = exp(-Ts/Tf) (samples of the continuous response). Setpoint steps
- * give no derivative kick. */
+/* Derivative on measurement against the continuous block -kd s / (1 + s Tf) Y(s):
+ * - a measurement step h from rest: D held over [nT, (n+1)T) must be the period average of the
+ *   continuous response -(kd h / Tf) e^(-t/Tf), i.e. -kd h (e^(-n Ts/Tf) - e^(-(n+1) Ts/Tf)) / Ts;
+ * - a ramp y = r t: D settles at the continuous block's -kd r (unit low-frequency gain; holding
+ *   the samples of the step response instead would give (Ts/Tf)/(1 - a) = 1.025 kd r here).
+ * Setpoint steps give no derivative kick. */
 static void test_derivative_filter(void **state)
 {
     (void)state;
@@ -156,24 +159,37 @@ static void test_derivative_filter(void **state)
     pid_f32_t f;
     pid_q16_16_t q;
     twins_init(&c, &f, &q);
-    const double a = exp(-ts / tf);
+    const double g = kd * (1.0 - exp(-ts / tf)) / ts; /* |D| per unit of y - z */
     /* Setpoint step: no kick (exact 0). */
     assert_true(fabsf(pid_f32_step(&f, 3.0f, 0.0f)) <= 0.0f);
     assert_int_equal(pid_q16_16_step(&q, 3 * 65536, 0), 0);
     for (int n = 0; n < 300; n++) {
-        const double ref = -(kd * h / tf) * pow(a, n);
+        const double ref = -kd * h * (exp(-n * ts / tf) - exp(-(n + 1) * ts / tf)) / ts;
         const double uf = (double)pid_f32_step(&f, 3.0f, (float)h);
         const double uq = q16(pid_q16_16_step(&q, 3 * 65536, q16_16_from_f32((float)h)));
-        /* float: kd/Tf and 1-a rounded to float (2^-24 relative each; 1-a error scaled by n
-         * steps of a^n: n (1-a) 2^-24 relative), plus the absolute rounding error of z (below).
-         * fixed: 0.5 LSB output + the same float-rounded constants. */
+        /* float: the constants rounded to float (2^-24 relative each; the 1-a error scaled by
+         * n steps: n 2^-24 relative), plus the absolute rounding error of z (<= 2 roundings at
+         * |z| <= h per step), amplified by g. fixed: 0.5 LSB output + the same constants. */
         const double rel = (3.0 + 2.0 * n) * EPS_F * fabs(ref) + 1e-12 +
-                           /* z's absolute float error, <= 2 roundings at |z| <= h per step,
-                            * amplified by kd/Tf */
-                           (kd / tf) * 2.0 * (n + 1) * EPS_F * h;
+                           g * 2.0 * (n + 1) * EPS_F * h;
         assert_true(fabs(uf - ref) <= rel);
         assert_true(fabs(uq - ref) <= 0.5 * LSB16 + rel);
     }
+    /* Ramp of slope r = 2^-10 per period (exact in float and Q16.16) from y = 0: after 300
+     * periods (e^(-15) = 3e-7 of the start transient left) D = -kd r. Float: z ~ y rounds by
+     * <= 2^-24 |y| per step and forgets at the rate 1 - a, so D is off by <= g 2^-24 |y| / (1-a)
+     * = kd 2^-24 |y| / Ts; fixed: Q17.47 state plus 0.5 LSB16 output. */
+    twins_init(&c, &f, &q);
+    const double r = (1.0 / 1024.0) / ts;
+    double uf = 0.0, uq = 0.0, y = 0.0;
+    for (int n = 0; n < 400; n++) {
+        y = n / 1024.0;
+        uf = (double)pid_f32_step(&f, 0.0f, (float)y);
+        uq = q16(pid_q16_16_step(&q, 0, (q16_16_t)(n * 64)));
+    }
+    const double want = -kd * r;
+    assert_true(fabs(uf - want) <= kd * 4.0 * EPS_F * y / ts + 3e-7 * fabs(want));
+    assert_true(fabs(uq - want) <= 0.5 * LSB16 + 3.0 * EPS_F * fabs(want) + 3e-7 * fabs(want));
 }
 
 /* Clamp and counters: a constant large error holds u at u_max, counts every step, keeps I inside
@@ -292,7 +308,7 @@ static void test_bumpless_reset(void **state)
  * integrator, and the running first-order error estimate of the float twin (each float operation
  * contributes 2^-24 of its result): err_i, err_z are the bounds carried by the states. */
 typedef struct {
-    double kp, ki_ts, kd_tf, oma, u_lim;
+    double kp, ki_ts, kd_bts, oma, u_lim;
     double integ, z, err_i, err_z;
 } pid_ref_t;
 
@@ -300,8 +316,8 @@ typedef struct {
     double u;         /* clamp(u_raw) */
     double u_pid;     /* p + I - d */
     double u_raw;     /* u_pid + ff */
-    double err_pre;   /* err_i + kd_tf err_z of before the step */
-    double eps_terms; /* |p| + 2|d| + 2|dy| kd_tf + 2 (|p| + |I| + |d|): times 2^-24, this step's */
+    double err_pre;   /* err_i + kd_bts err_z of before the step */
+    double eps_terms; /* |p| + 2|d| + 2|dy| kd_bts + 2 (|p| + |I| + |d|): times 2^-24, this step's */
 } pid_ref_out_t;
 
 /* The set-up of the two random-sequence tests: the PID kp 2, ki 10, kd 0.05, tf 0.01, Ts 1 ms,
@@ -310,7 +326,7 @@ static void pid_random_init(pid_f32_t *f, pid_q16_16_t *q, pid_ref_t *r)
 {
     const pid_cfg_t c = {2.0f, 10.0f, 0.05f, 0.01f, 1e-3f, -20.0f, 20.0f, true};
     twins_init(&c, f, q);
-    *r = (pid_ref_t){(double)c.kp, (double)f->ki_ts, (double)f->kd_tf, (double)f->one_m_a, 20.0,
+    *r = (pid_ref_t){(double)c.kp, (double)f->ki_ts, (double)f->kd_b_ts, (double)f->one_m_a, 20.0,
                      0.0, 0.0, 0.0, 0.0};
 }
 
@@ -318,13 +334,13 @@ static pid_ref_out_t pid_ref_step(pid_ref_t *r, double spd, double yd, double ff
 {
     pid_ref_out_t o;
     const double e = spd - yd, dy = yd - r->z;
-    const double p = r->kp * e, d = r->kd_tf * dy;
+    const double p = r->kp * e, d = r->kd_bts * dy;
     o.u_pid = p + r->integ - d;
     o.u_raw = o.u_pid + ffd;
     o.u = fmax(-r->u_lim, fmin(r->u_lim, o.u_raw));
     const bool stop = (o.u_raw > r->u_lim && e > 0.0) || (o.u_raw < -r->u_lim && e < 0.0);
-    o.err_pre = r->err_i + r->kd_tf * r->err_z;
-    o.eps_terms = fabs(p) + 2.0 * fabs(d) + 2.0 * fabs(dy) * r->kd_tf +
+    o.err_pre = r->err_i + r->kd_bts * r->err_z;
+    o.eps_terms = fabs(p) + 2.0 * fabs(d) + 2.0 * fabs(dy) * r->kd_bts +
                   2.0 * (fabs(p) + fabs(r->integ) + fabs(d));
     if (!stop) {
         const double inc = r->ki_ts * e;

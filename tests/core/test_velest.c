@@ -191,6 +191,57 @@ static void test_diff_step_analytic(void **state)
     assert_int_equal(q.err.sat, 0u);
 }
 
+/* velest_diff against the CONTINUOUS low-pass bw / (s + bw) of the true velocity, with the
+ * counts of an encoder (2^24 counts per turn, floor) read at t_k = k T:
+ * - velocity step V = 10 rad/s at t_s = t_(k0-1): for k >= k0 the estimate must equal the
+ *   continuous response V (1 - e^(-bw (t_k - t_s))) (the backward difference r_k is the mean
+ *   velocity over (t_(k-1), t_k], so the filter sees the step one period before it reads it),
+ *   and 0 before; unit low-frequency gain: it settles at V. Bound: one count of quantization at
+ *   each end of a difference, 2 rad_per_count / T = 7.5e-4 rad/s, plus 1e-6 V for the float
+ *   constants;
+ * - velocity ramp v = A (t - t_s), A = 100 rad/s^2: once settled the estimate lags the true
+ *   velocity by A/bw (the continuous block's lag) plus at most A T/2 (the backward difference's
+ *   half period), with the same quantization bound. */
+static void test_diff_vs_continuous(void **state)
+{
+    (void)state;
+    const double rpc = 6.283185307179586 / 16777216.0, ts = 1e-3, bw = 400.0;
+    const velest_diff_cfg_t cfg = {(float)ts, (float)rpc, (float)bw};
+    velest_diff_f32_t f;
+    velest_diff_q16_16_t q;
+    assert_int_equal(velest_diff_f32_init(&f, &cfg), velest_status_ok);
+    assert_int_equal(velest_diff_q16_16_init(&q, &cfg), velest_status_ok);
+    const double quant = 2.0 * rpc / ts, lsb16 = 1.0 / 65536.0;
+    const int k0 = 10;
+    const double t_s = (k0 - 1) * ts, V = 10.0, A = 100.0;
+    velest_diff_f32_reset(&f, 0u, 0.0f);
+    velest_diff_q16_16_reset(&q, 0u, 0);
+    for (int k = 1; k < 100; k++) {
+        const double t = k * ts, p = (t > t_s) ? V * (t - t_s) : 0.0;
+        const uint32_t c = (uint32_t)floor(p / rpc);
+        const double vf = (double)velest_diff_f32_step(&f, c);
+        const double vq = (double)q16_16_to_f32(velest_diff_q16_16_step(&q, c));
+        const double cont = (t > t_s) ? V * (1.0 - exp(-bw * (t - t_s))) : 0.0;
+        assert_true(fabs(vf - cont) <= quant + 1e-6 * V);
+        assert_true(fabs(vq - cont) <= quant + 1e-6 * V + lsb16);
+    }
+    velest_diff_f32_reset(&f, 0u, 0.0f);
+    velest_diff_q16_16_reset(&q, 0u, 0);
+    for (int k = 1; k < 200; k++) {
+        const double t = k * ts, p = (t > t_s) ? 0.5 * A * (t - t_s) * (t - t_s) : 0.0;
+        const uint32_t c = (uint32_t)floor(p / rpc);
+        const double vf = (double)velest_diff_f32_step(&f, c);
+        const double vq = (double)q16_16_to_f32(velest_diff_q16_16_step(&q, c));
+        if (k >= 100) { /* 90 periods after the start: e^(-36) of the transient left */
+            const double v_true = A * (t - t_s);
+            const double lo = A / bw - quant - 1e-6 * v_true, hi = A * (1.0 / bw + ts / 2.0) + quant;
+            assert_true(v_true - vf >= lo && v_true - vf <= hi + 1e-6 * v_true);
+            assert_true(v_true - vq >= lo - lsb16 && v_true - vq <= hi + lsb16 + 1e-6 * v_true);
+        }
+    }
+    assert_int_equal(q.err.sat, 0u);
+}
+
 /* No filter (bw = 0): v = d rad_per_count / T for every increment, including the modular
  * extremes d = 2^31 - 1 and d = -2^31 (counter word 0x80000000 after 0). Float: three roundings
  * (d to float, the quotient rad_per_count / T, the product), bound 3 * 2^-24 relative. Fixed: d
@@ -337,6 +388,7 @@ int main(void)
         cmocka_unit_test(test_twins_agree),
         cmocka_unit_test(test_bad_cfg),
         cmocka_unit_test(test_diff_step_analytic),
+        cmocka_unit_test(test_diff_vs_continuous),
         cmocka_unit_test(test_diff_unfiltered_exact),
         cmocka_unit_test(test_diff_step_n),
         cmocka_unit_test(test_diff_bad_cfg),

@@ -1,0 +1,78 @@
+/* Filtered derivative k s / (s + k). See dfilt.h for the contract and the derivation.
+ *   y_k = (b / T) (x_k - z_k),  z_(k+1) = z_k + b (x_k - z_k),  b = 1 - exp(-k T). */
+#include "firmware/core/dfilt.h"
+
+#include <math.h>
+#include <stddef.h>
+
+#define Z_LIM (INT64_C(1) << 62) /* the Q16.16 range in Q17.47 */
+
+static bool cfg_ok(const dfilt_cfg_t *cfg)
+{
+    if (cfg == NULL || !isfinite(cfg->bandwidth_rad_s) || !isfinite(cfg->period_s) ||
+        !(cfg->period_s > 0.0f) || cfg->period_s > 1.0f) {
+        return false;
+    }
+    const float kt = cfg->bandwidth_rad_s * cfg->period_s;
+    return kt > 0.0f && kt <= 0.5f * 3.14159265f;
+}
+
+/* b = 1 - exp(-k T) without cancellation for small k T. */
+static float coef_b(const dfilt_cfg_t *cfg)
+{
+    return -expm1f(-cfg->bandwidth_rad_s * cfg->period_s);
+}
+
+dfilt_status_t dfilt_f32_init(dfilt_f32_t *self, const dfilt_cfg_t *cfg)
+{
+    if (self == NULL || !cfg_ok(cfg)) {
+        return dfilt_status_bad_cfg;
+    }
+    self->b = coef_b(cfg);
+    self->b_ts = self->b / cfg->period_s;
+    self->z = 0.0f;
+    return dfilt_status_ok;
+}
+
+void dfilt_f32_reset(dfilt_f32_t *self, float x0)
+{
+    self->z = x0;
+}
+
+float dfilt_f32_step(dfilt_f32_t *self, float x)
+{
+    const float d = x - self->z;
+    self->z += self->b * d;
+    return self->b_ts * d;
+}
+
+dfilt_status_t dfilt_q16_16_init(dfilt_q16_16_t *self, const dfilt_cfg_t *cfg)
+{
+    if (self == NULL || !cfg_ok(cfg)) {
+        return dfilt_status_bad_cfg;
+    }
+    const float b = coef_b(cfg);
+    if (!fixq_gain_from_f32(b, &self->b) || !fixq_gain_from_f32(b / cfg->period_s, &self->b_ts)) {
+        return dfilt_status_bad_cfg;
+    }
+    self->z_q17_47 = 0;
+    return dfilt_status_ok;
+}
+
+void dfilt_q16_16_reset(dfilt_q16_16_t *self, q16_16_t x0_q16_16)
+{
+    self->z_q17_47 = q17_47_from_q16_16(x0_q16_16);
+}
+
+int64_t dfilt_q16_16_step_q17_47(dfilt_q16_16_t *self, q16_16_t x_q16_16, bool *sat)
+{
+    /* |x| <= 2^62 and |z| <= Z_LIM: the difference is exact. */
+    const int64_t d = q17_47_from_q16_16(x_q16_16) - self->z_q17_47;
+    const int64_t z = fixq_add_s64_sat_flag(self->z_q17_47, q17_47_mul_gain_sat_flag(d, self->b, sat),
+                                            sat);
+    if (z > Z_LIM || z < -Z_LIM) {
+        *sat = true;
+    }
+    self->z_q17_47 = (z > Z_LIM) ? Z_LIM : ((z < -Z_LIM) ? -Z_LIM : z);
+    return q17_47_mul_gain_sat_flag(d, self->b_ts, sat);
+}
