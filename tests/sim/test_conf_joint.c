@@ -6,8 +6,11 @@
  * a reference step is sampled, its deviation from the final value d_k obeys the homogeneous
  * recursion d_(k+n) = c_1 d_(k+n-1) + ... + c_n d_k of the loop's dominant modes; c is fitted
  * by least squares, the roots z_i of z^n - c_1 z^(n-1) - ... - c_n are mapped to s_i = ln(z_i)/T.
- * The references are the manual's printed poles and, independently, the roots of the continuous
- * characteristic polynomial built here from the gains (Durand-Kerner, in this file).
+ * The references are the manual's continuous poles (the roots of the manual's characteristic
+ * function from its gains, checked against the printed digits); the tolerance is the shift that
+ * the 1 ms sampling alone causes, from a continuous model with the hold and the velocity
+ * difference as delays (cont_pole below), never a model of the controller's difference
+ * equations.
  * Run from the repository root (tools/run_tests.sh does): scenario paths are relative to it. */
 #include <complex.h>
 #include <math.h>
@@ -175,88 +178,82 @@ static double complex real_pole(unsigned n, const double complex s[3])
     return s[b];
 }
 
-/* ---- independent discrete model of the sampled loop (Problems 8.5, 8.6), from the difference
- * equations written in the app's law comments, NOT from the app code:
- * plant M(s) = k_m/(s(1 + s T_m)) discretized exactly with a zero-order hold (a = e^(-T_s/T_m)):
- *   w+ = a w + (1 - a) k_m u,   th+ = th + T_m (1 - a) w + k_m (T_s - T_m (1 - a)) u
- * velocity = backward difference of the (unquantized) angle, (th - th_prev)/T_s;
- * 8.6: acceleration filter a_k = k_f (v - wh), wh+ = v + (wh - v) e^(-k_f T_s);
- * PI: u = K T e + x, x+ = x + K T_s e. State: th, w, th_prev, x, wh (wh only for 8.6). */
+/* ---- the sampling as delays in the continuous loop: the tolerance of the pole tests.
+ * The manual's poles are those of the continuous loop. Sampling at T_s = 1 ms changes that loop
+ * in two ways, each a delay at low frequency (omega T_s << 1, here omega T_s <= 0.03 for the
+ * dominant poles):
+ *   - the zero-order hold on the voltage: (1 - e^(-s T_s)) / (s T_s) = e^(-s T_s/2) (1 + O((s T_s)^2)),
+ *     a delay of T_s/2 on every path;
+ *   - the backward-difference velocity (theta_k - theta_(k-1))/T_s = s e^(-s T_s/2) theta (same
+ *     order): T_s/2 more on the velocity path and on the acceleration path that filters it.
+ * The angle is sampled at the start of the period that uses it (no delay). So the position
+ * path carries e^(-s T_s/2), the velocity and acceleration paths e^(-s T_s). The pole of the
+ * continuous characteristic function with these delays, found here by Newton's method from the
+ * manual's pole, is where sampling alone moves it; |p_tau - p_manual| is that shift. The bound
+ * of each pole test is 1.25 times the shift: the delays are exact to first order only (the
+ * terms O((omega T_s)^2) of the hold and the difference, and the 0.033 ms by which the 8.6
+ * filter's discretization lags its continuous block, firmware/core/dfilt.h, stay below 25 % of
+ * it), and the fit and the encoder quantization add < 0.1 % (residual printed). Nothing here
+ * comes from the controller's difference equations: a law whose gain, sign or filter differs
+ * from the manual's block diagram moves the pole by more than the delays do (the 21 % gain of
+ * an acceleration filter that held the samples of its step response moved the 8.6 pole by
+ * 1.14 rad/s against a bound of 0.33). */
 typedef struct {
-    double km, tm, kp, kv, ka, kf, ts;
-    int acc; /* 1: Problem 8.6 scheme */
-} lin_loop_t;
+    double km, tm, kp, kv, ka, kf, tp, ts;
+    int scheme; /* 4, 5 or 6: Problem 8.4, 8.5, 8.6 */
+} cont_loop_t;
 
-static void lin_step(const lin_loop_t *m, const double x[5], double xn[5])
+/* Characteristic function of the continuous loop of the scheme (manual 8.4-8.6, k_TP = k_TV =
+ * k_TA = 1, T_V = T_A = T_m cancelled against the drive pole) with the position path delayed by
+ * tau_p and the velocity and acceleration paths by tau_v:
+ *   8.4: T_m s^3 + s^2 + k_m K_P (1 + s T_P) e^(-s tau_p)
+ *   8.5: s^2 + k_m K_V (K_P e^(-s tau_p) + s e^(-s tau_v))
+ *   8.6: s^2 + k_m K_A (K_V K_P e^(-s tau_p) + K_V s e^(-s tau_v) + s^2 k_f/(s + k_f) e^(-s tau_v))
+ *        (the acceleration filter of Fig. 8.11 with the manual's k_f, continuous). */
+static double complex char_fn(const cont_loop_t *m, double complex s, double tau_p, double tau_v)
 {
-    const double a = exp(-m->ts / m->tm);
-    const double v = (x[0] - x[2]) / m->ts;
-    double u, e;
-    if (m->acc) {
-        const double acc = m->kf * (v - x[4]);
-        e = m->kv * (m->kp * (0.0 - x[0]) - v) - acc;
-        u = m->ka * m->tm * e + x[3];
-        xn[3] = x[3] + m->ka * m->ts * e;
-        xn[4] = v + (x[4] - v) * exp(-m->kf * m->ts);
-    } else {
-        e = m->kp * (0.0 - x[0]) - v;
-        u = m->kv * m->tm * e + x[3];
-        xn[3] = x[3] + m->kv * m->ts * e;
-        xn[4] = 0.0;
+    const double complex dp = cexp(-s * tau_p), dv = cexp(-s * tau_v);
+    switch (m->scheme) {
+    case 4:
+        return m->tm * s * s * s + s * s + m->km * m->kp * (1.0 + s * m->tp) * dp;
+    case 5:
+        return s * s + m->km * m->kv * (m->kp * dp + s * dv);
+    default:
+        return s * s + m->km * m->ka *
+                           (m->kv * m->kp * dp + m->kv * s * dv + s * s * m->kf / (s + m->kf) * dv);
     }
-    xn[0] = x[0] + m->tm * (1.0 - a) * x[1] + m->km * (m->ts - m->tm * (1.0 - a)) * u;
-    xn[1] = a * x[1] + (1.0 - a) * m->km * u;
-    xn[2] = x[0];
 }
 
-/* Dominant (slowest oscillatory) pole s = ln(z)/T_s of the discrete closed loop. */
-static double complex lin_dominant_pole(const lin_loop_t *m)
+/* The root of char_fn near p0 (Newton, central-difference derivative). */
+static double complex cont_pole(const cont_loop_t *m, double complex p0, double tau_p, double tau_v)
 {
-    const unsigned n = m->acc ? 5u : 4u;
-    double a[5][5], mk[5][5] = {{0}}, tmp[5][5];
-    for (unsigned j = 0; j < n; ++j) {
-        double x[5] = {0}, xn[5];
-        x[j] = 1.0;
-        lin_step(m, x, xn);
-        for (unsigned i = 0; i < n; ++i) {
-            a[i][j] = xn[i];
-        }
+    double complex p = p0;
+    for (int it = 0; it < 60; ++it) {
+        const double h = 1e-6 * fmax(cabs(p), 1e-3);
+        const double complex d =
+            (char_fn(m, p + h, tau_p, tau_v) - char_fn(m, p - h, tau_p, tau_v)) / (2.0 * h);
+        p -= char_fn(m, p, tau_p, tau_v) / d;
     }
-    /* Faddeev-LeVerrier: char. poly z^n + p[0] z^(n-1) + ... + p[n-1]. */
-    double p[NMAX];
-    double c_prev = 1.0;
-    for (unsigned k = 1; k <= n; ++k) {
-        for (unsigned i = 0; i < n; ++i) {
-            for (unsigned j = 0; j < n; ++j) {
-                double acc = 0.0;
-                for (unsigned l = 0; l < n; ++l) {
-                    acc += a[i][l] * mk[l][j];
-                }
-                tmp[i][j] = acc + (i == j ? c_prev : 0.0);
-            }
-        }
-        memcpy(mk, tmp, sizeof mk);
-        double tr = 0.0;
-        for (unsigned i = 0; i < n; ++i) {
-            for (unsigned l = 0; l < n; ++l) {
-                tr += a[i][l] * mk[l][i];
-            }
-        }
-        p[k - 1u] = -tr / (double)k;
-        c_prev = p[k - 1u];
+    return p;
+}
+
+/* The fitted pole p against the manual's p_manual: |p - p_manual| <= 1.25 |p_tau - p_manual|
+ * with p_tau the sampled-loop pole of the delay model above (for 8.6 p_tau also carries the
+ * continuous filter k_f, which the manual's pole neglects: the bound covers the shift the
+ * manual's own filter causes too). */
+static void assert_sampling_bound(const char *what, double complex p, double complex p_manual,
+                                  const cont_loop_t *m)
+{
+    const double complex p_tau = cont_pole(m, p_manual, 0.5 * m->ts, m->ts);
+    const double shift = cabs(p_tau - p_manual), dev = cabs(p - p_manual);
+    printf("  %s: fitted %.4f %+.4fj, manual %.4f %+.4fj, delay model %.4f %+.4fj\n"
+           "  %s: |fit - manual| = %.4g, bound 1.25 |delay model - manual| = %.4g "
+           "(|fit - delay model| = %.3g)\n",
+           what, creal(p), cimag(p), creal(p_manual), cimag(p_manual), creal(p_tau), cimag(p_tau),
+           what, dev, 1.25 * shift, cabs(p - p_tau));
+    if (!(dev <= 1.25 * shift)) {
+        fail_msg("%s: |fitted - manual pole| = %.4g > 1.25 x sampling shift %.4g", what, dev, shift);
     }
-    double complex z[NMAX];
-    poly_roots(n, p, z);
-    double complex best = 0.0;
-    double best_mod = 1e300;
-    for (unsigned i = 0; i < n; ++i) {
-        const double complex s = clog(z[i]) / m->ts;
-        if (cimag(s) > 1e-6 && cabs(s) < best_mod) {
-            best = s;
-            best_mod = cabs(s);
-        }
-    }
-    return best;
 }
 
 static void assert_close(double got, double want, double rel, const char *what)
@@ -293,6 +290,18 @@ static pole_fit_t pole_fit(const char *path, size_t n, size_t first, size_t coun
 }
 
 /* ------------------------------------------------------------------ Problem 8.5 */
+/* The manual's continuous pole of a scheme: the root of char_fn without delays from the
+ * manual's gains, which must be the printed pole to its printed digits. */
+static double complex manual_pole(const cont_loop_t *m, double complex printed, double digit)
+{
+    const double complex p = cont_pole(m, printed, 0.0, 0.0);
+    printf("  manual's gains give %.5f %+.5fj (printed %.4g %+.4gj)\n", creal(p), cimag(p),
+           creal(printed), cimag(printed));
+    assert_true(fabs(creal(p) - creal(printed)) <= 0.5 * digit);
+    assert_true(fabs(cimag(p) - cimag(printed)) <= 0.5 * digit);
+    return p;
+}
+
 static void test_p8_5_poles(void **state)
 {
     (void)state;
@@ -301,40 +310,18 @@ static void test_p8_5_poles(void **state)
      * is the dominant pair. */
     const pole_fit_t f = pole_fit("scenarios/p8_5.ini", 800u, 120u, 580u, 1u, 2u, 1e-3);
     harness_t *h = f.h;
-    double *y = f.y;
-    const double rel_res = f.rel_res;
-    const double complex p = f.p;
-    const lin_loop_t lm = {2.0, 7.2, 25.0, 8.0, 0.0, 0.0, 1e-3, 0};
-    const double complex pd = lin_dominant_pole(&lm);
-    printf("p8_5: discrete-loop model pole %.4f + j%.4f\n", creal(pd), cimag(pd));
-    printf("p8_5: fitted poles %.4f +/- j%.4f, residual %.2g of max |d|\n", creal(p), cimag(p),
-           rel_res);
+    printf("p8_5: fitted poles %.4f +/- j%.4f, residual %.2g of max |d|\n", creal(f.p),
+           cimag(f.p), f.rel_res);
     /* The data must be explained by 2 modes: residual below 1e-5 of the amplitude (the encoder
      * quantization, 1e-3 of the step, enters through the loop attenuated). */
-    assert_true(rel_res < 1e-5);
-    /* Manual: -8 +/- j18.33 (W(s) = 1/(1 + 0.04 s + 0.0025 s^2)). Bound 2 %: sampling at 1 ms
-     * with a zero-order hold and a backward-difference velocity add ~1.5 T_s of loop delay, i.e.
-     * a phase of omega_n 1.5 T_s = 0.03 rad, moving the poles by about that fraction. */
-    assert_close(creal(p), -8.0, 0.02, "8.5 Re(s)");
-    assert_close(cimag(p), 18.33, 0.02, "8.5 Im(s)");
-    /* Against the discrete model of the same sampled loop: only the fit and the encoder
-     * quantization (16 bits, 1e-3 of the step) differ: bound 0.5 %. */
-    assert_close(creal(p), creal(pd), 0.005, "8.5 Re(s) vs discrete model");
-    assert_close(cimag(p), cimag(pd), 0.005, "8.5 Im(s) vs discrete model");
-    const double wn = cabs(p);
-    assert_close(wn, 20.0, 0.02, "8.5 omega_n (rad/s)");
-    assert_close(-creal(p) / wn, 0.4, 0.02, "8.5 zeta");
-    /* Independent reference: K_P = 25, K_V = 8, k_m = 2 in s^2 + K_P s/... : char. polynomial of
-     * W(s) = 1/(1 + s/K_P + s^2/(k_m K_P K_V)) is s^2 + k_m K_V s + k_m K_P K_V. */
-    const double pc[3] = {2.0 * 8.0, 2.0 * 25.0 * 8.0, 0.0};
-    double complex r[3];
-    poly_roots(2u, pc, r);
-    const double complex rp = upper_pole(2u, r);
-    assert_close(creal(p), creal(rp), 0.02, "8.5 Re(s) vs gains");
-    assert_close(cimag(p), cimag(rp), 0.02, "8.5 Im(s) vs gains");
+    assert_true(f.rel_res < 1e-5);
+    /* Manual: K_P = 25, K_V = 8, W(s) = 1/(1 + 0.04 s + 0.0025 s^2), poles -8 +/- j18.33. */
+    const cont_loop_t m = {2.0, 7.2, 25.0, 8.0, 0.0, 0.0, 0.0, 1e-3, 5};
+    const double complex pm = manual_pole(&m, -8.0 + 18.33 * (double complex)I, 0.01);
+    assert_sampling_bound("8.5", f.p, pm, &m);
     assert_int_equal(h->app.err.u_sat, 0); /* nominal run: the clamp never acts */
     assert_int_equal(h->app.fault_bits, 0);
-    free(y);
+    free(f.y);
     free(h);
 }
 
@@ -344,26 +331,18 @@ static void test_p8_6_poles(void **state)
     (void)state;
     const pole_fit_t f = pole_fit("scenarios/p8_6.ini", 800u, 120u, 580u, 1u, 2u, 1e-3);
     harness_t *h = f.h;
-    double *y = f.y;
-    const double rel_res = f.rel_res;
-    const double complex p = f.p;
-    printf("p8_6: fitted poles %.4f +/- j%.4f, residual %.2g\n", creal(p), cimag(p), rel_res);
+    printf("p8_6: fitted poles %.4f +/- j%.4f, residual %.2g\n", creal(f.p), cimag(f.p),
+           f.rel_res);
     /* The third (filter) mode at ~ -2 k_f is gone after 20 ms: 2 modes explain the data. */
-    assert_true(rel_res < 1e-4);
-    /* Independent reference: the discrete model of the sampled loop with the filter. */
-    const lin_loop_t lm = {2.0, 7.2, 25.0, 32.0, 0.5, 400.0, 1e-3, 1};
-    const double complex pd = lin_dominant_pole(&lm);
-    printf("p8_6: discrete-loop model pole %.4f + j%.4f\n", creal(pd), cimag(pd));
-    assert_close(creal(p), creal(pd), 0.005, "8.6 Re(s) vs discrete model");
-    assert_close(cimag(p), cimag(pd), 0.005, "8.6 Im(s) vs discrete model");
-    /* Manual (continuous, ideal acceleration): -8 +/- j18.33. The sampled loop differs more than
-     * in 8.5: the acceleration loop (gain 1 + k_m K_A k_TA = 2) closes near k_f = 400 rad/s,
-     * where the ~1.5 T_s of sampling delay is 0.6 rad of phase; the discrete model above shows
-     * the same shift, so it is the 1 ms sampling, not the law. Bound 10 %. */
-    assert_close(creal(p), -8.0, 0.10, "8.6 Re(s) vs manual");
-    assert_close(cimag(p), 18.33, 0.10, "8.6 Im(s) vs manual");
+    assert_true(f.rel_res < 1e-4);
+    /* Manual: K_P = 25, K_V = 32, K_A = 0.5, the same W(s) as 8.5 (poles -8 +/- j18.33) for an
+     * ideal acceleration; the acceleration from the velocity through k_f = 400 rad/s. */
+    const cont_loop_t m = {2.0, 7.2, 25.0, 32.0, 0.5, 400.0, 0.0, 1e-3, 6};
+    const cont_loop_t ideal = {2.0, 7.2, 25.0, 32.0, 0.5, 1e12, 0.0, 1e-3, 6};
+    const double complex pm = manual_pole(&ideal, -8.0 + 18.33 * (double complex)I, 0.01);
+    assert_sampling_bound("8.6", f.p, pm, &m);
     assert_int_equal(h->app.err.u_sat, 0);
-    free(y);
+    free(f.y);
     free(h);
 }
 
@@ -376,30 +355,35 @@ static void test_p8_4_poles(void **state)
      * ill-conditioned). Window: the first 150 s after the step. */
     const pole_fit_t f = pole_fit("scenarios/p8_4.ini", 200000u, 1000u, 1500u, 100u, 3u, 0.1);
     harness_t *h = f.h;
-    double *y = f.y;
-    const double rel_res = f.rel_res;
     const double complex p = f.p;
     const double complex pr = real_pole(3u, f.s);
     printf("p8_4: fitted poles %.5f +/- j%.5f and %.5f, residual %.2g\n", creal(p), cimag(p),
-           creal(pr), rel_res);
-    assert_true(rel_res < 1e-5);
-    /* Manual: -0.062 +/- j0.142 and -0.015, zeta = 0.4 for K_P = 0.0013. Bound 2 % on the pair
-     * (the manual prints 2-3 digits: -0.062 is +/- 0.8 %); 5 % on the real pole: its mode is
-     * nearly cancelled by the zero at -1/T_P = -0.0139 (residue ~7 % of the step), so the fit
-     * resolves it less well, and -0.015 is printed with 2 digits (+/- 3 %). */
-    assert_close(creal(p), -0.062, 0.02, "8.4 Re(s) pair");
-    assert_close(cimag(p), 0.142, 0.02, "8.4 Im(s) pair");
-    assert_close(creal(pr), -0.015, 0.05, "8.4 real pole");
+           creal(pr), f.rel_res);
+    assert_true(f.rel_res < 1e-5);
+    /* Manual: K_P = 0.0013, T_P = 72 s; poles -0.062 +/- j0.142 and -0.015, zeta = 0.4. The
+     * gains give -0.06197 +/- j0.14250 and -0.01496 (T_m s^3 + s^2 + k_m K_P T_P s + k_m K_P):
+     * the printed 0.142 is 0.0005 off its own gains (K_P = 0.0013 is itself rounded), so the
+     * reference is the gains' continuous pole. */
+    const cont_loop_t m = {2.0, 7.2, 0.0013, 0.0, 0.0, 0.0, 72.0, 1e-3, 4};
+    const double complex pm = cont_pole(&m, -0.062 + 0.142 * (double complex)I, 0.0, 0.0);
+    const double complex pmr = cont_pole(&m, -0.015, 0.0, 0.0);
+    assert_true(cabs(pm - (-0.062 + 0.142 * (double complex)I)) <= 0.001); /* the printed digits */
+    assert_true(fabs(creal(pmr) + 0.015) <= 0.0005);
+    /* Sampling: the 8.4 modes are 0.15 rad/s, omega T_s = 1.5e-4; the delay model moves the
+     * pair by 1e-4 relative, far below what the fit resolves. The bounds are therefore the
+     * fit's, stated apart from the sampling: 1 % on the pair (the 16-bit encoder's LSB is 1e-3
+     * of the step; measured 0.07 %), 3 % on the real pole
+     * (its mode is nearly cancelled by the zero at -1/T_P = -0.0139, residue ~7 % of the step,
+     * so the fit resolves it less well). */
+    const double complex p_tau = cont_pole(&m, pm, 0.5e-3, 1e-3);
+    printf("  8.4: manual's gains %.5f %+.5fj, %.5f; delay model moves the pair by %.2g relative\n",
+           creal(pm), cimag(pm), creal(pmr), cabs(p_tau - pm) / cabs(pm));
+    assert_true(cabs(p_tau - pm) <= 1e-3 * cabs(pm));
+    assert_close(creal(p), creal(pm), 0.01, "8.4 Re(s) vs manual's gains");
+    assert_close(cimag(p), cimag(pm), 0.01, "8.4 Im(s) vs manual's gains");
+    assert_close(creal(pr), creal(pmr), 0.03, "8.4 real pole vs manual's gains");
     assert_close(-creal(p) / cabs(p), 0.4, 0.02, "8.4 zeta");
-    /* Independent: T_m s^3 + s^2 + k_m K_P T_P s + k_m K_P = 0 (manual 8.4, W(s) denominator). */
-    const double tm = 7.2, km = 2.0, kp = 0.0013, tp = 72.0;
-    const double pc[3] = {1.0 / tm, km * kp * tp / tm, km * kp / tm};
-    double complex r[3];
-    poly_roots(3u, pc, r);
-    assert_close(creal(p), creal(upper_pole(3u, r)), 0.01, "8.4 Re(s) vs gains");
-    assert_close(cimag(p), cimag(upper_pole(3u, r)), 0.01, "8.4 Im(s) vs gains");
-    assert_close(creal(pr), creal(real_pole(3u, r)), 0.03, "8.4 real pole vs gains");
-    free(y);
+    free(f.y);
     free(h);
 }
 
@@ -414,7 +398,7 @@ static void ff_keep(app_config_t *c)
     (void)c;
 }
 
-static void check_ff(const char *path, double ratio_bound, const char *why)
+static double check_ff(const char *path, double ratio_bound, const char *why)
 {
     harness_t *on = load_patched(path, ff_keep);
     harness_t *off = load_patched(path, ff_off);
@@ -428,6 +412,7 @@ static void check_ff(const char *path, double ratio_bound, const char *why)
     assert_int_equal(on->app.err.u_sat, 0);
     free(on);
     free(off);
+    return r_on;
 }
 
 static void test_p8_7_feedforward(void **state)
@@ -437,9 +422,16 @@ static void test_p8_7_feedforward(void **state)
      * the residual error is only the discretization and quantization: the bounds ask for a
      * reduction by at least 10x (position PI: its slow loop has a huge error without ff) and 5x
      * (measured: see the printout). */
-    check_ff("scenarios/p8_7_pos_pi.ini", 0.01, "8.4 loop is slow: >= 100x");
-    check_ff("scenarios/p8_7_pos_vel.ini", 0.1, ">= 10x");
-    check_ff("scenarios/p8_7_pos_vel_acc.ini", 0.2, ">= 5x, the filter lag remains");
+    (void)check_ff("scenarios/p8_7_pos_pi.ini", 0.01, "8.4 loop is slow: >= 100x");
+    const double r_vel = check_ff("scenarios/p8_7_pos_vel.ini", 0.1, ">= 10x");
+    const double r_acc = check_ff("scenarios/p8_7_pos_vel_acc.ini", 0.1, ">= 10x");
+    /* 8.5 and 8.6 have the same W(s) and the same reference, and each prefilter inverts its
+     * continuous loop exactly, so what is left is the sampling's (and, for 8.6, the k_f filter's
+     * lag on a feedforward term that assumes k_TA = 1): bound 1.5x the 8.5 residual. An
+     * acceleration path with a gain other than 1 breaks the (1 + k_m K_A k_TA) term of the
+     * prefilter (the 1.21 of a filter that held its step-response samples gave 3.3x). */
+    printf("8.7 with ff: RMS e 8.6 scheme / 8.5 scheme = %.3g (bound 1.5)\n", r_acc / r_vel);
+    assert_true(r_acc < 1.5 * r_vel);
 }
 
 /* ------------------------------------------------------------------ fixed vs float */
