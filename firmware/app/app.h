@@ -410,6 +410,9 @@ typedef struct {
     float v_m_s;               /* unicycle command held over the T_s period */
     float w_rad_s;
     float w_wheel_rad_s[APP_N_JOINTS]; /* wheel set-points held (left, right) */
+    float rho_in_m;            /* goal band (ctl_base.c): entered below rho_in_m, left above */
+    float rho_out_m;           /*   rho_out_m; both from the odometry's resolution at init */
+    uint8_t at_goal;           /* 1: inside the goal band (v = 0; heading-only or stop) */
 } app_base_state_t;
 
 typedef struct {

@@ -18,7 +18,21 @@
  *   3. wheel set-points w_l = (2v - d w)/(2r), w_r = (2v + d w)/(2r) (Problem 11.9), held until
  *      the next T_s period; app_step clamps them to servo[j].u_max.
  * sin(g) cos(g)/g = sin(2g)/(2g) is evaluated by its series 1 - (2g)^2/6 for |2g| < 1e-3
- * (truncation (2g)^4/120 < 1e-14): no division by zero at gamma = 0. */
+ * (truncation (2g)^4/120 < 1e-14): no division by zero at gamma = 0.
+ *
+ * The goal band (rho -> 0). Both laws steer on gamma, and gamma = Atan2(y, x) - theta + pi is not
+ * defined at rho = 0 (the book notes the singularity of the polar coordinates at the origin):
+ * near it the estimated (x, y) moves by whole encoder counts (one count of wheel travel is
+ * s = 2 pi r / counts_per_rev, 1.5e-4 m here), so Atan2 jumps by up to pi between periods and
+ * k2 gamma spins the base in place (|w| ~ 9 rad/s at rho < 5e-5 m). Chosen: a switch with
+ * hysteresis, entered when rho < rho_in = 10 s (there the count jitter moves gamma by
+ * < s / rho = 0.1 rad) and left only when rho > rho_out = 20 s (a one-count step cannot toggle
+ * it). Inside the band v = 0 (the position is held: a differential drive turning in place does
+ * not move its axle midpoint) and
+ *   base_posture:   w = -k2 wrap(theta)   (heading-only regulator: theta -> 0, the posture
+ *                                          goal's heading; exponential with rate k2)
+ *   base_cartesian: w = 0                 (the Cartesian regulator has no heading goal: stop)
+ * Outside the band the laws above, unchanged. */
 #include <math.h>
 
 #include "firmware/app/app_ctl.h"
@@ -50,6 +64,9 @@ static app_status_t base_init(app_t *self)
     if (odom_f32_init(&self->cs.base.odom, &oc) != odom_status_ok) {
         return app_err_model;
     }
+    const float s_m = TWO_PI_F * b->r_m / (float)b->counts_per_rev; /* one count of travel */
+    self->cs.base.rho_in_m = 10.0f * s_m;
+    self->cs.base.rho_out_m = 20.0f * s_m;
     self->cs.out_mode = (uint8_t)wire_mode_velocity;
     return app_ok;
 }
@@ -64,6 +81,7 @@ static void base_reset(app_t *self)
     s->w_rad_s = 0.0f;
     s->w_wheel_rad_s[0] = 0.0f;
     s->w_wheel_rad_s[1] = 0.0f;
+    s->at_goal = 0u;
     odom_f32_reset(&s->odom, p0);
 }
 
@@ -98,7 +116,12 @@ static void base_step_common(app_t *self, float u[APP_N_JOINTS], int posture)
         const odom_pose_f32_t p =
             odom_f32_step(&s->odom, (uint32_t)self->mon.wheel_counts[0],
                           (uint32_t)self->mon.wheel_counts[1]);
-        if (posture) {
+        const float rho = sqrtf(p.x_m * p.x_m + p.y_m * p.y_m);
+        s->at_goal = (rho < s->rho_in_m || (s->at_goal != 0u && rho <= s->rho_out_m)) ? 1u : 0u;
+        if (s->at_goal != 0u) {
+            s->v_m_s = 0.0f;
+            s->w_rad_s = posture ? -b->k2 * wrap_pi(p.theta_rad) : 0.0f;
+        } else if (posture) {
             regulate_posture(b, p, &s->v_m_s, &s->w_rad_s);
         } else {
             regulate_cartesian(b, p, &s->v_m_s, &s->w_rad_s);

@@ -200,6 +200,104 @@ static void test_cartesian_forward_when_ahead(void **state)
     free(h);
 }
 
+/* ---- the base at its goal: each scenario run to 30 s, bounds after convergence.
+ * A regulator to a point must hold the point: the laws steer on gamma, which has no meaning at
+ * rho = 0, so ctl_base.c switches, inside a goal band (rho < rho_in = 10 counts of wheel
+ * travel = 1.5 mm, left above 20 counts = 3.1 mm), to v = 0 and a heading-only regulator
+ * (posture) or a stop (Cartesian). Without the band both 11.18 runs spun in place from ~10.2 s
+ * on (|w| up to 9.4 rad/s, heading to +/-3.1 rad, rho < 5e-5 m). */
+typedef struct {
+    double rho_max_m;   /* true |(x, y)| */
+    double th_max_rad;  /* |true theta| (posture goal heading 0) */
+    double dth_max_rad; /* |true theta - its value at t_settle| (Cartesian: heading held) */
+    double v_max_m_s;   /* |commanded v| */
+    double w_max_rad_s; /* |commanded w| */
+} settled_t;
+
+static settled_t run_settled(harness_t *h, double t_settle_s, double t_end_s)
+{
+    settled_t r = {0.0, 0.0, 0.0, 0.0, 0.0};
+    const long n = lround(t_end_s / 1e-3), n0 = lround(t_settle_s / 1e-3);
+    double th0 = 0.0;
+    for (long k = 0; k < n; ++k) {
+        harness_step(h);
+        if (k < n0) {
+            th0 = h->sens.truth.pose[2];
+            continue;
+        }
+        const double *p = h->sens.truth.pose;
+        r.rho_max_m = fmax(r.rho_max_m, hypot(p[0], p[1]));
+        r.th_max_rad = fmax(r.th_max_rad, fabs(p[2]));
+        r.dth_max_rad = fmax(r.dth_max_rad, fabs(p[2] - th0));
+        r.v_max_m_s = fmax(r.v_max_m_s, fabs((double)h->app.cs.base.v_m_s));
+        r.w_max_rad_s = fmax(r.w_max_rad_s, fabs((double)h->app.cs.base.w_rad_s));
+    }
+    assert_int_equal(h->app.err.nonfinite, 0);
+    assert_int_equal(h->app.fault_bits, 0);
+    return r;
+}
+
+static void print_settled(const char *what, const settled_t *r)
+{
+    printf("%s, 10..30 s: rho <= %.2e m, |theta| <= %.2e rad, |theta - theta(10 s)| <= %.2e rad, "
+           "|v| <= %.2e m/s, |w| <= %.2e rad/s\n",
+           what, r->rho_max_m, r->th_max_rad, r->dth_max_rad, r->v_max_m_s, r->w_max_rad_s);
+}
+
+/* 11.18 at T_s = 0.01 and 0.1 s, 10..30 s. The base enters the band at ~7 s (rho ~ 1.41 e^(-t)
+ * reaches 1.5 mm) and stays: rho <= rho_out (3.1 mm) plus the odometry's error (< 1 mm at
+ * 10 ms; < 2 cm at 0.1 s, test_posture_ts100ms_converges): bounds 4 mm and 2 cm. Heading: the
+ * heading-only regulator takes theta to 0 at rate k2 = 3 1/s; the odometric heading is off by
+ * the odometry error over d (< 2e-3 rad at 10 ms, the drift of the 0.1 s run ~0.02 rad): bounds
+ * 0.01 and 0.03 rad. Inside the band v is exactly 0; w = -k2 theta_hat: bound k2 times the
+ * heading bound. The spinning base this prevents had |w| = 9.4 rad/s, |theta| = 3.1 rad. */
+static void test_posture_holds_goal(void **state)
+{
+    (void)state;
+    const char *const paths[2] = {"scenarios/p11_18.ini", "scenarios/p11_18_ts100.ini"};
+    const double rho_b[2] = {4e-3, 0.02}, th_b[2] = {0.01, 0.03};
+    for (unsigned i = 0; i < 2u; ++i) {
+        cfg_pair_t c;
+        load_cfg(paths[i], &c);
+        harness_t *h = init(&c);
+        const settled_t r = run_settled(h, 10.0, 30.0);
+        print_settled(paths[i], &r);
+        assert_true(r.rho_max_m < rho_b[i]);
+        assert_true(r.th_max_rad < th_b[i]);
+        assert_true(r.v_max_m_s <= 0.0);
+        assert_true(r.w_max_rad_s < 3.0 * th_b[i]);
+        assert_int_equal(h->app.cs.base.at_goal, 1u);
+        free(h);
+    }
+}
+
+/* 11.16, both starts (target behind: backs up; ahead: forward), 10..30 s. The Cartesian
+ * regulator has no heading goal: in the band it stops, so rho stays below rho_out plus the
+ * odometry error (bound 4 mm), v = w = 0 exactly, and the heading does not move
+ * (|theta - theta(10 s)| < 1e-3 rad: only the wheel servos' settling after the stop). */
+static void test_cartesian_holds_goal(void **state)
+{
+    (void)state;
+    const double th0[2] = {0.0, -PI / 2.0};
+    for (unsigned i = 0; i < 2u; ++i) {
+        cfg_pair_t c;
+        load_cfg("scenarios/p11_16.ini", &c);
+        if (i == 1u) {
+            c.sc.plant.pose0[2] = th0[i];
+            c.ac.base.pose0[2] = (float)th0[i];
+        }
+        harness_t *h = init(&c);
+        const settled_t r = run_settled(h, 10.0, 30.0);
+        print_settled(i == 0u ? "p11_16 (behind)" : "p11_16 (ahead)", &r);
+        assert_true(r.rho_max_m < 4e-3);
+        assert_true(r.dth_max_rad < 1e-3);
+        assert_true(r.v_max_m_s <= 0.0);
+        assert_true(r.w_max_rad_s <= 0.0);
+        assert_int_equal(h->app.cs.base.at_goal, 1u);
+        free(h);
+    }
+}
+
 static void test_config_rejected(void **state)
 {
     (void)state;
@@ -233,6 +331,8 @@ int main(void)
         cmocka_unit_test(test_exact_odometry_reproduces_arcs),
         cmocka_unit_test(test_cartesian_backs_up),
         cmocka_unit_test(test_cartesian_forward_when_ahead),
+        cmocka_unit_test(test_posture_holds_goal),
+        cmocka_unit_test(test_cartesian_holds_goal),
         cmocka_unit_test(test_config_rejected),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
