@@ -345,8 +345,8 @@ FIGURES = {
     "p9_10": F("Problem 9.10: hybrid force/motion control, true stiffness (5000 N/m) vs "
                "estimate 4000 N/m", "Figs. S9.5, S9.6",
                [("p9_10", "k known"), ("p9_10_est", "k^ = 4000 N/m")],
-               [P("e_nu (m/s)", [L("e_nu_m_s", "{run}", "-")],
-                  title="tip velocity error along x_c (Fig. S9.5)"),
+               [P("e_nu (m/s)", [L("e_nu_true_m_s", "{run}", "-")],
+                  title="true tip velocity error along x_c (Fig. S9.5)"),
                 P("lambda (N)", [L("lambda_n", "{run}", "-"),
                                  L("f_d_9_10_n", "desired -50 N", ":", color="k",
                                    run="p9_10")],

@@ -45,10 +45,34 @@ void harness_log_header(harness_t *h)
     if (h->log != NULL) {
         fprintf(h->log, "t_s,q_d1_rad,q_d2_rad,q1_rad,q2_rad,e1_rad,e2_rad,qm1_rad,qm2_rad,"
                         "qd1_rad_s,qd2_rad_s,u1,u2,mode1,mode2,tau1_nm,tau2_nm,fault,"
-                        "tip_x_m,tip_y_m,f_x_n,f_y_n,e_xc_m,e_yc_m,e_nu_m_s,lambda_n,"
+                        "tip_x_m,tip_y_m,f_x_n,f_y_n,e_xc_m,e_yc_m,e_nu_ctl_m_s,lambda_n,"
                         "pose_x_m,pose_y_m,pose_th_rad,odo_x_m,odo_y_m,odo_th_rad,v_m_s,w_rad_s,"
-                        "i_a_a,v_ref_v,m_load_hat_kg,dq1_rad_s,dq2_rad_s\n");
+                        "i_a_a,v_ref_v,m_load_hat_kg,dq1_rad_s,dq2_rad_s,e_nu_true_m_s\n");
     }
+}
+
+/* The true velocity error along x_c of the interaction laws (9.3, 9.10): sdot_d of the law's path
+ * minus the true tip velocity J(q) qdot (plant truth q, dq through the arm kinematics of the
+ * controller's arm2 model, whose geometry the scenarios share with the plant) along x_c. 0 for
+ * the other laws. */
+static double e_nu_true(const harness_t *h)
+{
+    const app_ctl_state_t *cs = &h->app.cs;
+    if (h->app.cfg.ctl != app_ctl_impedance && h->app.cfg.ctl != app_ctl_hybrid) {
+        return 0.0;
+    }
+    const float q[2] = {(float)h->sens.truth.q_rad[0], (float)h->sens.truth.q_rad[1]};
+    arm2_mat2_f32_t j;
+    arm2_jacobian_f32(&cs->arm, q, &j);
+    const traj_point_f32_t sp =
+        traj_trap_f32_eval(&cs->ix.path, h->app.mon.t_s - h->app.cfg.ix.path_t0_s);
+    double v_xc = 0.0;
+    for (unsigned i = 0; i < 2u; ++i) {
+        v_xc += ((double)j.m[i][0] * h->sens.truth.dq_rad_s[0] +
+                 (double)j.m[i][1] * h->sens.truth.dq_rad_s[1]) *
+                (double)cs->ix.xc[i];
+    }
+    return (double)sp.qd_rad_s - v_xc;
 }
 
 void harness_track(harness_t *h, double e[APP_N_JOINTS])
@@ -110,8 +134,8 @@ void harness_step(harness_t *h)
                 (double)cs->cur.v_ref_v);
         /* Appended columns (keep the ones above in place: tests compare them by name): the
          * model-based laws' payload estimate (8.14 adapts it) and the true joint speeds. */
-        fprintf(h->log, ",%.9g,%.9g,%.9g\n", (double)cs->mb.m_load_hat_kg,
-                h->sens.truth.dq_rad_s[0], h->sens.truth.dq_rad_s[1]);
+        fprintf(h->log, ",%.9g,%.9g,%.9g,%.9g\n", (double)cs->mb.m_load_hat_kg,
+                h->sens.truth.dq_rad_s[0], h->sens.truth.dq_rad_s[1], e_nu_true(h));
     }
     plant_step(&h->plant, &in);
     h->cycle++;

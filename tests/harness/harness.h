@@ -57,12 +57,16 @@ int harness_load(harness_t *h, const char *path, char *err, size_t err_len);
  * t_s, q_d1_rad, q_d2_rad, q1_rad, q2_rad, e1_rad, e2_rad, qm1_rad, qm2_rad, qd1_rad_s,
  * qd2_rad_s, u1, u2, mode1, mode2, tau1_nm, tau2_nm, fault, then the task-space, base and
  * current-loop columns: tip_x_m, tip_y_m, f_x_n, f_y_n (plant truth: tip, force of the plane on
- * the tip), e_xc_m, e_yc_m, e_nu_m_s, lambda_n (interaction laws' monitor, 9.3/9.10),
+ * the tip), e_xc_m, e_yc_m, e_nu_ctl_m_s, lambda_n (interaction laws' monitor, 9.3/9.10;
+ * e_nu_ctl_m_s is the law's own velocity error along x_c, formed from the controller's
+ * quantized joint-velocity estimate, not the tip's true velocity error: see e_nu_true_m_s),
  * pose_x_m, pose_y_m, pose_th_rad (true base posture), odo_x_m, odo_y_m, odo_th_rad, v_m_s,
  * w_rad_s (base laws' odometry and command, 11.16/11.18), i_a_a (true armature current),
  * v_ref_v (5.3 reference), then m_load_hat_kg (model-based laws' payload estimate, kg: 8.14
  * adapts it, the others hold their model's m_L), dq1_rad_s, dq2_rad_s (true joint speeds, as the
- * plant log's; qd*_rad_s above are the controller's estimates). t_s = cycle * the plant's period_s.
+ * plant log's; qd*_rad_s above are the controller's estimates), e_nu_true_m_s (9.3/9.10: the
+ * path's sdot_d minus the true tip velocity along x_c, the velocity error of the manual's
+ * figures; 0 for other laws). t_s = cycle * the plant's period_s.
  * Motor kind: analog channel 0 (wire_state_t.force_raw[0]) carries the armature current in
  * counts of [sensors] force_lsb_n amperes (the 5.3 current loop reads it). The sensors -> wire
  * state and command -> plant input mappings are host_sim/plant_wire.h, shared with `host_sim
