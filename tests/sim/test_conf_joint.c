@@ -527,6 +527,86 @@ static void test_fixed_twins_ff(void **state)
     }
 }
 
+/* The Q16.16 8.7 feedforward driven into saturation (p8_7_pos_pi: the 8.4 position PI, whose
+ * feedforward (thetadot_d + T_m thetaddot_d)/k_m is the largest term of its output).
+ * (a) The output clamp: u_max = 2 V against a feedforward of up to 4.4 V in the acceleration
+ *     phases (qdd_d = 1.125 rad/s^2: 0.375 + 3.6 * 1.125 V): the Q16.16 and the float twins
+ *     must clamp in the same periods (counted in err.u_sat; they may differ only where the sum
+ *     crosses the clamp within a rounding, bound 4 periods over the 4 crossings), never exceed
+ *     the clamp, hold the integrator (err.integ_hold > 0: the PI does not wind up while the
+ *     feedforward alone saturates), and see no arithmetic saturation.
+ * (b) The Q16.16 range: a 1 rad trapezoid in 20 ms (cruise 60 rad/s, qdd_d = 18000 rad/s^2)
+ *     asks for a feedforward of 30 + 3.6 * 18000 = 64830 V, beyond Q16.16 (32768): every period
+ *     whose feedforward, computed here in double from the reference by the manual's formula,
+ *     exceeds 32768 V in magnitude must count one err.q_overflow, and the voltage must saturate
+ *     with the right sign (+u_max while accelerating, -u_max while decelerating: no wrap). */
+static void clamp_2v(app_config_t *c)
+{
+    c->arith = app_arith_q16_16;
+    c->servo[0].u_max = 2.0f;
+}
+
+static void clamp_2v_float(app_config_t *c)
+{
+    c->servo[0].u_max = 2.0f;
+}
+
+static void steep_q(app_config_t *c)
+{
+    c->arith = app_arith_q16_16;
+    c->traj[0].tf_s = 0.02f;
+    c->traj[0].qd_c_rad_s = 60.0f;
+}
+
+static void test_fixed_ff_saturation(void **state)
+{
+    (void)state;
+    harness_t *q = load_patched("scenarios/p8_7_pos_pi.ini", clamp_2v);
+    harness_t *f = load_patched("scenarios/p8_7_pos_pi.ini", clamp_2v_float);
+    double umax = 0.0;
+    for (long k = 0; k < 4000; ++k) {
+        harness_step(q);
+        harness_step(f);
+        umax = fmax(umax, fabs((double)q->cmd.u[0]));
+    }
+    printf("ff into the 2 V clamp: u_sat q16_16 %u, float %u periods; integ_hold %u, %u; "
+           "max |u| %.4g V\n",
+           q->app.err.u_sat, f->app.err.u_sat, q->app.err.integ_hold, f->app.err.integ_hold, umax);
+    assert_true(q->app.err.u_sat > 100u); /* the acceleration phases last 0.67 s each */
+    assert_true(abs((int)q->app.err.u_sat - (int)f->app.err.u_sat) <= 4);
+    assert_true(q->app.err.integ_hold > 0u);
+    assert_true(umax <= 2.0);
+    assert_int_equal(q->app.err.q_overflow, 0);
+    assert_int_equal(q->app.fault_bits, 0);
+    free(q);
+    free(f);
+
+    harness_t *h = load_patched("scenarios/p8_7_pos_pi.ini", steep_q);
+    const double u_lim = (double)h->app.cfg.servo[0].u_max;
+    unsigned expect = 0u, pos = 0u, neg = 0u;
+    for (long k = 0; k < 600; ++k) {
+        harness_step(h);
+        const app_monitor_t *m = &h->app.mon;
+        const double ff = ((double)m->qd_d_rad_s[0] + 7.2 * (double)m->qdd_d_rad_s2[0]) / 2.0;
+        if (fabs(ff) > 32768.0) {
+            expect++;
+            if (ff > 0.0) {
+                pos++;
+                assert_true((double)h->cmd.u[0] >= u_lim);
+            } else {
+                neg++;
+                assert_true((double)h->cmd.u[0] <= -u_lim);
+            }
+        }
+    }
+    printf("ff beyond Q16.16: %u periods (%u accelerating, %u decelerating), q_overflow %u\n",
+           expect, pos, neg, h->app.err.q_overflow);
+    assert_true(pos > 0u && neg > 0u);
+    assert_int_equal(h->app.err.q_overflow, expect);
+    assert_true(h->app.err.u_sat >= expect);
+    free(h);
+}
+
 /* ------------------------------------------------------------------ Problem 8.11 */
 static void test_p8_11_gain_sets(void **state)
 {
@@ -588,6 +668,7 @@ int main(void)
         cmocka_unit_test(test_fixed_twins),
         cmocka_unit_test(test_fixed_twins_8_4_8_6),
         cmocka_unit_test(test_fixed_twins_ff),
+        cmocka_unit_test(test_fixed_ff_saturation),
         cmocka_unit_test(test_p8_11_gain_sets),
         cmocka_unit_test(test_deterministic_log),
     };
