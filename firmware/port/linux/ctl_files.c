@@ -1,4 +1,5 @@
-/* ctl_files.c - the controller process's output files; see ctl_run.h. */
+/* ctl_files.c - the controller process's output: files, progress line, status and timing
+ * messages; see ctl_run.h. */
 #include "firmware/port/linux/ctl_run.h"
 
 #include <errno.h>
@@ -215,4 +216,53 @@ int ctl_write_files(const ctl_t *c)
     rc |= write_stats(c);
     rc |= write_log(c);
     return rc;
+}
+
+/* ROBOT_TIMING (docs/wire.md): one record per real-time cycle, after the answer window. */
+static uint32_t ns_u32(int64_t v)
+{
+    return v < 0 ? UINT32_MAX : (v > (int64_t)UINT32_MAX ? UINT32_MAX : (uint32_t)v);
+}
+void ctl_publish_timing(ctl_t *c, const ctl_rec_t *r, uint64_t wake_ns)
+{
+    wire_timing_t t;
+    memset(&t, 0, sizeof t);
+    t.seq = r->a.period;
+    t.cmd_seq = r->a.cmd_seq;
+    t.t_wake_ns = wake_ns;
+    t.wake_latency_ns = ns_u32(r->wake_latency_ns);
+    t.compute_ns = ns_u32(r->compute_ns);
+    t.rtt_ns = ns_u32(r->rtt_ns);
+    (void)link_send_timing(&c->link, &t);
+}
+
+void ctl_heartbeat(ctl_t *c)
+{
+    const link_stats_t *ls = link_get_stats(&c->link);
+    wire_status_t s;
+    memset(&s, 0, sizeof s);
+    s.seq = (uint32_t)(c->n / 100u);
+    s.t_send_ns = link_now_ns();
+    s.mode = (uint8_t)(c->o.lockstep ? 2u : 1u);
+    s.fault_bits = c->app.fault_bits;
+    s.rx_count = ls->received;
+    s.rx_errors = ls->rejected;
+    s.deadline_misses = (uint32_t)c->overruns;
+    (void)link_send_status(&c->link, &s);
+}
+
+void ctl_progress(ctl_t *c, int tty, uint64_t *next_ns, uint64_t t_now)
+{
+    if (c->o.quiet || t_now < *next_ns) {
+        return;
+    }
+    *next_ns = t_now + (tty ? 1000000000u : 5000000000u);
+    const cycle_rec_t *r = c->n > 0u ? &c->rec[c->n - 1u].a : NULL;
+    fprintf(stderr, "%s" "controller: %.1f s, %zu cycles, overruns %" PRIu64 ", skipped %" PRIu64
+            ", fault 0x%x, e1 %.4f e2 %.4f rad%s",
+            tty ? "\r" : "", (double)(t_now - c->t_start_ns) * 1e-9, c->n, c->overruns,
+            c->skipped_total, (unsigned)c->app.fault_bits,
+            r ? (double)(r->q_d_rad[0] - r->q_rad[0]) : 0.0,
+            r ? (double)(r->q_d_rad[1] - r->q_rad[1]) : 0.0, tty ? "   " : "\n");
+    fflush(stderr);
 }

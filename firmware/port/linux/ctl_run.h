@@ -66,4 +66,11 @@ typedef struct {
  * file that could not be written. */
 int ctl_write_files(const ctl_t *c);
 
+/* ROBOT_TIMING of one real-time cycle (docs/wire.md), sent after its answer window. */
+void ctl_publish_timing(ctl_t *c, const ctl_rec_t *r, uint64_t wake_ns);
+/* ROBOT_STATUS heartbeat (every 100 ms of the real-time loop). */
+void ctl_heartbeat(ctl_t *c);
+/* The progress line on stderr (1 s on a terminal, else 5 s), unless --quiet. */
+void ctl_progress(ctl_t *c, int tty, uint64_t *next_ns, uint64_t t_now);
+
 #endif /* FIRMWARE_PORT_LINUX_CTL_RUN_H */

@@ -1,34 +1,28 @@
 /*
  * firmware/port/linux/main.c - the controller process (build/bin/controller): the Linux shell
- * around the cycle runtime (firmware/app/cycle.h) and the control application (app.h). What is
- * here is only what is Linux: options (msgs/host/proc.h, shared with `host_sim serve`),
- * scheduling, the link (msgs/link/link.h), timing capture and the files (ctl_run.h).
- *
- *   controller --scenario F [common options of proc.h] [--startup-timeout S]
+ * around the cycle runtime (firmware/app/cycle.h: freshness, watchdog, held step, clear) and the
+ * control application (app.h). Only what is Linux is here: options (msgs/host/proc.h, shared
+ * with `host_sim serve`, plus --startup-timeout S), scheduling, the link (msgs/link/link.h),
+ * timing capture; the files are ctl_files.c (ctl_run.h lists them).
  *
  * Modes:
- *   realtime  period from clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME), 1 ms. Each cycle offers
- *             every state received since the last one to the runtime, steps it, sends the
- *             command, then keeps receiving until the state answering that command arrives or
- *             the next deadline minus ANSWER_MARGIN_NS (0.2 ms) is reached (a fieldbus master's
- *             answer window: rtt_ns measures the stack, not the period), and sleeps to the next
- *             deadline; a state taken in the window counts for the next cycle. A cycle that ends
- *             after the next deadline skips the periods already passed (no burst of catch-up
- *             cycles); the trajectory still follows the clock (the period index includes them),
- *             and the watchdog counts them.
- *   lockstep  no clock: cycle k steps with the state that answers command k-1, sends command k
- *             and waits for its answer, re-sending the command every LOCKSTEP_RESEND_MS; each
- *             such wait is one period without a fresh state for the watchdog (cycle_idle), so
- *             N waits latch it and stop the run. Deterministic: equals the in-process harness.
- *
+ *   realtime  1 ms period from clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME). Each cycle offers
+ *             the states received since the last one to the runtime, steps it, sends the
+ *             command, then receives until the answer arrives or the next deadline minus
+ *             ANSWER_MARGIN_NS (a fieldbus master's answer window: rtt_ns measures the stack,
+ *             not the period); a state taken there counts for the next cycle. A cycle that ends
+ *             after the next deadline skips the periods already passed (no catch-up burst): the
+ *             trajectory follows the clock and the watchdog counts them.
+ *   lockstep  no clock: cycle k steps with the answer to command k-1, sends command k and waits
+ *             for its answer, re-sending every LOCKSTEP_RESEND_MS; each such wait is one period
+ *             without a fresh state (cycle_idle), so N waits latch the watchdog and stop the
+ *             run. Deterministic: equals the in-process harness bit for bit.
  * Watchdog N: --watchdog-periods, else the scenario's [controller] watchdog_periods, else 3.
- * SIGUSR1 is the explicit clear of a latched fault (cycle.h). Fault injection on the commands
- * sent (--inject ..., or the scenario's [faults] cmd_inject ...): an event may start only after
- * the first INJECT_HEAD_PERIODS periods and not in the last INJECT_TAIL_PERIODS of a --duration
- * run, never on a lockstep re-send (docs/faults.md "Over the bus").
- *
+ * SIGUSR1 is the explicit clear. Command-side fault injection (--inject ..., or [faults]
+ * cmd_inject ...) may start an event only after INJECT_HEAD_PERIODS and before the last
+ * INJECT_TAIL_PERIODS of a --duration run, never on a lockstep re-send (docs/faults.md).
  * Exit status: 0 run completed, 1 runtime failure (no state at start-up, link error, watchdog in
- * lockstep, a file not written), 2 bad usage, bad scenario or link that cannot open (one line).
+ * lockstep, a file not written), 2 bad usage, scenario or link (one line on stderr).
  */
 #include <errno.h>
 #include <ini.h>
@@ -211,55 +205,6 @@ static void control_and_send(ctl_t *c, ctl_rec_t *r, uint32_t period, uint32_t e
     r->t_cmd_send_ns = c->last_cmd.t_send_ns;
 }
 
-/* ROBOT_TIMING (docs/wire.md): one record per real-time cycle, after the answer window. */
-static uint32_t ns_u32(int64_t v)
-{
-    return v < 0 ? UINT32_MAX : (v > (int64_t)UINT32_MAX ? UINT32_MAX : (uint32_t)v);
-}
-static void publish_timing(ctl_t *c, const ctl_rec_t *r, uint64_t wake_ns)
-{
-    wire_timing_t t;
-    memset(&t, 0, sizeof t);
-    t.seq = r->a.period;
-    t.cmd_seq = r->a.cmd_seq;
-    t.t_wake_ns = wake_ns;
-    t.wake_latency_ns = ns_u32(r->wake_latency_ns);
-    t.compute_ns = ns_u32(r->compute_ns);
-    t.rtt_ns = ns_u32(r->rtt_ns);
-    (void)link_send_timing(&c->link, &t);
-}
-
-static void heartbeat(ctl_t *c)
-{
-    const link_stats_t *ls = link_get_stats(&c->link);
-    wire_status_t s;
-    memset(&s, 0, sizeof s);
-    s.seq = (uint32_t)(c->n / 100u);
-    s.t_send_ns = link_now_ns();
-    s.mode = (uint8_t)(c->o.lockstep ? 2u : 1u);
-    s.fault_bits = c->app.fault_bits;
-    s.rx_count = ls->received;
-    s.rx_errors = ls->rejected;
-    s.deadline_misses = (uint32_t)c->overruns;
-    (void)link_send_status(&c->link, &s);
-}
-
-static void progress(ctl_t *c, int tty, uint64_t *next_ns, uint64_t t_now)
-{
-    if (c->o.quiet || t_now < *next_ns) {
-        return;
-    }
-    *next_ns = t_now + (tty ? 1000000000u : 5000000000u);
-    const cycle_rec_t *r = c->n > 0u ? &c->rec[c->n - 1u].a : NULL;
-    fprintf(stderr, "%s" PROG ": %.1f s, %zu cycles, overruns %" PRIu64 ", skipped %" PRIu64
-            ", fault 0x%x, e1 %.4f e2 %.4f rad%s",
-            tty ? "\r" : "", (double)(t_now - c->t_start_ns) * 1e-9, c->n, c->overruns,
-            c->skipped_total, (unsigned)c->app.fault_bits,
-            r ? (double)(r->q_d_rad[0] - r->q_rad[0]) : 0.0,
-            r ? (double)(r->q_d_rad[1] - r->q_rad[1]) : 0.0, tty ? "   " : "\n");
-    fflush(stderr);
-}
-
 /* Waits for the first state (the simulator may start after us). 0, -1 timeout, -2 link error. */
 static int wait_first_state(ctl_t *c)
 {
@@ -324,12 +269,12 @@ static int loop_realtime(ctl_t *c)
             await_answer(c, r->a.cmd_seq, next + PERIOD_NS - ANSWER_MARGIN_NS) < 0) {
             return link_fail();
         }
-        publish_timing(c, r, wake);
+        ctl_publish_timing(c, r, wake);
         if (t_end >= next_hb) {
-            heartbeat(c);
+            ctl_heartbeat(c);
             next_hb = t_end + 100000000u;
         }
-        progress(c, tty, &next_progress, t_end);
+        ctl_progress(c, tty, &next_progress, t_end);
         next += PERIOD_NS;
         period++;
         skip = 0;
@@ -403,7 +348,7 @@ static int loop_lockstep(ctl_t *c)
         control_and_send(c, r, k, 1u);
         r->compute_ns = (int64_t)(link_now_ns() - wake);
         c->n++;
-        progress(c, tty, &next_progress, link_now_ns());
+        ctl_progress(c, tty, &next_progress, link_now_ns());
         if (c->n_periods != 0u && k + 1u == c->n_periods) {
             break; /* the last command needs no answer (as the harness's last period) */
         }
