@@ -12,6 +12,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "host_sim/cmd_latch.h"
 #include "host_sim/log.h"
 #include "host_sim/plant.h"
 #include "host_sim/plant_wire.h"
@@ -23,7 +24,6 @@
 #include "msgs/link/link.h"
 
 #define PERIOD_NS 1000000ULL
-#define NO_SEQ UINT32_MAX
 #define LOG_CHUNK_ROWS 60000u    /* realtime: 60 s of rows buffered between writes */
 /* lockstep: 1 s of rows. The controller waits for every answer (its watchdog: N x 100 ms); writing
  * 60000 rows at once takes longer than that and stopped lockstep runs longer than 60 s. */
@@ -58,14 +58,11 @@ typedef struct {
     size_t n_rows, cap_rows;
     uint64_t rows_written;
     wire_state_t state;
-    /* command bookkeeping */
-    int have_cmd;
-    wire_cmd_t cmd;             /* newest valid command */
-    uint64_t cmd_rx_ns;
-    uint32_t stale;             /* periods since a new command */
-    uint64_t cmds_rx, cmds_dup, cmds_stale, safe_periods, safe_events, late_wakeups, extra_steps;
+    /* command bookkeeping: the newest command, the watchdog and their counters */
+    cmd_latch_t latch;
+    uint64_t cmd_rx_ns;         /* link receive time of the newest command */
+    uint64_t late_wakeups, extra_steps;
     uint64_t states_sent, send_errors;
-    int safed;
     inject_t inj;
     uint64_t period, n_periods;
 } serve_t;
@@ -136,8 +133,8 @@ static void sense_and_send(serve_t *s, int may_inject, uint16_t status)
     /* seq = plant period index: the log row of this state has t_s = seq * T_s (realtime catch-up
      * steps make it jump; receivers use the E2E counter, not seq, to detect losses) */
     s->state.seq = (uint32_t)s->period;
-    s->state.cmd_seq = s->have_cmd ? s->cmd.seq : NO_SEQ;
-    s->state.t_cmd_rx_ns = s->have_cmd ? s->cmd_rx_ns : 0u;
+    s->state.cmd_seq = cmd_latch_answer_seq(&s->latch);
+    s->state.t_cmd_rx_ns = cmd_latch_have_cmd(&s->latch) ? s->cmd_rx_ns : 0u;
     s->state.status = status;
     send_state(s, may_inject);
 }
@@ -147,6 +144,7 @@ static int loop_lockstep(serve_t *s)
 {
     plant_input_t in;
     uint64_t last_send = link_now_ns();
+    cmd_latch_init(&s->latch, s->o.watchdog_periods);
     sense_and_send(s, 0, 0u);
     while (!g_stop && (s->n_periods == 0u || s->period < s->n_periods)) {
         wire_cmd_t c;
@@ -160,37 +158,31 @@ static int loop_lockstep(serve_t *s)
             /* state 0 until the first command: the controller may not have been listening yet.
              * Afterwards the controller re-sends a command whose answer it lacks (and a re-sent
              * state here would make its stale-state count depend on timing). */
-            if (!s->have_cmd && link_now_ns() - last_send >= LOCKSTEP_RESEND_NS) {
+            if (!cmd_latch_have_cmd(&s->latch) && link_now_ns() - last_send >= LOCKSTEP_RESEND_NS) {
                 send_state(s, 0);
                 last_send = link_now_ns();
             }
             continue;
         }
-        s->cmds_rx++;
-        if (s->have_cmd && c.seq == s->cmd.seq) {
-            s->cmds_dup++; /* the controller lost our answer: send it again, don't step */
-            send_state(s, 0);
+        const cmd_latch_offer_t o = cmd_latch_offer(&s->latch, &c);
+        if (o == cmd_latch_repeated) {
+            send_state(s, 0); /* the controller lost our answer: send it again, don't step */
             last_send = link_now_ns();
             continue;
         }
-        if (s->have_cmd && (int32_t)(c.seq - s->cmd.seq) < 0) {
-            /* Older than the newest applied: a late (delayed) command that passed E2E (its 4-bit
-             * counter wrapped: a delay of 12..14 messages). Never applied, never answered. */
-            s->cmds_stale++;
+        if (o == cmd_latch_stale) {
+            /* a late (delayed) command that passed E2E (its 4-bit counter wrapped: a delay of
+             * 12..14 messages): never applied, never answered */
             continue;
         }
-        s->cmd = c;
         s->cmd_rx_ns = info.rx_ns;
-        s->have_cmd = 1;
-        /* out of range / non-finite: rejected, plant safed this period (plant_wire.h) */
-        const int rejected = plant_wire_input(&s->plant, &c, &in);
+        const uint16_t status = cmd_latch_apply(&s->latch, &s->plant, &in);
         plant_step(&s->plant, &in);
         s->period++;
         if (s->n_periods != 0u && s->period == s->n_periods) {
             break; /* the harness's last period: stepped, not sensed */
         }
-        sense_and_send(s, s->n_periods == 0u || s->period + INJECT_TAIL_PERIODS < s->n_periods,
-                       (uint16_t)(((c.flags & WIRE_CMD_FLAG_BRAKE) || rejected) ? WIRE_STATE_BRAKE : 0u));
+        sense_and_send(s, s->n_periods == 0u || s->period + INJECT_TAIL_PERIODS < s->n_periods, status);
         last_send = link_now_ns();
     }
     return 0;
@@ -201,13 +193,12 @@ static int loop_realtime(serve_t *s)
     plant_input_t in;
     const int tty = isatty(STDERR_FILENO);
     uint64_t next = link_now_ns() + PERIOD_NS, next_progress = 0;
+    cmd_latch_init(&s->latch, s->o.watchdog_periods);
     while (!g_stop && (s->n_periods == 0u || s->period < s->n_periods)) {
         if (rt_sleep_until(next) == EINTR) {
             continue;
         }
-        /* newest valid command */
-        int fresh = 0;
-        for (;;) {
+        for (;;) { /* every command received since the last period */
             wire_cmd_t c;
             link_rx_info_t info;
             const link_result_t r = link_recv_cmd(&s->link, &c, 0, &info);
@@ -218,34 +209,13 @@ static int loop_realtime(serve_t *s)
                 fputs(PROG ": link receive error\n", stderr);
                 return 1;
             }
-            s->cmds_rx++;
-            if (s->have_cmd && (int32_t)(c.seq - s->cmd.seq) <= 0) {
-                /* the same again, or older (a late command that passed E2E): not applied */
-                if (c.seq == s->cmd.seq) {
-                    s->cmds_dup++;
-                } else {
-                    s->cmds_stale++;
-                }
-                continue;
+            if (cmd_latch_offer(&s->latch, &c) == cmd_latch_new) {
+                s->cmd_rx_ns = info.rx_ns;
             }
-            s->cmd = c;
-            s->cmd_rx_ns = info.rx_ns;
-            s->have_cmd = 1;
-            fresh = 1;
         }
-        s->stale = fresh ? 0u : s->stale + 1u;
-        const int safe = !s->have_cmd || s->stale >= s->o.watchdog_periods;
-        if (safe && !s->safed && s->have_cmd) {
-            s->safe_events++;
-        }
-        s->safed = safe;
-        s->safe_periods += safe ? 1u : 0u;
-        int rejected = 0;
-        if (safe) {
-            plant_wire_input_off(&in);
-        } else {
-            rejected = plant_wire_input(&s->plant, &s->cmd, &in); /* range check: plant_wire.h */
-        }
+        /* one watchdog period per wake-up: the catch-up steps of a late one reuse its input */
+        const uint16_t status = cmd_latch_step(&s->latch, 1u, &s->plant, &in);
+        const int safe = cmd_latch_is_safe(&s->latch);
         /* late wake-up: the plant's physics still advance every period that passed */
         const uint64_t t = link_now_ns();
         uint64_t behind = t > next + PERIOD_NS ? (t - next) / PERIOD_NS : 0u;
@@ -263,22 +233,15 @@ static int loop_realtime(serve_t *s)
         }
         plant_step(&s->plant, &in);
         s->period++;
-        const int may_inject = s->have_cmd && !safe &&
+        const int may_inject = cmd_latch_have_cmd(&s->latch) && !safe &&
                                (s->n_periods == 0u || s->period + INJECT_TAIL_PERIODS < s->n_periods);
-        uint16_t status = 0u;
-        if (safe) {
-            status |= (uint16_t)(WIRE_STATE_CMD_STALE | WIRE_STATE_BRAKE);
-        }
-        if (rejected) {
-            status |= (uint16_t)WIRE_STATE_BRAKE;
-        }
         sense_and_send(s, may_inject, status);
         next += PERIOD_NS;
         if (!s->o.quiet && t >= next_progress) {
             next_progress = t + (tty ? 1000000000u : 5000000000u);
             fprintf(stderr, "%shost_sim serve: t %.1f s, commands %" PRIu64 ", %s%s", tty ? "\r" : "",
-                    (double)s->period * 1e-3, s->cmds_rx, safe ? "SAFE (no commands)" : "running",
-                    tty ? "        " : "\n");
+                    (double)s->period * 1e-3, cmd_latch_counts(&s->latch)->received,
+                    safe ? "SAFE (no commands)" : "running", tty ? "        " : "\n");
         }
     }
     if (tty && !s->o.quiet) {
@@ -298,14 +261,15 @@ static int write_stats(const serve_t *s)
         return -1;
     }
     const link_stats_t *ls = link_get_stats(&s->link);
+    const cmd_latch_counts_t *lc = cmd_latch_counts(&s->latch);
     fprintf(f, "{\"mode\": \"%s\", \"periods\": %" PRIu64 ", \"log_rows\": %" PRIu64
                ", \"commands_received\": %" PRIu64 ", \"commands_repeated\": %" PRIu64
                ", \"commands_stale\": %" PRIu64 ", \"states_sent\": %" PRIu64 ", \"send_errors\": %" PRIu64 ",\n",
-            s->o.lockstep ? "lockstep" : "realtime", s->period, s->rows_written, s->cmds_rx,
-            s->cmds_dup, s->cmds_stale, s->states_sent, s->send_errors);
+            s->o.lockstep ? "lockstep" : "realtime", s->period, s->rows_written, lc->received,
+            lc->repeated, lc->stale, s->states_sent, s->send_errors);
     fprintf(f, " \"safe_events\": %" PRIu64 ", \"safe_periods\": %" PRIu64 ", \"late_wakeups\": %" PRIu64
                ", \"extra_steps\": %" PRIu64 ",\n",
-            s->safe_events, s->safe_periods, s->late_wakeups, s->extra_steps);
+            lc->safe_events, lc->safe_periods, s->late_wakeups, s->extra_steps);
     fprintf(f, " \"link\": {\"sent\": %u, \"received\": %u, \"rejected\": %u, \"e2e\": {", (unsigned)ls->sent,
             (unsigned)ls->received, (unsigned)ls->rejected);
     for (int k = 0; k < E2E_STATUS_COUNT; ++k) {
@@ -406,7 +370,8 @@ int serve_main(int argc, char **argv)
     if (!s.o.quiet) {
         fprintf(stderr, PROG ": %" PRIu64 " periods, %" PRIu64 " commands, %" PRIu64
                         " states, safe events %" PRIu64 "%s -> %s\n",
-                s.period, s.cmds_rx, s.states_sent, s.safe_events, g_stop ? " (stopped by signal)" : "",
+                s.period, cmd_latch_counts(&s.latch)->received, s.states_sent,
+                cmd_latch_counts(&s.latch)->safe_events, g_stop ? " (stopped by signal)" : "",
                 s.o.out_dir);
     }
     link_close(&s.link);
