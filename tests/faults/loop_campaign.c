@@ -13,10 +13,10 @@
  *   - its watchdog: N periods without a fresh state latch APP_FAULT_WATCHDOG before that
  *     period's app_step (default N = 3);
  *   - clear = the runtime's explicit clear (the controller's SIGUSR1).
- * and the simulator's command path from host_sim/serve.c (realtime loop): a lost command leaves
- * the last received one applied (zero-order hold continues); after sim_wd periods without a
- * command the input is zero (safe, not latched) until the next one; the state it sends answers
- * the last command it received (its cmd_seq).
+ * and the simulator's command path, host_sim/cmd_latch.h stepped once per period as serve's
+ * realtime loop steps it: a lost command leaves the last received one applied (zero-order hold
+ * continues); after N periods without a command the input is zero (safe, not latched) until the
+ * next one; the state it sends answers the last command it received (its cmd_seq).
  * Loss per transport (loss experiments): LCM, one message = one frame: lost with p; CAN, a state
  * is CAN_CODEC_STATE_FRAMES frames and a command CAN_CODEC_CMD_FRAMES, each frame lost with p
  * independently, the message lost if any frame is.
@@ -55,6 +55,7 @@
 
 #include "firmware/app/app.h"
 #include "firmware/core/gray.h"
+#include "host_sim/cmd_latch.h"
 #include "host_sim/plant.h"
 #include "firmware/port/linux/ctl_scenario.h"
 #include "firmware/app/cycle.h"
@@ -87,12 +88,7 @@ typedef struct {
     int64_t wd_trip_k;          /* first period with the watchdog latched, -1 */
     int64_t zero_k;             /* first period with zero output after the watchdog, -1 */
     transport_t tr;             /* the freshness rule of the runtime: set with loop_transport */
-    /* the simulator's command path (host_sim/serve.c realtime) */
-    wire_cmd_t sim_cmd;         /* last command received */
-    int sim_have_cmd;
-    uint32_t sim_stale;         /* periods without a command */
-    unsigned sim_wd;            /* serve's --watchdog-periods */
-    uint64_t sim_safe_periods;
+    cmd_latch_t sim;            /* the simulator's command path; N: serve's --watchdog-periods */
     /* checks of every period */
     uint64_t periods, nonfinite_out, over_limit_out;
     double sum_sq_e[APP_N_JOINTS], max_abs_e[APP_N_JOINTS];
@@ -118,7 +114,7 @@ static int loop_init(loop_t *L, const char *scenario, unsigned wd_periods)
         return -1;
     }
     L->wd_periods = wd_periods;
-    L->sim_wd = wd_periods; /* make run / tools/run.py give both processes the same N */
+    cmd_latch_init(&L->sim, wd_periods); /* make run / tools/run.py give both processes the same N */
     L->last_fresh_k = -1;
     L->wd_trip_k = -1;
     L->zero_k = -1;
@@ -132,7 +128,7 @@ static void sense(loop_t *L, wire_state_t *s)
     plant_sense(&L->h.plant, &L->h.sens);
     memset(s, 0, sizeof *s);
     s->seq = L->k;
-    s->cmd_seq = L->sim_have_cmd ? L->sim_cmd.seq : UINT32_MAX; /* serve: NO_SEQ before any */
+    s->cmd_seq = cmd_latch_answer_seq(&L->sim); /* CMD_LATCH_NO_SEQ before any */
     s->t_send_ns = (uint64_t)L->k * 1000000u; /* serve stamps every state it sends */
     plant_wire_state(&L->h.plant, &L->h.sens, s); /* the simulator's mapping (plant_wire.h) */
 }
@@ -176,21 +172,12 @@ static void loop_step2(loop_t *L, const wire_state_t *s, deliver_t d, deliver_t 
         }
     }
     L->stats_n++;
-    /* host_sim serve (realtime): newest command, else hold the last; safe after sim_wd */
+    /* host_sim serve (realtime): newest command, else hold the last; safe after N */
     if (dc == st_deliver) {
-        L->sim_cmd = *c;
-        L->sim_have_cmd = 1;
-        L->sim_stale = 0u;
-    } else {
-        L->sim_stale++;
+        (void)cmd_latch_offer(&L->sim, c);
     }
     plant_input_t in;
-    if (!L->sim_have_cmd || L->sim_stale >= L->sim_wd) {
-        plant_wire_input_off(&in);
-        L->sim_safe_periods++;
-    } else {
-        (void)plant_wire_input(&L->h.plant, &L->sim_cmd, &in); /* with its range check */
-    }
+    (void)cmd_latch_step(&L->sim, 1u, &L->h.plant, &in); /* with plant_wire_input's range check */
     plant_step(&L->h.plant, &in);
     L->k++;
 }
@@ -339,7 +326,7 @@ static int exp_loss(const char *sc, const lossy_t *lk, unsigned n_wd, unsigned r
         account(&L);
         n_all += n;
         stale += L.h.cyc.err.stale_states;
-        sim_safe += L.sim_safe_periods;
+        sim_safe += cmd_latch_counts(&L.sim)->safe_periods;
         if (L.wd_trip_k >= 0) {
             trips++;
             continue;
@@ -373,7 +360,7 @@ static int exp_trip_rate(const char *sc, const lossy_t *lk, unsigned n_sel, doub
         return -1;
     }
     loop_transport(&L, lk->tr);
-    L.sim_wd = n_sel;
+    cmd_latch_init(&L.sim, n_sel);
     const unsigned thr[3] = {3u, 5u, n_sel};
     uint32_t ev[3] = {0, 0, 0}, sim_ev[2] = {0, 0}, max_run = 0, sim_max_run = 0;
     const uint32_t n = (uint32_t)lround(seconds / (double)APP_TS_S);
@@ -386,10 +373,11 @@ static int exp_trip_rate(const char *sc, const lossy_t *lk, unsigned n_sel, doub
         for (unsigned i = 0; i < 3u; ++i) {
             ev[i] += L.h.cyc.missed == thr[i]; /* missed grows by 1: equals thr once per run */
         }
-        sim_ev[0] += L.sim_stale == 3u;
-        sim_ev[1] += L.sim_stale == n_sel;
+        const uint32_t sim_run = cmd_latch_periods_without_new(&L.sim);
+        sim_ev[0] += sim_run == 3u;
+        sim_ev[1] += sim_run == n_sel;
         max_run = L.h.cyc.missed > max_run ? L.h.cyc.missed : max_run;
-        sim_max_run = L.sim_stale > sim_max_run ? L.sim_stale : sim_max_run;
+        sim_max_run = sim_run > sim_max_run ? sim_run : sim_max_run;
     }
     account(&L);
     const double q_s = 1.0 - pow(1.0 - lk->p, (double)state_frames(lk->tr));
