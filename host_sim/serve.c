@@ -213,15 +213,16 @@ static int loop_realtime(serve_t *s)
                 s->cmd_rx_ns = info.rx_ns;
             }
         }
-        /* one watchdog period per wake-up: the catch-up steps of a late one reuse its input */
-        const uint16_t status = cmd_latch_step(&s->latch, 1u, &s->plant, &in);
-        const int safe = cmd_latch_is_safe(&s->latch);
-        /* late wake-up: the plant's physics still advance every period that passed */
+        /* late wake-up: the plant's physics still advance every period that passed, and the
+         * watchdog counts them all (the catch-up steps reuse this wake-up's input) */
         const uint64_t t = link_now_ns();
         uint64_t behind = t > next + PERIOD_NS ? (t - next) / PERIOD_NS : 0u;
         if (behind > 0u) {
             s->late_wakeups++;
         }
+        const uint32_t elapsed = behind < UINT32_MAX - 1u ? (uint32_t)behind + 1u : UINT32_MAX;
+        const uint16_t status = cmd_latch_step(&s->latch, elapsed, &s->plant, &in);
+        const int safe = cmd_latch_is_safe(&s->latch);
         for (; behind > 0u && (s->n_periods == 0u || s->period + 1u < s->n_periods); --behind) {
             plant_sensors_t sens;
             plant_step(&s->plant, &in);

@@ -18,13 +18,14 @@
  *             state, so the plant log has exactly the rows of the in-process harness run of the
  *             same length (tests/harness/harness.h): deterministic, bit for bit.
  *   realtime  own 1 kHz clock (clock_nanosleep TIMER_ABSTIME): every period, latch the newest
- *             valid command (newer seq than the last applied: an older one counts as
- *             commands_stale, the same one as commands_repeated), plant_step, plant_sense, send
- *             the state. No new command for N
- *             periods (--watchdog-periods, default 3), or none yet: input zero and status
- *             WIRE_STATE_CMD_STALE | WIRE_STATE_BRAKE (the plant is safed). When the loop wakes
- *             late the plant still steps every period that passed (its physics follow the clock),
- *             but only one state is sent. Runs until SIGINT/SIGTERM, or --duration.
+ *             valid command (host_sim/cmd_latch.h: newer seq than the last applied; an older one
+ *             counts as commands_stale, the same one as commands_repeated), plant_step,
+ *             plant_sense, send the state. No new command for N periods (--watchdog-periods,
+ *             default 3), or none yet: input zero and status WIRE_STATE_CMD_STALE |
+ *             WIRE_STATE_BRAKE (the plant is safed). When the loop wakes late the plant still
+ *             steps every period that passed (its physics follow the clock), the watchdog counts
+ *             every one of them, but only one state is sent. Runs until SIGINT/SIGTERM, or
+ *             --duration.
  *
  * Fault injection (--inject): done in the link's send path by msgs/link/link_inject.h (one
  * mechanism for both transports, after E2E protection: a dropped unit consumes its counter); this
