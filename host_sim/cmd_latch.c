@@ -40,14 +40,20 @@ cmd_latch_offer_t cmd_latch_offer(cmd_latch_t *self, const wire_cmd_t *cmd)
     return cmd_latch_new;
 }
 
+/* The newest command through the range check: BRAKE when it asks for the brakes or is refused. */
+static uint16_t apply_cmd(const cmd_latch_t *self, plant_t *plant, plant_input_t *in)
+{
+    const int rejected = plant_wire_input(plant, &self->cmd, in);
+    return (uint16_t)((rejected || (self->cmd.flags & WIRE_CMD_FLAG_BRAKE) != 0u) ? WIRE_STATE_BRAKE : 0u);
+}
+
 uint16_t cmd_latch_apply(cmd_latch_t *self, plant_t *plant, plant_input_t *in)
 {
     if (!self->have_cmd) {
         plant_wire_input_off(in);
         return (uint16_t)(WIRE_STATE_CMD_STALE | WIRE_STATE_BRAKE);
     }
-    const int rejected = plant_wire_input(plant, &self->cmd, in);
-    return (uint16_t)((rejected || (self->cmd.flags & WIRE_CMD_FLAG_BRAKE) != 0u) ? WIRE_STATE_BRAKE : 0u);
+    return apply_cmd(self, plant, in);
 }
 
 uint16_t cmd_latch_step(cmd_latch_t *self, uint32_t periods_elapsed, plant_t *plant,
@@ -72,7 +78,7 @@ uint16_t cmd_latch_step(cmd_latch_t *self, uint32_t periods_elapsed, plant_t *pl
         plant_wire_input_off(in);
         return (uint16_t)(WIRE_STATE_CMD_STALE | WIRE_STATE_BRAKE);
     }
-    return (uint16_t)(plant_wire_input(plant, &self->cmd, in) ? WIRE_STATE_BRAKE : 0u);
+    return apply_cmd(self, plant, in);
 }
 
 int cmd_latch_have_cmd(const cmd_latch_t *self)

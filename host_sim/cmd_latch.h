@@ -23,10 +23,8 @@
  * The input comes from host_sim/plant_wire.h: plant_wire_input (the range check: a rejected
  * command is counted in plant->err.cmd_rejected and gives the safe input) or, when safe,
  * plant_wire_input_off. The status bits returned are those of the state that answers:
- *   apply: WIRE_STATE_BRAKE when the command carries WIRE_CMD_FLAG_BRAKE or was rejected;
- *   step:  WIRE_STATE_CMD_STALE | WIRE_STATE_BRAKE when safe; WIRE_STATE_BRAKE when the
- *          command was rejected. The command's WIRE_CMD_FLAG_BRAKE is not reported here (serve's
- *          realtime states never carried it).
+ *   apply and step: WIRE_STATE_BRAKE when the command carries WIRE_CMD_FLAG_BRAKE or was
+ *          rejected; step when safe: WIRE_STATE_CMD_STALE | WIRE_STATE_BRAKE.
  *
  * Counters (cmd_latch_counts, never cleared but by _reset): received (every offer), repeated,
  * stale, safe_periods (periods stepped while safe) and safe_events (runs of safe periods that
@@ -94,7 +92,7 @@ uint16_t cmd_latch_apply(cmd_latch_t *self, plant_t *plant, plant_input_t *in);
  * watchdog_periods: *in = plant_wire_input_off, counts.safe_periods += periods_elapsed, a safe
  * event counted when the previous step was not safe and a command was latched; returns
  * WIRE_STATE_CMD_STALE | WIRE_STATE_BRAKE. Else *in = plant_wire_input of the newest command;
- * returns WIRE_STATE_BRAKE if rejected, else 0. The input holds for all periods_elapsed periods. */
+ * returns WIRE_STATE_BRAKE if it carries WIRE_CMD_FLAG_BRAKE or was rejected, else 0. The input holds for all periods_elapsed periods. */
 uint16_t cmd_latch_step(cmd_latch_t *self, uint32_t periods_elapsed, plant_t *plant,
                         plant_input_t *in);
 

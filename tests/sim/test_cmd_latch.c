@@ -258,8 +258,8 @@ static void test_seq_wraparound(void **state)
 
 /* WIRE_CMD_FLAG_BRAKE and a rejected command (NaN, above cmd_limit: plant_wire.h). apply (lockstep):
  * BRAKE for either; the flagged command is still applied, the rejected one gives the safe input
- * and one plant->err.cmd_rejected. step (realtime): BRAKE for the rejected one only (the flag is
- * not reported there, cmd_latch.h); a rejection is neither a safe period nor a safe event. */
+ * and one plant->err.cmd_rejected. step (realtime): the same; a rejection is neither a safe
+ * period nor a safe event. */
 static void test_brake_flag_and_rejected(void **state)
 {
     fixture_t *f = *state;
@@ -273,7 +273,7 @@ static void test_brake_flag_and_rejected(void **state)
     assert_int_equal(cmd_latch_offer(l, &brake), cmd_latch_new);
     assert_int_equal(apply(f), WIRE_STATE_BRAKE);
     assert_input_volts(&f->in, 0.5f);
-    assert_int_equal(step(f, 1u), 0u);
+    assert_int_equal(step(f, 1u), WIRE_STATE_BRAKE); /* the flag, and still applied */
     assert_input_volts(&f->in, 0.5f);
     assert_int_equal(f->plant.err.cmd_rejected, 0u);
 
