@@ -17,6 +17,7 @@
 # by lcm-gen; msgs/robot.dbc -> gen/can/robot.[ch] by cantools.
 #
 # SAN=1 builds everything with ASan + UBSan into build/san (make SAN=1 test).
+# Build lines are short (`CC firmware/app/app.c`); V=1 prints the full commands.
 
 .DEFAULT_GOAL := all
 SHELL := /bin/bash
@@ -29,8 +30,17 @@ BUILD ?= build
 SANFLAGS :=
 endif
 
+# V=1: full commands; otherwise one short line per step (`CC file.c`, `LD bin/controller`).
+ifeq ($(V),1)
+Q :=
+say := :
+else
+Q := @
+say := printf '  %-5s %s\n'
+endif
+
 # Set-up (Debian packages, .venv, LCM paths) happens once, through this generated file.
-ifeq ($(filter clean help,$(MAKECMDGOALS)),)
+ifeq ($(filter clean help doctor,$(MAKECMDGOALS)),)
 include build/config.mk
 endif
 build/config.mk: tools/setup.sh tools/requirements.txt
@@ -91,40 +101,55 @@ GEN_STAMP := $(BUILD)/gen/.stamp
 
 # ---------------------------------------------------------------- rules
 .SECONDARY:
-.PHONY: all test test-unit test-py check-layout firmware-size clean help report timing
+.PHONY: all test test-unit test-py check-layout firmware-size clean help report timing doctor
 all: $(BINS) $(TEST_BIN)
 
 $(GEN_STAMP): $(wildcard msgs/lcm/*.lcm) $(wildcard $(DBC)) build/config.mk
 	@mkdir -p $(BUILD)/gen/lcm $(BUILD)/gen/can $(BUILD)/gen/py
-	$(if $(LCM_TYPES),$(LCM_GEN) -c --c-cpath $(BUILD)/gen/lcm --c-hpath $(BUILD)/gen/lcm \
+	@$(say) GEN "$(BUILD)/gen/lcm, gen/py (lcm-gen), gen/can (cantools)"
+	$(Q)$(if $(LCM_TYPES),$(LCM_GEN) -c --c-cpath $(BUILD)/gen/lcm --c-hpath $(BUILD)/gen/lcm \
 	    --python --ppath $(BUILD)/gen/py $(wildcard msgs/lcm/*.lcm))
-	$(if $(CAN_GEN_C),cd $(BUILD)/gen/can && $(VENV_PY) -m cantools generate_c_source \
+	$(Q)$(if $(CAN_GEN_C),cd $(BUILD)/gen/can && $(VENV_PY) -m cantools generate_c_source \
 	    --use-float $(abspath $(DBC)) >/dev/null)
 	@touch $@
 $(LCM_GEN_C) $(CAN_GEN_C): $(GEN_STAMP)
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(if $(findstring /port/,$<),$(HOST_CFLAGS),$(FW_CFLAGS)) -c $< -o $@
+	@$(say) CC $<
+	$(Q)$(CC) $(if $(findstring /port/,$<),$(HOST_CFLAGS),$(FW_CFLAGS)) -c $< -o $@
 $(BUILD)/obj/msgs/link/%.o: msgs/link/%.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) -c $< -o $@
+	@$(say) CC $<
+	$(Q)$(CC) $(HOST_CFLAGS) -c $< -o $@
 $(BUILD)/obj/msgs/host/%.o: msgs/host/%.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) -c $< -o $@
+	@$(say) CC $<
+	$(Q)$(CC) $(HOST_CFLAGS) -c $< -o $@
 $(BUILD)/obj/msgs/%.o: msgs/%.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(FW_CFLAGS) -c $< -o $@
+	@$(say) CC $<
+	$(Q)$(CC) $(FW_CFLAGS) -c $< -o $@
 $(BUILD)/obj/%.o: %.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) -c $< -o $@
+	@$(say) CC $<
+	$(Q)$(CC) $(HOST_CFLAGS) -c $< -o $@
 $(BUILD)/gen/%.o: $(BUILD)/gen/%.c
-	$(CC) $(GEN_CFLAGS) -c $< -o $@
+	@$(say) CC $<
+	$(Q)$(CC) $(GEN_CFLAGS) -c $< -o $@
 
 define archive
 	@mkdir -p $(@D)
 	@rm -f $@
-	$(if $^,ar rcs $@ $^,ar rcs $@)
+	@$(say) AR $@
+	$(Q)$(if $^,ar rcs $@ $^,ar rcs $@)
+endef
+# $(call link,FLAGS,LIBS): a program from its prerequisites (objects and libraries, in a group,
+# so their order does not matter), linked with FLAGS and then LIBS.
+define link
+	@mkdir -p $(@D)
+	@$(say) LD $@
+	$(Q)$(CC) $(1) -o $@ -Wl,--start-group $^ -Wl,--end-group $(2)
 endef
 $(LIBFW): $(FW_OBJ) ; $(archive)
 $(LIBMSGS): $(MSGS_OBJ) ; $(archive)
@@ -134,17 +159,13 @@ $(LIBHARNESS): $(HARNESS_OBJ) ; $(archive)
 $(LIBPORT): $(PORT_OBJ) ; $(archive)
 
 $(BUILD)/bin/controller: $(BUILD)/obj/firmware/port/linux/main.o $(LIBPORT) $(LIBFW) $(LIBLINK) $(LIBMSGS)
-	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS) -o $@ -Wl,--start-group $^ -Wl,--end-group $(HOST_LIBS)
+	$(call link,$(LDFLAGS),$(HOST_LIBS))
 $(BUILD)/bin/host_sim: $(BUILD)/obj/host_sim/main.o $(LIBSIM) $(LIBLINK) $(LIBMSGS)
-	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS) -o $@ -Wl,--start-group $^ -Wl,--end-group $(HOST_LIBS)
+	$(call link,$(LDFLAGS),$(HOST_LIBS))
 $(BUILD)/bin/harness: $(BUILD)/obj/tests/harness/harness_main.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
-	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS) -o $@ -Wl,--start-group $^ -Wl,--end-group $(HOST_LIBS)
+	$(call link,$(LDFLAGS),$(HOST_LIBS))
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
-	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS) -o $@ -Wl,--start-group $^ -Wl,--end-group -lcmocka $(HOST_LIBS)
+	$(call link,$(LDFLAGS),-lcmocka $(HOST_LIBS))
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
 
@@ -156,14 +177,21 @@ check-layout:
 	if [ -n "$$bad" ]; then echo "layout: forbidden include:"; echo "$$bad"; exit 1; fi; \
 	echo "layout: firmware/ and host_sim/ include only msgs/ and themselves"
 
+# Every external command the targets and tests use, with the Debian package of each missing one.
+doctor:
+	@bash tools/doctor.sh
+
+# The fast tier: the CMocka binaries and pytest (without the VM's pytest files), no integration.
 test-unit: all
-	@bash tools/run_tests.sh $(BUILD)
+	@bash tools/doctor.sh --quiet
+	@bash tools/run_tests.sh --unit $(BUILD)
 
 test-py: all
 	@cd tests/py && $(abspath .venv/bin/python) -m pytest -q -p no:cacheprovider .
 
 # The README's test command. Everything, then the sanitizer build, then the cross-compile.
 test: build/config.mk
+	@bash tools/doctor.sh
 	@$(MAKE) --no-print-directory check-layout
 	@$(MAKE) --no-print-directory all
 	@$(MAKE) --no-print-directory firmware-size
@@ -178,10 +206,12 @@ ARM_SRC := $(wildcard firmware/core/*.c firmware/app/*.c msgs/*.c)
 ARM_OBJ := $(patsubst %.c,$(BUILD)/arm/%.o,$(ARM_SRC)) $(if $(CAN_GEN_C),$(BUILD)/arm/gen/can/robot.o)
 $(BUILD)/arm/%.o: %.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
-	$(ARM_CC) $(ARM_CFLAGS) -c $< -o $@
+	@$(say) ARMCC $<
+	$(Q)$(ARM_CC) $(ARM_CFLAGS) -c $< -o $@
 $(BUILD)/arm/gen/can/robot.o: $(BUILD)/gen/can/robot.c
 	@mkdir -p $(@D)
-	$(ARM_CC) $(filter-out -Werror,$(ARM_CFLAGS)) -c $< -o $@
+	@$(say) ARMCC $<
+	$(Q)$(ARM_CC) $(filter-out -Werror,$(ARM_CFLAGS)) -c $< -o $@
 firmware-size: $(ARM_OBJ)
 	@bash tools/firmware_check.sh $(ARM_OBJ)
 
@@ -232,7 +262,8 @@ STATIC_BINS := $(if $(wildcard firmware/port/linux/main.c),$(STATIC_DIR)/bin/con
 static-can: $(STATIC_BINS)
 $(STATIC_DIR)/obj/%.o: %.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(STATIC_CFLAGS) -c $< -o $@
+	@$(say) CC $<
+	$(Q)$(CC) $(STATIC_CFLAGS) -c $< -o $@
 $(STATIC_DIR)/lib/liblink.a: $(call sobj,$(LINK_SRC)) ; $(archive)
 $(STATIC_DIR)/lib/libsim.a: $(call sobj,$(SIM_SRC)) ; $(archive)
 $(STATIC_DIR)/lib/libport.a: $(call sobj,$(PORT_SRC)) ; $(archive)
@@ -240,24 +271,20 @@ $(STATIC_DIR)/lib/libharness.a: $(call sobj,$(HARNESS_SRC)) ; $(archive)
 S_LINK := $(STATIC_DIR)/lib/liblink.a
 $(STATIC_DIR)/bin/controller: $(call sobj,firmware/port/linux/main.c) $(STATIC_DIR)/lib/libport.a \
                               $(LIBFW) $(S_LINK) $(LIBMSGS)
-	@mkdir -p $(@D)
-	$(CC) -static -o $@ -Wl,--start-group $^ -Wl,--end-group $(STATIC_LIBS)
+	$(call link,-static,$(STATIC_LIBS))
 $(STATIC_DIR)/bin/host_sim: $(call sobj,host_sim/main.c) $(STATIC_DIR)/lib/libsim.a $(S_LINK) $(LIBMSGS)
-	@mkdir -p $(@D)
-	$(CC) -static -o $@ -Wl,--start-group $^ -Wl,--end-group $(STATIC_LIBS)
+	$(call link,-static,$(STATIC_LIBS))
 $(STATIC_DIR)/bin/harness_can: $(call sobj,tests/vm/harness_can.c) $(STATIC_DIR)/lib/libharness.a \
                                $(STATIC_DIR)/lib/libport.a $(STATIC_DIR)/lib/libsim.a $(LIBFW) \
                                $(S_LINK) $(LIBMSGS)
-	@mkdir -p $(@D)
-	$(CC) -static -o $@ -Wl,--start-group $^ -Wl,--end-group $(STATIC_LIBS)
+	$(call link,-static,$(STATIC_LIBS))
 -include $(shell find $(STATIC_DIR)/obj -name '*.d' 2>/dev/null)
 
 # The same reference program in the ordinary (dynamic, optionally sanitizer) build, for the
 # sanitizer pass of tests/integration/test_can_vm_run.sh.
 $(BUILD)/bin/harness_can: $(BUILD)/obj/tests/vm/harness_can.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) \
                           $(LIBFW) $(LIBLINK) $(LIBMSGS)
-	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS) -o $@ -Wl,--start-group $^ -Wl,--end-group $(HOST_LIBS)
+	$(call link,$(LDFLAGS),$(HOST_LIBS))
 
 # `make run-can-vm`: `make run TRANSPORT=socketcan://vcan0` on a host without vcan: the same
 # scenario over real SocketCAN in the CAN test VM, run folder in out/<scenario>-can-vm-<UTC time>/
@@ -296,8 +323,7 @@ plots: build/config.mk
 # it). `make soak DURATION=60`: the real-time endurance run.
 FAULT_BIN := $(patsubst tests/faults/%.c,$(BUILD)/faults/%,$(wildcard tests/faults/*.c))
 $(BUILD)/faults/%: $(BUILD)/obj/tests/faults/%.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
-	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS) -o $@ -Wl,--start-group $^ -Wl,--end-group $(HOST_LIBS)
+	$(call link,$(LDFLAGS),$(HOST_LIBS))
 .PHONY: faults soak
 faults: $(FAULT_BIN) $(BINS)
 	@vm=; res=$(BUILD)/faults/vm-results.json; rm -f $$res; \
@@ -327,17 +353,26 @@ help:
 	@echo "               MODE=realtime|lockstep DURATION=S WATCHDOG=N NETNS=auto|host BASELINE=1|0"
 	@echo "               (WATCHDOG default: the scenario's [controller] watchdog_periods, else 50)"
 	@echo "               LCMLOG=1 (lcm-logger records the run's LCM traffic: RUN/lcm.log, in the report)"
+	@echo "               MCAP=1 (also RUN/run.mcap, for Foxglove Studio and PlotJuggler)"
+	@echo "make mcap RUN=out/<run>  export a run folder to RUN/run.mcap (tools/run_mcap.py)"
 	@echo "make          build everything (binaries in build/bin, tests in build/tests)"
-	@echo "make test     every test: unit (CMocka), sanitizer build, Python, integration"
+	@echo "               V=1 prints the full commands; SAN=1 builds with ASan + UBSan into build/san"
+	@echo "make doctor   check every external command the targets and tests use (names the Debian package)"
+	@echo "make test     every test (CI): doctor, layout, unit (CMocka), sanitizer build, Python, integration"
+	@echo "make test-unit  the fast tier: CMocka and pytest only (no integration scripts, no VM)"
+	@echo "make test-py  pytest on tests/py alone"
+	@echo "make check-layout  firmware/ and host_sim/ include only msgs/ and themselves"
 	@echo "make plots    every scenario's figures (the manual's) into out/plots/ (index.md)"
 	@echo "make firmware-size  cross-compile firmware for Cortex-M4F, print sizes, check symbols"
 	@echo "make report RUN=out/<run>  timing report of a run (+ cyclictest baseline)"
 	@echo "make timing   cyclictest baseline alone, reported in out/timing-<time>/"
+	@echo "               TIMING_LOOPS=10000 TIMING_PRIO=80"
 	@echo "make bench    benchmark table (control step, simulator, transport, wake-up) + out/bench-<time>/bench.json"
 	@echo "               VM=1 adds vcan inside the TCG VM (floor vs full stack), VM=only: those rows alone"
 	@echo "make bench-sim  host_sim speed on the p8_11 arm: real-time factor, ns and instructions per period"
 	@echo "make static-can  static CAN-only controller, host_sim, harness_can in \$$(BUILD)/static/bin (VM)"
 	@echo "make run-can-vm  make run over real SocketCAN in the VM (no vcan here), out/<scenario>-can-vm-<time>"
+	@echo "               SCENARIO MODE DURATION WATCHDOG as make run"
 	@echo "make faults  fault-injection campaign, one table of promises (docs/faults.md); VM=0: without the CAN VM rows"
 	@echo "make soak DURATION=60  real-time endurance run: misses, faults, RSS, latency per 10 s"
 	@echo "make fuzz     libFuzzer targets of tests/fuzz, FUZZ_SECONDS (60) each, in build/fuzz"

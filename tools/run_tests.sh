@@ -1,15 +1,19 @@
 #!/usr/bin/env bash
 # Runs every test of the project and ends with one summary line "tests: N passed, N failed".
-#   tools/run_tests.sh BUILD_DIR [BUILD_DIR...]
+#   tools/run_tests.sh [--unit] BUILD_DIR [BUILD_DIR...]
 # For each build dir: every CMocka binary under BUILD_DIR/tests/. Then, with the first build dir's
 # binaries: pytest on tests/py and every tests/integration/test_*.sh; the scripts marked
 # "# sanitizer: yes" run once more with the second build dir's binaries.
+# --unit (make test-unit, the fast tier): the CMocka binaries and pytest only, without the pytest
+# files that boot the CAN test VM (tests/py/test_*vm*.py) and without the integration scripts.
 # Cases are counted from CMocka's and pytest's own summaries; an integration script is one case.
 # A binary that dies without a CMocka summary counts as one failed case.
 set -uo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 cd "$top"
-[ $# -ge 1 ] || { echo "usage: $0 BUILD_DIR [BUILD_DIR...]" >&2; exit 2; }
+unit=0
+if [ "${1:-}" = --unit ]; then unit=1; shift; fi
+[ $# -ge 1 ] || { echo "run_tests.sh: usage: $0 [--unit] BUILD_DIR [BUILD_DIR...]" >&2; exit 2; }
 export BUILD_DIR=$1
 log=$(mktemp -d)
 pass=0; fail=0; failed_names=()
@@ -42,7 +46,8 @@ done
 if compgen -G "tests/py/test_*.py" >/dev/null; then
   echo "=== pytest tests/py"
   out="$log/pytest.log"
-  (cd tests/py && "$top/.venv/bin/python" -m pytest -q -p no:cacheprovider .) >"$out" 2>&1; rc=$?
+  skip_vm=(); [ "$unit" -eq 1 ] && skip_vm=(--ignore-glob='*vm*.py')
+  (cd tests/py && "$top/.venv/bin/python" -m pytest -q -p no:cacheprovider "${skip_vm[@]}" .) >"$out" 2>&1; rc=$?
   cat "$out"
   p=$(grep -oE '[0-9]+ passed' "$out" | tail -1 | awk '{print $1+0}'); p=${p:-0}
   f=$(grep -oE '[0-9]+ (failed|error|errors)' "$out" | awk '{s+=$1} END{print s+0}')
@@ -59,15 +64,17 @@ run_integration() { # script build_dir label
   cat "$out"
   if [ "$rc" -eq 0 ]; then pass=$((pass + 1)); else fail=$((fail + 1)); failed_names+=("$s$label (exit $rc)"); fi
 }
-for s in $(ls tests/integration/test_*.sh 2>/dev/null | sort); do
-  run_integration "$s" "$1" ""
-done
-# Scripts marked "# sanitizer: yes" in their header run again with the binaries of the second
-# build dir (make test passes build/san: ASan + UBSan), so the process-level tests run sanitized.
-if [ $# -ge 2 ]; then
-  for s in $(grep -l '^# sanitizer: yes' tests/integration/test_*.sh 2>/dev/null | sort); do
-    run_integration "$s" "$2" " [$2]"
+if [ "$unit" -eq 0 ]; then   # --unit: no integration scripts
+  for s in $(ls tests/integration/test_*.sh 2>/dev/null | sort); do
+    run_integration "$s" "$1" ""
   done
+  # Scripts marked "# sanitizer: yes" in their header run again with the binaries of the second
+  # build dir (make test passes build/san: ASan + UBSan), so the process-level tests run sanitized.
+  if [ $# -ge 2 ]; then
+    for s in $(grep -l '^# sanitizer: yes' tests/integration/test_*.sh 2>/dev/null | sort); do
+      run_integration "$s" "$2" " [$2]"
+    done
+  fi
 fi
 
 rm -rf "$log"

@@ -17,7 +17,7 @@ cd "$top"
 
 # Every Debian package the project uses, and why.
 apt_pkgs=(
-  build-essential        # gcc, make
+  build-essential        # gcc, make, ar, readelf (binutils)
   pkg-config
   libcmocka-dev          # unit tests (tests/)
   libinih-dev            # scenario file parser (host_sim, controller)
@@ -29,14 +29,27 @@ apt_pkgs=(
   valgrind               # callgrind instruction counts (benchmarks)
   rt-tests               # cyclictest baseline (timing reports)
   iproute2               # ip: private network namespaces for LCM tests
-  util-linux             # unshare
+  util-linux             # unshare, flock
   qemu-system-x86        # boots Debian's kernel to test real SocketCAN/vcan
   busybox-static         # the VM's initramfs userland
   can-utils              # candump inside the VM
-  cpio
-  kmod
+  cpio                   # the VM's initramfs
+  gzip
+  xz-utils               # the VM kernel's modules, when compressed
+  zstd
+  kmod                   # modprobe, depmod: the VM's module list
+  tar                    # the VM's result disk
   python3
   python3-venv
+  # essential on Debian, listed so that tools/doctor.sh names only packages set-up installs
+  coreutils
+  mawk
+  sed
+  grep
+  findutils
+  diffutils
+  apt
+  dpkg
 )
 
 missing=()

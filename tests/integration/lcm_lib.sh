@@ -30,3 +30,7 @@ need_bins() { # up to date with the sources (make is incremental), so all three 
 json() { # json FILE PYTHON-EXPR(d)
   "$top/.venv/bin/python" -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)" "$1"
 }
+wall_s() { # wall_s T0_NS: seconds since T0_NS (from `date +%s%N`), as S.mmm (bash arithmetic)
+  local ms=$(( ($(date +%s%N) - $1) / 1000000 ))
+  printf '%d.%03d' $((ms / 1000)) $((ms % 1000))
+}

@@ -74,13 +74,13 @@ for s in scenarios/*.ini tests/integration/scenarios/*.ini; do
   d=$work/$name; mkdir -p "$d"
   "$B/harness" --scenario "$s" --duration "$len" --log "$d/harness.csv" --quiet || [ $? -eq 1 ] ||
     fail "$s: harness"
-  t0=$(date +%s.%N)
+  t0=$(date +%s%N)
   "$B/host_sim" serve --scenario "$s" --mode lockstep --duration "$len" --link "$URL" --out "$d" --quiet &
   sp=$!
   "$B/controller" --scenario "$s" --mode lockstep --duration "$len" --link "$URL" --out "$d" --quiet ||
     { kill "$sp" 2>/dev/null; fail "$s: controller exit $?"; }
   wait "$sp" || fail "$s: host_sim serve exit $?"
-  t1=$(date +%s.%N)
+  wall=$(wall_s "$t0")
   why=
   "$py" "$cmpcols" "$d/harness.csv" "$d/ctl.csv" t_s q_d1_rad q_d2_rad qm1_rad qm2_rad qd1_rad_s \
     qd2_rad_s u1 u2 mode1 mode2 fault >"$d/cmp1" || why="controller: $(cat "$d/cmp1")"
@@ -95,7 +95,7 @@ for s in scenarios/*.ini tests/integration/scenarios/*.ini; do
   rej=$(json "$d/controller-stats.json" 'd["link"]["rejected"]')
   [ "$rej" -eq 0 ] || why="${why:+$why; }$rej messages rejected by E2E on a clean loopback"
   eq=yes; [ -z "$why" ] || { eq=NO; bad=$((bad + 1)); }
-  printf '%-24s %-20s %7d %-6s %7.2f%s\n' "$name" "$kind" "$rows" "$eq" "$(echo "$t1 - $t0" | bc)" \
+  printf '%-24s %-20s %7d %-6s %7.2f%s\n' "$name" "$kind" "$rows" "$eq" "$wall" \
     "${why:+  $why}"
   n=$((n + 1))
 done

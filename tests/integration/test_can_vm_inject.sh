@@ -78,7 +78,7 @@ case $(basename "$build") in
       tail -20 "$work/build.log"; fail "make static-can failed"; }
     sbin=$build/static/bin
     for b in controller host_sim; do
-      file "$sbin/$b" 2>/dev/null | grep -q 'statically linked' || fail "$sbin/$b is not a static binary"
+      is_static "$sbin/$b" || fail "$sbin/$b is not a static binary (it has a program interpreter)"
     done ;;
 esac
 

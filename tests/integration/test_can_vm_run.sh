@@ -58,7 +58,7 @@ fi
 sbin=$build/static/bin
 for b in controller host_sim harness_can; do
   [ -x "$sbin/$b" ] || fail "$sbin/$b was not built"
-  file "$sbin/$b" 2>/dev/null | grep -q 'statically linked' || fail "$sbin/$b is not static"
+  is_static "$sbin/$b" || fail "$sbin/$b is not static (it has a program interpreter)"
 done
 lock_jobs=()
 for j in $jobs; do

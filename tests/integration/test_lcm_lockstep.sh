@@ -24,11 +24,11 @@ for s in scenarios/p8_11_gains_b.ini scenarios/p8_11_gains_b_q.ini scenarios/p8_
   "$B/harness" --scenario "$s" --log "$d/harness.csv" --quiet || [ $? -eq 1 ] || fail "$s: harness"
   "$B/host_sim" serve --scenario "$s" --mode lockstep --link "$URL" --out "$d" --quiet &
   sp=$!
-  t0=$(date +%s.%N)
+  t0=$(date +%s%N)
   "$B/controller" --scenario "$s" --mode lockstep --link "$URL" --out "$d" --quiet ||
     { kill $sp 2>/dev/null; fail "$s: controller exit $?"; }
   wait $sp || fail "$s: host_sim serve exit $?"
-  t1=$(date +%s.%N)
+  wall=$(wall_s "$t0")
   py=$top/.venv/bin/python; cmpcols=$top/tests/integration/csv_cols_equal.py
   "$py" "$cmpcols" "$d/harness.csv" "$d/ctl.csv" t_s q_d1_rad q_d2_rad qm1_rad qm2_rad qd1_rad_s \
     qd2_rad_s u1 u2 mode1 mode2 fault >"$d/cmp1" || fail "$s: controller outputs differ: $(cat "$d/cmp1")"
@@ -39,7 +39,7 @@ for s in scenarios/p8_11_gains_b.ini scenarios/p8_11_gains_b_q.ini scenarios/p8_
   rej=$(json "$d/controller-stats.json" 'd["link"]["rejected"]')
   [ "$rej" -eq 0 ] || fail "$s: $rej messages rejected by E2E on a clean loopback"
   echo "$s: $rows periods identical (controller outputs + plant), lockstep resends" \
-       "$(json "$d/controller-stats.json" 'd["lockstep_resends"]'), wall $(echo "$t1 - $t0" | bc) s"
+       "$(json "$d/controller-stats.json" 'd["lockstep_resends"]'), wall $wall s"
   n=$((n + 1))
 done
 [ "$n" -gt 0 ] || fail "no 8.11 scenario found"

@@ -42,3 +42,12 @@ vm_times() { # sets boot and script_s (s) from the run log tools/vm/run.sh wrote
   boot=$(sed -nE 's/^vm: guest up after ([0-9.]+) s.*/\1/p' "$1" | head -1)
   script_s=$(sed -nE 's/^vm: guest script exited [0-9]+ after ([0-9.]+) s.*/\1/p' "$1" | head -1)
 }
+is_static() { # is_static FILE: status 0 when FILE is an ELF executable without a program
+  # interpreter (linked -static). readelf is binutils' (build-essential; make doctor checks it):
+  # a missing readelf is reported as that, never as "not static".
+  local h
+  command -v readelf >/dev/null || fail "readelf missing (apt-get install build-essential; make doctor)"
+  h=$(readelf -lW "$1" 2>&1) || fail "readelf -l $1: $h"
+  grep -q 'Elf file type is' <<<"$h" || fail "$1: not an ELF executable ($h)"
+  ! grep -q 'Requesting program interpreter' <<<"$h"
+}

@@ -11,10 +11,12 @@ The figures are emulated-CPU numbers and are not judged; what is checked can sti
     are answered, and the row records that count);
   - ratio_p50 is the full stack's p50 over the floor's (same two numbers of the JSON, relative
     1e-12: the same division);
-  - the full stack ran: at least half of the 1000 periods of the 1 s run executed (TCG wakes
-    10-70 ms late and skips periods; measured 2000-4700 of 5000 in a 5 s run), and the answered
-    fraction is in (0.5, 1] (on 2 vCPUs measured 0.996-1; below one half would mean the simulator
-    lost most commands, as it does on one vCPU).
+  - the full stack ran: at least one cycle executed, and executed cycles plus the periods they
+    skipped stay within the 1000 periods of the 1 s schedule (the controller's loop ends at its
+    --duration and skips the periods a late wake-up passed: how many execute depends on the
+    host's load, measured 2000-4700 of 5000 in a 5 s TCG run, so no lower bound is set on them),
+    and the answered fraction is in (0.5, 1] (on 2 vCPUs measured 0.996-1; below one half would
+    mean the simulator lost most commands, as it does on one vCPU).
 Runtime ~20 s (VM boot 6-12 s).
 """
 import json
@@ -74,5 +76,6 @@ def test_measured(bench):
     fl, fs = rows["vm_can/floor"]["values"], rows["vm_can/full_stack"]["values"]
     assert fl["exchanges"] == 300
     assert abs(fs["ratio_p50"] - fs["rtt_p50_ns"] / fl["rtt_p50_ns"]) <= 1e-12 * fs["ratio_p50"]
-    assert fs["cycles"] >= 500, fs
+    assert fs["cycles"] >= 1, fs
+    assert fs["cycles"] + fs["skipped_periods"] <= 1000, fs
     assert 0.5 < fs["answered"] <= 1.0, fs
