@@ -1,6 +1,8 @@
 /* log.c - see log.h. */
 #include "host_sim/log.h"
 
+#include "host_sim/plant_wire.h"
+
 static const char header[] =
     "t_s,q1_rad,q2_rad,dq1_rad_s,dq2_rad_s,tau1_nm,tau2_nm,u1,u2,ia1_a,ia2_a,tip_x_m,tip_y_m,"
     "f_x_n,f_y_n,x_m,y_m,theta_rad,enc1_gray,enc2_gray,incr1_counts,incr2_counts,"
@@ -28,15 +30,16 @@ int log_row(simlog_t *self, const plant_sensors_t *s)
     const int n = fprintf(
         self->f,
         "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-        "%.17g,%.17g,%.17g,%.17g,%lu,%lu,%lu,%lu,%lu,%lu,%ld,%ld\n",
+        "%.17g,%.17g,%.17g,%.17g,%u,%u,%ld,%ld,%ld,%ld,%ld,%ld\n",
         s->truth.t_s, s->truth.q_rad[0], s->truth.q_rad[1], s->truth.dq_rad_s[0],
         s->truth.dq_rad_s[1], s->truth.tau_nm[0], s->truth.tau_nm[1], s->truth.u[0],
         s->truth.u[1], s->truth.i_a_a[0], s->truth.i_a_a[1], s->truth.tip_m[0],
         s->truth.tip_m[1], s->truth.f_tip_n[0], s->truth.f_tip_n[1], s->truth.pose[0],
-        s->truth.pose[1], s->truth.pose[2], (unsigned long)s->enc_gray[0],
-        (unsigned long)s->enc_gray[1], (unsigned long)s->enc_incr_counts[0],
-        (unsigned long)s->enc_incr_counts[1], (unsigned long)s->wheel_counts[0],
-        (unsigned long)s->wheel_counts[1], (long)s->force_raw[0], (long)s->force_raw[1]);
+        s->truth.pose[1], s->truth.pose[2], (unsigned)(s->enc_gray[0] & 0xFFFFu),
+        (unsigned)(s->enc_gray[1] & 0xFFFFu), (long)plant_wire_counter_i32(s->enc_incr_counts[0]),
+        (long)plant_wire_counter_i32(s->enc_incr_counts[1]),
+        (long)plant_wire_counter_i32(s->wheel_counts[0]),
+        (long)plant_wire_counter_i32(s->wheel_counts[1]), (long)s->force_raw[0], (long)s->force_raw[1]);
     return n < 0 ? -1 : 0;
 }
 

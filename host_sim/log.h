@@ -5,6 +5,9 @@
  * the period: V, N m or rad/s per the plant kind), ia1_a, ia2_a, tip_x_m, tip_y_m, f_x_n, f_y_n,
  * x_m, y_m, theta_rad, enc1_gray, enc2_gray, incr1_counts, incr2_counts, wheel_l_counts,
  * wheel_r_counts, force_x_raw, force_y_raw. Host-side only (stdio).
+ * The encoder counters are logged as the wire carries them (host_sim/plant_wire.h): enc*_gray the
+ * low 16 bits of the Gray word (0..65535), incr*_counts and wheel_*_counts the int32 two's
+ * complement word of the free-running counter (one count below 0 is -1, not 4294967295).
  */
 #ifndef HOST_SIM_LOG_H
 #define HOST_SIM_LOG_H

@@ -12,8 +12,7 @@ typedef char plant_wire_same_modes[((int)plant_in_off == (int)wire_mode_off &&
                                        ? 1
                                        : -1];
 
-/* uint32 counter word -> int32 two's complement word, without an implementation-defined cast. */
-static int32_t word_i32(uint32_t w)
+int32_t plant_wire_counter_i32(uint32_t w)
 {
     return (w <= (uint32_t)INT32_MAX) ? (int32_t)w : -(int32_t)(~w) - 1;
 }
@@ -27,8 +26,8 @@ void plant_wire_state(plant_t *plant, const plant_sensors_t *sens, wire_state_t 
 {
     for (unsigned j = 0; j < WIRE_N_JOINTS; ++j) {
         out->enc_gray[j] = (uint16_t)(sens->enc_gray[j] & 0xFFFFu);
-        out->enc_incr_counts[j] = word_i32(sens->enc_incr_counts[j]);
-        out->wheel_counts[j] = word_i32(sens->wheel_counts[j]);
+        out->enc_incr_counts[j] = plant_wire_counter_i32(sens->enc_incr_counts[j]);
+        out->wheel_counts[j] = plant_wire_counter_i32(sens->wheel_counts[j]);
         out->force_raw[j] = sat_i16(sens->force_raw[j]);
     }
     if (plant->cfg.kind == plant_kind_motor) {

@@ -31,6 +31,10 @@
  * from the plant's PRNG (plant->rng), so the draw order is part of the deterministic sequence. */
 void plant_wire_state(plant_t *plant, const plant_sensors_t *sens, wire_state_t *out);
 
+/* A free-running uint32 counter word as the wire's int32 two's complement word (the same 32
+ * bits: 0xFFFFFFFF -> -1), without an implementation-defined cast. Cannot fail. */
+int32_t plant_wire_counter_i32(uint32_t word);
+
 /* Command -> plant input, per actuator: mode (wire_mode_t and plant_in_mode_t have the same
  * numbering, wire.h/plant.h) and value u (float -> double, exact). A mode the plant does not
  * accept, including a number >= WIRE_MODE_COUNT, is passed on: plant_step counts it in

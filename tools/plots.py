@@ -404,6 +404,16 @@ def _line_stats(ax):
     return out
 
 
+def figure_title(spec, runs):
+    """The figure's title; an overlay drawn with fewer runs than it compares says which it drew
+    (make run has one run: p8_11_gains from a gains B run shows gains B alone)."""
+    title = spec["title"] + (f"  [{spec['manual']}]" if spec["manual"] else "")
+    if len(runs) < len(spec["runs"]):
+        title += (f" -- drawn here: {', '.join(lab for _, lab in runs)} only "
+                  "(make plots draws every run)")
+    return title
+
+
 def render(spec, logs, png):
     """Draws spec (a FIGURES/GENERIC entry or its name) from logs {scenario: Log} (a Log alone
     for one-run figures) into png. Runs without a log are left out; at least one is needed.
@@ -455,7 +465,7 @@ def render(spec, logs, png):
             stats.append((panel["title"] or panel["ylabel"], _line_stats(ax)))
         for k in range(len(spec["panels"]), rows * cols):
             axes[k // cols][k % cols].set_visible(False)
-        title = spec["title"] + (f"  [{spec['manual']}]" if spec["manual"] else "")
+        title = figure_title(spec, runs)
         fig.suptitle(textwrap.fill(title, 84 * cols), fontsize="medium")
         os.makedirs(os.path.dirname(os.path.abspath(png)), exist_ok=True)
         fig.savefig(png, dpi=DPI)

@@ -21,8 +21,9 @@ out/<scenario>-<UTC time>/: the processes' files (ctl.csv, plant.csv, timing.csv
 timing-meta.json, controller-stats.json, sim-stats.json, *.log), joints.png (positions, errors;
 joint-space laws) or task.png (base posture; tip and contact force in the plane frame),
 torques.png (joint torques and inputs), the timing report of tools/timing_report.py (report.md,
-latency_hist.png, ...) with a "Run summary" section appended, and prints the summary: the control
-result in the plant kind's terms, latency p50/p99/max, round trip p50/p99, overruns, faults.
+latency_hist.png, ...) behind the control result and the run summary (tools/run_report.py: the
+problem's statement, the measured figures against the conformance bound, pass or fail, step
+metrics), and prints the verdict and the summary: the control result in the plant kind's terms, latency p50/p99/max, round trip p50/p99, overruns, faults.
 Control result per plant kind (true plant state of plant.csv):
   arm2 (no plane), joint: tracking RMS and max |e| per controlled joint (joint: joint 1 only);
   arm2 + plane (9.3, 9.10): tip along x_c and y_c of the plane frame at the end of the run, and
@@ -512,17 +513,12 @@ def main():
         if ln.startswith("cyclictest"):
             print(ln)
     lines = summary_text(run, tr, lat, cstats, sstats, info)
-    with open(os.path.join(run, "report.md"), "a") as f:
-        f.write("\n## Run summary (tools/run.py)\n\n")
-        f.write(f"Scenario `{scenario}`, mode {a.mode}, transport `{url}`, duration {duration} s"
-                f"{' (interrupted)' if interrupted else ''}.\n\n")
-        for ln in lines:
-            f.write(f"- {ln}\n")
-        if "joints.png" in figs:
-            f.write("\nTracking error e = q_d - q_true of the state the controller used "
-                    "(in real time it includes the state's age).\n")
-        f.write("\n" + "".join(f"![{x[:-4]}]({x})\n\n" for x in figs) +
-                "![latency](latency_hist.png)\n")
+    sys.path.insert(0, os.path.join(TOP, "tools"))
+    import run_report  # report.md: the control result first, then the timing report
+    verdict = run_report.write(run, scenario, a.mode, url, duration, tr, info, lines, figs,
+                               interrupted)
+    sys.path.pop(0)
+    print(f"control result: {verdict} (report.md)")
     print("\n".join(lines))
     print(f"run folder: {run} (report.md, {', '.join(figs + ['latency_hist.png'])})")
     if ctl_rc not in (0,) and not interrupted:

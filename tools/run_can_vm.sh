@@ -11,9 +11,11 @@
 # Defaults: scenarios/p8_11_gains_b.ini, realtime (as `make run`), the scenario's duration,
 # watchdog 50 periods in realtime (as `make run`; TCG wakes 10-70 ms late), out/<scenario>-can-vm-<UTC>.
 # The folder: candump.log (the bus, candump -L), run/ (ctl.csv, timing.csv, timing-meta.json,
-# controller-stats.json, controller.log, plant.csv, sim-stats.json, bus_load.json and the timing
-# report of tools/timing_report.py: report.md with the CAN bus load of bus_load.json and of
-# candump.log, summary.json, PNGs; a written report without those two sections is exit status 1),
+# controller-stats.json, controller.log, plant.csv, sim-stats.json, bus_load.json, and report.md
+# as make run writes it (tools/run_report.py: the control result, joints.png or task.png,
+# torques.png, the problem's figure) followed by the timing report of tools/timing_report.py with
+# the CAN bus load of bus_load.json and of candump.log, summary.json, PNGs; a written report
+# without those two sections is exit status 1),
 # ctl.txt/sim.txt (the programs'
 # stderr), job.env (exit statuses), console.log (the VM's console) and, in lockstep, ref.csv +
 # ref_plant.csv (harness_can: the in-process loop through the CAN codec, which the run must equal
@@ -92,6 +94,9 @@ if "$py" tools/timing_report.py "$out/run" --no-cyclictest --candump "$out/candu
     grep -qxF "$sec" "$out/run/report.md" || { echo "run-can-vm: report.md lacks '$sec'"; rrc=1; }
   done
   echo "run-can-vm: timing report $out/run/report.md (with the CAN bus load of bus_load.json and candump.log)"
+  # the same report as make run: the control result and the control figures first
+  "$py" tools/run_report.py "$out/run" --scenario "$scenario" --mode "$mode" \
+    --transport socketcan://vcan0 ${duration:+--duration "$duration"} || rrc=1
 else
   echo "run-can-vm: timing report not written: $(tail -1 "$work/report.err")"
 fi

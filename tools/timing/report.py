@@ -185,8 +185,14 @@ def plot_latency_hist(path, s):
     if s.get("_ct_counts") is not None:
         series.append(("cyclictest", s["_ct_counts"], s["cyclictest"]["overflow"], "C1"))
     for name, c, ov, col in series:
+        # Empty bins are gaps, not a line at the last count: the step breaks at every empty bin
+        # (NaN), and every non-empty bin has its marker, so a lone bin in the tail shows as a
+        # point and never as a continuous tail.
+        y = np.where(c > 0, c, np.nan).astype(float)
+        ax.step(x, y, where="mid", color=col, linewidth=1.0,
+                label=f"{name} ({int(c.sum() + ov)} samples)")
         nz = c > 0
-        ax.step(x[nz], c[nz], where="mid", color=col, label=f"{name} ({int(c.sum() + ov)} samples)")
+        ax.plot(x[nz], c[nz], ".", color=col, ms=3)
         if ov:
             ax.bar([bins * 1.15], [ov], width=bins * 0.1, color=col, alpha=0.5,
                    label=f"{name} overflow >= {bins} us: {ov}")
@@ -195,7 +201,7 @@ def plot_latency_hist(path, s):
     ax.set_xlim(0.4, bins * 1.4)
     top = max([1] + [int(c.max()) for _, c, _, _ in series] + [ov for _, _, ov, _ in series])
     ax.set_ylim(0.5, top * 2.0)
-    ax.set_xlabel("wake-up latency, us (1 us bins, bin midpoints, log axis)")
+    ax.set_xlabel("wake-up latency, us (1 us bins, bin midpoints, log axis; empty bins are gaps)")
     ax.set_ylabel("count (log)")
     ax.axvline(s["period_ns"] / 1000, color="r", ls=":", label="one period")
     ax.set_title("Wake-up latency histogram (cyclictest -h layout)")

@@ -1,0 +1,99 @@
+"""tools/run_report.py: the run report leads with the control result.
+
+What is checked, against references that are not the code under test:
+  - conformance_row finds the row of docs/conformance.md by the scenario's file name as a whole
+    word (p8_11_gains_b, not p8_11_gains_b_q's row, and the reverse), and none for an unknown name;
+  - step_metrics on a first-order response y = 1 - exp(-t/tau), sampled at dt: rise time 10-90 %
+    = tau ln 9, 2 % settling = tau ln 50 (closed forms), overshoot 0, steady-state error ~0;
+    bound: one sample (dt), the resolution of a sampled first crossing;
+  - step_metrics on an underdamped second-order step: overshoot exp(-pi zeta / sqrt(1 - zeta^2))
+    (closed form) within 0.05 percentage points (the sampled peak at dt = 1e-4 s misses the true
+    peak by O(dt^2));
+  - control_section judges against BOUNDS: the same synthetic run passes when its RMS is below
+    the bound and FAILs when scaled above it; a scenario without a bound says "not judged";
+  - write() puts the control result before the timing report and every figure once;
+  - plots.figure_title says which runs an overlay drew when fewer than its runs are given.
+"""
+import math
+import os
+import pathlib
+import sys
+
+import numpy as np
+
+TOP = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(TOP / "tools"))
+import plots  # noqa: E402
+import run_report  # noqa: E402
+
+
+def test_conformance_row_whole_word():
+    p, manual = run_report.conformance_row("p8_11_gains_b")
+    assert p == "8.11" and "second set" in manual
+    pq, _ = run_report.conformance_row("p8_11_gains_b_q")
+    assert pq.startswith("8.11 (Q16.16")
+    assert run_report.conformance_row("no_such_scenario") is None
+
+
+def test_step_metrics_first_order():
+    dt, tau = 1e-4, 0.05
+    t = np.arange(0, 1.0, dt)
+    y = 1.0 - np.exp(-t / tau)
+    m = run_report.step_metrics(t, y, 1.0, 0.0)
+    assert abs(m["rise_s"] - tau * math.log(9.0)) <= dt
+    assert abs(m["settling_s"] - tau * math.log(50.0)) <= dt
+    assert m["overshoot_pct"] == 0.0
+    assert abs(m["steady_error"]) < 1e-6  # exp(-18) at the tail
+
+
+def test_step_metrics_second_order_overshoot():
+    dt, z, wn = 1e-4, 0.4, 20.0
+    t = np.arange(0, 2.0, dt)
+    wd = wn * math.sqrt(1 - z * z)
+    y = 1 - np.exp(-z * wn * t) * (np.cos(wd * t) + z / math.sqrt(1 - z * z) * np.sin(wd * t))
+    m = run_report.step_metrics(t, 0.1 * y, 0.1, 0.0)
+    want = 100.0 * math.exp(-math.pi * z / math.sqrt(1 - z * z))
+    assert abs(m["overshoot_pct"] - want) < 0.05, (m, want)
+
+
+def _tr(e_scale):
+    n = 2000
+    t = np.arange(n) * 1e-3
+    e = e_scale * np.sin(t * 7.0)
+    plant = np.zeros(n, dtype=[("t_s", float), ("q1_rad", float), ("q2_rad", float)])
+    plant["t_s"] = t
+    joints = [{"rms_rad": float(np.sqrt(np.mean(e * e))), "max_rad": float(np.max(np.abs(e))),
+               "q_d": np.sin(t), "q": np.sin(t) - e, "e": e} for _ in (1, 2)]
+    return {"t": t, "n": n, "joints": joints, "plant": plant, "plant_used": plant}
+
+
+INFO = {"kind": "arm2", "plane": False, "joints": [1, 2], "plane_angle_rad": 0.0}
+
+
+def test_control_section_pass_and_fail():
+    bound = min(b for _, b, _ in run_report.BOUNDS["p8_11_gains_b"])
+    # RMS of a * sin is a / sqrt(2)
+    _, ok = run_report.control_section("p8_11_gains_b", _tr(0.9 * bound * math.sqrt(2)), INFO)
+    _, bad = run_report.control_section("p8_11_gains_b", _tr(1.1 * 4.6e-3 * math.sqrt(2)), INFO)
+    assert (ok, bad) == ("pass", "FAIL")
+    lines, v = run_report.control_section("p8_11_gains_a", _tr(1e-3), INFO)
+    assert v == "not judged" and any("Problem 8.11 asks" in ln for ln in lines)
+
+
+def test_write_orders_result_first(tmp_path):
+    (tmp_path / "report.md").write_text("# Timing report: x\n\n![wake-up latency histogram]"
+                                        "(latency_hist.png)\n")
+    for _ in range(2):  # written twice (make report after make run): still one of each part
+        run_report.write(str(tmp_path), "scenarios/p8_11_gains_b.ini", "realtime", "lcm", "2",
+                         _tr(1e-3), INFO, ["a summary line"], ["joints.png", "torques.png"])
+    md = (tmp_path / "report.md").read_text()
+    assert md.index("## Control result") < md.index("## Run summary") < md.index("# Timing report")
+    for png in ("joints.png", "torques.png", "latency_hist.png"):
+        assert md.count(f"({png})") == 1, png
+
+
+def test_overlay_title_names_what_it_drew():
+    spec = plots.FIGURES["p8_11_gains"]
+    one = plots.figure_title(spec, [("p8_11_gains_b", "gains B")])
+    assert "drawn here: gains B only" in one
+    assert "drawn here" not in plots.figure_title(spec, spec["runs"])
