@@ -301,13 +301,21 @@ run-can-vm: build/config.mk
 #          the scenario's [controller] watchdog_periods, else 50: this VM's wake-ups of 10-70 ms
 #          would trip the controller's own default of 3]
 #          [LCMLOG=1: lcm-logger records the LCM traffic into the run folder, lcm.log]
+#          [MCAP=1: the run folder also as run.mcap (tools/run_mcap.py: Foxglove, PlotJuggler)]
 .PHONY: run
 run: build/config.mk
 	@$(MAKE) --no-print-directory $(BUILD)/bin/controller $(BUILD)/bin/host_sim $(BUILD)/bin/harness
 	@$(VENV_PY) tools/run.py --build $(BUILD) $(if $(SCENARIO),--scenario '$(SCENARIO)') \
 	    --transport '$(or $(TRANSPORT),lcm)' --mode '$(or $(MODE),realtime)' \
 	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)') \
-	    --netns '$(or $(NETNS),auto)' --baseline '$(or $(BASELINE),1)' --lcm-log '$(or $(LCMLOG),0)'
+	    --netns '$(or $(NETNS),auto)' --baseline '$(or $(BASELINE),1)' --lcm-log '$(or $(LCMLOG),0)' \
+	    --mcap '$(or $(MCAP),0)'
+
+# `make mcap RUN=out/<run>`: an existing run folder exported to RUN/run.mcap.
+.PHONY: mcap
+mcap: build/config.mk
+	@test -n "$(RUN)" || { echo "usage: make mcap RUN=out/<scenario>-<time>" >&2; exit 2; }
+	@$(VENV_PY) tools/run_mcap.py $(RUN) --build $(BUILD)
 
 # `make plots`: every scenario through $(BUILD)/bin/harness (plant data sets: host_sim run), the
 # manual's figures into out/plots/ with index.md (tools/plots.py --all).

@@ -3,7 +3,7 @@
 
 usage: tools/run.py [--build DIR] [--scenario F] [--transport T] [--mode M] [--duration S]
                     [--out DIR] [--watchdog-periods N] [--netns auto|host] [--baseline 1|0]
-                    [--lcm-log 1|0]
+                    [--lcm-log 1|0] [--mcap 1|0]
 (`make run SCENARIO=... TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0 MODE=realtime|lockstep
 DURATION=S WATCHDOG=N LCMLOG=1` passes these; the default duration is the scenario's [sim]
 duration_s. Watchdog N: --watchdog-periods given -> both processes; else the scenario's
@@ -30,6 +30,10 @@ Control result per plant kind (true plant state of plant.csv):
     the mean force of the tip on the plane along y_c over the last 0.5 s, next to the law's goal;
   base (11.16, 11.18): distance of the true posture to the origin at start and end, final heading.
 Ctrl-C stops both processes (they get the SIGINT too) and the files still get written.
+
+--mcap 1 (MCAP=1): the run folder exported to out/<run>/run.mcap by tools/run_mcap.py (joint
+states, commands, plant truth, timing, faults, and with LCMLOG=1 every LCM channel), for Foxglove
+Studio and PlotJuggler.
 
 --lcm-log 1 (LCMLOG=1, LCM udpm only): lcm-logger (the .venv's lcm wheel) records every
 channel of the run's LCM URL into out/<run>/lcm.log, started inside the same private network
@@ -387,6 +391,8 @@ def main():
                     help="auto: as root, run udpm inside a private network namespace; host: don't")
     ap.add_argument("--lcm-log", default="0",
                     help="1: record the LCM traffic with lcm-logger into RUN/lcm.log; 0: don't")
+    ap.add_argument("--mcap", default="0",
+                    help="1: export the run folder to RUN/run.mcap (tools/run_mcap.py); 0: don't")
     a = ap.parse_args()
     os.chdir(TOP)
 
@@ -395,6 +401,8 @@ def main():
     url = resolve_transport(a.transport)
     if a.lcm_log not in ("0", "1"):
         die(f"LCMLOG={a.lcm_log}: expected 1 or 0")
+    if a.mcap not in ("0", "1"):
+        die(f"MCAP={a.mcap}: expected 1 or 0")
     if a.lcm_log == "1" and not (url.startswith("lcm://") and "udpm://" in url):
         die(f"LCMLOG=1 records LCM udpm traffic from a third process, but TRANSPORT is {url} "
             "(CAN: make run-can-vm logs the bus with candump)")
@@ -520,7 +528,12 @@ def main():
     sys.path.pop(0)
     print(f"control result: {verdict} (report.md)")
     print("\n".join(lines))
-    print(f"run folder: {run} (report.md, {', '.join(figs + ['latency_hist.png'])})")
+    if a.mcap == "1":
+        mc = subprocess.run([sys.executable, os.path.join("tools", "run_mcap.py"), run,
+                             "--build", a.build], capture_output=True, text=True)
+        print((mc.stdout or mc.stderr).strip())
+    print(f"run folder: {run} (report.md, {', '.join(figs + ['latency_hist.png'])}"
+          f"{', run.mcap' if a.mcap == '1' else ''})")
     if ctl_rc not in (0,) and not interrupted:
         sys.exit(1)
     if sim_rc not in (0, -signal.SIGTERM) and not interrupted:
