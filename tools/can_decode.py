@@ -3,7 +3,7 @@
 
     tools/can_decode.py LOG [--dbc msgs/robot.dbc] [--e2e-profile 2] [--max-delta 3] [-v]
 
-Each line is `(SECONDS) IFNAME ID#HEXDATA`. For every frame: the id must be in the DBC, the
+Each line is `(SECONDS) IFNAME ID#HEXDATA`, read with python-can (tools/timing/buslogs.py). For every frame: the id must be in the DBC, the
 length must match, the signals must decode (cantools), byte 0 must be the E2E CRC of the profile
 (2, the default: CRC-8H2F over [bytes 1..7, id low byte]; 1: CRC-8 SAE J1850 over [id low byte,
 id high byte, bytes 1..7]; tools/can_e2e_ref.py), and the counter (byte 1 bits 0-3) must follow
@@ -11,29 +11,29 @@ the previous one of the same id by 1 (mod 16, or 15 in Profile 1); a step of
 2..max-delta is counted as ok_some_lost (frames lost), anything else as repeated/wrong_sequence.
 Classification as msgs/e2e.h. Prints a summary; exit 0 only if every frame decoded and every
 frame is initial/ok (ok_some_lost and errors make it exit 1). Error frames (id with the CAN_ERR
-flag, i.e. 8 hex digits >= 0x20000000) are counted and fail the check too, and so does a
+flag and the bus-error class, as python-can reads them; other error classes have an id not in
+the DBC) are counted and fail the check too, and so does a
 `candump -d` DROPCOUNT line (counted as monitor_dropped: the log misses frames).
 """
 import argparse
 import collections
 import os
-import re
 import sys
 
 import cantools
 
 from can_e2e_ref import COUNTER_MOD, CRC, DEFAULT_PROFILE
 from can_e2e_ref import crc8_h2f, crc8_j1850, p01_crc, p02_crc  # noqa: F401 (this module's API)
-from timing.buslogs import candump_dropped
+from timing.buslogs import iter_candump
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_DBC = os.path.join(HERE, "..", "msgs", "robot.dbc")
-LINE = re.compile(r"^\((?P<t>[0-9.]+)\)\s+(?P<ifname>\S+)\s+(?P<id>[0-9A-Fa-f]+)#(?P<data>[0-9A-Fa-f]*)\s*$")
 
 
 def frame_ids(lines):
-    """The CAN id of every frame line of a candump -L log (DROPCOUNT and blank lines skipped)."""
-    return [int(m["id"], 16) for m in (LINE.match(x.strip()) for x in lines) if m]
+    """The CAN id of every frame line of a candump -L log (DROPCOUNT, blank and unreadable lines
+    skipped)."""
+    return [m.arbitration_id for _, m, _, _ in iter_candump(lines) if m is not None]
 
 
 def classify(last, counter, crc_ok, max_delta, profile=DEFAULT_PROFILE):
@@ -58,26 +58,21 @@ def check_log(lines, db, max_delta=3, verbose=False, out=sys.stdout, profile=DEF
     per_id = collections.Counter()
     last = {}
     problems = []
-    for n, raw in enumerate(lines, 1):
-        raw = raw.strip()
-        if not raw:
-            continue
-        n_drop = candump_dropped(raw)
+    for n, m, n_drop, err in iter_candump(lines):
         if n_drop is not None:
             counts["monitor_dropped"] += n_drop
             problems.append(f"line {n}: candump's socket dropped {n_drop} frame(s): the log is incomplete")
             continue
-        m = LINE.match(raw)
-        if not m:
+        if err is not None:
             counts["unparsable"] += 1
-            problems.append(f"line {n}: not a candump -L line: {raw!r}")
+            problems.append(f"line {n}: {err}")
             continue
-        ident = int(m["id"], 16)
-        data = bytes.fromhex(m["data"])
-        if len(m["id"]) == 8 and ident & 0x20000000:
+        if m.is_error_frame:
             counts["error_frame"] += 1
-            problems.append(f"line {n}: error frame {m['id']}")
+            problems.append(f"line {n}: error frame")
             continue
+        ident = m.arbitration_id
+        data = bytes(m.data)
         try:
             msg = db.get_message_by_frame_id(ident)
         except KeyError:
@@ -101,7 +96,7 @@ def check_log(lines, db, max_delta=3, verbose=False, out=sys.stdout, profile=DEF
         if st not in ("ok", "initial"):
             problems.append(f"line {n}: {msg.name} counter {data[1] & 0x0F}: {st}")
         if verbose:
-            print(f"{m['t']} {msg.name} {st} {sig}", file=out)
+            print(f"{m.timestamp:.6f} {msg.name} {st} {sig}", file=out)
     total = sum(per_id.values()) + sum(counts[k] for k in ("unparsable", "error_frame", "unknown_id",
                                                           "bad_length", "undecodable"))
     print(f"can_decode: {total} frames; " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())),

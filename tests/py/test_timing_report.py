@@ -8,7 +8,6 @@ the real-cyclictest test checks only the pipeline (files written, sample counts,
 import json
 import os
 import shutil
-import struct
 import subprocess
 import sys
 
@@ -384,9 +383,11 @@ def test_candump_summary(tmp_path):
 
 def test_lcm_log_and_run_folder_extras(tmp_path):
     d = write_run(str(tmp_path / "r"), [1000] * 5)
-    with open(os.path.join(d, "lcm.log"), "wb") as f:
-        for i, (ch, ts) in enumerate([("STATE", 0), ("CMD", 100), ("STATE", 1000), ("STATE", 2500)]):
-            f.write(struct.pack(">IqqII", 0xEDA1DA01, i, ts, len(ch), 3) + ch.encode() + b"abc")
+    import lcm
+    log = lcm.EventLog(os.path.join(d, "lcm.log"), "w", overwrite=True)
+    for ch, ts in [("STATE", 0), ("CMD", 100), ("STATE", 1000), ("STATE", 2500)]:
+        log.write_event(ts, ch, b"abc")
+    log.close()
     shutil.copy(os.path.join(os.path.dirname(__file__), "test_timing_report.py"),
                 os.path.join(d, "unrelated.txt"))  # other files in the folder are ignored
     with open(os.path.join(d, "bus_load.json"), "w") as f:

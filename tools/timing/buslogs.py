@@ -11,13 +11,13 @@ including the 3-bit intermission): 47 + 8 n for 11-bit ids, 67 + 8 n for 29-bit 
 stuff bits floor((34 + 8 n - 1) / 4) resp. floor((54 + 8 n - 1) / 4). A vcan interface has no
 bitrate; the estimate then says what the load WOULD be on a real bus at that bitrate.
 
-lcm-logger event log (big-endian records): uint32 magic 0xEDA1DA01, int64 event number, int64
-timestamp (us, logger's clock at receive), int32 channel length, int32 data length, channel,
-data. Gives per-channel message counts, mean rates and inter-arrival times.
+Frames are read with python-can (can.io.CanutilsLogReader), lcm-logger logs with lcm.EventLog
+(the receive timestamp in us on the logger's clock): per-channel message counts, mean rates and
+inter-arrival times.
 """
+import io
 import os
 import re
-import struct
 
 import numpy as np
 
@@ -33,11 +33,38 @@ def candump_dropped(line):
     return int(m.group(1)) if m else None
 
 
-_CANDUMP = re.compile(r"^\((\d+)\.(\d+)\)\s+(\S+)\s+([0-9A-Fa-f]{1,8})#(#?)([0-9A-Fa-f.]*|R\d*)\s*$")
-
-
 class BusLogFormatError(ValueError):
     pass
+
+
+def candump_line(line):
+    """One `candump -L` frame line as a can.Message, parsed by python-can's CanutilsLogReader
+    (classic, FD, remote and error frames; 29-bit ids by their 8 hex digits). Raises
+    BusLogFormatError when python-can cannot read it."""
+    import can
+    try:
+        msgs = list(can.io.CanutilsLogReader(io.StringIO(line)))
+    except (ValueError, IndexError) as e:
+        raise BusLogFormatError(f"not a candump -L line: {line.strip()!r} ({e})") from None
+    if len(msgs) != 1:
+        raise BusLogFormatError(f"not a candump -L line: {line.strip()!r}")
+    return msgs[0]
+
+
+def iter_candump(lines):
+    """(line number, can.Message or None, frames dropped or None, error text or None) for every
+    non-blank line of a candump -L log: a frame, a `candump -d` DROPCOUNT line, or an error."""
+    for lineno, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        n_drop = candump_dropped(line)
+        if n_drop is not None:
+            yield lineno, None, n_drop, None
+            continue
+        try:
+            yield lineno, candump_line(line), None, None
+        except BusLogFormatError as e:
+            yield lineno, None, None, str(e)
 
 
 def parse_candump(path):
@@ -47,31 +74,18 @@ def parse_candump(path):
     t, ids, ext, dlc, fd, ifaces = [], [], [], [], [], set()
     dropped = 0
     with open(path, encoding="utf-8", errors="replace") as f:
-        for lineno, line in enumerate(f, 1):
-            if not line.strip():
-                continue
-            n_drop = candump_dropped(line)
-            if n_drop is not None:
+        for lineno, m, n_drop, err in iter_candump(f):
+            if err:
+                raise BusLogFormatError(f"{path}:{lineno}: {err}")
+            if m is None:
                 dropped += n_drop
                 continue
-            m = _CANDUMP.match(line.strip())
-            if not m:
-                raise BusLogFormatError(f"{path}:{lineno}: not a candump -L line: {line.strip()!r}")
-            sec, frac, iface, cid, fdmark, data = m.groups()
-            t.append(int(sec) * 1_000_000 + int(frac.ljust(6, "0")[:6]))
-            ids.append(int(cid, 16))
-            ext.append(len(cid) == 8)
-            is_fd = fdmark == "#"
-            fd.append(is_fd)
-            if data.startswith("R"):
-                n = 0
-            else:
-                hexdata = data.replace(".", "")
-                if is_fd:
-                    hexdata = hexdata[1:]  # the flags nibble
-                n = len(hexdata) // 2
-            dlc.append(n)
-            ifaces.add(iface)
+            t.append(int(round(m.timestamp * 1e6)))
+            ids.append(m.arbitration_id)
+            ext.append(m.is_extended_id)
+            fd.append(m.is_fd)
+            dlc.append(0 if m.is_remote_frame else len(m.data))
+            ifaces.add(str(m.channel))
     if not t:
         raise BusLogFormatError(f"{path}: no frames")
     return {"t_us": np.array(t, dtype=np.int64), "id": np.array(ids), "ext": np.array(ext),
@@ -111,29 +125,33 @@ def candump_summary(path, bitrate_bps):
     return out
 
 
-LCM_MAGIC = 0xEDA1DA01
+# an lcm-logger record: sync word, event number, timestamp, channel and data lengths (4+8+8+4+4)
+LCM_RECORD_HEADER = 28
 
 
 def parse_lcm_log(path):
-    """Returns {channel: int64 array of receive timestamps in us}."""
+    """Returns {channel: int64 array of receive timestamps in us}, read with lcm.EventLog (the
+    lcm wheel's reader of lcm-logger logs). Raises BusLogFormatError when it cannot read it."""
+    import lcm
     chans = {}
-    with open(path, "rb") as f:
-        data = f.read()
-    off = 0
-    hdr = struct.Struct(">IqqII")
-    while off < len(data):
-        if len(data) - off < hdr.size:
-            raise BusLogFormatError(f"{path}: truncated record header at byte {off}")
-        magic, _ev, ts, clen, dlen = hdr.unpack_from(data, off)
-        if magic != LCM_MAGIC:
-            raise BusLogFormatError(f"{path}: bad magic 0x{magic:08X} at byte {off} "
-                                    "(not an lcm-logger log)")
-        off += hdr.size
-        if off + clen + dlen > len(data):
-            raise BusLogFormatError(f"{path}: truncated record at byte {off}")
-        ch = data[off:off + clen].decode("utf-8", errors="replace")
-        off += clen + dlen
-        chans.setdefault(ch, []).append(ts)
+    try:
+        log = lcm.EventLog(path, "r")
+    except (IOError, OSError, ValueError) as e:
+        raise BusLogFormatError(f"{path}: not an lcm-logger log ({e})") from None
+    used = 0
+    try:
+        for ev in log:
+            chans.setdefault(ev.channel, []).append(ev.timestamp)
+            used += LCM_RECORD_HEADER + len(ev.channel.encode()) + len(ev.data)
+        size = log.size()
+    except (IOError, OSError, ValueError) as e:
+        raise BusLogFormatError(f"{path}: unreadable event ({e})") from None
+    finally:
+        log.close()
+    # EventLog skips bytes it cannot read (it searches for the next record's sync word): any byte
+    # that is not part of an event it returned is damage
+    if used != size:
+        raise BusLogFormatError(f"{path}: {size - used} bytes are no event (truncated or damaged)")
     if not chans:
         raise BusLogFormatError(f"{path}: no events")
     return {c: np.array(v, dtype=np.int64) for c, v in chans.items()}

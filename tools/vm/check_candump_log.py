@@ -7,14 +7,15 @@ The expected bus traffic is re-derived here from the frame contract written at t
 tests/vm/can_smoke.c (an independent implementation of it, so a mistake in either shows up):
 for k = 0 .. N+M-1, a noise frame when k % 8 == 0, then frame k. The log must hold exactly that
 sequence, line for line (id, standard/extended format, data), on the given interface, with
-timestamps that never decrease. Standard library only. Exit status 0 when the log matches, 1 with
-the first differences listed otherwise.
+timestamps that never decrease. Lines are read with python-can (can.io.CanutilsLogReader: run it
+with the .venv's python). Exit status 0 when the log matches, 1 with the first differences listed
+otherwise.
 """
 import argparse
-import re
+import io
 import sys
 
-LINE = re.compile(r"^\((\d+)\.(\d{6})\) (\S+) ([0-9A-F]{3}|[0-9A-F]{8})#([0-9A-F]*)$")
+import can
 
 
 def frame(k):
@@ -50,6 +51,19 @@ def fmt(f):
     return ("%08X" % can_id if ext else "%03X" % can_id) + "#" + data.hex().upper()
 
 
+def read_line(ln):
+    """(t_us, interface, (id, extended, data)) of one candump -L classic frame line, else None."""
+    try:
+        msgs = list(can.io.CanutilsLogReader(io.StringIO(ln)))
+    except (ValueError, IndexError):
+        return None
+    if len(msgs) != 1 or msgs[0].is_fd or msgs[0].is_remote_frame or msgs[0].is_error_frame:
+        return None
+    m = msgs[0]
+    return (int(round(m.timestamp * 1e6)), str(m.channel),
+            (m.arbitration_id, m.is_extended_id, bytes(m.data)))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("log")
@@ -65,19 +79,18 @@ def main():
     got = []
     last_us = None
     for i, ln in enumerate(lines):
-        m = LINE.match(ln)
-        if not m:
+        r = read_line(ln)
+        if r is None:
             errors.append("line %d: not a candump -L classic CAN frame: %r" % (i + 1, ln))
             got.append(None)
             continue
-        sec, usec, iface, can_id, data = m.groups()
+        t_us, iface, f = r
         if iface != a.iface:
             errors.append("line %d: interface %s, expected %s" % (i + 1, iface, a.iface))
-        t_us = int(sec) * 1000000 + int(usec)
         if last_us is not None and t_us < last_us:
             errors.append("line %d: timestamp went backwards by %d us" % (i + 1, last_us - t_us))
         last_us = t_us
-        got.append(can_id + "#" + data)
+        got.append(fmt(f))
         if len(got) == 1:
             first_us = t_us
     for i, (g, w) in enumerate(zip(got, want)):
