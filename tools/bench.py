@@ -63,6 +63,7 @@ TOP = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(TOP, "tools"))
 from timing import cyclictest as ctmod  # noqa: E402
 from timing import stats as tstats  # noqa: E402
+from version import add_version
 
 URL = "lcm://udpm://239.255.76.67:7667?ttl=0"
 
@@ -495,6 +496,7 @@ def print_table(rows, out=sys.stdout):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    add_version(ap, "bench")
     ap.add_argument("--build", default="build", help="build directory (default build)")
     ap.add_argument("--quick", action="store_true", help="reduced run (tests)")
     ap.add_argument("--out", help="JSON file (default out/bench-<time>/bench.json)")

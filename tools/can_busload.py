@@ -31,6 +31,7 @@ import collections
 import json
 import re
 import sys
+from version import add_version
 
 LINE = re.compile(r"^\((?P<t>\d+\.\d+)\)\s+(?P<ifname>\S+)\s+(?P<id>[0-9A-Fa-f]{1,8})#(?P<data>[0-9A-Fa-f]*)\s*$")
 CRC15_POLY = 0x4599
@@ -146,6 +147,7 @@ def analyse(lines, bitrate_bps=1_000_000, periods=None, period_s=1e-3):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_version(ap, "can_busload")
     ap.add_argument("log")
     ap.add_argument("--bitrate", type=int, default=1_000_000)
     ap.add_argument("--periods", type=int, default=None, help="control periods the log covers")

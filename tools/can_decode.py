@@ -25,6 +25,7 @@ import cantools
 from can_e2e_ref import COUNTER_MOD, CRC, DEFAULT_PROFILE
 from can_e2e_ref import crc8_h2f, crc8_j1850, p01_crc, p02_crc  # noqa: F401 (this module's API)
 from timing.buslogs import iter_candump
+from version import add_version
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_DBC = os.path.join(HERE, "..", "msgs", "robot.dbc")
@@ -114,6 +115,7 @@ def check_log(lines, db, max_delta=3, verbose=False, out=sys.stdout, profile=DEF
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_version(ap, "can_decode")
     ap.add_argument("log")
     ap.add_argument("--dbc", default=DEFAULT_DBC)
     ap.add_argument("--e2e-profile", type=int, choices=(1, 2), default=DEFAULT_PROFILE,

@@ -57,6 +57,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import can_busload  # noqa: E402
 import can_decode  # noqa: E402
+from version import add_version
 
 CMD_IDS = {0x21, 0x41}
 STATE_IDS = {0x29, 0x49, 0x2A, 0x4A}
@@ -300,6 +301,7 @@ UNITS = "  (rtt in us; load% = exact-stuffing bits per control period at 1 kHz o
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_version(ap, "can_vm_check")
     ap.add_argument("job_dir", nargs="+")
     ap.add_argument("--harness-log", action="append", default=[],
                     help="JOB=PATH: bin/harness log on the host for a lockstep job")

@@ -29,6 +29,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from version import add_version
 
 TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 SCENARIO = "scenarios/p8_11_gains_b.ini"
@@ -191,6 +192,7 @@ def scenario_watchdog(path):
 
 def main():
     ap = argparse.ArgumentParser()
+    add_version(ap, "faults")
     ap.add_argument("--build", default="build")
     ap.add_argument("--messages", type=int, default=1000000)
     ap.add_argument("--trials", type=int, default=200)

@@ -16,6 +16,7 @@ import sys
 import zlib
 
 from can_e2e_ref import COUNTER_MOD, DEFAULT_PROFILE, p02_crc
+from version import add_version
 
 TOP = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -201,6 +202,7 @@ def scenario_corpus(out):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_version(ap, "gen_fuzz_corpus")
     ap.add_argument("--gen-py", default=os.path.join(TOP, "build", "gen", "py"))
     ap.add_argument("--out", default=os.path.join(TOP, "tests", "fuzz", "corpus"))
     a = ap.parse_args()

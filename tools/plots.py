@@ -37,6 +37,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from version import add_version  # noqa: E402
 
 TOP = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DPI = 110
@@ -654,6 +655,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="\n".join(__doc__.splitlines()[3:24]))
+    add_version(ap, "plots")
     ap.add_argument("logs", nargs="*", help="CSV logs or make-run folders")
     ap.add_argument("--out", default=None, help="output folder (default: next to the log; "
                     "--all: out/plots)")

@@ -56,6 +56,7 @@ import signal
 import subprocess
 import sys
 import time
+from version import add_version
 
 TOP = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_LCM = "lcm://udpm://239.255.76.67:7667?ttl=0"
@@ -377,6 +378,7 @@ def load_json(path):
 # ---------------------------------------------------------------- main
 def main():
     ap = argparse.ArgumentParser(description="the main job: simulator + controller + report")
+    add_version(ap, "run")
     ap.add_argument("--build", default="build")
     ap.add_argument("--scenario", default="")
     ap.add_argument("--transport", default="lcm")

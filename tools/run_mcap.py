@@ -26,6 +26,7 @@ import os
 import sys
 
 import numpy as np
+from version import add_version
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.dirname(HERE)
@@ -215,10 +216,10 @@ def export(run, out, gen_py):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description="export a run folder to MCAP (Foxglove, PlotJuggler)")
+    add_version(ap, "run_mcap")
     ap.add_argument("run")
     ap.add_argument("--out", default=None, help="default: RUN/run.mcap")
     ap.add_argument("--build", default="build", help="for BUILD/gen/py (the LCM types)")
-    ap.add_argument("--version", action="version", version=VERSION)
     a = ap.parse_args(argv)
     if not os.path.isdir(a.run):
         print(f"run_mcap: {a.run}: no such run folder", file=sys.stderr)

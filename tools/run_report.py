@@ -27,12 +27,12 @@ import re
 import sys
 
 import numpy as np
+from version import add_version
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.dirname(HERE)
 CONFORMANCE_MD = os.path.join(TOP, "docs", "conformance.md")
 LSB_RAD = 2.0 * math.pi / 65536.0  # one count of the 16-bit absolute encoders
-VERSION = "robot-bench run_report 1"
 
 
 def prog_error(msg, code):
@@ -256,13 +256,13 @@ def write(run, scenario, mode, transport, duration, tr, info, summary_lines, fig
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description="run report: control result first, then timing")
+    add_version(ap, "run_report")
     ap.add_argument("run")
     ap.add_argument("--scenario", required=True)
     ap.add_argument("--mode", default="realtime")
     ap.add_argument("--transport", default="")
     ap.add_argument("--duration", default="")
     ap.add_argument("--interrupted", action="store_true")
-    ap.add_argument("--version", action="version", version=VERSION)
     a = ap.parse_args(argv)
     sys.path.insert(0, HERE)
     import run as runmod  # tools/run.py: tracking, latency and the summary lines

@@ -25,6 +25,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from timing import buslogs, cyclictest, report, runfiles, stats  # noqa: E402
+from version import add_version
 
 EXIT_FORMAT = 2
 EXIT_RUNTIME = 1
@@ -46,6 +47,7 @@ def local_system():
 
 def parse_args(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    add_version(ap, "timing_report")
     ap.add_argument("run_dir", nargs="?")
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--cyclictest", metavar="FILE", help="cyclictest -h histogram file")
