@@ -3,7 +3,7 @@
 
 usage: tools/run.py [--build DIR] [--scenario F] [--transport T] [--mode M] [--duration S]
                     [--out DIR] [--watchdog-periods N] [--netns auto|host] [--baseline 1|0]
-                    [--lcm-log 1|0]
+                    [--lcm-log 1|0] [--mcap 1|0]
 (`make run SCENARIO=... TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0 MODE=realtime|lockstep
 DURATION=S WATCHDOG=N LCMLOG=1` passes these; the default duration is the scenario's [sim]
 duration_s. Watchdog N: --watchdog-periods given -> both processes; else the scenario's
@@ -21,14 +21,19 @@ out/<scenario>-<UTC time>/: the processes' files (ctl.csv, plant.csv, timing.csv
 timing-meta.json, controller-stats.json, sim-stats.json, *.log), joints.png (positions, errors;
 joint-space laws) or task.png (base posture; tip and contact force in the plane frame),
 torques.png (joint torques and inputs), the timing report of tools/timing_report.py (report.md,
-latency_hist.png, ...) with a "Run summary" section appended, and prints the summary: the control
-result in the plant kind's terms, latency p50/p99/max, round trip p50/p99, overruns, faults.
+latency_hist.png, ...) behind the control result and the run summary (tools/run_report.py: the
+problem's statement, the measured figures against the conformance bound, pass or fail, step
+metrics), and prints the verdict and the summary: the control result in the plant kind's terms, latency p50/p99/max, round trip p50/p99, overruns, faults.
 Control result per plant kind (true plant state of plant.csv):
   arm2 (no plane), joint: tracking RMS and max |e| per controlled joint (joint: joint 1 only);
   arm2 + plane (9.3, 9.10): tip along x_c and y_c of the plane frame at the end of the run, and
     the mean force of the tip on the plane along y_c over the last 0.5 s, next to the law's goal;
   base (11.16, 11.18): distance of the true posture to the origin at start and end, final heading.
 Ctrl-C stops both processes (they get the SIGINT too) and the files still get written.
+
+--mcap 1 (MCAP=1): the run folder exported to out/<run>/run.mcap by tools/run_mcap.py (joint
+states, commands, plant truth, timing, faults, and with LCMLOG=1 every LCM channel), for Foxglove
+Studio and PlotJuggler.
 
 --lcm-log 1 (LCMLOG=1, LCM udpm only): lcm-logger (the .venv's lcm wheel) records every
 channel of the run's LCM URL into out/<run>/lcm.log, started inside the same private network
@@ -51,6 +56,7 @@ import signal
 import subprocess
 import sys
 import time
+from version import add_version
 
 TOP = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_LCM = "lcm://udpm://239.255.76.67:7667?ttl=0"
@@ -384,6 +390,7 @@ def load_json(path):
 # ---------------------------------------------------------------- main
 def main():
     ap = argparse.ArgumentParser(description="the main job: simulator + controller + report")
+    add_version(ap, "run")
     ap.add_argument("--build", default="build")
     ap.add_argument("--scenario", default="")
     ap.add_argument("--transport", default="lcm")
@@ -398,6 +405,8 @@ def main():
                     help="auto: as root, run udpm inside a private network namespace; host: don't")
     ap.add_argument("--lcm-log", default="0",
                     help="1: record the LCM traffic with lcm-logger into RUN/lcm.log; 0: don't")
+    ap.add_argument("--mcap", default="0",
+                    help="1: export the run folder to RUN/run.mcap (tools/run_mcap.py); 0: don't")
     a = ap.parse_args()
     os.chdir(TOP)
 
@@ -406,6 +415,8 @@ def main():
     url = resolve_transport(a.transport)
     if a.lcm_log not in ("0", "1"):
         die(f"LCMLOG={a.lcm_log}: expected 1 or 0")
+    if a.mcap not in ("0", "1"):
+        die(f"MCAP={a.mcap}: expected 1 or 0")
     if a.lcm_log == "1" and not (url.startswith("lcm://") and "udpm://" in url):
         die(f"LCMLOG=1 records LCM udpm traffic from a third process, but TRANSPORT is {url} "
             "(CAN: make run-can-vm logs the bus with candump)")
@@ -524,19 +535,19 @@ def main():
         if ln.startswith("cyclictest"):
             print(ln)
     lines = summary_text(run, tr, lat, cstats, sstats, info)
-    with open(os.path.join(run, "report.md"), "a") as f:
-        f.write("\n## Run summary (tools/run.py)\n\n")
-        f.write(f"Scenario `{scenario}`, mode {a.mode}, transport `{url}`, duration {duration} s"
-                f"{' (interrupted)' if interrupted else ''}.\n\n")
-        for ln in lines:
-            f.write(f"- {ln}\n")
-        if "joints.png" in figs:
-            f.write("\nTracking error e = q_d - q_true of the state the controller used "
-                    "(in real time it includes the state's age).\n")
-        f.write("\n" + "".join(f"![{x[:-4]}]({x})\n\n" for x in figs) +
-                "![latency](latency_hist.png)\n")
+    sys.path.insert(0, os.path.join(TOP, "tools"))
+    import run_report  # report.md: the control result first, then the timing report
+    verdict = run_report.write(run, scenario, a.mode, url, duration, tr, info, lines, figs,
+                               interrupted)
+    sys.path.pop(0)
+    print(f"control result: {verdict} (report.md)")
     print("\n".join(lines))
-    print(f"run folder: {run} (report.md, {', '.join(figs + ['latency_hist.png'])})")
+    if a.mcap == "1":
+        mc = subprocess.run([sys.executable, os.path.join("tools", "run_mcap.py"), run,
+                             "--build", a.build], capture_output=True, text=True)
+        print((mc.stdout or mc.stderr).strip())
+    print(f"run folder: {run} (report.md, {', '.join(figs + ['latency_hist.png'])}"
+          f"{', run.mcap' if a.mcap == '1' else ''})")
     if ctl_rc not in (0,) and not interrupted:
         sys.exit(1)
     if sim_rc not in (0, -signal.SIGTERM) and not interrupted:
