@@ -25,10 +25,10 @@ int log_open(simlog_t *self, const char *path)
     return fprintf(self->f, "%s\n", header) < 0 ? -1 : 0;
 }
 
-int log_row(simlog_t *self, const plant_sensors_t *s)
+size_t log_format_row(const plant_sensors_t *s, char *buf, size_t len)
 {
-    const int n = fprintf(
-        self->f,
+    const int n = snprintf(
+        buf, len,
         "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
         "%.17g,%.17g,%.17g,%.17g,%u,%u,%ld,%ld,%ld,%ld,%ld,%ld\n",
         s->truth.t_s, s->truth.q_rad[0], s->truth.q_rad[1], s->truth.dq_rad_s[0],
@@ -40,7 +40,14 @@ int log_row(simlog_t *self, const plant_sensors_t *s)
         (long)plant_wire_counter_i32(s->enc_incr_counts[1]),
         (long)plant_wire_counter_i32(s->wheel_counts[0]),
         (long)plant_wire_counter_i32(s->wheel_counts[1]), (long)s->force_raw[0], (long)s->force_raw[1]);
-    return n < 0 ? -1 : 0;
+    return (n < 0 || (size_t)n >= len) ? 0u : (size_t)n;
+}
+
+int log_row(simlog_t *self, const plant_sensors_t *s)
+{
+    char row[LOG_ROW_MAX];
+    const size_t n = log_format_row(s, row, sizeof row);
+    return (n == 0u || fputs(row, self->f) < 0) ? -1 : 0;
 }
 
 int log_close(simlog_t *self)

@@ -12,6 +12,7 @@
 #ifndef HOST_SIM_LOG_H
 #define HOST_SIM_LOG_H
 
+#include <stddef.h>
 #include <stdio.h>
 
 #include "host_sim/plant.h"
@@ -23,6 +24,11 @@ typedef struct {
 
 /* path "-" is stdout. Writes the header. Returns 0 or -1 (errno set by fopen). */
 int log_open(simlog_t *self, const char *path);
+#define LOG_ROW_MAX 1024 /* bytes of one row, '\n' and NUL included (26 fields of <= 25 chars) */
+
+/* One row ('\n' included) into buf (len bytes, LOG_ROW_MAX is enough). Returns its length, 0
+ * when it does not fit. */
+size_t log_format_row(const plant_sensors_t *s, char *buf, size_t len);
 /* Returns 0, or -1 on a write error. */
 int log_row(simlog_t *self, const plant_sensors_t *s);
 /* Flushes and closes. Returns 0, or -1 when a write failed. */

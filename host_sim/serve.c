@@ -20,14 +20,12 @@
 #include "host_sim/sensors.h"
 #include "msgs/e2e.h"
 #include "msgs/host/proc.h"
+#include "msgs/host/recorder.h"
 #include "msgs/host/rt.h"
 #include "msgs/link/link.h"
 
 #define PERIOD_NS 1000000ULL
-#define LOG_CHUNK_ROWS 60000u    /* realtime: 60 s of rows buffered between writes */
-/* lockstep: 1 s of rows. The controller waits for every answer (its watchdog: N x 100 ms); writing
- * 60000 rows at once takes longer than that and stopped lockstep runs longer than 60 s. */
-#define LOCKSTEP_CHUNK_ROWS 1000u
+#define RING_ROWS 16384u         /* plant.csv rows in the recorder's ring: 16 s at 1 kHz */
 #define INJECT_TAIL_PERIODS 50u  /* no injection in the last periods of a --duration run */
 #define LOCKSTEP_RESEND_NS 50000000ULL
 
@@ -53,10 +51,8 @@ typedef struct {
     scenario_t sc;
     plant_t plant;
     link_t link;
-    simlog_t log;
-    plant_sensors_t *rows;
-    size_t n_rows, cap_rows;
-    uint64_t rows_written;
+    recorder_t rec;             /* plant.csv, streamed (msgs/host/recorder.h) */
+    char header[512];
     wire_state_t state;
     /* command bookkeeping: the newest command, the watchdog and their counters */
     cmd_latch_t latch;
@@ -92,24 +88,22 @@ static int parse_sopts(int argc, char **argv, proc_opts_t *o)
 }
 
 /* ------------------------------------------------------------------ helpers */
-static int flush_rows(serve_t *s)
+/* plant.csv row of a recorded plant_sensors_t (the recorder's writer thread). */
+static size_t format_row(void *user, unsigned k, const void *rec, size_t index, char *buf, size_t n)
 {
-    for (size_t i = 0; i < s->n_rows; ++i) {
-        if (log_row(&s->log, &s->rows[i]) != 0) {
-            return -1;
-        }
-    }
-    s->rows_written += s->n_rows;
-    s->n_rows = 0;
-    return 0;
+    (void)user;
+    (void)k;
+    (void)index;
+    return log_format_row(rec, buf, n);
 }
 
 static void record_row(serve_t *s, const plant_sensors_t *sens)
 {
-    if (s->n_rows == s->cap_rows) {
-        (void)flush_rows(s); /* realtime: a hiccup once per LOG_CHUNK_ROWS periods */
+    plant_sensors_t *slot = recorder_next(&s->rec); /* NULL: ring full or disk full, counted */
+    if (slot != NULL) {
+        *slot = *sens;
+        recorder_commit(&s->rec);
     }
-    s->rows[s->n_rows++] = *sens;
 }
 
 /* ------------------------------------------------------------------ sending */
@@ -264,9 +258,11 @@ static int write_stats(const serve_t *s)
     const link_stats_t *ls = link_get_stats(&s->link);
     const cmd_latch_counts_t *lc = cmd_latch_counts(&s->latch);
     fprintf(f, "{\"mode\": \"%s\", \"periods\": %" PRIu64 ", \"log_rows\": %" PRIu64
+               ", \"log_rows_dropped\": %" PRIu64 ", \"recording_failed\": %s"
                ", \"commands_received\": %" PRIu64 ", \"commands_repeated\": %" PRIu64
                ", \"commands_stale\": %" PRIu64 ", \"states_sent\": %" PRIu64 ", \"send_errors\": %" PRIu64 ",\n",
-            s->o.lockstep ? "lockstep" : "realtime", s->period, s->rows_written, lc->received,
+            s->o.lockstep ? "lockstep" : "realtime", s->period, s->rec.written, s->rec.dropped,
+            s->rec.failed ? "true" : "false", lc->received,
             lc->repeated, lc->stale, s->states_sent, s->send_errors);
     fprintf(f, " \"safe_events\": %" PRIu64 ", \"safe_periods\": %" PRIu64 ", \"late_wakeups\": %" PRIu64
                ", \"extra_steps\": %" PRIu64 ",\n",
@@ -324,18 +320,14 @@ static int setup(serve_t *s, char *path, size_t path_len)
     }
     s->inj.on = a == 1;
     (void)snprintf(path, path_len, "%s/plant.csv", s->o.out_dir);
-    if (log_open(&s->log, path) != 0) {
-        fprintf(stderr, PROG ": cannot write %s: %s\n", path, strerror(errno));
+    (void)snprintf(s->header, sizeof s->header, "%s\n", log_header());
+    const recorder_cfg_t rc = {.prog = PROG, .rec_size = sizeof(plant_sensors_t),
+                               .capacity = RING_ROWS, .grace = 0u, .n_files = 1u,
+                               .paths = {path}, .headers = {s->header}, .format = format_row};
+    if (recorder_open(&s->rec, &rc, err, sizeof err) != 0) {
+        fprintf(stderr, PROG ": %s\n", err);
         return 2;
     }
-    const size_t chunk = s->o.lockstep ? LOCKSTEP_CHUNK_ROWS : LOG_CHUNK_ROWS;
-    s->cap_rows = s->n_periods > 0u && s->n_periods + 1u < chunk ? (size_t)s->n_periods + 1u : chunk;
-    s->rows = calloc(s->cap_rows, sizeof *s->rows);
-    if (s->rows == NULL) {
-        fputs(PROG ": out of memory for the log buffer\n", stderr);
-        return 1;
-    }
-    memset(s->rows, 0, s->cap_rows * sizeof *s->rows);
     return 0;
 }
 
@@ -351,7 +343,6 @@ int serve_main(int argc, char **argv)
     rc = setup(&s, path, sizeof path);
     if (rc != 0) {
         link_close(&s.link);
-        free(s.rows);
         return rc;
     }
     rt_on_stop_signals(on_stop);
@@ -361,8 +352,7 @@ int serve_main(int argc, char **argv)
     if (s.inj.on && link_flush_inject(&s.link) != 0) { /* held at the end: sent, not reordered */
         s.send_errors++;
     }
-    if (flush_rows(&s) != 0 || log_close(&s.log) != 0) {
-        fprintf(stderr, PROG ": error writing %s\n", path);
+    if (recorder_close(&s.rec) != 0) { /* its one line was printed when it failed */
         rc = rc ? rc : 1;
     }
     if (write_stats(&s) != 0) {
@@ -376,6 +366,5 @@ int serve_main(int argc, char **argv)
                 s.o.out_dir);
     }
     link_close(&s.link);
-    free(s.rows);
     return rc;
 }

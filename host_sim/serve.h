@@ -47,9 +47,13 @@
  * matched); "commands_stale": late commands that passed E2E, not applied. docs/faults.md.
  *
  * Files in --out (default .): plant.csv (host_sim/log.h, one row per period) and sim-stats.json.
- * Memory: the log rows are buffered (allocated before the loop) and written when the buffer is
- * full (realtime: 60000 rows, one hiccup a minute; lockstep: 1000 rows, so that no write outlasts
- * the controller's lockstep watchdog of N x 100 ms) or at exit. Exit status: 0 ok, 1 runtime error, 2 bad usage/scenario/link (one line).
+ * Recording: plant.csv is streamed by msgs/host/recorder.h: the loop puts each row into a ring
+ * of 16384 rows allocated before the loop, a writer thread writes them every 100 ms (after
+ * kill -9 at most the last ~100 ms of rows are missing; memory bounded whatever the duration).
+ * A full disk stops the recording with one line (sim-stats.json: recording_failed, the rows
+ * dropped) while the plant keeps running and its safe stop keeps acting; the exit status is
+ * then 1. sim-stats.json is written at the end. Exit status: 0 ok, 1 runtime error (or a file
+ * not written), 2 bad usage/scenario/link (one line).
  */
 #ifndef HOST_SIM_SERVE_H
 #define HOST_SIM_SERVE_H

@@ -65,6 +65,7 @@ typedef struct {
     uint64_t dropped;     /* records the loop could not store (ring full, recording stopped) */
     int failed;           /* recording stopped on a write error (atomic) */
     int stop;             /* close asked the writer to drain and end (atomic) */
+    int opened;           /* recorder_open ran and recorder_close did not yet */
     int started;
     pthread_t thread;
     char *buf;            /* the writer's formatting buffer */
@@ -89,10 +90,6 @@ void *recorder_slot(recorder_t *self, uint64_t index);
 
 /* Records committed so far (the index of the next one). */
 uint64_t recorder_count(const recorder_t *self);
-
-/* Calls fn for every record still in the ring (read-only; for the summaries of a run's end,
- * after recorder_close stopped the writer: the last capacity records). */
-void recorder_each(const recorder_t *self, void (*fn)(void *user, const void *rec), void *user);
 
 /* Drains every committed record, stops the writer, closes the files. Returns 0, or -1 when
  * recording failed at any point (the line was printed then). Safe on a recorder that failed to

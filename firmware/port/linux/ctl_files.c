@@ -14,7 +14,7 @@ static FILE *open_out(const ctl_t *c, const char *name)
     char path[1200];
     (void)snprintf(path, sizeof path, "%s/%s", c->o.out_dir, name);
     FILE *f = fopen(path, "w");
-    if (f == NULL) {
+    if (f == NULL && !c->files_quiet) {
         fprintf(stderr, "controller: cannot write %s: %s\n", path, strerror(errno));
     }
     return f;
@@ -25,7 +25,9 @@ static int close_out(const ctl_t *c, FILE *f, const char *name)
 {
     const int bad = ferror(f) != 0;
     if (fclose(f) != 0 || bad) {
-        fprintf(stderr, "controller: error writing %s/%s\n", c->o.out_dir, name);
+        if (!c->files_quiet) {
+            fprintf(stderr, "controller: error writing %s/%s\n", c->o.out_dir, name);
+        }
         return -1;
     }
     return 0;
@@ -36,46 +38,45 @@ static int64_t seq_col(uint32_t seq)
     return seq == CYCLE_NO_SEQ ? (int64_t)-1 : (int64_t)seq;
 }
 
-static int write_timing(const ctl_t *c)
+#define CTL_CSV_HEADER                                                                         \
+    "t_s,q_d1_rad,q_d2_rad,qm1_rad,qm2_rad,qd1_rad_s,qd2_rad_s,u1,u2,mode1,mode2,fault,cycle,"   \
+    "state_seq,fresh,missed\n"
+#define TIMING_CSV_HEADER                                                                      \
+    "cycle,t_sched_ns,wake_latency_ns,compute_ns,state_age_ns,rtt_ns,up_ns,sim_ns,down_ns,"     \
+    "overrun,skipped,cmd_seq,state_seq,fresh\n"
+
+static size_t clip(int n, size_t len)
 {
-    FILE *f = open_out(c, "timing.csv");
-    if (f == NULL) {
-        return -1;
-    }
-    fputs("cycle,t_sched_ns,wake_latency_ns,compute_ns,state_age_ns,rtt_ns,up_ns,sim_ns,down_ns,"
-          "overrun,skipped,cmd_seq,state_seq,fresh\n",
-          f);
-    for (size_t k = 0; k < c->n; ++k) {
-        const ctl_rec_t *r = &c->rec[k];
-        fprintf(f, "%zu,%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64
-                   ",%" PRId64 ",%" PRId64 ",%u,%u,%u,%" PRId64 ",%u\n",
-                k, r->t_sched_ns, r->wake_latency_ns, r->compute_ns, r->state_age_ns, r->rtt_ns,
-                r->up_ns, r->sim_ns, r->down_ns, (unsigned)r->overrun, (unsigned)r->skipped,
-                (unsigned)r->a.cmd_seq, seq_col(r->a.state_seq), (unsigned)r->a.fresh);
-    }
-    return close_out(c, f, "timing.csv");
+    return (n < 0 || (size_t)n >= len) ? 0u : (size_t)n;
 }
 
-static int write_ctl_csv(const ctl_t *c)
+/* One row of ctl.csv (file 0) or timing.csv (file 1); runs on the recorder's writer thread,
+ * which alone touches c->no_answer until the recorder is closed. */
+static size_t format_row(void *user, unsigned k, const void *rec, size_t i, char *buf, size_t len)
 {
-    FILE *f = open_out(c, "ctl.csv");
-    if (f == NULL) {
-        return -1;
+    ctl_t *c = user;
+    const ctl_rec_t *r = rec;
+    const cycle_rec_t *a = &r->a;
+    if (k == 1u) {
+        c->no_answer += r->rtt_ns < 0 ? 1u : 0u;
+        return clip(snprintf(buf, len,
+                             "%zu,%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64
+                             ",%" PRId64 ",%" PRId64 ",%u,%u,%u,%" PRId64 ",%u\n",
+                             i, r->t_sched_ns, r->wake_latency_ns, r->compute_ns, r->state_age_ns,
+                             r->rtt_ns, r->up_ns, r->sim_ns, r->down_ns, (unsigned)r->overrun,
+                             (unsigned)r->skipped, (unsigned)a->cmd_seq, seq_col(a->state_seq),
+                             (unsigned)a->fresh),
+                    len);
     }
-    fputs("t_s,q_d1_rad,q_d2_rad,qm1_rad,qm2_rad,qd1_rad_s,qd2_rad_s,u1,u2,mode1,mode2,fault,"
-          "cycle,state_seq,fresh,missed\n",
-          f);
-    for (size_t k = 0; k < c->n; ++k) {
-        const cycle_rec_t *r = &c->rec[k].a;
-        /* Same expressions and formats as the harness log (tests/harness/harness.c). */
-        fprintf(f, "%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%u,%u,%zu,%" PRId64 ",%u,%u\n",
-                (double)r->period * 1e-3, (double)r->q_d_rad[0], (double)r->q_d_rad[1],
-                (double)r->q_rad[0], (double)r->q_rad[1], (double)r->qd_rad_s[0],
-                (double)r->qd_rad_s[1], (double)r->u[0], (double)r->u[1], (unsigned)r->mode[0],
-                (unsigned)r->mode[1], (unsigned)r->fault_bits, k, seq_col(r->state_seq),
-                (unsigned)r->fresh, (unsigned)r->missed);
-    }
-    return close_out(c, f, "ctl.csv");
+    /* Same expressions and formats as the harness log (tests/harness/harness.c). */
+    return clip(snprintf(buf, len, "%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%u,%u,%zu,%" PRId64
+                                   ",%u,%u\n",
+                         (double)a->period * 1e-3, (double)a->q_d_rad[0], (double)a->q_d_rad[1],
+                         (double)a->q_rad[0], (double)a->q_rad[1], (double)a->qd_rad_s[0],
+                         (double)a->qd_rad_s[1], (double)a->u[0], (double)a->u[1],
+                         (unsigned)a->mode[0], (unsigned)a->mode[1], (unsigned)a->fault_bits, i,
+                         seq_col(a->state_seq), (unsigned)a->fresh, (unsigned)a->missed),
+                len);
 }
 
 static int preempt_rt(const struct utsname *u)
@@ -153,15 +154,12 @@ static int write_stats(const ctl_t *c)
     }
     const app_err_t *e = &c->app.err;
     const cycle_err_t *ce = &c->cyc.err;
-    uint64_t no_answer = 0;
-    for (size_t k = 0; k < c->n; ++k) {
-        no_answer += c->rec[k].rtt_ns < 0 ? 1u : 0u;
-    }
-    fprintf(f, "{\"cycles\": %zu, \"dropped_records\": %zu, \"overruns\": %" PRIu64
+    fprintf(f, "{\"cycles\": %zu, \"dropped_records\": %" PRIu64 ", \"recording_failed\": %s"
+               ", \"overruns\": %" PRIu64
                ", \"skipped_periods\": %" PRIu64 ", \"lockstep_resends\": %" PRIu64
                ", \"states_received\": %" PRIu64 ", \"cycles_without_answer\": %" PRIu64 ",\n",
-            c->n, c->dropped_records, c->overruns, c->skipped_total, c->resends, c->states_rx,
-            no_answer);
+            c->n, c->rec.dropped, c->rec.failed ? "true" : "false", c->overruns, c->skipped_total,
+            c->resends, c->states_rx, c->no_answer);
     fprintf(f, " \"stale_states\": %u, \"future_cmd_states\": %u, \"answers_in_cycle\": %" PRIu64
                ", \"held_cycles\": %u, \"untrusted_stamps\": %" PRIu64 ",\n",
             (unsigned)ce->stale_states, (unsigned)ce->future_states, c->answers_in_cycle,
@@ -207,12 +205,29 @@ static int write_log(const ctl_t *c)
     return close_out(c, f, "controller.log");
 }
 
-int ctl_write_files(const ctl_t *c)
+int ctl_open_files(ctl_t *c)
+{
+    char err[1400], p0[1200], p1[1200];
+    (void)snprintf(p0, sizeof p0, "%s/ctl.csv", c->o.out_dir);
+    (void)snprintf(p1, sizeof p1, "%s/timing.csv", c->o.out_dir);
+    const recorder_cfg_t rc = {.prog = "controller", .rec_size = sizeof(ctl_rec_t),
+                               .capacity = CTL_RING, .grace = CTL_GRACE, .n_files = 2u,
+                               .paths = {p0, p1}, .headers = {CTL_CSV_HEADER, TIMING_CSV_HEADER},
+                               .format = format_row, .user = c};
+    if (recorder_open(&c->rec, &rc, err, sizeof err) != 0) {
+        fprintf(stderr, "controller: %s\n", err);
+        return 2;
+    }
+    return write_meta(c) == 0 ? 0 : 2;
+}
+
+int ctl_close_files(ctl_t *c)
 {
     int rc = 0;
-    rc |= write_timing(c);
-    rc |= write_ctl_csv(c);
-    rc |= write_meta(c);
+    if (recorder_close(&c->rec) != 0) {
+        rc = -1;
+        c->files_quiet = 1; /* reported when it stopped; on a full disk the files below fail too */
+    }
     rc |= write_stats(c);
     rc |= write_log(c);
     return rc;
@@ -257,7 +272,7 @@ void ctl_progress(ctl_t *c, int tty, uint64_t *next_ns, uint64_t t_now)
         return;
     }
     *next_ns = t_now + (tty ? 1000000000u : 5000000000u);
-    const cycle_rec_t *r = c->n > 0u ? &c->rec[c->n - 1u].a : NULL;
+    const cycle_rec_t *r = c->n > 0u ? &c->last_rec : NULL;
     fprintf(stderr, "%s" "controller: %.1f s, %zu cycles, overruns %" PRIu64 ", skipped %" PRIu64
             ", fault 0x%x, e1 %.4f e2 %.4f rad%s",
             tty ? "\r" : "", (double)(t_now - c->t_start_ns) * 1e-9, c->n, c->overruns,

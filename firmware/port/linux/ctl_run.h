@@ -4,8 +4,13 @@
  * step, clear) are firmware/app/cycle.h; this is what the Linux port adds around them: the link,
  * timing capture and the records written at the end.
  *
- * Files written into the run folder (also after SIGINT/SIGTERM), from records allocated and
- * touched before the loop starts (nothing is allocated or written on the 1 kHz path):
+ * Files in the run folder. ctl.csv and timing.csv are streamed (msgs/host/recorder.h): the loop
+ * puts each cycle's record into a ring allocated and touched before the loop, a writer thread
+ * writes the rows every 100 ms once a record is final (its answer had CTL_GRACE cycles to
+ * arrive), so nothing is allocated or written on the 1 kHz path, memory is bounded whatever the
+ * duration, and after kill -9 at most the last ~200 ms of rows are missing. timing-meta.json is
+ * written before the loop, controller-stats.json and controller.log at the end (also after
+ * SIGINT/SIGTERM):
  *   timing.csv, timing-meta.json   docs/timing-format.md (+ columns cmd_seq, state_seq, fresh)
  *   ctl.csv                        per cycle: t_s,q_d1_rad,q_d2_rad,qm1_rad,qm2_rad,qd1_rad_s,
  *                                  qd2_rad_s,u1,u2,mode1,mode2,fault (the app's columns of the
@@ -22,6 +27,7 @@
 #include "firmware/app/app.h"
 #include "firmware/app/cycle.h"
 #include "msgs/host/proc.h"
+#include "msgs/host/recorder.h"
 #include "msgs/link/link.h"
 
 /* One executed cycle: the runtime's record and the port's timing of it. */
@@ -40,9 +46,12 @@ typedef struct {
     app_t app;
     cycle_t cyc;
     link_t link;
-    ctl_rec_t *rec;
-    size_t cap, n;
-    size_t dropped_records;
+    recorder_t rec;          /* ctl.csv + timing.csv */
+    ctl_rec_t scratch;       /* a cycle's record when the recorder has no slot (dropped) */
+    size_t n;                /* records committed (the next record's index) */
+    uint64_t no_answer;      /* records without a measured round trip (counted by the writer) */
+    cycle_rec_t last_rec;    /* the last cycle's record (progress line) */
+    int files_quiet;         /* the recording failed (reported): the end files try without a word */
     size_t n_periods;        /* the run's length in periods, 0: unbounded */
     uint32_t seq0;           /* app seq of cycle 0 */
     wire_cmd_t last_cmd;     /* the last command sent (a lockstep re-send repeats it) */
@@ -62,9 +71,17 @@ typedef struct {
     int inj_on;
 } ctl_t;
 
-/* Writes the files listed above into c->o.out_dir. Returns 0, or -1 after one line on stderr per
- * file that could not be written. */
-int ctl_write_files(const ctl_t *c);
+#define CTL_RING 16384u    /* records in the ring: 16 s at 1 kHz */
+#define CTL_GRACE 100u     /* cycles a record's round trip may still be filled in (100 ms) */
+
+/* Opens the streamed files (ctl.csv, timing.csv) and writes timing-meta.json. Returns 0, or 2
+ * after one line. */
+int ctl_open_files(ctl_t *c);
+
+/* Drains and closes the streamed files, then writes controller-stats.json and controller.log.
+ * Returns 0, or -1 after one line per failure (a recording that stopped on a full disk was
+ * reported when it stopped; the files written after it are then not retried). */
+int ctl_close_files(ctl_t *c);
 
 /* ROBOT_TIMING of one real-time cycle (docs/wire.md), sent after its answer window. */
 void ctl_publish_timing(ctl_t *c, const ctl_rec_t *r, uint64_t wake_ns);

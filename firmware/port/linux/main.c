@@ -40,7 +40,6 @@
 #include "msgs/host/scenario_file.h"
 
 #define PERIOD_NS 1000000ULL          /* 1 kHz: APP_TS_S */
-#define MAX_UNBOUNDED_S 600           /* record capacity when the run is unbounded */
 #define LOCKSTEP_RESEND_MS 100        /* lockstep: resend the command after this wait */
 #define ANSWER_MARGIN_NS 200000ULL    /* realtime: stop waiting for the answer this long before
                                          the next deadline */
@@ -109,10 +108,10 @@ static int parse_opts(int argc, char **argv, ctl_t *c)
 static int take_state(ctl_t *c, const wire_state_t *st, const link_rx_info_t *info)
 {
     c->states_rx++;
-    const uint32_t j = st->cmd_seq - c->seq0;
-    if (st->cmd_seq != CYCLE_NO_SEQ && (size_t)j < c->n && c->rec[j].a.cmd_seq == st->cmd_seq &&
-        c->rec[j].rtt_ns < 0) {
-        ctl_rec_t *r = &c->rec[j];
+    /* the record of the cycle that sent this command, while it may still be filled in */
+    ctl_rec_t *r = st->cmd_seq != CYCLE_NO_SEQ ? recorder_slot(&c->rec, st->cmd_seq - c->seq0) : NULL;
+    if (r != NULL && (uint64_t)(st->cmd_seq - c->seq0) < c->n && r->a.cmd_seq == st->cmd_seq &&
+        r->rtt_ns < 0) {
         r->rtt_ns = (int64_t)(info->rx_ns - r->t_cmd_send_ns);
         r->up_ns = (int64_t)(st->t_cmd_rx_ns - r->t_cmd_send_ns);
         r->sim_ns = (int64_t)(st->t_send_ns - st->t_cmd_rx_ns);
@@ -230,6 +229,27 @@ static int wait_first_state(ctl_t *c)
 }
 
 /* ------------------------------------------------------------------ the loops */
+/* The record of this cycle: a ring slot, or the scratch record when the recorder has none (ring
+ * full or recording stopped: counted by the recorder, the cycle still runs). */
+static ctl_rec_t *record_begin(ctl_t *c)
+{
+    ctl_rec_t *r = recorder_next(&c->rec);
+    if (r == NULL) {
+        r = &c->scratch;
+        memset(r, 0, sizeof *r);
+    }
+    return r;
+}
+
+static void record_end(ctl_t *c, ctl_rec_t *r)
+{
+    c->last_rec = r->a;
+    if (r != &c->scratch) {
+        recorder_commit(&c->rec);
+        c->n++;
+    }
+}
+
 static int link_fail(void)
 {
     fputs(PROG ": link receive error\n", stderr);
@@ -248,9 +268,7 @@ static int loop_realtime(ctl_t *c)
             continue;
         }
         const uint64_t wake = link_now_ns();
-        ctl_rec_t scratch;
-        ctl_rec_t *r = c->n < c->cap ? &c->rec[c->n] : &scratch;
-        memset(r, 0, sizeof *r);
+        ctl_rec_t *r = record_begin(c);
         r->t_sched_ns = (int64_t)(next - t0);
         r->wake_latency_ns = (int64_t)(wake - next);
         r->skipped = skip;
@@ -262,8 +280,7 @@ static int loop_realtime(ctl_t *c)
         r->compute_ns = (int64_t)(t_end - wake);
         r->overrun = (uint8_t)(t_end > next + PERIOD_NS);
         c->overruns += r->overrun;
-        c->dropped_records += r == &scratch ? 1u : 0u;
-        c->n += r == &scratch ? 0u : 1u;
+        record_end(c, r);
         /* the answer window (after c->n++, so take_state can fill this cycle's rtt) */
         if (t_end + ANSWER_MARGIN_NS < next + PERIOD_NS &&
             await_answer(c, r->a.cmd_seq, next + PERIOD_NS - ANSWER_MARGIN_NS) < 0) {
@@ -337,17 +354,12 @@ static int loop_lockstep(ctl_t *c)
     const int tty = isatty(STDERR_FILENO);
     uint64_t next_progress = 0;
     for (uint32_t k = 0; !g_stop && (c->n_periods == 0u || k < c->n_periods); ++k) {
-        if (c->n >= c->cap) {
-            c->dropped_records++;
-            break;
-        }
-        ctl_rec_t *r = &c->rec[c->n];
-        memset(r, 0, sizeof *r);
+        ctl_rec_t *r = record_begin(c);
         const uint64_t wake = link_now_ns();
         r->t_sched_ns = (int64_t)k * (int64_t)PERIOD_NS; /* virtual schedule: no clock */
         control_and_send(c, r, k, 1u);
         r->compute_ns = (int64_t)(link_now_ns() - wake);
-        c->n++;
+        record_end(c, r);
         ctl_progress(c, tty, &next_progress, link_now_ns());
         if (c->n_periods != 0u && k + 1u == c->n_periods) {
             break; /* the last command needs no answer (as the harness's last period) */
@@ -419,15 +431,9 @@ static int setup(ctl_t *c)
         return 2;
     }
     c->inj_on = a == 1;
-    /* records: allocated and touched now, before mlockall pins them and the loop starts */
+    /* the recorder's ring: allocated and touched now, before mlockall pins it */
     c->n_periods = proc_periods(c->o.duration_s);
-    c->cap = c->n_periods > 0u ? c->n_periods + 16u : (size_t)MAX_UNBOUNDED_S * 1000u;
-    c->rec = calloc(c->cap, sizeof *c->rec);
-    if (c->rec == NULL) {
-        fprintf(stderr, PROG ": cannot allocate %zu records\n", c->cap);
-        return 1;
-    }
-    memset(c->rec, 0, c->cap * sizeof *c->rec);
+    return ctl_open_files(c);
     return 0;
 }
 
@@ -473,8 +479,8 @@ int main(int argc, char **argv)
     }
     rc = setup(&c);
     if (rc != 0) {
+        (void)recorder_close(&c.rec);
         link_close(&c.link);
-        free(c.rec);
         return rc;
     }
     rt_on_stop_signals(on_stop);
@@ -484,7 +490,7 @@ int main(int argc, char **argv)
     if (c.inj_on && link_flush_inject(&c.link) != 0) { /* held at the end: sent, not counted */
         proc_warn(&c.rt, PROG, "injection: the command held at the end could not be sent");
     }
-    const int wrc = ctl_write_files(&c);
+    const int wrc = ctl_close_files(&c);
     if (!c.o.quiet) {
         fprintf(stderr, PROG ": %zu cycles, overruns %" PRIu64 ", skipped %" PRIu64
                         ", watchdog events %u, fault 0x%x%s -> %s\n",
@@ -492,6 +498,5 @@ int main(int argc, char **argv)
                 (unsigned)c.app.fault_bits, g_stop ? " (stopped by signal)" : "", c.o.out_dir);
     }
     link_close(&c.link);
-    free(c.rec);
     return (wrc != 0 && rc == 0) ? 1 : rc;
 }
