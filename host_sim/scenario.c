@@ -310,7 +310,13 @@ static int read_file(const char *path, scenario_file_t *file, ini_handler h, voi
     }
     scenario_file_init_file(file, f);
     rc = ini_parse_stream(scenario_file_reader, file, h, user);
+    const int read_errno = ferror(f) ? errno : 0;
     fclose(f);
+    if (read_errno != 0 && !file->failed) { /* e.g. a directory: fopen succeeds, reading fails */
+        snprintf(err, err_len, "%s:0: [] : expected a readable scenario file, got '%s'", path,
+                 strerror(read_errno));
+        return -1;
+    }
     if (file->failed) {
         snprintf(err, err_len, "%s:%d: %s", path, file->err_line, file->msg);
         return -1;

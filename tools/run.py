@@ -89,7 +89,7 @@ def scenario_numbers(sim_bin, path, keys):
     pi/B, A*pi/B; msgs/host/scenario_file.h), so run.py cannot read a value differently.
     A value that is not a number: one line, exit 2."""
     r = subprocess.run([sim_bin, "values", "--scenario", path] + list(keys),
-                       capture_output=True, text=True)
+                       capture_output=True, text=True, errors="replace")
     lines = r.stdout.split()
     if r.returncode != 0 or len(lines) != len(keys):
         die(f"bad scenario: {(r.stderr.strip().splitlines() or ['host_sim values failed'])[0]}")
@@ -187,8 +187,8 @@ def nearest_rank(sorted_vals, p):
 
 
 def read_csv(path):
-    import numpy as np
-    return np.genfromtxt(path, delimiter=",", names=True)
+    from timing.runfiles import read_run_csv
+    return read_run_csv(path)
 
 
 def tracking(run):
@@ -196,7 +196,7 @@ def tracking(run):
     import numpy as np
     ctl = read_csv(os.path.join(run, "ctl.csv"))
     plant = read_csv(os.path.join(run, "plant.csv"))
-    if ctl.size == 0 or plant.size == 0:
+    if ctl is None or plant is None or ctl.size == 0 or plant.size == 0:
         return None
     ctl = np.atleast_1d(ctl)
     plant = np.atleast_1d(plant)
@@ -223,8 +223,10 @@ def tracking(run):
 
 def latency(run):
     import numpy as np
-    d = np.atleast_1d(read_csv(os.path.join(run, "timing.csv")))
+    d = read_csv(os.path.join(run, "timing.csv"))
     res = {}
+    if d is None:
+        return None
     for k in ("wake_latency_ns", "compute_ns", "rtt_ns", "up_ns", "sim_ns", "down_ns",
               "state_age_ns"):
         x = sorted(int(v) for v in d[k] if v >= 0)
@@ -379,6 +381,20 @@ def stop_lcm_logger(p, run):
         print(f"make run: lcm-logger exit status {rc} (see {run}/lcm-logger.log)", file=sys.stderr)
 
 
+def unique_run_dir(name):
+    """out/<name>-<UTC time>, with -2, -3, ... when a run started in the same second has it."""
+    base = os.path.join("out", f"{name}-{time.strftime('%Y%m%dT%H%M%SZ', time.gmtime())}")
+    os.makedirs("out", exist_ok=True)
+    for k in range(1, 1000):
+        run = base if k == 1 else f"{base}-{k}"
+        try:
+            os.mkdir(run)
+            return run
+        except FileExistsError:
+            continue
+    die(f"cannot create a run folder next to {base}", 1)
+
+
 def load_json(path):
     try:
         with open(path) as f:
@@ -431,7 +447,7 @@ def main():
             die(f"{b} is missing (build it: make {b})", 1)
     # the scenario, both parts (plant + controller), checked in process: one line, exit 2
     chk = subprocess.run([harness_bin, "--scenario", scenario, "--duration", "0.001", "--quiet"],
-                         capture_output=True, text=True)
+                         capture_output=True, text=True, errors="replace")
     if chk.returncode == 2:
         msg = (chk.stderr.strip().splitlines() or ["bad scenario"])[0]
         die(f"bad scenario: {msg}")
@@ -466,7 +482,7 @@ def main():
             "network namespace)")
 
     name = os.path.splitext(os.path.basename(scenario))[0]
-    run = a.out or os.path.join("out", f"{name}-{time.strftime('%Y%m%dT%H%M%SZ', time.gmtime())}")
+    run = a.out or unique_run_dir(name)
     os.makedirs(run, exist_ok=True)
     print(f"make run: {scenario}, {a.mode}, {duration} s over {url} -> {run}", file=sys.stderr)
 
@@ -512,48 +528,92 @@ def main():
         stop_lcm_logger(logger, run)
     if ctl_rc == 2:
         sys.exit(2)  # the controller printed its one line (link could not open, ...)
-    if not os.path.exists(os.path.join(run, "timing.csv")):
-        die(f"the controller wrote no timing.csv (exit {ctl_rc})", 1)
+    problems = run_problems(run, ctl_rc, sim_rc, interrupted, float(duration))
+    try:
+        verdict = report_run(a, run, scenario, url, duration, info, name, interrupted, problems)
+    except Exception as e:  # noqa: BLE001 - one line and a partial report, never a traceback
+        problems.append(f"the run folder could not be read whole ({type(e).__name__}: {e})")
+        print(f"make run: {problems[-1]}", file=sys.stderr)
+        sys.path.insert(0, os.path.join(TOP, "tools"))
+        import run_report
+        verdict = run_report.write(run, scenario, a.mode, url, duration, None, info, [], [],
+                                   interrupted, problems)
+    if problems:
+        print(f"make run: INCOMPLETE run: {'; '.join(problems)} (report.md says so)",
+              file=sys.stderr)
+        sys.exit(1)
+    sys.exit(0)  # the control verdict is the report's; the exit status says the run completed
 
+
+def run_problems(run, ctl_rc, sim_rc, interrupted, duration_s):
+    """What makes the run's record incomplete, one phrase each (empty: complete)."""
+    out = []
+    if ctl_rc < 0 and -ctl_rc != signal.SIGINT:
+        out.append(f"the controller was killed by signal {-ctl_rc}")
+    elif ctl_rc not in (0,) and not interrupted:
+        out.append(f"the controller exited with status {ctl_rc}")
+    if sim_rc < 0 and -sim_rc not in (signal.SIGTERM, signal.SIGINT):
+        out.append(f"the simulator was killed by signal {-sim_rc}")
+    elif sim_rc > 0 and not interrupted:
+        out.append(f"the simulator exited with status {sim_rc} (see {run}/sim.log)")
+    for f in ("ctl.csv", "timing.csv", "plant.csv", "controller-stats.json", "sim-stats.json"):
+        path = os.path.join(run, f)
+        if not os.path.isfile(path) or os.path.getsize(path) == 0:
+            out.append(f"no {f}")
+        elif f.endswith(".csv"):
+            with open(path, "rb") as fh:
+                fh.seek(-1, os.SEEK_END)
+                if fh.read(1) != b"\n":
+                    out.append(f"{f}: its last line was cut (dropped)")
+    for f in ("controller-stats.json", "sim-stats.json"):
+        if load_json(os.path.join(run, f)).get("recording_failed"):
+            out.append(f"recording stopped early ({f}: recording_failed; full disk?)")
+    rows = 0
+    if os.path.isfile(os.path.join(run, "ctl.csv")):
+        with open(os.path.join(run, "ctl.csv"), "rb") as fh:
+            rows = max(0, fh.read().count(b"\n") - 1)
+    if not interrupted and duration_s > 0 and rows < round(duration_s * 1000) - 50:
+        out.append(f"recorded {rows / 1000:.3f} s of the {duration_s:g} s asked")
+    return out
+
+
+def report_run(a, run, scenario, url, duration, info, name, interrupted, problems):
+    """Summary, figures and report.md of a finished run. Returns the control verdict."""
     cstats = load_json(os.path.join(run, "controller-stats.json"))
     sstats = load_json(os.path.join(run, "sim-stats.json"))
     tr = tracking(run)
     lat = latency(run)
     figs = figures(run, tr, info, name) if tr is not None and tr["n"] > 0 else []
     # A cyclictest baseline of the same length, interval and priority, taken right after the run,
-    # so the report can say what the OS alone does on this machine now (issue 6).
-    baseline = a.mode == "realtime" and a.baseline != "0"
+    # so the report can say what the OS alone does on this machine now.
+    baseline = a.mode == "realtime" and a.baseline != "0" and not problems
     if baseline:
         print(f"make run: cyclictest baseline, {duration} s at the same interval and priority "
               "(BASELINE=0 skips it) ...", file=sys.stderr)
     rep = subprocess.run([sys.executable, os.path.join("tools", "timing_report.py"), run,
                           "--run-cyclictest" if baseline else "--no-cyclictest"],
-                         capture_output=True, text=True)
+                         capture_output=True, text=True, errors="replace")
     if rep.returncode != 0:
-        print(f"make run: timing report failed: {rep.stderr.strip()}", file=sys.stderr)
+        msg = (rep.stderr.strip().splitlines() or ["no output"])[-1]
+        print(f"make run: timing report failed: {msg}", file=sys.stderr)
     for ln in rep.stdout.splitlines():
         if ln.startswith("cyclictest"):
             print(ln)
-    lines = summary_text(run, tr, lat, cstats, sstats, info)
+    lines = summary_text(run, tr, lat, cstats, sstats, info) if lat is not None else []
     sys.path.insert(0, os.path.join(TOP, "tools"))
     import run_report  # report.md: the control result first, then the timing report
     verdict = run_report.write(run, scenario, a.mode, url, duration, tr, info, lines, figs,
-                               interrupted)
+                               interrupted, problems)
     sys.path.pop(0)
     print(f"control result: {verdict} (report.md)")
     print("\n".join(lines))
     if a.mcap == "1":
         mc = subprocess.run([sys.executable, os.path.join("tools", "run_mcap.py"), run,
-                             "--build", a.build], capture_output=True, text=True)
+                             "--build", a.build], capture_output=True, text=True, errors="replace")
         print((mc.stdout or mc.stderr).strip())
     print(f"run folder: {run} (report.md, {', '.join(figs + ['latency_hist.png'])}"
           f"{', run.mcap' if a.mcap == '1' else ''})")
-    if ctl_rc not in (0,) and not interrupted:
-        sys.exit(1)
-    if sim_rc not in (0, -signal.SIGTERM) and not interrupted:
-        print(f"make run: simulator exit status {sim_rc} (see {run}/sim.log)", file=sys.stderr)
-        sys.exit(1)
-    sys.exit(0)
+    return verdict
 
 
 if __name__ == "__main__":

@@ -226,10 +226,21 @@ def control_section(name, tr, info):
 
 
 # ---------------------------------------------------------------- report.md
+def recorded_s(run):
+    """Seconds of control cycles in ctl.csv (whole rows), None without the file."""
+    path = os.path.join(run, "ctl.csv")
+    if not os.path.isfile(path):
+        return None
+    with open(path, "rb") as f:
+        return max(0, f.read().count(b"\n") - 1) / 1000.0
+
+
 def write(run, scenario, mode, transport, duration, tr, info, summary_lines, figs,
-          interrupted=False):
+          interrupted=False, problems=()):
     """Rewrites run/report.md: control result, run summary and figures, then the timing report
-    that tools/timing_report.py wrote there (if any). Returns the verdict."""
+    that tools/timing_report.py wrote there (if any); a run with problems (tools/run.py
+    run_problems: a process killed, a file missing or cut, recording stopped) is marked
+    INCOMPLETE at the top with each of them. Returns the verdict."""
     name = os.path.splitext(os.path.basename(scenario))[0]
     path = os.path.join(run, "report.md")
     timing = ""
@@ -240,9 +251,14 @@ def write(run, scenario, mode, transport, duration, tr, info, summary_lines, fig
             i = timing.find("\n# Timing report")
             timing = timing[i + 1:] if i >= 0 else ""
     sec, verdict = control_section(name, tr, info)
-    L = [f"# Run report: {os.path.basename(os.path.abspath(run))}", "",
-         f"Scenario `{scenario}`, mode {mode}, transport `{transport}`, duration {duration} s"
-         f"{' (interrupted)' if interrupted else ''}.", ""]
+    rec = recorded_s(run)
+    L = [f"# Run report: {os.path.basename(os.path.abspath(run))}", ""]
+    if problems:
+        L += ["**INCOMPLETE RUN:** what follows is what was recorded; " + "; ".join(problems) + ".",
+              ""]
+    L += [f"Scenario `{scenario}`, mode {mode}, transport `{transport}`, duration asked "
+          f"{duration} s, recorded {'n/a' if rec is None else f'{rec:g}'} s"
+          f"{' (interrupted)' if interrupted else ''}.", ""]
     L += sec
     L += ["## Run summary", ""] + [f"- {ln}" for ln in summary_lines] + [""]
     if "joints.png" in figs:

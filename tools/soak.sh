@@ -51,16 +51,23 @@ unshare -n bash -c '
   wait "$C"; echo $? >"$OUT/controller.rc"
   kill -TERM "$S" 2>/dev/null; wait "$S"; echo $? >"$OUT/sim.rc"
 ' soak "$B" "$D" "$N" "$OUT" "$SC"
-exec "$top/.venv/bin/python" - "$OUT" "$RSS_BOUND_KB" <<'EOF'
+exec "$top/.venv/bin/python" - "$OUT" "$RSS_BOUND_KB" "$D" <<'EOF'
 import csv, json, sys
 out, bound = sys.argv[1], int(sys.argv[2])
 def pct(v, p):
     v = sorted(v)
     return v[min(len(v) - 1, max(0, int(round(p / 100.0 * len(v) + 0.5)) - 1))] if v else float("nan")
-st = json.load(open(f"{out}/controller-stats.json"))
-rc = open(f"{out}/controller.rc").read().strip()
+try:
+    st = json.load(open(f"{out}/controller-stats.json"))
+    rc = open(f"{out}/controller.rc").read().strip()
+except (OSError, ValueError) as e:
+    print(f"soak: FAIL: the controller left no stats ({e.__class__.__name__}: {e}); see {out}/controller.stderr")
+    sys.exit(1)
 print(f"controller exit {rc}; cycles {st['cycles']}, overruns {st['overruns']}, skipped periods "
       f"{st['skipped_periods']}, watchdog events {st['watchdog_events']}, fault bits {st['fault_bits']}")
+print(f"periods accounted for: {st['cycles']} cycles + {st['skipped_periods']} skipped = "
+      f"{st['cycles'] + st['skipped_periods']} of {round(float(sys.argv[3]) * 1000)}; records dropped "
+      f"{st.get('dropped_records', 0)}")
 lk = st["link"]
 print(f"link: received {lk['received']}, rejected {lk['rejected']}, e2e {lk['e2e']}")
 try:
@@ -82,7 +89,7 @@ for col, name in (("ctl_rss_kb", "controller"), ("sim_rss_kb", "simulator")):
     ok &= flat
     print(f"RSS {name}: {len(v)} samples, at 5 s {after[0]} kB, max {max(after)} kB, last {after[-1]} kB, "
           f"growth after warm-up {growth} kB (bound {bound} kB): {'flat' if flat else 'GROWING'}")
-tm = list(csv.DictReader(open(f"{out}/timing.csv")))
+tm = list(csv.DictReader(open(f"{out}/timing.csv")))  # whole rows: the run ended cleanly
 print("window      cycles  wake p50/p99/max us      rtt p50/p99/max us    overruns")
 w = {}
 for r in tm:
@@ -94,7 +101,8 @@ for k in sorted(w):
     ov = sum(int(r["overrun"]) for r in rs)
     print(f"{k*10:4d}-{k*10+10:<4d}s {len(rs):7d}  {pct(wl,50):7.0f} {pct(wl,99):7.0f} {max(wl):8.0f}"
           f"   {pct(rt,50):7.0f} {pct(rt,99):7.0f} {max(rt) if rt else float('nan'):8.0f}  {ov:6d}")
-print(f"soak: {'PASS' if ok and rc == '0' else 'FAIL'} (memory flat and the run completed; misses and "
-      f"latency are reported, not judged: shared 2-core host)")
+ok &= st["cycles"] + st["skipped_periods"] == round(float(sys.argv[3]) * 1000)
+print(f"soak: {'PASS' if ok and rc == '0' else 'FAIL'} (memory flat, every period accounted for and "
+      f"the run completed; misses and latency are reported, not judged: shared 2-core host)")
 sys.exit(0 if ok and rc == "0" else 1)
 EOF

@@ -226,11 +226,21 @@ static int next_line(scenario_file_t *self, size_t *len, int *more)
     size_t n = 0u;
     *more = 0;
     if (self->f != NULL) {
-        if (fgets(self->buf, (int)sizeof self->buf, self->f) == NULL) {
+        /* byte by byte, so that a NUL inside a line is seen (fgets would hide it) */
+        self->nul = 0;
+        int ch = EOF;
+        while (n + 1u < sizeof self->buf && (ch = getc(self->f)) != EOF) {
+            self->nul |= ch == '\0';
+            self->buf[n++] = (char)(ch == '\0' ? ' ' : ch);
+            if (ch == '\n') {
+                break;
+            }
+        }
+        if (n == 0u) {
             return 0;
         }
-        n = strlen(self->buf);
-        *more = (n == 0u || self->buf[n - 1u] != '\n') && getc(self->f) != EOF;
+        self->buf[n] = '\0';
+        *more = self->buf[n - 1u] != '\n' && (ch = getc(self->f)) != EOF;
     } else {
         if (self->str == NULL || *self->str == '\0') {
             return 0;
@@ -272,6 +282,12 @@ char *scenario_file_reader(char *str, int num, void *stream)
     const size_t max = (size_t)num < sizeof self->buf ? (size_t)num - 1u : sizeof self->buf - 1u;
     const int has_nl = len > 0u && self->buf[len - 1u] == '\n';
     self->line++;
+    if (self->nul) {
+        self->failed = 1;
+        self->err_line = self->line;
+        snprintf(self->msg, sizeof self->msg, "expected text, got a NUL byte in the line");
+        return NULL;
+    }
     /* at most max - 1 characters before the '\n' (or the end of the input): inih needs the last
      * byte of its buffer for the NUL and one to see the '\n', else it would split the line */
     if (len - (size_t)has_nl > max - 1u || more) {

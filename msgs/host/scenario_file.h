@@ -27,6 +27,8 @@
  *   '[' without ']'        error: "expected ']' to close the section header, got 'TEXT'"
  *   no '=' or ':'          error: "expected '[section]', 'key = value' or a comment, got 'TEXT'"
  *   too long               error: "expected a line of at most 198 characters, got a longer one"
+ *   a NUL byte in it       error: "expected text, got a NUL byte in the line" (FILE input; in a
+ *                          string the NUL ends the input)
  * TEXT is the line without its surrounding whitespace, escaped (scenario_file_escape) and cut to
  * 159 characters. The length limit is what inih's buffer holds: num - 2 characters before the
  * '\n' for the reader's num argument (inih passes INI_MAX_LINE = 200, hence 198), and never more
@@ -56,6 +58,7 @@ typedef struct {
     const char *str;
     int line;      /* number of the line last handed out, 1 = first; 0 before the first */
     int prev_name; /* inih's state: a key was seen since the last section header */
+    int nul;       /* a NUL byte was read in the current line (FILE input) */
     /* the first error, read-only for the caller: failed is 0 or 1; err_line is the line it was
      * recorded at; msg is NUL-terminated, without "NAME:LINE: " */
     int failed;

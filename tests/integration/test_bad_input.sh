@@ -33,6 +33,9 @@ s_range=$(mk range '[plant]\nkind = joint\n[sim]\nsubsteps = -5\n')             
 s_first=$(mk first '[plant]\nkind = joint\n[sim]\nno equals here\nperiod_zz = 1\n')      # line 4, not 5
 s_cr=$(mk cr '[plant]\nkind = jo\rint\n')                                                # line 2
 s_missing=$tmp/does_not_exist.ini
+s_dir=$tmp/a_folder.ini; mkdir -p "$s_dir"                                               # a directory
+s_nul=$tmp/nul.ini; printf '[plant]\nkind = jo\000int\n' > "$s_nul"                     # line 2
+long_out=$tmp/$(printf 'd%.0s' $(seq 1 1100))                                           # > 1023 chars
 # the controller's own sections (the plant parser skips them, and the controller the others)
 s_ckey=$(cat "$good"; printf '\n[controller.joint1]\nbogus_gain = 1\n'); s_ckey_f=$tmp/ckey.ini
 printf '%s\n' "$s_ckey" > "$s_ckey_f"; ckey_line=$(grep -n '^bogus_gain' "$s_ckey_f" | cut -d: -f1)
@@ -111,6 +114,8 @@ plant_cases() { # prog label argv-prefix...
   check "$prog" "${l}missing file" "does_not_exist.ini" -- "$@" "$s_missing"
   check "$prog" "${l}first error wins" "first.ini:4:|no equals here" -- "$@" "$s_first"
   check "$prog" "${l}carriage return in a value" 'cr.ini:2:|jo\rint' -- "$@" "$s_cr"
+  check "$prog" "${l}a directory as the scenario" "a_folder.ini|Is a directory" -- "$@" "$s_dir"
+  check "$prog" "${l}NUL byte in a line" "nul.ini:2:|NUL byte" -- "$@" "$s_nul"
 }
 # [faults] errors, for every program that reads a scenario (both parsers read the section)
 faults_cases() { # prog label argv-prefix...
@@ -168,6 +173,8 @@ for bindir in "${sets[@]}"; do
     check host_sim "serve: unknown option" "--bogus" -- "$hs" serve --bogus --scenario "$good"
     check host_sim "serve: bad --mode" "--mode|sideways" -- "$hs" serve --scenario "$good" --mode sideways
     check host_sim "serve: --watchdog-periods 0" "--watchdog-periods|0" -- "$hs" serve --scenario "$good" --watchdog-periods 0
+    check host_sim "serve: --duration below one period" "--duration|0.0004|less than one" -- "$hs" serve --scenario "$good" --duration 0.0004
+    check host_sim "serve: an --out path too long" "host_sim serve: cannot create|File name too long" -- "$hs" serve --scenario "$good" --link lcm://memq:// --out "$long_out"
     check host_sim "serve: --priority 100" "--priority|100" -- "$hs" serve --scenario "$good" --priority 100
     check host_sim "serve: unknown transport" "bogus://x" -- "$hs" serve --scenario "$good" --out "$tmp/so" --link bogus://x
     check host_sim "serve: missing CAN interface" "socketcan" -- "$hs" serve --scenario "$good" --out "$tmp/so" --link socketcan://nosuchcan0
@@ -198,6 +205,11 @@ for bindir in "${sets[@]}"; do
     check controller "bad --duration" "--duration|-1" -- "$ctl" --scenario "$good" --duration -1
     check controller "--priority 100" "--priority|100" -- "$ctl" --scenario "$good" --priority 100
     check controller "--watchdog-periods 0" "--watchdog-periods|0" -- "$ctl" --scenario "$good" --watchdog-periods 0
+    check controller "--duration below one period" "--duration|0.0004|less than one" -- "$ctl" --scenario "$good" --duration 0.0004
+    check controller "an --out path too long" "controller: cannot create|File name too long" -- "$ctl" --scenario "$good" --link lcm://memq:// --out "$long_out"
+    check controller "an --out that is a file" "controller: cannot create|Not a directory" -- "$ctl" --scenario "$good" --link lcm://memq:// --out "$good"
+    check controller "a directory as the scenario" "a_folder.ini" -- "$ctl" --out "$tmp/co" --link lcm://memq:// --scenario "$s_dir"
+    check controller "NUL byte in a line" "nul.ini:2:|NUL byte" -- "$ctl" --out "$tmp/co" --link lcm://memq:// --scenario "$s_nul"
     check controller "--startup-timeout 0" "--startup-timeout|0" -- "$ctl" --scenario "$good" --startup-timeout 0
     check controller "no --scenario" "--scenario" -- "$ctl"
     check controller "extra argument" "stray" -- "$ctl" --scenario "$good" stray

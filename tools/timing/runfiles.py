@@ -24,6 +24,27 @@ class TimingFormatError(ValueError):
     """Input file missing, unreadable or not in the documented format."""
 
 
+def whole_lines(text):
+    """The lines of a streamed CSV (msgs/host/recorder.h): a last line without its '\\n' is the
+    row a crash cut inside one write and is dropped."""
+    lines = text.splitlines()
+    if lines and not text.endswith("\n"):
+        lines.pop()
+    return lines
+
+
+def read_run_csv(path):
+    """A run folder's CSV (ctl.csv, plant.csv, ...) as a numpy structured array with the header's
+    names, a cut last line dropped; None when the file is missing or has no whole row."""
+    if not os.path.isfile(path):
+        return None
+    with open(path, encoding="utf-8", errors="replace") as f:
+        lines = whole_lines(f.read())
+    if len(lines) < 2:
+        return None
+    return np.atleast_1d(np.genfromtxt(io.StringIO("\n".join(lines)), delimiter=",", names=True))
+
+
 def load_timing_csv(path):
     """Returns {column: int64 array} for every column of the file (extra columns included).
     Checks: the required header names, integer fields, field count per line, at least one row,
@@ -32,7 +53,7 @@ def load_timing_csv(path):
         raise TimingFormatError(f"{path}: no such file")
     with open(path, encoding="utf-8", errors="replace") as f:
         text = f.read()
-    lines = text.splitlines()
+    lines = whole_lines(text)
     if not lines or not lines[0].strip():
         raise TimingFormatError(f"{path}: empty file (expected the header line "
                                 f"'{','.join(COLUMNS)}')")

@@ -296,7 +296,10 @@ static int loop_realtime(ctl_t *c)
         period++;
         skip = 0;
         if (t_end > next) { /* late: skip the periods whose start has passed, no burst */
-            const uint64_t m = (t_end - next) / PERIOD_NS;
+            uint64_t m = (t_end - next) / PERIOD_NS;
+            if (c->n_periods != 0u && period + m > c->n_periods) {
+                m = c->n_periods - period; /* not past the end: cycles + skipped = the run */
+            }
             next += m * PERIOD_NS;
             period += m;
             skip = (uint32_t)m;
