@@ -4,7 +4,7 @@
  * The ONE place that maps between host_sim/plant.h and msgs/wire.h. `host_sim serve` (the
  * simulator process) and the in-process harness (tests/harness/harness.c) both call it, so a
  * lockstep run over a link and the harness run of the same scenario feed the controller the
- * same words (issue 4: bit for bit).
+ * same words (bit for bit).
  *
  * Mapping (plant_wire_state):
  *   enc_gray[j]        = low 16 bits of the Gray-coded absolute encoder word
@@ -39,7 +39,7 @@ int32_t plant_wire_counter_i32(uint32_t word);
  * numbering, wire.h/plant.h) and value u (float -> double, exact). A mode the plant does not
  * accept, including a number >= WIRE_MODE_COUNT, is passed on: plant_step counts it in
  * err.bad_input_mode and acts as off.
- * Range check (issue 7): if any actuator whose mode is not off has a u that is not finite or
+ * Range check: if any actuator whose mode is not off has a u that is not finite or
  * |u| > plant->cfg.cmd_limit ([plant] cmd_limit, default 8000), the whole command is rejected:
  * *in = plant_wire_input_off (the plant safed for the period: zero input, as the simulator's
  * watchdog), plant->err.cmd_rejected counted, returns 1. Else returns 0. Cannot fail. The

@@ -6,7 +6,7 @@
  * Each sender / receiver instance has a profile (e2e_profile_t), fixed at init. CAN frames use
  * Profile 2 by default (can_codec.h, CAN_CODEC_E2E_DEFAULT); Profile 1 stays available.
  *
- * Why Profile 2 is the CAN default (issue 7: every 1-3 bit corruption must be rejected): a CAN
+ * Why Profile 2 is the CAN default (docs/faults.md: every 1-3 bit corruption must be rejected): a CAN
  * frame's protected span is 56 transmitted data bits + 8 CRC bits. CRC-8 SAE J1850 (Profile 1,
  * poly 0x1D) has Hamming distance 3 at that length (its first undetectable 3-bit pattern spans
  * 22 bits): 1092 of 249984 3-bit patterns over our six frame types pass it. CRC-8H2F (Profile 2,

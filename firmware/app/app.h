@@ -144,7 +144,7 @@ typedef enum {
     app_vel_incremental = 1  /* difference of the motor-side incremental counter */
 } app_vel_source_t;
 
-/* Encoder plausibility cross-check (stuck encoder, issue 7). Every period the joint angle from the
+/* Encoder plausibility cross-check (stuck encoder). Every period the joint angle from the
  * incremental counter, q_incr = q_abs(start) + incr_dir * 2pi (counts - counts(start)) /
  * (incr_cpr * incr_gear) (start = first sample after app_init / app_reset / app_clear_fault;
  * counts differenced modulo 2^32 and summed exactly in 64 bits), is compared with the absolute

@@ -1,6 +1,6 @@
 /*
  * msgs/link/link_faults.h - the [faults] section of a scenario file: fault injection configured
- * per scenario (issue 7), read by BOTH processes (host_sim's scenario.c and the controller's
+ * per scenario, read by BOTH processes (host_sim's scenario.c and the controller's
  * ctl_scenario.c call link_faults_key for every key of the section, so both report the same
  * error at the same line). docs/scenario-format.md, "[faults]".
  *

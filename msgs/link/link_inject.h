@@ -1,5 +1,5 @@
 /*
- * msgs/link/link_inject.h - fault injection on the send path of a link (issue 7), one mechanism
+ * msgs/link/link_inject.h - fault injection on the send path of a link, one mechanism
  * for both transports.
  *
  * The injector sits between a backend's encoder and its transmit call: link_lcm.c hands it each

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # sanitizer: yes (tools/run_tests.sh runs it again with the ASan + UBSan binaries)
-# Every runnable scenario, lockstep over LCM == the in-process harness, bit for bit (issues 4, 5).
+# Every runnable scenario, lockstep over LCM == the in-process harness, bit for bit.
 #
 # For EVERY scenarios/*.ini (top level: each one has a [controller] section; plant data sets live
 # in scenarios/plant/): bin/harness --log writes the reference, then `host_sim serve --mode

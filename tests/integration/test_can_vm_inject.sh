@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fault injection on the CAN side, and the CAN interface taken down (issue 7), over REAL SocketCAN:
+# Fault injection on the CAN side, and the CAN interface taken down, over REAL SocketCAN:
 # the static CAN-only bin/controller and `bin/host_sim serve` (`make static-can`) in the QEMU/TCG
 # VM (tools/vm/run.sh, docs/vcan-vm.md), ONE boot, two runs (guest side: tools/vm/can_inject_guest.sh).
 # Natively where the host kernel has vcan. docs/faults.md has the table of expected classifications.

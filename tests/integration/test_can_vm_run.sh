@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The whole product over REAL SocketCAN (issue 4 "Real SocketCAN", issue 5's scenarios over CAN):
+# The whole product over REAL SocketCAN (every scenario over CAN):
 # bin/controller and `bin/host_sim serve`, built static and CAN-only (`make static-can`:
 # -DLINK_NO_LCM, no glib/LCM), talk over socketcan://vcan0 while `candump -L` logs the bus. Where
 # the host kernel has vcan it runs natively; otherwise (this project's usual case) in the QEMU/TCG

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # sanitizer: yes (tools/run_tests.sh runs it again with the ASan + UBSan binaries)
 # Fault injection on the CONTROLLER's side of the LCM link (the commands it sends), and on both
-# sides at once from a scenario's [faults] section (issue 7: "configured per scenario, on either
+# sides at once from a scenario's [faults] section (docs/faults.md: "configured per scenario, on either
 # side of either link"). Lockstep over udpm in a private netns (lcm_lib.sh), p8_11_gains_b, 1 s.
 #
 # Runs (1000 commands each, P = 0.008 per kind: ~7 events of each LCM kind):

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # sanitizer: yes (tools/run_tests.sh runs it again with the ASan + UBSan binaries)
-# Corrupted, dropped, repeated and reordered frames are detected and counted (issue 4).
+# Corrupted, dropped, repeated and reordered frames are detected and counted.
 # `host_sim serve --inject corrupt:0.01,drop:0.01,repeat:0.01,reorder:0.01 --inject-seed 7 --duration 4`
 # (real time over LCM; the simulator encodes the states itself and owns the E2E counter, see
 # host_sim/serve.h) against `controller --duration 4.5`. Events are isolated (4 clean states

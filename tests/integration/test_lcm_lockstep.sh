@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # sanitizer: yes (tools/run_tests.sh runs it again with the ASan + UBSan binaries)
-# Lockstep over LCM equals the in-process harness bit for bit (issue 4).
+# Lockstep over LCM equals the in-process harness bit for bit.
 # For each 8.11 scenario (float and Q16.16 servo): bin/harness --log writes the reference; then
 # `host_sim serve --mode lockstep` and `controller --mode lockstep` run the same scenario over
 # lcm://udpm (private network namespace). Checks, all EXACT (byte for byte, no tolerance: lockstep

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # sanitizer: yes (tools/run_tests.sh runs it again with the ASan + UBSan binaries)
-# A real-time run over LCM tracks the 8.11 trajectory (issue 4).
+# A real-time run over LCM tracks the 8.11 trajectory.
 # `host_sim serve` (own 1 kHz clock) and `controller --mode realtime` run p8_11_gains_b for 3 s
 # (the whole trapezoid) in a private network namespace; the harness runs the same scenario in
 # process. Tracking error e = q_d(cycle) - q_true(state used), per joint (tools/run.py's

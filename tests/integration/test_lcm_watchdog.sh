@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # sanitizer: yes (tools/run_tests.sh runs it again with the ASan + UBSan binaries)
-# Killing the simulator puts the controller into FAULT within the watchdog time (issue 4).
+# Killing the simulator puts the controller into FAULT within the watchdog time.
 # Real time over LCM, default --watchdog-periods 3: the simulator is killed with SIGKILL (no
 # goodbye) 1.5 s into a 3 s run. From the controller's ctl.csv/timing.csv:
 #   L = the last cycle that used a fresh valid state, Z = the first cycle after L with the fault

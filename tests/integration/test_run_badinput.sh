@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `make run`'s bad-input paths (issue 4): an unknown transport, a missing CAN interface, a missing
+# `make run`'s bad-input paths: an unknown transport, a missing CAN interface, a missing
 # scenario and a malformed scenario each give ONE line on stderr and exit status 2 from
 # tools/run.py (the `run` target's script); through `make run` the status is 2 as well and the
 # line is there (make adds its own "Error 2" line after it). No process is started for any of

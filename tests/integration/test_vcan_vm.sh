@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Real SocketCAN test (issue 4): tests/vm/can_smoke (raw AF_CAN: filters, error-frame mask,
+# Real SocketCAN test: tests/vm/can_smoke (raw AF_CAN: filters, error-frame mask,
 # SO_TIMESTAMPNS, loopback between two sockets) runs on a vcan interface while `candump -L` logs the
 # bus; the log comes back to the host and is checked frame by frame. Where the host kernel has vcan
 # (`ip link add dev vcantest type vcan` works) it runs natively; otherwise (this project's usual

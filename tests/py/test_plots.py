@@ -52,7 +52,7 @@ def logs(tmp_path_factory):
 
 
 def test_every_scenario_has_a_figure():
-    # issue 5: every scenario file writes the plots the manual shows; none may be left out
+    # every scenario file writes the plots the manual shows; none may be left out
     names = plots.scenario_files(str(SCEN))
     assert len(names) >= 20  # the tree has 28 scenario files; guards against an empty glob
     missing = [n for n in names if plots.figure_for(n) is None]
@@ -64,7 +64,7 @@ def test_every_figure_names_its_runs_and_units():
         assert f["runs"], name
         assert f["manual"], f"{name}: say which manual figure (or that there is none)"
         for p in f["panels"]:
-            # a unit in parentheses on both axes (issue 5: units on every axis)
+            # a unit in parentheses on both axes (units on every axis)
             assert "(" in p["ylabel"] and p["ylabel"].endswith(")"), (name, p["ylabel"])
             assert "(" in p["xlabel"] and p["xlabel"].endswith(")"), (name, p["xlabel"])
         rows, cols = f["shape"]
