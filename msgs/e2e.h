@@ -123,7 +123,8 @@ uint8_t e2e_p02_data_id(uint16_t data_id, uint8_t counter);
 
 /**
  * CRC-32 (IEEE 802.3 / zlib): reflected poly 0xEDB88320, init and xor-out 0xFFFFFFFF. Check value
- * 0xCBF43926 for "123456789". Cost: 8 shift/xor steps per byte.
+ * 0xCBF43926 for "123456789". len may be 0 (returns 0). Cost: one 256-entry table lookup, a
+ * shift and two xors per byte (the table is 1 KiB of const data).
  */
 uint32_t e2e_crc32(const uint8_t *data, size_t len);
 
