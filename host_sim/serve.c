@@ -311,7 +311,8 @@ static int write_stats(const serve_t *s)
     for (int k = 0; k < E2E_STATUS_COUNT; ++k) {
         fprintf(f, "%s\"%s\": %u", k ? ", " : "", e2e_status_name((e2e_status_t)k), (unsigned)ls->e2e[k]);
     }
-    fprintf(f, "}, \"rx_errors\": %u},\n \"inject\": ", (unsigned)ls->rx_errors);
+    fprintf(f, "}, \"rx_errors\": %u, \"undecodable\": %u, \"wrong_length\": %u},\n \"inject\": ",
+            (unsigned)ls->rx_errors, (unsigned)ls->undecodable, (unsigned)ls->wrong_length);
     link_inject_write_json(f, s->inj.on ? &s->inj.li : NULL, link_unit_is_frame(&s->link));
     fputs(",\n ", f);
     proc_rt_write_json(f, &s->rt);

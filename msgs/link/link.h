@@ -72,6 +72,12 @@ typedef struct {
     uint32_t saturated;                 /**< CAN: values saturated by the codec on send */
     uint32_t rx_errors;                 /**< CAN: socket errors a receive call survived: ENETDOWN
                                              (the interface went down; the call keeps waiting) */
+    uint32_t undecodable;               /**< LCM: messages on the role's channel that are not its
+                                             type (no fingerprint of it) or do not decode; never
+                                             delivered, not in rejected or e2e */
+    uint32_t wrong_length;              /**< LCM: messages with the type's fingerprint whose length
+                                             is not the type's (truncated, or trailing bytes);
+                                             never delivered, not in rejected or e2e */
 } link_stats_t;
 
 /** A backend's operations table (internal: msgs/link/link_impl.h). */

@@ -27,9 +27,20 @@ enum { tx_cmd = 0, tx_state = 1, tx_status = 2, tx_timing = 3, tx_n = 4 };
 /* Largest accepted counter step (2 messages lost), as on CAN. */
 #define LCM_MAX_DELTA 3u
 
+/* Where a message type's crc field sits in its LCM encoding. The generated encoders write the
+ * 8-byte type fingerprint, then the fields in declaration order, big-endian; crc is the last
+ * field of every type in msgs/lcm/, so today crc_off = size - 4 for all four. The layout is not
+ * assumed: layout_of_T finds it at open time by encoding a zeroed message twice, with crc 0 and
+ * with crc -1, and taking the 4 bytes that differ. */
+typedef struct {
+    size_t size;    /* encoded length, bytes (the types have no variable-length field) */
+    size_t crc_off; /* offset of the 4 crc bytes (big-endian int32) in the encoding */
+} lcm_layout_t;
+
 typedef struct {
     lcm_t *lcm;
     e2e_tx_t tx[tx_n];
+    lcm_layout_t lay[tx_n];      /* per data id */
     e2e_rx_t rx;                 /* for the one message type this role receives */
     int have;                    /* a usable message is waiting in cmd/state */
     uint32_t rejected_since;     /* rejected while waiting for it */
@@ -38,8 +49,7 @@ typedef struct {
     wire_cmd_t cmd;
     wire_state_t state;
     link_t *owner;
-    robot_joint_cmd_t_subscription_t *sub_cmd;
-    robot_joint_state_t_subscription_t *sub_state;
+    lcm_subscription_t *sub;     /* the raw subscription to the role's channel */
 } lcm_impl_t;
 
 /* Is there a route for the udpm group? LCM itself only prints its advice to stderr, so probe the
@@ -88,37 +98,117 @@ static int16_t i16_of(uint16_t v)
     return v <= 32767u ? (int16_t)v : (int16_t)((int32_t)v - 65536);
 }
 
-/* The CRC-32 of a message is over its LCM encoding with crc = 0 (so it covers the type
- * fingerprint and every field). seal_T gives a message to send its E2E protection: the next
- * counter of tx, then that CRC; -1 (nothing to send) when it cannot be encoded. */
-#define DEFINE_CRC(T)                                                                          \
-    static int crc_of_##T(const T *m, uint32_t *crc)                                           \
+/* The CRC-32 of a message is over its LCM encoding with the crc bytes zero (so it covers the
+ * type fingerprint and every field). crc_of_encoding computes it over n encoded bytes without
+ * changing them; seal_encoding writes it into its place, big-endian as LCM writes an int32. */
+static uint32_t crc_of_encoding(const lcm_layout_t *lay, const uint8_t *enc)
+{
+    uint8_t buf[ENC_BUF_MAX];
+    memcpy(buf, enc, lay->size);
+    memset(&buf[lay->crc_off], 0, 4u);
+    return e2e_crc32(buf, lay->size);
+}
+
+static void seal_encoding(const lcm_layout_t *lay, uint8_t *enc)
+{
+    const uint32_t crc = e2e_crc32(enc, lay->size); /* crc bytes are 0: encoded with crc = 0 */
+    uint8_t *p = &enc[lay->crc_off];
+    p[0] = (uint8_t)(crc >> 24);
+    p[1] = (uint8_t)(crc >> 16);
+    p[2] = (uint8_t)(crc >> 8);
+    p[3] = (uint8_t)crc;
+}
+
+/* Does enc (n bytes) start with the 8-byte big-endian fingerprint hash? */
+static int has_fingerprint(const uint8_t *enc, size_t n, int64_t hash)
+{
+    const uint64_t h = (uint64_t)hash;
+    unsigned i;
+    if (n < 8u) {
+        return 0;
+    }
+    for (i = 0u; i < 8u; i++) {
+        if (enc[i] != (uint8_t)(h >> (56u - 8u * i))) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Per lcm-gen type T:
+ * layout_of_T: its lcm_layout_t (see there); -1 if the encoding is longer than ENC_BUF_MAX or
+ *   the crc field is not 4 adjacent bytes.
+ * encode_T: the message to send, with the next counter of tx and its CRC, encoded once into
+ *   enc (ENC_BUF_MAX bytes): crc = 0 is encoded, the CRC taken over those bytes and patched in.
+ *   Returns the length, or -1 (nothing to send) when it cannot be encoded.
+ * decode_T (DEFINE_DECODE, for the two received types): classify n received bytes: 1 decoded into *m with exactly n == layout size bytes;
+ *   0 counted undecodable (no fingerprint of T, or T's fingerprint and no valid T) or
+ *   wrong_length (T's fingerprint and a length other than T's: truncated or trailing bytes). */
+#define DEFINE_CODEC(T)                                                                        \
+    static int layout_of_##T(lcm_layout_t *lay)                                                \
     {                                                                                          \
-        uint8_t buf[ENC_BUF_MAX];                                                              \
-        T c = *m;                                                                              \
+        uint8_t a[ENC_BUF_MAX], b[ENC_BUF_MAX];                                                \
+        T m;                                                                                   \
         int n;                                                                                 \
-        c.crc = 0;                                                                             \
-        n = T##_encoded_size(&c);                                                              \
-        if (n <= 0 || n > ENC_BUF_MAX || T##_encode(buf, 0, n, &c) != n) {                     \
+        size_t i, first = 0u, diff = 0u;                                                       \
+        memset(&m, 0, sizeof m);                                                               \
+        n = T##_encoded_size(&m);                                                              \
+        if (n <= 0 || n > ENC_BUF_MAX || T##_encode(a, 0, n, &m) != n) {                       \
             return -1;                                                                         \
         }                                                                                      \
-        *crc = e2e_crc32(buf, (size_t)n);                                                      \
+        m.crc = -1;                                                                            \
+        if (T##_encode(b, 0, n, &m) != n) {                                                    \
+            return -1;                                                                         \
+        }                                                                                      \
+        for (i = 0u; i < (size_t)n; i++) {                                                     \
+            if (a[i] != b[i]) {                                                                \
+                first = diff == 0u ? i : first;                                                \
+                diff++;                                                                        \
+            }                                                                                  \
+        }                                                                                      \
+        if (diff != 4u || a[first + 3u] == b[first + 3u]) {                                    \
+            return -1;                                                                         \
+        }                                                                                      \
+        lay->size = (size_t)n;                                                                 \
+        lay->crc_off = first;                                                                  \
         return 0;                                                                              \
     }                                                                                          \
-    static int seal_##T(e2e_tx_t *tx, T *m)                                                    \
+    static int encode_##T(lcm_impl_t *im, unsigned id, T *m, uint8_t *enc)                     \
     {                                                                                          \
-        uint32_t crc;                                                                          \
-        m->e2e_counter = (int8_t)e2e_tx_next_counter(tx);                                      \
-        if (crc_of_##T(m, &crc) != 0) {                                                        \
+        const lcm_layout_t *lay = &im->lay[id];                                                \
+        m->e2e_counter = (int8_t)e2e_tx_next_counter(&im->tx[id]);                             \
+        m->crc = 0;                                                                            \
+        if (T##_encoded_size(m) != (int)lay->size ||                                           \
+            T##_encode(enc, 0, (int)lay->size, m) != (int)lay->size) {                         \
             return -1;                                                                         \
         }                                                                                      \
-        m->crc = i32_of(crc);                                                                  \
-        return 0;                                                                              \
+        seal_encoding(lay, enc);                                                               \
+        return (int)lay->size;                                                                 \
     }
-DEFINE_CRC(robot_joint_cmd_t)
-DEFINE_CRC(robot_joint_state_t)
-DEFINE_CRC(robot_status_t)
-DEFINE_CRC(robot_timing_t)
+#define DEFINE_DECODE(T)                                                                       \
+    static int decode_##T(link_t *owner, const lcm_layout_t *lay, const lcm_recv_buf_t *rb,    \
+                          T *m)                                                                \
+    {                                                                                          \
+        const uint8_t *d = rb->data;                                                           \
+        const size_t n = rb->data_size;                                                        \
+        const int mine = has_fingerprint(d, n, __##T##_get_hash());                            \
+        if (mine && n != lay->size) {                                                          \
+            owner->stats.wrong_length++;                                                       \
+            return 0;                                                                          \
+        }                                                                                      \
+        if (!mine || T##_decode(d, 0, (int)n, m) != (int)n) {                                  \
+            owner->stats.undecodable++;                                                        \
+            return 0;                                                                          \
+        }                                                                                      \
+        (void)T##_decode_cleanup(m);                                                           \
+        return 1;                                                                              \
+    }
+DEFINE_CODEC(robot_joint_cmd_t)
+DEFINE_CODEC(robot_joint_state_t)
+DEFINE_CODEC(robot_status_t)
+DEFINE_CODEC(robot_timing_t)
+DEFINE_DECODE(robot_joint_cmd_t)
+DEFINE_DECODE(robot_joint_state_t)
 
 static e2e_status_t check(lcm_impl_t *im, int crc_ok, int8_t counter)
 {
@@ -160,27 +250,31 @@ static void copy_state(lcm_impl_t *im, const robot_joint_state_t *m)
     im->state.status = (uint16_t)m->status;
 }
 
-/* The LCM handler of message type T (on_cmd, on_state): CRC-32 and E2E check (check); a usable
- * message is copied (COPY) and waits for wait_usable with its arrival time and status. */
-#define DEFINE_HANDLER(NAME, T, COPY)                                                              \
-    static void NAME(const lcm_recv_buf_t *rbuf, const char *channel, const T *m, void *user)      \
+/* The raw LCM handler of message type T (on_cmd, on_state), given the bytes as they arrived:
+ * decode_T (length and fingerprint, counted when refused), then the CRC-32 over those bytes
+ * and the E2E check (check); a usable message is copied (COPY) and waits for wait_usable with
+ * its arrival time and status. Nothing is printed. */
+#define DEFINE_HANDLER(NAME, T, ID, COPY)                                                          \
+    static void NAME(const lcm_recv_buf_t *rbuf, const char *channel, void *user)                  \
     {                                                                                              \
         lcm_impl_t *im = user;                                                                     \
-        uint32_t crc = 0u;                                                                         \
+        T m;                                                                                       \
         e2e_status_t st;                                                                           \
-        (void)rbuf;                                                                                \
         (void)channel;                                                                             \
-        st = check(im, crc_of_##T(m, &crc) == 0 && crc == u32_of(m->crc), m->e2e_counter);         \
+        if (!decode_##T(im->owner, &im->lay[ID], rbuf, &m)) {                                      \
+            return;                                                                                \
+        }                                                                                          \
+        st = check(im, crc_of_encoding(&im->lay[ID], rbuf->data) == u32_of(m.crc), m.e2e_counter); \
         if (!e2e_status_usable(st)) {                                                              \
             return;                                                                                \
         }                                                                                          \
-        COPY(im, m);                                                                               \
+        COPY(im, &m);                                                                              \
         im->rx_ns = link_now_ns();                                                                 \
         im->st = st;                                                                               \
         im->have = 1;                                                                              \
     }
-DEFINE_HANDLER(on_cmd, robot_joint_cmd_t, copy_cmd)
-DEFINE_HANDLER(on_state, robot_joint_state_t, copy_state)
+DEFINE_HANDLER(on_cmd, robot_joint_cmd_t, tx_cmd, copy_cmd)
+DEFINE_HANDLER(on_state, robot_joint_state_t, tx_state, copy_state)
 
 /* The provider schemes liblcm 1.5.3 registers in lcm_create (lcm.c: udpm, file, tcpq, mpudpm,
  * memq). lcm_create prints its own line to stderr for an unknown scheme or a URL without "://",
@@ -237,14 +331,23 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
     e2e_tx_init(&im->tx[tx_state], tx_state);
     e2e_tx_init(&im->tx[tx_status], tx_status);
     e2e_tx_init(&im->tx[tx_timing], tx_timing);
+    if (layout_of_robot_joint_cmd_t(&im->lay[tx_cmd]) != 0 ||
+        layout_of_robot_joint_state_t(&im->lay[tx_state]) != 0 ||
+        layout_of_robot_status_t(&im->lay[tx_status]) != 0 ||
+        layout_of_robot_timing_t(&im->lay[tx_timing]) != 0) {
+        (void)snprintf(err, err_len, "lcm: a message type's encoding has no 4-byte crc field");
+        lcm_destroy(im->lcm);
+        free(im);
+        return -1;
+    }
     if (self->role == link_role_plant) {
         (void)e2e_rx_init(&im->rx, tx_cmd, LCM_MAX_DELTA);
-        im->sub_cmd = robot_joint_cmd_t_subscribe(im->lcm, LINK_CHANNEL_CMD, on_cmd, im);
+        im->sub = lcm_subscribe(im->lcm, LINK_CHANNEL_CMD, on_cmd, im);
     } else {
         (void)e2e_rx_init(&im->rx, tx_state, LCM_MAX_DELTA);
-        im->sub_state = robot_joint_state_t_subscribe(im->lcm, LINK_CHANNEL_STATE, on_state, im);
+        im->sub = lcm_subscribe(im->lcm, LINK_CHANNEL_STATE, on_state, im);
     }
-    if (im->sub_cmd == NULL && im->sub_state == NULL) {
+    if (im->sub == NULL) {
         (void)snprintf(err, err_len, "lcm: cannot subscribe on provider '%s'", provider);
         lcm_destroy(im->lcm);
         free(im);
@@ -274,30 +377,38 @@ static int emit_unit(void *ctx, const link_inject_unit_t *u)
     return lcm_publish(im->lcm, ch, u->data, u->len) == 0 ? 0 : -1;
 }
 
-/* One encoded message through the injector (T: its lcm-gen type). */
-#define DEFINE_SEND_INJECTED(NAME, T)                                                              \
-    static link_result_t NAME(link_t *self, const T *m)                                            \
-    {                                                                                              \
-        link_inject_unit_t u;                                                                      \
-        const int n = T##_encoded_size(m);                                                         \
-        int rc;                                                                                    \
-        memset(&u, 0, sizeof u);                                                                   \
-        if (n <= 0 || n > (int)LINK_INJECT_MAX_UNIT || T##_encode(u.data, 0, n, m) != n) {         \
-            return published(self, -1);                                                            \
-        }                                                                                          \
-        u.len = (uint16_t)n;                                                                       \
-        link_inject_begin(self->inject, 1u);                                                       \
-        rc = link_inject_put(self->inject, &u, emit_unit, self->impl);                             \
-        rc |= link_inject_end(self->inject, emit_unit, self->impl);                                \
-        return published(self, rc);                                                                \
+/* n encoded bytes (n > 0, from encode_T; n < 0: nothing to send, a send error) on channel:
+ * through the injector when there is one (only the role's own message kind goes through it),
+ * else published as they are. */
+static link_result_t publish_encoded(link_t *self, const char *channel, const uint8_t *enc, int n,
+                                     int injectable)
+{
+    lcm_impl_t *im = self->impl;
+    link_inject_unit_t u;
+    int rc;
+    if (n <= 0) {
+        return published(self, -1);
     }
-DEFINE_SEND_INJECTED(send_cmd_injected, robot_joint_cmd_t)
-DEFINE_SEND_INJECTED(send_state_injected, robot_joint_state_t)
+    if (!injectable || self->inject == NULL) {
+        return published(self, lcm_publish(im->lcm, channel, enc, (unsigned)n));
+    }
+    if (n > (int)LINK_INJECT_MAX_UNIT) {
+        return published(self, -1);
+    }
+    memset(&u, 0, sizeof u);
+    memcpy(u.data, enc, (size_t)n);
+    u.len = (uint16_t)n;
+    link_inject_begin(self->inject, 1u);
+    rc = link_inject_put(self->inject, &u, emit_unit, self->impl);
+    rc |= link_inject_end(self->inject, emit_unit, self->impl);
+    return published(self, rc);
+}
 
 static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
 {
     lcm_impl_t *im = self->impl;
     robot_joint_cmd_t m;
+    uint8_t enc[ENC_BUF_MAX];
     unsigned j;
     memset(&m, 0, sizeof m);
     m.seq = i32_of(cmd->seq);
@@ -307,19 +418,15 @@ static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
         m.u[j] = cmd->u[j];
     }
     m.flags = (int8_t)cmd->flags;
-    if (seal_robot_joint_cmd_t(&im->tx[tx_cmd], &m) != 0) {
-        return published(self, -1);
-    }
-    if (self->inject != NULL) {
-        return send_cmd_injected(self, &m);
-    }
-    return published(self, robot_joint_cmd_t_publish(im->lcm, LINK_CHANNEL_CMD, &m));
+    return publish_encoded(self, LINK_CHANNEL_CMD, enc,
+                           encode_robot_joint_cmd_t(im, tx_cmd, &m, enc), 1);
 }
 
 static link_result_t send_state(link_t *self, const wire_state_t *s)
 {
     lcm_impl_t *im = self->impl;
     robot_joint_state_t m;
+    uint8_t enc[ENC_BUF_MAX];
     unsigned j;
     memset(&m, 0, sizeof m);
     m.seq = i32_of(s->seq);
@@ -333,13 +440,8 @@ static link_result_t send_state(link_t *self, const wire_state_t *s)
         m.force_raw[j] = s->force_raw[j];
     }
     m.status = i16_of(s->status);
-    if (seal_robot_joint_state_t(&im->tx[tx_state], &m) != 0) {
-        return published(self, -1);
-    }
-    if (self->inject != NULL) {
-        return send_state_injected(self, &m);
-    }
-    return published(self, robot_joint_state_t_publish(im->lcm, LINK_CHANNEL_STATE, &m));
+    return publish_encoded(self, LINK_CHANNEL_STATE, enc,
+                           encode_robot_joint_state_t(im, tx_state, &m, enc), 1);
 }
 
 static int flush_inject(link_t *self)
@@ -351,6 +453,7 @@ static link_result_t send_status(link_t *self, const wire_status_t *s)
 {
     lcm_impl_t *im = self->impl;
     robot_status_t m;
+    uint8_t enc[ENC_BUF_MAX];
     memset(&m, 0, sizeof m);
     m.seq = i32_of(s->seq);
     m.t_send_ns = (int64_t)s->t_send_ns;
@@ -359,16 +462,15 @@ static link_result_t send_status(link_t *self, const wire_status_t *s)
     m.rx_count = i32_of(s->rx_count);
     m.rx_errors = i32_of(s->rx_errors);
     m.deadline_misses = i32_of(s->deadline_misses);
-    if (seal_robot_status_t(&im->tx[tx_status], &m) != 0) {
-        return published(self, -1);
-    }
-    return published(self, robot_status_t_publish(im->lcm, LINK_CHANNEL_STATUS, &m));
+    return publish_encoded(self, LINK_CHANNEL_STATUS, enc,
+                           encode_robot_status_t(im, tx_status, &m, enc), 0);
 }
 
 static link_result_t send_timing(link_t *self, const wire_timing_t *t)
 {
     lcm_impl_t *im = self->impl;
     robot_timing_t m;
+    uint8_t enc[ENC_BUF_MAX];
     memset(&m, 0, sizeof m);
     m.seq = i32_of(t->seq);
     m.cmd_seq = i32_of(t->cmd_seq);
@@ -376,10 +478,8 @@ static link_result_t send_timing(link_t *self, const wire_timing_t *t)
     m.wake_latency_ns = i32_of(t->wake_latency_ns);
     m.compute_ns = i32_of(t->compute_ns);
     m.rtt_ns = i32_of(t->rtt_ns);
-    if (seal_robot_timing_t(&im->tx[tx_timing], &m) != 0) {
-        return published(self, -1);
-    }
-    return published(self, robot_timing_t_publish(im->lcm, LINK_CHANNEL_TIMING, &m));
+    return publish_encoded(self, LINK_CHANNEL_TIMING, enc,
+                           encode_robot_timing_t(im, tx_timing, &m, enc), 0);
 }
 
 /* Handle LCM traffic until a usable message arrived or the timeout expired. */
@@ -455,12 +555,7 @@ static void close_link(link_t *self)
     if (im == NULL) {
         return;
     }
-    if (im->sub_cmd != NULL) {
-        (void)robot_joint_cmd_t_unsubscribe(im->lcm, im->sub_cmd);
-    }
-    if (im->sub_state != NULL) {
-        (void)robot_joint_state_t_unsubscribe(im->lcm, im->sub_state);
-    }
+    (void)lcm_unsubscribe(im->lcm, im->sub);
     lcm_destroy(im->lcm);
     free(im);
 }

@@ -5,9 +5,9 @@
  * White-box (STYLE.md 10): the message handlers of the LCM backend (on_cmd, on_state) are static
  * in msgs/link/link_lcm.c, and the lcm_t a link publishes on is internal, so this file #includes
  * link_lcm.c. The link is opened on LCM's in-process provider memq://, so the bytes travel the
- * real path: lcm_publish -> lcm_handle -> the generated handler stub (decode) -> on_cmd/on_state
- * (CRC-32 and E2E check) -> link_recv_cmd/link_recv_state. Only the lcm_impl_t fields `lcm` and
- * `rx` of link_lcm.c are used.
+ * real path: lcm_publish -> lcm_handle -> on_cmd/on_state (the raw received bytes: length,
+ * decode, CRC-32 over them, E2E check) -> link_recv_cmd/link_recv_state. Only the lcm_impl_t
+ * fields `lcm` and `rx` of link_lcm.c are used.
  *
  * Input: [role u8] (bit 0: 1 plant, receives ROBOT_CMD; 0 controller, receives ROBOT_STATE), then
  * chunks until the input ends: [channel u8][len u8][len bytes] with channel % 5 selecting
@@ -19,12 +19,16 @@
  *     fingerprint; on success it consumed exactly encoded_size bytes and re-encoding gives the
  *     same bytes (so nothing is lost or invented; NaN payloads included);
  *   - after each chunk, one link_recv with timeout 0 returns link_ok iff the chunk was on the
- *     role's channel, decodes, and a shadow E2E receiver fed this file's own CRC-32 verdict
- *     (bitwise, over the received bytes with the 4 crc bytes zeroed) classifies it usable;
- *     otherwise link_timeout. On link_ok every field equals the decoded message (bit casts of
+ *     role's channel, decodes with exactly its length, and a shadow E2E receiver fed this
+ *     file's own CRC-32 verdict (bitwise, over the received bytes with the 4 crc bytes zeroed)
+ *     classifies it usable; otherwise link_timeout. A chunk on the role's channel with the
+ *     type's fingerprint and another length counts wrong_length, one without it undecodable
+ *     (neither reaches E2E); nothing is ever printed (stdout and stderr point at a file that
+ *     must stay empty); On link_ok every field equals the decoded message (bit casts of
  *     the uint32 fields), info.e2e is the shadow's status and info.rejected the number of chunks
  *     dropped since the previous ok;
- *   - link stats: received, rejected and the per-status counts equal the shadow's; the other
+ *   - link stats: received, rejected, undecodable, wrong_length and the per-status counts equal
+ *     the shadow's; the other
  *     role's receive call returns link_error.
  */
 #include "msgs/link/link_lcm.c"
@@ -91,15 +95,15 @@ DEFINE_TRIP(robot_timing_t)
 static const char *const channels[5] = {LINK_CHANNEL_CMD, LINK_CHANNEL_STATE, LINK_CHANNEL_STATUS,
                                         LINK_CHANNEL_TIMING, "ROBOT_OTHER"};
 
-/* The generated handler stub reports a failed decode on stderr; at fuzzing speed that output is
- * noise, so stderr points at /dev/null while the link handles a message (glibc's stderr is an
- * assignable FILE *; sanitizer reports write to fd 2 directly and are not affected). */
-static FILE *devnull;
+/* stdout and stderr point at this file while the link handles a message, and it must stay
+ * empty (glibc's stdout and stderr are assignable FILE *s; sanitizer reports write to fd 2
+ * directly and are not affected). */
+static FILE *sink;
 
 typedef struct {
     int plant;
     e2e_rx_t shadow;
-    uint32_t ok, rejected, rejected_since;
+    uint32_t ok, rejected, rejected_since, undecodable, wrong_length;
 } model_t;
 
 static void check_cmd(const wire_cmd_t *w, const robot_joint_cmd_t *m)
@@ -145,13 +149,19 @@ static void one_chunk(link_t *link, model_t *md, unsigned chan, const uint8_t *d
     link_result_t r;
     wire_cmd_t wc;
     wire_state_t ws;
-    FILE *saved;
+    FILE *saved_err, *saved_out;
 
     (void)trip_robot_status_t(d, n, &mst);
     (void)trip_robot_timing_t(d, n, &mt);
     FUZZ_CHECK(!(is_cmd && is_state), "fingerprints tell the types apart");
 
-    if (our_chan && decodes) {
+    if (our_chan && !(md->plant ? starts_with_hash(d, n, __robot_joint_cmd_t_get_hash())
+                                : starts_with_hash(d, n, __robot_joint_state_t_get_hash()))) {
+        md->undecodable++;
+    } else if (our_chan && (!decodes || n != (size_t)(md->plant ? robot_joint_cmd_t_encoded_size(&mc)
+                                                                 : robot_joint_state_t_encoded_size(&ms)))) {
+        md->wrong_length++;
+    } else if (our_chan) {
         const size_t size = (size_t)(md->plant ? robot_joint_cmd_t_encoded_size(&mc)
                                                : robot_joint_state_t_encoded_size(&ms));
         const uint32_t crc_rx = md->plant ? (uint32_t)mc.crc : (uint32_t)ms.crc;
@@ -166,10 +176,14 @@ static void one_chunk(link_t *link, model_t *md, unsigned chan, const uint8_t *d
     }
 
     FUZZ_CHECK(lcm_publish(im->lcm, channels[chan], d, (unsigned)n) == 0, "memq publish");
-    saved = stderr;
-    stderr = devnull;
+    saved_err = stderr;
+    saved_out = stdout;
+    stderr = sink;
+    stdout = sink;
     r = md->plant ? link_recv_cmd(link, &wc, 0, &info) : link_recv_state(link, &ws, 0, &info);
-    stderr = saved;
+    stderr = saved_err;
+    stdout = saved_out;
+    FUZZ_CHECK(fflush(sink) == 0 && ftell(sink) == 0L, "nothing printed while receiving");
 
     if (want_ok) {
         FUZZ_CHECK(r == link_ok, "usable message on our channel is received");
@@ -189,6 +203,8 @@ static void one_chunk(link_t *link, model_t *md, unsigned chan, const uint8_t *d
         const link_stats_t *st = link_get_stats(link);
         unsigned k;
         FUZZ_CHECK(st->received == md->ok && st->rejected == md->rejected, "stats received/rejected");
+        FUZZ_CHECK(st->undecodable == md->undecodable && st->wrong_length == md->wrong_length,
+                   "stats undecodable/wrong_length");
         for (k = 0u; k < (unsigned)E2E_STATUS_COUNT; k++) {
             FUZZ_CHECK(st->e2e[k] == md->shadow.count[k], "stats per E2E status");
         }
@@ -202,9 +218,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     model_t md;
     char err[256];
     FUZZ_SELFTEST(data, size);
-    if (devnull == NULL) {
-        devnull = fopen("/dev/null", "w");
-        FUZZ_CHECK(devnull != NULL, "open /dev/null");
+    if (sink == NULL) {
+        sink = tmpfile();
+        FUZZ_CHECK(sink != NULL, "open a temporary file");
     }
     in.p = data;
     in.n = size;

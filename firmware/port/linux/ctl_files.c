@@ -134,10 +134,12 @@ static int write_meta(const ctl_t *c)
 static void write_link_json(FILE *f, const link_stats_t *ls)
 {
     fprintf(f, " \"link\": {\"sent\": %u, \"send_errors\": %u, \"received\": %u, \"rejected\": %u, "
-               "\"incomplete\": %u, \"bus_errors\": %u, \"saturated\": %u, \"rx_errors\": %u, \"e2e\": {",
+               "\"incomplete\": %u, \"bus_errors\": %u, \"saturated\": %u, \"rx_errors\": %u, "
+               "\"undecodable\": %u, \"wrong_length\": %u, \"e2e\": {",
             (unsigned)ls->sent, (unsigned)ls->send_errors, (unsigned)ls->received,
             (unsigned)ls->rejected, (unsigned)ls->incomplete, (unsigned)ls->bus_errors,
-            (unsigned)ls->saturated, (unsigned)ls->rx_errors);
+            (unsigned)ls->saturated, (unsigned)ls->rx_errors, (unsigned)ls->undecodable,
+            (unsigned)ls->wrong_length);
     for (int s = 0; s < E2E_STATUS_COUNT; ++s) {
         fprintf(f, "%s\"%s\": %u", s ? ", " : "", e2e_status_name((e2e_status_t)s),
                 (unsigned)ls->e2e[s]);
