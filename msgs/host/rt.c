@@ -34,8 +34,17 @@ void rt_on_stop_signals(void (*handler)(int))
 void rt_setup(int priority, rt_grant_t *out)
 {
     memset(out, 0, sizeof *out);
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+    /* What is mapped now is locked and faulted in (MCL_CURRENT); what is mapped later is locked
+     * only page by page as it is first touched (MCL_FUTURE | MCL_ONFAULT, a separate call so the
+     * current mappings keep their pages). An allocation nobody touches then costs neither time
+     * nor memory: liblcm allocates the full size a fragment header announces (up to 2^28 bytes)
+     * and writes only the fragments that arrive; with plain MCL_FUTURE the kernel faulted in the
+     * whole allocation at once, in both processes. */
+    if (mlockall(MCL_CURRENT) == 0) {
         out->mlock_granted = 1;
+        if (mlockall(MCL_FUTURE | MCL_ONFAULT) != 0) {
+            out->mlock_future_errno = errno;
+        }
     } else {
         out->mlock_errno = errno;
     }

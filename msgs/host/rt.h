@@ -34,15 +34,22 @@ void rt_on_stop_signals(void (*handler)(int));
 
 /** What rt_setup was granted. An errno value of 0 means granted or not asked. */
 typedef struct {
-    int mlock_granted; /* mlockall(MCL_CURRENT | MCL_FUTURE) succeeded: 0 or 1 */
+    int mlock_granted; /* mlockall(MCL_CURRENT) succeeded: 0 or 1 */
     int mlock_errno;   /* its errno when refused (ENOMEM, EPERM: RLIMIT_MEMLOCK), else 0 */
+    int mlock_future_errno; /* errno of mlockall(MCL_FUTURE | MCL_ONFAULT) when refused (EINVAL:
+                               a kernel before Linux 4.4; later mappings then stay pageable),
+                               else 0 */
     int fifo_granted;  /* SCHED_FIFO at the priority asked for: 0 or 1 (0 when priority 0) */
     int fifo_errno;    /* sched_setscheduler's errno when refused (EPERM: no CAP_SYS_NICE or
                           RLIMIT_RTPRIO), else 0 */
 } rt_grant_t;
 
-/** The real-time attempt of a process, in this order: mlockall(MCL_CURRENT | MCL_FUTURE) (call it
- *  after the buffers of the run are allocated and touched, so they are pinned), then, only for
+/** The real-time attempt of a process, in this order: mlockall(MCL_CURRENT) (call it after the
+ *  buffers of the run are allocated and touched, so they are pinned and resident), then
+ *  mlockall(MCL_FUTURE | MCL_ONFAULT): a later mapping is locked page by page when first
+ *  touched, so a page in use is never paged out, and an allocation that is never touched
+ *  (liblcm allocates whatever size a received LCM fragment header announces, up to 2^28 bytes)
+ *  takes neither memory nor time, where plain MCL_FUTURE would fault all of it in at once. Then, only for
  *  priority in 1..99, sched_setscheduler(0, SCHED_FIFO, priority). priority 0 (or any value
  *  <= 0) does not ask for SCHED_FIFO; values above 99 are refused by the kernel (EINVAL,
  *  recorded). Never fails as a whole: each refusal is recorded in *out (the process runs on with
