@@ -49,8 +49,8 @@ typedef struct {
  *  mlockall(MCL_FUTURE | MCL_ONFAULT): a later mapping is locked page by page when first
  *  touched, so a page in use is never paged out, and an allocation that is never touched
  *  (liblcm allocates whatever size a received LCM fragment header announces, up to 2^28 bytes)
- *  takes neither memory nor time, where plain MCL_FUTURE would fault all of it in at once. Then, only for
- *  priority in 1..99, sched_setscheduler(0, SCHED_FIFO, priority). priority 0 (or any value
+ *  takes neither memory nor time, where plain MCL_FUTURE would fault all of it in at once.
+ *  Then, only for priority in 1..99, sched_setscheduler(0, SCHED_FIFO, priority). priority 0 (or any value
  *  <= 0) does not ask for SCHED_FIFO; values above 99 are refused by the kernel (EINVAL,
  *  recorded). Never fails as a whole: each refusal is recorded in *out (the process runs on with
  *  SCHED_OTHER and/or pageable memory, and the caller warns). Cost: two system calls. */

@@ -141,9 +141,10 @@ static int has_fingerprint(const uint8_t *enc, size_t n, int64_t hash)
  * encode_T: the message to send, with the next counter of tx and its CRC, encoded once into
  *   enc (ENC_BUF_MAX bytes): crc = 0 is encoded, the CRC taken over those bytes and patched in.
  *   Returns the length, or -1 (nothing to send) when it cannot be encoded.
- * decode_T (DEFINE_DECODE, for the two received types): classify n received bytes: 1 decoded into *m with exactly n == layout size bytes;
- *   0 counted undecodable (no fingerprint of T, or T's fingerprint and no valid T) or
- *   wrong_length (T's fingerprint and a length other than T's: truncated or trailing bytes). */
+ * decode_T (DEFINE_DECODE, for the two received types): classify the received bytes: 1 when
+ *   they decode into *m with exactly the layout's size; 0 counted undecodable (no fingerprint
+ *   of T, or T's fingerprint and no valid T) or wrong_length (T's fingerprint and a length
+ *   other than T's: truncated or trailing bytes). */
 #define DEFINE_CODEC(T)                                                                        \
     static int layout_of_##T(lcm_layout_t *lay)                                                \
     {                                                                                          \

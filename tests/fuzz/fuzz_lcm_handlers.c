@@ -19,9 +19,9 @@
  *     fingerprint; on success it consumed exactly encoded_size bytes and re-encoding gives the
  *     same bytes (so nothing is lost or invented; NaN payloads included);
  *   - after each chunk, one link_recv with timeout 0 returns link_ok iff the chunk was on the
- *     role's channel, decodes with exactly its length, and a shadow E2E receiver fed this
- *     file's own CRC-32 verdict (bitwise, over the received bytes with the 4 crc bytes zeroed)
- *     classifies it usable; otherwise link_timeout. A chunk on the role's channel with the
+ *     role's channel, decodes with exactly its length, and a shadow E2E receiver fed the
+ *     bit-wise CRC-32 verdict (tests/common/crc32_ref.h, over the received bytes with the 4 crc
+ *     bytes zeroed) classifies it usable; otherwise link_timeout. A chunk on the role's channel with the
  *     type's fingerprint and another length counts wrong_length, one without it undecodable
  *     (neither reaches E2E); nothing is ever printed (stdout and stderr point at a file that
  *     must stay empty); On link_ok every field equals the decoded message (bit casts of
@@ -33,23 +33,8 @@
  */
 #include "msgs/link/link_lcm.c"
 
+#include "tests/common/crc32_ref.h"
 #include "tests/fuzz/fuzz_common.h"
-
-/* CRC-32 (reflected 0xEDB88320, init/xor-out 0xFFFFFFFF), one bit at a time, independent of
- * e2e_crc32. The bytes [zero_from, n) count as zeros (the crc field of the message). */
-static uint32_t ref_crc32(const uint8_t *d, size_t n, size_t zero_from)
-{
-    uint32_t crc = 0xFFFFFFFFu;
-    size_t i;
-    int b;
-    for (i = 0u; i < n; i++) {
-        crc ^= i < zero_from ? d[i] : 0u;
-        for (b = 0; b < 8; b++) {
-            crc = (crc & 1u) != 0u ? (crc >> 1) ^ 0xEDB88320u : crc >> 1;
-        }
-    }
-    return crc ^ 0xFFFFFFFFu;
-}
 
 static int starts_with_hash(const uint8_t *d, size_t n, int64_t hash)
 {
@@ -150,23 +135,28 @@ static void one_chunk(link_t *link, model_t *md, unsigned chan, const uint8_t *d
     wire_cmd_t wc;
     wire_state_t ws;
     FILE *saved_err, *saved_out;
+    robot_joint_cmd_t zc;
+    robot_joint_state_t zs;
 
     (void)trip_robot_status_t(d, n, &mst);
     (void)trip_robot_timing_t(d, n, &mt);
     FUZZ_CHECK(!(is_cmd && is_state), "fingerprints tell the types apart");
+    memset(&zc, 0, sizeof zc);
+    memset(&zs, 0, sizeof zs);
 
-    if (our_chan && !(md->plant ? starts_with_hash(d, n, __robot_joint_cmd_t_get_hash())
-                                : starts_with_hash(d, n, __robot_joint_state_t_get_hash()))) {
+    const int64_t our_hash =
+        md->plant ? __robot_joint_cmd_t_get_hash() : __robot_joint_state_t_get_hash();
+    const size_t our_size = (size_t)(md->plant ? robot_joint_cmd_t_encoded_size(&zc)
+                                               : robot_joint_state_t_encoded_size(&zs));
+    if (our_chan && !starts_with_hash(d, n, our_hash)) {
         md->undecodable++;
-    } else if (our_chan && (!decodes || n != (size_t)(md->plant ? robot_joint_cmd_t_encoded_size(&mc)
-                                                                 : robot_joint_state_t_encoded_size(&ms)))) {
+    } else if (our_chan && (!decodes || n != our_size)) {
         md->wrong_length++;
     } else if (our_chan) {
-        const size_t size = (size_t)(md->plant ? robot_joint_cmd_t_encoded_size(&mc)
-                                               : robot_joint_state_t_encoded_size(&ms));
+        const size_t size = our_size;
         const uint32_t crc_rx = md->plant ? (uint32_t)mc.crc : (uint32_t)ms.crc;
         const int8_t counter = md->plant ? mc.e2e_counter : ms.e2e_counter;
-        const int crc_ok = ref_crc32(d, size, size - 4u) == crc_rx;
+        const int crc_ok = crc32_ref(d, size, size - 4u) == crc_rx;
         want = e2e_rx_update(&md->shadow, crc_ok, (uint8_t)counter);
         want_ok = e2e_status_usable(want);
         if (!want_ok) {

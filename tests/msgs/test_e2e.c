@@ -15,6 +15,8 @@
 
 #include "msgs/can_codec.h"
 #include "msgs/e2e.h"
+#include "tests/common/crc32_ref.h"
+#include "tests/common/test_rng.h"
 
 static const uint8_t check_str[9] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
 
@@ -30,47 +32,28 @@ static void test_check_values(void **state)
     assert_int_equal(e2e_crc8_h2f(check_str, 0u), 0x00);
 }
 
-/* CRC-32 by its definition: one bit at a time (reflected poly 0xEDB88320, init and xor-out
- * 0xFFFFFFFF), the form e2e_crc32 had before it became table-driven. */
-static uint32_t crc32_bitwise(const uint8_t *d, size_t n)
-{
-    uint32_t crc = 0xFFFFFFFFu;
-    size_t i;
-    unsigned b;
-    for (i = 0u; i < n; i++) {
-        crc ^= d[i];
-        for (b = 0u; b < 8u; b++) {
-            crc = (crc & 1u) != 0u ? (crc >> 1) ^ 0xEDB88320u : crc >> 1;
-        }
-    }
-    return crc ^ 0xFFFFFFFFu;
-}
-
-/* The table-driven e2e_crc32 equals the bit-wise definition on 2000 pseudo-random buffers of
- * every length 0..300 (an xorshift32 generator, fixed seed: repeatable), on every single-byte
+/* The table-driven e2e_crc32 equals the bit-wise definition (crc32_ref) on 2000 pseudo-random
+ * buffers of every length 0..300 (xorshift64, fixed seed: repeatable), on every single-byte
  * input (each table entry is reached once from init ^ b), and at every start offset (no
  * alignment assumption). Exact. */
 static void test_crc32_table_equals_bitwise(void **state)
 {
     uint8_t buf[300];
-    uint32_t x = 0x2545F491u;
+    uint64_t x = 0x2545F4914F6CDD1Dull;
     unsigned k, i;
     (void)state;
     for (k = 0u; k < 2000u; k++) {
         const size_t n = k % (sizeof buf + 1u);
         for (i = 0u; i < n; i++) {
-            x ^= x << 13;
-            x ^= x >> 17;
-            x ^= x << 5;
-            buf[i] = (uint8_t)(x >> 24);
+            buf[i] = (uint8_t)(test_xs64_next(&x) >> 56);
         }
-        assert_true(e2e_crc32(buf, n) == crc32_bitwise(buf, n));
-        assert_true(e2e_crc32(buf + (k % 7u), n > 7u ? n - 7u : 0u) ==
-                    crc32_bitwise(buf + (k % 7u), n > 7u ? n - 7u : 0u));
+        const size_t m = n > 7u ? n - 7u : 0u;
+        assert_true(e2e_crc32(buf, n) == crc32_ref(buf, n, n));
+        assert_true(e2e_crc32(buf + (k % 7u), m) == crc32_ref(buf + (k % 7u), m, m));
     }
     for (i = 0u; i < 256u; i++) {
         const uint8_t b = (uint8_t)i;
-        assert_true(e2e_crc32(&b, 1u) == crc32_bitwise(&b, 1u));
+        assert_true(e2e_crc32(&b, 1u) == crc32_ref(&b, 1u, 1u));
     }
     assert_true(e2e_crc32(check_str, 0u) == 0u);
 }

@@ -7,9 +7,10 @@
  * link_lcm.c (only the lcm_impl_t fields lcm and lay are read).
  *
  * Every check is exact (counts and bytes). The CRC-32 reference is the bit-wise definition
- * written here, over the received bytes with the last 4 (the crc field: the .lcm files of msgs/lcm/ declare
- * it last, so it is the last int32 of the encoding) taken as zero; the valid messages are built
- * with the generated encoder and that reference, not with the link's own sealing.
+ * (tests/common/crc32_ref.h), over the received bytes with the last 4 (the crc field: the .lcm
+ * files of msgs/lcm/ declare it last, so it is the last int32 of the encoding) taken as zero;
+ * the valid messages are built with the generated encoder and that reference, not with the
+ * link's own sealing.
  */
 #include <stdarg.h>
 #include <stddef.h>
@@ -18,20 +19,7 @@
 #include <cmocka.h>
 
 #include "msgs/link/link_lcm.c"
-
-static uint32_t ref_crc32(const uint8_t *d, size_t n, size_t zero_from)
-{
-    uint32_t crc = 0xFFFFFFFFu;
-    size_t i;
-    unsigned b;
-    for (i = 0u; i < n; i++) {
-        crc ^= i < zero_from ? d[i] : 0u;
-        for (b = 0u; b < 8u; b++) {
-            crc = (crc & 1u) != 0u ? (crc >> 1) ^ 0xEDB88320u : crc >> 1;
-        }
-    }
-    return crc ^ 0xFFFFFFFFu;
-}
+#include "tests/common/crc32_ref.h"
 
 static uint32_t be32(const uint8_t *p)
 {
@@ -91,7 +79,7 @@ static int make_cmd_bytes(uint8_t *buf, size_t cap, uint32_t seq, int8_t counter
     m.e2e_counter = counter;
     n = robot_joint_cmd_t_encode(buf, 0, (int)cap, &m);
     assert_true(n > 8);
-    m.crc = (int32_t)ref_crc32(buf, (size_t)n, (size_t)n - 4u);
+    m.crc = (int32_t)crc32_ref(buf, (size_t)n, (size_t)n - 4u);
     assert_int_equal(robot_joint_cmd_t_encode(buf, 0, (int)cap, &m), n);
     return n;
 }
@@ -173,7 +161,7 @@ static void test_sent_bytes_carry_their_crc(void **state)
         assert_int_equal(lcm_handle(im->lcm), 0);
         assert_int_equal(cap.count, i + 1u);
         assert_int_equal(robot_joint_cmd_t_decode(cap.data, 0, (int)cap.n, &m), (int)cap.n);
-        assert_true(be32(&cap.data[cap.n - 4u]) == ref_crc32(cap.data, cap.n, cap.n - 4u));
+        assert_true(be32(&cap.data[cap.n - 4u]) == crc32_ref(cap.data, cap.n, cap.n - 4u));
         assert_true((uint32_t)m.seq == w.seq && (uint64_t)m.t_send_ns == w.t_send_ns);
         assert_int_equal(m.e2e_counter, (int8_t)(i % 15u));
         assert_true(m.mode[0] == 3 && m.flags == 2);
@@ -184,7 +172,8 @@ static void test_sent_bytes_carry_their_crc(void **state)
 }
 
 /* Publish n bytes on the plant's command channel and try one receive (timeout 0). */
-static link_result_t offer(link_t *l, const uint8_t *d, size_t n, wire_cmd_t *got, link_rx_info_t *info)
+static link_result_t offer(link_t *l, const uint8_t *d, size_t n, wire_cmd_t *got,
+                           link_rx_info_t *info)
 {
     lcm_impl_t *im = l->impl;
     assert_int_equal(lcm_publish(im->lcm, LINK_CHANNEL_CMD, d, (unsigned)n), 0);
