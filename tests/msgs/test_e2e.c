@@ -15,6 +15,8 @@
 
 #include "msgs/can_codec.h"
 #include "msgs/e2e.h"
+#include "tests/common/crc32_ref.h"
+#include "tests/common/test_rng.h"
 
 static const uint8_t check_str[9] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
 
@@ -28,6 +30,32 @@ static void test_check_values(void **state)
     /* Empty input: the register stays at init, init ^ xorout = 0. */
     assert_int_equal(e2e_crc8_j1850(check_str, 0u), 0x00);
     assert_int_equal(e2e_crc8_h2f(check_str, 0u), 0x00);
+}
+
+/* The table-driven e2e_crc32 equals the bit-wise definition (crc32_ref) on 2000 pseudo-random
+ * buffers of every length 0..300 (xorshift64, fixed seed: repeatable), on every single-byte
+ * input (each table entry is reached once from init ^ b), and at every start offset (no
+ * alignment assumption). Exact. */
+static void test_crc32_table_equals_bitwise(void **state)
+{
+    uint8_t buf[300];
+    uint64_t x = 0x2545F4914F6CDD1Dull;
+    unsigned k, i;
+    (void)state;
+    for (k = 0u; k < 2000u; k++) {
+        const size_t n = k % (sizeof buf + 1u);
+        for (i = 0u; i < n; i++) {
+            buf[i] = (uint8_t)(test_xs64_next(&x) >> 56);
+        }
+        const size_t m = n > 7u ? n - 7u : 0u;
+        assert_true(e2e_crc32(buf, n) == crc32_ref(buf, n, n));
+        assert_true(e2e_crc32(buf + (k % 7u), m) == crc32_ref(buf + (k % 7u), m, m));
+    }
+    for (i = 0u; i < 256u; i++) {
+        const uint8_t b = (uint8_t)i;
+        assert_true(e2e_crc32(&b, 1u) == crc32_ref(&b, 1u, 1u));
+    }
+    assert_true(e2e_crc32(check_str, 0u) == 0u);
 }
 
 /* The P02 CRC must equal the plain CRC-8H2F over [bytes 1..7, DataIDList[counter] = id lo]. */
@@ -375,6 +403,7 @@ int main(void)
         cmocka_unit_test(test_sender_wraps_mod_15),
         cmocka_unit_test(test_p02_counter_mod_16),
         cmocka_unit_test(test_config_errors),
+        cmocka_unit_test(test_crc32_table_equals_bitwise),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
