@@ -54,7 +54,8 @@ WARN := -Wall -Wextra -Werror -pedantic -Wconversion -Wsign-conversion -Wdouble-
 GEN_WARN := -Wall
 OPT := -O2 -g
 # Generated and third-party headers are -isystem: their warnings are not ours to fix.
-INC := -I. -isystem $(BUILD)/gen/lcm -isystem $(BUILD)/gen/can
+INC := -I. -isystem $(BUILD)/gen/lcm -isystem $(BUILD)/gen/can -isystem $(BUILD)/gen/version \
+       -DBENCH_VERSION_FILE='"bench_version.h"'
 # firmware/ is plain C99 with no POSIX; the port and host code ask for POSIX 2008 explicitly.
 FW_CFLAGS := -std=c99 $(WARN) $(OPT) $(SANFLAGS) $(INC) -MMD -MP
 HOST_CFLAGS := -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(WARN) $(OPT) $(SANFLAGS) \
@@ -113,6 +114,20 @@ $(GEN_STAMP): $(wildcard msgs/lcm/*.lcm) $(wildcard $(DBC)) build/config.mk
 	    --use-float $(abspath $(DBC)) >/dev/null)
 	@touch $@
 $(LCM_GEN_C) $(CAN_GEN_C): $(GEN_STAMP)
+
+# --version of the C programs (msgs/host/version.h): `git describe --always --dirty`, or the
+# first line of a release tarball's VERSION file; the header is rewritten only when the text
+# changes, so an unchanged version rebuilds nothing.
+VERSION_H := $(BUILD)/gen/version/bench_version.h
+VERSION_USERS := msgs/host/proc.c host_sim/main.c tests/harness/harness_main.c
+$(VERSION_H): FORCE
+	@mkdir -p $(@D)
+	@v=$$(git describe --always --dirty 2>/dev/null || head -n 1 VERSION 2>/dev/null || echo unknown); \
+	 printf '#define BENCH_VERSION "%s"\n' "$$(printf '%s' "$$v" | tr -d '"\\')" > $@.tmp; \
+	 if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv $@.tmp $@; $(say) GEN "$@ ($$v)"; fi
+.PHONY: FORCE
+FORCE:
+$(call obj,$(VERSION_USERS)): | $(VERSION_H)
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
@@ -278,6 +293,7 @@ $(STATIC_DIR)/bin/harness_can: $(call sobj,tests/vm/harness_can.c) $(STATIC_DIR)
                                $(STATIC_DIR)/lib/libport.a $(STATIC_DIR)/lib/libsim.a $(LIBFW) \
                                $(S_LINK) $(LIBMSGS)
 	$(call link,-static,$(STATIC_LIBS))
+$(patsubst %.c,$(STATIC_DIR)/obj/%.o,$(VERSION_USERS)): | $(VERSION_H)
 -include $(shell find $(STATIC_DIR)/obj -name '*.d' 2>/dev/null)
 
 # The same reference program in the ordinary (dynamic, optionally sanitizer) build, for the

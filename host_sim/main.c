@@ -1,6 +1,7 @@
 /* host_sim - the plant simulator command. A thin dispatcher: each subcommand is one function
  * of (argc, argv) returning the exit status (0 ok, 1 runtime failure, 2 bad usage or input).
  * `host_sim serve` (the LCM/CAN process) is added as one more entry of the table. */
+#include <errno.h>
 #include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +15,7 @@
 #include "host_sim/scenario.h"
 #include "host_sim/serve.h"
 #include "msgs/host/cli.h"
+#include "msgs/host/version.h"
 
 static const char usage[] =
     "usage: host_sim COMMAND [options]\n"
@@ -46,11 +48,17 @@ static const char usage[] =
     "  -s, --scenario F   scenario file (INI, docs/scenario-format.md)\n"
     "  -l, --log F        CSV output ('-' = stdout)\n"
     "  -d, --duration S   override [sim] duration_s\n"
+    "      --set SECTION.KEY=VALUE\n"
+    "                     a scenario value over the file's, checked as the file's (e.g.\n"
+    "                     --set arm2.m_load_kg=2; repeatable, up to 32)\n"
     "  -h, --help         this text\n"
+    "      --version      the program's version\n"
     "exit status: 0 ok, 1 runtime error, 2 bad usage or bad scenario (one-line message)\n";
 
 typedef struct {
+    char prog[64]; /* "host_sim run", "host_sim model arm2": the name --help has */
     const char *scenario;
+    scenario_sets_t sets; /* --set overrides (pointers into argv) */
     const char *log;
     double duration_s;
     int have_duration;
@@ -59,15 +67,21 @@ typedef struct {
 
 /* cmd names the command in messages ("run", "bench", "model arm2"); operands: 1 if the command
  * takes operands after its options (values). */
+/* cmd names the command in messages ("run", "bench", "model arm2"); operands: 1 if the command
+ * takes operands after its options (values). */
 static int parse_opts(const char *cmd, int argc, char **argv, int operands, opts_t *o)
 {
+    enum { opt_set = 256, opt_version };
     static const struct option longopts[] = {{"scenario", required_argument, NULL, 's'},
                                              {"log", required_argument, NULL, 'l'},
                                              {"duration", required_argument, NULL, 'd'},
+                                             {"set", required_argument, NULL, opt_set},
+                                             {"version", no_argument, NULL, opt_version},
                                              {"help", no_argument, NULL, 'h'},
                                              {NULL, 0, NULL, 0}};
     int ch;
     memset(o, 0, sizeof(*o));
+    snprintf(o->prog, sizeof o->prog, "host_sim %s", cmd);
     o->log = "-";
     optind = 1;
     opterr = 0;
@@ -83,35 +97,40 @@ static int parse_opts(const char *cmd, int argc, char **argv, int operands, opts
             char *end;
             o->duration_s = strtod(optarg, &end);
             if (*end != '\0' || !(o->duration_s >= 0.0)) {
-                fprintf(stderr, "host_sim %s: --duration: expected seconds >= 0, got '%s'\n",
-                        cmd, optarg);
+                fprintf(stderr, "%s: --duration: expected seconds >= 0, got '%s'\n", o->prog,
+                        optarg);
                 return 2;
             }
             o->have_duration = 1;
             break;
         }
+        case opt_set:
+            if (scenario_sets_add(&o->sets, optarg) != 0) {
+                fprintf(stderr, "%s: --set %s: expected at most %d overrides\n", o->prog, optarg,
+                        SCENARIO_SET_MAX);
+                return 2;
+            }
+            break;
+        case opt_version:
+            fputs(BENCH_VERSION_LINE("host_sim"), stdout);
+            return -1;
         case 'h':
             fputs(usage, stdout);
             return -1;
-        default: {
-            char prog[64]; /* "host_sim run", "host_sim model arm2": the name --help has */
-            snprintf(prog, sizeof prog, "host_sim %s", cmd);
-            cli_opt_error(stderr, prog, ch, optopt, argv, optind);
+        default:
+            cli_opt_error(stderr, o->prog, ch, optopt, argv, optind);
             return 2;
         }
-        }
     }
-    char prog[64];
-    snprintf(prog, sizeof prog, "host_sim %s", cmd);
     o->first = optind;
-    return cli_args_end(stderr, prog, operands ? optind : argc, argv, optind, o->scenario);
+    return cli_args_end(stderr, o->prog, operands ? optind : argc, argv, optind, o->scenario);
 }
 
 static int load(const opts_t *o, scenario_t *s)
 {
     char err[512];
-    if (scenario_load(o->scenario, s, err, sizeof(err)) != 0) {
-        fprintf(stderr, "%s\n", err);
+    if (scenario_load_sets(o->scenario, &o->sets, s, err, sizeof(err)) != 0) {
+        fprintf(stderr, "%s: %s\n", o->prog, err);
         return 2;
     }
     if (o->have_duration) {
@@ -142,7 +161,8 @@ static int cmd_model_arm2(const scenario_t *s)
         }
         if (sscanf(line, "%lf %lf %lf %lf %lf %lf %c", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5],
                    &extra) != 6) {
-            fprintf(stderr, "stdin:%ld: expected 6 numbers 'q1 q2 dq1 dq2 tau1 tau2'\n", lineno);
+            fprintf(stderr, "host_sim model: stdin:%ld: expected 6 numbers 'q1 q2 dq1 dq2 tau1 "
+                    "tau2'\n", lineno);
             return 2;
         }
         arm2_plant_accel(&arm, v, v + 2, v + 4, NULL, qdd);
@@ -172,7 +192,8 @@ static int cmd_model_motor(const scenario_t *s)
         }
         if (sscanf(line, "%lf %lf %lf %lf %lf %lf %c", &x[motor_x_i_a], &x[motor_x_w_m],
                    &x[motor_x_theta_m], &x[motor_x_v_amp], &x[motor_x_z_pi], &vc, &extra) != 6) {
-            fprintf(stderr, "stdin:%ld: expected 6 numbers 'i_a w_m theta_m v_amp z_pi v_c'\n",
+            fprintf(stderr, "host_sim model: stdin:%ld: expected 6 numbers 'i_a w_m theta_m "
+                    "v_amp z_pi v_c'\n",
                     lineno);
             return 2;
         }
@@ -200,7 +221,7 @@ static int cmd_run(const scenario_t *s, const opts_t *o)
         return 2;
     }
     if (log_open(&log, o->log) != 0) {
-        perror(o->log);
+        fprintf(stderr, "%s: cannot write %s: %s\n", o->prog, o->log, strerror(errno));
         return 1;
     }
     plant_sense(&plant, &sens);
@@ -213,7 +234,7 @@ static int cmd_run(const scenario_t *s, const opts_t *o)
         }
     }
     if (log_close(&log) != 0) {
-        perror(o->log);
+        fprintf(stderr, "%s: cannot write %s: %s\n", o->prog, o->log, strerror(errno));
         return 1;
     }
     if (plant.err.non_finite || plant.err.bad_input_mode || plant.err.bad_input_value) {
@@ -238,9 +259,9 @@ static int cmd_values(const opts_t *o, int argc, char **argv)
     } else if (v == NULL || found == NULL) {
         fputs("host_sim values: out of memory\n", stderr);
         rc = 1;
-    } else if (scenario_numbers(o->scenario, (const char *const *)(argv + o->first), n, v, found,
-                                err, sizeof err) != 0) {
-        fprintf(stderr, "%s\n", err);
+    } else if (scenario_numbers(o->scenario, &o->sets, (const char *const *)(argv + o->first), n,
+                                v, found, err, sizeof err) != 0) {
+        fprintf(stderr, "%s: %s\n", o->prog, err);
         rc = 2;
     } else {
         for (size_t i = 0u; i < n; ++i) {
@@ -301,6 +322,10 @@ int main(int argc, char **argv)
     const char *cmd = argc > 1 ? argv[1] : "";
     if (strcmp(cmd, "-h") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "help") == 0) {
         fputs(usage, stdout);
+        return 0;
+    }
+    if (strcmp(cmd, "--version") == 0) {
+        fputs(BENCH_VERSION_LINE("host_sim"), stdout);
         return 0;
     }
     if (strcmp(cmd, "model") == 0) {

@@ -296,23 +296,26 @@ void scenario_default(scenario_t *s)
     link_faults_init(&s->faults);
 }
 
-/* Reads path through the shared reader into file (inside user, the handler's context): 0, or
- * -1 with the one-line message in err. */
-static int read_file(const char *path, scenario_file_t *file, ini_handler h, void *user,
-                     char *err, size_t err_len)
+/* Reads path through the shared reader into file (inside user, the handler's context), then
+ * hands the overrides of sets (NULL: none) to the same handler: 0, or -1 with the one-line
+ * message in err. */
+static int read_file(const char *path, const scenario_sets_t *sets, scenario_file_t *file,
+                     ini_handler h, void *user, char *err, size_t err_len)
 {
     FILE *f = fopen(path, "r");
     int rc;
     if (f == NULL) {
-        snprintf(err, err_len, "%s:0: [] : expected a readable scenario file, got '%s'", path,
-                 strerror(errno));
+        snprintf(err, err_len, "%s: cannot read the scenario file: %s", path, strerror(errno));
         return -1;
     }
     scenario_file_init_file(file, f);
     rc = ini_parse_stream(scenario_file_reader, file, h, user);
     fclose(f);
+    if (!file->failed && rc == 0) {
+        (void)scenario_file_apply_sets(file, sets, h, user);
+    }
     if (file->failed) {
-        snprintf(err, err_len, "%s:%d: %s", path, file->err_line, file->msg);
+        scenario_file_error(file, path, err, err_len);
         return -1;
     }
     if (rc != 0) { /* a line scenario_file_reader accepted but inih did not (not expected) */
@@ -325,10 +328,16 @@ static int read_file(const char *path, scenario_file_t *file, ini_handler h, voi
 
 int scenario_load(const char *path, scenario_t *s, char *err, size_t err_len)
 {
+    return scenario_load_sets(path, NULL, s, err, err_len);
+}
+
+int scenario_load_sets(const char *path, const scenario_sets_t *sets, scenario_t *s, char *err,
+                       size_t err_len)
+{
     ctx_t c;
     scenario_default(s);
     c.s = s;
-    if (read_file(path, &c.file, handler, &c, err, err_len) != 0) {
+    if (read_file(path, sets, &c.file, handler, &c, err, err_len) != 0) {
         return -1;
     }
     /* keys that set one value for both encoders / per-axis settings */
@@ -382,8 +391,8 @@ static int numbers_handler(void *user, const char *sec, const char *key, const c
     return 1;
 }
 
-int scenario_numbers(const char *path, const char *const *keys, size_t n, double *values,
-                     int *found, char *err, size_t err_len)
+int scenario_numbers(const char *path, const scenario_sets_t *sets, const char *const *keys,
+                     size_t n, double *values, int *found, char *err, size_t err_len)
 {
     numbers_ctx_t c;
     for (size_t i = 0; i < n; ++i) {
@@ -400,5 +409,5 @@ int scenario_numbers(const char *path, const char *const *keys, size_t n, double
     c.n = n;
     c.values = values;
     c.found = found;
-    return read_file(path, &c.file, numbers_handler, &c, err, err_len);
+    return read_file(path, sets, &c.file, numbers_handler, &c, err, err_len);
 }

@@ -21,6 +21,7 @@
 #include <stddef.h>
 
 #include "host_sim/plant.h"
+#include "msgs/host/scenario_file.h"
 #include "msgs/link/link_faults.h"
 
 typedef struct {
@@ -38,17 +39,28 @@ void scenario_default(scenario_t *s);
  * err (err_len bytes, truncated if shorter). The result has passed plant_config_check. */
 int scenario_load(const char *path, scenario_t *s, char *err, size_t err_len);
 
+/* scenario_load with overrides: after the file's own lines, each of sets (NULL: none;
+ * "SECTION.KEY=VALUE", msgs/host/scenario_file.h) is checked and applied by the same table as
+ * a line "KEY = VALUE" of [SECTION] after the file (an unknown section or key is an error; the
+ * controller's sections are skipped, as the file's are). An override's error is one line
+ * without the file's name, e.g.
+ *   "--set sim.substeps=0: expected an integer in [1, 10000], got '0'" */
+int scenario_load_sets(const char *path, const scenario_sets_t *sets, scenario_t *s, char *err,
+                       size_t err_len);
+
 /* The numbers of keys[0..n) ("SECTION.KEY", split at the last '.': "controller.interaction.
  * f_d_n" is key f_d_n of [controller.interaction]) as the file at path gives them, in ANY
  * section, the controller's too: each value read with the scenario-number grammar
  * (msgs/host/scenario_file.h, the one both parsers use), the last one if a key is set twice.
+ * The overrides of sets (NULL: none) come after the file's lines, as in scenario_load_sets: an
+ * override of an asked key sets it, others are not read.
  * found[i] = 1 and values[i] set for a key the file sets, found[i] = 0 (values[i] untouched)
  * for one it does not. Only the asked keys are read: no other check of the sections than the
  * line syntax (scenario_load checks the plant's, ctl_scenario_load the controller's).
  * Returns 0, or -1 with ONE line in err as scenario_load's, e.g.
  *   "F:12: [controller.interaction] f_d_n: expected a number, got 'x' (not a number)"
  * (an asked key without a '.' is "F:0: [] KEY: expected SECTION.KEY, got 'KEY'"). */
-int scenario_numbers(const char *path, const char *const *keys, size_t n, double *values,
-                     int *found, char *err, size_t err_len);
+int scenario_numbers(const char *path, const scenario_sets_t *sets, const char *const *keys,
+                     size_t n, double *values, int *found, char *err, size_t err_len);
 
 #endif /* HOST_SIM_SCENARIO_H */

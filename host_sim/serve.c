@@ -280,6 +280,8 @@ static int write_stats(const serve_t *s)
     link_inject_write_json(f, s->inj.on ? &s->inj.li : NULL, link_unit_is_frame(&s->link));
     fputs(",\n ", f);
     proc_rt_write_json(f, &s->rt);
+    fputs(",\n ", f);
+    proc_sets_write_json(f, &s->o.sets);
     fputs(",\n \"plant_err\": {", f);
     fprintf(f, "\"bad_input_mode\": %u, \"bad_input_value\": %u, \"non_finite\": %u, "
                "\"cmd_rejected\": %u}}\n",
@@ -292,8 +294,8 @@ static int write_stats(const serve_t *s)
 static int setup(serve_t *s, char *path, size_t path_len)
 {
     char err[512];
-    if (scenario_load(s->o.scenario, &s->sc, err, sizeof err) != 0) {
-        fprintf(stderr, "%s\n", err);
+    if (scenario_load_sets(s->o.scenario, &s->o.sets, &s->sc, err, sizeof err) != 0) {
+        fprintf(stderr, PROG ": %s\n", err);
         return 2;
     }
     if (plant_init(&s->plant, &s->sc.plant) != 0) {
@@ -319,7 +321,8 @@ static int setup(serve_t *s, char *path, size_t path_len)
                                      &s->sc.faults.state_inject, "state_inject", s->o.link_url,
                                      &from_file, err, sizeof err);
     if (a < 0) {
-        fprintf(stderr, "%s: %s\n", from_file ? s->o.scenario : PROG, err);
+        fprintf(stderr, PROG ": %s%s%s\n", from_file ? s->o.scenario : "", from_file ? ": " : "",
+                err);
         return 2;
     }
     s->inj.on = a == 1;

@@ -1,5 +1,6 @@
 """`--version` of the Python tools: "PROG (robot-bench) VERSION", VERSION = `git describe --always
---dirty` of the checkout the tool runs from, or "unknown" outside a git checkout."""
+--dirty` of the checkout the tool runs from, else the first line of the VERSION file of a release
+tarball, else "unknown" (the C programs' rule too: msgs/host/version.h)."""
 import os
 import subprocess
 
@@ -13,6 +14,12 @@ def version(prog):
         v = r.stdout.strip() if r.returncode == 0 and r.stdout.strip() else "unknown"
     except (OSError, subprocess.SubprocessError):
         v = "unknown"
+    if v == "unknown":
+        try:
+            with open(os.path.join(TOP, "VERSION")) as f:
+                v = f.readline().strip() or "unknown"
+        except OSError:
+            pass
     return f"{prog} (robot-bench) {v}"
 
 

@@ -10,9 +10,13 @@
 #include <unistd.h>
 
 #include "msgs/host/cli.h"
+#include "msgs/host/version.h"
 #include "msgs/link/link.h"
 
-#define N_COMMON 14
+/* getopt codes of the long-only common options (above every character) */
+#define OPT_SET 256
+#define OPT_VERSION 257
+#define N_COMMON 16
 static const struct option common_opts[N_COMMON] = {
     {"scenario", required_argument, NULL, 's'},      {"link", required_argument, NULL, 'l'},
     {"mode", required_argument, NULL, 'm'},          {"duration", required_argument, NULL, 'd'},
@@ -20,6 +24,7 @@ static const struct option common_opts[N_COMMON] = {
     {"priority", required_argument, NULL, 'p'},      {"inject", required_argument, NULL, 'i'},
     {"inject-seed", required_argument, NULL, 'S'},   {"inject-delay", required_argument, NULL, 'D'},
     {"inject-cooldown", required_argument, NULL, 'C'}, {"quiet", no_argument, NULL, 'q'},
+    {"set", required_argument, NULL, OPT_SET},       {"version", no_argument, NULL, OPT_VERSION},
     {"help", no_argument, NULL, 'h'},                {NULL, 0, NULL, 0}};
 #define MAX_EXTRA 8
 
@@ -45,11 +50,15 @@ static void usage(const proc_desc_t *d)
            "                            events, e.g. i.i.d. drop (default: [faults] inject_cooldown,\n"
            "                            else 4)\n"
            "%s"
+           "      --set SECTION.KEY=VALUE  a scenario value over the file's, checked as the file's\n"
+           "                            (e.g. --set controller.joint1.kp=6.25; repeatable, up to %d)\n"
            "  -q, --quiet               no progress or summary lines\n"
-           "  -h, --help                this text\n%s",
+           "  -h, --help                this text\n"
+           "      --version             the program's version\n%s",
            d->prog, LINK_DEFAULT_LCM_URL, d->mode_help, d->duration_default, d->out_default,
            d->watchdog_help, d->sends, d->inject_key, d->sends, d->sends,
-           d->extra_usage != NULL ? d->extra_usage : "", d->footer != NULL ? d->footer : "");
+           d->extra_usage != NULL ? d->extra_usage : "", SCENARIO_SET_MAX,
+           d->footer != NULL ? d->footer : "");
 }
 
 /* An integer in [lo, hi]: the whole word, no fraction. */
@@ -74,6 +83,13 @@ static int common_opt(const proc_desc_t *d, proc_opts_t *o, int ch, const char *
     case 'l': o->link_url = arg; return 0;
     case 'o': o->out_dir = arg; return 0;
     case 'q': o->quiet = 1; return 0;
+    case OPT_SET:
+        if (scenario_sets_add(&o->sets, arg) != 0) {
+            fprintf(stderr, "%s: --set %s: expected at most %d overrides\n", d->prog, arg,
+                    SCENARIO_SET_MAX);
+            return 2;
+        }
+        return 0;
     case 'm':
         if (strcmp(arg, "realtime") == 0 || strcmp(arg, "lockstep") == 0) {
             o->lockstep = arg[0] == 'l';
@@ -142,11 +158,17 @@ int proc_parse_opts(int argc, char **argv, const proc_desc_t *d, proc_opts_t *o)
             usage(d);
             return -1;
         }
+        if (ch == OPT_VERSION) {
+            /* the program's name without its subcommand: "host_sim serve" -> "host_sim" */
+            const size_t len = strcspn(d->prog, " ");
+            printf("%.*s (robot-bench) %s\n", (int)len, d->prog, BENCH_VERSION);
+            return -1;
+        }
         if (ch == '?' || ch == ':') {
             cli_opt_error(stderr, d->prog, ch, optopt, argv, optind);
             return 2;
         }
-        if (strchr("slmdowpiqSDC", ch) != NULL) {
+        if (ch == OPT_SET || strchr("slmdowpiqSDC", ch) != NULL) {
             rc = common_opt(d, o, ch, optarg);
         } else {
             rc = d->extra_opt != NULL ? d->extra_opt(d->user, ch, optarg) : 2;
@@ -280,6 +302,18 @@ void proc_json_str(FILE *f, const char *s)
         }
     }
     fputc('"', f);
+}
+
+void proc_sets_write_json(FILE *f, const scenario_sets_t *sets)
+{
+    fputs("\"overrides\": [", f);
+    for (size_t i = 0; i < sets->n; ++i) {
+        if (i) {
+            fputs(", ", f);
+        }
+        proc_json_str(f, sets->text[i]);
+    }
+    fputc(']', f);
 }
 
 void proc_rt_write_json(FILE *f, const proc_rt_t *self)

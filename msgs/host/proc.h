@@ -19,8 +19,11 @@
  *   -p, --priority P            SCHED_FIFO priority 0..99 (0: do not ask), default 80
  *   -i, --inject SPEC, --inject-seed N, --inject-delay N, --inject-cooldown N
  *                               fault injection on what this program sends (link_faults.h)
+ *       --set SECTION.KEY=VALUE a scenario override, up to SCENARIO_SET_MAX (32), applied after
+ *                               the file's lines and checked as they are (msgs/host/scenario_file.h)
  *   -q, --quiet                 no progress or summary lines (warnings and errors still print)
  *   -h, --help
+ *       --version               "PROG (robot-bench) VERSION" (msgs/host/version.h)
  * Every bad value, unknown option or stray argument is one line on stderr, exit status 2.
  */
 #ifndef MSGS_HOST_PROC_H
@@ -31,6 +34,7 @@
 #include <stdio.h>
 
 #include "msgs/host/rt.h"
+#include "msgs/host/scenario_file.h"
 #include "msgs/link/link_faults.h"
 
 #define PROC_PERIOD_S 0.001      /* the 1 kHz period of both loops */
@@ -50,6 +54,7 @@ typedef struct {
     int quiet;
     link_faults_opt_t inj;       /* the injection options (inj.p points into inject_p) */
     double inject_p[LINK_INJ_KINDS];
+    scenario_sets_t sets;        /* --set overrides, in the order given (pointers into argv) */
 } proc_opts_t;
 
 /* What differs between the programs. extra: the program's own long options (NULL-terminated
@@ -72,7 +77,7 @@ typedef struct {
 } proc_desc_t;
 
 /* Parses argv. Returns 0 (o filled), 2 after one line on stderr (bad usage), or -1 after --help
- * was printed on stdout (exit 0). Defaults: link lcm://LINK_DEFAULT_LCM_URL, realtime, priority
+ * or --version was printed on stdout (exit 0). Defaults: link lcm://LINK_DEFAULT_LCM_URL, realtime, priority
  * 80, watchdog 3 (have_watchdog 0), nothing injected. */
 int proc_parse_opts(int argc, char **argv, const proc_desc_t *d, proc_opts_t *o);
 
@@ -109,6 +114,10 @@ void proc_rt_setup(proc_rt_t *self, const char *prog, int priority);
 /* The set-up as JSON members, for the programs' stats files:
  *   "sched_fifo": B, "mlockall": B, "warnings": [S, ...]   (no braces, no trailing comma) */
 void proc_rt_write_json(FILE *f, const proc_rt_t *self);
+
+/* The overrides as one JSON member, for the programs' metadata files:
+ *   "overrides": ["SECTION.KEY=VALUE", ...]   (no braces, no trailing comma) */
+void proc_sets_write_json(FILE *f, const scenario_sets_t *sets);
 
 /* s as a JSON string (quotes, escapes of '"', '\\' and control characters). */
 void proc_json_str(FILE *f, const char *s);

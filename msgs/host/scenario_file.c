@@ -63,11 +63,82 @@ void scenario_file_fail_why(scenario_file_t *self, const char *section, const ch
     }
     self->failed = 1;
     self->err_line = self->line;
+    scenario_file_escape(egot, sizeof egot, got, strlen(got));
+    if (self->set != NULL) {
+        char eset[256];
+        self->err_set = 1;
+        snprintf(self->msg, sizeof self->msg, "--set %s: expected %s, got '%s'%s%s%s",
+                 scenario_file_escape(eset, sizeof eset, self->set, strlen(self->set)), expected,
+                 egot, why != NULL ? " (" : "", why != NULL ? why : "", why != NULL ? ")" : "");
+        return;
+    }
     snprintf(self->msg, sizeof self->msg, "[%s] %s: expected %s, got '%s'%s%s%s",
              scenario_file_escape(esec, sizeof esec, section, strlen(section)),
-             scenario_file_escape(ekey, sizeof ekey, key, strlen(key)), expected,
-             scenario_file_escape(egot, sizeof egot, got, strlen(got)), why != NULL ? " (" : "",
-             why != NULL ? why : "", why != NULL ? ")" : "");
+             scenario_file_escape(ekey, sizeof ekey, key, strlen(key)), expected, egot,
+             why != NULL ? " (" : "", why != NULL ? why : "", why != NULL ? ")" : "");
+}
+
+int scenario_sets_add(scenario_sets_t *self, const char *text)
+{
+    if (self->n >= SCENARIO_SET_MAX) {
+        return -1;
+    }
+    self->text[self->n++] = text;
+    return 0;
+}
+
+/* [s, e) without the blanks at both ends, copied into dst (n bytes, cut to fit). */
+static const char *copy_trimmed(char *dst, size_t n, const char *s, const char *e)
+{
+    while (s < e && isspace((unsigned char)*s)) {
+        ++s;
+    }
+    while (e > s && isspace((unsigned char)e[-1])) {
+        --e;
+    }
+    const size_t len = (size_t)(e - s) < n - 1u ? (size_t)(e - s) : n - 1u;
+    memcpy(dst, s, len);
+    dst[len] = '\0';
+    return dst;
+}
+
+int scenario_file_apply_sets(scenario_file_t *self, const scenario_sets_t *sets,
+                             scenario_file_handler_t handler, void *user)
+{
+    for (size_t i = 0u; sets != NULL && i < sets->n && !self->failed; ++i) {
+        char section[SCENARIO_FILE_LINE_BUF], key[SCENARIO_FILE_LINE_BUF];
+        char value[SCENARIO_FILE_LINE_BUF];
+        const char *t = sets->text[i];
+        const char *eq = strchr(t, '=');
+        const char *dot = NULL;
+        for (const char *p = t; eq != NULL && p < eq; ++p) {
+            dot = *p == '.' ? p : dot;
+        }
+        self->set = t;
+        if (dot == NULL || copy_trimmed(section, sizeof section, t, dot)[0] == '\0' ||
+            copy_trimmed(key, sizeof key, dot + 1, eq)[0] == '\0') {
+            char et[256];
+            self->failed = 1;
+            self->err_set = 1;
+            scenario_file_escape(et, sizeof et, t, strlen(t));
+            snprintf(self->msg, sizeof self->msg,
+                     "--set %s: expected SECTION.KEY=VALUE, got '%s'", et, et);
+            break;
+        }
+        copy_trimmed(value, sizeof value, eq + 1, eq + strlen(eq));
+        (void)handler(user, section, key, value);
+    }
+    self->set = NULL;
+    return self->failed ? -1 : 0;
+}
+
+void scenario_file_error(const scenario_file_t *self, const char *name, char *err, size_t n)
+{
+    if (self->err_set) {
+        snprintf(err, n, "%s", self->msg);
+    } else {
+        snprintf(err, n, "%s:%d: %s", name, self->err_line, self->msg);
+    }
 }
 
 void scenario_file_fail(scenario_file_t *self, const char *section, const char *key,

@@ -35,6 +35,14 @@
  * Messages are one line: control characters in echoed file text (below 0x20, and 0x7f) are
  * written as \r, \n, \t or \xNN (two lower-case hex digits); other bytes, UTF-8 too, are copied.
  *
+ * Overrides (`--set SECTION.KEY=VALUE` of every program that reads a scenario): after
+ * ini_parse_stream the parser passes them to scenario_file_apply_sets with its own handler, which
+ * gets each as one more "KEY = VALUE" line of [SECTION], so the file's own table-driven checks
+ * apply to it (ranges, enums, unknown keys and sections). An error found there is recorded as
+ *   "--set TEXT: expected EXPECTED, got 'GOT'[ (WHY)]"
+ * (no "[SECTION] KEY", the override names them), and err_set is 1: the parser reports the
+ * message alone, without "NAME:LINE: " (scenario_file_error does both).
+ *
  * No globals; reentrant (one scenario_file_t per parse). Cost: O(line length) per line, no heap.
  */
 #ifndef MSGS_HOST_SCENARIO_FILE_H
@@ -60,6 +68,8 @@ typedef struct {
      * recorded at; msg is NUL-terminated, without "NAME:LINE: " */
     int failed;
     int err_line;
+    int err_set;   /* 1: the error is an override's (msg starts with "--set ") */
+    const char *set; /* the override being applied (scenario_file_apply_sets), else NULL */
     char msg[SCENARIO_FILE_MSG_LEN];
     char buf[SCENARIO_FILE_LINE_BUF];
 } scenario_file_t;
@@ -90,6 +100,39 @@ void scenario_file_fail(scenario_file_t *self, const char *section, const char *
  * the caller's reason, copied as is (e.g. scenario_number_why's text); NULL omits " (WHY)". */
 void scenario_file_fail_why(scenario_file_t *self, const char *section, const char *key,
                             const char *expected, const char *got, const char *why);
+
+/* ---------------------------------------------------------------- overrides
+ * At most SCENARIO_SET_MAX overrides "SECTION.KEY=VALUE" per run, kept as pointers to text the
+ * caller owns (argv), in the order given: a later one wins over an earlier one and over the
+ * file, as a later line of the file does. */
+#define SCENARIO_SET_MAX 32
+
+typedef struct {
+    const char *text[SCENARIO_SET_MAX];
+    size_t n;
+} scenario_sets_t;
+
+/* Appends text (not NULL, kept, not copied). Returns 0, or -1 when SCENARIO_SET_MAX are held. */
+int scenario_sets_add(scenario_sets_t *self, const char *text);
+
+/* A scenario reader's handler: inih's ini_handler (ini.h, INI_HANDLER_LINENO 0). */
+typedef int (*scenario_file_handler_t)(void *user, const char *section, const char *key,
+                                       const char *value);
+
+/* Hands each override of sets (NULL: none) to handler, in order, as inih would the line
+ * "KEY = VALUE" of [SECTION]: the text is split at its first '=' and the SECTION.KEY before it
+ * at its last '.' (section names have dots, keys do not: "controller.joint1.kp=25" is key kp of
+ * [controller.joint1]); blanks around SECTION, KEY and VALUE are dropped; VALUE is passed as is
+ * otherwise (no inline comment). A text without '=', or with an empty SECTION or KEY, is
+ * recorded as "--set TEXT: expected SECTION.KEY=VALUE, got 'TEXT'". Does nothing if an error is
+ * already recorded; stops at the first error. Returns 0, or -1 with the error recorded (err_set
+ * 1). Cost: O(total length), no heap. */
+int scenario_file_apply_sets(scenario_file_t *self, const scenario_sets_t *sets,
+                             scenario_file_handler_t handler, void *user);
+
+/* The recorded error as the one line a reader reports: "NAME:LINE: MSG" for a line of the file,
+ * "MSG" for an override (err_set). n > 0. */
+void scenario_file_error(const scenario_file_t *self, const char *name, char *err, size_t n);
 
 /* ---------------------------------------------------------------- scenario numbers
  * The one grammar of a numeric value in a scenario file, for both readers (and, through

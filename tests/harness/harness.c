@@ -25,12 +25,18 @@ int harness_init(harness_t *h, const plant_config_t *pc, const app_config_t *ac)
 
 int harness_load(harness_t *h, const char *path, char *err, size_t err_len)
 {
+    return harness_load_sets(h, path, NULL, err, err_len);
+}
+
+int harness_load_sets(harness_t *h, const char *path, const scenario_sets_t *sets, char *err,
+                      size_t err_len)
+{
     scenario_t sc;
     app_config_t ac;
-    if (scenario_load(path, &sc, err, err_len) != 0) {
+    if (scenario_load_sets(path, sets, &sc, err, err_len) != 0) {
         return -1;
     }
-    if (ctl_scenario_load(path, &ac, err, err_len) != ctl_scenario_ok) {
+    if (ctl_scenario_load_sets(path, sets, &ac, NULL, err, err_len) != ctl_scenario_ok) {
         return -1;
     }
     const int rc = harness_init(h, &sc.plant, &ac);

@@ -24,6 +24,7 @@
 #include "firmware/app/app.h"
 #include "firmware/app/cycle.h"
 #include "host_sim/plant.h"
+#include "msgs/host/scenario_file.h"
 #include "msgs/wire.h"
 
 typedef struct {
@@ -55,6 +56,12 @@ int harness_init(harness_t *h, const plant_config_t *pc, const app_config_t *ac)
  * firmware/port/linux/ctl_scenario.h) and inits. On error, writes one line to err and returns
  * -1 (file/syntax: the caller exits 2) or -2 (plant/app init). */
 int harness_load(harness_t *h, const char *path, char *err, size_t err_len);
+
+/* harness_load with overrides (sets, NULL: none; "SECTION.KEY=VALUE"): both readers get them
+ * after the file's lines (scenario_load_sets, ctl_scenario_load_sets), so a section neither
+ * reader knows is an error, as in the file. */
+int harness_load_sets(harness_t *h, const char *path, const scenario_sets_t *sets, char *err,
+                      size_t err_len);
 
 /* Writes the CSV header to h->log (if set). Columns:
  * t_s, q_d1_rad, q_d2_rad, q1_rad, q2_rad, e1_rad, e2_rad, qm1_rad, qm2_rad, qd1_rad_s,

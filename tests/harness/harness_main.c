@@ -1,6 +1,6 @@
 /* bin/harness - runs one scenario in process (plant + controller, tests/harness/harness.h).
  *
- *   harness --scenario FILE [--log out.csv] [--duration S] [--quiet]
+ *   harness --scenario FILE [--set SECTION.KEY=VALUE]... [--log out.csv] [--duration S] [--quiet]
  *
  * Exit status: 0 run completed (the summary says how well it tracked), 1 a latched fault or a
  * non-finite output occurred, 2 usage or scenario error (one line on stderr). */
@@ -9,28 +9,38 @@
 #include <stdlib.h>
 
 #include "msgs/host/cli.h"
+#include "msgs/host/version.h"
 #include "tests/harness/harness.h"
 
 static void usage(FILE *f)
 {
     fprintf(f,
-            "usage: harness --scenario FILE [--log OUT.csv] [--duration S] [--quiet]\n"
+            "usage: harness --scenario FILE [--set SECTION.KEY=VALUE]... [--log OUT.csv]\n"
+            "               [--duration S] [--quiet]\n"
             "  --scenario FILE  scenario INI (plant sections + [controller*]/[trajectory*])\n"
+            "  --set SECTION.KEY=VALUE\n"
+            "                   a scenario value over the file's, checked as the file's by both\n"
+            "                   readers (e.g. --set controller.joint1.kp=6.25; repeatable, up\n"
+            "                   to 32)\n"
             "  --log OUT.csv    write one CSV row per 1 ms period (columns: tests/harness/harness.h)\n"
             "  --duration S     run length in s (default: [sim] duration_s of the scenario)\n"
             "  --quiet          no summary on stdout\n"
             "  --help           this text\n"
+            "  --version        the program's version\n"
             "Deterministic: the same scenario gives a bit-identical log.\n"
             "Exit: 0 ok, 1 fault/non-finite output during the run, 2 usage or scenario error.\n");
 }
 
 int main(int argc, char **argv)
 {
+    enum { opt_set = 256, opt_version };
     static const struct option opts[] = {
         {"scenario", required_argument, NULL, 's'}, {"log", required_argument, NULL, 'l'},
         {"duration", required_argument, NULL, 'd'}, {"quiet", no_argument, NULL, 'q'},
+        {"set", required_argument, NULL, opt_set},  {"version", no_argument, NULL, opt_version},
         {"help", no_argument, NULL, 'h'},           {NULL, 0, NULL, 0},
     };
+    static scenario_sets_t sets; /* --set overrides (pointers into argv) */
     const char *scenario = NULL;
     const char *log_path = NULL;
     double duration = -1.0;
@@ -52,6 +62,14 @@ int main(int argc, char **argv)
             break;
         }
         case 'q': quiet = 1; break;
+        case opt_set:
+            if (scenario_sets_add(&sets, optarg) != 0) {
+                fprintf(stderr, "harness: --set %s: expected at most %d overrides\n", optarg,
+                        SCENARIO_SET_MAX);
+                return 2;
+            }
+            break;
+        case opt_version: fputs(BENCH_VERSION_LINE("harness"), stdout); return 0;
         case 'h': usage(stdout); return 0;
         default: cli_opt_error(stderr, "harness", c, optopt, argv, optind); return 2;
         }
@@ -61,8 +79,8 @@ int main(int argc, char **argv)
     }
     static harness_t h; /* large: plant + app; one instance per process */
     char err[512];
-    if (harness_load(&h, scenario, err, sizeof err) != 0) {
-        fprintf(stderr, "%s\n", err);
+    if (harness_load_sets(&h, scenario, &sets, err, sizeof err) != 0) {
+        fprintf(stderr, "harness: %s\n", err);
         return 2;
     }
     FILE *log = NULL;

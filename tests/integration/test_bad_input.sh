@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Bad input to the command-line programs: malformed scenario files (INI syntax error, unknown
 # section, unknown key, bad number, out-of-range value, missing file), wrong and unknown options,
-# unknown or unavailable transports. For host_sim (run, bench, model, serve), the controller and
+# unknown or unavailable transports, bad `--set SECTION.KEY=VALUE` overrides. For host_sim (run, bench, model, serve), the controller and
 # the harness, from BUILD_DIR/bin (default build/bin) and, if present, the sanitizer build
 # SAN_BUILD_DIR/bin (default build/san/bin).
 #
 # The contract (README / each program's --help): exit status exactly 2, exactly ONE line on
-# stderr that names what is wrong (the key, section, option or URL) and where (the file, and the
-# line for a line-level error), never a crash: no "Sanitizer", "runtime error" or "Segmentation"
+# stderr that starts with the program's name and names what is wrong (the key, section, option,
+# override or URL) and where (the file, and the line for a line-level error), never a crash: no "Sanitizer", "runtime error" or "Segmentation"
 # in the output, no signal, no hang (20 s limit per case).
 #
 # No raw control character either (a carriage return echoed from a file must show as \r).
@@ -65,6 +65,7 @@ check() {
   msg=$(head -c 300 "$err" | tr '\n' '~')
   [ "$rc" -eq 2 ] || bad+="exit $rc (want 2); "
   [ "$rc" -eq 124 ] && bad+="hung (killed after 20 s); "
+  [ "$(head -c "${#prog}" "$err")" = "$prog" ] || bad+="does not start with '$prog'; "
   [ "$lines" -eq 1 ] && [ -s "$err" ] && [ "$(tail -c 1 "$err" | od -An -c | tr -d ' ')" = '\n' ] ||
     bad+="$lines lines on stderr (want exactly 1); "
   if grep -qE 'Sanitizer|runtime error:|Segmentation fault|core dumped' "$out" "$err"; then bad+="crash report; "; fi
@@ -96,6 +97,24 @@ check_help() {
     echo "ok    $tag: $(wc -l <"$out") lines of usage on stdout"; pass=$((pass + 1))
   else
     echo "FAIL  $tag: $bad stderr: $(head -c 300 "$err" | tr '\n' '~')"; fail=$((fail + 1)); failed+=("$tag")
+  fi
+}
+
+# check_version PROG NAME -- argv...: exit 0, ONE line "NAME (robot-bench) VERSION" on stdout,
+# VERSION non-empty (the build's git description or VERSION file), nothing on stderr
+check_version() {
+  local prog=$1 name=$2; shift 3
+  local out="$tmp/out" err="$tmp/err" rc bad=""
+  timeout 20 "$@" >"$out" 2>"$err" </dev/null; rc=$?
+  [ "$rc" -eq 0 ] || bad+="exit $rc (want 0); "
+  [ "$(wc -l <"$out")" -eq 1 ] && grep -qE "^$name \(robot-bench\) [^ ]+$" "$out" ||
+    bad+="stdout is not one line '$name (robot-bench) VERSION'; "
+  [ -s "$err" ] && bad+="stderr not empty; "
+  local tag="$prog [${bindir}]: --version"
+  if [ -z "$bad" ]; then
+    echo "ok    $tag: $(cat "$out")"; pass=$((pass + 1))
+  else
+    echo "FAIL  $tag: $bad stdout: $(head -c 200 "$out" | tr '\n' '~')"; fail=$((fail + 1)); failed+=("$tag")
   fi
 }
 
@@ -132,6 +151,30 @@ ctl_cases() { # prog label argv-prefix...
   check "$prog" "${l}first controller error wins" "cfirst.ini:$cfirst_line:|kp 26" -- "$@" "$s_cfirst_f"
 }
 
+# --set overrides: checked by the readers' own tables, one line behind "PROG: --set TEXT: "
+many_sets=(); for i in $(seq 1 33); do many_sets+=(--set "sim.seed=$i"); done
+set_plant_cases() { # prog label argv...
+  local prog=$1 l=$2; shift 2
+  check "$prog" "${l}--set bad number" ": --set sim.period_s=1e-3abc: expected|text after the number" -- "$@" --set sim.period_s=1e-3abc
+  check "$prog" "${l}--set out of range" "--set sim.substeps=0: expected an integer|'0'" -- "$@" --set sim.substeps=0
+  check "$prog" "${l}--set unknown section" "--set bogus_section.x=1|[bogus_section]" -- "$@" --set bogus_section.x=1
+  check "$prog" "${l}--set unknown key" "--set sim.period_zz=1|period_zz" -- "$@" --set sim.period_zz=1
+  check "$prog" "${l}--set without =" "--set sim.seed: expected SECTION.KEY=VALUE" -- "$@" --set sim.seed
+  check "$prog" "${l}--set without a section" "--set seed=1: expected SECTION.KEY=VALUE" -- "$@" --set seed=1
+  check "$prog" "${l}--set carriage return" '--set sim.seed=1\r2' -- "$@" --set "$(printf 'sim.seed=1\r2')"
+  check "$prog" "${l}33 overrides" "--set sim.seed=33|at most 32" -- "$@" "${many_sets[@]}"
+  check "$prog" "${l}--set [faults] bad seed" "--set faults.inject_seed=abc|inject_seed" -- "$@" --set faults.inject_seed=abc
+}
+set_ctl_cases() { # prog label argv...
+  local prog=$1 l=$2; shift 2
+  check "$prog" "${l}--set bad controller number" "$prog: --set controller.joint1.kp=abc: expected a number|got 'abc' (not a number)" -- "$@" --set controller.joint1.kp=abc
+  check "$prog" "${l}--set unknown controller key" "--set controller.joint1.kpp=1|'kpp'" -- "$@" --set controller.joint1.kpp=1
+  check "$prog" "${l}--set unknown controller section" "--set controller.joint3.kp=1|controller.joint1 or controller.joint2" -- "$@" --set controller.joint3.kp=1
+  check "$prog" "${l}--set bad controller kind" "--set controller.kind=no_such_law|no_such_law" -- "$@" --set controller.kind=no_such_law
+  check "$prog" "${l}--set rejected gain" "p8_5.ini: [controller]|gain" -- "$@" --set controller.joint1.kp=-25
+  check "$prog" "${l}--set later error wins over none" "--set controller.joint1.kv=x" -- "$@" --set controller.joint1.kp=6.25 --set controller.joint1.kv=x
+}
+
 sets=("${BUILD_DIR:-build}/bin")
 san=${SAN_BUILD_DIR:-build/san}/bin
 [ -d "$san" ] && [ "$san" != "${sets[0]}" ] && sets+=("$san")
@@ -153,6 +196,14 @@ for bindir in "${sets[@]}"; do
     check host_sim "serve: cooldown 0 with delay" "fcool0.ini|[faults] state_inject|cooldown >= 1" -- "$hs" serve --out "$tmp/so" --link lcm://memq:// --scenario "$f_cool0"
     check host_sim "serve: unknown socketcan option" "socketcan|e2e=3|e2e=1 or ?e2e=2" -- "$hs" serve --scenario "$good" --out "$tmp/so" --link "socketcan://vcan0?e2e=3"
     check host_sim "serve: --inject delay P too big" "--inject|delay:0.3" -- "$hs" serve --scenario "$good" --inject delay:0.3
+    for sub in "run" "bench"; do
+      # shellcheck disable=SC2086
+      set_plant_cases host_sim "$sub: " "$hs" $sub --scenario "$good"
+    done
+    # values reads only the keys asked for (the file's other keys are not checked either)
+    check host_sim "values: --set bad number" "host_sim values: --set sim.period_s=x: expected a number|'x'" -- "$hs" values --scenario "$good" --set sim.period_s=x sim.period_s
+    check host_sim "values: --set without =" "host_sim values: --set sim.seed: expected SECTION.KEY=VALUE" -- "$hs" values --scenario "$good" --set sim.seed sim.seed
+    set_plant_cases host_sim "serve: " "$hs" serve --out "$tmp/serve-out" --link lcm://memq:// --scenario "$good"
     check host_sim "unknown command" "frobnicate" -- "$hs" frobnicate
     check host_sim "no command" "command" -- "$hs"
     check host_sim "model: unknown model" "arm3" -- "$hs" model arm3 --scenario "$good"
@@ -161,6 +212,9 @@ for bindir in "${sets[@]}"; do
     check_help host_sim "--help" -- "$hs" --help
     check_help host_sim "run --help" -- "$hs" run --help
     check_help host_sim "serve --help" -- "$hs" serve --help
+    check_version host_sim host_sim -- "$hs" --version
+    check_version "host_sim serve" host_sim -- "$hs" serve --version
+    check_version "host_sim run" host_sim -- "$hs" run --version
     check host_sim "run: unknown option" "--bogus" -- "$hs" run --bogus --scenario "$good"
     check host_sim "run: bad --duration" "--duration|abc" -- "$hs" run --scenario "$good" --duration abc
     check host_sim "run: no --scenario" "--scenario" -- "$hs" run
@@ -193,6 +247,8 @@ for bindir in "${sets[@]}"; do
     check controller "unknown socketcan option" "socketcan|e2e=3|e2e=1 or ?e2e=2" -- "$ctl" --scenario "$good" --out "$tmp/co" --link "socketcan://vcan0?e2e=3"
     check controller "socketcan option without interface" "bad interface name" -- "$ctl" --scenario "$good" --out "$tmp/co" --link "socketcan://?e2e=1"
     check controller "missing file" "does_not_exist.ini" -- "$ctl" --out "$tmp/co" --scenario "$s_missing"
+    set_ctl_cases controller "" "$ctl" --out "$tmp/ctl-out" --link lcm://memq:// --scenario "$good"
+    check controller "33 overrides" "--set sim.seed=33|at most 32" -- "$ctl" --scenario "$good" "${many_sets[@]}"
     check controller "unknown option" "--bogus" -- "$ctl" --bogus --scenario "$good"
     check controller "bad --mode" "--mode|sideways" -- "$ctl" --scenario "$good" --mode sideways
     check controller "bad --duration" "--duration|-1" -- "$ctl" --scenario "$good" --duration -1
@@ -206,6 +262,7 @@ for bindir in "${sets[@]}"; do
     check controller "unknown LCM provider" "nosuchprov" -- "$ctl" --scenario "$good" --out "$tmp/co" --link lcm://nosuchprov://x
     check controller "option without its value" "--link|value" -- "$ctl" --scenario "$good" --link
     check_help controller "--help" -- "$ctl" --help
+    check_version controller controller -- "$ctl" --version
   else
     echo "skip  $ctl: not built"
   fi
@@ -214,11 +271,14 @@ for bindir in "${sets[@]}"; do
     plant_cases harness "" "$hn" --quiet --scenario
     ctl_cases harness "" "$hn" --quiet --scenario
     faults_cases harness "" "$hn" --quiet --scenario
+    set_plant_cases harness "" "$hn" --quiet --scenario "$good"
+    set_ctl_cases harness "" "$hn" --quiet --scenario "$good"
     check harness "unknown option" "--bogus" -- "$hn" --bogus --scenario "$good"
     check harness "bad --duration" "--duration|abc" -- "$hn" --scenario "$good" --duration abc
     check harness "no --scenario" "--scenario" -- "$hn"
     check harness "extra argument" "stray" -- "$hn" --scenario "$good" stray
     check_help harness "--help" -- "$hn" --help
+    check_version harness harness -- "$hn" --version
   else
     echo "skip  $hn: not built"
   fi

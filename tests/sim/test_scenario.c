@@ -2,6 +2,7 @@
  * that strtod parses to the same double as the C literal; the pi forms of the number grammar), defaults stay where no key is given,
  * controller sections are skipped, and each kind of bad input gives exactly the expected
  * one-line message "FILE:LINE: [section] key: expected ..., got '...'". */
+#include <errno.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -217,7 +218,12 @@ static void test_missing_file(void **state)
     char err[512];
     (void)state;
     assert_int_equal(scenario_load("/nonexistent/x.ini", &s, err, sizeof(err)), -1);
-    assert_non_null(strstr(err, "/nonexistent/x.ini:0: "));
+    {   /* "FILE: cannot read the scenario file: REASON", REASON strerror's */
+        char want[256];
+        snprintf(want, sizeof want, "/nonexistent/x.ini: cannot read the scenario file: %s",
+                 strerror(ENOENT));
+        assert_string_equal(err, want);
+    }
 }
 
 int main(void)

@@ -127,6 +127,8 @@ static int write_meta(const ctl_t *c)
     proc_json_str(f, c->o.lockstep ? "lockstep" : "realtime");
     fputs(", \"link\": ", f);
     proc_json_str(f, c->o.link_url);
+    fputs(", ", f);
+    proc_sets_write_json(f, &c->o.sets);
     fprintf(f, ", \"watchdog_periods\": %u}\n", (unsigned)c->cyc.cfg.watchdog_periods);
     return close_out(c, f, "timing-meta.json");
 }

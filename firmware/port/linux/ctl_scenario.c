@@ -425,19 +425,26 @@ const char *ctl_scenario_app_status_name(app_status_t st)
     }
 }
 
-static ctl_scenario_status_t finish(ctx_t *c, int rc, const char *name, app_config_t *cfg,
-                                    char *err, size_t err_len)
+/* After the file's lines (rc: ini_parse_stream's, -1 when it could not be read, with errno's
+ * reason in open_errno): the overrides, then the checks. */
+static ctl_scenario_status_t finish(ctx_t *c, int rc, int open_errno, const char *name,
+                                    const scenario_sets_t *sets, app_config_t *cfg, char *err,
+                                    size_t err_len)
 {
     if (rc < 0) {
         if (err != NULL && err_len > 0u) {
-            snprintf(err, err_len, "%s: cannot open or read the file", name);
+            snprintf(err, err_len, "%s: cannot read the scenario file: %s", name,
+                     strerror(open_errno));
         }
         return ctl_scenario_err_open;
+    }
+    if (rc == 0) {
+        (void)scenario_file_apply_sets(&c->file, sets, handler, c);
     }
     if (c->file.failed || rc > 0) {
         if (err != NULL && err_len > 0u) {
             if (c->file.failed) {
-                snprintf(err, err_len, "%s:%d: %s", name, c->file.err_line, c->file.msg);
+                scenario_file_error(&c->file, name, err, err_len);
             } else { /* a line scenario_file_reader accepted but inih did not (not expected) */
                 snprintf(err, err_len, "%s:%d: INI syntax error", name, rc);
             }
@@ -460,39 +467,48 @@ static ctl_scenario_status_t finish(ctx_t *c, int rc, const char *name, app_conf
     return ctl_scenario_ok;
 }
 
-ctl_scenario_status_t ctl_scenario_load_port(const char *path, app_config_t *cfg,
-                                             ctl_scenario_port_t *port, char *err, size_t err_len)
+ctl_scenario_status_t ctl_scenario_load_sets(const char *path, const scenario_sets_t *sets,
+                                             app_config_t *cfg, ctl_scenario_port_t *port,
+                                             char *err, size_t err_len)
 {
     ctx_t c;
+    int rc = -1, open_errno = 0;
     memset(&c, 0, sizeof c);
     app_config_default(cfg);
     c.cfg = cfg;
     FILE *f = fopen(path, "r");
     if (f == NULL) {
-        if (port != NULL) {
-            *port = c.port;
+        open_errno = errno;
+    } else {
+        scenario_file_init_file(&c.file, f);
+        rc = ini_parse_stream(scenario_file_reader, &c.file, handler, &c);
+        if (ferror(f)) {
+            rc = -1;
+            open_errno = EIO;
         }
-        return finish(&c, -1, path, cfg, err, err_len);
+        (void)fclose(f);
     }
-    scenario_file_init_file(&c.file, f);
-    int rc = ini_parse_stream(scenario_file_reader, &c.file, handler, &c);
-    if (ferror(f)) {
-        rc = -1;
-    }
-    (void)fclose(f);
+    const ctl_scenario_status_t st = finish(&c, rc, open_errno, path, sets, cfg, err, err_len);
     if (port != NULL) {
         *port = c.port;
     }
-    return finish(&c, rc, path, cfg, err, err_len);
+    return st;
+}
+
+ctl_scenario_status_t ctl_scenario_load_port(const char *path, app_config_t *cfg,
+                                             ctl_scenario_port_t *port, char *err, size_t err_len)
+{
+    return ctl_scenario_load_sets(path, NULL, cfg, port, err, err_len);
 }
 
 ctl_scenario_status_t ctl_scenario_load(const char *path, app_config_t *cfg, char *err,
                                         size_t err_len)
 {
-    return ctl_scenario_load_port(path, cfg, NULL, err, err_len);
+    return ctl_scenario_load_sets(path, NULL, cfg, NULL, err, err_len);
 }
 
-ctl_scenario_status_t ctl_scenario_load_string_port(const char *text, const char *name,
+ctl_scenario_status_t ctl_scenario_load_string_sets(const char *text, const char *name,
+                                                    const scenario_sets_t *sets,
                                                     app_config_t *cfg, ctl_scenario_port_t *port,
                                                     char *err, size_t err_len)
 {
@@ -502,14 +518,22 @@ ctl_scenario_status_t ctl_scenario_load_string_port(const char *text, const char
     c.cfg = cfg;
     scenario_file_init_string(&c.file, text);
     const int rc = ini_parse_stream(scenario_file_reader, &c.file, handler, &c);
+    const ctl_scenario_status_t st = finish(&c, rc, 0, name, sets, cfg, err, err_len);
     if (port != NULL) {
         *port = c.port;
     }
-    return finish(&c, rc, name, cfg, err, err_len);
+    return st;
+}
+
+ctl_scenario_status_t ctl_scenario_load_string_port(const char *text, const char *name,
+                                                    app_config_t *cfg, ctl_scenario_port_t *port,
+                                                    char *err, size_t err_len)
+{
+    return ctl_scenario_load_string_sets(text, name, NULL, cfg, port, err, err_len);
 }
 
 ctl_scenario_status_t ctl_scenario_load_string(const char *text, const char *name,
                                                app_config_t *cfg, char *err, size_t err_len)
 {
-    return ctl_scenario_load_string_port(text, name, cfg, NULL, err, err_len);
+    return ctl_scenario_load_string_sets(text, name, NULL, cfg, NULL, err, err_len);
 }

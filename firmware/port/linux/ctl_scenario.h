@@ -23,6 +23,7 @@
 #include <stddef.h>
 
 #include "firmware/app/app.h"
+#include "msgs/host/scenario_file.h"
 #include "msgs/link/link_faults.h"
 
 typedef enum {
@@ -39,9 +40,10 @@ typedef enum {
  *    (not a number)"  (one line; the reason after a number error: msgs/host/scenario_file.h)
  *   "scenarios/p8_5.ini: [trajectory.joint1]: trapezoid infeasible (app_init: traj)"
  *   "scenarios/p8_5.ini:34: expected ']' to close the section header, got '[controller'"
- * and the caller should exit with status 2. Every line of the file is checked for INI syntax
- * (unclosed header, no '=' or ':', longer than 198 characters), the plant's sections too; the
- * FIRST error of the file is the one reported; control characters in echoed text are escaped
+ * and the caller should exit with status 2 after printing it behind its own name
+ * ("controller: "). A file that cannot be read: "F: cannot read the scenario file: REASON".
+ * Every line of the file is checked for INI syntax (unclosed header, no '=' or ':', longer
+ * than 198 characters), the plant's sections too; the FIRST error of the file is the one reported; control characters in echoed text are escaped
  * (\r, \t, \xNN). The line-level rules and messages are those of msgs/host/scenario_file.h, the
  * same reader as the plant's parser. */
 ctl_scenario_status_t ctl_scenario_load(const char *path, app_config_t *cfg, char *err,
@@ -65,6 +67,22 @@ typedef struct {
 ctl_scenario_status_t ctl_scenario_load_port(const char *path, app_config_t *cfg,
                                              ctl_scenario_port_t *port, char *err, size_t err_len);
 ctl_scenario_status_t ctl_scenario_load_string_port(const char *text, const char *name,
+                                                    app_config_t *cfg, ctl_scenario_port_t *port,
+                                                    char *err, size_t err_len);
+
+/* ctl_scenario_load_port / ctl_scenario_load_string_port with overrides: after the file's own
+ * lines, each of sets (NULL: none; "SECTION.KEY=VALUE", msgs/host/scenario_file.h) is checked
+ * and applied by the same table as a line "KEY = VALUE" of [SECTION] after the file, then the
+ * result goes through app_init. Overrides of the plant's sections are skipped, as the file's
+ * are (host_sim checks them); an unknown controller/trajectory section or key is an error. An
+ * override's error is one line without the file's name, e.g.
+ *   "--set controller.joint1.kp=abc: expected a number (or A*pi/B), got 'abc' (not a number)"
+ * (a configuration app_init rejects still names the file). */
+ctl_scenario_status_t ctl_scenario_load_sets(const char *path, const scenario_sets_t *sets,
+                                             app_config_t *cfg, ctl_scenario_port_t *port,
+                                             char *err, size_t err_len);
+ctl_scenario_status_t ctl_scenario_load_string_sets(const char *text, const char *name,
+                                                    const scenario_sets_t *sets,
                                                     app_config_t *cfg, ctl_scenario_port_t *port,
                                                     char *err, size_t err_len);
 

@@ -378,8 +378,9 @@ static int setup(ctl_t *c)
     char err[512];
     app_config_t cfg;
     ctl_scenario_port_t port;
-    if (ctl_scenario_load_port(c->o.scenario, &cfg, &port, err, sizeof err) != ctl_scenario_ok) {
-        fprintf(stderr, "%s\n", err);
+    if (ctl_scenario_load_sets(c->o.scenario, &c->o.sets, &cfg, &port, err, sizeof err) !=
+        ctl_scenario_ok) {
+        fprintf(stderr, PROG ": %s\n", err);
         return 2;
     }
     if (app_init(&c->app, &cfg) != app_ok) {
@@ -415,7 +416,8 @@ static int setup(ctl_t *c)
     const int a = link_faults_attach(&c->link, &c->inj, &c->o.inj, &port.faults, &port.faults.cmd_inject,
                                      "cmd_inject", c->o.link_url, &from_file, err, sizeof err);
     if (a < 0) {
-        fprintf(stderr, "%s: %s\n", from_file ? c->o.scenario : PROG, err);
+        fprintf(stderr, PROG ": %s%s%s\n", from_file ? c->o.scenario : "", from_file ? ": " : "",
+                err);
         return 2;
     }
     c->inj_on = a == 1;
