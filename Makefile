@@ -318,6 +318,7 @@ run-can-vm: build/config.mk
 #          would trip the controller's own default of 3]
 #          [LCMLOG=1: lcm-logger records the LCM traffic into the run folder, lcm.log]
 #          [MCAP=1: the run folder also as run.mcap (tools/run_mcap.py: Foxglove, PlotJuggler)]
+#          [SET="SECTION.KEY=VALUE ...": scenario overrides for both processes (--set)]
 .PHONY: run
 run: build/config.mk
 	@$(MAKE) --no-print-directory $(BUILD)/bin/controller $(BUILD)/bin/host_sim $(BUILD)/bin/harness
@@ -325,7 +326,7 @@ run: build/config.mk
 	    --transport '$(or $(TRANSPORT),lcm)' --mode '$(or $(MODE),realtime)' \
 	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)') \
 	    --netns '$(or $(NETNS),auto)' --baseline '$(or $(BASELINE),1)' --lcm-log '$(or $(LCMLOG),0)' \
-	    --mcap '$(or $(MCAP),0)'
+	    --mcap '$(or $(MCAP),0)' $(foreach s,$(SET),--set '$(s)')
 
 # `make mcap RUN=out/<run>`: an existing run folder exported to RUN/run.mcap.
 .PHONY: mcap
@@ -378,6 +379,7 @@ help:
 	@echo "               (WATCHDOG default: the scenario's [controller] watchdog_periods, else 50)"
 	@echo "               LCMLOG=1 (lcm-logger records the run's LCM traffic: RUN/lcm.log, in the report)"
 	@echo "               MCAP=1 (also RUN/run.mcap, for Foxglove Studio and PlotJuggler)"
+	@echo "               SET=\"controller.joint1.kp=6.25 ...\" (scenario overrides, both processes)"
 	@echo "make mcap RUN=out/<run>  export a run folder to RUN/run.mcap (tools/run_mcap.py)"
 	@echo "make          build everything (binaries in build/bin, tests in build/tests)"
 	@echo "               V=1 prints the full commands; SAN=1 builds with ASan + UBSan into build/san"

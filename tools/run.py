@@ -3,7 +3,7 @@
 
 usage: tools/run.py [--build DIR] [--scenario F] [--transport T] [--mode M] [--duration S]
                     [--out DIR] [--watchdog-periods N] [--netns auto|host] [--baseline 1|0]
-                    [--lcm-log 1|0] [--mcap 1|0]
+                    [--lcm-log 1|0] [--mcap 1|0] [--set SECTION.KEY=VALUE]...
 (`make run SCENARIO=... TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0 MODE=realtime|lockstep
 DURATION=S WATCHDOG=N LCMLOG=1` passes these; the default duration is the scenario's [sim]
 duration_s. Watchdog N: --watchdog-periods given -> both processes; else the scenario's
@@ -46,6 +46,11 @@ controller's reference minus the simulator's true (unquantized) joint angle of t
 on. In lockstep this is exactly the harness's e (tests/harness/harness.h); in real time it also
 holds the state's age.
 
+--set SECTION.KEY=VALUE (SET="controller.joint1.kp=6.25 controller.joint1.kv=32"): scenario
+overrides, passed to both processes (and to the harness check and `host_sim values`), checked by
+the scenario readers as the file's own values (a bad one: their one line, exit 2); recorded in
+timing-meta.json, sim-stats.json and report.md.
+
 Exit status: 0 done, 1 a process failed at run time, 2 bad input.
 """
 import argparse
@@ -83,12 +88,17 @@ SCENARIO_NUMBERS = {
 }
 
 
-def scenario_numbers(sim_bin, path, keys):
+def set_args(sets):
+    """The programs' arguments for the overrides: --set S for each."""
+    return [x for s in sets for x in ("--set", s)]
+
+
+def scenario_numbers(sim_bin, path, keys, sets=()):
     """The numbers of keys (SECTION.KEY) in the scenario file, None where the file does not set
     one, as `host_sim values` reads them: the scenario readers' own grammar (a C float, pi, A*pi,
     pi/B, A*pi/B; msgs/host/scenario_file.h), so run.py cannot read a value differently.
     A value that is not a number: one line, exit 2."""
-    r = subprocess.run([sim_bin, "values", "--scenario", path] + list(keys),
+    r = subprocess.run([sim_bin, "values", "--scenario", path] + set_args(sets) + list(keys),
                        capture_output=True, text=True)
     lines = r.stdout.split()
     if r.returncode != 0 or len(lines) != len(keys):
@@ -96,20 +106,28 @@ def scenario_numbers(sim_bin, path, keys):
     return [None if v == "-" else float(v) for v in lines]
 
 
-def scenario_info(path, sim_bin):
+def scenario_info(path, sim_bin, sets=()):
     """What the run and its summary need from the INI: plant kind, period, the controller.
-    Numbers come from sim_bin (`host_sim values`), the words from configparser."""
+    Numbers come from sim_bin (`host_sim values`), the words from configparser; the overrides
+    (SECTION.KEY=VALUE, already checked by the readers) over both, split as the readers split
+    them (msgs/host/scenario_file.h)."""
     import configparser
     cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"), strict=False)
     cp.read(path)
+    for s in sets:
+        sec_key, _, value = s.partition("=")
+        sec, _, key = sec_key.rpartition(".")
+        if not cp.has_section(sec.strip()):
+            cp.add_section(sec.strip())
+        cp.set(sec.strip(), key.strip(), value.strip())
     g = lambda sec, key, dflt: cp.get(sec, key, fallback=dflt).strip()
-    got = scenario_numbers(sim_bin, path, [k for k, _ in SCENARIO_NUMBERS.values()])
+    got = scenario_numbers(sim_bin, path, [k for k, _ in SCENARIO_NUMBERS.values()], sets)
     num = {name: dflt if v is None else v
            for (name, (_, dflt)), v in zip(SCENARIO_NUMBERS.items(), got)}
     info = {"kind": g("plant", "kind", "arm2"), "drive": g("plant", "drive", "torque"),
             "plane": g("plant", "plane", "false").lower() in ("true", "1"),
             "period_s": num["period_s"], "duration_s": num["duration_s"],
-            "has_controller": cp.has_section("controller"),
+            "has_controller": cp.has_section("controller"), "overrides": list(sets),
             "watchdog_periods": g("controller", "watchdog_periods", ""),
             "ctl": g("controller", "kind", "zero"),
             "joints": {"1": [1], "2": [2], "1,2": [1, 2], "both": [1, 2]}.get(
@@ -407,6 +425,8 @@ def main():
                     help="1: record the LCM traffic with lcm-logger into RUN/lcm.log; 0: don't")
     ap.add_argument("--mcap", default="0",
                     help="1: export the run folder to RUN/run.mcap (tools/run_mcap.py); 0: don't")
+    ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                    help="scenario override for both processes (repeatable)")
     a = ap.parse_args()
     os.chdir(TOP)
 
@@ -430,12 +450,12 @@ def main():
         if not os.access(b, os.X_OK):
             die(f"{b} is missing (build it: make {b})", 1)
     # the scenario, both parts (plant + controller), checked in process: one line, exit 2
-    chk = subprocess.run([harness_bin, "--scenario", scenario, "--duration", "0.001", "--quiet"],
-                         capture_output=True, text=True)
+    chk = subprocess.run([harness_bin, "--scenario", scenario, "--duration", "0.001", "--quiet"]
+                         + set_args(a.set), capture_output=True, text=True)
     if chk.returncode == 2:
         msg = (chk.stderr.strip().splitlines() or ["bad scenario"])[0]
         die(f"bad scenario: {msg}")
-    info = scenario_info(scenario, sim_bin)
+    info = scenario_info(scenario, sim_bin, a.set)
     if not info["has_controller"]:
         die(f"{scenario} has no [controller] section: a plant data set (run it open loop with "
             f"`{sim_bin} run --scenario {scenario}`), not a closed-loop scenario")
@@ -468,13 +488,15 @@ def main():
     name = os.path.splitext(os.path.basename(scenario))[0]
     run = a.out or os.path.join("out", f"{name}-{time.strftime('%Y%m%dT%H%M%SZ', time.gmtime())}")
     os.makedirs(run, exist_ok=True)
-    print(f"make run: {scenario}, {a.mode}, {duration} s over {url} -> {run}", file=sys.stderr)
+    print(f"make run: {scenario}{''.join(' --set ' + s for s in a.set)}, {a.mode}, {duration} s "
+          f"over {url} -> {run}", file=sys.stderr)
 
     # Watchdog N (WATCHDOG): given -> both processes get it (it overrides the scenario's key);
     # else the scenario's [controller] watchdog_periods -> the controller reads it from the file and
     # the simulator (which skips the controller's sections) gets the same N; else 50 for both
     # (this VM's wake-ups of 10-70 ms would trip the controller's own default of 3).
-    common = ["--scenario", scenario, "--link", url, "--mode", a.mode, "--out", run]
+    common = ["--scenario", scenario, "--link", url, "--mode", a.mode, "--out", run] + \
+        set_args(a.set)
     wd_file = info["watchdog_periods"]
     wd = a.watchdog_periods or wd_file or "50"
     ctl_wd = [] if (not a.watchdog_periods and wd_file) else ["--watchdog-periods", wd]

@@ -243,6 +243,9 @@ def write(run, scenario, mode, transport, duration, tr, info, summary_lines, fig
     L = [f"# Run report: {os.path.basename(os.path.abspath(run))}", "",
          f"Scenario `{scenario}`, mode {mode}, transport `{transport}`, duration {duration} s"
          f"{' (interrupted)' if interrupted else ''}.", ""]
+    if info.get("overrides"):
+        L += ["Overrides (`--set`, over the file's values): " +
+              ", ".join(f"`{s}`" for s in info["overrides"]) + ".", ""]
     L += sec
     L += ["## Run summary", ""] + [f"- {ln}" for ln in summary_lines] + [""]
     if "joints.png" in figs:

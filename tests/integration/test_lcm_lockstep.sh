@@ -12,6 +12,9 @@
 #     with %.9g; same row count (one row per period);
 #   - the E2E counters show no rejected message (clean loopback). A lockstep re-send is legal
 #     (it cannot change the result: the simulator never steps twice for one command).
+# Then once more with scenario overrides (--set, a controller gain and the plant's payload) given
+# to all three programs: still identical, different from the run without them (so they were
+# applied), and listed in timing-meta.json and sim-stats.json as given.
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
 in_netns "$@"
@@ -43,4 +46,27 @@ for s in scenarios/p8_11_gains_b.ini scenarios/p8_11_gains_b_q.ini scenarios/p8_
   n=$((n + 1))
 done
 [ "$n" -gt 0 ] || fail "no 8.11 scenario found"
+
+s=scenarios/p8_11_gains_b.ini
+if [ -f "$s" ]; then
+  sets=(--set controller.joint1.kp=4 --set arm2.m_load_kg=5)
+  d=$work/sets; mkdir -p "$d"
+  "$B/harness" --scenario "$s" "${sets[@]}" --log "$d/harness.csv" --quiet || [ $? -eq 1 ] || fail "$s --set: harness"
+  cmp -s "$d/harness.csv" "$work/p8_11_gains_b/harness.csv" && fail "$s: --set changed nothing in the harness log"
+  "$B/host_sim" serve --scenario "$s" "${sets[@]}" --mode lockstep --link "$URL" --out "$d" --quiet &
+  sp=$!
+  "$B/controller" --scenario "$s" "${sets[@]}" --mode lockstep --link "$URL" --out "$d" --quiet ||
+    { kill $sp 2>/dev/null; fail "$s --set: controller exit $?"; }
+  wait $sp || fail "$s --set: host_sim serve exit $?"
+  "$py" "$cmpcols" "$d/harness.csv" "$d/ctl.csv" t_s q_d1_rad q_d2_rad qm1_rad qm2_rad qd1_rad_s \
+    qd2_rad_s u1 u2 mode1 mode2 fault >"$d/cmp1" || fail "$s --set: controller outputs differ: $(cat "$d/cmp1")"
+  "$py" "$cmpcols" "$d/harness.csv" "$d/plant.csv" q1_rad:%.9g q2_rad:%.9g tau1_nm:%.9g \
+    tau2_nm:%.9g >"$d/cmp2" || fail "$s --set: plant log differs: $(cat "$d/cmp2")"
+  want='["controller.joint1.kp=4", "arm2.m_load_kg=5"]'
+  for f in timing-meta.json sim-stats.json; do
+    got=$(json "$d/$f" 'json.dumps(d["overrides"])')
+    [ "$got" = "$want" ] || fail "$s --set: $f overrides $got, want $want"
+  done
+  echo "$s --set controller.joint1.kp=4 --set arm2.m_load_kg=5: identical, recorded in timing-meta.json and sim-stats.json"
+fi
 echo "test_lcm_lockstep: PASS ($n scenarios)"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # `make run`'s bad-input paths (issue 4): an unknown transport, a missing CAN interface, a missing
-# scenario and a malformed scenario each give ONE line on stderr and exit status 2 from
+# scenario, a malformed scenario and a bad --set override each give ONE line on stderr and exit status 2 from
 # tools/run.py (the `run` target's script); through `make run` the status is 2 as well and the
 # line is there (make adds its own "Error 2" line after it). No process is started for any of
 # them, so no traffic at all; still inside a private network namespace for uniformity.
@@ -25,6 +25,8 @@ check "missing CAN interface" "no CAN interface 'vcan9'" --transport socketcan:/
 check "missing scenario" "no such scenario" --scenario "$work/none.ini"
 check "bad scenario" "bad scenario" --scenario "$work/bad.ini"
 check "bad mode" "unknown MODE" --mode sometimes
+check "bad --set value" "bad scenario: harness: --set controller.joint1.kp=abc: expected a number" --set controller.joint1.kp=abc
+check "--set unknown section" "bad scenario: harness: --set bogus.x=1: expected a section" --set bogus.x=1
 set +e; make --no-print-directory BUILD="$build" run TRANSPORT=bogus >"$work/mout" 2>&1; rc=$?; set -e
 [ "$rc" -eq 2 ] || fail "make run TRANSPORT=bogus: exit $rc"
 grep -q "make run: unknown TRANSPORT 'bogus'" "$work/mout" || fail "make run: message missing: $(cat "$work/mout")"
