@@ -334,6 +334,21 @@ mcap: build/config.mk
 	@test -n "$(RUN)" || { echo "usage: make mcap RUN=out/<scenario>-<time>" >&2; exit 2; }
 	@$(VENV_PY) tools/run_mcap.py $(RUN) --build $(BUILD)
 
+# `make sweep SCENARIO=F GRID="KEY=V1,V2 ..."` or `RANDOM=N RANGE="KEY=LO:HI ..." [SEED=S]`:
+# the scenario over a grid or random sample of --set overrides through $(BUILD)/bin/harness, in
+# parallel (DASK=tcp://HOST:PORT: on a Dask cluster), one table + plots in out/sweep-<name>-<time>/
+# (tools/sweep.py). SET="KEY=VALUE ..." fixed overrides, DURATION=S.
+.PHONY: sweep
+sweep: build/config.mk
+	@test -n "$(SCENARIO)" -a -n "$(GRID)$(RANDOM)" || { echo "usage: make sweep SCENARIO=F \
+	GRID=\"KEY=V1,V2 ...\" | RANDOM=N RANGE=\"KEY=LO:HI ...\" [SEED=S] [DASK=ADDRESS]" >&2; exit 2; }
+	@$(MAKE) --no-print-directory $(BUILD)/bin/harness
+	@$(VENV_PY) tools/sweep.py --build $(BUILD) --scenario '$(SCENARIO)' \
+	    $(foreach g,$(GRID),--grid '$(g)') $(if $(RANDOM),--random '$(RANDOM)') \
+	    $(foreach r,$(RANGE),--range '$(r)') $(if $(SEED),--seed '$(SEED)') \
+	    $(foreach s,$(SET),--set '$(s)') $(if $(DURATION),--duration '$(DURATION)') \
+	    $(if $(DASK),--dask '$(DASK)')
+
 # `make plots`: every scenario through $(BUILD)/bin/harness (plant data sets: host_sim run), the
 # manual's figures into out/plots/ with index.md (tools/plots.py --all).
 .PHONY: plots
@@ -388,6 +403,8 @@ help:
 	@echo "make test-unit  the fast tier: CMocka and pytest only (no integration scripts, no VM)"
 	@echo "make test-py  pytest on tests/py alone"
 	@echo "make check-layout  firmware/ and host_sim/ include only msgs/ and themselves"
+	@echo "make sweep SCENARIO=F GRID=\"KEY=V1,V2 ...\"  a scenario over a grid of overrides (harness), table + plots"
+	@echo "               or RANDOM=N RANGE=\"KEY=LO:HI ...\" SEED=S; SET, DURATION; DASK=tcp://HOST:PORT (a Dask cluster)"
 	@echo "make plots    every scenario's figures (the manual's) into out/plots/ (index.md)"
 	@echo "make firmware-size  cross-compile firmware for Cortex-M4F, print sizes, check symbols"
 	@echo "make report RUN=out/<run>  timing report of a run (+ cyclictest baseline)"
