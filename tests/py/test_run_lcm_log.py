@@ -29,48 +29,23 @@ Runtime ~5 s.
 import json
 import os
 import re
-import shutil
-import subprocess
-import sys
 
 import pytest
 
-TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-BUILD = os.environ.get("BUILD_DIR", "build")
 DURATION_S = 1.0
 PERIOD_US = 1000
 
 
-def skip_or_fail(msg):
-    if os.environ.get("CI") == "true":
-        pytest.fail(f"{msg} (CI=true: the test must run)")
-    pytest.skip(msg)
-
-
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
+def run(main_job):
     lcm = pytest.importorskip("lcm")
-    if shutil.which("unshare") is None and os.geteuid() == 0:
-        skip_or_fail("unshare not available")
-    bins = [f"{BUILD}/bin/{b}" for b in ("controller", "host_sim", "harness")]
-    san = ["SAN=1"] if "san" in os.path.basename(BUILD.rstrip("/")) else []  # as lcm_lib.sh
-    r = subprocess.run(["make", "--no-print-directory", f"BUILD={BUILD}"] + san + bins, cwd=TOP,
-                       capture_output=True, text=True, timeout=900)
-    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
-    out = str(tmp_path_factory.mktemp("run") / "r")
-    r = subprocess.run([sys.executable, os.path.join(TOP, "tools/run.py"), "--build", BUILD,
-                        "--scenario", "scenarios/p8_11_gains_b.ini", "--duration", str(DURATION_S),
-                        "--baseline", "0", "--lcm-log", "1", "--out", out],
-                       cwd=TOP, capture_output=True, text=True, timeout=120)
-    if r.returncode == 2 and "multicast route" in r.stderr:
-        skip_or_fail("no multicast route and not root: " + r.stderr.strip())
-    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    out = main_job(DURATION_S, "--lcm-log", "1")
     log = lcm.EventLog(os.path.join(out, "lcm.log"), "r")
     ts = {}
     for ev in log:
         ts.setdefault(ev.channel, []).append(ev.timestamp)
     log.close()
-    return out, ts, r
+    return out, ts
 
 
 def load(run_dir, name):
@@ -84,14 +59,14 @@ def within_loss(got, sent):
 
 
 def test_channels(run):
-    out, ts, _ = run
+    out, ts = run
     want = {"ROBOT_CMD", "ROBOT_STATE", "ROBOT_STATUS", "ROBOT_TIMING"}
     assert want <= set(ts), sorted(ts)
     assert set(ts) - want <= {"LCM_SELF_TEST"}, sorted(ts)  # nothing else on a private netns
 
 
 def test_counts_match_what_was_sent(run):
-    out, ts, _ = run
+    out, ts = run
     c, s = load(out, "controller-stats.json"), load(out, "sim-stats.json")
     with open(os.path.join(out, "timing.csv")) as f:
         cycles = sum(1 for ln in f if ln.strip()) - 1
@@ -116,14 +91,14 @@ def p50(v):
 
 
 def test_pace(run):
-    _, ts, _ = run
+    _, ts = run
     for ch in ("ROBOT_CMD", "ROBOT_STATE"):
         assert abs(p50(ts[ch]) - PERIOD_US) <= 0.1 * PERIOD_US, (ch, p50(ts[ch]))
     assert abs(p50(ts["ROBOT_STATUS"]) - 100_000) <= 10_000, p50(ts["ROBOT_STATUS"])
 
 
 def test_report_section(run):
-    out, ts, r = run
+    out, ts = run
     lc = load(out, "summary.json")["extras"]["lcm_log"]
     assert {ch: v["messages"] for ch, v in lc["channels"].items()} == \
         {ch: len(v) for ch, v in ts.items()}

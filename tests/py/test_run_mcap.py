@@ -2,7 +2,7 @@
 with the mcap package's own reader and compared with the run's CSVs and lcm.log.
 
 One short real-time run of the main job (0.5 s, Problem 8.11, LCMLOG=1 MCAP=1, no baseline), as
-test_run_lcm_log.py starts it (as root inside a private network namespace; not root and no
+conftest.py main_job starts it (as root inside a private network namespace; not root and no
 multicast route: skip, CI=true: fail). Then, every comparison against files read here with the
 csv module and lcm.EventLog, not with the exporter's readers:
   - the channels are exactly /joint_states, /commands, /plant_truth, /timing, /faults and one
@@ -18,44 +18,19 @@ csv module and lcm.EventLog, not with the exporter's readers:
 import csv
 import json
 import os
-import shutil
-import subprocess
-import sys
 
 import pytest
 
-TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-BUILD = os.environ.get("BUILD_DIR", "build")
 CSV_TOPICS = {"/joint_states": ("ctl.csv", "t_s", 1e9), "/commands": ("ctl.csv", "t_s", 1e9),
               "/plant_truth": ("plant.csv", "t_s", 1e9), "/timing": ("timing.csv", "t_sched_ns", 1),
               "/faults": ("ctl.csv", "t_s", 1e9)}
 
 
-def skip_or_fail(msg):
-    if os.environ.get("CI") == "true":
-        pytest.fail(f"{msg} (CI=true: the test must run)")
-    pytest.skip(msg)
-
-
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
+def run(main_job):
     lcm = pytest.importorskip("lcm")
     reader = pytest.importorskip("mcap.reader")
-    if shutil.which("unshare") is None and os.geteuid() == 0:
-        skip_or_fail("unshare not available")
-    bins = [f"{BUILD}/bin/{b}" for b in ("controller", "host_sim", "harness")]
-    san = ["SAN=1"] if "san" in os.path.basename(BUILD.rstrip("/")) else []
-    r = subprocess.run(["make", "--no-print-directory", f"BUILD={BUILD}"] + san + bins, cwd=TOP,
-                       capture_output=True, text=True, timeout=900)
-    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
-    out = str(tmp_path_factory.mktemp("run") / "r")
-    r = subprocess.run([sys.executable, os.path.join(TOP, "tools/run.py"), "--build", BUILD,
-                        "--scenario", "scenarios/p8_11_gains_b.ini", "--duration", "0.5",
-                        "--baseline", "0", "--lcm-log", "1", "--mcap", "1", "--out", out],
-                       cwd=TOP, capture_output=True, text=True, timeout=120)
-    if r.returncode == 2 and "multicast route" in r.stderr:
-        skip_or_fail("no multicast route and not root: " + r.stderr.strip())
-    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    out = main_job(0.5, "--lcm-log", "1", "--mcap", "1")
     events = {}
     log = lcm.EventLog(os.path.join(out, "lcm.log"), "r")
     for ev in log:
