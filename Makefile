@@ -54,7 +54,8 @@ WARN := -Wall -Wextra -Werror -pedantic -Wconversion -Wsign-conversion -Wdouble-
 GEN_WARN := -Wall
 OPT := -O2 -g
 # Generated and third-party headers are -isystem: their warnings are not ours to fix.
-INC := -I. -isystem $(BUILD)/gen/lcm -isystem $(BUILD)/gen/can
+INC := -I. -isystem $(BUILD)/gen/lcm -isystem $(BUILD)/gen/can -isystem $(BUILD)/gen/version \
+       -DBENCH_VERSION_FILE='"bench_version.h"'
 # firmware/ is plain C99 with no POSIX; the port and host code ask for POSIX 2008 explicitly.
 FW_CFLAGS := -std=c99 $(WARN) $(OPT) $(SANFLAGS) $(INC) -MMD -MP
 HOST_CFLAGS := -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(WARN) $(OPT) $(SANFLAGS) \
@@ -113,6 +114,20 @@ $(GEN_STAMP): $(wildcard msgs/lcm/*.lcm) $(wildcard $(DBC)) build/config.mk
 	    --use-float $(abspath $(DBC)) >/dev/null)
 	@touch $@
 $(LCM_GEN_C) $(CAN_GEN_C): $(GEN_STAMP)
+
+# --version of the C programs (msgs/host/version.h): `git describe --always --dirty`, or the
+# first line of a release tarball's VERSION file; the header is rewritten only when the text
+# changes, so an unchanged version rebuilds nothing.
+VERSION_H := $(BUILD)/gen/version/bench_version.h
+VERSION_USERS := msgs/host/proc.c host_sim/main.c tests/harness/harness_main.c
+$(VERSION_H): FORCE
+	@mkdir -p $(@D)
+	@v=$$(git describe --always --dirty 2>/dev/null || head -n 1 VERSION 2>/dev/null || echo unknown); \
+	 printf '#define BENCH_VERSION "%s"\n' "$$(printf '%s' "$$v" | tr -d '"\\')" > $@.tmp; \
+	 if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv $@.tmp $@; $(say) GEN "$@ ($$v)"; fi
+.PHONY: FORCE
+FORCE:
+$(call obj,$(VERSION_USERS)): | $(VERSION_H)
 
 $(BUILD)/obj/firmware/%.o: firmware/%.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
@@ -278,6 +293,7 @@ $(STATIC_DIR)/bin/harness_can: $(call sobj,tests/vm/harness_can.c) $(STATIC_DIR)
                                $(STATIC_DIR)/lib/libport.a $(STATIC_DIR)/lib/libsim.a $(LIBFW) \
                                $(S_LINK) $(LIBMSGS)
 	$(call link,-static,$(STATIC_LIBS))
+$(patsubst %.c,$(STATIC_DIR)/obj/%.o,$(VERSION_USERS)): | $(VERSION_H)
 -include $(shell find $(STATIC_DIR)/obj -name '*.d' 2>/dev/null)
 
 # The same reference program in the ordinary (dynamic, optionally sanitizer) build, for the
@@ -302,6 +318,7 @@ run-can-vm: build/config.mk
 #          would trip the controller's own default of 3]
 #          [LCMLOG=1: lcm-logger records the LCM traffic into the run folder, lcm.log]
 #          [MCAP=1: the run folder also as run.mcap (tools/run_mcap.py: Foxglove, PlotJuggler)]
+#          [SET="SECTION.KEY=VALUE ...": scenario overrides for both processes (--set)]
 .PHONY: run
 run: build/config.mk
 	@$(MAKE) --no-print-directory $(BUILD)/bin/controller $(BUILD)/bin/host_sim $(BUILD)/bin/harness
@@ -309,13 +326,28 @@ run: build/config.mk
 	    --transport '$(or $(TRANSPORT),lcm)' --mode '$(or $(MODE),realtime)' \
 	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)') \
 	    --netns '$(or $(NETNS),auto)' --baseline '$(or $(BASELINE),1)' --lcm-log '$(or $(LCMLOG),0)' \
-	    --mcap '$(or $(MCAP),0)'
+	    --mcap '$(or $(MCAP),0)' $(foreach s,$(SET),--set '$(s)')
 
 # `make mcap RUN=out/<run>`: an existing run folder exported to RUN/run.mcap.
 .PHONY: mcap
 mcap: build/config.mk
 	@test -n "$(RUN)" || { echo "usage: make mcap RUN=out/<scenario>-<time>" >&2; exit 2; }
 	@$(VENV_PY) tools/run_mcap.py $(RUN) --build $(BUILD)
+
+# `make sweep SCENARIO=F GRID="KEY=V1,V2 ..."` or `RANDOM=N RANGE="KEY=LO:HI ..." [SEED=S]`:
+# the scenario over a grid or random sample of --set overrides through $(BUILD)/bin/harness, in
+# parallel (DASK=tcp://HOST:PORT: on a Dask cluster), one table + plots in out/sweep-<name>-<time>/
+# (tools/sweep.py). SET="KEY=VALUE ..." fixed overrides, DURATION=S.
+.PHONY: sweep
+sweep: build/config.mk
+	@test -n "$(SCENARIO)" -a -n "$(GRID)$(RANDOM)" || { echo "usage: make sweep SCENARIO=F \
+	GRID=\"KEY=V1,V2 ...\" | RANDOM=N RANGE=\"KEY=LO:HI ...\" [SEED=S] [DASK=ADDRESS]" >&2; exit 2; }
+	@$(MAKE) --no-print-directory $(BUILD)/bin/harness
+	@$(VENV_PY) tools/sweep.py --build $(BUILD) --scenario '$(SCENARIO)' \
+	    $(foreach g,$(GRID),--grid '$(g)') $(if $(RANDOM),--random '$(RANDOM)') \
+	    $(foreach r,$(RANGE),--range '$(r)') $(if $(SEED),--seed '$(SEED)') \
+	    $(foreach s,$(SET),--set '$(s)') $(if $(DURATION),--duration '$(DURATION)') \
+	    $(if $(DASK),--dask '$(DASK)')
 
 # `make plots`: every scenario through $(BUILD)/bin/harness (plant data sets: host_sim run), the
 # manual's figures into out/plots/ with index.md (tools/plots.py --all).
@@ -362,6 +394,7 @@ help:
 	@echo "               (WATCHDOG default: the scenario's [controller] watchdog_periods, else 50)"
 	@echo "               LCMLOG=1 (lcm-logger records the run's LCM traffic: RUN/lcm.log, in the report)"
 	@echo "               MCAP=1 (also RUN/run.mcap, for Foxglove Studio and PlotJuggler)"
+	@echo "               SET=\"controller.joint1.kp=6.25 ...\" (scenario overrides, both processes)"
 	@echo "make mcap RUN=out/<run>  export a run folder to RUN/run.mcap (tools/run_mcap.py)"
 	@echo "make          build everything (binaries in build/bin, tests in build/tests)"
 	@echo "               V=1 prints the full commands; SAN=1 builds with ASan + UBSan into build/san"
@@ -370,6 +403,8 @@ help:
 	@echo "make test-unit  the fast tier: CMocka and pytest only (no integration scripts, no VM)"
 	@echo "make test-py  pytest on tests/py alone"
 	@echo "make check-layout  firmware/ and host_sim/ include only msgs/ and themselves"
+	@echo "make sweep SCENARIO=F GRID=\"KEY=V1,V2 ...\"  a scenario over a grid of overrides (harness), table + plots"
+	@echo "               or RANDOM=N RANGE=\"KEY=LO:HI ...\" SEED=S; SET, DURATION; DASK=tcp://HOST:PORT (a Dask cluster)"
 	@echo "make plots    every scenario's figures (the manual's) into out/plots/ (index.md)"
 	@echo "make firmware-size  cross-compile firmware for Cortex-M4F, print sizes, check symbols"
 	@echo "make report RUN=out/<run>  timing report of a run (+ cyclictest baseline)"

@@ -259,6 +259,9 @@ def write(run, scenario, mode, transport, duration, tr, info, summary_lines, fig
     L += [f"Scenario `{scenario}`, mode {mode}, transport `{transport}`, duration asked "
           f"{duration} s, recorded {'n/a' if rec is None else f'{rec:g}'} s"
           f"{' (interrupted)' if interrupted else ''}.", ""]
+    if info.get("overrides"):
+        L += ["Overrides (`--set`, over the file's values): " +
+              ", ".join(f"`{s}`" for s in info["overrides"]) + ".", ""]
     L += sec
     L += ["## Run summary", ""] + [f"- {ln}" for ln in summary_lines] + [""]
     if "joints.png" in figs:
