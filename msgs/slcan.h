@@ -4,21 +4,30 @@
  * adapters in slcan mode speak it. Bare-metal clean (C99, no heap, stdio or OS calls, no
  * globals): the same code runs in the Cortex-M4F image and in the host's slcan:// link backend.
  *
- * Lines (each ends with '\r'; a '\n' before or after it is ignored):
+ * Lines (each ends with '\r'; a '\n' anywhere is ignored, so "\r\n" and "\n\r" endings work):
  *   tIIILDD..   standard data frame: III = 11-bit id, 3 hex digits (<= 7FF); L = dlc 0..8;
  *               DD = L data bytes, 2 hex digits each (upper or lower case accepted, upper sent)
  *   TIIIIIIIILDD..  extended data frame (29-bit id): parsed and counted, never delivered (our
  *               DBC has standard ids only)
  *   rIIIL / RIIIIIIIIL  remote frames: counted, not delivered
- *   O C Sn sxxyy V v N F Z0 Z1 M.. m.. X..  adapter commands: delivered as slcan_ev_cmd so that a
- *               device can answer them ('\r' OK, '\a' error; V -> "V1013\r", N -> "N0001\r",
- *               F -> "F00\r")
- *   '\r' alone, '\a'   an adapter's OK / error answer: delivered as slcan_ev_ack / slcan_ev_nak
- *   z Z (after a frame)  an adapter's transmit acknowledgement "z\r" / "Z\r": slcan_ev_ack
+ *   O C L Sn sxxyy V v N F Z0 Z1 Mxxxxxxxx mxxxxxxxx Xn  adapter commands (n one digit, x hex):
+ *               delivered as slcan_ev_cmd so that a device can answer them ('\r' OK, '\a'
+ *               error; V -> "V1013\r", N -> "N0001\r", F -> "F00\r")
+ *   '\r' alone   an adapter's OK answer: slcan_ev_ack
+ *   '\a'         an adapter's error answer (no '\r' follows it), at the start of a line:
+ *               slcan_ev_nak; anywhere else it is a stray control character
+ *   z Z (alone)  an adapter's transmit acknowledgement "z\r" / "Z\r": slcan_ev_ack
  * Bounds: a line longer than SLCAN_LINE_MAX characters is dropped whole (counted once, up to its
  * '\r'); a byte above 0x7E or a control character other than '\r', '\n', '\a' makes its line
  * bad; bad hex, a dlc above 8 or a length that disagrees with the dlc make a frame bad. Every
- * malformed line is counted in err and dropped; nothing blocks, the parser never fails.
+ * malformed line is counted in err and dropped; nothing blocks, the parser never fails. Each line
+ * ended by '\r' counts in exactly one of: frames, too_long, bad_char, bad_hex, bad_len, unknown,
+ * ext_or_rtr, cmds, or (empty, "z", "Z") acks; so lines = the sum of those nine. A line that has
+ * several defects counts in the first that applies, in that order (too_long, bad_char, then a
+ * frame's fields left to right: its length against the shortest, the id's hex, the dlc's hex, dlc
+ * above 8, id above its maximum, the length against the dlc, the data's hex).
+ * Resynchronisation: the first '\r' after noise ends the noise's last line, so the frame line
+ * after that '\r' is decoded whatever came before.
  *
  * Cost: slcan_rx_put is O(1) per byte (the frame is decoded at the '\r', O(line)).
  * slcan_encode writes at most SLCAN_FRAME_CHARS characters.
@@ -52,16 +61,18 @@ typedef struct {
     uint32_t bad_hex;      /* frame lines with a non-hex digit */
     uint32_t bad_len;      /* frame lines whose length disagrees with the dlc, or dlc > 8, or
                               id > 0x7FF */
-    uint32_t unknown;      /* lines whose first character is no SLCAN command */
+    uint32_t unknown;      /* lines that are no frame and no command: an unknown first character,
+                              or a command with a wrong argument ("S9", "O1", a short "M") */
     uint32_t ext_or_rtr;   /* extended or remote frames (not delivered) */
     uint32_t cmds;         /* adapter command lines delivered */
-    uint32_t naks;         /* '\a' received */
+    uint32_t acks;         /* '\r' alone, "z", "Z" received */
+    uint32_t naks;         /* '\a' received at the start of a line (not a line: no '\r') */
 } slcan_err_t;
 
 /* Caller-owned receiver: one per byte stream. */
 typedef struct {
     char line[SLCAN_LINE_MAX + 1u];
-    uint8_t len;
+    uint8_t len;           /* characters of the current line stored in line[] */
     uint8_t overflow;      /* the current line is too long: drop it up to its '\r' */
     uint8_t bad;           /* the current line had a bad character */
     slcan_err_t err;
@@ -73,12 +84,13 @@ void slcan_rx_init(slcan_rx_t *self);
  * counted). Never fails. */
 slcan_ev_t slcan_rx_put(slcan_rx_t *self, uint8_t byte, can_codec_frame_t *out);
 
-/* The last command line delivered (slcan_ev_cmd), NUL-terminated, without '\r'. */
+/* The last command line delivered (slcan_ev_cmd), NUL-terminated, without '\r'; valid until the
+ * next slcan_rx_put. "" before the first command. */
 const char *slcan_rx_line(const slcan_rx_t *self);
 
-/* Writes frame f as "tIIIL" + data + '\r' into buf (n bytes, at least SLCAN_FRAME_CHARS + 1; a
- * NUL follows). Returns the number of characters (without the NUL), or 0 when n is too small,
- * f->id > 0x7FF or f->dlc > 8 (nothing written). */
+/* Writes frame f as "tIIIL" + data + '\r' into buf (n bytes; the line and a NUL after it must fit,
+ * SLCAN_FRAME_CHARS + 1 always do). Returns the number of characters (5 + 2 dlc + 1, without the
+ * NUL), or 0 when n is too small, f->id > 0x7FF or f->dlc > 8 (nothing written). Upper-case hex. */
 size_t slcan_encode(const can_codec_frame_t *f, char *buf, size_t n);
 
 #endif /* MSGS_SLCAN_H */

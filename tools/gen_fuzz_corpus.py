@@ -184,6 +184,43 @@ def gray_corpus(out):
     write(os.path.join(d, "bad_cfg"), head + cfg(0, 1, 0, 1, float("nan"), 0))
 
 
+# ------------------------------------------------------------------ fuzz_slcan
+def slcan_corpus(out):
+    """SLCAN lines (the Lawicel format, written here with Python's own formatting) of real frames
+    packed by cantools, adapter commands and answers, each malformed class of msgs/slcan.h, and
+    seeded noise followed by a valid frame."""
+    import random
+
+    import cantools
+
+    db = cantools.database.load_file(os.path.join(TOP, "msgs", "robot.dbc"))
+
+    def line(frame_id, data):
+        return b"t%03X%d%s\r" % (frame_id, len(data), bytes(data).hex().upper().encode())
+
+    def frame(name, sig, counter=0):
+        msg = db.get_message_by_name(name)
+        data = bytearray(msg.encode(dict(sig, CRC=0, COUNTER=counter), scaling=True, strict=False))
+        data[0] = p02_crc(msg.frame_id, bytes(data))
+        return line(msg.frame_id, data)
+
+    d = os.path.join(out, "fuzz_slcan")
+    state = b""
+    for j in range(2):
+        state += frame("JOINT%d_ENC" % j, dict(STATUS_PART=0, CMD_SEQ=7, ENC_GRAY=0x1234, ENC_INCR=-5))
+    for j in range(2):
+        state += frame("JOINT%d_AUX" % j, dict(CMD_SEQ_LO=7, WHEEL=3, FORCE=-300, T_US_PART=40))
+    write(os.path.join(d, "state_frames"), state)
+    cmd = b"".join(frame("JOINT%d_CMD" % j, dict(MODE=1, FLAGS=0, SEQ=7, U=1.5, T_SEND_US_PART=9))
+                   for j in range(2))
+    write(os.path.join(d, "cmd_frames_crlf"), cmd.replace(b"\r", b"\r\n"))
+    write(os.path.join(d, "adapter"), b"C\rS8\rO\r\r\aV\rN\rF\rs031C\rM00000000\rz\rZ\rt0210\r")
+    write(os.path.join(d, "malformed"), b"t12G0\rt1239\rT1FFFFFFF80011223344556677\rr1230\r"
+          b"R123456780\rQ\rS9\rt8000\rt1232ABC\r" + b"A" * 40 + b"\rt12\x8030\r\x01\r")
+    rnd = random.Random(12)
+    write(os.path.join(d, "noise"), bytes(rnd.randrange(256) for _ in range(1000)) + b"\r" + state)
+
+
 # ------------------------------------------------------------------ fuzz_scenario
 def scenario_corpus(out):
     d = os.path.join(out, "fuzz_scenario")
@@ -208,6 +245,7 @@ def main():
     lcm_corpus(a.out, a.gen_py)
     gray_corpus(a.out)
     scenario_corpus(a.out)
+    slcan_corpus(a.out)
     return 0
 
 

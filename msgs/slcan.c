@@ -1,0 +1,234 @@
+/* msgs/slcan.c - the SLCAN line codec of msgs/slcan.h (bare-metal clean: no heap, stdio, OS or
+ * mutable statics). */
+#include "msgs/slcan.h"
+
+#define SLCAN_STD_ID_MAX 0x7FFu
+#define SLCAN_EXT_ID_MAX 0x1FFFFFFFu
+
+static void inc(uint32_t *c)
+{
+    if (*c != UINT32_MAX) {
+        (*c)++;
+    }
+}
+
+/* 0..15 for a hex digit (either case), -1 otherwise. */
+static int hex_val(char c)
+{
+    if (c >= '0' && c <= '9') {
+        return c - '0';
+    }
+    if (c >= 'A' && c <= 'F') {
+        return c - 'A' + 10;
+    }
+    if (c >= 'a' && c <= 'f') {
+        return c - 'a' + 10;
+    }
+    return -1;
+}
+
+/* n hex digits at s into *v; 0, or -1 on a non-hex digit. */
+static int hex_n(const char *s, unsigned n, uint32_t *v)
+{
+    uint32_t acc = 0u;
+    unsigned i;
+    for (i = 0u; i < n; i++) {
+        const int d = hex_val(s[i]);
+        if (d < 0) {
+            return -1;
+        }
+        acc = (acc << 4) | (uint32_t)d;
+    }
+    *v = acc;
+    return 0;
+}
+
+static void reset_line(slcan_rx_t *self)
+{
+    self->len = 0u;
+    self->overflow = 0u;
+    self->bad = 0u;
+}
+
+void slcan_rx_init(slcan_rx_t *self)
+{
+    unsigned i;
+    for (i = 0u; i <= SLCAN_LINE_MAX; i++) {
+        self->line[i] = '\0';
+    }
+    reset_line(self);
+    self->err.lines = 0u;
+    self->err.frames = 0u;
+    self->err.too_long = 0u;
+    self->err.bad_char = 0u;
+    self->err.bad_hex = 0u;
+    self->err.bad_len = 0u;
+    self->err.unknown = 0u;
+    self->err.ext_or_rtr = 0u;
+    self->err.cmds = 0u;
+    self->err.acks = 0u;
+    self->err.naks = 0u;
+}
+
+/* A frame line t/T/r/R of len characters (slcan.h: its checks in the order they apply). The
+ * counter to raise on a defect, or NULL for a good frame (then *out is filled). */
+static uint32_t *decode_frame(slcan_rx_t *self, const char *s, unsigned len, can_codec_frame_t *out)
+{
+    const int ext = s[0] == 'T' || s[0] == 'R';
+    const int rtr = s[0] == 'r' || s[0] == 'R';
+    const unsigned id_digits = ext ? 8u : 3u;
+    const unsigned head = 1u + id_digits + 1u; /* kind, id, dlc */
+    uint32_t id = 0u, dlc = 0u;
+    unsigned i;
+    if (len < head) {
+        return &self->err.bad_len;
+    }
+    if (hex_n(s + 1, id_digits, &id) != 0 || hex_n(s + 1 + id_digits, 1u, &dlc) != 0) {
+        return &self->err.bad_hex;
+    }
+    if (dlc > 8u || id > (ext ? SLCAN_EXT_ID_MAX : SLCAN_STD_ID_MAX) ||
+        len != head + (rtr ? 0u : 2u * dlc)) {
+        return &self->err.bad_len;
+    }
+    for (i = 0u; i < (rtr ? 0u : dlc); i++) {
+        uint32_t b;
+        if (hex_n(s + head + 2u * i, 2u, &b) != 0) {
+            return &self->err.bad_hex;
+        }
+        out->data[i] = (uint8_t)b;
+    }
+    if (ext || rtr) {
+        return &self->err.ext_or_rtr;
+    }
+    for (; i < 8u; i++) {
+        out->data[i] = 0u;
+    }
+    out->id = id;
+    out->dlc = (uint8_t)dlc;
+    return NULL;
+}
+
+/* 1 if the line s (len characters, first one a command letter) is a well-formed command. */
+static int command_ok(const char *s, unsigned len)
+{
+    uint32_t v;
+    switch (s[0]) {
+    case 'O':
+    case 'C':
+    case 'L':
+    case 'V':
+    case 'v':
+    case 'N':
+    case 'F':
+        return len == 1u;
+    case 'S':
+        return len == 2u && s[1] >= '0' && s[1] <= '8';
+    case 'Z':
+    case 'X':
+        return len == 2u && (s[1] == '0' || s[1] == '1');
+    case 's':
+        return len == 5u && hex_n(s + 1, 4u, &v) == 0;
+    case 'M':
+    case 'm':
+        return len == 9u && hex_n(s + 1, 8u, &v) == 0;
+    default:
+        return 0;
+    }
+}
+
+/* The complete, clean line of len >= 1 characters in self->line. */
+static slcan_ev_t decode_line(slcan_rx_t *self, can_codec_frame_t *out)
+{
+    const char *s = self->line;
+    const unsigned len = self->len;
+    if (s[0] == 't' || s[0] == 'T' || s[0] == 'r' || s[0] == 'R') {
+        can_codec_frame_t f;
+        uint32_t *bad = decode_frame(self, s, len, &f);
+        if (bad != NULL) {
+            inc(bad);
+            return slcan_ev_none;
+        }
+        if (out != NULL) {
+            *out = f;
+        }
+        inc(&self->err.frames);
+        return slcan_ev_frame;
+    }
+    if (len == 1u && (s[0] == 'z' || s[0] == 'Z')) {
+        inc(&self->err.acks);
+        return slcan_ev_ack;
+    }
+    if (command_ok(s, len)) {
+        inc(&self->err.cmds);
+        return slcan_ev_cmd;
+    }
+    inc(&self->err.unknown);
+    return slcan_ev_none;
+}
+
+slcan_ev_t slcan_rx_put(slcan_rx_t *self, uint8_t byte, can_codec_frame_t *out)
+{
+    const int started = self->len > 0u || self->overflow != 0u || self->bad != 0u;
+    if (byte == (uint8_t)'\n') {
+        return slcan_ev_none;
+    }
+    if (byte == (uint8_t)'\r') {
+        slcan_ev_t ev = slcan_ev_none;
+        inc(&self->err.lines);
+        if (self->overflow != 0u) {
+            inc(&self->err.too_long);
+        } else if (self->bad != 0u) {
+            inc(&self->err.bad_char);
+        } else if (self->len == 0u) {
+            inc(&self->err.acks);
+            ev = slcan_ev_ack;
+        } else {
+            self->line[self->len] = '\0';
+            ev = decode_line(self, out);
+        }
+        reset_line(self);
+        return ev;
+    }
+    if (byte == (uint8_t)'\a' && !started) {
+        inc(&self->err.naks);
+        return slcan_ev_nak;
+    }
+    if (byte < 0x20u || byte > 0x7Eu) {
+        self->bad = 1u;
+    }
+    if (self->len >= SLCAN_LINE_MAX) {
+        self->overflow = 1u;
+    } else {
+        self->line[self->len] = (char)byte;
+        self->len++;
+    }
+    return slcan_ev_none;
+}
+
+const char *slcan_rx_line(const slcan_rx_t *self)
+{
+    return self->line;
+}
+
+size_t slcan_encode(const can_codec_frame_t *f, char *buf, size_t n)
+{
+    static const char digits[16] = {'0', '1', '2', '3', '4', '5', '6', '7',
+                                    '8', '9', 'A', 'B', 'C', 'D', 'E', 'F'};
+    size_t k = 0u;
+    unsigned i;
+    if (f->id > SLCAN_STD_ID_MAX || f->dlc > 8u || n < 5u + 2u * (size_t)f->dlc + 2u) {
+        return 0u;
+    }
+    buf[k++] = 't';
+    buf[k++] = digits[(f->id >> 8) & 0xFu];
+    buf[k++] = digits[(f->id >> 4) & 0xFu];
+    buf[k++] = digits[f->id & 0xFu];
+    buf[k++] = digits[f->dlc];
+    for (i = 0u; i < f->dlc; i++) {
+        buf[k++] = digits[(unsigned)f->data[i] >> 4];
+        buf[k++] = digits[f->data[i] & 0xFu];
+    }
+    buf[k++] = '\r';
+    buf[k] = '\0';
+    return k;
+}
