@@ -14,6 +14,7 @@ static const link_ops_t *const link_backends[] = {
     &link_ops_lcm,
 #endif
     &link_ops_socketcan,
+    &link_ops_slcan,
 };
 #define LINK_N_BACKENDS (sizeof link_backends / sizeof link_backends[0])
 

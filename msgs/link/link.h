@@ -1,5 +1,6 @@
 /*
- * msgs/link/link.h - one link interface for both binaries, over LCM or Linux SocketCAN.
+ * msgs/link/link.h - one link interface for both binaries, over LCM, Linux SocketCAN or SLCAN
+ * (serial-line CAN over a byte stream).
  *
  * OS code (POSIX, Linux): memory is allocated in link_open and freed in link_close, nothing on
  * the send/receive path allocates. Not thread-safe: one thread per link_t.
@@ -12,6 +13,22 @@
  *                      the frame ids of the peer, error frames enabled, SO_TIMESTAMPNS stamps;
  *                      frames protected with E2E Profile 2 (msgs/e2e.h says why)
  *   socketcan://<if>?e2e=1   the same with E2E Profile 1 (CRC-8 SAE J1850); both ends must agree
+ *   slcan://tcp:HOST:PORT  the socketcan:// frames, same E2E, as SLCAN lines (msgs/slcan.h) over a
+ *                      TCP connection (e.g. QEMU's -serial tcp:HOST:PORT,server); connect attempts
+ *                      are repeated every 50 ms for wait_s (default 10 s) while the peer is not
+ *                      listening yet
+ *   slcan://unix:PATH  the same over a Unix stream socket
+ *   slcan://DEVICE     the same over a serial device or pty (DEVICE is its path, e.g.
+ *                      slcan:///dev/ttyACM0), set to raw mode; the line speed is left as it is
+ *   options of slcan:// after '?', joined by '&': e2e=1|2 (as socketcan://), listen=1 (tcp:, unix:
+ *                      listen and accept one peer within wait_s instead of connecting: the side a
+ *                      board or QEMU plays), wait_s=N (0..3600)
+ *                      On open the adapter set-up "C\r", "S8\r" (1 Mbit/s), "O\r" is sent; the
+ *                      peer's answers ('\r', '\a') and any command lines are read and ignored.
+ *                      Lines go out whole (a write waits up to 100 ms for room, then counts a send
+ *                      error); a receive stamps a frame with CLOCK_MONOTONIC right after the read
+ *                      that brought its '\r'. When the peer closes the stream, receives time out
+ *                      as on a silent bus (the callers' watchdogs see it) and sends fail.
  * Channels (LCM) and frames (CAN): docs/wire.md.
  *
  * Roles: the controller sends commands (and status/timing) and receives states; the plant sends
@@ -55,7 +72,8 @@ typedef enum {
 
 /** What came with a received message. */
 typedef struct {
-    uint64_t rx_ns;      /**< CLOCK_MONOTONIC when it arrived (CAN: kernel stamp of the last frame) */
+    uint64_t rx_ns;      /**< CLOCK_MONOTONIC when it arrived (socketcan: kernel stamp of the last
+                              frame; slcan: the read that brought the last frame's '\r') */
     e2e_status_t e2e;    /**< ok, ok_some_lost or initial (the worst of its frames on CAN) */
     uint32_t rejected;   /**< messages/frames dropped by E2E while waiting for this one */
 } link_rx_info_t;
@@ -70,8 +88,11 @@ typedef struct {
     uint32_t incomplete;                /**< CAN: partial messages discarded */
     uint32_t bus_errors;                /**< CAN: error frames received */
     uint32_t saturated;                 /**< CAN: values saturated by the codec on send */
-    uint32_t rx_errors;                 /**< CAN: socket errors a receive call survived: ENETDOWN
-                                             (the interface went down; the call keeps waiting) */
+    uint32_t rx_errors;                 /**< socketcan: socket errors a receive call survived:
+                                             ENETDOWN (the interface went down; the call keeps
+                                             waiting). slcan: malformed lines dropped (msgs/slcan.h
+                                             too_long + bad_char + bad_hex + bad_len + unknown +
+                                             ext_or_rtr) */
 } link_stats_t;
 
 /** A backend's operations table (internal: msgs/link/link_impl.h). */
@@ -88,8 +109,9 @@ typedef struct {
 
 /**
  * Open a link. Returns 0, or -1 with a one-line reason in err (always NUL-terminated when
- * err_len > 0): unknown URL scheme ("link: unknown URL scheme in 'URL' (use lcm://PROVIDER or
- * socketcan://IFNAME)", naming the schemes of this build), an lcm:// URL in a -DLINK_NO_LCM
+ * err_len > 0): unknown URL scheme ("link: unknown URL scheme in 'URL' (use lcm://PROVIDER,
+ * socketcan://IFNAME or slcan://tcp:HOST:PORT|unix:PATH|DEVICE)", naming the schemes of this
+ * build), a malformed slcan:// URL or an slcan:// peer not reached within wait_s ("slcan: ..."), an lcm:// URL in a -DLINK_NO_LCM
  * build ("link: URL: this build has no LCM (built with -DLINK_NO_LCM)"), no CAN support in the
  * kernel ("socketcan: this kernel has no CAN support (AF_CAN: Address family not supported)"),
  * missing CAN interface, unknown LCM provider scheme (checked before liblcm sees it, so liblcm
@@ -134,7 +156,7 @@ int link_flush_inject(link_t *self);
 /** The counters (valid until link_close). */
 const link_stats_t *link_get_stats(const link_t *self);
 
-/** The transport of an open link: "lcm" or "can" (socketcan://); "none" when not open. */
+/** The transport of an open link: "lcm", "can" (socketcan://) or "slcan"; "none" when not open. */
 const char *link_transport(const link_t *self);
 
 /**
@@ -145,7 +167,8 @@ const char *link_transport(const link_t *self);
 int link_seq_from_sender(const link_t *self);
 
 /**
- * 1 when the fault injector's unit is a CAN frame (socketcan://; the CAN-only kinds are allowed),
+ * 1 when the fault injector's unit is a CAN frame (socketcan://, slcan://; the CAN-only kinds are
+ * allowed),
  * 0 when it is a whole message (LCM) or the link is not open. The `can` argument of
  * link_inject_write_json.
  */

@@ -7,13 +7,15 @@
  * link.h through it; the role checks, the not-open checks and the injector attachment stay in
  * link.c, so a backend's operations are called only on an open link in the right role.
  *
- * Adding a backend (e.g. a serial-line slcan://):
+ * Adding a backend:
  *   1. a new file msgs/link/link_<name>.c that defines `const link_ops_t link_ops_<name>` (every
  *      operation but send_status/send_timing is required) and the extern below;
  *   2. one line `&link_ops_<name>,` in the backend table of link.c (link_backends).
  * A backend that needs libraries some builds lack compiles to nothing under its own -D switch
  * (as link_lcm.c under -DLINK_NO_LCM): its table line goes inside the matching #ifndef, and an
  * entry in link_left_out (link.c) makes link_open say so for its URLs in such a build.
+ * A backend that moves CAN frames shares everything above the frame with the others through
+ * msgs/link/link_frames.h (socketcan://, slcan://).
  */
 #ifndef MSGS_LINK_LINK_IMPL_H
 #define MSGS_LINK_LINK_IMPL_H
@@ -25,7 +27,7 @@ struct link_ops_s {
     const char *scheme;     /**< URL prefix it takes, with "://" (e.g. "lcm://") */
     const char *url_arg;    /**< what follows the scheme, named in link_open's unknown-scheme
                                  error as scheme + url_arg (e.g. "PROVIDER") */
-    const char *transport;  /**< link_transport: "lcm", "can" */
+    const char *transport;  /**< link_transport: "lcm", "can", "slcan" */
     int seq_from_sender;    /**< link_seq_from_sender: 1 wire_state_t.seq is the sender's */
     int unit_is_frame;      /**< link_unit_is_frame: 1 the injector's unit is a CAN frame (the
                                  CAN-only injection kinds are then allowed), 0 a whole message */
@@ -49,6 +51,7 @@ struct link_ops_s {
 
 extern const link_ops_t link_ops_lcm;        /* link_lcm.c: lcm://PROVIDER */
 extern const link_ops_t link_ops_socketcan;  /* link_socketcan.c: socketcan://IFNAME */
+extern const link_ops_t link_ops_slcan;      /* link_slcan.c: slcan://tcp:HOST:PORT|unix:PATH|DEVICE */
 
 /* Count one E2E classification in the link stats. */
 void link_count_e2e(link_t *self, e2e_status_t st);

@@ -16,8 +16,7 @@
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
 
-#include "msgs/can_codec.h"
-#include "msgs/link/link_impl.h"
+#include "msgs/link/link_frames.h"
 
 #ifndef SO_TIMESTAMPNS
 #define SO_TIMESTAMPNS 35
@@ -27,15 +26,14 @@
 #endif
 
 typedef struct {
+    link_frames_t frames; /* first: the shared frame layer (link_frames.h) */
     int fd;
-    can_codec_cmd_tx_t cmd_tx;
-    can_codec_cmd_rx_t cmd_rx;
-    can_codec_state_tx_t state_tx;
-    can_codec_state_rx_t state_rx;
-    uint32_t last_cmd_seq_sent;
-    int have_sent;
-    uint8_t e2e_profile; /* e2e_profile_t of every frame (URL ?e2e=, default 2) */
 } can_impl_t;
+
+static int write_frame(link_frames_t *fr, const can_codec_frame_t *f);
+static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadline,
+                                can_codec_frame_t *out, uint64_t *rx_ns);
+static const link_frames_io_t can_io = {write_frame, read_frame};
 
 /* "IFNAME" or "IFNAME?e2e=1|2" -> ifname (a NUL-terminated copy) and the E2E profile. */
 static int parse_can_url(const char *spec, char ifname[IFNAMSIZ], e2e_profile_t *profile, char *err,
@@ -52,11 +50,7 @@ static int parse_can_url(const char *spec, char ifname[IFNAMSIZ], e2e_profile_t 
     memcpy(ifname, spec, n);
     ifname[n] = '\0';
     if (q != NULL) {
-        if (strcmp(q, "?e2e=1") == 0) {
-            *profile = e2e_profile_01;
-        } else if (strcmp(q, "?e2e=2") == 0) {
-            *profile = e2e_profile_02;
-        } else {
+        if (link_frames_e2e_option(q + 1, profile) != 0 || strchr(q, '&') != NULL) {
             (void)snprintf(err, err_len,
                            "socketcan: unknown option '%s' in 'socketcan://%s' (the only one: "
                            "?e2e=1 or ?e2e=2, the E2E profile; default 2)", q + 1, spec);
@@ -137,96 +131,26 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
         (void)close(fd);
         return -1;
     }
+    link_frames_init(&im->frames, &can_io, profile);
     im->fd = fd;
-    im->e2e_profile = (uint8_t)profile;
-    (void)can_codec_cmd_tx_init_profile(&im->cmd_tx, profile);
-    (void)can_codec_state_tx_init_profile(&im->state_tx, profile);
-    (void)can_codec_cmd_rx_init_profile(&im->cmd_rx, profile, CAN_CODEC_MAX_DELTA_DEFAULT);
-    (void)can_codec_state_rx_init_profile(&im->state_rx, profile, CAN_CODEC_MAX_DELTA_DEFAULT);
     self->impl = im;
     return 0;
 }
 
 /* One frame to the socket: 0 sent, -1 failed (errno: e.g. ENETDOWN while the interface is down). */
-static int write_frame(int fd, uint32_t id, uint8_t dlc, const uint8_t *data)
+static int write_frame(link_frames_t *fr, const can_codec_frame_t *f)
 {
+    const can_impl_t *im = (const can_impl_t *)fr;
     struct can_frame cf;
     ssize_t w;
     memset(&cf, 0, sizeof cf);
-    cf.can_id = id;
-    cf.can_dlc = dlc;
-    memcpy(cf.data, data, dlc);
+    cf.can_id = f->id;
+    cf.can_dlc = f->dlc;
+    memcpy(cf.data, f->data, f->dlc <= 8u ? f->dlc : 8u);
     do {
-        w = write(fd, &cf, sizeof cf);
+        w = write(im->fd, &cf, sizeof cf);
     } while (w < 0 && errno == EINTR);
     return w == (ssize_t)sizeof cf ? 0 : -1;
-}
-
-static int emit_frame(void *ctx, const link_inject_unit_t *u)
-{
-    const can_impl_t *im = ctx;
-    return write_frame(im->fd, u->id, (uint8_t)u->len, u->data);
-}
-
-/* A message's frames; with an injector (link_inject.h) each frame is one unit. A failed write
- * ends the message (the rest is not sent) and counts one send error. */
-static link_result_t send_frames(link_t *self, const can_codec_frame_t *f, unsigned n)
-{
-    can_impl_t *im = self->impl;
-    unsigned k;
-    int rc = 0;
-    if (self->inject != NULL) {
-        link_inject_begin(self->inject, n);
-    }
-    for (k = 0u; k < n && rc == 0; k++) {
-        if (self->inject != NULL) {
-            link_inject_unit_t u;
-            memset(&u, 0, sizeof u);
-            u.id = f[k].id;
-            u.len = f[k].dlc;
-            u.e2e_profile = im->e2e_profile;
-            memcpy(u.data, f[k].data, 8u);
-            rc = link_inject_put(self->inject, &u, emit_frame, im);
-        } else {
-            rc = write_frame(im->fd, f[k].id, f[k].dlc, f[k].data);
-        }
-    }
-    if (self->inject != NULL && rc == 0) {
-        rc = link_inject_end(self->inject, emit_frame, im);
-    }
-    if (rc != 0) {
-        self->stats.send_errors++;
-        return link_error;
-    }
-    self->stats.sent++;
-    return link_ok;
-}
-
-static int flush_inject(link_t *self)
-{
-    return link_inject_flush(self->inject, emit_frame, self->impl);
-}
-
-static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
-{
-    can_impl_t *im = self->impl;
-    can_codec_frame_t f[CAN_CODEC_CMD_FRAMES];
-    uint32_t sat0 = im->cmd_tx.err.saturated;
-    can_codec_cmd_encode(&im->cmd_tx, cmd, f);
-    self->stats.saturated += im->cmd_tx.err.saturated - sat0;
-    im->last_cmd_seq_sent = cmd->seq;
-    im->have_sent = 1;
-    return send_frames(self, f, CAN_CODEC_CMD_FRAMES);
-}
-
-static link_result_t send_state(link_t *self, const wire_state_t *state)
-{
-    can_impl_t *im = self->impl;
-    can_codec_frame_t f[CAN_CODEC_STATE_FRAMES];
-    uint32_t sat0 = im->state_tx.err.saturated;
-    can_codec_state_encode(&im->state_tx, state, f);
-    self->stats.saturated += im->state_tx.err.saturated - sat0;
-    return send_frames(self, f, CAN_CODEC_STATE_FRAMES);
 }
 
 static uint64_t real_now_ns(void)
@@ -332,93 +256,6 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
     }
 }
 
-/* Per-frame E2E counts: the codec's own receivers count every frame's classification
- * (e2e_rx_t.count[]), so the link's e2e[] is their sum (the status the put returns is the
- * message's worst on a complete, not the frame's). n_rx receivers, all counted since open. */
-static void count_put(link_t *self, can_codec_result_t r, const e2e_rx_t *rx, unsigned n_rx)
-{
-    unsigned k, st;
-    if (r == can_codec_not_ours) {
-        return;
-    }
-    for (st = 0u; st < (unsigned)E2E_STATUS_COUNT; st++) {
-        uint32_t sum = 0u;
-        for (k = 0u; k < n_rx; k++) {
-            sum += rx[k].count[st];
-        }
-        self->stats.e2e[st] = sum;
-    }
-    if (r == can_codec_rejected) {
-        self->stats.rejected++;
-    }
-}
-
-/* A message kind's receiver as recv_msg sees it: put one frame into it (the codec's put). */
-typedef can_codec_result_t (*put_fn_t)(can_impl_t *im, const can_codec_frame_t *f, uint64_t rx_ns,
-                                       void *msg, e2e_status_t *st);
-
-static can_codec_result_t put_cmd(can_impl_t *im, const can_codec_frame_t *f, uint64_t rx_ns, void *msg,
-                                  e2e_status_t *st)
-{
-    return can_codec_cmd_put(&im->cmd_rx, f, rx_ns, msg, st);
-}
-
-static can_codec_result_t put_state(can_impl_t *im, const can_codec_frame_t *f, uint64_t rx_ns, void *msg,
-                                    e2e_status_t *st)
-{
-    return can_codec_state_put(&im->state_rx, f, rx_ns, msg, st);
-}
-
-/* Reads frames into one receiver (put; its per-frame E2E receivers rx[0..n_rx) and its
- * err.incomplete counter) until it completes a message into msg, or read_frame ends the wait. */
-static link_result_t recv_msg(link_t *self, int64_t timeout_us, link_rx_info_t *info, put_fn_t put,
-                              void *msg, const e2e_rx_t *rx, unsigned n_rx, const uint32_t *incomplete)
-{
-    uint64_t deadline = timeout_us >= 0 ? link_now_ns() + (uint64_t)timeout_us * 1000u : 0u;
-    uint32_t rej0 = self->stats.rejected, inc0 = *incomplete;
-    for (;;) {
-        can_codec_frame_t f;
-        uint64_t rx_ns = 0u;
-        e2e_status_t st = e2e_status_ok;
-        can_codec_result_t r;
-        link_result_t lr = read_frame(self, timeout_us, deadline, &f, &rx_ns);
-        if (lr != link_ok) {
-            return lr;
-        }
-        r = put(self->impl, &f, rx_ns, msg, &st);
-        /* On complete, st is the message's worst status; the frame itself was usable. */
-        count_put(self, r, rx, n_rx);
-        self->stats.incomplete += *incomplete - inc0;
-        inc0 = *incomplete;
-        if (r == can_codec_complete) {
-            info->rx_ns = rx_ns;
-            info->e2e = st;
-            info->rejected = self->stats.rejected - rej0;
-            self->stats.received++;
-            return link_ok;
-        }
-    }
-}
-
-static link_result_t recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us, link_rx_info_t *info)
-{
-    can_impl_t *im = self->impl;
-    return recv_msg(self, timeout_us, info, put_cmd, msg, im->cmd_rx.e2e, (unsigned)CAN_CODEC_CMD_FRAMES,
-                    &im->cmd_rx.err.incomplete);
-}
-
-static link_result_t recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us, link_rx_info_t *info)
-{
-    can_impl_t *im = self->impl;
-    /* Before the first command, a state can only answer none: cmd_seq NO_SEQ (UINT32_MAX), 0xFFFF
-     * on the wire. Unwrapped against UINT32_MAX it decodes as NO_SEQ again; without a reference
-     * it decoded as 65535, which made every later state (cmd_seq 0, 1, ...) look older to the
-     * controller's freshness rule (state_fresh.h): all stale, watchdog at start-up. */
-    can_codec_state_rx_set_cmd_seq_ref(&im->state_rx, im->have_sent ? im->last_cmd_seq_sent : UINT32_MAX);
-    return recv_msg(self, timeout_us, info, put_state, msg, im->state_rx.e2e,
-                    (unsigned)CAN_CODEC_STATE_FRAMES, &im->state_rx.err.incomplete);
-}
-
 static void close_link(link_t *self)
 {
     can_impl_t *im = self->impl;
@@ -438,12 +275,12 @@ const link_ops_t link_ops_socketcan = {
     .seq_from_sender = 0,
     .unit_is_frame = 1,
     .open = open_link,
-    .send_cmd = send_cmd,
-    .send_state = send_state,
+    .send_cmd = link_frames_send_cmd,
+    .send_state = link_frames_send_state,
     .send_status = NULL,
     .send_timing = NULL,
-    .recv_cmd = recv_cmd,
-    .recv_state = recv_state,
-    .flush_inject = flush_inject,
+    .recv_cmd = link_frames_recv_cmd,
+    .recv_state = link_frames_recv_state,
+    .flush_inject = link_frames_flush_inject,
     .close = close_link,
 };

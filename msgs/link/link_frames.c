@@ -1,0 +1,187 @@
+/* msgs/link/link_frames.c - messages as CAN frames for the frame backends; see link_frames.h. */
+#include "msgs/link/link_frames.h"
+
+#include <string.h>
+
+void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, e2e_profile_t profile)
+{
+    memset(fr, 0, sizeof *fr);
+    fr->io = io;
+    fr->e2e_profile = (uint8_t)profile;
+    (void)can_codec_cmd_tx_init_profile(&fr->cmd_tx, profile);
+    (void)can_codec_state_tx_init_profile(&fr->state_tx, profile);
+    (void)can_codec_cmd_rx_init_profile(&fr->cmd_rx, profile, CAN_CODEC_MAX_DELTA_DEFAULT);
+    (void)can_codec_state_rx_init_profile(&fr->state_rx, profile, CAN_CODEC_MAX_DELTA_DEFAULT);
+}
+
+int link_frames_e2e_option(const char *opt, e2e_profile_t *profile)
+{
+    if (strncmp(opt, "e2e=", 4u) != 0 || (opt[4] != '1' && opt[4] != '2') ||
+        (opt[5] != '\0' && opt[5] != '&')) {
+        return -1;
+    }
+    *profile = opt[4] == '1' ? e2e_profile_01 : e2e_profile_02;
+    return 0;
+}
+
+static int emit_frame(void *ctx, const link_inject_unit_t *u)
+{
+    link_frames_t *fr = ctx;
+    can_codec_frame_t f;
+    f.id = u->id;
+    f.dlc = (uint8_t)u->len;
+    memcpy(f.data, u->data, 8u);
+    return fr->io->write(fr, &f);
+}
+
+/* A message's frames; with an injector (link_inject.h) each frame is one unit. A failed write
+ * ends the message (the rest is not sent) and counts one send error. */
+static link_result_t send_frames(link_t *self, const can_codec_frame_t *f, unsigned n)
+{
+    link_frames_t *fr = self->impl;
+    unsigned k;
+    int rc = 0;
+    if (self->inject != NULL) {
+        link_inject_begin(self->inject, n);
+    }
+    for (k = 0u; k < n && rc == 0; k++) {
+        if (self->inject != NULL) {
+            link_inject_unit_t u;
+            memset(&u, 0, sizeof u);
+            u.id = f[k].id;
+            u.len = f[k].dlc;
+            u.e2e_profile = fr->e2e_profile;
+            memcpy(u.data, f[k].data, 8u);
+            rc = link_inject_put(self->inject, &u, emit_frame, fr);
+        } else {
+            rc = fr->io->write(fr, &f[k]);
+        }
+    }
+    if (self->inject != NULL && rc == 0) {
+        rc = link_inject_end(self->inject, emit_frame, fr);
+    }
+    if (rc != 0) {
+        self->stats.send_errors++;
+        return link_error;
+    }
+    self->stats.sent++;
+    return link_ok;
+}
+
+int link_frames_flush_inject(link_t *self)
+{
+    return link_inject_flush(self->inject, emit_frame, self->impl);
+}
+
+link_result_t link_frames_send_cmd(link_t *self, const wire_cmd_t *cmd)
+{
+    link_frames_t *fr = self->impl;
+    can_codec_frame_t f[CAN_CODEC_CMD_FRAMES];
+    uint32_t sat0 = fr->cmd_tx.err.saturated;
+    can_codec_cmd_encode(&fr->cmd_tx, cmd, f);
+    self->stats.saturated += fr->cmd_tx.err.saturated - sat0;
+    fr->last_cmd_seq_sent = cmd->seq;
+    fr->have_sent = 1;
+    return send_frames(self, f, CAN_CODEC_CMD_FRAMES);
+}
+
+link_result_t link_frames_send_state(link_t *self, const wire_state_t *state)
+{
+    link_frames_t *fr = self->impl;
+    can_codec_frame_t f[CAN_CODEC_STATE_FRAMES];
+    uint32_t sat0 = fr->state_tx.err.saturated;
+    can_codec_state_encode(&fr->state_tx, state, f);
+    self->stats.saturated += fr->state_tx.err.saturated - sat0;
+    return send_frames(self, f, CAN_CODEC_STATE_FRAMES);
+}
+
+/* Per-frame E2E counts: the codec's own receivers count every frame's classification
+ * (e2e_rx_t.count[]), so the link's e2e[] is their sum (the status the put returns is the
+ * message's worst on a complete, not the frame's). n_rx receivers, all counted since open. */
+static void count_put(link_t *self, can_codec_result_t r, const e2e_rx_t *rx, unsigned n_rx)
+{
+    unsigned k, st;
+    if (r == can_codec_not_ours) {
+        return;
+    }
+    for (st = 0u; st < (unsigned)E2E_STATUS_COUNT; st++) {
+        uint32_t sum = 0u;
+        for (k = 0u; k < n_rx; k++) {
+            sum += rx[k].count[st];
+        }
+        self->stats.e2e[st] = sum;
+    }
+    if (r == can_codec_rejected) {
+        self->stats.rejected++;
+    }
+}
+
+/* A message kind's receiver as recv_msg sees it: put one frame into it (the codec's put). */
+typedef can_codec_result_t (*put_fn_t)(link_frames_t *fr, const can_codec_frame_t *f, uint64_t rx_ns,
+                                       void *msg, e2e_status_t *st);
+
+static can_codec_result_t put_cmd(link_frames_t *fr, const can_codec_frame_t *f, uint64_t rx_ns,
+                                  void *msg, e2e_status_t *st)
+{
+    return can_codec_cmd_put(&fr->cmd_rx, f, rx_ns, msg, st);
+}
+
+static can_codec_result_t put_state(link_frames_t *fr, const can_codec_frame_t *f, uint64_t rx_ns,
+                                    void *msg, e2e_status_t *st)
+{
+    return can_codec_state_put(&fr->state_rx, f, rx_ns, msg, st);
+}
+
+/* Reads frames into one receiver (put; its per-frame E2E receivers rx[0..n_rx) and its
+ * err.incomplete counter) until it completes a message into msg, or the read ends the wait. */
+static link_result_t recv_msg(link_t *self, int64_t timeout_us, link_rx_info_t *info, put_fn_t put,
+                              void *msg, const e2e_rx_t *rx, unsigned n_rx, const uint32_t *incomplete)
+{
+    link_frames_t *fr = self->impl;
+    uint64_t deadline = timeout_us >= 0 ? link_now_ns() + (uint64_t)timeout_us * 1000u : 0u;
+    uint32_t rej0 = self->stats.rejected, inc0 = *incomplete;
+    for (;;) {
+        can_codec_frame_t f;
+        uint64_t rx_ns = 0u;
+        e2e_status_t st = e2e_status_ok;
+        can_codec_result_t r;
+        link_result_t lr = fr->io->read(self, timeout_us, deadline, &f, &rx_ns);
+        if (lr != link_ok) {
+            return lr;
+        }
+        r = put(fr, &f, rx_ns, msg, &st);
+        /* On complete, st is the message's worst status; the frame itself was usable. */
+        count_put(self, r, rx, n_rx);
+        self->stats.incomplete += *incomplete - inc0;
+        inc0 = *incomplete;
+        if (r == can_codec_complete) {
+            info->rx_ns = rx_ns;
+            info->e2e = st;
+            info->rejected = self->stats.rejected - rej0;
+            self->stats.received++;
+            return link_ok;
+        }
+    }
+}
+
+link_result_t link_frames_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us,
+                                   link_rx_info_t *info)
+{
+    link_frames_t *fr = self->impl;
+    return recv_msg(self, timeout_us, info, put_cmd, msg, fr->cmd_rx.e2e,
+                    (unsigned)CAN_CODEC_CMD_FRAMES, &fr->cmd_rx.err.incomplete);
+}
+
+link_result_t link_frames_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
+                                     link_rx_info_t *info)
+{
+    link_frames_t *fr = self->impl;
+    /* Before the first command, a state can only answer none: cmd_seq NO_SEQ (UINT32_MAX), 0xFFFF
+     * on the wire. Unwrapped against UINT32_MAX it decodes as NO_SEQ again; without a reference
+     * it decoded as 65535, which made every later state (cmd_seq 0, 1, ...) look older to the
+     * controller's freshness rule (state_fresh.h): all stale, watchdog at start-up. */
+    can_codec_state_rx_set_cmd_seq_ref(&fr->state_rx,
+                                       fr->have_sent ? fr->last_cmd_seq_sent : UINT32_MAX);
+    return recv_msg(self, timeout_us, info, put_state, msg, fr->state_rx.e2e,
+                    (unsigned)CAN_CODEC_STATE_FRAMES, &fr->state_rx.err.incomplete);
+}

@@ -1,0 +1,62 @@
+/*
+ * msgs/link/link_frames.h - internal: what the CAN-frame backends (socketcan://, slcan://) share.
+ * Not for users of the link.
+ *
+ * A frame backend moves classic CAN frames (msgs/can_codec.h) one at a time; everything above the
+ * frame is here, so both carry the same frames with the same E2E protection and the same
+ * counters: the four codec instances, a message sent as its frames (one injector unit per frame,
+ * msgs/link/link_inject.h), received frames assembled into messages with the per-frame E2E counts
+ * in the link stats, the controller's cmd_seq reference for the states, and the `e2e=` URL option.
+ *
+ * Use: the backend's impl struct (link_t.impl) has a link_frames_t as its FIRST member,
+ * initialised by link_frames_init with the backend's frame I/O; its operations table then points
+ * at link_frames_send_cmd, _send_state, _recv_cmd, _recv_state and _flush_inject directly.
+ */
+#ifndef MSGS_LINK_LINK_FRAMES_H
+#define MSGS_LINK_LINK_FRAMES_H
+
+#include "msgs/can_codec.h"
+#include "msgs/link/link_impl.h"
+
+typedef struct link_frames_s link_frames_t;
+
+/** A backend's frame I/O. */
+typedef struct {
+    /** One frame out; fr is the impl's first member. 0 sent, -1 failed (counted by the caller). */
+    int (*write)(link_frames_t *fr, const can_codec_frame_t *f);
+    /** The next frame in, any id (the codec tells ours from others): link_ok with *out and *rx_ns
+     *  (CLOCK_MONOTONIC when it arrived), link_timeout once link_now_ns() >= deadline_ns
+     *  (timeout_us < 0: never), or link_error. Errors it survives it counts in self->stats. */
+    link_result_t (*read)(link_t *self, int64_t timeout_us, uint64_t deadline_ns,
+                          can_codec_frame_t *out, uint64_t *rx_ns);
+} link_frames_io_t;
+
+/** Shared state of a frame backend; fields internal to link_frames.c. */
+struct link_frames_s {
+    const link_frames_io_t *io;
+    can_codec_cmd_tx_t cmd_tx;
+    can_codec_cmd_rx_t cmd_rx;
+    can_codec_state_tx_t state_tx;
+    can_codec_state_rx_t state_rx;
+    uint32_t last_cmd_seq_sent;
+    int have_sent;
+    uint8_t e2e_profile; /* e2e_profile_t of every frame */
+};
+
+/** Codecs with E2E profile (CAN_CODEC_MAX_DELTA_DEFAULT on receive). Cannot fail for the
+ *  profiles link_frames_e2e_option returns. */
+void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, e2e_profile_t profile);
+
+/** opt "e2e=1" or "e2e=2" (up to its end or an '&'): 0 and *profile set; anything else -1. */
+int link_frames_e2e_option(const char *opt, e2e_profile_t *profile);
+
+/* The operations (link_impl.h), on a link whose impl starts with a link_frames_t. */
+link_result_t link_frames_send_cmd(link_t *self, const wire_cmd_t *cmd);
+link_result_t link_frames_send_state(link_t *self, const wire_state_t *state);
+link_result_t link_frames_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us,
+                                   link_rx_info_t *info);
+link_result_t link_frames_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
+                                     link_rx_info_t *info);
+int link_frames_flush_inject(link_t *self);
+
+#endif /* MSGS_LINK_LINK_FRAMES_H */

@@ -1,0 +1,497 @@
+/* msgs/link/link_slcan.c - the serial-line CAN backend of link.h: the frames and E2E protection
+ * of socketcan:// (msgs/link/link_frames.h) as SLCAN lines (msgs/slcan.h) over a byte stream:
+ * link_ops_slcan, slcan://tcp:HOST:PORT | unix:PATH | DEVICE [?e2e=1|2&listen=1&wait_s=N]
+ * (link.h has the URL forms, docs/wire.md the line format). */
+#include <errno.h>
+#include <fcntl.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include "msgs/link/link_frames.h"
+#include "msgs/slcan.h"
+
+#define SLCAN_WAIT_S_DEFAULT 10u   /* connect retries / accept window (URL wait_s=) */
+#define SLCAN_WAIT_S_MAX 3600u
+#define SLCAN_RETRY_MS 50          /* between two connect attempts */
+#define SLCAN_WRITE_MS 100         /* longest wait for room to write one line, then a send error */
+#define SLCAN_RX_BUF 512u
+
+/* What an adapter needs before it passes frames: close, 1 Mbit/s, open (Lawicel). */
+static const char setup_lines[] = "C\rS8\rO\r";
+
+typedef struct {
+    link_frames_t frames; /* first: the shared frame layer */
+    int fd;
+    int is_socket;        /* send() with MSG_NOSIGNAL (a closed peer is an error, not SIGPIPE) */
+    int hung_up;          /* the peer closed: reads time out from now on (a silent bus) */
+    int line_broken;      /* a write stopped inside a line: the next one starts with '\r' */
+    slcan_rx_t rx;
+    uint8_t buf[SLCAN_RX_BUF]; /* bytes read, not parsed yet: buf[head..tail) */
+    size_t head, tail;
+    uint64_t buf_rx_ns;   /* CLOCK_MONOTONIC right after the read that filled buf */
+} slcan_impl_t;
+
+static int write_frame(link_frames_t *fr, const can_codec_frame_t *f);
+static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadline,
+                                can_codec_frame_t *out, uint64_t *rx_ns);
+static const link_frames_io_t slcan_io = {write_frame, read_frame};
+
+typedef enum { ep_tcp, ep_unix, ep_device } endpoint_t;
+
+typedef struct {
+    endpoint_t kind;
+    char where[256];      /* HOST:PORT, PATH or DEVICE */
+    e2e_profile_t profile;
+    int listen;
+    unsigned wait_s;
+} slcan_url_t;
+
+static int bad_url(const char *url_rest, const char *why, char *err, size_t err_len)
+{
+    (void)snprintf(err, err_len, "slcan: %s in 'slcan://%s' (use slcan://tcp:HOST:PORT, "
+                   "slcan://unix:PATH or slcan://DEVICE, options ?e2e=1|2&listen=1&wait_s=N)",
+                   why, url_rest);
+    return -1;
+}
+
+/* One option "k=v" of the query (up to '&' or the end). */
+static int parse_option(const char *o, slcan_url_t *u)
+{
+    if (link_frames_e2e_option(o, &u->profile) == 0) {
+        return 0;
+    }
+    if (strncmp(o, "listen=", 7u) == 0 && (o[7] == '0' || o[7] == '1') &&
+        (o[8] == '\0' || o[8] == '&')) {
+        u->listen = o[7] == '1';
+        return 0;
+    }
+    if (strncmp(o, "wait_s=", 7u) == 0) {
+        char *end = NULL;
+        const unsigned long v = strtoul(o + 7, &end, 10);
+        if (end != o + 7 && (*end == '\0' || *end == '&') && v <= SLCAN_WAIT_S_MAX) {
+            u->wait_s = (unsigned)v;
+            return 0;
+        }
+    }
+    return -1;
+}
+
+static int parse_url(const char *url_rest, slcan_url_t *u, char *err, size_t err_len)
+{
+    const char *q = strchr(url_rest, '?');
+    const char *spec = url_rest;
+    size_t n;
+    memset(u, 0, sizeof *u);
+    u->profile = CAN_CODEC_E2E_DEFAULT;
+    u->wait_s = SLCAN_WAIT_S_DEFAULT;
+    if (strncmp(spec, "tcp:", 4u) == 0) {
+        u->kind = ep_tcp;
+        spec += 4;
+    } else if (strncmp(spec, "unix:", 5u) == 0) {
+        u->kind = ep_unix;
+        spec += 5;
+    } else {
+        u->kind = ep_device;
+    }
+    n = q != NULL ? (size_t)(q - spec) : strlen(spec);
+    if (n == 0u || n >= sizeof u->where) {
+        return bad_url(url_rest, n == 0u ? "no endpoint" : "endpoint too long", err, err_len);
+    }
+    memcpy(u->where, spec, n);
+    u->where[n] = '\0';
+    if (u->kind == ep_tcp && strrchr(u->where, ':') == NULL) {
+        return bad_url(url_rest, "no port", err, err_len);
+    }
+    while (q != NULL) {
+        if (parse_option(q + 1, u) != 0) {
+            char opt[64];
+            const size_t k = strcspn(q + 1, "&");
+            (void)snprintf(opt, sizeof opt, "unknown option '%.*s'", (int)(k < 40u ? k : 40u), q + 1);
+            return bad_url(url_rest, opt, err, err_len);
+        }
+        q = strchr(q + 1, '&');
+    }
+    if (u->listen && u->kind == ep_device) {
+        return bad_url(url_rest, "listen=1 is for tcp: and unix:", err, err_len);
+    }
+    return 0;
+}
+
+/* Waits up to the deadline for fd to be ready for events; 1 ready, 0 time up, -1 error. */
+static int wait_fd(int fd, short events, uint64_t deadline)
+{
+    for (;;) {
+        const uint64_t now = link_now_ns();
+        struct pollfd p;
+        int rc;
+        if (now >= deadline) {
+            return 0;
+        }
+        p.fd = fd;
+        p.events = events;
+        p.revents = 0;
+        rc = poll(&p, 1, (int)((deadline - now + 999999u) / 1000000u));
+        if (rc < 0 && errno == EINTR) {
+            continue;
+        }
+        if (rc != 0) {
+            return rc > 0 ? 1 : -1;
+        }
+    }
+}
+
+static void sleep_ms(int ms)
+{
+    (void)poll(NULL, 0, ms);
+}
+
+/* The socket address of a tcp: (getaddrinfo) or unix: endpoint; 0 or -1 with err. */
+static int endpoint_addr(const slcan_url_t *u, struct sockaddr_storage *sa, socklen_t *len,
+                         int *family, char *err, size_t err_len)
+{
+    memset(sa, 0, sizeof *sa);
+    if (u->kind == ep_unix) {
+        struct sockaddr_un *un = (struct sockaddr_un *)(void *)sa;
+        if (strlen(u->where) >= sizeof un->sun_path) {
+            (void)snprintf(err, err_len, "slcan: unix socket path too long: %s", u->where);
+            return -1;
+        }
+        un->sun_family = AF_UNIX;
+        memcpy(un->sun_path, u->where, strlen(u->where) + 1u);
+        *len = (socklen_t)sizeof *un;
+        *family = AF_UNIX;
+        return 0;
+    }
+    {
+        char host[256];
+        const char *colon = strrchr(u->where, ':');
+        const size_t hn = (size_t)(colon - u->where);
+        struct addrinfo hints, *res = NULL;
+        int rc;
+        memcpy(host, u->where, hn);
+        host[hn] = '\0';
+        memset(&hints, 0, sizeof hints);
+        hints.ai_family = AF_UNSPEC;
+        hints.ai_socktype = SOCK_STREAM;
+        hints.ai_flags = u->listen ? AI_PASSIVE : 0;
+        rc = getaddrinfo(hn > 0u ? host : NULL, colon + 1, &hints, &res);
+        if (rc != 0 || res == NULL) {
+            (void)snprintf(err, err_len, "slcan: cannot resolve tcp:%s: %s", u->where,
+                           rc != 0 ? gai_strerror(rc) : "no address");
+            return -1;
+        }
+        memcpy(sa, res->ai_addr, res->ai_addrlen);
+        *len = res->ai_addrlen;
+        *family = res->ai_family;
+        freeaddrinfo(res);
+        return 0;
+    }
+}
+
+/* Connects, retrying every SLCAN_RETRY_MS for wait_s (the peer, e.g. QEMU's -serial
+ * tcp:...,server, may not listen yet). The connected fd, or -1 with err. */
+static int connect_stream(const slcan_url_t *u, char *err, size_t err_len)
+{
+    struct sockaddr_storage sa;
+    socklen_t len;
+    int family, last = 0;
+    const uint64_t deadline = link_now_ns() + (uint64_t)u->wait_s * 1000000000u;
+    if (endpoint_addr(u, &sa, &len, &family, err, err_len) != 0) {
+        return -1;
+    }
+    for (;;) {
+        int fd = socket(family, SOCK_STREAM | SOCK_CLOEXEC, 0);
+        if (fd < 0) {
+            (void)snprintf(err, err_len, "slcan: socket: %s", strerror(errno));
+            return -1;
+        }
+        if (connect(fd, (struct sockaddr *)&sa, len) == 0) {
+            return fd;
+        }
+        last = errno;
+        (void)close(fd);
+        if ((last != ECONNREFUSED && last != ENOENT && last != EINTR) || link_now_ns() >= deadline) {
+            break;
+        }
+        sleep_ms(SLCAN_RETRY_MS);
+    }
+    (void)snprintf(err, err_len, "slcan: cannot connect to %s:%s within %u s: %s",
+                   u->kind == ep_tcp ? "tcp" : "unix", u->where, u->wait_s, strerror(last));
+    return -1;
+}
+
+/* Listens and accepts one peer within wait_s; the connected fd, or -1 with err. A unix socket
+ * file is removed again once the peer is connected (or on failure). */
+static int accept_stream(const slcan_url_t *u, char *err, size_t err_len)
+{
+    struct sockaddr_storage sa;
+    socklen_t len;
+    int family, one = 1, lfd, fd = -1, rc;
+    if (endpoint_addr(u, &sa, &len, &family, err, err_len) != 0) {
+        return -1;
+    }
+    lfd = socket(family, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (lfd < 0) {
+        (void)snprintf(err, err_len, "slcan: socket: %s", strerror(errno));
+        return -1;
+    }
+    if (family != AF_UNIX) {
+        (void)setsockopt(lfd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+    } else {
+        struct stat st;
+        if (lstat(u->where, &st) == 0 && S_ISSOCK(st.st_mode)) {
+            (void)unlink(u->where); /* a stale socket of an earlier run */
+        }
+    }
+    if (bind(lfd, (struct sockaddr *)&sa, len) != 0 || listen(lfd, 1) != 0) {
+        (void)snprintf(err, err_len, "slcan: cannot listen on %s:%s: %s",
+                       u->kind == ep_tcp ? "tcp" : "unix", u->where, strerror(errno));
+        (void)close(lfd);
+        return -1;
+    }
+    rc = wait_fd(lfd, POLLIN, link_now_ns() + (uint64_t)u->wait_s * 1000000000u);
+    if (rc == 1) {
+        fd = accept(lfd, NULL, NULL);
+    }
+    if (fd < 0) {
+        (void)snprintf(err, err_len, "slcan: no peer connected to %s:%s within %u s%s%s",
+                       u->kind == ep_tcp ? "tcp" : "unix", u->where, u->wait_s,
+                       rc == 1 ? ": " : "", rc == 1 ? strerror(errno) : "");
+    }
+    (void)close(lfd);
+    if (family == AF_UNIX) {
+        (void)unlink(u->where);
+    }
+    return fd;
+}
+
+/* A serial device or pty in raw mode (no echo, no line editing, 8 bits, reads return at once). */
+static int open_device(const slcan_url_t *u, char *err, size_t err_len)
+{
+    struct termios t;
+    const int fd = open(u->where, O_RDWR | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) {
+        (void)snprintf(err, err_len, "slcan: cannot open %s: %s", u->where, strerror(errno));
+        return -1;
+    }
+    if (isatty(fd)) {
+        if (tcgetattr(fd, &t) != 0) {
+            (void)snprintf(err, err_len, "slcan: tcgetattr %s: %s", u->where, strerror(errno));
+            (void)close(fd);
+            return -1;
+        }
+        cfmakeraw(&t);
+        t.c_cflag |= CLOCAL | CREAD;
+        t.c_cc[VMIN] = 0;
+        t.c_cc[VTIME] = 0;
+        if (tcsetattr(fd, TCSANOW, &t) != 0) {
+            (void)snprintf(err, err_len, "slcan: tcsetattr %s: %s", u->where, strerror(errno));
+            (void)close(fd);
+            return -1;
+        }
+        (void)tcflush(fd, TCIFLUSH);
+    }
+    return fd;
+}
+
+/* Writes n bytes whole, waiting up to SLCAN_WRITE_MS for room; 0, or -1 (then *partial: some
+ * bytes went out). */
+static int write_all(slcan_impl_t *im, const char *p, size_t n, int *partial)
+{
+    const uint64_t deadline = link_now_ns() + (uint64_t)SLCAN_WRITE_MS * 1000000u;
+    size_t done = 0u;
+    *partial = 0;
+    while (done < n) {
+        const ssize_t w = im->is_socket ? send(im->fd, p + done, n - done, MSG_NOSIGNAL)
+                                        : write(im->fd, p + done, n - done);
+        if (w > 0) {
+            done += (size_t)w;
+            *partial = 1;
+            continue;
+        }
+        if (w < 0 && errno == EINTR) {
+            continue;
+        }
+        if (w < 0 && (errno == EAGAIN || errno == EWOULDBLOCK) &&
+            wait_fd(im->fd, POLLOUT, deadline) == 1) {
+            continue;
+        }
+        return -1;
+    }
+    *partial = 0;
+    return 0;
+}
+
+/* One frame as one SLCAN line. A line cut short by a failure is ended by a '\r' before the next
+ * one, so the peer drops only the broken line. */
+static int write_frame(link_frames_t *fr, const can_codec_frame_t *f)
+{
+    slcan_impl_t *im = (slcan_impl_t *)fr;
+    char line[1u + SLCAN_FRAME_CHARS + 1u];
+    size_t n;
+    int partial = 0;
+    if (im->line_broken) {
+        line[0] = '\r';
+    }
+    n = slcan_encode(f, line + im->line_broken, sizeof line - 1u);
+    if (n == 0u) {
+        return -1; /* an injected dlc above 8: no line can carry it */
+    }
+    if (write_all(im, line, n + (size_t)im->line_broken, &partial) != 0) {
+        im->line_broken = partial ? 1 : im->line_broken;
+        return -1;
+    }
+    im->line_broken = 0;
+    return 0;
+}
+
+/* Malformed lines so far (slcan.h's classes other than frames, commands and answers). */
+static uint32_t malformed(const slcan_err_t *e)
+{
+    return e->too_long + e->bad_char + e->bad_hex + e->bad_len + e->unknown + e->ext_or_rtr;
+}
+
+/* The next frame from the stream: parses what was read, reads more when that is used up. The
+ * stamp of a frame is the time of the read that brought its '\r'. */
+static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadline,
+                                can_codec_frame_t *out, uint64_t *rx_ns)
+{
+    slcan_impl_t *im = self->impl;
+    for (;;) {
+        struct pollfd pfd;
+        int wait_ms = -1, rc;
+        ssize_t r;
+        while (im->head < im->tail) {
+            const slcan_ev_t ev = slcan_rx_put(&im->rx, im->buf[im->head++], out);
+            if (ev == slcan_ev_frame) {
+                self->stats.rx_errors = malformed(&im->rx.err);
+                *rx_ns = im->buf_rx_ns;
+                return link_ok;
+            }
+        }
+        self->stats.rx_errors = malformed(&im->rx.err);
+        if (timeout_us >= 0) {
+            const uint64_t now = link_now_ns();
+            wait_ms = now >= deadline ? 0 : (int)((deadline - now + 999999u) / 1000000u);
+        }
+        if (im->hung_up) {
+            if (wait_ms == 0) {
+                return link_timeout;
+            }
+            sleep_ms(wait_ms < 0 ? 1000 : wait_ms);
+            continue;
+        }
+        pfd.fd = im->fd;
+        pfd.events = POLLIN;
+        pfd.revents = 0;
+        rc = poll(&pfd, 1, wait_ms);
+        if (rc < 0 && errno == EINTR) {
+            continue;
+        }
+        if (rc < 0) {
+            return link_error;
+        }
+        if (rc == 0) {
+            if (timeout_us >= 0 && link_now_ns() >= deadline) {
+                return link_timeout;
+            }
+            continue;
+        }
+        r = read(im->fd, im->buf, sizeof im->buf);
+        if (r > 0) {
+            im->buf_rx_ns = link_now_ns();
+            im->head = 0u;
+            im->tail = (size_t)r;
+        } else if (r == 0 || errno == EIO || errno == ECONNRESET) {
+            im->hung_up = 1; /* EOF; EIO: a pty whose other side closed */
+        } else if (errno != EINTR && errno != EAGAIN) {
+            return link_error;
+        }
+    }
+}
+
+/* url_rest: tcp:HOST:PORT | unix:PATH | DEVICE, then ?e2e=1|2, listen=1, wait_s=N joined by &. */
+static int open_link(link_t *self, const char *url_rest, char *err, size_t err_len)
+{
+    slcan_url_t u;
+    slcan_impl_t *im;
+    int fd, partial = 0;
+    if (parse_url(url_rest, &u, err, err_len) != 0) {
+        return -1;
+    }
+    if (u.kind == ep_device) {
+        fd = open_device(&u, err, err_len);
+    } else {
+        fd = u.listen ? accept_stream(&u, err, err_len) : connect_stream(&u, err, err_len);
+    }
+    if (fd < 0) {
+        return -1;
+    }
+    if (u.kind == ep_tcp) {
+        const int one = 1;
+        (void)setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one); /* a line per segment */
+    }
+    if (fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK) != 0) {
+        (void)snprintf(err, err_len, "slcan: fcntl O_NONBLOCK: %s", strerror(errno));
+        (void)close(fd);
+        return -1;
+    }
+    im = calloc(1u, sizeof *im);
+    if (im == NULL) {
+        (void)snprintf(err, err_len, "slcan: out of memory");
+        (void)close(fd);
+        return -1;
+    }
+    link_frames_init(&im->frames, &slcan_io, u.profile);
+    im->fd = fd;
+    im->is_socket = u.kind != ep_device;
+    slcan_rx_init(&im->rx);
+    if (write_all(im, setup_lines, sizeof setup_lines - 1u, &partial) != 0) {
+        (void)snprintf(err, err_len, "slcan: cannot write the adapter set-up to %s: %s", u.where,
+                       strerror(errno));
+        (void)close(fd);
+        free(im);
+        return -1;
+    }
+    self->impl = im;
+    return 0;
+}
+
+static void close_link(link_t *self)
+{
+    slcan_impl_t *im = self->impl;
+    if (im == NULL) {
+        return;
+    }
+    (void)close(im->fd);
+    free(im);
+}
+
+/* Status and timing have no CAN frames (as socketcan://); seq_from_sender 0: the codec numbers
+ * the states. */
+const link_ops_t link_ops_slcan = {
+    .scheme = "slcan://",
+    .url_arg = "tcp:HOST:PORT|unix:PATH|DEVICE",
+    .transport = "slcan",
+    .seq_from_sender = 0,
+    .unit_is_frame = 1,
+    .open = open_link,
+    .send_cmd = link_frames_send_cmd,
+    .send_state = link_frames_send_state,
+    .send_status = NULL,
+    .send_timing = NULL,
+    .recv_cmd = link_frames_recv_cmd,
+    .recv_state = link_frames_recv_state,
+    .flush_inject = link_frames_flush_inject,
+    .close = close_link,
+};
