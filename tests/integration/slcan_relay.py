@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""slcan_relay.py PORTS_FILE STATS_JSON [--garbage-at N ...] [--seed S] - a byte relay between
-two slcan://tcp: clients, with garbage injected at line boundaries (standard library only).
+"""slcan_relay.py PORTS_FILE STATS_JSON [--garbage-at N ...] [--seed S] [--record DIR] - a byte
+relay between two slcan://tcp: clients, with garbage injected at line boundaries (standard
+library only).
 
 Listens on two ephemeral TCP ports of 127.0.0.1 and writes "PORT_PLANT PORT_CONTROLLER" to
 PORTS_FILE; `host_sim serve --link slcan://tcp:127.0.0.1:PORT_PLANT` and `controller --link
@@ -13,7 +14,9 @@ garbage starts a line and cuts no frame), one block of garbage is inserted, bloc
   3: a line with bytes above 0x7F,
   4: an unknown command ("Q"),
   5: 10,000 pseudo-random bytes (random.Random(seed)), then '\\r' to end their last line;
-and further N repeat the cycle. The relay stops when both peers closed, and writes STATS_JSON:
+and further N repeat the cycle. --record DIR writes the bytes each side sent, before any garbage,
+to DIR/to_controller.slcan and DIR/to_plant.slcan (a reference capture for tools/pil_client.py).
+The relay stops when both peers closed, and writes STATS_JSON:
 per direction ("to_controller", "to_plant") the bytes forwarded, the garbage lines injected (the
 '\\r's inside the garbage: an upper bound of the malformed lines the receiver can count) and
 malformed_min, the lines of that garbage that are malformed whatever else they are: longer than
@@ -51,8 +54,9 @@ def surely_malformed(segment):
 
 
 class Direction:
-    def __init__(self, name, at, rnd):
+    def __init__(self, name, at, rnd, record):
         self.name, self.at, self.rnd = name, sorted(at), rnd
+        self.record = open(os.path.join(record, name + ".slcan"), "wb") if record else None
         self.crs = 0
         self.block = 0
         self.forwarded = 0
@@ -61,6 +65,8 @@ class Direction:
 
     def transform(self, data):
         """data with the garbage blocks inserted after the chosen '\\r's."""
+        if self.record:
+            self.record.write(data)
         out = bytearray()
         start = 0
         while self.at and start < len(data):
@@ -94,12 +100,14 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     ports_file, stats_file = argv[1], argv[2]
-    at, seed, i = [], 1, 3
+    at, seed, record, i = [], 1, None, 3
     while i < len(argv):
         if argv[i] == "--garbage-at":
             at.append(int(argv[i + 1]))
         elif argv[i] == "--seed":
             seed = int(argv[i + 1])
+        elif argv[i] == "--record":
+            record = argv[i + 1]
         else:
             print(f"slcan_relay: unknown argument {argv[i]}", file=sys.stderr)
             return 2
@@ -128,8 +136,8 @@ def main(argv):
             pending.remove(s)
             s.close()
     plant, ctl = conns
-    dirs = {plant: (ctl, Direction("to_controller", at, random.Random(seed))),
-            ctl: (plant, Direction("to_plant", at, random.Random(seed + 1)))}
+    dirs = {plant: (ctl, Direction("to_controller", at, random.Random(seed), record)),
+            ctl: (plant, Direction("to_plant", at, random.Random(seed + 1), record))}
     open_ = {plant, ctl}
     while open_:
         r, _, _ = select.select(list(open_), [], [], 120)
@@ -150,6 +158,9 @@ def main(argv):
                 dst.sendall(d.transform(data))
             except OSError:
                 pass  # the other side is gone; keep draining this one
+    for _, d in dirs.values():
+        if d.record:
+            d.record.close()
     stats = {d.name: {"bytes_forwarded": d.forwarded, "garbage_lines": d.lines,
                       "malformed_min": d.malformed_min, "blocks": d.block}
              for _, d in dirs.values()}

@@ -1,0 +1,161 @@
+"""tools/pil_client.py, the independent SLCAN client (python-can `slcan`, cantools, the Python E2E
+reference), against the Linux controller listening on slcan://tcp:127.0.0.1:PORT?listen=1, the
+way the bare-metal image listens under QEMU (-serial tcp:...,server).
+
+The reference is a run of `host_sim serve` and `controller` in lockstep over slcan://tcp through
+tests/integration/slcan_relay.py --record, which captures what each side sent. The client then
+replaces host_sim: it re-encodes the captured states itself (cantools + its own E2E counters and
+CRCs) and answers each command with the state that answered the same seq. Bounds, all exact
+(lockstep is deterministic; nothing is lost on loopback TCP):
+  - the commands it receives equal the captured ones, every signal but the CRC and the 8-bit send
+    stamp (which depend on time), in the same number;
+  - every command frame passes its E2E check (CRC, counter step 1 per id), and the controller
+    rejected none of the client's state frames: both ends encode the same bits;
+  - the controller's app columns of ctl.csv equal those of the reference run;
+  - one state frame with a flipped data bit (still a well-formed SLCAN line) is rejected by the
+    controller's E2E exactly once (rejected 1, wrong_crc 1) and the run goes on to the end.
+"""
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+TOP = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+sys.path.insert(0, os.path.join(TOP, "tools"))
+import pil_client  # noqa: E402
+
+BUILD = os.environ.get("BUILD_DIR", "build")
+B = os.path.join(TOP, BUILD, "bin")
+RELAY = os.path.join(TOP, "tests", "integration", "slcan_relay.py")
+DURATION_S = "0.5"  # 500 lockstep periods: enough for the servo to move, short for the test
+APP_COLS = ("q_d1_rad", "q_d2_rad", "qm1_rad", "qm2_rad", "qd1_rad_s", "qd2_rad_s", "u1", "u2",
+            "mode1", "mode2", "fault")
+
+
+@pytest.fixture(scope="module")
+def bins():
+    san = ["SAN=1"] if "san" in os.path.basename(BUILD.rstrip("/")) else []
+    r = subprocess.run(["make", "--no-print-directory", f"BUILD={BUILD}"] + san +
+                       [f"{BUILD}/bin/controller", f"{BUILD}/bin/host_sim"], cwd=TOP,
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_file(path, timeout_s=5.0):
+    deadline = time.monotonic() + timeout_s
+    while not (os.path.exists(path) and os.path.getsize(path) > 0):
+        assert time.monotonic() < deadline, f"{path} never appeared"
+        time.sleep(0.05)
+
+
+def controller(scenario, link, out):
+    return subprocess.Popen([os.path.join(B, "controller"), "--scenario", scenario, "--mode",
+                             "lockstep", "--duration", DURATION_S, "--link", link, "--out", out,
+                             "--quiet"], cwd=TOP, stderr=subprocess.PIPE, text=True)
+
+
+def reference_run(scenario, d):
+    """host_sim + controller through the recording relay; the two captures' paths."""
+    os.makedirs(d)
+    relay = subprocess.Popen([sys.executable, RELAY, f"{d}/ports", f"{d}/relay.json", "--record", d],
+                             cwd=TOP)
+    wait_file(f"{d}/ports")
+    with open(f"{d}/ports") as f:
+        port_plant, port_ctl = f.read().split()
+    sim = subprocess.Popen([os.path.join(B, "host_sim"), "serve", "--scenario", scenario, "--mode",
+                            "lockstep", "--duration", DURATION_S, "--link",
+                            f"slcan://tcp:127.0.0.1:{port_plant}", "--out", d, "--quiet"], cwd=TOP)
+    ctl = controller(scenario, f"slcan://tcp:127.0.0.1:{port_ctl}", d)
+    assert ctl.wait(60) == 0, ctl.stderr.read()
+    assert sim.wait(60) == 0
+    assert relay.wait(60) == 0
+    return f"{d}/to_controller.slcan", f"{d}/to_plant.slcan"
+
+
+def read_cols(path):
+    with open(path) as f:
+        rows = [line.rstrip("\n").split(",") for line in f]
+    idx = [rows[0].index(c) for c in APP_COLS]
+    return [[r[i] for i in idx] for r in rows[1:]]
+
+
+def client_run(scenario, d, states, corrupt_at=None):
+    """The controller listening, this client as its plant; (commands, wire, controller stats)."""
+    port = free_port()
+    ctl = controller(scenario, f"slcan://tcp:127.0.0.1:{port}?listen=1&wait_s=20", d)
+    wire = pil_client.Wire()
+    bus = pil_client.open_bus(f"socket://127.0.0.1:{port}", 10.0)
+    client = pil_client.Client(bus, wire)
+    if corrupt_at is not None:
+        send = client.send_state
+        sent = [0]
+
+        def send_corrupt(raw_frames):
+            if sent[0] == corrupt_at:  # ENC0's status nibble flipped after the CRC is made
+                orig = bus.send
+
+                def flip(msg, timeout=None):
+                    if msg.arbitration_id == wire.msg("JOINT0_ENC").frame_id:
+                        msg.data[1] ^= 0x10
+                    bus.send = orig
+                    return orig(msg, timeout)
+                bus.send = flip
+            sent[0] += 1
+            send(raw_frames)
+        client.send_state = send_corrupt
+    try:
+        got = pil_client.replay(client, states, 10 ** 6, 5.0)
+    finally:
+        bus.shutdown()
+    assert ctl.wait(60) == 0, ctl.stderr.read()
+    with open(f"{d}/controller-stats.json") as f:
+        return got, wire, json.load(f)
+
+
+@pytest.mark.parametrize("sc", ["p8_11_gains_b", "p8_11_gains_b_q"])
+def test_client_drives_controller(bins, tmp_path, sc):
+    scenario = f"scenarios/{sc}.ini"
+    to_ctl, to_plant = reference_run(scenario, str(tmp_path / "ref"))
+    wire = pil_client.Wire()
+    with open(to_ctl, "rb") as f:
+        states = pil_client.reference_states(wire, f.read())
+    with open(to_plant, "rb") as f:
+        expect = pil_client.reference_commands(wire, f.read())
+    assert len(expect) == 500  # one command per lockstep period of DURATION_S
+    d = str(tmp_path / "client")
+    got, cw, stats = client_run(scenario, d, states)
+    assert cw.e2e_errors == 0
+    assert stats["link"]["rejected"] == 0 and stats["link"]["e2e"]["wrong_crc"] == 0
+    assert len(got) == len(expect)
+    for k, (x, y) in enumerate(zip(got, expect)):
+        assert pil_client.strip_time(x) == y, f"command {k}"
+    assert read_cols(f"{d}/ctl.csv") == read_cols(str(tmp_path / "ref" / "ctl.csv"))
+
+
+def test_corrupted_frame_stopped_by_e2e(bins, tmp_path):
+    scenario = "scenarios/p8_11_gains_b.ini"
+    to_ctl, to_plant = reference_run(scenario, str(tmp_path / "ref"))
+    wire = pil_client.Wire()
+    with open(to_ctl, "rb") as f:
+        states = pil_client.reference_states(wire, f.read())
+    got, cw, stats = client_run(scenario, str(tmp_path / "client"), states, corrupt_at=100)
+    assert stats["link"]["rejected"] == 1
+    assert stats["link"]["e2e"]["wrong_crc"] == 1
+    assert cw.e2e_errors == 0
+    assert len(got) == 500  # the run went on: the re-sent command got the state again
+    assert stats["lockstep_resends"] >= 1
+
+
+def test_parse_slcan_skips_non_frames():
+    data = b"C\rS8\rO\r\rt0212AB0C\r\nV\rT1234567810\rt7FF0\r"
+    assert pil_client.parse_slcan(data) == [(0x021, b"\xab\x0c"), (0x7FF, b"")]
