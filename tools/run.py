@@ -150,9 +150,7 @@ def resolve_transport(t):
                 f"ip link set {ifname} up; this host's kernel may have no CAN at all: "
                 f"see docs/vcan-vm.md)")
         return t
-    if t.startswith("slcan://"):
-        return t  # the link checks the rest (link.h: tcp:HOST:PORT, unix:PATH or DEVICE)
-    die(f"unknown TRANSPORT '{t}' (use lcm, lcm://PROVIDER, socketcan://IFNAME or slcan://...)")
+    die(f"unknown TRANSPORT '{t}' (use lcm, lcm://PROVIDER or socketcan://IFNAME)")
 
 
 def has_mcast_route():
