@@ -14,7 +14,8 @@
  *                      frames protected with E2E Profile 2 (msgs/e2e.h says why)
  *   socketcan://<if>?e2e=1   the same with E2E Profile 1 (CRC-8 SAE J1850); both ends must agree
  *   slcan://tcp:HOST:PORT  the socketcan:// frames, same E2E, as SLCAN lines (msgs/slcan.h) over a
- *                      TCP connection (e.g. QEMU's -serial tcp:HOST:PORT,server); connect attempts
+ *                      TCP connection (e.g. QEMU's -serial tcp:HOST:PORT,server; HOST a numeric
+ *                      IPv4 or IPv6 address, [v6] too, or localhost); connect attempts
  *                      are repeated every 50 ms for wait_s (default 10 s) while the peer is not
  *                      listening yet
  *   slcan://unix:PATH  the same over a Unix stream socket

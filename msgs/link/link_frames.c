@@ -1,12 +1,15 @@
 /* msgs/link/link_frames.c - messages as CAN frames for the frame backends; see link_frames.h. */
 #include "msgs/link/link_frames.h"
 
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
-void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, e2e_profile_t profile)
+void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, int fd, e2e_profile_t profile)
 {
     memset(fr, 0, sizeof *fr);
     fr->io = io;
+    fr->fd = fd;
     fr->e2e_profile = (uint8_t)profile;
     (void)can_codec_cmd_tx_init_profile(&fr->cmd_tx, profile);
     (void)can_codec_state_tx_init_profile(&fr->state_tx, profile);
@@ -184,4 +187,14 @@ link_result_t link_frames_recv_state(link_t *self, wire_state_t *msg, int64_t ti
                                        fr->have_sent ? fr->last_cmd_seq_sent : UINT32_MAX);
     return recv_msg(self, timeout_us, info, put_state, msg, fr->state_rx.e2e,
                     (unsigned)CAN_CODEC_STATE_FRAMES, &fr->state_rx.err.incomplete);
+}
+
+void link_frames_close(link_t *self)
+{
+    link_frames_t *fr = self->impl;
+    if (fr == NULL) {
+        return;
+    }
+    (void)close(fr->fd);
+    free(self->impl);
 }

@@ -9,8 +9,9 @@
  * in the link stats, the controller's cmd_seq reference for the states, and the `e2e=` URL option.
  *
  * Use: the backend's impl struct (link_t.impl) has a link_frames_t as its FIRST member,
- * initialised by link_frames_init with the backend's frame I/O; its operations table then points
- * at link_frames_send_cmd, _send_state, _recv_cmd, _recv_state and _flush_inject directly.
+ * initialised by link_frames_init with the backend's frame I/O and its one file descriptor; the impl
+ * is allocated with malloc/calloc. Its operations table then points at link_frames_send_cmd,
+ * _send_state, _recv_cmd, _recv_state, _flush_inject and _close directly.
  */
 #ifndef MSGS_LINK_LINK_FRAMES_H
 #define MSGS_LINK_LINK_FRAMES_H
@@ -34,6 +35,7 @@ typedef struct {
 /** Shared state of a frame backend; fields internal to link_frames.c. */
 struct link_frames_s {
     const link_frames_io_t *io;
+    int fd;              /* the backend's descriptor (socket, pty, device): link_frames_close */
     can_codec_cmd_tx_t cmd_tx;
     can_codec_cmd_rx_t cmd_rx;
     can_codec_state_tx_t state_tx;
@@ -45,7 +47,7 @@ struct link_frames_s {
 
 /** Codecs with E2E profile (CAN_CODEC_MAX_DELTA_DEFAULT on receive). Cannot fail for the
  *  profiles link_frames_e2e_option returns. */
-void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, e2e_profile_t profile);
+void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, int fd, e2e_profile_t profile);
 
 /** opt "e2e=1" or "e2e=2" (up to its end or an '&'): 0 and *profile set; anything else -1. */
 int link_frames_e2e_option(const char *opt, e2e_profile_t *profile);
@@ -58,5 +60,7 @@ link_result_t link_frames_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeou
 link_result_t link_frames_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
                                      link_rx_info_t *info);
 int link_frames_flush_inject(link_t *self);
+/** Closes the descriptor and frees the impl (NULL: nothing to do). */
+void link_frames_close(link_t *self);
 
 #endif /* MSGS_LINK_LINK_FRAMES_H */

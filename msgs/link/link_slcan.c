@@ -4,7 +4,7 @@
  * (link.h has the URL forms, docs/wire.md the line format). */
 #include <errno.h>
 #include <fcntl.h>
-#include <netdb.h>
+#include <arpa/inet.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
@@ -31,7 +31,6 @@ static const char setup_lines[] = "C\rS8\rO\r";
 
 typedef struct {
     link_frames_t frames; /* first: the shared frame layer */
-    int fd;
     int is_socket;        /* send() with MSG_NOSIGNAL (a closed peer is an error, not SIGPIPE) */
     int hung_up;          /* the peer closed: reads time out from now on (a silent bus) */
     int line_broken;      /* a write stopped inside a line: the next one starts with '\r' */
@@ -155,7 +154,7 @@ static void sleep_ms(int ms)
     (void)poll(NULL, 0, ms);
 }
 
-/* The socket address of a tcp: (getaddrinfo) or unix: endpoint; 0 or -1 with err. */
+/* The socket address of a tcp: or unix: endpoint; 0 or -1 with err. */
 static int endpoint_addr(const slcan_url_t *u, struct sockaddr_storage *sa, socklen_t *len,
                          int *family, char *err, size_t err_len)
 {
@@ -173,28 +172,51 @@ static int endpoint_addr(const slcan_url_t *u, struct sockaddr_storage *sa, sock
         return 0;
     }
     {
-        char host[256];
+        /* Numeric addresses only (no getaddrinfo: the static CAN-only build links no NSS). */
+        char host[64];
         const char *colon = strrchr(u->where, ':');
-        const size_t hn = (size_t)(colon - u->where);
-        struct addrinfo hints, *res = NULL;
-        int rc;
-        memcpy(host, u->where, hn);
-        host[hn] = '\0';
-        memset(&hints, 0, sizeof hints);
-        hints.ai_family = AF_UNSPEC;
-        hints.ai_socktype = SOCK_STREAM;
-        hints.ai_flags = u->listen ? AI_PASSIVE : 0;
-        rc = getaddrinfo(hn > 0u ? host : NULL, colon + 1, &hints, &res);
-        if (rc != 0 || res == NULL) {
-            (void)snprintf(err, err_len, "slcan: cannot resolve tcp:%s: %s", u->where,
-                           rc != 0 ? gai_strerror(rc) : "no address");
+        size_t hn = (size_t)(colon - u->where);
+        const char *h = u->where;
+        char *end = NULL;
+        const unsigned long port = strtoul(colon + 1, &end, 10);
+        struct sockaddr_in *in4 = (struct sockaddr_in *)(void *)sa;
+        struct sockaddr_in6 *in6 = (struct sockaddr_in6 *)(void *)sa;
+        if (end == colon + 1 || *end != '\0' || port == 0u || port > 65535u) {
+            (void)snprintf(err, err_len, "slcan: bad port in tcp:%s (want 1..65535)", u->where);
             return -1;
         }
-        memcpy(sa, res->ai_addr, res->ai_addrlen);
-        *len = res->ai_addrlen;
-        *family = res->ai_family;
-        freeaddrinfo(res);
-        return 0;
+        if (hn >= 2u && h[0] == '[' && h[hn - 1u] == ']') { /* [v6]:port */
+            h++;
+            hn -= 2u;
+        }
+        if (hn >= sizeof host) {
+            hn = sizeof host - 1u;
+        }
+        memcpy(host, h, hn);
+        host[hn] = '\0';
+        if (strcmp(host, "localhost") == 0) {
+            (void)snprintf(host, sizeof host, "127.0.0.1");
+        }
+        if (hn == 0u && u->listen) {
+            (void)snprintf(host, sizeof host, "0.0.0.0");
+        }
+        if (inet_pton(AF_INET, host, &in4->sin_addr) == 1) {
+            in4->sin_family = AF_INET;
+            in4->sin_port = htons((uint16_t)port);
+            *len = (socklen_t)sizeof *in4;
+            *family = AF_INET;
+            return 0;
+        }
+        if (inet_pton(AF_INET6, host, &in6->sin6_addr) == 1) {
+            in6->sin6_family = AF_INET6;
+            in6->sin6_port = htons((uint16_t)port);
+            *len = (socklen_t)sizeof *in6;
+            *family = AF_INET6;
+            return 0;
+        }
+        (void)snprintf(err, err_len, "slcan: tcp:%s: HOST must be a numeric IPv4 or IPv6 address "
+                       "or localhost", u->where);
+        return -1;
     }
 }
 
@@ -312,8 +334,8 @@ static int write_all(slcan_impl_t *im, const char *p, size_t n, int *partial)
     size_t done = 0u;
     *partial = 0;
     while (done < n) {
-        const ssize_t w = im->is_socket ? send(im->fd, p + done, n - done, MSG_NOSIGNAL)
-                                        : write(im->fd, p + done, n - done);
+        const ssize_t w = im->is_socket ? send(im->frames.fd, p + done, n - done, MSG_NOSIGNAL)
+                                        : write(im->frames.fd, p + done, n - done);
         if (w > 0) {
             done += (size_t)w;
             *partial = 1;
@@ -323,7 +345,7 @@ static int write_all(slcan_impl_t *im, const char *p, size_t n, int *partial)
             continue;
         }
         if (w < 0 && (errno == EAGAIN || errno == EWOULDBLOCK) &&
-            wait_fd(im->fd, POLLOUT, deadline) == 1) {
+            wait_fd(im->frames.fd, POLLOUT, deadline) == 1) {
             continue;
         }
         return -1;
@@ -391,7 +413,7 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
             sleep_ms(wait_ms < 0 ? 1000 : wait_ms);
             continue;
         }
-        pfd.fd = im->fd;
+        pfd.fd = im->frames.fd;
         pfd.events = POLLIN;
         pfd.revents = 0;
         rc = poll(&pfd, 1, wait_ms);
@@ -407,7 +429,7 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
             }
             continue;
         }
-        r = read(im->fd, im->buf, sizeof im->buf);
+        r = read(im->frames.fd, im->buf, sizeof im->buf);
         if (r > 0) {
             im->buf_rx_ns = link_now_ns();
             im->head = 0u;
@@ -452,8 +474,7 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
         (void)close(fd);
         return -1;
     }
-    link_frames_init(&im->frames, &slcan_io, u.profile);
-    im->fd = fd;
+    link_frames_init(&im->frames, &slcan_io, fd, u.profile);
     im->is_socket = u.kind != ep_device;
     slcan_rx_init(&im->rx);
     if (write_all(im, setup_lines, sizeof setup_lines - 1u, &partial) != 0) {
@@ -465,16 +486,6 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
     }
     self->impl = im;
     return 0;
-}
-
-static void close_link(link_t *self)
-{
-    slcan_impl_t *im = self->impl;
-    if (im == NULL) {
-        return;
-    }
-    (void)close(im->fd);
-    free(im);
 }
 
 /* Status and timing have no CAN frames (as socketcan://); seq_from_sender 0: the codec numbers
@@ -493,5 +504,5 @@ const link_ops_t link_ops_slcan = {
     .recv_cmd = link_frames_recv_cmd,
     .recv_state = link_frames_recv_state,
     .flush_inject = link_frames_flush_inject,
-    .close = close_link,
+    .close = link_frames_close,
 };

@@ -27,7 +27,6 @@
 
 typedef struct {
     link_frames_t frames; /* first: the shared frame layer (link_frames.h) */
-    int fd;
 } can_impl_t;
 
 static int write_frame(link_frames_t *fr, const can_codec_frame_t *f);
@@ -131,8 +130,7 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
         (void)close(fd);
         return -1;
     }
-    link_frames_init(&im->frames, &can_io, profile);
-    im->fd = fd;
+    link_frames_init(&im->frames, &can_io, fd, profile);
     self->impl = im;
     return 0;
 }
@@ -148,7 +146,7 @@ static int write_frame(link_frames_t *fr, const can_codec_frame_t *f)
     cf.can_dlc = f->dlc;
     memcpy(cf.data, f->data, f->dlc <= 8u ? f->dlc : 8u);
     do {
-        w = write(im->fd, &cf, sizeof cf);
+        w = write(im->frames.fd, &cf, sizeof cf);
     } while (w < 0 && errno == EINTR);
     return w == (ssize_t)sizeof cf ? 0 : -1;
 }
@@ -180,7 +178,7 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
             uint64_t now = link_now_ns();
             wait_ms = now >= deadline ? 0 : (int)((deadline - now + 999999u) / 1000000u);
         }
-        pfd.fd = im->fd;
+        pfd.fd = im->frames.fd;
         pfd.events = POLLIN;
         pfd.revents = 0;
         rc = poll(&pfd, 1, wait_ms);
@@ -203,7 +201,7 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
         mh.msg_iovlen = 1;
         mh.msg_control = ctrl;
         mh.msg_controllen = sizeof ctrl;
-        r = recvmsg(im->fd, &mh, 0);
+        r = recvmsg(im->frames.fd, &mh, 0);
         if (r < 0 && errno == EINTR) {
             continue;
         }
@@ -256,16 +254,6 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
     }
 }
 
-static void close_link(link_t *self)
-{
-    can_impl_t *im = self->impl;
-    if (im == NULL) {
-        return;
-    }
-    (void)close(im->fd);
-    free(im);
-}
-
 /* Status and timing have no CAN frames: send_status/send_timing NULL (link.c counts them as sent).
  * seq_from_sender 0: a state's 4 frames have no room for its seq; the codec numbers them. */
 const link_ops_t link_ops_socketcan = {
@@ -282,5 +270,5 @@ const link_ops_t link_ops_socketcan = {
     .recv_cmd = link_frames_recv_cmd,
     .recv_state = link_frames_recv_state,
     .flush_inject = link_frames_flush_inject,
-    .close = close_link,
+    .close = link_frames_close,
 };

@@ -306,6 +306,11 @@ static void test_url_errors(void **state)
         assert_string_equal(err, want);
         assert_string_equal(link_transport(&l), "none");
     }
+    assert_int_equal(link_open(&l, "slcan://tcp:127.0.0.1:70000", link_role_plant, err, sizeof err), -1);
+    assert_string_equal(err, "slcan: bad port in tcp:127.0.0.1:70000 (want 1..65535)");
+    assert_int_equal(link_open(&l, "slcan://tcp:example.org:5", link_role_plant, err, sizeof err), -1);
+    assert_string_equal(err, "slcan: tcp:example.org:5: HOST must be a numeric IPv4 or IPv6 address "
+                             "or localhost");
     assert_int_equal(link_open(&l, "slcan:///nonexistent/tty", link_role_plant, err, sizeof err), -1);
     assert_string_equal(err, "slcan: cannot open /nonexistent/tty: No such file or directory");
 }
