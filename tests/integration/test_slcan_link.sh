@@ -20,6 +20,10 @@
 #     relay's count of garbage lines that are malformed whatever else they are and the count of
 #     all garbage lines it inserted (a short printable line of the random bytes can be a valid
 #     adapter command or answer, which is not an error); the bound is exact at both ends.
+# And once: host_sim serve stops after 300 periods (it closes its end) while the controller wants
+# 1000: the link then times out as a silent bus, so the controller's lockstep watchdog trips on
+# the command of cycle 300 (watchdog_cycle 300, one watchdog event, exit 1), as over LCM and CAN,
+# and not a link error.
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
 need_bins
@@ -86,4 +90,23 @@ EOF
   n=$((n + 1))
 done
 [ "$n" -gt 0 ] || fail "no scenario found"
+
+d=$work/hangup; mkdir -p "$d"; s=scenarios/p8_11_gains_b.ini
+"$py" "$relay" "$d/ports" "$d/relay.json" >"$d/relay.out" 2>&1 &
+rp=$!; pids+=("$rp")
+for _ in $(seq 100); do [ -s "$d/ports" ] && break; sleep 0.05; done
+read -r port_plant port_ctl <"$d/ports"
+"$B/host_sim" serve --scenario "$s" --mode lockstep --duration 0.3 \
+  --link "slcan://tcp:127.0.0.1:$port_plant" --out "$d" --quiet 2>"$d/sim.err" &
+sp=$!; pids+=("$sp")
+rc=0
+"$B/controller" --scenario "$s" --mode lockstep --duration 1 --link "slcan://tcp:127.0.0.1:$port_ctl" \
+  --out "$d" --quiet 2>"$d/ctl.err" || rc=$?
+wait "$sp" || fail "hang-up: host_sim serve exit $?"
+wait "$rp" || fail "hang-up: relay exit $?"
+[ "$rc" -eq 1 ] || fail "hang-up: controller exit $rc, want 1 (watchdog): $(cat "$d/ctl.err")"
+grep -q "(watchdog)" "$d/ctl.err" || fail "hang-up: no watchdog line: $(cat "$d/ctl.err")"
+wd=$(json "$d/controller-stats.json" '(d["watchdog_events"], d["watchdog_cycle"])')
+[ "$wd" = "(1, 300)" ] || fail "hang-up: watchdog_events, watchdog_cycle = $wd, want (1, 300)"
+echo "hang-up: host_sim gone after 300 periods: controller watchdog at cycle 300, exit 1"
 echo "test_slcan_link: PASS ($n scenarios)"
