@@ -1,6 +1,8 @@
 /* msgs/link/link_frames.c - messages as CAN frames for the frame backends; see link_frames.h. */
 #include "msgs/link/link_frames.h"
 
+#include <errno.h>
+#include <poll.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -187,6 +189,34 @@ link_result_t link_frames_recv_state(link_t *self, wire_state_t *msg, int64_t ti
                                        fr->have_sent ? fr->last_cmd_seq_sent : UINT32_MAX);
     return recv_msg(self, timeout_us, info, put_state, msg, fr->state_rx.e2e,
                     (unsigned)CAN_CODEC_STATE_FRAMES, &fr->state_rx.err.incomplete);
+}
+
+link_result_t link_frames_wait_readable(int fd, int64_t timeout_us, uint64_t deadline_ns)
+{
+    for (;;) {
+        struct pollfd pfd;
+        int wait_ms = -1, rc;
+        if (timeout_us >= 0) {
+            const uint64_t now = link_now_ns();
+            wait_ms = now >= deadline_ns ? 0 : (int)((deadline_ns - now + 999999u) / 1000000u);
+        }
+        pfd.fd = fd;
+        pfd.events = POLLIN;
+        pfd.revents = 0;
+        rc = poll(&pfd, 1, wait_ms);
+        if (rc < 0 && errno == EINTR) {
+            continue;
+        }
+        if (rc < 0) {
+            return link_error;
+        }
+        if (rc > 0) {
+            return link_ok;
+        }
+        if (timeout_us >= 0 && link_now_ns() >= deadline_ns) {
+            return link_timeout;
+        }
+    }
 }
 
 void link_frames_close(link_t *self)

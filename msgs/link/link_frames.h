@@ -60,6 +60,10 @@ link_result_t link_frames_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeou
 link_result_t link_frames_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
                                      link_rx_info_t *info);
 int link_frames_flush_inject(link_t *self);
+/** For a backend's read: waits until fd is readable (link_ok), deadline_ns has passed
+ *  (link_timeout; timeout_us < 0: never, 0: one look), or poll fails (link_error). A negative fd
+ *  is never readable (a peer that hung up: the wait runs out as on a silent bus). */
+link_result_t link_frames_wait_readable(int fd, int64_t timeout_us, uint64_t deadline_ns);
 /** Closes the descriptor and frees the impl (NULL: nothing to do). */
 void link_frames_close(link_t *self);
 

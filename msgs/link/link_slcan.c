@@ -390,8 +390,7 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
 {
     slcan_impl_t *im = self->impl;
     for (;;) {
-        struct pollfd pfd;
-        int wait_ms = -1, rc;
+        link_result_t lr;
         ssize_t r;
         while (im->head < im->tail) {
             const slcan_ev_t ev = slcan_rx_put(&im->rx, im->buf[im->head++], out);
@@ -402,32 +401,9 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
             }
         }
         self->stats.rx_errors = malformed(&im->rx.err);
-        if (timeout_us >= 0) {
-            const uint64_t now = link_now_ns();
-            wait_ms = now >= deadline ? 0 : (int)((deadline - now + 999999u) / 1000000u);
-        }
-        if (im->hung_up) {
-            if (wait_ms == 0) {
-                return link_timeout;
-            }
-            sleep_ms(wait_ms < 0 ? 1000 : wait_ms);
-            continue;
-        }
-        pfd.fd = im->frames.fd;
-        pfd.events = POLLIN;
-        pfd.revents = 0;
-        rc = poll(&pfd, 1, wait_ms);
-        if (rc < 0 && errno == EINTR) {
-            continue;
-        }
-        if (rc < 0) {
-            return link_error;
-        }
-        if (rc == 0) {
-            if (timeout_us >= 0 && link_now_ns() >= deadline) {
-                return link_timeout;
-            }
-            continue;
+        lr = link_frames_wait_readable(im->hung_up ? -1 : im->frames.fd, timeout_us, deadline);
+        if (lr != link_ok) {
+            return lr;
         }
         r = read(im->frames.fd, im->buf, sizeof im->buf);
         if (r > 0) {

@@ -2,7 +2,6 @@
  * link_ops_socketcan, socketcan://IFNAME[?e2e=1|2] (link_impl.h). */
 #include <errno.h>
 #include <net/if.h>
-#include <poll.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -165,34 +164,16 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
 {
     can_impl_t *im = self->impl;
     for (;;) {
-        struct pollfd pfd;
         struct can_frame cf;
         struct iovec iov;
         struct msghdr mh;
         struct cmsghdr *c;
         char ctrl[CMSG_SPACE(sizeof(struct timespec))];
-        int wait_ms = -1, rc;
         ssize_t r;
         uint64_t stamp_real = 0u;
-        if (timeout_us >= 0) {
-            uint64_t now = link_now_ns();
-            wait_ms = now >= deadline ? 0 : (int)((deadline - now + 999999u) / 1000000u);
-        }
-        pfd.fd = im->frames.fd;
-        pfd.events = POLLIN;
-        pfd.revents = 0;
-        rc = poll(&pfd, 1, wait_ms);
-        if (rc < 0 && errno == EINTR) {
-            continue;
-        }
-        if (rc < 0) {
-            return link_error;
-        }
-        if (rc == 0) {
-            if (timeout_us >= 0 && link_now_ns() >= deadline) {
-                return link_timeout;
-            }
-            continue;
+        const link_result_t lr = link_frames_wait_readable(im->frames.fd, timeout_us, deadline);
+        if (lr != link_ok) {
+            return lr;
         }
         iov.iov_base = &cf;
         iov.iov_len = sizeof cf;
