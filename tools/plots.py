@@ -37,6 +37,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from timing.runfiles import read_csv_columns  # noqa: E402
 from version import add_version  # noqa: E402
 
 TOP = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -59,15 +60,7 @@ class MissingColumn(KeyError):
 
 def load_csv(path):
     """A CSV with one header row of names and numeric rows (harness, controller, plant logs)."""
-    with open(path) as f:
-        names = f.readline().strip().split(",")
-    if not names or names == [""]:
-        raise ValueError(f"{path}: no header row")
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    if data.size == 0:
-        data = np.zeros((0, len(names)))
-    if data.shape[1] != len(names):
-        raise ValueError(f"{path}: {data.shape[1]} fields per row, {len(names)} names")
+    names, data = read_csv_columns(path)
     return Log({n: data[:, i] for i, n in enumerate(names)}, path)
 
 

@@ -95,7 +95,7 @@ if "$py" tools/timing_report.py "$out/run" --no-cyclictest --candump "$out/candu
   done
   echo "run-can-vm: timing report $out/run/report.md (with the CAN bus load of bus_load.json and candump.log)"
   # the same report as make run: the control result and the control figures first
-  "$py" tools/run_report.py "$out/run" --scenario "$scenario" --mode "$mode" \
+  "$py" tools/run_report.py "$out/run" --scenario "$scenario" --mode "$mode" --build "$build" \
     --transport socketcan://vcan0 ${duration:+--duration "$duration"} || rrc=1
 else
   echo "run-can-vm: timing report not written: $(tail -1 "$work/report.err")"

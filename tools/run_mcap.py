@@ -26,6 +26,7 @@ import os
 import sys
 
 import numpy as np
+from timing.runfiles import read_csv_columns
 from version import add_version
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -68,13 +69,11 @@ def describe(col):
 
 
 def read_csv(path):
-    """(column names, 2-D float array) of a CSV with a header row."""
-    with open(path, encoding="utf-8") as f:
-        header = f.readline().strip().split(",")
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    if data.size and data.shape[1] != len(header):
-        raise ExportError(f"{path}: {data.shape[1]} columns, header has {len(header)}")
-    return header, data
+    """(column names, 2-D float array) of a CSV with a header row (timing.runfiles)."""
+    try:
+        return read_csv_columns(path)
+    except ValueError as e:
+        raise ExportError(str(e)) from None
 
 
 def schema_of(topic, cols, ints):

@@ -282,6 +282,7 @@ def main(argv=None):
     ap.add_argument("--transport", default="")
     ap.add_argument("--duration", default="")
     ap.add_argument("--interrupted", action="store_true")
+    ap.add_argument("--build", default="build", help="where bin/host_sim is (reads the scenario)")
     a = ap.parse_args(argv)
     sys.path.insert(0, HERE)
     import run as runmod  # tools/run.py: tracking, latency and the summary lines
@@ -289,7 +290,10 @@ def main(argv=None):
         prog_error(f"{a.run}: no such run folder", 2)
     if not os.path.isfile(a.scenario):
         prog_error(f"{a.scenario}: no such scenario file", 2)
-    info = runmod.scenario_info(a.scenario)
+    sim_bin = os.path.join(a.build, "bin", "host_sim")
+    if not os.access(sim_bin, os.X_OK):
+        prog_error(f"{sim_bin} is missing (build it: make {sim_bin})", 2)
+    info = runmod.scenario_info(a.scenario, sim_bin)
     try:
         tr = runmod.tracking(a.run)
         lat = runmod.latency(a.run)

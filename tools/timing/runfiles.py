@@ -33,6 +33,22 @@ def whole_lines(text):
     return lines
 
 
+def read_csv_columns(path):
+    """(column names, 2-D float array) of a CSV with one header row, a last line cut by a crash
+    dropped. Raises OSError for a missing file, ValueError for a ragged or non-numeric body."""
+    with open(path, encoding="utf-8", errors="replace") as f:
+        lines = whole_lines(f.read())
+    names = lines[0].strip().split(",") if lines else []
+    if not names or names == [""]:
+        raise ValueError(f"{path}: no header row")
+    if len(lines) < 2:
+        return names, np.zeros((0, len(names)))
+    data = np.loadtxt(io.StringIO("\n".join(lines[1:])), delimiter=",", ndmin=2)
+    if data.shape[1] != len(names):
+        raise ValueError(f"{path}: {data.shape[1]} fields per row, {len(names)} names")
+    return names, data
+
+
 def read_run_csv(path):
     """A run folder's CSV (ctl.csv, plant.csv, ...) as a numpy structured array with the header's
     names, a cut last line dropped; None when the file is missing or has no whole row."""
