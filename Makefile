@@ -185,6 +185,89 @@ $(BUILD)/arm/gen/can/robot.o: $(BUILD)/gen/can/robot.c
 firmware-size: $(ARM_OBJ)
 	@bash tools/firmware_check.sh $(ARM_OBJ)
 
+# ---- processor in the loop (firmware/port/mps2_an386)
+# The bare-metal image for QEMU -M mps2-an386 (Cortex-M4F): firmware/core, firmware/app, msgs/*.c
+# and the port, built with PIL_CFLAGS (ARM_CFLAGS at -O2, -ffp-contract=off as the host's -std=c99
+# implies), linked with the port's startup and linker script, newlib's libm (sinf/cosf) and nano
+# libc (memcpy/memset only). The configuration is generated from the scenario at build time
+# (firmware/port/mps2_an386/pil_config.h) by the host program pil_gen_config.
+#   make pil-image SCENARIO=scenarios/X.ini   -> $(BUILD)/pil/X.elf and X.map
+#   make run-pil SCENARIO=scenarios/X.ini [MODE=lockstep|systick] [DURATION=S] [WATCHDOG=N]
+#                                             -> out/<X>-pil-<UTC time>/ (tools/run_pil.py)
+#   make pil-size                             flash/RAM/stack of the full image and of the image
+#                                             with only the joint laws (part of firmware-size)
+PIL_DIR := $(BUILD)/pil
+PIL_PORT := firmware/port/mps2_an386
+PIL_OPT ?= -O2
+PIL_CFLAGS := -std=c99 $(WARN) -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 $(PIL_OPT) \
+              -ffp-contract=off -ffunction-sections -fdata-sections -I. -isystem $(BUILD)/gen/can -MMD -MP
+PIL_LDFLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -nostartfiles --specs=nano.specs \
+               -T $(PIL_PORT)/mps2_an386.ld -Wl,--gc-sections
+PIL_FW_SRC := $(wildcard firmware/core/*.c firmware/app/*.c msgs/*.c)
+PIL_PORT_SRC := $(PIL_PORT)/board.c $(PIL_PORT)/startup.c $(PIL_PORT)/main.c
+pobj = $(patsubst %.c,$(PIL_DIR)/obj/%.o,$(1))
+PIL_OBJ := $(call pobj,$(PIL_FW_SRC) $(PIL_PORT_SRC)) $(if $(CAN_GEN_C),$(PIL_DIR)/obj/gen/can/robot.o)
+# The joint-laws-only image: the other law families replaced by laws_absent.c.
+PIL_ABSENT := ctl_ct_ff ctl_model_based ctl_interaction ctl_base ctl_current
+PIL_Q_OBJ := $(filter-out $(PIL_ABSENT:%=$(PIL_DIR)/obj/firmware/app/%.o),$(PIL_OBJ)) \
+             $(call pobj,$(PIL_PORT)/laws_absent.c)
+PIL_GEN := $(PIL_DIR)/bin/pil_gen_config
+PIL_NAME = $(basename $(notdir $(SCENARIO)))
+# The scenarios whose images `make pil-size` measures: the full image (every law linked) on a
+# float scenario, and the joint-laws-only image on a Q16.16 one.
+PIL_SIZE_FULL ?= p8_11_gains_b
+PIL_SIZE_Q ?= p8_5_q
+
+$(PIL_DIR)/obj/%.o: %.c | $(GEN_STAMP)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(PIL_CFLAGS) -c $< -o $@
+$(PIL_DIR)/obj/gen/can/robot.o: $(BUILD)/gen/can/robot.c
+	@mkdir -p $(@D)
+	$(ARM_CC) $(filter-out -Werror,$(PIL_CFLAGS)) -c $< -o $@
+$(PIL_DIR)/obj/cfg/%.o: $(PIL_DIR)/gen/%_config.c
+	@mkdir -p $(@D)
+	$(ARM_CC) $(PIL_CFLAGS) -c $< -o $@
+$(PIL_GEN): $(BUILD)/obj/$(PIL_PORT)/pil_gen_config.o $(LIBPORT) $(LIBFW) $(LIBLINK) $(LIBMSGS)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ -Wl,--start-group $^ -Wl,--end-group $(HOST_LIBS)
+$(PIL_DIR)/gen/%_config.c: scenarios/%.ini $(PIL_GEN)
+	@mkdir -p $(@D)
+	$(PIL_GEN) $< $@
+$(PIL_DIR)/%.elf: $(PIL_DIR)/obj/cfg/%.o $(PIL_OBJ) $(PIL_PORT)/mps2_an386.ld
+	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/$*.map -o $@ $(filter %.o,$^) -lm
+$(PIL_DIR)/size-joint-q.elf: $(PIL_DIR)/obj/cfg/$(PIL_SIZE_Q).o $(PIL_Q_OBJ) $(PIL_PORT)/mps2_an386.ld
+	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/size-joint-q.map -o $@ $(filter %.o,$^) -lm
+-include $(shell find $(PIL_DIR)/obj -name '*.d' 2>/dev/null)
+
+# Every scenario's generated configuration on the host against ctl_scenario_load_port.
+PIL_ALL_SCEN := $(wildcard scenarios/*.ini)
+$(PIL_DIR)/gen/all_configs.c: $(PIL_ALL_SCEN) $(PIL_GEN)
+	@mkdir -p $(@D)
+	$(PIL_GEN) --table $@ $(PIL_ALL_SCEN) 2>$(PIL_DIR)/gen/all_configs.log || \
+	    { cat $(PIL_DIR)/gen/all_configs.log; exit 1; }
+$(BUILD)/obj/pil/all_configs.o: $(PIL_DIR)/gen/all_configs.c
+	@mkdir -p $(@D)
+	$(CC) $(FW_CFLAGS) -c $< -o $@
+$(BUILD)/tests/pil/test_pil_config: $(BUILD)/obj/tests/pil/test_pil_config.o $(BUILD)/obj/pil/all_configs.o \
+                                    $(LIBPORT) $(LIBFW) $(LIBLINK) $(LIBMSGS)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ -Wl,--start-group $^ -Wl,--end-group -lcmocka $(HOST_LIBS)
+
+.PHONY: pil-image run-pil pil-size
+pil-image: build/config.mk
+	@test -n "$(SCENARIO)" || { echo "usage: make pil-image SCENARIO=scenarios/X.ini" >&2; exit 2; }
+	@test -f "scenarios/$(PIL_NAME).ini" || { echo "pil-image: scenarios/$(PIL_NAME).ini not found" >&2; exit 2; }
+	@$(MAKE) --no-print-directory $(PIL_DIR)/$(PIL_NAME).elf
+	@echo "pil-image: $(PIL_DIR)/$(PIL_NAME).elf"
+run-pil: build/config.mk
+	@test -n "$(SCENARIO)" || { echo "usage: make run-pil SCENARIO=scenarios/X.ini" >&2; exit 2; }
+	@$(MAKE) --no-print-directory pil-image SCENARIO=$(SCENARIO) $(BUILD)/bin/host_sim
+	@$(VENV_PY) tools/run_pil.py --build $(BUILD) --scenario '$(SCENARIO)' --mode '$(or $(MODE),lockstep)' \
+	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)')
+pil-size: $(PIL_DIR)/$(PIL_SIZE_FULL).elf $(PIL_DIR)/size-joint-q.elf
+	@$(VENV_PY) tools/pil_size.py --full $(PIL_DIR)/$(PIL_SIZE_FULL).elf --joint-q $(PIL_DIR)/size-joint-q.elf
+firmware-size: pil-size
+
 # ---------------------------------------------------------------- timing reports
 # docs/timing-format.md. `make report RUN=out/<run>`: report of a run folder, with a fresh cyclictest
 # baseline of the same length unless the folder already has cyclictest-hist.txt.

@@ -24,6 +24,7 @@ apt_pkgs=(
   libglib2.0-dev         # liblcm.a from the lcm wheel links against glib
   gcc-arm-none-eabi      # bare-metal Cortex-M4F cross-compile (make firmware-size)
   libnewlib-arm-none-eabi
+  qemu-system-arm        # the Cortex-M4F image on the emulated mps2-an386 board (make run-pil)
   clang                  # libFuzzer targets (make fuzz)
   libclang-rt-14-dev
   valgrind               # callgrind instruction counts (benchmarks)

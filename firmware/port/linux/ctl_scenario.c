@@ -73,21 +73,29 @@ typedef struct {
     const char *note;         /* v_int: said after the range in the error, or NULL */
     const char *const *names; /* v_enum: NULL-terminated */
     const long *values;       /* v_enum: NULL = the index */
+    /* The C name of the field (ctl_scenario_field_t): member, or with stride, member[j]suffix. */
+    const char *member;
+    const char *suffix;
 } entry_t;
 
 #define FIELD(member) offsetof(app_config_t, member), sizeof(((app_config_t *)0)->member)
 #define STRIDE(arr) (offsetof(app_config_t, arr[1]) - offsetof(app_config_t, arr[0]))
 /* a float in one struct, the servo/encoder/motor/trajectory of a joint, both joints at once */
-#define F(g, k, member) {g, k, v_f32, 0, FIELD(member), 0u, 0, 0, 0, NULL, NULL, NULL}
+#define F(g, k, member) \
+    {g, k, v_f32, 0, FIELD(member), 0u, 0, 0, 0, NULL, NULL, NULL, #member, NULL}
 #define FJ(g, k, arr, field) \
-    {g, k, v_f32, 0, FIELD(arr[0].field), STRIDE(arr), 0, 0, 0, NULL, NULL, NULL}
-#define F2(g, k, arr) {g, k, v_f32, 0, FIELD(arr[0]), STRIDE(arr), 1, 0, 0, NULL, NULL, NULL}
+    {g, k, v_f32, 0, FIELD(arr[0].field), STRIDE(arr), 0, 0, 0, NULL, NULL, NULL, #arr, \
+     "." #field}
+#define F2(g, k, arr) \
+    {g, k, v_f32, 0, FIELD(arr[0]), STRIDE(arr), 1, 0, 0, NULL, NULL, NULL, #arr, ""}
 #define IJ(g, k, arr, field, lo, hi, note) \
-    {g, k, v_int, 0, FIELD(arr[0].field), STRIDE(arr), 0, lo, hi, note, NULL, NULL}
+    {g, k, v_int, 0, FIELD(arr[0].field), STRIDE(arr), 0, lo, hi, note, NULL, NULL, #arr, \
+     "." #field}
 #define EJ(g, k, arr, field, names, values) \
-    {g, k, v_enum, 0, FIELD(arr[0].field), STRIDE(arr), 0, 0, 0, NULL, names, values}
+    {g, k, v_enum, 0, FIELD(arr[0].field), STRIDE(arr), 0, 0, 0, NULL, names, values, #arr, \
+     "." #field}
 #define E(g, k, member, names, values) \
-    {g, k, v_enum, 0, FIELD(member), 0u, 0, 0, 0, NULL, names, values}
+    {g, k, v_enum, 0, FIELD(member), 0u, 0, 0, 0, NULL, names, values, #member, NULL}
 
 static const char *const arith_names[] = {"float", "q16_16", NULL};
 static const long arith_values[] = {app_arith_f32, app_arith_q16_16};
@@ -114,12 +122,14 @@ static const long traj_values[] = {app_traj_hold, app_traj_step, app_traj_trapez
 #define I "controller.current"
 #define T "trajectory"
 static const entry_t entries[] = {
-    {C, "kind", v_enum, 0, FIELD(ctl), 0u, 0, 0, 0, NULL, NULL, NULL}, /* app_ctl_name's */
+    /* kind: app_ctl_name's */
+    {C, "kind", v_enum, 0, FIELD(ctl), 0u, 0, 0, 0, NULL, NULL, NULL, "ctl", NULL},
     E(C, "arithmetic", arith, arith_names, arith_values),
     E(C, "ff_decentralized", ff_decentralized, bool_names, bool_values),
     E(C, "joints", joint_mask, joints_names, joints_values),
     {C, "watchdog_periods", v_int, 1, offsetof(ctl_scenario_port_t, watchdog_periods),
-     sizeof(unsigned), 0u, 0, 1, 10000, "(periods)", NULL, NULL}, /* the port's watchdog */
+     sizeof(unsigned), 0u, 0, 1, 10000, "(periods)", NULL, NULL, "watchdog_periods", NULL},
+    /* the port's watchdog */
     /* [controller.jointN]: servo (Sect. 8.3), encoder decoding, motor data */
     FJ(J, "k_tp", servo, k_tp), FJ(J, "k_tv", servo, k_tv), FJ(J, "k_ta", servo, k_ta),
     FJ(J, "kp", servo, kp), FJ(J, "tp_s", servo, tp_s), FJ(J, "kv", servo, kv),
@@ -133,8 +143,10 @@ static const entry_t entries[] = {
     FJ(J, "r_a_ohm", motor, r_a_ohm), FJ(J, "k_t_nm_a", motor, k_t_nm_a),
     FJ(J, "g_v", motor, g_v),
     IJ(J, "enc_bits", enc, bits, 1, 16, NULL),
-    {J, "enc_dir", v_sign, 0, FIELD(enc[0].dir), STRIDE(enc), 0, 0, 0, NULL, NULL, NULL},
-    {J, "incr_dir", v_sign, 0, FIELD(enc[0].incr_dir), STRIDE(enc), 0, 0, 0, NULL, NULL, NULL},
+    {J, "enc_dir", v_sign, 0, FIELD(enc[0].dir), STRIDE(enc), 0, 0, 0, NULL, NULL, NULL, "enc",
+     ".dir"},
+    {J, "incr_dir", v_sign, 0, FIELD(enc[0].incr_dir), STRIDE(enc), 0, 0, 0, NULL, NULL, NULL, "enc",
+     ".incr_dir"},
     IJ(J, "enc_max_jump_counts", enc, max_jump_counts, 1, 32767, NULL),
     EJ(J, "vel_source", enc, vel_source, vel_names, vel_values),
     EJ(J, "enc_xcheck", enc, xcheck, xcheck_names, xcheck_values), /* app.h app_xcheck_t */
@@ -170,9 +182,10 @@ static const entry_t entries[] = {
     F(B, "y0_m", base.pose0[1]), F(B, "theta0_rad", base.pose0[2]), F(B, "k1", base.k1),
     F(B, "k2", base.k2), F(B, "k3", base.k3),
     {B, "counts_per_rev", v_int, 0, FIELD(base.counts_per_rev), 0u, 0, 1, 1L << 30, "(2^30)", NULL,
-     NULL},
+     NULL, "base.counts_per_rev", NULL},
     E(B, "odometry", base.odom_method, odom_names, odom_values),
-    {B, "ts_s", v_ticks, 0, FIELD(base.ts_ticks), 0u, 0, 0, 0, NULL, NULL, NULL},
+    {B, "ts_s", v_ticks, 0, FIELD(base.ts_ticks), 0u, 0, 0, 0, NULL, NULL, NULL, "base.ts_ticks",
+     NULL},
     /* [controller.current] (app_cur_cfg_t, 5.3) */
     F(I, "k_ci_1_s", cur.k_ci_1_s), F(I, "t_ci_s", cur.t_ci_s), F(I, "k_i_v_a", cur.k_i_v_a),
     F(I, "ts_s", cur.ts_s), F(I, "v_step_v", cur.v_step_v), F(I, "t_step_s", cur.t_step_s),
@@ -512,4 +525,27 @@ ctl_scenario_status_t ctl_scenario_load_string(const char *text, const char *nam
                                                app_config_t *cfg, char *err, size_t err_len)
 {
     return ctl_scenario_load_string_port(text, name, cfg, NULL, err, err_len);
+}
+
+/* ------------------------------------------------------------------ the table, for generators */
+size_t ctl_scenario_field_count(void)
+{
+    return N_ENTRIES;
+}
+
+int ctl_scenario_field_get(size_t i, ctl_scenario_field_t *out)
+{
+    if (i >= N_ENTRIES || out == NULL) {
+        return -1;
+    }
+    const entry_t *e = &entries[i];
+    out->member = e->member;
+    out->suffix = e->stride > 0u ? e->suffix : NULL;
+    out->port = e->port;
+    out->offset = e->offset;
+    out->size = e->type == v_f32 ? sizeof(float) : e->size;
+    out->stride = e->stride;
+    out->is_float = e->type == v_f32;
+    out->is_signed = e->type == v_sign;
+    return 0;
 }

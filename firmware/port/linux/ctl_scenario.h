@@ -72,6 +72,22 @@ ctl_scenario_status_t ctl_scenario_load_string_port(const char *text, const char
 ctl_scenario_status_t ctl_scenario_load_string(const char *text, const char *name,
                                                app_config_t *cfg, char *err, size_t err_len);
 
+/* The key table's fields, for a program that reproduces a loaded configuration as C source
+ * (firmware/port/mps2_an386/pil_gen_config.c): field i of ctl_scenario_field_count() is at offset
+ * (size bytes) in app_config_t, or in ctl_scenario_port_t when port = 1; with a suffix (not NULL)
+ * it is one field per joint, joint j's stride * j bytes further and named member[j]suffix, else
+ * it is named member. Several keys may name one field. Integers are read as unsigned of their size
+ * unless is_signed. ctl_scenario_field_get returns 0, or -1 (i out of range, out NULL). */
+typedef struct {
+    const char *member;
+    const char *suffix;
+    int port;
+    size_t offset, size, stride;
+    int is_float, is_signed;
+} ctl_scenario_field_t;
+size_t ctl_scenario_field_count(void);
+int ctl_scenario_field_get(size_t i, ctl_scenario_field_t *out);
+
 /* Short name of an app_status_t ("gain", "traj", ...). */
 const char *ctl_scenario_app_status_name(app_status_t st);
 

@@ -1,0 +1,503 @@
+/*
+ * firmware/port/mps2_an386/main.c - the bare-metal controller image for QEMU `-M mps2-an386`
+ * (processor in the loop): the shell around the cycle runtime (firmware/app/cycle.h) and the
+ * control application (app.h), the same two modules the Linux controller drives
+ * (firmware/port/linux/main.c, the reference shell), with the CAN frames of msgs/can_codec.h
+ * (E2E Profile 2) carried as SLCAN lines (msgs/slcan.h) on UART0.
+ *
+ * Configuration: pil_config_get (generated from the scenario at build time, pil_config.h).
+ * Options: the semihosting command line (QEMU -semihosting-config ...,arg=...), words
+ *   mode=lockstep|systick   (default lockstep)
+ *   periods=N               run length in periods (default: the scenario's [sim] duration_s;
+ *                           0: until the watchdog stops the run)
+ *   watchdog=N              watchdog periods (default: the scenario's, else 3)
+ *
+ * Modes:
+ *   lockstep  cycle k steps with the state that answers command k-1, sends command k and waits
+ *             for its answer (the 4 state frames), re-sending the command every
+ *             LOCKSTEP_RESEND_MS of SysTick time; each such wait is one period without a fresh
+ *             state for the watchdog (cycle_idle), so N waits latch it and stop the run (exit 1),
+ *             as the Linux controller's lockstep. Deterministic: the judged mode.
+ *   systick   the period is the 1 kHz SysTick interrupt, as on a board: each tick offers every
+ *             state received since the last one, steps, sends. A tick that starts after the next
+ *             one is due counts a deadline miss and skips the periods already passed (the period
+ *             index and the watchdog count them). Under emulation these misses measure QEMU and the
+ *             host, not the controller: reported, labelled so, never judged.
+ *
+ * The UART speaks to an SLCAN host as an adapter would: O, C, Sn, sxxyy, V, v, N, F, Z0, M, m, X
+ * are answered ('\r' OK, '\a' error; V "V1013", v "v1013", N "N0001", F "F00"); the bus is open
+ * from reset (an adapter in auto-start mode), C closes it (frames then dropped and counted), O
+ * opens it. Received frames: the 4 state ids (can_codec_is_state_id) go to the state receiver,
+ * others are counted and dropped; malformed lines are counted by the SLCAN receiver.
+ *
+ * Records (UART1, the second -serial of QEMU; one ASCII line each, '\n'-terminated, hex fields):
+ *   I key=value ...    start: scenario, mode, periods, watchdog
+ *   R p c s m f F d0 d1 q0 q1 v0 v1 u0 u1 m0 m1 k   one per cycle (cycle_rec_t): period, cmd_seq,
+ *                      state_seq, missed, fault_bits, flags (fresh 1, held 2, tripped 4, cleared
+ *                      8), the float bits of q_d, q, qd, u per joint, the modes, and k = processor
+ *                      clocks of cycle_step (SysTick, board_clocks; the readings' own cost removed)
+ *   S key=value ...    end: every counter (cycle, codec, SLCAN, UART), the stack peak, the status
+ * tools/pil_records.py turns them into ctl.csv (the Linux controller's columns and formats) and
+ * pil-stats.json.
+ *
+ * Exit status (semihosting): 0 run completed; 1 no state within STARTUP_TIMEOUT_MS, or the
+ * watchdog in lockstep; 3 a fault exception (startup.c).
+ */
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "firmware/app/app.h"
+#include "firmware/app/cycle.h"
+#include "firmware/port/mps2_an386/board.h"
+#include "firmware/port/mps2_an386/pil_config.h"
+#include "msgs/can_codec.h"
+#include "msgs/slcan.h"
+
+#define LOCKSTEP_RESEND_MS 100u   /* as the Linux controller's lockstep */
+#define STARTUP_TIMEOUT_MS 30000u /* no state within this: exit 1 */
+#define NS_PER_CLOCK (1000000000u / BOARD_CPU_HZ)
+
+/* Everything the loop owns: the one mutable struct of the port's main (static storage). */
+typedef struct {
+    app_t app;
+    cycle_t cyc;
+    pil_port_cfg_t port;
+    slcan_rx_t slcan;
+    can_codec_state_rx_t state_rx;
+    can_codec_cmd_tx_t cmd_tx;
+    wire_cmd_t last_cmd;
+    uint8_t lockstep;
+    uint8_t bus_open;
+    uint8_t have_sent;
+    uint32_t n_periods;
+    uint32_t watchdog;
+    uint32_t answer_of;          /* lockstep: the cmd_seq whose answer arrived (pump) */
+    uint8_t answered;
+    /* counters */
+    uint32_t states_rx, rejected, not_ours, closed_drops, cmd_bad, resends;
+    uint32_t deadline_misses, skipped, cycles;
+    uint32_t clk_overhead;       /* clocks of two back-to-back board_clocks readings */
+    uint64_t clk_sum;
+    uint32_t clk_min, clk_max;
+} pil_t;
+
+static pil_t g; /* the port's one struct of mutable state (an ISR never touches it) */
+
+/* ------------------------------------------------------------------ text without stdio */
+typedef struct {
+    char b[200];
+    size_t n;
+} line_t;
+
+static void put_s(line_t *l, const char *s)
+{
+    while (*s != '\0' && l->n + 1u < sizeof l->b) {
+        l->b[l->n++] = *s++;
+    }
+}
+
+static void put_hex(line_t *l, uint32_t v)
+{
+    static const char hx[] = "0123456789abcdef";
+    char t[8];
+    unsigned k = 0u;
+    do {
+        t[k++] = hx[v & 0xFu];
+        v >>= 4;
+    } while (v != 0u);
+    while (k > 0u && l->n + 1u < sizeof l->b) {
+        l->b[l->n++] = t[--k];
+    }
+}
+
+static void put_dec(line_t *l, uint64_t v)
+{
+    char t[20];
+    unsigned k = 0u;
+    do {
+        t[k++] = (char)('0' + (char)(v % 10u));
+        v /= 10u;
+    } while (v != 0u);
+    while (k > 0u && l->n + 1u < sizeof l->b) {
+        l->b[l->n++] = t[--k];
+    }
+}
+
+static void put_kv(line_t *l, const char *k, uint64_t v)
+{
+    put_s(l, " ");
+    put_s(l, k);
+    put_s(l, "=");
+    put_dec(l, v);
+}
+
+static void put_f(line_t *l, float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    put_s(l, " ");
+    put_hex(l, u);
+}
+
+static void rec_end(line_t *l)
+{
+    l->b[l->n++] = '\n';
+    board_rec(l->b, l->n);
+    l->n = 0u;
+}
+
+/* ------------------------------------------------------------------ options */
+/* Value of "key=N" in the command line, else dflt. */
+static uint32_t opt_u32(const char *cmd, const char *key, uint32_t dflt)
+{
+    const size_t kn = strlen(key);
+    for (const char *p = cmd; *p != '\0'; ++p) {
+        if ((p == cmd || p[-1] == ' ') && strncmp(p, key, kn) == 0 && p[kn] == '=') {
+            uint32_t v = 0u;
+            const char *d = p + kn + 1;
+            if (*d < '0' || *d > '9') {
+                return dflt;
+            }
+            for (; *d >= '0' && *d <= '9'; ++d) {
+                v = v * 10u + (uint32_t)(*d - '0');
+            }
+            return v;
+        }
+    }
+    return dflt;
+}
+
+/* ------------------------------------------------------------------ the wire */
+static uint64_t now_ns(void)
+{
+    return board_clocks() * NS_PER_CLOCK;
+}
+
+static void tx_str(const char *s)
+{
+    board_tx(s, strlen(s));
+}
+
+/* An adapter command line (without '\r'): its answer. */
+static void adapter_cmd(pil_t *s, const char *l)
+{
+    const char *ok = "\r";
+    switch (l[0]) {
+    case 'O': s->bus_open = 1u; break;
+    case 'C': s->bus_open = 0u; break;
+    case 'S': ok = (l[1] >= '0' && l[1] <= '8' && l[2] == '\0') ? "\r" : "\a"; break;
+    case 'V': ok = "V1013\r"; break;
+    case 'v': ok = "v1013\r"; break;
+    case 'N': ok = "N0001\r"; break;
+    case 'F': ok = "F00\r"; break;
+    case 'Z': ok = strcmp(l, "Z0") == 0 ? "\r" : "\a"; break; /* no time stamps */
+    case 's': case 'M': case 'm': case 'X': break;
+    default: ok = "\a"; break;
+    }
+    if (ok[0] == '\a') {
+        s->cmd_bad++;
+    }
+    tx_str(ok);
+}
+
+static void send_cmd(pil_t *s)
+{
+    can_codec_frame_t f[CAN_CODEC_CMD_FRAMES];
+    char buf[SLCAN_FRAME_CHARS + 1u];
+    s->last_cmd.t_send_ns = now_ns();
+    can_codec_cmd_encode(&s->cmd_tx, &s->last_cmd, f);
+    s->have_sent = 1u;
+    if (!s->bus_open) {
+        s->closed_drops++;
+        return;
+    }
+    for (unsigned k = 0u; k < CAN_CODEC_CMD_FRAMES; ++k) {
+        const size_t n = slcan_encode(&f[k], buf, sizeof buf);
+        board_tx(buf, n);
+    }
+}
+
+/* One received frame. */
+static void take_frame(pil_t *s, const can_codec_frame_t *f)
+{
+    if (!s->bus_open) {
+        s->closed_drops++;
+        return;
+    }
+    if (!can_codec_is_state_id(f->id)) {
+        s->not_ours++;
+        return;
+    }
+    /* As link_socketcan.c: the 16-bit cmd_seq unwrapped against the last command sent (before
+     * the first: UINT32_MAX, the "no command yet" of the simulator's first state). */
+    can_codec_state_rx_set_cmd_seq_ref(&s->state_rx, s->have_sent ? s->last_cmd.seq : UINT32_MAX);
+    wire_state_t st;
+    const can_codec_result_t r = can_codec_state_put(&s->state_rx, f, now_ns(), &st, NULL);
+    if (r == can_codec_rejected) {
+        s->rejected++;
+    } else if (r == can_codec_complete) {
+        s->states_rx++;
+        (void)cycle_offer_state(&s->cyc, &st);
+        if (s->have_sent && st.cmd_seq == s->last_cmd.seq) {
+            s->answered = 1u;
+            s->answer_of = st.cmd_seq;
+        }
+    }
+}
+
+/* Every byte received so far through the SLCAN receiver. Never blocks. */
+static void pump(pil_t *s)
+{
+    uint8_t b;
+    while (board_rx(&b)) {
+        can_codec_frame_t f;
+        const slcan_ev_t ev = slcan_rx_put(&s->slcan, b, &f);
+        if (ev == slcan_ev_frame) {
+            take_frame(s, &f);
+        } else if (ev == slcan_ev_cmd) {
+            adapter_cmd(s, slcan_rx_line(&s->slcan));
+        }
+    }
+}
+
+/* ------------------------------------------------------------------ one period */
+static void record(const cycle_rec_t *r, uint32_t clocks)
+{
+    line_t l;
+    l.n = 0u;
+    put_s(&l, "R ");
+    put_hex(&l, r->period);
+    const uint32_t ints[5] = {r->cmd_seq, r->state_seq, r->missed, r->fault_bits,
+                              (uint32_t)(r->fresh | (r->held << 1) | (r->tripped << 2) |
+                                         (r->cleared << 3))};
+    for (unsigned k = 0u; k < 5u; ++k) {
+        put_s(&l, " ");
+        put_hex(&l, ints[k]);
+    }
+    for (unsigned j = 0u; j < APP_N_JOINTS; ++j) {
+        put_f(&l, r->q_d_rad[j]);
+    }
+    for (unsigned j = 0u; j < APP_N_JOINTS; ++j) {
+        put_f(&l, r->q_rad[j]);
+    }
+    for (unsigned j = 0u; j < APP_N_JOINTS; ++j) {
+        put_f(&l, r->qd_rad_s[j]);
+    }
+    for (unsigned j = 0u; j < APP_N_JOINTS; ++j) {
+        put_f(&l, r->u[j]);
+    }
+    for (unsigned j = 0u; j < APP_N_JOINTS; ++j) {
+        put_s(&l, " ");
+        put_hex(&l, r->mode[j]);
+    }
+    put_s(&l, " ");
+    put_hex(&l, clocks);
+    rec_end(&l);
+}
+
+static void control_and_send(pil_t *s, uint32_t period, uint32_t elapsed)
+{
+    const cycle_in_t in = {period, elapsed, 0u};
+    cycle_rec_t r;
+    const uint64_t t0 = board_clocks();
+    cycle_step(&s->cyc, &s->app, &in, &s->last_cmd, &r);
+    const uint64_t t1 = board_clocks();
+    const uint64_t d = t1 - t0;
+    const uint32_t clk = d > s->clk_overhead ? (uint32_t)(d - s->clk_overhead) : 0u;
+    s->clk_sum += clk;
+    s->clk_min = clk < s->clk_min ? clk : s->clk_min;
+    s->clk_max = clk > s->clk_max ? clk : s->clk_max;
+    s->answered = 0u;
+    send_cmd(s);
+    s->cycles++;
+    record(&r, clk);
+}
+
+/* ------------------------------------------------------------------ the loops */
+/* Waits for the first state. 0, or -1 after STARTUP_TIMEOUT_MS. */
+static int wait_first_state(pil_t *s)
+{
+    const uint32_t t0 = board_ms();
+    while (s->cyc.err.states_offered == 0u) {
+        if (board_ms() - t0 >= STARTUP_TIMEOUT_MS) {
+            return -1;
+        }
+        pump(s);
+        board_wait();
+    }
+    return 0;
+}
+
+/* Lockstep: waits for the answer to the last command, re-sending it every LOCKSTEP_RESEND_MS.
+ * 0 answered, 1 the watchdog latched. */
+static int lockstep_wait(pil_t *s)
+{
+    uint32_t sent_ms = board_ms();
+    for (;;) {
+        pump(s);
+        if (s->answered) {
+            return 0;
+        }
+        if (board_ms() - sent_ms >= LOCKSTEP_RESEND_MS) {
+            if (cycle_idle(&s->cyc, &s->app, 1u)) {
+                return 1;
+            }
+            s->resends++;
+            send_cmd(s);
+            sent_ms = board_ms();
+        }
+        board_wait(); /* the next byte or tick */
+    }
+}
+
+static int loop_lockstep(pil_t *s)
+{
+    for (uint32_t k = 0u; s->n_periods == 0u || k < s->n_periods; ++k) {
+        control_and_send(s, k, 1u);
+        if (s->n_periods != 0u && k + 1u == s->n_periods) {
+            break; /* the last command needs no answer (as the harness's last period) */
+        }
+        if (lockstep_wait(s) != 0) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static int loop_systick(pil_t *s)
+{
+    uint32_t period = 0u, skip = 0u;
+    uint32_t next = board_ms() + 1u;
+    while (s->n_periods == 0u || period < s->n_periods) {
+        while ((int32_t)(board_ms() - next) < 0) {
+            pump(s);
+            board_wait();
+        }
+        pump(s);
+        control_and_send(s, period, 1u + skip);
+        if (s->cyc.err.watchdog_events > 0u && s->n_periods == 0u) {
+            return 1; /* unbounded run: the watchdog ends it */
+        }
+        next += 1u;
+        period += 1u;
+        skip = 0u;
+        const uint32_t now = board_ms();
+        if ((int32_t)(now - next) > 0) { /* late: skip the periods whose start has passed */
+            const uint32_t m = now - next;
+            s->deadline_misses++;
+            next += m;
+            period += m;
+            skip = m;
+            s->skipped += m;
+        }
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------------ start and end */
+static void banner(const pil_t *s)
+{
+    line_t l;
+    l.n = 0u;
+    put_s(&l, "I scenario=");
+    put_s(&l, pil_scenario_name);
+    put_s(&l, s->lockstep ? " mode=lockstep" : " mode=systick");
+    put_kv(&l, "periods", s->n_periods);
+    put_kv(&l, "watchdog", s->watchdog);
+    put_kv(&l, "ctl", (uint64_t)s->app.cfg.ctl);
+    put_kv(&l, "arith", (uint64_t)s->app.cfg.arith);
+    put_kv(&l, "clk_overhead", s->clk_overhead);
+    put_kv(&l, "cpu_hz", BOARD_CPU_HZ);
+    rec_end(&l);
+}
+
+static void summary(const pil_t *s, int status)
+{
+    const board_uart_stats_t *u = board_uart_stats();
+    const slcan_err_t *e = &s->slcan.err;
+    line_t l;
+    l.n = 0u;
+    put_s(&l, "S");
+    put_kv(&l, "status", (uint64_t)status);
+    put_kv(&l, "cycles", s->cycles);
+    put_kv(&l, "states_rx", s->states_rx);
+    put_kv(&l, "fresh", s->cyc.err.fresh_states);
+    put_kv(&l, "stale", s->cyc.err.stale_states);
+    put_kv(&l, "held", s->cyc.err.held_steps);
+    put_kv(&l, "watchdog_events", s->cyc.err.watchdog_events);
+    put_kv(&l, "fault_bits", s->app.fault_bits);
+    put_kv(&l, "e2e_rejected", s->rejected);
+    put_kv(&l, "resends", s->resends);
+    rec_end(&l);
+    put_s(&l, "S");
+    put_kv(&l, "deadline_misses", s->deadline_misses);
+    put_kv(&l, "skipped", s->skipped);
+    put_kv(&l, "not_ours", s->not_ours);
+    put_kv(&l, "closed_drops", s->closed_drops);
+    put_kv(&l, "adapter_errors", s->cmd_bad);
+    put_kv(&l, "clk_sum", s->clk_sum);
+    put_kv(&l, "clk_min", s->cycles > 0u ? s->clk_min : 0u);
+    put_kv(&l, "clk_max", s->clk_max);
+    put_kv(&l, "stack_peak", board_stack_peak());
+    put_kv(&l, "stack_size", board_stack_size());
+    rec_end(&l);
+    put_s(&l, "S");
+    put_kv(&l, "slcan_lines", e->lines);
+    put_kv(&l, "slcan_frames", e->frames);
+    put_kv(&l, "slcan_too_long", e->too_long);
+    put_kv(&l, "slcan_bad_char", e->bad_char);
+    put_kv(&l, "slcan_bad_hex", e->bad_hex);
+    put_kv(&l, "slcan_bad_len", e->bad_len);
+    put_kv(&l, "slcan_unknown", e->unknown);
+    put_kv(&l, "slcan_ext_or_rtr", e->ext_or_rtr);
+    put_kv(&l, "slcan_cmds", e->cmds);
+    rec_end(&l);
+    put_s(&l, "S");
+    put_kv(&l, "uart_rx_bytes", u->rx_bytes);
+    put_kv(&l, "uart_rx_dropped", u->rx_dropped);
+    put_kv(&l, "uart_rx_overrun", u->rx_overrun);
+    put_kv(&l, "uart_tx_bytes", u->tx_bytes);
+    put_kv(&l, "uart_tx_waits", u->tx_waits);
+    put_kv(&l, "app_u_sat", s->app.err.u_sat);
+    put_kv(&l, "app_q_overflow", s->app.err.q_overflow);
+    put_kv(&l, "app_nonfinite", s->app.err.nonfinite);
+    put_s(&l, " end=1");
+    rec_end(&l);
+}
+
+int main(void)
+{
+    pil_t *s = &g;
+    char cmd[128];
+    app_config_t cfg;
+    board_init();
+    (void)board_cmdline(cmd, sizeof cmd);
+    pil_config_get(&cfg, &s->port);
+    s->lockstep = strstr(cmd, "mode=systick") == NULL;
+    s->n_periods = opt_u32(cmd, "periods", s->port.n_periods);
+    s->watchdog = opt_u32(cmd, "watchdog", s->port.watchdog_periods > 0u ? s->port.watchdog_periods
+                                                                          : CYCLE_WATCHDOG_DEFAULT);
+    s->bus_open = 1u;
+    s->clk_min = UINT32_MAX;
+    {
+        const uint64_t a = board_clocks();
+        const uint64_t b = board_clocks();
+        s->clk_overhead = (uint32_t)(b - a);
+    }
+    const int init_ok = app_init(&s->app, &cfg) == app_ok;
+    const cycle_cfg_t cc = {s->watchdog, 0u}; /* CAN freshness: the receiver numbers states */
+    cycle_init(&s->cyc, &cc);
+    slcan_rx_init(&s->slcan);
+    can_codec_cmd_tx_init(&s->cmd_tx);
+    (void)can_codec_state_rx_init(&s->state_rx, CAN_CODEC_MAX_DELTA_DEFAULT);
+    s->watchdog = s->cyc.cfg.watchdog_periods;
+    banner(s);
+    int status = 1;
+    if (init_ok && wait_first_state(s) == 0) {
+        status = s->lockstep ? loop_lockstep(s) : loop_systick(s);
+    }
+    board_tx_flush();
+    summary(s, status);
+    return status;
+}

@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# The bare-metal Cortex-M4F image (firmware/port/mps2_an386) in QEMU (-M mps2-an386, -icount
+# shift=0) against the in-process harness (x86-64), on identical inputs: tools/run_pil.py --peer
+# replay plays the harness's closed-loop states of the scenario (tests/pil/pil_replay.c) over SLCAN
+# and compares every command of the image (the float bits of u, from its record channel) with the
+# harness app's. Lockstep.
+#
+# Bounds and why:
+#   Q16.16 joint scenarios p8_4_q, p8_5_q, p8_6_q: every command bit-identical (integer laws and
+#     the same IEEE single-precision float ops at the edges; no libm call, no contraction:
+#     -ffp-contract=off on the image, -std=c99 implies it on the host).
+#   float scenario p8_5 (no libm call on its path): bit-identical too.
+#   float scenarios p8_11_gains_b, p9_10 (the arm model's sinf/cosf: newlib on the image, glibc
+#     on the host, which may differ by one ulp): |du| <= 2^-19 max|u| over the run, 16 ulps of the
+#     largest command. A one-ulp sine difference enters the model's torque terms (hundreds of N m)
+#     as a few ulps of u; the replay gives both builds the same inputs, so nothing compounds
+#     through the plant, but a law's integrator (9.10's force and velocity loops) carries the
+#     difference on. 16 ulps is 8x the largest measured (p9_10: 9 ulps of 805 N m at 1500
+#     periods; p8_11: 1 ulp) and fails on any real arithmetic difference (a changed operation
+#     order or a lost term is orders of magnitude above an ulp). The measured figures are printed.
+#   bad input (p8_6_q with --garbage): every 50th state is preceded by an overlong line, bad hex,
+#     an unknown command, bytes above 0x7F, an extended frame (once a 10,000-byte random burst) and
+#     one state frame with a flipped bit: the commands stay bit-identical, the image counts each
+#     class (too_long, bad_hex, unknown, bad_char, ext_or_rtr > 0) and E2E rejects the flipped
+#     frames (e2e_rejected == the peer's corrupted_frames).
+#   watchdog (p8_5_q, the peer answers commands 0..198 and then goes silent): the image exits 1
+#     after exactly N = 3 unanswered waits of command 199 (watchdog_events 1, resends 2: the Nth
+#     wait latches instead of re-sending; 200 cycles recorded), as the Linux controller's lockstep.
+# Skips (one line) only when qemu-system-arm is missing and CI is not set; fails otherwise.
+set -uo pipefail
+top=$(cd "$(dirname "$0")/../.." && pwd)
+cd "$top"
+build=${BUILD_DIR:-build}
+if ! command -v qemu-system-arm >/dev/null; then
+  [ -z "${CI:-}" ] && { echo "$(basename "$0"): SKIP: qemu-system-arm not installed"; exit 0; }
+  echo "FAIL: qemu-system-arm not installed (CI)"; exit 1
+fi
+py=.venv/bin/python
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+pass=0; fail=0
+ok() { echo "ok    $*"; pass=$((pass + 1)); }
+bad() { echo "FAIL  $*"; fail=$((fail + 1)); }
+
+periods=${PIL_PERIODS:-1500}
+scen=(p8_4_q p8_5_q p8_6_q p8_5 p8_11_gains_b p9_10)
+targets=("$build/tests/pil/pil_replay")
+for s in "${scen[@]}"; do targets+=("$build/pil/$s.elf"); done
+make --no-print-directory BUILD="$build" "${targets[@]}" >"$work/build.log" 2>&1 || {
+  tail -20 "$work/build.log"; echo "FAIL: building the images failed"; exit 1; }
+
+# jq-free JSON field: $1 file, $2 python expression on d
+field() { "$py" -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)" "$1"; }
+
+for s in "${scen[@]}"; do
+  out=$work/$s
+  "$py" tools/run_pil.py --build "$build" --scenario "scenarios/$s.ini" --peer replay \
+      --periods "$periods" --out "$out" --timeout 600 >"$work/$s.log" 2>&1
+  rc=$?
+  [ -f "$out/compare.json" ] || { bad "$s: no comparison (exit $rc): $(tail -1 "$work/$s.log")"; continue; }
+  line=$(field "$out/compare.json" "'%d/%d identical, max |du| %.3g, max |u| %.4g' % (d['compare']['identical'], d['compare']['compared'], d['compare']['max_abs_du'], d['compare']['max_abs_u'])")
+  ident=$(field "$out/compare.json" "int(d['compare']['identical'] == d['compare']['compared'] == $periods)")
+  case $s in
+    *_q|p8_5)
+      [ "$rc" = 0 ] && [ "$ident" = 1 ] && ok "$s: $line" || bad "$s: exit $rc, $line (bit-identical required)";;
+    *)
+      within=$(field "$out/compare.json" "int(d['compare']['compared'] == $periods and d['compare']['max_abs_du'] <= 2.0**-19 * d['compare']['max_abs_u'])")
+      [ "$rc" = 0 ] && [ "$within" = 1 ] && ok "$s: $line (bound 2^-19 max|u|)" || bad "$s: exit $rc, $line (bound 2^-19 max|u|)";;
+  esac
+done
+
+# bad input
+out=$work/garbage
+"$py" tools/run_pil.py --build "$build" --scenario scenarios/p8_6_q.ini --peer replay --periods "$periods" \
+    --garbage --out "$out" --timeout 600 >"$work/garbage.log" 2>&1
+rc=$?
+if [ -f "$out/compare.json" ]; then
+  chk=$(field "$out/compare.json" "int(d['compare']['identical'] == $periods and all(d['stats'][k] > 0 for k in ('slcan_too_long','slcan_bad_hex','slcan_unknown','slcan_bad_char','slcan_ext_or_rtr')) and d['stats']['e2e_rejected'] == json.load(open('$out/peer.json'))['corrupted_frames'] > 0)")
+  cnt=$(field "$out/compare.json" "' '.join('%s=%d' % (k, d['stats'][k]) for k in ('slcan_too_long','slcan_bad_hex','slcan_unknown','slcan_bad_char','slcan_ext_or_rtr','e2e_rejected','resends'))")
+  [ "$rc" = 0 ] && [ "$chk" = 1 ] && ok "bad input counted and dropped, commands identical: $cnt" \
+    || bad "bad input: exit $rc, $cnt"
+else
+  bad "bad input: no comparison (exit $rc): $(tail -1 "$work/garbage.log")"
+fi
+
+# watchdog
+out=$work/wd
+"$py" tools/run_pil.py --build "$build" --scenario scenarios/p8_5_q.ini --peer replay --periods "$periods" \
+    --stop-after 200 --out "$out" --timeout 600 >"$work/wd.log" 2>&1
+rc=$?
+if [ -f "$out/pil-stats.json" ]; then
+  w=$(field "$out/pil-stats.json" "'%d %d %d' % (d['stats']['watchdog_events'], d['stats']['resends'], d['cycles_recorded'])")
+  [ "$rc" = 1 ] && [ "$w" = "1 2 200" ] && ok "watchdog: exit 1 after 3 unanswered waits (events, resends, cycles: $w)" \
+    || bad "watchdog: exit $rc, events/resends/cycles $w (expected 1 2 200)"
+else
+  bad "watchdog: no records (exit $rc)"
+fi
+
+echo "$pass passed, $fail failed"
+[ "$fail" = 0 ]

@@ -1,0 +1,165 @@
+#!/usr/bin/env python3
+"""A replaying SLCAN peer for the bare-metal image (firmware/port/mps2_an386): the adapter's host
+side over QEMU's `-serial tcp:...,server`, standard library only.
+
+    tools/pil_peer.py --port P --script FILE [--periods N] [--stop-after K] [--garbage]
+                      [--summary OUT.json]
+
+Opens the "adapter" as python-can's slcan interface does (C, S8, V, O; checks the answers), then
+plays FILE (tests/pil/pil_replay.c: per period the 4 state frames as SLCAN lines): state 0 at
+once, state k + 1 after both command frames of command k (CMD ids 0x021, 0x041, SEQ = k mod 2^16)
+have arrived; a repeated command (the image's lockstep re-send) is counted, not answered.
+--stop-after K: after answering command K - 1, stop answering (the watchdog test); keep reading
+until the image closes the connection. --garbage: before every 50th state, bad input the image
+must count and drop (an overlong line, bad hex, an unknown command, bytes above 0x7F, an extended
+frame, then once a burst of 10,000 random bytes) and one state frame with a flipped data bit
+(parses, fails E2E). Writes a JSON summary (answered periods, re-sends, garbage sent).
+Exit status: 0 the script was played (or --stop-after reached), 1 a wrong adapter answer or the
+connection closed early, 2 usage.
+"""
+import argparse
+import json
+import random
+import socket
+import sys
+import time
+
+CMD_IDS = (0x021, 0x041)
+
+
+class Peer:
+    def __init__(self, port, timeout_s):
+        t_end = time.monotonic() + timeout_s
+        while True:
+            try:
+                self.s = socket.create_connection(("127.0.0.1", port), timeout=1.0)
+                break
+            except OSError:
+                if time.monotonic() > t_end:
+                    raise
+                time.sleep(0.05)
+        self.s.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        self.s.settimeout(timeout_s)
+        self.buf = b""
+
+    def send(self, data):
+        self.s.sendall(data)
+
+    def line(self):
+        """One answer: up to and including '\\r' or '\\a'; None at EOF."""
+        while True:
+            for i, b in enumerate(self.buf):
+                if b in (0x0D, 0x07):
+                    ln, self.buf = self.buf[:i + 1], self.buf[i + 1:]
+                    return ln
+            d = self.s.recv(65536)
+            if not d:
+                return None
+            self.buf += d
+
+
+def read_script(path):
+    periods = []
+    with open(path) as f:
+        for ln in f:
+            ln = ln.strip()
+            if ln.startswith("P "):
+                periods.append({"ref": ln.split()[2:], "frames": []})
+            elif ln.startswith("t"):
+                periods[-1]["frames"].append(ln)
+    return periods
+
+
+def garbage(rng, burst):
+    out = [b"t" + b"1" * 60 + b"\r",             # overlong line
+           b"t0298ZZ00FFFF00000000\r",           # bad hex
+           b"Y123\r",                             # unknown command
+           bytes([0x74, 0xC3, 0xA9, 0x80, 0xFF]) + b"\r",  # bytes above 0x7F
+           b"T0000029880011223344556677\r"]       # an extended frame (not delivered)
+    if burst:
+        out.append(bytes(rng.randrange(256) for _ in range(10000)) + b"\r")
+    return b"".join(out)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--port", type=int, required=True)
+    ap.add_argument("--script", required=True)
+    ap.add_argument("--periods", type=int, default=0)
+    ap.add_argument("--stop-after", type=int, default=0)
+    ap.add_argument("--garbage", action="store_true")
+    ap.add_argument("--timeout", type=float, default=30.0)
+    ap.add_argument("--summary")
+    a = ap.parse_args(argv)
+    script = read_script(a.script)
+    n = min(a.periods, len(script)) if a.periods > 0 else len(script)
+    rng = random.Random(1)
+    summ = {"answered": 0, "resends": 0, "garbage_bytes": 0, "corrupted_frames": 0, "eof": False}
+    try:
+        p = Peer(a.port, a.timeout)
+        for cmd, want in ((b"C\r", b"\r"), (b"S8\r", b"\r"), (b"V\r", b"V1013\r"), (b"O\r", b"\r")):
+            p.send(cmd)
+            got = p.line()
+            if got != want:
+                sys.exit(f"pil_peer: adapter answered {got!r} to {cmd!r}, expected {want!r}")
+
+        def send_state(k):
+            data = b""
+            if a.garbage and k % 50 == 25:
+                g = garbage(rng, burst=(k == 25))
+                summ["garbage_bytes"] += len(g)
+                f0 = script[k]["frames"][0]
+                bad = bytearray(f0.encode())
+                bad[-1] = ord("0") if bad[-1] != ord("0") else ord("1")  # last data nibble
+                data += g + bytes(bad) + b"\r"
+                summ["corrupted_frames"] += 1
+            data += b"".join(f.encode() + b"\r" for f in script[k]["frames"])
+            p.send(data)
+
+        send_state(0)
+        k = 0
+        seen = set()
+        while k < n - 1:
+            ln = p.line()
+            if ln is None:
+                summ["eof"] = True
+                break
+            if not ln.startswith(b"t") or len(ln) < 10:
+                continue
+            fid = int(ln[1:4], 16)
+            if fid not in CMD_IDS:
+                continue
+            seq16 = int(ln[11:13], 16) << 8 | int(ln[9:11], 16)  # SEQ: data bytes 2, 3 (LE)
+            if seq16 != k & 0xFFFF:
+                if (seq16 - k) & 0xFFFF > 0x8000:
+                    summ["resends"] += fid == CMD_IDS[0]
+                continue
+            seen.add(fid)
+            if len(seen) < 2:
+                continue
+            seen = set()
+            summ["answered"] += 1
+            if a.stop_after and k + 1 >= a.stop_after:
+                while True:  # silent: count the re-sends until the image ends the connection
+                    ln = p.line()
+                    if ln is None:
+                        summ["eof"] = True
+                        break
+                    if ln.startswith(b"t021"):
+                        summ["resends"] += 1
+                break
+            k += 1
+            send_state(k)
+    except (OSError, socket.timeout) as e:
+        summ["error"] = str(e)
+    if a.summary:
+        with open(a.summary, "w") as f:
+            json.dump(summ, f)
+    if "error" in summ:
+        print(f"pil_peer: {summ['error']} after {summ['answered']} periods", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
