@@ -266,7 +266,8 @@ run-pil: build/config.mk
 	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)')
 pil-size: $(PIL_DIR)/$(PIL_SIZE_FULL).elf $(PIL_DIR)/size-joint-q.elf
 	@$(VENV_PY) tools/pil_size.py --full $(PIL_DIR)/$(PIL_SIZE_FULL).elf --joint-q $(PIL_DIR)/size-joint-q.elf
-firmware-size: pil-size
+# (only once msgs/slcan.c, the SLCAN codec the image links, is in the tree)
+firmware-size: $(if $(wildcard msgs/slcan.c),pil-size)
 
 # ---------------------------------------------------------------- timing reports
 # docs/timing-format.md. `make report RUN=out/<run>`: report of a run folder, with a fresh cyclictest

@@ -43,6 +43,16 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        is the queue (p50 0.17-0.24 s); on two, cross-vCPU wake-ups dominate both
                        figures and the ratio swings from 0.3 to 1.7 between runs.
                        docs/vcan-vm.md has the measured figures.
+  pil/<kind>/<arith>   (after the step rows) the same controller kinds on the bare-metal
+                       Cortex-M4F image (firmware/port/mps2_an386) in QEMU -M mps2-an386
+                       -icount shift=0, lockstep against the replay peer (tools/run_pil.py
+                       --peer replay: the harness's closed-loop states of the same scenario):
+                       instr = Thumb-2 instructions per cycle_step (app_step plus the cycle
+                       runtime's bookkeeping), mean over the run, from SysTick readings around it
+                       (25 MHz; -icount shift=0 runs one instruction per virtual ns, so one count
+                       is 40 instructions: each reading is exact to 40, the mean far closer);
+                       x86_instr = the step row's callgrind count beside it, ratio = instr /
+                       x86_instr. zero: not measured (no scenario configures it without --zero).
 Goals are printed next to the figures; nothing is asserted (machines are noisy).
 Output: --out, default out/bench-<UTC time>/bench.json (the run folder keeps the raw files).
 Quick mode (tests/py/test_bench.py): fewer steps, shorter runs, same rows.
@@ -201,6 +211,46 @@ def bench_steps(b, quick):
             rows[-1]["scenario"] = s
         except (RuntimeError, KeyError, subprocess.TimeoutExpired) as e:
             rows.append(row(rid, "control step", not_measured=f"{s}: {e}"))
+    return rows
+
+
+# ------------------------------------------------------------------ a'. control step on the target
+def bench_pil(b, quick, step_rows, work):
+    periods = 300 if quick else 2000
+    rows = []
+    x86 = {r["id"].split("/", 1)[1]: r["values"].get("instr") for r in step_rows}
+    scen = scenario_kinds()
+    if shutil.which("qemu-system-arm") is None:
+        return [row("pil/" + k, "control step (Cortex-M4F, QEMU)",
+                    not_measured="qemu-system-arm not installed") for k in x86]
+    for kind, arith in controller_table():
+        rid = f"pil/{kind}/{arith}"
+        s = scen.get((kind, arith)) if kind != "zero" else None
+        if s is None:
+            rows.append(row(rid, "control step (Cortex-M4F, QEMU)",
+                            not_measured="no scenario configures this kind on its own"))
+            continue
+        name = os.path.basename(s)[:-4]
+        log(f"{rid}: {s}, {periods} lockstep periods in QEMU")
+        r = run(["make", "--no-print-directory", f"BUILD={b}", f"{b}/pil/{name}.elf",
+                 f"{b}/tests/pil/pil_replay"], timeout=900)
+        out = os.path.join(work, "pil-" + name)
+        if r.returncode == 0:
+            r = run([sys.executable, "tools/run_pil.py", "--build", b, "--scenario", s, "--peer",
+                     "replay", "--periods", str(periods), "--out", out, "--timeout", "600"],
+                    timeout=900)
+        try:
+            with open(os.path.join(out, "pil-stats.json")) as f:
+                st = json.load(f)
+            instr = st["clocks_mean"] * 40.0
+            v = {"instr": instr, "x86_instr": x86.get(f"{kind}/{arith}")}
+            v["ratio"] = instr / v["x86_instr"] if v["x86_instr"] else None
+            rows.append(row(rid, "control step (Cortex-M4F, QEMU)", v,
+                            note="emulated: instruction count, not time"))
+            rows[-1]["scenario"] = s
+        except (OSError, KeyError, ValueError):
+            rows.append(row(rid, "control step (Cortex-M4F, QEMU)",
+                            not_measured=f"{s}: " + ((r.stdout + r.stderr).strip()[-150:] or "failed")))
     return rows
 
 
@@ -514,6 +564,7 @@ def main():
                 sys.exit(f"bench: {tool} not found")
         pp = build(a.build)
         rows = bench_steps(a.build, a.quick)
+        rows += bench_pil(a.build, a.quick, rows, work)
         rows += bench_sim(a.build, a.quick)
         rows += bench_link_wake(a.build, pp, work, a.quick)
     if a.vm or a.vm_only:

@@ -103,10 +103,11 @@ def main(argv=None):
     ap.add_argument("--garbage", action="store_true")
     ap.add_argument("--stop-after", type=int, default=0)
     ap.add_argument("--timeout", type=float, default=3600.0)
+    ap.add_argument("--elf", help="another image of the same scenario (default build/pil/<scenario>.elf)")
     a = ap.parse_args(argv)
     a.name = os.path.splitext(os.path.basename(a.scenario))[0]
     build = os.path.join(TOP, a.build)
-    elf = os.path.join(build, "pil", a.name + ".elf")
+    elf = a.elf or os.path.join(build, "pil", a.name + ".elf")
     if not os.path.exists(elf):
         print(f"run_pil: {elf} not built (make pil-image SCENARIO={a.scenario})", file=sys.stderr)
         return 2

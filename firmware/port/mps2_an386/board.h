@@ -26,8 +26,8 @@
 #define BOARD_CPU_HZ 25000000u      /* QEMU's mps2 SYSCLK */
 #define BOARD_TICK_HZ 1000u          /* SysTick rate: the control period */
 #define BOARD_UART_BAUD 115200u      /* BAUDDIV = 25 MHz / baud (QEMU does not pace the bytes) */
-#define BOARD_RX_RING 4096u          /* bytes; a power of two */
-#define BOARD_TX_RING 1024u          /* bytes; a power of two */
+#define BOARD_RX_RING 1024u          /* bytes, a power of two: 11 periods of states */
+#define BOARD_TX_RING 256u           /* bytes, a power of two: 5 periods of commands */
 
 /* Counters of the UART driver (since board_init; saturating). */
 typedef struct {

@@ -2,6 +2,8 @@
  * pil-size`: build/pil/size-joint-q.elf): the controller table entries of the laws left out of
  * that image (ctl_ct_ff.c, ctl_model_based.c, ctl_interaction.c, ctl_base.c, ctl_current.c), each
  * an init that rejects the kind (app_err_kind), so app.c's table links without their code. */
+#include <stddef.h>
+
 #include "firmware/app/app_ctl.h"
 
 static app_status_t absent_init(app_t *self)
