@@ -206,7 +206,9 @@ int main(int argc, char **argv)
         wire_state_t s;
         make_cmd(&c, seq, 0u);
         (void)link_send_cmd(&l, &c);
-        if (link_recv_state(&l, &s, 10000, NULL) == link_ok && s.cmd_seq == seq) {
+        /* any warm-up command's answer proves the path: on a loaded host (a 1-vCPU TCG guest) an
+         * answer can take longer than the window and arrive during the next one */
+        if (link_recv_state(&l, &s, 20000, NULL) == link_ok && s.cmd_seq <= seq) {
             seq++;
             break;
         }
