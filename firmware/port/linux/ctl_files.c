@@ -209,6 +209,44 @@ static int write_log(const ctl_t *c)
     return close_out(c, f, "controller.log");
 }
 
+/* The record of this cycle: a ring slot, or the scratch record when the recorder has none (ring
+ * full or recording stopped: counted by the recorder, the cycle still runs). */
+ctl_rec_t *ctl_record_begin(ctl_t *c)
+{
+    ctl_rec_t *r = recorder_next(&c->rec);
+    if (r == NULL) {
+        r = &c->scratch;
+        memset(r, 0, sizeof *r);
+    }
+    return r;
+}
+
+void ctl_record_end(ctl_t *c, ctl_rec_t *r)
+{
+    c->last_rec = r->a;
+    if (r != &c->scratch) {
+        recorder_commit(&c->rec);
+        c->n++;
+    }
+}
+
+void ctl_record_answer(ctl_t *c, const wire_state_t *st, uint64_t rx_ns)
+{
+    const uint32_t j = st->cmd_seq - c->seq0;
+    ctl_rec_t *r = st->cmd_seq != CYCLE_NO_SEQ ? recorder_slot(&c->rec, j) : NULL;
+    if (r == NULL || (uint64_t)j >= c->n || r->a.cmd_seq != st->cmd_seq || r->rtt_ns >= 0) {
+        return; /* not a recorded cycle's command, too late to fill in, or answered already */
+    }
+    r->rtt_ns = (int64_t)(rx_ns - r->t_cmd_send_ns);
+    r->up_ns = (int64_t)(st->t_cmd_rx_ns - r->t_cmd_send_ns);
+    r->sim_ns = (int64_t)(st->t_send_ns - st->t_cmd_rx_ns);
+    r->down_ns = (int64_t)(rx_ns - st->t_send_ns);
+    if (r->up_ns < 0 || r->sim_ns < 0 || r->down_ns < 0) {
+        r->up_ns = r->sim_ns = r->down_ns = -1; /* the peer's stamps are not trusted */
+        c->bad_stamps++;
+    }
+}
+
 int ctl_open_files(ctl_t *c)
 {
     char err[1400], p0[1200], p1[1200];

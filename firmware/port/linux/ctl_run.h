@@ -83,6 +83,16 @@ int ctl_open_files(ctl_t *c);
  * reported when it stopped; the files written after it are then not retried). */
 int ctl_close_files(ctl_t *c);
 
+/* The record of this cycle: a ring slot, or c->scratch when the recorder has none (ring full or
+ * recording stopped: counted by the recorder; the cycle still runs). ctl_record_end commits it. */
+ctl_rec_t *ctl_record_begin(ctl_t *c);
+void ctl_record_end(ctl_t *c, ctl_rec_t *r);
+
+/* A state st received at rx_ns fills in the round trip of the cycle whose command it answers
+ * (first answer only, within CTL_GRACE cycles). Peer stamps that give a negative leg are not
+ * trusted: the legs stay -1 and c->bad_stamps counts it. */
+void ctl_record_answer(ctl_t *c, const wire_state_t *st, uint64_t rx_ns);
+
 /* ROBOT_TIMING of one real-time cycle (docs/wire.md), sent after its answer window. */
 void ctl_publish_timing(ctl_t *c, const ctl_rec_t *r, uint64_t wake_ns);
 /* ROBOT_STATUS heartbeat (every 100 ms of the real-time loop). */

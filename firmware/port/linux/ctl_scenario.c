@@ -411,6 +411,13 @@ static int handler(void *user, const char *section, const char *key, const char 
         if (fr != LINK_FAULTS_OK) {
             set_err(c, section, key, fexp, fr == LINK_FAULTS_UNKNOWN_KEY ? key : value);
         }
+    } else if (strcmp(section, "sim") == 0 && strcmp(key, "duration_s") == 0) {
+        /* the plant's key, read here only as the port's default run length (the plant's reader
+         * checks it and reports a bad value) */
+        double v;
+        if (scenario_number_parse(value, &v) == scenario_number_ok && v >= 0.0) {
+            c->port.duration_s = v;
+        }
     } else if (strncmp(section, "controller.joint", 16) == 0) {
         set_err(c, section, "(section)", "controller.joint1 or controller.joint2", section);
     } else if (strncmp(section, "trajectory.joint", 16) == 0) {

@@ -58,6 +58,8 @@ ctl_scenario_status_t ctl_scenario_load(const char *path, app_config_t *cfg, cha
  * Zeroed, then filled, by the _port loaders (even when they fail). */
 typedef struct {
     unsigned watchdog_periods;
+    double duration_s;    /* [sim] duration_s (the plant's key, read for the default run length;
+                             0: not set); --set sim.duration_s=S changes it too */
     link_faults_t faults; /* [faults] (read by both processes; msgs/link/link_faults.h): the
                              controller uses cmd_inject, inject_seed, inject_delay_msgs */
 } ctl_scenario_port_t;

@@ -25,7 +25,6 @@
  * lockstep, a file not written), 2 bad usage, scenario or link (one line on stderr).
  */
 #include <errno.h>
-#include <ini.h>
 #include <inttypes.h>
 #include <signal.h>
 #include <stdio.h>
@@ -37,7 +36,6 @@
 #include "firmware/port/linux/ctl_run.h"
 #include "firmware/port/linux/ctl_scenario.h"
 #include "msgs/host/rt.h"
-#include "msgs/host/scenario_file.h"
 
 #define PERIOD_NS 1000000ULL          /* 1 kHz: APP_TS_S */
 #define LOCKSTEP_RESEND_MS 100        /* lockstep: resend the command after this wait */
@@ -102,25 +100,12 @@ static int parse_opts(int argc, char **argv, ctl_t *c)
 }
 
 /* ------------------------------------------------------------------ per-state bookkeeping */
-/* A received state: the timing of the cycle whose command it answers (first answer only; peer
- * stamps that give a negative leg are not trusted: -1, counted), then the runtime's freshness.
- * Returns 1 when it is fresh. */
+/* A received state: the timing of the cycle whose command it answers (ctl_record_answer), then
+ * the runtime's freshness. Returns 1 when it is fresh. */
 static int take_state(ctl_t *c, const wire_state_t *st, const link_rx_info_t *info)
 {
     c->states_rx++;
-    /* the record of the cycle that sent this command, while it may still be filled in */
-    ctl_rec_t *r = st->cmd_seq != CYCLE_NO_SEQ ? recorder_slot(&c->rec, st->cmd_seq - c->seq0) : NULL;
-    if (r != NULL && (uint64_t)(st->cmd_seq - c->seq0) < c->n && r->a.cmd_seq == st->cmd_seq &&
-        r->rtt_ns < 0) {
-        r->rtt_ns = (int64_t)(info->rx_ns - r->t_cmd_send_ns);
-        r->up_ns = (int64_t)(st->t_cmd_rx_ns - r->t_cmd_send_ns);
-        r->sim_ns = (int64_t)(st->t_send_ns - st->t_cmd_rx_ns);
-        r->down_ns = (int64_t)(info->rx_ns - st->t_send_ns);
-        if (r->up_ns < 0 || r->sim_ns < 0 || r->down_ns < 0) {
-            r->up_ns = r->sim_ns = r->down_ns = -1;
-            c->bad_stamps++;
-        }
-    }
+    ctl_record_answer(c, st, info->rx_ns);
     return cycle_offer_state(&c->cyc, st) == state_fresh_yes;
 }
 
@@ -229,27 +214,6 @@ static int wait_first_state(ctl_t *c)
 }
 
 /* ------------------------------------------------------------------ the loops */
-/* The record of this cycle: a ring slot, or the scratch record when the recorder has none (ring
- * full or recording stopped: counted by the recorder, the cycle still runs). */
-static ctl_rec_t *record_begin(ctl_t *c)
-{
-    ctl_rec_t *r = recorder_next(&c->rec);
-    if (r == NULL) {
-        r = &c->scratch;
-        memset(r, 0, sizeof *r);
-    }
-    return r;
-}
-
-static void record_end(ctl_t *c, ctl_rec_t *r)
-{
-    c->last_rec = r->a;
-    if (r != &c->scratch) {
-        recorder_commit(&c->rec);
-        c->n++;
-    }
-}
-
 static int link_fail(void)
 {
     fputs(PROG ": link receive error\n", stderr);
@@ -268,7 +232,7 @@ static int loop_realtime(ctl_t *c)
             continue;
         }
         const uint64_t wake = link_now_ns();
-        ctl_rec_t *r = record_begin(c);
+        ctl_rec_t *r = ctl_record_begin(c);
         r->t_sched_ns = (int64_t)(next - t0);
         r->wake_latency_ns = (int64_t)(wake - next);
         r->skipped = skip;
@@ -280,7 +244,7 @@ static int loop_realtime(ctl_t *c)
         r->compute_ns = (int64_t)(t_end - wake);
         r->overrun = (uint8_t)(t_end > next + PERIOD_NS);
         c->overruns += r->overrun;
-        record_end(c, r);
+        ctl_record_end(c, r);
         /* the answer window (after c->n++, so take_state can fill this cycle's rtt) */
         if (t_end + ANSWER_MARGIN_NS < next + PERIOD_NS &&
             await_answer(c, r->a.cmd_seq, next + PERIOD_NS - ANSWER_MARGIN_NS) < 0) {
@@ -357,12 +321,12 @@ static int loop_lockstep(ctl_t *c)
     const int tty = isatty(STDERR_FILENO);
     uint64_t next_progress = 0;
     for (uint32_t k = 0; !g_stop && (c->n_periods == 0u || k < c->n_periods); ++k) {
-        ctl_rec_t *r = record_begin(c);
+        ctl_rec_t *r = ctl_record_begin(c);
         const uint64_t wake = link_now_ns();
         r->t_sched_ns = (int64_t)k * (int64_t)PERIOD_NS; /* virtual schedule: no clock */
         control_and_send(c, r, k, 1u);
         r->compute_ns = (int64_t)(link_now_ns() - wake);
-        record_end(c, r);
+        ctl_record_end(c, r);
         ctl_progress(c, tty, &next_progress, link_now_ns());
         if (c->n_periods != 0u && k + 1u == c->n_periods) {
             break; /* the last command needs no answer (as the harness's last period) */
@@ -375,18 +339,6 @@ static int loop_lockstep(ctl_t *c)
 }
 
 /* ------------------------------------------------------------------ set-up and main */
-/* [sim] duration_s of the scenario (the plant's section; here only the default run length), in
- * the one number grammar of both readers. */
-static int dur_handler(void *user, const char *section, const char *name, const char *value)
-{
-    double v;
-    if (strcmp(section, "sim") == 0 && strcmp(name, "duration_s") == 0 &&
-        scenario_number_parse(value, &v) == scenario_number_ok && v >= 0.0) {
-        *(double *)user = v;
-    }
-    return 1;
-}
-
 /* Scenario, app, runtime, run folder, link, injection, records. Returns 0 or an exit status. */
 static int setup(ctl_t *c)
 {
@@ -404,8 +356,7 @@ static int setup(ctl_t *c)
     }
     proc_scenario_name(c->o.scenario, c->scenario_name, sizeof c->scenario_name);
     if (!c->o.have_duration) {
-        c->o.duration_s = 0.0;
-        (void)ini_parse(c->o.scenario, dur_handler, &c->o.duration_s);
+        c->o.duration_s = port.duration_s;
     }
     const time_t t = time(NULL);
     struct tm tmv;
