@@ -2,7 +2,7 @@
  * firmware/port/linux/ctl_run.h - the Linux controller process's run state (bin/controller,
  * main.c) and its output files (ctl_files.c). The per-period rules (freshness, watchdog, held
  * step, clear) are firmware/app/cycle.h; this is what the Linux port adds around them: the link,
- * timing capture and the records written at the end.
+ * timing capture and the streamed records.
  *
  * Files in the run folder. ctl.csv and timing.csv are streamed (msgs/host/recorder.h): the loop
  * puts each cycle's record into a ring allocated and touched before the loop, a writer thread
