@@ -69,6 +69,9 @@ fi
 if command -v python3 >/dev/null 2>&1 && ! python3 -c 'import ensurepip, venv' 2>/dev/null; then
   miss "python3 has no venv module: apt-get install python3-venv (tools/setup.sh creates .venv)"
 fi
+if command -v pkg-config >/dev/null 2>&1 && ! pkg-config --exists libsodium; then
+  miss "libsodium missing: apt-get install libsodium-dev (authenticated LCM, msgs/link/link_lcm.c)"
+fi
 if [ ! -x "$top/.venv/bin/python" ]; then
   miss ".venv missing: run make (tools/setup.sh creates it with tools/requirements.txt)"
 fi

@@ -21,6 +21,7 @@ apt_pkgs=(
   pkg-config
   libcmocka-dev          # unit tests (tests/)
   libinih-dev            # scenario file parser (host_sim, controller)
+  libsodium-dev          # authenticated LCM (crypto_auth, msgs/link/link_lcm.c, docs/security.md)
   libglib2.0-dev         # liblcm.a from the lcm wheel links against glib
   gcc-arm-none-eabi      # bare-metal Cortex-M4F cross-compile (make firmware-size)
   libnewlib-arm-none-eabi
@@ -96,7 +97,9 @@ VENV_PY := $top/.venv/bin/python
 LCM_PREFIX := $lcm_prefix
 LCM_GEN := $lcm_prefix/bin/lcm-gen
 LCM_CFLAGS := -isystem $lcm_prefix/include
-LCM_LIBS := $lcm_prefix/lib/liblcm.a $(pkg-config --libs glib-2.0) -lpthread
+# the LCM backend authenticates with libsodium (link_lcm.c): its flags ride with LCM's
+SODIUM_LIBS := $(pkg-config --libs libsodium)
+LCM_LIBS := $lcm_prefix/lib/liblcm.a $(pkg-config --libs glib-2.0) -lpthread $(pkg-config --libs libsodium)
 INIH_CFLAGS := $(pkg-config --cflags inih)
 INIH_LIBS := $(pkg-config --libs inih)
 EOF

@@ -226,6 +226,13 @@ void app_watchdog_expired(app_t *self)
     }
 }
 
+void app_latch_fault(app_t *self, uint32_t bits)
+{
+    if (self != NULL) {
+        self->fault_bits |= bits;
+    }
+}
+
 void app_clear_fault(app_t *self)
 {
     if (self == NULL) {

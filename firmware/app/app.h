@@ -311,6 +311,7 @@ typedef struct {
 #define APP_FAULT_NONFINITE 0x02u
 #define APP_FAULT_WATCHDOG 0x04u
 #define APP_FAULT_ENC_XCHECK 0x08u /* absolute and incremental encoders disagree (stuck encoder) */
+#define APP_FAULT_SECOND_MASTER 0x10u /* a command this controller did not send was on its bus */
 
 /* Everything the last step saw and computed, for logging (read-only for the caller). */
 typedef struct {
@@ -485,6 +486,11 @@ void app_step_held(app_t *self, uint32_t cycle, wire_cmd_t *out);
 /* The port calls this when no valid state arrived for its watchdog time: latches
  * APP_FAULT_WATCHDOG (zero output from the next app_step on). */
 void app_watchdog_expired(app_t *self);
+
+/* The port (or its runtime, firmware/app/cycle.h) latches a fault the application cannot see
+ * itself, e.g. APP_FAULT_SECOND_MASTER: bits are or-ed into fault_bits (zero output from the
+ * next app_step on, until app_clear_fault). */
+void app_latch_fault(app_t *self, uint32_t bits);
 
 /* Clears the latched fault bits and resets the controller state (bumpless restart from the
  * current measurement at the next step). */

@@ -29,6 +29,25 @@ void cycle_init(cycle_t *self, const cycle_cfg_t *cfg)
     self->first_trip_step = -1;
 }
 
+/* The plant's own view, read from a fresh state's status bits. */
+static void count_plant_status(cycle_t *self, uint16_t status)
+{
+    const uint8_t stale = (status & WIRE_STATE_CMD_STALE) != 0u;
+    if (stale) {
+        inc_sat(&self->err.plant_cmd_stale);
+        if (!self->plant_was_stale && self->err.fresh_states > 1u) {
+            inc_sat(&self->err.plant_safe_events);
+        }
+    }
+    if ((status & WIRE_STATE_BRAKE) != 0u) {
+        inc_sat(&self->err.plant_brake);
+    }
+    if ((status & WIRE_STATE_FAULT) != 0u) {
+        inc_sat(&self->err.plant_fault);
+    }
+    self->plant_was_stale = stale;
+}
+
 state_fresh_t cycle_offer_state(cycle_t *self, const wire_state_t *st)
 {
     if (self == NULL || st == NULL) {
@@ -47,6 +66,7 @@ state_fresh_t cycle_offer_state(cycle_t *self, const wire_state_t *st)
         return f;
     }
     inc_sat(&self->err.fresh_states);
+    count_plant_status(self, st->status);
     self->state = *st;
     self->have_state = 1u;
     self->state_unused = 1u;
@@ -127,6 +147,21 @@ void cycle_step(cycle_t *self, app_t *app, const cycle_in_t *in, wire_cmd_t *cmd
         rec->u[j] = cmd->u[j];
         rec->mode[j] = cmd->mode[j];
     }
+}
+
+int cycle_foreign_cmds(cycle_t *self, app_t *app, uint32_t total)
+{
+    if (self == NULL || app == NULL || total == self->foreign_seen) {
+        return 0;
+    }
+    self->err.foreign_cmds = add_sat(self->err.foreign_cmds, total - self->foreign_seen);
+    self->foreign_seen = total;
+    if ((app->fault_bits & APP_FAULT_SECOND_MASTER) != 0u) {
+        return 0;
+    }
+    app_latch_fault(app, APP_FAULT_SECOND_MASTER);
+    inc_sat(&self->err.second_master_events);
+    return 1;
 }
 
 const wire_state_t *cycle_state(const cycle_t *self)

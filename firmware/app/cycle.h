@@ -35,6 +35,16 @@
  * Step: app_step with the newest state if no step has used it yet (none at all yet: NULL, the
  * app outputs mode off), else app_step_held (the velocity is held, app.h).
  *
+ * Second master (cycle_foreign_cmds, before the period's cycle_step): the link's running count of
+ * commands on this controller's own command channel or ids that it did not send. When it grows,
+ * APP_FAULT_SECOND_MASTER latches (the period's command is already zero), counted once per latch in
+ * err.second_master_events (it stays latched until a clear), every such command in
+ * err.foreign_cmds.
+ * Plant status (cycle_offer_state): every fresh state's WIRE_STATE_* bits are read and counted:
+ * err.plant_cmd_stale (the plant judged our command stale or missing and safed itself),
+ * err.plant_brake, err.plant_fault, and err.plant_safe_events (runs of fresh states with
+ * WIRE_STATE_CMD_STALE that begin after a state without it: the plant safed itself).
+ *
  * Ownership: one caller-owned cycle_t per controller, next to the one app_t it drives (passed to
  * each call, never stored). No heap, no stdio, no globals. Cost: O(1) per call plus the app's
  * step. Nothing here can fail: NULL arguments make a call do nothing (cycle_offer_state returns
@@ -93,6 +103,12 @@ typedef struct {
     uint32_t watchdog_events;   /* latches of the watchdog */
     uint32_t clears;            /* clears applied */
     uint32_t held_steps;        /* steps with app_step_held */
+    uint32_t foreign_cmds;      /* commands another sender put on our channel */
+    uint32_t second_master_events; /* latches of APP_FAULT_SECOND_MASTER */
+    uint32_t plant_cmd_stale;   /* fresh states with WIRE_STATE_CMD_STALE */
+    uint32_t plant_brake;       /* ... with WIRE_STATE_BRAKE */
+    uint32_t plant_fault;       /* ... with WIRE_STATE_FAULT */
+    uint32_t plant_safe_events; /* runs of WIRE_STATE_CMD_STALE after a state without it */
 } cycle_err_t;
 
 typedef struct {
@@ -104,6 +120,8 @@ typedef struct {
     uint8_t fresh_since_step;
     uint8_t have_sent;          /* a command was written: last_cmd_seq is valid */
     uint32_t last_cmd_seq;
+    uint32_t foreign_seen;      /* in.foreign_cmds at the previous step */
+    uint8_t plant_was_stale;    /* the previous fresh state had WIRE_STATE_CMD_STALE */
     uint32_t missed;
     uint32_t steps;             /* cycle_step calls */
     int64_t first_trip_step;    /* steps before the first watchdog latch, -1 none */
@@ -123,6 +141,11 @@ int cycle_idle(cycle_t *self, app_t *app, uint32_t periods);
 /* One control period (above): writes the command to send into *cmd (t_send_ns 0: the port stamps
  * it) and what happened into *rec (may be NULL). */
 void cycle_step(cycle_t *self, app_t *app, const cycle_in_t *in, wire_cmd_t *cmd, cycle_rec_t *rec);
+
+/* total: the link's running count of commands it did not send (link_stats_t.foreign_cmds).
+ * When it grew since the previous call: latches APP_FAULT_SECOND_MASTER (above). Returns 1 when
+ * it latched now, else 0. */
+int cycle_foreign_cmds(cycle_t *self, app_t *app, uint32_t total);
 
 /* The newest fresh state, NULL before the first. */
 const wire_state_t *cycle_state(const cycle_t *self);

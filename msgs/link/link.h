@@ -8,6 +8,10 @@
  *   lcm://<provider>   an LCM provider URL after the prefix, e.g. lcm://udpm://239.255.76.67:7667?ttl=0;
  *                      the scheme must be one liblcm 1.5.3 has: udpm, mpudpm, memq, tcpq, file
  *   lcm://             the default provider udpm://239.255.76.67:7667?ttl=0
+ *   lcm://<provider>#auth=<keyfile>   the same, every message authenticated (docs/security.md):
+ *                      a 16-byte truncated crypto_auth MAC after each encoding; the key file
+ *                      (mode 0600, 64 hex digits) is read at open; "#auth=..." is stripped
+ *                      before liblcm sees the provider URL and its own ?options
  *   socketcan://<if>   raw AF_CAN socket on interface <if> (e.g. socketcan://vcan0), filtered to
  *                      the frame ids of the peer, error frames enabled, SO_TIMESTAMPNS stamps;
  *                      frames protected with E2E Profile 2 (msgs/e2e.h says why)
@@ -78,6 +82,13 @@ typedef struct {
     uint32_t wrong_length;              /**< LCM: messages with the type's fingerprint whose length
                                              is not the type's (truncated, or trailing bytes);
                                              never delivered, not in rejected or e2e */
+    uint32_t stale_seq;                 /**< LCM: messages whose seq was outside the freshness
+                                             window (msgs/seq_guard.h: old, or a jump not yet
+                                             confirmed); also in e2e wrong_sequence */
+    uint32_t bad_mac;                   /**< LCM with #auth=: messages of the role's type with a
+                                             missing or wrong MAC; never delivered, not in e2e */
+    uint32_t foreign_cmds;              /**< controller: commands on its own command channel (LCM)
+                                             or ids (CAN) that it did not send: a second master */
 } link_stats_t;
 
 /** A backend's operations table (internal: msgs/link/link_impl.h). */

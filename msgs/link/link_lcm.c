@@ -9,11 +9,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <lcm/lcm.h>
+#include <sodium.h>
 
 #include "msgs/link/link_impl.h"
+#include "msgs/seq_guard.h"
 #include "robot_joint_cmd_t.h"
 #include "robot_joint_state_t.h"
 #include "robot_status_t.h"
@@ -26,6 +29,19 @@ enum { tx_cmd = 0, tx_state = 1, tx_status = 2, tx_timing = 3, tx_n = 4 };
 #define ENC_BUF_MAX 256
 /* Largest accepted counter step (2 messages lost), as on CAN. */
 #define LCM_MAX_DELTA 3u
+
+/* The freshness window on the received seq (msgs/seq_guard.h), judged before the E2E counter so
+ * that a replayed or forged message never moves the counter's reference: a step of up to 1000
+ * ahead (1 s of periods: late wake-ups and losses), a jump or a step back adopted after 3
+ * confirmations once the reference was quiet for 100 ms (a restart of the peer). */
+static const seq_guard_cfg_t lcm_seq_cfg = {1000u, 3u, 100u * 1000000u};
+
+/* Authentication (URL "#auth=KEYFILE"): crypto_auth (HMAC-SHA-512-256) over the encoded message
+ * (fingerprint, every field, the seq and counter as the freshness value, the CRC), truncated to
+ * LCM_MAC_LEN bytes and appended after the encoding, as AUTOSAR SecOC appends a truncated MAC. */
+#define LCM_MAC_LEN 16u
+/* Commands sent remembered to tell our own commands from another sender's (controller role). */
+#define LCM_SENT_RING 64u
 
 /* Where a message type's crc field sits in its LCM encoding. The generated encoders write the
  * 8-byte type fingerprint, then the fields in declaration order, big-endian; crc is the last
@@ -50,6 +66,13 @@ typedef struct {
     wire_state_t state;
     link_t *owner;
     lcm_subscription_t *sub;     /* the raw subscription to the role's channel */
+    seq_guard_t guard;           /* freshness window on the received seq */
+    int auth;                    /* 1: messages carry a MAC (key) */
+    unsigned char key[crypto_auth_KEYBYTES];
+    lcm_subscription_t *own_sub; /* controller: its own command channel (a second master) */
+    uint32_t sent_seq[LCM_SENT_RING]; /* seq and CRC of the last commands sent */
+    uint32_t sent_crc[LCM_SENT_RING];
+    unsigned sent_next;
 } lcm_impl_t;
 
 /* Is there a route for the udpm group? LCM itself only prints its advice to stderr, so probe the
@@ -107,6 +130,26 @@ static uint32_t crc_of_encoding(const lcm_layout_t *lay, const uint8_t *enc)
     memcpy(buf, enc, lay->size);
     memset(&buf[lay->crc_off], 0, 4u);
     return e2e_crc32(buf, lay->size);
+}
+
+/* The truncated MAC of the n encoded bytes at enc under key (crypto_auth, then its first
+ * LCM_MAC_LEN bytes). */
+static void mac_of(const unsigned char *key, const uint8_t *enc, size_t n, uint8_t *mac)
+{
+    unsigned char full[crypto_auth_BYTES];
+    (void)crypto_auth(full, enc, n, key);
+    memcpy(mac, full, LCM_MAC_LEN);
+}
+
+/* 1 when the n bytes at rx are an encoding of lay->size bytes followed by its valid MAC. */
+static int mac_ok(const unsigned char *key, const lcm_layout_t *lay, const uint8_t *rx, size_t n)
+{
+    uint8_t mac[LCM_MAC_LEN];
+    if (n != lay->size + LCM_MAC_LEN) {
+        return 0;
+    }
+    mac_of(key, rx, lay->size, mac);
+    return sodium_memcmp(mac, rx + lay->size, LCM_MAC_LEN) == 0;
 }
 
 static void seal_encoding(const lcm_layout_t *lay, uint8_t *enc)
@@ -184,15 +227,27 @@ static int has_fingerprint(const uint8_t *enc, size_t n, int64_t hash)
             return -1;                                                                         \
         }                                                                                      \
         seal_encoding(lay, enc);                                                               \
+        if (im->auth) {                                                                        \
+            mac_of(im->key, enc, lay->size, enc + lay->size);                                  \
+            return (int)(lay->size + LCM_MAC_LEN);                                             \
+        }                                                                                      \
         return (int)lay->size;                                                                 \
     }
 #define DEFINE_DECODE(T)                                                                       \
-    static int decode_##T(link_t *owner, const lcm_layout_t *lay, const lcm_recv_buf_t *rb,    \
+    static int decode_##T(lcm_impl_t *im, const lcm_layout_t *lay, const lcm_recv_buf_t *rb,   \
                           T *m)                                                                \
     {                                                                                          \
+        link_t *owner = im->owner;                                                             \
         const uint8_t *d = rb->data;                                                           \
-        const size_t n = rb->data_size;                                                        \
+        size_t n = rb->data_size;                                                              \
         const int mine = has_fingerprint(d, n, __##T##_get_hash());                            \
+        if (mine && im->auth && (n == lay->size || n == lay->size + LCM_MAC_LEN)) {            \
+            if (!mac_ok(im->key, lay, d, n)) {                                                 \
+                owner->stats.bad_mac++;                                                        \
+                return 0;                                                                      \
+            }                                                                                  \
+            n = lay->size;                                                                     \
+        }                                                                                      \
         if (mine && n != lay->size) {                                                          \
             owner->stats.wrong_length++;                                                       \
             return 0;                                                                          \
@@ -211,9 +266,27 @@ DEFINE_CODEC(robot_timing_t)
 DEFINE_DECODE(robot_joint_cmd_t)
 DEFINE_DECODE(robot_joint_state_t)
 
-static e2e_status_t check(lcm_impl_t *im, int crc_ok, int8_t counter)
+/* The E2E verdict on a received message: the CRC, then the seq's freshness window (an old or
+ * too far ahead seq is wrong_sequence and leaves the counter's reference alone; an adopted
+ * restart waits for its first counter again), then the counter. */
+static e2e_status_t check(lcm_impl_t *im, int crc_ok, int8_t counter, uint32_t seq)
 {
-    e2e_status_t st = e2e_rx_update(&im->rx, crc_ok, (uint8_t)counter);
+    e2e_status_t st;
+    if (crc_ok) {
+        const seq_guard_result_t g = seq_guard_update(&im->guard, seq, link_now_ns());
+        if (g == seq_guard_old || g == seq_guard_jump) {
+            im->owner->stats.stale_seq++;
+            crc_ok = -1;
+        } else if (g == seq_guard_resync) {
+            e2e_rx_reset(&im->rx);
+        }
+    }
+    if (crc_ok < 0) {
+        st = e2e_status_wrong_sequence;
+        im->rx.count[st]++;
+    } else {
+        st = e2e_rx_update(&im->rx, crc_ok, (uint8_t)counter);
+    }
     link_count_e2e(im->owner, st);
     if (!e2e_status_usable(st)) {
         im->owner->stats.rejected++;
@@ -262,10 +335,11 @@ static void copy_state(lcm_impl_t *im, const robot_joint_state_t *m)
         T m;                                                                                       \
         e2e_status_t st;                                                                           \
         (void)channel;                                                                             \
-        if (!decode_##T(im->owner, &im->lay[ID], rbuf, &m)) {                                      \
+        if (!decode_##T(im, &im->lay[ID], rbuf, &m)) {                                             \
             return;                                                                                \
         }                                                                                          \
-        st = check(im, crc_of_encoding(&im->lay[ID], rbuf->data) == u32_of(m.crc), m.e2e_counter); \
+        st = check(im, crc_of_encoding(&im->lay[ID], rbuf->data) == u32_of(m.crc), m.e2e_counter,  \
+                   u32_of(m.seq));                                                                 \
         if (!e2e_status_usable(st)) {                                                              \
             return;                                                                                \
         }                                                                                          \
@@ -276,6 +350,83 @@ static void copy_state(lcm_impl_t *im, const robot_joint_state_t *m)
     }
 DEFINE_HANDLER(on_cmd, robot_joint_cmd_t, tx_cmd, copy_cmd)
 DEFINE_HANDLER(on_state, robot_joint_state_t, tx_state, copy_state)
+
+/* Controller: every command on its own channel, its own ones included (multicast loops them
+ * back). A command whose (seq, CRC) is not among the last LCM_SENT_RING sent, or that fails the
+ * MAC, came from another sender: counted in foreign_cmds (a second master). */
+static void on_own_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    lcm_impl_t *im = user;
+    robot_joint_cmd_t m;
+    unsigned i;
+    const uint32_t bad_before = im->owner->stats.bad_mac;
+    (void)channel;
+    if (!decode_robot_joint_cmd_t(im, &im->lay[tx_cmd], rbuf, &m)) {
+        if (im->owner->stats.bad_mac != bad_before) {
+            im->owner->stats.bad_mac = bad_before; /* counted as foreign, not as a received MAC */
+            im->owner->stats.foreign_cmds++;
+        }
+        return;
+    }
+    for (i = 0u; i < LCM_SENT_RING; i++) {
+        if (im->sent_seq[i] == u32_of(m.seq) && im->sent_crc[i] == u32_of(m.crc)) {
+            return;
+        }
+    }
+    im->owner->stats.foreign_cmds++;
+}
+
+/* Remembers a command about to be sent (its seq and the CRC in its encoding). */
+static void remember_sent(lcm_impl_t *im, uint32_t seq, const uint8_t *enc)
+{
+    const uint8_t *p = &enc[im->lay[tx_cmd].crc_off];
+    im->sent_seq[im->sent_next] = seq;
+    im->sent_crc[im->sent_next] =
+        (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | (uint32_t)p[3];
+    im->sent_next = (im->sent_next + 1u) % LCM_SENT_RING;
+}
+
+/* "#auth=KEYFILE" at the end of the URL: the key, read from a file of mode 0600 (no access for
+ * group and others) holding 64 hex digits (one line) or 32 raw bytes. Returns 0, or -1 with a
+ * one-line reason. */
+static int load_key(lcm_impl_t *im, const char *path, char *err, size_t err_len)
+{
+    struct stat sb;
+    char buf[80];
+    size_t n, bin_len = 0u;
+    FILE *f;
+    if (sodium_init() < 0) {
+        (void)snprintf(err, err_len, "lcm: auth: libsodium cannot start");
+        return -1;
+    }
+    if (stat(path, &sb) != 0) {
+        (void)snprintf(err, err_len, "lcm: auth key %s: %s", path, strerror(errno));
+        return -1;
+    }
+    if (!S_ISREG(sb.st_mode) || (sb.st_mode & 077u) != 0u) {
+        (void)snprintf(err, err_len, "lcm: auth key %s: mode %03o, must be 0600 (chmod 600 %s)",
+                       path, (unsigned)(sb.st_mode & 0777u), path);
+        return -1;
+    }
+    f = fopen(path, "rb");
+    if (f == NULL) {
+        (void)snprintf(err, err_len, "lcm: auth key %s: %s", path, strerror(errno));
+        return -1;
+    }
+    n = fread(buf, 1u, sizeof buf, f);
+    (void)fclose(f);
+    if (n == crypto_auth_KEYBYTES) {
+        memcpy(im->key, buf, n);
+    } else if (n < 2u * crypto_auth_KEYBYTES ||
+               sodium_hex2bin(im->key, sizeof im->key, buf, n, "\n", &bin_len, NULL) != 0 ||
+               bin_len != crypto_auth_KEYBYTES) {
+        (void)snprintf(err, err_len, "lcm: auth key %s: want 64 hex digits or 32 bytes", path);
+        return -1;
+    }
+    sodium_memzero(buf, sizeof buf);
+    im->auth = 1;
+    return 0;
+}
 
 /* The provider schemes liblcm 1.5.3 registers in lcm_create (lcm.c: udpm, file, tcpq, mpudpm,
  * memq). lcm_create prints its own line to stderr for an unknown scheme or a URL without "://",
@@ -297,11 +448,22 @@ static int provider_scheme_known(const char *provider)
     return 0;
 }
 
-/* url_rest: the LCM provider URL, "" for LINK_DEFAULT_LCM_URL. */
+/* url_rest: the LCM provider URL, "" for LINK_DEFAULT_LCM_URL, optionally followed by
+ * "#auth=KEYFILE" (stripped here: liblcm sees only the provider and its own ?options). */
 static int open_link(link_t *self, const char *url_rest, char *err, size_t err_len)
 {
-    const char *provider = url_rest[0] != '\0' ? url_rest : LINK_DEFAULT_LCM_URL;
+    char prov[512];
+    const char *hash = strstr(url_rest, "#auth=");
+    const char *provider;
+    const size_t plen = hash != NULL ? (size_t)(hash - url_rest) : strlen(url_rest);
     lcm_impl_t *im;
+    if (plen >= sizeof prov) {
+        (void)snprintf(err, err_len, "lcm: provider URL longer than %zu bytes", sizeof prov - 1u);
+        return -1;
+    }
+    memcpy(prov, url_rest, plen);
+    prov[plen] = '\0';
+    provider = prov[0] != '\0' ? prov : LINK_DEFAULT_LCM_URL;
     if (!provider_scheme_known(provider)) {
         (void)snprintf(err, err_len,
                        "lcm: unknown provider in '%s' (want udpm://, mpudpm://, memq://, "
@@ -328,6 +490,12 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
         return -1;
     }
     im->owner = self;
+    seq_guard_init(&im->guard, &lcm_seq_cfg);
+    if (hash != NULL && load_key(im, hash + strlen("#auth="), err, err_len) != 0) {
+        lcm_destroy(im->lcm);
+        free(im);
+        return -1;
+    }
     e2e_tx_init(&im->tx[tx_cmd], tx_cmd);
     e2e_tx_init(&im->tx[tx_state], tx_state);
     e2e_tx_init(&im->tx[tx_status], tx_status);
@@ -347,8 +515,9 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
     } else {
         (void)e2e_rx_init(&im->rx, tx_state, LCM_MAX_DELTA);
         im->sub = lcm_subscribe(im->lcm, LINK_CHANNEL_STATE, on_state, im);
+        im->own_sub = lcm_subscribe(im->lcm, LINK_CHANNEL_CMD, on_own_cmd, im);
     }
-    if (im->sub == NULL) {
+    if (im->sub == NULL || (self->role == link_role_controller && im->own_sub == NULL)) {
         (void)snprintf(err, err_len, "lcm: cannot subscribe on provider '%s'", provider);
         lcm_destroy(im->lcm);
         free(im);
@@ -419,8 +588,11 @@ static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
         m.u[j] = cmd->u[j];
     }
     m.flags = (int8_t)cmd->flags;
-    return publish_encoded(self, LINK_CHANNEL_CMD, enc,
-                           encode_robot_joint_cmd_t(im, tx_cmd, &m, enc), 1);
+    const int n = encode_robot_joint_cmd_t(im, tx_cmd, &m, enc);
+    if (n > 0) {
+        remember_sent(im, cmd->seq, enc);
+    }
+    return publish_encoded(self, LINK_CHANNEL_CMD, enc, n, 1);
 }
 
 static link_result_t send_state(link_t *self, const wire_state_t *s)
@@ -557,7 +729,11 @@ static void close_link(link_t *self)
         return;
     }
     (void)lcm_unsubscribe(im->lcm, im->sub);
+    if (im->own_sub != NULL) {
+        (void)lcm_unsubscribe(im->lcm, im->own_sub);
+    }
     lcm_destroy(im->lcm);
+    sodium_memzero(im->key, sizeof im->key);
     free(im);
 }
 

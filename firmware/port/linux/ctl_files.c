@@ -136,11 +136,13 @@ static void write_link_json(FILE *f, const link_stats_t *ls)
 {
     fprintf(f, " \"link\": {\"sent\": %u, \"send_errors\": %u, \"received\": %u, \"rejected\": %u, "
                "\"incomplete\": %u, \"bus_errors\": %u, \"saturated\": %u, \"rx_errors\": %u, "
-               "\"undecodable\": %u, \"wrong_length\": %u, \"e2e\": {",
+               "\"undecodable\": %u, \"wrong_length\": %u, \"stale_seq\": %u, \"bad_mac\": %u, "
+               "\"foreign_cmds\": %u, \"e2e\": {",
             (unsigned)ls->sent, (unsigned)ls->send_errors, (unsigned)ls->received,
             (unsigned)ls->rejected, (unsigned)ls->incomplete, (unsigned)ls->bus_errors,
             (unsigned)ls->saturated, (unsigned)ls->rx_errors, (unsigned)ls->undecodable,
-            (unsigned)ls->wrong_length);
+            (unsigned)ls->wrong_length, (unsigned)ls->stale_seq, (unsigned)ls->bad_mac,
+            (unsigned)ls->foreign_cmds);
     for (int s = 0; s < E2E_STATUS_COUNT; ++s) {
         fprintf(f, "%s\"%s\": %u", s ? ", " : "", e2e_status_name((e2e_status_t)s),
                 (unsigned)ls->e2e[s]);
@@ -171,6 +173,11 @@ static int write_stats(const ctl_t *c)
             (unsigned)ce->watchdog_events, c->cyc.first_trip_step, (unsigned)ce->clears,
             (unsigned)c->app.fault_bits);
     fprintf(f, " \"send_failure_runs\": %" PRIu64 ",\n", c->send_fail_runs);
+    fprintf(f, " \"second_master\": {\"foreign_cmds\": %u, \"events\": %u}, \"plant_status\": "
+               "{\"cmd_stale\": %u, \"brake\": %u, \"fault\": %u, \"safe_events\": %u},\n",
+            (unsigned)ce->foreign_cmds, (unsigned)ce->second_master_events,
+            (unsigned)ce->plant_cmd_stale, (unsigned)ce->plant_brake, (unsigned)ce->plant_fault,
+            (unsigned)ce->plant_safe_events);
     fputs(" \"inject\": ", f); /* the commands sent: same shape as sim-stats.json's (states) */
     link_inject_write_json(f, c->inj_on ? &c->inj : NULL, link_unit_is_frame(&c->link));
     fputs(",\n", f);

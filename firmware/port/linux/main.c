@@ -103,7 +103,8 @@ static int parse_opts(int argc, char **argv, ctl_t *c)
 
 /* ------------------------------------------------------------------ per-state bookkeeping */
 /* A received state: the timing of the cycle whose command it answers (first answer only; peer
- * stamps that give a negative leg are not trusted: -1, counted), then the runtime's freshness.
+ * stamps that give a negative leg, or lie outside the run (before its start or after the state
+ * arrived), are not trusted: -1, counted), then the runtime's freshness.
  * Returns 1 when it is fresh. */
 static int take_state(ctl_t *c, const wire_state_t *st, const link_rx_info_t *info)
 {
@@ -116,7 +117,8 @@ static int take_state(ctl_t *c, const wire_state_t *st, const link_rx_info_t *in
         r->up_ns = (int64_t)(st->t_cmd_rx_ns - r->t_cmd_send_ns);
         r->sim_ns = (int64_t)(st->t_send_ns - st->t_cmd_rx_ns);
         r->down_ns = (int64_t)(info->rx_ns - st->t_send_ns);
-        if (r->up_ns < 0 || r->sim_ns < 0 || r->down_ns < 0) {
+        if (r->up_ns < 0 || r->sim_ns < 0 || r->down_ns < 0 || st->t_cmd_rx_ns < c->t_start_ns ||
+            st->t_send_ns > info->rx_ns) {
             r->up_ns = r->sim_ns = r->down_ns = -1;
             c->bad_stamps++;
         }
@@ -196,6 +198,7 @@ static void control_and_send(ctl_t *c, ctl_rec_t *r, uint32_t period, uint32_t e
     g_clear = 0;
     const wire_state_t *s = cycle_state(&c->cyc);
     r->state_age_ns = s != NULL ? (int64_t)(link_now_ns() - s->t_send_ns) : -1;
+    (void)cycle_foreign_cmds(&c->cyc, &c->app, link_get_stats(&c->link)->foreign_cmds);
     cycle_step(&c->cyc, &c->app, &in, &c->last_cmd, &r->a);
     r->rtt_ns = r->up_ns = r->sim_ns = r->down_ns = -1;
     send_cmd(c, &c->last_cmd,
