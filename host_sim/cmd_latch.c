@@ -15,24 +15,30 @@ void cmd_latch_init(cmd_latch_t *self, uint32_t watchdog_periods)
 void cmd_latch_reset(cmd_latch_t *self)
 {
     const uint32_t n = self->watchdog_periods;
+    const seq_guard_cfg_t g = {CMD_LATCH_WINDOW, CMD_LATCH_SYNC_N, CMD_LATCH_QUIET_PERIODS};
     memset(self, 0, sizeof *self);
     self->watchdog_periods = n;
+    seq_guard_init(&self->guard, &g);
 }
 
 cmd_latch_offer_t cmd_latch_offer(cmd_latch_t *self, const wire_cmd_t *cmd)
 {
     self->counts.received++;
-    if (self->have_cmd) {
-        /* unsigned difference: modulo 2^32, no implementation-defined conversion */
-        const uint32_t ahead = cmd->seq - self->cmd.seq;
-        if (ahead == 0u) {
-            self->counts.repeated++;
-            return cmd_latch_repeated;
-        }
-        if (ahead >= 0x80000000u) {
-            self->counts.stale++;
-            return cmd_latch_stale;
-        }
+    const seq_guard_result_t g = seq_guard_update(&self->guard, cmd->seq, self->now_periods);
+    if (g == seq_guard_repeated) {
+        self->counts.repeated++;
+        return cmd_latch_repeated;
+    }
+    if (!seq_guard_usable(g)) {
+        self->counts.stale++;
+        self->counts.jumps += g == seq_guard_jump;
+        /* a second stream: this out-of-window seq follows the previous one, commands still live */
+        const uint32_t step = cmd->seq - self->other_seq;
+        self->counts.interleaved += self->have_other && step >= 1u && step <= CMD_LATCH_WINDOW &&
+                                    self->periods_without_new < CMD_LATCH_QUIET_PERIODS;
+        self->other_seq = cmd->seq;
+        self->have_other = 1;
+        return cmd_latch_stale;
     }
     self->cmd = *cmd;
     self->have_cmd = 1;
@@ -49,6 +55,7 @@ static uint16_t apply_cmd(const cmd_latch_t *self, plant_t *plant, plant_input_t
 
 uint16_t cmd_latch_apply(cmd_latch_t *self, plant_t *plant, plant_input_t *in)
 {
+    self->now_periods++;
     if (!self->have_cmd) {
         plant_wire_input_off(in);
         return (uint16_t)(WIRE_STATE_CMD_STALE | WIRE_STATE_BRAKE);
@@ -60,6 +67,7 @@ uint16_t cmd_latch_step(cmd_latch_t *self, uint32_t periods_elapsed, plant_t *pl
                         plant_input_t *in)
 {
     const uint32_t dt = periods_elapsed > 0u ? periods_elapsed : 1u;
+    self->now_periods += dt;
     if (self->fresh) {
         self->periods_without_new = 0u;
     } else {

@@ -12,7 +12,15 @@
  *   repeated  the same seq. Not latched again (lockstep: the controller lost the answer, the
  *             caller sends it again without stepping).
  *   stale     seq older: (seq - newest.seq) mod 2^32 in [2^31, 2^32 - 1] (a late command that
- *             passed E2E). Neither latched nor answered.
+ *             passed E2E), or too far ahead: beyond CMD_LATCH_WINDOW (counted also in jumps).
+ *             Neither latched nor answered.
+ * The judgement is msgs/seq_guard.h's, on the latch's own clock of periods (one per period of
+ * cmd_latch_step, one per cmd_latch_apply): an out-of-window seq is adopted (new) only as the
+ * (CMD_LATCH_SYNC_N + 1)-th of a consecutive run once no command was latched for
+ * CMD_LATCH_QUIET_PERIODS (a restarted controller); a single forged seq + 10^6 is never adopted.
+ * An out-of-window offer that follows the previous out-of-window one by 1..CMD_LATCH_WINDOW
+ * while commands are still being latched (fewer than CMD_LATCH_QUIET_PERIODS periods without
+ * one) is a second, interleaved command stream: counted in interleaved (a second master).
  *
  * Two ways to turn the newest command into the plant's input, one per mode of serve (a caller
  * uses one of them):
@@ -40,7 +48,15 @@
 #include <stdint.h>
 
 #include "host_sim/plant.h"
+#include "msgs/seq_guard.h"
 #include "msgs/wire.h"
+
+/** Largest seq step ahead taken as new; farther is a jump (stale until confirmed). */
+#define CMD_LATCH_WINDOW 1000u
+/** Confirmations an out-of-window run needs beyond its first command. */
+#define CMD_LATCH_SYNC_N 3u
+/** Periods without a latched command before an out-of-window run may be adopted. */
+#define CMD_LATCH_QUIET_PERIODS 100u
 
 /** The cmd_seq of a state sent before any command (what cmd_latch_answer_seq returns then). */
 #define CMD_LATCH_NO_SEQ UINT32_MAX
@@ -55,6 +71,8 @@ typedef struct {
     uint64_t received;      /* commands offered */
     uint64_t repeated;
     uint64_t stale;
+    uint64_t jumps;         /* ... of the stale: too far ahead */
+    uint64_t interleaved;   /* out-of-window offers in a run while commands were latched */
     uint64_t safe_periods;  /* periods of cmd_latch_step that were safe */
     uint64_t safe_events;   /* safe runs that began after a command */
 } cmd_latch_counts_t;
@@ -67,6 +85,10 @@ typedef struct {
     int safe;                   /* the last cmd_latch_step's decision */
     uint32_t periods_without_new;
     wire_cmd_t cmd;             /* the newest command */
+    seq_guard_t guard;          /* the seq window, on the clock below */
+    uint64_t now_periods;       /* periods stepped or applied since _reset */
+    uint32_t other_seq;         /* the last out-of-window seq offered */
+    int have_other;
     cmd_latch_counts_t counts;
 } cmd_latch_t;
 

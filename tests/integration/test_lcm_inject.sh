@@ -7,11 +7,12 @@
 # after each), start with the first command and stop 50 periods before the simulator's end, so
 # each has exactly one classification at the receiver (LCM max counter delta 3, docs/wire.md):
 #   corrupt -> wrong_crc + ok_some_lost, drop -> ok_some_lost, repeat -> repeated,
-#   reorder -> ok_some_lost (newer first) + wrong_sequence (the older) + ok_some_lost (resync).
+#   reorder -> ok_some_lost (newer first) + wrong_sequence (the older: its seq is behind, so the
+#   link's freshness window drops it before the counter, whose reference stays on the newer).
 # Checks, all EXACT (loopback loses nothing; a natural loss would show as an extra
 # ok_some_lost and fail the test, which is what we want to know):
 #   controller e2e.wrong_crc == corrupt, e2e.repeated == repeat, e2e.wrong_sequence == reorder,
-#   e2e.ok_some_lost == drop + corrupt + 2 reorder, link.rejected == corrupt + repeat + reorder,
+#   e2e.ok_some_lost == drop + corrupt + reorder, link.stale_seq == reorder, link.rejected == corrupt + repeat + reorder,
 #   sum of every e2e class == messages published by the simulator;
 #   and every kind was injected at least 5 times (so the test cannot pass with injection inert).
 # The controller runs with --watchdog-periods 1000: a dropped or rejected state must not fault it.
@@ -36,8 +37,10 @@ print(f"injected: corrupt {i['corrupt']}, drop {i['drop']}, repeat {i['repeat']}
       f"published {i['published']}")
 print(f"controller E2E: {e}, rejected {c['link']['rejected']}")
 exp = {"wrong_crc": i["corrupt"], "repeated": i["repeat"], "wrong_sequence": i["reorder"],
-       "ok_some_lost": i["drop"] + i["corrupt"] + 2 * i["reorder"]}
+       "ok_some_lost": i["drop"] + i["corrupt"] + i["reorder"]}
 bad = [f"{k}: {e[k]} != {v}" for k, v in exp.items() if e[k] != v]
+if c["link"]["stale_seq"] != i["reorder"]:
+    bad.append(f"stale_seq {c['link']['stale_seq']} != reorder {i['reorder']}")
 if c["link"]["rejected"] != i["corrupt"] + i["repeat"] + i["reorder"]:
     bad.append("rejected count")
 if sum(e.values()) != i["published"]:

@@ -234,7 +234,9 @@ static void test_seq_wraparound(void **state)
         cmd_latch_offer_t want;
     } cases[] = {{1u, cmd_latch_new},
                  {16u, cmd_latch_new},
-                 {0x7FFFFFFFu, cmd_latch_new},
+                 {CMD_LATCH_WINDOW, cmd_latch_new},
+                 {CMD_LATCH_WINDOW + 1u, cmd_latch_stale}, /* a jump: not adopted alone */
+                 {0x7FFFFFFFu, cmd_latch_stale},
                  {0x80000000u, cmd_latch_stale},
                  {0x80000001u, cmd_latch_stale},
                  {0xFFFFFFFFu, cmd_latch_stale},
@@ -331,6 +333,53 @@ static void test_safe_events_once_per_run(void **state)
  * caller answers again, no step), 0 (late: ignored), 2, 2, 1, 3: 4 new -> 4 applies, 2 repeats
  * answered again, 2 stale ignored. apply always maps the newest command, never the values of a
  * repeated or stale one, and touches neither the watchdog nor its counters. */
+/* One forged command with seq + 10^6 between genuine ones (realtime, one offer and one step per
+ * period): the forgery is stale (a jump), the genuine stream is latched every period (no
+ * period safe), and a forged ordered run interleaved with it counts as interleaved. */
+static void test_forged_jump_and_second_stream(void **state)
+{
+    fixture_t *f = *state;
+    cmd_latch_t *l = &f->latch;
+    cmd_latch_init(l, 3u);
+    for (uint32_t k = 0u; k < 50u; ++k) {
+        if (k == 10u) {
+            assert_int_equal(offer(f, 10u + 1000000u, 7999.0f), cmd_latch_stale);
+        }
+        if (k >= 20u && k < 30u) { /* a second master: its own ordered stream */
+            assert_int_equal(offer(f, 500000u + k, 7999.0f), cmd_latch_stale);
+        }
+        assert_int_equal(offer(f, k, 1.0f), cmd_latch_new);
+        (void)step(f, 1u);
+        assert_false(cmd_latch_is_safe(l));
+    }
+    const cmd_latch_counts_t *c = cmd_latch_counts(l);
+    assert_int_equal(c->jumps, 11u);
+    assert_int_equal(c->stale, 11u);
+    /* the second stream's offers 21..29 each follow the previous out-of-window one by 1 (20
+     * follows the single forgery 10 + 10^6 by a step back): 9 */
+    assert_int_equal(c->interleaved, 9u);
+    assert_int_equal(c->safe_periods, 0u);
+}
+
+/* A restarted controller: the old one stops at seq 5000 (latched in period 0), the new one
+ * starts at seq 0 after 200 quiet periods, one command per period. Its seq is behind: commands
+ * 0, 1, 2 are stale, the 4th (CMD_LATCH_SYNC_N + 1) is adopted. */
+static void test_restart_adopted(void **state)
+{
+    fixture_t *f = *state;
+    cmd_latch_t *l = &f->latch;
+    cmd_latch_init(l, 50u);
+    assert_int_equal(offer(f, 5000u, 1.0f), cmd_latch_new);
+    (void)step(f, 200u);
+    for (uint32_t k = 0u; k < CMD_LATCH_SYNC_N; ++k) {
+        assert_int_equal(offer(f, k, 2.0f), cmd_latch_stale);
+        (void)step(f, 1u);
+    }
+    assert_int_equal(offer(f, CMD_LATCH_SYNC_N, 2.0f), cmd_latch_new);
+    assert_int_equal(cmd_latch_answer_seq(l), CMD_LATCH_SYNC_N);
+    assert_int_equal(offer(f, CMD_LATCH_SYNC_N + 1u, 2.0f), cmd_latch_new);
+}
+
 static void test_lockstep_semantics(void **state)
 {
     static const struct {
@@ -400,6 +449,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_brake_flag_and_rejected, setup, teardown),
         cmocka_unit_test_setup_teardown(test_safe_events_once_per_run, setup, teardown),
         cmocka_unit_test_setup_teardown(test_lockstep_semantics, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_forged_jump_and_second_stream, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_restart_adopted, setup, teardown),
         cmocka_unit_test_setup_teardown(test_reset_and_init, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
