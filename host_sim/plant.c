@@ -36,8 +36,8 @@ void plant_config_default(plant_config_t *cfg)
     cfg->seed = 1u;
     cfg->period_s = 1e-3;
     cfg->substeps = 10;
-    cfg->cmd_limit = 8000.0; /* firmware's largest configurable |u| (APP_U_LIMIT): never binding
-                                for a valid controller; a CAN-saturated 8388.607 is beyond it */
+    cfg->cmd_limit = 0.0; /* from the rating (plant_init), else PLANT_CMD_LIMIT_NONE */
+    memset(&cfg->rating, 0, sizeof cfg->rating);
 }
 
 int plant_config_check(const plant_config_t *cfg)
@@ -45,7 +45,9 @@ int plant_config_check(const plant_config_t *cfg)
     int i;
     if (cfg == NULL || !(isfinite(cfg->period_s) && cfg->period_s > 0.0) || cfg->substeps < 1 ||
         cfg->substeps > PLANT_MAX_SUBSTEPS ||
-        !(isfinite(cfg->cmd_limit) && cfg->cmd_limit > 0.0)) {
+        !(isfinite(cfg->cmd_limit) && cfg->cmd_limit >= 0.0) ||
+        !(cfg->rating.supply_v >= 0.0 && cfg->rating.current_limit_a >= 0.0 &&
+          cfg->rating.slew_v_per_s >= 0.0 && cfg->rating.torque_limit_nm >= 0.0)) {
         return -1;
     }
     for (i = 0; i < 2; ++i) {
@@ -149,6 +151,31 @@ static void deriv_arm2_plane(void *ctx, double t_s, const double *x, double *dx)
     arm2_plant_deriv_active(&self->arm, x, self->u, plane_force, &self->cfg.plane, dx);
 }
 
+/* The rating's largest |u| in the unit of the kind's input, 0 when none is stated. */
+static double rated_input_limit(const plant_config_t *c)
+{
+    const int torque = c->kind == plant_kind_arm2 && c->arm_drive != arm2_plant_drive_voltage;
+    if (torque || c->kind == plant_kind_base) {
+        return torque ? c->rating.torque_limit_nm : 0.0;
+    }
+    return c->kind == plant_kind_joint ? c->rating.supply_v : c->rating.supply_v / c->motor.g_v;
+}
+
+/* The rating applied to the configuration: motor limits, and the command limit's default. */
+static void apply_rating(plant_config_t *c)
+{
+    if (c->rating.supply_v > 0.0 && c->rating.supply_v < c->motor.v_max_v) {
+        c->motor.v_max_v = c->rating.supply_v;
+    }
+    if (c->rating.current_limit_a > 0.0 && c->rating.current_limit_a < c->motor.i_max_a) {
+        c->motor.i_max_a = c->rating.current_limit_a;
+    }
+    if (!(c->cmd_limit > 0.0)) {
+        const double r = rated_input_limit(c);
+        c->cmd_limit = r > 0.0 ? r : PLANT_CMD_LIMIT_NONE;
+    }
+}
+
 int plant_init(plant_t *self, const plant_config_t *cfg)
 {
     static const int nx[4] = {arm2_plant_nx, joint_tf_nx, motor_nx, ddrive_nx};
@@ -157,6 +184,8 @@ int plant_init(plant_t *self, const plant_config_t *cfg)
     }
     memset(self, 0, sizeof(*self));
     self->cfg = *cfg;
+    apply_rating(&self->cfg);
+    cfg = &self->cfg;
     self->nx = nx[cfg->kind];
     if (cfg->kind == plant_kind_arm2) {
         const motor_params_t m[2] = {cfg->motor, cfg->motor};
@@ -228,6 +257,26 @@ static plant_in_mode_t accepted_mode(const plant_t *self)
     }
 }
 
+/* The drive's rating on one input v of mode want (prev: the input held in the last period):
+ * slew limit (voltage), then the clamp. Returns 1 when v was changed. */
+static int rate_input(const plant_t *self, plant_in_mode_t want, double *v, double prev)
+{
+    const double lim = rated_input_limit(&self->cfg);
+    int changed = 0;
+    if (want == plant_in_voltage && self->cfg.rating.slew_v_per_s > 0.0) {
+        const double dv = self->cfg.rating.slew_v_per_s * self->cfg.period_s;
+        if (*v > prev + dv || *v < prev - dv) {
+            *v = *v > prev + dv ? prev + dv : prev - dv;
+            changed = 1;
+        }
+    }
+    if (lim > 0.0 && (*v > lim || *v < -lim)) {
+        *v = *v > lim ? lim : -lim;
+        changed = 1;
+    }
+    return changed;
+}
+
 void plant_step(plant_t *self, const plant_input_t *in)
 {
     const plant_in_mode_t want = accepted_mode(self);
@@ -235,7 +284,7 @@ void plant_step(plant_t *self, const plant_input_t *in)
                           ? 1
                           : 2;
     const double h = self->cfg.period_s / (double)self->cfg.substeps;
-    int i, k, ok = 1;
+    int i, k, ok = 1, sat = 0;
     for (i = 0; i < PLANT_N_ACT; ++i) {
         double v = 0.0;
         if (in != NULL && i < n_act && in->act[i].mode != plant_in_off) {
@@ -247,7 +296,11 @@ void plant_step(plant_t *self, const plant_input_t *in)
                 v = in->act[i].value;
             }
         }
+        sat |= rate_input(self, want, &v, self->u[i]);
         self->u[i] = v;
+    }
+    if (sat && self->err.saturated < UINT32_MAX) {
+        self->err.saturated++;
     }
     memcpy(self->x_prev, self->x, sizeof(self->x));
     if (self->arm4) {
@@ -342,6 +395,12 @@ void plant_sense(plant_t *self, plant_sensors_t *out)
         out->force_raw[i] = sensors_force_counts(&c->force, f[i], &self->rng);
     }
     out->force_scale_n = c->force.lsb_n;
+    if (c->rating.current_limit_a > 0.0 &&
+        (fabs(out->truth.i_a_a[0]) >= 0.999 * c->motor.i_max_a ||
+         fabs(out->truth.i_a_a[1]) >= 0.999 * c->motor.i_max_a) &&
+        self->err.current_limited < UINT32_MAX) {
+        self->err.current_limited++;
+    }
 }
 
 static const char *const kind_names[4] = {"arm2", "joint", "motor", "base"};

@@ -39,6 +39,9 @@
 #define PLANT_N_ACT 2
 #define PLANT_MAX_NX 10 /* the largest state: arm2_plant_nx */
 #define PLANT_MAX_SUBSTEPS 10000
+/* The command limit when no rating is stated: the firmware's largest configurable |u|
+ * (APP_U_LIMIT), never binding a valid controller; a CAN-saturated 8388.607 is beyond it. */
+#define PLANT_CMD_LIMIT_NONE 8000.0
 
 typedef enum {
     plant_kind_arm2 = 0,
@@ -62,6 +65,20 @@ typedef struct {
 typedef struct {
     plant_act_in_t act[PLANT_N_ACT];
 } plant_input_t;
+
+/* The drive's rating ([drive] in a scenario; docs/scenario-format.md): what the amplifier can
+ * output, as a real one saturates. 0 = not stated (no limit). Voltage inputs (arm2 voltage
+ * drive, joint, motor): the reference is slew-limited to slew_v_per_s (per period: slew x
+ * period) and clamped so that the amplifier output g_v u stays within +/- supply_v (the joint
+ * kind has no g_v: |u| <= supply_v); the motor's armature voltage limit v_max_v and current
+ * limit i_max_a become the smaller of theirs and supply_v / current_limit_a. Torque inputs
+ * (arm2 torque drive): |u| <= torque_limit_nm, slew_v_per_s not used. */
+typedef struct {
+    double supply_v;        /* V, >= 0 */
+    double current_limit_a; /* A, >= 0 */
+    double slew_v_per_s;    /* V/s of the reference, >= 0 */
+    double torque_limit_nm; /* N m, joint side, >= 0 */
+} plant_rating_t;
 
 /* Everything a scenario sets (host_sim/scenario.h fills it; plant_config_default gives the
  * defaults documented in docs/scenario-format.md). */
@@ -87,7 +104,10 @@ typedef struct {
     double cmd_limit;             /* largest |u| of a command the plant accepts, in the unit of
                                      its mode (V, N m, rad/s); beyond it (or NaN/inf) the whole
                                      command is rejected by plant_wire_input: plant safed for the
-                                     period. > 0, default 8000 (docs/scenario-format.md [plant]) */
+                                     period. >= 0; 0 (the default): the rating's limit in the
+                                     command's unit when one is stated (supply_v / g_v, or
+                                     torque_limit_nm), else 8000 (docs/scenario-format.md) */
+    plant_rating_t rating;        /* the drive's rating, all 0 by default (none) */
 } plant_config_t;
 
 typedef struct {
@@ -116,6 +136,10 @@ typedef struct {
                                  the last finite state) */
     uint32_t cmd_rejected;    /* commands rejected by plant_wire_input (|u| > cmd_limit or not
                                  finite): the plant was safed for that period */
+    uint32_t saturated;       /* periods in which an input was clamped or slew-limited at the
+                                 drive's rating */
+    uint32_t current_limited; /* plant_sense readings with an armature current at the rating's
+                                 current_limit_a (within 0.1 %) */
 } plant_err_t;
 
 typedef struct {

@@ -32,6 +32,10 @@ static const field_t fields[] = {
     F("plant", "drive", t_drive, plant.arm_drive, 0, 0, 0),
     F("plant", "plane", t_bool, plant.plane_enabled, 0, 0, 0),
     F("plant", "cmd_limit", t_double, plant.cmd_limit, 0, BIG, 1),
+    F("drive", "supply_v", t_double, plant.rating.supply_v, 0, BIG, 1),
+    F("drive", "current_limit_a", t_double, plant.rating.current_limit_a, 0, BIG, 1),
+    F("drive", "slew_v_per_s", t_double, plant.rating.slew_v_per_s, 0, BIG, 1),
+    F("drive", "torque_limit_nm", t_double, plant.rating.torque_limit_nm, 0, BIG, 1),
     F("sim", "period_s", t_double, plant.period_s, 0, 1, 1),
     F("sim", "substeps", t_int, plant.substeps, 1, PLANT_MAX_SUBSTEPS, 0),
     F("sim", "duration_s", t_double, duration_s, 0, 1e7, 0),
@@ -115,7 +119,7 @@ static const field_t fields[] = {
 };
 #define N_FIELDS (sizeof(fields) / sizeof(fields[0]))
 static const char *const sections = "[plant] [sim] [initial] [input] [arm2] [motor] [joint] "
-                                    "[base] [plane] [sensors] [faults]";
+                                    "[base] [plane] [sensors] [drive] [faults]";
 
 typedef struct {
     scenario_file_t file; /* the input, line syntax and first error (msgs/host/scenario_file.h) */

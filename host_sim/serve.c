@@ -279,9 +279,18 @@ static int write_stats(const serve_t *s)
     proc_rt_write_json(f, &s->rt);
     fputs(",\n \"plant_err\": {", f);
     fprintf(f, "\"bad_input_mode\": %u, \"bad_input_value\": %u, \"non_finite\": %u, "
-               "\"cmd_rejected\": %u}}\n",
+               "\"cmd_rejected\": %u, \"saturated\": %u, \"current_limited\": %u},\n",
             (unsigned)s->plant.err.bad_input_mode, (unsigned)s->plant.err.bad_input_value,
-            (unsigned)s->plant.err.non_finite, (unsigned)s->plant.err.cmd_rejected);
+            (unsigned)s->plant.err.non_finite, (unsigned)s->plant.err.cmd_rejected,
+            (unsigned)s->plant.err.saturated, (unsigned)s->plant.err.current_limited);
+    fprintf(f, " \"rating\": {\"supply_v\": %.9g, \"current_limit_a\": %.9g, \"slew_v_per_s\": %.9g, "
+               "\"torque_limit_nm\": %.9g, \"cmd_limit\": %.9g},\n",
+            s->plant.cfg.rating.supply_v, s->plant.cfg.rating.current_limit_a,
+            s->plant.cfg.rating.slew_v_per_s, s->plant.cfg.rating.torque_limit_nm,
+            s->plant.cfg.cmd_limit);
+    fprintf(f, " \"commands_jumped\": %" PRIu64 ", \"commands_interleaved\": %" PRIu64
+               ", \"link_security\": {\"stale_seq\": %u, \"bad_mac\": %u}}\n",
+            lc->jumps, lc->interleaved, (unsigned)ls->stale_seq, (unsigned)ls->bad_mac);
     return fclose(f) == 0 ? 0 : -1;
 }
 

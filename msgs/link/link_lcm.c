@@ -368,6 +368,9 @@ static void on_own_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *us
         }
         return;
     }
+    if (crc_of_encoding(&im->lay[tx_cmd], rbuf->data) != u32_of(m.crc)) {
+        return; /* a corrupted message: a fault, judged by E2E where it is received */
+    }
     for (i = 0u; i < LCM_SENT_RING; i++) {
         if (im->sent_seq[i] == u32_of(m.seq) && im->sent_crc[i] == u32_of(m.crc)) {
             return;
@@ -543,6 +546,12 @@ static link_result_t published(link_t *self, int rc)
 static int emit_unit(void *ctx, const link_inject_unit_t *u)
 {
     lcm_impl_t *im = ctx;
+    robot_joint_cmd_t m;
+    /* what the injector sends (changed, delayed) is still this controller's command */
+    if (im->owner->role == link_role_controller && u->len >= im->lay[tx_cmd].size &&
+        robot_joint_cmd_t_decode(u->data, 0, (int)im->lay[tx_cmd].size, &m) == (int)im->lay[tx_cmd].size) {
+        remember_sent(im, u32_of(m.seq), u->data);
+    }
     const char *ch = im->owner->role == link_role_plant ? LINK_CHANNEL_STATE : LINK_CHANNEL_CMD;
     return lcm_publish(im->lcm, ch, u->data, u->len) == 0 ? 0 : -1;
 }

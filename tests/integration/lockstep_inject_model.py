@@ -5,6 +5,10 @@ from an independent model of the protocol, and the check of one run directory ag
 Used by tests/integration/test_lcm_cmd_inject.sh. LCM only: one unit per message.
 
 The model (written from the documented rules, not from the C code):
+  Freshness window of the LCM link (msgs/seq_guard.h, judged after the CRC and before the
+    counter): a message whose seq is older than the newest seq the link has seen is
+    wrong_sequence and leaves the counter's reference alone (a reordered or delayed message
+    never re-synchronises the counter); the same seq (a lockstep resend) goes on to the counter.
   E2E receiver (msgs/e2e.h, Profile 1 as used by LCM): counter mod 15, max delta 3; wrong_crc and
     repeated leave the reference; ok / ok_some_lost / wrong_sequence take the new counter
     (wrong_sequence re-synchronises at once).
@@ -48,8 +52,15 @@ def one_event(kind, delay):
     seq, ctr, held, since = 0, 0, None, 0
     need = {"reorder": 1, "delay": delay}.get(kind, 0)
 
+    link_newest = -1                 # newest seq the link's freshness window has seen
+
     def deliver(s, c, crc_ok=True):
-        nonlocal newest, stale
+        nonlocal newest, stale, link_newest
+        if crc_ok and s < link_newest:
+            cls["wrong_sequence"] += 1
+            return None
+        if crc_ok:
+            link_newest = max(link_newest, s)
         st = classify(rx, crc_ok, c)
         cls[st] += 1
         if st in ("ok", "ok_some_lost", "initial"):
