@@ -32,12 +32,7 @@ cmd_latch_offer_t cmd_latch_offer(cmd_latch_t *self, const wire_cmd_t *cmd)
     if (!seq_guard_usable(g)) {
         self->counts.stale++;
         self->counts.jumps += g == seq_guard_jump;
-        /* a second stream: this out-of-window seq follows the previous one, commands still live */
-        const uint32_t step = cmd->seq - self->other_seq;
-        self->counts.interleaved += self->have_other && step >= 1u && step <= CMD_LATCH_WINDOW &&
-                                    self->periods_without_new < CMD_LATCH_QUIET_PERIODS;
-        self->other_seq = cmd->seq;
-        self->have_other = 1;
+        self->counts.interleaved = self->guard.interleaved;
         return cmd_latch_stale;
     }
     self->cmd = *cmd;

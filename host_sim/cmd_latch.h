@@ -19,8 +19,7 @@
  * (CMD_LATCH_SYNC_N + 1)-th of a consecutive run once no command was latched for
  * CMD_LATCH_QUIET_PERIODS (a restarted controller); a single forged seq + 10^6 is never adopted.
  * An out-of-window offer that follows the previous out-of-window one by 1..CMD_LATCH_WINDOW
- * while commands are still being latched (fewer than CMD_LATCH_QUIET_PERIODS periods without
- * one) is a second, interleaved command stream: counted in interleaved (a second master).
+ * while commands are still being latched (seq_guard's interleaved: the reference not quiet) is a second, interleaved command stream: counted in interleaved (a second master).
  *
  * Two ways to turn the newest command into the plant's input, one per mode of serve (a caller
  * uses one of them):
@@ -87,8 +86,6 @@ typedef struct {
     wire_cmd_t cmd;             /* the newest command */
     seq_guard_t guard;          /* the seq window, on the clock below */
     uint64_t now_periods;       /* periods stepped or applied since _reset */
-    uint32_t other_seq;         /* the last out-of-window seq offered */
-    int have_other;
     cmd_latch_counts_t counts;
 } cmd_latch_t;
 

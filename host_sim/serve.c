@@ -289,8 +289,9 @@ static int write_stats(const serve_t *s)
             s->plant.cfg.rating.slew_v_per_s, s->plant.cfg.rating.torque_limit_nm,
             s->plant.cfg.cmd_limit);
     fprintf(f, " \"commands_jumped\": %" PRIu64 ", \"commands_interleaved\": %" PRIu64
-               ", \"link_security\": {\"stale_seq\": %u, \"bad_mac\": %u}}\n",
-            lc->jumps, lc->interleaved, (unsigned)ls->stale_seq, (unsigned)ls->bad_mac);
+               ", \"link_security\": {\"stale_seq\": %u, \"interleaved\": %u, \"bad_mac\": %u}}\n",
+            lc->jumps, lc->interleaved, (unsigned)ls->stale_seq, (unsigned)ls->interleaved,
+            (unsigned)ls->bad_mac);
     return fclose(f) == 0 ? 0 : -1;
 }
 

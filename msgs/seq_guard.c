@@ -13,6 +13,7 @@ void seq_guard_init(seq_guard_t *self, const seq_guard_cfg_t *cfg)
     for (i = 0u; i < (unsigned)SEQ_GUARD_RESULT_COUNT; i++) {
         self->count[i] = 0u;
     }
+    self->interleaved = 0u;
     seq_guard_reset(self);
 }
 
@@ -23,6 +24,8 @@ void seq_guard_reset(seq_guard_t *self)
     self->cand = 0u;
     self->cand_n = 0u;
     self->have = 0u;
+    self->have_other = 0u;
+    self->other = 0u;
 }
 
 static seq_guard_result_t adopt(seq_guard_t *self, uint32_t v, uint64_t now, seq_guard_result_t r)
@@ -40,14 +43,20 @@ static seq_guard_result_t candidate(seq_guard_t *self, uint32_t v, uint64_t now,
                                     seq_guard_result_t r)
 {
     const uint32_t step = v - self->cand;
+    const uint32_t other_step = v - self->other;
+    const int quiet = now >= self->t_last && now - self->t_last >= self->cfg.quiet;
+    if (self->have_other && other_step >= 1u && other_step <= self->cfg.window && !quiet) {
+        self->interleaved++;
+    }
+    self->other = v;
+    self->have_other = 1u;
     if (self->cand_n > 0u && step >= 1u && step <= self->cfg.window) {
         self->cand_n = self->cand_n < UINT32_MAX ? self->cand_n + 1u : UINT32_MAX;
     } else {
         self->cand_n = 1u;
     }
     self->cand = v;
-    if (self->cand_n > self->cfg.sync_n && now >= self->t_last &&
-        now - self->t_last >= self->cfg.quiet) {
+    if (self->cand_n > self->cfg.sync_n && quiet) {
         return adopt(self, v, now, seq_guard_resync);
     }
     return r;

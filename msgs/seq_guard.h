@@ -23,6 +23,9 @@
  * number of them while the genuine stream keeps arriving more often than quiet, is never
  * adopted: each genuine value (new) forgets the run, and the reference is never quiet.
  *
+ * Second stream: an out-of-window value that follows the previous out-of-window value by
+ * 1..window while the reference is not quiet is counted in interleaved (another sender with its
+ * own ordered numbers, e.g. a second master), whatever genuine values came in between.
  * Usable data: initial, new and resync (seq_guard_usable). Counters per result, never cleared.
  * Cost: O(1), a few integer operations. Cannot fail.
  */
@@ -56,6 +59,9 @@ typedef struct {
     uint32_t cand;      /* the last value of the candidate run (valid when cand_n > 0) */
     uint32_t cand_n;    /* values in the candidate run, 0: none */
     uint8_t have;
+    uint8_t have_other;
+    uint32_t other;     /* the last out-of-window value */
+    uint32_t interleaved; /* out-of-window values continuing the previous one (above) */
     uint32_t count[SEQ_GUARD_RESULT_COUNT]; /* per result; wrap at 2^32 */
 } seq_guard_t;
 

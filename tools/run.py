@@ -323,6 +323,16 @@ def summary_text(run, tr, lat, cstats, sstats, info):
     if sstats:
         lines.append(f"simulator: {sstats.get('periods')} periods, safe events "
                      f"{sstats.get('safe_events')}, late wake-ups {sstats.get('late_wakeups')}")
+        pe, sm, ps = sstats.get("plant_err", {}), cstats.get("second_master", {}), cstats.get("plant_status", {})
+        lines.append(f"drive: saturated at its rating {pe.get('saturated')} periods, current-limited "
+                     f"{pe.get('current_limited')}, commands rejected {pe.get('cmd_rejected')}; "
+                     f"second master: foreign commands {sm.get('foreign_cmds')}, latched "
+                     f"{sm.get('events')}; plant reported command stale {ps.get('cmd_stale')} states "
+                     f"({ps.get('safe_events')} events); stale seq {cstats.get('link', {}).get('stale_seq')} "
+                     f"(controller), {sstats.get('link_security', {}).get('stale_seq')} (simulator); "
+                     f"wrong MAC {cstats.get('link', {}).get('bad_mac')}, "
+                     f"{sstats.get('link_security', {}).get('bad_mac')}; untrusted stamps "
+                     f"{cstats.get('untrusted_stamps')}")
     lines.append(f"SCHED_FIFO {'granted' if cstats.get('sched_fifo') else 'NOT granted'}, "
                  f"mlockall {'granted' if cstats.get('mlockall') else 'NOT granted'}")
     return lines

@@ -85,6 +85,8 @@ typedef struct {
     uint32_t stale_seq;                 /**< LCM: messages whose seq was outside the freshness
                                              window (msgs/seq_guard.h: old, or a jump not yet
                                              confirmed); also in e2e wrong_sequence */
+    uint32_t interleaved;               /**< LCM: of stale_seq, messages continuing another
+                                             ordered stream (msgs/seq_guard.h): a second sender */
     uint32_t bad_mac;                   /**< LCM with #auth=: messages of the role's type with a
                                              missing or wrong MAC; never delivered, not in e2e */
     uint32_t foreign_cmds;              /**< controller: commands on its own command channel (LCM)

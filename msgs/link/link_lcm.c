@@ -274,6 +274,7 @@ static e2e_status_t check(lcm_impl_t *im, int crc_ok, int8_t counter, uint32_t s
     e2e_status_t st;
     if (crc_ok) {
         const seq_guard_result_t g = seq_guard_update(&im->guard, seq, link_now_ns());
+        im->owner->stats.interleaved = im->guard.interleaved;
         if (g == seq_guard_old || g == seq_guard_jump) {
             im->owner->stats.stale_seq++;
             crc_ok = -1;
@@ -352,21 +353,17 @@ DEFINE_HANDLER(on_cmd, robot_joint_cmd_t, tx_cmd, copy_cmd)
 DEFINE_HANDLER(on_state, robot_joint_state_t, tx_state, copy_state)
 
 /* Controller: every command on its own channel, its own ones included (multicast loops them
- * back). A command whose (seq, CRC) is not among the last LCM_SENT_RING sent, or that fails the
- * MAC, came from another sender: counted in foreign_cmds (a second master). */
+ * back). A well-formed command (valid CRC; with #auth= a valid MAC, else it only counts in
+ * bad_mac) whose (seq, CRC) is not among the last LCM_SENT_RING sent came from another sender:
+ * counted in foreign_cmds (a second master). */
 static void on_own_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
     lcm_impl_t *im = user;
     robot_joint_cmd_t m;
     unsigned i;
-    const uint32_t bad_before = im->owner->stats.bad_mac;
     (void)channel;
     if (!decode_robot_joint_cmd_t(im, &im->lay[tx_cmd], rbuf, &m)) {
-        if (im->owner->stats.bad_mac != bad_before) {
-            im->owner->stats.bad_mac = bad_before; /* counted as foreign, not as a received MAC */
-            im->owner->stats.foreign_cmds++;
-        }
-        return;
+        return; /* with #auth=: a wrong MAC is counted in bad_mac, no master */
     }
     if (crc_of_encoding(&im->lay[tx_cmd], rbuf->data) != u32_of(m.crc)) {
         return; /* a corrupted message: a fault, judged by E2E where it is received */

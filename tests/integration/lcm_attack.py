@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""A second sender on the LCM bus for the attack suite (tests/integration/test_lcm_attack.sh):
+well-formed messages (the right fingerprint, CRC-32 and E2E counter, msgs/e2e.h and docs/wire.md),
+built from what it overhears, with the pinned `lcm` package and the lcm-gen Python types.
+
+  lcm_attack.py GEN_PY URL CASE [--key KEYFILE] [--count N] [--after S]
+
+CASE (each starts after --after seconds, once it has heard the traffic):
+  forge_cmd     N commands of 7999 V on both joints, seq and counter following the last heard
+  seq_jump_cmd  one command with seq + 10^6 (right counter)
+  seq_jump_state one state with seq + 10^6 (right counter and cmd_seq)
+  replay        captures N commands and N states as sent, and publishes them again (once each)
+  stamps        N states answering the last command with t_cmd_rx_ns far beyond the run
+With --key the forged messages carry a MAC under that key (crypto_auth is not in Python's
+standard library: HMAC-SHA-512 truncated to 32 bytes is crypto_auth's definition, then the link's
+16-byte truncation). Prints one line: CASE sent N.
+"""
+import argparse
+import hashlib
+import hmac
+import sys
+import time
+import zlib
+
+MAC_LEN = 16
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("gen_py")
+    ap.add_argument("url")
+    ap.add_argument("case")
+    ap.add_argument("--key")
+    ap.add_argument("--count", type=int, default=100)
+    ap.add_argument("--after", type=float, default=1.0)
+    a = ap.parse_args()
+    sys.path.insert(0, a.gen_py)
+    import lcm
+    from robot import joint_cmd_t, joint_state_t
+    key = bytes.fromhex(open(a.key).read().strip()) if a.key else None
+    lc = lcm.LCM(a.url)
+    heard = {"cmd": None, "state": None}
+    captured = {"ROBOT_CMD": [], "ROBOT_STATE": []}
+    cap = a.case == "replay"
+
+    def on(ch, data):
+        n = len(data) - (MAC_LEN if key else 0)
+        if ch == "ROBOT_CMD":
+            heard["cmd"] = joint_cmd_t.decode(data[:n])
+        else:
+            heard["state"] = joint_state_t.decode(data[:n])
+        if cap and len(captured[ch]) < a.count:
+            captured[ch].append(bytes(data))
+
+    lc.subscribe("ROBOT_CMD", on)
+    lc.subscribe("ROBOT_STATE", on)
+    t_end = time.monotonic() + a.after
+    while time.monotonic() < t_end or heard["cmd"] is None or heard["state"] is None:
+        lc.handle_timeout(5)
+
+    def seal(m):
+        m.crc = 0
+        enc = bytearray(m.encode())
+        crc = zlib.crc32(bytes(enc)) & 0xFFFFFFFF
+        enc[-4:] = crc.to_bytes(4, "big")  # crc is the last field of every type (docs/wire.md)
+        if key:
+            enc += hmac.new(key, bytes(enc), hashlib.sha512).digest()[:32][:MAC_LEN]
+        return bytes(enc)
+
+    def i32(v):
+        v &= 0xFFFFFFFF
+        return v - (1 << 32) if v & 0x80000000 else v
+
+    def next_of(m):  # the same message one step on: seq and counter of the next genuine one
+        m.seq = i32(m.seq + 1)
+        m.e2e_counter = (m.e2e_counter + 1) % 15
+        return m
+
+    sent = 0
+    if a.case == "forge_cmd":
+        for _ in range(a.count):
+            lc.handle_timeout(2)
+            m = next_of(heard["cmd"])
+            m.mode, m.u, m.flags = [1, 1], [7999.0, 7999.0], 0
+            lc.publish("ROBOT_CMD", seal(m))
+            sent += 1
+            time.sleep(0.002)
+    elif a.case in ("seq_jump_cmd", "seq_jump_state"):
+        ch = "ROBOT_CMD" if a.case == "seq_jump_cmd" else "ROBOT_STATE"
+        lc.handle_timeout(2)
+        m = next_of(heard["cmd" if ch == "ROBOT_CMD" else "state"])
+        m.seq = i32(m.seq + 1000000)
+        lc.publish(ch, seal(m))
+        sent = 1
+    elif a.case == "replay":
+        time.sleep(0.5)  # the captured ones are 0.5 s old when replayed
+        for ch in ("ROBOT_CMD", "ROBOT_STATE"):
+            for data in captured[ch]:
+                lc.publish(ch, data)
+                sent += 1
+                time.sleep(0.0005)
+    elif a.case == "stamps":
+        for _ in range(a.count):
+            lc.handle_timeout(2)
+            m = next_of(heard["state"])
+            m.cmd_seq = heard["cmd"].seq
+            m.t_cmd_rx_ns = (1 << 62)
+            lc.publish("ROBOT_STATE", seal(m))
+            sent += 1
+            time.sleep(0.005)
+    else:
+        print(f"lcm_attack: unknown case '{a.case}'", file=sys.stderr)
+        return 2
+    print(f"{a.case} sent {sent}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,117 @@
+#!/usr/bin/env bash
+# The attack suite over LCM (docs/security.md): a second sender inside this private network
+# namespace (tests/integration/lcm_attack.py: well-formed messages with the right CRC, counter
+# and seq, built from what it overhears) against `controller` + `host_sim serve` in real time on
+# scenarios/p8_11_gains_b.ini (rated 1000 V, 100 A). Each case and its expected outcome, EXACT
+# where loopback makes the count deterministic:
+#   clean          nothing attacked: no foreign command, no stale seq, no MAC error, no
+#                  saturation, no rejected command, fault bits 0, no watchdog event
+#   forge_cmd      100 forged 7999 V commands: controller foreign_cmds == 100, fault latched
+#                  (APP_FAULT_SECOND_MASTER 0x10, one event); each forged command that reached the
+#                  plant is rejected by its rated cmd_limit (cmd_rejected >= 1), the armature
+#                  current never exceeds the 100 A rating
+#   seq_jump_cmd   one command with seq + 10^6: simulator stale_seq == 1, safe_events == 0 (no
+#                  genuine command lost to it), controller fault latched (foreign_cmds == 1)
+#   seq_jump_state one state with seq + 10^6: controller stale_seq == 1, watchdog_events == 0
+#   replay         300 captured commands and 300 captured states published again 0.5 s later:
+#                  stale_seq == 300 on both sides and link rejected == 300 (no genuine one dropped)
+#   second_ctl     a second controller for 1 s: the first latches the fault; the simulator counts
+#                  the second stream (link interleaved >= 100)
+#   stamps         forged states with t_cmd_rx_ns = 2^62 answering the last command: the
+#                  controller counts untrusted_stamps >= 1 (a forgery that came first) and writes
+#                  its timing.csv (the report's input)
+#   wrong_key      both ends with #auth=KEY, 100 forged commands under another key: bad_mac == 100 at
+#                  the simulator, cmd_rejected == 0, controller foreign_cmds == 0, fault bits 0
+#   auth_clean     #auth=KEY, nothing attacked: as clean, bad_mac 0 on both sides
+# ATTACK_CASES="a b" runs a subset; RESULTS=FILE writes {case: {figures..., "ok": bool}} (make faults).
+set -euo pipefail
+source "$(dirname "$0")/lcm_lib.sh"
+in_netns "$@"
+need_bins
+work=$(mktemp -d "${TMPDIR:-/tmp}/lcm_attack.XXXXXX"); trap '[ -n "${KEEP:-}" ] || rm -rf "$work"' EXIT
+s=scenarios/p8_11_gains_b.ini
+py="$top/.venv/bin/python"; gen="$build/gen/py"
+umask 077
+od -An -tx1 -N32 /dev/urandom | tr -d ' \n' > "$work/key"; echo >> "$work/key"
+od -An -tx1 -N32 /dev/urandom | tr -d ' \n' > "$work/other.key"; echo >> "$work/other.key"
+cases=${ATTACK_CASES:-clean forge_cmd seq_jump_cmd seq_jump_state replay second_ctl stamps wrong_key auth_clean}
+
+run_case() { # run_case CASE: one run of both processes with the attack of CASE, in $work/CASE
+  local c=$1 d=$work/$1 url=$URL akey=()
+  mkdir -p "$d"
+  case $c in wrong_key|auth_clean) url="$URL#auth=$work/key" ;; esac
+  [ "$c" = wrong_key ] && akey=(--key "$work/other.key")
+  "$B/controller" --scenario "$s" --link "$url" --duration 3.5 --watchdog-periods 1000 --out "$d" --quiet &
+  local cp=$!
+  sleep 0.05
+  "$B/host_sim" serve --scenario "$s" --link "$url" --out "$d" --duration 3 --quiet \
+    --watchdog-periods 50 &
+  local sp=$!
+  case $c in
+    clean|auth_clean) ;;
+    second_ctl)
+      sleep 1
+      "$B/controller" --scenario "$s" --link "$url" --duration 1 --watchdog-periods 50 \
+        --out "$d/second" --quiet > /dev/null 2>&1 || true ;;
+    forge_cmd|wrong_key) "$py" tests/integration/lcm_attack.py "$gen" "${URL#lcm://}" forge_cmd \
+                           --count 100 "${akey[@]}" > "$d/attack.txt" ;;
+    replay) "$py" tests/integration/lcm_attack.py "$gen" "${URL#lcm://}" replay --count 300 > "$d/attack.txt" ;;
+    stamps) "$py" tests/integration/lcm_attack.py "$gen" "${URL#lcm://}" stamps --count 100 > "$d/attack.txt" ;;
+    *) "$py" tests/integration/lcm_attack.py "$gen" "${URL#lcm://}" "$c" > "$d/attack.txt" ;;
+  esac
+  wait $sp || fail "$c: host_sim serve exit $?"
+  wait $cp || fail "$c: controller exit $?"
+}
+
+for c in $cases; do run_case "$c"; done
+"$py" - "$work" "${RESULTS:-}" $cases <<'PY'
+import csv, json, sys
+w, results, cases = sys.argv[1], sys.argv[2], sys.argv[3:]
+out, bad = {}, []
+for case in cases:
+    d = f"{w}/{case}"
+    c = json.load(open(f"{d}/controller-stats.json")); s = json.load(open(f"{d}/sim-stats.json"))
+    cl, sl, pe = c["link"], s["link_security"], s["plant_err"]
+    i_max = 0.0
+    with open(f"{d}/plant.csv") as f:
+        r = csv.DictReader(f)
+        cols = [k for k in r.fieldnames if k.startswith("ia")]
+        for row in r:
+            i_max = max([i_max] + [abs(float(row[k])) for k in cols])
+    fig = {"foreign_cmds": c["second_master"]["foreign_cmds"], "latched": c["second_master"]["events"],
+           "fault_bits": c["fault_bits"], "watchdog_events": c["watchdog_events"],
+           "ctl_stale_seq": cl["stale_seq"], "ctl_rejected": cl["rejected"], "ctl_bad_mac": cl["bad_mac"],
+           "sim_stale_seq": sl["stale_seq"], "sim_interleaved": sl["interleaved"],
+           "sim_rejected": s["link"]["rejected"], "sim_bad_mac": sl["bad_mac"],
+           "safe_events": s["safe_events"], "cmd_rejected": pe["cmd_rejected"],
+           "saturated": pe["saturated"], "current_limited": pe["current_limited"],
+           "i_a_max_a": round(i_max, 2), "untrusted_stamps": c["untrusted_stamps"]}
+    clean = (fig["foreign_cmds"] == 0 and fig["fault_bits"] == 0 and fig["watchdog_events"] == 0 and
+             fig["ctl_stale_seq"] == 0 and fig["sim_stale_seq"] == 0 and fig["cmd_rejected"] == 0 and
+             fig["saturated"] == 0 and fig["ctl_bad_mac"] == 0 and fig["sim_bad_mac"] == 0)
+    want = {
+        "clean": clean,
+        "auth_clean": clean,
+        "forge_cmd": fig["foreign_cmds"] == 100 and fig["latched"] == 1 and fig["fault_bits"] & 0x10
+                     and fig["cmd_rejected"] >= 1 and fig["i_a_max_a"] <= 100.0,
+        "seq_jump_cmd": fig["sim_stale_seq"] == 1 and fig["safe_events"] == 0 and fig["foreign_cmds"] == 1
+                        and fig["fault_bits"] & 0x10,
+        "seq_jump_state": fig["ctl_stale_seq"] == 1 and fig["watchdog_events"] == 0,
+        "replay": fig["sim_stale_seq"] == 300 and fig["ctl_stale_seq"] == 300 and
+                  fig["sim_rejected"] == 300 and fig["ctl_rejected"] == 300,
+        "second_ctl": fig["latched"] == 1 and fig["sim_interleaved"] >= 100,
+        "stamps": fig["untrusted_stamps"] >= 1,
+        "wrong_key": fig["sim_bad_mac"] == 100 and fig["cmd_rejected"] == 0 and fig["foreign_cmds"] == 0
+                     and fig["fault_bits"] == 0,
+    }[case]
+    fig["ok"] = bool(want)
+    out[case] = fig
+    print(f"{case}: {'ok' if want else 'FAIL'} {fig}")
+    if not want:
+        bad.append(case)
+if results:
+    json.dump(out, open(results, "w"), indent=1)
+if bad:
+    print("FAIL: " + ", ".join(bad)); sys.exit(1)
+PY
+echo "test_lcm_attack: PASS"
