@@ -341,6 +341,10 @@ faults: $(FAULT_BIN) $(BINS)
 	    > $(BUILD)/faults/vm.log 2>&1 || echo "make faults: the VM run failed or was skipped: $(BUILD)/faults/vm.log"; \
 	  [ -s $$res ] && vm="--vm-results $$res"; \
 	fi; \
+	att=$(BUILD)/faults/attack-results.json; rm -f $$att; \
+	BUILD_DIR=$(BUILD) RESULTS=$$att bash tests/integration/test_lcm_attack.sh > $(BUILD)/faults/attack.log 2>&1 || \
+	  echo "make faults: the LCM attack suite failed: $(BUILD)/faults/attack.log"; \
+	[ -s $$att ] && vm="$$vm --attack-results $$att"; \
 	$(VENV_PY) tools/faults.py --build $(BUILD) $$vm
 soak: build/config.mk
 	@bash tools/soak.sh --build $(BUILD) --duration $(or $(DURATION),60)

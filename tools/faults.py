@@ -203,6 +203,7 @@ def main():
     ap.add_argument("--real-loss-s", type=float, default=15.0,
                     help="length of each real-process loss run (clean and 5 %% drop), s")
     ap.add_argument("--vm-results", help="JSON written by test_can_vm_inject.sh (RESULTS=FILE)")
+    ap.add_argument("--attack-results", help="JSON written by test_lcm_attack.sh (RESULTS=FILE)")
     a = ap.parse_args()
     b = a.build
     fr = kv_lines(run([f"{b}/faults/frame_campaign", "--messages", str(a.messages)]))
@@ -471,6 +472,35 @@ def main():
         real_notes.append("no CAN bus rows (injection over vcan0, vcan0 taken down): they come from "
                           "tests/integration/test_can_vm_inject.sh, which `make faults` runs unless "
                           "VM=0 (--vm-results FILE)")
+
+    if a.attack_results:
+        import json
+        at = json.load(open(a.attack_results))
+        # case: (injected, what is detected, the expected outcome) -- docs/security.md
+        attack_rows = {
+            "clean": ("-", lambda f: "-", "nothing counted, no fault"),
+            "forge_cmd": (100, lambda f: f"foreign {f['foreign_cmds']}, latched {f['latched']}, "
+                          f"cmd_rejected {f['cmd_rejected']}, |i_a| {f['i_a_max_a']} A",
+                          "all foreign, fault latched, |i_a| <= 100 A rating"),
+            "seq_jump_cmd": (1, lambda f: f"sim stale_seq {f['sim_stale_seq']}, safe events "
+                             f"{f['safe_events']}", "rejected, counted, 0 genuine lost"),
+            "seq_jump_state": (1, lambda f: f"ctl stale_seq {f['ctl_stale_seq']}, watchdog "
+                               f"{f['watchdog_events']}", "rejected, counted, no trip"),
+            "replay": (600, lambda f: f"stale_seq {f['sim_stale_seq']}+{f['ctl_stale_seq']}, rejected "
+                       f"{f['sim_rejected']}+{f['ctl_rejected']}", "all 600 rejected, 0 genuine"),
+            "second_ctl": (1, lambda f: f"latched {f['latched']}, sim interleaved "
+                           f"{f['sim_interleaved']}", "fault latched, stream flagged"),
+            "stamps": (100, lambda f: f"untrusted_stamps {f['untrusted_stamps']}",
+                       "marked unknown, counted"),
+            "wrong_key": (100, lambda f: f"bad_mac {f['sim_bad_mac']}, cmd_rejected "
+                          f"{f['cmd_rejected']}", "all rejected, none applied"),
+            "auth_clean": ("-", lambda f: "-", "nothing counted, no fault"),
+        }
+        for case, fig in at.items():
+            n, det, bound = attack_rows[case]
+            row(f"6 attack (LCM, netns): {case}", n, det(fig), "see detected", bound,
+                "yes" if fig["ok"] else "NO")
+        real_notes.append(f"attack rows from {a.attack_results} (tests/integration/test_lcm_attack.sh)")
 
     hdr = ("promise", "injected", "detected", "worst case", "bound", "met?")
     w = [max(len(str(r[i])) for r in rows + [hdr]) for i in range(6)]
