@@ -154,6 +154,12 @@ static link_result_t recv_msg(link_t *self, int64_t timeout_us, link_rx_info_t *
         if (lr != link_ok) {
             return lr;
         }
+        if (self->role == link_role_controller && can_codec_is_cmd_id(f.id)) {
+            /* a command frame the controller did not send (its own never come back): a second
+             * master on the bus; one count per command (its joint-1 frame) */
+            self->stats.foreign_cmds += f.id == CAN_CODEC_ID(1u, CAN_CODEC_CMD_CMD) ? 1u : 0u;
+            continue;
+        }
         r = put(fr, &f, rx_ns, msg, &st);
         /* On complete, st is the message's worst status; the frame itself was usable. */
         count_put(self, r, rx, n_rx);

@@ -64,7 +64,7 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
     can_impl_t *im;
     struct ifreq ifr;
     struct sockaddr_can addr;
-    struct can_filter flt[CAN_CODEC_STATE_FRAMES];
+    struct can_filter flt[CAN_CODEC_STATE_FRAMES + CAN_CODEC_CMD_FRAMES];
     can_err_mask_t err_mask = CAN_ERR_MASK;
     int one = 1, fd;
     unsigned n = 0u;
@@ -92,7 +92,15 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
         (void)close(fd);
         return -1;
     }
-    /* Receive only the peer's frames. */
+    /* Receive only the peer's frames; the controller also the command ids, to hear a second
+     * master (a raw socket never receives its own frames: CAN_RAW_RECV_OWN_MSGS is off, so every
+     * command frame it reads is another sender's: link_frames counts it in foreign_cmds). */
+    if (self->role == link_role_controller) {
+        flt[n].can_id = CAN_CODEC_ID(1u, CAN_CODEC_CMD_CMD);
+        flt[n++].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
+        flt[n].can_id = CAN_CODEC_ID(2u, CAN_CODEC_CMD_CMD);
+        flt[n++].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
+    }
     if (self->role == link_role_plant) {
         flt[n].can_id = CAN_CODEC_ID(1u, CAN_CODEC_CMD_CMD);
         flt[n++].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;

@@ -22,6 +22,7 @@ import subprocess
 import sys
 import time
 
+import can
 import pytest
 
 TOP = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
@@ -89,7 +90,7 @@ def read_cols(path):
     return [[r[i] for i in idx] for r in rows[1:]]
 
 
-def client_run(scenario, d, states, corrupt_at=None):
+def client_run(scenario, d, states, corrupt_at=None, forge_at=None):
     """The controller listening, this client as its plant; (commands, wire, controller stats)."""
     port = free_port()
     ctl = controller(scenario, f"slcan://tcp:127.0.0.1:{port}?listen=1&wait_s=20", d)
@@ -113,6 +114,17 @@ def client_run(scenario, d, states, corrupt_at=None):
             sent[0] += 1
             send(raw_frames)
         client.send_state = send_corrupt
+    if forge_at is not None:
+        send_plain = client.send_state
+        count = [0]
+
+        def send_and_forge(raw_frames):
+            send_plain(raw_frames)
+            if count[0] == forge_at:  # a second master's command frame on the controller's bus
+                fid = wire.msg("JOINT0_CMD").frame_id
+                bus.send(can.Message(arbitration_id=fid, data=bytes(8), is_extended_id=False))
+            count[0] += 1
+        client.send_state = send_and_forge
     try:
         got = pil_client.replay(client, states, 10 ** 6, 5.0)
     finally:
@@ -154,6 +166,22 @@ def test_corrupted_frame_stopped_by_e2e(bins, tmp_path):
     assert cw.e2e_errors == 0
     assert len(got) == 500  # the run went on: the re-sent command got the state again
     assert stats["lockstep_resends"] >= 1
+
+
+def test_second_master_latches(bins, tmp_path):
+    """A command frame the controller did not send arrives on its bus (CAN ids: it never hears
+    its own): counted once, APP_FAULT_SECOND_MASTER (0x10) latched, the output zero from then on;
+    the run itself goes to the end."""
+    scenario = "scenarios/p8_11_gains_b.ini"
+    to_ctl, _ = reference_run(scenario, str(tmp_path / "ref"))
+    wire = pil_client.Wire()
+    with open(to_ctl, "rb") as f:
+        states = pil_client.reference_states(wire, f.read())
+    got, cw, stats = client_run(scenario, str(tmp_path / "client"), states, forge_at=100)
+    assert stats["link"]["foreign_cmds"] == 1
+    assert stats["second_master"]["foreign_cmds"] == 1 and stats["second_master"]["events"] == 1
+    assert stats["fault_bits"] & 0x10
+    assert len(got) == 500
 
 
 def test_parse_slcan_skips_non_frames():
