@@ -41,7 +41,15 @@ static const seq_guard_cfg_t lcm_seq_cfg = {1000u, 3u, 100u * 1000000u};
  * LCM_MAC_LEN bytes and appended after the encoding, as AUTOSAR SecOC appends a truncated MAC. */
 #define LCM_MAC_LEN 16u
 /* Commands sent remembered to tell our own commands from another sender's (controller role). */
-#define LCM_SENT_RING 64u
+#define LCM_SENT_RING 4096u /* commands remembered, by seq: 4 s at 1 kHz. Our own commands come
+                              * back on the multicast group; on a host whose wake-ups are 10-70 ms
+                              * late the echo can lag by that much, so a short memory would call
+                              * our own echo foreign (a false second master) */
+
+/* Our own command's echo arrives within this (the loop's wake-up lag, 10-70 ms on a stock
+ * kernel, with margin): a copy of one of our commands arriving later was sent again by someone
+ * else (a replay): foreign. */
+#define LCM_ECHO_MAX_NS 500000000ull
 
 /* Where a message type's crc field sits in its LCM encoding. The generated encoders write the
  * 8-byte type fingerprint, then the fields in declaration order, big-endian; crc is the last
@@ -70,9 +78,10 @@ typedef struct {
     int auth;                    /* 1: messages carry a MAC (key) */
     unsigned char key[crypto_auth_KEYBYTES];
     lcm_subscription_t *own_sub; /* controller: its own command channel (a second master) */
-    uint32_t sent_seq[LCM_SENT_RING]; /* seq and CRC of the last commands sent */
-    uint32_t sent_crc[LCM_SENT_RING];
-    unsigned sent_next;
+    uint32_t sent_seq[LCM_SENT_RING]; /* the commands sent, at seq % LCM_SENT_RING: seq, the CRC */
+    uint32_t sent_crc[LCM_SENT_RING][2]; /* of the first send and of the last re-send of it */
+    uint8_t sent_have[LCM_SENT_RING];
+    uint64_t sent_ns[LCM_SENT_RING];     /* when seq was last sent */
 } lcm_impl_t;
 
 /* Is there a route for the udpm group? LCM itself only prints its advice to stderr, so probe the
@@ -354,7 +363,8 @@ DEFINE_HANDLER(on_state, robot_joint_state_t, tx_state, copy_state)
 
 /* Controller: every command on its own channel, its own ones included (multicast loops them
  * back). A well-formed command (valid CRC; with #auth= a valid MAC, else it only counts in
- * bad_mac) whose (seq, CRC) is not among the last LCM_SENT_RING sent came from another sender:
+ * bad_mac) whose (seq, CRC) is not one we sent (LCM_SENT_RING by seq), or is one of ours but
+ * arrives more than LCM_ECHO_MAX_NS after we sent it (a replay), came from another sender:
  * counted in foreign_cmds (a second master). */
 static void on_own_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
@@ -368,10 +378,11 @@ static void on_own_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *us
     if (crc_of_encoding(&im->lay[tx_cmd], rbuf->data) != u32_of(m.crc)) {
         return; /* a corrupted message: a fault, judged by E2E where it is received */
     }
-    for (i = 0u; i < LCM_SENT_RING; i++) {
-        if (im->sent_seq[i] == u32_of(m.seq) && im->sent_crc[i] == u32_of(m.crc)) {
-            return;
-        }
+    i = u32_of(m.seq) % LCM_SENT_RING;
+    if (im->sent_have[i] && im->sent_seq[i] == u32_of(m.seq) &&
+        (im->sent_crc[i][0] == u32_of(m.crc) || im->sent_crc[i][1] == u32_of(m.crc)) &&
+        link_now_ns() - im->sent_ns[i] <= LCM_ECHO_MAX_NS) {
+        return; /* our own, echoed by the group within the echo window */
     }
     im->owner->stats.foreign_cmds++;
 }
@@ -380,10 +391,15 @@ static void on_own_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *us
 static void remember_sent(lcm_impl_t *im, uint32_t seq, const uint8_t *enc)
 {
     const uint8_t *p = &enc[im->lay[tx_cmd].crc_off];
-    im->sent_seq[im->sent_next] = seq;
-    im->sent_crc[im->sent_next] =
-        (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | (uint32_t)p[3];
-    im->sent_next = (im->sent_next + 1u) % LCM_SENT_RING;
+    const uint32_t crc = (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | (uint32_t)p[3];
+    const unsigned i = seq % LCM_SENT_RING;
+    if (!im->sent_have[i] || im->sent_seq[i] != seq) {
+        im->sent_seq[i] = seq;
+        im->sent_crc[i][0] = crc; /* the first send of seq */
+        im->sent_have[i] = 1u;
+    }
+    im->sent_crc[i][1] = crc; /* the last (re-)send of seq: a lockstep re-send has a new stamp */
+    im->sent_ns[i] = link_now_ns();
 }
 
 /* "#auth=KEYFILE" at the end of the URL: the key, read from a file of mode 0600 (no access for

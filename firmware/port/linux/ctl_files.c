@@ -241,18 +241,24 @@ void ctl_record_answer(ctl_t *c, const wire_state_t *st, uint64_t rx_ns)
 {
     const uint32_t j = st->cmd_seq - c->seq0;
     ctl_rec_t *r = st->cmd_seq != CYCLE_NO_SEQ ? recorder_slot(&c->rec, j) : NULL;
-    if (r == NULL || (uint64_t)j >= c->n || r->a.cmd_seq != st->cmd_seq || r->rtt_ns >= 0) {
-        return; /* not a recorded cycle's command, too late to fill in, or answered already */
+    if (r == NULL || (uint64_t)j >= c->n || r->a.cmd_seq != st->cmd_seq) {
+        return; /* not a recorded cycle's command, or too late to fill in */
+    }
+    /* every answer's stamps are judged, not only the first's: a negative leg, or a stamp outside
+     * the run, is not trusted (counted; the legs of a first answer stay -1) */
+    const int64_t up = (int64_t)(st->t_cmd_rx_ns - r->t_cmd_send_ns);
+    const int64_t sim = (int64_t)(st->t_send_ns - st->t_cmd_rx_ns);
+    const int64_t down = (int64_t)(rx_ns - st->t_send_ns);
+    const int bad = up < 0 || sim < 0 || down < 0 || st->t_cmd_rx_ns < c->t_start_ns ||
+                    st->t_send_ns > rx_ns;
+    c->bad_stamps += bad ? 1u : 0u;
+    if (r->rtt_ns >= 0) {
+        return; /* answered already */
     }
     r->rtt_ns = (int64_t)(rx_ns - r->t_cmd_send_ns);
-    r->up_ns = (int64_t)(st->t_cmd_rx_ns - r->t_cmd_send_ns);
-    r->sim_ns = (int64_t)(st->t_send_ns - st->t_cmd_rx_ns);
-    r->down_ns = (int64_t)(rx_ns - st->t_send_ns);
-    if (r->up_ns < 0 || r->sim_ns < 0 || r->down_ns < 0 || st->t_cmd_rx_ns < c->t_start_ns ||
-        st->t_send_ns > rx_ns) { /* a negative leg, or a stamp outside the run: not trusted */
-        r->up_ns = r->sim_ns = r->down_ns = -1;
-        c->bad_stamps++;
-    }
+    r->up_ns = bad ? -1 : up;
+    r->sim_ns = bad ? -1 : sim;
+    r->down_ns = bad ? -1 : down;
 }
 
 int ctl_open_files(ctl_t *c)

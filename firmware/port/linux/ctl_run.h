@@ -89,9 +89,9 @@ ctl_rec_t *ctl_record_begin(ctl_t *c);
 void ctl_record_end(ctl_t *c, ctl_rec_t *r);
 
 /* A state st received at rx_ns fills in the round trip of the cycle whose command it answers
- * (first answer only, within CTL_GRACE cycles). Peer stamps that give a negative leg, or lie
- * outside the run (before its start, or after the state arrived), are not trusted: the legs stay
- * -1 and c->bad_stamps counts it. */
+ * (first answer only, within CTL_GRACE cycles). Every answer's peer stamps are judged: a negative
+ * leg, or a stamp outside the run (before its start, or after the state arrived), is not trusted:
+ * c->bad_stamps counts it, and a first answer's legs stay -1. */
 void ctl_record_answer(ctl_t *c, const wire_state_t *st, uint64_t rx_ns);
 
 /* ROBOT_TIMING of one real-time cycle (docs/wire.md), sent after its answer window. */
