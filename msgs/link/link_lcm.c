@@ -50,6 +50,7 @@ static const seq_guard_cfg_t lcm_seq_cfg = {1000u, 3u, 100u * 1000000u};
  * kernel, with margin): a copy of one of our commands arriving later was sent again by someone
  * else (a replay): foreign. */
 #define LCM_ECHO_MAX_NS 500000000ull
+#define LCM_SENT_COPIES 4u /* distinct encodings of one seq remembered (first + 3 latest) */
 
 /* Where a message type's crc field sits in its LCM encoding. The generated encoders write the
  * 8-byte type fingerprint, then the fields in declaration order, big-endian; crc is the last
@@ -79,8 +80,10 @@ typedef struct {
     unsigned char key[crypto_auth_KEYBYTES];
     lcm_subscription_t *own_sub; /* controller: its own command channel (a second master) */
     uint32_t sent_seq[LCM_SENT_RING]; /* the commands sent, at seq % LCM_SENT_RING: seq, the CRC */
-    uint32_t sent_crc[LCM_SENT_RING][2]; /* of the first send and of the last re-send of it */
+    uint32_t sent_crc[LCM_SENT_RING][LCM_SENT_COPIES]; /* the CRCs it went out with: the first
+                                          send, lockstep re-sends (new stamp), injected copies */
     uint8_t sent_have[LCM_SENT_RING];
+    uint8_t sent_n[LCM_SENT_RING];       /* distinct encodings of the slot's seq sent (saturating) */
     uint64_t sent_ns[LCM_SENT_RING];     /* when seq was last sent */
 } lcm_impl_t;
 
@@ -380,9 +383,13 @@ static void on_own_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *us
     }
     i = u32_of(m.seq) % LCM_SENT_RING;
     if (im->sent_have[i] && im->sent_seq[i] == u32_of(m.seq) &&
-        (im->sent_crc[i][0] == u32_of(m.crc) || im->sent_crc[i][1] == u32_of(m.crc)) &&
         link_now_ns() - im->sent_ns[i] <= LCM_ECHO_MAX_NS) {
-        return; /* our own, echoed by the group within the echo window */
+        const unsigned n = im->sent_n[i] < LCM_SENT_COPIES ? im->sent_n[i] : LCM_SENT_COPIES;
+        for (unsigned k = 0; k < n; ++k) {
+            if (im->sent_crc[i][k] == u32_of(m.crc)) {
+                return; /* our own, echoed by the group within the echo window */
+            }
+        }
     }
     im->owner->stats.foreign_cmds++;
 }
@@ -393,13 +400,24 @@ static void remember_sent(lcm_impl_t *im, uint32_t seq, const uint8_t *enc)
     const uint8_t *p = &enc[im->lay[tx_cmd].crc_off];
     const uint32_t crc = (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | (uint32_t)p[3];
     const unsigned i = seq % LCM_SENT_RING;
+    im->sent_ns[i] = link_now_ns();
     if (!im->sent_have[i] || im->sent_seq[i] != seq) {
         im->sent_seq[i] = seq;
         im->sent_crc[i][0] = crc; /* the first send of seq */
+        im->sent_n[i] = 1u;
         im->sent_have[i] = 1u;
+        return;
     }
-    im->sent_crc[i][1] = crc; /* the last (re-)send of seq: a lockstep re-send has a new stamp */
-    im->sent_ns[i] = link_now_ns();
+    for (unsigned k = 0; k < (im->sent_n[i] < LCM_SENT_COPIES ? im->sent_n[i] : LCM_SENT_COPIES); ++k) {
+        if (im->sent_crc[i][k] == crc) {
+            return; /* the same bytes again (an injected repeat or a delayed copy) */
+        }
+    }
+    /* another encoding of seq (a re-send with a new stamp): kept; past LCM_SENT_COPIES the
+     * re-sends take slots 1.. in turn (the first send's stays) */
+    const unsigned n = im->sent_n[i];
+    im->sent_crc[i][n < LCM_SENT_COPIES ? n : 1u + (n - 1u) % (LCM_SENT_COPIES - 1u)] = crc;
+    im->sent_n[i] = (uint8_t)(n < 255u ? n + 1u : n);
 }
 
 /* "#auth=KEYFILE" at the end of the URL: the key, read from a file of mode 0600 (no access for
