@@ -14,6 +14,10 @@ import pytest
 
 TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 BUILD = os.environ.get("BUILD_DIR", "build")
+# tools/ as the scripts see it when run (their own folder first on the path), for every test
+# that imports a tool: one place, whichever test file runs alone
+if os.path.join(TOP, "tools") not in sys.path:
+    sys.path.insert(0, os.path.join(TOP, "tools"))
 
 
 def skip_or_fail(msg):

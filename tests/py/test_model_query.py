@@ -92,7 +92,7 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path):
     bad.write_text("[arm2]\na1_m = 1\nk_r1 = zero\n")
     p = subprocess.run([str(BIN), "run", "--scenario", str(bad)], capture_output=True, text=True)
     assert p.returncode == 2
-    assert p.stderr == f"{bad}:3: [arm2] k_r1: expected a number > 0, got 'zero' (not a number)\n"
+    assert p.stderr == f"host_sim run: {bad}:3: [arm2] k_r1: expected a number > 0, got 'zero' (not a number)\n"
     assert p.stdout == ""
 
 

@@ -59,5 +59,5 @@ def test_rejected_number_is_one_line_exit_2(run, tmp_path, capsys):
         run.scenario_info(str(f), SIM)
     assert e.value.code == 2
     err = capsys.readouterr().err
-    assert err == (f"make run: bad scenario: {f}:4: [controller.interaction] f_d_n: expected a "
+    assert err == (f"make run: bad scenario: host_sim values: {f}:4: [controller.interaction] f_d_n: expected a "
                    f"number, got '2 * pi' (text after the number)\n")
