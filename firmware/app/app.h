@@ -366,16 +366,18 @@ typedef struct {
     dfilt_f32_t acc;      /* 8.6: acceleration filter k_f s/(s + k_f) on thetadot (Fig. 8.11) */
 } app_servo_f32_t;
 
-/* Q16.16 servo state (ctl_joint_indep_q.c): the PI is pid_q16_16 (Q17.47 integrator); the gains
- * of the law's error signal are fixq gains (31-bit mantissa), applied to Q17.47 signals. */
+/* Q16.16 servo state (ctl_joint_indep_q.c): the PI is pid_q16_16; the law's error signal is one
+ * sum of 32x32->64 products of Q16.16 signals with gains at the law's shared scale s (fixq.h
+ * "gains at a shared scale"), rounded once to Q16.16. */
 typedef struct {
     pid_q16_16_t pi;
-    fixq_gain_t kp_ktp;       /* 8.5/8.6: K_P k_TP; 8.4: k_TP */
-    fixq_gain_t ktv;          /* k_TV */
-    fixq_gain_t kv;           /* 8.6: K_V */
-    fixq_gain_t kta;          /* 8.6: k_TA */
-    fixq_gain_t ff_vel;       /* 8.4 ff: 1/k_m */
-    fixq_gain_t ff_acc;       /* 8.4 ff: T_m/k_m; 8.5: 1/(k_m K_V); 8.6: k_TA + 1/(k_m K_A) */
+    int32_t kp_ktp_s;         /* 8.5: K_P k_TP; 8.6: K_V K_P k_TP; 8.4: k_TP */
+    int32_t ktv_s;            /* 8.5: k_TV; 8.6: K_V k_TV */
+    int32_t kta_s;            /* 8.6: k_TA */
+    int32_t ff_acc_s;         /* 8.5: 1/(k_m K_V); 8.6: k_TA + 1/(k_m K_A); 8.4: T_m/k_m (scale s_ff) */
+    int32_t ff_vel_s;         /* 8.4 ff: 1/k_m (scale s_ff) */
+    uint8_t s;                /* scale of the error sum */
+    uint8_t s_ff;             /* 8.4: scale of the feedforward sum */
     dfilt_q16_16_t acc;       /* 8.6: acceleration filter on thetadot (theta side) */
 } app_servo_q16_16_t;
 

@@ -7,44 +7,40 @@
  * Formats: the measurements theta = gear q (rad) and thetadot (rad/s) arrive in Q16.16 from the
  * app's integer sensing (app.h app_sense_t, Q16.16 twin); the float references (trajectory
  * generator) are converted once, at the boundary, to Q16.16 (theta_d, thetadot_d rad/s,
- * thetaddot_d rad/s^2; round to nearest, saturating). The error
- * signal of each law is formed in Q17.47 (int64): differences of Q16.16 values are exact there,
- * each gain (fixq_gain_t, 31-bit mantissa: any gain of the scenario files with float precision)
- * multiplies with one rounding of <= 0.5 LSB of Q17.47 (7e-15), sums saturate. The error is then
- * rounded once to Q16.16 (<= 0.5 LSB = 7.6e-6) and fed to the core PI pid_q16_16 (Q17.47
- * integrator, so the 8.4 increment K_P T_s e = 1.3e-6 e does not stall) with the feedforward
- * voltage in Q16.16, clamped at +/- u_max; the output voltage is converted back to float.
- * Every saturation (conversion, product, sum, or inside the PI) counts once per law step in
- * self->err.q_overflow. No signed wrap, no shift of a negative value, no negation of INT64_MIN. */
+ * thetaddot_d rad/s^2; round to nearest, saturating). The error signal of each law is one sum of
+ * at most four 32x32->64 products (fixq.h "gains at a shared scale": the law's gains at one scale
+ * s picked at init, each within 2^-(s+1) of the float law's gain, s = 30 for gains below 0.5):
+ * the differences theta_d - theta, thetadot_d - thetadot are Q16.16 (saturated, counted), each
+ * product is exact, the sum cannot overflow (fixq.h's proof) and is rounded once to Q16.16
+ * (<= 0.5 LSB = 7.6e-6). It is fed to the core PI pid_q16_16 with the feedforward voltage in
+ * Q16.16, clamped at +/- u_max; the output voltage is converted back to float. 8.6 folds K_V
+ * into the position and velocity gains (products formed in double at init) and takes the filtered
+ * acceleration rounded to Q16.16 (so its term adds <= 0.5 k_TA LSB). Every saturation
+ * (conversion, difference, rounding, or inside the PI) counts once per law step in
+ * self->err.q_overflow. No signed wrap, no shift of a negative value. */
 #include <math.h>
 
 #include "firmware/app/app_ctl.h"
-
-/* -x without overflow (the product helpers can return INT64_MIN when they saturate). */
-static int64_t neg64(int64_t x)
-{
-    return (x == INT64_MIN) ? INT64_MAX : -x;
-}
-
-/* Exact Q17.47 difference of two Q16.16 values (|a - b| < 2^63). */
-static int64_t sub47(q16_16_t a, q16_16_t b)
-{
-    return q17_47_from_q16_16(a) - q17_47_from_q16_16(b);
-}
-
-static int64_t mulg(int64_t x, fixq_gain_t g, bool *sat)
-{
-    return q17_47_mul_gain_sat_flag(x, g, sat);
-}
 
 static int controlled(const app_t *self, unsigned j)
 {
     return (((unsigned)self->cfg.joint_mask >> j) & 1u) != 0u;
 }
 
-static int gain(float x, fixq_gain_t *g)
+/* g[0 .. n-1] at one scale (fixq_scale_pick) into *s and *out[i]: 1, or 0 when they do not fit. */
+static int at_scale(const double *g, unsigned n, uint8_t *s, int32_t *const *out)
 {
-    return fixq_gain_from_f32(x, g) ? 1 : 0;
+    unsigned sc = 0u;
+    if (!fixq_scale_pick(g, n, &sc)) {
+        return 0;
+    }
+    *s = (uint8_t)sc;
+    for (unsigned i = 0; i < n; ++i) {
+        if (!fixq_gain_at_scale(g[i], sc, out[i])) {
+            return 0;
+        }
+    }
+    return 1;
 }
 
 q16_16_t app_pi_q16_16_step(app_t *self, unsigned j, q16_16_t e, q16_16_t ff)
@@ -96,10 +92,11 @@ static int boundary(const app_t *self, unsigned j, sig_q_t *o, bool *sat)
     return 1;
 }
 
-/* Rounds the law's Q17.47 error to Q16.16, runs the PI with the feedforward, counts. */
-static float finish(app_t *self, unsigned j, int64_t e_q17_47, q16_16_t ff, bool sat)
+/* Rounds the law's error sum (Q16.16 at scale s) to Q16.16, runs the PI with the feedforward,
+ * counts. */
+static float finish(app_t *self, unsigned j, int64_t e_s, unsigned s, q16_16_t ff, bool sat)
 {
-    const q16_16_t e = q16_16_from_q17_47_sat_flag(e_q17_47, &sat);
+    const q16_16_t e = q16_16_from_scaled_sat_flag(e_s, s, &sat);
     if (sat) {
         app_count(&self->err.q_overflow);
     }
@@ -136,11 +133,12 @@ static void q_step(app_t *self, float u[APP_N_JOINTS], q_law_fn law)
     }
 }
 
-/* K_P k_TP (theta_d - theta) + k_TV (thetadot_d - thetadot) in Q17.47 (laws 8.5 and 8.6). */
+/* K_P k_TP (theta_d - theta) + k_TV (thetadot_d - thetadot) at scale s (laws 8.5 and 8.6; 8.6's
+ * gains carry K_V). Two products below 2^61 each. */
 static int64_t pos_vel_err(const sig_q_t *x, const app_servo_q16_16_t *q, bool *sat)
 {
-    return fixq_add_s64_sat_flag(mulg(sub47(x->th_d, x->th), q->kp_ktp, sat),
-                                 mulg(sub47(x->w_d, x->w), q->ktv, sat), sat);
+    return (int64_t)fixq_sub_s32_sat(x->th_d, x->th, sat) * q->kp_ktp_s +
+           (int64_t)fixq_sub_s32_sat(x->w_d, x->w, sat) * q->ktv_s;
 }
 
 /* ------------------------------------------------------------ Problem 8.4 (+8.7), Q16.16
@@ -148,8 +146,11 @@ static int64_t pos_vel_err(const sig_q_t *x, const app_servo_q16_16_t *q, bool *
  *   v = clamp(K_P T_P e + x + ff),  x += K_P T_s e    (pid_q16_16, textbook PI K_P, T_P) */
 static int pos_pi_q_gains(const app_servo_cfg_t *s, app_servo_q16_16_t *q)
 {
-    return gain(s->k_tp, &q->kp_ktp) && gain(1.0f / s->km_rad_v_s, &q->ff_vel) &&
-           gain(s->tm_s / s->km_rad_v_s, &q->ff_acc);
+    const double ge[1] = {(double)s->k_tp};
+    const double gf[2] = {(double)(1.0f / s->km_rad_v_s), (double)(s->tm_s / s->km_rad_v_s)};
+    int32_t *const oe[1] = {&q->kp_ktp_s};
+    int32_t *const of[2] = {&q->ff_vel_s, &q->ff_acc_s};
+    return at_scale(ge, 1u, &q->s, oe) && at_scale(gf, 2u, &q->s_ff, of);
 }
 
 static app_status_t pos_pi_q_init(app_t *self)
@@ -161,14 +162,12 @@ static app_status_t pos_pi_q_init(app_t *self)
 static float pos_pi_q_law(app_t *self, unsigned j, const sig_q_t *x, bool *sat)
 {
     const app_servo_q16_16_t *q = &self->cs.q[j];
-    const int64_t e = mulg(sub47(x->th_d, x->th), q->kp_ktp, sat);
-    const int64_t ff = fixq_add_s64_sat_flag(mulg(q17_47_from_q16_16(x->w_d), q->ff_vel, sat),
-                                             mulg(q17_47_from_q16_16(x->acc_d), q->ff_acc, sat),
-                                             sat);
+    const int64_t e = (int64_t)fixq_sub_s32_sat(x->th_d, x->th, sat) * q->kp_ktp_s;
+    const int64_t ff = (int64_t)x->w_d * q->ff_vel_s + (int64_t)x->acc_d * q->ff_acc_s;
     /* Converted first, in its own statement: as a call argument next to *sat, the order of
      * evaluation (and so whether this saturation is counted) would be unspecified. */
-    const q16_16_t ff_q16_16 = q16_16_from_q17_47_sat_flag(ff, sat);
-    return finish(self, j, e, ff_q16_16, *sat);
+    const q16_16_t ff_q16_16 = q16_16_from_scaled_sat_flag(ff, q->s_ff, sat);
+    return finish(self, j, e, q->s, ff_q16_16, *sat);
 }
 
 static void pos_pi_q_step(app_t *self, float u[APP_N_JOINTS])
@@ -181,8 +180,10 @@ static void pos_pi_q_step(app_t *self, float u[APP_N_JOINTS])
  *   v   = clamp(K_V T_V e_v + x + extra),  x += K_V T_s e_v    (pid_q16_16, K_V, T_V) */
 static int pos_vel_q_gains(const app_servo_cfg_t *s, app_servo_q16_16_t *q)
 {
-    return gain(s->kp * s->k_tp, &q->kp_ktp) && gain(s->k_tv, &q->ktv) &&
-           gain(1.0f / (s->km_rad_v_s * s->kv), &q->ff_acc);
+    const double g[3] = {(double)(s->kp * s->k_tp), (double)s->k_tv,
+                         (double)(1.0f / (s->km_rad_v_s * s->kv))};
+    int32_t *const o[3] = {&q->kp_ktp_s, &q->ktv_s, &q->ff_acc_s};
+    return at_scale(g, 3u, &q->s, o);
 }
 
 app_status_t app_servo_q16_16_init(app_t *self)
@@ -199,10 +200,9 @@ float app_servo_pos_vel_q16_16(app_t *self, unsigned j, float extra_v)
     if (!isfinite(extra_v) || !boundary(self, j, &x, &sat)) {
         return NAN;
     }
-    int64_t ev = pos_vel_err(&x, q, &sat);
-    ev = fixq_add_s64_sat_flag(ev, mulg(q17_47_from_q16_16(x.acc_d), q->ff_acc, &sat), &sat);
+    const int64_t ev = pos_vel_err(&x, q, &sat) + (int64_t)x.acc_d * q->ff_acc_s; /* 3 terms */
     const q16_16_t extra_q16_16 = q16_16_from_f32_flag(extra_v, &sat); /* before sat is read */
-    return finish(self, j, ev, extra_q16_16, sat);
+    return finish(self, j, ev, q->s, extra_q16_16, sat);
 }
 
 static void pos_vel_q_step(app_t *self, float u[APP_N_JOINTS])
@@ -220,8 +220,11 @@ static void pos_vel_q_step(app_t *self, float u[APP_N_JOINTS])
  *   v = clamp(K_A T_A e_a + x),  x += K_A T_s e_a    (pid_q16_16, K_A, T_A) */
 static int pos_vel_acc_q_gains(const app_servo_cfg_t *s, app_servo_q16_16_t *q)
 {
-    return gain(s->kp * s->k_tp, &q->kp_ktp) && gain(s->k_tv, &q->ktv) && gain(s->kv, &q->kv) &&
-           gain(s->k_ta, &q->kta) && gain(s->k_ta + 1.0f / (s->km_rad_v_s * s->ka), &q->ff_acc);
+    const double kv = (double)s->kv;
+    const double g[4] = {kv * (double)(s->kp * s->k_tp), kv * (double)s->k_tv, (double)s->k_ta,
+                         (double)(s->k_ta + 1.0f / (s->km_rad_v_s * s->ka))};
+    int32_t *const o[4] = {&q->kp_ktp_s, &q->ktv_s, &q->kta_s, &q->ff_acc_s};
+    return at_scale(g, 4u, &q->s, o);
 }
 
 static app_status_t pos_vel_acc_q_init(app_t *self)
@@ -233,12 +236,11 @@ static app_status_t pos_vel_acc_q_init(app_t *self)
 static float pos_vel_acc_q_law(app_t *self, unsigned j, const sig_q_t *x, bool *sat)
 {
     app_servo_q16_16_t *q = &self->cs.q[j];
-    const int64_t a = dfilt_q16_16_step_q17_47(&q->acc, x->w, sat);
-    const int64_t inner = pos_vel_err(x, q, sat);
-    int64_t ea = fixq_add_s64_sat_flag(mulg(inner, q->kv, sat),
-                                       mulg(q17_47_from_q16_16(x->acc_d), q->ff_acc, sat), sat);
-    ea = fixq_add_s64_sat_flag(ea, neg64(mulg(a, q->kta, sat)), sat);
-    return finish(self, j, ea, 0, *sat);
+    const q16_16_t a = q16_16_from_q17_47_sat_flag(dfilt_q16_16_step_q17_47(&q->acc, x->w, sat), sat);
+    /* four terms below 2^61 each: the sum fits */
+    const int64_t ea = pos_vel_err(x, q, sat) + (int64_t)x->acc_d * q->ff_acc_s -
+                       (int64_t)a * q->kta_s;
+    return finish(self, j, ea, q->s, 0, *sat);
 }
 
 static void pos_vel_acc_q_step(app_t *self, float u[APP_N_JOINTS])

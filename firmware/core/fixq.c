@@ -131,7 +131,9 @@ static int64_t from_f32_gen(float x, float scale, float lim, int64_t lo, int64_t
         *sat = true;
         return lo;
     }
-    int64_t i = (int64_t)y;             /* truncation toward zero, |y| <= 2^31 */
+    /* Truncation toward zero in int32 (one instruction with an FPU; a conversion to int64 is a
+     * library call): -2^31 <= y < 2^31 here for every format (lim <= 2^31). */
+    int64_t i = (int32_t)y;
     const float frac = y - (float)i;    /* exact: i = trunc(y) is representable */
     if (frac >= 0.5f) {
         i++;
@@ -559,8 +561,39 @@ float fixq_gain_to_f32(fixq_gain_t g)
     return v;
 }
 
+/* p 2^k (p = x mant, |p| < 2^62, k in [-62, 31]) rounded (ties away from zero) and saturated to
+ * int64: the result of q17_47_mul_gain_sat_flag when its 96-bit product is p 2^(31 + k - 31). */
+static int64_t scale_p2_sat(int64_t p, int k, bool *sat)
+{
+    if (k >= 0) {
+        const uint64_t m = mag64(p);
+        if (m > (UINT64_C(1) << (62 - k))) { /* m 2^k > 2^62 >= what needs no check below */
+            if (m > ((uint64_t)INT64_MAX >> k) + ((p < 0) ? 1u : 0u)) {
+                *sat = true;
+                return (p < 0) ? INT64_MIN : INT64_MAX;
+            }
+        }
+        return from_sign_mag_sat(p < 0, m << k, INT64_MIN, INT64_MAX, sat);
+    }
+    return from_sign_mag_sat(p < 0, shr_rnd_u64(mag64(p), (unsigned)-k), INT64_MIN, INT64_MAX, sat);
+}
+
 int64_t q17_47_mul_gain_sat_flag(int64_t x, fixq_gain_t g, bool *sat)
 {
+    /* Two exact 32x32->64 shortcuts, bit for bit the general path below: x a Q16.16 value in
+     * Q17.47 (x = v 2^31, v int32: the states and differences the blocks form from Q16.16
+     * signals), or |x| < 2^31 (integer counts). Then x mant is one product below 2^62. */
+    const int32_t gm = g.mant_q31;
+    if (g.exp <= FIXQ_GAIN_EXP_MAX && g.exp >= FIXQ_GAIN_EXP_MIN) {
+        if ((mag64(x) & UINT64_C(0x7FFFFFFF)) == 0u && x >= -(INT64_C(1) << 62) &&
+            x < (INT64_C(1) << 62)) {
+            const int32_t v = (int32_t)fixq_asr_s64(x, 31u);
+            return scale_p2_sat((int64_t)v * gm, g.exp, sat);
+        }
+        if (x >= INT32_MIN && x <= INT32_MAX) {
+            return scale_p2_sat((int64_t)(int32_t)x * gm, g.exp - 31, sat);
+        }
+    }
     int e = g.exp;
     if (e > FIXQ_GAIN_EXP_MAX) {
         e = FIXQ_GAIN_EXP_MAX;
@@ -581,6 +614,43 @@ int64_t q17_47_mul_gain_sat(int64_t x, fixq_gain_t g)
 {
     bool s = false;
     return q17_47_mul_gain_sat_flag(x, g, &s);
+}
+
+/* ------------------------------------------------------------------ gains at a shared scale */
+bool fixq_gain_at_scale(double g, unsigned s, int32_t *out)
+{
+    *out = 0;
+    if (!isfinite(g) || s > FIXQ_SCALE_MAX) {
+        return false;
+    }
+    const double m = floor(fabs(ldexp(g, (int)s)) + 0.5); /* ldexp: exact */
+    if (!(m < (double)FIXQ_GAIN_S_LIM)) {
+        return false;
+    }
+    *out = (g < 0.0) ? -(int32_t)m : (int32_t)m;
+    return true;
+}
+
+bool fixq_scale_pick(const double *g, unsigned n, unsigned *s)
+{
+    for (unsigned k = FIXQ_SCALE_MAX; k >= FIXQ_SCALE_MIN; --k) {
+        bool ok = true;
+        int32_t m;
+        for (unsigned i = 0; i < n && ok; ++i) {
+            ok = fixq_gain_at_scale(g[i], k, &m);
+        }
+        if (ok) {
+            *s = k;
+            return true;
+        }
+    }
+    *s = 0u;
+    return false;
+}
+
+double fixq_gain_at_scale_to_f64(int32_t g_s, unsigned s)
+{
+    return ldexp((double)g_s, -(int)s);
 }
 
 /* ------------------------------------------------------------------ sin, cos

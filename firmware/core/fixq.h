@@ -181,6 +181,85 @@ float fixq_gain_to_f32(fixq_gain_t g);
 int64_t q17_47_mul_gain_sat(int64_t x, fixq_gain_t g);
 int64_t q17_47_mul_gain_sat_flag(int64_t x, fixq_gain_t g, bool *sat);
 
+/* ------------------------------------------------------------------ gains at a shared scale
+ * The fast form of a gain, for sums of products on the 1 kHz path: 32x32->64 products only (one
+ * SMULL or SMLAL on Cortex-M3/M4) and one shift per sum. The gains of one sum share a scale s in
+ * [0, FIXQ_SCALE_MAX]: a gain g is stored as the int32 g_s = round(g 2^s) with |g_s| < 2^30,
+ * absolute error <= 2^-(s+1) (relative 2^-31 for the largest gain of the set when s is picked by
+ * fixq_scale_pick; smaller gains of the same set keep that absolute resolution).
+ * A product x g_s with x Q16.16 is exact in int64: value x g * 2^(16+s), called "Q16.16 at scale
+ * s", |x g_s| < 2^61. Overflow proof for the sums: each term is < 2^61 in magnitude (a product,
+ * or a Q16.16 value times 2^s, |x 2^s| <= 2^61), so a sum of at most four terms is < 2^63: no
+ * saturation is needed inside such a sum. q16_16_from_scaled_sat rounds it once. s >= 1 keeps
+ * that rounding a 32-bit shift; so gains are below 2^28.5. */
+#define FIXQ_SCALE_MIN 1u
+#define FIXQ_SCALE_MAX 30u
+#define FIXQ_GAIN_S_LIM (INT32_C(1) << 30) /* |g_s| < this */
+
+/* The largest s in [FIXQ_SCALE_MIN, FIXQ_SCALE_MAX] with round(|g[i]| 2^s) < 2^30 for every i
+ * (n >= 1). Returns false (and *s = 0) if a g[i] is not finite or |g[i]| >= 2^28.5 (no s fits).
+ * Init-time (double). */
+bool fixq_scale_pick(const double *g, unsigned n, unsigned *s);
+/* round(g 2^s), ties away from zero, into *out. Returns false (and *out = 0) if g is not finite
+ * or the result is not below 2^30 in magnitude. Init-time (double). */
+bool fixq_gain_at_scale(double g, unsigned s, int32_t *out);
+/* g_s 2^-s as a double (exact). */
+double fixq_gain_at_scale_to_f64(int32_t g_s, unsigned s);
+
+/* The int32 of a 32-bit two's complement pattern, without an implementation-defined conversion
+ * (compiles to nothing). */
+static inline int32_t fixq_s32_from_u32(uint32_t u)
+{
+    return (u <= (uint32_t)INT32_MAX) ? (int32_t)u : -(int32_t)(~u) - 1;
+}
+
+/* x - y saturated to int32 (sets *sat when it saturates: only when the signs of x and y differ).
+ * In 32-bit arithmetic (a subtraction and a sign test). */
+static inline int32_t fixq_sub_s32_sat(int32_t x, int32_t y, bool *sat)
+{
+    const uint32_t ux = (uint32_t)x, d = ux - (uint32_t)y;
+    if ((((ux ^ (uint32_t)y) & (ux ^ d)) >> 31) != 0u) {
+        *sat = true;
+        /* INT32_MAX + (x < 0), as a bit pattern: a phi of two constants here would keep GCC
+         * from using one 32x32->64 multiply on the result */
+        return fixq_s32_from_u32((ux >> 31) + (uint32_t)INT32_MAX);
+    }
+    return fixq_s32_from_u32(d);
+}
+
+/* Arithmetic right shift (floor(x / 2^n), n < 64) without shifting a negative value: GCC and
+ * Clang compile the expression to one shift. */
+static inline int64_t fixq_asr_s64(int64_t x, unsigned n)
+{
+    return (x < 0) ? ~(~x >> n) : (x >> n);
+}
+
+/* floor(x 2^-n) for 1 <= n <= 31 whose result fits int32 (|x| < 2^(31+n)): the low words only
+ * (three shifts and an or on Cortex-M). */
+static inline int32_t fixq_asr_s64_to_s32(int64_t x, unsigned n)
+{
+    const uint64_t u = (uint64_t)x;
+    return fixq_s32_from_u32(((uint32_t)u >> n) | ((uint32_t)(u >> 32) << (32u - n)));
+}
+
+/* acc (Q16.16 at scale s, 1 <= s <= 30) rounded to Q16.16: floor(acc 2^-s + 1/2) (ties toward
+ * +inf, error <= 0.5 LSB), saturated to the Q16.16 range (sets *sat when it saturates). Any acc
+ * below 2^62 in magnitude (any sum of fixq.h's rule). */
+static inline q16_16_t q16_16_from_scaled_sat_flag(int64_t acc, unsigned s, bool *sat)
+{
+    const int64_t hi = (int64_t)INT32_MAX * (INT64_C(1) << s);
+    const int64_t lo = (int64_t)INT32_MIN * (INT64_C(1) << s);
+    if (acc > hi) {
+        *sat = true;
+        return Q16_16_MAX;
+    }
+    if (acc < lo) {
+        *sat = true;
+        return Q16_16_MIN;
+    }
+    return fixq_asr_s64_to_s32(acc + (INT64_C(1) << (s - 1u)), s);
+}
+
 /* ------------------------------------------------------------------ trigonometry
  * sin/cos of an angle in rad (Q16.16, any value: the whole range [-32768, 32768) rad is reduced
  * exactly enough), result Q1.31. The range reduction uses 2/pi with 64 bits (error < 2^-46 rad on the

@@ -24,8 +24,8 @@
  *   saturation); it is also kept inside [u_min, u_max]. Chosen over back-calculation because it has
  *   no extra tuning parameter (the textbook gains are used as printed), it is exact in fixed point
  *   (a comparison, no extra gain product) and it never changes the unsaturated behaviour.
- *   cfg.anti_windup = false gives the plain integrator (only for comparisons; still clamped to the
- *   int64 state range in the fixed twin).
+ *   cfg.anti_windup = false gives the plain integrator (only for comparisons; the fixed twin still
+ *   holds it inside the Q16.16 range).
  * - Feedforward (pid_*_step_ff): an additive term ff [u] computed by the caller (e.g. the
  *   computed-torque voltage of Problem 8.11 or the reference feedforward of Problem 8.7) enters
  *   BEFORE the clamp:  u_raw[k] = kp e[k] + I[k] + D[k] + ff[k],  u[k] = clamp(u_raw[k]), and the
@@ -112,37 +112,66 @@ float pid_f32_step(pid_f32_t *self, float sp, float y);
 float pid_f32_step_ff(pid_f32_t *self, float sp, float y, float ff);
 
 /* ------------------------------------------------------------------ fixed-point twin
- * Signals sp, y, u in Q16.16 (any value; [-32768, 32768) in their unit). Gains kp, ki*Ts, kd(1-a)/Ts and
- * (1 - a) as fixq_gain_t (31-bit mantissa, power-of-two exponent: any gain in [2^-41, 2^31), relative
- * resolution 2^-31, so the manual's 0.0013 * 1e-3 and 21592 both fit with full float precision).
- * States I and z in Q17.47 (int64, LSB 7.1e-15): an increment ki Ts e of 1.3e-6 * 1 LSB = 2e-11 is
- * still 2800 LSB of the state, so a slow integrator (8.4) does not stall. The output sum is formed in
- * Q17.47 and rounded once to Q16.16 (<= 0.5 LSB). */
+ * Signals sp, y, u, ff in Q16.16 (any value; [-32768, 32768) in their unit); e = sp - y saturates
+ * to the Q16.16 range (counted in err.sat_arith: only when sp and y are far apart, beyond 32768).
+ * Gains at one shared scale s (fixq.h "gains at a shared scale": int32 g_s = round(g 2^s), s
+ * picked at init from kp, 2 ki Ts and kd (1 - a)/Ts, absolute error <= 2^-(s+1) per gain; s = 30
+ * for gains below 0.5, one bit less per octave above). Every product is 32x32->64 (SMULL/SMLAL):
+ *   P = kp_s e                       exact, Q16.16 at scale s
+ *   I                                int64, Q16.16 at scale s (LSB 2^-(16+s): 2^-46 at s = 30)
+ *   I += round((e ki_m) 2^-n_i)      ki Ts = ki_m 2^-(s + n_i), n_i in [1, 31] chosen at init so
+ *                                    that ki_m keeps 30 significant bits (a slow integrator,
+ *                                    8.4's ki Ts = 1.3e-6, neither stalls nor loses its gain
+ *                                    precision); rounding <= 2^-(17+s) per step
+ *   D = kd_s (y - z) 2^-31           (y - z) in Q17.47; z in Q17.47, z += (1 - a)_q31 (y - z)
+ *   u = clamp(P + I - D + ff 2^s), rounded once to Q16.16 (<= 0.5 LSB, ties toward +inf).
+ * Overflow: every term of the output sum is below 2^61 in magnitude (|e| <= 2^31, gains < 2^30,
+ * |y - z| clamped to the Q16.16 range, I held in the Q16.16 range), so the sum cannot overflow
+ * and needs no saturation; only e (above) and the integrator (below) saturate.
+ * Error against a double evaluation of the same equations with the block's own gains
+ * (pid_q16_16_gains_f64): output <= 0.5 LSB + k 2^-(17+s) after k integrator steps (+ the
+ * derivative's 2^-47 per filter step). The gains differ from the float twin's by <= 2^-(s+1) (kp,
+ * kd (1 - a)/Ts) and 2^-(s+n_i+1) (ki Ts, relative 2^-30), 1 - a by 2^-32. */
 typedef struct {
-    fixq_gain_t kp;
-    fixq_gain_t ki_ts;
-    fixq_gain_t kd_b_ts;
-    fixq_gain_t one_m_a;
-    int64_t u_min_q17_47;
-    int64_t u_max_q17_47;
+    int32_t kp_s;         /* kp at scale s */
+    int32_t kd_b_ts_s;    /* kd (1 - a) / Ts at scale s */
+    int32_t ki_m;         /* ki Ts 2^(s + n_i) */
+    int32_t one_m_a_q31;  /* 1 - a, Q1.31 (0 when there is no D term) */
+    int32_t one_s;        /* 2^s (feedforward at scale s) */
+    int32_t half_s;       /* 2^(s-1) (output rounding) */
+    int32_t half_i;       /* 2^(n_i-1) (increment rounding) */
+    uint8_t s;            /* the shared scale, 1 .. 30 */
+    uint8_t n_i;          /* extra shift of the integrator increment, 1 .. 31 */
     bool anti_windup;
     bool has_d;
-    int64_t integ_q17_47; /* I[k] */
+    int64_t u_min_s;      /* limits, Q16.16 at scale s */
+    int64_t u_max_s;
+    int64_t i_min_s;      /* integrator bounds: the limits (anti-windup) or the Q16.16 range */
+    int64_t i_max_s;
+    int64_t integ_s;      /* I[k], Q16.16 at scale s */
     int64_t z_q17_47;     /* filtered measurement */
     pid_err_t err;
 } pid_q16_16_t;
 
-/* Same checks as pid_f32_init, plus: gains within the fixq_gain_t range and limits within Q16.16.
- * Derived constants (ki Ts, kd (1 - a)/Ts, 1 - a) are computed in float, then converted exactly. */
+/* The gains the fixed twin actually uses, as doubles (exact): kp, ki Ts, kd (1 - a)/Ts, 1 - a.
+ * For references and reports. */
+typedef struct {
+    double kp, ki_ts, kd_b_ts, one_m_a;
+} pid_q16_16_gains_t;
+pid_q16_16_gains_t pid_q16_16_gains_f64(const pid_q16_16_t *self);
+
+/* Same checks as pid_f32_init, plus: kp, 2 ki Ts, kd (1 - a)/Ts below 2^28.5 (one scale >= 1 must fit)
+ * and limits within Q16.16. Derived constants (ki Ts, kd (1 - a)/Ts, 1 - a) are computed in float,
+ * exactly as the float twin, then rounded to their fixed formats. */
 pid_status_t pid_q16_16_init(pid_q16_16_t *self, const pid_cfg_t *cfg);
 /* Bumpless reset, as pid_f32_reset. */
 void pid_q16_16_reset(pid_q16_16_t *self, q16_16_t u0, q16_16_t sp0, q16_16_t y0);
-/* One sample, returns u[k] (Q16.16) in [u_min, u_max]. Cost: 5 gain multiplies (~150 cycles on
- * Cortex-M4), no division, no loops. */
+/* One sample, returns u[k] (Q16.16) in [u_min, u_max]. Cost: 2 (PI) or 6 (PID) 32x32->64
+ * multiplies, no division, no loops; executed instructions on Cortex-M4: README (make bench). */
 q16_16_t pid_q16_16_step(pid_q16_16_t *self, q16_16_t sp, q16_16_t y);
-/* One sample with feedforward ff (Q16.16 [u], any value) added, exactly, in Q17.47 before the
+/* One sample with feedforward ff (Q16.16 [u], any value) added, exactly, at scale s before the
  * clamp and the anti-windup test; returns clamp(PID + ff) rounded once to Q16.16. ff = 0 gives
- * exactly pid_q16_16_step. Cost: one more 64-bit saturating add. */
+ * exactly pid_q16_16_step. Cost: one more multiply-add. */
 q16_16_t pid_q16_16_step_ff(pid_q16_16_t *self, q16_16_t sp, q16_16_t y, q16_16_t ff);
 
 #endif /* FIRMWARE_CORE_PID_H */

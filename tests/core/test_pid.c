@@ -420,7 +420,7 @@ static void test_ff_zero_is_step(void **state)
         assert_memory_equal(&fa.z, &fb.z, sizeof fa.z);
         const q16_16_t spq = q16_16_from_f32(sp), yq = q16_16_from_f32(y);
         assert_int_equal(pid_q16_16_step(&qa, spq, yq), pid_q16_16_step_ff(&qb, spq, yq, 0));
-        assert_true(qa.integ_q17_47 == qb.integ_q17_47 && qa.z_q17_47 == qb.z_q17_47);
+        assert_true(qa.integ_s == qb.integ_s && qa.z_q17_47 == qb.z_q17_47);
     }
     assert_true(fa.err.sat_output > 100u); /* the clamp was exercised (random |e| up to 8) */
     assert_int_equal(fa.err.sat_output, fb.err.sat_output);
@@ -459,7 +459,7 @@ static void test_ff_windup(void **state)
     assert_int_equal(q.err.sat_output, 2000u);
     assert_int_equal(q.err.sat_integral, 2000u);
     assert_true(fabsf(f.integ) <= 0.0f); /* never updated: still the reset value 0 */
-    assert_true(q.integ_q17_47 == 0);
+    assert_true(q.integ_s == 0);
     /* Without ff in the block the same error winds I up by 2000 ki Ts e = 2.0; bound 1e-3 covers
      * the float rounding of 2000 additions (2000 ulp(2) = 5e-4). */
     assert_true(fabs((double)plain.integ - 2.0) <= 1e-3);
