@@ -169,9 +169,32 @@ float q31_to_f32(q31_t x)
 {
     return (float)x * (1.0f / 2147483648.0f);
 }
+/* The general conversion in 32-bit integers (it runs three times per joint and period at the
+ * float boundary of the Q16.16 laws). t + 1 and t - 1 cannot overflow: |frac| >= 0.5 only when
+ * |y| < 2^23 (above, every float is an integer). */
 q16_16_t q16_16_from_f32_flag(float x, bool *sat)
 {
-    return (q16_16_t)from_f32_gen(x, 65536.0f, 2147483648.0f, INT32_MIN, INT32_MAX, sat);
+    if (isnan(x)) {
+        return 0;
+    }
+    const float y = x * 65536.0f; /* exact: a power of two */
+    if (!(y < 2147483648.0f)) {
+        *sat = true;
+        return Q16_16_MAX;
+    }
+    if (y < -2147483648.0f) {
+        *sat = true;
+        return Q16_16_MIN;
+    }
+    const int32_t t = (int32_t)y; /* toward zero; -2^31 <= y < 2^31 */
+    const float frac = y - (float)t; /* exact */
+    if (frac >= 0.5f) {
+        return t + 1;
+    }
+    if (frac <= -0.5f) {
+        return t - 1;
+    }
+    return t;
 }
 q16_16_t q16_16_from_f32(float x)
 {

@@ -26,8 +26,10 @@
  *    q32_32 in int64 (q16_16 products: Q32.32, accumulation saturates at int64)
  *
  * Cost (Cortex-M4F, rough): add/sub/neg/abs 2-5 cycles; q15 mul ~5; q31/q16_16 mul ~10-20 (one
- * 32x32->64 multiply); div ~60-100 (64-bit division, library call); gain multiply ~30 (three
- * 32x32->64 multiplies); sin/cos ~300 (about 30 32x32->64 multiplies). No loops.
+ * 32x32->64 multiply); div ~60-100 (64-bit division, library call); q17_47_mul_gain_sat ~40
+ * instructions when x is a Q16.16 value in Q17.47 or below 2^31 (one 32x32->64 multiply), ~180
+ * otherwise (96-bit product); a product at a shared scale is one SMULL/SMLAL; sin/cos ~300
+ * (about 30 32x32->64 multiplies). No loops.
  */
 #ifndef FIRMWARE_CORE_FIXQ_H
 #define FIRMWARE_CORE_FIXQ_H
@@ -234,30 +236,30 @@ static inline int64_t fixq_asr_s64(int64_t x, unsigned n)
     return (x < 0) ? ~(~x >> n) : (x >> n);
 }
 
-/* floor(x 2^-n) for 1 <= n <= 31 whose result fits int32 (|x| < 2^(31+n)): the low words only
- * (three shifts and an or on Cortex-M). */
+/* floor(x 2^-n) for 0 <= n <= 31 whose result fits int32 (|x| < 2^(31+n)): the low words only
+ * (four shifts and an or on Cortex-M; the high word moves by 1 then 31 - n, so n = 0 is defined). */
 static inline int32_t fixq_asr_s64_to_s32(int64_t x, unsigned n)
 {
     const uint64_t u = (uint64_t)x;
-    return fixq_s32_from_u32(((uint32_t)u >> n) | ((uint32_t)(u >> 32) << (32u - n)));
+    return fixq_s32_from_u32(((uint32_t)u >> n) | (((uint32_t)(u >> 32) << 1) << (31u - n)));
 }
 
-/* acc (Q16.16 at scale s, 1 <= s <= 30) rounded to Q16.16: floor(acc 2^-s + 1/2) (ties toward
+/* acc (Q16.16 at scale s, 0 <= s <= 30) rounded to Q16.16: floor(acc 2^-s + 1/2) (ties toward
  * +inf, error <= 0.5 LSB), saturated to the Q16.16 range (sets *sat when it saturates). Any acc
  * below 2^62 in magnitude (any sum of fixq.h's rule). */
 static inline q16_16_t q16_16_from_scaled_sat_flag(int64_t acc, unsigned s, bool *sat)
 {
-    const int64_t hi = (int64_t)INT32_MAX * (INT64_C(1) << s);
-    const int64_t lo = (int64_t)INT32_MIN * (INT64_C(1) << s);
-    if (acc > hi) {
+    /* |acc| < 2^62: acc + 2^(s-1) does not overflow */
+    const int64_t t = fixq_asr_s64(acc + (int32_t)(((uint32_t)1u << s) >> 1), s);
+    if (t > INT32_MAX) {
         *sat = true;
         return Q16_16_MAX;
     }
-    if (acc < lo) {
+    if (t < INT32_MIN) {
         *sat = true;
         return Q16_16_MIN;
     }
-    return fixq_asr_s64_to_s32(acc + (INT64_C(1) << (s - 1u)), s);
+    return (q16_16_t)t;
 }
 
 /* ------------------------------------------------------------------ trigonometry

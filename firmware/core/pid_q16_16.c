@@ -34,12 +34,12 @@ static int64_t mul_q47_q31(int64_t x, int32_t m)
     return (int64_t)h * m * 2 + (int64_t)(lm >> 31);
 }
 
-/* floor(x 2^-n), 1 <= n <= 31, any x: from the 32-bit halves (five instructions on Cortex-M). */
+/* floor(x 2^-n), 0 <= n <= 31, any x: from the 32-bit halves (six instructions on Cortex-M). */
 static int64_t asr_1_31(int64_t x, unsigned n)
 {
     const uint64_t u = (uint64_t)x;
     const int32_t h = fixq_s32_from_u32((uint32_t)(u >> 32));
-    const uint32_t lo = ((uint32_t)u >> n) | ((uint32_t)(u >> 32) << (32u - n));
+    const uint32_t lo = ((uint32_t)u >> n) | (((uint32_t)(u >> 32) << 1) << (31u - n));
     const int32_t hs = (h < 0) ? ~(~h >> n) : (h >> n);
     return (int64_t)hs * INT64_C(4294967296) + lo;
 }

@@ -398,7 +398,69 @@ static void test_gain(void **state)
         const int sh = 31 - g.exp;
         const s128 ref = ref_shr((s128)x * g.mant_q31, (unsigned)sh);
         assert_true(q17_47_mul_gain_sat(x, g) == ref_clamp(ref, INT64_MIN, INT64_MAX));
+        /* The two 32x32 shortcuts: x a Q16.16 value in Q17.47 (v 2^31), and |x| < 2^31. Same
+         * reference, 0 LSB. */
+        const int32_t v = (int32_t)(test_rng_next(&rng) >> 32) >> (test_rng_next(&rng) % 32u);
+        const int64_t xv = q17_47_from_q16_16(v);
+        assert_true(q17_47_mul_gain_sat(xv, g) ==
+                    ref_clamp(ref_shr((s128)xv * g.mant_q31, (unsigned)sh), INT64_MIN, INT64_MAX));
+        assert_true(q17_47_mul_gain_sat(v, g) ==
+                    ref_clamp(ref_shr((s128)v * g.mant_q31, (unsigned)sh), INT64_MIN, INT64_MAX));
     }
+}
+
+/* Gains at a shared scale. fixq_scale_pick: the largest s whose gains stay below 2^30 (checked
+ * against s + 1, which must fail unless s is the maximum); the stored gain is within 2^-(s+1) of
+ * g (round to nearest). q16_16_from_scaled_sat_flag: floor(acc 2^-s + 1/2) clamped, against the
+ * 128-bit reference: 0 LSB. fixq_sub_s32_sat against the int64 difference clamped: exact. */
+static void test_gain_at_scale(void **state)
+{
+    (void)state;
+    rng.s = 8u;
+    for (int n = 0; n < N_RANDOM / 16; n++) {
+        double g[3];
+        for (int i = 0; i < 3; i++) {
+            g[i] = ldexp(test_rng_sym(&rng), (int)(test_rng_next(&rng) % 60u) - 40);
+        }
+        unsigned s = 0u;
+        int32_t m = 0;
+        const bool ok = fixq_scale_pick(g, 3u, &s);
+        const double gmax = fmax(fabs(g[0]), fmax(fabs(g[1]), fabs(g[2])));
+        if (!ok) {
+            assert_true(gmax * 2.0 + 0.5 >= 1073741824.0); /* round(g 2) >= 2^30: no s >= 1 */
+            continue;
+        }
+        assert_true(s >= FIXQ_SCALE_MIN && s <= FIXQ_SCALE_MAX);
+        for (int i = 0; i < 3; i++) {
+            assert_true(fixq_gain_at_scale(g[i], s, &m));
+            assert_true(fabs(fixq_gain_at_scale_to_f64(m, s) - g[i]) <= ldexp(1.0, -(int)s - 1));
+        }
+        if (s < FIXQ_SCALE_MAX) {
+            assert_false(fixq_gain_at_scale(g[0], s + 1u, &m) && fixq_gain_at_scale(g[1], s + 1u, &m) &&
+                         fixq_gain_at_scale(g[2], s + 1u, &m));
+        }
+    }
+    for (int n = 0; n < N_RANDOM; n++) {
+        const int64_t acc = (int64_t)(test_rng_next(&rng) >> 2) - (INT64_C(1) << 61) * 2;
+        const unsigned s = (unsigned)(test_rng_next(&rng) % (FIXQ_SCALE_MAX + 1u));
+        bool sat = false;
+        const s128 ref = ((s128)acc + (((s128)1 << s) >> 1)) >> s; /* floor: arithmetic shift */
+        const int64_t want = ref_clamp(ref, INT32_MIN, INT32_MAX);
+        assert_int_equal(q16_16_from_scaled_sat_flag(acc, s, &sat), want);
+        assert_true(sat == (ref != (s128)want));
+        const int32_t a = (int32_t)(test_rng_next(&rng) >> 32), b = (int32_t)(test_rng_next(&rng) >> 32);
+        const int64_t d = (int64_t)a - b;
+        sat = false;
+        assert_int_equal(fixq_sub_s32_sat(a, b, &sat), ref_clamp(d, INT32_MIN, INT32_MAX));
+        assert_true(sat == (d > INT32_MAX || d < INT32_MIN));
+    }
+    unsigned s = 7u;
+    int32_t m = 5;
+    const double bad[2] = {1.0, (double)NAN};
+    assert_false(fixq_scale_pick(bad, 2u, &s));
+    assert_true(s == 0u);
+    assert_false(fixq_gain_at_scale((double)INFINITY, 3u, &m));
+    assert_true(m == 0);
 }
 
 /* sin/cos vs libm (double) on the exact input value. Bound: 0.5 LSB (final rounding) + 0.01 LSB
@@ -452,6 +514,7 @@ int main(void)
         cmocka_unit_test(test_add_sub_neg_abs),  cmocka_unit_test(test_mul),
         cmocka_unit_test(test_div),              cmocka_unit_test(test_shifts),
         cmocka_unit_test(test_mac),              cmocka_unit_test(test_gain),
+        cmocka_unit_test(test_gain_at_scale),
         cmocka_unit_test(test_trig),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -397,6 +397,45 @@ static void test_fixed_tracks_float(void **state)
                   max_qd, max_qd / LSB16, max_fd, max_qf, max_qf / LSB16, q.err.sat_output, r.err_i);
 }
 
+/* Gains that the shared scale cannot hold exactly (kd (1 - a)/Ts = 1e4 puts s at 16; kp = 0.0123
+ * and 1 - a then have far more bits than 2^-17): the fixed twin against the double equations with
+ * its own gains (pid_q16_16_gains_f64). Bound: 0.5 LSB output rounding + k 2^-(17+s) from the
+ * integrator increments' rounding + 2^-46 per step carried by z through kd (1 - a)/Ts, plus the
+ * Q17.47 floor of the two z products (2 2^-47 per step, times kd (1 - a)/Ts / (1 - a) in the
+ * output). Also: each gain within 2^-(s+1) (ki Ts: 2^-(s+n_i+1)) of the float twin's, 1 - a
+ * within 2^-32. */
+static void test_fixed_own_gains(void **state)
+{
+    (void)state;
+    const pid_cfg_t c = {0.0123f, 7.7f, 1.1f, 1e-4f, 1e-3f, -20.0f, 20.0f, true};
+    pid_f32_t f;
+    pid_q16_16_t q;
+    twins_init(&c, &f, &q);
+    const pid_q16_16_gains_t g = pid_q16_16_gains_f64(&q);
+    const double lsb_s = ldexp(1.0, -(int)q.s - 1);
+    assert_true(fabs(g.kp - (double)c.kp) <= lsb_s);
+    assert_true(fabs(g.kd_b_ts - (double)f.kd_b_ts) <= lsb_s);
+    assert_true(fabs(g.ki_ts - (double)f.ki_ts) <= ldexp(lsb_s, -(int)q.n_i));
+    assert_true(fabs(g.one_m_a - (double)f.one_m_a) <= ldexp(1.0, -32));
+    assert_true(fabs(g.kp - (double)c.kp) > 0.0); /* the case this test is for: kp is rounded */
+    pid_ref_t r = {g.kp, g.ki_ts, g.kd_b_ts, g.one_m_a, 20.0, 0.0, 0.0, 0.0, 0.0};
+    double sp = 0.0, y = 0.0, max_qd = 0.0;
+    rng.s = 12u;
+    for (int k = 0; k < 50000; k++) {
+        sp = fmax(-10.0, fmin(10.0, sp + 0.02 * test_rng_sym(&rng)));
+        y = fmax(-10.0, fmin(10.0, y + 0.002 * test_rng_sym(&rng) + 0.01 * (sp - y)));
+        const q16_16_t spq = q16_16_from_f32((float)sp), yq = q16_16_from_f32((float)y);
+        const pid_ref_out_t o = pid_ref_step(&r, q16(spq), q16(yq), 0.0);
+        const double uq = q16(pid_q16_16_step(&q, spq, yq));
+        const double bound = 0.5 * LSB16 + (double)(k + 1) * ldexp(1.0, -17 - (int)q.s) +
+                             (double)(k + 1) * 4.0 * ldexp(1.0, -47) * g.kd_b_ts / g.one_m_a;
+        max_qd = fmax(max_qd, fabs(uq - o.u));
+        assert_true(fabs(uq - o.u) <= bound);
+    }
+    print_message("own gains (s = %u, n_i = %u): fixed vs double %.3g (%.3f LSB)\n", (unsigned)q.s,
+                  (unsigned)q.n_i, max_qd, max_qd / LSB16);
+}
+
 /* ------------------------------------------------------------------ feedforward input (step_ff)
  * ff = 0 must be the existing step bit for bit: two instances, one driven by _step, the other by
  * _step_ff(.., 0), on a random sequence with D term and clamp active; outputs, states and counters
@@ -542,7 +581,7 @@ int main(void)
         cmocka_unit_test(test_clamp_and_counters),
         cmocka_unit_test(test_anti_windup),
         cmocka_unit_test(test_bumpless_reset),
-        cmocka_unit_test(test_fixed_tracks_float),
+        cmocka_unit_test(test_fixed_tracks_float), cmocka_unit_test(test_fixed_own_gains),
         cmocka_unit_test(test_ff_zero_is_step),
         cmocka_unit_test(test_ff_windup),
         cmocka_unit_test(test_ff_clamp_of_sum),
