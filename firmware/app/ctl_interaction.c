@@ -94,6 +94,7 @@ static float dot2(const float a[2], const float b[2])
 
 /* Kinematic quantities of this period, shared by both laws. */
 typedef struct {
+    arm2_trig_f32_t trig; /* sines and cosines of q, computed once per period */
     float pd[2];      /* tip velocity, base frame */
     float jdqd[2];    /* Jdot qdot */
     float h_e[2];     /* force of the tip on the plane, base frame */
@@ -109,9 +110,10 @@ static void ix_sense(app_t *self, ix_kin_t *k)
     app_ix_state_t *s = &self->cs.ix;
     const float *q = self->mon.q_rad;
     const float *qd = self->mon.qd_rad_s;
-    arm2_fk_f32(&self->cs.arm, q, s->p_m);
-    arm2_jacobian_f32(&self->cs.arm, q, &k->j);
-    arm2_jdot_qd_f32(&self->cs.arm, q, qd, k->jdqd);
+    arm2_trig_f32(q, &k->trig);
+    arm2_fk_trig_f32(&self->cs.arm, &k->trig, s->p_m);
+    arm2_jacobian_trig_f32(&self->cs.arm, &k->trig, &k->j);
+    arm2_jdot_qd_trig_f32(&self->cs.arm, &k->trig, qd, k->jdqd);
     for (unsigned i = 0; i < 2u; ++i) {
         k->pd[i] = k->j.m[i][0] * qd[0] + k->j.m[i][1] * qd[1];
         s->f_tip_n[i] = (float)self->mon.force_raw[i] * c->force_lsb_n;
@@ -133,7 +135,6 @@ static void ix_sense(app_t *self, ix_kin_t *k)
 /* tau = B J^-1 (a - Jdot qd) + C qd + F_v qd + g + J^T h_e (see top). */
 static void ix_torque(app_t *self, const ix_kin_t *k, const float a[2], float u[APP_N_JOINTS])
 {
-    const float *q = self->mon.q_rad;
     const float *qd = self->mon.qd_rad_s;
     const arm2_mat2_f32_t *j = &k->j;
     const float det = j->m[0][0] * j->m[1][1] - j->m[0][1] * j->m[1][0];
@@ -149,9 +150,9 @@ static void ix_torque(app_t *self, const ix_kin_t *k, const float a[2], float u[
     arm2_mat2_f32_t b;
     arm2_mat2_f32_t cm;
     float g[2];
-    arm2_inertia_f32(&self->cs.arm, q, &b);
-    arm2_coriolis_f32(&self->cs.arm, q, qd, &cm);
-    arm2_gravity_f32(&self->cs.arm, q, g);
+    arm2_inertia_trig_f32(&self->cs.arm, &k->trig, &b);
+    arm2_coriolis_trig_f32(&self->cs.arm, &k->trig, qd, &cm);
+    arm2_gravity_trig_f32(&self->cs.arm, &k->trig, g);
     for (unsigned i = 0; i < 2u; ++i) {
         u[i] = b.m[i][0] * y[0] + b.m[i][1] * y[1] + cm.m[i][0] * qd[0] + cm.m[i][1] * qd[1] +
                self->cfg.ix.fv_nm_s_rad[i] * qd[i] + g[i] + j->m[0][i] * k->h_e[0] +

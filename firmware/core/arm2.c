@@ -57,40 +57,55 @@ arm2_status_t arm2_set_load_f32(arm2_f32_t *self, float m_load_kg)
     return arm2_ok;
 }
 
-void arm2_fk_f32(const arm2_f32_t *self, const float q_rad[2], float p_m[2])
+void arm2_trig_f32(const float q_rad[2], arm2_trig_f32_t *t)
 {
-    const float q12 = q_rad[0] + q_rad[1];
-    p_m[0] = self->p.a1_m * cosf(q_rad[0]) + self->p.a2_m * cosf(q12);
-    p_m[1] = self->p.a1_m * sinf(q_rad[0]) + self->p.a2_m * sinf(q12);
+    /* q read once: a store to *t may alias q_rad, and reading q_rad again after it would keep
+     * the compiler from pairing each sinf with its cosf (one sincosf per angle). */
+    const float q1 = q_rad[0];
+    const float q2 = q_rad[1];
+    const float q12 = q1 + q2;
+    t->c1 = cosf(q1);
+    t->s1 = sinf(q1);
+    t->c2 = cosf(q2);
+    t->s2 = sinf(q2);
+    t->c12 = cosf(q12);
+    t->s12 = sinf(q12);
 }
 
-void arm2_jacobian_f32(const arm2_f32_t *self, const float q_rad[2], arm2_mat2_f32_t *j)
+/* The model's formulas, from the sines and cosines they need: the q forms compute only those,
+ * the *_trig_f32 forms take them from arm2_trig_f32_t, so both return the same bits. */
+static void fk_sc(const arm2_f32_t *self, float c1, float s1, float c12, float s12, float p_m[2])
 {
-    const float q12 = q_rad[0] + q_rad[1];
-    const float a2s12 = self->p.a2_m * sinf(q12);
-    const float a2c12 = self->p.a2_m * cosf(q12);
-    j->m[0][0] = -self->p.a1_m * sinf(q_rad[0]) - a2s12;
+    p_m[0] = self->p.a1_m * c1 + self->p.a2_m * c12;
+    p_m[1] = self->p.a1_m * s1 + self->p.a2_m * s12;
+}
+
+static void jacobian_sc(const arm2_f32_t *self, float c1, float s1, float c12, float s12,
+                        arm2_mat2_f32_t *j)
+{
+    const float a2s12 = self->p.a2_m * s12;
+    const float a2c12 = self->p.a2_m * c12;
+    j->m[0][0] = -self->p.a1_m * s1 - a2s12;
     j->m[0][1] = -a2s12;
-    j->m[1][0] = self->p.a1_m * cosf(q_rad[0]) + a2c12;
+    j->m[1][0] = self->p.a1_m * c1 + a2c12;
     j->m[1][1] = a2c12;
 }
 
 /* d/dt of J qd at fixed qd: the centripetal tip acceleration
  * Jdot qd = -[a1 c1 qd1^2 + a2 c12 w12^2, a1 s1 qd1^2 + a2 s12 w12^2], w12 = qd1 + qd2. */
-void arm2_jdot_qd_f32(const arm2_f32_t *self, const float q_rad[2], const float qd_rad_s[2],
-                      float jdqd_m_s2[2])
+static void jdot_qd_sc(const arm2_f32_t *self, float c1, float s1, float c12, float s12,
+                       const float qd_rad_s[2], float jdqd_m_s2[2])
 {
-    const float q12 = q_rad[0] + q_rad[1];
     const float w1s = qd_rad_s[0] * qd_rad_s[0];
     const float w12 = qd_rad_s[0] + qd_rad_s[1];
     const float w12s = w12 * w12;
-    jdqd_m_s2[0] = -(self->p.a1_m * cosf(q_rad[0]) * w1s + self->p.a2_m * cosf(q12) * w12s);
-    jdqd_m_s2[1] = -(self->p.a1_m * sinf(q_rad[0]) * w1s + self->p.a2_m * sinf(q12) * w12s);
+    jdqd_m_s2[0] = -(self->p.a1_m * c1 * w1s + self->p.a2_m * c12 * w12s);
+    jdqd_m_s2[1] = -(self->p.a1_m * s1 * w1s + self->p.a2_m * s12 * w12s);
 }
 
-void arm2_inertia_f32(const arm2_f32_t *self, const float q_rad[2], arm2_mat2_f32_t *b)
+static void inertia_c(const arm2_f32_t *self, float c2, arm2_mat2_f32_t *b)
 {
-    const float a1s2c2 = self->p.a1_m * self->s2 * cosf(q_rad[1]);
+    const float a1s2c2 = self->p.a1_m * self->s2 * c2;
     const float kr2im2 = self->p.k_r2 * self->p.i_m2_kgm2;
     b->m[0][0] = self->b11_const + 2.0f * a1s2c2;
     b->m[0][1] = self->j2 + a1s2c2 + kr2im2;
@@ -98,25 +113,89 @@ void arm2_inertia_f32(const arm2_f32_t *self, const float q_rad[2], arm2_mat2_f3
     b->m[1][1] = self->j2 + self->p.k_r2 * kr2im2;
 }
 
-static float h_coef(const arm2_f32_t *self, float q2_rad)
+static float h_coef(const arm2_f32_t *self, float sin_q2)
 {
-    return -self->p.a1_m * self->s2 * sinf(q2_rad);
+    return -self->p.a1_m * self->s2 * sin_q2;
 }
 
-void arm2_coriolis_f32(const arm2_f32_t *self, const float q_rad[2], const float qd_rad_s[2],
+static void coriolis_s(const arm2_f32_t *self, float sin_q2, const float qd_rad_s[2],
                        arm2_mat2_f32_t *c)
 {
-    const float h = h_coef(self, q_rad[1]);
+    const float h = h_coef(self, sin_q2);
     c->m[0][0] = h * qd_rad_s[1];
     c->m[0][1] = h * (qd_rad_s[0] + qd_rad_s[1]);
     c->m[1][0] = -h * qd_rad_s[0];
     c->m[1][1] = 0.0f;
 }
 
+static void gravity_c(const arm2_f32_t *self, float c1, float c12, float g_nm[2])
+{
+    const float g2 = self->s2 * self->p.g_m_s2 * c12;
+    g_nm[0] = self->g1_coef * c1 + g2;
+    g_nm[1] = g2;
+}
+
+void arm2_fk_f32(const arm2_f32_t *self, const float q_rad[2], float p_m[2])
+{
+    const float q12 = q_rad[0] + q_rad[1];
+    fk_sc(self, cosf(q_rad[0]), sinf(q_rad[0]), cosf(q12), sinf(q12), p_m);
+}
+
+void arm2_fk_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t, float p_m[2])
+{
+    fk_sc(self, t->c1, t->s1, t->c12, t->s12, p_m);
+}
+
+void arm2_jacobian_f32(const arm2_f32_t *self, const float q_rad[2], arm2_mat2_f32_t *j)
+{
+    const float q12 = q_rad[0] + q_rad[1];
+    jacobian_sc(self, cosf(q_rad[0]), sinf(q_rad[0]), cosf(q12), sinf(q12), j);
+}
+
+void arm2_jacobian_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t, arm2_mat2_f32_t *j)
+{
+    jacobian_sc(self, t->c1, t->s1, t->c12, t->s12, j);
+}
+
+void arm2_jdot_qd_f32(const arm2_f32_t *self, const float q_rad[2], const float qd_rad_s[2],
+                      float jdqd_m_s2[2])
+{
+    const float q12 = q_rad[0] + q_rad[1];
+    jdot_qd_sc(self, cosf(q_rad[0]), sinf(q_rad[0]), cosf(q12), sinf(q12), qd_rad_s, jdqd_m_s2);
+}
+
+void arm2_jdot_qd_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t,
+                           const float qd_rad_s[2], float jdqd_m_s2[2])
+{
+    jdot_qd_sc(self, t->c1, t->s1, t->c12, t->s12, qd_rad_s, jdqd_m_s2);
+}
+
+void arm2_inertia_f32(const arm2_f32_t *self, const float q_rad[2], arm2_mat2_f32_t *b)
+{
+    inertia_c(self, cosf(q_rad[1]), b);
+}
+
+void arm2_inertia_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t, arm2_mat2_f32_t *b)
+{
+    inertia_c(self, t->c2, b);
+}
+
+void arm2_coriolis_f32(const arm2_f32_t *self, const float q_rad[2], const float qd_rad_s[2],
+                       arm2_mat2_f32_t *c)
+{
+    coriolis_s(self, sinf(q_rad[1]), qd_rad_s, c);
+}
+
+void arm2_coriolis_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t,
+                            const float qd_rad_s[2], arm2_mat2_f32_t *c)
+{
+    coriolis_s(self, t->s2, qd_rad_s, c);
+}
+
 void arm2_inertia_dot_f32(const arm2_f32_t *self, const float q_rad[2], const float qd_rad_s[2],
                           arm2_mat2_f32_t *bdot)
 {
-    const float hq2 = h_coef(self, q_rad[1]) * qd_rad_s[1];
+    const float hq2 = h_coef(self, sinf(q_rad[1])) * qd_rad_s[1];
     bdot->m[0][0] = 2.0f * hq2;
     bdot->m[0][1] = hq2;
     bdot->m[1][0] = hq2;
@@ -125,9 +204,12 @@ void arm2_inertia_dot_f32(const arm2_f32_t *self, const float q_rad[2], const fl
 
 void arm2_gravity_f32(const arm2_f32_t *self, const float q_rad[2], float g_nm[2])
 {
-    const float g2 = self->s2 * self->p.g_m_s2 * cosf(q_rad[0] + q_rad[1]);
-    g_nm[0] = self->g1_coef * cosf(q_rad[0]) + g2;
-    g_nm[1] = g2;
+    gravity_c(self, cosf(q_rad[0]), cosf(q_rad[0] + q_rad[1]), g_nm);
+}
+
+void arm2_gravity_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t, float g_nm[2])
+{
+    gravity_c(self, t->c1, t->c12, g_nm);
 }
 
 void arm2_inverse_dynamics_f32(const arm2_f32_t *self, const float q_rad[2],

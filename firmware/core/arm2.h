@@ -38,6 +38,9 @@
  *
  * Cost (Cortex-M4F, single precision FPU): every query is O(1) with at most 2 sinf/cosf pairs
  * (q1 and q1+q2 or q2) and < 60 flops; arm2_regressor_f32 is the largest (3 trig + ~40 flops).
+ * A law that evaluates several queries at the same q computes the sines and cosines once
+ * (arm2_trig_f32: 3 sinf/cosf pairs) and passes them to the *_trig_f32 forms, which call no
+ * trigonometric function; each *_trig_f32 form returns bit for bit what its q form returns.
  */
 #ifndef FIRMWARE_CORE_ARM2_H
 #define FIRMWARE_CORE_ARM2_H
@@ -71,6 +74,13 @@ typedef struct {
 typedef struct {
     float y[2][ARM2_N_PI]; /* y[row][k], row = joint, k = parameter index (pi1 is k = 0) */
 } arm2_regressor_f32_t;
+
+/* Sines and cosines of the three angles the model uses, for one q (see arm2_trig_f32). */
+typedef struct {
+    float c1, s1;   /* cos q1, sin q1 */
+    float c2, s2;   /* cos q2, sin q2 */
+    float c12, s12; /* cos (q1 + q2), sin (q1 + q2), q1 + q2 rounded to float first */
+} arm2_trig_f32_t;
 
 /* Instance: parameters plus constants derived at init. Caller-owned; treat as opaque. */
 typedef struct {
@@ -117,6 +127,19 @@ void arm2_gravity_f32(const arm2_f32_t *self, const float q_rad[2], float g_nm[2
 void arm2_inverse_dynamics_f32(const arm2_f32_t *self, const float q_rad[2],
                                const float qd_rad_s[2], const float qdd_rad_s2[2],
                                float tau_nm[2]);
+
+/* Sines and cosines of q1, q2 and q1 + q2, computed once per period and shared by the
+ * *_trig_f32 forms below (each is its q form above with t = arm2_trig_f32(q)). */
+void arm2_trig_f32(const float q_rad[2], arm2_trig_f32_t *t);
+
+void arm2_fk_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t, float p_m[2]);
+void arm2_jacobian_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t, arm2_mat2_f32_t *j);
+void arm2_jdot_qd_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t,
+                           const float qd_rad_s[2], float jdqd_m_s2[2]);
+void arm2_inertia_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t, arm2_mat2_f32_t *b);
+void arm2_coriolis_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t,
+                            const float qd_rad_s[2], arm2_mat2_f32_t *c);
+void arm2_gravity_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t, float g_nm[2]);
 
 /* Minimal parameters pi[0..4] of Problem 7.4 including the current payload (units at top). */
 void arm2_pi_f32(const arm2_f32_t *self, float pi[ARM2_N_PI]);

@@ -14,6 +14,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include <cmocka.h>
 
@@ -425,6 +426,56 @@ static void test_kinematics_finite_differences(void **state)
     }
 }
 
+/* The *_trig_f32 forms promise the same bits as their q forms (arm2.h), so a law may switch to
+ * them without changing a single output: compared with memcmp (exact), over the whole circle
+ * and beyond it (|q| up to 10 rad, where sinf/cosf reduce the argument). The shared sines and
+ * cosines themselves are within 2 FLT_EPSILON of the double functions (glibc's and newlib's
+ * sinf/cosf are accurate to about 1 ulp; a swapped angle is off by order 1). */
+static void test_trig_forms_match_q_forms(void **state)
+{
+    arm2_f32_t m;
+    arm2_params_t p = odd_params();
+    int n;
+    (void)state;
+    assert_int_equal(arm2_init_f32(&m, &p), arm2_ok);
+    for (n = 0; n < N_RANDOM; ++n) {
+        const float q[2] = {urand(-10.0f, 10.0f), urand(-10.0f, 10.0f)};
+        const float qd[2] = {urand(-5.0f, 5.0f), urand(-5.0f, 5.0f)};
+        const double q12 = (double)(q[0] + q[1]);
+        const double want[6] = {cos(D(q[0])), sin(D(q[0])), cos(D(q[1])),
+                                sin(D(q[1])), cos(q12),     sin(q12)};
+        arm2_trig_f32_t t;
+        arm2_mat2_f32_t a, b;
+        float va[2], vb[2];
+        int i;
+        arm2_trig_f32(q, &t);
+        {
+            const float got[6] = {t.c1, t.s1, t.c2, t.s2, t.c12, t.s12};
+            for (i = 0; i < 6; ++i) {
+                assert_true(fabs(D(got[i]) - want[i]) <= 2.0 * (double)FLT_EPSILON);
+            }
+        }
+        arm2_fk_f32(&m, q, va);
+        arm2_fk_trig_f32(&m, &t, vb);
+        assert_memory_equal(va, vb, sizeof va);
+        arm2_jacobian_f32(&m, q, &a);
+        arm2_jacobian_trig_f32(&m, &t, &b);
+        assert_memory_equal(&a, &b, sizeof a);
+        arm2_jdot_qd_f32(&m, q, qd, va);
+        arm2_jdot_qd_trig_f32(&m, &t, qd, vb);
+        assert_memory_equal(va, vb, sizeof va);
+        arm2_inertia_f32(&m, q, &a);
+        arm2_inertia_trig_f32(&m, &t, &b);
+        assert_memory_equal(&a, &b, sizeof a);
+        arm2_coriolis_f32(&m, q, qd, &a);
+        arm2_coriolis_trig_f32(&m, &t, qd, &b);
+        assert_memory_equal(&a, &b, sizeof a);
+        arm2_gravity_f32(&m, q, va);
+        arm2_gravity_trig_f32(&m, &t, vb);
+        assert_memory_equal(va, vb, sizeof va);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -435,6 +486,7 @@ int main(void)
         cmocka_unit_test(test_bdot_minus_2c),
         cmocka_unit_test(test_regressor),
         cmocka_unit_test(test_kinematics_finite_differences),
+        cmocka_unit_test(test_trig_forms_match_q_forms),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
