@@ -13,6 +13,16 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        median_ns, p99_ns = clock_gettime around each step, timer overhead removed.
   sim/<scenario>       host_sim bench: real-time factor, ns per 1 ms period; callgrind
                        instructions per period (difference of two durations / periods between).
+  cycle/<part>         instructions per lockstep cycle of build/bin/controller by part
+                       (scenarios/p8_11_gains_b.ini against host_sim serve --mode lockstep, LCM
+                       udpm in a private network namespace): callgrind over two run lengths,
+                       function-inclusive costs (callgrind_annotate --inclusive=yes) of the
+                       second minus the first over the cycles between. loop = the main thread
+                       (the whole cycle), law = app_step, link = the link API calls, split into
+                       crc (e2e_crc32) + encode_decode (lcm-gen) + lcm (liblcm's publish and
+                       handle without the callbacks into our code) + link_other (the rest);
+                       lcm_rx_thread = liblcm's receive thread; logging = the record slot and
+                       commit in the loop; logging_writer = the recorder's writer thread.
   link/floor           raw ping-pong through the link layer (tests/msgs/link_pingpong.c: the
                        same wire messages) over LCM udpm in a private network namespace: RTT.
   link/full_stack      same namespace, right after: build/bin/controller (realtime) + host_sim
@@ -285,6 +295,96 @@ def bench_sim(b, quick):
         except (RuntimeError, subprocess.TimeoutExpired) as e:
             rows.append(row(rid, "simulator", not_measured=str(e)))
     return rows
+
+
+# ------------------------------------------------------------------ b'. controller cycle by part
+CYCLE_SCENARIO = "scenarios/p8_11_gains_b.ini"
+CYCLE_SCRIPT = r"""
+set -u
+ip link set lo up multicast on && ip route add 224.0.0.0/4 dev lo || exit 3
+[ "$(ip -o link show | awk -F': ' '{print $2}' | tr '\n' ' ')" = "lo " ] || exit 4
+for d in $DURS; do
+  "$B/host_sim" serve --scenario "$S" --link "$URL" --mode lockstep --duration 600 \
+      --out "$W/run-$d" --quiet > "$W/serve-$d.txt" 2>&1 &
+  sp=$!
+  sleep 0.1
+  valgrind --tool=callgrind --callgrind-out-file="$W/callgrind-$d.out" "$B/controller" \
+      --scenario "$S" --link "$URL" --mode lockstep --duration "$d" --out "$W/run-$d" \
+      --quiet > "$W/controller-$d.txt" 2>&1 || { kill -TERM $sp; exit 5; }
+  kill -TERM $sp 2>/dev/null; wait $sp
+done
+"""
+# Parts of one lockstep cycle, each a sum of function-inclusive costs (callgrind_annotate
+# --inclusive=yes, all threads); the link parts partition the link row.
+CYCLE_PARTS = (  # (row, [(sign, function-name regex)], what)
+    ("loop", [(1, r"main")], "main thread: the whole cycle (law, link, runtime, records)"),
+    ("law", [(1, r"app_step")], "app_step: the control law and its checks"),
+    ("link", [(1, r"link_(send|recv)_\w+|link_flush_inject")], "the link API calls"),
+    ("crc", [(1, r"e2e_crc32")], "CRC-32 of the sent and received messages"),
+    ("encode_decode", [(1, r"robot_\w+_t_(encode|decode|decode_cleanup|encoded_size)")],
+     "lcm-gen encoders and decoders"),
+    ("lcm", [(1, r"lcm_(publish|handle)"),
+             (-1, r"robot_\w+_t_(decode|decode_cleanup)|on_(state|cmd)")],
+     "liblcm in the main thread (publish, handle), without the callbacks into our code"),
+    ("lcm_rx_thread", [(1, r"recv_thread")], "liblcm's receive thread"),
+    ("logging", [(1, r"recorder_(next|commit|slot)")], "records: slot and commit in the loop"),
+    ("logging_writer", [(1, r"writer")], "the recorder's writer thread (CSV formatting)"),
+)
+
+
+def callgrind_inclusive(path):
+    """{function name: inclusive Ir} from callgrind_annotate (one entry per function)."""
+    r = run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", path], timeout=300)
+    if r.returncode != 0:
+        raise RuntimeError("callgrind_annotate: " + (r.stderr.strip().splitlines() or ["?"])[-1])
+    out = {}
+    for m in re.finditer(r"^\s*([\d,]+) \([^)]*\)\s+\S*?:([^\s:]+) \[", r.stdout, re.M):
+        out[m.group(2)] = max(out.get(m.group(2), 0), int(m.group(1).replace(",", "")))
+    return out
+
+
+def cycle_part_costs(incl):
+    """{part: Ir} from {function: inclusive Ir} (CYCLE_PARTS)."""
+    parts = {}
+    for name, terms, _ in CYCLE_PARTS:
+        parts[name] = sum(sign * ir for sign, rx in terms for fn, ir in incl.items()
+                          if re.fullmatch(rx, fn))
+    parts["link_other"] = parts["link"] - parts["crc"] - parts["encode_decode"] - parts["lcm"]
+    return parts
+
+
+def bench_cycle_parts(b, quick, work):
+    """cycle/<part>: instructions per lockstep cycle of build/bin/controller by part, the
+    difference of two run lengths (start-up and shut-down cancel) over the cycles between."""
+    d1, d2 = (0.2, 0.6) if quick else (0.5, 1.5)
+    sec = "controller cycle (lockstep, callgrind)"
+    names = [p[0] for p in CYCLE_PARTS] + ["link_other"]
+
+    def all_not(reason):
+        return [row("cycle/" + n, sec, not_measured=reason) for n in names]
+
+    if shutil.which("unshare") is None:
+        return all_not("unshare not available")
+    w = os.path.join(work, "cycle")
+    os.makedirs(w, exist_ok=True)
+    log(f"cycle/*: controller lockstep under callgrind, {d1:g} s and {d2:g} s ({CYCLE_SCENARIO})")
+    env = dict(os.environ, URL=URL, W=w, B=os.path.join(TOP, b, "bin"), S=CYCLE_SCENARIO,
+               DURS=f"{d1:g} {d2:g}")
+    r = subprocess.run(["unshare", "-n", "bash", "-c", CYCLE_SCRIPT], cwd=TOP, env=env,
+                       text=True, capture_output=True, timeout=600)
+    if r.returncode in (3, 4):
+        return all_not(f"no private network namespace (unshare -n: exit {r.returncode})")
+    if r.returncode != 0:
+        return all_not(f"lockstep run failed (exit {r.returncode}), see {w}")
+    try:
+        c1, c2 = (cycle_part_costs(callgrind_inclusive(os.path.join(w, f"callgrind-{d:g}.out")))
+                  for d in (d1, d2))
+    except RuntimeError as e:
+        return all_not(str(e))
+    n = round((d2 - d1) / 1e-3)
+    what = {p[0]: p[2] for p in CYCLE_PARTS}
+    what["link_other"] = "link - crc - encode_decode - lcm: the link layer's own code"
+    return [row("cycle/" + k, sec, {"instr": (c2[k] - c1[k]) / n}, note=what[k]) for k in names]
 
 
 # ------------------------------------------------------------------ c., d. transport, wake-up
@@ -568,6 +668,7 @@ def main():
         rows = bench_steps(a.build, a.quick)
         rows += bench_pil(a.build, a.quick, rows, work)
         rows += bench_sim(a.build, a.quick)
+        rows += bench_cycle_parts(a.build, a.quick, work)
         rows += bench_link_wake(a.build, pp, work, a.quick)
     if a.vm or a.vm_only:
         rows += bench_vm(a.build, work, a.quick)
