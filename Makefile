@@ -334,6 +334,15 @@ timing: build/config.mk
 bench: build/config.mk
 	$(VENV_PY) tools/bench.py --build $(BUILD) $(if $(filter 1,$(VM)),--vm)$(if $(filter only,$(VM)),--vm-only)
 
+# Regression guard (tools/bench_check.py): the exact instruction counts of `make bench` (callgrind
+# step, sim and cycle rows; the Cortex-M4F rows with PIL=1) against tools/bench-baseline.json;
+# fails when one grew by more than 10 %. `make bench-baseline` rewrites the file (commit its diff).
+.PHONY: bench-check bench-baseline
+bench-check: build/config.mk
+	@$(VENV_PY) tools/bench_check.py --build build $(if $(filter 1,$(PIL)),--pil)
+bench-baseline: build/config.mk
+	@$(VENV_PY) tools/bench_check.py --build build --write $(if $(filter 1,$(PIL)),--pil)
+
 # Plant simulator speed: host_sim bench on the p8_11 arm (10 RK4 substeps per 1 ms period), then
 # callgrind instructions per control period (two short runs; the difference over 1000 periods
 # removes start-up). Prints the figures, asserts nothing (goal: >= 1000x real time).
@@ -496,6 +505,8 @@ help:
 	@echo "               TIMING_LOOPS=10000 TIMING_PRIO=80"
 	@echo "make bench    benchmark table (control step, simulator, transport, wake-up) + out/bench-<time>/bench.json"
 	@echo "               VM=1 adds vcan inside the TCG VM (floor vs full stack), VM=only: those rows alone"
+	@echo "make bench-check  instruction counts against tools/bench-baseline.json (fails on > 10 % growth)"
+	@echo "make bench-baseline  rewrite tools/bench-baseline.json from this tree (PIL=1: with the M4F rows)"
 	@echo "make bench-sim  host_sim speed on the p8_11 arm: real-time factor, ns and instructions per period"
 	@echo "make static-can  static CAN-only controller, host_sim, harness_can in \$$(BUILD)/static/bin (VM)"
 	@echo "make run-can-vm  make run over real SocketCAN in the VM (no vcan here), out/<scenario>-can-vm-<time>"

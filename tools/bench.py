@@ -187,7 +187,7 @@ def parse_kv(line):
     return dict(kv.split("=", 1) for kv in line.split() if "=" in kv)
 
 
-def bench_steps(b, quick):
+def bench_steps(b, quick, timing=True):
     bin_ = f"{b}/tests/bench/bench_step"
     n1, n2 = (200, 600) if quick else (1000, 3000)
     n_time = 1000 if quick else 20000
@@ -209,16 +209,17 @@ def bench_steps(b, quick):
             base = [bin_, "--scenario", s] + extra
             i1 = callgrind_ir(["--toggle-collect=bench_replay"] + base + ["--steps", str(n1), "--no-timing"])
             i2 = callgrind_ir(["--toggle-collect=bench_replay"] + base + ["--steps", str(n2), "--no-timing"])
-            r = run(base + ["--steps", str(n_time)])
+            r = run(base + ["--steps", str(n_time)] + ([] if timing else ["--no-timing"]))
             if r.returncode != 0:
                 raise RuntimeError(r.stderr.strip())
             kv = parse_kv(r.stdout)
             got = f"{kv['kind']}/{kv['arith']}"
             if got != f"{kind}/{arith}":
                 raise RuntimeError(f"{s} configures {got}, not {kind}/{arith}")
-            rows.append(row(rid, "control step", {
-                "instr": (i2 - i1) / (n2 - n1), "median_ns": float(kv["median_ns"]),
-                "p99_ns": float(kv["p99_ns"])}, goal=None))
+            v = {"instr": (i2 - i1) / (n2 - n1)}
+            if timing:
+                v.update(median_ns=float(kv["median_ns"]), p99_ns=float(kv["p99_ns"]))
+            rows.append(row(rid, "control step", v, goal=None))
             rows[-1]["scenario"] = s
         except (RuntimeError, KeyError, subprocess.TimeoutExpired) as e:
             rows.append(row(rid, "control step", not_measured=f"{s}: {e}"))

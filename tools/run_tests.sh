@@ -2,7 +2,8 @@
 # Runs every test of the project and ends with one summary line "tests: N passed, N failed".
 #   tools/run_tests.sh [--unit] BUILD_DIR [BUILD_DIR...]
 # For each build dir: every CMocka binary under BUILD_DIR/tests/. Then, with the first build dir's
-# binaries: pytest on tests/py and every tests/integration/test_*.sh; the scripts marked
+# binaries: pytest on tests/py, every tests/integration/test_*.sh and tools/bench_check.py (make
+# bench-check, one case); the scripts marked
 # "# sanitizer: yes" run once more with the second build dir's binaries.
 # --unit (make test-unit, the fast tier): the CMocka binaries and pytest only, without the pytest
 # files that boot the CAN test VM (tests/py/test_*vm*.py) and without the integration scripts.
@@ -68,6 +69,13 @@ if [ "$unit" -eq 0 ]; then   # --unit: no integration scripts
   for s in $(ls tests/integration/test_*.sh 2>/dev/null | sort); do
     run_integration "$s" "$1" ""
   done
+  # The regression guard (make bench-check): instruction counts against tools/bench-baseline.json,
+  # with the first (non-sanitized) build's binaries; one case.
+  echo "=== bench-check"
+  out="$log/bench-check.log"
+  timeout 600 "$top/.venv/bin/python" tools/bench_check.py --build "$1" >"$out" 2>&1; rc=$?
+  cat "$out"
+  if [ "$rc" -eq 0 ]; then pass=$((pass + 1)); else fail=$((fail + 1)); failed_names+=("bench-check (exit $rc)"); fi
   # Scripts marked "# sanitizer: yes" in their header run again with the binaries of the second
   # build dir (make test passes build/san: ASan + UBSan), so the process-level tests run sanitized.
   if [ $# -ge 2 ]; then

@@ -54,7 +54,8 @@ def bench(tmp_path_factory):
 def test_every_row_present(bench):
     doc, stdout = bench
     ids = [r["id"] for r in doc["rows"]]
-    want = table_entries() + ["sim/p8_11", "sim/p8_12", "link/floor", "link/full_stack",
+    want = table_entries() + ["sim/p8_11", "sim/p8_12", "cycle/law", "cycle/crc", "cycle/lcm",
+                              "cycle/encode_decode", "cycle/logging", "link/floor", "link/full_stack",
                               "wake/controller", "wake/cyclictest"]
     assert len(table_entries()) >= 10  # the regex found the table (not vacuous)
     missing = [w for w in want if w not in ids]
@@ -66,6 +67,7 @@ def test_every_row_present(bench):
 
 KEYS = {"step": ("instr", "median_ns", "p99_ns"),
         "sim": ("rtf", "ns_per_period", "instr_per_period"),
+        "cycle": ("instr",),
         "link/floor": ("rtt_p50_ns", "rtt_p99_ns"),
         "link/full_stack": ("rtt_p50_ns", "rtt_p99_ns", "ratio_p50"),
         "wake/controller": ("p50_ns", "p99_ns", "ratio_p99"),
@@ -80,7 +82,8 @@ def test_every_row_has_numbers(bench):
     doc, _ = bench
     optional_env = shutil.which("unshare") is None or shutil.which("cyclictest") is None
     for r in doc["rows"]:
-        if r["section"] in ("transport", "wake-up") and optional_env:
+        if r["section"] in ("transport", "wake-up") and optional_env or \
+                r["id"].startswith("cycle/") and shutil.which("unshare") is None:
             if r["not_measured"]:
                 assert r["not_measured"].strip(), r
                 continue
