@@ -412,6 +412,8 @@ run-can-vm: build/config.mk
 #          [LCMLOG=1: lcm-logger records the LCM traffic into the run folder, lcm.log]
 #          [MCAP=1: the run folder also as run.mcap (tools/run_mcap.py: Foxglove, PlotJuggler)]
 #          [SET="SECTION.KEY=VALUE ...": scenario overrides for both processes (--set)]
+#          [CPU=N: the controller pinned to CPU N (--cpu), and the cyclictest baseline with it]
+#          [SIM_CPU=N: the simulator pinned to CPU N]
 .PHONY: run
 run: build/config.mk
 	@$(MAKE) --no-print-directory $(BUILD)/bin/controller $(BUILD)/bin/host_sim $(BUILD)/bin/harness
@@ -419,7 +421,8 @@ run: build/config.mk
 	    --transport '$(or $(TRANSPORT),lcm)' --mode '$(or $(MODE),realtime)' \
 	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)') \
 	    --netns '$(or $(NETNS),auto)' --baseline '$(or $(BASELINE),1)' --lcm-log '$(or $(LCMLOG),0)' \
-	    --mcap '$(or $(MCAP),0)' $(foreach s,$(SET),--set '$(s)')
+	    --mcap '$(or $(MCAP),0)' $(foreach s,$(SET),--set '$(s)') \
+	    $(if $(CPU),--cpu '$(CPU)') $(if $(SIM_CPU),--sim-cpu '$(SIM_CPU)')
 
 # `make mcap RUN=out/<run>`: an existing run folder exported to RUN/run.mcap.
 .PHONY: mcap

@@ -350,7 +350,7 @@ int serve_main(int argc, char **argv)
         return rc;
     }
     rt_on_stop_signals(on_stop);
-    proc_rt_setup(&s.rt, PROG, s.o.lockstep ? 0 : s.o.priority); /* lockstep keeps no clock */
+    proc_rt_setup(&s.rt, PROG, s.o.lockstep ? 0 : s.o.priority, s.o.cpu); /* lockstep: no clock */
 
     rc = s.o.lockstep ? loop_lockstep(&s) : loop_realtime(&s);
     if (s.inj.on && link_flush_inject(&s.link) != 0) { /* held at the end: sent, not reordered */

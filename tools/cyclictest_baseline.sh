@@ -2,7 +2,7 @@
 # Takes a cyclictest baseline (Debian rt-tests) at the controller's interval, priority and length,
 # so tools/timing_report.py can overlay it on the controller's own wake-up latency histogram.
 #
-#   tools/cyclictest_baseline.sh OUT_DIR [-i INTERVAL_US] [-p PRIO] [-l LOOPS] [-H HIST_US]
+#   tools/cyclictest_baseline.sh OUT_DIR [-i INTERVAL_US] [-p PRIO] [-l LOOPS] [-H HIST_US] [-a CPU]
 #
 #   -i  wake-up interval in microseconds (default 1000 = the 1 kHz loop)
 #   -p  SCHED_FIFO priority 1..99 (default 80); 0 = no -p (SCHED_OTHER). If the kernel refuses the
@@ -11,6 +11,8 @@
 #   -l  number of wake-ups (default 10000 = 10 s at 1 kHz)
 #   -H  histogram range in microseconds: 1 us bins 0..HIST_US-1, later wake-ups are counted in the
 #       overflow line only (default 10000; same default as the report)
+#   -a  pin the measuring thread to CPU N (cyclictest -a N; default: any CPU), e.g. the controller's
+#       --cpu N, so that both wake up on the same CPU
 #
 # Writes into OUT_DIR (see docs/timing-format.md):
 #   cyclictest-hist.txt    cyclictest's --histfile (the `-h` histogram layout, 1 us bins)
@@ -20,20 +22,21 @@
 # Exit status: 0 on success, 2 on bad usage, 1 if cyclictest failed (its output is printed).
 set -euo pipefail
 
-usage() { sed -n '4,11p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '4,13p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 [ $# -ge 1 ] || usage
 out=$1; shift
-interval_us=1000; prio=80; loops=10000; hist_us=10000
-while getopts "i:p:l:H:" opt; do
+interval_us=1000; prio=80; loops=10000; hist_us=10000; cpu=
+while getopts "i:p:l:H:a:" opt; do
   case $opt in
     i) interval_us=$OPTARG ;;
     p) prio=$OPTARG ;;
     l) loops=$OPTARG ;;
     H) hist_us=$OPTARG ;;
+    a) cpu=$OPTARG ;;
     *) usage ;;
   esac
 done
-for v in "$interval_us" "$prio" "$loops" "$hist_us"; do
+for v in "$interval_us" "$prio" "$loops" "$hist_us" ${cpu:+"$cpu"}; do
   [[ $v =~ ^[0-9]+$ ]] || { echo "cyclictest_baseline: '$v' is not a non-negative integer" >&2; exit 2; }
 done
 [ "$interval_us" -ge 1 ] && [ "$loops" -ge 1 ] && [ "$hist_us" -ge 1 ] && [ "$prio" -le 99 ] ||
@@ -47,7 +50,8 @@ start_utc=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 
 # -m mlockall, -q summary only, -i interval, -l loops, -h histogram of 1 us bins up to hist_us.
 # Default mode is clock_nanosleep(TIMER_ABSTIME) on CLOCK_MONOTONIC, the same as the controller.
-run() { cyclictest -m -q "$@" -i "$interval_us" -l "$loops" -h "$hist_us" --histfile="$hist" \
+aff=(); [ -n "$cpu" ] && aff=(-a "$cpu")
+run() { cyclictest -m -q "${aff[@]}" "$@" -i "$interval_us" -l "$loops" -h "$hist_us" --histfile="$hist" \
           --json="$json" >"$log" 2>&1; }
 granted=false
 args=()
@@ -61,7 +65,7 @@ if [ "$granted" = false ]; then
   run || { cat "$log" >&2; echo "cyclictest_baseline: cyclictest failed" >&2; exit 1; }
 fi
 
-cmdline="cyclictest -m -q ${args[*]:-} -i $interval_us -l $loops -h $hist_us --histfile=$hist --json=$json"
+cmdline="cyclictest -m -q ${aff[*]:-} ${args[*]:-} -i $interval_us -l $loops -h $hist_us --histfile=$hist --json=$json"
 cat > "$out/cyclictest-meta.json" <<EOF
 {
   "cmdline": "$(echo "$cmdline" | tr -s ' ')",
@@ -70,6 +74,7 @@ cat > "$out/cyclictest-meta.json" <<EOF
   "hist_us": $hist_us,
   "priority_requested": $prio,
   "priority_granted": $granted,
+  "cpu": ${cpu:-null},
   "mlockall_requested": true,
   "start_utc": "$start_utc",
   "kernel": "$(uname -r)"

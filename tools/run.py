@@ -4,8 +4,10 @@
 usage: tools/run.py [--build DIR] [--scenario F] [--transport T] [--mode M] [--duration S]
                     [--out DIR] [--watchdog-periods N] [--netns auto|host] [--baseline 1|0]
                     [--lcm-log 1|0] [--mcap 1|0] [--set SECTION.KEY=VALUE]...
+                    [--cpu N] [--sim-cpu N]
 (`make run SCENARIO=... TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0 MODE=realtime|lockstep
-DURATION=S WATCHDOG=N LCMLOG=1` passes these; the default duration is the scenario's [sim]
+DURATION=S WATCHDOG=N LCMLOG=1 CPU=N SIM_CPU=N` passes these; --cpu pins the controller
+(and so the cyclictest baseline, which runs on the controller's CPU), --sim-cpu the simulator; the default duration is the scenario's [sim]
 duration_s. Watchdog N: --watchdog-periods given -> both processes; else the scenario's
 [controller] watchdog_periods (the controller reads it, serve is passed the same N); else 50.)
 
@@ -443,6 +445,8 @@ def main():
                     help="1: export the run folder to RUN/run.mcap (tools/run_mcap.py); 0: don't")
     ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="scenario override for both processes (repeatable)")
+    ap.add_argument("--cpu", default="", help="pin the controller to this CPU (--cpu N)")
+    ap.add_argument("--sim-cpu", default="", help="pin the simulator to this CPU (--cpu N)")
     a = ap.parse_args()
     os.chdir(TOP)
 
@@ -516,11 +520,12 @@ def main():
     wd_file = info["watchdog_periods"]
     wd = a.watchdog_periods or wd_file or "50"
     ctl_wd = [] if (not a.watchdog_periods and wd_file) else ["--watchdog-periods", wd]
-    ctl_cmd = [ctl_bin] + common + ctl_wd + ["--duration", duration]
+    ctl_cmd = [ctl_bin] + common + ctl_wd + ["--duration", duration] + \
+        (["--cpu", a.cpu] if a.cpu else [])
     # The simulator runs until stopped in real time; in lockstep it stops after the same length.
     sim_cmd = [sim_bin, "serve"] + common + ["--watchdog-periods", wd] + \
         (["--duration", duration] if a.mode == "lockstep" else [])
-    sim_cmd += ["--quiet"]
+    sim_cmd += ["--quiet"] + (["--cpu", a.sim_cpu] if a.sim_cpu else [])
     interrupted = False
     # after the re-exec into the namespace: the logger hears the run's own traffic
     logger = start_lcm_logger(url, run) if a.lcm_log == "1" else None

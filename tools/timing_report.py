@@ -5,10 +5,11 @@
                          [--out DIR] [--candump FILE] [--lcm-log FILE] [--can-bitrate BPS]
                          [--hist-us N] [--loops N]
   tools/timing_report.py --cyclictest-only OUT_DIR [--interval-us N] [--priority P] [--loops N]
+                         [--cpu N]
 
 RUN_DIR holds timing.csv and timing-meta.json. The cyclictest baseline is, in this order: the
 --cyclictest FILE given; a fresh run with --run-cyclictest (same interval, the controller's
-priority if it got SCHED_FIFO, as many loops as the run had periods, unless --loops); otherwise
+priority if it got SCHED_FIFO, on the controller's CPU if it was pinned (--cpu), as many loops as the run had periods, unless --loops); otherwise
 RUN_DIR/cyclictest-hist.txt if present; otherwise none. Writes report.md, summary.json,
 histogram.csv, controller-hist.txt and PNGs into --out (default RUN_DIR), prints a short summary.
 
@@ -66,6 +67,7 @@ def parse_args(argv):
     ap.add_argument("--loops", type=int, help="loops of a fresh baseline")
     ap.add_argument("--interval-us", type=int, default=1000, help="(--cyclictest-only)")
     ap.add_argument("--priority", type=int, default=80, help="(--cyclictest-only)")
+    ap.add_argument("--cpu", type=int, help="(--cyclictest-only) pin to this CPU (cyclictest -a)")
     a = ap.parse_args(argv)
     if a.cyclictest_only is None and a.run_dir is None:
         ap.error("RUN_DIR is required (or --cyclictest-only OUT_DIR)")
@@ -80,7 +82,7 @@ def parse_args(argv):
 def cyclictest_only(a):
     out = a.cyclictest_only
     loops = a.loops or 10000
-    hist = cyclictest.run_baseline(out, a.interval_us, a.priority, loops, a.hist_us)
+    hist = cyclictest.run_baseline(out, a.interval_us, a.priority, loops, a.hist_us, cpu=a.cpu)
     ct = cyclictest.parse_histogram_file(hist)
     cmeta = runfiles.load_json_optional(os.path.join(out, "cyclictest-meta.json")) or {}
     sysinfo = local_system()
@@ -163,7 +165,8 @@ def run_report(a):
         loops = a.loops or periods
         prio = meta["priority"] if meta["sched_fifo"] else 0
         interval_us = max(1, round(period / 1000))
-        ct_file = cyclictest.run_baseline(out, interval_us, prio, loops, a.hist_us)
+        cpu = meta.get("cpu") if meta.get("cpu_pinned") else None  # the controller's CPU
+        ct_file = cyclictest.run_baseline(out, interval_us, prio, loops, a.hist_us, cpu=cpu)
     elif not a.no_cyclictest and os.path.isfile(os.path.join(run, "cyclictest-hist.txt")):
         ct_file = os.path.join(run, "cyclictest-hist.txt")
     ct = cyclictest.parse_histogram_file(ct_file) if ct_file else None

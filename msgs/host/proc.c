@@ -16,7 +16,8 @@
 /* getopt codes of the long-only common options (above every character) */
 #define OPT_SET 256
 #define OPT_VERSION 257
-#define N_COMMON 16
+#define OPT_CPU 258
+#define N_COMMON 17
 static const struct option common_opts[N_COMMON] = {
     {"scenario", required_argument, NULL, 's'},      {"link", required_argument, NULL, 'l'},
     {"mode", required_argument, NULL, 'm'},          {"duration", required_argument, NULL, 'd'},
@@ -25,6 +26,7 @@ static const struct option common_opts[N_COMMON] = {
     {"inject-seed", required_argument, NULL, 'S'},   {"inject-delay", required_argument, NULL, 'D'},
     {"inject-cooldown", required_argument, NULL, 'C'}, {"quiet", no_argument, NULL, 'q'},
     {"set", required_argument, NULL, OPT_SET},       {"version", no_argument, NULL, OPT_VERSION},
+    {"cpu", required_argument, NULL, OPT_CPU},
     {"help", no_argument, NULL, 'h'},                {NULL, 0, NULL, 0}};
 #define MAX_EXTRA 8
 
@@ -41,6 +43,7 @@ static void usage(const proc_desc_t *d)
            "  -o, --out DIR             run folder, created with its parents (default %s)\n"
            "  -w, --watchdog-periods N  %s\n"
            "  -p, --priority P          SCHED_FIFO priority, 1..99, 0 = don't ask (default 80)\n"
+           "      --cpu N               pin to CPU N, 0..1023, as cyclictest -a (default: any)\n"
            "  -i, --inject SPEC         fault injection on the %s sent, e.g.\n"
            "                            corrupt:0.01,drop:0.01,repeat:0.01,reorder:0.01,delay:0.01;\n"
            "                            socketcan://, slcan:// also truncate:P,unknown_id:P,\n"
@@ -129,6 +132,13 @@ static int common_opt(const proc_desc_t *d, proc_opts_t *o, int ch, const char *
         }
         o->priority = (int)v;
         return 0;
+    case OPT_CPU:
+        if (parse_int(arg, 0, 1023, &v) != 0) {
+            fprintf(stderr, "%s: --cpu: expected a CPU number in 0..1023, got '%s'\n", d->prog, arg);
+            return 2;
+        }
+        o->cpu = (int)v;
+        return 0;
     default: /* LINK_FAULTS_GETOPT_CODES: parsed as the scenario's [faults] keys */
         return link_faults_getopt(&o->inj, o->inject_p, ch, arg, d->prog, "inject-seed") != 0 ? 2 : 0;
     }
@@ -152,6 +162,7 @@ int proc_parse_opts(int argc, char **argv, const proc_desc_t *d, proc_opts_t *o)
     o->link_url = "lcm://" LINK_DEFAULT_LCM_URL;
     o->watchdog_periods = 3u;
     o->priority = 80;
+    o->cpu = -1;
     optind = 1;
     opterr = 0;
     int ch;
@@ -171,7 +182,7 @@ int proc_parse_opts(int argc, char **argv, const proc_desc_t *d, proc_opts_t *o)
             cli_opt_error(stderr, d->prog, ch, optopt, argv, optind);
             return 2;
         }
-        if (ch == OPT_SET || strchr("slmdowpiqSDC", ch) != NULL) {
+        if (ch == OPT_SET || ch == OPT_CPU || strchr("slmdowpiqSDC", ch) != NULL) {
             rc = common_opt(d, o, ch, optarg);
         } else {
             rc = d->extra_opt != NULL ? d->extra_opt(d->user, ch, optarg) : 2;
@@ -274,10 +285,21 @@ void proc_warn(proc_rt_t *self, const char *prog, const char *msg)
     }
 }
 
-void proc_rt_setup(proc_rt_t *self, const char *prog, int priority)
+void proc_rt_setup(proc_rt_t *self, const char *prog, int priority, int cpu)
 {
     char msg[PROC_WARN_LEN];
     self->priority = priority;
+    self->cpu = cpu;
+    self->cpu_pinned = 0;
+    if (cpu >= 0) {
+        const int err = rt_pin_cpu(cpu);
+        self->cpu_pinned = err == 0;
+        if (err != 0) {
+            (void)snprintf(msg, sizeof msg, "CPU %d affinity refused (%s): running on any CPU", cpu,
+                           strerror(err));
+            proc_warn(self, prog, msg);
+        }
+    }
     rt_setup(priority, &self->g);
     if (!self->g.mlock_granted) {
         (void)snprintf(msg, sizeof msg, "mlockall refused (%s): page faults may add latency",
@@ -319,10 +341,22 @@ void proc_sets_write_json(FILE *f, const scenario_sets_t *sets)
     fputc(']', f);
 }
 
+void proc_rt_cpu_write_json(FILE *f, const proc_rt_t *self)
+{
+    if (self->cpu >= 0) {
+        fprintf(f, "\"cpu\": %d, ", self->cpu);
+    } else {
+        fputs("\"cpu\": null, ", f);
+    }
+    fprintf(f, "\"cpu_pinned\": %s", self->cpu_pinned ? "true" : "false");
+}
+
 void proc_rt_write_json(FILE *f, const proc_rt_t *self)
 {
-    fprintf(f, "\"sched_fifo\": %s, \"mlockall\": %s, \"warnings\": [",
-            self->g.fifo_granted ? "true" : "false", self->g.mlock_granted ? "true" : "false");
+    fprintf(f, "\"sched_fifo\": %s, \"mlockall\": %s, ", self->g.fifo_granted ? "true" : "false",
+            self->g.mlock_granted ? "true" : "false");
+    proc_rt_cpu_write_json(f, self);
+    fputs(", \"warnings\": [", f);
     for (unsigned i = 0; i < self->n_warn; ++i) {
         if (i) {
             fputs(", ", f);

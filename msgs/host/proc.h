@@ -17,6 +17,7 @@
  *   -o, --out DIR               run folder, created with its parents
  *   -w, --watchdog-periods N    1..10000
  *   -p, --priority P            SCHED_FIFO priority 0..99 (0: do not ask), default 80
+ *       --cpu N                 pin the process to CPU N (as cyclictest -a N), default: any CPU
  *   -i, --inject SPEC, --inject-seed N, --inject-delay N, --inject-cooldown N
  *                               fault injection on what this program sends (link_faults.h)
  *       --set SECTION.KEY=VALUE a scenario override, up to SCENARIO_SET_MAX (32), applied after
@@ -51,6 +52,7 @@ typedef struct {
     unsigned watchdog_periods;   /* valid when have_watchdog (else the program's default) */
     int have_watchdog;
     int priority;
+    int cpu;                     /* --cpu: the CPU to pin to, -1 = any (default) */
     int quiet;
     link_faults_opt_t inj;       /* the injection options (inj.p points into inject_p) */
     double inject_p[LINK_INJ_KINDS];
@@ -100,6 +102,8 @@ size_t proc_periods(double duration_s);
 typedef struct {
     rt_grant_t g;
     int priority;
+    int cpu;                     /* asked for, -1 = any */
+    int cpu_pinned;              /* rt_pin_cpu(cpu) succeeded: 0 or 1 */
     char warn[PROC_WARN_MAX][PROC_WARN_LEN];
     unsigned n_warn;
 } proc_rt_t;
@@ -108,12 +112,18 @@ typedef struct {
  * PROC_WARN_MAX). */
 void proc_warn(proc_rt_t *self, const char *prog, const char *msg);
 
-/* rt_setup(priority) and a warning for each refusal (mlockall, SCHED_FIFO). */
-void proc_rt_setup(proc_rt_t *self, const char *prog, int priority);
+/* rt_pin_cpu(cpu) when cpu >= 0, then rt_setup(priority), and a warning for each refusal (CPU
+ * affinity, mlockall, SCHED_FIFO). */
+void proc_rt_setup(proc_rt_t *self, const char *prog, int priority, int cpu);
 
 /* The set-up as JSON members, for the programs' stats files:
- *   "sched_fifo": B, "mlockall": B, "warnings": [S, ...]   (no braces, no trailing comma) */
+ *   "sched_fifo": B, "mlockall": B, "cpu": N|null, "cpu_pinned": B, "warnings": [S, ...]
+ *   (no braces, no trailing comma; cpu null: not asked) */
 void proc_rt_write_json(FILE *f, const proc_rt_t *self);
+
+/* The CPU part of it alone, for the controller's timing-meta.json:
+ *   "cpu": N|null, "cpu_pinned": B   (no braces, no trailing comma) */
+void proc_rt_cpu_write_json(FILE *f, const proc_rt_t *self);
 
 /* The overrides as one JSON member, for the programs' metadata files:
  *   "overrides": ["SECTION.KEY=VALUE", ...]   (no braces, no trailing comma) */

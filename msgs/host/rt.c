@@ -1,8 +1,12 @@
 /* msgs/host/rt.c - see rt.h. */
+#define _GNU_SOURCE /* cpu_set_t, sched_setaffinity (glibc, Linux) */
 #include "msgs/host/rt.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <sched.h>
+#include <stdlib.h>
+#include <sys/types.h>
 #include <signal.h>
 #include <string.h>
 #include <sys/mman.h>
@@ -58,4 +62,32 @@ void rt_setup(int priority, rt_grant_t *out)
             out->fifo_errno = errno;
         }
     }
+}
+
+int rt_pin_cpu(int cpu)
+{
+    cpu_set_t set;
+    if (cpu < 0 || cpu >= CPU_SETSIZE) {
+        return EINVAL;
+    }
+    CPU_ZERO(&set);
+    CPU_SET((size_t)cpu, &set);
+    DIR *d = opendir("/proc/self/task");
+    if (d == NULL) {
+        return sched_setaffinity(0, sizeof set, &set) == 0 ? 0 : errno;
+    }
+    int err = 0;
+    const struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        char *end;
+        const long tid = strtol(e->d_name, &end, 10);
+        if (end == e->d_name || *end != '\0' || tid <= 0) {
+            continue; /* "." and ".." */
+        }
+        if (sched_setaffinity((pid_t)tid, sizeof set, &set) != 0 && err == 0 && errno != ESRCH) {
+            err = errno; /* ESRCH: the thread ended meanwhile */
+        }
+    }
+    (void)closedir(d);
+    return err;
 }

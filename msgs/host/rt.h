@@ -56,4 +56,10 @@ typedef struct {
  *  SCHED_OTHER and/or pageable memory, and the caller warns). Cost: two system calls. */
 void rt_setup(int priority, rt_grant_t *out);
 
+/** Pins every thread of the process that exists now (/proc/self/task: liblcm's receive thread
+ *  too) to CPU cpu with sched_setaffinity, as cyclictest -a does; threads created later inherit
+ *  it from their creator. Returns 0, or the errno of the first refusal (EINVAL: no such CPU
+ *  online or cpu outside 0..CPU_SETSIZE-1; ENOENT: no /proc). Cost: one system call per thread. */
+int rt_pin_cpu(int cpu);
+
 #endif /* MSGS_HOST_RT_H */

@@ -133,11 +133,12 @@ def format_histogram(counts, overflow, min_us, avg_us, max_us, overflow_cycles=(
     return "\n".join(lines) + "\n"
 
 
-def run_baseline(out_dir, interval_us, prio, loops, hist_us, timeout_s=None):
-    """Run tools/cyclictest_baseline.sh into out_dir; returns the histfile path.
-    Raises RuntimeError with cyclictest's output when it fails."""
+def run_baseline(out_dir, interval_us, prio, loops, hist_us, timeout_s=None, cpu=None):
+    """Run tools/cyclictest_baseline.sh into out_dir (cpu: pinned to that CPU, -a); returns the
+    histfile path. Raises RuntimeError with cyclictest's output when it fails."""
     cmd = ["bash", BASELINE_SH, out_dir, "-i", str(int(interval_us)), "-p", str(int(prio)),
-           "-l", str(int(loops)), "-H", str(int(hist_us))]
+           "-l", str(int(loops)), "-H", str(int(hist_us))] + \
+        (["-a", str(int(cpu))] if cpu is not None else [])
     if timeout_s is None:
         timeout_s = 60 + 3 * loops * interval_us / 1e6
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s)

@@ -92,17 +92,9 @@ static int preempt_rt(const struct utsname *u)
     return v == 1 || strstr(u->version, "PREEMPT_RT") != NULL;
 }
 
-static int write_meta(const ctl_t *c)
+static void read_loadavg(double la[3])
 {
-    FILE *f = open_out(c, "timing-meta.json");
-    if (f == NULL) {
-        return -1;
-    }
-    struct utsname u;
-    double la[3] = {0.0, 0.0, 0.0};
-    if (uname(&u) != 0) {
-        memset(&u, 0, sizeof u);
-    }
+    la[0] = la[1] = la[2] = 0.0;
     FILE *lf = fopen("/proc/loadavg", "r");
     if (lf != NULL) {
         if (fscanf(lf, "%lf %lf %lf", &la[0], &la[1], &la[2]) != 3) {
@@ -110,11 +102,27 @@ static int write_meta(const ctl_t *c)
         }
         fclose(lf);
     }
+}
+
+/* Written when the files open (a run killed later still has one) and again when they close,
+ * after the real-time set-up: sched_fifo, mlockall and cpu_pinned are then what was granted. */
+static int write_meta(const ctl_t *c)
+{
+    FILE *f = open_out(c, "timing-meta.json");
+    if (f == NULL) {
+        return -1;
+    }
+    struct utsname u;
+    const double *la = c->loadavg_start;
+    if (uname(&u) != 0) {
+        memset(&u, 0, sizeof u);
+    }
     const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
     fprintf(f, "{\"period_ns\": %d, \"priority\": %d, \"sched_fifo\": %s, \"mlockall\": %s, ",
             1000000, c->o.priority, c->rt.g.fifo_granted ? "true" : "false",
             c->rt.g.mlock_granted ? "true" : "false");
-    fputs("\"transport\": ", f);
+    proc_rt_cpu_write_json(f, &c->rt);
+    fputs(", \"transport\": ", f);
     proc_json_str(f, link_transport(&c->link));
     fputs(", \"kernel\": ", f);
     proc_json_str(f, u.release);
@@ -222,6 +230,7 @@ int ctl_open_files(ctl_t *c)
         fprintf(stderr, "controller: %s\n", err);
         return 2;
     }
+    read_loadavg(c->loadavg_start);
     return write_meta(c) == 0 ? 0 : 2;
 }
 
@@ -233,6 +242,7 @@ int ctl_close_files(ctl_t *c)
         c->files_quiet = 1; /* reported when it stopped; on a full disk the files below fail too */
     }
     rc |= write_stats(c);
+    rc |= write_meta(c);
     rc |= write_log(c);
     return rc;
 }

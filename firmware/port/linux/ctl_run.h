@@ -65,6 +65,7 @@ typedef struct {
     proc_rt_t rt;
     char scenario_name[128];
     char start_utc[32];
+    double loadavg_start[3]; /* /proc/loadavg when the files were opened (timing-meta.json) */
     char out_buf[512];
     uint64_t t_start_ns;
     link_inject_t inj;       /* command-side fault injection */

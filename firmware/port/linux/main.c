@@ -490,7 +490,7 @@ int main(int argc, char **argv)
     }
     rt_on_stop_signals(on_stop);
     rt_on_signal(SIGUSR1, on_clear);
-    proc_rt_setup(&c.rt, PROG, c.o.priority);
+    proc_rt_setup(&c.rt, PROG, c.o.priority, c.o.cpu);
     rc = run(&c);
     if (c.inj_on && link_flush_inject(&c.link) != 0) { /* held at the end: sent, not counted */
         proc_warn(&c.rt, PROG, "injection: the command held at the end could not be sent");
