@@ -30,7 +30,8 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        The controller waits for the answer within its cycle (main.c answer
                        window, as a fieldbus master), so rtt_ns is send -> answer through the
                        whole stack, not the 1 ms period: like with like against the floor.
-                       timing.csv rtt_ns p50/p99, ratio p50 over the floor's (goal <= 1.25), the
+                       timing.csv rtt_ns p50/p99, ratio p50 over the back-to-back floor's (no
+                       goal: the paced rows below compare like with like), the
                        p50 of up_ns + sim_ns (send -> simulator answer) and of down_ns, and
                        idle_wake_p50_ns (this run's controller wake-up latency p50): the paced
                        exchange (one per ms, both processes idle in between) pays two wake-ups
@@ -39,6 +40,17 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        the same run's controller wake_latency_ns percentiles and a cyclictest
                        baseline of the same length right after (tools/cyclictest_baseline.sh),
                        ratio of the p99s (goal <= 1.1).
+  link/floor_paced/<placement>, link/full_stack/<placement>, wake/controller/<placement>,
+  wake/cyclictest/<placement>
+                       like with like, for two CPU placements: shared = controller and simulator
+                       pinned to the same CPU (--cpu, the last one), split = the simulator on
+                       CPU 0. floor_paced: link_pingpong --period-us 1000 --priority 80 (one
+                       exchange per absolute 1 ms deadline, both sides idle in between, as the
+                       full stack; controller side SCHED_FIFO 80 as the controller). full_stack:
+                       as link/full_stack, ratio_p50 over the paced floor of the same placement
+                       (goal <= 1.25). wake/controller: that run's wake-up latency, ratio_p99
+                       over a cyclictest -a <controller's CPU> of the same length right after
+                       (goal <= 1.1). With one CPU, split is not measured.
   vm_can/floor, vm_can/full_stack  (--vm, `make bench VM=1`; --vm-only, `make bench VM=only`:
                        these two rows alone) the same pair over socketcan://vcan0 inside the CAN
                        test VM (tools/vm/run.sh: Debian's PREEMPT_RT kernel under QEMU/TCG), in ONE
@@ -467,7 +479,8 @@ def bench_link_wake(b, pp, work, quick):
                  "down_p50_ns": float(pct(down, 50)) if down else None,
                  "idle_wake_p50_ns": float(pct(wake, 50)) if wake else None,
                  "answered": len(rtt) / len(t)}
-            rows.append(row("link/full_stack", "transport", v, goal="ratio_p50 <= 1.25"))
+            rows.append(row("link/full_stack", "transport", v,
+                            note="vs back-to-back floor: see the paced rows"))
         else:
             rows.append(row("link/full_stack", "transport", not_measured="no answered cycle"))
     if wake:
@@ -496,6 +509,119 @@ def bench_link_wake(b, pp, work, quick):
             c["goal"] = "ratio_p99 <= 1.1"
     except (RuntimeError, ctmod.CyclictestFormatError, subprocess.TimeoutExpired) as e:
         rows.append(row("wake/cyclictest", "wake-up", not_measured=str(e).splitlines()[0]))
+    return rows
+
+
+# ------------------------------------------------------------------ c'., d'. paced, by CPU placement
+PACED_SCRIPT = r"""
+set -u
+ip link set lo up multicast on && ip route add 224.0.0.0/4 dev lo || exit 3
+[ "$(ip -o link show | awk -F': ' '{print $2}' | tr '\n' ' ')" = "lo " ] || exit 4
+"$PP" "$URL" "$N" --period-us 1000 --priority 80 --cpu "$CPU" --plant-cpu "$SIM_CPU" \
+    > "$W/pingpong.txt" 2>&1; echo "pingpong_rc=$?" > "$W/rc.txt"
+"$B/controller" --scenario "$S" --link "$URL" --duration "$D" --watchdog-periods 200 \
+    --cpu "$CPU" --out "$W/run" --quiet > "$W/controller.txt" 2>&1 &
+cp=$!
+sleep 0.05
+"$B/host_sim" serve --scenario "$S" --link "$URL" --mode lockstep --duration "$SD" \
+    --cpu "$SIM_CPU" --out "$W/run" --quiet > "$W/serve.txt" 2>&1 &
+sp=$!
+wait $cp; echo "controller_rc=$?" >> "$W/rc.txt"
+kill -TERM $sp 2>/dev/null; wait $sp; echo "serve_rc=$?" >> "$W/rc.txt"
+"""
+
+
+def paced_placement(b, pp, work, quick, name, cpu, sim_cpu):
+    """One CPU placement: the paced floor (link_pingpong --period-us 1000, SCHED_FIFO 80 like the
+    controller, controller side on cpu, plant on sim_cpu), then the full stack with the
+    controller on cpu and host_sim serve on sim_cpu, then cyclictest -a cpu of the same length.
+    Returns the rows link/floor_paced/NAME, link/full_stack/NAME, wake/controller/NAME,
+    wake/cyclictest/NAME."""
+    n = 300 if quick else 3000
+    dur = 1.0 if quick else 5.0
+    s = "scenarios/p8_11_gains_b.ini"
+    ids = [(f"link/floor_paced/{name}", "transport"), (f"link/full_stack/{name}", "transport"),
+           (f"wake/controller/{name}", "wake-up"), (f"wake/cyclictest/{name}", "wake-up")]
+    w = os.path.join(work, "paced-" + name)
+    os.makedirs(os.path.join(w, "run"), exist_ok=True)
+    log(f"{name}: controller on CPU {cpu}, simulator on CPU {sim_cpu}: paced floor {n} "
+        f"exchanges, full stack {dur:g} s, cyclictest -a {cpu}")
+    env = dict(os.environ, PP=os.path.join(TOP, pp), URL=URL, N=str(n), W=w, S=s,
+               B=os.path.join(TOP, b, "bin"), D=str(dur), SD=str(dur + 60), CPU=str(cpu),
+               SIM_CPU=str(sim_cpu))
+    r = subprocess.run(["unshare", "-n", "bash", "-c", PACED_SCRIPT], cwd=TOP, env=env,
+                       text=True, stdout=subprocess.PIPE, timeout=120 + 3 * dur)
+    if r.returncode in (3, 4) or not os.path.exists(os.path.join(w, "rc.txt")):
+        return [row(i, sec, not_measured=f"no private network namespace (exit {r.returncode})")
+                for i, sec in ids]
+    rc = dict(ln.strip().split("=") for ln in open(os.path.join(w, "rc.txt")) if "=" in ln)
+    rows = []
+    txt = open(os.path.join(w, "pingpong.txt")).read()
+    m = re.search(r"rtt p50 ([\d.]+) us, p99 ([\d.]+) us", txt)
+    floor = float(m.group(1)) * 1e3 if rc.get("pingpong_rc") == "0" and m else None
+    rows.append(row(ids[0][0], "transport", {"rtt_p50_ns": floor,
+                                             "rtt_p99_ns": float(m.group(2)) * 1e3})
+                if floor else row(ids[0][0], "transport",
+                                  not_measured="link_pingpong failed: " + txt.strip()[-150:]))
+    tcsv = os.path.join(w, "run", "timing.csv")
+    wake = None
+    if rc.get("controller_rc") != "0" or not os.path.exists(tcsv):
+        rows.append(row(ids[1][0], "transport", not_measured="controller run failed: " +
+                        open(os.path.join(w, "controller.txt")).read().strip()[-150:]))
+    else:
+        t, rtt = timing_rows(tcsv)
+        wake = [int(x["wake_latency_ns"]) for x in t]
+        if rtt:
+            v = {"rtt_p50_ns": float(pct(rtt, 50)), "rtt_p99_ns": float(pct(rtt, 99)),
+                 "ratio_p50": pct(rtt, 50) / floor if floor else None,
+                 "answered": len(rtt) / len(t)}
+            rows.append(row(ids[1][0], "transport", v, goal="ratio_p50 <= 1.25 (paced floor)"))
+        else:
+            rows.append(row(ids[1][0], "transport", not_measured="no answered cycle"))
+    if wake:
+        rows.append(row(ids[2][0], "wake-up", {"p50_ns": float(pct(wake, 50)),
+                                               "p99_ns": float(pct(wake, 99)),
+                                               "max_ns": float(max(wake))}))
+    else:
+        rows.append(row(ids[2][0], "wake-up", not_measured="no controller run"))
+    if shutil.which("cyclictest") is None:
+        rows.append(row(ids[3][0], "wake-up", not_measured="cyclictest not installed"))
+        return rows
+    try:
+        hist = ctmod.run_baseline(os.path.join(w, "cyclictest"), 1000, 80,
+                                  len(wake) if wake else int(dur * 1000), 10000, cpu=cpu)
+        h = ctmod.parse_histogram_file(hist)
+        q = {p: tstats.hist_percentile_bin(h["counts"], h["overflow"], p) for p in (50, 99)}
+        v = {f"p{p}_ns": tstats.bin_mid_us(q[p]) * 1e3 if q[p] is not None else None
+             for p in (50, 99)}
+        rows.append(row(ids[3][0], "wake-up", v))
+        c = rows[2]
+        if c["values"].get("p99_ns") and v["p99_ns"]:
+            c["values"]["ratio_p99"] = c["values"]["p99_ns"] / v["p99_ns"]
+            c["goal"] = f"ratio_p99 <= 1.1 (cyclictest -a {cpu})"
+    except (RuntimeError, ctmod.CyclictestFormatError, subprocess.TimeoutExpired) as e:
+        rows.append(row(ids[3][0], "wake-up", not_measured=str(e).splitlines()[0]))
+    return rows
+
+
+def bench_paced(b, pp, work, quick):
+    """The like-with-like rows: paced floor, full stack and wake-ups, with the simulator on the
+    controller's CPU (shared) and on another one (split); the controller on the last CPU."""
+    names = ("floor_paced", "full_stack", "controller", "cyclictest")
+    secs = ("transport", "transport", "wake-up", "wake-up")
+    pre = ("link", "link", "wake", "wake")
+    ncpu = os.cpu_count() or 1
+    ctl = ncpu - 1
+    rows = []
+    for name, sim_cpu in (("shared", ctl), ("split", 0 if ncpu > 1 else None)):
+        why = ("unshare not available" if shutil.which("unshare") is None else
+               "tests/msgs/link_pingpong.c did not build" if pp is None else
+               "one CPU: no other core for the simulator" if sim_cpu is None else None)
+        if why:
+            rows += [row(f"{p}/{k}/{name}", sec, not_measured=why)
+                     for p, k, sec in zip(pre, names, secs)]
+        else:
+            rows += paced_placement(b, pp, work, quick, name, ctl, sim_cpu)
     return rows
 
 
@@ -671,6 +797,7 @@ def main():
         rows += bench_sim(a.build, a.quick)
         rows += bench_cycle_parts(a.build, a.quick, work)
         rows += bench_link_wake(a.build, pp, work, a.quick)
+        rows += bench_paced(a.build, pp, work, a.quick)
     if a.vm or a.vm_only:
         rows += bench_vm(a.build, work, a.quick)
     doc = {"time_utc": stamp, "quick": a.quick, "build": a.build, "host": os.uname().nodename,

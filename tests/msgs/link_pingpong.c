@@ -2,7 +2,14 @@
  * tests/msgs/link_pingpong.c - command/state ping-pong through the link layer (msgs/link/link.h).
  * Built and run by tests/integration/test_link_lcm.sh inside a private network namespace.
  *
- *   link_pingpong URL N          fork a plant; N measured exchanges; print RTT p50/p99
+ *   link_pingpong URL N [--period-us P] [--priority P] [--cpu N] [--plant-cpu N]
+ *                                fork a plant; N measured exchanges; print RTT p50/p99
+ *       --period-us P            paced: exchange k starts at the absolute deadline t0 + k P
+ *                                (rt_sleep_until), both processes idle in between, as the full
+ *                                stack at 1 kHz (P = 1000); default 0: back to back
+ *       --priority P             SCHED_FIFO priority of the controller side (rt_setup, with
+ *                                mlockall), 0 = don't ask (default 0)
+ *       --cpu N, --plant-cpu N   pin the controller side / the plant to CPU N (rt_pin_cpu)
  *   link_pingpong --open URL     just open as controller: print the error line and exit 2 on failure
  *
  * Checks (exit 1 on any failure):
@@ -13,12 +20,14 @@
  *    one corrupted command straight through LCM; the plant must count exactly one repeated and one
  *    wrong_crc, and get the next real command as usable.
  */
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "msgs/host/rt.h"
 #include "msgs/link/link.h"
 
 #ifndef LINK_NO_LCM
@@ -171,7 +180,9 @@ int main(int argc, char **argv)
     uint64_t *rtt;
     uint32_t seq = 0u;
     pid_t pid;
-    int status = 0, fail = 0, is_lcm;
+    int status = 0, fail = 0, is_lcm, a;
+    long period_us = 0, prio = 0, cpu = -1, plant_cpu = -1;
+    uint64_t deadline;
     if (argc == 3 && strcmp(argv[1], "--open") == 0) {
         if (link_open(&l, argv[2], link_role_controller, err, sizeof err) != 0) {
             printf("%s\n", err);
@@ -181,8 +192,22 @@ int main(int argc, char **argv)
         printf("opened %s\n", argv[2]);
         return 0;
     }
-    if (argc != 3) {
-        fprintf(stderr, "usage: %s URL N | --open URL\n", argv[0]);
+    for (a = 3; a + 1 < argc; a += 2) {
+        char *end;
+        const long v = strtol(argv[a + 1], &end, 10);
+        long *dst = strcmp(argv[a], "--period-us") == 0 ? &period_us
+                    : strcmp(argv[a], "--priority") == 0 ? &prio
+                    : strcmp(argv[a], "--cpu") == 0     ? &cpu
+                    : strcmp(argv[a], "--plant-cpu") == 0 ? &plant_cpu
+                                                         : NULL;
+        if (dst == NULL || end == argv[a + 1] || *end != '\0' || v < 0 || v > 1000000) {
+            break;
+        }
+        *dst = v;
+    }
+    if (argc < 3 || a != argc) {
+        fprintf(stderr, "usage: %s URL N [--period-us P] [--priority P] [--cpu N] [--plant-cpu N]"
+                        " | --open URL\n", argv[0]);
         return 2;
     }
     url = argv[1];
@@ -192,6 +217,9 @@ int main(int argc, char **argv)
      * and the child closing it would drop the parent's. */
     pid = fork();
     if (pid == 0) {
+        if (plant_cpu >= 0 && rt_pin_cpu((int)plant_cpu) != 0) {
+            fprintf(stderr, "plant: CPU %ld affinity refused\n", plant_cpu);
+        }
         _exit(plant(url, is_lcm));
     }
     if (link_open(&l, url, link_role_controller, err, sizeof err) != 0) {
@@ -200,6 +228,16 @@ int main(int argc, char **argv)
         return 2;
     }
     rtt = calloc(n + 1u, sizeof *rtt);
+    if (cpu >= 0 && rt_pin_cpu((int)cpu) != 0) {
+        fprintf(stderr, "CPU %ld affinity refused\n", cpu);
+    }
+    if (prio > 0) {
+        rt_grant_t g;
+        rt_setup((int)prio, &g);
+        if (!g.fifo_granted) {
+            fprintf(stderr, "SCHED_FIFO priority %ld refused: running SCHED_OTHER\n", prio);
+        }
+    }
     /* Warm-up: the plant's subscription may not exist yet; repeat until one state comes back. */
     for (warm = 0u; warm < WARMUP_TRIES; warm++) {
         wire_cmd_t c;
@@ -218,11 +256,17 @@ int main(int argc, char **argv)
         fprintf(stderr, "no state within %d warm-up commands\n", WARMUP_TRIES);
         fail = 1;
     }
+    deadline = link_now_ns();
     for (i = 0u; i < n && warm < WARMUP_TRIES; i++, seq++) {
         wire_cmd_t c;
         wire_state_t s;
         link_rx_info_t info;
         link_result_t r;
+        if (period_us > 0) {
+            deadline += (uint64_t)period_us * 1000u;
+            while (rt_sleep_until(deadline) == EINTR) {
+            }
+        }
         make_cmd(&c, seq, 0u);
         if (link_send_cmd(&l, &c) != link_ok) {
             fail = 1;
@@ -264,8 +308,8 @@ int main(int argc, char **argv)
     }
     qsort(rtt, ok, sizeof *rtt, cmp_u64);
     if (ok > 0u) {
-        printf("link_pingpong %s: %u/%u ok after %u warm-up, rtt p50 %.1f us, p99 %.1f us, max %.1f us\n",
-               url, ok, n, warm, (double)rtt[ok / 2u] / 1e3, (double)rtt[(ok * 99u) / 100u] / 1e3,
+        printf("link_pingpong %s%s: %u/%u ok after %u warm-up, rtt p50 %.1f us, p99 %.1f us, max %.1f us\n",
+               url, period_us > 0 ? " (paced)" : "", ok, n, warm, (double)rtt[ok / 2u] / 1e3, (double)rtt[(ok * 99u) / 100u] / 1e3,
                (double)rtt[ok - 1u] / 1e3);
     }
     if (ok != n) {

@@ -56,7 +56,9 @@ def test_every_row_present(bench):
     ids = [r["id"] for r in doc["rows"]]
     want = table_entries() + ["sim/p8_11", "sim/p8_12", "cycle/law", "cycle/crc", "cycle/lcm",
                               "cycle/encode_decode", "cycle/logging", "link/floor", "link/full_stack",
-                              "wake/controller", "wake/cyclictest"]
+                              "wake/controller", "wake/cyclictest", "link/floor_paced/shared",
+                              "link/full_stack/shared", "wake/controller/shared",
+                              "wake/cyclictest/shared"]
     assert len(table_entries()) >= 10  # the regex found the table (not vacuous)
     missing = [w for w in want if w not in ids]
     assert not missing, f"rows missing from bench.json: {missing}"
@@ -70,12 +72,15 @@ KEYS = {"step": ("instr", "median_ns", "p99_ns"),
         "cycle": ("instr",),
         "link/floor": ("rtt_p50_ns", "rtt_p99_ns"),
         "link/full_stack": ("rtt_p50_ns", "rtt_p99_ns", "ratio_p50"),
+        "link/floor_paced": ("rtt_p50_ns", "rtt_p99_ns"),
         "wake/controller": ("p50_ns", "p99_ns", "ratio_p99"),
         "wake/cyclictest": ("p50_ns", "p99_ns")}
 
 
 def keys_of(rid):
-    return KEYS.get(rid) or KEYS[rid.split("/")[0]]
+    """The row's own keys, else its two-part family's (link/full_stack/split), else its first
+    part's (step/..., sim/...)."""
+    return KEYS.get(rid) or KEYS.get("/".join(rid.split("/")[:2])) or KEYS[rid.split("/")[0]]
 
 
 def test_every_row_has_numbers(bench):
