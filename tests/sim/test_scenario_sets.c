@@ -330,6 +330,26 @@ static void test_proc_opts(void **state)
     assert_int_equal(proc_parse_opts(argc, argv, &d, &o), 2); /* one line on stderr */
 }
 
+/* --cpu N: default -1 (any CPU), 0..1023 kept, anything else refused with status 2. */
+static void test_proc_cpu_opt(void **state)
+{
+    const proc_desc_t d = {.prog = "t", .sends = "x", .inject_key = "k", .out_default = ".",
+                           .duration_default = "", .watchdog_help = "", .mode_help = ""};
+    const char *bad[] = {"-1", "1024", "x", "1.5", ""};
+    proc_opts_t o;
+    (void)state;
+    char *argv0[] = {"t", "--scenario=" BASE, NULL};
+    assert_int_equal(proc_parse_opts(2, argv0, &d, &o), 0);
+    assert_int_equal(o.cpu, -1);
+    char *argv1[] = {"t", "--scenario=" BASE, "--cpu", "1023", NULL};
+    assert_int_equal(proc_parse_opts(4, argv1, &d, &o), 0);
+    assert_int_equal(o.cpu, 1023);
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
+        char *argv2[] = {"t", "--scenario=" BASE, "--cpu", (char *)bad[i], NULL};
+        assert_int_equal(proc_parse_opts(4, argv2, &d, &o), 2);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -343,6 +363,7 @@ int main(void)
         cmocka_unit_test(test_other_side_skipped),
         cmocka_unit_test(test_rejected_config),
         cmocka_unit_test(test_proc_opts),
+        cmocka_unit_test(test_proc_cpu_opt),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
