@@ -24,7 +24,8 @@ void cmd_latch_reset(cmd_latch_t *self)
 cmd_latch_offer_t cmd_latch_offer(cmd_latch_t *self, const wire_cmd_t *cmd)
 {
     self->counts.received++;
-    const seq_guard_result_t g = seq_guard_update(&self->guard, cmd->seq, self->now_periods);
+    const seq_guard_result_t g =
+        seq_guard_update_sent(&self->guard, cmd->seq, self->now_periods, cmd->t_send_ns);
     if (g == seq_guard_repeated) {
         self->counts.repeated++;
         return cmd_latch_repeated;

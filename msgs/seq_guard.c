@@ -21,6 +21,7 @@ void seq_guard_reset(seq_guard_t *self)
 {
     self->last = 0u;
     self->t_last = 0u;
+    self->sent_last = 0u;
     self->cand = 0u;
     self->cand_n = 0u;
     self->have = 0u;
@@ -28,10 +29,12 @@ void seq_guard_reset(seq_guard_t *self)
     self->other = 0u;
 }
 
-static seq_guard_result_t adopt(seq_guard_t *self, uint32_t v, uint64_t now, seq_guard_result_t r)
+static seq_guard_result_t adopt(seq_guard_t *self, uint32_t v, uint64_t now, uint64_t sent,
+                                 seq_guard_result_t r)
 {
     self->last = v;
     self->t_last = now;
+    self->sent_last = sent;
     self->cand_n = 0u;
     self->have = 1u;
     return r;
@@ -39,7 +42,7 @@ static seq_guard_result_t adopt(seq_guard_t *self, uint32_t v, uint64_t now, seq
 
 /* An out-of-window value: extends or restarts the candidate run; adopted once the run is
  * sync_n + 1 long and the reference quiet. */
-static seq_guard_result_t candidate(seq_guard_t *self, uint32_t v, uint64_t now,
+static seq_guard_result_t candidate(seq_guard_t *self, uint32_t v, uint64_t now, uint64_t sent,
                                     seq_guard_result_t r)
 {
     const uint32_t step = v - self->cand;
@@ -56,25 +59,33 @@ static seq_guard_result_t candidate(seq_guard_t *self, uint32_t v, uint64_t now,
         self->cand_n = 1u;
     }
     self->cand = v;
-    if (self->cand_n > self->cfg.sync_n && quiet) {
-        return adopt(self, v, now, seq_guard_resync);
+    /* a run sent before the reference's last value is older traffic (a replay), never a
+     * restart: with both stamps known it is not adopted */
+    const int older = sent != 0u && self->sent_last != 0u && sent <= self->sent_last;
+    if (self->cand_n > self->cfg.sync_n && quiet && !older) {
+        return adopt(self, v, now, sent, seq_guard_resync);
     }
     return r;
 }
 
 seq_guard_result_t seq_guard_update(seq_guard_t *self, uint32_t v, uint64_t now)
 {
+    return seq_guard_update_sent(self, v, now, 0u);
+}
+
+seq_guard_result_t seq_guard_update_sent(seq_guard_t *self, uint32_t v, uint64_t now, uint64_t sent)
+{
     seq_guard_result_t r;
     if (!self->have) {
-        r = adopt(self, v, now, seq_guard_initial);
+        r = adopt(self, v, now, sent, seq_guard_initial);
     } else {
         const uint32_t delta = v - self->last;
         if (delta == 0u) {
             r = seq_guard_repeated;
         } else if (delta <= self->cfg.window) {
-            r = adopt(self, v, now, seq_guard_new);
+            r = adopt(self, v, now, sent, seq_guard_new);
         } else {
-            r = candidate(self, v, now, delta >= 0x80000000u ? seq_guard_old : seq_guard_jump);
+            r = candidate(self, v, now, sent, delta >= 0x80000000u ? seq_guard_old : seq_guard_jump);
         }
     }
     self->count[r]++;

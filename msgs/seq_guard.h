@@ -56,6 +56,7 @@ typedef struct {
     seq_guard_cfg_t cfg;
     uint32_t last;      /* the adopted reference (valid when have) */
     uint64_t t_last;    /* now of the last adopted value */
+    uint64_t sent_last; /* the sender's stamp of the last adopted value, 0: unknown */
     uint32_t cand;      /* the last value of the candidate run (valid when cand_n > 0) */
     uint32_t cand_n;    /* values in the candidate run, 0: none */
     uint8_t have;
@@ -74,6 +75,11 @@ void seq_guard_reset(seq_guard_t *self);
 /** Judge value v received at now (above), update the state, count it. */
 seq_guard_result_t seq_guard_update(seq_guard_t *self, uint32_t v, uint64_t now);
 
+/** The same with the sender's send stamp of v (sent, the sender's clock; 0: unknown): a candidate
+ *  run is not adopted when its stamp is not newer than that of the last adopted value, so a
+ *  replayed run of old messages is never adopted, even after the genuine stream went quiet for
+ *  longer than quiet; a restarted sender's messages are sent later and are. */
+seq_guard_result_t seq_guard_update_sent(seq_guard_t *self, uint32_t v, uint64_t now, uint64_t sent);
 /** 1 for initial, new and resync, else 0. */
 int seq_guard_usable(seq_guard_result_t r);
 

@@ -281,11 +281,12 @@ DEFINE_DECODE(robot_joint_state_t)
 /* The E2E verdict on a received message: the CRC, then the seq's freshness window (an old or
  * too far ahead seq is wrong_sequence and leaves the counter's reference alone; an adopted
  * restart waits for its first counter again), then the counter. */
-static e2e_status_t check(lcm_impl_t *im, int crc_ok, int8_t counter, uint32_t seq)
+static e2e_status_t check(lcm_impl_t *im, int crc_ok, int8_t counter, uint32_t seq,
+                          uint64_t sent_ns)
 {
     e2e_status_t st;
     if (crc_ok) {
-        const seq_guard_result_t g = seq_guard_update(&im->guard, seq, link_now_ns());
+        const seq_guard_result_t g = seq_guard_update_sent(&im->guard, seq, link_now_ns(), sent_ns);
         im->owner->stats.interleaved = im->guard.interleaved;
         if (g == seq_guard_old || g == seq_guard_jump) {
             im->owner->stats.stale_seq++;
@@ -352,7 +353,7 @@ static void copy_state(lcm_impl_t *im, const robot_joint_state_t *m)
             return;                                                                                \
         }                                                                                          \
         st = check(im, crc_of_encoding(&im->lay[ID], rbuf->data) == u32_of(m.crc), m.e2e_counter,  \
-                   u32_of(m.seq));                                                                 \
+                   u32_of(m.seq), (uint64_t)m.t_send_ns);                                          \
         if (!e2e_status_usable(st)) {                                                              \
             return;                                                                                \
         }                                                                                          \

@@ -89,7 +89,28 @@ typedef struct {
     int plant;
     e2e_rx_t shadow;
     uint32_t ok, rejected, rejected_since, undecodable, wrong_length;
+    /* the freshness window on seq (msgs/seq_guard.h, as the link configures it: a value 1..1000
+     * ahead of the last adopted one, or equal, goes on to the counter; anything else is
+     * wrong_sequence and leaves the counter alone). A restart run is adopted only after 100 ms
+     * without an adopted value: one input runs far shorter, so the model never resyncs. */
+    int have_seq;
+    uint32_t last_seq;
+    uint32_t stale_seq;
 } model_t;
+
+#define MODEL_SEQ_WINDOW 1000u
+
+/* The window's verdict on seq: 1 passes on to the counter (adopting a newer value), 0 stale. */
+static int model_seq_passes(model_t *md, uint32_t seq)
+{
+    const uint32_t delta = seq - md->last_seq;
+    if (!md->have_seq || (delta >= 1u && delta <= MODEL_SEQ_WINDOW)) {
+        md->have_seq = 1;
+        md->last_seq = seq;
+        return 1;
+    }
+    return delta == 0u;
+}
 
 static void check_cmd(const wire_cmd_t *w, const robot_joint_cmd_t *m)
 {
@@ -148,6 +169,16 @@ static void one_chunk(link_t *link, model_t *md, unsigned chan, const uint8_t *d
         md->plant ? __robot_joint_cmd_t_get_hash() : __robot_joint_state_t_get_hash();
     const size_t our_size = (size_t)(md->plant ? robot_joint_cmd_t_encoded_size(&zc)
                                                : robot_joint_state_t_encoded_size(&zs));
+    if (!md->plant && chan == 0u) {
+        /* the controller decodes its own command channel too (the second-master check):
+         * a decode error is counted the same way (a valid foreign command: foreign_cmds) */
+        const size_t cmd_size = (size_t)robot_joint_cmd_t_encoded_size(&zc);
+        if (!starts_with_hash(d, n, __robot_joint_cmd_t_get_hash())) {
+            md->undecodable++;
+        } else if (!is_cmd || n != cmd_size) {
+            md->wrong_length++;
+        }
+    }
     if (our_chan && !starts_with_hash(d, n, our_hash)) {
         md->undecodable++;
     } else if (our_chan && (!decodes || n != our_size)) {
@@ -157,7 +188,14 @@ static void one_chunk(link_t *link, model_t *md, unsigned chan, const uint8_t *d
         const uint32_t crc_rx = md->plant ? (uint32_t)mc.crc : (uint32_t)ms.crc;
         const int8_t counter = md->plant ? mc.e2e_counter : ms.e2e_counter;
         const int crc_ok = crc32_ref(d, size, size - 4u) == crc_rx;
-        want = e2e_rx_update(&md->shadow, crc_ok, (uint8_t)counter);
+        const uint32_t seq = md->plant ? (uint32_t)mc.seq : (uint32_t)ms.seq;
+        if (crc_ok && !model_seq_passes(md, seq)) {
+            want = e2e_status_wrong_sequence;
+            md->shadow.count[want]++;
+            md->stale_seq++;
+        } else {
+            want = e2e_rx_update(&md->shadow, crc_ok, (uint8_t)counter);
+        }
         want_ok = e2e_status_usable(want);
         if (!want_ok) {
             md->rejected++;
@@ -195,6 +233,7 @@ static void one_chunk(link_t *link, model_t *md, unsigned chan, const uint8_t *d
         FUZZ_CHECK(st->received == md->ok && st->rejected == md->rejected, "stats received/rejected");
         FUZZ_CHECK(st->undecodable == md->undecodable && st->wrong_length == md->wrong_length,
                    "stats undecodable/wrong_length");
+        FUZZ_CHECK(st->stale_seq == md->stale_seq, "stats stale_seq (the seq window)");
         for (k = 0u; k < (unsigned)E2E_STATUS_COUNT; k++) {
             FUZZ_CHECK(st->e2e[k] == md->shadow.count[k], "stats per E2E status");
         }

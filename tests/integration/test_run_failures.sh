@@ -23,10 +23,18 @@ run_bg() { # DIR -> starts make run's tools/run.py in the background (pid in $rp
   rp=$!
 }
 no_traceback() { ! grep -q "Traceback\|Error:" "$1.out" "$1.err"; }
+find_pid() { # ERE -> the first pid whose command line matches (bash + /proc: no procps needed)
+  local f cmd
+  for f in /proc/[0-9]*/cmdline; do
+    cmd=$(tr '\0' ' ' <"$f" 2>/dev/null) || continue
+    if [[ $cmd =~ $1 ]]; then f=${f#/proc/}; echo "${f%/cmdline}"; return 0; fi
+  done
+  return 1
+}
 wait_running() { # PATTERN -> pid of the process once the run is under way
   local p
   for _ in $(seq 1 100); do
-    p=$(pgrep -f "$1" | head -1)
+    p=$(find_pid "$1")
     [ -n "$p" ] && [ -s "$2/ctl.csv" ] && { sleep 1.5; echo "$p"; return 0; }
     sleep 0.1
   done

@@ -139,9 +139,32 @@ static void test_run_must_be_consecutive(void **state)
     assert_int_equal(seq_guard_update(&g, 15u, t + 6u), seq_guard_resync); /* 12..15: 4 values */
 }
 
+/* A replayed run (old send stamps) is not adopted even after the genuine stream went quiet for
+ * longer than quiet; the restarted sender (newer stamps) is, on its sync_n + 1-th message. */
+static void test_replay_after_quiet_not_adopted(void **state)
+{
+    seq_guard_t g;
+    const seq_guard_cfg_t c3 = {1000u, 3u, 100u}; /* window 1000, 3 confirmations, quiet 100 */
+    (void)state;
+    seq_guard_init(&g, &c3);
+    for (uint32_t k = 0; k < 500u; ++k) { /* genuine: seq 5000.., sent at 10000 + k */
+        assert_true(seq_guard_usable(seq_guard_update_sent(&g, 5000u + k, k, 10000u + k)));
+    }
+    /* 200 periods of silence, then the captured seqs 4000.. again, sent long ago */
+    for (uint32_t k = 0; k < 50u; ++k) {
+        assert_int_equal(seq_guard_update_sent(&g, 4000u + k, 700u + k, 9000u + k), seq_guard_old);
+    }
+    /* the genuine sender restarts at seq 0 with newer stamps: adopted on its 4th message */
+    for (uint32_t k = 0; k < 3u; ++k) {
+        assert_false(seq_guard_usable(seq_guard_update_sent(&g, k, 800u + k, 20000u + k)));
+    }
+    assert_int_equal(seq_guard_update_sent(&g, 3u, 803u, 20003u), seq_guard_resync);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_replay_after_quiet_not_adopted),
         cmocka_unit_test(test_in_window),
         cmocka_unit_test(test_forged_jump),
         cmocka_unit_test(test_forged_run_interleaved),

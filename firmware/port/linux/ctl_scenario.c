@@ -252,8 +252,10 @@ static const char *enum_name(const entry_t *e, unsigned i, long *value)
         *value = (long)i;
         return i < (unsigned)app_ctl_count ? app_ctl_name((app_ctl_kind_t)i) : NULL;
     }
-    *value = e->values != NULL ? e->values[i] : (long)i;
-    return e->names[i];
+    const char *name = e->names[i];
+    *value = (name != NULL && e->values != NULL) ? e->values[i] : (long)i; /* values has one entry
+                                                                           per name, no sentinel */
+    return name;
 }
 
 /* Appends "SEP ITEM" (no separator before the first) to dst, cut to n bytes. */
