@@ -367,11 +367,22 @@ typedef struct {
     dfilt_f32_t acc;      /* 8.6: acceleration filter k_f s/(s + k_f) on thetadot (Fig. 8.11) */
 } app_servo_f32_t;
 
+/* A float reference (trajectory sample) and its Q16.16 conversion, kept so that a reference
+ * that did not change since the last period (a hold, a step, a zero) is not converted again:
+ * f32_bits is the bit pattern of the float sample (a NaN pattern before the first conversion,
+ * which no finite sample matches), q16_16 = round(gear * sample), sat whether that saturated. */
+typedef struct {
+    uint32_t f32_bits;
+    q16_16_t q16_16;
+    bool sat;
+} app_ref_q16_16_t;
+
 /* Q16.16 servo state (ctl_joint_indep_q.c): the PI is pid_q16_16; the law's error signal is one
  * sum of 32x32->64 products of Q16.16 signals with gains at the law's shared scale s (fixq.h
  * "gains at a shared scale"), rounded once to Q16.16. */
 typedef struct {
     pid_q16_16_t pi;
+    app_ref_q16_16_t ref[3];  /* theta_d, thetadot_d, thetaddot_d (the last two: 8.7 feedforward) */
     int32_t kp_ktp_s;         /* 8.5: K_P k_TP; 8.6: K_V K_P k_TP; 8.4: k_TP */
     int32_t ktv_s;            /* 8.5: k_TV; 8.6: K_V k_TV */
     int32_t kta_s;            /* 8.6: k_TA */

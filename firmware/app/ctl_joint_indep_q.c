@@ -7,7 +7,9 @@
  * Formats: the measurements theta = gear q (rad) and thetadot (rad/s) arrive in Q16.16 from the
  * app's integer sensing (app.h app_sense_t, Q16.16 twin); the float references (trajectory
  * generator) are converted once, at the boundary, to Q16.16 (theta_d, thetadot_d rad/s,
- * thetaddot_d rad/s^2; round to nearest, saturating). The error signal of each law is one sum of
+ * thetaddot_d rad/s^2; round to nearest, saturating), and only when the float sample changed
+ * (app_ref_q16_16_t: a hold or a step costs a compare per period; without the 8.7 feedforward
+ * the velocity and acceleration references are 0 and not converted). The error signal of each law is one sum of
  * at most four 32x32->64 products (fixq.h "gains at a shared scale": the law's gains at one scale
  * s picked at init, each within 2^-(s+1) of the float law's gain, s = 30 for gains below 0.5):
  * the differences theta_d - theta, thetadot_d - thetadot are Q16.16 (saturated, counted), each
@@ -19,6 +21,7 @@
  * (conversion, difference, rounding, or inside the PI) counts once per law step in
  * self->err.q_overflow. No signed wrap, no shift of a negative value. */
 #include <math.h>
+#include <string.h>
 
 #include "firmware/app/app_ctl.h"
 
@@ -70,26 +73,51 @@ q16_16_t app_pi_q16_16_step(app_t *self, unsigned j, q16_16_t e, q16_16_t ff)
  * NAN so that app_step latches the fault, as the float laws do). */
 typedef struct {
     q16_16_t th_d, th, w_d, w, acc_d; /* w_d, acc_d are 0 without the 8.7 feedforward */
+    q16_16_t ff;                      /* 8.5 servo: extra voltage (8.11), 0 otherwise */
 } sig_q_t;
 
-static int boundary(const app_t *self, unsigned j, sig_q_t *o, bool *sat)
+/* gear * x in Q16.16 through the memo m: converted only when the float sample changed (bit
+ * pattern); a saturated conversion sets *sat on every period that uses it, as a conversion would.
+ * Returns 0 (memo unchanged) if gear * x is not finite. */
+static int ref_q16_16(app_ref_q16_16_t *m, float gear, float x, q16_16_t *out, bool *sat)
+{
+    uint32_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    if (bits != m->f32_bits) {
+        const float gx = gear * x;
+        if (!isfinite(gx)) {
+            return 0;
+        }
+        bool s = false;
+        m->q16_16 = q16_16_from_f32_flag(gx, &s);
+        m->sat = s;
+        m->f32_bits = bits;
+    }
+    if (m->sat) {
+        *sat = true;
+    }
+    *out = m->q16_16;
+    return 1;
+}
+
+static int boundary(app_t *self, unsigned j, sig_q_t *o, bool *sat)
 {
     const float g = self->cfg.servo[j].gear;
     const app_monitor_t *m = &self->mon;
-    const int ff = self->cfg.ff_decentralized != 0u;
-    const float x[3] = {g * m->q_d_rad[j], ff ? g * m->qd_d_rad_s[j] : 0.0f,
-                        ff ? g * m->qdd_d_rad_s2[j] : 0.0f};
-    for (unsigned i = 0; i < 3u; ++i) {
-        if (!isfinite(x[i])) {
-            return 0;
-        }
-    }
-    o->th_d = q16_16_from_f32_flag(x[0], sat);
-    o->w_d = q16_16_from_f32_flag(x[1], sat);
-    o->acc_d = q16_16_from_f32_flag(x[2], sat);
+    app_ref_q16_16_t *ref = self->cs.q[j].ref;
     o->th = self->sense[j].th_q16_16;
     o->w = self->sense[j].thd_q16_16;
-    return 1;
+    o->w_d = 0;
+    o->acc_d = 0;
+    o->ff = 0;
+    if (!ref_q16_16(&ref[0], g, m->q_d_rad[j], &o->th_d, sat)) {
+        return 0;
+    }
+    if (self->cfg.ff_decentralized == 0u) {
+        return 1; /* no feedforward: the velocity and acceleration references are not used */
+    }
+    return ref_q16_16(&ref[1], g, m->qd_d_rad_s[j], &o->w_d, sat) &&
+           ref_q16_16(&ref[2], g, m->qdd_d_rad_s2[j], &o->acc_d, sat);
 }
 
 /* Rounds the law's error sum (Q16.16 at scale s) to Q16.16, runs the PI with the feedforward,
@@ -115,6 +143,9 @@ static app_status_t q_init(app_t *self, app_status_t st, q_gains_fn gains)
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
         if (controlled(self, j) && !gains(&self->cfg.servo[j], &self->cs.q[j])) {
             return app_err_gain;
+        }
+        for (unsigned i = 0; i < 3u; ++i) {
+            self->cs.q[j].ref[i].f32_bits = UINT32_MAX; /* a NaN: no sample matches it */
         }
     }
     return app_ok;
@@ -192,24 +223,27 @@ app_status_t app_servo_q16_16_init(app_t *self)
     return q_init(self, app_servo_pos_vel_f32_init(self), pos_vel_q_gains);
 }
 
-float app_servo_pos_vel_q16_16(app_t *self, unsigned j, float extra_v)
+static float pos_vel_q_law(app_t *self, unsigned j, const sig_q_t *x, bool *sat)
 {
     const app_servo_q16_16_t *q = &self->cs.q[j];
+    const int64_t ev = pos_vel_err(x, q, sat) + (int64_t)x->acc_d * q->ff_acc_s; /* 3 terms */
+    return finish(self, j, ev, q->s, x->ff, *sat);
+}
+
+float app_servo_pos_vel_q16_16(app_t *self, unsigned j, float extra_v)
+{
     bool sat = false;
     sig_q_t x;
     if (!isfinite(extra_v) || !boundary(self, j, &x, &sat)) {
         return NAN;
     }
-    const int64_t ev = pos_vel_err(&x, q, &sat) + (int64_t)x.acc_d * q->ff_acc_s; /* 3 terms */
-    const q16_16_t extra_q16_16 = q16_16_from_f32_flag(extra_v, &sat); /* before sat is read */
-    return finish(self, j, ev, q->s, extra_q16_16, sat);
+    x.ff = q16_16_from_f32_flag(extra_v, &sat);
+    return pos_vel_q_law(self, j, &x, &sat);
 }
 
 static void pos_vel_q_step(app_t *self, float u[APP_N_JOINTS])
 {
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
-        u[j] = app_servo_pos_vel_q16_16(self, j, 0.0f);
-    }
+    q_step(self, u, pos_vel_q_law); /* extra voltage 0 (x.ff = 0) */
 }
 
 /* ------------------------------------------------------------ Problem 8.6 (+8.7), Q16.16
