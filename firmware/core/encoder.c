@@ -122,6 +122,15 @@ enc_status_t enc_abs_q16_16_init(enc_abs_q16_16_t *self, const enc_abs_cfg_t *cf
     if (!fixq_gain_from_f64(g, &self->q16_per_count)) {
         return enc_status_bad_cfg;
     }
+    unsigned sc = 0u;
+    self->count_s = 0;
+    self->s = 0u;
+    self->total_lim = 0;
+    if (fabs(g) >= 0.5 && fixq_scale_pick(&g, 1u, &sc) && fixq_gain_at_scale(g, sc, &self->count_s)) {
+        /* |count_s| >= 2^29: the limit is below 2^(2+s) <= 2^32 */
+        self->s = (uint8_t)sc;
+        self->total_lim = (int64_t)floor(ldexp(1.0, 31 + (int)sc) / fabs((double)self->count_s)) + 1;
+    }
     core_init(&self->core, cfg);
     self->angle_rad_q16_16 = 0;
     return enc_status_ok;
@@ -135,20 +144,29 @@ void enc_abs_q16_16_reset(enc_abs_q16_16_t *self, int32_t turns)
 q16_16_t enc_abs_q16_16_step(enc_abs_q16_16_t *self, uint32_t raw_gray)
 {
     if (core_step(&self->core, raw_gray)) {
-        /* total = turns 2^w + c: |turns| < 2^31, 2^w <= 2^32, so |total| < 2^63. The product with
-         * the scale is formed in 96 bits by fixq and rounded once. */
+        /* total = turns 2^w + c: |turns| < 2^31, 2^w <= 2^32, so |total| < 2^63. */
         const int64_t total = (int64_t)self->core.turns * (int64_t)(UINT64_C(1) << self->core.cfg.width_bits) +
                               (int64_t)self->core.last_counts;
-        const int64_t a = q17_47_mul_gain_sat(total, self->q16_per_count);
-        if (a > (int64_t)Q16_16_MAX) {
-            self->core.err.out_sat++;
-            self->angle_rad_q16_16 = Q16_16_MAX;
-        } else if (a < (int64_t)Q16_16_MIN) {
-            self->core.err.out_sat++;
-            self->angle_rad_q16_16 = Q16_16_MIN;
+        bool sat = false;
+        q16_16_t a;
+        if (self->count_s != 0) {
+            /* encoder.h: within total_lim the product is below 2^62; beyond, it saturates */
+            if (total > self->total_lim || total < -self->total_lim) {
+                sat = true;
+                a = ((total > 0) == (self->count_s > 0)) ? Q16_16_MAX : Q16_16_MIN;
+            } else {
+                a = q16_16_from_scaled_sat_flag(total * self->count_s, self->s, &sat);
+            }
         } else {
-            self->angle_rad_q16_16 = (q16_16_t)a;
+            /* the integer total times k in LSB, formed in 96 bits and rounded once by fixq */
+            const int64_t p = q17_47_mul_gain_sat(total, self->q16_per_count);
+            sat = p > (int64_t)Q16_16_MAX || p < (int64_t)Q16_16_MIN;
+            a = (p > (int64_t)Q16_16_MAX) ? Q16_16_MAX : ((p < (int64_t)Q16_16_MIN) ? Q16_16_MIN : (q16_16_t)p);
         }
+        if (sat) {
+            self->core.err.out_sat++;
+        }
+        self->angle_rad_q16_16 = a;
     }
     return self->angle_rad_q16_16;
 }

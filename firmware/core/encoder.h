@@ -29,7 +29,8 @@
  * a legal move of exactly max_step_counts per period is accepted.
  *
  * Cost: gray decode (5 shift/xor) + ~10 integer ops; float output ~4 flops; Q16.16 output one
- * 64x32 gain multiply (fixq q17_47_mul_gain_sat, ~30 cycles on Cortex-M4F). No loops, no heap.
+ * 64-bit multiply (three 32x32 multiplies) and a rounding shift when one count is at least 0.5
+ * Q16.16 LSB, else one fixq q17_47_mul_gain_sat. No loops, no heap.
  */
 #ifndef FIRMWARE_CORE_ENCODER_H
 #define FIRMWARE_CORE_ENCODER_H
@@ -91,9 +92,22 @@ void enc_abs_f32_reset(enc_abs_f32_t *self, int32_t turns);
 float enc_abs_f32_step(enc_abs_f32_t *self, uint32_t raw_gray);
 
 /* ----------------------------------------------------------------- Q16.16 twin */
+/* One count is k = direction 2 pi 2^16 / (2^w gear_ratio) Q16.16 LSB (init, double). Two forms,
+ * chosen at init:
+ *  - |k| >= 0.5 (at most 2^19.7 counts per joint turn: every joint-side encoder to 19 bits,
+ *    motor-side ones with 2^w gear_ratio up to that): the shared-scale form of fixq.h, k_s =
+ *    round(k 2^s) normalised (|k_s| in [2^29, 2^30), relative error <= 2^-30), angle =
+ *    floor(total k_s 2^-s + 1/2) (ties toward +inf) with total = turns 2^w + c. The product is
+ *    formed only for |total| <= total_lim = floor(2^(31+s) / |k_s|) + 1, where it is below 2^62
+ *    (exact in int64); beyond, the angle is beyond +-32768 rad and saturates by its sign.
+ *  - |k| < 0.5 (finer encoders): q16_per_count as a fixq_gain_t (31-bit mantissa, relative
+ *    2^-31), the product formed in 96 bits by q17_47_mul_gain_sat (ties away from zero). */
 typedef struct {
     enc_abs_core_t core;
-    fixq_gain_t q16_per_count; /* direction * 2 pi / (2^w gear_ratio) * 2^16, 31-bit mantissa */
+    int32_t count_s;           /* k at scale s; 0: the fixq_gain_t form */
+    uint8_t s;                 /* 1 .. 30 */
+    int64_t total_lim;         /* |total| beyond this saturates (shared-scale form) */
+    fixq_gain_t q16_per_count; /* k with a 31-bit mantissa (the form for |k| < 0.5) */
     q16_16_t angle_rad_q16_16; /* last output */
 } enc_abs_q16_16_t;
 
@@ -101,8 +115,9 @@ typedef struct {
  * (i.e. never for the documented ranges). Init computes the scale in double (init-time only). */
 enc_status_t enc_abs_q16_16_init(enc_abs_q16_16_t *self, const enc_abs_cfg_t *cfg);
 void enc_abs_q16_16_reset(enc_abs_q16_16_t *self, int32_t turns);
-/* Joint angle, Q16.16 rad: round((turns 2^w + c) * q16_per_count), error <= 0.5 LSB + 2^-31
- * relative (scale mantissa); saturated to [-32768, 32768) rad, counted in err.out_sat. */
+/* Joint angle, Q16.16 rad: (turns 2^w + c) k rounded once, error <= 0.5 LSB + 2^-30 relative
+ * (the count's gain at its scale; 2^-31 in the fixq_gain_t form); saturated to [-32768, 32768)
+ * rad, counted in err.out_sat. */
 q16_16_t enc_abs_q16_16_step(enc_abs_q16_16_t *self, uint32_t raw_gray);
 
 #endif /* FIRMWARE_CORE_ENCODER_H */

@@ -244,6 +244,17 @@ static inline int32_t fixq_asr_s64_to_s32(int64_t x, unsigned n)
     return fixq_s32_from_u32(((uint32_t)u >> n) | (((uint32_t)(u >> 32) << 1) << (31u - n)));
 }
 
+/* floor(x m 2^-31) for |x| <= 2^62 and 0 <= m < 2^31 (m a Q1.31 coefficient in [0, 1), e.g. the
+ * pole term of a first-order filter): two 32x32->64 multiplies on the halves x = h 2^32 + l,
+ * |2 h m| <= 2^62 and l m < 2^63, exact in int64; |result| <= |x|. */
+static inline int64_t fixq_mul_s64_q31(int64_t x, int32_t m)
+{
+    const int32_t h = (int32_t)fixq_asr_s64(x, 32u);
+    const uint32_t l = (uint32_t)((uint64_t)x & 0xFFFFFFFFu);
+    const uint64_t lm = (uint64_t)l * (uint32_t)m;
+    return (int64_t)h * m * 2 + (int64_t)(lm >> 31);
+}
+
 /* acc (Q16.16 at scale s, 0 <= s <= 30) rounded to Q16.16: floor(acc 2^-s + 1/2) (ties toward
  * +inf, error <= 0.5 LSB), saturated to the Q16.16 range (sets *sat when it saturates). Any acc
  * below 2^62 in magnitude (any sum of fixq.h's rule). */

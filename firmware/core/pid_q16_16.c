@@ -24,16 +24,6 @@ static int64_t clamp64(int64_t v, int64_t lo, int64_t hi)
     return (v > hi) ? hi : ((v < lo) ? lo : v);
 }
 
-/* floor(x m 2^-31) for |x| <= 2^62, 0 <= m < 2^31: two 32x32->64 multiplies (x = h 2^32 + l).
- * |2 h m| <= 2^62, l m < 2^63: exact in int64; result magnitude <= 2^62. */
-static int64_t mul_q47_q31(int64_t x, int32_t m)
-{
-    const int32_t h = (int32_t)fixq_asr_s64(x, 32u);
-    const uint32_t l = (uint32_t)((uint64_t)x & 0xFFFFFFFFu);
-    const uint64_t lm = (uint64_t)l * (uint32_t)m;
-    return (int64_t)h * m * 2 + (int64_t)(lm >> 31);
-}
-
 /* floor(x 2^-n), 0 <= n <= 31, any x: from the 32-bit halves (six instructions on Cortex-M). */
 static int64_t asr_1_31(int64_t x, unsigned n)
 {
@@ -156,8 +146,8 @@ static int64_t derivative(pid_q16_16_t *self, q16_16_t y, bool *sat)
         *sat = true;
         dy = clamp64(dy, -Z_LIM, Z_LIM);
     }
-    self->z_q17_47 = clamp64(self->z_q17_47 + mul_q47_q31(dy, self->one_m_a_q31), -Z_LIM, Z_LIM);
-    return mul_q47_q31(dy, self->kd_b_ts_s);
+    self->z_q17_47 = clamp64(self->z_q17_47 + fixq_mul_s64_q31(dy, self->one_m_a_q31), -Z_LIM, Z_LIM);
+    return fixq_mul_s64_q31(dy, self->kd_b_ts_s);
 }
 
 /* Shared by pid_q16_16_step (ff = 0, adding 0 is exact: the same result bit for bit) and

@@ -178,21 +178,23 @@ float velest_diff_f32_step_n(velest_diff_f32_t *self, uint32_t counts, uint32_t 
     return self->vel_rad_s;
 }
 
-#define VEL_LIM (INT64_C(1) << 62) /* the Q16.16 range in Q17.47 */
-
 velest_status_t velest_diff_q16_16_init(velest_diff_q16_16_t *self, const velest_diff_cfg_t *cfg)
 {
     if (self == NULL || !diff_cfg_ok(cfg)) {
         return velest_status_bad_cfg;
     }
-    /* Scale from the same float quotient the float twin uses (both run the same filter up to
+    /* Gain from the same float quotient the float twin uses (both run the same filter up to
      * rounding); beta likewise. */
-    const float scale = cfg->rad_per_count / cfg->period_s;
-    if (!fixq_gain_from_f64((double)scale * 65536.0, &self->scale) ||
-        !fixq_gain_from_f32(diff_beta(cfg), &self->beta)) {
+    const double g = (double)(cfg->rad_per_count / cfg->period_s) * 65536.0;
+    unsigned sc = 0u;
+    if (!(fabs(g) >= 0.5) || !fixq_scale_pick(&g, 1u, &sc) ||
+        !fixq_gain_at_scale(g, sc, &self->scale_s)) {
         return velest_status_bad_cfg;
     }
-    self->has_filter = cfg->bandwidth_rad_s > 0.0f;
+    self->s = (uint8_t)sc;
+    const double beta_q31 = floor(ldexp((double)diff_beta(cfg), 31) + 0.5); /* beta in (0, 1] */
+    self->has_filter = cfg->bandwidth_rad_s > 0.0f && beta_q31 < 2147483648.0;
+    self->beta_q31 = self->has_filter ? (int32_t)beta_q31 : 0;
     self->err.sat = 0u;
     velest_diff_q16_16_reset(self, 0u, 0);
     return velest_status_ok;
@@ -201,7 +203,7 @@ velest_status_t velest_diff_q16_16_init(velest_diff_q16_16_t *self, const velest
 void velest_diff_q16_16_reset(velest_diff_q16_16_t *self, uint32_t counts, q16_16_t vel_rad_s_q16_16)
 {
     self->last = counts;
-    self->vel_q17_47 = q17_47_from_q16_16(vel_rad_s_q16_16);
+    self->vel_s = (int64_t)vel_rad_s_q16_16 * (INT64_C(1) << self->s); /* |.| <= 2^61 */
 }
 
 q16_16_t velest_diff_q16_16_step(velest_diff_q16_16_t *self, uint32_t counts)
@@ -221,9 +223,10 @@ q16_16_t velest_diff_q16_16_step_n(velest_diff_q16_16_t *self, uint32_t counts, 
 {
     bool sat = false;
     uint32_t i;
-    /* d as the Q16.16 value d 2^-16 (exact in Q17.47), times scale 2^16: r in Q17.47. */
-    int64_t r = q17_47_mul_gain_sat_flag(q17_47_from_q16_16(diff_u32(counts, self->last)),
-                                         self->scale, &sat);
+    const unsigned s = self->s;
+    const int64_t lim = INT64_C(1) << (31u + s); /* the Q16.16 range at scale s: 32768 rad/s */
+    /* |d| <= 2^31, |G_s| < 2^30: exact, |r| < 2^61 */
+    int64_t r = (int64_t)diff_u32(counts, self->last) * self->scale_s;
     if (n_periods > 1u) {
         r = div_round_s64(r, n_periods);
     } else {
@@ -233,25 +236,23 @@ q16_16_t velest_diff_q16_16_step_n(velest_diff_q16_16_t *self, uint32_t counts, 
     int64_t v = r;
     for (i = 0u; i < n_periods; i++) {
         if (self->has_filter) {
-            /* |v| <= 2^62 and |r| < 2^63: r - v is formed with saturation (never negates
-             * INT64_MIN). */
-            const int64_t dv = fixq_add_s64_sat_flag(r, -self->vel_q17_47, &sat);
-            v = fixq_add_s64_sat_flag(self->vel_q17_47, q17_47_mul_gain_sat_flag(dv, self->beta, &sat),
-                                      &sat);
+            /* |r| < 2^61, |v_s| <= 2^61: the difference is below 2^62; the update lies between
+             * v_s and r */
+            v = self->vel_s + fixq_mul_s64_q31(r - self->vel_s, self->beta_q31);
         }
-        if (v > VEL_LIM) {
-            v = VEL_LIM;
+        if (v > lim) {
+            v = lim;
             sat = true;
-        } else if (v < -VEL_LIM) {
-            v = -VEL_LIM; /* = -32768 rad/s, representable: counted here, not by the conversion */
+        } else if (v < -lim) {
+            v = -lim; /* = -32768 rad/s, representable: counted here, not by the rounding */
             sat = true;
         }
-        self->vel_q17_47 = v;
+        self->vel_s = v;
         if (!self->has_filter) {
             break; /* v = r: the same for every period */
         }
     }
-    const q16_16_t out = q16_16_from_q17_47_sat_flag(v, &sat);
+    const q16_16_t out = q16_16_from_scaled_sat_flag(v, s, &sat);
     if (sat && self->err.sat < UINT32_MAX) {
         self->err.sat++;
     }

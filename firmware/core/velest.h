@@ -113,7 +113,8 @@ q16_16_t velest_q16_16_step(velest_q16_16_t *self, q16_16_t pos_meas_rad_q16_16)
  * Ranges (init returns velest_status_bad_cfg otherwise): period_s in (0, 1]; rad_per_count finite
  * with |rad_per_count| in [1e-15, 1e4] (its sign is the counting direction); bandwidth_rad_s
  * finite in [0, 1e6]. Units: counts, rad, rad/s, s.
- * Cost: float 1 int sub + 3 flops (+2 for the filter); Q16.16 2 gain multiplies + 64-bit adds. */
+ * Cost: float 1 int sub + 3 flops (+2 for the filter); Q16.16 1 (+2 for the filter) 32x32->64
+ * multiplies and a rounding shift. */
 typedef struct {
     float period_s;        /* T */
     float rad_per_count;   /* signed: direction * 2 pi / (counts per turn * gear) */
@@ -143,17 +144,29 @@ float velest_diff_f32_step(velest_diff_f32_t *self, uint32_t counts);
  * not step: the estimate holds (a hold, not a zero). Cost: n_periods filter steps. */
 float velest_diff_f32_step_n(velest_diff_f32_t *self, uint32_t counts, uint32_t n_periods);
 
-/* Q16.16 twin: r_k = d_k * (rad_per_count / T) formed in Q17.47 from the exact integer d_k (one
- * gain product, rounded <= 0.5 LSB of Q17.47, gain mantissa 2^-31 relative); the filter state v in
- * Q17.47 (clamped to the Q16.16 range), v += beta (r - v) with beta as a fixq gain; output rounded
- * once to Q16.16 (<= 0.5 LSB = 7.6e-6 rad/s) and saturated at +-32768 rad/s. Any saturation in a
- * step increments err.sat (never cleared, stops at UINT32_MAX). */
+/* Q16.16 twin, in the shared-scale form of fixq.h (32x32->64 products, one rounding shift):
+ * the gain G = rad_per_count / T in Q16.16 LSB per count (2^16 rad_per_count / T, from the same
+ * float quotient as the float twin) is the int32 G_s = round(G 2^s), s picked by fixq_scale_pick;
+ *   r_s = d_k G_s                 exact (one SMULL), Q16.16 at scale s, |r_s| < 2^61
+ *   v_s += floor(beta_q31 (r_s - v_s) 2^-31)   two 32x32->64 multiplies (fixq_mul_s64_q31)
+ *   v_s clamped to the Q16.16 range (+-2^(31+s)); output v_s rounded once to Q16.16
+ * with beta_q31 = round(beta 2^31). Q16.16 twin's own range (init returns velest_status_bad_cfg
+ * otherwise): 2^-17 <= |rad_per_count| / T < 2^13 rad/s per count (G in [0.5, 2^29)), so
+ * that G_s is normalised (|G_s| >= 2^29, relative error <= 2^-30) and one shift rounds.
+ * Error against the same filter in exact arithmetic with the config's float gain and beta:
+ * gain relative <= 2^-30; beta 2^-32 absolute (beta rounding to 1 in Q1.31, bw T > 21, is taken
+ * as no filter, an error of <= 2^-32 |v - r|); the filter's floor <= 2^-(16+s) rad/s per step,
+ * which the filter decays: <= 2^-(16+s) / beta in total (s >= 1: below 2^-17 / beta rad/s);
+ * the output rounding <= 0.5 LSB = 7.6e-6 rad/s (ties toward +inf). Overflow: |r_s - v_s| < 2^62,
+ * the update lies between v_s and r_s. Any saturation in a step (output beyond +-32768 rad/s)
+ * increments err.sat (never cleared, stops at UINT32_MAX). */
 typedef struct {
-    fixq_gain_t scale;   /* rad_per_count / T * 2^16 (d is entered as a Q16.16 value d 2^-16) */
-    fixq_gain_t beta;
+    int32_t scale_s;  /* G = 2^16 rad_per_count / T, at scale s */
+    int32_t beta_q31; /* beta, Q1.31 (unused without the filter) */
+    uint8_t s;        /* the scale, 1 .. 30 */
     bool has_filter;
     uint32_t last;
-    int64_t vel_q17_47;
+    int64_t vel_s;    /* v_k, Q16.16 at scale s */
     velest_err_t err;
 } velest_diff_q16_16_t;
 
@@ -161,9 +174,8 @@ velest_status_t velest_diff_q16_16_init(velest_diff_q16_16_t *self, const velest
 void velest_diff_q16_16_reset(velest_diff_q16_16_t *self, uint32_t counts, q16_16_t vel_rad_s_q16_16);
 /* Returns v_k, Q16.16 rad/s. Cannot fail. */
 q16_16_t velest_diff_q16_16_step(velest_diff_q16_16_t *self, uint32_t counts);
-/* Q16.16 twin of velest_diff_f32_step_n: r = (d (rad_per_count / T) in Q17.47) / n_periods,
- * the division rounded to nearest (ties away from zero, <= 0.5 LSB of Q17.47 more), then
- * n_periods filter steps. n_periods = 1 is exactly velest_diff_q16_16_step; 0 is taken as 1. */
+/* Q16.16 twin of velest_diff_f32_step_n: r_s = (d G_s) / n_periods, the division rounded to
+ * nearest (ties away from zero, <= 2^-(17+s) rad/s more), then n_periods filter steps. n_periods = 1 is exactly velest_diff_q16_16_step; 0 is taken as 1. */
 q16_16_t velest_diff_q16_16_step_n(velest_diff_q16_16_t *self, uint32_t counts, uint32_t n_periods);
 
 #endif /* FIRMWARE_CORE_VELEST_H */

@@ -103,6 +103,11 @@ static void test_sweeps(void **state)
      * bounds are the output resolution; exercises width 32 masking and 64-bit totals. */
     const enc_abs_cfg_t e = {32u, 0xDEADBEEFu, -1, 1.0f, 0x7FFFFFFFu};
     sweep(&e, 4.0 * TWO_PI, 0.0);
+    /* Motor-side 14-bit encoder behind a gear of 10, reversed, offset, drifting: one count is 2.5
+     * Q16.16 LSB, the shared-scale form (encoder.h; a, 100 LSB per count, is one too; b, d and e
+     * are below 0.5 LSB per count, the fixq_gain_t form). */
+    const enc_abs_cfg_t f = {14u, 777u, -1, 10.0f, 1000u};
+    sweep(&f, 30.0, 0.5);
 }
 
 /* Explicit wrap-around at the count boundary, both ways, and start-up in a negative turn. */
@@ -211,20 +216,32 @@ static void test_bad_cfg(void **state)
 }
 
 /* Q16.16 saturation: a 4-bit encoder, gear 1e-3 (one encoder turn = 6283 rad), 6 turns > 32768 rad:
- * clamps to Q16_16_MAX and counts. */
+ * clamps to Q16_16_MAX and counts each saturated sample. */
 static void test_q16_saturation(void **state)
 {
     (void)state;
     const enc_abs_cfg_t c = {4u, 0u, 1, 1.0e-3f, 7u};
     enc_abs_q16_16_t e;
     assert_int_equal(enc_abs_q16_16_init(&e, &c), enc_status_ok);
-    uint32_t n = 0u;
+    /* Every total on the way, against round(total k) in double (k = 2 pi 2^16 / (16 1e-3) LSB per
+     * count, the gear as the float the config holds): within 0.5 LSB + 2^-30 relative, or
+     * saturated exactly when that value is outside the Q16.16 range (the shared-scale form's
+     * total_lim test, and the last totals before it). */
+    const double k = TWO_PI * 65536.0 / (16.0 * (double)1.0e-3f);
+    uint32_t n = 0u, sat_seen = 0u;
     for (int i = 0; i < 16 * 6; i++) {
         n++;
-        (void)enc_abs_q16_16_step(&e, gray_from_bin_u32(n & 15u, 4u));
+        const q16_16_t a = enc_abs_q16_16_step(&e, gray_from_bin_u32(n & 15u, 4u));
+        const double ref = (double)n * k;
+        if (ref >= 2147483648.0) {
+            assert_int_equal(a, Q16_16_MAX);
+            sat_seen++;
+        } else {
+            assert_true(fabs((double)a - ref) <= 0.5 + ref / 1073741824.0);
+        }
     }
-    assert_int_equal(e.angle_rad_q16_16, Q16_16_MAX);
-    assert_true(e.core.err.out_sat > 0u);
+    assert_true(sat_seen > 0u && sat_seen < 96u);
+    assert_int_equal(e.core.err.out_sat, sat_seen);
 }
 
 int main(void)

@@ -245,8 +245,8 @@ static void test_diff_vs_continuous(void **state)
 /* No filter (bw = 0): v = d rad_per_count / T for every increment, including the modular
  * extremes d = 2^31 - 1 and d = -2^31 (counter word 0x80000000 after 0). Float: three roundings
  * (d to float, the quotient rad_per_count / T, the product), bound 3 * 2^-24 relative. Fixed: d
- * exact, gain exact from the float quotient (its 2^-24) with 2^-31 mantissa, output rounding
- * 0.5 LSB; values beyond
+ * exact, gain from the float quotient (its 2^-24) at the shared scale (normalised: relative
+ * 2^-30, velest.h), output rounding 0.5 LSB; values beyond
  * +-32768 rad/s saturate and count. Random d over the full int32 range, 10^5 draws. */
 static void test_diff_unfiltered_exact(void **state)
 {
@@ -279,7 +279,7 @@ static void test_diff_unfiltered_exact(void **state)
         }
         if (fabs(ref) < 32767.0) {
             assert_true(fabs((double)vq / 65536.0 - ref) <= 0.5 / 65536.0 + fabs(ref) / 16777216.0 +
-                                                                  fabs(ref) / 2147483648.0);
+                                                                  fabs(ref) / 1073741824.0);
         } else if (fabs(ref) > 32769.0) {
             sat_expected++;
             assert_true(vq == (ref > 0.0 ? Q16_16_MAX : Q16_16_MIN));
@@ -327,7 +327,7 @@ static void test_diff_step_n(void **state)
     for (uint32_t n = 2u; n <= 16u; n++) {
         const int32_t d = (int32_t)(n * 37u) - 300;
         const double v0f = (double)f.vel_rad_s;
-        const double v0q = (double)q.vel_q17_47 / 140737488355328.0; /* 2^47 */
+        const double v0q = ldexp((double)q.vel_s, -(16 + (int)q.s)); /* Q16.16 at scale s */
         const double r = (double)d * rpc / (1e-3 * (double)n);
         const double keep = pow(1.0 - beta, (double)n);
         c += (uint32_t)d;
@@ -369,6 +369,19 @@ static void test_diff_bad_cfg(void **state)
     assert_int_equal(velest_diff_f32_init(&f, &c), velest_status_bad_cfg);
     c.bandwidth_rad_s = NAN;
     assert_int_equal(velest_diff_q16_16_init(&q, &c), velest_status_bad_cfg);
+    /* The Q16.16 twin's own gain range (velest.h): 2^-17 <= |rad_per_count| / T < 2^13 rad/s
+     * per count; the float twin takes both ends. */
+    c = ok;
+    c.rad_per_count = 7.0e-9f; /* 7e-6 rad/s per count at 1 ms: below 2^-17 = 7.63e-6 */
+    assert_int_equal(velest_diff_f32_init(&f, &c), velest_status_ok);
+    assert_int_equal(velest_diff_q16_16_init(&q, &c), velest_status_bad_cfg);
+    c.rad_per_count = 7.7e-9f; /* just above */
+    assert_int_equal(velest_diff_q16_16_init(&q, &c), velest_status_ok);
+    c.rad_per_count = -8.2f; /* 8200 rad/s per count: above 2^13 = 8192 */
+    assert_int_equal(velest_diff_f32_init(&f, &c), velest_status_ok);
+    assert_int_equal(velest_diff_q16_16_init(&q, &c), velest_status_bad_cfg);
+    c.rad_per_count = -8.1f;
+    assert_int_equal(velest_diff_q16_16_init(&q, &c), velest_status_ok);
     c = ok;
     c.rad_per_count = -1e-3f; /* reversed counting direction is valid */
     assert_int_equal(velest_diff_f32_init(&f, &c), velest_status_ok);
