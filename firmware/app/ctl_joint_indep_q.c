@@ -270,7 +270,8 @@ static app_status_t pos_vel_acc_q_init(app_t *self)
 static float pos_vel_acc_q_law(app_t *self, unsigned j, const sig_q_t *x, bool *sat)
 {
     app_servo_q16_16_t *q = &self->cs.q[j];
-    const q16_16_t a = q16_16_from_q17_47_sat_flag(dfilt_q16_16_step_q17_47(&q->acc, x->w, sat), sat);
+    const q16_16_t a = q16_16_from_scaled_sat_flag(dfilt_q16_16_step_scaled(&q->acc, x->w, sat),
+                                                   q->acc.s, sat);
     /* four terms below 2^61 each: the sum fits */
     const int64_t ea = pos_vel_err(x, q, sat) + (int64_t)x->acc_d * q->ff_acc_s -
                        (int64_t)a * q->kta_s;

@@ -52,9 +52,13 @@ dfilt_status_t dfilt_q16_16_init(dfilt_q16_16_t *self, const dfilt_cfg_t *cfg)
         return dfilt_status_bad_cfg;
     }
     const float b = coef_b(cfg);
-    if (!fixq_gain_from_f32(b, &self->b) || !fixq_gain_from_f32(b / cfg->period_s, &self->b_ts)) {
+    const double b_ts = (double)(b / cfg->period_s);
+    unsigned sc = 0u;
+    if (!fixq_scale_pick(&b_ts, 1u, &sc) || !fixq_gain_at_scale(b_ts, sc, &self->b_ts_s)) {
         return dfilt_status_bad_cfg;
     }
+    self->s = (uint8_t)sc;
+    self->b_q31 = (int32_t)floor(ldexp((double)b, 31) + 0.5); /* b < 0.8: below 2^31 */
     self->z_q17_47 = 0;
     return dfilt_status_ok;
 }
@@ -64,15 +68,20 @@ void dfilt_q16_16_reset(dfilt_q16_16_t *self, q16_16_t x0_q16_16)
     self->z_q17_47 = q17_47_from_q16_16(x0_q16_16);
 }
 
-int64_t dfilt_q16_16_step_q17_47(dfilt_q16_16_t *self, q16_16_t x_q16_16, bool *sat)
+int64_t dfilt_q16_16_step_scaled(dfilt_q16_16_t *self, q16_16_t x_q16_16, bool *sat)
 {
-    /* |x| <= 2^62 and |z| <= Z_LIM: the difference is exact. */
-    const int64_t d = q17_47_from_q16_16(x_q16_16) - self->z_q17_47;
-    const int64_t z = fixq_add_s64_sat_flag(self->z_q17_47, q17_47_mul_gain_sat_flag(d, self->b, sat),
-                                            sat);
+    /* |x 2^31| <= 2^62 and |z| <= Z_LIM: the difference is exact, below 2^63 */
+    int64_t d = q17_47_from_q16_16(x_q16_16) - self->z_q17_47;
+    if (d > Z_LIM || d < -Z_LIM) {
+        *sat = true;
+        d = (d > Z_LIM) ? Z_LIM : -Z_LIM;
+    }
+    /* |d| <= 2^62: each product is below |d| in magnitude (b < 1), so z + dz lies between z and
+     * x 2^31 (no overflow) */
+    const int64_t z = self->z_q17_47 + fixq_mul_s64_q31(d, self->b_q31);
     if (z > Z_LIM || z < -Z_LIM) {
         *sat = true;
     }
     self->z_q17_47 = (z > Z_LIM) ? Z_LIM : ((z < -Z_LIM) ? -Z_LIM : z);
-    return q17_47_mul_gain_sat_flag(d, self->b_ts, sat);
+    return fixq_mul_s64_q31(d, self->b_ts_s);
 }

@@ -23,7 +23,7 @@
  *
  * Ranges (init returns dfilt_status_bad_cfg otherwise): period_s in (0, 1], bandwidth_rad_s
  * finite with k T in (0, pi/2] (k below half the Nyquist frequency pi / T). Units: x in [x],
- * y in [x]/s, k rad/s, T s. Cost: float 3 flops; Q16.16 2 gain multiplies + 64-bit adds. */
+ * y in [x]/s, k rad/s, T s. Cost: float 3 flops; Q16.16 four 32x32->64 multiplies + 64-bit adds. */
 #ifndef FIRMWARE_CORE_DFILT_H
 #define FIRMWARE_CORE_DFILT_H
 
@@ -58,20 +58,28 @@ float dfilt_f32_step(dfilt_f32_t *self, float x);
 
 /* ----------------------------------------------------------------- Q16.16 twin
  * Input x in Q16.16 (any value); state z in Q17.47 (int64), clamped to the Q16.16 range
- * (|z| <= 2^62); b and b / T as fixq_gain_t (31-bit mantissa), computed from the same float
- * values as the float twin. x - z is exact in Q17.47; each gain product rounds once
- * (<= 0.5 LSB of Q17.47 = 3.6e-15) and saturates. The output is returned in Q17.47 (the caller
- * multiplies it by its own gains before rounding once). */
+ * (|z| <= 2^62); b in Q1.31 (b_q31 = round(b 2^31), b <= 1 - e^(-pi/2) < 1) and b / T at the
+ * block's scale s (fixq.h "gains at a shared scale": b_ts_s = round((b/T) 2^s), normalised,
+ * relative error <= 2^-30), both from the same float values as the float twin. Per step two
+ * 32x32->64 multiplies for each product (fixq_mul_s64_q31):
+ *   d = x 2^31 - z            exact in Q17.47, clamped to +-2^62 (the Q16.16 range; sets *sat)
+ *   z += floor(b_q31 d 2^-31)                 floor: <= 2^-47 per step
+ *   y_s = floor(b_ts_s d 2^-31)               Q16.16 at scale s, floor: <= 2^-(16+s)
+ * The output is y at scale s (value y 2^(16+s), |y_s| < 2^61): the caller rounds it once with
+ * q16_16_from_scaled_sat_flag(y_s, self->s, sat) or uses it in its own sums. Error against the
+ * same equations in exact arithmetic with the float b and b/T: b 2^-32 absolute, b/T 2^-30
+ * relative, the floors above. Range of the twin (init fails otherwise): b / T < 2^29 /s. */
 typedef struct {
-    fixq_gain_t b;
-    fixq_gain_t b_ts;
+    int32_t b_q31;
+    int32_t b_ts_s;   /* b / T at scale s */
+    uint8_t s;        /* 1 .. 30 */
     int64_t z_q17_47;
 } dfilt_q16_16_t;
 
 dfilt_status_t dfilt_q16_16_init(dfilt_q16_16_t *self, const dfilt_cfg_t *cfg);
 void dfilt_q16_16_reset(dfilt_q16_16_t *self, q16_16_t x0_q16_16);
-/* One period; returns y_k in Q17.47 [x]/s. Any saturation (gain product, sum, or the clamp of
- * z) sets *sat (never clears it). */
-int64_t dfilt_q16_16_step_q17_47(dfilt_q16_16_t *self, q16_16_t x_q16_16, bool *sat);
+/* One period; returns y_k, Q16.16 [x]/s at scale self->s. The clamp of d or z sets *sat (never
+ * clears it). */
+int64_t dfilt_q16_16_step_scaled(dfilt_q16_16_t *self, q16_16_t x_q16_16, bool *sat);
 
 #endif /* FIRMWARE_CORE_DFILT_H */

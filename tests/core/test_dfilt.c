@@ -20,9 +20,10 @@
 static const dfilt_cfg_t CFG = {400.0f, 1.0e-3f};
 static const double K = 400.0, TS = 1.0e-3;
 
-static double q47(int64_t v)
+/* The Q16.16 twin's output (Q16.16 at the block's scale s) as a double. */
+static double ys(const dfilt_q16_16_t *q, int64_t v)
 {
-    return (double)v * LSB47;
+    return ldexp((double)v, -(16 + (int)q->s));
 }
 
 /* Ramp x = r t from rest: the continuous block's output r (1 - e^(-k t)) settles at r; so must
@@ -31,7 +32,7 @@ static double q47(int64_t v)
  * each; the fixed gains keep that value, 31-bit mantissa); the float state z ~ x rounds by
  * <= 2^-24 |x| per step, which the filter forgets at the rate b, so z is off by <= 2^-24 |x| / b
  * and y by <= 2^-24 |x| / T = 2^-24 n r. Float bound (2 n + 8) 2^-24 r; fixed (Q17.47 state,
- * LSB 7e-15) 1e-6 r; both once e^(-k t) < 1e-8 (after 50 periods). With the samples of the continuous response held instead (k (x - z), the
+ * LSB 7e-15; output at scale s, LSB 2^-(16+s) = 7e-12 at b/T = 330) 1e-6 r; both once e^(-k t) < 1e-8 (after 50 periods). With the samples of the continuous response held instead (k (x - z), the
  * step-invariant form), the settled value would be k T / (1 - e^(-kT)) r = 1.213 r. */
 static void test_ramp_gain_is_one(void **state)
 {
@@ -45,7 +46,7 @@ static void test_ramp_gain_is_one(void **state)
         bool sat = false;
         const float x = (float)(n * step);
         const double yf = (double)dfilt_f32_step(&f, x);
-        const double yq = q47(dfilt_q16_16_step_q17_47(&q, (q16_16_t)(n * 64), &sat));
+        const double yq = ys(&q, dfilt_q16_16_step_scaled(&q, (q16_16_t)(n * 64), &sat));
         assert_false(sat);
         const double cont = r * (1.0 - exp(-K * n * TS));
         if (n >= 50) {
@@ -81,7 +82,7 @@ static void test_sine_matches_continuous(void **state)
         bool sat = false;
         const double x = sin(w * n * TS);
         const double yf = (double)dfilt_f32_step(&f, (float)x);
-        const double yq = q47(dfilt_q16_16_step_q17_47(&q, q16_16_from_f32((float)x), &sat));
+        const double yq = ys(&q, dfilt_q16_16_step_scaled(&q, q16_16_from_f32((float)x), &sat));
         assert_false(sat);
         if (n >= n0) {
             cf += yf * cos(w * n * TS);
@@ -106,8 +107,8 @@ static void test_sine_matches_continuous(void **state)
  * and the running sum T sum y the continuous integral h (1 - e^(-k (n+1) T)). Float bound: z
  * carries <= 2 roundings of |z| <= h per step (absolute n 2 h 2^-24), amplified by b/T in y, plus
  * the constants' 2^-24: (b/T) 2 (n + 2) h 2^-24 + 3 |ref| 2^-24. Fixed: the input 0.5 is exact,
- * each product rounds <= 0.5 LSB of Q17.47, the state adds one per step: (n + 2) LSB47 (b/T + 1),
- * plus the constants' float rounding as for the float twin. */
+ * the state's floor adds <= 1 LSB of Q17.47 per step, (n + 2) LSB47 (b/T + 1) in y, and y's own
+ * floor 2^-(16+s) (2^-37 here), plus the constants' float rounding as for the float twin. */
 static void test_step_area(void **state)
 {
     (void)state;
@@ -122,12 +123,12 @@ static void test_step_area(void **state)
     for (int n = 0; n < 40; n++) {
         bool sat = false;
         const double yf = (double)dfilt_f32_step(&f, (float)h);
-        const double yq = q47(dfilt_q16_16_step_q17_47(&q, q16_16_from_f32((float)h), &sat));
+        const double yq = ys(&q, dfilt_q16_16_step_scaled(&q, q16_16_from_f32((float)h), &sat));
         assert_false(sat);
         const double ref = h * (exp(-K * n * TS) - exp(-K * (n + 1) * TS)) / TS;
         const double bf = bt * 2.0 * (n + 2) * h * EPS_F + 3.0 * fabs(ref) * EPS_F;
         assert_true(fabs(yf - ref) <= bf);
-        assert_true(fabs(yq - ref) <= bf + (n + 2) * LSB47 * (bt + 1.0));
+        assert_true(fabs(yq - ref) <= bf + (n + 2) * LSB47 * (bt + 1.0) + ldexp(1.0, -(16 + (int)q.s)));
         area_f += TS * yf;
         area_q += TS * yq;
         const double integral = h * (1.0 - exp(-K * (n + 1) * TS));
@@ -139,11 +140,12 @@ static void test_step_area(void **state)
     dfilt_q16_16_reset(&q, 2 * 65536);
     bool sat = false;
     assert_true(fabsf(dfilt_f32_step(&f, 2.0f)) <= 0.0f);
-    assert_true(dfilt_q16_16_step_q17_47(&q, 2 * 65536, &sat) == 0);
+    assert_true(dfilt_q16_16_step_scaled(&q, 2 * 65536, &sat) == 0);
 }
 
-/* Saturation: the largest Q16.16 step from the most negative state saturates the product (the
- * derivative of a 65536-unit jump in 1 ms at gain b/T = 330/s is beyond Q17.47) and says so. */
+/* Saturation: the largest Q16.16 step from the most negative state (a difference of 65536,
+ * beyond the Q16.16 range the difference is clamped to) says so, and its derivative (65536 in
+ * 1 ms at gain b/T = 330/s) rounds to the largest Q16.16 value. */
 static void test_q_saturation_flagged(void **state)
 {
     (void)state;
@@ -151,9 +153,11 @@ static void test_q_saturation_flagged(void **state)
     assert_int_equal(dfilt_q16_16_init(&q, &CFG), dfilt_status_ok);
     dfilt_q16_16_reset(&q, INT32_MIN);
     bool sat = false;
-    const int64_t y = dfilt_q16_16_step_q17_47(&q, INT32_MAX, &sat);
+    const int64_t y = dfilt_q16_16_step_scaled(&q, INT32_MAX, &sat);
     assert_true(sat);
-    assert_true(y == INT64_MAX);
+    bool sat_out = false;
+    assert_true(q16_16_from_scaled_sat_flag(y, q.s, &sat_out) == Q16_16_MAX);
+    assert_true(sat_out);
 }
 
 static void test_bad_cfg(void **state)
