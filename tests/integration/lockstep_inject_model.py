@@ -2,7 +2,8 @@
 """Expected receiver counts of a LOCKSTEP run with send-side fault injection (msgs/link/link_inject.h),
 from an independent model of the protocol, and the check of one run directory against it.
 
-Used by tests/integration/test_lcm_cmd_inject.sh. LCM only: one unit per message.
+Used by tests/integration/test_lcm_cmd_inject.sh (LCM: one unit per message, the seq window) and
+test_can_vm_inject.sh (the command frames over CAN: no seq at the link, seq_window=False).
 
 The model (written from the documented rules, not from the C code):
   Freshness window of the LCM link (msgs/seq_guard.h, judged after the CRC and before the
@@ -44,8 +45,10 @@ def classify(rx, crc_ok, ctr):
     return "ok" if d == 1 else "ok_some_lost" if d <= MAX_DELTA else "wrong_sequence"
 
 
-def one_event(kind, delay):
-    """Classes at the receiver (ok excluded), resends and stale messages of ONE event."""
+def one_event(kind, delay, seq_window=True):
+    """Classes at the receiver (ok excluded), resends and stale messages of ONE event.
+    seq_window: the LCM link's freshness window judges seq before the counter (CAN frames have
+    no seq at the link: False there)."""
     rx = {"last": MOD - 1}           # the message before the event had counter -1
     cls, resends, stale = Counter(), 0, 0
     newest = -1                      # newest seq applied
@@ -56,7 +59,7 @@ def one_event(kind, delay):
 
     def deliver(s, c, crc_ok=True):
         nonlocal newest, stale, link_newest
-        if crc_ok and s < link_newest:
+        if seq_window and crc_ok and s < link_newest:
             cls["wrong_sequence"] += 1
             return None
         if crc_ok:
@@ -98,12 +101,12 @@ def one_event(kind, delay):
     return cls, resends, stale
 
 
-def expected(inject, delay):
+def expected(inject, delay, seq_window=True):
     """Totals over the injected counts of one side (the 'inject' object of a stats file)."""
     cls, resends, stale = Counter(), 0, 0
     for k in KINDS:
         n = inject.get(k, 0)
-        c, r, s = one_event(k, delay)
+        c, r, s = one_event(k, delay, seq_window)
         for key, v in c.items():
             cls[key] += n * v
         resends += n * r

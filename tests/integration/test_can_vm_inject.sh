@@ -171,7 +171,7 @@ if cmd_on:
           f"periods {s['periods']}")
     as_model = {"corrupt": ci["corrupt"] + ci["truncate"] + ci["wrong_node"], "drop": ci["drop"] + ci["unknown_id"],
                 "repeat": ci["repeat"], "reorder": ci["reorder"], "delay": ci["delay"]}
-    mcls, c_resends, _ = model.expected(as_model, ci["delay_msgs"])
+    mcls, c_resends, _ = model.expected(as_model, ci["delay_msgs"], seq_window=False)  # CAN
     for k in cexp:
         cexp[k] = mcls.get(k, 0)
     for k, v in cexp.items():
