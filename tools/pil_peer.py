@@ -10,10 +10,13 @@ plays FILE (tests/pil/pil_replay.c: per period the 4 state frames as SLCAN lines
 once, state k + 1 after both command frames of command k (CMD ids 0x021, 0x041, SEQ = k mod 2^16)
 have arrived; a repeated command (the image's lockstep re-send) is counted, not answered.
 --stop-after K: after answering command K - 1, stop answering (the watchdog test); keep reading
-until the image closes the connection. --garbage: before every 50th state, bad input the image
-must count and drop (an overlong line, bad hex, an unknown command, bytes above 0x7F, an extended
-frame, then once a burst of 10,000 random bytes) and one state frame with a flipped data bit
-(parses, fails E2E). Writes a JSON summary (answered periods, re-sends, garbage sent).
+until the image closes the connection. --garbage: before every 50th state (k = 25, 75, ...), bad
+input the image must count and drop (GARBAGE_LINES: one line of each malformed class), once a
+burst of 10,000 random bytes, and one state frame with a changed data nibble (parses, fails E2E);
+before every 50th state k = 50, 100, ... a real close: "C" (the adapter's close: the 4 state
+frames after it are dropped, as by an adapter with its channel closed), the state, "O", the state
+again. The summary's "expect" gives what the image must count for all of this, derived from the
+bytes sent by the rules of msgs/slcan.h (expect_burst), not from a run.
 Exit status: 0 the script was played (or --stop-after reached), 1 a wrong adapter answer or the
 connection closed early, 2 usage.
 """
@@ -70,15 +73,69 @@ def read_script(path):
     return periods
 
 
-def garbage(rng, burst):
-    out = [b"t" + b"1" * 60 + b"\r",             # overlong line
-           b"t0298ZZ00FFFF00000000\r",           # bad hex
-           b"Y123\r",                             # unknown command
-           bytes([0x74, 0xC3, 0xA9, 0x80, 0xFF]) + b"\r",  # bytes above 0x7F
-           b"T0000029880011223344556677\r"]       # an extended frame (not delivered)
-    if burst:
-        out.append(bytes(rng.randrange(256) for _ in range(10000)) + b"\r")
-    return b"".join(out)
+# One malformed line of each class, and the counter of msgs/slcan.h each one raises (the first
+# defect in the header's order decides).
+GARBAGE_LINES = (
+    (b"t" + b"1" * 60, "slcan_too_long"),                  # 61 characters > SLCAN_LINE_MAX
+    (b"t0298ZZ00FFFF00000000", "slcan_bad_hex"),           # right length, data "ZZ"
+    (b"t02180011", "slcan_bad_len"),                       # dlc 8, 2 data bytes
+    (b"Y123", "slcan_unknown"),                            # no such command
+    (bytes([0x74, 0xC3, 0xA9, 0x80, 0xFF]), "slcan_bad_char"),  # bytes above 0x7F
+    (b"T0000029880011223344556677", "slcan_ext_or_rtr"),   # an extended frame (not delivered)
+    (b"r0210", "slcan_ext_or_rtr"),                        # a remote frame (not delivered)
+)
+SLCAN_LINE_MAX = 30  # msgs/slcan.h
+
+
+def burst(rng, n):
+    """n random bytes ending in '\r' in which no line can form a command or a frame by chance: a
+    line of at most SLCAN_LINE_MAX characters gets one random byte above 0x7E (SLCAN lines carry
+    no checksum: line noise that spells "C\r" closes any adapter's channel; the close case tests
+    that on purpose)."""
+    b = bytearray(rng.randrange(256) for _ in range(n - 1))
+    start = 0
+    for end in [i for i, x in enumerate(b) if x == 0x0D] + [len(b)]:
+        seg = range(start, end)
+        if 1 <= effective_len(b[start:end]) <= SLCAN_LINE_MAX:
+            b[rng.choice([i for i in seg if b[i] not in (0x0A, 0x07)])] = rng.randrange(0x80, 0x100)
+        start = end + 1
+    return bytes(b) + b"\r"
+
+
+def effective_len(seg):
+    """Characters the receiver stores of a line (msgs/slcan.h: '\n' ignored anywhere, '\a' at the
+    start of a line is a nak, not a character)."""
+    s = seg.replace(b"\n", b"")
+    return len(s) - (len(s) - len(s.lstrip(b"\a")))
+
+
+def expect_burst(data, exp):
+    """Adds to exp what msgs/slcan.h says the lines of a burst() count: empty -> acks, longer
+    than SLCAN_LINE_MAX -> too_long, else (a byte above 0x7E by construction) -> bad_char; the
+    leading '\a's -> naks."""
+    for seg in data.split(b"\r")[:-1]:
+        s = seg.replace(b"\n", b"")
+        exp["slcan_naks"] += len(s) - len(s.lstrip(b"\a"))
+        n = effective_len(seg)
+        exp["slcan_acks" if n == 0 else "slcan_too_long" if n > SLCAN_LINE_MAX else "slcan_bad_char"] += 1
+
+
+def expect_new():
+    return {k: 0 for k in ("slcan_lines", "slcan_frames", "slcan_too_long", "slcan_bad_hex", "slcan_bad_len",
+                           "slcan_unknown", "slcan_bad_char", "slcan_ext_or_rtr", "slcan_cmds",
+                           "slcan_acks", "slcan_naks", "e2e_rejected", "closed_drops")}
+
+
+def garbage(rng, with_burst, exp):
+    out = b""
+    for line, counter in GARBAGE_LINES:
+        out += line + b"\r"
+        exp[counter] += 1
+    if with_burst:
+        b = burst(rng, 10000)
+        expect_burst(b, exp)
+        out += b
+    return out
 
 
 def main(argv=None):
@@ -95,25 +152,37 @@ def main(argv=None):
     n = min(a.periods, len(script)) if a.periods > 0 else len(script)
     rng = random.Random(1)
     summ = {"answered": 0, "resends": 0, "garbage_bytes": 0, "corrupted_frames": 0, "eof": False}
+    exp = summ["expect"] = expect_new()
     try:
         p = Peer(a.port, a.timeout)
         for cmd, want in ((b"C\r", b"\r"), (b"S8\r", b"\r"), (b"V\r", b"V1013\r"), (b"O\r", b"\r")):
             p.send(cmd)
+            exp["slcan_lines"] += 1
+            exp["slcan_cmds"] += 1
             got = p.line()
             if got != want:
                 sys.exit(f"pil_peer: adapter answered {got!r} to {cmd!r}, expected {want!r}")
 
         def send_state(k):
+            frames = b"".join(f.encode() + b"\r" for f in script[k]["frames"])
             data = b""
             if a.garbage and k % 50 == 25:
-                g = garbage(rng, burst=(k == 25))
-                summ["garbage_bytes"] += len(g)
-                f0 = script[k]["frames"][0]
-                bad = bytearray(f0.encode())
+                data += garbage(rng, k == 25, exp)
+                bad = bytearray(script[k]["frames"][0].encode())
                 bad[-1] = ord("0") if bad[-1] != ord("0") else ord("1")  # last data nibble
-                data += g + bytes(bad) + b"\r"
+                data += bytes(bad) + b"\r"
                 summ["corrupted_frames"] += 1
-            data += b"".join(f.encode() + b"\r" for f in script[k]["frames"])
+                exp["e2e_rejected"] += 1
+                exp["slcan_frames"] += 1
+            elif a.garbage and k % 50 == 0 and k > 0:
+                data += b"C\r" + frames + b"O\r"  # closed: these 4 frames are dropped
+                exp["slcan_cmds"] += 2
+                exp["closed_drops"] += len(script[k]["frames"])
+                exp["slcan_frames"] += len(script[k]["frames"])
+            data += frames
+            exp["slcan_frames"] += len(script[k]["frames"])
+            summ["garbage_bytes"] += len(data) - len(frames)
+            exp["slcan_lines"] += data.count(b"\r")
             p.send(data)
 
         send_state(0)

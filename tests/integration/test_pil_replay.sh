@@ -18,11 +18,20 @@
 #     difference on. 16 ulps is 8x the largest measured (p9_10: 9 ulps of 805 N m at 1500
 #     periods; p8_11: 1 ulp) and fails on any real arithmetic difference (a changed operation
 #     order or a lost term is orders of magnitude above an ulp). The measured figures are printed.
-#   bad input (p8_6_q with --garbage): every 50th state is preceded by an overlong line, bad hex,
-#     an unknown command, bytes above 0x7F, an extended frame (once a 10,000-byte random burst) and
-#     one state frame with a flipped bit: the commands stay bit-identical, the image counts each
-#     class (too_long, bad_hex, unknown, bad_char, ext_or_rtr > 0) and E2E rejects the flipped
-#     frames (e2e_rejected == the peer's corrupted_frames).
+#   bad input (p8_6_q with --garbage, tools/pil_peer.py): before every 50th state one malformed
+#     line of each class (overlong, bad hex, bad length, unknown command, bytes above 0x7F, an
+#     extended and a remote frame), once a burst of 10,000 random bytes (each of its lines either
+#     longer than SLCAN_LINE_MAX or carrying a byte above 0x7E, so none forms a command or frame
+#     by chance), one state frame with a changed data nibble; between them a real close ("C", the
+#     state, "O", the state again). The commands stay bit-identical; every SLCAN counter equals
+#     what the peer derived from the bytes it sent by msgs/slcan.h's rules (peer.json "expect":
+#     lines, frames, each malformed class, commands, acks, naks), E2E rejects exactly the changed
+#     frames, the closed channel drops the 4 frames of each close (plus any command re-sent while
+#     it was closed: at most the re-sends), no UART byte is lost, the watchdog never latches.
+#     Watchdog N = 50 here (5 s of waits): the lockstep image waits for the state behind the
+#     burst, which QEMU's TCP serial delivers in 200-500 ms (2-4 re-sends in the runs here: at the
+#     edge of the default N = 3 waits of 100 ms, where it used to trip); on a real 115200-baud line
+#     it would take 870 ms. A burst longer than N waits trips the watchdog by design (no state).
 #   watchdog (p8_5_q, the peer answers commands 0..198 and then goes silent): the image exits 1
 #     after exactly N = 3 unanswered waits of command 199 (watchdog_events 1, resends 2: the Nth
 #     wait latches instead of re-sending; 200 cycles recorded), as the Linux controller's lockstep.
@@ -72,13 +81,29 @@ done
 # bad input
 out=$work/garbage
 "$py" tools/run_pil.py --build "$build" --scenario scenarios/p8_6_q.ini --peer replay --periods "$periods" \
-    --garbage --out "$out" --timeout 600 >"$work/garbage.log" 2>&1
+    --garbage --watchdog-periods 50 --out "$out" --timeout 600 >"$work/garbage.log" 2>&1
 rc=$?
-if [ -f "$out/compare.json" ]; then
-  chk=$(field "$out/compare.json" "int(d['compare']['identical'] == $periods and all(d['stats'][k] > 0 for k in ('slcan_too_long','slcan_bad_hex','slcan_unknown','slcan_bad_char','slcan_ext_or_rtr')) and d['stats']['e2e_rejected'] == json.load(open('$out/peer.json'))['corrupted_frames'] > 0)")
-  cnt=$(field "$out/compare.json" "' '.join('%s=%d' % (k, d['stats'][k]) for k in ('slcan_too_long','slcan_bad_hex','slcan_unknown','slcan_bad_char','slcan_ext_or_rtr','e2e_rejected','resends'))")
-  [ "$rc" = 0 ] && [ "$chk" = 1 ] && ok "bad input counted and dropped, commands identical: $cnt" \
-    || bad "bad input: exit $rc, $cnt"
+if [ -f "$out/compare.json" ] && [ -f "$out/peer.json" ]; then
+  res=$("$py" - "$out/compare.json" "$out/peer.json" "$periods" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1])); st = d["stats"]; exp = json.load(open(sys.argv[2]))["expect"]
+why = [f"{k} {st.get(k)} != {v}" for k, v in exp.items() if k != "closed_drops" and st.get(k) != v]
+if not exp["closed_drops"] <= st["closed_drops"] <= exp["closed_drops"] + st["resends"]:
+    why.append(f"closed_drops {st['closed_drops']} not in {exp['closed_drops']}+[0, resends]")
+for k in ("watchdog_events", "uart_rx_dropped", "uart_rx_overrun"):
+    if st[k] != 0:
+        why.append(f"{k} {st[k]}")
+if d["compare"]["identical"] != int(sys.argv[3]):
+    why.append(f"{d['compare']['identical']}/{sys.argv[3]} commands identical")
+print(("ok " if not why else "bad ") + " ".join(f"{k}={st.get(k)}" for k in exp) +
+      (" resends=%d" % st["resends"]) + ("" if not why else " -- " + "; ".join(why)))
+PY
+)
+  case $res in
+    ok*) [ "$rc" = 0 ] && ok "bad input counted as derived from the bytes sent, commands identical: ${res#ok }" \
+           || bad "bad input: exit $rc, ${res#ok }";;
+    *) bad "bad input: exit $rc, ${res#bad }";;
+  esac
 else
   bad "bad input: no comparison (exit $rc): $(tail -1 "$work/garbage.log")"
 fi

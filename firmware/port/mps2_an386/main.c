@@ -454,6 +454,10 @@ static void summary(const pil_t *s, int status)
     put_kv(&l, "slcan_cmds", e->cmds);
     rec_end(&l);
     put_s(&l, "S");
+    put_kv(&l, "slcan_acks", e->acks);
+    put_kv(&l, "slcan_naks", e->naks);
+    rec_end(&l);
+    put_s(&l, "S");
     put_kv(&l, "uart_rx_bytes", u->rx_bytes);
     put_kv(&l, "uart_rx_dropped", u->rx_dropped);
     put_kv(&l, "uart_rx_overrun", u->rx_overrun);
