@@ -45,6 +45,17 @@ def free_port():
     return p
 
 
+def qemu_cmd(elf, port, records, mode="lockstep", periods=0, watchdog=None, machine="mps2-an386"):
+    """The QEMU command line of the module docstring: the image's SLCAN UART listens on
+    127.0.0.1:port (the guest starts when a peer connects), its records go to the file records."""
+    sh = f"enable=on,target=native,arg=mode={mode},arg=periods={periods}"
+    if watchdog:
+        sh += f",arg=watchdog={watchdog}"
+    return ["qemu-system-arm", "-M", machine, "-nographic", "-monitor", "none", "-kernel", elf,
+            "-serial", f"tcp:127.0.0.1:{port},server=on,wait=on,nodelay=on",
+            "-serial", "file:" + records, "-semihosting-config", sh, "-icount", "shift=0"]
+
+
 def sim_duration(scenario, build):
     """[sim] duration_s as the plant's reader parses it (host_sim values)."""
     r = subprocess.run([os.path.join(build, "bin/host_sim"), "values", "--scenario", scenario,
@@ -121,13 +132,7 @@ def main(argv=None):
     run = a.out or os.path.join(TOP, "out", f"{a.name}-pil-{utc}")
     os.makedirs(run, exist_ok=True)
     port = free_port()
-    sh = f"enable=on,target=native,arg=mode={a.mode},arg=periods={a.periods}"
-    if a.watchdog_periods:
-        sh += f",arg=watchdog={a.watchdog_periods}"
-    qcmd = ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none", "-kernel", elf,
-            "-serial", f"tcp:127.0.0.1:{port},server=on,wait=on,nodelay=on",
-            "-serial", "file:" + os.path.join(run, "records.txt"),
-            "-semihosting-config", sh, "-icount", "shift=0"]
+    qcmd = qemu_cmd(elf, port, os.path.join(run, "records.txt"), a.mode, a.periods, a.watchdog_periods)
     qlog = open(os.path.join(run, "qemu.log"), "w")
     q = subprocess.Popen(qcmd, stdout=qlog, stderr=subprocess.STDOUT, start_new_session=True)
     comp_script = None

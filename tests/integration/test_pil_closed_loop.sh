@@ -13,17 +13,23 @@
 # Bounds and why:
 #   Q16.16 joint scenarios p8_4_q, p8_5_q, p8_6_q and the float p8_5 (no libm call on its path):
 #     the app's columns of the image's ctl.csv (q_d, qm, qd, u, mode, fault; t_s as the same %.3f
-#     label) string-identical to harness_can's log in every row, EXACT. The plant is the same
-#     x86-64 program on both sides, so equal commands give equal states by induction: a single
-#     differing bit anywhere shows.
+#     label) string-identical to harness_can's log in every row, and plant.csv byte-identical to
+#     harness_can's plant log (%.17g of the true plant state), EXACT. The plant is the same x86-64
+#     program on both sides, so equal commands give equal states by induction: one differing bit
+#     anywhere shows.
 #   float scenarios p8_11_gains_b, p9_10 (the arm model's sinf/cosf: newlib on the image, glibc on
-#     the host, one ulp apart for some arguments): the per-period u of the replay test differs by
-#     at most 9 ulps (test_pil_replay.sh). In closed loop such a difference reaches the plant only
-#     when it moves u across a 0.001 N m rounding boundary of the wire, and then as one 0.001 N m
-#     step that the stable loop answers with a bounded transient. Bound: max |du| <= 2^-12 max|u|
-#     + 0.01 N m over the run (10 of the wire's 0.001 N m steps plus 256x the replay's per-period
-#     bound 2^-20 max|u|... rounded up; the measured figure is printed and is far below). A lost
-#     term or a changed operation order gives differences of the order of u itself and fails.
+#     the host, one ulp apart for some arguments): the image's u may differ by a few ulps
+#     (test_pil_replay.sh: at most 9 ulps of 805 N m on identical inputs). Most such differences
+#     vanish in the wire's rounding to 0.001 N m; one that crosses a rounding boundary sends the
+#     plant a torque 0.001 N m apart for a period, and the plant's true state then drifts by far
+#     less than one encoder count. Checked: (1) every quantized measurement the controller reads
+#     (plant.csv's Gray words, incremental and wheel counts, force readings) is identical in every
+#     period, EXACT, so both controllers saw the same inputs; (2) then, as in the replay,
+#     max |du| <= 2^-19 max|u| over the run (16 ulps of the largest command; 8x the replay's
+#     largest measured; a lost term or a changed operation order is orders of magnitude above).
+#     The periods whose wire command differed (a rounding crossing) are counted and printed. If
+#     a crossing ever moves a count, (1) fails and says so: the drift is then no longer below
+#     one count and the comparison must be restated, not loosened silently.
 # Skips (one line) only when qemu-system-arm is missing and CI is not set; fails otherwise.
 set -uo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
@@ -53,31 +59,43 @@ for s in "${exact[@]}" "${bounded[@]}"; do
   "$py" tools/run_pil.py --build "$build" --scenario "scenarios/$s.ini" --duration "$dur" \
       --out "$d" --timeout 900 >"$work/$s.log" 2>&1
   rc=$?
-  "$build/bin/harness_can" --scenario "scenarios/$s.ini" --duration "$dur" --log "$d/ref.csv" --quiet \
+  "$build/bin/harness_can" --scenario "scenarios/$s.ini" --duration "$dur" --log "$d/ref.csv" \
+      --plant-log "$d/ref_plant.csv" --quiet \
       >"$work/$s.ref.log" 2>&1 || { bad "$s: harness_can exit $?: $(tail -1 "$work/$s.ref.log")"; continue; }
   [ "$rc" = 0 ] && [ -f "$d/ctl.csv" ] || { bad "$s: run_pil exit $rc: $(tail -1 "$work/$s.log")"; continue; }
   rows=$(($(wc -l <"$d/ref.csv") - 1))
   case " ${exact[*]} " in
     *" $s "*)
-      if "$py" tests/integration/csv_cols_equal.py "$d/ref.csv" "$d/ctl.csv" t_s:%.3f q_d1_rad q_d2_rad \
+      if ! "$py" tests/integration/csv_cols_equal.py "$d/ref.csv" "$d/ctl.csv" t_s:%.3f q_d1_rad q_d2_rad \
           qm1_rad qm2_rad qd1_rad_s qd2_rad_s u1 u2 mode1 mode2 fault >"$d/cmp" 2>&1; then
-        ok "$s: $(cat "$d/cmp") (image vs harness_can, $rows periods, bit-identical required)"
-      else
         bad "$s: $(head -1 "$d/cmp")"
+      elif ! cmp -s "$d/plant.csv" "$d/ref_plant.csv"; then
+        bad "$s: plant.csv differs from harness_can's plant log: $(cmp "$d/plant.csv" "$d/ref_plant.csv" 2>&1 | head -1)"
+      else
+        ok "$s: $(cat "$d/cmp"), plant.csv byte-identical (image vs harness_can, $rows periods)"
       fi;;
     *)
-      res=$("$py" - "$d/ref.csv" "$d/ctl.csv" <<'PY'
+      res=$("$py" - "$d" <<'PY'
 import csv, sys
-ref = list(csv.DictReader(open(sys.argv[1]))); img = list(csv.DictReader(open(sys.argv[2])))
-if len(ref) != len(img):
-    print(f"bad {len(img)} rows, reference {len(ref)}"); sys.exit()
+d = sys.argv[1]
+rd = lambda f: list(csv.DictReader(open(f"{d}/{f}")))
+ref, img, pref, pimg = rd("ref.csv"), rd("ctl.csv"), rd("ref_plant.csv"), rd("plant.csv")
+if not len(ref) == len(img) == len(pref) == len(pimg):
+    print(f"bad rows: ctl {len(img)}/{len(ref)}, plant {len(pimg)}/{len(pref)}"); sys.exit()
+meas = [c for c in pref[0] if c.endswith(("_gray", "_counts", "_raw"))]
+moved = next((k for k, (a, b) in enumerate(zip(pref, pimg)) if any(a[c] != b[c] for c in meas)), None)
+if moved is not None:
+    print(f"bad a measurement differs at plant row {moved} "
+          f"({[c for c in meas if pref[moved][c] != pimg[moved][c]]}): a rounding crossing moved a count")
+    sys.exit()
 du = max(abs(float(a[c]) - float(b[c])) for a, b in zip(ref, img) for c in ("u1", "u2"))
 umax = max(abs(float(a[c])) for a in ref for c in ("u1", "u2"))
 same = sum(all(a[c] == b[c] for c in ("u1", "u2")) for a, b in zip(ref, img))
-bound = 2.0 ** -12 * umax + 0.01
+cross = sum(any(a[c] != b[c] for c in ("u1", "u2")) for a, b in zip(pref, pimg))
+bound = 2.0 ** -19 * umax
 print(("ok" if du <= bound else "bad") +
-      f" max |du| {du:.3g} (bound {bound:.3g} = 2^-12 max|u| + 0.01, max |u| {umax:.4g}), "
-      f"{same}/{len(ref)} periods with identical u")
+      f" max |du| {du:.3g} (bound 2^-19 max|u| = {bound:.3g}, max |u| {umax:.4g}), {same}/{len(ref)}"
+      f" periods with identical u, {cross} wire commands 0.001 N m apart, measurements identical")
 PY
 )
       case $res in ok*) ok "$s: ${res#ok }";; *) bad "$s: ${res#bad }";; esac;;

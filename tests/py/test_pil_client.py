@@ -14,9 +14,25 @@ CRCs) and answers each command with the state that answered the same seq. Bounds
   - the controller's app columns of ctl.csv equal those of the reference run;
   - one state frame with a flipped data bit (still a well-formed SLCAN line) is rejected by the
     controller's E2E exactly once (rejected 1, wrong_crc 1) and the run goes on to the end.
+
+The same client against the bare-metal Cortex-M4F image (build/pil/<scenario>.elf) in QEMU
+(tools/run_pil.py's command line: -M mps2-an386, -serial tcp:127.0.0.1:PORT,server,nodelay), with
+channel socket://127.0.0.1:PORT and the states of the same reference run (the Linux controller's):
+  - Q16.16 scenarios (p8_5_q, p8_11_gains_b_q): every command equal to the Linux controller's
+    (every signal but the CRC, the send stamp and the E2E counter, which a lockstep re-send after
+    100 ms of virtual time without an answer advances: host load, not arithmetic),
+    every command frame passes E2E, the image rejected no state frame (its record channel's
+    e2e_rejected 0) and its ctl.csv app columns equal the reference's, EXACT (integer laws, the
+    same IEEE float ops: tests/integration/test_pil_replay.sh);
+  - the float p8_11_gains_b (newlib's sinf/cosf on the image, glibc's on the host, one ulp apart
+    for some angles; the replay test measures |du| <= 6.1e-5 N m): the commands equal but for
+    the torque U, whose raw value (0.001 N m per step) differs by at most 1 in a period, since a
+    difference far below one step can cross at most one rounding boundary; E2E as above.
+Skipped (one line) only when qemu-system-arm is missing and CI is not set.
 """
 import json
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -27,6 +43,8 @@ import pytest
 TOP = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 sys.path.insert(0, os.path.join(TOP, "tools"))
 import pil_client  # noqa: E402
+import pil_records  # noqa: E402
+import run_pil  # noqa: E402
 
 BUILD = os.environ.get("BUILD_DIR", "build")
 B = os.path.join(TOP, BUILD, "bin")
@@ -154,6 +172,70 @@ def test_corrupted_frame_stopped_by_e2e(bins, tmp_path):
     assert cw.e2e_errors == 0
     assert len(got) == 500  # the run went on: the re-sent command got the state again
     assert stats["lockstep_resends"] >= 1
+
+
+@pytest.fixture(scope="module")
+def qemu():
+    if shutil.which("qemu-system-arm") is None:
+        if os.environ.get("CI"):
+            pytest.fail("qemu-system-arm not installed (CI)")
+        pytest.skip("qemu-system-arm not installed")
+
+
+def image_run(scenario, d, states, periods):
+    """The image in QEMU, this client as its plant; (commands, wire, the image's S counters,
+    its ctl.csv path)."""
+    name = os.path.splitext(os.path.basename(scenario))[0]
+    r = subprocess.run(["make", "--no-print-directory", f"BUILD={BUILD}", f"{BUILD}/pil/{name}.elf"],
+                       cwd=TOP, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    os.makedirs(d)
+    port = free_port()
+    q = subprocess.Popen(run_pil.qemu_cmd(os.path.join(TOP, BUILD, "pil", name + ".elf"), port,
+                                          f"{d}/records.txt", periods=periods),
+                         cwd=TOP, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        wire = pil_client.Wire()
+        bus = pil_client.open_bus(f"socket://127.0.0.1:{port}", 10.0)
+        try:
+            got = pil_client.replay(pil_client.Client(bus, wire), states, periods, 30.0)
+        finally:
+            bus.shutdown()
+        assert q.wait(120) == 0, q.stderr.read()
+    finally:
+        if q.poll() is None:
+            q.kill()
+    assert pil_records.main([f"{d}/records.txt", "--out", d]) == 0
+    _, _, st = pil_records.parse(f"{d}/records.txt")
+    return got, wire, st, f"{d}/ctl.csv"
+
+
+@pytest.mark.parametrize("sc", ["p8_5_q", "p8_11_gains_b_q", "p8_11_gains_b"])
+def test_client_drives_image(bins, qemu, tmp_path, sc):
+    scenario = f"scenarios/{sc}.ini"
+    to_ctl, to_plant = reference_run(scenario, str(tmp_path / "ref"))
+    wire = pil_client.Wire()
+    with open(to_ctl, "rb") as f:
+        states = pil_client.reference_states(wire, f.read())
+    with open(to_plant, "rb") as f:
+        expect = pil_client.reference_commands(wire, f.read())
+    got, cw, st, ctl_csv = image_run(scenario, str(tmp_path / "image"), states, len(expect))
+    assert cw.e2e_errors == 0
+    assert st["e2e_rejected"] == 0 and st["watchdog_events"] == 0
+    assert len(got) == len(expect) == 500
+    exact = sc.endswith("_q")
+    for k, (x, y) in enumerate(zip(got, expect)):
+        x = pil_client.strip_time(x)
+        for fx, fy in zip(x, y):  # a lockstep re-send (100 ms of QEMU's virtual time without an
+            fx.pop("COUNTER")     # answer: host load) advances the E2E counter; checked above
+            fy.pop("COUNTER")
+        if not exact:
+            for fx, fy in zip(x, y):
+                assert abs(fx["U"] - fy["U"]) <= 1, f"command {k}: U {fx['U']} vs {fy['U']}"
+                fx["U"] = fy["U"]
+        assert x == y, f"command {k}"
+    if exact:
+        assert read_cols(ctl_csv) == read_cols(str(tmp_path / "ref" / "ctl.csv"))
 
 
 def test_parse_slcan_skips_non_frames():
