@@ -240,13 +240,26 @@ firmware-size: $(ARM_OBJ)
 #   make run-pil SCENARIO=scenarios/X.ini [MODE=lockstep|systick] [DURATION=S] [WATCHDOG=N]
 #                                             -> out/<X>-pil-<UTC time>/ (tools/run_pil.py)
 #   make pil-size                             flash/RAM/stack of the full image and of the image
-#                                             with only the joint laws (part of firmware-size)
-PIL_DIR := $(BUILD)/pil
-PIL_PORT := firmware/port/mps2_an386
+#                                             with only the joint laws, at -O2 and at -Os (part
+#                                             of firmware-size)
+# BOARD=an385: the same image for QEMU -M mps2-an385 (Cortex-M3, no FPU: software float from
+# libgcc, newlib's soft-float libm), in $(BUILD)/pil-an385/ (make pil-image BOARD=an385 ...,
+# make run-pil BOARD=an385 ...). The AN385 has the AN386's memory map, UARTs and SysTick.
+BOARD ?= an386
+# PIL_OPT other than -O2 (pil-size's -Os images): objects and images in $(BUILD)/pil$(PIL_OPT)/.
 PIL_OPT ?= -O2
-PIL_CFLAGS := -std=c99 $(WARN) -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 $(PIL_OPT) \
+ifeq ($(BOARD),an385)
+PIL_DIR := $(BUILD)/pil-an385
+PIL_CPU := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
+else
+PIL_DIR := $(BUILD)/pil
+PIL_CPU := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+endif
+PIL_DIR := $(PIL_DIR)$(filter-out -O2,$(PIL_OPT))
+PIL_PORT := firmware/port/mps2_an386
+PIL_CFLAGS := -std=c99 $(WARN) $(PIL_CPU) $(PIL_OPT) \
               -ffp-contract=off -ffunction-sections -fdata-sections -I. -isystem $(BUILD)/gen/can -MMD -MP
-PIL_LDFLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -nostartfiles --specs=nano.specs \
+PIL_LDFLAGS := $(PIL_CPU) -nostartfiles --specs=nano.specs \
                -T $(PIL_PORT)/mps2_an386.ld -Wl,--gc-sections
 PIL_FW_SRC := $(wildcard firmware/core/*.c firmware/app/*.c msgs/*.c)
 PIL_PORT_SRC := $(PIL_PORT)/board.c $(PIL_PORT)/startup.c $(PIL_PORT)/main.c
@@ -256,7 +269,7 @@ PIL_OBJ := $(call pobj,$(PIL_FW_SRC) $(PIL_PORT_SRC)) $(if $(CAN_GEN_C),$(PIL_DI
 PIL_ABSENT := ctl_ct_ff ctl_model_based ctl_interaction ctl_base ctl_current
 PIL_Q_OBJ := $(filter-out $(PIL_ABSENT:%=$(PIL_DIR)/obj/firmware/app/%.o),$(PIL_OBJ)) \
              $(call pobj,$(PIL_PORT)/laws_absent.c)
-PIL_GEN := $(PIL_DIR)/bin/pil_gen_config
+PIL_GEN := $(BUILD)/pil/bin/pil_gen_config
 PIL_NAME = $(basename $(notdir $(SCENARIO)))
 # The scenarios whose images `make pil-size` measures: the full image (every law linked) on a
 # float scenario, and the joint-laws-only image on a Q16.16 one.
@@ -307,10 +320,12 @@ pil-image: build/config.mk
 run-pil: build/config.mk
 	@test -n "$(SCENARIO)" || { echo "usage: make run-pil SCENARIO=scenarios/X.ini" >&2; exit 2; }
 	@$(MAKE) --no-print-directory pil-image SCENARIO=$(SCENARIO) $(BUILD)/bin/host_sim
-	@$(VENV_PY) tools/run_pil.py --build $(BUILD) --scenario '$(SCENARIO)' --mode '$(or $(MODE),lockstep)' \
+	@$(VENV_PY) tools/run_pil.py --build $(BUILD) --board $(BOARD) --scenario '$(SCENARIO)' --mode '$(or $(MODE),lockstep)' \
 	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)')
 pil-size: $(PIL_DIR)/$(PIL_SIZE_FULL).elf $(PIL_DIR)/size-joint-q.elf
-	@$(VENV_PY) tools/pil_size.py --full $(PIL_DIR)/$(PIL_SIZE_FULL).elf --joint-q $(PIL_DIR)/size-joint-q.elf
+	@$(MAKE) --no-print-directory PIL_OPT=-Os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf $(BUILD)/pil-Os/size-joint-q.elf
+	@$(VENV_PY) tools/pil_size.py --full $(PIL_DIR)/$(PIL_SIZE_FULL).elf --joint-q $(PIL_DIR)/size-joint-q.elf \
+	    --full-os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf --joint-q-os $(BUILD)/pil-Os/size-joint-q.elf
 # (only once msgs/slcan.c, the SLCAN codec the image links, is in the tree)
 firmware-size: $(if $(wildcard msgs/slcan.c),pil-size)
 

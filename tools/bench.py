@@ -53,6 +53,11 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        is 40 instructions: each reading is exact to 40, the mean far closer);
                        x86_instr = the step row's callgrind count beside it, ratio = instr /
                        x86_instr. zero: not measured (no scenario configures it without --zero).
+  pil_m3/<kind>/<arith>  the same on the FPU-less Cortex-M3 build (make BOARD=an385: QEMU
+                       -M mps2-an385, -mcpu=cortex-m3 -mfloat-abi=soft: float is libgcc's
+                       software float).
+  cost/<kind>/<arith>  instructions per step side by side: x86 (the step row), m4f (pil), m3
+                       (pil_m3); Q16.16 rows also <target>_vs_f32, Q16.16 over float there.
 Goals are printed next to the figures; nothing is asserted (machines are noisy).
 Output: --out, default out/bench-<UTC time>/bench.json (the run folder keeps the raw files).
 Quick mode (tests/py/test_bench.py): fewer steps, shorter runs, same rows.
@@ -216,43 +221,70 @@ def bench_steps(b, quick):
 
 
 # ------------------------------------------------------------------ a'. control step on the target
-def bench_pil(b, quick, step_rows, work):
+# make BOARD=..., the row prefix and the section of each bare-metal build (tools/run_pil.py --board)
+PIL_BOARDS = {"an386": ("pil", "control step (Cortex-M4F, QEMU)"),
+              "an385": ("pil_m3", "control step (Cortex-M3 soft float, QEMU)")}
+
+
+def bench_pil(b, quick, step_rows, work, board="an386"):
     periods = 300 if quick else 2000
+    prefix, section = PIL_BOARDS[board]
+    pil_dir = {"an386": "pil", "an385": "pil-an385"}[board]
     rows = []
     x86 = {r["id"].split("/", 1)[1]: r["values"].get("instr") for r in step_rows}
     scen = scenario_kinds()
     if shutil.which("qemu-system-arm") is None:
-        return [row("pil/" + k, "control step (Cortex-M4F, QEMU)",
+        return [row(f"{prefix}/" + k, section,
                     not_measured="qemu-system-arm not installed") for k in x86]
     for kind, arith in controller_table():
-        rid = f"pil/{kind}/{arith}"
+        rid = f"{prefix}/{kind}/{arith}"
         s = scen.get((kind, arith)) if kind != "zero" else None
         if s is None:
-            rows.append(row(rid, "control step (Cortex-M4F, QEMU)",
-                            not_measured="no scenario configures this kind on its own"))
+            rows.append(row(rid, section, not_measured="no scenario configures this kind on its own"))
             continue
         name = os.path.basename(s)[:-4]
         log(f"{rid}: {s}, {periods} lockstep periods in QEMU")
-        r = run(["make", "--no-print-directory", f"BUILD={b}", f"{b}/pil/{name}.elf",
-                 f"{b}/tests/pil/pil_replay"], timeout=900)
-        out = os.path.join(work, "pil-" + name)
+        r = run(["make", "--no-print-directory", f"BUILD={b}", f"BOARD={board}",
+                 f"{b}/{pil_dir}/{name}.elf", f"{b}/tests/pil/pil_replay"], timeout=900)
+        out = os.path.join(work, f"{prefix}-{name}")
         if r.returncode == 0:
-            r = run([sys.executable, "tools/run_pil.py", "--build", b, "--scenario", s, "--peer",
-                     "replay", "--periods", str(periods), "--out", out, "--timeout", "600"],
-                    timeout=900)
+            r = run([sys.executable, "tools/run_pil.py", "--build", b, "--board", board, "--scenario",
+                     s, "--peer", "replay", "--periods", str(periods), "--out", out, "--timeout",
+                     "600"], timeout=900)
         try:
             with open(os.path.join(out, "pil-stats.json")) as f:
                 st = json.load(f)
             instr = st["clocks_mean"] * 40.0
             v = {"instr": instr, "x86_instr": x86.get(f"{kind}/{arith}")}
             v["ratio"] = instr / v["x86_instr"] if v["x86_instr"] else None
-            rows.append(row(rid, "control step (Cortex-M4F, QEMU)", v,
-                            note="emulated: instruction count, not time"))
+            rows.append(row(rid, section, v, note="emulated: instruction count, not time"))
             rows[-1]["scenario"] = s
         except (OSError, KeyError, ValueError):
-            rows.append(row(rid, "control step (Cortex-M4F, QEMU)",
+            rows.append(row(rid, section,
                             not_measured=f"{s}: " + ((r.stdout + r.stderr).strip()[-150:] or "failed")))
     return rows
+
+
+def arith_rows(rows):
+    """cost/<kind>/<arith>: each step's instructions on x86-64 (callgrind, app_step), the
+    Cortex-M4F and the soft-float Cortex-M3 (QEMU -icount, cycle_step: app_step plus the cycle
+    runtime's bookkeeping, the same for both arithmetics) side by side; the Q16.16 rows add
+    <target>_vs_f32 = Q16.16 / float on that target (< 1: fixed point is the cheaper one there)."""
+    by_id = {r["id"]: r["values"].get("instr") for r in rows if not r["not_measured"]}
+    section = "instructions per step: float vs Q16.16"
+    targets = (("x86", "step"), ("m4f", "pil"), ("m3", "pil_m3"))
+    out = []
+    for kind, arith in controller_table():
+        v = {t: by_id.get(f"{p}/{kind}/{arith}") for t, p in targets}
+        if arith == "q16_16":
+            for t, p in targets:
+                f = by_id.get(f"{p}/{kind}/f32")
+                v[f"{t}_vs_f32"] = v[t] / f if f and v[t] else None
+        missing = [t for t, _ in targets if v[t] is None]
+        out.append(row(f"cost/{kind}/{arith}", section, v) if not missing else
+                   row(f"cost/{kind}/{arith}", section,
+                       not_measured="not measured on " + ", ".join(missing)))
+    return out
 
 
 # ------------------------------------------------------------------ b. simulator
@@ -566,7 +598,10 @@ def main():
                 sys.exit(f"bench: {tool} not found")
         pp = build(a.build)
         rows = bench_steps(a.build, a.quick)
-        rows += bench_pil(a.build, a.quick, rows, work)
+        steps = list(rows)
+        rows += bench_pil(a.build, a.quick, steps, work)
+        rows += bench_pil(a.build, a.quick, steps, work, board="an385")
+        rows += arith_rows(rows)
         rows += bench_sim(a.build, a.quick)
         rows += bench_link_wake(a.build, pp, work, a.quick)
     if a.vm or a.vm_only:

@@ -4,14 +4,17 @@ their sections (arm-none-eabi-size -A of the linked ELF, the linker map's figure
 peak measured by painting (startup.c paints the stack, the image reports the highest byte ever
 written, board_stack_peak) in a short lockstep run against the replay peer (tools/run_pil.py).
 
-    tools/pil_size.py --full ELF --joint-q ELF [--build B] [--periods N] [--json OUT]
+    tools/pil_size.py --full ELF --joint-q ELF [--full-os ELF --joint-q-os ELF] [--build B]
+                      [--periods N] [--json OUT]
 
 flash = .text (code + rodata + vector table) + .ARM.exidx + .data (its load image);
 RAM = .data + .bss + the stack's measured peak (the reserved .stack region is printed beside).
 Goals (printed, not asserted): the full image <= 64 KB flash, <= 16 KB RAM; the image with only
 the joint laws <= 32 KB, <= 4 KB. Without qemu-system-arm the stack peak is "not measured".
 The scenario of an image is the one of its configuration: build/pil/<name>.elf, and
-size-joint-q.elf is built on PIL_SIZE_Q (p8_5_q).
+size-joint-q.elf is built on PIL_SIZE_Q (p8_5_q). --full-os, --joint-q-os: the same two images
+built with -Os (make PIL_OPT=-Os: build/pil-Os/), the size a product would ship; the -O2 images
+are the ones the equality tests and the instruction counts run.
 """
 import argparse
 import json
@@ -56,6 +59,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", required=True)
     ap.add_argument("--joint-q", required=True)
+    ap.add_argument("--full-os")
+    ap.add_argument("--joint-q-os")
     ap.add_argument("--full-scenario", default="scenarios/p8_11_gains_b.ini")
     ap.add_argument("--joint-q-scenario", default="scenarios/p8_5_q.ini")
     ap.add_argument("--build", default="build")
@@ -65,17 +70,19 @@ def main(argv=None):
     rows = []
     print("bare-metal images (mps2-an386, Cortex-M4F; flash = text + rodata + data image, "
           "RAM = data + bss + measured stack peak):")
-    print(f"  {'image':<9} {'flash B':>8} {'data B':>7} {'bss B':>6} {'stack peak':>10} "
+    print(f"  {'image':<11} {'flash B':>8} {'data B':>7} {'bss B':>6} {'stack peak':>10} "
           f"{'(reserved)':>10} {'RAM B':>7}   goal flash/RAM")
-    for name, elf, scen in (("full", a.full, a.full_scenario),
-                            ("joint-q", a.joint_q, a.joint_q_scenario)):
+    images = [("full", a.full, a.full_scenario), ("joint-q", a.joint_q, a.joint_q_scenario)]
+    images += [(n + " -Os", e, sc) for n, e, sc in (("full", a.full_os, a.full_scenario),
+                                                     ("joint-q", a.joint_q_os, a.joint_q_scenario)) if e]
+    for name, elf, scen in images:
         s = sections(elf)
         flash = s.get(".text", 0) + s.get(".ARM.exidx", 0) + s.get(".data", 0)
         peak, why = stack_peak(elf, scen, a.build, a.periods)
         ram = s.get(".data", 0) + s.get(".bss", 0) + (peak or 0)
-        gf, gr = GOALS[name]
+        gf, gr = GOALS[name.split()[0]]
         met = "met" if flash <= gf and peak is not None and ram <= gr else "NOT met"
-        print(f"  {name:<9} {flash:>8} {s.get('.data', 0):>7} {s.get('.bss', 0):>6} "
+        print(f"  {name:<11} {flash:>8} {s.get('.data', 0):>7} {s.get('.bss', 0):>6} "
               f"{peak if peak is not None else 'n/a':>10} {s.get('.stack', 0):>10} "
               f"{ram if peak is not None else 'n/a':>7}   <= {gf // 1024} KB / <= {gr // 1024} KB: "
               f"{met}" + (f" (stack not measured: {why})" if why else ""))

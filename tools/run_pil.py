@@ -2,11 +2,12 @@
 """`make run-pil`: the bare-metal image (build/pil/<scenario>.elf) in QEMU against a peer over
 SLCAN on QEMU's first serial port (TCP), its records from the second into the run folder.
 
-    tools/run_pil.py --scenario scenarios/X.ini [--build B] [--mode lockstep|systick]
+    tools/run_pil.py --scenario scenarios/X.ini [--build B] [--board an386|an385] [--mode lockstep|systick]
                      [--duration S | --periods N] [--watchdog-periods N] [--out DIR]
                      [--peer host_sim|replay] [--garbage] [--stop-after K]
 
-QEMU: -M mps2-an386 -nographic -kernel ELF -serial tcp:127.0.0.1:PORT,server=on,wait=on,nodelay=on
+QEMU: -M mps2-an386 (--board an385: -M mps2-an385, the soft-float Cortex-M3 build in
+build/pil-an385/) -nographic -kernel ELF -serial tcp:127.0.0.1:PORT,server=on,wait=on,nodelay=on
 (the guest starts when the peer connects) -serial file:RUN/records.txt -semihosting-config
 enable=on,target=native,arg=mode=M,arg=periods=N[,arg=watchdog=N] -icount shift=0 (one virtual
 ns per executed instruction: deterministic, and the image's SysTick readings count instructions).
@@ -45,6 +46,10 @@ def free_port():
     return p
 
 
+# --board: QEMU machine and the build folder of its images (the Makefile's BOARD, PIL_DIR)
+BOARDS = {"an386": ("mps2-an386", "pil"), "an385": ("mps2-an385", "pil-an385")}
+
+
 def qemu_cmd(elf, port, records, mode="lockstep", periods=0, watchdog=None, machine="mps2-an386"):
     """The QEMU command line of the module docstring: the image's SLCAN UART listens on
     127.0.0.1:port (the guest starts when a peer connects), its records go to the file records."""
@@ -70,9 +75,11 @@ def report(run, a, rc, peer_rc, stats, comp):
     st = stats.get("stats", {})
     lines = [f"# Processor in the loop: {a.name}", "",
              "What ran: the controller image (firmware/core, firmware/app, msgs and "
-             "firmware/port/mps2_an386) built for Cortex-M4F (arm-none-eabi-gcc, hard float, "
-             "fpv4-sp-d16) on QEMU's emulated `mps2-an386` board (Cortex-M4 with FPU, CMSDK UARTs, "
-             "SysTick at 25 MHz), the link SLCAN over the emulated UART0 carried on a TCP socket, "
+             "firmware/port/mps2_an386) built for " + ("Cortex-M4F (arm-none-eabi-gcc, hard float, "
+             "fpv4-sp-d16) on QEMU's emulated `mps2-an386` board (Cortex-M4 with FPU" if a.board == "an386"
+             else "Cortex-M3 (arm-none-eabi-gcc, soft float) on QEMU's emulated `mps2-an385` board "
+             "(Cortex-M3, no FPU") + ", CMSDK UARTs, SysTick at 25 MHz), the link SLCAN over the "
+             "emulated UART0 carried on a TCP socket, "
              f"the peer `{a.peer}`. Emulated, not measured on silicon: instruction counts are exact "
              "under -icount shift=0 (to one SysTick count, 40 instructions), time is virtual, "
              "and no figure here is a real-time figure.", "",
@@ -114,13 +121,15 @@ def main(argv=None):
     ap.add_argument("--garbage", action="store_true")
     ap.add_argument("--stop-after", type=int, default=0)
     ap.add_argument("--timeout", type=float, default=3600.0)
+    ap.add_argument("--board", choices=tuple(BOARDS), default="an386")
     ap.add_argument("--elf", help="another image of the same scenario (default build/pil/<scenario>.elf)")
     a = ap.parse_args(argv)
     a.name = os.path.splitext(os.path.basename(a.scenario))[0]
     build = os.path.join(TOP, a.build)
-    elf = a.elf or os.path.join(build, "pil", a.name + ".elf")
+    elf = a.elf or os.path.join(build, BOARDS[a.board][1], a.name + ".elf")
     if not os.path.exists(elf):
-        print(f"run_pil: {elf} not built (make pil-image SCENARIO={a.scenario})", file=sys.stderr)
+        print(f"run_pil: {elf} not built (make pil-image BOARD={a.board} SCENARIO={a.scenario})",
+              file=sys.stderr)
         return 2
     if a.periods is None:
         d = a.duration if a.duration is not None else sim_duration(a.scenario, build)
@@ -132,7 +141,8 @@ def main(argv=None):
     run = a.out or os.path.join(TOP, "out", f"{a.name}-pil-{utc}")
     os.makedirs(run, exist_ok=True)
     port = free_port()
-    qcmd = qemu_cmd(elf, port, os.path.join(run, "records.txt"), a.mode, a.periods, a.watchdog_periods)
+    qcmd = qemu_cmd(elf, port, os.path.join(run, "records.txt"), a.mode, a.periods, a.watchdog_periods,
+                    BOARDS[a.board][0])
     qlog = open(os.path.join(run, "qemu.log"), "w")
     q = subprocess.Popen(qcmd, stdout=qlog, stderr=subprocess.STDOUT, start_new_session=True)
     comp_script = None

@@ -11,7 +11,11 @@ noisy; goals are printed by the tool, never asserted). The checks are structural
   - instructions per step > 0 and < 1e6 (one app_step is O(1), a few hundred to a few thousand
     instructions; 1e6 would mean the difference of the two callgrind runs counted the plant);
   - simulator instructions per period within 1e3..1e6 (10 RK4 substeps of a 2-link arm).
-Runtime: ~30-60 s (valgrind on ~17 controller rows at 200/600 steps).
+  - the bare-metal rows (pil/, pil_m3/: Thumb-2 instructions per step on the Cortex-M4F and
+    the soft-float Cortex-M3 in QEMU; cost/: the side-by-side rows) measured for every kind but
+    zero, with the x86 count beside them.
+Runtime: ~30-60 s (valgrind on ~17 controller rows at 200/600 steps), plus ~3-5 min of QEMU
+(2 x 17 images, 300 lockstep periods each).
 """
 import json
 import math
@@ -45,7 +49,7 @@ def bench(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "bench.json"
     r = subprocess.run([sys.executable, os.path.join(TOP, "tools/bench.py"), "--build", BUILD,
                         "--quick", "--out", str(out)], cwd=TOP, capture_output=True, text=True,
-                       timeout=600)
+                       timeout=1200)
     assert r.returncode == 0, r.stderr[-2000:] + r.stdout[-2000:]
     with open(out) as f:
         return json.load(f), r.stdout
@@ -69,7 +73,13 @@ KEYS = {"step": ("instr", "median_ns", "p99_ns"),
         "link/floor": ("rtt_p50_ns", "rtt_p99_ns"),
         "link/full_stack": ("rtt_p50_ns", "rtt_p99_ns", "ratio_p50"),
         "wake/controller": ("p50_ns", "p99_ns", "ratio_p99"),
-        "wake/cyclictest": ("p50_ns", "p99_ns")}
+        "wake/cyclictest": ("p50_ns", "p99_ns"),
+        "pil": ("instr", "x86_instr", "ratio"),
+        "pil_m3": ("instr", "x86_instr", "ratio"),
+        "cost": ("x86", "m4f", "m3")}
+# The bare-metal rows (QEMU) of a kind that no scenario configures on its own (zero) are not
+# measured, with a reason; so are all of them when qemu-system-arm is missing.
+QEMU_ROWS = ("pil/", "pil_m3/", "cost/")
 
 
 def keys_of(rid):
@@ -84,6 +94,10 @@ def test_every_row_has_numbers(bench):
             if r["not_measured"]:
                 assert r["not_measured"].strip(), r
                 continue
+        if r["id"].startswith(QEMU_ROWS) and (r["id"].split("/")[1] == "zero" or
+                                                shutil.which("qemu-system-arm") is None):
+            assert r["not_measured"] and r["not_measured"].strip(), r
+            continue
         assert r["not_measured"] is None, f"{r['id']}: {r['not_measured']}"
         for k in keys_of(r["id"]):
             v = r["values"].get(k)

@@ -26,8 +26,12 @@
 #define BOARD_CPU_HZ 25000000u      /* QEMU's mps2 SYSCLK */
 #define BOARD_TICK_HZ 1000u          /* SysTick rate: the control period */
 #define BOARD_UART_BAUD 115200u      /* BAUDDIV = 25 MHz / baud (QEMU does not pace the bytes) */
-#define BOARD_RX_RING 1024u          /* bytes, a power of two: 11 periods of states */
-#define BOARD_TX_RING 256u           /* bytes, a power of two: 5 periods of commands */
+/* Ring sizes from what one period carries: a state is 4 frame lines of 22 characters (88 bytes
+ * in), a command 2 (44 bytes out). The main loop drains the receive ring at every wake-up, so it
+ * needs the bytes that arrive during one step and its send; it holds 2.9 periods of states. A
+ * full transmit ring makes board_tx wait (counted: tx_waits); it holds 1.45 periods of commands. */
+#define BOARD_RX_RING 256u           /* bytes, a power of two */
+#define BOARD_TX_RING 64u            /* bytes, a power of two */
 
 /* Counters of the UART driver (since board_init; saturating). */
 typedef struct {

@@ -85,15 +85,26 @@ typedef struct {
 static pil_t g; /* the port's one struct of mutable state (an ISR never touches it) */
 
 /* ------------------------------------------------------------------ text without stdio */
+/* A record line is written to UART1 in chunks of sizeof b (the polled UART takes them as they
+ * come; a whole-line buffer would be 200 bytes of stack in the loop's deepest chain). */
 typedef struct {
-    char b[200];
+    char b[16];
     size_t n;
 } line_t;
 
+static void put_c(line_t *l, char c)
+{
+    if (l->n == sizeof l->b) {
+        board_rec(l->b, l->n);
+        l->n = 0u;
+    }
+    l->b[l->n++] = c;
+}
+
 static void put_s(line_t *l, const char *s)
 {
-    while (*s != '\0' && l->n + 1u < sizeof l->b) {
-        l->b[l->n++] = *s++;
+    while (*s != '\0') {
+        put_c(l, *s++);
     }
 }
 
@@ -106,8 +117,8 @@ static void put_hex(line_t *l, uint32_t v)
         t[k++] = hx[v & 0xFu];
         v >>= 4;
     } while (v != 0u);
-    while (k > 0u && l->n + 1u < sizeof l->b) {
-        l->b[l->n++] = t[--k];
+    while (k > 0u) {
+        put_c(l, t[--k]);
     }
 }
 
@@ -119,8 +130,8 @@ static void put_dec(line_t *l, uint64_t v)
         t[k++] = (char)('0' + (char)(v % 10u));
         v /= 10u;
     } while (v != 0u);
-    while (k > 0u && l->n + 1u < sizeof l->b) {
-        l->b[l->n++] = t[--k];
+    while (k > 0u) {
+        put_c(l, t[--k]);
     }
 }
 
@@ -142,7 +153,7 @@ static void put_f(line_t *l, float f)
 
 static void rec_end(line_t *l)
 {
-    l->b[l->n++] = '\n';
+    put_c(l, '\n');
     board_rec(l->b, l->n);
     l->n = 0u;
 }
@@ -470,12 +481,13 @@ static void summary(const pil_t *s, int status)
     rec_end(&l);
 }
 
-int main(void)
+/* Options, configuration and init. noinline: its frame (the configuration, app_config_t, and the
+ * command line: most of the start-up's stack) is released before the loop runs, so the stack
+ * peak is the larger of the two chains, not their sum. 1 when the application initialised. */
+static __attribute__((noinline)) int setup(pil_t *s)
 {
-    pil_t *s = &g;
     char cmd[128];
     app_config_t cfg;
-    board_init();
     (void)board_cmdline(cmd, sizeof cmd);
     pil_config_get(&cfg, &s->port);
     s->lockstep = strstr(cmd, "mode=systick") == NULL;
@@ -496,6 +508,14 @@ int main(void)
     can_codec_cmd_tx_init(&s->cmd_tx);
     (void)can_codec_state_rx_init(&s->state_rx, CAN_CODEC_MAX_DELTA_DEFAULT);
     s->watchdog = s->cyc.cfg.watchdog_periods;
+    return init_ok;
+}
+
+int main(void)
+{
+    pil_t *s = &g;
+    board_init();
+    const int init_ok = setup(s);
     banner(s);
     int status = 1;
     if (init_ok && wait_first_state(s) == 0) {

@@ -1,7 +1,8 @@
 /* firmware/port/mps2_an386/startup.c - reset and the vector table of the image: .data copied from
  * its load address, .bss zeroed, the stack painted (board_stack_peak), the FPU enabled (CPACR
- * CP10/CP11 full access), then main(). A fault or an unexpected interrupt ends the emulation with
- * exit status 3 (semihosting). */
+ * CP10/CP11 full access) when the image is built for it (hard-float Cortex-M4F; the soft-float
+ * Cortex-M3 build for mps2-an385 has no FPU and skips it), then main(). A fault or an unexpected
+ * interrupt ends the emulation with exit status 3 (semihosting). */
 #include <stdint.h>
 
 #include "firmware/port/mps2_an386/board.h"
@@ -40,8 +41,10 @@ void Reset_Handler(void)
     for (uint32_t *d = _sstack; d < sp - 16; ++d) {
         *d = STACK_PAINT;
     }
+#if defined(__ARM_FP)
     SCB_CPACR |= 0xFu << 20;
     __asm__ volatile("dsb\n\tisb" ::: "memory");
+#endif
     board_exit(main());
 }
 
