@@ -14,8 +14,6 @@
 #define NVIC_ISER0 REG(0xE000E100u)
 #define NVIC_IPR_BASE 0xE000E400u
 #define SCB_SHPR3 REG(0xE000ED20u)
-#define SCB_ICSR REG(0xE000ED04u)
-#define SCB_ICSR_PENDSTSET (1u << 26) /* SysTick exception pending */
 
 /* CMSDK APB UART (Cortex-M System Design Kit TRM, APB UART): offsets from the base */
 #define UART0_BASE 0x40004000u
@@ -132,26 +130,25 @@ uint32_t board_ms(void)
     return g_ms;
 }
 
-/* The counter may have reloaded with its interrupt still pending (not yet taken: QEMU checks
- * interrupts between translated blocks, a core with interrupts masked likewise); then g_ms lags
- * the counter by one tick. The pending bit read on both sides of the counter tells (unequal: the
- * wrap fell between, read again); set, with the counter in the upper half of its range, the
- * reading is of the next tick. Set with the counter near 0 it is still the ending tick (the
- * exception pends as the counter reaches 0, the reload follows one count later). */
 uint64_t board_clocks(void)
 {
-    uint32_t m1, v, m2, p1, p2;
+    uint32_t m1, v, m2;
     do {
         m1 = g_ms;
-        p1 = SCB_ICSR & SCB_ICSR_PENDSTSET;
         v = SYST_CVR;
-        p2 = SCB_ICSR & SCB_ICSR_PENDSTSET;
         m2 = g_ms;
-    } while (m1 != m2 || p1 != p2);
-    if (p2 != 0u && v > TICK_LOAD / 2u) {
-        m1 += 1u;
-    }
+    } while (m1 != m2);
     return (uint64_t)m1 * TICK_LOAD + (uint64_t)(TICK_LOAD - 1u - v);
+}
+
+uint32_t board_stamp(void)
+{
+    return SYST_CVR;
+}
+
+uint32_t board_stamp_clocks(uint32_t a, uint32_t b)
+{
+    return b <= a ? a - b : a + TICK_LOAD - b; /* counts down; reloads TICK_LOAD - 1 after 0 */
 }
 
 void board_wait(void)

@@ -5,13 +5,15 @@
  * touches registers (with startup.c). Register layouts are written from the Cortex-M4 generic
  * user guide (SysTick, SCB, NVIC) and the Cortex-M System Design Kit TRM (APB UART); the addresses
  * and interrupt lines are the AN386's (UART0 0x40004000, RX IRQ 0, TX IRQ 1; UART1 0x40005000).
+ * QEMU's `-M mps2-an385` (AN385: Cortex-M3 without FPU) has the same map, UARTs and SysTick: the
+ * same sources build for it with -mcpu=cortex-m3 -mfloat-abi=soft (make BOARD=an385).
  *
  * UART0 is the SLCAN link (interrupt driven: the RX interrupt fills a receive ring, the TX
  * interrupt drains a transmit ring); UART1 is the record channel (polled transmit only; QEMU's
  * `-serial` second argument). The rings are the image's file-scope mutable state: an interrupt
  * handler reaches nothing else. Each ring has one writer per index (RX: ISR writes head, main
  * reads tail; TX: main writes head, ISR writes tail), so no lock is needed beyond a 32-bit
- * aligned index store, which is atomic on the M4.
+ * aligned index store, which is atomic on the M3 and M4.
  *
  * Time: SysTick counts the processor clock (25 MHz: 25000 per 1 ms tick) and interrupts at 1 kHz;
  * board_ms() is the tick count. Under `qemu -icount shift=0` the virtual clock advances 1 ns per
@@ -51,6 +53,15 @@ uint32_t board_ms(void);
 /* A 64-bit count of processor clocks since board_init (SysTick: ms * 25000 + the current count's
  * progress). Exact to one clock; under -icount shift=0 one clock is 40 instructions. */
 uint64_t board_clocks(void);
+
+/* For short intervals (the instruction count of one control step): the SysTick counter now, and
+ * the clocks from stamp a to a later stamp b, exact when less than one tick (1 ms) passed
+ * between them: the counter's reload between them is undone from the two readings alone.
+ * board_clocks() pairs the tick count with the counter, and the two can disagree by one tick when
+ * the counter reloaded but its interrupt was not taken yet (QEMU takes interrupts between
+ * translated blocks), so a difference of two board_clocks() readings can be off by +-1 ms. */
+uint32_t board_stamp(void);
+uint32_t board_stamp_clocks(uint32_t a, uint32_t b);
 
 /* Sleeps until the next interrupt (WFI). */
 void board_wait(void);

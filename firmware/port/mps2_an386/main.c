@@ -35,7 +35,7 @@
  *   R p c s m f F d0 d1 q0 q1 v0 v1 u0 u1 m0 m1 k   one per cycle (cycle_rec_t): period, cmd_seq,
  *                      state_seq, missed, fault_bits, flags (fresh 1, held 2, tripped 4, cleared
  *                      8), the float bits of q_d, q, qd, u per joint, the modes, and k = processor
- *                      clocks of cycle_step (SysTick, board_clocks; the readings' own cost removed)
+ *                      clocks of cycle_step (SysTick, board_stamp; the readings' own cost removed)
  *   S key=value ...    end: every counter (cycle, codec, SLCAN, UART), the stack peak, the status
  * tools/pil_records.py turns them into ctl.csv (the Linux controller's columns and formats) and
  * pil-stats.json.
@@ -77,7 +77,7 @@ typedef struct {
     /* counters */
     uint32_t states_rx, rejected, not_ours, closed_drops, cmd_bad, resends;
     uint32_t deadline_misses, skipped, cycles;
-    uint32_t clk_overhead;       /* clocks of two back-to-back board_clocks readings */
+    uint32_t clk_overhead;       /* clocks of two back-to-back board_stamp readings */
     uint64_t clk_sum;
     uint32_t clk_min, clk_max;
 } pil_t;
@@ -311,11 +311,10 @@ static void control_and_send(pil_t *s, uint32_t period, uint32_t elapsed)
 {
     const cycle_in_t in = {period, elapsed, 0u};
     cycle_rec_t r;
-    const uint64_t t0 = board_clocks();
+    const uint32_t t0 = board_stamp();
     cycle_step(&s->cyc, &s->app, &in, &s->last_cmd, &r);
-    const uint64_t t1 = board_clocks();
-    const uint64_t d = t1 - t0;
-    const uint32_t clk = d > s->clk_overhead ? (uint32_t)(d - s->clk_overhead) : 0u;
+    const uint32_t d = board_stamp_clocks(t0, board_stamp());
+    const uint32_t clk = d > s->clk_overhead ? d - s->clk_overhead : 0u;
     s->clk_sum += clk;
     s->clk_min = clk < s->clk_min ? clk : s->clk_min;
     s->clk_max = clk > s->clk_max ? clk : s->clk_max;
@@ -497,9 +496,8 @@ static __attribute__((noinline)) int setup(pil_t *s)
     s->bus_open = 1u;
     s->clk_min = UINT32_MAX;
     {
-        const uint64_t a = board_clocks();
-        const uint64_t b = board_clocks();
-        s->clk_overhead = (uint32_t)(b - a);
+        const uint32_t a = board_stamp();
+        s->clk_overhead = board_stamp_clocks(a, board_stamp());
     }
     const int init_ok = app_init(&s->app, &cfg) == app_ok;
     const cycle_cfg_t cc = {s->watchdog, 0u}; /* CAN freshness: the receiver numbers states */
