@@ -48,9 +48,10 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        -icount shift=0, lockstep against the replay peer (tools/run_pil.py
                        --peer replay: the harness's closed-loop states of the same scenario):
                        instr = Thumb-2 instructions per cycle_step (app_step plus the cycle
-                       runtime's bookkeeping), mean over the run, from SysTick readings around it
-                       (25 MHz; -icount shift=0 runs one instruction per virtual ns, so one count
-                       is 40 instructions: each reading is exact to 40, the mean far closer);
+                       runtime's bookkeeping), mean over the run, from two SysTick counter
+                       readings around it (25 MHz; -icount shift=0 runs one instruction per
+                       virtual ns, so one count is 40 instructions: each reading is exact to 40,
+                       the mean far closer);
                        x86_instr = the step row's callgrind count beside it, ratio = instr /
                        x86_instr. zero: not measured (no scenario configures it without --zero).
   pil_m3/<kind>/<arith>  the same on the FPU-less Cortex-M3 build (make BOARD=an385: QEMU

@@ -31,20 +31,7 @@
 #     a crossing ever moves a count, (1) fails and says so: the drift is then no longer below
 #     one count and the comparison must be restated, not loosened silently.
 # Skips (one line) only when qemu-system-arm is missing and CI is not set; fails otherwise.
-set -uo pipefail
-top=$(cd "$(dirname "$0")/../.." && pwd)
-cd "$top"
-build=${BUILD_DIR:-build}
-if ! command -v qemu-system-arm >/dev/null; then
-  [ -z "${CI:-}" ] && { echo "$(basename "$0"): SKIP: qemu-system-arm not installed"; exit 0; }
-  echo "FAIL: qemu-system-arm not installed (CI)"; exit 1
-fi
-py=.venv/bin/python
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-pass=0; fail=0
-ok() { echo "ok    $*"; pass=$((pass + 1)); }
-bad() { echo "FAIL  $*"; fail=$((fail + 1)); }
+source "$(dirname "$0")/pil_lib.sh"
 
 dur=${PIL_CL_DURATION:-1.0}
 exact=(p8_4_q p8_5_q p8_6_q p8_5)
@@ -102,5 +89,4 @@ PY
   esac
 done
 
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+pil_summary

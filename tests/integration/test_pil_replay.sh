@@ -36,20 +36,7 @@
 #     after exactly N = 3 unanswered waits of command 199 (watchdog_events 1, resends 2: the Nth
 #     wait latches instead of re-sending; 200 cycles recorded), as the Linux controller's lockstep.
 # Skips (one line) only when qemu-system-arm is missing and CI is not set; fails otherwise.
-set -uo pipefail
-top=$(cd "$(dirname "$0")/../.." && pwd)
-cd "$top"
-build=${BUILD_DIR:-build}
-if ! command -v qemu-system-arm >/dev/null; then
-  [ -z "${CI:-}" ] && { echo "$(basename "$0"): SKIP: qemu-system-arm not installed"; exit 0; }
-  echo "FAIL: qemu-system-arm not installed (CI)"; exit 1
-fi
-py=.venv/bin/python
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-pass=0; fail=0
-ok() { echo "ok    $*"; pass=$((pass + 1)); }
-bad() { echo "FAIL  $*"; fail=$((fail + 1)); }
+source "$(dirname "$0")/pil_lib.sh"
 
 periods=${PIL_PERIODS:-1500}
 scen=(p8_4_q p8_5_q p8_6_q p8_5 p8_11_gains_b p9_10)
@@ -121,5 +108,4 @@ else
   bad "watchdog: no records (exit $rc)"
 fi
 
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+pil_summary
