@@ -246,6 +246,9 @@ firmware-size: $(ARM_OBJ)
 # libgcc, newlib's soft-float libm), in $(BUILD)/pil-an385/ (make pil-image BOARD=an385 ...,
 # make run-pil BOARD=an385 ...). The AN385 has the AN386's memory map, UARTs and SysTick.
 BOARD ?= an386
+ifneq ($(BOARD),$(filter an386 an385,$(BOARD)))
+$(error BOARD=$(BOARD): an386 (Cortex-M4F) or an385 (Cortex-M3))
+endif
 # PIL_OPT other than -O2 (pil-size's -Os images): objects and images in $(BUILD)/pil$(PIL_OPT)/.
 PIL_OPT ?= -O2
 ifeq ($(BOARD),an385)
@@ -313,12 +316,12 @@ $(BUILD)/tests/pil/test_pil_config: $(BUILD)/obj/tests/pil/test_pil_config.o $(B
 
 .PHONY: pil-image run-pil pil-size
 pil-image: build/config.mk
-	@test -n "$(SCENARIO)" || { echo "usage: make pil-image SCENARIO=scenarios/X.ini" >&2; exit 2; }
+	@test -n "$(SCENARIO)" || { echo "usage: make pil-image SCENARIO=scenarios/X.ini [BOARD=an386|an385]" >&2; exit 2; }
 	@test -f "scenarios/$(PIL_NAME).ini" || { echo "pil-image: scenarios/$(PIL_NAME).ini not found" >&2; exit 2; }
 	@$(MAKE) --no-print-directory $(PIL_DIR)/$(PIL_NAME).elf
 	@echo "pil-image: $(PIL_DIR)/$(PIL_NAME).elf"
 run-pil: build/config.mk
-	@test -n "$(SCENARIO)" || { echo "usage: make run-pil SCENARIO=scenarios/X.ini" >&2; exit 2; }
+	@test -n "$(SCENARIO)" || { echo "usage: make run-pil SCENARIO=scenarios/X.ini [BOARD=an386|an385]" >&2; exit 2; }
 	@$(MAKE) --no-print-directory pil-image SCENARIO=$(SCENARIO) $(BUILD)/bin/host_sim
 	@$(VENV_PY) tools/run_pil.py --build $(BUILD) --board $(BOARD) --scenario '$(SCENARIO)' --mode '$(or $(MODE),lockstep)' \
 	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)')
