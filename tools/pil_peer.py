@@ -88,42 +88,44 @@ SLCAN_LINE_MAX = 30  # msgs/slcan.h
 
 
 def burst(rng, n):
-    """n random bytes ending in '\r' in which no line can form a command or a frame by chance: a
-    line of at most SLCAN_LINE_MAX characters gets one random byte above 0x7E (SLCAN lines carry
-    no checksum: line noise that spells "C\r" closes any adapter's channel; the close case tests
-    that on purpose)."""
+    """n random bytes ending in '\\r' in which no line can form a command or a frame by chance: a
+    line of 1 to SLCAN_LINE_MAX stored characters gets one random byte above 0x7E (SLCAN lines
+    carry no checksum: line noise that spells "C\\r" closes any adapter's channel; the close case
+    tests that on purpose)."""
     b = bytearray(rng.randrange(256) for _ in range(n - 1))
     start = 0
     for end in [i for i, x in enumerate(b) if x == 0x0D] + [len(b)]:
-        seg = range(start, end)
-        if 1 <= effective_len(b[start:end]) <= SLCAN_LINE_MAX:
-            b[rng.choice([i for i in seg if b[i] not in (0x0A, 0x07)])] = rng.randrange(0x80, 0x100)
+        if 1 <= line_parts(b[start:end])[1] <= SLCAN_LINE_MAX:
+            pos = [i for i in range(start, end) if b[i] not in (0x0A, 0x07)]
+            b[rng.choice(pos)] = rng.randrange(0x80, 0x100)
         start = end + 1
     return bytes(b) + b"\r"
 
 
-def effective_len(seg):
-    """Characters the receiver stores of a line (msgs/slcan.h: '\n' ignored anywhere, '\a' at the
-    start of a line is a nak, not a character)."""
+def line_parts(seg):
+    """(naks, stored characters) of one line without its '\\r', by msgs/slcan.h: '\\n' is ignored
+    anywhere, each '\\a' at the start of a line is a nak, not a character."""
     s = seg.replace(b"\n", b"")
-    return len(s) - (len(s) - len(s.lstrip(b"\a")))
+    body = s.lstrip(b"\a")
+    return len(s) - len(body), len(body)
 
 
 def expect_burst(data, exp):
     """Adds to exp what msgs/slcan.h says the lines of a burst() count: empty -> acks, longer
     than SLCAN_LINE_MAX -> too_long, else (a byte above 0x7E by construction) -> bad_char; the
-    leading '\a's -> naks."""
+    leading '\\a's -> naks."""
     for seg in data.split(b"\r")[:-1]:
-        s = seg.replace(b"\n", b"")
-        exp["slcan_naks"] += len(s) - len(s.lstrip(b"\a"))
-        n = effective_len(seg)
-        exp["slcan_acks" if n == 0 else "slcan_too_long" if n > SLCAN_LINE_MAX else "slcan_bad_char"] += 1
+        naks, n = line_parts(seg)
+        exp["slcan_naks"] += naks
+        exp["slcan_acks" if n == 0 else "slcan_too_long" if n > SLCAN_LINE_MAX else
+            "slcan_bad_char"] += 1
 
 
 def expect_new():
-    return {k: 0 for k in ("slcan_lines", "slcan_frames", "slcan_too_long", "slcan_bad_hex", "slcan_bad_len",
-                           "slcan_unknown", "slcan_bad_char", "slcan_ext_or_rtr", "slcan_cmds",
-                           "slcan_acks", "slcan_naks", "e2e_rejected", "closed_drops")}
+    return {k: 0 for k in ("slcan_lines", "slcan_frames", "slcan_too_long", "slcan_bad_hex",
+                           "slcan_bad_len", "slcan_unknown", "slcan_bad_char", "slcan_ext_or_rtr",
+                           "slcan_cmds", "slcan_acks", "slcan_naks", "e2e_rejected",
+                           "closed_drops")}
 
 
 def garbage(rng, with_burst, exp):
