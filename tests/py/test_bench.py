@@ -14,8 +14,8 @@ noisy; goals are printed by the tool, never asserted). The checks are structural
   - the bare-metal rows (pil/, pil_m3/: Thumb-2 instructions per step on the Cortex-M4F and
     the soft-float Cortex-M3 in QEMU; cost/: the side-by-side rows) measured for every kind but
     zero, with the x86 count beside them.
-Runtime: ~30-60 s (valgrind on ~17 controller rows at 200/600 steps), plus ~3-5 min of QEMU
-(2 x 17 images, 300 lockstep periods each).
+Runtime: ~2 min (valgrind on ~17 controller rows at 200/600 steps, then 2 x 17 images in QEMU,
+300 lockstep periods each).
 """
 import json
 import math
