@@ -141,6 +141,16 @@ uint64_t board_clocks(void)
     return (uint64_t)m1 * TICK_LOAD + (uint64_t)(TICK_LOAD - 1u - v);
 }
 
+uint32_t board_stamp(void)
+{
+    return SYST_CVR;
+}
+
+uint32_t board_stamp_clocks(uint32_t a, uint32_t b)
+{
+    return b <= a ? a - b : a + TICK_LOAD - b; /* counts down; reloads TICK_LOAD - 1 after 0 */
+}
+
 void board_wait(void)
 {
     __asm__ volatile("wfi" ::: "memory");

@@ -35,7 +35,7 @@
  *   R p c s m f F d0 d1 q0 q1 v0 v1 u0 u1 m0 m1 k   one per cycle (cycle_rec_t): period, cmd_seq,
  *                      state_seq, missed, fault_bits, flags (fresh 1, held 2, tripped 4, cleared
  *                      8), the float bits of q_d, q, qd, u per joint, the modes, and k = processor
- *                      clocks of cycle_step (SysTick, board_clocks; the readings' own cost removed)
+ *                      clocks of cycle_step (SysTick, board_stamp; the readings' own cost removed)
  *   S key=value ...    end: every counter (cycle, codec, SLCAN, UART), the stack peak, the status
  * tools/pil_records.py turns them into ctl.csv (the Linux controller's columns and formats) and
  * pil-stats.json.
@@ -77,7 +77,7 @@ typedef struct {
     /* counters */
     uint32_t states_rx, rejected, not_ours, closed_drops, cmd_bad, resends;
     uint32_t deadline_misses, skipped, cycles;
-    uint32_t clk_overhead;       /* clocks of two back-to-back board_clocks readings */
+    uint32_t clk_overhead;       /* clocks of two back-to-back board_stamp readings */
     uint64_t clk_sum;
     uint32_t clk_min, clk_max;
 } pil_t;
@@ -85,15 +85,26 @@ typedef struct {
 static pil_t g; /* the port's one struct of mutable state (an ISR never touches it) */
 
 /* ------------------------------------------------------------------ text without stdio */
+/* A record line is written to UART1 in chunks of sizeof b (the polled UART takes them as they
+ * come; a whole-line buffer would be 200 bytes of stack in the loop's deepest chain). */
 typedef struct {
-    char b[200];
+    char b[16];
     size_t n;
 } line_t;
 
+static void put_c(line_t *l, char c)
+{
+    if (l->n == sizeof l->b) {
+        board_rec(l->b, l->n);
+        l->n = 0u;
+    }
+    l->b[l->n++] = c;
+}
+
 static void put_s(line_t *l, const char *s)
 {
-    while (*s != '\0' && l->n + 1u < sizeof l->b) {
-        l->b[l->n++] = *s++;
+    while (*s != '\0') {
+        put_c(l, *s++);
     }
 }
 
@@ -106,8 +117,8 @@ static void put_hex(line_t *l, uint32_t v)
         t[k++] = hx[v & 0xFu];
         v >>= 4;
     } while (v != 0u);
-    while (k > 0u && l->n + 1u < sizeof l->b) {
-        l->b[l->n++] = t[--k];
+    while (k > 0u) {
+        put_c(l, t[--k]);
     }
 }
 
@@ -119,8 +130,8 @@ static void put_dec(line_t *l, uint64_t v)
         t[k++] = (char)('0' + (char)(v % 10u));
         v /= 10u;
     } while (v != 0u);
-    while (k > 0u && l->n + 1u < sizeof l->b) {
-        l->b[l->n++] = t[--k];
+    while (k > 0u) {
+        put_c(l, t[--k]);
     }
 }
 
@@ -142,7 +153,7 @@ static void put_f(line_t *l, float f)
 
 static void rec_end(line_t *l)
 {
-    l->b[l->n++] = '\n';
+    put_c(l, '\n');
     board_rec(l->b, l->n);
     l->n = 0u;
 }
@@ -300,11 +311,10 @@ static void control_and_send(pil_t *s, uint32_t period, uint32_t elapsed)
 {
     const cycle_in_t in = {period, elapsed, 0u};
     cycle_rec_t r;
-    const uint64_t t0 = board_clocks();
+    const uint32_t t0 = board_stamp();
     cycle_step(&s->cyc, &s->app, &in, &s->last_cmd, &r);
-    const uint64_t t1 = board_clocks();
-    const uint64_t d = t1 - t0;
-    const uint32_t clk = d > s->clk_overhead ? (uint32_t)(d - s->clk_overhead) : 0u;
+    const uint32_t d = board_stamp_clocks(t0, board_stamp());
+    const uint32_t clk = d > s->clk_overhead ? d - s->clk_overhead : 0u;
     s->clk_sum += clk;
     s->clk_min = clk < s->clk_min ? clk : s->clk_min;
     s->clk_max = clk > s->clk_max ? clk : s->clk_max;
@@ -454,6 +464,10 @@ static void summary(const pil_t *s, int status)
     put_kv(&l, "slcan_cmds", e->cmds);
     rec_end(&l);
     put_s(&l, "S");
+    put_kv(&l, "slcan_acks", e->acks);
+    put_kv(&l, "slcan_naks", e->naks);
+    rec_end(&l);
+    put_s(&l, "S");
     put_kv(&l, "uart_rx_bytes", u->rx_bytes);
     put_kv(&l, "uart_rx_dropped", u->rx_dropped);
     put_kv(&l, "uart_rx_overrun", u->rx_overrun);
@@ -466,12 +480,13 @@ static void summary(const pil_t *s, int status)
     rec_end(&l);
 }
 
-int main(void)
+/* Options, configuration and init. noinline: its frame (the configuration, app_config_t, and the
+ * command line: most of the start-up's stack) is released before the loop runs, so the stack
+ * peak is the larger of the two chains, not their sum. 1 when the application initialised. */
+static __attribute__((noinline)) int setup(pil_t *s)
 {
-    pil_t *s = &g;
     char cmd[128];
     app_config_t cfg;
-    board_init();
     (void)board_cmdline(cmd, sizeof cmd);
     pil_config_get(&cfg, &s->port);
     s->lockstep = strstr(cmd, "mode=systick") == NULL;
@@ -481,9 +496,8 @@ int main(void)
     s->bus_open = 1u;
     s->clk_min = UINT32_MAX;
     {
-        const uint64_t a = board_clocks();
-        const uint64_t b = board_clocks();
-        s->clk_overhead = (uint32_t)(b - a);
+        const uint32_t a = board_stamp();
+        s->clk_overhead = board_stamp_clocks(a, board_stamp());
     }
     const int init_ok = app_init(&s->app, &cfg) == app_ok;
     const cycle_cfg_t cc = {s->watchdog, 0u}; /* CAN freshness: the receiver numbers states */
@@ -492,6 +506,14 @@ int main(void)
     can_codec_cmd_tx_init(&s->cmd_tx);
     (void)can_codec_state_rx_init(&s->state_rx, CAN_CODEC_MAX_DELTA_DEFAULT);
     s->watchdog = s->cyc.cfg.watchdog_periods;
+    return init_ok;
+}
+
+int main(void)
+{
+    pil_t *s = &g;
+    board_init();
+    const int init_ok = setup(s);
     banner(s);
     int status = 1;
     if (init_ok && wait_first_state(s) == 0) {
