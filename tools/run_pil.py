@@ -50,6 +50,13 @@ def free_port():
 BOARDS = {"an386": ("mps2-an386", "pil"), "an385": ("mps2-an385", "pil-an385")}
 
 
+def die_with_parent():
+    """In the child before exec: SIGKILL when this process dies (a killed run_pil, e.g. a test's
+    timeout, must not leave QEMU waiting on its TCP port for ever)."""
+    import ctypes
+    ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+
+
 def qemu_cmd(elf, port, records, mode="lockstep", periods=0, watchdog=None, machine="mps2-an386"):
     """The QEMU command line of the module docstring: the image's SLCAN UART listens on
     127.0.0.1:port (the guest starts when a peer connects), its records go to the file records."""
@@ -144,7 +151,8 @@ def main(argv=None):
     qcmd = qemu_cmd(elf, port, os.path.join(run, "records.txt"), a.mode, a.periods, a.watchdog_periods,
                     BOARDS[a.board][0])
     qlog = open(os.path.join(run, "qemu.log"), "w")
-    q = subprocess.Popen(qcmd, stdout=qlog, stderr=subprocess.STDOUT, start_new_session=True)
+    q = subprocess.Popen(qcmd, stdout=qlog, stderr=subprocess.STDOUT, start_new_session=True,
+                         preexec_fn=die_with_parent)
     comp_script = None
     if a.peer == "host_sim":
         pcmd = [os.path.join(build, "bin/host_sim"), "serve", "--scenario", a.scenario, "--mode",
@@ -164,7 +172,8 @@ def main(argv=None):
         pcmd += ["--stop-after", str(a.stop_after)] if a.stop_after else []
     time.sleep(0.2)  # QEMU listening
     plog = open(os.path.join(run, "peer.log"), "w")
-    p = subprocess.Popen(pcmd, stdout=plog, stderr=subprocess.STDOUT, start_new_session=True)
+    p = subprocess.Popen(pcmd, stdout=plog, stderr=subprocess.STDOUT, start_new_session=True,
+                         preexec_fn=die_with_parent)
     rc, peer_rc = None, None
     try:
         rc = q.wait(timeout=a.timeout)
