@@ -325,7 +325,7 @@ run-pil: build/config.mk
 	@$(MAKE) --no-print-directory pil-image SCENARIO=$(SCENARIO) $(BUILD)/bin/host_sim
 	@$(VENV_PY) tools/run_pil.py --build $(BUILD) --board $(BOARD) --scenario '$(SCENARIO)' --mode '$(or $(MODE),lockstep)' \
 	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)')
-pil-size: $(PIL_DIR)/$(PIL_SIZE_FULL).elf $(PIL_DIR)/size-joint-q.elf
+pil-size: $(PIL_DIR)/$(PIL_SIZE_FULL).elf $(PIL_DIR)/size-joint-q.elf $(BUILD)/tests/pil/pil_replay
 	@$(MAKE) --no-print-directory PIL_OPT=-Os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf $(BUILD)/pil-Os/size-joint-q.elf
 	@$(VENV_PY) tools/pil_size.py --full $(PIL_DIR)/$(PIL_SIZE_FULL).elf --joint-q $(PIL_DIR)/size-joint-q.elf \
 	    --full-os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf --joint-q-os $(BUILD)/pil-Os/size-joint-q.elf
