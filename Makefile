@@ -298,6 +298,10 @@ $(PIL_DIR)/%.elf: $(PIL_DIR)/obj/cfg/%.o $(PIL_OBJ) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/$*.map -o $@ $(filter %.o,$^) -lm
 $(PIL_DIR)/size-joint-q.elf: $(PIL_DIR)/obj/cfg/$(PIL_SIZE_Q).o $(PIL_Q_OBJ) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/size-joint-q.map -o $@ $(filter %.o,$^) -lm
+# The PID step's own cost on the board (tests/pil/bench_pid.c; tools/bench.py's pidstep/ rows).
+$(PIL_DIR)/bench_pid.elf: $(call pobj,tests/pil/bench_pid.c firmware/core/pid_q16_16.c firmware/core/pid_f32.c \
+                          firmware/core/fixq.c $(PIL_PORT)/board.c $(PIL_PORT)/startup.c) $(PIL_PORT)/mps2_an386.ld
+	$(ARM_CC) $(PIL_LDFLAGS) -o $@ $(filter %.o,$^) -lm
 -include $(shell find $(PIL_DIR)/obj -name '*.d' 2>/dev/null)
 
 # Every scenario's generated configuration on the host against ctl_scenario_load_port.

@@ -79,6 +79,13 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
   pil_m3/<kind>/<arith>  the same on the FPU-less Cortex-M3 build (make BOARD=an385: QEMU
                        -M mps2-an385, -mcpu=cortex-m3 -mfloat-abi=soft: float is libgcc's
                        software float).
+  pidstep/<target>/<variant>  (m4f, m3) the PID block alone on the board: tests/pil/bench_pid.c in
+                       QEMU -icount shift=0 (instructions of one step, entry to return), side by
+                       side in one run: incr_q31 (the incremental PID as CMSIS-DSP documents
+                       arm_pid_q31: no clamp, no anti-windup, wrap-around), q16_16_off (PI, kd 0,
+                       no anti-windup, limits at the Q16.16 range), q16_16_full (filter, clamp,
+                       anti-windup, feedforward), f32_off, f32_full; vs_incr_q31 = instr over
+                       incr_q31's. Goal (m4f q16_16_off): instr <= 60, 3 x arm_pid_q31's 20.
   cost/<kind>/<arith>  instructions per step side by side: x86 (the step row), m4f (pil), m3
                        (pil_m3); Q16.16 rows also <target>_vs_f32, Q16.16 over float there.
 Goals are printed next to the figures; nothing is asserted (machines are noisy).
@@ -286,6 +293,52 @@ def bench_pil(b, quick, step_rows, work, board="an386"):
         except (OSError, KeyError, ValueError):
             rows.append(row(rid, section,
                             not_measured=f"{s}: " + ((r.stdout + r.stderr).strip()[-150:] or "failed")))
+    return rows
+
+
+PIDSTEP_RE = re.compile(r"^bench_pid (\S+) calls=(\d+) clocks=(\d+) null_clocks=(\d+) reps=(\d+) sat=(\d+)$")
+PIDSTEP_BOARDS = {"an386": ("m4f", "mps2-an386", "pil"), "an385": ("m3", "mps2-an385", "pil-an385")}
+
+
+def bench_pidstep(b, board="an386"):
+    """pidstep/<target>/<variant>: tests/pil/bench_pid.c on the board in QEMU -icount shift=0.
+    instr = 40 (clocks - null_clocks) / calls + 1: the instructions of one step from entry to
+    return (the loop's calls of a one-instruction empty function subtracted, that instruction
+    added back; exact to 40 / calls). vs_incr_q31 = instr over the incremental form's, measured in
+    the same run."""
+    target, machine, pil_dir = PIDSTEP_BOARDS[board]
+    section = f"PID step alone ({target}, QEMU)"
+    names = ("incr_q31", "q16_16_off", "q16_16_full", "f32_off", "f32_full")
+    if shutil.which("qemu-system-arm") is None:
+        return [row(f"pidstep/{target}/{n}", section, not_measured="qemu-system-arm not installed")
+                for n in names]
+    elf = f"{b}/{pil_dir}/bench_pid.elf"
+    r = run(["make", "--no-print-directory", f"BUILD={b}", f"BOARD={board}", elf], timeout=600)
+    out = ""
+    if r.returncode == 0:
+        r = run(["qemu-system-arm", "-M", machine, "-nographic", "-monitor", "none", "-kernel", elf,
+                 "-semihosting-config", "enable=on,target=native", "-icount", "shift=0"], timeout=120)
+        out = r.stdout
+    got = {}
+    for line in out.splitlines():
+        m = PIDSTEP_RE.match(line.strip())
+        if m:
+            calls, clk, clk0 = int(m.group(2)), int(m.group(3)), int(m.group(4))
+            got[m.group(1)] = {"instr": 40.0 * (clk - clk0) / calls + 1.0,
+                               "sat": int(m.group(6)), "calls": calls * int(m.group(5))}
+    why = (r.stdout + r.stderr).strip()[-150:] or f"exit {r.returncode}"
+    rows = []
+    ref = got.get("incr_q31", {}).get("instr")
+    for n in names:
+        if n not in got or r.returncode != 0:
+            rows.append(row(f"pidstep/{target}/{n}", section, not_measured=why))
+            continue
+        v = dict(got[n])
+        if n != "incr_q31" and ref:
+            v["vs_incr_q31"] = v["instr"] / ref
+        goal = "instr <= 60 (3 x arm_pid_q31's 20)" if (n == "q16_16_off" and board == "an386") else None
+        rows.append(row(f"pidstep/{target}/{n}", section, v, goal=goal,
+                        note="emulated: instruction count, not time"))
     return rows
 
 
@@ -829,6 +882,7 @@ def main():
         steps = list(rows)
         rows += bench_pil(a.build, a.quick, steps, work)
         rows += bench_pil(a.build, a.quick, steps, work, board="an385")
+        rows += bench_pidstep(a.build) + bench_pidstep(a.build, board="an385")
         rows += arith_rows(rows)
         rows += bench_sim(a.build, a.quick)
         rows += bench_cycle_parts(a.build, a.quick, work)

@@ -8,6 +8,8 @@ row: these counts repeat to the instruction, or within 0.2 % for the cycle rows,
   step/<kind>/<arith>  instr            callgrind instructions per app_step (bench_steps)
   sim/<scenario>       instr_per_period callgrind instructions per simulated 1 ms period
   cycle/<part>         instr            callgrind instructions per lockstep controller cycle
+  pidstep/<target>/<variant>  instr     Thumb-2 instructions of one PID step (tests/pil/bench_pid.c,
+                                        QEMU -icount, M4F and M3; a few seconds)
   pil/<kind>/<arith>   instr            Thumb-2 instructions per cycle_step (QEMU -icount), with
                                         --pil only (make bench-check PIL=1): 2-3 min
 and compares them with the committed baseline (default tools/bench-baseline.json).
@@ -68,6 +70,7 @@ def measure(b, pil):
         rows = bench.bench_steps(b, True, timing=False)
         if pil:
             rows += bench.bench_pil(b, True, rows, work)
+        rows += bench.bench_pidstep(b) + bench.bench_pidstep(b, board="an385")
         rows += bench.bench_sim(b, True)
         rows += bench.bench_cycle_parts(b, True, work)
     got, missing = {}, {}

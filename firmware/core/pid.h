@@ -139,7 +139,6 @@ typedef struct {
     int32_t one_m_a_q31;  /* 1 - a, Q1.31 (0 when there is no D term) */
     int32_t one_s;        /* 2^s (feedforward at scale s) */
     int32_t half_s;       /* 2^(s-1) (output rounding) */
-    int32_t half_i;       /* 2^(n_i-1) (increment rounding) */
     uint8_t s;            /* the shared scale, 1 .. 30 */
     uint8_t n_i;          /* extra shift of the integrator increment, 1 .. 31 */
     bool anti_windup;
@@ -148,6 +147,9 @@ typedef struct {
     int64_t u_max_s;
     int64_t i_min_s;      /* integrator bounds: the limits (anti-windup) or the Q16.16 range */
     int64_t i_max_s;
+    uint64_t u_width_s;   /* u_max_s - u_min_s, i_max_s - i_min_s (one-comparison range tests) */
+    uint64_t i_width_s;
+    int64_t half_i;       /* 2^(n_i-1) (increment rounding; 64-bit: one load, no sign extension) */
     int64_t integ_s;      /* I[k], Q16.16 at scale s */
     int64_t z_q17_47;     /* filtered measurement */
     pid_err_t err;

@@ -24,7 +24,7 @@ static int64_t clamp64(int64_t v, int64_t lo, int64_t hi)
     return (v > hi) ? hi : ((v < lo) ? lo : v);
 }
 
-/* floor(x 2^-n), 0 <= n <= 31, any x: from the 32-bit halves (six instructions on Cortex-M). */
+/* floor(x 2^-n), 1 <= n <= 31, any x: from the 32-bit halves (six instructions on Cortex-M). */
 static int64_t asr_1_31(int64_t x, unsigned n)
 {
     const uint64_t u = (uint64_t)x;
@@ -80,7 +80,7 @@ pid_status_t pid_q16_16_init(pid_q16_16_t *self, const pid_cfg_t *cfg)
     self->ki_m = (int32_t)ki_m;
     self->one_s = (int32_t)1 << sc;
     self->half_s = (int32_t)1 << (sc - 1u);
-    self->half_i = (int32_t)1 << (n - 1u);
+    self->half_i = INT64_C(1) << (n - 1u);
     if (!fixq_gain_at_scale(g[0], sc, &self->kp_s) || !fixq_gain_at_scale(g[2], sc, &self->kd_b_ts_s)) {
         return pid_status_bad_gain;
     }
@@ -91,6 +91,8 @@ pid_status_t pid_q16_16_init(pid_q16_16_t *self, const pid_cfg_t *cfg)
     self->anti_windup = cfg->anti_windup;
     self->i_min_s = cfg->anti_windup ? self->u_min_s : at_scale(Q16_16_MIN, sc);
     self->i_max_s = cfg->anti_windup ? self->u_max_s : at_scale(Q16_16_MAX, sc);
+    self->u_width_s = (uint64_t)(self->u_max_s - self->u_min_s); /* < 2^62: no overflow */
+    self->i_width_s = (uint64_t)(self->i_max_s - self->i_min_s);
     self->has_d = cfg->kd > 0.0f;
     self->err.sat_output = 0u;
     self->err.sat_integral = 0u;
@@ -124,59 +126,85 @@ void pid_q16_16_reset(pid_q16_16_t *self, q16_16_t u0, q16_16_t sp0, q16_16_t y0
     }
 }
 
+/* v in [lo, lo + width] as one unsigned comparison: v - lo modulo 2^64 is v - lo itself when v is
+ * in the range and outside [0, width] otherwise, for |v|, |lo| < 2^62 (every value here). */
+static bool in_range(int64_t v, int64_t lo, uint64_t width)
+{
+    return (uint64_t)v - (uint64_t)lo <= width;
+}
+
+/* e = sp - y, saturated to the Q16.16 range and counted (fixq_sub_s32_sat's test: the 32-bit
+ * difference overflowed when sp and y differ in sign and the difference's sign is not sp's). */
+static int32_t error_sat(pid_q16_16_t *self, q16_16_t sp, q16_16_t y)
+{
+    const uint32_t ux = (uint32_t)sp, uy = (uint32_t)y, d = ux - uy;
+    if ((((ux ^ uy) & (ux ^ d)) >> 31) != 0u) {
+        count(&self->err.sat_arith);
+        /* INT32_MAX + (sp < 0) as a bit pattern (see fixq_sub_s32_sat) */
+        return fixq_s32_from_u32((ux >> 31) + (uint32_t)INT32_MAX);
+    }
+    return fixq_s32_from_u32(d);
+}
+
 /* The integrator update with the increment of e (not called when the anti-windup stops it).
  * |e ki_m| < 2^61, rounded shift: |inc| < 2^60; |I| <= 2^61: the sum fits. */
 static void integrate(pid_q16_16_t *self, int64_t integ, int32_t e)
 {
     const int64_t i_next = integ + asr_1_31((int64_t)e * self->ki_m + self->half_i, self->n_i);
-    if (i_next > self->i_max_s || i_next < self->i_min_s) {
+    if (in_range(i_next, self->i_min_s, self->i_width_s)) {
+        self->integ_s = i_next;
+    } else {
         count(self->anti_windup ? &self->err.sat_integral : &self->err.sat_arith);
         self->integ_s = clamp64(i_next, self->i_min_s, self->i_max_s);
-    } else {
-        self->integ_s = i_next;
     }
 }
 
 /* D = kd (1 - a)/Ts (y - z) at scale s, and the filter update. |y - z| is clamped to the Q16.16
- * range (2^62 in Q17.47) so that D stays below 2^61; |z| <= 2^62 and |dz| <= 2^62: z + dz fits. */
-static int64_t derivative(pid_q16_16_t *self, q16_16_t y, bool *sat)
+ * range (2^62 in Q17.47) so that D stays below 2^61; |z| <= 2^62 and |dz| <= 2^62: z + dz fits.
+ * A clamped difference counts in err.sat_arith. */
+static int64_t derivative(pid_q16_16_t *self, q16_16_t y)
 {
     int64_t dy = q17_47_from_q16_16(y) - self->z_q17_47; /* exact: |z| <= 2^62 */
     if (dy > Z_LIM || dy < -Z_LIM) {
-        *sat = true;
+        count(&self->err.sat_arith);
         dy = clamp64(dy, -Z_LIM, Z_LIM);
     }
     self->z_q17_47 = clamp64(self->z_q17_47 + fixq_mul_s64_q31(dy, self->one_m_a_q31), -Z_LIM, Z_LIM);
     return fixq_mul_s64_q31(dy, self->kd_b_ts_s);
 }
 
+/* The saturated output's accounting (out of the straight path): counts the clamp, and returns
+ * true when the conditional integration stops the integrator (the output is beyond the limit on
+ * the side that integrating e would push further). */
+static bool saturated(pid_q16_16_t *self, int64_t u_raw, int32_t e)
+{
+    count(&self->err.sat_output);
+    const bool stop = self->anti_windup && ((u_raw > self->u_max_s && e > 0) ||
+                                            (u_raw < self->u_min_s && e < 0));
+    if (stop) {
+        count(&self->err.sat_integral);
+    }
+    return stop;
+}
+
 /* Shared by pid_q16_16_step (ff = 0, adding 0 is exact: the same result bit for bit) and
- * pid_q16_16_step_ff. The terms of u_raw are each below 2^61 (pid.h): the sum does not overflow. */
+ * pid_q16_16_step_ff. The terms of u_raw are each below 2^61 (pid.h): the sum does not overflow.
+ * The straight path (no saturation anywhere) has two range tests and no counter update. */
 static q16_16_t step_impl(pid_q16_16_t *self, q16_16_t sp, q16_16_t y, q16_16_t ff)
 {
-    bool sat = false;
-    const int32_t e = fixq_sub_s32_sat(sp, y, &sat);
+    const int32_t e = error_sat(self, sp, y);
     const int64_t integ = self->integ_s;
     int64_t u_raw = (int64_t)e * self->kp_s + integ + (int64_t)ff * self->one_s;
     if (self->has_d) {
-        u_raw -= derivative(self, y, &sat);
+        u_raw -= derivative(self, y);
     }
-    const int64_t lo = self->u_min_s, hi = self->u_max_s;
-    bool stop = false;
-    if (u_raw > hi || u_raw < lo) {
-        count(&self->err.sat_output);
-        /* Conditional integration: do not integrate further into the saturated side. */
-        stop = self->anti_windup && ((u_raw > hi && e > 0) || (u_raw < lo && e < 0));
-        if (stop) {
-            count(&self->err.sat_integral);
-        }
-        u_raw = clamp64(u_raw, lo, hi);
+    bool integ_on = true;
+    if (!in_range(u_raw, self->u_min_s, self->u_width_s)) {
+        integ_on = !saturated(self, u_raw, e);
+        u_raw = clamp64(u_raw, self->u_min_s, self->u_max_s);
     }
-    if (!stop) {
+    if (integ_on) {
         integrate(self, integ, e);
-    }
-    if (sat) {
-        count(&self->err.sat_arith);
     }
     /* u_raw in [lo, hi]: the rounded value is in [u_min, u_max], a 32-bit shift, no saturation */
     return fixq_asr_s64_to_s32(u_raw + self->half_s, self->s);

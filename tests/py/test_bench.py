@@ -62,7 +62,7 @@ def test_every_row_present(bench):
                               "cycle/encode_decode", "cycle/logging", "link/floor", "link/full_stack",
                               "wake/controller", "wake/cyclictest", "link/floor_paced/shared",
                               "link/full_stack/shared", "wake/controller/shared",
-                              "wake/cyclictest/shared"]
+                              "wake/cyclictest/shared"] + PIDSTEP
     assert len(table_entries()) >= 10  # the regex found the table (not vacuous)
     missing = [w for w in want if w not in ids]
     assert not missing, f"rows missing from bench.json: {missing}"
@@ -81,10 +81,13 @@ KEYS = {"step": ("instr", "median_ns", "p99_ns"),
         "wake/cyclictest": ("p50_ns", "p99_ns"),
         "pil": ("instr", "x86_instr", "ratio"),
         "pil_m3": ("instr", "x86_instr", "ratio"),
-        "cost": ("x86", "m4f", "m3")}
+        "cost": ("x86", "m4f", "m3"),
+        "pidstep": ("instr",)}
 # The bare-metal rows (QEMU) of a kind that no scenario configures on its own (zero) are not
 # measured, with a reason; so are all of them when qemu-system-arm is missing.
-QEMU_ROWS = ("pil/", "pil_m3/", "cost/")
+QEMU_ROWS = ("pil/", "pil_m3/", "cost/", "pidstep/")
+PIDSTEP = [f"pidstep/{t}/{v}" for t in ("m4f", "m3")
+           for v in ("incr_q31", "q16_16_off", "q16_16_full", "f32_off", "f32_full")]
 
 
 def keys_of(rid):
@@ -123,3 +126,20 @@ def test_instruction_counts_plausible(bench):
             assert 0 < r["values"]["instr"] < 1e6, r
         if r["id"].startswith("sim/"):
             assert 1e3 < r["values"]["instr_per_period"] < 1e6, r
+
+
+def test_pid_step_method(bench):
+    """The PID-step rows' method (tests/pil/bench_pid.c: loop difference against an empty function,
+    plus its one instruction) on a function without branches: such a function executes the same
+    instructions on every call, so its mean must be a whole number (the count is exact to 40/200
+    = 0.2; a fraction would mean the loops counted something else, e.g. an interrupt), and at
+    least its three multiplies, six loads and stores and return (10)."""
+    doc, _ = bench
+    if shutil.which("qemu-system-arm") is None:
+        pytest.skip("qemu-system-arm not installed")
+    rows = {r["id"]: r for r in doc["rows"]}
+    for t in ("m4f", "m3"):
+        n = rows[f"pidstep/{t}/incr_q31"]["values"]["instr"]
+        assert abs(n - round(n)) < 1e-9 and n >= 10, (t, n)
+        for v in ("q16_16_off", "q16_16_full", "f32_off", "f32_full"):
+            assert n < rows[f"pidstep/{t}/{v}"]["values"]["instr"] < 5000, (t, v)
