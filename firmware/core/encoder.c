@@ -112,6 +112,25 @@ float enc_abs_f32_step(enc_abs_f32_t *self, uint32_t raw_gray)
 }
 
 /* ----------------------------------------------------------------- Q16.16 */
+/* The turn range of the one-multiply path (encoder.h): N = the largest |total| with
+ * |total count_s| + half_s < 2^(31+s) (then floor((total count_s + half_s) 2^-s) is in the int32
+ * range for either sign), capped at 2^31 - 1; turns qualifies when turns 2^w and turns 2^w +
+ * 2^w - 1 both lie in [-N, N]. Integer arithmetic: 2^(31+s) <= 2^61. */
+static void set_fast_turns(enc_abs_q16_16_t *self, unsigned w)
+{
+    const uint64_t k = (self->count_s < 0) ? (uint64_t)(-(int64_t)self->count_s)
+                                          : (uint64_t)self->count_s;
+    uint64_t n = ((UINT64_C(1) << (31u + self->s)) - (uint64_t)self->half_s - 1u) / k;
+    const uint64_t span = UINT64_C(1) << w; /* w <= 32 */
+    if (n > (uint64_t)INT32_MAX) {
+        n = (uint64_t)INT32_MAX;
+    }
+    if (n + 1u >= span) {
+        self->fast_turns_lo = -(int32_t)(n / span);
+        self->fast_turns_hi = (int32_t)((n + 1u - span) / span);
+    }
+}
+
 enc_status_t enc_abs_q16_16_init(enc_abs_q16_16_t *self, const enc_abs_cfg_t *cfg)
 {
     if (self == NULL || !cfg_ok(cfg)) {
@@ -126,10 +145,15 @@ enc_status_t enc_abs_q16_16_init(enc_abs_q16_16_t *self, const enc_abs_cfg_t *cf
     self->count_s = 0;
     self->s = 0u;
     self->total_lim = 0;
+    self->half_s = 0;
+    self->fast_turns_lo = 1;
+    self->fast_turns_hi = 0;
     if (fabs(g) >= 0.5 && fixq_scale_pick(&g, 1u, &sc) && fixq_gain_at_scale(g, sc, &self->count_s)) {
         /* |count_s| >= 2^29: the limit is below 2^(2+s) <= 2^32 */
         self->s = (uint8_t)sc;
         self->total_lim = (int64_t)floor(ldexp(1.0, 31 + (int)sc) / fabs((double)self->count_s)) + 1;
+        self->half_s = (int32_t)(UINT32_C(1) << (sc - 1u)); /* sc >= FIXQ_SCALE_MIN = 1 */
+        set_fast_turns(self, cfg->width_bits);
     }
     core_init(&self->core, cfg);
     self->angle_rad_q16_16 = 0;
@@ -143,12 +167,22 @@ void enc_abs_q16_16_reset(enc_abs_q16_16_t *self, int32_t turns)
 
 q16_16_t enc_abs_q16_16_step(enc_abs_q16_16_t *self, uint32_t raw_gray)
 {
-    if (core_step(&self->core, raw_gray)) {
+    if (!core_step(&self->core, raw_gray)) {
+        return self->angle_rad_q16_16;
+    }
+    const int32_t turns = self->core.turns;
+    q16_16_t a;
+    if (turns >= self->fast_turns_lo && turns <= self->fast_turns_hi) {
+        /* encoder.h: here |total| <= N < 2^31 (so w <= 31 and the modulo-2^32 sum is total) and
+         * |total count_s + half_s| < 2^(31+s): exact, no saturation */
+        const int32_t total = fixq_s32_from_u32(((uint32_t)turns << self->core.cfg.width_bits) +
+                                                self->core.last_counts);
+        a = fixq_asr_s64_to_s32((int64_t)total * self->count_s + self->half_s, self->s);
+    } else {
         /* total = turns 2^w + c: |turns| < 2^31, 2^w <= 2^32, so |total| < 2^63. */
-        const int64_t total = (int64_t)self->core.turns * (int64_t)(UINT64_C(1) << self->core.cfg.width_bits) +
+        const int64_t total = (int64_t)turns * (int64_t)(UINT64_C(1) << self->core.cfg.width_bits) +
                               (int64_t)self->core.last_counts;
         bool sat = false;
-        q16_16_t a;
         if (self->count_s != 0) {
             /* encoder.h: within total_lim the product is below 2^62; beyond, it saturates */
             if (total > self->total_lim || total < -self->total_lim) {
@@ -166,7 +200,7 @@ q16_16_t enc_abs_q16_16_step(enc_abs_q16_16_t *self, uint32_t raw_gray)
         if (sat) {
             self->core.err.out_sat++;
         }
-        self->angle_rad_q16_16 = a;
     }
-    return self->angle_rad_q16_16;
+    self->angle_rad_q16_16 = a;
+    return a;
 }

@@ -99,7 +99,10 @@ float enc_abs_f32_step(enc_abs_f32_t *self, uint32_t raw_gray);
  *    round(k 2^s) normalised (|k_s| in [2^29, 2^30), relative error <= 2^-30), angle =
  *    floor(total k_s 2^-s + 1/2) (ties toward +inf) with total = turns 2^w + c. The product is
  *    formed only for |total| <= total_lim = floor(2^(31+s) / |k_s|) + 1, where it is below 2^62
- *    (exact in int64); beyond, the angle is beyond +-32768 rad and saturates by its sign.
+ *    (exact in int64); beyond, the angle is beyond +-32768 rad and saturates by its sign. For
+ *    turns in [fast_turns_lo, fast_turns_hi] (init: every c gives |total| <= N, N the largest
+ *    value with |total k_s| < 2^(31+s) - 2^(s-1), at most 2^31 - 1) the same angle is formed with
+ *    one 32x32->64 multiply and no saturation test, bit for bit the same value.
  *  - |k| < 0.5 (finer encoders): q16_per_count as a fixq_gain_t (31-bit mantissa, relative
  *    2^-31), the product formed in 96 bits by q17_47_mul_gain_sat (ties away from zero). */
 typedef struct {
@@ -107,6 +110,9 @@ typedef struct {
     int32_t count_s;           /* k at scale s; 0: the fixq_gain_t form */
     uint8_t s;                 /* 1 .. 30 */
     int64_t total_lim;         /* |total| beyond this saturates (shared-scale form) */
+    int32_t half_s;            /* 2^(s-1), the rounding (shared-scale form) */
+    int32_t fast_turns_lo;     /* turns in [lo, hi]: total fits int32 and its angle is in range */
+    int32_t fast_turns_hi;     /* (lo > hi: never; the fixq_gain_t form) */
     fixq_gain_t q16_per_count; /* k with a 31-bit mantissa (the form for |k| < 0.5) */
     q16_16_t angle_rad_q16_16; /* last output */
 } enc_abs_q16_16_t;

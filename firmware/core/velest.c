@@ -192,6 +192,8 @@ velest_status_t velest_diff_q16_16_init(velest_diff_q16_16_t *self, const velest
         return velest_status_bad_cfg;
     }
     self->s = (uint8_t)sc;
+    self->half_s = (int32_t)(UINT32_C(1) << (sc - 1u)); /* sc >= FIXQ_SCALE_MIN = 1 */
+    self->lim_s = INT64_C(1) << (31u + sc);
     const double beta_q31 = floor(ldexp((double)diff_beta(cfg), 31) + 0.5); /* beta in (0, 1] */
     self->has_filter = cfg->bandwidth_rad_s > 0.0f && beta_q31 < 2147483648.0;
     self->beta_q31 = self->has_filter ? (int32_t)beta_q31 : 0;
@@ -206,9 +208,11 @@ void velest_diff_q16_16_reset(velest_diff_q16_16_t *self, uint32_t counts, q16_1
     self->vel_s = (int64_t)vel_rad_s_q16_16 * (INT64_C(1) << self->s); /* |.| <= 2^61 */
 }
 
+static q16_16_t diff_step_1(velest_diff_q16_16_t *self, uint32_t counts);
+
 q16_16_t velest_diff_q16_16_step(velest_diff_q16_16_t *self, uint32_t counts)
 {
-    return velest_diff_q16_16_step_n(self, counts, 1u);
+    return diff_step_1(self, counts);
 }
 
 /* round(x / n), ties away from zero, n >= 2: |result| <= 2^62 (no overflow for any x). */
@@ -219,19 +223,55 @@ static int64_t div_round_s64(int64_t x, uint32_t n)
     return x < 0 ? -(int64_t)q : (int64_t)q;
 }
 
+/* One period (n_periods <= 1, the common case): the loop below for n = 1 without the division
+ * and the loop, and with the output rounding done on the low words. After the clamp
+ * |v| <= lim = 2^(31+s), so floor((v + h) 2^-s) (h = 2^(s-1)) lies in [-2^31, 2^31]: it leaves
+ * int32 only when v + h >= lim (the value 2^31, saturated to Q16_16_MAX and counted, as
+ * q16_16_from_scaled_sat_flag does); v = -lim gives exactly -2^31 (counted by the clamp only). */
+static q16_16_t diff_step_1(velest_diff_q16_16_t *self, uint32_t counts)
+{
+    const int64_t lim = self->lim_s;
+    const int32_t h = self->half_s;
+    /* |d| <= 2^31, |G_s| < 2^30: exact, |r| < 2^61 */
+    int64_t v = (int64_t)diff_u32(counts, self->last) * self->scale_s;
+    self->last = counts;
+    if (self->has_filter) {
+        /* as in the loop of velest_diff_q16_16_step_n */
+        v = self->vel_s + fixq_mul_s64_q31(v - self->vel_s, self->beta_q31);
+    }
+    bool sat = false;
+    q16_16_t out;
+    if (v >= lim - h) {
+        sat = true;
+        if (v > lim) {
+            v = lim;
+        }
+        out = Q16_16_MAX;
+    } else {
+        if (v < -lim) {
+            v = -lim;
+            sat = true;
+        }
+        out = fixq_asr_s64_to_s32(v + h, self->s); /* in [-2^31, 2^31) */
+    }
+    self->vel_s = v;
+    if (sat && self->err.sat < UINT32_MAX) {
+        self->err.sat++;
+    }
+    return out;
+}
+
 q16_16_t velest_diff_q16_16_step_n(velest_diff_q16_16_t *self, uint32_t counts, uint32_t n_periods)
 {
+    if (n_periods <= 1u) {
+        return diff_step_1(self, counts);
+    }
     bool sat = false;
     uint32_t i;
     const unsigned s = self->s;
-    const int64_t lim = INT64_C(1) << (31u + s); /* the Q16.16 range at scale s: 32768 rad/s */
+    const int64_t lim = self->lim_s;
     /* |d| <= 2^31, |G_s| < 2^30: exact, |r| < 2^61 */
-    int64_t r = (int64_t)diff_u32(counts, self->last) * self->scale_s;
-    if (n_periods > 1u) {
-        r = div_round_s64(r, n_periods);
-    } else {
-        n_periods = 1u;
-    }
+    const int64_t r = div_round_s64((int64_t)diff_u32(counts, self->last) * self->scale_s, n_periods);
     self->last = counts;
     int64_t v = r;
     for (i = 0u; i < n_periods; i++) {

@@ -165,6 +165,8 @@ typedef struct {
     int32_t beta_q31; /* beta, Q1.31 (unused without the filter) */
     uint8_t s;        /* the scale, 1 .. 30 */
     bool has_filter;
+    int32_t half_s;   /* 2^(s-1): the output rounding */
+    int64_t lim_s;    /* 2^(31+s): +-32768 rad/s at scale s, the clamp of v_s */
     uint32_t last;
     int64_t vel_s;    /* v_k, Q16.16 at scale s */
     velest_err_t err;
@@ -175,7 +177,9 @@ void velest_diff_q16_16_reset(velest_diff_q16_16_t *self, uint32_t counts, q16_1
 /* Returns v_k, Q16.16 rad/s. Cannot fail. */
 q16_16_t velest_diff_q16_16_step(velest_diff_q16_16_t *self, uint32_t counts);
 /* Q16.16 twin of velest_diff_f32_step_n: r_s = (d G_s) / n_periods, the division rounded to
- * nearest (ties away from zero, <= 2^-(17+s) rad/s more), then n_periods filter steps. n_periods = 1 is exactly velest_diff_q16_16_step; 0 is taken as 1. */
+ * nearest (ties away from zero, <= 2^-(17+s) rad/s more), then n_periods filter steps. n_periods = 1 is exactly velest_diff_q16_16_step; 0 is taken as 1. Cost: n_periods = 0 or 1
+ * (the common case) no division and no loop; more periods, one 64-bit division (library call)
+ * and n_periods filter steps. */
 q16_16_t velest_diff_q16_16_step_n(velest_diff_q16_16_t *self, uint32_t counts, uint32_t n_periods);
 
 #endif /* FIRMWARE_CORE_VELEST_H */

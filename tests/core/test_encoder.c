@@ -216,7 +216,10 @@ static void test_bad_cfg(void **state)
 }
 
 /* Q16.16 saturation: a 4-bit encoder, gear 1e-3 (one encoder turn = 6283 rad), 6 turns > 32768 rad:
- * clamps to Q16_16_MAX and counts each saturated sample. */
+ * clamps to Q16_16_MAX and counts each saturated sample. Every unsaturated angle is also exactly
+ * encoder.h's floor((total k_s + 2^(s-1)) 2^-s) (in long double: the product is below 2^62, exact
+ * in its 64-bit mantissa), on both sides of the one-multiply turn range (turns 0 .. fast_turns_hi,
+ * then the general path: the range ends inside the sweep). */
 static void test_q16_saturation(void **state)
 {
     (void)state;
@@ -238,8 +241,13 @@ static void test_q16_saturation(void **state)
             sat_seen++;
         } else {
             assert_true(fabs((double)a - ref) <= 0.5 + ref / 1073741824.0);
+            const long double exact = floorl(ldexpl((long double)n * (long double)e.count_s +
+                                                        ldexpl(1.0L, (int)e.s - 1),
+                                                    -(int)e.s));
+            assert_true(fabsl((long double)a - exact) < 0.5L); /* both integers: equal */
         }
     }
+    assert_true(e.fast_turns_lo <= 0 && e.fast_turns_hi >= 1 && e.fast_turns_hi < 5);
     assert_true(sat_seen > 0u && sat_seen < 96u);
     assert_int_equal(e.core.err.out_sat, sat_seen);
 }

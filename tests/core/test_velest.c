@@ -349,6 +349,64 @@ static void test_diff_step_n(void **state)
     assert_int_equal(h.err.sat, 0u);
 }
 
+/* The one-period path (n = 1) against exact values and against the n-period loop.
+ * Gain 4 Q16.16 LSB per count exactly (rad_per_count 2^-24, T 2^-10: both exact in float), so
+ * without the filter the output is exactly 4 d, clamped to the Q16.16 range, and a step counts in
+ * err.sat exactly when 4 d leaves it (d = 2^29 gives 2^31: the top of the range at scale s, the
+ * rounding saturates; d = -2^29 gives exactly -2^31, not counted). With the filter (bw 400 rad/s)
+ * the one-period and n-period code are the same filter: step_n(c + 2m, 2) must equal two steps
+ * of m (r = 2m G_s / 2 is exact), bit for bit in output and state, on a drive to +32768 rad/s
+ * from rest, which passes the band just below the limit where only the output rounding
+ * saturates (v_s in [2^(31+s) - 2^(s-1), 2^(31+s)): output Q16_16_MAX, counted; checked to be
+ * visited). */
+static void test_diff_one_period(void **state)
+{
+    (void)state;
+    const velest_diff_cfg_t cfg0 = {ldexpf(1.0f, -10), ldexpf(1.0f, -24), 0.0f};
+    const velest_diff_cfg_t cfg = {ldexpf(1.0f, -10), ldexpf(1.0f, -24), 400.0f};
+    velest_diff_q16_16_t u, a, b;
+    assert_int_equal(velest_diff_q16_16_init(&u, &cfg0), velest_status_ok);
+    const int32_t edges[] = {0, 1, -1, 536870911, 536870912, -536870912, -536870913,
+                             INT32_MAX, INT32_MIN, 123456789, -987654321};
+    uint64_t lcg = 5u;
+    uint32_t sat_expected = 0u;
+    for (int k = 0; k < 20000; k++) {
+        lcg = lcg * UINT64_C(6364136223846793005) + UINT64_C(1442695040888963407);
+        const int32_t d = (k < (int)(sizeof edges / sizeof edges[0])) ? edges[k]
+                                                                       : (int32_t)(lcg >> 33) - (int32_t)(lcg >> 62) * 1073741824;
+        const int64_t ref = 4 * (int64_t)d;
+        const uint32_t n_sat = u.err.sat;
+        const q16_16_t v = velest_diff_q16_16_step(&u, u.last + (uint32_t)d);
+        const int64_t want = ref > INT32_MAX ? INT32_MAX : (ref < INT32_MIN ? INT32_MIN : ref);
+        if ((int64_t)v != want) {
+            fail_msg("d=%d v=%d want=%lld", d, v, (long long)want);
+        }
+        const int out_of_range = ref > INT32_MAX || ref < INT32_MIN;
+        assert_int_equal(u.err.sat - n_sat, out_of_range ? 1u : 0u);
+        sat_expected += out_of_range ? 1u : 0u;
+    }
+    assert_true(sat_expected > 1000u && sat_expected < 19000u);
+    assert_int_equal(velest_diff_q16_16_init(&a, &cfg), velest_status_ok);
+    b = a;
+    uint32_t band = 0u;
+    const int32_t m = 536870912; /* r = 2^31 LSB: the filter rises to the limit */
+    for (int k = 0; k < 200; k++) {
+        (void)velest_diff_q16_16_step(&a, a.last + (uint32_t)m);
+        const uint32_t n_sat = a.err.sat;
+        const q16_16_t va = velest_diff_q16_16_step(&a, a.last + (uint32_t)m);
+        const q16_16_t vb = velest_diff_q16_16_step_n(&b, b.last + 2u * (uint32_t)m, 2u);
+        assert_int_equal(va, vb);
+        assert_true(a.vel_s == b.vel_s);
+        const int64_t lim = INT64_C(1) << (31 + a.s), half = INT64_C(1) << (a.s - 1);
+        if (a.vel_s >= lim - half && a.vel_s < lim) { /* v_s 2^-s rounds to 2^31 */
+            band++;
+            assert_int_equal(va, Q16_16_MAX);
+            assert_int_equal(a.err.sat - n_sat, 1u);
+        }
+    }
+    assert_true(band > 0u);
+}
+
 static void test_diff_bad_cfg(void **state)
 {
     (void)state;
@@ -404,6 +462,7 @@ int main(void)
         cmocka_unit_test(test_diff_vs_continuous),
         cmocka_unit_test(test_diff_unfiltered_exact),
         cmocka_unit_test(test_diff_step_n),
+        cmocka_unit_test(test_diff_one_period),
         cmocka_unit_test(test_diff_bad_cfg),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
