@@ -442,12 +442,19 @@ static void xcheck_joint_q(app_t *self, unsigned j, const wire_state_t *in, int 
     }
     s->xcheck_counts += word_delta(w, s->xcheck_last); /* as the float path: no overflow */
     s->xcheck_last = w;
-    const int64_t th_incr = fixq_add_s64_sat((int64_t)s->xcheck_th0_q16_16,
-                                             q17_47_mul_gain_sat(s->xcheck_counts,
-                                                                 s->xcheck_th_count));
-    /* th - th_incr, saturating (never negates INT64_MIN). */
-    const int64_t e = fixq_add_s64_sat((int64_t)s->th_q16_16,
-                                       (th_incr == INT64_MIN) ? INT64_MAX : -th_incr);
+    const int64_t n = s->xcheck_counts;
+    int64_t e;
+    if (n >= INT32_MIN && n <= INT32_MAX) {
+        /* the product below 2^62 (fixq_mul_s32_gain), theta and theta_abs(start) int32: the sum
+         * and the difference stay below 2^63, no saturation possible */
+        e = (int64_t)s->th_q16_16 -
+            ((int64_t)s->xcheck_th0_q16_16 + fixq_mul_s32_gain((int32_t)n, s->xcheck_th_count));
+    } else {
+        const int64_t th_incr = fixq_add_s64_sat((int64_t)s->xcheck_th0_q16_16,
+                                                 q17_47_mul_gain_sat(n, s->xcheck_th_count));
+        /* th - th_incr, saturating (never negates INT64_MIN). */
+        e = fixq_add_s64_sat((int64_t)s->th_q16_16, (th_incr == INT64_MIN) ? INT64_MAX : -th_incr);
+    }
     s->xcheck_e_q16_16 = e;
     xcheck_judge(self, s, e > s->xcheck_tol_q16_16 || e < -s->xcheck_tol_q16_16);
 }
@@ -481,7 +488,7 @@ static void sense_joint_q(app_t *self, unsigned j, const wire_state_t *in)
             enc_abs_q16_16_reset(&s->enc_q, turns);
             (void)enc_abs_q16_16_step(&s->enc_q, in->enc_gray[j]);
         }
-        s->th_q16_16 = q16_16_sub_sat_flag(s->enc_q.angle_rad_q16_16, s->th_offset_q16_16, &sat);
+        s->th_q16_16 = fixq_sub_s32_sat(s->enc_q.angle_rad_q16_16, s->th_offset_q16_16, &sat);
         const uint32_t c = vel_counts_core(e, &s->enc_q.core, in, j);
         velest_diff_q16_16_reset(&s->vel_q, c, 0);
         s->thd_q16_16 = velest_diff_q16_16_step(&s->vel_q, c); /* 0: d = 0 */
@@ -498,7 +505,7 @@ static void sense_joint_q(app_t *self, unsigned j, const wire_state_t *in)
             self->fault_bits |= APP_FAULT_ENCODER;
             return;
         }
-        s->th_q16_16 = q16_16_sub_sat_flag(angle, s->th_offset_q16_16, &sat);
+        s->th_q16_16 = fixq_sub_s32_sat(angle, s->th_offset_q16_16, &sat);
         s->thd_q16_16 = velest_diff_q16_16_step_n(&s->vel_q, vel_counts_core(e, &s->enc_q.core, in, j),
                                                   self->held_periods + 1u);
         if (s->xcheck_on != 0u) {

@@ -201,10 +201,6 @@ q16_16_t q16_16_from_f32(float x)
     bool s = false;
     return q16_16_from_f32_flag(x, &s);
 }
-float q16_16_to_f32(q16_16_t x)
-{
-    return (float)x * (1.0f / 65536.0f);
-}
 
 /* ------------------------------------------------------------------ add, sub, neg, abs */
 q15_t q15_add_sat_flag(q15_t a, q15_t b, bool *sat)

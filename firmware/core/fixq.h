@@ -63,7 +63,11 @@ q31_t q31_from_f32_flag(float x, bool *sat);
 float q31_to_f32(q31_t x);
 q16_16_t q16_16_from_f32(float x);
 q16_16_t q16_16_from_f32_flag(float x, bool *sat);
-float q16_16_to_f32(q16_16_t x);
+/* inline: one conversion and one multiply (called per joint and period by the Q16.16 laws) */
+static inline float q16_16_to_f32(q16_16_t x)
+{
+    return (float)x * (1.0f / 65536.0f);
+}
 
 /* ------------------------------------------------------------------ add, sub, neg, abs
  * Exact when in range, otherwise saturated. neg_sat(MIN) = MAX, abs_sat(MIN) = MAX. */
@@ -234,6 +238,24 @@ static inline int32_t fixq_sub_s32_sat(int32_t x, int32_t y, bool *sat)
 static inline int64_t fixq_asr_s64(int64_t x, unsigned n)
 {
     return (x < 0) ? ~(~x >> n) : (x >> n);
+}
+
+/* x g for an int32 x (e.g. a count): exactly q17_47_mul_gain_sat(x, g) (x mant_q31 exact,
+ * |.| < 2^62, times 2^(exp-31) rounded to nearest, ties away from zero; never saturates), inline
+ * with one 32x32->64 multiply: round(p 2^-n) = floor((p + 2^(n-1) - [p < 0]) 2^-n), n = 31 - exp
+ * (n = 0 for exp >= 31; n >= 63 gives 0, since |p| < 2^62). */
+static inline int64_t fixq_mul_s32_gain(int32_t x, fixq_gain_t g)
+{
+    const int64_t p = (int64_t)x * g.mant_q31;
+    const int n = 31 - (int)g.exp;
+    if (n <= 0) {
+        return p;
+    }
+    if (n >= 63) {
+        return 0;
+    }
+    /* |p| < 2^62, 2^(n-1) <= 2^61: no overflow */
+    return fixq_asr_s64(p + ((INT64_C(1) << (n - 1)) - ((p < 0) ? 1 : 0)), (unsigned)n);
 }
 
 /* floor(x 2^-n) for 0 <= n <= 31 whose result fits int32 (|x| < 2^(31+n)): the low words only

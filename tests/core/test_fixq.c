@@ -406,7 +406,17 @@ static void test_gain(void **state)
                     ref_clamp(ref_shr((s128)xv * g.mant_q31, (unsigned)sh), INT64_MIN, INT64_MAX));
         assert_true(q17_47_mul_gain_sat(v, g) ==
                     ref_clamp(ref_shr((s128)v * g.mant_q31, (unsigned)sh), INT64_MIN, INT64_MAX));
+        /* fixq_mul_s32_gain: the same int32 products inline, same reference, 0 LSB (every
+         * exponent of the range, so the shifts 0, 1 .. 62 and beyond 62) */
+        assert_true(fixq_mul_s32_gain(v, g) == ref_shr((s128)v * g.mant_q31, (unsigned)sh));
     }
+    /* its extremes: the largest product magnitudes at the largest exponent (no shift), ties */
+    const fixq_gain_t gmax = {INT32_MIN + 1, FIXQ_GAIN_EXP_MAX};
+    assert_true(fixq_mul_s32_gain(INT32_MIN, gmax) == (int64_t)INT32_MIN * (INT32_MIN + 1));
+    const fixq_gain_t half = {INT32_C(1) << 30, 0}; /* 0.5: odd x are ties */
+    assert_true(fixq_mul_s32_gain(3, half) == 2 && fixq_mul_s32_gain(-3, half) == -2);
+    assert_true(fixq_mul_s32_gain(1, half) == 1 && fixq_mul_s32_gain(-1, half) == -1);
+    assert_true(fixq_mul_s32_gain(INT32_MIN, half) == -(INT64_C(1) << 30));
 }
 
 /* Gains at a shared scale. fixq_scale_pick: the largest s whose gains stay below 2^30 (checked
