@@ -77,11 +77,9 @@ int64_t dfilt_q16_16_step_scaled(dfilt_q16_16_t *self, q16_16_t x_q16_16, bool *
         d = (d > Z_LIM) ? Z_LIM : -Z_LIM;
     }
     /* |d| <= 2^62: each product is below |d| in magnitude (b < 1), so z + dz lies between z and
-     * x 2^31 (no overflow) */
-    const int64_t z = self->z_q17_47 + fixq_mul_s64_q31(d, self->b_q31);
-    if (z > Z_LIM || z < -Z_LIM) {
-        *sat = true;
-    }
-    self->z_q17_47 = (z > Z_LIM) ? Z_LIM : ((z < -Z_LIM) ? -Z_LIM : z);
+     * z + d (no overflow), and z stays within +-Z_LIM without a clamp: unclamped, z + d = x 2^31
+     * (|.| <= 2^62); with d clamped to +Z_LIM (x 2^31 - z > Z_LIM, so z < x 2^31 - Z_LIM <= 0),
+     * z + d lies in (-Z_LIM, x 2^31); likewise for -Z_LIM. */
+    self->z_q17_47 += fixq_mul_s64_q31(d, self->b_q31);
     return fixq_mul_s64_q31(d, self->b_ts_s);
 }

@@ -57,7 +57,7 @@ void dfilt_f32_reset(dfilt_f32_t *self, float x0);
 float dfilt_f32_step(dfilt_f32_t *self, float x);
 
 /* ----------------------------------------------------------------- Q16.16 twin
- * Input x in Q16.16 (any value); state z in Q17.47 (int64), clamped to the Q16.16 range
+ * Input x in Q16.16 (any value); state z in Q17.47 (int64), which stays in the Q16.16 range
  * (|z| <= 2^62); b in Q1.31 (b_q31 = round(b 2^31), b <= 1 - e^(-pi/2) < 1) and b / T at the
  * block's scale s (fixq.h "gains at a shared scale": b_ts_s = round((b/T) 2^s), normalised,
  * relative error <= 2^-30), both from the same float values as the float twin. Per step two
@@ -78,8 +78,8 @@ typedef struct {
 
 dfilt_status_t dfilt_q16_16_init(dfilt_q16_16_t *self, const dfilt_cfg_t *cfg);
 void dfilt_q16_16_reset(dfilt_q16_16_t *self, q16_16_t x0_q16_16);
-/* One period; returns y_k, Q16.16 [x]/s at scale self->s. The clamp of d or z sets *sat (never
- * clears it). */
+/* One period; returns y_k, Q16.16 [x]/s at scale self->s. The clamp of d sets *sat (never clears
+ * it); z needs none (it moves from z toward z + d, both in the Q16.16 range). */
 int64_t dfilt_q16_16_step_scaled(dfilt_q16_16_t *self, q16_16_t x_q16_16, bool *sat);
 
 #endif /* FIRMWARE_CORE_DFILT_H */

@@ -494,10 +494,6 @@ q16_16_t q16_16_from_q32_32_sat(int64_t acc)
 }
 
 /* ------------------------------------------------------------------ Q17.47 */
-int64_t q17_47_from_q16_16(q16_16_t x)
-{
-    return (int64_t)x * (INT64_C(1) << 31);
-}
 q16_16_t q16_16_from_q17_47_sat_flag(int64_t x, bool *sat)
 {
     return (q16_16_t)shr_rnd_sat(x, 31u, INT32_MIN, INT32_MAX, sat);

@@ -157,7 +157,10 @@ int64_t fixq_add_s64_sat_flag(int64_t a, int64_t b, bool *sat);
  * Q17.47 (int64) is the internal state format of fixed-point blocks (integrators, filters): it holds
  * any Q16.16 value exactly (and the difference of any two), with 31 more fraction bits.
  * q17_47_from_q16_16: exact (x * 2^31). q16_16_from_q17_47_sat: rounded (<= 0.5 LSB), saturated. */
-int64_t q17_47_from_q16_16(q16_16_t x);
+static inline int64_t q17_47_from_q16_16(q16_16_t x)
+{
+    return (int64_t)x * (INT64_C(1) << 31);
+}
 q16_16_t q16_16_from_q17_47_sat(int64_t x);
 q16_16_t q16_16_from_q17_47_sat_flag(int64_t x, bool *sat);
 

@@ -160,6 +160,36 @@ static void test_q_saturation_flagged(void **state)
     assert_true(sat_out);
 }
 
+/* The state stays in the Q16.16 range without a clamp of its own (dfilt.c): inputs jumping
+ * between the range ends and random values, at the largest accepted b (k T just below pi/2,
+ * b = 0.79) and at CFG's, keep |z| <= 2^62 (the Q17.47 form of +-32768) after every step, and
+ * a constant input afterwards still settles z on it (within 1 LSB of Q16.16, 2^31 in Q17.47). */
+static void test_q_state_in_range(void **state)
+{
+    (void)state;
+    const dfilt_cfg_t cfgs[2] = {CFG, {1570.0f, 1.0e-3f}};
+    const int32_t ends[4] = {INT32_MIN, INT32_MAX, INT32_MAX, INT32_MIN};
+    for (unsigned c = 0u; c < 2u; c++) {
+        dfilt_q16_16_t q;
+        assert_int_equal(dfilt_q16_16_init(&q, &cfgs[c]), dfilt_status_ok);
+        uint64_t lcg = 3u;
+        for (int k = 0; k < 20000; k++) {
+            lcg = lcg * UINT64_C(6364136223846793005) + UINT64_C(1442695040888963407);
+            const int32_t x = (k % 3 == 2) ? (int32_t)(uint32_t)(lcg >> 32) : ends[(lcg >> 40) & 3u];
+            bool sat = false;
+            (void)dfilt_q16_16_step_scaled(&q, x, &sat);
+            if (q.z_q17_47 > (INT64_C(1) << 62) || q.z_q17_47 < -(INT64_C(1) << 62)) {
+                fail_msg("cfg %u step %d: z = %lld", c, k, (long long)q.z_q17_47);
+            }
+        }
+        for (int k = 0; k < 2000; k++) {
+            bool sat = false;
+            (void)dfilt_q16_16_step_scaled(&q, INT32_MIN, &sat);
+        }
+        assert_true(q.z_q17_47 - q17_47_from_q16_16(INT32_MIN) <= (INT64_C(1) << 31));
+    }
+}
+
 static void test_bad_cfg(void **state)
 {
     (void)state;
@@ -189,6 +219,7 @@ int main(void)
         cmocka_unit_test(test_sine_matches_continuous),
         cmocka_unit_test(test_step_area),
         cmocka_unit_test(test_q_saturation_flagged),
+        cmocka_unit_test(test_q_state_in_range),
         cmocka_unit_test(test_bad_cfg),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
