@@ -79,7 +79,7 @@ typedef struct {
 /* gear * x in Q16.16 through the memo m: converted only when the float sample changed (bit
  * pattern); a saturated conversion sets *sat on every period that uses it, as a conversion would.
  * Returns 0 (memo unchanged) if gear * x is not finite. */
-static int ref_q16_16(app_ref_q16_16_t *m, float gear, float x, q16_16_t *out, bool *sat)
+static inline int ref_q16_16(app_ref_q16_16_t *m, float gear, float x, q16_16_t *out, bool *sat)
 {
     uint32_t bits;
     memcpy(&bits, &x, sizeof bits);
@@ -100,7 +100,7 @@ static int ref_q16_16(app_ref_q16_16_t *m, float gear, float x, q16_16_t *out, b
     return 1;
 }
 
-static int boundary(app_t *self, unsigned j, sig_q_t *o, bool *sat)
+static inline int boundary(app_t *self, unsigned j, sig_q_t *o, bool *sat)
 {
     const float g = self->cfg.servo[j].gear;
     const app_monitor_t *m = &self->mon;
@@ -194,10 +194,13 @@ static float pos_pi_q_law(app_t *self, unsigned j, const sig_q_t *x, bool *sat)
 {
     const app_servo_q16_16_t *q = &self->cs.q[j];
     const int64_t e = (int64_t)fixq_sub_s32_sat(x->th_d, x->th, sat) * q->kp_ktp_s;
-    const int64_t ff = (int64_t)x->w_d * q->ff_vel_s + (int64_t)x->acc_d * q->ff_acc_s;
-    /* Converted first, in its own statement: as a call argument next to *sat, the order of
-     * evaluation (and so whether this saturation is counted) would be unspecified. */
-    const q16_16_t ff_q16_16 = q16_16_from_scaled_sat_flag(ff, q->s_ff, sat);
+    q16_16_t ff_q16_16 = 0; /* without the 8.7 feedforward w_d = acc_d = 0: the sum rounds to 0 */
+    if (self->cfg.ff_decentralized != 0u) {
+        const int64_t ff = (int64_t)x->w_d * q->ff_vel_s + (int64_t)x->acc_d * q->ff_acc_s;
+        /* Converted first, in its own statement: as a call argument next to *sat, the order of
+         * evaluation (and so whether this saturation is counted) would be unspecified. */
+        ff_q16_16 = q16_16_from_scaled_sat_flag(ff, q->s_ff, sat);
+    }
     return finish(self, j, e, q->s, ff_q16_16, *sat);
 }
 

@@ -286,16 +286,23 @@ static inline int64_t fixq_mul_s64_q31(int64_t x, int32_t m)
 static inline q16_16_t q16_16_from_scaled_sat_flag(int64_t acc, unsigned s, bool *sat)
 {
     /* |acc| < 2^62: acc + 2^(s-1) does not overflow */
-    const int64_t t = fixq_asr_s64(acc + (int32_t)(((uint32_t)1u << s) >> 1), s);
-    if (t > INT32_MAX) {
-        *sat = true;
-        return Q16_16_MAX;
+    const int64_t t = acc + (int32_t)(((uint32_t)1u << s) >> 1);
+    if (s == 0u) {
+        if (t > INT32_MAX || t < INT32_MIN) {
+            *sat = true;
+            return (t < 0) ? Q16_16_MIN : Q16_16_MAX;
+        }
+        return (q16_16_t)t;
     }
-    if (t < INT32_MIN) {
+    /* s >= 1: floor(t 2^-s) fits int32 iff -2^(31+s) <= t < 2^(31+s), i.e. iff the high word
+     * hi of t (|hi| <= 2^30) plus 2^(s-1), the high word of t + 2^(31+s), lies in [0, 2^s): one
+     * 32-bit test; then the low words give the result (fixq_asr_s64_to_s32). */
+    const uint32_t hi = (uint32_t)((uint64_t)t >> 32);
+    if (((hi + (UINT32_C(1) << (s - 1u))) >> s) != 0u) {
         *sat = true;
-        return Q16_16_MIN;
+        return ((hi >> 31) != 0u) ? Q16_16_MIN : Q16_16_MAX;
     }
-    return (q16_16_t)t;
+    return fixq_asr_s64_to_s32(t, s);
 }
 
 /* ------------------------------------------------------------------ trigonometry

@@ -464,6 +464,26 @@ static void test_gain_at_scale(void **state)
         assert_int_equal(fixq_sub_s32_sat(a, b, &sat), ref_clamp(d, INT32_MIN, INT32_MAX));
         assert_true(sat == (d > INT32_MAX || d < INT32_MIN));
     }
+    /* q16_16_from_scaled_sat_flag at the edges of its range for every s: the values rounding to
+     * INT32_MAX / INT32_MIN and their neighbours (saturating or not), 0, +-1 and the largest
+     * accumulators (+-(2^62 - 1)); same reference */
+    for (unsigned sc = 0u; sc <= FIXQ_SCALE_MAX; sc++) {
+        const int64_t top = INT64_C(1) << (31u + sc), h = (INT64_C(1) << sc) >> 1;
+        const int64_t base[6] = {top - h, -top - h, 0, top + h, -top + h, (INT64_C(1) << 62) - 1};
+        for (int i = 0; i < 6; i++) {
+            for (int64_t k = -2; k <= 2; k++) {
+                for (int sg = 0; sg < 2; sg++) {
+                    const int64_t b = (i == 5) ? base[i] - (k < 0 ? -k : k) : base[i] + k;
+                    const int64_t acc = sg ? -b : b;
+                    bool sat = false;
+                    const s128 ref = ((s128)acc + (((s128)1 << sc) >> 1)) >> sc;
+                    const int64_t want = ref_clamp(ref, INT32_MIN, INT32_MAX);
+                    assert_int_equal(q16_16_from_scaled_sat_flag(acc, sc, &sat), want);
+                    assert_true(sat == (ref != (s128)want));
+                }
+            }
+        }
+    }
     unsigned s = 7u;
     int32_t m = 5;
     const double bad[2] = {1.0, (double)NAN};
