@@ -166,7 +166,7 @@ static void q_step(app_t *self, float u[APP_N_JOINTS], q_law_fn law)
 
 /* K_P k_TP (theta_d - theta) + k_TV (thetadot_d - thetadot) at scale s (laws 8.5 and 8.6; 8.6's
  * gains carry K_V). Two products below 2^61 each. */
-static int64_t pos_vel_err(const sig_q_t *x, const app_servo_q16_16_t *q, bool *sat)
+static inline int64_t pos_vel_err(const sig_q_t *x, const app_servo_q16_16_t *q, bool *sat)
 {
     return (int64_t)fixq_sub_s32_sat(x->th_d, x->th, sat) * q->kp_ktp_s +
            (int64_t)fixq_sub_s32_sat(x->w_d, x->w, sat) * q->ktv_s;

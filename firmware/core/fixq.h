@@ -245,8 +245,9 @@ static inline int64_t fixq_asr_s64(int64_t x, unsigned n)
 
 /* x g for an int32 x (e.g. a count): exactly q17_47_mul_gain_sat(x, g) (x mant_q31 exact,
  * |.| < 2^62, times 2^(exp-31) rounded to nearest, ties away from zero; never saturates), inline
- * with one 32x32->64 multiply: round(p 2^-n) = floor((p + 2^(n-1) - [p < 0]) 2^-n), n = 31 - exp
- * (n = 0 for exp >= 31; n >= 63 gives 0, since |p| < 2^62). */
+ * with one 32x32->64 multiply: round(p 2^-n) = floor((p + 2^(n-1) - [p < 0]) 2^-n)
+ * = floor((floor((p - [p < 0]) 2^-(n-1)) + 1) / 2), n = 31 - exp (n = 0 for exp >= 31; n >= 63
+ * gives 0, since |p| < 2^62). */
 static inline int64_t fixq_mul_s32_gain(int32_t x, fixq_gain_t g)
 {
     const int64_t p = (int64_t)x * g.mant_q31;
@@ -257,8 +258,8 @@ static inline int64_t fixq_mul_s32_gain(int32_t x, fixq_gain_t g)
     if (n >= 63) {
         return 0;
     }
-    /* |p| < 2^62, 2^(n-1) <= 2^61: no overflow */
-    return fixq_asr_s64(p + ((INT64_C(1) << (n - 1)) - ((p < 0) ? 1 : 0)), (unsigned)n);
+    /* |p| < 2^62: p - 1 and the + 1 below do not overflow */
+    return fixq_asr_s64(fixq_asr_s64(p - ((p < 0) ? 1 : 0), (unsigned)(n - 1)) + 1, 1u);
 }
 
 /* floor(x 2^-n) for 0 <= n <= 31 whose result fits int32 (|x| < 2^(31+n)): the low words only
