@@ -443,12 +443,13 @@ static void xcheck_joint_q(app_t *self, unsigned j, const wire_state_t *in, int 
     s->xcheck_counts += word_delta(w, s->xcheck_last); /* as the float path: no overflow */
     s->xcheck_last = w;
     const int64_t n = s->xcheck_counts;
+    const int32_t n32 = fixq_s32_from_u32((uint32_t)((uint64_t)n & 0xFFFFFFFFu));
     int64_t e;
-    if (n >= INT32_MIN && n <= INT32_MAX) {
+    if ((int64_t)n32 == n) {
         /* the product below 2^62 (fixq_mul_s32_gain), theta and theta_abs(start) int32: the sum
          * and the difference stay below 2^63, no saturation possible */
         e = (int64_t)s->th_q16_16 -
-            ((int64_t)s->xcheck_th0_q16_16 + fixq_mul_s32_gain((int32_t)n, s->xcheck_th_count));
+            ((int64_t)s->xcheck_th0_q16_16 + fixq_mul_s32_gain(n32, s->xcheck_th_count));
     } else {
         const int64_t th_incr = fixq_add_s64_sat((int64_t)s->xcheck_th0_q16_16,
                                                  q17_47_mul_gain_sat(n, s->xcheck_th_count));
