@@ -52,14 +52,19 @@ q16_16_t app_pi_q16_16_step(app_t *self, unsigned j, q16_16_t e, q16_16_t ff)
     const uint32_t n_out = pi->err.sat_output, n_int = pi->err.sat_integral,
                    n_ar = pi->err.sat_arith;
     const q16_16_t u = pid_q16_16_step_ff(pi, e, 0, ff);
-    if (pi->err.sat_output != n_out) {
-        app_count(&self->err.u_sat);
-    }
-    if (pi->err.sat_integral != n_int) {
-        app_count(&self->err.integ_hold);
-    }
-    if (pi->err.sat_arith != n_ar) {
-        app_count(&self->err.q_overflow);
+    /* all three read before any count (app_count cannot change them): one test when none moved */
+    const int d_out = pi->err.sat_output != n_out, d_int = pi->err.sat_integral != n_int,
+              d_ar = pi->err.sat_arith != n_ar;
+    if ((d_out | d_int | d_ar) != 0) {
+        if (d_out) {
+            app_count(&self->err.u_sat);
+        }
+        if (d_int) {
+            app_count(&self->err.integ_hold);
+        }
+        if (d_ar) {
+            app_count(&self->err.q_overflow);
+        }
     }
     return u;
 }
