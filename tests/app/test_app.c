@@ -310,25 +310,33 @@ static void test_nonfinite_output(void **state)
 }
 
 /* Clamp and anti-windup: a 1 rad error with u_max = 10 V saturates every period, and the
- * integrator is held (conditional integration), so it stays 0. */
+ * integrator is held (conditional integration), so it stays 0. Both twins: the Q16.16 law counts
+ * its PI's clamp and hold in the same app counters, once per period each, and no arithmetic
+ * saturation (q_overflow stays 0: 1 rad and 10 V are far inside Q16.16). */
 static void test_saturation_antiwindup(void **state)
 {
     (void)state;
-    app_t a;
-    app_config_t c;
-    cfg_pos_vel(&c);
-    c.servo[0].u_max = 10.0f;
-    c.traj[0].q_f_rad = 1.0f;
-    wire_state_t s;
-    wire_cmd_t cmd;
-    app_start(&a, &c, &s);
-    for (uint32_t k = 0; k < 50u; ++k) {
-        app_step(&a, &s, k, &cmd);
-        assert_float_equal(cmd.u[0], 10.0f, 0.0f);
+    for (int fixed = 0; fixed < 2; ++fixed) {
+        app_t a;
+        app_config_t c;
+        cfg_pos_vel(&c);
+        c.arith = fixed ? app_arith_q16_16 : app_arith_f32;
+        c.servo[0].u_max = 10.0f;
+        c.traj[0].q_f_rad = 1.0f;
+        wire_state_t s;
+        wire_cmd_t cmd;
+        app_start(&a, &c, &s);
+        for (uint32_t k = 0; k < 50u; ++k) {
+            app_step(&a, &s, k, &cmd);
+            assert_float_equal(cmd.u[0], 10.0f, 0.0f);
+        }
+        assert_int_equal(a.err.u_sat, 50u);
+        assert_int_equal(a.err.integ_hold, 50u);
+        assert_int_equal(a.err.q_overflow, 0u);
+        if (!fixed) {
+            assert_float_equal(a.cs.f[0].pi.integ, 0.0f, 0.0f);
+        }
     }
-    assert_int_equal(a.err.u_sat, 50u);
-    assert_int_equal(a.err.integ_hold, 50u);
-    assert_float_equal(a.cs.f[0].pi.integ, 0.0f, 0.0f);
 }
 
 /* ------------------------------------------------------------------ scenario parser */
