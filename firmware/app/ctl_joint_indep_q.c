@@ -281,7 +281,9 @@ static float pos_vel_acc_q_law(app_t *self, unsigned j, const sig_q_t *x, bool *
     const q16_16_t a = q16_16_from_scaled_sat_flag(dfilt_q16_16_step_scaled(&q->acc, x->w, sat),
                                                    q->acc.s, sat);
     /* four terms below 2^61 each: the sum fits */
-    const int64_t ea = pos_vel_err(x, q, sat) + (int64_t)x->acc_d * q->ff_acc_s -
+    /* without the 8.7 feedforward acc_d = 0: its product is left out */
+    const int64_t ea = pos_vel_err(x, q, sat) +
+                       ((self->cfg.ff_decentralized != 0u) ? (int64_t)x->acc_d * q->ff_acc_s : 0) -
                        (int64_t)a * q->kta_s;
     return finish(self, j, ea, q->s, 0, *sat);
 }
