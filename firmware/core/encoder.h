@@ -28,9 +28,10 @@
  * max_step_counts must be below half a turn (2^(w-1)) so the direction of a move is unambiguous;
  * a legal move of exactly max_step_counts per period is accepted.
  *
- * Cost: gray decode (5 shift/xor) + ~10 integer ops; float output ~4 flops; Q16.16 output one
- * 64-bit multiply (three 32x32 multiplies) and a rounding shift when one count is at least 0.5
- * Q16.16 LSB, else one fixq q17_47_mul_gain_sat. No loops, no heap.
+ * Cost: gray decode (5 shift/xor) + ~10 integer ops; float output ~4 flops; Q16.16 output, when
+ * one count is at least 0.5 Q16.16 LSB, one 32x32->64 multiply and a rounding shift inside the
+ * turn range fixed at init (below), a 64-bit multiply (three 32x32 multiplies) beyond it; else one
+ * fixq q17_47_mul_gain_sat. No loops, no heap.
  */
 #ifndef FIRMWARE_CORE_ENCODER_H
 #define FIRMWARE_CORE_ENCODER_H
