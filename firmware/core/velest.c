@@ -208,13 +208,6 @@ void velest_diff_q16_16_reset(velest_diff_q16_16_t *self, uint32_t counts, q16_1
     self->vel_s = (int64_t)vel_rad_s_q16_16 * (INT64_C(1) << self->s); /* |.| <= 2^61 */
 }
 
-static q16_16_t diff_step_1(velest_diff_q16_16_t *self, uint32_t counts);
-
-q16_16_t velest_diff_q16_16_step(velest_diff_q16_16_t *self, uint32_t counts)
-{
-    return diff_step_1(self, counts);
-}
-
 /* round(x / n), ties away from zero, n >= 2: |result| <= 2^62 (no overflow for any x). */
 static int64_t div_round_s64(int64_t x, uint32_t n)
 {
@@ -259,6 +252,11 @@ static q16_16_t diff_step_1(velest_diff_q16_16_t *self, uint32_t counts)
         self->err.sat++;
     }
     return out;
+}
+
+q16_16_t velest_diff_q16_16_step(velest_diff_q16_16_t *self, uint32_t counts)
+{
+    return diff_step_1(self, counts);
 }
 
 q16_16_t velest_diff_q16_16_step_n(velest_diff_q16_16_t *self, uint32_t counts, uint32_t n_periods)

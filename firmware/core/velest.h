@@ -177,7 +177,8 @@ void velest_diff_q16_16_reset(velest_diff_q16_16_t *self, uint32_t counts, q16_1
 /* Returns v_k, Q16.16 rad/s. Cannot fail. */
 q16_16_t velest_diff_q16_16_step(velest_diff_q16_16_t *self, uint32_t counts);
 /* Q16.16 twin of velest_diff_f32_step_n: r_s = (d G_s) / n_periods, the division rounded to
- * nearest (ties away from zero, <= 2^-(17+s) rad/s more), then n_periods filter steps. n_periods = 1 is exactly velest_diff_q16_16_step; 0 is taken as 1. Cost: n_periods = 0 or 1
+ * nearest (ties away from zero, <= 2^-(17+s) rad/s more), then n_periods filter steps.
+ * n_periods = 1 is exactly velest_diff_q16_16_step; 0 is taken as 1. Cost: n_periods = 0 or 1
  * (the common case) no division and no loop; more periods, one 64-bit division (library call)
  * and n_periods filter steps. */
 q16_16_t velest_diff_q16_16_step_n(velest_diff_q16_16_t *self, uint32_t counts, uint32_t n_periods);
