@@ -506,7 +506,8 @@ static void sense_joint_q(app_t *self, unsigned j, const wire_state_t *in)
             self->fault_bits |= APP_FAULT_ENCODER;
             return;
         }
-        s->th_q16_16 = fixq_sub_s32_sat(angle, s->th_offset_q16_16, &sat);
+        s->th_q16_16 = (s->th_offset_q16_16 == 0) ? angle
+                                                  : fixq_sub_s32_sat(angle, s->th_offset_q16_16, &sat);
         s->thd_q16_16 = velest_diff_q16_16_step_n(&s->vel_q, vel_counts_core(e, &s->enc_q.core, in, j),
                                                   self->held_periods + 1u);
         if (s->xcheck_on != 0u) {
