@@ -178,6 +178,35 @@ float velest_diff_f32_step_n(velest_diff_f32_t *self, uint32_t counts, uint32_t 
     return self->vel_rad_s;
 }
 
+/* d_lo, d_hi (velest.h): the d with -lim <= d G_s < lim - h, in exact integer division
+ * (lim = 2^(31+s) <= 2^61, |G_s| in [2^29, 2^30)), clamped to the int32 range. */
+static int64_t floor_div_s64(int64_t a, int64_t b) /* b > 0 */
+{
+    const int64_t q = a / b;
+    return (a % b != 0 && a < 0) ? q - 1 : q;
+}
+
+static void diff_set_d_range(velest_diff_q16_16_t *self)
+{
+    self->d_lo = 1;
+    self->d_hi = 0;
+    if (self->has_filter || self->scale_s == 0) {
+        return;
+    }
+    const int64_t g = (self->scale_s < 0) ? -(int64_t)self->scale_s : (int64_t)self->scale_s;
+    const int64_t lo_v = -self->lim_s, hi_v = self->lim_s - self->half_s; /* d G in [lo_v, hi_v) */
+    int64_t lo, hi;
+    if (self->scale_s > 0) {
+        lo = -floor_div_s64(-lo_v, g);          /* ceil(lo_v / g) */
+        hi = -floor_div_s64(-hi_v, g) - 1;      /* ceil(hi_v / g) - 1 */
+    } else {
+        lo = floor_div_s64(-hi_v, g) + 1;       /* d (-g) < hi_v: d > -hi_v / g */
+        hi = floor_div_s64(-lo_v, g);           /* d (-g) >= lo_v: d <= -lo_v / g */
+    }
+    self->d_lo = (int32_t)((lo < INT32_MIN) ? INT32_MIN : lo);
+    self->d_hi = (int32_t)((hi > INT32_MAX) ? INT32_MAX : hi);
+}
+
 velest_status_t velest_diff_q16_16_init(velest_diff_q16_16_t *self, const velest_diff_cfg_t *cfg)
 {
     if (self == NULL || !diff_cfg_ok(cfg)) {
@@ -197,6 +226,7 @@ velest_status_t velest_diff_q16_16_init(velest_diff_q16_16_t *self, const velest
     const double beta_q31 = floor(ldexp((double)diff_beta(cfg), 31) + 0.5); /* beta in (0, 1] */
     self->has_filter = cfg->bandwidth_rad_s > 0.0f && beta_q31 < 2147483648.0;
     self->beta_q31 = self->has_filter ? (int32_t)beta_q31 : 0;
+    diff_set_d_range(self);
     self->err.sat = 0u;
     velest_diff_q16_16_reset(self, 0u, 0);
     return velest_status_ok;
@@ -225,9 +255,16 @@ static q16_16_t diff_step_1(velest_diff_q16_16_t *self, uint32_t counts)
 {
     const int64_t lim = self->lim_s;
     const int32_t h = self->half_s;
-    /* |d| <= 2^31, |G_s| < 2^30: exact, |r| < 2^61 */
-    int64_t v = (int64_t)diff_u32(counts, self->last) * self->scale_s;
+    const int32_t d = diff_u32(counts, self->last);
     self->last = counts;
+    if (d >= self->d_lo && d <= self->d_hi) {
+        /* no filter, and v = d G_s in [-lim, lim - h) (init): no clamp, no saturation */
+        const int64_t v1 = (int64_t)d * self->scale_s;
+        self->vel_s = v1;
+        return fixq_asr_s64_to_s32(v1 + h, self->s);
+    }
+    /* |d| <= 2^31, |G_s| < 2^30: exact, |r| < 2^61 */
+    int64_t v = (int64_t)d * self->scale_s;
     if (self->has_filter) {
         /* as in the loop of velest_diff_q16_16_step_n */
         v = self->vel_s + fixq_mul_s64_q31(v - self->vel_s, self->beta_q31);

@@ -167,6 +167,8 @@ typedef struct {
     bool has_filter;
     int32_t half_s;   /* 2^(s-1): the output rounding */
     int64_t lim_s;    /* 2^(31+s): +-32768 rad/s at scale s, the clamp of v_s */
+    int32_t d_lo;     /* without the filter, d in [d_lo, d_hi]: d G_s in [-lim_s, lim_s - half_s), */
+    int32_t d_hi;     /* output neither clamped nor saturated (empty, lo > hi, with the filter) */
     uint32_t last;
     int64_t vel_s;    /* v_k, Q16.16 at scale s */
     velest_err_t err;

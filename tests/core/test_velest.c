@@ -386,6 +386,47 @@ static void test_diff_one_period(void **state)
         sat_expected += out_of_range ? 1u : 0u;
     }
     assert_true(sat_expected > 1000u && sat_expected < 19000u);
+    /* Other gains, both signs, unfiltered: around each end of the range where the output neither
+     * clamps nor saturates, the output and err.sat against velest.h's definition in long double
+     * (exact: |d G_s| < 2^61): v = d G_s clamped to +-2^(31+s), out = floor((v + 2^(s-1)) 2^-s)
+     * clamped to int32; a step counts when either clamp acts. */
+    const float rpcs[4] = {1e-6f, -1e-6f, -3.7e-7f, 2.9e-5f};
+    for (int i = 0; i < 4; i++) {
+        const velest_diff_cfg_t cg = {1e-3f, rpcs[i], 0.0f};
+        velest_diff_q16_16_t w;
+        assert_int_equal(velest_diff_q16_16_init(&w, &cg), velest_status_ok);
+        const long double lim = ldexpl(1.0L, 31 + (int)w.s), h = ldexpl(1.0L, (int)w.s - 1);
+        /* the d whose |d G_s| is nearest the limit: scan +-3 around it, both signs */
+        const int64_t d0 = (int64_t)(lim / fabsl((long double)w.scale_s));
+        for (int64_t k = -3; k <= 3; k++) {
+            for (int sg = -1; sg <= 1; sg += 2) {
+                const int64_t dd = sg * (d0 + k);
+                if (dd > INT32_MAX || dd < INT32_MIN) {
+                    continue;
+                }
+                long double v = (long double)dd * (long double)w.scale_s;
+                int clamped = 0;
+                if (v > lim) {
+                    v = lim;
+                    clamped = 1;
+                } else if (v < -lim) {
+                    v = -lim;
+                    clamped = 1;
+                }
+                long double o = floorl((v + h) / ldexpl(1.0L, (int)w.s));
+                if (o > (long double)INT32_MAX) {
+                    o = (long double)INT32_MAX;
+                    clamped = 1;
+                }
+                const uint32_t n_sat = w.err.sat;
+                const q16_16_t got = velest_diff_q16_16_step(&w, w.last + (uint32_t)(int32_t)dd);
+                if (fabsl((long double)got - o) >= 0.5L || w.err.sat - n_sat != (uint32_t)clamped) {
+                    fail_msg("rpc %g d %lld: %d, want %.0Lf (sat %d)", (double)rpcs[i], (long long)dd,
+                             got, o, clamped);
+                }
+            }
+        }
+    }
     assert_int_equal(velest_diff_q16_16_init(&a, &cfg), velest_status_ok);
     b = a;
     uint32_t band = 0u;
