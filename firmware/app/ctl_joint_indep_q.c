@@ -52,14 +52,19 @@ q16_16_t app_pi_q16_16_step(app_t *self, unsigned j, q16_16_t e, q16_16_t ff)
     const uint32_t n_out = pi->err.sat_output, n_int = pi->err.sat_integral,
                    n_ar = pi->err.sat_arith;
     const q16_16_t u = pid_q16_16_step_ff(pi, e, 0, ff);
-    if (pi->err.sat_output != n_out) {
-        app_count(&self->err.u_sat);
-    }
-    if (pi->err.sat_integral != n_int) {
-        app_count(&self->err.integ_hold);
-    }
-    if (pi->err.sat_arith != n_ar) {
-        app_count(&self->err.q_overflow);
+    /* all three read before any count (app_count cannot change them): one test when none moved */
+    const int d_out = pi->err.sat_output != n_out, d_int = pi->err.sat_integral != n_int,
+              d_ar = pi->err.sat_arith != n_ar;
+    if ((d_out | d_int | d_ar) != 0) {
+        if (d_out) {
+            app_count(&self->err.u_sat);
+        }
+        if (d_int) {
+            app_count(&self->err.integ_hold);
+        }
+        if (d_ar) {
+            app_count(&self->err.q_overflow);
+        }
     }
     return u;
 }
@@ -79,7 +84,7 @@ typedef struct {
 /* gear * x in Q16.16 through the memo m: converted only when the float sample changed (bit
  * pattern); a saturated conversion sets *sat on every period that uses it, as a conversion would.
  * Returns 0 (memo unchanged) if gear * x is not finite. */
-static int ref_q16_16(app_ref_q16_16_t *m, float gear, float x, q16_16_t *out, bool *sat)
+static inline int ref_q16_16(app_ref_q16_16_t *m, float gear, float x, q16_16_t *out, bool *sat)
 {
     uint32_t bits;
     memcpy(&bits, &x, sizeof bits);
@@ -100,7 +105,7 @@ static int ref_q16_16(app_ref_q16_16_t *m, float gear, float x, q16_16_t *out, b
     return 1;
 }
 
-static int boundary(app_t *self, unsigned j, sig_q_t *o, bool *sat)
+static inline int boundary(app_t *self, unsigned j, sig_q_t *o, bool *sat)
 {
     const float g = self->cfg.servo[j].gear;
     const app_monitor_t *m = &self->mon;
@@ -166,7 +171,7 @@ static void q_step(app_t *self, float u[APP_N_JOINTS], q_law_fn law)
 
 /* K_P k_TP (theta_d - theta) + k_TV (thetadot_d - thetadot) at scale s (laws 8.5 and 8.6; 8.6's
  * gains carry K_V). Two products below 2^61 each. */
-static int64_t pos_vel_err(const sig_q_t *x, const app_servo_q16_16_t *q, bool *sat)
+static inline int64_t pos_vel_err(const sig_q_t *x, const app_servo_q16_16_t *q, bool *sat)
 {
     return (int64_t)fixq_sub_s32_sat(x->th_d, x->th, sat) * q->kp_ktp_s +
            (int64_t)fixq_sub_s32_sat(x->w_d, x->w, sat) * q->ktv_s;
@@ -194,10 +199,13 @@ static float pos_pi_q_law(app_t *self, unsigned j, const sig_q_t *x, bool *sat)
 {
     const app_servo_q16_16_t *q = &self->cs.q[j];
     const int64_t e = (int64_t)fixq_sub_s32_sat(x->th_d, x->th, sat) * q->kp_ktp_s;
-    const int64_t ff = (int64_t)x->w_d * q->ff_vel_s + (int64_t)x->acc_d * q->ff_acc_s;
-    /* Converted first, in its own statement: as a call argument next to *sat, the order of
-     * evaluation (and so whether this saturation is counted) would be unspecified. */
-    const q16_16_t ff_q16_16 = q16_16_from_scaled_sat_flag(ff, q->s_ff, sat);
+    q16_16_t ff_q16_16 = 0; /* without the 8.7 feedforward w_d = acc_d = 0: the sum rounds to 0 */
+    if (self->cfg.ff_decentralized != 0u) {
+        const int64_t ff = (int64_t)x->w_d * q->ff_vel_s + (int64_t)x->acc_d * q->ff_acc_s;
+        /* Converted first, in its own statement: as a call argument next to *sat, the order of
+         * evaluation (and so whether this saturation is counted) would be unspecified. */
+        ff_q16_16 = q16_16_from_scaled_sat_flag(ff, q->s_ff, sat);
+    }
     return finish(self, j, e, q->s, ff_q16_16, *sat);
 }
 
@@ -273,7 +281,9 @@ static float pos_vel_acc_q_law(app_t *self, unsigned j, const sig_q_t *x, bool *
     const q16_16_t a = q16_16_from_scaled_sat_flag(dfilt_q16_16_step_scaled(&q->acc, x->w, sat),
                                                    q->acc.s, sat);
     /* four terms below 2^61 each: the sum fits */
-    const int64_t ea = pos_vel_err(x, q, sat) + (int64_t)x->acc_d * q->ff_acc_s -
+    /* without the 8.7 feedforward acc_d = 0: its product is left out */
+    const int64_t ea = pos_vel_err(x, q, sat) +
+                       ((self->cfg.ff_decentralized != 0u) ? (int64_t)x->acc_d * q->ff_acc_s : 0) -
                        (int64_t)a * q->kta_s;
     return finish(self, j, ea, q->s, 0, *sat);
 }

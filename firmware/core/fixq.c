@@ -201,10 +201,6 @@ q16_16_t q16_16_from_f32(float x)
     bool s = false;
     return q16_16_from_f32_flag(x, &s);
 }
-float q16_16_to_f32(q16_16_t x)
-{
-    return (float)x * (1.0f / 65536.0f);
-}
 
 /* ------------------------------------------------------------------ add, sub, neg, abs */
 q15_t q15_add_sat_flag(q15_t a, q15_t b, bool *sat)
@@ -498,10 +494,6 @@ q16_16_t q16_16_from_q32_32_sat(int64_t acc)
 }
 
 /* ------------------------------------------------------------------ Q17.47 */
-int64_t q17_47_from_q16_16(q16_16_t x)
-{
-    return (int64_t)x * (INT64_C(1) << 31);
-}
 q16_16_t q16_16_from_q17_47_sat_flag(int64_t x, bool *sat)
 {
     return (q16_16_t)shr_rnd_sat(x, 31u, INT32_MIN, INT32_MAX, sat);

@@ -63,7 +63,11 @@ q31_t q31_from_f32_flag(float x, bool *sat);
 float q31_to_f32(q31_t x);
 q16_16_t q16_16_from_f32(float x);
 q16_16_t q16_16_from_f32_flag(float x, bool *sat);
-float q16_16_to_f32(q16_16_t x);
+/* inline: one conversion and one multiply (called per joint and period by the Q16.16 laws) */
+static inline float q16_16_to_f32(q16_16_t x)
+{
+    return (float)x * (1.0f / 65536.0f);
+}
 
 /* ------------------------------------------------------------------ add, sub, neg, abs
  * Exact when in range, otherwise saturated. neg_sat(MIN) = MAX, abs_sat(MIN) = MAX. */
@@ -153,7 +157,10 @@ int64_t fixq_add_s64_sat_flag(int64_t a, int64_t b, bool *sat);
  * Q17.47 (int64) is the internal state format of fixed-point blocks (integrators, filters): it holds
  * any Q16.16 value exactly (and the difference of any two), with 31 more fraction bits.
  * q17_47_from_q16_16: exact (x * 2^31). q16_16_from_q17_47_sat: rounded (<= 0.5 LSB), saturated. */
-int64_t q17_47_from_q16_16(q16_16_t x);
+static inline int64_t q17_47_from_q16_16(q16_16_t x)
+{
+    return (int64_t)x * (INT64_C(1) << 31);
+}
 q16_16_t q16_16_from_q17_47_sat(int64_t x);
 q16_16_t q16_16_from_q17_47_sat_flag(int64_t x, bool *sat);
 
@@ -236,6 +243,25 @@ static inline int64_t fixq_asr_s64(int64_t x, unsigned n)
     return (x < 0) ? ~(~x >> n) : (x >> n);
 }
 
+/* x g for an int32 x (e.g. a count): exactly q17_47_mul_gain_sat(x, g) (x mant_q31 exact,
+ * |.| < 2^62, times 2^(exp-31) rounded to nearest, ties away from zero; never saturates), inline
+ * with one 32x32->64 multiply: round(p 2^-n) = floor((p + 2^(n-1) - [p < 0]) 2^-n)
+ * = floor((floor((p - [p < 0]) 2^-(n-1)) + 1) / 2), n = 31 - exp (n = 0 for exp >= 31; n >= 63
+ * gives 0, since |p| < 2^62). */
+static inline int64_t fixq_mul_s32_gain(int32_t x, fixq_gain_t g)
+{
+    const int64_t p = (int64_t)x * g.mant_q31;
+    const int n = 31 - (int)g.exp;
+    if (n <= 0) {
+        return p;
+    }
+    if (n >= 63) {
+        return 0;
+    }
+    /* |p| < 2^62: p - 1 and the + 1 below do not overflow */
+    return fixq_asr_s64(fixq_asr_s64(p - ((p < 0) ? 1 : 0), (unsigned)(n - 1)) + 1, 1u);
+}
+
 /* floor(x 2^-n) for 0 <= n <= 31 whose result fits int32 (|x| < 2^(31+n)): the low words only
  * (four shifts and an or on Cortex-M; the high word moves by 1 then 31 - n, so n = 0 is defined). */
 static inline int32_t fixq_asr_s64_to_s32(int64_t x, unsigned n)
@@ -261,16 +287,23 @@ static inline int64_t fixq_mul_s64_q31(int64_t x, int32_t m)
 static inline q16_16_t q16_16_from_scaled_sat_flag(int64_t acc, unsigned s, bool *sat)
 {
     /* |acc| < 2^62: acc + 2^(s-1) does not overflow */
-    const int64_t t = fixq_asr_s64(acc + (int32_t)(((uint32_t)1u << s) >> 1), s);
-    if (t > INT32_MAX) {
-        *sat = true;
-        return Q16_16_MAX;
+    const int64_t t = acc + (int32_t)(((uint32_t)1u << s) >> 1);
+    if (s == 0u) {
+        if (t > INT32_MAX || t < INT32_MIN) {
+            *sat = true;
+            return (t < 0) ? Q16_16_MIN : Q16_16_MAX;
+        }
+        return (q16_16_t)t;
     }
-    if (t < INT32_MIN) {
+    /* s >= 1: floor(t 2^-s) fits int32 iff -2^(31+s) <= t < 2^(31+s), i.e. iff the high word
+     * hi of t (|hi| <= 2^30) plus 2^(s-1), the high word of t + 2^(31+s), lies in [0, 2^s): one
+     * 32-bit test; then the low words give the result (fixq_asr_s64_to_s32). */
+    const uint32_t hi = (uint32_t)((uint64_t)t >> 32);
+    if (((hi + (UINT32_C(1) << (s - 1u))) >> s) != 0u) {
         *sat = true;
-        return Q16_16_MIN;
+        return ((hi >> 31) != 0u) ? Q16_16_MIN : Q16_16_MAX;
     }
-    return (q16_16_t)t;
+    return fixq_asr_s64_to_s32(t, s);
 }
 
 /* ------------------------------------------------------------------ trigonometry

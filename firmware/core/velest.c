@@ -178,6 +178,35 @@ float velest_diff_f32_step_n(velest_diff_f32_t *self, uint32_t counts, uint32_t 
     return self->vel_rad_s;
 }
 
+/* d_lo, d_hi (velest.h): the d with -lim <= d G_s < lim - h, in exact integer division
+ * (lim = 2^(31+s) <= 2^61, |G_s| in [2^29, 2^30)), clamped to the int32 range. */
+static int64_t floor_div_s64(int64_t a, int64_t b) /* b > 0 */
+{
+    const int64_t q = a / b;
+    return (a % b != 0 && a < 0) ? q - 1 : q;
+}
+
+static void diff_set_d_range(velest_diff_q16_16_t *self)
+{
+    self->d_lo = 1;
+    self->d_hi = 0;
+    if (self->has_filter || self->scale_s == 0) {
+        return;
+    }
+    const int64_t g = (self->scale_s < 0) ? -(int64_t)self->scale_s : (int64_t)self->scale_s;
+    const int64_t lo_v = -self->lim_s, hi_v = self->lim_s - self->half_s; /* d G in [lo_v, hi_v) */
+    int64_t lo, hi;
+    if (self->scale_s > 0) {
+        lo = -floor_div_s64(-lo_v, g);          /* ceil(lo_v / g) */
+        hi = -floor_div_s64(-hi_v, g) - 1;      /* ceil(hi_v / g) - 1 */
+    } else {
+        lo = floor_div_s64(-hi_v, g) + 1;       /* d (-g) < hi_v: d > -hi_v / g */
+        hi = floor_div_s64(-lo_v, g);           /* d (-g) >= lo_v: d <= -lo_v / g */
+    }
+    self->d_lo = (int32_t)((lo < INT32_MIN) ? INT32_MIN : lo);
+    self->d_hi = (int32_t)((hi > INT32_MAX) ? INT32_MAX : hi);
+}
+
 velest_status_t velest_diff_q16_16_init(velest_diff_q16_16_t *self, const velest_diff_cfg_t *cfg)
 {
     if (self == NULL || !diff_cfg_ok(cfg)) {
@@ -192,9 +221,12 @@ velest_status_t velest_diff_q16_16_init(velest_diff_q16_16_t *self, const velest
         return velest_status_bad_cfg;
     }
     self->s = (uint8_t)sc;
+    self->half_s = (int32_t)(UINT32_C(1) << (sc - 1u)); /* sc >= FIXQ_SCALE_MIN = 1 */
+    self->lim_s = INT64_C(1) << (31u + sc);
     const double beta_q31 = floor(ldexp((double)diff_beta(cfg), 31) + 0.5); /* beta in (0, 1] */
     self->has_filter = cfg->bandwidth_rad_s > 0.0f && beta_q31 < 2147483648.0;
     self->beta_q31 = self->has_filter ? (int32_t)beta_q31 : 0;
+    diff_set_d_range(self);
     self->err.sat = 0u;
     velest_diff_q16_16_reset(self, 0u, 0);
     return velest_status_ok;
@@ -206,11 +238,6 @@ void velest_diff_q16_16_reset(velest_diff_q16_16_t *self, uint32_t counts, q16_1
     self->vel_s = (int64_t)vel_rad_s_q16_16 * (INT64_C(1) << self->s); /* |.| <= 2^61 */
 }
 
-q16_16_t velest_diff_q16_16_step(velest_diff_q16_16_t *self, uint32_t counts)
-{
-    return velest_diff_q16_16_step_n(self, counts, 1u);
-}
-
 /* round(x / n), ties away from zero, n >= 2: |result| <= 2^62 (no overflow for any x). */
 static int64_t div_round_s64(int64_t x, uint32_t n)
 {
@@ -219,19 +246,67 @@ static int64_t div_round_s64(int64_t x, uint32_t n)
     return x < 0 ? -(int64_t)q : (int64_t)q;
 }
 
+/* One period (n_periods <= 1, the common case): the loop below for n = 1 without the division
+ * and the loop, and with the output rounding done on the low words. After the clamp
+ * |v| <= lim = 2^(31+s), so floor((v + h) 2^-s) (h = 2^(s-1)) lies in [-2^31, 2^31]: it leaves
+ * int32 only when v + h >= lim (the value 2^31, saturated to Q16_16_MAX and counted, as
+ * q16_16_from_scaled_sat_flag does); v = -lim gives exactly -2^31 (counted by the clamp only). */
+static q16_16_t diff_step_1(velest_diff_q16_16_t *self, uint32_t counts)
+{
+    const int64_t lim = self->lim_s;
+    const int32_t h = self->half_s;
+    const int32_t d = diff_u32(counts, self->last);
+    self->last = counts;
+    if (d >= self->d_lo && d <= self->d_hi) {
+        /* no filter, and v = d G_s in [-lim, lim - h) (init): no clamp, no saturation */
+        const int64_t v1 = (int64_t)d * self->scale_s;
+        self->vel_s = v1;
+        return fixq_asr_s64_to_s32(v1 + h, self->s);
+    }
+    /* |d| <= 2^31, |G_s| < 2^30: exact, |r| < 2^61 */
+    int64_t v = (int64_t)d * self->scale_s;
+    if (self->has_filter) {
+        /* as in the loop of velest_diff_q16_16_step_n */
+        v = self->vel_s + fixq_mul_s64_q31(v - self->vel_s, self->beta_q31);
+    }
+    bool sat = false;
+    q16_16_t out;
+    if (v >= lim - h) {
+        sat = true;
+        if (v > lim) {
+            v = lim;
+        }
+        out = Q16_16_MAX;
+    } else {
+        if (v < -lim) {
+            v = -lim;
+            sat = true;
+        }
+        out = fixq_asr_s64_to_s32(v + h, self->s); /* in [-2^31, 2^31) */
+    }
+    self->vel_s = v;
+    if (sat && self->err.sat < UINT32_MAX) {
+        self->err.sat++;
+    }
+    return out;
+}
+
+q16_16_t velest_diff_q16_16_step(velest_diff_q16_16_t *self, uint32_t counts)
+{
+    return diff_step_1(self, counts);
+}
+
 q16_16_t velest_diff_q16_16_step_n(velest_diff_q16_16_t *self, uint32_t counts, uint32_t n_periods)
 {
+    if (n_periods <= 1u) {
+        return diff_step_1(self, counts);
+    }
     bool sat = false;
     uint32_t i;
     const unsigned s = self->s;
-    const int64_t lim = INT64_C(1) << (31u + s); /* the Q16.16 range at scale s: 32768 rad/s */
+    const int64_t lim = self->lim_s;
     /* |d| <= 2^31, |G_s| < 2^30: exact, |r| < 2^61 */
-    int64_t r = (int64_t)diff_u32(counts, self->last) * self->scale_s;
-    if (n_periods > 1u) {
-        r = div_round_s64(r, n_periods);
-    } else {
-        n_periods = 1u;
-    }
+    const int64_t r = div_round_s64((int64_t)diff_u32(counts, self->last) * self->scale_s, n_periods);
     self->last = counts;
     int64_t v = r;
     for (i = 0u; i < n_periods; i++) {
