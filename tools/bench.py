@@ -87,7 +87,8 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        anti-windup, feedforward), f32_off, f32_full; vs_incr_q31 = instr over
                        incr_q31's. Goal (m4f q16_16_off): instr <= 60, 3 x arm_pid_q31's 20.
   cost/<kind>/<arith>  instructions per step side by side: x86 (the step row), m4f (pil), m3
-                       (pil_m3); Q16.16 rows also <target>_vs_f32, Q16.16 over float there.
+                       (pil_m3); Q16.16 rows also <target>_vs_f32, Q16.16 over float there
+                       (goals: at most 1.5 on the M4F, below 1 on the FPU-less M3).
 Goals are printed next to the figures; nothing is asserted (machines are noisy).
 Output: --out, default out/bench-<UTC time>/bench.json (the run folder keeps the raw files).
 Quick mode (tests/py/test_bench.py): fewer steps, shorter runs, same rows.
@@ -358,7 +359,8 @@ def arith_rows(rows):
                 f = by_id.get(f"{p}/{kind}/f32")
                 v[f"{t}_vs_f32"] = v[t] / f if f and v[t] else None
         missing = [t for t, _ in targets if v[t] is None]
-        out.append(row(f"cost/{kind}/{arith}", section, v) if not missing else
+        goal = "m4f_vs_f32 <= 1.5, m3_vs_f32 < 1" if arith == "q16_16" else None
+        out.append(row(f"cost/{kind}/{arith}", section, v, goal=goal) if not missing else
                    row(f"cost/{kind}/{arith}", section,
                        not_measured="not measured on " + ", ".join(missing)))
     return out
