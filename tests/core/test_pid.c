@@ -571,6 +571,44 @@ static void test_ff_clamp_of_sum(void **state)
                   "%u of them by ff\n", max_qd, max_qd / LSB16, max_fd, q.err.sat_output, ff_only_sat);
 }
 
+/* The fixed twin's arithmetic saturation, each case counted in err.sat_arith and off the
+ * straight path (pid_q16_16.c), with values that follow from the contract (pid.h):
+ *  - e = sp - y beyond Q16.16 saturates to INT32_MAX / INT32_MIN: with kp = 0.5 (exact at any
+ *    scale) the output is round(0.5 (2^31 - 1)) = 2^30 (ties toward +inf) and -2^30 exactly;
+ *  - without anti-windup the integrator is held in the Q16.16 range: ki Ts = 1 (1000 x 0.001f
+ *    rounds to 1.0f) and e = 100 give I = 100 k, so the update of step k (0-based) exceeds
+ *    32768 - 2^-16 for k + 1 >= 328: 73 of 400 steps clamp it, and sat_integral stays 0;
+ *  - a measurement jump of 60000 (beyond the Q16.16 range) clamps the derivative's y - z. */
+static void test_q_arith_saturation(void **state)
+{
+    (void)state;
+    pid_q16_16_t q;
+    const pid_cfg_t p = {0.5f, 0.0f, 0.0f, 0.0f, 1e-3f, -32768.0f, 32767.0f, false};
+    assert_int_equal(pid_q16_16_init(&q, &p), pid_status_ok);
+    assert_int_equal(pid_q16_16_step(&q, 20000 * 65536, -20000 * 65536), INT32_C(1) << 30);
+    assert_int_equal(q.err.sat_arith, 1u);
+    assert_int_equal(pid_q16_16_step(&q, -20000 * 65536, 20000 * 65536), -(INT32_C(1) << 30));
+    assert_int_equal(q.err.sat_arith, 2u);
+    assert_int_equal(pid_q16_16_step(&q, 100 * 65536, 0), 50 * 65536); /* in range: no count */
+    assert_int_equal(q.err.sat_arith, 2u);
+
+    const pid_cfg_t i = {0.0f, 1000.0f, 0.0f, 0.0f, 1e-3f, -32768.0f, 32767.0f, false};
+    assert_int_equal(pid_q16_16_init(&q, &i), pid_status_ok);
+    for (int k = 0; k < 400; k++) {
+        (void)pid_q16_16_step(&q, 100 * 65536, 0);
+    }
+    assert_int_equal(q.err.sat_arith, 73u);
+    assert_int_equal(q.err.sat_integral, 0u);
+    assert_int_equal(pid_q16_16_step(&q, 0, 0), 32767 * 65536); /* I at the range, clamped out */
+
+    const pid_cfg_t d = {0.0f, 0.0f, 1e-3f, 1e-2f, 1e-3f, -32768.0f, 32767.0f, false};
+    assert_int_equal(pid_q16_16_init(&q, &d), pid_status_ok);
+    pid_q16_16_reset(&q, 0, 0, -30000 * 65536);
+    assert_int_equal(q.err.sat_arith, 0u);
+    (void)pid_q16_16_step(&q, 0, 30000 * 65536);
+    assert_int_equal(q.err.sat_arith, 1u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -585,6 +623,7 @@ int main(void)
         cmocka_unit_test(test_ff_zero_is_step),
         cmocka_unit_test(test_ff_windup),
         cmocka_unit_test(test_ff_clamp_of_sum),
+        cmocka_unit_test(test_q_arith_saturation),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
