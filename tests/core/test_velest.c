@@ -372,8 +372,9 @@ static void test_diff_one_period(void **state)
     uint32_t sat_expected = 0u;
     for (int k = 0; k < 20000; k++) {
         lcg = lcg * UINT64_C(6364136223846793005) + UINT64_C(1442695040888963407);
+        /* after the edges: d uniform over the whole int32 range (3/4 of them saturate) */
         const int32_t d = (k < (int)(sizeof edges / sizeof edges[0])) ? edges[k]
-                                                                       : (int32_t)(lcg >> 33) - (int32_t)(lcg >> 62) * 1073741824;
+                                                                       : fixq_s32_from_u32((uint32_t)(lcg >> 32));
         const int64_t ref = 4 * (int64_t)d;
         const uint32_t n_sat = u.err.sat;
         const q16_16_t v = velest_diff_q16_16_step(&u, u.last + (uint32_t)d);
