@@ -84,7 +84,8 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        side in one run: incr_q31 (the incremental PID as CMSIS-DSP documents
                        arm_pid_q31: no clamp, no anti-windup, wrap-around), q16_16_off (PI, kd 0,
                        no anti-windup, limits at the Q16.16 range), q16_16_full (filter, clamp,
-                       anti-windup, feedforward), f32_off, f32_full; vs_incr_q31 = instr over
+                       anti-windup, feedforward, inside the limits), q16_16_sat (the same, every
+                       call clamped: sat = calls), f32_off, f32_full, f32_sat; vs_incr_q31 = instr over
                        incr_q31's. Goal (m4f q16_16_off): instr <= 60, 3 x arm_pid_q31's 20.
   cost/<kind>/<arith>  instructions per step side by side: x86 (the step row), m4f (pil), m3
                        (pil_m3); Q16.16 rows also <target>_vs_f32, Q16.16 over float there
@@ -309,7 +310,7 @@ def bench_pidstep(b, board="an386"):
     the same run."""
     target, machine, pil_dir = PIDSTEP_BOARDS[board]
     section = f"PID step alone ({target}, QEMU)"
-    names = ("incr_q31", "q16_16_off", "q16_16_full", "f32_off", "f32_full")
+    names = ("incr_q31", "q16_16_off", "q16_16_full", "q16_16_sat", "f32_off", "f32_full", "f32_sat")
     if shutil.which("qemu-system-arm") is None:
         return [row(f"pidstep/{target}/{n}", section, not_measured="qemu-system-arm not installed")
                 for n in names]

@@ -13,7 +13,10 @@
  *   q16_16_full   pid_q16_16_step_ff with all of them on: filtered derivative, clamp at +-20,
  *                 conditional integration, feedforward; the inputs keep it inside the limits
  *                 (the path of every unsaturated period; sat= on its line says so).
- *   f32_off, f32_full  pid_f32_step and pid_f32_step_ff with the same configurations.
+ *   q16_16_sat    the full configuration with every call in the clamp (sp - y = 30 units, kp e =
+ *                 60 > 20: the output clamped and the integrator stopped on every call): the
+ *                 saturated path's cost.
+ *   f32_off, f32_full, f32_sat  pid_f32_step and pid_f32_step_ff with the same configurations.
  * Method: N calls over a fixed input table, the fewest clocks over R repetitions (an interrupt
  * taken inside a repetition only adds); the same loop calling an empty function of the same
  * prototype (one instruction, `bx lr`: naked) is subtracted, and that one instruction added back:
@@ -166,6 +169,8 @@ int main(void)
     }
     const q16_16_t ff = 1000;
     const float ff_f = (float)ff / 65536.0f;
+    const q16_16_t sp_sat = 30 * 65536; /* |y| < 0.5: e > 29.5, kp e > 59 > u_max = 20 */
+    const float sp_sat_f = 30.0f;
     /* Problem 8.4's PI (K = 0.0013, T = 72 s: kp = 0.0936, ki = 0.0013), every feature off */
     const pid_cfg_t off = {0.0936f, 0.0013f, 0.0f, 0.0f, 1e-3f, -32768.0f, 32767.0f, false};
     const pid_cfg_t full = {2.0f, 10.0f, 0.05f, 0.01f, 1e-3f, -20.0f, 20.0f, true};
@@ -189,6 +194,12 @@ int main(void)
     MEASURE(n0, null_q_ff(&q, sp[k], y[k], ff));
     MEASURE(n1, pid_q16_16_step_ff(&q, sp[k], y[k], ff));
     report("q16_16_full", n1, n0, q.err.sat_output);
+    if (pid_q16_16_init(&q, &full) != pid_status_ok) {
+        return 1;
+    }
+    MEASURE(n0, null_q_ff(&q, sp_sat, y[k], ff));
+    MEASURE(n1, pid_q16_16_step_ff(&q, sp_sat, y[k], ff));
+    report("q16_16_sat", n1, n0, q.err.sat_output);
 #undef sink
 #define sink sink_f
     if (pid_f32_init(&f, &off) != pid_status_ok) {
@@ -203,6 +214,12 @@ int main(void)
     MEASURE(n0, null_f_ff(&f, sp_f[k], y_f[k], ff_f));
     MEASURE(n1, pid_f32_step_ff(&f, sp_f[k], y_f[k], ff_f));
     report("f32_full", n1, n0, f.err.sat_output);
+    if (pid_f32_init(&f, &full) != pid_status_ok) {
+        return 1;
+    }
+    MEASURE(n0, null_f_ff(&f, sp_sat_f, y_f[k], ff_f));
+    MEASURE(n1, pid_f32_step_ff(&f, sp_sat_f, y_f[k], ff_f));
+    report("f32_sat", n1, n0, f.err.sat_output);
 #undef sink
     (void)sink_i; /* read once: the stores above are the calls' uses */
     (void)sink_f;

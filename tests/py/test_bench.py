@@ -87,7 +87,8 @@ KEYS = {"step": ("instr", "median_ns", "p99_ns"),
 # measured, with a reason; so are all of them when qemu-system-arm is missing.
 QEMU_ROWS = ("pil/", "pil_m3/", "cost/", "pidstep/")
 PIDSTEP = [f"pidstep/{t}/{v}" for t in ("m4f", "m3")
-           for v in ("incr_q31", "q16_16_off", "q16_16_full", "f32_off", "f32_full")]
+           for v in ("incr_q31", "q16_16_off", "q16_16_full", "q16_16_sat", "f32_off", "f32_full",
+                     "f32_sat")]
 
 
 def keys_of(rid):
@@ -141,5 +142,10 @@ def test_pid_step_method(bench):
     for t in ("m4f", "m3"):
         n = rows[f"pidstep/{t}/incr_q31"]["values"]["instr"]
         assert abs(n - round(n)) < 1e-9 and n >= 10, (t, n)
-        for v in ("q16_16_off", "q16_16_full", "f32_off", "f32_full"):
+        for v in ("q16_16_off", "q16_16_full", "q16_16_sat", "f32_off", "f32_full", "f32_sat"):
             assert n < rows[f"pidstep/{t}/{v}"]["values"]["instr"] < 5000, (t, v)
+        # the inputs do what the rows say: no clamp inside the limits, every call clamped in _sat
+        for a in ("q16_16", "f32"):
+            assert rows[f"pidstep/{t}/{a}_full"]["values"]["sat"] == 0, (t, a)
+            v = rows[f"pidstep/{t}/{a}_sat"]["values"]
+            assert v["sat"] == v["calls"], (t, a, v)
