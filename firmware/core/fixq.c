@@ -606,7 +606,7 @@ int64_t q17_47_mul_gain_sat_flag(int64_t x, fixq_gain_t g, bool *sat)
             return scale_p2_sat((int64_t)v * gm, g.exp, sat);
         }
         if (x >= INT32_MIN && x <= INT32_MAX) {
-            return scale_p2_sat((int64_t)(int32_t)x * gm, g.exp - 31, sat);
+            return fixq_mul_s32_gain((int32_t)x, g); /* exact product, a rounded right shift */
         }
     }
     int e = g.exp;

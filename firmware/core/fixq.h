@@ -222,16 +222,30 @@ static inline int32_t fixq_s32_from_u32(uint32_t u)
     return (u <= (uint32_t)INT32_MAX) ? (int32_t)u : -(int32_t)(~u) - 1;
 }
 
+/* x - y in 32-bit arithmetic: true when the int32 difference overflows (x and y differ in sign
+ * and the wrapped difference *d has not x's sign), with the wrapped difference in *d. */
+static inline bool fixq_sub_s32_wraps(int32_t x, int32_t y, uint32_t *d)
+{
+    const uint32_t ux = (uint32_t)x;
+    *d = ux - (uint32_t)y;
+    return (((ux ^ (uint32_t)y) & (ux ^ *d)) >> 31) != 0u;
+}
+
+/* The saturated value of an overflowing x - y: INT32_MAX + (x < 0), as a bit pattern (a phi of
+ * two constants here would keep GCC from using one 32x32->64 multiply on the result). */
+static inline int32_t fixq_sub_s32_limit(int32_t x)
+{
+    return fixq_s32_from_u32(((uint32_t)x >> 31) + (uint32_t)INT32_MAX);
+}
+
 /* x - y saturated to int32 (sets *sat when it saturates: only when the signs of x and y differ).
  * In 32-bit arithmetic (a subtraction and a sign test). */
 static inline int32_t fixq_sub_s32_sat(int32_t x, int32_t y, bool *sat)
 {
-    const uint32_t ux = (uint32_t)x, d = ux - (uint32_t)y;
-    if ((((ux ^ (uint32_t)y) & (ux ^ d)) >> 31) != 0u) {
+    uint32_t d;
+    if (fixq_sub_s32_wraps(x, y, &d)) {
         *sat = true;
-        /* INT32_MAX + (x < 0), as a bit pattern: a phi of two constants here would keep GCC
-         * from using one 32x32->64 multiply on the result */
-        return fixq_s32_from_u32((ux >> 31) + (uint32_t)INT32_MAX);
+        return fixq_sub_s32_limit(x);
     }
     return fixq_s32_from_u32(d);
 }
@@ -246,8 +260,8 @@ static inline int64_t fixq_asr_s64(int64_t x, unsigned n)
 /* x g for an int32 x (e.g. a count): exactly q17_47_mul_gain_sat(x, g) (x mant_q31 exact,
  * |.| < 2^62, times 2^(exp-31) rounded to nearest, ties away from zero; never saturates), inline
  * with one 32x32->64 multiply: round(p 2^-n) = floor((p + 2^(n-1) - [p < 0]) 2^-n)
- * = floor((floor((p - [p < 0]) 2^-(n-1)) + 1) / 2), n = 31 - exp (n = 0 for exp >= 31; n >= 63
- * gives 0, since |p| < 2^62). */
+ * = floor((floor((p - [p < 0]) 2^-(n-1)) + 1) / 2), n = 31 - exp (n = 0 at exp =
+ * FIXQ_GAIN_EXP_MAX = 31; n >= 63 gives 0, since |p| < 2^62). */
 static inline int64_t fixq_mul_s32_gain(int32_t x, fixq_gain_t g)
 {
     const int64_t p = (int64_t)x * g.mant_q31;

@@ -133,15 +133,14 @@ static bool in_range(int64_t v, int64_t lo, uint64_t width)
     return (uint64_t)v - (uint64_t)lo <= width;
 }
 
-/* e = sp - y, saturated to the Q16.16 range and counted (fixq_sub_s32_sat's test: the 32-bit
- * difference overflowed when sp and y differ in sign and the difference's sign is not sp's). */
+/* e = sp - y, saturated to the Q16.16 range and counted (fixq_sub_s32_sat without its flag:
+ * the rare overflow is counted here, off the straight path). */
 static int32_t error_sat(pid_q16_16_t *self, q16_16_t sp, q16_16_t y)
 {
-    const uint32_t ux = (uint32_t)sp, uy = (uint32_t)y, d = ux - uy;
-    if ((((ux ^ uy) & (ux ^ d)) >> 31) != 0u) {
+    uint32_t d;
+    if (fixq_sub_s32_wraps(sp, y, &d)) {
         count(&self->err.sat_arith);
-        /* INT32_MAX + (sp < 0) as a bit pattern (see fixq_sub_s32_sat) */
-        return fixq_s32_from_u32((ux >> 31) + (uint32_t)INT32_MAX);
+        return fixq_sub_s32_limit(sp);
     }
     return fixq_s32_from_u32(d);
 }
