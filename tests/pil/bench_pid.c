@@ -178,48 +178,32 @@ int main(void)
     pid_q16_16_t q;
     pid_f32_t f;
     uint32_t n0 = 0u, n1 = 0u;
+/* One line: INIT (a pid_status_t: the configuration), then the empty call and the step. */
+#define VARIANT(NAME, INIT, NULL_CALL, CALL, SAT)                                                  \
+    do {                                                                                           \
+        if ((INIT) != pid_status_ok) {                                                             \
+            return 1;                                                                              \
+        }                                                                                          \
+        MEASURE(n0, NULL_CALL);                                                                    \
+        MEASURE(n1, CALL);                                                                         \
+        report(NAME, n1, n0, SAT);                                                                 \
+    } while (0)
 #define sink sink_i
-    MEASURE(n0, null_incr(&c, e[k]));
-    MEASURE(n1, incr_q31_step(&c, e[k]));
-    report("incr_q31", n1, n0, 0u);
-    if (pid_q16_16_init(&q, &off) != pid_status_ok) {
-        return 1;
-    }
-    MEASURE(n0, null_q(&q, e[k], 0));
-    MEASURE(n1, pid_q16_16_step(&q, e[k], 0));
-    report("q16_16_off", n1, n0, q.err.sat_output);
-    if (pid_q16_16_init(&q, &full) != pid_status_ok) {
-        return 1;
-    }
-    MEASURE(n0, null_q_ff(&q, sp[k], y[k], ff));
-    MEASURE(n1, pid_q16_16_step_ff(&q, sp[k], y[k], ff));
-    report("q16_16_full", n1, n0, q.err.sat_output);
-    if (pid_q16_16_init(&q, &full) != pid_status_ok) {
-        return 1;
-    }
-    MEASURE(n0, null_q_ff(&q, sp_sat, y[k], ff));
-    MEASURE(n1, pid_q16_16_step_ff(&q, sp_sat, y[k], ff));
-    report("q16_16_sat", n1, n0, q.err.sat_output);
+    VARIANT("incr_q31", pid_status_ok, null_incr(&c, e[k]), incr_q31_step(&c, e[k]), 0u);
+    VARIANT("q16_16_off", pid_q16_16_init(&q, &off), null_q(&q, e[k], 0), pid_q16_16_step(&q, e[k], 0),
+            q.err.sat_output);
+    VARIANT("q16_16_full", pid_q16_16_init(&q, &full), null_q_ff(&q, sp[k], y[k], ff),
+            pid_q16_16_step_ff(&q, sp[k], y[k], ff), q.err.sat_output);
+    VARIANT("q16_16_sat", pid_q16_16_init(&q, &full), null_q_ff(&q, sp_sat, y[k], ff),
+            pid_q16_16_step_ff(&q, sp_sat, y[k], ff), q.err.sat_output);
 #undef sink
 #define sink sink_f
-    if (pid_f32_init(&f, &off) != pid_status_ok) {
-        return 1;
-    }
-    MEASURE(n0, null_f(&f, e_f[k], 0.0f));
-    MEASURE(n1, pid_f32_step(&f, e_f[k], 0.0f));
-    report("f32_off", n1, n0, f.err.sat_output);
-    if (pid_f32_init(&f, &full) != pid_status_ok) {
-        return 1;
-    }
-    MEASURE(n0, null_f_ff(&f, sp_f[k], y_f[k], ff_f));
-    MEASURE(n1, pid_f32_step_ff(&f, sp_f[k], y_f[k], ff_f));
-    report("f32_full", n1, n0, f.err.sat_output);
-    if (pid_f32_init(&f, &full) != pid_status_ok) {
-        return 1;
-    }
-    MEASURE(n0, null_f_ff(&f, sp_sat_f, y_f[k], ff_f));
-    MEASURE(n1, pid_f32_step_ff(&f, sp_sat_f, y_f[k], ff_f));
-    report("f32_sat", n1, n0, f.err.sat_output);
+    VARIANT("f32_off", pid_f32_init(&f, &off), null_f(&f, e_f[k], 0.0f), pid_f32_step(&f, e_f[k], 0.0f),
+            f.err.sat_output);
+    VARIANT("f32_full", pid_f32_init(&f, &full), null_f_ff(&f, sp_f[k], y_f[k], ff_f),
+            pid_f32_step_ff(&f, sp_f[k], y_f[k], ff_f), f.err.sat_output);
+    VARIANT("f32_sat", pid_f32_init(&f, &full), null_f_ff(&f, sp_sat_f, y_f[k], ff_f),
+            pid_f32_step_ff(&f, sp_sat_f, y_f[k], ff_f), f.err.sat_output);
 #undef sink
     (void)sink_i; /* read once: the stores above are the calls' uses */
     (void)sink_f;

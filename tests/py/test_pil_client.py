@@ -101,6 +101,16 @@ def reference_run(scenario, d):
     return f"{d}/to_controller.slcan", f"{d}/to_plant.slcan"
 
 
+def reference(scenario, d):
+    """reference_run's captures decoded: (states to the controller, commands to the plant)."""
+    to_ctl, to_plant = reference_run(scenario, d)
+    wire = pil_client.Wire()
+    with open(to_ctl, "rb") as f:
+        states = pil_client.reference_states(wire, f.read())
+    with open(to_plant, "rb") as f:
+        return states, pil_client.reference_commands(wire, f.read())
+
+
 def read_cols(path):
     with open(path) as f:
         rows = [line.rstrip("\n").split(",") for line in f]
@@ -155,12 +165,7 @@ def client_run(scenario, d, states, corrupt_at=None, forge_at=None):
 @pytest.mark.parametrize("sc", ["p8_11_gains_b", "p8_11_gains_b_q"])
 def test_client_drives_controller(bins, tmp_path, sc):
     scenario = f"scenarios/{sc}.ini"
-    to_ctl, to_plant = reference_run(scenario, str(tmp_path / "ref"))
-    wire = pil_client.Wire()
-    with open(to_ctl, "rb") as f:
-        states = pil_client.reference_states(wire, f.read())
-    with open(to_plant, "rb") as f:
-        expect = pil_client.reference_commands(wire, f.read())
+    states, expect = reference(scenario, str(tmp_path / "ref"))
     assert len(expect) == 500  # one command per lockstep period of DURATION_S
     d = str(tmp_path / "client")
     got, cw, stats = client_run(scenario, d, states)
@@ -174,10 +179,7 @@ def test_client_drives_controller(bins, tmp_path, sc):
 
 def test_corrupted_frame_stopped_by_e2e(bins, tmp_path):
     scenario = "scenarios/p8_11_gains_b.ini"
-    to_ctl, to_plant = reference_run(scenario, str(tmp_path / "ref"))
-    wire = pil_client.Wire()
-    with open(to_ctl, "rb") as f:
-        states = pil_client.reference_states(wire, f.read())
+    states, _ = reference(scenario, str(tmp_path / "ref"))
     got, cw, stats = client_run(scenario, str(tmp_path / "client"), states, corrupt_at=100)
     assert stats["link"]["rejected"] == 1
     assert stats["link"]["e2e"]["wrong_crc"] == 1
@@ -191,10 +193,7 @@ def test_second_master_latches(bins, tmp_path):
     its own): counted once, APP_FAULT_SECOND_MASTER (0x10) latched, the output zero from then on;
     the run itself goes to the end."""
     scenario = "scenarios/p8_11_gains_b.ini"
-    to_ctl, _ = reference_run(scenario, str(tmp_path / "ref"))
-    wire = pil_client.Wire()
-    with open(to_ctl, "rb") as f:
-        states = pil_client.reference_states(wire, f.read())
+    states, _ = reference(scenario, str(tmp_path / "ref"))
     got, cw, stats = client_run(scenario, str(tmp_path / "client"), states, forge_at=100)
     assert stats["link"]["foreign_cmds"] == 1
     assert stats["second_master"]["foreign_cmds"] == 1 and stats["second_master"]["events"] == 1
@@ -241,12 +240,7 @@ def image_run(scenario, d, states, periods):
 @pytest.mark.parametrize("sc", ["p8_5_q", "p8_11_gains_b_q", "p8_11_gains_b"])
 def test_client_drives_image(bins, qemu, tmp_path, sc):
     scenario = f"scenarios/{sc}.ini"
-    to_ctl, to_plant = reference_run(scenario, str(tmp_path / "ref"))
-    wire = pil_client.Wire()
-    with open(to_ctl, "rb") as f:
-        states = pil_client.reference_states(wire, f.read())
-    with open(to_plant, "rb") as f:
-        expect = pil_client.reference_commands(wire, f.read())
+    states, expect = reference(scenario, str(tmp_path / "ref"))
     got, cw, st, ctl_csv = image_run(scenario, str(tmp_path / "image"), states, len(expect))
     assert cw.e2e_errors == 0
     assert st["e2e_rejected"] == 0 and st["watchdog_events"] == 0
