@@ -506,6 +506,17 @@ soak: build/config.mk
 fuzz: build/config.mk
 	@$(if $(FUZZ_SECONDS),FUZZ_SECONDS=$(FUZZ_SECONDS)) bash tools/fuzz.sh
 
+# ---------------------------------------------------------------- mutation campaign
+# docs/mutants.md. tools/mutants.py applies each mutant of tests/mutants/mutants.toml in a private
+# copy of the tree (this tree is never modified; its build/ seeds the copy's) and runs the fast
+# tier's CMocka binaries against it (pytest only for what they let through). `make mutants`: the
+# whole list (about 2 minutes); `make mutants-sample`: 8 of them, evenly spread (about 15 s).
+.PHONY: mutants mutants-sample
+mutants: build/config.mk
+	@$(VENV_PY) tools/mutants.py
+mutants-sample: build/config.mk
+	@$(VENV_PY) tools/mutants.py --sample 8 --pytest never
+
 clean:
 	rm -rf build out
 
@@ -546,4 +557,6 @@ help:
 	@echo "make faults  fault-injection campaign, one table of promises (docs/faults.md); VM=0: without the CAN VM rows"
 	@echo "make soak DURATION=60  real-time endurance run: misses, faults, RSS, latency per 10 s"
 	@echo "make fuzz     libFuzzer targets of tests/fuzz, FUZZ_SECONDS (60) each, in build/fuzz"
+	@echo "make mutants  mutation campaign: every mutant of tests/mutants/mutants.toml killed or explained"
+	@echo "make mutants-sample  8 of those mutants, evenly spread (about 15 s)"
 	@echo "make clean    remove build/ and out/"

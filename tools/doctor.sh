@@ -24,14 +24,24 @@ tools=(
   "ar               build-essential     the static libraries (Makefile archive)"
   "readelf          build-essential     static-binary checks of the CAN VM tests (binutils)"
   "pkg-config       pkg-config          glib and inih flags (tools/setup.sh)"
-  "arm-none-eabi-gcc gcc-arm-none-eabi  make firmware-size (Cortex-M4F cross-compile)"
+  "bash             bash                every script; the Makefile's SHELL"
+  "arm-none-eabi-gcc gcc-arm-none-eabi  make firmware-size (Cortex-M4F cross-compile), make pil-image"
+  "arm-none-eabi-nm binutils-arm-none-eabi tools/firmware_check.sh (heap/stdio/.data symbols)"
+  "arm-none-eabi-size binutils-arm-none-eabi make firmware-size, tools/pil_size.py"
+  "qemu-system-arm  qemu-system-arm     make run-pil, tests/integration/test_pil_*.sh, tests/py/test_pil_client.py, make bench"
   "clang            clang               make fuzz, tests/integration/test_fuzz_short.sh"
-  "valgrind         valgrind            make bench-sim (callgrind)"
+  "valgrind         valgrind            make bench-sim, make bench-check (callgrind)"
+  "callgrind_annotate valgrind          tools/bench.py, tools/bench_check.py (inclusive costs)"
   "cyclictest       rt-tests            make run's baseline, make timing, make report"
   "ip               iproute2            private network namespaces for LCM tests, make run"
   "unshare          util-linux          private network namespaces for LCM tests, make run"
   "flock            util-linux          tools/vm/fetch_kernel.sh (one download at a time)"
   "qemu-system-x86_64 qemu-system-x86   the CAN test VM (tools/vm/run.sh)"
+  "ldd              libc-bin            tools/vm/run.sh (the shared libraries copied into the VM)"
+  "truncate         coreutils           tools/vm/run.sh (the VM's result disk)"
+  "sha256sum        coreutils           tools/setup.sh, tools/vm/run.sh (initramfs cache key)"
+  "mount            mount               tests/integration/test_crash_output.sh (a tmpfs in a mount namespace)"
+  "umount           mount               tests/integration/test_crash_output.sh"
   "busybox          busybox-static      the VM's initramfs userland"
   "candump          can-utils           candump logs in the VM"
   "cansend          can-utils           the VM's initramfs"
@@ -43,7 +53,9 @@ tools=(
   "modprobe         kmod                the VM's module list"
   "depmod           kmod                tools/vm/fetch_kernel.sh"
   "apt-cache        apt                 tools/vm/fetch_kernel.sh (the kernel package)"
+  "apt-get          apt                 tools/setup.sh, tools/vm/fetch_kernel.sh (apt-get download)"
   "dpkg             dpkg                tools/vm/fetch_kernel.sh (dpkg -x)"
+  "dpkg-query       dpkg                tools/setup.sh (which packages are installed)"
   "tar              tar                 the VM's result disk"
   "python3          python3             tools/ and tests/py (through .venv)"
   "timeout          coreutils           tools/run_tests.sh"
@@ -53,7 +65,11 @@ tools=(
   "find             findutils           the Makefile, tools/ scripts"
   "cmp              diffutils           tests/integration/test_lcm_cmd_inject.sh"
   "od               coreutils           tests/integration/test_bad_input.sh"
+  "paste            coreutils           tools/run_tests.sh"
+  "bc               bc                  tests/integration/test_slcan_link.sh (wall time)"
 )
+# Not required: git (tools/version.py and the Makefile's version header fall back to VERSION or
+# "unknown" without it). Inside the CAN test VM the commands are busybox's (busybox-static above).
 
 missing=0
 say() { [ "$quiet" -eq 1 ] || echo "$@"; }
@@ -74,6 +90,9 @@ if command -v pkg-config >/dev/null 2>&1 && ! pkg-config --exists libsodium; the
 fi
 if [ ! -x "$top/.venv/bin/python" ]; then
   miss ".venv missing: run make (tools/setup.sh creates it with tools/requirements.txt)"
+elif ! "$top/.venv/bin/python" -c 'import lcm, os, sys
+sys.exit(not all(os.access(os.path.join(lcm.LCM_BIN_DIR, b), os.X_OK) for b in ("lcm-gen", "lcm-logger")))' 2>/dev/null; then
+  miss "the .venv's lcm wheel lacks lcm-gen or lcm-logger (make run LCMLOG=1): rm -rf .venv; make (tools/setup.sh)"
 fi
 
 n=${#tools[@]}

@@ -24,11 +24,12 @@ apt_pkgs=(
   libsodium-dev          # authenticated LCM (crypto_auth, msgs/link/link_lcm.c, docs/security.md)
   libglib2.0-dev         # liblcm.a from the lcm wheel links against glib
   gcc-arm-none-eabi      # bare-metal Cortex-M4F cross-compile (make firmware-size)
+  binutils-arm-none-eabi # arm-none-eabi-nm, arm-none-eabi-size (tools/firmware_check.sh, pil_size.py)
   libnewlib-arm-none-eabi
   qemu-system-arm        # the Cortex-M4F image on the emulated mps2-an386 board (make run-pil)
   clang                  # libFuzzer targets (make fuzz)
   libclang-rt-14-dev
-  valgrind               # callgrind instruction counts (benchmarks)
+  valgrind               # callgrind instruction counts (benchmarks), callgrind_annotate
   rt-tests               # cyclictest baseline (timing reports)
   iproute2               # ip: private network namespaces for LCM tests
   util-linux             # unshare, flock
@@ -43,8 +44,12 @@ apt_pkgs=(
   tar                    # the VM's result disk
   python3
   python3-venv
+  bc                     # tests/integration/test_slcan_link.sh (wall time)
   # essential on Debian, listed so that tools/doctor.sh names only packages set-up installs
+  bash
   coreutils
+  libc-bin               # ldd (tools/vm/run.sh)
+  mount                  # mount, umount (tests/integration/test_crash_output.sh)
   mawk
   sed
   grep

@@ -332,6 +332,30 @@ static void test_config(void **s)
     assert_int_equal(r.cyc.steps, 0);
 }
 
+/* Plant status (cycle.h): err.plant_safe_events counts the runs of fresh states flagged
+ * WIRE_STATE_CMD_STALE that begin after a fresh state without the flag (the plant safed itself
+ * while we were live). A plant that is already safe in the very first state (it had no command
+ * yet) has not safed itself: no event. Exact counts: the flags of five fresh states, stale, stale,
+ * clean, stale, stale, give 4 stale states and one event (the run after the clean one). */
+static void test_plant_safe_events(void **s)
+{
+    (void)s;
+    static rig_t r;
+    rig_init(&r, 3u, 1);
+    const uint16_t flags[5] = {WIRE_STATE_CMD_STALE, WIRE_STATE_CMD_STALE, 0u,
+                               WIRE_STATE_CMD_STALE, WIRE_STATE_CMD_STALE};
+    const uint32_t events[5] = {0u, 0u, 0u, 1u, 1u};
+    for (unsigned k = 0; k < 5u; ++k) {
+        const uint32_t answers = r.cyc.have_sent ? r.cyc.last_cmd_seq : UINT32_MAX;
+        wire_state_t w = st(++r.sim_seq, answers, r.period);
+        w.status = flags[k];
+        assert_int_equal(cycle_offer_state(&r.cyc, &w), state_fresh_yes);
+        step(&r);
+        assert_int_equal(r.cyc.err.plant_safe_events, events[k]);
+    }
+    assert_int_equal(r.cyc.err.plant_cmd_stale, 4u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -347,6 +371,7 @@ int main(void)
         cmocka_unit_test(test_no_state_yet),
         cmocka_unit_test(test_idle_lockstep),
         cmocka_unit_test(test_config),
+        cmocka_unit_test(test_plant_safe_events),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -8,10 +8,7 @@ build=${BUILD_DIR:-build}
 B=$build/bin
 URL='lcm://udpm://239.255.76.67:7667?ttl=0'
 fail() { echo "$(basename "$0"): FAIL: $*"; exit 1; }
-skip() {
-  if [ "${CI:-}" = true ]; then fail "$* (CI=true: the test must run)"; fi
-  echo "$(basename "$0"): SKIP: $*"; exit 0
-}
+source "$top/tests/integration/outcome_lib.sh"   # skip (exit 77), retry
 in_netns() { # re-exec the calling script inside a private network namespace
   if [ "${LCM_TEST_NETNS:-}" != 1 ]; then
     command -v unshare >/dev/null || skip "unshare not available"

@@ -16,6 +16,8 @@
 #     (printed %.9g / %.6g) == plant.csv (printed %.17g, which round-trips the double) re-printed
 #     with the same format; same row count (one row per period);
 #   - the E2E counters show no rejected message (clean loopback).
+# The reference run (bin/harness) must exit 0: a latched fault or a non-finite output (exit 1) fails
+# the test, since equal-to-a-broken-run would prove nothing.
 # A scenario whose [sim] period_s is not 1 ms (the 20 kHz current loop, p5_3_fw) is harness-only:
 # the test checks that `make run`'s own check (tools/run.py) refuses it, and lists it.
 # Prints one table row per scenario: scenario, plant kind, cycles, equal, wall time (lockstep run).
@@ -72,8 +74,10 @@ for s in scenarios/*.ini tests/integration/scenarios/*.ini; do
   len=$("$py" -c "import sys; d, c = float(sys.argv[1]), float(sys.argv[2]); print(d if c <= 0 else min(d, c))" \
         "$dur" "$cap")
   d=$work/$name; mkdir -p "$d"
-  "$B/harness" --scenario "$s" --duration "$len" --log "$d/harness.csv" --quiet || [ $? -eq 1 ] ||
-    fail "$s: harness"
+  # the reference must exit 0: 1 is a latched fault or a non-finite output, which a bit-for-bit
+  # equality would then only reproduce
+  "$B/harness" --scenario "$s" --duration "$len" --log "$d/harness.csv" --quiet ||
+    fail "$s: the reference run bin/harness exited $? (1: a latched fault or a non-finite output)"
   t0=$(date +%s%N)
   "$B/host_sim" serve --scenario "$s" --mode lockstep --duration "$len" --link "$URL" --out "$d" --quiet &
   sp=$!

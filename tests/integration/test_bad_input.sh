@@ -3,7 +3,8 @@
 # section, unknown key, bad number, out-of-range value, missing file), wrong and unknown options,
 # unknown or unavailable transports, bad `--set SECTION.KEY=VALUE` overrides. For host_sim (run, bench, model, serve), the controller and
 # the harness, from BUILD_DIR/bin (default build/bin) and, if present, the sanitizer build
-# SAN_BUILD_DIR/bin (default build/san/bin).
+# SAN_BUILD_DIR/bin (default build/san/bin). A program missing from one of those directories is
+# a skip (one line, exit 77, outcome_lib.sh) after every other program's cases ran and passed.
 #
 # The contract (README / each program's --help): exit status exactly 2, exactly ONE line on
 # stderr that starts with the program's name and names what is wrong (the key, section, option,
@@ -18,7 +19,8 @@ cd "$top"
 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-pass=0; fail=0; failed=()
+pass=0; fail=0; failed=(); not_built=()
+source tests/integration/outcome_lib.sh   # skip (one line, exit 77)
 
 # ---------------------------------------------------------------- scenario files
 good=scenarios/p8_5.ini           # plant [joint] + controller sections, period 0.001
@@ -235,7 +237,7 @@ for bindir in "${sets[@]}"; do
     check host_sim "serve: unknown LCM provider" "nosuchprov" -- "$hs" serve --scenario "$good" --out "$tmp/so" --link lcm://nosuchprov://x
     check host_sim "serve: LCM URL without ://" "memq" -- "$hs" serve --scenario "$good" --out "$tmp/so" --link lcm://memq
   else
-    echo "skip  $hs: not built"
+    echo "skip  $hs: not built"; not_built+=("$hs")
   fi
   if [ -x "$ctl" ]; then
     ran=1
@@ -276,7 +278,7 @@ for bindir in "${sets[@]}"; do
     check_help controller "--help" -- "$ctl" --help
     check_version controller controller -- "$ctl" --version
   else
-    echo "skip  $ctl: not built"
+    echo "skip  $ctl: not built"; not_built+=("$ctl")
   fi
   if [ -x "$hn" ]; then
     ran=1
@@ -292,7 +294,7 @@ for bindir in "${sets[@]}"; do
     check_help harness "--help" -- "$hn" --help
     check_version harness harness -- "$hn" --version
   else
-    echo "skip  $hn: not built"
+    echo "skip  $hn: not built"; not_built+=("$hn")
   fi
 done
 [ "$ran" -eq 1 ] || { echo "FAIL: no program found in ${sets[*]} (build them first)"; exit 1; }
@@ -303,4 +305,5 @@ if [ "$fail" -gt 0 ]; then
   printf '  failed: %s\n' "${failed[@]}"
   exit 1
 fi
+[ ${#not_built[@]} -eq 0 ] || skip "not built, their cases not run: ${not_built[*]} ($pass cases of the others passed)"
 exit 0

@@ -54,9 +54,10 @@
 #      non-zero input again after that zero run (the clear resumed the loop).
 # Figures printed: boot time, injected counts, watchdog latency, send errors, safe periods.
 # Environment: BUILD_DIR (default build; a name containing "san", e.g. build/x-san, runs the
-# ASan+UBSan builds instead of the static ones and fails on any sanitizer report), CI=true (never skip), DURATION, INJECT, SEED,
-# RT_DURATION, WATCHDOG, VCAN_FORCE_VM=1, KEEP=DIR (keep the results), RESULTS=FILE (write the
-# figures as JSON, read by tools/faults.py --vm-results).
+# ASan+UBSan builds instead of the static ones and fails on any sanitizer report), DURATION,
+# INJECT, SEED, RT_DURATION, WATCHDOG, VCAN_FORCE_VM=1, KEEP=DIR (keep the results), RESULTS=FILE
+# (write the figures as JSON, read by tools/faults.py --vm-results). A missing prerequisite is a
+# skip (vm_lib.sh: one line, exit 77), which tools/run_tests.sh fails under CI=true.
 set -euo pipefail
 . "$(dirname "$0")/vm_lib.sh"
 duration=${DURATION:-1}

@@ -29,9 +29,10 @@
 #     report in any program's output.
 # Figures: VM boot time, per job: frames, CRC/counter errors, rtt p50/p99, bus load (exact bit
 # stuffing, tools/can_busload.py), tracking RMS, equal-to-harness.
-# Environment: BUILD_DIR (default build), CI=true (never skip), JOBS, DURATION, WATCHDOG (realtime
-# watchdog periods, default 50), VCAN_FORCE_VM=1 (VM even where the host has vcan), VM_SMP (1),
-# KEEP=DIR (keep the results there instead of a temporary directory).
+# Environment: BUILD_DIR (default build), JOBS, DURATION, WATCHDOG (realtime watchdog periods,
+# default 50), VCAN_FORCE_VM=1 (VM even where the host has vcan), VM_SMP (1), KEEP=DIR (keep the
+# results there instead of a temporary directory). A missing prerequisite is a skip (vm_lib.sh:
+# one line, exit 77), which tools/run_tests.sh fails under CI=true.
 set -euo pipefail
 . "$(dirname "$0")/vm_lib.sh"
 jobs=${JOBS:-"p8_11_gains_a:lockstep p8_11_gains_b:lockstep p8_5:lockstep p8_11_gains_b:realtime p8_11_gains_b:lockstep:san"}

@@ -72,7 +72,8 @@ echo "simulator killed: controller received $states states; plant.csv $np rows (
 [ $((states - np)) -le 200 ] || fail "plant.csv lost $((states - np)) rows (bound 200)"
 
 # 3. full disk: the controller's folder on a 200 kB tmpfs (about 1.5 s of its two files)
-if ! unshare -m true 2>/dev/null; then skip "no mount namespace (needs root)"; fi
+unshare -m true 2>/dev/null ||
+  skip "no mount namespace (needs root): parts 3 (full disk) and 4 (--duration 86400) not run, 1 and 2 passed"
 d=$work/full; mkdir -p "$d/sim"
 "$B/host_sim" serve --scenario "$s" --link "$URL" --mode lockstep --duration 4 --out "$d/sim" --quiet &
 sp=$!

@@ -21,9 +21,12 @@
 #     test_lcm_realtime.sh); the defect held 1,170 cycles. The RSS bound is the sharper test
 #     (it does not depend on how fast this machine zeroes pages); this one checks that reception
 #     goes on.
-#   - both processes exit 0, mlockall granted (else the test cannot see the defect: skipped).
+#   - both processes exit 0, mlockall granted (else the test cannot see the defect: a skip, one
+#     line, exit 77).
 # Up to 2 attempts for the stall bound alone (a loaded host can delay loopback delivery, see
-# test_lcm_realtime.sh); the RSS bound must hold in every attempt.
+# test_lcm_realtime.sh); the RSS bound must hold in every attempt. The second attempt comes after
+# one line "test_lcm_fragments: RETRY: <why>" (counted by tools/run_tests.sh; under CI=true a retry
+# fails the run unless tests/allow-retry.txt lists the test).
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
 in_netns "$@"
@@ -64,7 +67,7 @@ attempt() { # attempt DIR: prints the figures; returns 0 pass, 1 stall bound onl
     [ "$(json "$d/$f" 'd["mlockall"]')" = True ] ||
       skip "mlockall not granted ($f): the defect needs locked memory to show"
   done
-  "$py" - "$d" "$b_c" "$m_c" "$b_s" "$m_s" <<'PY' || rc=$?
+  "$py" - "$d" "$b_c" "$m_c" "$b_s" "$m_s" <<'PY' | tee "$d/figures.txt" || rc=$?
 import csv, sys
 d, b_c, m_c, b_s, m_s = sys.argv[1], *map(int, sys.argv[2:])
 rows = list(csv.DictReader(open(d + "/timing.csv")))
@@ -80,6 +83,11 @@ PY
   return $rc
 }
 for k in 1 2; do
+  # the second attempt prints one RETRY line first (outcome_lib.sh): why the first one failed
+  if [ "$k" -gt 1 ]; then
+    retry "attempt 1 of 2 failed the stall bound (> 250 cycles without a fresh state, or < 3000" \
+          "cycles): $(tail -1 "$work/a1/figures.txt")"
+  fi
   r=0; attempt "$work/a$k" || r=$?
   [ $r -eq 0 ] && { echo "test_lcm_fragments: PASS"; exit 0; }
   [ $r -eq 2 ] && fail "attempt $k: RSS bound or a process failed"

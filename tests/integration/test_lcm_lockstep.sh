@@ -12,6 +12,8 @@
 #     with %.9g; same row count (one row per period);
 #   - the E2E counters show no rejected message (clean loopback). A lockstep re-send is legal
 #     (it cannot change the result: the simulator never steps twice for one command).
+# The reference run (bin/harness) must exit 0: a latched fault or a non-finite output (exit 1) fails
+# the test, since equal-to-a-broken-run would prove nothing.
 # Then once more with scenario overrides (--set, a controller gain and the plant's payload) given
 # to all three programs: still identical, different from the run without them (so they were
 # applied), and listed in timing-meta.json and sim-stats.json as given.
@@ -24,7 +26,10 @@ n=0
 for s in scenarios/p8_11_gains_b.ini scenarios/p8_11_gains_b_q.ini scenarios/p8_11_gains_a.ini; do
   [ -f "$s" ] || continue
   d=$work/$(basename "$s" .ini); mkdir -p "$d"
-  "$B/harness" --scenario "$s" --log "$d/harness.csv" --quiet || [ $? -eq 1 ] || fail "$s: harness"
+  # the reference must exit 0: 1 is a latched fault or a non-finite output, which a bit-for-bit
+  # equality would then only reproduce
+  "$B/harness" --scenario "$s" --log "$d/harness.csv" --quiet ||
+    fail "$s: the reference run bin/harness exited $? (1: a latched fault or a non-finite output)"
   "$B/host_sim" serve --scenario "$s" --mode lockstep --link "$URL" --out "$d" --quiet &
   sp=$!
   t0=$(date +%s%N)
@@ -51,7 +56,8 @@ s=scenarios/p8_11_gains_b.ini
 if [ -f "$s" ]; then
   sets=(--set controller.joint1.kp=4 --set arm2.m_load_kg=5)
   d=$work/sets; mkdir -p "$d"
-  "$B/harness" --scenario "$s" "${sets[@]}" --log "$d/harness.csv" --quiet || [ $? -eq 1 ] || fail "$s --set: harness"
+  "$B/harness" --scenario "$s" "${sets[@]}" --log "$d/harness.csv" --quiet ||
+    fail "$s --set: the reference run bin/harness exited $? (1: a latched fault or a non-finite output)"
   cmp -s "$d/harness.csv" "$work/p8_11_gains_b/harness.csv" && fail "$s: --set changed nothing in the harness log"
   "$B/host_sim" serve --scenario "$s" "${sets[@]}" --mode lockstep --link "$URL" --out "$d" --quiet &
   sp=$!

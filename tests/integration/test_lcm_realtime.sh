@@ -21,8 +21,10 @@
 # Up to 3 attempts: on this shared host a burst of other work can delay loopback delivery (the
 # kernel then hands packets to ksoftirqd, an ordinary thread) for long enough that one run fails
 # its bounds with no fault in the product (seen once under a parallel build: 247 of 2996 cycles
-# unanswered while both processes woke on time). Every attempt's figures are printed; the test
-# fails only when all three attempts fail, which a broken loop does every time.
+# unanswered while both processes woke on time). Every attempt's figures are printed, each attempt
+# after the first after one line "test_lcm_realtime: RETRY: <why the last failed>" (counted by
+# tools/run_tests.sh; under CI=true a retry fails the run unless tests/allow-retry.txt lists the
+# test); the test fails only when all three attempts fail, which a broken loop does every time.
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
 in_netns "$@"
@@ -30,7 +32,10 @@ need_bins
 work=$(mktemp -d "${TMPDIR:-/tmp}/lcm_rt.XXXXXX"); trap 'rm -rf "$work"' EXIT
 s=scenarios/p8_11_gains_b.ini
 [ -f "$s" ] || fail "$s missing"
-"$B/harness" --scenario "$s" --duration 3 --log "$work/harness.csv" --quiet || [ $? -eq 1 ] || fail harness
+# The reference: exit 0 only (1 = a latched fault or a non-finite output, which would make the
+# bounds below relative to a broken run; 2 = a scenario error).
+"$B/harness" --scenario "$s" --duration 3 --log "$work/harness.csv" --quiet ||
+  fail "the reference run bin/harness --scenario $s exited $? (1: a latched fault or a non-finite output)"
 cat > "$work/check.py" <<'PY'
 import csv, math, sys, json
 w = sys.argv[1]
@@ -73,10 +78,15 @@ attempt() {
   sp=$!
   wait $cp || { kill $sp; fail "controller exit $?"; }
   kill -TERM $sp; wait $sp || fail "host_sim serve exit $?"
-  "$top/.venv/bin/python" "$work/check.py" "$work"
+  "$top/.venv/bin/python" "$work/check.py" "$work" | tee "$work/check.out"
+}
+why() { # the check's FAIL line of the last attempt
+  local w; w=$(sed -n 's/^FAIL: //p' "$work/check.out" | tail -1)
+  echo "${w:-the check exited non-zero without a FAIL line (see its output above)}"
 }
 for n in 1 2 3; do
+  # each attempt after the first prints one RETRY line (outcome_lib.sh) saying why the last failed
+  if [ "$n" -gt 1 ]; then retry "attempt $((n - 1)) of 3 failed: $(why)"; fi
   if attempt; then echo "test_lcm_realtime: PASS (attempt $n)"; exit 0; fi
-  echo "attempt $n failed"
 done
-fail "3 attempts failed"
+fail "3 attempts failed (the last: $(why))"

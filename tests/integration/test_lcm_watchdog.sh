@@ -16,7 +16,9 @@
 # (the watchdog doing its job, but not the event we measure; the simulator's first periods are
 # the usual place, more so in the ASan build). So the test sends SIGUSR1 (the explicit clear) at
 # 0.7 s, kills at 1.5 s, and requires no fault in the 500 cycles before the last valid state;
-# otherwise the run is repeated, up to 3 times; a fault there in all 3 runs fails the test.
+# otherwise the run is repeated, up to 3 times, each repeat after one line "test_lcm_watchdog:
+# RETRY: <why>" (counted by tools/run_tests.sh; under CI=true a retry fails the run unless
+# tests/allow-retry.txt lists the test); a fault there in all 3 runs fails the test.
 # Figures printed: the reaction in periods and in ms of wall time (wake-up of Z minus wake-up of L).
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
@@ -24,7 +26,10 @@ in_netns "$@"
 need_bins
 work=$(mktemp -d "${TMPDIR:-/tmp}/lcm_wd.XXXXXX"); trap 'rm -rf "$work"' EXIT
 s=scenarios/p8_11_gains_b.ini
+why=
 for attempt in 1 2 3; do
+  # each run after the first prints one RETRY line (outcome_lib.sh) saying why the last was void
+  if [ "$attempt" -gt 1 ]; then retry "run $((attempt - 1)) of 3: $why"; fi
   d=$work/$attempt; mkdir -p "$d"
   "$B/controller" --scenario "$s" --link "$URL" --duration 3 --out "$d" --quiet &
   cp=$!
@@ -37,7 +42,7 @@ for attempt in 1 2 3; do
   kill -KILL $sp; wait $sp 2>/dev/null || true
   wait $cp || fail "controller exit $?"
   set +e
-  "$top/.venv/bin/python" - "$d" <<'PY'
+  "$top/.venv/bin/python" - "$d" <<'PY' | tee "$d/check.out"
 import csv, sys
 d = sys.argv[1]
 c = list(csv.DictReader(open(f"{d}/ctl.csv"))); t = list(csv.DictReader(open(f"{d}/timing.csv")))
@@ -64,7 +69,8 @@ if not ok or Z - L > 3:
 PY
   rc=$?
   set -e
-  [ $rc -eq 3 ] && { echo "attempt $attempt: spurious early fault, repeating"; continue; }
+  why=$(tail -1 "$d/check.out")   # rc 3: "fault at cycle N, within 0.5 s before the kill ..."
+  [ $rc -eq 3 ] && continue
   [ $rc -eq 0 ] || fail "see above"
   echo "test_lcm_watchdog: PASS"; exit 0
 done

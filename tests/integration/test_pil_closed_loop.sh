@@ -30,7 +30,8 @@
 #     The periods whose wire command differed (a rounding crossing) are counted and printed. If
 #     a crossing ever moves a count, (1) fails and says so: the drift is then no longer below
 #     one count and the comparison must be restated, not loosened silently.
-# Skips (one line) only when qemu-system-arm is missing and CI is not set; fails otherwise.
+# Skips (one line, exit 77: pil_lib.sh) only when qemu-system-arm is missing (a failure under
+# CI=true: tools/run_tests.sh).
 source "$(dirname "$0")/pil_lib.sh"
 
 dur=${PIL_CL_DURATION:-1.0}

@@ -35,7 +35,8 @@
 #   watchdog (p8_5_q, the peer answers commands 0..198 and then goes silent): the image exits 1
 #     after exactly N = 3 unanswered waits of command 199 (watchdog_events 1, resends 2: the Nth
 #     wait latches instead of re-sending; 200 cycles recorded), as the Linux controller's lockstep.
-# Skips (one line) only when qemu-system-arm is missing and CI is not set; fails otherwise.
+# Skips (one line, exit 77: pil_lib.sh) only when qemu-system-arm is missing (a failure under
+# CI=true: tools/run_tests.sh).
 source "$(dirname "$0")/pil_lib.sh"
 
 periods=${PIL_PERIODS:-1500}

@@ -11,16 +11,14 @@
 #   - summary.json's extras.candump.frames is that number too, and its bitrate is flagged as
 #     assumed (a vcan has no bitrate; the report must say the load is what a real bus would carry);
 #   - every CAN id of the log has its "period of id" row in the report (ids counted here with awk).
-# Environment: BUILD_DIR (default build), CI=true (never skip).
+# Environment: BUILD_DIR (default build). Skips (one line, exit 77) only with neither qemu nor vcan
+# (a failure under CI=true: tools/run_tests.sh).
 set -euo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
 cd "$top"
 build=${BUILD_DIR:-build}
 fail() { echo "test_run_can_vm_report: FAIL: $*"; exit 1; }
-skip() {
-  if [ "${CI:-}" = true ]; then fail "$* (CI=true: the test must run)"; fi
-  echo "test_run_can_vm_report: SKIP: $*"; exit 0
-}
+source tests/integration/outcome_lib.sh   # skip (one line, exit 77), retry
 command -v qemu-system-x86_64 >/dev/null || [ -e /sys/module/vcan ] || skip "no qemu-system-x86_64 and no vcan"
 py=.venv/bin/python
 work=$(mktemp -d "${TMPDIR:-/tmp}/test_run_can_vm_report.XXXXXX")

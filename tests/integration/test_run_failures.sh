@@ -15,7 +15,8 @@ B=${BUILD_DIR:-build}
 py=$top/.venv/bin/python
 work=$(mktemp -d "${TMPDIR:-/tmp}/run_fail.XXXXXX"); trap 'rm -rf "$work"' EXIT
 fail() { echo "test_run_failures: FAIL: $*"; exit 1; }
-[ "$(id -u)" -eq 0 ] || { echo "test_run_failures: SKIP: make run's private network namespace needs root"; [ "${CI:-}" = true ] && exit 1; exit 0; }
+source tests/integration/outcome_lib.sh   # skip (one line, exit 77)
+[ "$(id -u)" -eq 0 ] || skip "make run's private network namespace needs root"
 s=scenarios/p8_11_gains_b.ini
 run_bg() { # DIR -> starts make run's tools/run.py in the background (pid in $rp)
   "$py" tools/run.py --build "$B" --scenario "$s" --duration 4 --baseline 0 --out "$1" \

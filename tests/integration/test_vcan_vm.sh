@@ -22,8 +22,9 @@
 #     frames wait for an unrelated event (a timer, a stuck softirq thread) instead of being delivered.
 #   - the ASan+UBSan build of can_smoke passes the same checks (500 + 64 frames) with no report;
 # Figures printed: VM boot time (qemu start to guest script), guest script time, latency percentiles.
-# Environment: BUILD_DIR (default build), CI=true (never skip), PING/BURST (frame counts),
-# VCAN_FORCE_VM=1 (use the VM even if the host has vcan).
+# Environment: BUILD_DIR (default build), PING/BURST (frame counts), VCAN_FORCE_VM=1 (use the VM
+# even if the host has vcan). A missing prerequisite is a skip (vm_lib.sh: one line, exit 77),
+# which tools/run_tests.sh fails under CI=true.
 set -euo pipefail
 . "$(dirname "$0")/vm_lib.sh"
 ping=${PING:-2000}

@@ -5,8 +5,7 @@
 # name (the calling script without .sh, the prefix of its messages), work (a fresh directory,
 # removed at exit, with the native vcan interface if one was made), py (.venv's python, or
 # python3), native_if ('' until vm_try_native makes one).
-# Environment: BUILD_DIR, CI=true (a missing prerequisite fails instead of skipping),
-# VCAN_FORCE_VM=1 (the VM even where the host has vcan).
+# Environment: BUILD_DIR, VCAN_FORCE_VM=1 (the VM even where the host has vcan).
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 cd "$top"
 build=${BUILD_DIR:-build}
@@ -19,10 +18,9 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "$name: FAIL: $*"; exit 1; }
-skip() { # outside CI only: a missing prerequisite is a skip; under CI=true it is a failure
-  if [ "${CI:-}" = true ]; then fail "$* (CI=true: the test must run)"; fi
-  echo "$name: SKIP: $*"; exit 0
-}
+# skip (a missing prerequisite: one line, exit 77; tools/run_tests.sh fails it under CI=true
+# unless tests/allow-skip.txt lists the test), retry
+source "$top/tests/integration/outcome_lib.sh"
 py=python3; [ -x .venv/bin/python ] && py=.venv/bin/python
 
 vm_try_native() { # vm_try_native IFNAME: status 0 with IFNAME made (type vcan), up and in

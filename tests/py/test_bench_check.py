@@ -4,7 +4,7 @@ arithmetic (tools/bench.py cycle_part_costs), on made-up figures: no measurement
 Bounds: the limit is 10 % growth, so 109 over a baseline of 100 passes and 111 fails (1 % away
 from the limit on each side, far beyond float rounding of the ratio); a baseline row that is no
 longer measured fails; a shrunk or new row is reported but passes; a row the machine cannot
-measure is skipped, and fails with CI=true (as the integration scripts' skip()).
+measure is skipped, and fails with CI=true (as any skip does in tools/run_tests.sh).
 The cycle parts: every part is the sum of the inclusive costs of the functions its regexes
 name (with the sign of the term), and link_other is what the named link parts leave of link.
 """

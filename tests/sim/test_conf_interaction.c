@@ -35,7 +35,7 @@ typedef struct {
     double s_end_m;         /* travelled distance along x_c */
 } ix_result_t;
 
-static ix_result_t run(const char *path, double duration_s, float k_hat_override)
+static ix_result_t run(const char *path, double duration_s, float k_hat_override, double *lam_out)
 {
     scenario_t sc;
     app_config_t ac;
@@ -89,6 +89,11 @@ static ix_result_t run(const char *path, double duration_s, float k_hat_override
         r.s_end_m = (t->truth.tip_m[0] - (double)ac.ix.p0_m[0]) * xc[0] +
                     (t->truth.tip_m[1] - (double)ac.ix.p0_m[1]) * xc[1];
     }
+    if (lam_out != NULL) {
+        for (long k = 0; k < n; ++k) {
+            lam_out[k] = lam[k];
+        }
+    }
     for (long k = 0; k < n; ++k) {
         if (fabs(lam[k]) >= 0.9 * fabs(r.lambda_ss_n)) {
             r.t_90_s = (double)k * 1e-3;
@@ -118,7 +123,40 @@ static void test_impedance_9_3(void **state)
     const double k = sc.plant.plane.k_n_m;
     const double kp = (double)ac.ix.kp_n_m[1];
     const double lambda_exp = k * kp * (double)ac.ix.y_off_m / (kp + k);
-    const ix_result_t r = run(path, 3.0, 0.0f);
+    static double lam[3000];
+    const ix_result_t r = run(path, 3.0, 0.0f, lam);
+    /* The force transient against the manual's impedance along y_c: the tip starts on the plane
+     * (o_r) at rest and y_d - y_r = y_off from t = 0, so y_e^c - y_r^c is the step response of
+     * m_d y'' + k_D y' + (k_P + k) y = k_P y_off and lambda = k y:
+     *   lambda(t) = lambda_ss (1 - e^(-sigma t) (cos w_d t + sigma/w_d sin w_d t)),
+     * w_n^2 = (k_P + k)/m_d, zeta = k_D / (2 sqrt(m_d (k_P + k))) (0.8 here, 1.5 % overshoot).
+     * Over the 0.5 s before the path starts, |lambda - lambda(t)| <= 1 N (the steady-state bound
+     * below: encoder quantization through K_P and the force sensor; measured 0.27 N, the 1 ms
+     * sampling included); and the peak within 1 N of |lambda_ss| (1 + overshoot(zeta)). 10 % less
+     * damping (zeta 0.72) moves the transient by 2.3 N; the 44 % of a damping error that the
+     * former 60 N bound accepted, by 13.5 N. */
+    /* the manual's impedance (M_d = 100, K_D = 1600, K_P = 5000) and plane (k = 5000 N/m), not the
+     * scenario's values: the reference must not follow a wrong number in the file */
+    const double md = 100.0, kd = 1600.0, kpm = 5000.0, km = 5000.0;
+    const double wn = sqrt((kpm + km) / md), zeta = kd / (2.0 * sqrt(md * (kpm + km)));
+    const double sig = zeta * wn, wd = wn * sqrt(1.0 - zeta * zeta);
+    const double os = exp(-M_PI * zeta / sqrt(1.0 - zeta * zeta));
+    const double lambda_m = -km * kpm * 0.02 / (kpm + km); /* -50 N */
+    double dev = 0.0, peak = 0.0;
+    for (long i = 0; i < 500; ++i) {
+        const double t = (double)i * 1e-3;
+        const double pred = lambda_m * (1.0 - exp(-sig * t) * (cos(wd * t) + sig / wd * sin(wd * t)));
+        dev = fmax(dev, fabs(lam[i] - pred));
+        peak = fmax(peak, fabs(lam[i]));
+    }
+    printf("9.3: zeta_y %.3f, overshoot %.2f %%; transient max |lambda - lambda(t)| %.3f N (bound 1), "
+           "peak %.2f N (bound %.2f)\n",
+           zeta, 100.0 * os, dev, peak, fabs(lambda_m) * (1.0 + os) + 1.0);
+    printf("measured: 9.3.lambda_ss_n = %.4g\nmeasured: 9.3.transient_dev_n = %.2g\n"
+           "measured: 9.3.peak_n = %.3g\n",
+           r.lambda_ss_n, dev, peak);
+    assert_true(dev <= 1.0);
+    assert_true(peak <= fabs(lambda_m) * (1.0 + os) + 1.0);
     printf("9.3: lambda_ss %.3f N (expected %.3f), max |lambda| %.2f N, depth %.5f m, "
            "max |e_xc| moving %.2e m, |e_xc| end %.2e m, s_end %.4f m\n",
            r.lambda_ss_n, lambda_exp, r.lambda_max_abs, r.depth_ss_m, r.e_xc_max_m,
@@ -126,8 +164,9 @@ static void test_impedance_9_3(void **state)
     assert_true(fabs(lambda_exp + 50.0) < 1e-4); /* the -50 N design (y_off is a float) */
     /* constant force: 1 N = encoder quantization through K_P (top) + 0.05 N sensor noise */
     assert_true(fabs(r.lambda_ss_n - lambda_exp) < 1.0);
-    /* bounded: zeta_y = 0.8 overshoots 1.5 % of the 50 N step; 60 N leaves room for the motion */
-    assert_true(r.lambda_max_abs < 60.0);
+    /* over the whole run, the motion along x_c included: within the transient's peak bound
+     * (the impedance decouples x_c and y_c; measured 50.5 N) */
+    assert_true(r.lambda_max_abs <= fabs(lambda_m) * (1.0 + os) + 1.0);
     /* null position error along the free direction x_c: 1 mm while moving (the impedance
      * follows p_d'' exactly with the model; quantization 1.3e-4 m), 0.3 mm at rest */
     assert_true(r.e_xc_max_m < 1e-3);
@@ -140,7 +179,7 @@ static void test_impedance_9_3(void **state)
  * velocity error along x_c stays small, and the plane complies by lambda_d / k = 0.01 m. */
 static void check_hybrid(const char *path, const char *tag, ix_result_t *out)
 {
-    const ix_result_t r = run(path, 3.0, 0.0f);
+    const ix_result_t r = run(path, 3.0, 0.0f, NULL);
     printf("9.10 %s: lambda_ss %.3f N, max |lambda| %.2f N, t_90 %.3f s, depth %.5f m, "
            "max |e_nu| %.4f m/s, s_end %.4f m\n",
            tag, r.lambda_ss_n, r.lambda_max_abs, r.t_90_s, r.depth_ss_m, r.e_nu_max_m_s,

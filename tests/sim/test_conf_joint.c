@@ -26,6 +26,7 @@
 #include "firmware/port/linux/ctl_scenario.h"
 #include "host_sim/scenario.h"
 #include "tests/common/conf_util.h"
+#include "tests/common/joint_ref.h"
 #include "tests/harness/harness.h"
 
 /* ------------------------------------------------------------------ helpers */
@@ -51,12 +52,16 @@ static double *run_record(harness_t *h, unsigned j, size_t n)
     return y;
 }
 
-/* Least-squares fit of d_(k+n) = sum_i c_i d_(k+n-i) on d = y[first + m*dec] - y_inf,
- * m = 0..count-1, order n <= 3; returns the fitted c and the RMS residual relative to max |d|. */
+/* Least-squares fit of d_(k+n) = sum_i c_i d_(k+n-i) + c_0 on d = y[first + m*dec] - y_inf,
+ * m = 0..count-1, order n <= 3, the constant c_0 fitted too (affine): the loop's final value is
+ * then not assumed. It matters: the encoders truncate (floor), so the loop settles up to one LSB
+ * (1e-3 of the 0.1 rad step) away from 0.1 rad, and a fit that assumes y_inf = 0.1 shifts the
+ * 8.5 pole by 0.011 rad/s. Returns the fitted c and the RMS residual relative to max |d|. */
 static double fit_ar(const double *y, size_t first, size_t count, size_t dec, double y_inf,
                      unsigned n, double c[3])
 {
-    double a[3][4] = {{0}};
+    enum { W = 4 };
+    double a[W][W + 1] = {{0}};
     double *d = calloc(count, sizeof *d);
     assert_non_null(d);
     double dmax = 0.0;
@@ -64,43 +69,50 @@ static double fit_ar(const double *y, size_t first, size_t count, size_t dec, do
         d[m] = y[first + m * dec] - y_inf;
         dmax = fmax(dmax, fabs(d[m]));
     }
+    const unsigned nu = n + 1u; /* unknowns: c_1..c_n, c_0 */
     for (size_t m = n; m < count; ++m) {
+        double row[W];
         for (unsigned r = 0; r < n; ++r) {
-            for (unsigned q = 0; q < n; ++q) {
-                a[r][q] += d[m - 1 - r] * d[m - 1 - q];
+            row[r] = d[m - 1 - r];
+        }
+        row[n] = 1.0;
+        for (unsigned r = 0; r < nu; ++r) {
+            for (unsigned q = 0; q < nu; ++q) {
+                a[r][q] += row[r] * row[q];
             }
-            a[r][n] += d[m - 1 - r] * d[m];
+            a[r][nu] += row[r] * d[m];
         }
     }
-    /* Gauss-Jordan with partial pivoting on the n x n normal equations. */
-    for (unsigned p = 0; p < n; ++p) {
+    /* Gauss-Jordan with partial pivoting on the normal equations. */
+    for (unsigned p = 0; p < nu; ++p) {
         unsigned best = p;
-        for (unsigned r = p + 1; r < n; ++r) {
+        for (unsigned r = p + 1; r < nu; ++r) {
             if (fabs(a[r][p]) > fabs(a[best][p])) {
                 best = r;
             }
         }
-        for (unsigned q = 0; q <= n; ++q) {
+        for (unsigned q = 0; q <= nu; ++q) {
             const double t = a[p][q];
             a[p][q] = a[best][q];
             a[best][q] = t;
         }
         assert_true(fabs(a[p][p]) > 0.0);
-        for (unsigned r = 0; r < n; ++r) {
+        for (unsigned r = 0; r < nu; ++r) {
             if (r != p) {
                 const double f = a[r][p] / a[p][p];
-                for (unsigned q = p; q <= n; ++q) {
+                for (unsigned q = p; q <= nu; ++q) {
                     a[r][q] -= f * a[p][q];
                 }
             }
         }
     }
     for (unsigned p = 0; p < n; ++p) {
-        c[p] = a[p][n] / a[p][p];
+        c[p] = a[p][nu] / a[p][p];
     }
+    const double c0 = a[n][nu] / a[n][n];
     double ss = 0.0;
     for (size_t m = n; m < count; ++m) {
-        double pred = 0.0;
+        double pred = c0;
         for (unsigned i = 0; i < n; ++i) {
             pred += c[i] * d[m - 1 - i];
         }
@@ -144,7 +156,7 @@ static void poly_roots(unsigned n, const double p[], double complex r[])
 /* Poles s = ln(z)/T of the fitted recursion. */
 static void fitted_poles(unsigned n, const double c[3], double t_s, double complex s[3])
 {
-    double p[3];
+    double p[3] = {0.0, 0.0, 0.0};
     double complex z[3];
     for (unsigned i = 0; i < n; ++i) {
         p[i] = -c[i];
@@ -237,25 +249,6 @@ static double complex cont_pole(const cont_loop_t *m, double complex p0, double 
     return p;
 }
 
-/* The fitted pole p against the manual's p_manual: |p - p_manual| <= 1.25 |p_tau - p_manual|
- * with p_tau the sampled-loop pole of the delay model above (for 8.6 p_tau also carries the
- * continuous filter k_f, which the manual's pole neglects: the bound covers the shift the
- * manual's own filter causes too). */
-static void assert_sampling_bound(const char *what, double complex p, double complex p_manual,
-                                  const cont_loop_t *m)
-{
-    const double complex p_tau = cont_pole(m, p_manual, 0.5 * m->ts, m->ts);
-    const double shift = cabs(p_tau - p_manual), dev = cabs(p - p_manual);
-    printf("  %s: fitted %.4f %+.4fj, manual %.4f %+.4fj, delay model %.4f %+.4fj\n"
-           "  %s: |fit - manual| = %.4g, bound 1.25 |delay model - manual| = %.4g "
-           "(|fit - delay model| = %.3g)\n",
-           what, creal(p), cimag(p), creal(p_manual), cimag(p_manual), creal(p_tau), cimag(p_tau),
-           what, dev, 1.25 * shift, cabs(p - p_tau));
-    if (!(dev <= 1.25 * shift)) {
-        fail_msg("%s: |fitted - manual pole| = %.4g > 1.25 x sampling shift %.4g", what, dev, shift);
-    }
-}
-
 static void assert_close(double got, double want, double rel, const char *what)
 {
     printf("  %-34s %.6g (reference %.6g, bound %.3g %%)\n", what, got, want, rel * 100.0);
@@ -289,6 +282,124 @@ static pole_fit_t pole_fit(const char *path, size_t n, size_t first, size_t coun
     return f;
 }
 
+/* ---- the exact sampled loop (tests/common/joint_ref.h): the reference of the pole tests.
+ * joint_ref.h builds the manual's scheme from its block diagram and the stated sampling (exact ZOH
+ * drive, PI with a held input, backward-difference velocity, pole-matched k_f filter, encoders
+ * that truncate), in double, sharing no code with the firmware or the plant. Two comparisons:
+ *   - the trajectory: the firmware loop (float32 law, RK4 plant at 0.1 ms) against the reference
+ *     run on the same step, period by period. What may differ is float32 rounding in the law
+ *     (relative 6e-8 on voltages up to 144 V) and the RK4 error (< 1e-12 rad): measured 5e-8 rad.
+ *     Bound 1e-6 rad (1 % of an encoder LSB): a count edge crossed one period apart by such a
+ *     rounding would change one voltage by K_V T_V K_P LSB = 0.14 V for 1 ms (8.5), 2e-8 rad of
+ *     angle. A gain 0.05 % off moves the trajectory by 2e-5 rad, a 0.2 % K_P error by 1.3e-4.
+ *   - the poles: the affine fit of the firmware loop against the same fit of the quantized
+ *     reference (same encoder edges, so the same fit bias): bound 1e-3 rad/s, what float32
+ *     rounding (< 1e-6 rad above) can move a fit of a 0.1 rad response; and the fit of the
+ *     reference against its exact eigenvalues (the quantization's effect on the fit, printed,
+ *     bound 0.01 rad/s = 5e-4 relative for a quantization of 1e-3 of the step). A 0.2 % K_P error
+ *     moves the 8.5 pole by 0.022 rad/s, a 1.6 % K_V error the 8.6 pole by 0.13.
+ * The manual's continuous pole and the delay model above explain the sampled pole to first order
+ * (printed, and asserted between the two models: |exact - delay model| <= 25 % of the shift). */
+static double complex sampled_pole(const joint_ref_cfg_t *c, double complex near)
+{
+    double m[5][5], p[5];
+    double complex z[5];
+    const unsigned n = joint_ref_matrix(c, m);
+    joint_ref_charpoly(n, m, p);
+    poly_roots(n, p, z);
+    double complex best = 0.0;
+    double dbest = INFINITY;
+    for (unsigned i = 0; i < n; ++i) {
+        const double complex s = clog(z[i]) / c->t;
+        if (cabs(s - near) < dbest) {
+            dbest = cabs(s - near), best = s;
+        }
+    }
+    return best;
+}
+
+/* max |y[k] - reference theta after period k| over n periods. */
+static double ref_deviation(const double *y, const joint_ref_cfg_t *c, size_t n)
+{
+    double *r = calloc(n, sizeof *r);
+    assert_non_null(r);
+    joint_ref_run(c, n, r);
+    double d = 0.0;
+    for (size_t k = 0; k < n; ++k) {
+        d = fmax(d, fabs(y[k] - r[k]));
+    }
+    free(r);
+    return d;
+}
+
+/* A fit window: order `order` on y[first + m dec], m < count, sample time dec T. */
+typedef struct {
+    size_t n, first, count, dec;
+    unsigned order;
+} fit_win_t;
+
+/* The pole of the affine fit of y over window w nearest `near`. */
+static double complex fitted_pole(const double *y, const fit_win_t *w, double complex near)
+{
+    double c[3];
+    double complex s[3];
+    (void)fit_ar(y, w->first, w->count, w->dec, 0.1, w->order, c);
+    fitted_poles(w->order, c, 1e-3 * (double)w->dec, s);
+    double complex best = s[0];
+    for (unsigned i = 1; i < w->order; ++i) {
+        if (cabs(s[i] - near) < cabs(best - near)) {
+            best = s[i];
+        }
+    }
+    return best;
+}
+
+/* The firmware step response y (w->n periods) against the reference c: the trajectory within
+ * dev_bound (rad, reasons at the callers), the pole nearest p_manual within pole_bound of the
+ * same fit of the quantized reference, and that fit within 5e-4 |p| of the exact sampled pole.
+ * Returns the exact sampled pole. */
+static double complex assert_sampled_loop(const char *what, const double *y, const fit_win_t *w,
+                                          const joint_ref_cfg_t *c, double complex p_manual,
+                                          const cont_loop_t *m, double dev_bound,
+                                          double pole_bound)
+{
+    const double complex ps = sampled_pole(c, p_manual);
+    const double complex p_tau = cont_pole(m, p_manual, 0.5 * m->ts, m->ts);
+    double *r = calloc(w->n, sizeof *r);
+    assert_non_null(r);
+    joint_ref_run(c, w->n, r);
+    const double complex pf = fitted_pole(y, w, ps), pr = fitted_pole(r, w, ps);
+    const double dev = ref_deviation(y, c, w->n);
+    printf("  %s: manual %.5f %+.5fj; sampled loop (exact) %.5f %+.5fj; delay model %.5f %+.5fj\n"
+           "  %s: fit of the firmware loop %.5f %+.5fj, of the quantized reference %.5f %+.5fj\n"
+           "  %s: |fit fw - fit ref| = %.3g (bound %.3g), |fit ref - exact| = %.3g (bound %.3g), "
+           "max |theta fw - theta ref| = %.3g rad (bound %.3g)\n",
+           what, creal(p_manual), cimag(p_manual), creal(ps), cimag(ps), creal(p_tau), cimag(p_tau),
+           what, creal(pf), cimag(pf), creal(pr), cimag(pr), what, cabs(pf - pr), pole_bound,
+           cabs(pr - ps), 5e-4 * cabs(ps), dev, dev_bound);
+    printf("measured: %s.pole_fit = %.4f %+.4fj\nmeasured: %s.pole_sampled = %.4f %+.4fj\n"
+           "measured: %s.ref_dev_rad = %.2g\n",
+           what, creal(pf), cimag(pf), what, creal(ps), cimag(ps), what, dev);
+    /* the two reference models agree: the delay model explains the sampling shift to first
+     * order (25 %: its O((omega T)^2) terms); for 8.4 the shift is below the fit's resolution */
+    if (!(cabs(ps - p_tau) <= 0.25 * cabs(p_tau - p_manual) + 1e-4 * cabs(p_manual))) {
+        fail_msg("%s: the exact sampled pole and the delay model disagree beyond 25 %% of the shift",
+                 what);
+    }
+    if (!(dev <= dev_bound)) {
+        fail_msg("%s: the loop leaves the sampled-loop reference by %.3g rad > %.3g", what, dev,
+                 dev_bound);
+    }
+    if (!(cabs(pf - pr) <= pole_bound)) {
+        fail_msg("%s: fitted pole %.5f%+.5fj vs the reference's %.5f%+.5fj: %.3g > %.3g", what,
+                 creal(pf), cimag(pf), creal(pr), cimag(pr), cabs(pf - pr), pole_bound);
+    }
+    /* the fit itself: quantization of 1e-3 of the step moves it by < 5e-4 relative */
+    assert_true(cabs(pr - ps) <= 5e-4 * cabs(ps));
+    free(r);
+    return ps;
+}
+
 /* ------------------------------------------------------------------ Problem 8.5 */
 /* The manual's continuous pole of a scheme: the root of char_fn without delays from the
  * manual's gains, which must be the printed pole to its printed digits. */
@@ -300,6 +411,15 @@ static double complex manual_pole(const cont_loop_t *m, double complex printed, 
     assert_true(fabs(creal(p) - creal(printed)) <= 0.5 * digit);
     assert_true(fabs(cimag(p) - cimag(printed)) <= 0.5 * digit);
     return p;
+}
+
+/* The reference of the step scenarios p8_5, p8_6: the manual's drive and gains, the scenario's
+ * chosen parts (0.1 rad step at 0.1 s, 16-bit absolute and 2^20-count incremental encoders). */
+static joint_ref_cfg_t step_ref(int scheme, double kp, double kv, double ka, double kf)
+{
+    const joint_ref_cfg_t c = {scheme, 2.0, 7.2, kp, 0.0, kv, ka, kf, 1e-3, 16u, 1048576.0, 0,
+                               0.0, 0.1, 0.1, 0.0, 0.0};
+    return c;
 }
 
 static void test_p8_5_poles(void **state)
@@ -318,7 +438,11 @@ static void test_p8_5_poles(void **state)
     /* Manual: K_P = 25, K_V = 8, W(s) = 1/(1 + 0.04 s + 0.0025 s^2), poles -8 +/- j18.33. */
     const cont_loop_t m = {2.0, 7.2, 25.0, 8.0, 0.0, 0.0, 0.0, 1e-3, 5};
     const double complex pm = manual_pole(&m, -8.0 + 18.33 * (double complex)I, 0.01);
-    assert_sampling_bound("8.5", f.p, pm, &m);
+    const joint_ref_cfg_t c = step_ref(5, 25.0, 8.0, 0.0, 0.0);
+    /* Bounds: trajectory 1e-6 rad, poles 1e-3 rad/s (the block comment above; measured 5e-8 rad,
+     * 2e-6 rad/s). */
+    const fit_win_t w = {800u, 120u, 580u, 1u, 2u};
+    (void)assert_sampled_loop("8.5", f.y, &w, &c, pm, &m, 1e-6, 1e-3);
     assert_int_equal(h->app.err.u_sat, 0); /* nominal run: the clamp never acts */
     assert_int_equal(h->app.fault_bits, 0);
     free(f.y);
@@ -340,7 +464,13 @@ static void test_p8_6_poles(void **state)
     const cont_loop_t m = {2.0, 7.2, 25.0, 32.0, 0.5, 400.0, 0.0, 1e-3, 6};
     const cont_loop_t ideal = {2.0, 7.2, 25.0, 32.0, 0.5, 1e12, 0.0, 1e-3, 6};
     const double complex pm = manual_pole(&ideal, -8.0 + 18.33 * (double complex)I, 0.01);
-    assert_sampling_bound("8.6", f.p, pm, &m);
+    const joint_ref_cfg_t c = step_ref(6, 25.0, 32.0, 0.5, 400.0);
+    /* Trajectory bound 1e-5 rad: in 8.6 an incremental edge crossed one period apart is a
+     * velocity pulse of one count / T = 6e-3 rad/s, which the k_f filter turns into a 2 rad/s^2
+     * acceleration pulse and K_A T_A 2 = 7.2 V for 1 ms: about 1e-6 rad per event (measured 3.6e-6
+     * rad, three events after t = 0.47 s); 10 events. Poles 1e-3 rad/s as for 8.5. */
+    const fit_win_t w = {800u, 120u, 580u, 1u, 2u};
+    (void)assert_sampled_loop("8.6", f.y, &w, &c, pm, &m, 1e-5, 1e-3);
     assert_int_equal(h->app.err.u_sat, 0);
     free(f.y);
     free(h);
@@ -369,19 +499,33 @@ static void test_p8_4_poles(void **state)
     const double complex pmr = cont_pole(&m, -0.015, 0.0, 0.0);
     assert_true(cabs(pm - (-0.062 + 0.142 * (double complex)I)) <= 0.001); /* the printed digits */
     assert_true(fabs(creal(pmr) + 0.015) <= 0.0005);
-    /* Sampling: the 8.4 modes are 0.15 rad/s, omega T_s = 1.5e-4; the delay model moves the
-     * pair by 1e-4 relative, far below what the fit resolves. The bounds are therefore the
-     * fit's, stated apart from the sampling: 1 % on the pair (the 16-bit encoder's LSB is 1e-3
-     * of the step; measured 0.07 %), 3 % on the real pole
-     * (its mode is nearly cancelled by the zero at -1/T_P = -0.0139, residue ~7 % of the step,
-     * so the fit resolves it less well). */
-    const double complex p_tau = cont_pole(&m, pm, 0.5e-3, 1e-3);
-    printf("  8.4: manual's gains %.5f %+.5fj, %.5f; delay model moves the pair by %.2g relative\n",
-           creal(pm), cimag(pm), creal(pmr), cabs(p_tau - pm) / cabs(pm));
-    assert_true(cabs(p_tau - pm) <= 1e-3 * cabs(pm));
-    assert_close(creal(p), creal(pm), 0.01, "8.4 Re(s) vs manual's gains");
-    assert_close(cimag(p), cimag(pm), 0.01, "8.4 Im(s) vs manual's gains");
-    assert_close(creal(pr), creal(pmr), 0.03, "8.4 real pole vs manual's gains");
+    /* The sampled loop: a 200 s reference run with the scenario's step (0.1 rad at 1 s) and
+     * encoders; trajectory bound 1e-6 rad (the 8.5 argument: float32 rounding, measured in the
+     * printout), poles within 1e-4 rad/s of the reference's fit (0.07 % of |p|: K_P 0.0013 rounded
+     * by 1 in its last digit moves the pair by 1.5 %), the real pole (its mode nearly cancelled by
+     * the zero at -1/T_P, residue ~7 % of the step) within 3 % of its exact value. */
+    const joint_ref_cfg_t c = {4, 2.0, 7.2, 0.0013, 72.0, 0.0, 0.0, 0.0, 1e-3, 16u, 1048576.0, 0,
+                               0.0, 0.1, 1.0, 0.0, 0.0};
+    const fit_win_t w = {200000u, 1000u, 1500u, 100u, 3u};
+    const double complex ps = assert_sampled_loop("8.4", f.y, &w, &c, pm, &m, 1e-6, 1e-4);
+    const double complex psr = sampled_pole(&c, pmr);
+    double *r = calloc(w.n, sizeof *r);
+    assert_non_null(r);
+    joint_ref_run(&c, w.n, r);
+    const double complex prr = fitted_pole(r, &w, psr), prf = fitted_pole(f.y, &w, psr);
+    free(r);
+    printf("  8.4: manual's gains %.5f %+.5fj, %.5f; sampled loop %.5f %+.5fj, %.5f; real pole "
+           "fitted %.5f (firmware), %.5f (reference)\n",
+           creal(pm), cimag(pm), creal(pmr), creal(ps), cimag(ps), creal(psr), creal(prf),
+           creal(prr));
+    /* The real pole, whose mode the zero at -1/T_P nearly cancels (residue ~7 % of the step), is
+     * ill-conditioned in the fit: the 5e-7 rad by which the firmware's trajectory differs from
+     * the reference's (float32) moves it from -0.0152 to -0.0144. Its bound is therefore loose,
+     * 10 % of the exact sampled pole for both fits; the trajectory bound above is what pins the
+     * third mode (a 1 % error of T_P leaves it by 2e-5 rad). */
+    assert_close(creal(prr), creal(psr), 0.10, "8.4 real pole: fit of the reference vs exact");
+    assert_close(creal(prf), creal(psr), 0.10, "8.4 real pole: fit of the firmware vs exact");
+    (void)pr;
     assert_close(-creal(p) / cabs(p), 0.4, 0.02, "8.4 zeta");
     free(f.y);
     free(h);
@@ -398,40 +542,90 @@ static void ff_keep(app_config_t *c)
     (void)c;
 }
 
-static double check_ff(const char *path, double ratio_bound, const char *why)
+/* RMS of q_d(kT) - y[k] over n periods: the harness's tracking error (harness_track: the
+ * period's reference minus the angle its sensors read). */
+static double ref_rms_e(const joint_ref_cfg_t *c, const double *y, size_t n)
 {
+    double ss = 0.0, r[3];
+    for (size_t k = 0; k < n; ++k) {
+        joint_ref_traj(c, (double)k * c->t, r);
+        ss += (r[0] - y[k]) * (r[0] - y[k]);
+    }
+    return sqrt(ss / (double)n);
+}
+
+/* Problem 8.7 on one scheme: 4 s of the scenario (the trapezoid 0 -> 1 rad in 2 s from 0.5 s)
+ * with and without the feedforward, each against the sampled-loop reference (joint_ref.h: the
+ * manual's prefilter of Figs. 8.12-8.14 on the exact trapezoid). Asserted:
+ *   - with ff: max |theta - theta_ref| <= dev_on (rad) and the RMS tracking error within 2 % of
+ *     the reference's, both ways (the residual is the sampling's: what is left when the
+ *     prefilter inverts the continuous loop, a few 1e-5 rad);
+ *   - without ff: the RMS error within 0.1 % of the reference's (it is the loop's response to
+ *     the trapezoid, 1e-2 .. 1 rad, where float32 and encoder events are negligible);
+ *   - the ratio with / without follows, two-sided, from those two.
+ * A feedforward gain 1 % off adds 1 % of the no-ff error, 1.6e-4 rad in 8.5 / 8.6 against a
+ * residual of 5e-5: the 2 % bound catches it 15 times over. */
+static double check_ff(const char *path, const char *tag, const joint_ref_cfg_t *c, double dev_on)
+{
+    const size_t n = 4000u;
     harness_t *on = load_patched(path, ff_keep);
     harness_t *off = load_patched(path, ff_off);
     assert_int_equal(on->app.cfg.ff_decentralized, 1);
-    harness_run(on, 4.0);
-    harness_run(off, 4.0);
-    const double r_on = harness_rms_e(on, 0u), r_off = harness_rms_e(off, 0u);
-    printf("%s: RMS e with ff %.3g rad, without %.3g rad, ratio %.3g (bound %.3g: %s)\n", path,
-           r_on, r_off, r_on / r_off, ratio_bound, why);
-    assert_true(r_on < ratio_bound * r_off);
+    double *y_on = run_record(on, 0u, n), *y_off = run_record(off, 0u, n);
+    double *r_on = calloc(n, sizeof *r_on), *r_off = calloc(n, sizeof *r_off);
+    assert_non_null(r_on);
+    assert_non_null(r_off);
+    joint_ref_cfg_t c_off = *c;
+    c_off.ff = 0;
+    joint_ref_run(c, n, r_on);
+    joint_ref_run(&c_off, n, r_off);
+    const double e_on = harness_rms_e(on, 0u), e_off = harness_rms_e(off, 0u);
+    const double q_on = ref_rms_e(c, r_on, n), q_off = ref_rms_e(&c_off, r_off, n);
+    double d_on = 0.0, d_off = 0.0;
+    for (size_t k = 0; k < n; ++k) {
+        d_on = fmax(d_on, fabs(y_on[k] - r_on[k]));
+        d_off = fmax(d_off, fabs(y_off[k] - r_off[k]));
+    }
+    printf("%s: RMS e with ff %.4g rad (reference %.4g), without %.4g rad (reference %.4g); "
+           "ratio %.4g (reference %.4g); max |theta - theta_ref| with ff %.3g rad, without %.3g rad "
+           "(bound %.3g both)\n",
+           path, e_on, q_on, e_off, q_off, e_on / e_off, q_on / q_off, d_on, d_off, dev_on);
+    printf("measured: 8.7.%s.rms_on_rad = %.3g\nmeasured: 8.7.%s.rms_off_rad = %.3g\n"
+           "measured: 8.7.%s.ratio = %.2g\nmeasured: 8.7.%s.ref_dev_rad = %.2g\n",
+           tag, e_on, tag, e_off, tag, e_on / e_off, tag, fmax(d_on, d_off));
+    assert_true(d_on <= dev_on);
+    assert_true(d_off <= dev_on);
+    assert_true(fabs(e_on / q_on - 1.0) <= 0.02);
+    assert_true(fabs(e_off / q_off - 1.0) <= 1e-3);
+    assert_true(fabs((e_on / e_off) / (q_on / q_off) - 1.0) <= 0.021);
     assert_int_equal(on->app.err.u_sat, 0);
+    free(y_on);
+    free(y_off);
+    free(r_on);
+    free(r_off);
     free(on);
     free(off);
-    return r_on;
+    return e_on;
 }
 
 static void test_p8_7_feedforward(void **state)
 {
     (void)state;
-    /* With the exact drive model the prefilter of Problem 8.7 makes W(s) Theta'_r = Theta_d, so
-     * the residual error is only the discretization and quantization: the bounds ask for a
-     * reduction by at least 10x (position PI: its slow loop has a huge error without ff) and 5x
-     * (measured: see the printout). */
-    (void)check_ff("scenarios/p8_7_pos_pi.ini", 0.01, "8.4 loop is slow: >= 100x");
-    const double r_vel = check_ff("scenarios/p8_7_pos_vel.ini", 0.1, ">= 10x");
-    const double r_acc = check_ff("scenarios/p8_7_pos_vel_acc.ini", 0.1, ">= 10x");
-    /* 8.5 and 8.6 have the same W(s) and the same reference, and each prefilter inverts its
-     * continuous loop exactly, so what is left is the sampling's (and, for 8.6, the k_f filter's
-     * lag on a feedforward term that assumes k_TA = 1): bound 1.5x the 8.5 residual. An
-     * acceleration path with a gain other than 1 breaks the (1 + k_m K_A k_TA) term of the
-     * prefilter (the 1.21 of a filter that held its step-response samples gave 3.3x). */
-    printf("8.7 with ff: RMS e 8.6 scheme / 8.5 scheme = %.3g (bound 1.5)\n", r_acc / r_vel);
-    assert_true(r_acc < 1.5 * r_vel);
+    /* The three schemes with the manual's gains and the scenarios' chosen trapezoid and encoders.
+     * Trajectory bounds with ff (rad): the 8.5 / 8.6 arguments of the step tests (float32 in the
+     * law, encoder edges crossed a period apart), over 4 s instead of 0.7 s. */
+    const joint_ref_cfg_t c4 = {4, 2.0, 7.2, 0.0013, 72.0, 0.0, 0.0, 0.0, 1e-3, 16u, 1048576.0, 1,
+                                0.0, 1.0, 0.5, 2.0, 0.75};
+    const joint_ref_cfg_t c5 = {5, 2.0, 7.2, 25.0, 0.0, 8.0, 0.0, 0.0, 1e-3, 16u, 1048576.0, 1,
+                                0.0, 1.0, 0.5, 2.0, 0.75};
+    const joint_ref_cfg_t c6 = {6, 2.0, 7.2, 25.0, 0.0, 32.0, 0.5, 400.0, 1e-3, 16u, 1048576.0, 1,
+                                0.0, 1.0, 0.5, 2.0, 0.75};
+    (void)check_ff("scenarios/p8_7_pos_pi.ini", "pos_pi", &c4, 1e-5);
+    const double r_vel = check_ff("scenarios/p8_7_pos_vel.ini", "pos_vel", &c5, 1e-5);
+    const double r_acc = check_ff("scenarios/p8_7_pos_vel_acc.ini", "pos_vel_acc", &c6, 1e-5);
+    /* 8.5 and 8.6 have the same W(s) and the same reference; each residual is asserted against
+     * its own reference above, and this is their ratio as a figure. */
+    printf("8.7 with ff: RMS e 8.6 scheme / 8.5 scheme = %.3g\n", r_acc / r_vel);
 }
 
 /* ------------------------------------------------------------------ fixed vs float */
@@ -608,31 +802,55 @@ static void test_fixed_ff_saturation(void **state)
 }
 
 /* ------------------------------------------------------------------ Problem 8.11 */
+static void no_gravity_ff(app_config_t *c)
+{
+    c->arm.g_m_s2 = 0.0f; /* the controller's model without gravity: ct_ff without its g(q_d) */
+}
+
 static void test_p8_11_gain_sets(void **state)
 {
     (void)state;
     harness_t *a = conf_load("scenarios/p8_11_gains_a.ini");
     harness_t *b = conf_load("scenarios/p8_11_gains_b.ini");
+    harness_t *ng = load_patched("scenarios/p8_11_gains_b.ini", no_gravity_ff);
     harness_run(a, a->duration_s);
     harness_run(b, b->duration_s);
+    harness_run(ng, b->duration_s);
+    /* Absolute bounds of gains B (those of the run report, tools/run_report.py): half the RMS
+     * errors of gains A as measured when this bound was set, 6.0e-3 and 9.2e-3 rad, as fixed
+     * numbers. The manual: tracking "considerably improved" with K_P = 6.25, K_V = 32 (X_R = 200
+     * vs 50: the disturbance torques the feedforward leaves, mostly Coriolis, off-diagonal
+     * inertia and friction, rejected 4x better: ratio near 0.25). Fixed numbers, not a ratio to
+     * the A run: a defect both runs share (the feedforward's gravity term lost) would keep the
+     * ratio and still fail here (it gives 4.98e-3 rad on joint 1). */
+    const double bound_b[2] = {0.5 * 6.0e-3, 0.5 * 9.2e-3};
     for (unsigned j = 0; j < 2u; ++j) {
-        const double ra = harness_rms_e(a, j), rb = harness_rms_e(b, j);
-        printf("p8_11 joint %u: RMS e gains A %.4g rad, gains B %.4g rad, ratio B/A %.3f\n", j + 1u,
-               ra, rb, rb / ra);
-        /* Manual: tracking "considerably improved" with K_P = 6.25, K_V = 32 (X_R = 200 vs 50:
-         * the disturbance torques, mostly the uncompensated Coriolis, off-diagonal inertia and
-         * friction terms, are rejected 4x better, predicting a ratio near 0.25). Bound 0.5:
-         * "clearly below", with room for the error terms X_R does not scale. */
+        const double ra = harness_rms_e(a, j), rb = harness_rms_e(b, j),
+                     rn = harness_rms_e(ng, j);
+        printf("p8_11 joint %u: RMS e gains A %.4g rad, gains B %.4g rad (bound %.3g), ratio B/A "
+               "%.3f (bound 0.5); gains B without the gravity feedforward %.4g rad (%.2fx)\n",
+               j + 1u, ra, rb, bound_b[j], rb / ra, rn, rn / rb);
+        printf("measured: 8.11.rms_a_j%u_rad = %.3g\nmeasured: 8.11.rms_b_j%u_rad = %.3g\n"
+               "measured: 8.11.ratio_j%u = %.3g\nmeasured: 8.11.no_gravity_ff_j%u = %.3g\n",
+               j + 1u, ra, j + 1u, rb, j + 1u, rb / ra, j + 1u, rn / rb);
+        assert_true(rb <= bound_b[j]);
         assert_true(rb < 0.5 * ra);
+        /* The gravity term checked by removing it: g(q) is the largest torque the feedforward
+         * supplies on this arm (the 10 kg payload held out along +x), so without it the loop
+         * must reject it as a disturbance and the error grows: by at least 2x on joint 1, which
+         * carries both links and the payload (measured 3.3x), 1.2x on joint 2, whose gravity
+         * torque is the smaller part of its disturbance (measured 1.38x). */
+        assert_true(rn > (j == 0u ? 2.0 : 1.2) * rb);
         /* And the errors are small in absolute terms: below 1 % of the 1.57 / 0.79 rad
          * motions with gains B (the manual's Fig. S8.12 shows mrad-level errors). */
         assert_true(b->stats.max_abs_e[j] < 0.01 * (j == 0u ? 1.5708 : 0.7854));
     }
     assert_int_equal(a->app.err.u_sat, 0);
     assert_int_equal(b->app.err.u_sat, 0);
-    assert_int_equal(a->app.fault_bits | b->app.fault_bits, 0);
+    assert_int_equal(a->app.fault_bits | b->app.fault_bits | ng->app.fault_bits, 0);
     free(a);
     free(b);
+    free(ng);
 }
 
 /* ------------------------------------------------------------------ determinism */

@@ -316,13 +316,20 @@ static void test_8_13_robust(void **state)
     print_message("8.13: RMS robust / uncompensated inverse dynamics [%.3f %.3f]\n",
                   r.rms_e[0] / nc.rms_e[0], r.rms_e[1] / nc.rms_e[1]);
     for (unsigned j = 0; j < 2u; ++j) {
-        /* Bounded tracking error: |e| < 5 mrad in every period (measured 1.3 and 2.3 mrad; the
+        print_message("measured: 8.13.max_e_j%u_rad = %.2g\nmeasured: 8.13.rms_ratio_j%u = %.2g\n"
+                      "measured: 8.13.ss_ratio_j%u = %.2g\n",
+                      j + 1u, r.max_abs_e[j], j + 1u, r.rms_e[j] / nc.rms_e[j], j + 1u,
+                      fabs(r.mean_e_ss[j]) / fabs(nc.mean_e_ss[j]));
+    }
+    for (unsigned j = 0; j < 2u; ++j) {
+        /* Bounded tracking error: |e| < 5 mrad in every period (measured: the printout; the
          * same uncertainty leaves 14-18 mrad with inverse dynamics alone). */
         assert_true(r.max_abs_e[j] < 5e-3);
-        /* better than uncompensated inverse dynamics: RMS at most half (measured 0.10, 0.16) */
+        /* better than uncompensated inverse dynamics: RMS at most half (measured: printout) */
         assert_true(r.rms_e[j] < 0.5 * nc.rms_e[j]);
         /* w removes most of the payload's steady-state offset: at most half of the
-         * uncompensated inverse-dynamics e_ss (2.1 and 5.0 mrad; measured 0.15x, 0.16x) */
+         * uncompensated inverse-dynamics e_ss (2.1 and 5.0 mrad; measured 0.42x, 0.067x: joint 1
+         * keeps the larger share, since eps = 0.001 chatters w at the clamp, see above) */
         assert_true(fabs(r.mean_e_ss[j]) < 0.5 * fabs(nc.mean_e_ss[j]));
     }
 }
