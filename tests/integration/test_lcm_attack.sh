@@ -7,9 +7,12 @@
 #   clean          nothing attacked: no foreign command, no stale seq, no MAC error, no
 #                  saturation, no rejected command, fault bits 0, no watchdog event
 #   forge_cmd      100 forged 7999 V commands: controller foreign_cmds == 100, fault latched
-#                  (APP_FAULT_SECOND_MASTER 0x10, one event); each forged command that reached the
-#                  plant is rejected by its rated cmd_limit (cmd_rejected >= 1), the armature
-#                  current never exceeds the 100 A rating
+#                  (APP_FAULT_SECOND_MASTER 0x10, one event); each forged command and the genuine
+#                  one whose seq it took: one of the two rejected by the simulator's link
+#                  (sim_rejected == 100); a forged one that won that race is rejected by the
+#                  rated cmd_limit (cmd_rejected: how many won depends on timing, 0 is possible;
+#                  it used to be asserted >= 1, which failed when the genuine ones all came
+#                  first); the armature current never exceeds the 100 A rating
 #   seq_jump_cmd   one command with seq + 10^6: simulator stale_seq == 1, safe_events == 0 (no
 #                  genuine command lost to it), controller fault latched (foreign_cmds == 1)
 #   seq_jump_state one state with seq + 10^6: controller stale_seq == 1, watchdog_events == 0
@@ -97,8 +100,13 @@ for case in cases:
     want = {
         "clean": clean,
         "auth_clean": clean,
+        # each forged command takes the seq of the next genuine one: one of the pair loses the race
+        # at the simulator's link (sim_rejected == 100 pairs), and a forged one that won it is
+        # refused by the rating (cmd_rejected, 0..100 by timing: 0-2 seen); none drives the arm
+        # beyond its 100 A rating
         "forge_cmd": fig["foreign_cmds"] == 100 and fig["latched"] == 1 and fig["fault_bits"] & 0x10
-                     and fig["cmd_rejected"] >= 1 and fig["i_a_max_a"] <= 100.0,
+                     and fig["sim_rejected"] == 100 and fig["cmd_rejected"] <= 100
+                     and fig["i_a_max_a"] <= 100.0,
         "seq_jump_cmd": fig["sim_stale_seq"] == 1 and fig["safe_events"] == 0 and fig["foreign_cmds"] == 1
                         and fig["fault_bits"] & 0x10,
         "seq_jump_state": fig["ctl_stale_seq"] == 1 and fig["watchdog_events"] == 0,
