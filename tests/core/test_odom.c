@@ -128,6 +128,8 @@ static void check_order(odom_method_t m, double order, double rlo, double rhi)
     }
     const double slope = sxy / sxx;
     print_message("method %d: fitted order %.3f\n", (int)m, slope);
+    print_message("measured: 11.17.order_%s = %.3f\n", m == odom_method_euler ? "euler" : "rk2",
+                  slope);
     assert_near(slope, order, 0.1);
 }
 

@@ -86,6 +86,9 @@ static void test_posture_ts10ms_converges(void **state)
     const base_result_t r = run(h, 10.0);
     printf("11.18 T_s = 0.01 s: rho %.2e m, theta %.2e rad, odometry error max %.2e m\n",
            r.rho_end_m, r.th_end_rad, r.odo_err_max_m);
+    printf("measured: 11.18.ts10.rho_m = %.2g\nmeasured: 11.18.ts10.theta_rad = %.2g\n"
+           "measured: 11.18.ts10.odo_err_m = %.2g\n",
+           r.rho_end_m, r.th_end_rad, r.odo_err_max_m);
     assert_true(r.rho_end_m < 5e-3);
     assert_true(fabs(r.th_end_rad) < 0.01);
     /* RK2 at 10 ms: local error ~ v T_s^3 w^2 / 24 per step, well below 1 mm in total */
@@ -106,6 +109,9 @@ static void test_posture_ts100ms_converges(void **state)
     const base_result_t r = run(h, 10.0);
     printf("11.18 T_s = 0.1 s: rho %.2e m, theta %.2e rad, odometry error max %.2e m\n",
            r.rho_end_m, r.th_end_rad, r.odo_err_max_m);
+    printf("measured: 11.18.ts100.rho_m = %.2g\nmeasured: 11.18.ts100.theta_rad = %.2g\n"
+           "measured: 11.18.ts100.odo_err_m = %.2g\n",
+           r.rho_end_m, r.th_end_rad, r.odo_err_max_m);
     assert_true(r.rho_end_m < 0.02);
     assert_true(fabs(r.th_end_rad) < 0.02);
     /* and the error is the odometry's: larger than at 10 ms (> 1 mm) */
@@ -124,6 +130,7 @@ static void test_posture_ts1s_fails(void **state)
     harness_t *h = init(&c);
     const base_result_t r = run(h, 20.0);
     printf("11.18 T_s = 1 s: rho %.3f m after 20 s\n", r.rho_end_m);
+    printf("measured: 11.18.ts1000.rho_m = %.2g\n", r.rho_end_m);
     assert_true(r.rho_end_m > 0.5);
     free(h);
 }
@@ -153,6 +160,9 @@ static void test_exact_odometry_reproduces_arcs(void **state)
     printf("11.17 closed loop, T_s = 0.1 s, arcs: max odometry error euler %.2e m, rk2 %.2e m, "
            "exact %.2e m\n",
            e_euler, e_rk2, e_exact);
+    printf("measured: 11.17.euler_m = %.2g\nmeasured: 11.17.rk2_m = %.2g\n"
+           "measured: 11.17.exact_m = %.2g\n",
+           e_euler, e_rk2, e_exact);
     /* exact: only encoder quantization (1.5e-4 m per count, 3e-4 rad per count) and the
      * 0.5 ms wheel transients per period remain: 1 mm (measured 1.1e-4 m) */
     assert_true(e_exact < 1e-3);
@@ -175,6 +185,9 @@ static void test_cartesian_backs_up(void **state)
     const base_result_t r = run(h, 8.0);
     printf("11.16 behind: v in [%.3f, %.3g] m/s, rho %.2e m, heading change %.3f rad\n",
            r.v_min_m_s, r.v_max_m_s, r.rho_end_m, r.th_end_rad - th0);
+    printf("measured: 11.16.behind.v_min_m_s = %.3g\nmeasured: 11.16.behind.rho_m = %.2g\n"
+           "measured: 11.16.behind.dtheta_rad = %.3g\n",
+           r.v_min_m_s, r.rho_end_m, r.th_end_rad - th0);
     assert_true(r.v_max_m_s <= 0.0);  /* never forward */
     assert_true(r.v_min_m_s < -0.5);  /* and really moving: k1 n^T e_p = -1 m/s at start */
     assert_true(r.rho_end_m < 5e-3);  /* exp(-t) convergence once aligned: 1.4 e^-8 ~ 5e-4 */
@@ -194,6 +207,7 @@ static void test_cartesian_forward_when_ahead(void **state)
     const base_result_t r = run(h, 8.0);
     printf("11.16 ahead: v in [%.3g, %.3f] m/s, rho %.2e m\n", r.v_min_m_s, r.v_max_m_s,
            r.rho_end_m);
+    printf("measured: 11.16.ahead.rho_m = %.2g\n", r.rho_end_m);
     assert_true(r.v_min_m_s >= 0.0);
     assert_true(r.v_max_m_s > 0.5);
     assert_true(r.rho_end_m < 5e-3);
@@ -237,8 +251,10 @@ static settled_t run_settled(harness_t *h, double t_settle_s, double t_end_s)
     return r;
 }
 
-static void print_settled(const char *what, const settled_t *r)
+static void print_settled(const char *what, const char *key, const settled_t *r)
 {
+    printf("measured: %s.settled.rho_m = %.3g\nmeasured: %s.settled.w_rad_s = %.2g\n", key,
+           r->rho_max_m, key, r->w_max_rad_s);
     printf("%s, 10..30 s: rho <= %.2e m, |theta| <= %.2e rad, |theta - theta(10 s)| <= %.2e rad, "
            "|v| <= %.2e m/s, |w| <= %.2e rad/s\n",
            what, r->rho_max_m, r->th_max_rad, r->dth_max_rad, r->v_max_m_s, r->w_max_rad_s);
@@ -261,7 +277,7 @@ static void test_posture_holds_goal(void **state)
         load_cfg(paths[i], &c);
         harness_t *h = init(&c);
         const settled_t r = run_settled(h, 10.0, 30.0);
-        print_settled(paths[i], &r);
+        print_settled(paths[i], i == 0u ? "11.18.ts10" : "11.18.ts100", &r);
         assert_true(r.rho_max_m < rho_b[i]);
         assert_true(r.th_max_rad < th_b[i]);
         assert_true(r.v_max_m_s <= 0.0);
@@ -288,7 +304,8 @@ static void test_cartesian_holds_goal(void **state)
         }
         harness_t *h = init(&c);
         const settled_t r = run_settled(h, 10.0, 30.0);
-        print_settled(i == 0u ? "p11_16 (behind)" : "p11_16 (ahead)", &r);
+        print_settled(i == 0u ? "p11_16 (behind)" : "p11_16 (ahead)",
+                      i == 0u ? "11.16.behind" : "11.16.ahead", &r);
         assert_true(r.rho_max_m < 4e-3);
         assert_true(r.dth_max_rad < 1e-3);
         assert_true(r.v_max_m_s <= 0.0);

@@ -171,6 +171,8 @@ static void test_reference_settles_in_2ms(void **state)
         }
     }
     printf("5.3 closed form: 1 %% settling %.3f ms, peak %.3f\n", last * 1e3, y_ref(0.00075));
+    printf("measured: 5.3.closed.settle_ms = %.3g\nmeasured: 5.3.closed.peak = %.3g\n", last * 1e3,
+           y_ref(0.00075));
     assert_true(last < 0.002); /* manual: t_s = 4.6/(zeta w_n) = 2 ms */
     assert_true(last > 0.001); /* not trivially fast: the bound is meaningful */
 }
@@ -208,6 +210,8 @@ static void test_firmware_loop_with_amplifier_lag(void **state)
     const cur_result_t r = run(0.0001);
     printf("5.3 firmware 20 kHz, T_v = 0.1 ms: settling %.3f ms, peak %.4f A, final %.5f A\n",
            r.settle_s * 1e3, r.peak_a, r.final_a);
+    printf("measured: 5.3.tv.settle_ms = %.3g\nmeasured: 5.3.tv.peak_a = %.3g\n",
+           r.settle_s * 1e3, r.peak_a);
     /* The extra 0.1 ms lag costs phase (18 deg at w_n): slower settling but still stable and
      * within 3 ms; the overshoot stays below 60 % (a loop near instability rings far more). */
     assert_true(r.settle_s <= 0.003);

@@ -13,6 +13,7 @@
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include <cmocka.h>
 
@@ -161,6 +162,9 @@ static void test_impedance_9_3(void **state)
            "max |e_xc| moving %.2e m, |e_xc| end %.2e m, s_end %.4f m\n",
            r.lambda_ss_n, lambda_exp, r.lambda_max_abs, r.depth_ss_m, r.e_xc_max_m,
            r.e_xc_end_m, r.s_end_m);
+    printf("measured: 9.3.depth_mm = %.3g\nmeasured: 9.3.e_xc_moving_m = %.2g\n"
+           "measured: 9.3.e_xc_end_m = %.2g\n",
+           1e3 * r.depth_ss_m, r.e_xc_max_m, r.e_xc_end_m);
     assert_true(fabs(lambda_exp + 50.0) < 1e-4); /* the -50 N design (y_off is a float) */
     /* constant force: 1 N = encoder quantization through K_P (top) + 0.05 N sensor noise */
     assert_true(fabs(r.lambda_ss_n - lambda_exp) < 1.0);
@@ -184,6 +188,12 @@ static void check_hybrid(const char *path, const char *tag, ix_result_t *out)
            "max |e_nu| %.4f m/s, s_end %.4f m\n",
            tag, r.lambda_ss_n, r.lambda_max_abs, r.t_90_s, r.depth_ss_m, r.e_nu_max_m_s,
            r.s_end_m);
+    const char *key = strstr(path, "_est") != NULL ? "est" : "known";
+    printf("measured: 9.10.%s.lambda_ss_n = %.3f\nmeasured: 9.10.%s.depth_mm = %.2f\n"
+           "measured: 9.10.%s.e_nu_max_m_s = %.2g\nmeasured: 9.10.%s.t_90_s = %.3f\n"
+           "measured: 9.10.%s.lambda_max_n = %.1f\n",
+           key, r.lambda_ss_n, key, 1e3 * r.depth_ss_m, key, r.e_nu_max_m_s, key, r.t_90_s, key,
+           r.lambda_max_abs);
     /* force regulation: the integral-free force loop has zero steady error with any l_f;
      * 1 N as in 9.3 (quantized velocity in lambdadot_hat averages out) */
     assert_true(fabs(r.lambda_ss_n + 50.0) < 1.0);

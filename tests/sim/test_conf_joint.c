@@ -527,6 +527,7 @@ static void test_p8_4_poles(void **state)
     assert_close(creal(prf), creal(psr), 0.10, "8.4 real pole: fit of the firmware vs exact");
     (void)pr;
     assert_close(-creal(p) / cabs(p), 0.4, 0.02, "8.4 zeta");
+    printf("measured: 8.4.zeta = %.3f\n", -creal(p) / cabs(p));
     free(f.y);
     free(h);
 }
@@ -644,6 +645,8 @@ static void compare_runs(const char *pf, const char *pq, double duration_s, doub
             dmax = fmax(dmax, fabs(f->sens.truth.q_rad[j] - q->sens.truth.q_rad[j]));
         }
     }
+    const char *stem = strrchr(pq, '/') != NULL ? strrchr(pq, '/') + 1 : pq;
+    printf("measured: twin.%.*s.dq_rad = %.2g\n", (int)(strlen(stem) - 4u), stem, dmax);
     printf("%s vs %s: max |q_float - q_q16_16| = %.3g rad (bound %.3g: %s)\n", pf, pq, dmax,
            bound_rad, why);
     assert_true(dmax < bound_rad);
@@ -713,6 +716,7 @@ static void test_fixed_twins_ff(void **state)
             dmax = fmax(dmax, fabs(f->sens.truth.q_rad[0] - q->sens.truth.q_rad[0]));
         }
         printf("%s float vs q16_16 (ff on): max |dq| = %.3g rad (bound 2e-4)\n", paths[i], dmax);
+        printf("measured: twin.ff.%u.dq_rad = %.2g\n", i + 4u, dmax);
         assert_true(dmax < 2e-4);
         assert_true(dmax > 0.0);
         assert_int_equal(q->app.err.q_overflow + q->app.err.u_sat, 0);
@@ -766,6 +770,9 @@ static void test_fixed_ff_saturation(void **state)
     printf("ff into the 2 V clamp: u_sat q16_16 %u, float %u periods; integ_hold %u, %u; "
            "max |u| %.4g V\n",
            q->app.err.u_sat, f->app.err.u_sat, q->app.err.integ_hold, f->app.err.integ_hold, umax);
+    printf("measured: twin.clamp.u_sat = %u\nmeasured: twin.clamp.hold_q = %u\n"
+           "measured: twin.clamp.hold_f = %u\n",
+           q->app.err.u_sat, q->app.err.integ_hold, f->app.err.integ_hold);
     assert_true(q->app.err.u_sat > 100u); /* the acceleration phases last 0.67 s each */
     assert_true(abs((int)q->app.err.u_sat - (int)f->app.err.u_sat) <= 4);
     assert_true(q->app.err.integ_hold > 0u);
@@ -795,6 +802,7 @@ static void test_fixed_ff_saturation(void **state)
     }
     printf("ff beyond Q16.16: %u periods (%u accelerating, %u decelerating), q_overflow %u\n",
            expect, pos, neg, h->app.err.q_overflow);
+    printf("measured: twin.range.q_overflow = %u\n", h->app.err.q_overflow);
     assert_true(pos > 0u && neg > 0u);
     assert_int_equal(h->app.err.q_overflow, expect);
     assert_true(h->app.err.u_sat >= expect);

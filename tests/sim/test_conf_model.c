@@ -184,6 +184,10 @@ static void check_posture(const char *path)
     assert_true(fabs((h->plant.cfg.q0_rad[1]) - (0.1)) <= 1e-12);
     const run_t r = run(h, t_s, h->duration_s - 0.5, NULL);
     print_run(path, &r);
+    const char *tag = strstr(path, "posture2") != NULL ? "posture2" : "posture1";
+    print_message("measured: 8.10.%s.t_s = %.3g\nmeasured: 8.10.%s.ss_e_j1_rad = %.2g\n"
+                  "measured: 8.10.%s.ss_e_j2_rad = %.2g\n",
+                  tag, t_s, tag, r.mean_e_ss[0], tag, r.mean_e_ss[1]);
     for (unsigned j = 0; j < 2u; ++j) {
         /* after the derived settling time, within the bound */
         assert_true(r.max_abs_e_after[j] < bound);
@@ -271,6 +275,14 @@ static void test_8_12_payload(void **state)
     const double ratio1 = nc.rms_e[0] / co.rms_e[0];
     const double ratio2 = nc.rms_e[1] / co.rms_e[1];
     print_message("8.12: RMS ratio non-compensated / compensated [%.1f %.1f]\n", ratio1, ratio2);
+    for (unsigned j = 0; j < 2u; ++j) {
+        print_message("measured: 8.12.nocomp.rms_e_j%u_rad = %.2g\n"
+                      "measured: 8.12.nocomp.ss_e_j%u_mrad = %.3g\n"
+                      "measured: 8.12.nocomp.ss_e_pred_j%u_mrad = %.3g\n"
+                      "measured: 8.12.comp.rms_e_j%u_rad = %.2g\nmeasured: 8.12.ratio_j%u = %.2g\n",
+                      j + 1u, nc.rms_e[j], j + 1u, 1e3 * nc.mean_e_ss[j], j + 1u, 1e3 * e_ss[j],
+                      j + 1u, co.rms_e[j], j + 1u, nc.rms_e[j] / co.rms_e[j]);
+    }
     assert_true(ratio1 > 10.0 && ratio2 > 10.0);
     for (unsigned j = 0; j < 2u; ++j) {
         assert_true(fabs(nc.mean_e_ss[j]) > 20.0 * fabs(co.mean_e_ss[j]) ||
@@ -309,6 +321,7 @@ static void test_8_13_robust(void **state)
     print_run("scenarios/p8_13.ini", &r);
     print_message("8.13: torque at the %.0f N m clamp in %lu of %u joint-periods (chattering of w)\n",
                   (double)h->app.cfg.servo[0].u_max, r.n_u_clamped, 2u * h->cycle);
+    print_message("measured: 8.13.clamped = %lu\n", r.n_u_clamped);
     free(h);
     harness_t *hn = NULL;
     const run_t nc = run_inverse_dynamics("scenarios/p8_12_nocomp.ini", &hn);
@@ -390,6 +403,10 @@ static void test_8_14_adaptive(void **state)
     print_message("8.14: |m^ - m_L| at t0 %.4f kg, max over the motion and after %.3f kg, "
                   "m^(%.1f s) = %.4f kg (true %.1f)\n",
                   r.dm_at_t_after, r.max_abs_dm_after, h->duration_s, m_end, m_true);
+    print_message("measured: 8.14.tau_s = %.3g\nmeasured: 8.14.dm_t0_kg = %.2g\n"
+                  "measured: 8.14.dm_max_kg = %.2g\nmeasured: 8.14.m_end_kg = %.4g\n"
+                  "measured: 8.14.rms_e_j1_rad = %.2g\nmeasured: 8.14.rms_e_j2_rad = %.2g\n",
+                  tau, r.dm_at_t_after, r.max_abs_dm_after, m_end, r.rms_e[0], r.rms_e[1]);
     /* converged before the motion starts: within e^(-t0/tau) of the initial error plus the
      * quantization band (bound ~0.52 kg, measured ~0.01 kg) */
     assert_true(t0 > 4.0 * tau);

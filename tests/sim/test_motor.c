@@ -293,6 +293,8 @@ static void test_p5_3_current_step(void **state)
     }
     print_message("5.3 current loop: 1%% settling %.4f ms (analytic %.4f ms), max err %.2e A\n",
                   ts_sim * 1e3, ts_ref * 1e3, err);
+    print_message("measured: 5.3.plant.settle_ms = %.4g\nmeasured: 5.3.plant.err_a = %.1e\n",
+                  ts_sim * 1e3, err);
     /* RK4 at h |s| = 3.3e-3: global error ~1e-11 A; 1e-8 A leaves room for rounding. */
     NEAR(err, 0.0, 1e-8);
     /* Settling time: the manual designs for 2 ms (zeta = 0.7, 4.6/(zeta w_n)); the zero at
