@@ -227,7 +227,12 @@ $(BUILD)/arm/gen/can/robot.o: $(BUILD)/gen/can/robot.c
 	@mkdir -p $(@D)
 	@$(say) ARMCC $<
 	$(Q)$(ARM_CC) $(filter-out -Werror,$(ARM_CFLAGS)) -c $< -o $@
-firmware-size: $(ARM_OBJ)
+# tests/core/test_fixq_cmsis_names.c (fixq.h next to CMSIS-DSP's type names) compiled for the
+# target too, with the firmware's flags: compile only (no CMocka on the target), not sized.
+ARM_CMSIS_NAMES_OBJ := $(if $(wildcard tests/core/test_fixq_cmsis_names.c),$(BUILD)/arm/tests/core/test_fixq_cmsis_names.o)
+$(ARM_CMSIS_NAMES_OBJ): ARM_CFLAGS += -DFIXQ_TEST_CROSS_ONLY
+$(ARM_CMSIS_NAMES_OBJ): firmware/core/fixq.h tests/common/cmsis_types_decl.h
+firmware-size: $(ARM_OBJ) $(ARM_CMSIS_NAMES_OBJ)
 	@bash tools/firmware_check.sh $(ARM_OBJ)
 
 # ---- processor in the loop (firmware/port/mps2_an386)

@@ -143,29 +143,29 @@ static int64_t from_f32_gen(float x, float scale, float lim, int64_t lo, int64_t
     return clamp_s64(i, lo, hi, sat);
 }
 
-q15_t q15_from_f32_flag(float x, bool *sat)
+fixq15_t q15_from_f32_flag(float x, bool *sat)
 {
-    return (q15_t)from_f32_gen(x, 32768.0f, 32768.0f, INT16_MIN, INT16_MAX, sat);
+    return (fixq15_t)from_f32_gen(x, 32768.0f, 32768.0f, INT16_MIN, INT16_MAX, sat);
 }
-q15_t q15_from_f32(float x)
+fixq15_t q15_from_f32(float x)
 {
     bool s = false;
     return q15_from_f32_flag(x, &s);
 }
-float q15_to_f32(q15_t x)
+float q15_to_f32(fixq15_t x)
 {
     return (float)x * (1.0f / 32768.0f);
 }
-q31_t q31_from_f32_flag(float x, bool *sat)
+fixq31_t q31_from_f32_flag(float x, bool *sat)
 {
-    return (q31_t)from_f32_gen(x, 2147483648.0f, 2147483648.0f, INT32_MIN, INT32_MAX, sat);
+    return (fixq31_t)from_f32_gen(x, 2147483648.0f, 2147483648.0f, INT32_MIN, INT32_MAX, sat);
 }
-q31_t q31_from_f32(float x)
+fixq31_t q31_from_f32(float x)
 {
     bool s = false;
     return q31_from_f32_flag(x, &s);
 }
-float q31_to_f32(q31_t x)
+float q31_to_f32(fixq31_t x)
 {
     return (float)x * (1.0f / 2147483648.0f);
 }
@@ -203,58 +203,58 @@ q16_16_t q16_16_from_f32(float x)
 }
 
 /* ------------------------------------------------------------------ add, sub, neg, abs */
-q15_t q15_add_sat_flag(q15_t a, q15_t b, bool *sat)
+fixq15_t q15_add_sat_flag(fixq15_t a, fixq15_t b, bool *sat)
 {
-    return (q15_t)clamp_s64((int64_t)a + b, INT16_MIN, INT16_MAX, sat);
+    return (fixq15_t)clamp_s64((int64_t)a + b, INT16_MIN, INT16_MAX, sat);
 }
-q15_t q15_sub_sat_flag(q15_t a, q15_t b, bool *sat)
+fixq15_t q15_sub_sat_flag(fixq15_t a, fixq15_t b, bool *sat)
 {
-    return (q15_t)clamp_s64((int64_t)a - b, INT16_MIN, INT16_MAX, sat);
+    return (fixq15_t)clamp_s64((int64_t)a - b, INT16_MIN, INT16_MAX, sat);
 }
-q15_t q15_add_sat(q15_t a, q15_t b)
+fixq15_t q15_add_sat(fixq15_t a, fixq15_t b)
 {
     bool s = false;
     return q15_add_sat_flag(a, b, &s);
 }
-q15_t q15_sub_sat(q15_t a, q15_t b)
+fixq15_t q15_sub_sat(fixq15_t a, fixq15_t b)
 {
     bool s = false;
     return q15_sub_sat_flag(a, b, &s);
 }
-q15_t q15_neg_sat(q15_t a)
+fixq15_t q15_neg_sat(fixq15_t a)
 {
     bool s = false;
-    return (q15_t)clamp_s64(-(int64_t)a, INT16_MIN, INT16_MAX, &s);
+    return (fixq15_t)clamp_s64(-(int64_t)a, INT16_MIN, INT16_MAX, &s);
 }
-q15_t q15_abs_sat(q15_t a)
+fixq15_t q15_abs_sat(fixq15_t a)
 {
     return (a < 0) ? q15_neg_sat(a) : a;
 }
 
-q31_t q31_add_sat_flag(q31_t a, q31_t b, bool *sat)
+fixq31_t q31_add_sat_flag(fixq31_t a, fixq31_t b, bool *sat)
 {
-    return (q31_t)clamp_s64((int64_t)a + b, INT32_MIN, INT32_MAX, sat);
+    return (fixq31_t)clamp_s64((int64_t)a + b, INT32_MIN, INT32_MAX, sat);
 }
-q31_t q31_sub_sat_flag(q31_t a, q31_t b, bool *sat)
+fixq31_t q31_sub_sat_flag(fixq31_t a, fixq31_t b, bool *sat)
 {
-    return (q31_t)clamp_s64((int64_t)a - b, INT32_MIN, INT32_MAX, sat);
+    return (fixq31_t)clamp_s64((int64_t)a - b, INT32_MIN, INT32_MAX, sat);
 }
-q31_t q31_add_sat(q31_t a, q31_t b)
+fixq31_t q31_add_sat(fixq31_t a, fixq31_t b)
 {
     bool s = false;
     return q31_add_sat_flag(a, b, &s);
 }
-q31_t q31_sub_sat(q31_t a, q31_t b)
+fixq31_t q31_sub_sat(fixq31_t a, fixq31_t b)
 {
     bool s = false;
     return q31_sub_sat_flag(a, b, &s);
 }
-q31_t q31_neg_sat(q31_t a)
+fixq31_t q31_neg_sat(fixq31_t a)
 {
     bool s = false;
-    return (q31_t)clamp_s64(-(int64_t)a, INT32_MIN, INT32_MAX, &s);
+    return (fixq31_t)clamp_s64(-(int64_t)a, INT32_MIN, INT32_MAX, &s);
 }
-q31_t q31_abs_sat(q31_t a)
+fixq31_t q31_abs_sat(fixq31_t a)
 {
     return (a < 0) ? q31_neg_sat(a) : a;
 }
@@ -285,20 +285,20 @@ q16_16_t q16_16_abs_sat(q16_16_t a)
 }
 
 /* ------------------------------------------------------------------ multiply, divide */
-q15_t q15_mul_sat_flag(q15_t a, q15_t b, bool *sat)
+fixq15_t q15_mul_sat_flag(fixq15_t a, fixq15_t b, bool *sat)
 {
-    return (q15_t)shr_rnd_sat((int64_t)a * b, 15u, INT16_MIN, INT16_MAX, sat);
+    return (fixq15_t)shr_rnd_sat((int64_t)a * b, 15u, INT16_MIN, INT16_MAX, sat);
 }
-q15_t q15_mul_sat(q15_t a, q15_t b)
+fixq15_t q15_mul_sat(fixq15_t a, fixq15_t b)
 {
     bool s = false;
     return q15_mul_sat_flag(a, b, &s);
 }
-q31_t q31_mul_sat_flag(q31_t a, q31_t b, bool *sat)
+fixq31_t q31_mul_sat_flag(fixq31_t a, fixq31_t b, bool *sat)
 {
-    return (q31_t)shr_rnd_sat((int64_t)a * b, 31u, INT32_MIN, INT32_MAX, sat);
+    return (fixq31_t)shr_rnd_sat((int64_t)a * b, 31u, INT32_MIN, INT32_MAX, sat);
 }
-q31_t q31_mul_sat(q31_t a, q31_t b)
+fixq31_t q31_mul_sat(fixq31_t a, fixq31_t b)
 {
     bool s = false;
     return q31_mul_sat_flag(a, b, &s);
@@ -312,11 +312,11 @@ q16_16_t q16_16_mul_sat(q16_16_t a, q16_16_t b)
     bool s = false;
     return q16_16_mul_sat_flag(a, b, &s);
 }
-q16_16_t q16_16_mul_q31_sat_flag(q16_16_t a, q31_t b, bool *sat)
+q16_16_t q16_16_mul_q31_sat_flag(q16_16_t a, fixq31_t b, bool *sat)
 {
     return (q16_16_t)shr_rnd_sat((int64_t)a * b, 31u, INT32_MIN, INT32_MAX, sat);
 }
-q16_16_t q16_16_mul_q31_sat(q16_16_t a, q31_t b)
+q16_16_t q16_16_mul_q31_sat(q16_16_t a, fixq31_t b)
 {
     bool s = false;
     return q16_16_mul_q31_sat_flag(a, b, &s);
@@ -338,20 +338,20 @@ static int64_t div_gen(int64_t num, int64_t den, unsigned frac, int64_t lo, int6
     }
     return from_sign_mag_sat((num < 0) != (den < 0), q, lo, hi, sat);
 }
-q15_t q15_div_sat_flag(q15_t num, q15_t den, bool *sat)
+fixq15_t q15_div_sat_flag(fixq15_t num, fixq15_t den, bool *sat)
 {
-    return (q15_t)div_gen(num, den, 15u, INT16_MIN, INT16_MAX, sat);
+    return (fixq15_t)div_gen(num, den, 15u, INT16_MIN, INT16_MAX, sat);
 }
-q15_t q15_div_sat(q15_t num, q15_t den)
+fixq15_t q15_div_sat(fixq15_t num, fixq15_t den)
 {
     bool s = false;
     return q15_div_sat_flag(num, den, &s);
 }
-q31_t q31_div_sat_flag(q31_t num, q31_t den, bool *sat)
+fixq31_t q31_div_sat_flag(fixq31_t num, fixq31_t den, bool *sat)
 {
-    return (q31_t)div_gen(num, den, 31u, INT32_MIN, INT32_MAX, sat);
+    return (fixq31_t)div_gen(num, den, 31u, INT32_MIN, INT32_MAX, sat);
 }
-q31_t q31_div_sat(q31_t num, q31_t den)
+fixq31_t q31_div_sat(fixq31_t num, fixq31_t den)
 {
     bool s = false;
     return q31_div_sat_flag(num, den, &s);
@@ -378,33 +378,33 @@ static int64_t shl_gen(int64_t x, unsigned n, unsigned width, int64_t lo, int64_
     }
     return from_sign_mag_sat(x < 0, mag64(x) << n, lo, hi, sat); /* <= 2^31 * 2^31 */
 }
-q15_t q15_shl_sat_flag(q15_t x, unsigned n, bool *sat)
+fixq15_t q15_shl_sat_flag(fixq15_t x, unsigned n, bool *sat)
 {
-    return (q15_t)shl_gen(x, n, 16u, INT16_MIN, INT16_MAX, sat);
+    return (fixq15_t)shl_gen(x, n, 16u, INT16_MIN, INT16_MAX, sat);
 }
-q15_t q15_shl_sat(q15_t x, unsigned n)
+fixq15_t q15_shl_sat(fixq15_t x, unsigned n)
 {
     bool s = false;
     return q15_shl_sat_flag(x, n, &s);
 }
-q15_t q15_shr_rnd(q15_t x, unsigned n)
+fixq15_t q15_shr_rnd(fixq15_t x, unsigned n)
 {
     bool s = false;
-    return (q15_t)shr_rnd_sat(x, n, INT16_MIN, INT16_MAX, &s);
+    return (fixq15_t)shr_rnd_sat(x, n, INT16_MIN, INT16_MAX, &s);
 }
-q31_t q31_shl_sat_flag(q31_t x, unsigned n, bool *sat)
+fixq31_t q31_shl_sat_flag(fixq31_t x, unsigned n, bool *sat)
 {
-    return (q31_t)shl_gen(x, n, 32u, INT32_MIN, INT32_MAX, sat);
+    return (fixq31_t)shl_gen(x, n, 32u, INT32_MIN, INT32_MAX, sat);
 }
-q31_t q31_shl_sat(q31_t x, unsigned n)
+fixq31_t q31_shl_sat(fixq31_t x, unsigned n)
 {
     bool s = false;
     return q31_shl_sat_flag(x, n, &s);
 }
-q31_t q31_shr_rnd(q31_t x, unsigned n)
+fixq31_t q31_shr_rnd(fixq31_t x, unsigned n)
 {
     bool s = false;
-    return (q31_t)shr_rnd_sat(x, n, INT32_MIN, INT32_MAX, &s);
+    return (fixq31_t)shr_rnd_sat(x, n, INT32_MIN, INT32_MAX, &s);
 }
 q16_16_t q16_16_shl_sat_flag(q16_16_t x, unsigned n, bool *sat)
 {
@@ -438,38 +438,38 @@ int64_t fixq_add_s64_sat(int64_t a, int64_t b)
     return fixq_add_s64_sat_flag(a, b, &s);
 }
 
-int64_t q15_mac_q2_30_flag(int64_t acc, q15_t a, q15_t b, bool *sat)
+int64_t q15_mac_q2_30_flag(int64_t acc, fixq15_t a, fixq15_t b, bool *sat)
 {
     return fixq_add_s64_sat_flag(acc, (int64_t)a * b, sat);
 }
-int64_t q15_mac_q2_30(int64_t acc, q15_t a, q15_t b)
+int64_t q15_mac_q2_30(int64_t acc, fixq15_t a, fixq15_t b)
 {
     bool s = false;
     return q15_mac_q2_30_flag(acc, a, b, &s);
 }
-q15_t q15_from_q2_30_sat_flag(int64_t acc, bool *sat)
+fixq15_t q15_from_q2_30_sat_flag(int64_t acc, bool *sat)
 {
-    return (q15_t)shr_rnd_sat(acc, 15u, INT16_MIN, INT16_MAX, sat);
+    return (fixq15_t)shr_rnd_sat(acc, 15u, INT16_MIN, INT16_MAX, sat);
 }
-q15_t q15_from_q2_30_sat(int64_t acc)
+fixq15_t q15_from_q2_30_sat(int64_t acc)
 {
     bool s = false;
     return q15_from_q2_30_sat_flag(acc, &s);
 }
-int64_t q31_mac_q2_62_flag(int64_t acc, q31_t a, q31_t b, bool *sat)
+int64_t q31_mac_q2_62_flag(int64_t acc, fixq31_t a, fixq31_t b, bool *sat)
 {
     return fixq_add_s64_sat_flag(acc, (int64_t)a * b, sat); /* |a*b| <= 2^62 */
 }
-int64_t q31_mac_q2_62(int64_t acc, q31_t a, q31_t b)
+int64_t q31_mac_q2_62(int64_t acc, fixq31_t a, fixq31_t b)
 {
     bool s = false;
     return q31_mac_q2_62_flag(acc, a, b, &s);
 }
-q31_t q31_from_q2_62_sat_flag(int64_t acc, bool *sat)
+fixq31_t q31_from_q2_62_sat_flag(int64_t acc, bool *sat)
 {
-    return (q31_t)shr_rnd_sat(acc, 31u, INT32_MIN, INT32_MAX, sat);
+    return (fixq31_t)shr_rnd_sat(acc, 31u, INT32_MIN, INT32_MAX, sat);
 }
-q31_t q31_from_q2_62_sat(int64_t acc)
+fixq31_t q31_from_q2_62_sat(int64_t acc)
 {
     bool s = false;
     return q31_from_q2_62_sat_flag(acc, &s);
@@ -698,7 +698,7 @@ static int64_t horner_q60(const int64_t *c, unsigned n, uint64_t w)
     return p;
 }
 
-void q16_16_sincos_q31(q16_16_t angle_rad, q31_t *sin_out, q31_t *cos_out)
+void q16_16_sincos_q31(q16_16_t angle_rad, fixq31_t *sin_out, fixq31_t *cos_out)
 {
     /* |angle| * 2/pi in quarter turns, Q16.48 (|angle| <= 2^15 rad -> < 2^15 quarter turns). */
     const uint64_t ua = mag64(angle_rad);
@@ -723,20 +723,20 @@ void q16_16_sincos_q31(q16_16_t angle_rad, q31_t *sin_out, q31_t *cos_out)
         sv = -sv;
     }
     bool sat = false;
-    *sin_out = (q31_t)shr_rnd_sat(sv, 29u, INT32_MIN, INT32_MAX, &sat);
-    *cos_out = (q31_t)shr_rnd_sat(cv, 29u, INT32_MIN, INT32_MAX, &sat);
+    *sin_out = (fixq31_t)shr_rnd_sat(sv, 29u, INT32_MIN, INT32_MAX, &sat);
+    *cos_out = (fixq31_t)shr_rnd_sat(cv, 29u, INT32_MIN, INT32_MAX, &sat);
 }
 
-q31_t q16_16_sin_q31(q16_16_t angle_rad)
+fixq31_t q16_16_sin_q31(q16_16_t angle_rad)
 {
-    q31_t s, c;
+    fixq31_t s, c;
     q16_16_sincos_q31(angle_rad, &s, &c);
     return s;
 }
 
-q31_t q16_16_cos_q31(q16_16_t angle_rad)
+fixq31_t q16_16_cos_q31(q16_16_t angle_rad)
 {
-    q31_t s, c;
+    fixq31_t s, c;
     q16_16_sincos_q31(angle_rad, &s, &c);
     return c;
 }

@@ -16,10 +16,15 @@
  *    otherwise ("sticky"): a block clears one flag, runs several operations, then counts once.
  *
  * Formats (value = integer * 2^-frac):
- *    q15_t     int16  Q1.15   [-1, 1 - 2^-15]          LSB 3.05e-5
- *    q31_t     int32  Q1.31   [-1, 1 - 2^-31]          LSB 4.66e-10
+ *    fixq15_t  int16  Q1.15   [-1, 1 - 2^-15]          LSB 3.05e-5
+ *    fixq31_t  int32  Q1.31   [-1, 1 - 2^-31]          LSB 4.66e-10
  *    q16_16_t  int32  Q16.16  [-32768, 32768 - 2^-16]  LSB 1.53e-5
  *    q17_47    int64  Q17.47  [-65536, 65536 - 2^-47]  LSB 7.1e-15 (wide state of blocks, plain int64_t)
+ * The Q1.15 / Q1.31 types and limits are named fixq15_t, fixq31_t, FIXQ15_MAX, ... and not
+ * q15_t, q31_t, Q15_MAX, ...: those are ARM CMSIS-DSP's (arm_math_types.h), and a C99 translation
+ * unit cannot repeat a typedef, so firmware that includes both would not compile. Same widths as
+ * CMSIS's q15_t / q31_t (tests/core/test_fixq_cmsis_names.c). The function names keep the format
+ * (q15_*, q31_*): CMSIS-DSP's functions are arm_*, none of its names equals one of fixq.h's.
  * Accumulators (plain int64_t, format in the function name):
  *    q2_30 in int64  (q15 products: Q2.30, accumulated in int64 -> 2^33 products without saturation)
  *    q2_62 in int64  (q31 products: Q2.62, one product uses the full int64; accumulation saturates)
@@ -37,14 +42,14 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-typedef int16_t q15_t;    /* Q1.15  */
-typedef int32_t q31_t;    /* Q1.31  */
+typedef int16_t fixq15_t; /* Q1.15  */
+typedef int32_t fixq31_t; /* Q1.31  */
 typedef int32_t q16_16_t; /* Q16.16 */
 
-#define Q15_MAX ((q15_t)INT16_MAX)
-#define Q15_MIN ((q15_t)INT16_MIN)
-#define Q31_MAX ((q31_t)INT32_MAX)
-#define Q31_MIN ((q31_t)INT32_MIN)
+#define FIXQ15_MAX ((fixq15_t)INT16_MAX)
+#define FIXQ15_MIN ((fixq15_t)INT16_MIN)
+#define FIXQ31_MAX ((fixq31_t)INT32_MAX)
+#define FIXQ31_MIN ((fixq31_t)INT32_MIN)
 #define Q16_16_MAX ((q16_16_t)INT32_MAX)
 #define Q16_16_MIN ((q16_16_t)INT32_MIN)
 #define Q16_16_ONE ((q16_16_t)65536)
@@ -55,12 +60,12 @@ typedef int32_t q16_16_t; /* Q16.16 */
  *   Error <= 0.5 LSB inside the range.
  * F_to_f32(x): x * 2^-frac. Exact for q15; for q31 and q16_16 rounded to float's 24-bit mantissa
  *   (relative error <= 2^-24). */
-q15_t q15_from_f32(float x);
-q15_t q15_from_f32_flag(float x, bool *sat);
-float q15_to_f32(q15_t x);
-q31_t q31_from_f32(float x);
-q31_t q31_from_f32_flag(float x, bool *sat);
-float q31_to_f32(q31_t x);
+fixq15_t q15_from_f32(float x);
+fixq15_t q15_from_f32_flag(float x, bool *sat);
+float q15_to_f32(fixq15_t x);
+fixq31_t q31_from_f32(float x);
+fixq31_t q31_from_f32_flag(float x, bool *sat);
+float q31_to_f32(fixq31_t x);
 q16_16_t q16_16_from_f32(float x);
 q16_16_t q16_16_from_f32_flag(float x, bool *sat);
 /* inline: one conversion and one multiply (called per joint and period by the Q16.16 laws) */
@@ -71,18 +76,18 @@ static inline float q16_16_to_f32(q16_16_t x)
 
 /* ------------------------------------------------------------------ add, sub, neg, abs
  * Exact when in range, otherwise saturated. neg_sat(MIN) = MAX, abs_sat(MIN) = MAX. */
-q15_t q15_add_sat(q15_t a, q15_t b);
-q15_t q15_sub_sat(q15_t a, q15_t b);
-q15_t q15_neg_sat(q15_t a);
-q15_t q15_abs_sat(q15_t a);
-q15_t q15_add_sat_flag(q15_t a, q15_t b, bool *sat);
-q15_t q15_sub_sat_flag(q15_t a, q15_t b, bool *sat);
-q31_t q31_add_sat(q31_t a, q31_t b);
-q31_t q31_sub_sat(q31_t a, q31_t b);
-q31_t q31_neg_sat(q31_t a);
-q31_t q31_abs_sat(q31_t a);
-q31_t q31_add_sat_flag(q31_t a, q31_t b, bool *sat);
-q31_t q31_sub_sat_flag(q31_t a, q31_t b, bool *sat);
+fixq15_t q15_add_sat(fixq15_t a, fixq15_t b);
+fixq15_t q15_sub_sat(fixq15_t a, fixq15_t b);
+fixq15_t q15_neg_sat(fixq15_t a);
+fixq15_t q15_abs_sat(fixq15_t a);
+fixq15_t q15_add_sat_flag(fixq15_t a, fixq15_t b, bool *sat);
+fixq15_t q15_sub_sat_flag(fixq15_t a, fixq15_t b, bool *sat);
+fixq31_t q31_add_sat(fixq31_t a, fixq31_t b);
+fixq31_t q31_sub_sat(fixq31_t a, fixq31_t b);
+fixq31_t q31_neg_sat(fixq31_t a);
+fixq31_t q31_abs_sat(fixq31_t a);
+fixq31_t q31_add_sat_flag(fixq31_t a, fixq31_t b, bool *sat);
+fixq31_t q31_sub_sat_flag(fixq31_t a, fixq31_t b, bool *sat);
 q16_16_t q16_16_add_sat(q16_16_t a, q16_16_t b);
 q16_16_t q16_16_sub_sat(q16_16_t a, q16_16_t b);
 q16_16_t q16_16_neg_sat(q16_16_t a);
@@ -96,14 +101,14 @@ q16_16_t q16_16_sub_sat_flag(q16_16_t a, q16_16_t b, bool *sat);
  * F_div_sat(num, den): num/den, rounded (error <= 0.5 LSB), saturated. den == 0: MAX if num > 0,
  *   MIN if num < 0, 0 if num == 0; the _flag variant reports every den == 0 (also 0/0). Uses one
  *   64-bit unsigned division. */
-q15_t q15_mul_sat(q15_t a, q15_t b);
-q15_t q15_mul_sat_flag(q15_t a, q15_t b, bool *sat);
-q15_t q15_div_sat(q15_t num, q15_t den);
-q15_t q15_div_sat_flag(q15_t num, q15_t den, bool *sat);
-q31_t q31_mul_sat(q31_t a, q31_t b);
-q31_t q31_mul_sat_flag(q31_t a, q31_t b, bool *sat);
-q31_t q31_div_sat(q31_t num, q31_t den);
-q31_t q31_div_sat_flag(q31_t num, q31_t den, bool *sat);
+fixq15_t q15_mul_sat(fixq15_t a, fixq15_t b);
+fixq15_t q15_mul_sat_flag(fixq15_t a, fixq15_t b, bool *sat);
+fixq15_t q15_div_sat(fixq15_t num, fixq15_t den);
+fixq15_t q15_div_sat_flag(fixq15_t num, fixq15_t den, bool *sat);
+fixq31_t q31_mul_sat(fixq31_t a, fixq31_t b);
+fixq31_t q31_mul_sat_flag(fixq31_t a, fixq31_t b, bool *sat);
+fixq31_t q31_div_sat(fixq31_t num, fixq31_t den);
+fixq31_t q31_div_sat_flag(fixq31_t num, fixq31_t den, bool *sat);
 q16_16_t q16_16_mul_sat(q16_16_t a, q16_16_t b);
 q16_16_t q16_16_mul_sat_flag(q16_16_t a, q16_16_t b, bool *sat);
 q16_16_t q16_16_div_sat(q16_16_t num, q16_16_t den);
@@ -111,20 +116,20 @@ q16_16_t q16_16_div_sat_flag(q16_16_t num, q16_16_t den, bool *sat);
 
 /* Mixed: a (Q16.16) times b (Q1.31, a gain in [-1, 1)), rounded to Q16.16 (<= 0.5 LSB), saturated
  * (only -32768 * -1 saturates). */
-q16_16_t q16_16_mul_q31_sat(q16_16_t a, q31_t b);
-q16_16_t q16_16_mul_q31_sat_flag(q16_16_t a, q31_t b, bool *sat);
+q16_16_t q16_16_mul_q31_sat(q16_16_t a, fixq31_t b);
+q16_16_t q16_16_mul_q31_sat_flag(q16_16_t a, fixq31_t b, bool *sat);
 
 /* ------------------------------------------------------------------ shifts
  * F_shl_sat(x, n): x * 2^n, saturated; any n (n >= width: 0 stays 0, anything else saturates).
  * F_shr_rnd(x, n): x * 2^-n rounded to nearest, ties away from zero (so shr_rnd(-1, 1) = -1 and
  *   shr_rnd(1, 1) = 1); any n (large n gives 0). Never saturates. Use this instead of `>>` on
  *   signed values. */
-q15_t q15_shl_sat(q15_t x, unsigned n);
-q15_t q15_shl_sat_flag(q15_t x, unsigned n, bool *sat);
-q15_t q15_shr_rnd(q15_t x, unsigned n);
-q31_t q31_shl_sat(q31_t x, unsigned n);
-q31_t q31_shl_sat_flag(q31_t x, unsigned n, bool *sat);
-q31_t q31_shr_rnd(q31_t x, unsigned n);
+fixq15_t q15_shl_sat(fixq15_t x, unsigned n);
+fixq15_t q15_shl_sat_flag(fixq15_t x, unsigned n, bool *sat);
+fixq15_t q15_shr_rnd(fixq15_t x, unsigned n);
+fixq31_t q31_shl_sat(fixq31_t x, unsigned n);
+fixq31_t q31_shl_sat_flag(fixq31_t x, unsigned n, bool *sat);
+fixq31_t q31_shr_rnd(fixq31_t x, unsigned n);
 q16_16_t q16_16_shl_sat(q16_16_t x, unsigned n);
 q16_16_t q16_16_shl_sat_flag(q16_16_t x, unsigned n, bool *sat);
 q16_16_t q16_16_shr_rnd(q16_16_t x, unsigned n);
@@ -136,14 +141,14 @@ q16_16_t q16_16_shr_rnd(q16_16_t x, unsigned n);
  *   q15:    product Q2.30 (|p| <= 2^30), acc int64 Q34.30.
  *   q31:    product Q2.62 (|p| <= 2^62), acc int64 Q2.62: saturates after a sum of magnitude >= 2.
  *   q16_16: product Q32.32 (|p| <= 2^62), acc int64 Q32.32 (range +-2^31). */
-int64_t q15_mac_q2_30(int64_t acc, q15_t a, q15_t b);
-int64_t q15_mac_q2_30_flag(int64_t acc, q15_t a, q15_t b, bool *sat);
-q15_t q15_from_q2_30_sat(int64_t acc);
-q15_t q15_from_q2_30_sat_flag(int64_t acc, bool *sat);
-int64_t q31_mac_q2_62(int64_t acc, q31_t a, q31_t b);
-int64_t q31_mac_q2_62_flag(int64_t acc, q31_t a, q31_t b, bool *sat);
-q31_t q31_from_q2_62_sat(int64_t acc);
-q31_t q31_from_q2_62_sat_flag(int64_t acc, bool *sat);
+int64_t q15_mac_q2_30(int64_t acc, fixq15_t a, fixq15_t b);
+int64_t q15_mac_q2_30_flag(int64_t acc, fixq15_t a, fixq15_t b, bool *sat);
+fixq15_t q15_from_q2_30_sat(int64_t acc);
+fixq15_t q15_from_q2_30_sat_flag(int64_t acc, bool *sat);
+int64_t q31_mac_q2_62(int64_t acc, fixq31_t a, fixq31_t b);
+int64_t q31_mac_q2_62_flag(int64_t acc, fixq31_t a, fixq31_t b, bool *sat);
+fixq31_t q31_from_q2_62_sat(int64_t acc);
+fixq31_t q31_from_q2_62_sat_flag(int64_t acc, bool *sat);
 int64_t q16_16_mac_q32_32(int64_t acc, q16_16_t a, q16_16_t b);
 int64_t q16_16_mac_q32_32_flag(int64_t acc, q16_16_t a, q16_16_t b, bool *sat);
 q16_16_t q16_16_from_q32_32_sat(int64_t acc);
@@ -170,7 +175,7 @@ q16_16_t q16_16_from_q17_47_sat_flag(int64_t x, bool *sat);
  * made from a float is represented exactly (float has 24). Exponent range FIXQ_GAIN_EXP_MIN..MAX,
  * i.e. |g| in [2^-41, 2^31) (or g = 0). */
 typedef struct {
-    q31_t mant_q31; /* normalised mantissa, Q1.31 */
+    fixq31_t mant_q31; /* normalised mantissa, Q1.31 */
     int8_t exp;     /* power of two */
 } fixq_gain_t;
 #define FIXQ_GAIN_EXP_MIN (-40)
@@ -326,11 +331,11 @@ static inline q16_16_t q16_16_from_scaled_sat_flag(int64_t acc, unsigned s, bool
  * reduced angle); the kernels are Taylor polynomials in int64 Q3.60 on [-pi/4, pi/4] (truncation
  * < 1e-13). Result error against the exact sin/cos of the input value: <= 0.5 LSB + 1e-3 LSB
  * (from the final rounding), except where the exact result is within 0.5 LSB of +1, where the
- * result is Q31_MAX (error <= 1 LSB, 1.0 is not representable). Measured: see docs/fixed-point.md.
- * No loops; ~30 32x32->64 multiplies. */
-q31_t q16_16_sin_q31(q16_16_t angle_rad);
-q31_t q16_16_cos_q31(q16_16_t angle_rad);
+ * result is FIXQ31_MAX (error <= 1 LSB, 1.0 is not representable). Measured: see
+ * docs/fixed-point.md. No loops; ~30 32x32->64 multiplies. */
+fixq31_t q16_16_sin_q31(q16_16_t angle_rad);
+fixq31_t q16_16_cos_q31(q16_16_t angle_rad);
 /* Both at once (shares the range reduction). sin_out, cos_out must not be NULL. */
-void q16_16_sincos_q31(q16_16_t angle_rad, q31_t *sin_out, q31_t *cos_out);
+void q16_16_sincos_q31(q16_16_t angle_rad, fixq31_t *sin_out, fixq31_t *cos_out);
 
 #endif /* FIRMWARE_CORE_FIXQ_H */

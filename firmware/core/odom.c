@@ -127,7 +127,7 @@ odom_pose_f32_t odom_f32_step(odom_f32_t *self, uint32_t left_counts, uint32_t r
 
 /* round(x c / 2^31) for any int64 x and q31 c, product formed in 96 bits on magnitudes (fixq has
  * no Q17.47 x Q1.31 product with an unnormalised q31 factor); saturates at the int64 range. */
-static int64_t mul_s64_q31_sat(int64_t x, q31_t c, bool *sat)
+static int64_t mul_s64_q31_sat(int64_t x, fixq31_t c, bool *sat)
 {
     const bool neg = (x < 0) != (c < 0);
     const uint64_t mx = (x < 0) ? (UINT64_C(0) - (uint64_t)x) : (uint64_t)x;
@@ -148,17 +148,17 @@ static int64_t mul_s64_q31_sat(int64_t x, q31_t c, bool *sat)
 
 /* 1 - sinc(u) in Q1.31 for |u| <= 0.5 rad (u in Q1.31):
  * u^2/6 (1 - u^2/20 (1 - u^2/42 (1 - u^2/72))), truncation u^10/39916800 < 3e-11 (0.06 LSB). */
-static q31_t one_minus_sinc_q31(q31_t u)
+static fixq31_t one_minus_sinc_q31(fixq31_t u)
 {
-    const q31_t w = q31_mul_sat(u, u); /* <= 0.25 */
+    const fixq31_t w = q31_mul_sat(u, u); /* <= 0.25 */
     /* Horner with exact small-integer divisions (w / n rounded, < 0.5 LSB each). */
-    q31_t t = (q31_t)(w / 72);
-    t = (q31_t)(Q31_MAX - t);                 /* 1 - w/72 (1 LSB low: 1.0 is not representable) */
-    t = q31_mul_sat(t, (q31_t)(w / 42));
-    t = (q31_t)(Q31_MAX - t);
-    t = q31_mul_sat(t, (q31_t)(w / 20));
-    t = (q31_t)(Q31_MAX - t);
-    return q31_mul_sat(t, (q31_t)(w / 6));
+    fixq31_t t = (fixq31_t)(w / 72);
+    t = (fixq31_t)(FIXQ31_MAX - t); /* 1 - w/72 (1 LSB low: 1.0 is not representable) */
+    t = q31_mul_sat(t, (fixq31_t)(w / 42));
+    t = (fixq31_t)(FIXQ31_MAX - t);
+    t = q31_mul_sat(t, (fixq31_t)(w / 20));
+    t = (fixq31_t)(FIXQ31_MAX - t);
+    return q31_mul_sat(t, (fixq31_t)(w / 6));
 }
 
 static int64_t wrap_pi_q17_47(int64_t a)
@@ -230,12 +230,12 @@ odom_pose_q16_16_t odom_q16_16_step(odom_q16_16_t *self, uint32_t left_counts,
         } else if (self->cfg.method == odom_method_exact) {
             /* half (|.| <= 0.5 rad) in Q1.31: Q17.47 >> 16, rounded on the magnitude. */
             const int64_t mh = (half < 0) ? -half : half;
-            const q31_t u = (q31_t)((mh + (INT64_C(1) << 15)) >> 16);
+            const fixq31_t u = (fixq31_t)((mh + (INT64_C(1) << 15)) >> 16);
             /* ds (1 - (1 - sinc)); the correction is <= 0.05 |ds|, so negating it is safe. */
             ds = fixq_add_s64_sat_flag(ds, -mul_s64_q31_sat(ds, one_minus_sinc_q31(u), &sat), &sat);
         }
-        q31_t s31 = 0;
-        q31_t c31 = 0;
+        fixq31_t s31 = 0;
+        fixq31_t c31 = 0;
         q16_16_sincos_q31(q16_16_from_q17_47_sat_flag(heading, &sat), &s31, &c31);
         self->x_q17_47 = fixq_add_s64_sat_flag(self->x_q17_47, mul_s64_q31_sat(ds, c31, &sat), &sat);
         self->y_q17_47 = fixq_add_s64_sat_flag(self->y_q17_47, mul_s64_q31_sat(ds, s31, &sat), &sat);

@@ -50,20 +50,21 @@ static void test_conversion_edges(void **state)
     (void)state;
     /* Exact expectations: these are the definitions (0 LSB tolerance). */
     assert_int_equal(q15_from_f32(0.0f), 0);
-    assert_int_equal(q15_from_f32(1.0f), Q15_MAX);      /* saturates */
-    assert_int_equal(q15_from_f32(-1.0f), Q15_MIN);     /* exact */
-    assert_int_equal(q15_from_f32(-2.0f), Q15_MIN);
+    assert_int_equal(q15_from_f32(1.0f), FIXQ15_MAX);      /* saturates */
+    assert_int_equal(q15_from_f32(-1.0f), FIXQ15_MIN);     /* exact */
+    assert_int_equal(q15_from_f32(-2.0f), FIXQ15_MIN);
     assert_int_equal(q15_from_f32(NAN), 0);
-    assert_int_equal(q15_from_f32(INFINITY), Q15_MAX);
-    assert_int_equal(q15_from_f32(-INFINITY), Q15_MIN);
+    assert_int_equal(q15_from_f32(INFINITY), FIXQ15_MAX);
+    assert_int_equal(q15_from_f32(-INFINITY), FIXQ15_MIN);
     assert_int_equal(q15_from_f32(0.5f / 32768.0f), 1);   /* tie away from zero */
     assert_int_equal(q15_from_f32(-0.5f / 32768.0f), -1);
     assert_int_equal(q15_from_f32(0.49f / 32768.0f), 0);
     assert_int_equal(q15_from_f32(1.5f / 32768.0f), 2);
     assert_int_equal(q15_from_f32(-2.5f / 32768.0f), -3);
-    assert_int_equal(q15_from_f32(32767.5f / 32768.0f), Q15_MAX); /* rounds to 32768 -> saturates */
-    assert_int_equal(q31_from_f32(1.0f), Q31_MAX);
-    assert_int_equal(q31_from_f32(-1.0f), Q31_MIN);
+    /* rounds to 32768 -> saturates */
+    assert_int_equal(q15_from_f32(32767.5f / 32768.0f), FIXQ15_MAX);
+    assert_int_equal(q31_from_f32(1.0f), FIXQ31_MAX);
+    assert_int_equal(q31_from_f32(-1.0f), FIXQ31_MIN);
     assert_int_equal(q31_from_f32(NAN), 0);
     assert_int_equal(q31_from_f32(0.5f), 1 << 30);
     assert_int_equal(q16_16_from_f32(32768.0f), Q16_16_MAX);
@@ -90,7 +91,7 @@ static void test_conversion_round_trips(void **state)
     (void)state;
     /* q15 -> f32 -> q15 is the identity for all 65536 values (float holds 15 bits exactly). */
     for (int32_t i = INT16_MIN; i <= INT16_MAX; i++) {
-        assert_int_equal(q15_from_f32(q15_to_f32((q15_t)i)), i);
+        assert_int_equal(q15_from_f32(q15_to_f32((fixq15_t)i)), i);
     }
     /* q16_16 and q31 with |x| < 2^24: exact in float, identity (0 LSB). Larger: float keeps 24
      * bits, so the round trip error is <= 2^(bits-24) / 2 LSB: bound |x| * 2^-24. */
@@ -122,19 +123,19 @@ static void test_add_sub_neg_abs(void **state)
 {
     (void)state;
     /* Edge vectors: exact by definition. */
-    assert_int_equal(q15_add_sat(Q15_MAX, 1), Q15_MAX);
-    assert_int_equal(q15_add_sat(Q15_MIN, -1), Q15_MIN);
-    assert_int_equal(q15_sub_sat(Q15_MIN, 1), Q15_MIN);
-    assert_int_equal(q15_sub_sat(0, Q15_MIN), Q15_MAX);
-    assert_int_equal(q15_neg_sat(Q15_MIN), Q15_MAX);
-    assert_int_equal(q15_abs_sat(Q15_MIN), Q15_MAX);
+    assert_int_equal(q15_add_sat(FIXQ15_MAX, 1), FIXQ15_MAX);
+    assert_int_equal(q15_add_sat(FIXQ15_MIN, -1), FIXQ15_MIN);
+    assert_int_equal(q15_sub_sat(FIXQ15_MIN, 1), FIXQ15_MIN);
+    assert_int_equal(q15_sub_sat(0, FIXQ15_MIN), FIXQ15_MAX);
+    assert_int_equal(q15_neg_sat(FIXQ15_MIN), FIXQ15_MAX);
+    assert_int_equal(q15_abs_sat(FIXQ15_MIN), FIXQ15_MAX);
     assert_int_equal(q15_abs_sat(-1), 1);
-    assert_int_equal(q31_add_sat(Q31_MAX, Q31_MAX), Q31_MAX);
-    assert_int_equal(q31_add_sat(Q31_MIN, Q31_MIN), Q31_MIN);
-    assert_int_equal(q31_sub_sat(Q31_MAX, -1), Q31_MAX);
-    assert_int_equal(q31_neg_sat(Q31_MIN), Q31_MAX);
-    assert_int_equal(q31_abs_sat(Q31_MIN), Q31_MAX);
-    assert_int_equal(q31_neg_sat(Q31_MAX), -Q31_MAX);
+    assert_int_equal(q31_add_sat(FIXQ31_MAX, FIXQ31_MAX), FIXQ31_MAX);
+    assert_int_equal(q31_add_sat(FIXQ31_MIN, FIXQ31_MIN), FIXQ31_MIN);
+    assert_int_equal(q31_sub_sat(FIXQ31_MAX, -1), FIXQ31_MAX);
+    assert_int_equal(q31_neg_sat(FIXQ31_MIN), FIXQ31_MAX);
+    assert_int_equal(q31_abs_sat(FIXQ31_MIN), FIXQ31_MAX);
+    assert_int_equal(q31_neg_sat(FIXQ31_MAX), -FIXQ31_MAX);
     assert_int_equal(q16_16_add_sat(Q16_16_MAX, 1), Q16_16_MAX);
     assert_int_equal(q16_16_sub_sat(Q16_16_MIN, 1), Q16_16_MIN);
     assert_int_equal(q16_16_neg_sat(Q16_16_MIN), Q16_16_MAX);
@@ -166,9 +167,9 @@ static void test_mul(void **state)
 {
     (void)state;
     /* Edge vectors (exact expectations). */
-    assert_int_equal(q15_mul_sat(Q15_MIN, Q15_MIN), Q15_MAX); /* (-1)(-1) = 1 saturates */
-    assert_int_equal(q31_mul_sat(Q31_MIN, Q31_MIN), Q31_MAX);
-    assert_int_equal(q31_mul_sat(Q31_MIN, Q31_MAX), -Q31_MAX);
+    assert_int_equal(q15_mul_sat(FIXQ15_MIN, FIXQ15_MIN), FIXQ15_MAX); /* (-1)(-1) = 1 saturates */
+    assert_int_equal(q31_mul_sat(FIXQ31_MIN, FIXQ31_MIN), FIXQ31_MAX);
+    assert_int_equal(q31_mul_sat(FIXQ31_MIN, FIXQ31_MAX), -FIXQ31_MAX);
     assert_int_equal(q31_mul_sat(1, 1 << 30), 1);   /* 0.5 LSB tie -> away from zero */
     assert_int_equal(q31_mul_sat(-1, 1 << 30), -1);
     assert_int_equal(q15_mul_sat(-1, 1 << 14), -1);
@@ -176,12 +177,12 @@ static void test_mul(void **state)
     assert_int_equal(q16_16_mul_sat(Q16_16_MAX, Q16_16_MAX), Q16_16_MAX);
     assert_int_equal(q16_16_mul_sat(Q16_16_MIN, Q16_16_MAX), Q16_16_MIN);
     assert_int_equal(q16_16_mul_sat(3 * 65536, -2 * 65536), -6 * 65536);
-    assert_int_equal(q16_16_mul_q31_sat(Q16_16_MIN, Q31_MIN), Q16_16_MAX);
+    assert_int_equal(q16_16_mul_q31_sat(Q16_16_MIN, FIXQ31_MIN), Q16_16_MAX);
     assert_int_equal(q16_16_mul_q31_sat(65536, 1 << 30), 32768);
     bool sat = false;
-    (void)q31_mul_sat_flag(Q31_MIN, Q31_MAX, &sat);
+    (void)q31_mul_sat_flag(FIXQ31_MIN, FIXQ31_MAX, &sat);
     assert_false(sat);
-    (void)q31_mul_sat_flag(Q31_MIN, Q31_MIN, &sat);
+    (void)q31_mul_sat_flag(FIXQ31_MIN, FIXQ31_MIN, &sat);
     assert_true(sat);
     /* Random vs double reference: error <= 0.5 LSB (the rounding), plus 1e-6 LSB for the double
      * reference's own rounding of the 62-bit product (53-bit mantissa: 2^-22 LSB). Also compared
@@ -226,11 +227,12 @@ static void test_div(void **state)
     sat = false;
     assert_int_equal(q16_16_div_sat_flag(0, 0, &sat), 0);
     assert_true(sat);
-    assert_int_equal(q31_div_sat(1, 0), Q31_MAX);
-    assert_int_equal(q15_div_sat(Q15_MIN, 0), Q15_MIN);
+    assert_int_equal(q31_div_sat(1, 0), FIXQ31_MAX);
+    assert_int_equal(q15_div_sat(FIXQ15_MIN, 0), FIXQ15_MIN);
     /* Edge vectors. */
-    assert_int_equal(q31_div_sat(Q31_MIN, Q31_MIN), Q31_MAX);  /* 1 saturates */
-    assert_int_equal(q31_div_sat(Q31_MIN, Q31_MAX), Q31_MIN);  /* -1.0000000005 -> saturates */
+    assert_int_equal(q31_div_sat(FIXQ31_MIN, FIXQ31_MIN), FIXQ31_MAX); /* 1 saturates */
+    /* -1.0000000005 -> saturates */
+    assert_int_equal(q31_div_sat(FIXQ31_MIN, FIXQ31_MAX), FIXQ31_MIN);
     assert_int_equal(q31_div_sat(1 << 29, 1 << 30), 1 << 30); /* 0.25/0.5 = 0.5 */
     assert_int_equal(q16_16_div_sat(Q16_16_MIN, -65536), Q16_16_MAX);
     assert_int_equal(q16_16_div_sat(65536, 3 * 65536), 21845); /* 0.33333 -> 21845.33 */
@@ -255,7 +257,7 @@ static void test_div(void **state)
         if (fabs(r31) < 2147483647.0) {
             assert_true(fabs((double)d31 - r31) <= 0.5 + 1e-6);
         } else {
-            assert_int_equal(d31, r31 > 0 ? Q31_MAX : Q31_MIN);
+            assert_int_equal(d31, r31 > 0 ? FIXQ31_MAX : FIXQ31_MIN);
         }
         const int16_t c = rnd_i16(), d = rnd_i16();
         if (d != 0) {
@@ -264,7 +266,7 @@ static void test_div(void **state)
             if (fabs(r15) < 32767.0) {
                 assert_true(fabs((double)d15 - r15) <= 0.5 + 1e-9);
             } else {
-                assert_int_equal(d15, r15 > 0 ? Q15_MAX : Q15_MIN);
+                assert_int_equal(d15, r15 > 0 ? FIXQ15_MAX : FIXQ15_MIN);
             }
         }
     }
@@ -277,21 +279,21 @@ static void test_shifts(void **state)
     assert_int_equal(q31_shr_rnd(1, 1), 1);
     assert_int_equal(q31_shr_rnd(-3, 1), -2);
     assert_int_equal(q31_shr_rnd(-5, 2), -1);  /* -1.25 -> -1 */
-    assert_int_equal(q31_shr_rnd(Q31_MIN, 31), -1);
-    assert_int_equal(q31_shr_rnd(Q31_MIN, 32), -1); /* -0.5 -> -1 */
-    assert_int_equal(q31_shr_rnd(Q31_MIN, 33), 0);
-    assert_int_equal(q31_shr_rnd(Q31_MAX, 200), 0);
-    assert_int_equal(q31_shr_rnd(Q31_MAX, 1), 1 << 30);
-    assert_int_equal(q15_shr_rnd(Q15_MIN, 15), -1);
-    assert_int_equal(q15_shr_rnd(Q15_MIN, 0), Q15_MIN);
+    assert_int_equal(q31_shr_rnd(FIXQ31_MIN, 31), -1);
+    assert_int_equal(q31_shr_rnd(FIXQ31_MIN, 32), -1); /* -0.5 -> -1 */
+    assert_int_equal(q31_shr_rnd(FIXQ31_MIN, 33), 0);
+    assert_int_equal(q31_shr_rnd(FIXQ31_MAX, 200), 0);
+    assert_int_equal(q31_shr_rnd(FIXQ31_MAX, 1), 1 << 30);
+    assert_int_equal(q15_shr_rnd(FIXQ15_MIN, 15), -1);
+    assert_int_equal(q15_shr_rnd(FIXQ15_MIN, 0), FIXQ15_MIN);
     assert_int_equal(q31_shl_sat(1, 30), 1 << 30);
-    assert_int_equal(q31_shl_sat(1, 31), Q31_MAX);
-    assert_int_equal(q31_shl_sat(-1, 31), Q31_MIN);
-    assert_int_equal(q31_shl_sat(-1, 40), Q31_MIN);
+    assert_int_equal(q31_shl_sat(1, 31), FIXQ31_MAX);
+    assert_int_equal(q31_shl_sat(-1, 31), FIXQ31_MIN);
+    assert_int_equal(q31_shl_sat(-1, 40), FIXQ31_MIN);
     assert_int_equal(q31_shl_sat(0, 1000), 0);
-    assert_int_equal(q31_shl_sat(Q31_MIN, 1), Q31_MIN);
-    assert_int_equal(q15_shl_sat(-3, 14), Q15_MIN);
-    assert_int_equal(q15_shl_sat(-2, 14), Q15_MIN); /* exactly -32768, no saturation */
+    assert_int_equal(q31_shl_sat(FIXQ31_MIN, 1), FIXQ31_MIN);
+    assert_int_equal(q15_shl_sat(-3, 14), FIXQ15_MIN);
+    assert_int_equal(q15_shl_sat(-2, 14), FIXQ15_MIN); /* exactly -32768, no saturation */
     bool sat = false;
     (void)q15_shl_sat_flag(-2, 14, &sat);
     assert_false(sat);
@@ -315,11 +317,11 @@ static void test_mac(void **state)
     (void)state;
     /* Saturation at the int64 range, flagged. */
     bool sat = false;
-    assert_true(q31_mac_q2_62_flag(INT64_MAX - 1, Q31_MIN, Q31_MIN, &sat) == INT64_MAX);
+    assert_true(q31_mac_q2_62_flag(INT64_MAX - 1, FIXQ31_MIN, FIXQ31_MIN, &sat) == INT64_MAX);
     assert_true(sat);
-    assert_true(q31_mac_q2_62(INT64_MIN, Q31_MIN, 1) == INT64_MIN);
-    assert_int_equal(q31_from_q2_62_sat(INT64_MAX), Q31_MAX);
-    assert_int_equal(q31_from_q2_62_sat(INT64_MIN), Q31_MIN);
+    assert_true(q31_mac_q2_62(INT64_MIN, FIXQ31_MIN, 1) == INT64_MIN);
+    assert_int_equal(q31_from_q2_62_sat(INT64_MAX), FIXQ31_MAX);
+    assert_int_equal(q31_from_q2_62_sat(INT64_MIN), FIXQ31_MIN);
     assert_int_equal(q16_16_from_q32_32_sat(INT64_MIN), Q16_16_MIN);
     assert_int_equal(q15_from_q2_30_sat(-(INT64_C(1) << 14)), -1); /* -0.5 LSB -> -1 */
     assert_int_equal(q31_from_q2_62_sat((INT64_C(1) << 30) - 1), 0);
@@ -495,11 +497,11 @@ static void test_gain_at_scale(void **state)
 
 /* sin/cos vs libm (double) on the exact input value. Bound: 0.5 LSB (final rounding) + 0.01 LSB
  * (range reduction < 2^-46 rad = 0.007 LSB, polynomial < 1e-13 = 2e-4 LSB, libm < 1e-6 LSB),
- * measured against the reference clamped to [Q31_MIN, Q31_MAX] (1.0 is not representable). */
+ * measured against the reference clamped to [FIXQ31_MIN, FIXQ31_MAX] (1.0 is not representable). */
 static double trig_err(q16_16_t x, double *worst)
 {
     const double a = (double)x / 65536.0;
-    q31_t s, c;
+    fixq31_t s, c;
     q16_16_sincos_q31(x, &s, &c);
     const double rs = fmin(sin(a) * 2147483648.0, 2147483647.0);
     const double rc = fmin(cos(a) * 2147483648.0, 2147483647.0);
@@ -532,7 +534,7 @@ static void test_trig(void **state)
     assert_true(trig_err(INT32_MAX, &worst) <= bound);
     /* Exact points. */
     assert_int_equal(q16_16_sin_q31(0), 0);
-    assert_int_equal(q16_16_cos_q31(0), Q31_MAX);
+    assert_int_equal(q16_16_cos_q31(0), FIXQ31_MAX);
     print_message("sin/cos max error: %.4f LSB on [-16,16] rad dense, %.4f LSB overall\n",
                   worst_dense, worst);
 }

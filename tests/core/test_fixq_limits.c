@@ -13,7 +13,7 @@
 
 #include "firmware/core/fixq.h"
 
-/* Narrowing from the wide accumulators: (2^15 - 1) 2^15 in Q2.30 is exactly Q15_MAX = 32767,
+/* Narrowing from the wide accumulators: (2^15 - 1) 2^15 in Q2.30 is exactly FIXQ15_MAX = 32767,
  * (2^31 - 1) 2^31 in Q2.62 exactly INT32_MAX in Q1.31, (2^31 - 1) 2^16 in Q32.32 exactly
  * Q16_16_MAX: no rounding, no clamp, no flag. One LSB more is clamped and flagged (the
  * reference the limit is compared with). */
