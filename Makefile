@@ -216,7 +216,9 @@ test: build/config.mk
 # ---------------------------------------------------------------- bare-metal Cortex-M4F
 ARM_CC := arm-none-eabi-gcc
 ARM_CFLAGS := -std=c99 $(WARN) -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os \
-              -ffunction-sections -fdata-sections -I. -isystem $(BUILD)/gen/can
+              -ffunction-sections -fdata-sections -I. -isystem $(BUILD)/gen/can -MMD -MP
+# header dependencies of the cross-compiled objects (a changed header rebuilds them)
+-include $(shell find $(BUILD)/arm -name '*.d' 2>/dev/null)
 ARM_SRC := $(wildcard firmware/core/*.c firmware/app/*.c msgs/*.c)
 ARM_OBJ := $(patsubst %.c,$(BUILD)/arm/%.o,$(ARM_SRC)) $(if $(CAN_GEN_C),$(BUILD)/arm/gen/can/robot.o)
 $(BUILD)/arm/%.o: %.c | $(GEN_STAMP)
