@@ -62,7 +62,7 @@ def conformance_row(name, path=CONFORMANCE_MD):
 # those of measures(); a run passes when every figure is <= its bound. The bounds are the
 # conformance tests' (docs/conformance.md), restated for a closed loop over the link, where the
 # state a cycle uses is up to 2 ms old in real time (tracking bounds have room for that; the
-# measured process runs are in the README).
+# measured process runs are in docs/benchmarks.md).
 _RMS_B = "gains B must track clearly better than gains A: conformance bound RMS ratio B/A < 0.5 " \
          "against A's in-process RMS (6.0e-3, 9.2e-3 rad)"
 BOUNDS = {

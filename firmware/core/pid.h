@@ -169,7 +169,8 @@ pid_status_t pid_q16_16_init(pid_q16_16_t *self, const pid_cfg_t *cfg);
 /* Bumpless reset, as pid_f32_reset. */
 void pid_q16_16_reset(pid_q16_16_t *self, q16_16_t u0, q16_16_t sp0, q16_16_t y0);
 /* One sample, returns u[k] (Q16.16) in [u_min, u_max]. Cost: 2 (PI) or 6 (PID) 32x32->64
- * multiplies, no division, no loops; executed instructions on Cortex-M4: README (make bench). */
+ * multiplies, no division, no loops; executed instructions on Cortex-M4: docs/benchmarks.md
+ * (make bench). */
 q16_16_t pid_q16_16_step(pid_q16_16_t *self, q16_16_t sp, q16_16_t y);
 /* One sample with feedforward ff (Q16.16 [u], any value) added, exactly, at scale s before the
  * clamp and the anti-windup test; returns clamp(PID + ff) rounded once to Q16.16. ff = 0 gives

@@ -4,7 +4,8 @@
  *
  * Every program reads its options with getopt_long, opterr = 0 and a leading ':' in the option
  * string, so getopt_long returns '?' for an unknown option and ':' for one missing its value, and
- * the program prints ONE line and exits with status 2 (README, "Bad input"). This is that line.
+ * the program prints ONE line and exits with status 2 (tests/integration/test_bad_input.sh
+ * checks every program). This is that line.
  */
 #ifndef MSGS_HOST_CLI_H
 #define MSGS_HOST_CLI_H
