@@ -14,6 +14,8 @@
  *   motor  act[0]: voltage (V), DC servomotor, unloaded (host_sim/motor.h, standalone)
  *   base   act[0], act[1]: velocity = left, right wheel speed commands (rad/s)
  *          (host_sim/ddrive_plant.h)
+ * Each kind is one file host_sim/plant_<kind>.c with its operations table (host_sim/plant_ops.h
+ * says how to add one); plant.c dispatches through a const table indexed by plant_kind_t.
  * mode off means a zero input. A mode the kind does not accept counts in err.bad_input_mode and
  * acts as off; a non-finite value counts in err.bad_input_value and acts as 0.
  *
@@ -47,7 +49,8 @@ typedef enum {
     plant_kind_arm2 = 0,
     plant_kind_joint = 1,
     plant_kind_motor = 2,
-    plant_kind_base = 3
+    plant_kind_base = 3,
+    plant_kind_count /* number of kinds, not a kind */
 } plant_kind_t;
 
 typedef enum {

@@ -3,6 +3,8 @@
 
 #include <math.h>
 
+#include "host_sim/plant_ops.h"
+
 /* plant_wire_input copies modes by number and indexes both arrays with one loop. */
 typedef char plant_wire_same_actuators[(PLANT_N_ACT == WIRE_N_JOINTS) ? 1 : -1];
 typedef char plant_wire_same_modes[((int)plant_in_off == (int)wire_mode_off &&
@@ -24,16 +26,16 @@ static int16_t sat_i16(int32_t v)
 
 void plant_wire_state(plant_t *plant, const plant_sensors_t *sens, wire_state_t *out)
 {
+    const plant_ops_t *ops = plant_ops_of(plant->cfg.kind);
+    int32_t raw[WIRE_N_JOINTS] = {sens->force_raw[0], sens->force_raw[1]};
+    if (ops != NULL && ops->wire_force_raw != NULL) {
+        ops->wire_force_raw(plant, sens, raw); /* the motor bench: channel 0 is i_a */
+    }
     for (unsigned j = 0; j < WIRE_N_JOINTS; ++j) {
         out->enc_gray[j] = (uint16_t)(sens->enc_gray[j] & 0xFFFFu);
         out->enc_incr_counts[j] = plant_wire_counter_i32(sens->enc_incr_counts[j]);
         out->wheel_counts[j] = plant_wire_counter_i32(sens->wheel_counts[j]);
-        out->force_raw[j] = sat_i16(sens->force_raw[j]);
-    }
-    if (plant->cfg.kind == plant_kind_motor) {
-        /* Motor bench: no force sensor; its ADC channel 0 measures the armature current. */
-        out->force_raw[0] =
-            sat_i16(sensors_force_counts(&plant->cfg.force, sens->truth.i_a_a[0], &plant->rng));
+        out->force_raw[j] = sat_i16(raw[j]);
     }
 }
 

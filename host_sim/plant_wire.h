@@ -14,7 +14,8 @@
  *   motor kind only: force_raw[0] = analog channel 0 = the armature current i_a (true, A) in
  *                    counts of the force sensor's LSB ([sensors] force_lsb_n amperes per count),
  *                    with its noise, bias and range, saturated to int16 (the Problem 5.3 current
- *                    loop in the firmware reads it: firmware/app/ctl_current.c).
+ *                    loop in the firmware reads it: firmware/app/ctl_current.c); the kind's
+ *                    wire_force_raw (host_sim/plant_ops.h, host_sim/plant_motor.c) says so.
  * seq, cmd_seq, t_cmd_rx_ns, t_send_ns and status are the caller's and are left untouched.
  *
  * Cost: a few dozen integer operations; motor kind: one more sensors_force_counts (one Gaussian

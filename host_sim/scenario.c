@@ -139,6 +139,19 @@ static int fail(ctx_t *c, const char *sec, const char *key, const char *expected
     return 0;
 }
 
+/* "one of arm2, joint, motor, base": the kind table's names, in plant_kind_t order. */
+static void kind_names(char *buf, size_t len)
+{
+    int i;
+    snprintf(buf, len, "one of ");
+    for (i = 0; i < (int)plant_kind_count; ++i) {
+        if (i > 0) {
+            strncat(buf, ", ", len - strlen(buf) - 1u);
+        }
+        strncat(buf, plant_kind_name((plant_kind_t)i), len - strlen(buf) - 1u);
+    }
+}
+
 static int enum_index(const char *v, const char *const *names, int n)
 {
     int i;
@@ -209,7 +222,9 @@ static int set_field(ctx_t *c, const field_t *f, const char *sec, const char *ke
     case t_kind: {
         const int k = plant_kind_from_name(v);
         if (k < 0) {
-            return fail(c, sec, key, "one of arm2, joint, motor, base", v);
+            char want[128];
+            kind_names(want, sizeof want);
+            return fail(c, sec, key, want, v);
         }
         c->s->plant.kind = (plant_kind_t)k;
         return 1;
