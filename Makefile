@@ -6,12 +6,14 @@
 #   msgs/link/*.c msgs/host/*.c + generated LCM C      -> libmsgslink.a (host side of msgs/: the
 #                                                         link layer, and code both processes share)
 #   host_sim/*.c (but main.c)                          -> libsim.a
-#   tests/harness/*.c (but harness_main.c)             -> libharness.a (links firmware and plant)
+#   tools/harness/*.c (but harness_main.c)             -> libharness.a (links firmware and plant)
 #   firmware/port/linux/*.c (but main.c)               -> libport.a (OS side of the controller)
 #   firmware/port/linux/main.c                         -> bin/controller
 #   host_sim/main.c                                    -> bin/host_sim
-#   tests/harness/harness_main.c                       -> bin/harness
+#   tools/harness/harness_main.c                       -> bin/harness
 #   tests/<dir>/test_*.c                               -> tests/<dir>/test_* (CMocka, one binary each)
+#   tools/benchmarks/*.c, tools/pil/pil_replay.c       -> bin/<name> (make bench, the PIL peer)
+#   tools/faults/*.c                                   -> faults/<name> (make faults)
 #
 # Generated code (never committed): msgs/lcm/<name>.lcm (package robot) -> gen/lcm/robot_<name>.[ch]
 # by lcm-gen; msgs/robot.dbc -> gen/can/robot.[ch] by cantools.
@@ -68,7 +70,7 @@ FW_SRC      := $(wildcard firmware/core/*.c firmware/app/*.c)
 MSGS_SRC    := $(wildcard msgs/*.c)
 LINK_SRC    := $(wildcard msgs/link/*.c msgs/host/*.c)
 SIM_SRC     := $(filter-out host_sim/main.c,$(wildcard host_sim/*.c))
-HARNESS_SRC := $(filter-out tests/harness/harness_main.c,$(wildcard tests/harness/*.c))
+HARNESS_SRC := $(filter-out tools/harness/harness_main.c,$(wildcard tools/harness/*.c))
 PORT_SRC    := $(filter-out firmware/port/linux/main.c,$(wildcard firmware/port/linux/*.c))
 TEST_SRC    := $(wildcard tests/*/test_*.c)
 
@@ -96,7 +98,7 @@ HOST_LIBS  := $(LCM_LIBS) $(INIH_LIBS) -lm
 
 BINS := $(if $(wildcard firmware/port/linux/main.c),$(BUILD)/bin/controller) \
         $(if $(wildcard host_sim/main.c),$(BUILD)/bin/host_sim) \
-        $(if $(wildcard tests/harness/harness_main.c),$(BUILD)/bin/harness)
+        $(if $(wildcard tools/harness/harness_main.c),$(BUILD)/bin/harness)
 
 GEN_STAMP := $(BUILD)/gen/.stamp
 
@@ -119,7 +121,7 @@ $(LCM_GEN_C) $(CAN_GEN_C): $(GEN_STAMP)
 # first line of a release tarball's VERSION file; the header is rewritten only when the text
 # changes, so an unchanged version rebuilds nothing.
 VERSION_H := $(BUILD)/gen/version/bench_version.h
-VERSION_USERS := msgs/host/proc.c host_sim/main.c tests/harness/harness_main.c
+VERSION_USERS := msgs/host/proc.c host_sim/main.c tools/harness/harness_main.c
 $(VERSION_H): FORCE
 	@mkdir -p $(@D)
 	@v=$$(git describe --always --dirty 2>/dev/null || head -n 1 VERSION 2>/dev/null || echo unknown); \
@@ -177,10 +179,19 @@ $(BUILD)/bin/controller: $(BUILD)/obj/firmware/port/linux/main.o $(LIBPORT) $(LI
 	$(call link,$(LDFLAGS),$(HOST_LIBS))
 $(BUILD)/bin/host_sim: $(BUILD)/obj/host_sim/main.o $(LIBSIM) $(LIBLINK) $(LIBMSGS)
 	$(call link,$(LDFLAGS),$(HOST_LIBS))
-$(BUILD)/bin/harness: $(BUILD)/obj/tests/harness/harness_main.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
+$(BUILD)/bin/harness: $(BUILD)/obj/tools/harness/harness_main.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
 	$(call link,$(LDFLAGS),$(HOST_LIBS))
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
 	$(call link,$(LDFLAGS),-lcmocka $(HOST_LIBS))
+# Programs people run that link firmware and plant (not tests): tools/benchmarks/*.c (make bench)
+# -> bin/<name>, tools/pil/pil_replay.c (the PIL replay peer) -> bin/pil_replay. Built on demand.
+BENCH_BIN := $(patsubst tools/benchmarks/%.c,$(BUILD)/bin/%,$(wildcard tools/benchmarks/*.c))
+$(BENCH_BIN): $(BUILD)/bin/%: $(BUILD)/obj/tools/benchmarks/%.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) \
+              $(LIBFW) $(LIBLINK) $(LIBMSGS)
+	$(call link,$(LDFLAGS),$(HOST_LIBS))
+$(BUILD)/bin/pil_replay: $(BUILD)/obj/tools/pil/pil_replay.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) \
+                         $(LIBLINK) $(LIBMSGS)
+	$(call link,$(LDFLAGS),$(HOST_LIBS))
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
 
@@ -188,9 +199,10 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LI
 # firmware/ and host_sim/ depend on msgs/, never on each other.
 check-layout:
 	@bad=$$(grep -rnE '#include *"host_sim/' firmware msgs 2>/dev/null; \
-	        grep -rnE '#include *"firmware/' host_sim msgs 2>/dev/null); \
+	        grep -rnE '#include *"firmware/' host_sim msgs 2>/dev/null; \
+	        grep -rnE '#include *"(tools|tests)/' firmware host_sim msgs 2>/dev/null); \
 	if [ -n "$$bad" ]; then echo "layout: forbidden include:"; echo "$$bad"; exit 1; fi; \
-	echo "layout: firmware/ and host_sim/ include only msgs/ and themselves"
+	echo "layout: firmware/ and host_sim/ include only msgs/ and themselves; none of them tools/ or tests/"
 
 # Every external command the targets and tests use, with the Debian package of each missing one.
 doctor:
@@ -305,8 +317,8 @@ $(PIL_DIR)/%.elf: $(PIL_DIR)/obj/cfg/%.o $(PIL_OBJ) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/$*.map -o $@ $(filter %.o,$^) -lm
 $(PIL_DIR)/size-joint-q.elf: $(PIL_DIR)/obj/cfg/$(PIL_SIZE_Q).o $(PIL_Q_OBJ) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/size-joint-q.map -o $@ $(filter %.o,$^) -lm
-# The PID step's own cost on the board (tests/pil/bench_pid.c; tools/bench.py's pidstep/ rows).
-$(PIL_DIR)/bench_pid.elf: $(call pobj,tests/pil/bench_pid.c firmware/core/pid_q16_16.c firmware/core/pid_f32.c \
+# The PID step's own cost on the board (tools/pil/bench_pid.c; tools/bench.py's pidstep/ rows).
+$(PIL_DIR)/bench_pid.elf: $(call pobj,tools/pil/bench_pid.c firmware/core/pid_q16_16.c firmware/core/pid_f32.c \
                           firmware/core/fixq.c $(PIL_PORT)/board.c $(PIL_PORT)/startup.c) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -o $@ $(filter %.o,$^) -lm
 -include $(shell find $(PIL_DIR)/obj -name '*.d' 2>/dev/null)
@@ -336,7 +348,7 @@ run-pil: build/config.mk
 	@$(MAKE) --no-print-directory pil-image SCENARIO=$(SCENARIO) $(BUILD)/bin/host_sim
 	@$(VENV_PY) tools/run_pil.py --build $(BUILD) --board $(BOARD) --scenario '$(SCENARIO)' --mode '$(or $(MODE),lockstep)' \
 	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)')
-pil-size: $(PIL_DIR)/$(PIL_SIZE_FULL).elf $(PIL_DIR)/size-joint-q.elf $(BUILD)/tests/pil/pil_replay
+pil-size: $(PIL_DIR)/$(PIL_SIZE_FULL).elf $(PIL_DIR)/size-joint-q.elf $(BUILD)/bin/pil_replay
 	@$(MAKE) --no-print-directory PIL_OPT=-Os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf $(BUILD)/pil-Os/size-joint-q.elf
 	@$(VENV_PY) tools/pil_size.py --full $(PIL_DIR)/$(PIL_SIZE_FULL).elf --joint-q $(PIL_DIR)/size-joint-q.elf \
 	    --full-os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf --joint-q-os $(BUILD)/pil-Os/size-joint-q.elf
@@ -383,7 +395,7 @@ bench-sim: $(BUILD)/bin/host_sim
 	    tr -d , | { read a; read b; echo "callgrind: $$(( (b - a) / 1000 )) instructions per control period"; }
 
 # ---------------------------------------------------------------- static CAN-only binaries (VM)
-# `make static-can`: bin/controller, bin/host_sim and bin/harness_can (tests/vm/harness_can.c: the
+# `make static-can`: bin/controller, bin/host_sim and bin/harness_can (tools/vm/harness_can.c: the
 # in-process loop with every command and state passed through the CAN codec) linked with -static
 # and built with -DLINK_NO_LCM (SocketCAN only: no liblcm, no glib), into $(BUILD)/static/bin/, for
 # the CAN test VM (tests/integration/test_can_vm_run.sh, tools/run_can_vm.sh). Not with SAN=1.
@@ -394,7 +406,7 @@ sobj = $(patsubst %.c,$(STATIC_DIR)/obj/%.o,$(1))
 STATIC_LIBS := $(INIH_LIBS) -lm
 STATIC_BINS := $(if $(wildcard firmware/port/linux/main.c),$(STATIC_DIR)/bin/controller) \
                $(if $(wildcard host_sim/main.c),$(STATIC_DIR)/bin/host_sim) \
-               $(if $(wildcard tests/vm/harness_can.c),$(STATIC_DIR)/bin/harness_can)
+               $(if $(wildcard tools/vm/harness_can.c),$(STATIC_DIR)/bin/harness_can)
 .PHONY: static-can
 static-can: $(STATIC_BINS)
 $(STATIC_DIR)/obj/%.o: %.c | $(GEN_STAMP)
@@ -411,7 +423,7 @@ $(STATIC_DIR)/bin/controller: $(call sobj,firmware/port/linux/main.c) $(STATIC_D
 	$(call link,-static,$(STATIC_LIBS))
 $(STATIC_DIR)/bin/host_sim: $(call sobj,host_sim/main.c) $(STATIC_DIR)/lib/libsim.a $(S_LINK) $(LIBMSGS)
 	$(call link,-static,$(STATIC_LIBS))
-$(STATIC_DIR)/bin/harness_can: $(call sobj,tests/vm/harness_can.c) $(STATIC_DIR)/lib/libharness.a \
+$(STATIC_DIR)/bin/harness_can: $(call sobj,tools/vm/harness_can.c) $(STATIC_DIR)/lib/libharness.a \
                                $(STATIC_DIR)/lib/libport.a $(STATIC_DIR)/lib/libsim.a $(LIBFW) \
                                $(S_LINK) $(LIBMSGS)
 	$(call link,-static,$(STATIC_LIBS))
@@ -420,7 +432,7 @@ $(patsubst %.c,$(STATIC_DIR)/obj/%.o,$(VERSION_USERS)): | $(VERSION_H)
 
 # The same reference program in the ordinary (dynamic, optionally sanitizer) build, for the
 # sanitizer pass of tests/integration/test_can_vm_run.sh.
-$(BUILD)/bin/harness_can: $(BUILD)/obj/tests/vm/harness_can.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) \
+$(BUILD)/bin/harness_can: $(BUILD)/obj/tools/vm/harness_can.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) \
                           $(LIBFW) $(LIBLINK) $(LIBMSGS)
 	$(call link,$(LDFLAGS),$(HOST_LIBS))
 
@@ -482,12 +494,12 @@ plots: build/config.mk
 	@$(VENV_PY) tools/plots.py --all --build $(BUILD) --out out/plots
 
 # ---------------------------------------------------------------- fault injection and soak
-# docs/faults.md. tests/faults/*.c (campaign programs, not CMocka) -> $(BUILD)/faults/<name>.
+# docs/faults.md. tools/faults/*.c (campaign programs, not CMocka) -> $(BUILD)/faults/<name>.
 # `make faults`: the campaign and its one table, with the CAN rows of the VM run
 # (tests/integration/test_can_vm_inject.sh: injection on both sides, vcan0 taken down; VM=0 skips
 # it). `make soak DURATION=60`: the real-time endurance run.
-FAULT_BIN := $(patsubst tests/faults/%.c,$(BUILD)/faults/%,$(wildcard tests/faults/*.c))
-$(BUILD)/faults/%: $(BUILD)/obj/tests/faults/%.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
+FAULT_BIN := $(patsubst tools/faults/%.c,$(BUILD)/faults/%,$(wildcard tools/faults/*.c))
+$(BUILD)/faults/%: $(BUILD)/obj/tools/faults/%.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
 	$(call link,$(LDFLAGS),$(HOST_LIBS))
 .PHONY: faults soak
 faults: $(FAULT_BIN) $(BINS)

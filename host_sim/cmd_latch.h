@@ -2,7 +2,7 @@
  * applies, when the plant is safed, and the status bits of the state that answers.
  *
  * `host_sim serve` (host_sim/serve.h, both modes) and the loop fault campaign
- * (tests/faults/loop_campaign.c) drive it; the caller owns the transport and the clock. Time
+ * (tools/faults/loop_campaign.c) drive it; the caller owns the transport and the clock. Time
  * enters only as counts of 1 ms periods.
  *
  * Commands are offered one by one, each one that passed E2E (cmd_latch_offer), and judged by

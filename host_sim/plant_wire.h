@@ -2,7 +2,7 @@
  * (plant_sense) -> the raw words of a wire_state_t, and a wire_cmd_t -> the plant's input.
  *
  * The ONE place that maps between host_sim/plant.h and msgs/wire.h. `host_sim serve` (the
- * simulator process) and the in-process harness (tests/harness/harness.c) both call it, so a
+ * simulator process) and the in-process harness (tools/harness/harness.c) both call it, so a
  * lockstep run over a link and the harness run of the same scenario feed the controller the
  * same words (bit for bit).
  *

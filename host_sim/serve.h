@@ -16,7 +16,7 @@
  *             every 50 ms until the first command arrives (after that the controller re-sends). The run
  *             ends after round(duration / T_s) commands, the last one applied without a further
  *             state, so the plant log has exactly the rows of the in-process harness run of the
- *             same length (tests/harness/harness.h): deterministic, bit for bit.
+ *             same length (tools/harness/harness.h): deterministic, bit for bit.
  *   realtime  own 1 kHz clock (clock_nanosleep TIMER_ABSTIME): every period, latch the newest
  *             valid command (host_sim/cmd_latch.h: newer seq than the last applied; an older one
  *             counts as commands_stale, the same one as commands_repeated), plant_step,

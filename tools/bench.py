@@ -8,7 +8,7 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        table implements, configured by the first scenario that selects it
                        (zero: --zero on the first controller scenario):
                        instr = callgrind instructions per app_step, (Ir(N2) - Ir(N1)) / (N2 - N1)
-                       with --toggle-collect=bench_replay (tests/bench/bench_step.c replays the
+                       with --toggle-collect=bench_replay (tools/benchmarks/bench_step.c replays the
                        same recorded closed-loop states, so the first N1 steps cancel exactly);
                        median_ns, p99_ns = clock_gettime around each step, timer overhead removed.
   sim/<scenario>       host_sim bench: real-time factor, ns per 1 ms period; callgrind
@@ -79,7 +79,7 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
   pil_m3/<kind>/<arith>  the same on the FPU-less Cortex-M3 build (make BOARD=an385: QEMU
                        -M mps2-an385, -mcpu=cortex-m3 -mfloat-abi=soft: float is libgcc's
                        software float).
-  pidstep/<target>/<variant>  (m4f, m3) the PID block alone on the board: tests/pil/bench_pid.c in
+  pidstep/<target>/<variant>  (m4f, m3) the PID block alone on the board: tools/pil/bench_pid.c in
                        QEMU -icount shift=0 (instructions of one step, entry to return), side by
                        side in one run: incr_q31 (the incremental PID as CMSIS-DSP documents
                        arm_pid_q31: no clamp, no anti-windup, wrap-around), q16_16_off (PI, kd 0,
@@ -147,7 +147,7 @@ def config_mk(name):
 
 
 def build(b):
-    targets = [f"{b}/tests/bench/bench_step", f"{b}/bin/host_sim"]
+    targets = [f"{b}/bin/bench_step", f"{b}/bin/host_sim"]
     if os.path.exists(os.path.join(TOP, "firmware/port/linux/main.c")):
         targets.append(f"{b}/bin/controller")
     log("building " + " ".join(targets))
@@ -215,7 +215,7 @@ def parse_kv(line):
 
 
 def bench_steps(b, quick, timing=True):
-    bin_ = f"{b}/tests/bench/bench_step"
+    bin_ = f"{b}/bin/bench_step"
     n1, n2 = (200, 600) if quick else (1000, 3000)
     n_time = 1000 if quick else 20000
     table = controller_table()
@@ -278,7 +278,7 @@ def bench_pil(b, quick, step_rows, work, board="an386"):
         name = os.path.basename(s)[:-4]
         log(f"{rid}: {s}, {periods} lockstep periods in QEMU")
         r = run(["make", "--no-print-directory", f"BUILD={b}", f"BOARD={board}",
-                 f"{b}/{pil_dir}/{name}.elf", f"{b}/tests/pil/pil_replay"], timeout=900)
+                 f"{b}/{pil_dir}/{name}.elf", f"{b}/bin/pil_replay"], timeout=900)
         out = os.path.join(work, f"{prefix}-{name}")
         if r.returncode == 0:
             r = run([sys.executable, "tools/run_pil.py", "--build", b, "--board", board, "--scenario",
@@ -303,7 +303,7 @@ PIDSTEP_BOARDS = {"an386": ("m4f", "mps2-an386", "pil"), "an385": ("m3", "mps2-a
 
 
 def bench_pidstep(b, board="an386"):
-    """pidstep/<target>/<variant>: tests/pil/bench_pid.c on the board in QEMU -icount shift=0.
+    """pidstep/<target>/<variant>: tools/pil/bench_pid.c on the board in QEMU -icount shift=0.
     instr = 40 (clocks - null_clocks) / calls + 1: the instructions of one step from entry to
     return (the loop's calls of a one-instruction empty function subtracted, that instruction
     added back; exact to 40 / calls). vs_incr_q31 = instr over the incremental form's, measured in

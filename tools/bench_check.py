@@ -8,7 +8,7 @@ row: these counts repeat to the instruction, or within 0.2 % for the cycle rows,
   step/<kind>/<arith>  instr            callgrind instructions per app_step (bench_steps)
   sim/<scenario>       instr_per_period callgrind instructions per simulated 1 ms period
   cycle/<part>         instr            callgrind instructions per lockstep controller cycle
-  pidstep/<target>/<variant>  instr     Thumb-2 instructions of one PID step (tests/pil/bench_pid.c,
+  pidstep/<target>/<variant>  instr     Thumb-2 instructions of one PID step (tools/pil/bench_pid.c,
                                         QEMU -icount, M4F and M3; a few seconds)
   pil/<kind>/<arith>   instr            Thumb-2 instructions per cycle_step (QEMU -icount), with
                                         --pil only (make bench-check PIL=1): 2-3 min
@@ -62,7 +62,7 @@ def environment():
 
 def measure(b, pil):
     """{row id: {key: count}} and {row id: reason} of the rows that could not be measured."""
-    r = bench.run(["make", "--no-print-directory", "-j2", f"BUILD={b}", f"{b}/tests/bench/bench_step",
+    r = bench.run(["make", "--no-print-directory", "-j2", f"BUILD={b}", f"{b}/bin/bench_step",
                    f"{b}/bin/host_sim", f"{b}/bin/controller"], timeout=900)
     if r.returncode != 0:
         sys.exit("bench-check: build failed: " + (r.stdout + r.stderr).strip().splitlines()[-1])

@@ -6,7 +6,7 @@ side over QEMU's `-serial tcp:...,server`, standard library only.
                       [--summary OUT.json]
 
 Opens the "adapter" as python-can's slcan interface does (C, S8, V, O; checks the answers), then
-plays FILE (tests/pil/pil_replay.c: per period the 4 state frames as SLCAN lines): state 0 at
+plays FILE (tools/pil/pil_replay.c: per period the 4 state frames as SLCAN lines): state 0 at
 once, state k + 1 after both command frames of command k (CMD ids 0x021, 0x041, SEQ = k mod 2^16)
 have arrived; a repeated command (the image's lockstep re-send) is counted, not answered.
 --stop-after K: after answering command K - 1, stop answering (the watchdog test); keep reading

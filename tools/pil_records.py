@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The bare-metal image's record channel (UART1, firmware/port/mps2_an386/main.c: I, R, S lines)
 -> ctl.csv (the Linux controller's columns and formats, firmware/port/linux/ctl_run.h) and
-pil-stats.json; optionally compared with a replay script (tests/pil/pil_replay.c).
+pil-stats.json; optionally compared with a replay script (tools/pil/pil_replay.c).
 
     tools/pil_records.py REC [--out DIR] [--compare SCRIPT] [--json OUT]
 

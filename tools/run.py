@@ -45,7 +45,7 @@ channel message count, rate and inter-arrival percentiles on the logger's clock.
 
 Tracking error: e_k = q_d(cycle k) - q_true(plant time of the state used in cycle k), the
 controller's reference minus the simulator's true (unquantized) joint angle of the state it acted
-on. In lockstep this is exactly the harness's e (tests/harness/harness.h); in real time it also
+on. In lockstep this is exactly the harness's e (tools/harness/harness.h); in real time it also
 holds the state's age.
 
 --set SECTION.KEY=VALUE (SET="controller.joint1.kp=6.25 controller.joint1.kv=32"): scenario

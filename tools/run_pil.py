@@ -14,7 +14,7 @@ ns per executed instruction: deterministic, and the image's SysTick readings cou
 Peers:
   host_sim  `host_sim serve --mode lockstep --link slcan://tcp:127.0.0.1:PORT` (the plant, in the
             run folder: plant.csv and the rest of its files).
-  replay    tests/pil/pil_replay (the in-process harness's states and commands of the scenario)
+  replay    bin/pil_replay (the in-process harness's states and commands of the scenario)
             played by tools/pil_peer.py; compare.json says how many commands were bit-identical
             to the harness app's.
 Run folder (default out/<scenario>-pil-<UTC time>/): records.txt (the raw record channel),
@@ -160,7 +160,7 @@ def main(argv=None):
                 "%g" % (a.periods / 1000.0), "--out", run, "--quiet"]
     else:
         comp_script = os.path.join(run, "replay.txt")
-        r = subprocess.run([os.path.join(build, "tests/pil/pil_replay"), "--scenario", a.scenario,
+        r = subprocess.run([os.path.join(build, "bin/pil_replay"), "--scenario", a.scenario,
                             "--periods", str(a.periods), "--out", comp_script])
         if r.returncode != 0:
             q.kill()

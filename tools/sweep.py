@@ -13,7 +13,7 @@ slowest); --random N: N points, each key drawn uniformly in [LO, HI] by numpy's 
 with S (default 1), printed with %.6g (the value passed is the value shown). --set adds fixed
 overrides to every point.
 
-Each point is `harness --scenario F --set ... --quiet [--duration S]` (tests/harness: plant +
+Each point is `harness --scenario F --set ... --quiet [--duration S]` (tools/harness: plant +
 controller in one process, deterministic, so a point gives the same figures wherever it runs),
 its summary read for: rms and max |e| per controlled joint (rad), max |u| per joint (the
 command's unit), u_sat (saturated periods) and fault_periods, and the status: ok, fault (exit 1:
@@ -104,7 +104,7 @@ def figure_names():
 
 
 def parse_summary(text):
-    """The harness summary (tests/harness/harness.c harness_print_summary) -> {figure: str};
+    """The harness summary (tools/harness/harness.c harness_print_summary) -> {figure: str};
     '' for a joint the controller does not drive."""
     fig = {k: "" for k in figure_names()}
     for ln in text.splitlines():
@@ -205,7 +205,7 @@ def write_md(path, keys, points, rows, cmdline):
          f"{len(points)} points; {sum(r['status'] == 'ok' for r in rows)} ok, "
          f"{sum(r['status'] == 'fault' for r in rows)} fault, "
          f"{sum(r['status'] == 'rejected' for r in rows)} rejected. e: tracking error "
-         "q_d - q_true (rad), u: the command (tests/harness/harness.h).", "",
+         "q_d - q_true (rad), u: the command (tools/harness/harness.h).", "",
          "| " + " | ".join(used) + " |", "|" + "---|" * len(used)]
     for p, r in zip(points, rows):
         vals = dict(zip(keys, p)) | r

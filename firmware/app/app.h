@@ -263,7 +263,7 @@ typedef struct {
  * output the drive reference (wire_mode_voltage, V) of a motor in voltage drive. It runs at its
  * own period ts_s (the plant's [sim] period_s must be the same: 5e-5 s = 20 kHz in p5_3_fw.ini);
  * the armature current arrives on analog channel 0 (wire_state_t.force_raw[0], i_lsb_a A per
- * count; tests/harness fills it on the motor bench). Reference: v'_c = v_step_v for
+ * count; tools/harness fills it on the motor bench). Reference: v'_c = v_step_v for
  * t >= t_step_s (t = ticks * ts_s). Ranges (init, app_err_gain): k_ci in (0, 1e7] 1/s, t_ci in
  * [0, 1] s, k_i in (0, 1e3] V/A, ts_s in [1e-6, 1e-2], |v_step| <= 1e3 V, t_step in [0, 1e3] s,
  * i_lsb_a in (0, 100]. */

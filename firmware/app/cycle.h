@@ -1,7 +1,7 @@
 /*
  * firmware/app/cycle.h - the controller's per-period runtime: what turns the control application
  * (app.h) into a controller. Every port (the Linux process, a bare-metal image) and every
- * in-process loop (tests/harness, the loop fault campaign) drives this one module; none keeps a
+ * in-process loop (tools/harness, the loop fault campaign) drives this one module; none keeps a
  * copy of its rules.
  *
  * Clock-free and transport-free: time enters only as period counts given by the caller, and the

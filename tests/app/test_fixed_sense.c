@@ -1,7 +1,7 @@
 /* The Q16.16 arithmetic path of firmware/app (cfg.arith = q16_16) is integer from the encoder
  * words to the command (app.h app_sense_t Q16.16 twin, app.c sense_joint_q, the laws of
  * ctl_joint_indep_q.c). Checks:
- *  1. white box, closed loop (tests/harness): every float field of the float sensing pipeline
+ *  1. white box, closed loop (tools/harness): every float field of the float sensing pipeline
  *     (the float encoder and velocity blocks, offsets, cross-check state, the float angles in
  *     app_sense_t and app_monitor_t, the float servo states) is overwritten with NaN before
  *     every period; the q16_16 scenarios must give BIT-IDENTICAL commands and plant trajectories
@@ -32,7 +32,7 @@
 #include "firmware/port/linux/ctl_scenario.h"
 #include "host_sim/scenario.h"
 #include "tests/common/conf_util.h"
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 #define TWO_PI 6.283185307179586
 #define LSB_Q (1.0 / 65536.0) /* one Q16.16 LSB */

@@ -1,6 +1,6 @@
 /*
  * tests/common/conf_util.h - loading a scenario into the in-process closed loop
- * (tests/harness/harness.h) for the CMocka conformance tests (tests/sim/test_conf_*.c,
+ * (tools/harness/harness.h) for the CMocka conformance tests (tests/sim/test_conf_*.c,
  * tests/app/test_fixed_sense.c). Header only (static inline); include it after <cmocka.h>: a
  * failure here fails the calling test with the loader's message. Scenario paths are relative to
  * the repository root (tools/run_tests.sh runs the tests from there).
@@ -15,7 +15,7 @@
 
 #include "firmware/port/linux/ctl_scenario.h"
 #include "host_sim/scenario.h"
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 /* Both parts of scenario file path: the plant's (host_sim/scenario.h) into *sc, the controller's
  * (firmware/port/linux/ctl_scenario.h) into *ac, for a caller that patches them before

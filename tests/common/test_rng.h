@@ -4,7 +4,7 @@
  * written once. Header only (static inline): include it after <stdint.h>.
  *
  *   splitmix64 (Steele, Lea, Flood 2014; the seeding generator of xoshiro): test_rng_t, any
- *     seed, including 0. Used by tests/core/test_fixq.c, test_pid.c and tests/faults/.
+ *     seed, including 0. Used by tests/core/test_fixq.c, test_pid.c and tools/faults/.
  *   xorshift64 (Marsaglia 2003, shifts 13, 7, 17): a bare uint64_t state that must not be 0.
  *     Used by tests/sim/test_arm2_plant.c, test_sim_fastpath.c, test_sincos_tab.c.
  *

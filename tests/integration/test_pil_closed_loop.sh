@@ -2,7 +2,7 @@
 # The bare-metal Cortex-M4F image (firmware/port/mps2_an386) in QEMU (-M mps2-an386, -icount
 # shift=0) in closed loop with the simulator, as `make run-pil` runs it: tools/run_pil.py boots the
 # image and runs `host_sim serve --mode lockstep --link slcan://tcp:127.0.0.1:PORT` against it.
-# The reference is bin/harness_can (tests/vm/harness_can.c): the in-process x86-64 loop with every
+# The reference is bin/harness_can (tools/vm/harness_can.c): the in-process x86-64 loop with every
 # state and command through the same CAN codec, so u is rounded to the DBC's 0.001 N m on the way
 # to the plant on both sides, as tests/integration/test_slcan_link.sh compares the Linux
 # controller over slcan:// with it.

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The bare-metal Cortex-M4F image (firmware/port/mps2_an386) in QEMU (-M mps2-an386, -icount
 # shift=0) against the in-process harness (x86-64), on identical inputs: tools/run_pil.py --peer
-# replay plays the harness's closed-loop states of the scenario (tests/pil/pil_replay.c) over SLCAN
+# replay plays the harness's closed-loop states of the scenario (tools/pil/pil_replay.c) over SLCAN
 # and compares every command of the image (the float bits of u, from its record channel) with the
 # harness app's. Lockstep.
 #
@@ -41,7 +41,7 @@ source "$(dirname "$0")/pil_lib.sh"
 
 periods=${PIL_PERIODS:-1500}
 scen=(p8_4_q p8_5_q p8_6_q p8_5 p8_11_gains_b p9_10)
-targets=("$build/tests/pil/pil_replay")
+targets=("$build/bin/pil_replay")
 for s in "${scen[@]}"; do targets+=("$build/pil/$s.elf"); done
 make --no-print-directory BUILD="$build" "${targets[@]}" >"$work/build.log" 2>&1 || {
   tail -20 "$work/build.log"; echo "FAIL: building the images failed"; exit 1; }

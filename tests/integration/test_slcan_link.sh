@@ -6,7 +6,7 @@
 # slcan_relay.py, which forwards the bytes both ways and, in each direction, inserts at line
 # boundaries an overlong line, a frame with bad hex, a frame whose length disagrees with its
 # dlc, a line with bytes above 0x7F, an unknown command and 10,000 pseudo-random bytes (twice
-# each). The reference is bin/harness_can (tests/vm/harness_can.c): harness_step with every state
+# each). The reference is bin/harness_can (tools/vm/harness_can.c): harness_step with every state
 # and command through the same codec, so u is rounded to the DBC's 0.001 as over the link.
 # Checks, for each scenario (float and Q16.16 servo, Q16.16 joint law):
 #   - every program exits 0;

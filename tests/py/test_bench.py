@@ -130,7 +130,7 @@ def test_instruction_counts_plausible(bench):
 
 
 def test_pid_step_method(bench):
-    """The PID-step rows' method (tests/pil/bench_pid.c: loop difference against an empty function,
+    """The PID-step rows' method (tools/pil/bench_pid.c: loop difference against an empty function,
     plus its one instruction) on a function without branches: such a function executes the same
     instructions on every call, so its mean must be a whole number (the count is exact to 40/200
     = 0.2; a fraction would mean the loops counted something else, e.g. an interrupt), and at

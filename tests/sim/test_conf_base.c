@@ -14,7 +14,7 @@
 #include "firmware/port/linux/ctl_scenario.h"
 #include "host_sim/scenario.h"
 #include "tests/common/conf_util.h"
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 #define PI 3.14159265358979323846
 

@@ -17,7 +17,7 @@
 #include "firmware/port/linux/ctl_scenario.h"
 #include "host_sim/scenario.h"
 #include "tests/common/conf_util.h"
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 #define SCEN "scenarios/p5_3_fw.ini"
 #define K_I 21592.0

@@ -21,7 +21,7 @@
 #include "firmware/port/linux/ctl_scenario.h"
 #include "host_sim/scenario.h"
 #include "tests/common/conf_util.h"
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 #define S2 0.70710678118654752
 

@@ -1,5 +1,5 @@
 /* Conformance of the independent-joint controllers (manual Problems 8.4-8.7, 8.11) in the
- * in-process closed loop (tests/harness/harness.h): the real scenario files, the real plant
+ * in-process closed loop (tools/harness/harness.h): the real scenario files, the real plant
  * (host_sim, RK4 at 0.1 ms, 16-bit Gray encoders, incremental encoders) and the real app.
  *
  * Closed-loop poles are COMPUTED from the simulated, discretized loop: the true joint angle after
@@ -27,7 +27,7 @@
 #include "host_sim/scenario.h"
 #include "tests/common/conf_util.h"
 #include "tests/common/joint_ref.h"
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 /* ------------------------------------------------------------------ helpers */
 /* Loads a scenario, lets the caller patch the controller config, inits. */

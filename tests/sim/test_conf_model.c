@@ -1,5 +1,5 @@
 /* Conformance of the model-based joint-space controllers (manual Problems 8.10, 8.12, 8.13,
- * 8.14; firmware/app/ctl_model_based.c) in the in-process closed loop (tests/harness/harness.h):
+ * 8.14; firmware/app/ctl_model_based.c) in the in-process closed loop (tools/harness/harness.h):
  * the real scenario files, the real plant (host_sim, RK4 at 0.1 ms, 16-bit Gray encoders on the
  * joints, 4096-count incremental encoders on the motors) and the real app, torque-controlled arm
  * with the 10 kg payload.
@@ -26,7 +26,7 @@
 #include "firmware/port/linux/ctl_scenario.h"
 #include "host_sim/scenario.h"
 #include "tests/common/conf_util.h"
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 #define LSB_RAD (6.283185307179586 / 65536.0)
 #define G_M_S2 9.81

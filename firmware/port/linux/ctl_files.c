@@ -68,7 +68,7 @@ static size_t format_row(void *user, unsigned k, const void *rec, size_t i, char
                              (unsigned)a->fresh),
                     len);
     }
-    /* Same expressions and formats as the harness log (tests/harness/harness.c). */
+    /* Same expressions and formats as the harness log (tools/harness/harness.c). */
     return clip(snprintf(buf, len, "%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%u,%u,%zu,%" PRId64
                                    ",%u,%u\n",
                          (double)a->period * 1e-3, (double)a->q_d_rad[0], (double)a->q_d_rad[1],

@@ -1,10 +1,10 @@
 /*
- * tests/faults/loop_campaign.c - closed-loop fault injection (docs/faults.md, promises 2-5).
+ * tools/faults/loop_campaign.c - closed-loop fault injection (docs/faults.md, promises 2-5).
  *
  *   loop_campaign [--scenario F] [--loss-scenario F] [--trials N] [--loss-runs N] [--hold-s S]
  *                 [--seed S]
  *
- * The in-process loop of tests/harness (plant host_sim/plant.h + app firmware/app/app.h), stepped
+ * The in-process loop of tools/harness (plant host_sim/plant.h + app firmware/app/app.h), stepped
  * here period by period so that the state delivered to the app can be lost or altered. Around
  * app_step runs the controller's own runtime, firmware/app/cycle.h, as every port drives it:
  *   - a delivered state is offered to it and kept only if fresh (state_fresh.h: over LCM its seq
@@ -63,7 +63,7 @@
 #include "msgs/can_codec.h"
 #include "msgs/wire.h"
 #include "tests/common/test_rng.h"
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 /* What the injector does to period k's state (or command) before delivery. */
 typedef enum { st_deliver = 0, st_lose = 1 } deliver_t;

@@ -1,9 +1,9 @@
 /*
- * tests/bench/bench_mac.c - cost per message of the LCM link's authentication
+ * tools/benchmarks/bench_mac.c - cost per message of the LCM link's authentication
  * (msgs/link/link_lcm.c, #auth=): crypto_auth (HMAC-SHA-512-256) over one encoded message of
  * each size the link sends and receives, truncated to 16 bytes and compared in constant time,
  * as the sender (MAC) and the receiver (MAC + compare) do. A timing loop: prints ns per message,
- * asserts nothing (not a test). Build: gcc -O2 tests/bench/bench_mac.c -lsodium.
+ * asserts nothing (not a test). Build: gcc -O2 tools/benchmarks/bench_mac.c -lsodium.
  *   bench_mac [N]   N messages per size (default 200000)
  */
 #include <sodium.h>

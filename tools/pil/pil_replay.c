@@ -1,6 +1,6 @@
 /*
- * tests/pil/pil_replay.c - build/tests/pil/pil_replay: the closed-loop inputs and outputs of a
- * scenario from the in-process harness (tests/harness/harness.h, x86-64), as a script that a
+ * tools/pil/pil_replay.c - build/bin/pil_replay: the closed-loop inputs and outputs of a
+ * scenario from the in-process harness (tools/harness/harness.h, x86-64), as a script that a
  * replaying SLCAN peer (tools/pil_peer.py) plays to the bare-metal image. Not a CMocka test.
  *
  *   pil_replay --scenario F --periods N --out FILE
@@ -24,7 +24,7 @@
 
 #include "msgs/can_codec.h"
 #include "msgs/slcan.h"
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 static harness_t h; /* large: static storage (host code) */
 

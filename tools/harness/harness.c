@@ -1,5 +1,5 @@
 /* In-process closed loop plant + app (harness.h). */
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 #include <math.h>
 #include <string.h>

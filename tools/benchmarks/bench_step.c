@@ -1,10 +1,10 @@
 /*
- * tests/bench/bench_step.c - cost of one control step (app_step) of the controller a scenario
+ * tools/benchmarks/bench_step.c - cost of one control step (app_step) of the controller a scenario
  * configures. Not a CMocka test (no test_ prefix): tools/bench.py builds and runs it.
  *
  *   bench_step --scenario F [--steps N] [--zero] [--no-timing]
  *
- * 1. Records N closed-loop periods with the in-process harness (tests/harness/harness.h: plant +
+ * 1. Records N closed-loop periods with the in-process harness (tools/harness/harness.h: plant +
  *    app, deterministic), keeping the wire_state_t each app_step saw.
  * 2. Replays those N states through a fresh app (app_init on the same configuration): the same
  *    inputs in the same order, so the same state sequence and branches as in the closed loop.
@@ -28,7 +28,7 @@
 #include <time.h>
 
 #include "firmware/app/app.h"
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 /* Not static and not inlined: callgrind's --toggle-collect names it. */
 void bench_replay(app_t *app, const wire_state_t *states, long n, wire_cmd_t *cmd);

@@ -1,5 +1,5 @@
 /*
- * tests/vm/harness_can.c - bin/harness_can: the in-process closed loop of tests/harness/harness.h
+ * tools/vm/harness_can.c - bin/harness_can: the in-process closed loop of tools/harness/harness.h
  * with the CAN codec (msgs/can_codec.h) between the two sides, as a reference for the lockstep
  * run over a real CAN bus (tests/integration/test_can_vm_run.sh).
  *
@@ -32,10 +32,10 @@
 #include "host_sim/log.h"
 #include "host_sim/plant_wire.h"
 #include "msgs/can_codec.h"
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 #define T_PERIOD_NS 1000000u
-/* The columns of the harness log that step_can writes (the first 18 of tests/harness/harness.h). */
+/* The columns of the harness log that step_can writes (the first 18 of tools/harness/harness.h). */
 #define LOG_HEADER                                                                                 \
     "t_s,q_d1_rad,q_d2_rad,q1_rad,q2_rad,e1_rad,e2_rad,qm1_rad,qm2_rad,qd1_rad_s,qd2_rad_s,u1,u2," \
     "mode1,mode2,tau1_nm,tau2_nm,fault"
@@ -94,7 +94,7 @@ static void cmd_hop(can_hop_t *c, const wire_cmd_t *in, uint64_t t_ns)
     }
 }
 
-/* harness_step (tests/harness/harness.c) with the two hops; same statistics and log row. */
+/* harness_step (tools/harness/harness.c) with the two hops; same statistics and log row. */
 static void step_can(harness_t *h, can_hop_t *c, simlog_t *plog)
 {
     const uint64_t t_ns = ((uint64_t)h->cycle + 1u) * T_PERIOD_NS;

@@ -1,5 +1,5 @@
 /*
- * tests/faults/frame_campaign.c - frame-level fault-injection campaign (docs/faults.md, promise 1).
+ * tools/faults/frame_campaign.c - frame-level fault-injection campaign (docs/faults.md, promise 1).
  *
  *   frame_campaign [--messages N] [--seed S]
  *

@@ -1,4 +1,4 @@
-/* bin/harness - runs one scenario in process (plant + controller, tests/harness/harness.h).
+/* bin/harness - runs one scenario in process (plant + controller, tools/harness/harness.h).
  *
  *   harness --scenario FILE [--set SECTION.KEY=VALUE]... [--log out.csv] [--duration S] [--quiet]
  *
@@ -10,7 +10,7 @@
 
 #include "msgs/host/cli.h"
 #include "msgs/host/version.h"
-#include "tests/harness/harness.h"
+#include "tools/harness/harness.h"
 
 static void usage(FILE *f)
 {
@@ -22,7 +22,7 @@ static void usage(FILE *f)
             "                   a scenario value over the file's, checked as the file's by both\n"
             "                   readers (e.g. --set controller.joint1.kp=6.25; repeatable, up\n"
             "                   to 32)\n"
-            "  --log OUT.csv    write one CSV row per 1 ms period (columns: tests/harness/harness.h)\n"
+            "  --log OUT.csv    write one CSV row per 1 ms period (columns: tools/harness/harness.h)\n"
             "  --duration S     run length in s (default: [sim] duration_s of the scenario)\n"
             "  --quiet          no summary on stdout\n"
             "  --help           this text\n"

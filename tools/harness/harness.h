@@ -1,5 +1,5 @@
 /*
- * tests/harness/harness.h - the in-process closed loop: simulated plant (host_sim/plant.h) and
+ * tools/harness/harness.h - the in-process closed loop: simulated plant (host_sim/plant.h) and
  * control application (firmware/app/app.h) stepped together at 1 kHz, without any transport.
  * The ONLY place that links firmware/ and host_sim/ together; both sides only see msgs/wire.h.
  *
@@ -86,7 +86,7 @@ void harness_log_header(harness_t *h);
 /* The bookkeeping of one period, after app_step: writes the tracking error e[j] = q_d - q_true
  * (rad; the app's reference minus h->sens.truth, the plant's sensed period start) and, if the
  * reference time is >= stats_from_s, adds e and the app's output h->cmd.u to h->stats. Used by
- * harness_step and by loops that put something between app and plant (tests/vm/harness_can.c:
+ * harness_step and by loops that put something between app and plant (tools/vm/harness_can.c:
  * the CAN codec), so their statistics are the same. Cannot fail. */
 void harness_track(harness_t *h, double e[APP_N_JOINTS]);
 
