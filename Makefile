@@ -181,7 +181,22 @@ $(BUILD)/bin/host_sim: $(BUILD)/obj/host_sim/main.o $(LIBSIM) $(LIBLINK) $(LIBMS
 	$(call link,$(LDFLAGS),$(HOST_LIBS))
 $(BUILD)/bin/harness: $(BUILD)/obj/tools/harness/harness_main.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
 	$(call link,$(LDFLAGS),$(HOST_LIBS))
-$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
+# Each CMocka binary links only the libraries of its area, so a unit test that reaches into another
+# layer fails the link: tests/core the firmware's core, tests/msgs the wire and link layer, tests/app
+# the application (with the scenario reader of the port), tests/sim the plant, tests/loop (the
+# closed loop: firmware and plant through tools/harness) everything. TEST_EXTRA_<name>: the one
+# library a cross-check test adds on purpose, with the reason.
+TEST_LIBS_core := $(LIBFW)
+TEST_LIBS_msgs := $(LIBLINK) $(LIBMSGS)
+TEST_LIBS_app  := $(LIBFW) $(LIBPORT) $(LIBLINK) $(LIBMSGS)
+TEST_LIBS_sim  := $(LIBSIM) $(LIBLINK) $(LIBMSGS)
+TEST_LIBS_pil  := $(LIBPORT) $(LIBFW) $(LIBLINK) $(LIBMSGS)
+TEST_LIBS_loop := $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
+TEST_EXTRA_test_arm2_plant := $(LIBFW) # the plant's arm model against the controller's (7.2, 7.4)
+TEST_EXTRA_test_sensors := $(LIBFW)    # the plant's encoders read back by the firmware's decoder
+.SECONDEXPANSION:
+$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $$(TEST_LIBS_$$(firstword $$(subst /, ,$$*))) \
+                  $$(TEST_EXTRA_$$(notdir $$*))
 	$(call link,$(LDFLAGS),-lcmocka $(HOST_LIBS))
 # Programs people run that link firmware and plant (not tests): tools/benchmarks/*.c (make bench)
 # -> bin/<name>, tools/pil/pil_replay.c (the PIL replay peer) -> bin/pil_replay. Built on demand.

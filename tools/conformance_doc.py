@@ -22,9 +22,9 @@ import sys
 TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 DOC = os.path.join(TOP, "docs", "conformance.md")
 # the CMocka binaries that print `measured:` lines
-BINARIES = ["tests/sim/test_conf_joint", "tests/sim/test_conf_current",
-            "tests/sim/test_conf_interaction", "tests/sim/test_conf_model",
-            "tests/sim/test_conf_base", "tests/sim/test_motor", "tests/core/test_odom"]
+BINARIES = ["tests/loop/test_conf_joint", "tests/loop/test_conf_current",
+            "tests/loop/test_conf_interaction", "tests/loop/test_conf_model",
+            "tests/loop/test_conf_base", "tests/sim/test_motor", "tests/core/test_odom"]
 MEASURED = re.compile(r"^measured: (\S+) = (.+?)\s*$", re.M)
 MARK = re.compile(r"<!--m:([^>]+?)-->(.*?)<!--/m-->")
 

@@ -272,7 +272,7 @@ def main(argv=None):
     ap.add_argument("--group", metavar="NAME",
                     help="run only the mutants of this group (e.g. conformance)")
     ap.add_argument("--tests", nargs="+", metavar="GLOB",
-                    help="only the CMocka binaries matching these globs (e.g. 'sim/test_conf_*')")
+                    help="only the CMocka binaries matching these globs (e.g. 'loop/test_conf_*')")
     ap.add_argument("--keep-going", action="store_true",
                     help="go on past a stale or stillborn entry (default: stop at the first)")
     ap.add_argument("--jobs", type=int, default=2, metavar="N", help="make -jN (default 2)")

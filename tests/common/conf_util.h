@@ -1,7 +1,7 @@
 /*
  * tests/common/conf_util.h - loading a scenario into the in-process closed loop
- * (tools/harness/harness.h) for the CMocka conformance tests (tests/sim/test_conf_*.c,
- * tests/app/test_fixed_sense.c). Header only (static inline); include it after <cmocka.h>: a
+ * (tools/harness/harness.h) for the CMocka conformance tests (tests/loop/test_conf_*.c,
+ * tests/loop/test_fixed_sense.c). Header only (static inline); include it after <cmocka.h>: a
  * failure here fails the calling test with the loader's message. Scenario paths are relative to
  * the repository root (tools/run_tests.sh runs the tests from there).
  *

@@ -1,7 +1,7 @@
 /*
  * tests/common/joint_ref.h - the sampled loop of the manual's independent-joint schemes
  * (Problems 8.4, 8.5, 8.6, with the 8.7 feedforward), written from the manual's block diagrams
- * and the stated sampling, in double: the reference of tests/sim/test_conf_joint.c.
+ * and the stated sampling, in double: the reference of tests/loop/test_conf_joint.c.
  *
  * It shares no code with firmware/ or host_sim/. What it is made of, and where each piece comes
  * from:

@@ -1,6 +1,6 @@
 /* PLANT-MODEL TEST, NOT FIRMWARE EVIDENCE: the controllers below are written inside this test, so
  * it checks the plant (host_sim/joint_tf.h) and its RK4 integration under a sampled loop, never the
- * firmware's laws. The firmware's 8.4 / 8.5 evidence is tests/sim/test_conf_joint.c (the real
+ * firmware's laws. The firmware's 8.4 / 8.5 evidence is tests/loop/test_conf_joint.c (the real
  * app against the exact sampled-loop reference of tests/common/joint_ref.h).
  *
  * Single joint closed loops of Problems 8.4 and 8.5: the joint M(s) = k_m/(s(1 + s T_m))
