@@ -1,6 +1,8 @@
 # robot-bench: top-level build. `make help` lists the targets.
 #
-# Sources are found by directory, so adding a module means adding files, not editing this file:
+# Sources are found by directory, so adding a module means adding files, not editing this file.
+# Each folder has a short fragment (msgs/build.mk, firmware/build.mk, host_sim/build.mk,
+# tools/build.mk, tests/build.mk) with its sources, its library and its programs:
 #   firmware/core/*.c  firmware/app/*.c                -> libfw.a   (bare-metal clean, cross-compiled)
 #   msgs/*.c + generated CAN C                         -> libmsgs.a (bare-metal clean, cross-compiled)
 #   msgs/link/*.c msgs/host/*.c + generated LCM C      -> libmsgslink.a (host side of msgs/: the
@@ -65,29 +67,8 @@ HOST_CFLAGS := -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(WARN) $(OP
 GEN_CFLAGS := -std=c99 -D_POSIX_C_SOURCE=200809L $(GEN_WARN) $(OPT) $(SANFLAGS) $(INC) $(LCM_CFLAGS) -MMD -MP
 LDFLAGS := $(SANFLAGS)
 
-# ---------------------------------------------------------------- sources
-FW_SRC      := $(wildcard firmware/core/*.c firmware/app/*.c)
-MSGS_SRC    := $(wildcard msgs/*.c)
-LINK_SRC    := $(wildcard msgs/link/*.c msgs/host/*.c)
-SIM_SRC     := $(filter-out host_sim/main.c,$(wildcard host_sim/*.c))
-HARNESS_SRC := $(filter-out tools/harness/harness_main.c,$(wildcard tools/harness/*.c))
-PORT_SRC    := $(filter-out firmware/port/linux/main.c,$(wildcard firmware/port/linux/*.c))
-TEST_SRC    := $(wildcard tests/*/test_*.c)
-
-LCM_TYPES := $(basename $(notdir $(wildcard msgs/lcm/*.lcm)))
-LCM_GEN_C := $(LCM_TYPES:%=$(BUILD)/gen/lcm/robot_%.c)
-DBC := msgs/robot.dbc
-CAN_GEN_C := $(if $(wildcard $(DBC)),$(BUILD)/gen/can/robot.c)
-
-obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
-FW_OBJ      := $(call obj,$(FW_SRC))
-MSGS_OBJ    := $(call obj,$(MSGS_SRC)) $(CAN_GEN_C:.c=.o)
-LINK_OBJ    := $(call obj,$(LINK_SRC)) $(LCM_GEN_C:.c=.o)
-SIM_OBJ     := $(call obj,$(SIM_SRC))
-HARNESS_OBJ := $(call obj,$(HARNESS_SRC))
-PORT_OBJ    := $(call obj,$(PORT_SRC))
-TEST_BIN    := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
-
+# ---------------------------------------------------------------- pieces
+# The libraries every piece may link (defined here so that each fragment can name the others').
 LIBFW      := $(BUILD)/lib/libfw.a
 LIBMSGS    := $(BUILD)/lib/libmsgs.a
 LIBLINK    := $(BUILD)/lib/libmsgslink.a
@@ -96,11 +77,39 @@ LIBHARNESS := $(BUILD)/lib/libharness.a
 LIBPORT    := $(BUILD)/lib/libport.a
 HOST_LIBS  := $(LCM_LIBS) $(INIH_LIBS) -lm
 
-BINS := $(if $(wildcard firmware/port/linux/main.c),$(BUILD)/bin/controller) \
-        $(if $(wildcard host_sim/main.c),$(BUILD)/bin/host_sim) \
-        $(if $(wildcard tools/harness/harness_main.c),$(BUILD)/bin/harness)
+LCM_TYPES := $(basename $(notdir $(wildcard msgs/lcm/*.lcm)))
+LCM_GEN_C := $(LCM_TYPES:%=$(BUILD)/gen/lcm/robot_%.c)
+DBC := msgs/robot.dbc
+CAN_GEN_C := $(if $(wildcard $(DBC)),$(BUILD)/gen/can/robot.c)
+
+obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
+# $(call compile,FLAGS): the object of the rule's source, with FLAGS.
+define compile
+	@mkdir -p $(@D)
+	@$(say) CC $<
+	$(Q)$(CC) $(1) -c $< -o $@
+endef
+define archive
+	@mkdir -p $(@D)
+	@rm -f $@
+	@$(say) AR $@
+	$(Q)$(if $^,ar rcs $@ $^,ar rcs $@)
+endef
+# $(call link,FLAGS,LIBS): a program from its prerequisites (objects and libraries, in a group,
+# so their order does not matter), linked with FLAGS and then LIBS.
+define link
+	@mkdir -p $(@D)
+	@$(say) LD $@
+	$(Q)$(CC) $(1) -o $@ -Wl,--start-group $^ -Wl,--end-group $(2)
+endef
 
 GEN_STAMP := $(BUILD)/gen/.stamp
+BINS :=
+# One short fragment per folder: its sources, its library and its programs.
+include msgs/build.mk firmware/build.mk host_sim/build.mk tools/build.mk tests/build.mk
+
+$(BUILD)/obj/%.o: %.c | $(GEN_STAMP) ; $(call compile,$(HOST_CFLAGS))
+$(BUILD)/gen/%.o: $(BUILD)/gen/%.c ; $(call compile,$(GEN_CFLAGS))
 
 # ---------------------------------------------------------------- rules
 .SECONDARY:
@@ -130,83 +139,6 @@ $(VERSION_H): FORCE
 .PHONY: FORCE
 FORCE:
 $(call obj,$(VERSION_USERS)): | $(VERSION_H)
-
-$(BUILD)/obj/firmware/%.o: firmware/%.c | $(GEN_STAMP)
-	@mkdir -p $(@D)
-	@$(say) CC $<
-	$(Q)$(CC) $(if $(findstring /port/,$<),$(HOST_CFLAGS),$(FW_CFLAGS)) -c $< -o $@
-$(BUILD)/obj/msgs/link/%.o: msgs/link/%.c | $(GEN_STAMP)
-	@mkdir -p $(@D)
-	@$(say) CC $<
-	$(Q)$(CC) $(HOST_CFLAGS) -c $< -o $@
-$(BUILD)/obj/msgs/host/%.o: msgs/host/%.c | $(GEN_STAMP)
-	@mkdir -p $(@D)
-	@$(say) CC $<
-	$(Q)$(CC) $(HOST_CFLAGS) -c $< -o $@
-$(BUILD)/obj/msgs/%.o: msgs/%.c | $(GEN_STAMP)
-	@mkdir -p $(@D)
-	@$(say) CC $<
-	$(Q)$(CC) $(FW_CFLAGS) -c $< -o $@
-$(BUILD)/obj/%.o: %.c | $(GEN_STAMP)
-	@mkdir -p $(@D)
-	@$(say) CC $<
-	$(Q)$(CC) $(HOST_CFLAGS) -c $< -o $@
-$(BUILD)/gen/%.o: $(BUILD)/gen/%.c
-	@$(say) CC $<
-	$(Q)$(CC) $(GEN_CFLAGS) -c $< -o $@
-
-define archive
-	@mkdir -p $(@D)
-	@rm -f $@
-	@$(say) AR $@
-	$(Q)$(if $^,ar rcs $@ $^,ar rcs $@)
-endef
-# $(call link,FLAGS,LIBS): a program from its prerequisites (objects and libraries, in a group,
-# so their order does not matter), linked with FLAGS and then LIBS.
-define link
-	@mkdir -p $(@D)
-	@$(say) LD $@
-	$(Q)$(CC) $(1) -o $@ -Wl,--start-group $^ -Wl,--end-group $(2)
-endef
-$(LIBFW): $(FW_OBJ) ; $(archive)
-$(LIBMSGS): $(MSGS_OBJ) ; $(archive)
-$(LIBLINK): $(LINK_OBJ) ; $(archive)
-$(LIBSIM): $(SIM_OBJ) ; $(archive)
-$(LIBHARNESS): $(HARNESS_OBJ) ; $(archive)
-$(LIBPORT): $(PORT_OBJ) ; $(archive)
-
-$(BUILD)/bin/controller: $(BUILD)/obj/firmware/port/linux/main.o $(LIBPORT) $(LIBFW) $(LIBLINK) $(LIBMSGS)
-	$(call link,$(LDFLAGS),$(HOST_LIBS))
-$(BUILD)/bin/host_sim: $(BUILD)/obj/host_sim/main.o $(LIBSIM) $(LIBLINK) $(LIBMSGS)
-	$(call link,$(LDFLAGS),$(HOST_LIBS))
-$(BUILD)/bin/harness: $(BUILD)/obj/tools/harness/harness_main.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
-	$(call link,$(LDFLAGS),$(HOST_LIBS))
-# Each CMocka binary links only the libraries of its area, so a unit test that reaches into another
-# layer fails the link: tests/core the firmware's core, tests/msgs the wire and link layer, tests/app
-# the application (with the scenario reader of the port), tests/sim the plant, tests/loop (the
-# closed loop: firmware and plant through tools/harness) everything. TEST_EXTRA_<name>: the one
-# library a cross-check test adds on purpose, with the reason.
-TEST_LIBS_core := $(LIBFW)
-TEST_LIBS_msgs := $(LIBLINK) $(LIBMSGS)
-TEST_LIBS_app  := $(LIBFW) $(LIBPORT) $(LIBLINK) $(LIBMSGS)
-TEST_LIBS_sim  := $(LIBSIM) $(LIBLINK) $(LIBMSGS)
-TEST_LIBS_pil  := $(LIBPORT) $(LIBFW) $(LIBLINK) $(LIBMSGS)
-TEST_LIBS_loop := $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
-TEST_EXTRA_test_arm2_plant := $(LIBFW) # the plant's arm model against the controller's (7.2, 7.4)
-TEST_EXTRA_test_sensors := $(LIBFW)    # the plant's encoders read back by the firmware's decoder
-.SECONDEXPANSION:
-$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $$(TEST_LIBS_$$(firstword $$(subst /, ,$$*))) \
-                  $$(TEST_EXTRA_$$(notdir $$*))
-	$(call link,$(LDFLAGS),-lcmocka $(HOST_LIBS))
-# Programs people run that link firmware and plant (not tests): tools/benchmarks/*.c (make bench)
-# -> bin/<name>, tools/pil/pil_replay.c (the PIL replay peer) -> bin/pil_replay. Built on demand.
-BENCH_BIN := $(patsubst tools/benchmarks/%.c,$(BUILD)/bin/%,$(wildcard tools/benchmarks/*.c))
-$(BENCH_BIN): $(BUILD)/bin/%: $(BUILD)/obj/tools/benchmarks/%.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) \
-              $(LIBFW) $(LIBLINK) $(LIBMSGS)
-	$(call link,$(LDFLAGS),$(HOST_LIBS))
-$(BUILD)/bin/pil_replay: $(BUILD)/obj/tools/pil/pil_replay.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) \
-                         $(LIBLINK) $(LIBMSGS)
-	$(call link,$(LDFLAGS),$(HOST_LIBS))
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
 
