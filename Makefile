@@ -43,8 +43,11 @@ endif
 ifeq ($(filter clean help doctor,$(MAKECMDGOALS)),)
 include build/config.mk
 endif
-build/config.mk: tools/setup.sh tools/requirements.txt
+build/config.mk: tools/setup.sh tools/requirements.txt tools/pyproject.toml
 	@bash tools/setup.sh build
+# The host tools: one command with subcommands (tools/robot_bench/cli.py), installed into .venv
+# by tools/setup.sh (pip install -e tools); `make help` lists the subcommands.
+ROBOT_BENCH = $(dir $(VENV_PY))robot-bench
 
 CC := gcc
 # The strict set of ../shared/STYLE.md, met in full by firmware/, host_sim/, msgs/ and tests/.
@@ -238,7 +241,7 @@ firmware-size: $(ARM_OBJ)
 # (firmware/port/mps2_an386/pil_config.h) by the host program pil_gen_config.
 #   make pil-image SCENARIO=scenarios/X.ini   -> $(BUILD)/pil/X.elf and X.map
 #   make run-pil SCENARIO=scenarios/X.ini [MODE=lockstep|systick] [DURATION=S] [WATCHDOG=N]
-#                                             -> out/<X>-pil-<UTC time>/ (tools/run_pil.py)
+#                                             -> out/<X>-pil-<UTC time>/ (robot-bench pil)
 #   make pil-size                             flash/RAM/stack of the full image and of the image
 #                                             with only the joint laws, at -O2 and at -Os (part
 #                                             of firmware-size)
@@ -298,7 +301,7 @@ $(PIL_DIR)/%.elf: $(PIL_DIR)/obj/cfg/%.o $(PIL_OBJ) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/$*.map -o $@ $(filter %.o,$^) -lm
 $(PIL_DIR)/size-joint-q.elf: $(PIL_DIR)/obj/cfg/$(PIL_SIZE_Q).o $(PIL_Q_OBJ) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/size-joint-q.map -o $@ $(filter %.o,$^) -lm
-# The PID step's own cost on the board (tests/pil/bench_pid.c; tools/bench.py's pidstep/ rows).
+# The PID step's own cost on the board (tests/pil/bench_pid.c; robot-bench bench's pidstep/ rows).
 $(PIL_DIR)/bench_pid.elf: $(call pobj,tests/pil/bench_pid.c firmware/core/pid_q16_16.c firmware/core/pid_f32.c \
                           firmware/core/fixq.c $(PIL_PORT)/board.c $(PIL_PORT)/startup.c) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -o $@ $(filter %.o,$^) -lm
@@ -327,11 +330,11 @@ pil-image: build/config.mk
 run-pil: build/config.mk
 	@test -n "$(SCENARIO)" || { echo "usage: make run-pil SCENARIO=scenarios/X.ini [BOARD=an386|an385]" >&2; exit 2; }
 	@$(MAKE) --no-print-directory pil-image SCENARIO=$(SCENARIO) $(BUILD)/bin/host_sim
-	@$(VENV_PY) tools/run_pil.py --build $(BUILD) --board $(BOARD) --scenario '$(SCENARIO)' --mode '$(or $(MODE),lockstep)' \
+	@$(ROBOT_BENCH) pil --build $(BUILD) --board $(BOARD) --scenario '$(SCENARIO)' --mode '$(or $(MODE),lockstep)' \
 	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)')
 pil-size: $(PIL_DIR)/$(PIL_SIZE_FULL).elf $(PIL_DIR)/size-joint-q.elf $(BUILD)/tests/pil/pil_replay
 	@$(MAKE) --no-print-directory PIL_OPT=-Os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf $(BUILD)/pil-Os/size-joint-q.elf
-	@$(VENV_PY) tools/pil_size.py --full $(PIL_DIR)/$(PIL_SIZE_FULL).elf --joint-q $(PIL_DIR)/size-joint-q.elf \
+	@$(ROBOT_BENCH) pil-size --full $(PIL_DIR)/$(PIL_SIZE_FULL).elf --joint-q $(PIL_DIR)/size-joint-q.elf \
 	    --full-os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf --joint-q-os $(BUILD)/pil-Os/size-joint-q.elf
 # (only once msgs/slcan.c, the SLCAN codec the image links, is in the tree)
 firmware-size: $(if $(wildcard msgs/slcan.c),pil-size)
@@ -344,26 +347,26 @@ TIMING_LOOPS ?= 10000
 TIMING_PRIO ?= 80
 report: build/config.mk
 	@test -n "$(RUN)" || { echo "usage: make report RUN=out/<scenario>-<time>" >&2; exit 2; }
-	$(VENV_PY) tools/timing_report.py $(RUN) $(if $(wildcard $(RUN)/cyclictest-hist.txt),,--run-cyclictest)
+	$(ROBOT_BENCH) timing-report $(RUN) $(if $(wildcard $(RUN)/cyclictest-hist.txt),,--run-cyclictest)
 timing: build/config.mk
-	$(VENV_PY) tools/timing_report.py --cyclictest-only out/timing-$$(date -u +%Y%m%dT%H%M%SZ) \
+	$(ROBOT_BENCH) timing-report --cyclictest-only out/timing-$$(date -u +%Y%m%dT%H%M%SZ) \
 	    --loops $(TIMING_LOOPS) --priority $(TIMING_PRIO)
 
-# The benchmark suite (tools/bench.py): control-step cost of every controller kind, simulator
+# The benchmark suite (robot-bench bench): control-step cost of every controller kind, simulator
 # speed, transport floor vs full stack, wake-up latency vs cyclictest. One table on stdout, JSON in
 # out/bench-<time>/bench.json. Goals are printed, never asserted.
 .PHONY: bench
 bench: build/config.mk
-	$(VENV_PY) tools/bench.py --build $(BUILD) $(if $(filter 1,$(VM)),--vm)$(if $(filter only,$(VM)),--vm-only)
+	$(ROBOT_BENCH) bench --build $(BUILD) $(if $(filter 1,$(VM)),--vm)$(if $(filter only,$(VM)),--vm-only)
 
-# Regression guard (tools/bench_check.py): the exact instruction counts of `make bench` (callgrind
+# Regression guard (robot-bench bench-check): the exact instruction counts of `make bench` (callgrind
 # step, sim and cycle rows; the Cortex-M4F rows with PIL=1) against tools/bench-baseline.json;
 # fails when one grew by more than 10 %. `make bench-baseline` rewrites the file (commit its diff).
 .PHONY: bench-check bench-baseline
 bench-check: build/config.mk
-	@$(VENV_PY) tools/bench_check.py --build build $(if $(filter 1,$(PIL)),--pil)
+	@$(ROBOT_BENCH) bench-check --build build $(if $(filter 1,$(PIL)),--pil)
 bench-baseline: build/config.mk
-	@$(VENV_PY) tools/bench_check.py --build build --write $(if $(filter 1,$(PIL)),--pil)
+	@$(ROBOT_BENCH) bench-check --build build --write $(if $(filter 1,$(PIL)),--pil)
 
 # Plant simulator speed: host_sim bench on the p8_11 arm (10 RK4 substeps per 1 ms period), then
 # callgrind instructions per control period (two short runs; the difference over 1000 periods
@@ -426,20 +429,20 @@ run-can-vm: build/config.mk
 	    --mode '$(or $(MODE),realtime)' $(if $(DURATION),--duration '$(DURATION)') \
 	    --watchdog-periods '$(or $(WATCHDOG),50)'
 
-# ---------------------------------------------------------------- the main job (tools/run.py)
+# ---------------------------------------------------------------- the main job (robot-bench run)
 # make run [SCENARIO=scenarios/F.ini] [TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0]
 #          [MODE=realtime|lockstep] [DURATION=S] [WATCHDOG=N periods for both processes; default:
 #          the scenario's [controller] watchdog_periods, else 50: this VM's wake-ups of 10-70 ms
 #          would trip the controller's own default of 3]
 #          [LCMLOG=1: lcm-logger records the LCM traffic into the run folder, lcm.log]
-#          [MCAP=1: the run folder also as run.mcap (tools/run_mcap.py: Foxglove, PlotJuggler)]
+#          [MCAP=1: the run folder also as run.mcap (robot-bench mcap: Foxglove, PlotJuggler)]
 #          [SET="SECTION.KEY=VALUE ...": scenario overrides for both processes (--set)]
 #          [CPU=N: the controller pinned to CPU N (--cpu), and the cyclictest baseline with it]
 #          [SIM_CPU=N: the simulator pinned to CPU N]
 .PHONY: run
 run: build/config.mk
 	@$(MAKE) --no-print-directory $(BUILD)/bin/controller $(BUILD)/bin/host_sim $(BUILD)/bin/harness
-	@$(VENV_PY) tools/run.py --build $(BUILD) $(if $(SCENARIO),--scenario '$(SCENARIO)') \
+	@$(ROBOT_BENCH) run --build $(BUILD) $(if $(SCENARIO),--scenario '$(SCENARIO)') \
 	    --transport '$(or $(TRANSPORT),lcm)' --mode '$(or $(MODE),realtime)' \
 	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)') \
 	    --netns '$(or $(NETNS),auto)' --baseline '$(or $(BASELINE),1)' --lcm-log '$(or $(LCMLOG),0)' \
@@ -450,29 +453,29 @@ run: build/config.mk
 .PHONY: mcap
 mcap: build/config.mk
 	@test -n "$(RUN)" || { echo "usage: make mcap RUN=out/<scenario>-<time>" >&2; exit 2; }
-	@$(VENV_PY) tools/run_mcap.py $(RUN) --build $(BUILD)
+	@$(ROBOT_BENCH) mcap $(RUN) --build $(BUILD)
 
 # `make sweep SCENARIO=F GRID="KEY=V1,V2 ..."` or `RANDOM=N RANGE="KEY=LO:HI ..." [SEED=S]`:
 # the scenario over a grid or random sample of --set overrides through $(BUILD)/bin/harness, in
 # parallel (DASK=tcp://HOST:PORT: on a Dask cluster), one table + plots in out/sweep-<name>-<time>/
-# (tools/sweep.py). SET="KEY=VALUE ..." fixed overrides, DURATION=S.
+# (robot-bench sweep). SET="KEY=VALUE ..." fixed overrides, DURATION=S.
 .PHONY: sweep
 sweep: build/config.mk
 	@test -n "$(SCENARIO)" -a -n "$(GRID)$(RANDOM)" || { echo "usage: make sweep SCENARIO=F \
 	GRID=\"KEY=V1,V2 ...\" | RANDOM=N RANGE=\"KEY=LO:HI ...\" [SEED=S] [DASK=ADDRESS]" >&2; exit 2; }
 	@$(MAKE) --no-print-directory $(BUILD)/bin/harness
-	@$(VENV_PY) tools/sweep.py --build $(BUILD) --scenario '$(SCENARIO)' \
+	@$(ROBOT_BENCH) sweep --build $(BUILD) --scenario '$(SCENARIO)' \
 	    $(foreach g,$(GRID),--grid '$(g)') $(if $(RANDOM),--random '$(RANDOM)') \
 	    $(foreach r,$(RANGE),--range '$(r)') $(if $(SEED),--seed '$(SEED)') \
 	    $(foreach s,$(SET),--set '$(s)') $(if $(DURATION),--duration '$(DURATION)') \
 	    $(if $(DASK),--dask '$(DASK)')
 
 # `make plots`: every scenario through $(BUILD)/bin/harness (plant data sets: host_sim run), the
-# manual's figures into out/plots/ with index.md (tools/plots.py --all).
+# manual's figures into out/plots/ with index.md (robot-bench plots --all).
 .PHONY: plots
 plots: build/config.mk
 	@$(MAKE) --no-print-directory $(BUILD)/bin/harness $(BUILD)/bin/host_sim
-	@$(VENV_PY) tools/plots.py --all --build $(BUILD) --out out/plots
+	@$(ROBOT_BENCH) plots --all --build $(BUILD) --out out/plots
 
 # ---------------------------------------------------------------- fault injection and soak
 # docs/faults.md. tests/faults/*.c (campaign programs, not CMocka) -> $(BUILD)/faults/<name>.
@@ -495,7 +498,7 @@ faults: $(FAULT_BIN) $(BINS)
 	BUILD_DIR=$(BUILD) RESULTS=$$att bash tests/integration/test_lcm_attack.sh > $(BUILD)/faults/attack.log 2>&1 || \
 	  echo "make faults: the LCM attack suite failed: $(BUILD)/faults/attack.log"; \
 	[ -s $$att ] && vm="$$vm --attack-results $$att"; \
-	$(VENV_PY) tools/faults.py --build $(BUILD) $$vm
+	$(ROBOT_BENCH) faults --build $(BUILD) $$vm
 soak: build/config.mk
 	@bash tools/soak.sh --build $(BUILD) --duration $(or $(DURATION),60)
 
@@ -507,15 +510,15 @@ fuzz: build/config.mk
 	@$(if $(FUZZ_SECONDS),FUZZ_SECONDS=$(FUZZ_SECONDS)) bash tools/fuzz.sh
 
 # ---------------------------------------------------------------- mutation campaign
-# docs/mutants.md. tools/mutants.py applies each mutant of tests/mutants/mutants.toml in a private
+# docs/mutants.md. robot-bench mutants applies each mutant of tests/mutants/mutants.toml in a private
 # copy of the tree (this tree is never modified; its build/ seeds the copy's) and runs the fast
 # tier's CMocka binaries against it (pytest only for what they let through). `make mutants`: the
 # whole list (about 2 minutes); `make mutants-sample`: 8 of them, evenly spread (about 15 s).
 .PHONY: mutants mutants-sample
 mutants: build/config.mk
-	@$(VENV_PY) tools/mutants.py
+	@$(ROBOT_BENCH) mutants
 mutants-sample: build/config.mk
-	@$(VENV_PY) tools/mutants.py --sample 8 --pytest never
+	@$(ROBOT_BENCH) mutants --sample 8 --pytest never
 
 clean:
 	rm -rf build out
@@ -528,7 +531,7 @@ help:
 	@echo "               LCMLOG=1 (lcm-logger records the run's LCM traffic: RUN/lcm.log, in the report)"
 	@echo "               MCAP=1 (also RUN/run.mcap, for Foxglove Studio and PlotJuggler)"
 	@echo "               SET=\"controller.joint1.kp=6.25 ...\" (scenario overrides, both processes)"
-	@echo "make mcap RUN=out/<run>  export a run folder to RUN/run.mcap (tools/run_mcap.py)"
+	@echo "make mcap RUN=out/<run>  export a run folder to RUN/run.mcap (robot-bench mcap)"
 	@echo "make          build everything (binaries in build/bin, tests in build/tests)"
 	@echo "               V=1 prints the full commands; SAN=1 builds with ASan + UBSan into build/san"
 	@echo "make doctor   check every external command the targets and tests use (names the Debian package)"
@@ -560,3 +563,7 @@ help:
 	@echo "make mutants  mutation campaign: every mutant of tests/mutants/mutants.toml killed or explained"
 	@echo "make mutants-sample  8 of those mutants, evenly spread (about 15 s)"
 	@echo "make clean    remove build/ and out/"
+	@echo ""
+	@echo "The targets call the tools' one command, .venv/bin/robot-bench SUBCOMMAND (robot-bench SUBCOMMAND --help):"
+	@if [ -x .venv/bin/robot-bench ]; then .venv/bin/robot-bench --help | sed -n '/^subcommands:/,$$p'; \
+	 else echo "  (not installed yet: any make target first runs tools/setup.sh, which installs it)"; fi

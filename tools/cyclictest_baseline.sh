@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Takes a cyclictest baseline (Debian rt-tests) at the controller's interval, priority and length,
-# so tools/timing_report.py can overlay it on the controller's own wake-up latency histogram.
+# so robot-bench timing-report can overlay it on the controller's own wake-up latency histogram.
 #
 #   tools/cyclictest_baseline.sh OUT_DIR [-i INTERVAL_US] [-p PRIO] [-l LOOPS] [-H HIST_US] [-a CPU]
 #

@@ -27,11 +27,11 @@ tools=(
   "bash             bash                every script; the Makefile's SHELL"
   "arm-none-eabi-gcc gcc-arm-none-eabi  make firmware-size (Cortex-M4F cross-compile), make pil-image"
   "arm-none-eabi-nm binutils-arm-none-eabi tools/firmware_check.sh (heap/stdio/.data symbols)"
-  "arm-none-eabi-size binutils-arm-none-eabi make firmware-size, tools/pil_size.py"
+  "arm-none-eabi-size binutils-arm-none-eabi make firmware-size, robot-bench pil-size"
   "qemu-system-arm  qemu-system-arm     make run-pil, tests/integration/test_pil_*.sh, tests/py/test_pil_client.py, make bench"
   "clang            clang               make fuzz, tests/integration/test_fuzz_short.sh"
   "valgrind         valgrind            make bench-sim, make bench-check (callgrind)"
-  "callgrind_annotate valgrind          tools/bench.py, tools/bench_check.py (inclusive costs)"
+  "callgrind_annotate valgrind          robot-bench bench, robot-bench bench-check (inclusive costs)"
   "cyclictest       rt-tests            make run's baseline, make timing, make report"
   "ip               iproute2            private network namespaces for LCM tests, make run"
   "unshare          util-linux          private network namespaces for LCM tests, make run"
@@ -68,7 +68,7 @@ tools=(
   "paste            coreutils           tools/run_tests.sh"
   "bc               bc                  tests/integration/test_slcan_link.sh (wall time)"
 )
-# Not required: git (tools/version.py and the Makefile's version header fall back to VERSION or
+# Not required: git (tools/robot_bench/version.py and the Makefile's version header fall back to VERSION or
 # "unknown" without it). Inside the CAN test VM the commands are busybox's (busybox-static above).
 
 missing=0

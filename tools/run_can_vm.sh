@@ -12,14 +12,14 @@
 # watchdog 50 periods in realtime (as `make run`; TCG wakes 10-70 ms late), out/<scenario>-can-vm-<UTC>.
 # The folder: candump.log (the bus, candump -L), run/ (ctl.csv, timing.csv, timing-meta.json,
 # controller-stats.json, controller.log, plant.csv, sim-stats.json, bus_load.json, and report.md
-# as make run writes it (tools/run_report.py: the control result, joints.png or task.png,
-# torques.png, the problem's figure) followed by the timing report of tools/timing_report.py with
+# as make run writes it (robot-bench run-report: the control result, joints.png or task.png,
+# torques.png, the problem's figure) followed by the timing report of robot-bench timing-report with
 # the CAN bus load of bus_load.json and of candump.log, summary.json, PNGs; a written report
 # without those two sections is exit status 1),
 # ctl.txt/sim.txt (the programs'
 # stderr), job.env (exit statuses), console.log (the VM's console) and, in lockstep, ref.csv +
 # ref_plant.csv (harness_can: the in-process loop through the CAN codec, which the run must equal
-# bit for bit). Then prints the checks of tools/can_vm_check.py (bus decode, CRC, counters, frame
+# bit for bit). Then prints the checks of robot-bench can-vm-check (bus decode, CRC, counters, frame
 # accounting, lockstep equality; their failures make the exit status 1) and where the folder is.
 # Realtime under TCG is an emulated CPU: its latencies say the path works, not what an RT target does.
 # Exit status: 0 ok, 1 a program or a check failed, 2 bad usage or missing prerequisite.
@@ -85,17 +85,17 @@ mkdir -p "$out"
 cp -a "$src/." "$out/"
 [ -f "$work/out/console.log" ] && cp "$work/out/console.log" "$out/"
 set +e
-"$py" tools/can_vm_check.py "$out"
+"$py" -m robot_bench can-vm-check "$out"
 crc=$?
 rrc=0
-if "$py" tools/timing_report.py "$out/run" --no-cyclictest --candump "$out/candump.log" >/dev/null 2>"$work/report.err"; then
-  # the report's bus sections come from run/bus_load.json (tools/can_vm_check.py) and candump.log
+if "$py" -m robot_bench timing-report "$out/run" --no-cyclictest --candump "$out/candump.log" >/dev/null 2>"$work/report.err"; then
+  # the report's bus sections come from run/bus_load.json (robot-bench can-vm-check) and candump.log
   for sec in '## CAN bus load (bus_load.json)' '## CAN frames (candump -L log)'; do
     grep -qxF "$sec" "$out/run/report.md" || { echo "run-can-vm: report.md lacks '$sec'"; rrc=1; }
   done
   echo "run-can-vm: timing report $out/run/report.md (with the CAN bus load of bus_load.json and candump.log)"
   # the same report as make run: the control result and the control figures first
-  "$py" tools/run_report.py "$out/run" --scenario "$scenario" --mode "$mode" --build "$build" \
+  "$py" -m robot_bench run-report "$out/run" --scenario "$scenario" --mode "$mode" --build "$build" \
     --transport socketcan://vcan0 ${duration:+--duration "$duration"} || rrc=1
 else
   echo "run-can-vm: timing report not written: $(tail -1 "$work/report.err")"

@@ -7,7 +7,7 @@
 # needed: id [build]: why the attempt before failed). Both counts are printed even when 0.
 #   tools/run_tests.sh [--unit] BUILD_DIR [BUILD_DIR...]
 # For each build dir: every CMocka binary under BUILD_DIR/tests/. Then, with the first build dir's
-# binaries: pytest on tests/py, every tests/integration/test_*.sh and tools/bench_check.py (make
+# binaries: pytest on tests/py, every tests/integration/test_*.sh and robot-bench bench-check (make
 # bench-check, one case); the scripts marked
 # "# sanitizer: yes" run once more with the second build dir's binaries.
 # --unit (make test-unit, the fast tier): the CMocka binaries and pytest only, without the pytest
@@ -32,7 +32,7 @@
 # Test ids (the same in every build dir; the lists name the build in brackets):
 #   tests/<area>/test_<name>::<case> (CMocka), tests/py/<file>.py::<test> (pytest; a file skipped
 #   as a whole at collection: tests/py/<file>.py), tests/integration/test_<name>.sh, bench-check.
-# RUN_TESTS_ROOT=DIR: the tree whose tests/ (its allow-lists, and its tools/bench_check.py when
+# RUN_TESTS_ROOT=DIR: the tree whose tests/ (its allow-lists, and its bench-check when
 # it has one) are run, default this repository; the Python is always this repository's .venv
 # (tests/py/test_run_tests.py runs a synthetic tree this way).
 set -uo pipefail
@@ -209,12 +209,12 @@ if [ "$unit" -eq 0 ]; then   # --unit: no integration scripts
   done
   # The regression guard (make bench-check): instruction counts against tools/bench-baseline.json,
   # with the first (non-sanitized) build's binaries; one case.
-  if [ -f tools/bench_check.py ]; then
+  if [ -f tools/robot_bench/bench_check.py ]; then
     echo "=== bench-check"
     out="$log/bench-check.log"
-    timeout 600 "$py" tools/bench_check.py --build "$1" >"$out" 2>&1; rc=$?
+    timeout 600 "$py" -m robot_bench bench-check --build "$1" >"$out" 2>&1; rc=$?
     cat "$out"
-    # a row it could not measure here: "ROW  -  -  -  -  SKIP: why" (tools/bench_check.py compare)
+    # a row it could not measure here: "ROW  -  -  -  -  SKIP: why" (robot-bench bench-check compare)
     rows=$(sed -nE 's/^([^ ]+) +- +- +- +- +SKIP: (.*)$/\1 (\2)/p' "$out" | paste -sd ';' | sed 's/;/; /g')
     if [ "$rc" -ne 0 ]; then fail=$((fail + 1)); failed_names+=("bench-check (exit $rc)")
     elif [ -n "$rows" ]; then note_skip bench-check "" "rows not measured: $rows"
@@ -223,10 +223,10 @@ if [ "$unit" -eq 0 ]; then   # --unit: no integration scripts
   # A sample of the mutation campaign (make mutants-sample, docs/mutants.md): 8 mutants of
   # tests/mutants/mutants.toml, each built in a private copy and run against the CMocka binaries;
   # one case, failed if a sampled mutant survives or an entry is stale.
-  if [ -f tools/mutants.py ]; then
+  if [ -f tools/robot_bench/mutants.py ]; then
     echo "=== mutants-sample"
     out="$log/mutants-sample.log"
-    timeout 900 "$py" tools/mutants.py --sample 8 --pytest never >"$out" 2>&1; rc=$?
+    timeout 900 "$py" -m robot_bench mutants --sample 8 --pytest never >"$out" 2>&1; rc=$?
     cat "$out"
     if [ "$rc" -ne 0 ]; then fail=$((fail + 1)); failed_names+=("mutants-sample (exit $rc)")
     else pass=$((pass + 1)); fi
@@ -244,7 +244,7 @@ rm -rf "$log"
 echo
 if [ "$unit" -eq 1 ]; then
   n_int=$(ls tests/integration/test_*.sh 2>/dev/null | wc -l)
-  bc=; [ -f tools/bench_check.py ] && bc=", bench-check"
+  bc=; [ -f tools/robot_bench/bench_check.py ] && bc=", bench-check"
   echo "not in the --unit tier (make test runs them): $n_int integration scripts$bc${vm_py[*]:+, ${vm_py[*]}}"
 fi
 if [ "$ci" -eq 1 ]; then   # an allow-list entry that nothing needed: say so (keep the lists short)

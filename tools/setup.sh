@@ -4,6 +4,7 @@
 #  1. Debian packages: checked with dpkg; installed with apt-get when running as root, otherwise
 #     the one command to run is printed and the script exits 1.
 #  2. Python: a virtual environment .venv with the pinned versions of tools/requirements.txt
+#     and the tools package (robot-bench) installed editable from tools/
 #     (LCM's lcm-gen, liblcm.a and headers come from the PyPI `lcm` wheel).
 #  3. build/config.mk: the paths the Makefile needs (LCM prefix, Python), written last, so a
 #     present config.mk means set-up finished.
@@ -88,6 +89,15 @@ if [ ! -x .venv/bin/python ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; th
   "$py" -m venv .venv
   .venv/bin/pip install -q --disable-pip-version-check -r "$req"
   echo "$want" > "$stamp"
+fi
+
+# The tools package (tools/pyproject.toml, tools/robot_bench/): the robot-bench command, installed
+# editable from this tree (pip fetches the build backend, setuptools, as for requirements.txt);
+# re-installed when the venv's copy points at another tree.
+rb_dir=$(.venv/bin/python -c 'import os, robot_bench; print(os.path.dirname(os.path.dirname(os.path.realpath(robot_bench.__file__))))' 2>/dev/null || true)
+if [ "$rb_dir" != "$(realpath tools)" ] || [ ! -x .venv/bin/robot-bench ]; then
+  echo "setup: installing the tools package (robot-bench) from tools/ into .venv (pip install -e)"
+  .venv/bin/pip install -q --disable-pip-version-check --no-deps -e tools
 fi
 
 lcm_prefix=$(.venv/bin/python -c 'import lcm, os; print(os.path.dirname(os.path.dirname(lcm.__file__)))')

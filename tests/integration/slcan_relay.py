@@ -15,7 +15,7 @@ garbage starts a line and cuts no frame), one block of garbage is inserted, bloc
   4: an unknown command ("Q"),
   5: 10,000 pseudo-random bytes (random.Random(seed)), then '\\r' to end their last line;
 and further N repeat the cycle. --record DIR writes the bytes each side sent, before any garbage,
-to DIR/to_controller.slcan and DIR/to_plant.slcan (a reference capture for tools/pil_client.py).
+to DIR/to_controller.slcan and DIR/to_plant.slcan (a reference capture for robot-bench pil-client).
 The relay stops when both peers closed, and writes STATS_JSON:
 per direction ("to_controller", "to_plant") the bytes forwarded, the garbage lines injected (the
 '\\r's inside the garbage: an upper bound of the malformed lines the receiver can count) and

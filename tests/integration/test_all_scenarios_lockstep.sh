@@ -19,7 +19,7 @@
 # The reference run (bin/harness) must exit 0: a latched fault or a non-finite output (exit 1) fails
 # the test, since equal-to-a-broken-run would prove nothing.
 # A scenario whose [sim] period_s is not 1 ms (the 20 kHz current loop, p5_3_fw) is harness-only:
-# the test checks that `make run`'s own check (tools/run.py) refuses it, and lists it.
+# the test checks that `make run`'s own check (robot-bench run) refuses it, and lists it.
 # Prints one table row per scenario: scenario, plant kind, cycles, equal, wall time (lockstep run).
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
@@ -59,7 +59,7 @@ for s in scenarios/*.ini tests/integration/scenarios/*.ini; do
   fi
   if ! "$py" -c "import sys; sys.exit(abs(float(sys.argv[1]) - 1e-3) > 1e-12)" "$period"; then
     # harness-only: make run must refuse it with one line (exit 2), before starting anything
-    if out=$("$py" tools/run.py --build "$build" --scenario "$s" --mode lockstep --netns host \
+    if out=$("$py" -m robot_bench run --build "$build" --scenario "$s" --mode lockstep --netns host \
              --out "$work/refused" 2>&1); then rc=0; else rc=$?; fi
     if [ "$rc" -eq 2 ] && [ "$(printf '%s\n' "$out" | wc -l)" -eq 1 ]; then
       printf '%-24s %-20s %7s %-6s %7s  harness-only (period_s %s); make run refuses it\n' \

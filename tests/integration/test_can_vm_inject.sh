@@ -23,7 +23,7 @@
 #      == frames the simulator published - unknown_id; simulator commands_repeated == state events
 #      that lose a state (one re-send each); stale_states == future_cmd_states == 0;
 #      incomplete <= state-losing events (a partial state is dropped at most once per event);
-#      the bus (tools/can_decode.py's classifier on the candump log): wrong_crc == corrupt +
+#      the bus (robot-bench can-decode's classifier on the candump log): wrong_crc == corrupt +
 #      wrong_node, bad_length == truncate, unknown_id == unknown_id, repeated == repeat,
 #      wrong_sequence == reorder, ok_some_lost == the controller's, no error frames;
 #      injector undetectable == 0 (CRC-8 passes ~0.44 % of 3-bit flips and ~1/256 of truncations:
@@ -56,7 +56,7 @@
 # Environment: BUILD_DIR (default build; a name containing "san", e.g. build/x-san, runs the
 # ASan+UBSan builds instead of the static ones and fails on any sanitizer report), DURATION,
 # INJECT, SEED, RT_DURATION, WATCHDOG, VCAN_FORCE_VM=1, KEEP=DIR (keep the results), RESULTS=FILE
-# (write the figures as JSON, read by tools/faults.py --vm-results). A missing prerequisite is a
+# (write the figures as JSON, read by robot-bench faults --vm-results). A missing prerequisite is a
 # skip (vm_lib.sh: one line, exit 77), which tools/run_tests.sh fails under CI=true.
 set -euo pipefail
 . "$(dirname "$0")/vm_lib.sh"
@@ -116,9 +116,8 @@ fi
 vm_times "$work/run.log"
 "$py" - "$out" "$watchdog" "$mode" "${boot:-n/a}" "${script_s:-n/a}" "${RESULTS:-}" <<'PY'
 import csv, json, os, sys
-sys.path.insert(0, "tools")
 import cantools
-from can_decode import check_log, frame_ids
+from robot_bench.can_decode import check_log, frame_ids
 out, N, mode, boot, script_s, results = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5], sys.argv[6]
 bad = []
 def need(ok, what):

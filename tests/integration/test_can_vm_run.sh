@@ -4,12 +4,12 @@
 # -DLINK_NO_LCM, no glib/LCM), talk over socketcan://vcan0 while `candump -L` logs the bus. Where
 # the host kernel has vcan it runs natively; otherwise (this project's usual case) in the QEMU/TCG
 # VM booting Debian's PREEMPT_RT kernel (tools/vm/run.sh, docs/vcan-vm.md), all jobs in ONE boot.
-# Guest side: tools/vm/can_run_guest.sh. Host side: tools/can_vm_check.py (its header has every
+# Guest side: tools/vm/can_run_guest.sh. Host side: robot-bench can-vm-check (its header has every
 # check and the reason for each bound). docs/can-vm-run.md describes the whole.
 #
 # Jobs (JOBS, "SCENARIO:MODE ..."), default: the Problem 8.11 pair and 8.5 in lockstep, then 8.11
 # (second gain set) in realtime, DURATION s each (default 2).
-# Checks, each with its bound (details in tools/can_vm_check.py):
+# Checks, each with its bound (details in robot-bench can-vm-check):
 #   - every program exits 0 (controller, host_sim serve, harness_can);
 #   - every frame on the bus decodes with msgs/robot.dbc, CRC-8 right, alive counter +1 per frame
 #     (zero errors: exact, vcan loses nothing);
@@ -28,7 +28,7 @@
 #     harness_can built with ASan+UBSan, -fno-sanitize-recover): the same checks, and no sanitizer
 #     report in any program's output.
 # Figures: VM boot time, per job: frames, CRC/counter errors, rtt p50/p99, bus load (exact bit
-# stuffing, tools/can_busload.py), tracking RMS, equal-to-harness.
+# stuffing, robot-bench can-busload), tracking RMS, equal-to-harness.
 # Environment: BUILD_DIR (default build), JOBS, DURATION, WATCHDOG (realtime watchdog periods,
 # default 50), VCAN_FORCE_VM=1 (VM even where the host has vcan), VM_SMP (1), KEEP=DIR (keep the
 # results there instead of a temporary directory). A missing prerequisite is a skip (vm_lib.sh:
@@ -111,7 +111,7 @@ done
 dirs=()
 for j in $jobs; do dirs+=("$out/${j//:/-}"); done
 set +e
-"$py" tools/can_vm_check.py "${dirs[@]}" "${args[@]}" --json "$work/check.json"
+"$py" -m robot_bench can-vm-check "${dirs[@]}" "${args[@]}" --json "$work/check.json"
 crc=$?
 set -e
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Reduced fault-injection campaign (docs/faults.md): tools/faults.py with 300000 messages per
+# Reduced fault-injection campaign (docs/faults.md): robot-bench faults with 300000 messages per
 # channel (>= 10^5 frame corruptions, asserted below: at frame level they cost microseconds), 60
 # closed-loop trials, 10 runs under 5 % loss, a 60 s hold for the trip rate. Fails when a row of
 # the table is "NO" (a promise that must hold did not; "LIMIT" rows are documented design limits,
@@ -11,7 +11,7 @@ cd "$top"
 B=${BUILD_DIR:-build}
 make --no-print-directory -s BUILD="$B" "$B/faults/frame_campaign" "$B/faults/loop_campaign" >/dev/null
 set +e
-out=$(.venv/bin/python tools/faults.py --build "$B" --messages 300000 --trials 60 --loss-runs 10 \
+out=$(.venv/bin/python -m robot_bench faults --build "$B" --messages 300000 --trials 60 --loss-runs 10 \
       --hold-s 60 --no-real); rc=$?
 set -e
 echo "$out"

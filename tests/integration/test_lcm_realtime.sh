@@ -3,7 +3,7 @@
 # A real-time run over LCM tracks the 8.11 trajectory.
 # `host_sim serve` (own 1 kHz clock) and `controller --mode realtime` run p8_11_gains_b for 3 s
 # (the whole trapezoid) in a private network namespace; the harness runs the same scenario in
-# process. Tracking error e = q_d(cycle) - q_true(state used), per joint (tools/run.py's
+# process. Tracking error e = q_d(cycle) - q_true(state used), per joint (robot-bench run's
 # definition; equal to the harness's e in lockstep).
 # Bounds (generous on purpose, this 2-core VM is noisy: wake-up latencies of 10-70 ms happen):
 #   - RMS e <= 3 x harness RMS + 3 mrad and max |e| <= 3 x harness max + 10 mrad. Why: in real

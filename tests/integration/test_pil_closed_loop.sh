@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The bare-metal Cortex-M4F image (firmware/port/mps2_an386) in QEMU (-M mps2-an386, -icount
-# shift=0) in closed loop with the simulator, as `make run-pil` runs it: tools/run_pil.py boots the
+# shift=0) in closed loop with the simulator, as `make run-pil` runs it: robot-bench pil boots the
 # image and runs `host_sim serve --mode lockstep --link slcan://tcp:127.0.0.1:PORT` against it.
 # The reference is bin/harness_can (tests/vm/harness_can.c): the in-process x86-64 loop with every
 # state and command through the same CAN codec, so u is rounded to the DBC's 0.001 N m on the way
@@ -44,7 +44,7 @@ make --no-print-directory BUILD="$build" "${targets[@]}" >"$work/build.log" 2>&1
 
 for s in "${exact[@]}" "${bounded[@]}"; do
   d=$work/$s
-  "$py" tools/run_pil.py --build "$build" --scenario "scenarios/$s.ini" --duration "$dur" \
+  "$py" -m robot_bench pil --build "$build" --scenario "scenarios/$s.ini" --duration "$dur" \
       --out "$d" --timeout 900 >"$work/$s.log" 2>&1
   rc=$?
   "$build/bin/harness_can" --scenario "scenarios/$s.ini" --duration "$dur" --log "$d/ref.csv" \

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The bare-metal Cortex-M4F image (firmware/port/mps2_an386) in QEMU (-M mps2-an386, -icount
-# shift=0) against the in-process harness (x86-64), on identical inputs: tools/run_pil.py --peer
+# shift=0) against the in-process harness (x86-64), on identical inputs: robot-bench pil --peer
 # replay plays the harness's closed-loop states of the scenario (tests/pil/pil_replay.c) over SLCAN
 # and compares every command of the image (the float bits of u, from its record channel) with the
 # harness app's. Lockstep.
@@ -18,7 +18,7 @@
 #     difference on. 16 ulps is 8x the largest measured (p9_10: 9 ulps of 805 N m at 1500
 #     periods; p8_11: 1 ulp) and fails on any real arithmetic difference (a changed operation
 #     order or a lost term is orders of magnitude above an ulp). The measured figures are printed.
-#   bad input (p8_6_q with --garbage, tools/pil_peer.py): before every 50th state one malformed
+#   bad input (p8_6_q with --garbage, robot-bench pil-peer): before every 50th state one malformed
 #     line of each class (overlong, bad hex, bad length, unknown command, bytes above 0x7F, an
 #     extended and a remote frame), once a burst of 10,000 random bytes (each of its lines either
 #     longer than SLCAN_LINE_MAX or carrying a byte above 0x7E, so none forms a command or frame
@@ -51,7 +51,7 @@ field() { "$py" -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)" 
 
 for s in "${scen[@]}"; do
   out=$work/$s
-  "$py" tools/run_pil.py --build "$build" --scenario "scenarios/$s.ini" --peer replay \
+  "$py" -m robot_bench pil --build "$build" --scenario "scenarios/$s.ini" --peer replay \
       --periods "$periods" --out "$out" --timeout 600 >"$work/$s.log" 2>&1
   rc=$?
   [ -f "$out/compare.json" ] || { bad "$s: no comparison (exit $rc): $(tail -1 "$work/$s.log")"; continue; }
@@ -68,7 +68,7 @@ done
 
 # bad input
 out=$work/garbage
-"$py" tools/run_pil.py --build "$build" --scenario scenarios/p8_6_q.ini --peer replay --periods "$periods" \
+"$py" -m robot_bench pil --build "$build" --scenario scenarios/p8_6_q.ini --peer replay --periods "$periods" \
     --garbage --watchdog-periods 50 --out "$out" --timeout 600 >"$work/garbage.log" 2>&1
 rc=$?
 if [ -f "$out/compare.json" ] && [ -f "$out/peer.json" ]; then
@@ -98,7 +98,7 @@ fi
 
 # watchdog
 out=$work/wd
-"$py" tools/run_pil.py --build "$build" --scenario scenarios/p8_5_q.ini --peer replay --periods "$periods" \
+"$py" -m robot_bench pil --build "$build" --scenario scenarios/p8_5_q.ini --peer replay --periods "$periods" \
     --stop-after 200 --out "$out" --timeout 600 >"$work/wd.log" 2>&1
 rc=$?
 if [ -f "$out/pil-stats.json" ]; then

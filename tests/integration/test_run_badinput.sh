@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `make run`'s bad-input paths: an unknown transport, a missing CAN interface, a missing
 # scenario, a malformed scenario and a bad --set override each give ONE line on stderr and exit status 2 from
-# tools/run.py (the `run` target's script); through `make run` the status is 2 as well and the
+# robot-bench run (the `run` target's script); through `make run` the status is 2 as well and the
 # line is there (make adds its own "Error 2" line after it). No process is started for any of
 # them, so no traffic at all; still inside a private network namespace for uniformity.
 set -euo pipefail
@@ -13,7 +13,7 @@ py=$top/.venv/bin/python
 printf '[plant]\nkind = arm2\n[controller]\nkind = no_such_law\n' >"$work/bad.ini"
 check() { # name expected-substring args...
   local name=$1 want=$2; shift 2
-  set +e; "$py" tools/run.py --build "$build" "$@" >"$work/out" 2>"$work/err"; rc=$?; set -e
+  set +e; "$py" -m robot_bench run --build "$build" "$@" >"$work/out" 2>"$work/err"; rc=$?; set -e
   [ "$rc" -eq 2 ] || fail "$name: exit $rc, expected 2 ($(cat "$work/err"))"
   [ "$(wc -l <"$work/err")" -eq 1 ] || fail "$name: expected one line, got: $(cat "$work/err")"
   [ ! -s "$work/out" ] || fail "$name: unexpected stdout: $(cat "$work/out")"

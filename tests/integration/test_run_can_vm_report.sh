@@ -7,7 +7,7 @@
 #   - tools/run_can_vm.sh exits 0 (its own checks passed and the report has both sections);
 #   - run/report.md has "## CAN bus load (bus_load.json)" and "## CAN frames (candump -L log)";
 #   - the frame count the report states equals the lines of candump.log (counted here with wc), and
-#     bus_load.json's "frames" (tools/can_busload.py's count) is the same number;
+#     bus_load.json's "frames" (robot-bench can-busload's count) is the same number;
 #   - summary.json's extras.candump.frames is that number too, and its bitrate is flagged as
 #     assumed (a vcan has no bitrate; the report must say the load is what a real bus would carry);
 #   - every CAN id of the log has its "period of id" row in the report (ids counted here with awk).

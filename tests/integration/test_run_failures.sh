@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# make run (tools/run.py) when a process dies or the input is junk: never a traceback; one line
+# make run (robot-bench run) when a process dies or the input is junk: never a traceback; one line
 # saying what happened; a report.md marked INCOMPLETE with what was recorded; exit status 1 for
 # an incomplete run, 2 for bad input. And two runs started in the same second get two folders.
 #   1. kill -9 of the controller mid-run       -> exit 1, "killed by signal 9", report INCOMPLETE
@@ -18,8 +18,8 @@ fail() { echo "test_run_failures: FAIL: $*"; exit 1; }
 source tests/integration/outcome_lib.sh   # skip (one line, exit 77)
 [ "$(id -u)" -eq 0 ] || skip "make run's private network namespace needs root"
 s=scenarios/p8_11_gains_b.ini
-run_bg() { # DIR -> starts make run's tools/run.py in the background (pid in $rp)
-  "$py" tools/run.py --build "$B" --scenario "$s" --duration 4 --baseline 0 --out "$1" \
+run_bg() { # DIR -> starts make run's robot-bench run in the background (pid in $rp)
+  "$py" -m robot_bench run --build "$B" --scenario "$s" --duration 4 --baseline 0 --out "$1" \
     >"$1.out" 2>"$1.err" &
   rp=$!
 }
@@ -63,14 +63,14 @@ p=$(wait_running "bin/controller .*--out $d( |$)" "$d") || fail "the run did not
 kill -TERM "$p"; wait $rp; check_incomplete "$d" $? "recorded [0-9.]* s of the 4 s asked"
 
 head -c 400 /dev/urandom > "$work/junk.ini"
-out=$("$py" tools/run.py --build "$B" --scenario "$work/junk.ini" --baseline 0 2>&1); rc=$?
+out=$("$py" -m robot_bench run --build "$B" --scenario "$work/junk.ini" --baseline 0 2>&1); rc=$?
 [ "$rc" -eq 2 ] || fail "junk scenario: exit $rc, want 2"
 [ "$(printf '%s\n' "$out" | wc -l)" -eq 1 ] || fail "junk scenario: more than one line: $out"
 echo "ok: junk scenario: $out"
 
 tag=same$$_$RANDOM; cp scenarios/p8_4.ini "$work/$tag.ini"   # run folders: out/$tag-<time>
 for k in 1 2; do
-  "$py" tools/run.py --build "$B" --scenario "$work/$tag.ini" --mode lockstep --duration 0.2 \
+  "$py" -m robot_bench run --build "$B" --scenario "$work/$tag.ini" --mode lockstep --duration 0.2 \
     --baseline 0 >"$work/same$k.log" 2>&1 &
 done
 wait

@@ -1,6 +1,6 @@
 """Shared pytest fixtures of tests/py.
 
-main_job: a function that runs the main job (tools/run.py, as `make run` does) once, with the
+main_job: a function that runs the main job (robot-bench run, as `make run` does) once, with the
 binaries of $BUILD_DIR (default build) made first, and returns the run folder. As root, run.py
 re-executes itself inside a private network namespace for LCM udpm; not root and no multicast
 route: it says so and exits 2, and the test is skipped (CI=true: failed, the test must run).
@@ -14,10 +14,9 @@ import pytest
 
 TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 BUILD = os.environ.get("BUILD_DIR", "build")
-# tools/ as the scripts see it when run (their own folder first on the path), for every test
-# that imports a tool: one place, whichever test file runs alone
-if os.path.join(TOP, "tools") not in sys.path:
-    sys.path.insert(0, os.path.join(TOP, "tools"))
+# the tools are the package robot_bench (tools/robot_bench/, installed into .venv by
+# tools/setup.sh): tests import it (`from robot_bench import run_report`) and run its command as
+# `sys.executable -m robot_bench SUBCOMMAND`
 
 
 def skip_or_fail(msg):
@@ -28,7 +27,7 @@ def skip_or_fail(msg):
 
 @pytest.fixture(scope="session")
 def main_job(tmp_path_factory):
-    """run(duration_s, *extra_args) -> the run folder of `tools/run.py --scenario
+    """run(duration_s, *extra_args) -> the run folder of `robot-bench run --scenario
     scenarios/p8_11_gains_b.ini --duration D --baseline 0 EXTRA...` (asserts exit 0)."""
     def run(duration_s, *extra):
         pytest.importorskip("lcm")
@@ -40,7 +39,7 @@ def main_job(tmp_path_factory):
                            cwd=TOP, capture_output=True, text=True, timeout=900)
         assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
         out = str(tmp_path_factory.mktemp("run") / "r")
-        r = subprocess.run([sys.executable, os.path.join(TOP, "tools/run.py"), "--build", BUILD,
+        r = subprocess.run([sys.executable, "-m", "robot_bench", "run", "--build", BUILD,
                             "--scenario", "scenarios/p8_11_gains_b.ini", "--duration",
                             str(duration_s), "--baseline", "0", "--out", out] + list(extra),
                            cwd=TOP, capture_output=True, text=True, timeout=120)

@@ -1,4 +1,4 @@
-"""The benchmark pipeline (tools/bench.py) end to end in its quick mode: the JSON it writes has
+"""The benchmark pipeline (robot-bench bench) end to end in its quick mode: the JSON it writes has
 every row, and every row carries numbers.
 
 What is checked, and why only that: the figures themselves are not judged (a shared 2-core VM is
@@ -47,7 +47,7 @@ def bench(tmp_path_factory):
     if shutil.which("valgrind") is None:
         pytest.skip("valgrind not installed")
     out = tmp_path_factory.mktemp("bench") / "bench.json"
-    r = subprocess.run([sys.executable, os.path.join(TOP, "tools/bench.py"), "--build", BUILD,
+    r = subprocess.run([sys.executable, "-m", "robot_bench", "bench", "--build", BUILD,
                         "--quick", "--out", str(out)], cwd=TOP, capture_output=True, text=True,
                        timeout=1200)
     assert r.returncode == 0, r.stderr[-2000:] + r.stdout[-2000:]

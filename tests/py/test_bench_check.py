@@ -1,5 +1,5 @@
-"""The regression guard's verdicts (tools/bench_check.py compare) and the cycle breakdown's
-arithmetic (tools/bench.py cycle_part_costs), on made-up figures: no measurement, < 1 s.
+"""The regression guard's verdicts (robot-bench bench-check compare) and the cycle breakdown's
+arithmetic (robot-bench bench cycle_part_costs), on made-up figures: no measurement, < 1 s.
 
 Bounds: the limit is 10 % growth, so 109 over a baseline of 100 passes and 111 fails (1 % away
 from the limit on each side, far beyond float rounding of the ratio); a baseline row that is no
@@ -9,12 +9,10 @@ The cycle parts: every part is the sum of the inclusive costs of the functions i
 name (with the sign of the term), and link_other is what the named link parts leave of link.
 """
 import os
-import sys
 
 TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-sys.path.insert(0, os.path.join(TOP, "tools"))
-import bench  # noqa: E402
-import bench_check  # noqa: E402
+from robot_bench import bench
+from robot_bench import bench_check
 
 
 def verdicts(base, got, missing=None, limit=0.10):

@@ -1,4 +1,4 @@
-"""`make bench VM=only` (tools/bench.py --vm-only): the vcan-inside-the-VM rows, end to end in
+"""`make bench VM=only` (robot-bench bench --vm-only): the vcan-inside-the-VM rows, end to end in
 quick mode (one VM boot: 300 ping-pong exchanges, then 1 s of controller + host_sim serve).
 
 The figures are emulated-CPU numbers and are not judged; what is checked can still fail:
@@ -36,7 +36,7 @@ NOTE = "TCG VM: functional, not a real-time figure"
 @pytest.fixture(scope="module")
 def bench(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench_vm") / "bench.json"
-    r = subprocess.run([sys.executable, os.path.join(TOP, "tools/bench.py"), "--build", BUILD,
+    r = subprocess.run([sys.executable, "-m", "robot_bench", "bench", "--build", BUILD,
                         "--quick", "--vm-only", "--out", str(out)], cwd=TOP, capture_output=True,
                        text=True, timeout=900)
     assert r.returncode == 0, r.stderr[-2000:] + r.stdout[-2000:]

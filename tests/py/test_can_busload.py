@@ -1,15 +1,13 @@
-"""tools/can_busload.py: CRC-15, bit stuffing and the bus-load figures of a candump -L log.
+"""robot-bench can-busload: CRC-15, bit stuffing and the bus-load figures of a candump -L log.
 
 References: the CRC-15/CAN catalogue check value (0x059E for b"123456789"), frames whose bit
 stream is derived by hand below, the nominal/worst-case formulas of docs/wire.md, and a receiver
 (de-stuffer) written here from the rule, which the transmitter's count must agree with."""
 import os
 import random
-import sys
 
 TOP = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
-sys.path.insert(0, os.path.join(TOP, "tools"))
-import can_busload as cb  # noqa: E402
+from robot_bench import can_busload as cb
 
 
 def test_crc15_check_value():
@@ -26,7 +24,7 @@ def test_all_zero_frame_by_hand():
 
 
 def test_nominal_and_worst_formulas():
-    # exact: docs/wire.md / tools/timing/buslogs.py formulas, for every dlc and both id formats
+    # exact: docs/wire.md / tools/robot_bench/timing/buslogs.py formulas, for every dlc and both id formats
     for n in range(9):
         nom, _, worst = cb.frame_bits(0x123, bytes(n))
         assert nom == 47 + 8 * n and worst == nom + (34 + 8 * n - 1) // 4

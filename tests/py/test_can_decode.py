@@ -1,6 +1,6 @@
-"""tools/can_decode.py on logs generated here: known-good frames pass, each kind of corruption is
+"""robot-bench can-decode on logs generated here: known-good frames pass, each kind of corruption is
 caught and classified. The frames are built with cantools from msgs/robot.dbc and protected with the
-CRC of tools/can_e2e_ref.py, which is pinned by the catalogue check values (CRC-8H2F 0xDF, CRC-8
+CRC of tools/robot_bench/can_e2e_ref.py, which is pinned by the catalogue check values (CRC-8H2F 0xDF, CRC-8
 SAE J1850 0x4B) and, for the frame layout, by tests/msgs/test_e2e.c's definition tests of the C code
 (the same bytes in the same order)."""
 import os
@@ -10,8 +10,7 @@ import sys
 import cantools
 
 TOP = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
-sys.path.insert(0, os.path.join(TOP, "tools"))
-import can_decode  # noqa: E402
+from robot_bench import can_decode
 
 DB = cantools.database.load_file(os.path.join(TOP, "msgs", "robot.dbc"))
 
@@ -94,16 +93,16 @@ def test_unknown_id_and_length(tmp_path):
     lines = good_log(3) + ["(1.0) vcan0 7FF#00", "(1.0) vcan0 021#0011"]
     p = tmp_path / "bad.log"
     p.write_text("\n".join(lines) + "\n")
-    r = subprocess.run([sys.executable, os.path.join(TOP, "tools", "can_decode.py"), str(p)],
+    r = subprocess.run([sys.executable, "-m", "robot_bench", "can-decode", str(p)],
                        capture_output=True, text=True)
     assert r.returncode == 1  # the CLI must fail on a bad log
     assert "unknown_id 1" in r.stdout and "bad_length 1" in r.stdout
     p.write_text("\n".join(good_log(3)) + "\n")
-    r = subprocess.run([sys.executable, os.path.join(TOP, "tools", "can_decode.py"), str(p)],
+    r = subprocess.run([sys.executable, "-m", "robot_bench", "can-decode", str(p)],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stdout
     p.write_text("\n".join(good_log(3, profile=1)) + "\n")
-    r = subprocess.run([sys.executable, os.path.join(TOP, "tools", "can_decode.py"), str(p),
+    r = subprocess.run([sys.executable, "-m", "robot_bench", "can-decode", str(p),
                         "--e2e-profile", "1"], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout
 

@@ -1,10 +1,9 @@
-"""The conformance table's measured figures come from the tests (tools/conformance_doc.py).
+"""The conformance table's measured figures come from the tests (robot-bench conformance-doc).
 
 Bound: exact string equality of every marked figure with the `measured:` line the conformance
 binaries print (they print at the table's precision), and every printed figure marked in the
 table: a figure that moved, or a new one nobody placed, fails.
 """
-import os
 import subprocess
 import sys
 
@@ -12,7 +11,7 @@ from conftest import BUILD, TOP
 
 
 def test_table_matches_the_tests():
-    r = subprocess.run([sys.executable, os.path.join(TOP, "tools", "conformance_doc.py"),
+    r = subprocess.run([sys.executable, "-m", "robot_bench", "conformance-doc",
                         "--build", BUILD], cwd=TOP, capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stdout + r.stderr
 
@@ -23,17 +22,17 @@ def test_a_stale_figure_fails(tmp_path):
     log = tmp_path / "out.log"
     log.write_text("measured: 8.5.x = 1.25\n")
     doc = tmp_path / "doc.md"
-    tool = os.path.join(TOP, "tools", "conformance_doc.py")
+    tool = ["-m", "robot_bench", "conformance-doc"]
     doc.write_text("| 8.5 | <!--m:8.5.x-->1.24<!--/m--> |\n")
-    r = subprocess.run([sys.executable, tool, "--log", str(log), "--doc", str(doc)],
+    r = subprocess.run([sys.executable, *tool, "--log", str(log), "--doc", str(doc)],
                        capture_output=True, text=True)
     assert r.returncode == 1 and "the table says 1.24, the test measures 1.25" in r.stdout
     doc.write_text("| 8.5 | <!--m:8.5.x-->1.25<!--/m--> |\n")
-    r = subprocess.run([sys.executable, tool, "--log", str(log), "--doc", str(doc)],
+    r = subprocess.run([sys.executable, *tool, "--log", str(log), "--doc", str(doc)],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stdout
     # a measured figure that no row shows fails too
     log.write_text("measured: 8.5.x = 1.25\nmeasured: 8.5.y = 2\n")
-    r = subprocess.run([sys.executable, tool, "--log", str(log), "--doc", str(doc)],
+    r = subprocess.run([sys.executable, *tool, "--log", str(log), "--doc", str(doc)],
                        capture_output=True, text=True)
     assert r.returncode == 1 and "8.5.y: measured (2), not in the table" in r.stdout

@@ -1,4 +1,4 @@
-"""tools/pil_client.py, the independent SLCAN client (python-can `slcan`, cantools, the Python E2E
+"""robot-bench pil-client, the independent SLCAN client (python-can `slcan`, cantools, the Python E2E
 reference), against the Linux controller listening on slcan://tcp:127.0.0.1:PORT?listen=1, the
 way the bare-metal image listens under QEMU (-serial tcp:...,server).
 
@@ -16,7 +16,7 @@ CRCs) and answers each command with the state that answered the same seq. Bounds
     controller's E2E exactly once (rejected 1, wrong_crc 1) and the run goes on to the end.
 
 The same client against the bare-metal Cortex-M4F image (build/pil/<scenario>.elf) in QEMU
-(tools/run_pil.py's command line: -M mps2-an386, -serial tcp:127.0.0.1:PORT,server,nodelay), with
+(robot-bench pil's command line: -M mps2-an386, -serial tcp:127.0.0.1:PORT,server,nodelay), with
 channel socket://127.0.0.1:PORT and the states of the same reference run (the Linux controller's):
   - Q16.16 scenarios (p8_5_q, p8_11_gains_b_q): every command equal to the Linux controller's
     (every signal but the CRC, the send stamp and the E2E counter, which a lockstep re-send after
@@ -42,10 +42,9 @@ import can
 import pytest
 
 TOP = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
-sys.path.insert(0, os.path.join(TOP, "tools"))
-import pil_client  # noqa: E402
-import pil_records  # noqa: E402
-import run_pil  # noqa: E402
+from robot_bench import pil_client
+from robot_bench import pil_records
+from robot_bench import run_pil
 
 BUILD = os.environ.get("BUILD_DIR", "build")
 B = os.path.join(TOP, BUILD, "bin")

@@ -1,4 +1,4 @@
-"""tools/plots.py: every figure of the table rendered from short real runs (bin/harness, or
+"""robot-bench plots: every figure of the table rendered from short real runs (bin/harness, or
 `host_sim run` for the plant data sets), checked for a valid PNG and data on every panel (read
 back from the matplotlib artists, not the pixels); the analytic W(s) step it overlays; the
 make-run join; the CLI and `--all` (make plots) contract.
@@ -16,8 +16,7 @@ import pytest
 
 TOP = pathlib.Path(__file__).resolve().parents[2]
 BUILD = TOP / os.environ.get("BUILD_DIR", "build")
-sys.path.insert(0, str(TOP / "tools"))
-import plots  # noqa: E402
+from robot_bench import plots
 
 SCEN = TOP / "scenarios"
 # Short runs: 1.5 s covers the 8.4 step at t = 1 s and the start of every other reference; 0.3 s
@@ -56,7 +55,7 @@ def test_every_scenario_has_a_figure():
     names = plots.scenario_files(str(SCEN))
     assert len(names) >= 20  # the tree has 28 scenario files; guards against an empty glob
     missing = [n for n in names if plots.figure_for(n) is None]
-    assert missing == [], f"scenarios without a figure in tools/plots.py FIGURES: {missing}"
+    assert missing == [], f"scenarios without a figure in robot-bench plots FIGURES: {missing}"
 
 
 def test_every_figure_names_its_runs_and_units():
@@ -137,7 +136,7 @@ def test_join_run_matches_state_seq(tmp_path):
 
 
 def run_cli(*args):
-    return subprocess.run([sys.executable, str(TOP / "tools" / "plots.py"), *args],
+    return subprocess.run([sys.executable, "-m", "robot_bench", "plots", *args],
                           capture_output=True, text=True, cwd=TOP)
 
 

@@ -1,4 +1,4 @@
-"""`make run LCMLOG=1` (tools/run.py --lcm-log 1): lcm-logger records the run's LCM traffic into
+"""`make run LCMLOG=1` (robot-bench run --lcm-log 1): lcm-logger records the run's LCM traffic into
 RUN/lcm.log and the timing report has its section.
 
 One short real-time run of the main job (1 s, Problem 8.11, no cyclictest baseline), exactly as
@@ -8,7 +8,7 @@ leaves loopback; not root and no multicast route: run.py says so and exits 2 -> 
 fail).
 
 The log is read with the lcm wheel's own reader (lcm.EventLog), independent of the report's
-parser (tools/timing/buslogs.py), and every count is compared with what the two processes say
+parser (tools/robot_bench/timing/buslogs.py), and every count is compared with what the two processes say
 they sent or received (controller-stats.json, sim-stats.json, timing.csv):
   - channels: exactly ROBOT_CMD, ROBOT_STATE, ROBOT_STATUS, ROBOT_TIMING, plus LCM_SELF_TEST (the
     LCM library's udpm self test); nothing else can be on a private namespace;

@@ -1,4 +1,4 @@
-"""tools/run_mcap.py (`make run MCAP=1`, `make mcap RUN=...`): the run folder as MCAP, read back
+"""robot-bench mcap (`make run MCAP=1`, `make mcap RUN=...`): the run folder as MCAP, read back
 with the mcap package's own reader and compared with the run's CSVs and lcm.log.
 
 One short real-time run of the main job (0.5 s, Problem 8.11, LCMLOG=1 MCAP=1, no baseline), as

@@ -1,4 +1,4 @@
-"""tools/run_report.py: the run report leads with the control result.
+"""robot-bench run-report: the run report leads with the control result.
 
 What is checked, against references that are not the code under test:
   - conformance_row finds the row of docs/conformance.md by the scenario's file name as a whole
@@ -15,16 +15,13 @@ What is checked, against references that are not the code under test:
   - plots.figure_title says which runs an overlay drew when fewer than its runs are given.
 """
 import math
-import os
 import pathlib
-import sys
 
 import numpy as np
 
 TOP = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(TOP / "tools"))
-import plots  # noqa: E402
-import run_report  # noqa: E402
+from robot_bench import plots
+from robot_bench import run_report
 
 
 def test_conformance_row_whole_word():

@@ -1,4 +1,4 @@
-"""tools/run.py reads a scenario's numbers as the C readers do: through `host_sim values`, which
+"""robot-bench run reads a scenario's numbers as the C readers do: through `host_sim values`, which
 parses with the one grammar of msgs/host/scenario_file.h (a C float, pi, -pi, A*pi, pi/B,
 A*pi/B). Checked on a scenario file written here:
   - each form gives the double of its defining expression (docs/scenario-format.md: (A * pi) / B,
@@ -9,29 +9,25 @@ A*pi/B). Checked on a scenario file written here:
   - a value the C readers reject ("2 * pi", which the former copy accepted) stops run.py with one
     line and exit status 2, naming the file, line, key and reason.
 """
-import importlib.util
 import math
 import os
 
 import pytest
+
+from robot_bench import run as robot_run
+from robot_bench import scenario
+from robot_bench.errors import ToolError
 
 TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 BUILD = os.environ.get("BUILD_DIR", "build")
 SIM = os.path.join(TOP, BUILD, "bin", "host_sim")
 
 
-def load_run():
-    spec = importlib.util.spec_from_file_location("run", os.path.join(TOP, "tools", "run.py"))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 @pytest.fixture(scope="module")
 def run():
     if not os.access(SIM, os.X_OK):
         pytest.skip(f"{SIM} not built")
-    return load_run()
+    return scenario
 
 
 def test_forms_give_their_defining_double(run, tmp_path):
@@ -52,12 +48,13 @@ def test_forms_give_their_defining_double(run, tmp_path):
     assert info["period_s"] == 0.001  # not set: run.py's default, the simulator's
 
 
-def test_rejected_number_is_one_line_exit_2(run, tmp_path, capsys):
+def test_rejected_number_is_one_line_exit_2(run, tmp_path):
     f = tmp_path / "bad.ini"
     f.write_text("[plant]\nkind = arm2\n[controller.interaction]\nf_d_n = 2 * pi\n")
-    with pytest.raises(SystemExit) as e:
+    with pytest.raises(ToolError) as e:
         run.scenario_info(str(f), SIM)
     assert e.value.code == 2
-    err = capsys.readouterr().err
+    # the one line robot-bench prints for it (robot_bench/cli.py: LABEL of the run subcommand)
+    err = f"{robot_run.LABEL}: {e.value.msg}\n"
     assert err == (f"make run: bad scenario: host_sim values: {f}:4: [controller.interaction] f_d_n: expected a "
                    f"number, got '2 * pi' (text after the number)\n")

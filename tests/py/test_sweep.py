@@ -1,4 +1,4 @@
-"""tools/sweep.py: a small grid (3 gains x 2 payloads of Problem 8.11, 1 s each) run both ways,
+"""robot-bench sweep: a small grid (3 gains x 2 payloads of Problem 8.11, 1 s each) run both ways,
 with the local process pool (the CLI, as `make sweep` runs it) and on a distributed.LocalCluster
 started here (sweep.main with --dask), and the two tables compared byte for byte: the harness is
 deterministic and the table is in point order, so any difference is a bug (bound: equality).
@@ -25,12 +25,11 @@ BUILD = os.environ.get("BUILD_DIR", "build")
 SCENARIO = os.path.join(TOP, "scenarios", "p8_11_gains_b.ini")
 GRID = ["--grid", "controller.joint1.kp=2,6.25,12", "--grid", "arm2.m_load_kg=0,10"]
 ARGS = ["--scenario", SCENARIO, "--duration", "1", "--build", os.path.join(TOP, BUILD)] + GRID
-sys.path.insert(0, os.path.join(TOP, "tools"))
-import sweep  # noqa: E402
+from robot_bench import sweep
 
 
 def sweep_cli(*args):
-    return subprocess.run([sys.executable, os.path.join(TOP, "tools", "sweep.py")] + list(args),
+    return subprocess.run([sys.executable, "-m", "robot_bench", "sweep"] + list(args),
                           cwd=TOP, capture_output=True, text=True, timeout=300)
 
 

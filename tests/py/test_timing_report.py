@@ -1,7 +1,7 @@
-"""Tests of the timing-report pipeline (tools/timing_report.py, tools/timing/, docs/timing-format.md).
+"""Tests of the timing-report pipeline (robot-bench timing-report, tools/robot_bench/timing/, docs/timing-format.md).
 
 Synthetic inputs are built so that every expected number is known exactly: percentiles use the
-nearest-rank definition (tools/timing/stats.py), so they are samples, compared with ==; histogram
+nearest-rank definition (tools/robot_bench/timing/stats.py), so they are samples, compared with ==; histogram
 bin counts are integers, compared with ==. Nothing here asserts on this machine's timing (noisy);
 the real-cyclictest test checks only the pipeline (files written, sample counts, parseability).
 """
@@ -15,10 +15,9 @@ import numpy as np
 import pytest
 
 TOP = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-sys.path.insert(0, os.path.join(TOP, "tools"))
 
-import timing_report  # noqa: E402
-from timing import buslogs, cyclictest, stats  # noqa: E402
+from robot_bench import timing_report
+from robot_bench.timing import buslogs, cyclictest, stats
 
 HEADER = ("cycle,t_sched_ns,wake_latency_ns,compute_ns,state_age_ns,rtt_ns,up_ns,sim_ns,down_ns,"
           "overrun,skipped")
@@ -329,7 +328,7 @@ def test_invalid_input_exits_2(tmp_path, capsys, case, needle):
 def test_invalid_input_process_exit_code(tmp_path):
     # The same through a real process: the shell sees exit status 2 and a one-line message.
     d = write_run(str(tmp_path / "r"), None, header="cycle,t_sched_ns", rows=["0,0"])
-    r = subprocess.run([sys.executable, os.path.join(TOP, "tools", "timing_report.py"), d],
+    r = subprocess.run([sys.executable, "-m", "robot_bench", "timing-report", d],
                        capture_output=True, text=True)
     assert r.returncode == 2
     assert "lacks column(s) wake_latency_ns" in r.stderr

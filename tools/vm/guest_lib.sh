@@ -10,7 +10,7 @@
 # (SCHED_OTHER) during a realtime run, so its socket may hold a backlog when they stop. With a
 # fixed 0.3 s before SIGINT, one CI run's log came up 766 state frames short of what the simulator
 # sent (not reproduced since; the cause, a cut drain or socket drops, is inferred). -d makes
-# candump write a "DROPCOUNT:" line if its socket overflows (tools/can_decode.py counts it as
+# candump write a "DROPCOUNT:" line if its socket overflows (robot-bench can-decode counts it as
 # monitor_dropped), so the two causes are told apart and the checks name the second one.
 dump_start() {
   dump_log=$1; shift

@@ -1,0 +1,210 @@
+"""`make run-pil`: the bare-metal image (build/pil/<scenario>.elf) in QEMU against a peer over
+SLCAN on QEMU's first serial port (TCP), its records from the second into the run folder.
+
+    robot-bench pil --scenario scenarios/X.ini [--build B] [--board an386|an385] [--mode lockstep|systick]
+                     [--duration S | --periods N] [--watchdog-periods N] [--out DIR]
+                     [--peer host_sim|replay] [--garbage] [--stop-after K]
+
+QEMU: -M mps2-an386 (--board an385: -M mps2-an385, the soft-float Cortex-M3 build in
+build/pil-an385/) -nographic -kernel ELF -serial tcp:127.0.0.1:PORT,server=on,wait=on,nodelay=on
+(the guest starts when the peer connects) -serial file:RUN/records.txt -semihosting-config
+enable=on,target=native,arg=mode=M,arg=periods=N[,arg=watchdog=N] -icount shift=0 (one virtual
+ns per executed instruction: deterministic, and the image's SysTick readings count instructions).
+Peers:
+  host_sim  `host_sim serve --mode lockstep --link slcan://tcp:127.0.0.1:PORT` (the plant, in the
+            run folder: plant.csv and the rest of its files).
+  replay    tests/pil/pil_replay (the in-process harness's states and commands of the scenario)
+            played by robot-bench pil-peer; compare.json says how many commands were bit-identical
+            to the harness app's.
+Run folder (default out/<scenario>-pil-<UTC time>/): records.txt (the raw record channel),
+ctl.csv and pil-stats.json (robot-bench pil-records), qemu.log, the peer's files, report.md.
+Ctrl-C stops QEMU and the peer and still writes what was recorded.
+Exit status: QEMU's (the image's: 0 completed, 1 watchdog or no state, 3 fault), 1 when the peer
+failed, 2 usage.
+"""
+import datetime
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+from robot_bench import pil_records
+from robot_bench import options
+import ctypes
+
+NAME = "pil"  # the subcommand (robot_bench/cli.py)
+TOP = options.TOP
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    p = s.getsockname()[1]
+    s.close()
+    return p
+
+
+# --board: QEMU machine and the build folder of its images (the Makefile's BOARD, PIL_DIR)
+BOARDS = {"an386": ("mps2-an386", "pil"), "an385": ("mps2-an385", "pil-an385")}
+
+
+def die_with_parent():
+    """In the child before exec: SIGKILL when this process dies (a killed run_pil, e.g. a test's
+    timeout, must not leave QEMU waiting on its TCP port for ever)."""
+    ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+
+
+def qemu_cmd(elf, port, records, mode="lockstep", periods=0, watchdog=None, machine="mps2-an386"):
+    """The QEMU command line of the module docstring: the image's SLCAN UART listens on
+    127.0.0.1:port (the guest starts when a peer connects), its records go to the file records."""
+    sh = f"enable=on,target=native,arg=mode={mode},arg=periods={periods}"
+    if watchdog:
+        sh += f",arg=watchdog={watchdog}"
+    return ["qemu-system-arm", "-M", machine, "-nographic", "-monitor", "none", "-kernel", elf,
+            "-serial", f"tcp:127.0.0.1:{port},server=on,wait=on,nodelay=on",
+            "-serial", "file:" + records, "-semihosting-config", sh, "-icount", "shift=0"]
+
+
+def sim_duration(scenario, build):
+    """[sim] duration_s as the plant's reader parses it (host_sim values)."""
+    r = subprocess.run([os.path.join(build, "bin/host_sim"), "values", "--scenario", scenario,
+                        "sim.duration_s"], capture_output=True, text=True)
+    try:
+        return float(r.stdout.split()[-1])
+    except (ValueError, IndexError):
+        return None
+
+
+def report(run, a, rc, peer_rc, stats, comp):
+    st = stats.get("stats", {})
+    lines = [f"# Processor in the loop: {a.name}", "",
+             "What ran: the controller image (firmware/core, firmware/app, msgs and "
+             "firmware/port/mps2_an386) built for " + ("Cortex-M4F (arm-none-eabi-gcc, hard float, "
+             "fpv4-sp-d16) on QEMU's emulated `mps2-an386` board (Cortex-M4 with FPU" if a.board == "an386"
+             else "Cortex-M3 (arm-none-eabi-gcc, soft float) on QEMU's emulated `mps2-an385` board "
+             "(Cortex-M3, no FPU") + ", CMSDK UARTs, SysTick at 25 MHz), the link SLCAN over the "
+             "emulated UART0 carried on a TCP socket, "
+             f"the peer `{a.peer}`. Emulated, not measured on silicon: instruction counts are exact "
+             "under -icount shift=0 (to one SysTick count, 40 instructions), time is virtual, "
+             "and no figure here is a real-time figure.", "",
+             f"- mode: {a.mode}" + (" (SysTick 1 kHz; deadline misses under emulation measure QEMU "
+                                   "and the host, not the controller: not judged)"
+                                   if a.mode == "systick" else " (each period waits for its "
+                                   "state: deterministic, the judged mode)"),
+             f"- exit status: image {rc}, peer {peer_rc}",
+             f"- cycles: {st.get('cycles', 'n/a')}, fresh states {st.get('fresh', 'n/a')}, "
+             f"re-sends {st.get('resends', 'n/a')}, watchdog events {st.get('watchdog_events', 'n/a')}, "
+             f"E2E rejected frames {st.get('e2e_rejected', 'n/a')}",
+             f"- deadline misses (systick only; meaningless under emulation): "
+             f"{st.get('deadline_misses', 'n/a')}",
+             f"- SLCAN lines dropped: too long {st.get('slcan_too_long', 'n/a')}, bad character "
+             f"{st.get('slcan_bad_char', 'n/a')}, bad hex {st.get('slcan_bad_hex', 'n/a')}, bad length "
+             f"{st.get('slcan_bad_len', 'n/a')}, unknown {st.get('slcan_unknown', 'n/a')}, "
+             f"extended/remote {st.get('slcan_ext_or_rtr', 'n/a')}",
+             f"- cycle_step cost: {stats.get('clocks_mean', 0) * 40:.0f} instructions per period "
+             f"(mean of {stats.get('cycles_recorded', 0)}), stack peak {st.get('stack_peak', 'n/a')} "
+             f"of {st.get('stack_size', 'n/a')} bytes"]
+    if comp:
+        lines.append(f"- against the in-process harness (x86-64): {comp['identical']}/"
+                     f"{comp['compared']} commands bit-identical, max |du| {comp['max_abs_du']:.3g}, "
+                     f"max relative {comp['max_rel_du']:.3g}")
+    with open(os.path.join(run, "report.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
+def main(argv=None):
+    ap = options.parser(NAME, description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", required=True)
+    options.add_build(ap)
+    ap.add_argument("--mode", choices=("lockstep", "systick"), default="lockstep")
+    ap.add_argument("--duration", type=float)
+    ap.add_argument("--periods", type=int)
+    ap.add_argument("--watchdog-periods", type=int)
+    ap.add_argument("--out")
+    ap.add_argument("--peer", choices=("host_sim", "replay"), default="host_sim")
+    ap.add_argument("--garbage", action="store_true")
+    ap.add_argument("--stop-after", type=int, default=0)
+    ap.add_argument("--timeout", type=float, default=3600.0)
+    ap.add_argument("--board", choices=tuple(BOARDS), default="an386")
+    ap.add_argument("--elf", help="another image of the same scenario (default build/pil/<scenario>.elf)")
+    a = ap.parse_args(argv)
+    a.name = os.path.splitext(os.path.basename(a.scenario))[0]
+    build = os.path.join(TOP, a.build)
+    elf = a.elf or os.path.join(build, BOARDS[a.board][1], a.name + ".elf")
+    if not os.path.exists(elf):
+        print(f"run_pil: {elf} not built (make pil-image BOARD={a.board} SCENARIO={a.scenario})",
+              file=sys.stderr)
+        return 2
+    if a.periods is None:
+        d = a.duration if a.duration is not None else sim_duration(a.scenario, build)
+        if d is None:
+            print(f"run_pil: no duration: give --duration or set [sim] duration_s", file=sys.stderr)
+            return 2
+        a.periods = int(round(d * 1000))
+    utc = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    run = a.out or os.path.join(TOP, "out", f"{a.name}-pil-{utc}")
+    os.makedirs(run, exist_ok=True)
+    port = free_port()
+    qcmd = qemu_cmd(elf, port, os.path.join(run, "records.txt"), a.mode, a.periods, a.watchdog_periods,
+                    BOARDS[a.board][0])
+    qlog = open(os.path.join(run, "qemu.log"), "w")
+    q = subprocess.Popen(qcmd, stdout=qlog, stderr=subprocess.STDOUT, start_new_session=True,
+                         preexec_fn=die_with_parent)
+    comp_script = None
+    if a.peer == "host_sim":
+        pcmd = [os.path.join(build, "bin/host_sim"), "serve", "--scenario", a.scenario, "--mode",
+                "lockstep", "--link", f"slcan://tcp:127.0.0.1:{port}", "--duration",
+                "%g" % (a.periods / 1000.0), "--out", run, "--quiet"]
+    else:
+        comp_script = os.path.join(run, "replay.txt")
+        r = subprocess.run([os.path.join(build, "tests/pil/pil_replay"), "--scenario", a.scenario,
+                            "--periods", str(a.periods), "--out", comp_script])
+        if r.returncode != 0:
+            q.kill()
+            return r.returncode
+        # the peer serves QEMU while this process supervises both: a process of its own
+        pcmd = [sys.executable, "-m", "robot_bench", "pil-peer", "--port", str(port),
+                "--script", comp_script, "--periods", str(a.periods),
+                "--summary", os.path.join(run, "peer.json")]
+        pcmd += ["--garbage"] if a.garbage else []
+        pcmd += ["--stop-after", str(a.stop_after)] if a.stop_after else []
+    time.sleep(0.2)  # QEMU listening
+    plog = open(os.path.join(run, "peer.log"), "w")
+    p = subprocess.Popen(pcmd, stdout=plog, stderr=subprocess.STDOUT, start_new_session=True,
+                         preexec_fn=die_with_parent)
+    rc, peer_rc = None, None
+    try:
+        rc = q.wait(timeout=a.timeout)
+        try:
+            peer_rc = p.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            p.send_signal(signal.SIGTERM)
+            peer_rc = p.wait(timeout=10)
+    except (KeyboardInterrupt, subprocess.TimeoutExpired):
+        print("run_pil: stopping QEMU and the peer; keeping what was recorded", file=sys.stderr)
+        for proc in (p, q):
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGTERM)
+        rc = q.wait(timeout=10)
+        peer_rc = p.wait(timeout=10)
+    stats, comp = {}, None
+    info, recs, st = pil_records.parse(os.path.join(run, "records.txt"))
+    if recs:
+        pil_records.main([os.path.join(run, "records.txt"), "--out", run] +
+                         (["--compare", comp_script, "--json", os.path.join(run, "compare.json")]
+                          if comp_script else []))
+        with open(os.path.join(run, "pil-stats.json")) as f:
+            stats = json.load(f)
+        if comp_script:
+            with open(os.path.join(run, "compare.json")) as f:
+                comp = json.load(f)["compare"]
+    report(run, a, rc, peer_rc, stats, comp)
+    print(f"run_pil: image exit {rc}, peer exit {peer_rc}, {len(recs)} cycles -> {run}",
+          file=sys.stderr)
+    if peer_rc not in (0, None) and rc == 0:
+        return 1
+    return rc if rc is not None else 1
+

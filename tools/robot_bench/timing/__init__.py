@@ -1,0 +1,1 @@
+"""Timing-report pipeline: see robot-bench timing-report and docs/timing-format.md."""

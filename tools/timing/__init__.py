@@ -1,1 +1,0 @@
-"""Timing-report pipeline: see tools/timing_report.py and docs/timing-format.md."""
