@@ -545,42 +545,53 @@ def bench_link_wake(b, pp, work, quick):
     else:
         rows.append(row("link/floor", "transport",
                         not_measured="link_pingpong failed: " + txt.strip()[-200:]))
-    tcsv = os.path.join(work, "run/timing.csv")
-    wake = None
-    if not have_ctl:
-        rows.append(row("link/full_stack", "transport",
-                        not_measured="build/bin/controller or host_sim serve not in the tree"))
-    elif rc.get("controller_rc") != "0" or not os.path.exists(tcsv):
-        rows.append(row("link/full_stack", "transport", not_measured="controller run failed: " +
-                        open(os.path.join(work, "controller.txt")).read().strip()[-200:]))
-    else:
-        with open(tcsv) as f:
-            t = list(csv.DictReader(f))
-        rtt = [int(x["rtt_ns"]) for x in t if int(x["rtt_ns"]) >= 0]
-        upsim = [int(x["up_ns"]) + int(x["sim_ns"]) for x in t
-                 if int(x["up_ns"]) >= 0 and int(x["sim_ns"]) >= 0]
-        down = [int(x["down_ns"]) for x in t if int(x["down_ns"]) >= 0]
-        wake = [int(x["wake_latency_ns"]) for x in t]
-        if rtt:
-            v = {"rtt_p50_ns": float(pct(rtt, 50)), "rtt_p99_ns": float(pct(rtt, 99)),
-                 "ratio_p50": pct(rtt, 50) / floor if floor else None,
-                 "up_sim_p50_ns": float(pct(upsim, 50)) if upsim else None,
-                 "down_p50_ns": float(pct(down, 50)) if down else None,
-                 "idle_wake_p50_ns": float(pct(wake, 50)) if wake else None,
-                 "answered": len(rtt) / len(t)}
-            rows.append(row("link/full_stack", "transport", v,
-                            note="vs back-to-back floor: see the paced rows"))
-        else:
-            rows.append(row("link/full_stack", "transport", not_measured="no answered cycle"))
+    full, wake = full_stack_row(work, rc, floor, have_ctl)
+    rows.append(full)
     if wake:
         rows.append(row("wake/controller", "wake-up", {
             "p50_ns": float(pct(wake, 50)), "p99_ns": float(pct(wake, 99)),
             "max_ns": float(max(wake))}))
     else:
         rows.append(row("wake/controller", "wake-up", not_measured="no controller run"))
+    return rows + cyclictest_rows(work, rows, wake, dur)
+
+
+def full_stack_row(work, rc, floor, have_ctl):
+    """link/full_stack: the controller's own round trips against host_sim serve, in the namespace
+    run of NETNS_SCRIPT. Returns (row, the controller's wake-up latencies or None)."""
+    tcsv = os.path.join(work, "run/timing.csv")
+    if not have_ctl:
+        return row("link/full_stack", "transport",
+                   not_measured="build/bin/controller or host_sim serve not in the tree"), None
+    if rc.get("controller_rc") != "0" or not os.path.exists(tcsv):
+        return row("link/full_stack", "transport", not_measured="controller run failed: " +
+                   open(os.path.join(work, "controller.txt")).read().strip()[-200:]), None
+    with open(tcsv) as f:
+        t = list(csv.DictReader(f))
+    rtt = [int(x["rtt_ns"]) for x in t if int(x["rtt_ns"]) >= 0]
+    upsim = [int(x["up_ns"]) + int(x["sim_ns"]) for x in t
+             if int(x["up_ns"]) >= 0 and int(x["sim_ns"]) >= 0]
+    down = [int(x["down_ns"]) for x in t if int(x["down_ns"]) >= 0]
+    wake = [int(x["wake_latency_ns"]) for x in t]
+    if not rtt:
+        return row("link/full_stack", "transport", not_measured="no answered cycle"), wake
+    v = {"rtt_p50_ns": float(pct(rtt, 50)), "rtt_p99_ns": float(pct(rtt, 99)),
+         "ratio_p50": pct(rtt, 50) / floor if floor else None,
+         "up_sim_p50_ns": float(pct(upsim, 50)) if upsim else None,
+         "down_p50_ns": float(pct(down, 50)) if down else None,
+         "idle_wake_p50_ns": float(pct(wake, 50)) if wake else None,
+         "answered": len(rtt) / len(t)}
+    return row("link/full_stack", "transport", v,
+               note="vs back-to-back floor: see the paced rows"), wake
+
+
+def cyclictest_rows(work, rows, wake, dur):
+    """wake/cyclictest: cyclictest at the same rate and priority, as many wake-ups as the
+    controller had; adds ratio_p99 to the wake/controller row of ROWS."""
+    out = []
     if shutil.which("cyclictest") is None:
-        rows.append(row("wake/cyclictest", "wake-up", not_measured="cyclictest not installed"))
-        return rows
+        out.append(row("wake/cyclictest", "wake-up", not_measured="cyclictest not installed"))
+        return out
     loops = len(wake) if wake else int(dur * 1000)
     log(f"wake/cyclictest: {loops} wake-ups at 1 kHz, priority 80")
     try:
@@ -591,14 +602,14 @@ def bench_link_wake(b, pp, work, quick):
         v = {"p50_ns": tstats.bin_mid_us(b50) * 1e3 if b50 is not None else None,
              "p99_ns": tstats.bin_mid_us(b99) * 1e3 if b99 is not None else None,
              "max_ns": h["max_us"] * 1e3 if h["max_us"] is not None else None}
-        rows.append(row("wake/cyclictest", "wake-up", v))
+        out.append(row("wake/cyclictest", "wake-up", v))
         c = next(r_ for r_ in rows if r_["id"] == "wake/controller")
         if c["values"].get("p99_ns") and v["p99_ns"]:
             c["values"]["ratio_p99"] = c["values"]["p99_ns"] / v["p99_ns"]
             c["goal"] = "ratio_p99 <= 1.1"
     except (RuntimeError, ctmod.CyclictestFormatError, subprocess.TimeoutExpired) as e:
-        rows.append(row("wake/cyclictest", "wake-up", not_measured=str(e).splitlines()[0]))
-    return rows
+        out.append(row("wake/cyclictest", "wake-up", not_measured=str(e).splitlines()[0]))
+    return out
 
 
 # ------------------------------------------------------------------ c'., d'. paced, by CPU placement

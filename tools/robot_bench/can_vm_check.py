@@ -96,21 +96,29 @@ def rms(x):
     return float(np.sqrt(np.mean(np.square(x)))) if x.size else float("nan")
 
 
-def check(job_dir, harness_log=None, host_ref_plant=None):
-    fails, res = [], {"job": os.path.basename(os.path.normpath(job_dir))}
-    run = os.path.join(job_dir, "run")
-    try:
-        with open(os.path.join(run, "timing-meta.json")) as f:
-            mode = json.load(f)["mode"]
-    except (OSError, ValueError, KeyError):
-        mode = "lockstep" if res["job"].endswith("-lockstep") else "realtime"
-    res["mode"] = mode
+class Check:
+    """One job folder's checks: what was measured (res) and what failed (fails)."""
 
-    def need(cond, msg):
+    def __init__(self, job_dir):
+        self.job_dir, self.fails = job_dir, []
+        self.res = {"job": os.path.basename(os.path.normpath(job_dir))}
+        self.run = os.path.join(job_dir, "run")
+        try:
+            with open(os.path.join(self.run, "timing-meta.json")) as f:
+                self.mode = json.load(f)["mode"]
+        except (OSError, ValueError, KeyError):
+            self.mode = "lockstep" if self.res["job"].endswith("-lockstep") else "realtime"
+        self.res["mode"] = self.mode
+
+    def need(self, cond, msg):
         if not cond:
-            fails.append(msg)
+            self.fails.append(msg)
         return cond
 
+
+def check_processes(chk):
+    """1. every process exited 0, no sanitizer report."""
+    res, need, job_dir = chk.res, chk.need, chk.job_dir
     env = read_env(os.path.join(job_dir, "job.env"))
     res["wall_s"] = float(env.get("WALL_S", "nan"))
     need(env.get("CTL_RC") == "0", f"controller exited {env.get('CTL_RC')}")
@@ -122,12 +130,11 @@ def check(job_dir, harness_log=None, host_ref_plant=None):
             with open(path, errors="replace") as f:
                 text = f.read()
             need(not any(k in text for k in SAN_MARKS), f"{name}: a sanitizer report")
-    with open(os.path.join(run, "controller-stats.json")) as f:
-        cst = json.load(f)
-    with open(os.path.join(run, "sim-stats.json")) as f:
-        sst = json.load(f)
 
-    # 2. the bus
+
+def check_bus(chk):
+    """2. the bus: every frame decodes, CRC and alive counters right. Returns (lines, ids)."""
+    res, need, job_dir = chk.res, chk.need, chk.job_dir
     db = cantools.database.load_file(os.path.join(TOP, "msgs", "robot.dbc"))
     log_path = os.path.join(job_dir, "candump.log")
     with open(log_path) as f:
@@ -146,7 +153,12 @@ def check(job_dir, harness_log=None, host_ref_plant=None):
          f"candump's socket dropped {counts.get('monitor_dropped', 0)} frames (the monitor fell "
          "behind, not the bus): the log is incomplete, so the frame accounting below cannot hold")
 
-    # 3. frame accounting
+    return lines, ids
+
+
+def check_frames(chk, ids, cst, sst):
+    """3. frame accounting: the bus against what both processes counted."""
+    res, need, mode, run = chk.res, chk.need, chk.mode, chk.run
     n_cmd = sum(1 for i in ids if i in CMD_IDS)
     n_state = sum(1 for i in ids if i in STATE_IDS)
     need(n_cmd == 2 * sst["commands_received"],
@@ -166,7 +178,10 @@ def check(job_dir, harness_log=None, host_ref_plant=None):
              f"controller classified {ctl_rx} of {n_state} state frames ({missed} missed; only "
              f"{startup_copies} start-up copies of state 0 may go unheard)")
 
-    # timing
+
+def check_timing(chk, cst):
+    """Timing: round trips known and sane. Returns the timing.csv rows."""
+    res, need, mode, run = chk.res, chk.need, chk.mode, chk.run
     th, tr = read_csv(os.path.join(run, "timing.csv"))
     rtt = column(th, tr, "rtt_ns", int)
     known = rtt[rtt >= 0]
@@ -188,7 +203,12 @@ def check(job_dir, harness_log=None, host_ref_plant=None):
              f"rtt for {known.size + bad_rtt} of {len(tr)} cycles (expected all but the last)")
         need(known.size > 0 and res["rtt_us"]["p99"] * 1e3 < RTT_SANITY_NS, "rtt p99 >= 100 ms")
 
-    # tracking and equality
+    return tr
+
+
+def check_tracking(chk):
+    """Tracking error per controlled joint. Returns the ctl.csv and plant.csv tables, joints."""
+    res, mode, run = chk.res, chk.mode, chk.run
     ch, cr = read_csv(os.path.join(run, "ctl.csv"))
     ph, pr = read_csv(os.path.join(run, "plant.csv"))
     joints = [j for j in (1, 2) if np.any(column(ch, cr, f"mode{j}", int) != 0)]
@@ -202,67 +222,86 @@ def check(job_dir, harness_log=None, host_ref_plant=None):
         else:
             e = q_d - column(ch, cr, f"qm{j}_rad")
         res["rms_e_rad"][j] = rms(e)
-    if mode == "lockstep":
-        with open(os.path.join(run, "plant.csv"), "rb") as a, \
-             open(os.path.join(job_dir, "ref_plant.csv"), "rb") as b:
-            plant_same = a.read() == b.read()
-        rh, rr = read_csv(os.path.join(job_dir, "ref.csv"))
-        shared = [c for c in ch if c in rh]
-        ctl_same = len(cr) == len(rr) and len(shared) >= 12
-        first_diff = None
-        if ctl_same:
-            ci = [ch.index(c) for c in shared]
-            ri = [rh.index(c) for c in shared]
-            # t_s is the cycle's label, printed %.6g by the controller and %.3f by the harness:
-            # compared as a whole number of milliseconds; every other column as the string.
-            norm = [(lambda v: str(round(float(v) * 1000))) if c == "t_s" else (lambda v: v)
-                    for c in shared]
-            for k, (a_row, b_row) in enumerate(zip(cr, rr)):
-                da = [f(a_row[i]) for f, i in zip(norm, ci)]
-                dbr = [f(b_row[i]) for f, i in zip(norm, ri)]
-                if da != dbr:
-                    ctl_same = False
-                    c = next(shared[m] for m in range(len(shared)) if da[m] != dbr[m])
-                    first_diff = f"row {k} column {c}: {da[shared.index(c)]} vs {dbr[shared.index(c)]}"
-                    break
-        res["equal_to_harness_can"] = bool(plant_same and ctl_same)
-        res["shared_columns"] = len(shared)
-        need(plant_same, "plant.csv differs from harness_can's plant log")
-        need(ctl_same, f"ctl.csv differs from harness_can's log ({first_diff or 'row/column count'})")
-        if harness_log:
-            hh, hr = read_csv(harness_log)
-            n = min(len(hr), len(pr))
-            need(len(hr) == len(pr), f"harness has {len(hr)} rows, plant.csv {len(pr)}")
-            res["max_dq_vs_harness_rad"] = {}
-            res["rms_e_harness_rad"] = {}
-            for j in (1, 2):
-                dq = float(np.max(np.abs(column(hh, hr[:n], f"q{j}_rad") - column(ph, pr[:n], f"q{j}_rad"))))
-                res["max_dq_vs_harness_rad"][j] = dq
-                if j in joints:
-                    rh_j = rms(column(hh, hr[:n], f"q_d{j}_rad") - column(hh, hr[:n], f"q{j}_rad"))
-                    res["rms_e_harness_rad"][j] = rh_j
-                    d = abs(res["rms_e_rad"][j] - rh_j)
-                    need(d <= RMS_REL_BOUND * rh_j,
-                         f"joint {j}: RMS e over CAN {res['rms_e_rad'][j]:.6g} rad vs {rh_j:.6g} rad "
-                         f"unquantized: differs by {100 * d / rh_j:.3g} % > {100 * RMS_REL_BOUND:g} %")
-        if host_ref_plant:
-            with open(host_ref_plant, "rb") as a, open(os.path.join(job_dir, "ref_plant.csv"), "rb") as b:
-                res["vm_equals_host_float"] = a.read() == b.read()
-            if not res["vm_equals_host_float"]:
-                # which columns, by how much (glibc's libm picks FMA variants on the host CPU,
-                # not on TCG's qemu64 CPU; reported, not asserted)
-                ah, ar = read_csv(host_ref_plant)
-                bh, br = read_csv(os.path.join(job_dir, "ref_plant.csv"))
-                n = min(len(ar), len(br))
-                diff = {}
-                for c in ah:
-                    if c in bh:
-                        d = float(np.max(np.abs(column(ah, ar[:n], c) - column(bh, br[:n], c))))
-                        if d > 0.0:
-                            diff[c] = d
-                res["vm_vs_host_max_abs_diff"] = diff
+    return (ch, cr), (ph, pr), joints
 
-    # bus load (frames per control cycle of the controller)
+
+def check_equal_harness(chk, ctl):
+    """Lockstep: plant.csv and ctl.csv equal harness_can's logs."""
+    res, need, run, job_dir = chk.res, chk.need, chk.run, chk.job_dir
+    ch, cr = ctl
+    with open(os.path.join(run, "plant.csv"), "rb") as a, \
+         open(os.path.join(job_dir, "ref_plant.csv"), "rb") as b:
+        plant_same = a.read() == b.read()
+    rh, rr = read_csv(os.path.join(job_dir, "ref.csv"))
+    shared = [c for c in ch if c in rh]
+    ctl_same = len(cr) == len(rr) and len(shared) >= 12
+    first_diff = None
+    if ctl_same:
+        ci = [ch.index(c) for c in shared]
+        ri = [rh.index(c) for c in shared]
+        # t_s is the cycle's label, printed %.6g by the controller and %.3f by the harness:
+        # compared as a whole number of milliseconds; every other column as the string.
+        norm = [(lambda v: str(round(float(v) * 1000))) if c == "t_s" else (lambda v: v)
+                for c in shared]
+        for k, (a_row, b_row) in enumerate(zip(cr, rr)):
+            da = [f(a_row[i]) for f, i in zip(norm, ci)]
+            dbr = [f(b_row[i]) for f, i in zip(norm, ri)]
+            if da != dbr:
+                ctl_same = False
+                c = next(shared[m] for m in range(len(shared)) if da[m] != dbr[m])
+                first_diff = f"row {k} column {c}: {da[shared.index(c)]} vs {dbr[shared.index(c)]}"
+                break
+    res["equal_to_harness_can"] = bool(plant_same and ctl_same)
+    res["shared_columns"] = len(shared)
+    need(plant_same, "plant.csv differs from harness_can's plant log")
+    need(ctl_same, f"ctl.csv differs from harness_can's log ({first_diff or 'row/column count'})")
+
+
+def check_vs_harness_log(chk, harness_log, plant, joints):
+    """Lockstep: against the unquantized in-process harness: RMS e within RMS_REL_BOUND."""
+    res, need = chk.res, chk.need
+    ph, pr = plant
+    hh, hr = read_csv(harness_log)
+    n = min(len(hr), len(pr))
+    need(len(hr) == len(pr), f"harness has {len(hr)} rows, plant.csv {len(pr)}")
+    res["max_dq_vs_harness_rad"] = {}
+    res["rms_e_harness_rad"] = {}
+    for j in (1, 2):
+        dq = float(np.max(np.abs(column(hh, hr[:n], f"q{j}_rad") - column(ph, pr[:n], f"q{j}_rad"))))
+        res["max_dq_vs_harness_rad"][j] = dq
+        if j in joints:
+            rh_j = rms(column(hh, hr[:n], f"q_d{j}_rad") - column(hh, hr[:n], f"q{j}_rad"))
+            res["rms_e_harness_rad"][j] = rh_j
+            d = abs(res["rms_e_rad"][j] - rh_j)
+            need(d <= RMS_REL_BOUND * rh_j,
+                 f"joint {j}: RMS e over CAN {res['rms_e_rad'][j]:.6g} rad vs {rh_j:.6g} rad "
+                 f"unquantized: differs by {100 * d / rh_j:.3g} % > {100 * RMS_REL_BOUND:g} %")
+
+
+def check_host_float(chk, host_ref_plant):
+    """Lockstep: the VM's harness_can plant log against the host's (reported, not asserted)."""
+    res, job_dir = chk.res, chk.job_dir
+    with open(host_ref_plant, "rb") as a, open(os.path.join(job_dir, "ref_plant.csv"), "rb") as b:
+        res["vm_equals_host_float"] = a.read() == b.read()
+    if not res["vm_equals_host_float"]:
+        # which columns, by how much (glibc's libm picks FMA variants on the host CPU,
+        # not on TCG's qemu64 CPU; reported, not asserted)
+        ah, ar = read_csv(host_ref_plant)
+        bh, br = read_csv(os.path.join(job_dir, "ref_plant.csv"))
+        n = min(len(ar), len(br))
+        diff = {}
+        for c in ah:
+            if c in bh:
+                d = float(np.max(np.abs(column(ah, ar[:n], c) - column(bh, br[:n], c))))
+                if d > 0.0:
+                    diff[c] = d
+        res["vm_vs_host_max_abs_diff"] = diff
+
+
+def check_busload(chk, lines, tr):
+    """Bus load (frames per control cycle of the controller), written to run/bus_load.json."""
+    res, need, run, job_dir = chk.res, chk.need, chk.run, chk.job_dir
+    log_path = os.path.join(job_dir, "candump.log")
     bl = can_busload.analyse(lines, 1_000_000, periods=len(tr))
     bl["source"] = log_path
     with open(os.path.join(run, "bus_load.json"), "w") as f:
@@ -271,9 +310,28 @@ def check(job_dir, harness_log=None, host_ref_plant=None):
     res["bus_load"] = {k: bl[k] for k in ("frames_per_period", "bits_per_period", "load_pct_at_rate",
                                           "load_pct_over_span", "stuff_bits") if k in bl}
     need(bl["out_of_bounds"] == 0, "a frame outside nominal <= exact <= worst bits")
-    res["fails"] = fails
-    return res
 
+
+def check(job_dir, harness_log=None, host_ref_plant=None):
+    chk = Check(job_dir)
+    check_processes(chk)
+    with open(os.path.join(chk.run, "controller-stats.json")) as f:
+        cst = json.load(f)
+    with open(os.path.join(chk.run, "sim-stats.json")) as f:
+        sst = json.load(f)
+    lines, ids = check_bus(chk)
+    check_frames(chk, ids, cst, sst)
+    tr = check_timing(chk, cst)
+    ctl, plant, joints = check_tracking(chk)
+    if chk.mode == "lockstep":
+        check_equal_harness(chk, ctl)
+        if harness_log:
+            check_vs_harness_log(chk, harness_log, plant, joints)
+        if host_ref_plant:
+            check_host_float(chk, host_ref_plant)
+    check_busload(chk, lines, tr)
+    chk.res["fails"] = chk.fails
+    return chk.res
 
 def row(res):
     rtt = res.get("rtt_us", {})

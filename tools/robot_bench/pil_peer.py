@@ -25,8 +25,10 @@ import socket
 import sys
 import time
 from robot_bench import options
+from robot_bench.errors import die
 
 NAME = "pil-peer"  # the subcommand (robot_bench/cli.py)
+LABEL = "pil_peer"  # its error lines' prefix
 
 CMD_IDS = (0x021, 0x041)
 
@@ -141,7 +143,7 @@ def garbage(rng, with_burst, exp):
     return out
 
 
-def main(argv=None):
+def parse_args(argv):
     ap = options.parser(NAME, description=__doc__.splitlines()[0])
     ap.add_argument("--port", type=int, required=True)
     ap.add_argument("--script", required=True)
@@ -150,78 +152,100 @@ def main(argv=None):
     ap.add_argument("--garbage", action="store_true")
     ap.add_argument("--timeout", type=float, default=30.0)
     ap.add_argument("--summary")
-    a = ap.parse_args(argv)
+    return ap.parse_args(argv)
+
+
+def open_adapter(p, exp):
+    """The SLCAN set-up a host sends first (close, 1 Mbit/s, version, open), each answer checked."""
+    for cmd, want in ((b"C\r", b"\r"), (b"S8\r", b"\r"), (b"V\r", b"V1013\r"), (b"O\r", b"\r")):
+        p.send(cmd)
+        exp["slcan_lines"] += 1
+        exp["slcan_cmds"] += 1
+        got = p.line()
+        if got != want:
+            die(f"adapter answered {got!r} to {cmd!r}, expected {want!r}", 1)
+
+
+def send_state(p, a, script, k, rng, summ):
+    """State K's frames; with --garbage, before every 50th state a malformed line and a frame with
+    a wrong CRC (k = 25 mod 50) or the adapter closed around the frames (k = 0 mod 50)."""
+    exp = summ["expect"]
+    frames = b"".join(f.encode() + b"\r" for f in script[k]["frames"])
+    data = b""
+    if a.garbage and k % 50 == 25:
+        data += garbage(rng, k == 25, exp)
+        bad = bytearray(script[k]["frames"][0].encode())
+        bad[-1] = ord("0") if bad[-1] != ord("0") else ord("1")  # last data nibble
+        data += bytes(bad) + b"\r"
+        summ["corrupted_frames"] += 1
+        exp["e2e_rejected"] += 1
+        exp["slcan_frames"] += 1
+    elif a.garbage and k % 50 == 0 and k > 0:
+        data += b"C\r" + frames + b"O\r"  # closed: these 4 frames are dropped
+        exp["slcan_cmds"] += 2
+        exp["closed_drops"] += len(script[k]["frames"])
+        exp["slcan_frames"] += len(script[k]["frames"])
+    data += frames
+    exp["slcan_frames"] += len(script[k]["frames"])
+    summ["garbage_bytes"] += len(data) - len(frames)
+    exp["slcan_lines"] += data.count(b"\r")
+    p.send(data)
+
+
+def count_resends(p, summ):
+    """--stop-after: silent; counts the image's re-sends until it ends the connection."""
+    while True:
+        ln = p.line()
+        if ln is None:
+            summ["eof"] = True
+            return
+        if ln.startswith(b"t021"):
+            summ["resends"] += 1
+
+
+def serve(p, a, script, n, rng, summ):
+    """Answers each period's two command frames (the current seq) with the next state."""
+    send_state(p, a, script, 0, rng, summ)
+    k = 0
+    seen = set()
+    while k < n - 1:
+        ln = p.line()
+        if ln is None:
+            summ["eof"] = True
+            break
+        if not ln.startswith(b"t") or len(ln) < 10:
+            continue
+        fid = int(ln[1:4], 16)
+        if fid not in CMD_IDS:
+            continue
+        seq16 = int(ln[11:13], 16) << 8 | int(ln[9:11], 16)  # SEQ: data bytes 2, 3 (LE)
+        if seq16 != k & 0xFFFF:
+            if (seq16 - k) & 0xFFFF > 0x8000:
+                summ["resends"] += fid == CMD_IDS[0]
+            continue
+        seen.add(fid)
+        if len(seen) < 2:
+            continue
+        seen = set()
+        summ["answered"] += 1
+        if a.stop_after and k + 1 >= a.stop_after:
+            count_resends(p, summ)
+            break
+        k += 1
+        send_state(p, a, script, k, rng, summ)
+
+
+def main(argv=None):
+    a = parse_args(argv)
     script = read_script(a.script)
     n = min(a.periods, len(script)) if a.periods > 0 else len(script)
     rng = random.Random(1)
     summ = {"answered": 0, "resends": 0, "garbage_bytes": 0, "corrupted_frames": 0, "eof": False}
-    exp = summ["expect"] = expect_new()
+    summ["expect"] = expect_new()
     try:
         p = Peer(a.port, a.timeout)
-        for cmd, want in ((b"C\r", b"\r"), (b"S8\r", b"\r"), (b"V\r", b"V1013\r"), (b"O\r", b"\r")):
-            p.send(cmd)
-            exp["slcan_lines"] += 1
-            exp["slcan_cmds"] += 1
-            got = p.line()
-            if got != want:
-                sys.exit(f"pil_peer: adapter answered {got!r} to {cmd!r}, expected {want!r}")
-
-        def send_state(k):
-            frames = b"".join(f.encode() + b"\r" for f in script[k]["frames"])
-            data = b""
-            if a.garbage and k % 50 == 25:
-                data += garbage(rng, k == 25, exp)
-                bad = bytearray(script[k]["frames"][0].encode())
-                bad[-1] = ord("0") if bad[-1] != ord("0") else ord("1")  # last data nibble
-                data += bytes(bad) + b"\r"
-                summ["corrupted_frames"] += 1
-                exp["e2e_rejected"] += 1
-                exp["slcan_frames"] += 1
-            elif a.garbage and k % 50 == 0 and k > 0:
-                data += b"C\r" + frames + b"O\r"  # closed: these 4 frames are dropped
-                exp["slcan_cmds"] += 2
-                exp["closed_drops"] += len(script[k]["frames"])
-                exp["slcan_frames"] += len(script[k]["frames"])
-            data += frames
-            exp["slcan_frames"] += len(script[k]["frames"])
-            summ["garbage_bytes"] += len(data) - len(frames)
-            exp["slcan_lines"] += data.count(b"\r")
-            p.send(data)
-
-        send_state(0)
-        k = 0
-        seen = set()
-        while k < n - 1:
-            ln = p.line()
-            if ln is None:
-                summ["eof"] = True
-                break
-            if not ln.startswith(b"t") or len(ln) < 10:
-                continue
-            fid = int(ln[1:4], 16)
-            if fid not in CMD_IDS:
-                continue
-            seq16 = int(ln[11:13], 16) << 8 | int(ln[9:11], 16)  # SEQ: data bytes 2, 3 (LE)
-            if seq16 != k & 0xFFFF:
-                if (seq16 - k) & 0xFFFF > 0x8000:
-                    summ["resends"] += fid == CMD_IDS[0]
-                continue
-            seen.add(fid)
-            if len(seen) < 2:
-                continue
-            seen = set()
-            summ["answered"] += 1
-            if a.stop_after and k + 1 >= a.stop_after:
-                while True:  # silent: count the re-sends until the image ends the connection
-                    ln = p.line()
-                    if ln is None:
-                        summ["eof"] = True
-                        break
-                    if ln.startswith(b"t021"):
-                        summ["resends"] += 1
-                break
-            k += 1
-            send_state(k)
+        open_adapter(p, summ["expect"])
+        serve(p, a, script, n, rng, summ)
     except (OSError, socket.timeout) as e:
         summ["error"] = str(e)
     if a.summary:
@@ -231,4 +255,3 @@ def main(argv=None):
         print(f"pil_peer: {summ['error']} after {summ['answered']} periods", file=sys.stderr)
         return 1
     return 0
-

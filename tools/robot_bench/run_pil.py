@@ -22,6 +22,7 @@ Ctrl-C stops QEMU and the peer and still writes what was recorded.
 Exit status: QEMU's (the image's: 0 completed, 1 watchdog or no state, 3 fault), 1 when the peer
 failed, 2 usage.
 """
+import ctypes
 import datetime
 import json
 import os
@@ -31,11 +32,11 @@ import subprocess
 import sys
 import time
 
-from robot_bench import pil_records
-from robot_bench import options
-import ctypes
+from robot_bench import options, pil_records
+from robot_bench.errors import die
 
 NAME = "pil"  # the subcommand (robot_bench/cli.py)
+LABEL = "run_pil"  # its error lines' prefix
 TOP = options.TOP
 
 
@@ -115,7 +116,7 @@ def report(run, a, rc, peer_rc, stats, comp):
         f.write("\n".join(lines) + "\n")
 
 
-def main(argv=None):
+def parse_args(argv):
     ap = options.parser(NAME, description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", required=True)
     options.add_build(ap)
@@ -132,52 +133,35 @@ def main(argv=None):
     ap.add_argument("--elf", help="another image of the same scenario (default build/pil/<scenario>.elf)")
     a = ap.parse_args(argv)
     a.name = os.path.splitext(os.path.basename(a.scenario))[0]
-    build = os.path.join(TOP, a.build)
-    elf = a.elf or os.path.join(build, BOARDS[a.board][1], a.name + ".elf")
-    if not os.path.exists(elf):
-        print(f"run_pil: {elf} not built (make pil-image BOARD={a.board} SCENARIO={a.scenario})",
-              file=sys.stderr)
-        return 2
-    if a.periods is None:
-        d = a.duration if a.duration is not None else sim_duration(a.scenario, build)
-        if d is None:
-            print(f"run_pil: no duration: give --duration or set [sim] duration_s", file=sys.stderr)
-            return 2
-        a.periods = int(round(d * 1000))
-    utc = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
-    run = a.out or os.path.join(TOP, "out", f"{a.name}-pil-{utc}")
-    os.makedirs(run, exist_ok=True)
-    port = free_port()
-    qcmd = qemu_cmd(elf, port, os.path.join(run, "records.txt"), a.mode, a.periods, a.watchdog_periods,
-                    BOARDS[a.board][0])
-    qlog = open(os.path.join(run, "qemu.log"), "w")
-    q = subprocess.Popen(qcmd, stdout=qlog, stderr=subprocess.STDOUT, start_new_session=True,
-                         preexec_fn=die_with_parent)
-    comp_script = None
+    return a
+
+
+def peer_command(a, build, run, port):
+    """The peer's command line: host_sim serve, or the replay peer of pil_replay's script.
+    Returns (command, the replay script or None); None for the command when pil_replay failed."""
     if a.peer == "host_sim":
-        pcmd = [os.path.join(build, "bin/host_sim"), "serve", "--scenario", a.scenario, "--mode",
+        return [os.path.join(build, "bin/host_sim"), "serve", "--scenario", a.scenario, "--mode",
                 "lockstep", "--link", f"slcan://tcp:127.0.0.1:{port}", "--duration",
-                "%g" % (a.periods / 1000.0), "--out", run, "--quiet"]
-    else:
-        comp_script = os.path.join(run, "replay.txt")
-        r = subprocess.run([os.path.join(build, "tests/pil/pil_replay"), "--scenario", a.scenario,
-                            "--periods", str(a.periods), "--out", comp_script])
-        if r.returncode != 0:
-            q.kill()
-            return r.returncode
-        # the peer serves QEMU while this process supervises both: a process of its own
-        pcmd = [sys.executable, "-m", "robot_bench", "pil-peer", "--port", str(port),
-                "--script", comp_script, "--periods", str(a.periods),
-                "--summary", os.path.join(run, "peer.json")]
-        pcmd += ["--garbage"] if a.garbage else []
-        pcmd += ["--stop-after", str(a.stop_after)] if a.stop_after else []
-    time.sleep(0.2)  # QEMU listening
-    plog = open(os.path.join(run, "peer.log"), "w")
-    p = subprocess.Popen(pcmd, stdout=plog, stderr=subprocess.STDOUT, start_new_session=True,
-                         preexec_fn=die_with_parent)
-    rc, peer_rc = None, None
+                "%g" % (a.periods / 1000.0), "--out", run, "--quiet"], None
+    comp_script = os.path.join(run, "replay.txt")
+    r = subprocess.run([os.path.join(build, "tests/pil/pil_replay"), "--scenario", a.scenario,
+                        "--periods", str(a.periods), "--out", comp_script])
+    if r.returncode != 0:
+        return None, r.returncode
+    # the peer serves QEMU while this process supervises both: a process of its own
+    pcmd = [sys.executable, "-m", "robot_bench", "pil-peer", "--port", str(port),
+            "--script", comp_script, "--periods", str(a.periods),
+            "--summary", os.path.join(run, "peer.json")]
+    pcmd += ["--garbage"] if a.garbage else []
+    pcmd += ["--stop-after", str(a.stop_after)] if a.stop_after else []
+    return pcmd, comp_script
+
+
+def wait_both(q, p, timeout):
+    """Waits for QEMU (TIMEOUT s), then the peer; Ctrl-C or the timeout stops both. Returns
+    (image status, peer status)."""
     try:
-        rc = q.wait(timeout=a.timeout)
+        rc = q.wait(timeout=timeout)
         try:
             peer_rc = p.wait(timeout=10)
         except subprocess.TimeoutExpired:
@@ -190,6 +174,12 @@ def main(argv=None):
                 proc.send_signal(signal.SIGTERM)
         rc = q.wait(timeout=10)
         peer_rc = p.wait(timeout=10)
+    return rc, peer_rc
+
+
+def decode_records(run, comp_script):
+    """records.txt -> ctl.csv, pil-stats.json (and compare.json against the replay script).
+    Returns (records, stats, comparison)."""
     stats, comp = {}, None
     info, recs, st = pil_records.parse(os.path.join(run, "records.txt"))
     if recs:
@@ -201,10 +191,42 @@ def main(argv=None):
         if comp_script:
             with open(os.path.join(run, "compare.json")) as f:
                 comp = json.load(f)["compare"]
+    return recs, stats, comp
+
+
+def main(argv=None):
+    a = parse_args(argv)
+    build = os.path.join(TOP, a.build)
+    elf = a.elf or os.path.join(build, BOARDS[a.board][1], a.name + ".elf")
+    if not os.path.exists(elf):
+        die(f"{elf} not built (make pil-image BOARD={a.board} SCENARIO={a.scenario})")
+    if a.periods is None:
+        d = a.duration if a.duration is not None else sim_duration(a.scenario, build)
+        if d is None:
+            die("no duration: give --duration or set [sim] duration_s")
+        a.periods = int(round(d * 1000))
+    utc = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    run = a.out or os.path.join(TOP, "out", f"{a.name}-pil-{utc}")
+    os.makedirs(run, exist_ok=True)
+    port = free_port()
+    qcmd = qemu_cmd(elf, port, os.path.join(run, "records.txt"), a.mode, a.periods, a.watchdog_periods,
+                    BOARDS[a.board][0])
+    qlog = open(os.path.join(run, "qemu.log"), "w")
+    q = subprocess.Popen(qcmd, stdout=qlog, stderr=subprocess.STDOUT, start_new_session=True,
+                         preexec_fn=die_with_parent)
+    pcmd, comp_script = peer_command(a, build, run, port)
+    if pcmd is None:
+        q.kill()
+        return comp_script  # pil_replay's exit status
+    time.sleep(0.2)  # QEMU listening
+    plog = open(os.path.join(run, "peer.log"), "w")
+    p = subprocess.Popen(pcmd, stdout=plog, stderr=subprocess.STDOUT, start_new_session=True,
+                         preexec_fn=die_with_parent)
+    rc, peer_rc = wait_both(q, p, a.timeout)
+    recs, stats, comp = decode_records(run, comp_script)
     report(run, a, rc, peer_rc, stats, comp)
     print(f"run_pil: image exit {rc}, peer exit {peer_rc}, {len(recs)} cycles -> {run}",
           file=sys.stderr)
     if peer_rc not in (0, None) and rc == 0:
         return 1
     return rc if rc is not None else 1
-

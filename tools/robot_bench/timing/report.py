@@ -302,7 +302,12 @@ def _stat_row(name, st, extra=""):
             f"{_us(st['max'])} |{extra}")
 
 
-def render_markdown(s, run_dir, extras):
+HDR = ("| quantity | n | min | avg | p50 | p90 | p99 | p99.9 | max |", "|---|---|---|---|---|"
+       "---|---|---|---|")
+
+
+def _md_system(s, run_dir):
+    """Title, what the numbers mean, the system table."""
     sy = s["system"]
     L = [f"# Timing report: {os.path.basename(os.path.abspath(run_dir))}", ""]
     L += ["## What these numbers mean", ""] + [f"- {x}" for x in s["interpretation"]] + [""]
@@ -317,8 +322,13 @@ def render_markdown(s, run_dir, extras):
           f"{sy['scenario']} | {sy['start_utc']} |", ""]
     L += [f"Period {s['period_ns'] / 1000:.0f} us, {s['cycles']} cycles. All times in us. "
           "Percentiles are nearest-rank order statistics of every cycle (no sample dropped).", ""]
-    hdr = ("| quantity | n | min | avg | p50 | p90 | p99 | p99.9 | max |", "|---|---|---|---|---|"
-           "---|---|---|---|")
+    return L
+
+
+def _md_wake(s):
+    """Wake-up latency (controller and cyclictest), histogram notes, ratios."""
+    L = []
+    hdr = HDR
     L += ["## Wake-up latency", "", *hdr,
           _stat_row("controller wake-up", s["wake_latency_ns"])]
     ct = s.get("cyclictest")
@@ -348,6 +358,13 @@ def render_markdown(s, run_dir, extras):
         L += ["No cyclictest baseline in this report.", ""]
     L += ["![wake-up latency histogram](latency_hist.png)", "",
           "![latency over the run](latency_timeseries.png)", ""]
+    return L
+
+
+def _md_budget(s):
+    """Latency budget per cycle, distributions, deadline misses."""
+    L = []
+    hdr = HDR
     L += ["## Latency budget per cycle", "", "| part | p50 | p99 | max | unknown (-1) |",
           "|---|---|---|---|---|"]
     for i, row in enumerate(s["budget"]):
@@ -369,67 +386,91 @@ def render_markdown(s, run_dir, extras):
           f"- woke up a period or more late: {d['woke_after_period']}",
           f"- states not received (rtt -1): {d['states_not_received']}",
           f"- scheduled-time inconsistencies: {d['schedule_gaps_inconsistent']}", ""]
-    bl = extras.get("bus_load")
-    if bl is not None:
-        L += ["## CAN bus load (bus_load.json)", ""]
-        if isinstance(bl, dict) and isinstance(bl.get("load_pct_at_rate"), dict):
-            # robot-bench can-busload's layout (make run-can-vm): say which figure is which
-            at = bl["load_pct_at_rate"]
-            L += [f"At the control rate (bits per control period over one period of "
-                  f"{bl.get('period_s', 0.001) * 1e3:g} ms, {bl.get('bitrate_bps')} bit/s): "
-                  + ", ".join(f"{k} {at[k]:.1f} %" for k in ("nominal", "exact", "worst")
-                              if isinstance(at.get(k), (int, float)))
-                  + " (nominal: no stuff bits; exact: every frame's own stuff bits; worst: "
-                  "worst-case stuffing)."]
-            if isinstance(bl.get("load_pct_over_span"), (int, float)):
-                L.append(f"Over the log's own span ({bl.get('span_s', 0):.3f} s, exact "
-                         f"stuffing): {bl['load_pct_over_span']:.1f} %: lower when the exchange "
-                         "ran slower than the control rate (an emulated CPU) or the log includes "
-                         "idle time before and after the run.")
-            L.append("")
-        L += ["```", json.dumps(bl, indent=2), "```", ""]
-    cd = extras.get("candump")
-    if cd:
-        lr = cd["load_pct_range"]
-        L += ["## CAN frames (candump -L log)", "",
-              f"{cd['frames']} frames on {', '.join(cd['interfaces'])} over {cd['span_s']:.3f} s "
-              f"({cd['fd_frames']} CAN FD)."]
-        if cd.get("monitor_dropped"):
-            L.append(f"**The log is incomplete: candump's socket dropped {cd['monitor_dropped']} "
-                     "frames** (the monitor fell behind; the bus itself loses nothing on vcan), so "
-                     "these counts and the load are lower bounds.")
-        if lr:
-            L.append(f"Bus load over the log's span at {cd['bitrate_bps']} bit/s"
-                     + (" (assumed: the run states no bitrate; a vcan interface has none, so this "
-                        "is what the load would be on a real bus at that rate)"
-                        if cd.get("bitrate_assumed") else "")
-                     + f": {lr[0]:.1f} % (no bit stuffing) to {lr[1]:.1f} % (worst-case "
-                     "stuffing), classic frames only.")
-        L += ["", *hdr, _stat_row("inter-frame gap", cd["inter_frame_ns"])]
-        for cid, v in cd["per_id"].items():
-            L.append(_stat_row(f"period of id {cid}", v["period_ns"]))
+    return L
+
+
+def _md_bus_load(bl):
+    """CAN bus load of bus_load.json."""
+    L = []
+    L += ["## CAN bus load (bus_load.json)", ""]
+    if isinstance(bl, dict) and isinstance(bl.get("load_pct_at_rate"), dict):
+        # robot-bench can-busload's layout (make run-can-vm): say which figure is which
+        at = bl["load_pct_at_rate"]
+        L += [f"At the control rate (bits per control period over one period of "
+              f"{bl.get('period_s', 0.001) * 1e3:g} ms, {bl.get('bitrate_bps')} bit/s): "
+              + ", ".join(f"{k} {at[k]:.1f} %" for k in ("nominal", "exact", "worst")
+                          if isinstance(at.get(k), (int, float)))
+              + " (nominal: no stuff bits; exact: every frame's own stuff bits; worst: "
+              "worst-case stuffing)."]
+        if isinstance(bl.get("load_pct_over_span"), (int, float)):
+            L.append(f"Over the log's own span ({bl.get('span_s', 0):.3f} s, exact "
+                     f"stuffing): {bl['load_pct_over_span']:.1f} %: lower when the exchange "
+                     "ran slower than the control rate (an emulated CPU) or the log includes "
+                     "idle time before and after the run.")
         L.append("")
-    lc = extras.get("lcm_log")
-    if lc:
-        L += ["## LCM channels (lcm-logger log)", "",
-              f"{sum(v['messages'] for v in lc['channels'].values())} messages on "
-              f"{len(lc['channels'])} channels over {lc['span_s']:.3f} s, receive times of "
-              "lcm-logger (its clock, us resolution). Rate = (messages - 1) / the channel's own "
-              "span (first to last message).", "",
-              "| channel | messages | span s | rate (Hz) |", "|---|---|---|---|"]
-        for ch, v in lc["channels"].items():
-            rate = "n/a" if v.get("rate_hz") is None else f"{v['rate_hz']:.1f}"
-            L.append(f"| {ch} | {v['messages']} | {v.get('span_s', 0):.3f} | {rate} |")
-        if "LCM_SELF_TEST" in lc["channels"]:
-            L += ["", "LCM_SELF_TEST is the LCM library's own udpm self test (a process that "
-                  "joins the group checks that it hears itself), not project traffic."]
-        L += ["", "Inter-arrival times (n = messages - 1):", "", *hdr]
-        for ch, v in lc["channels"].items():
-            L.append(_stat_row(f"{ch} inter-arrival", v["inter_arrival_ns"]))
-        L.append("")
+    L += ["```", json.dumps(bl, indent=2), "```", ""]
+    return L
+
+
+def _md_candump(cd):
+    """CAN frames of a candump -L log."""
+    L = []
+    hdr = HDR
+    lr = cd["load_pct_range"]
+    L += ["## CAN frames (candump -L log)", "",
+          f"{cd['frames']} frames on {', '.join(cd['interfaces'])} over {cd['span_s']:.3f} s "
+          f"({cd['fd_frames']} CAN FD)."]
+    if cd.get("monitor_dropped"):
+        L.append(f"**The log is incomplete: candump's socket dropped {cd['monitor_dropped']} "
+                 "frames** (the monitor fell behind; the bus itself loses nothing on vcan), so "
+                 "these counts and the load are lower bounds.")
+    if lr:
+        L.append(f"Bus load over the log's span at {cd['bitrate_bps']} bit/s"
+                 + (" (assumed: the run states no bitrate; a vcan interface has none, so this "
+                    "is what the load would be on a real bus at that rate)"
+                    if cd.get("bitrate_assumed") else "")
+                 + f": {lr[0]:.1f} % (no bit stuffing) to {lr[1]:.1f} % (worst-case "
+                 "stuffing), classic frames only.")
+    L += ["", *hdr, _stat_row("inter-frame gap", cd["inter_frame_ns"])]
+    for cid, v in cd["per_id"].items():
+        L.append(_stat_row(f"period of id {cid}", v["period_ns"]))
+    L.append("")
+    return L
+
+
+def _md_lcm_log(lc):
+    """LCM channels of an lcm-logger log."""
+    L = []
+    hdr = HDR
+    L += ["## LCM channels (lcm-logger log)", "",
+          f"{sum(v['messages'] for v in lc['channels'].values())} messages on "
+          f"{len(lc['channels'])} channels over {lc['span_s']:.3f} s, receive times of "
+          "lcm-logger (its clock, us resolution). Rate = (messages - 1) / the channel's own "
+          "span (first to last message).", "",
+          "| channel | messages | span s | rate (Hz) |", "|---|---|---|---|"]
+    for ch, v in lc["channels"].items():
+        rate = "n/a" if v.get("rate_hz") is None else f"{v['rate_hz']:.1f}"
+        L.append(f"| {ch} | {v['messages']} | {v.get('span_s', 0):.3f} | {rate} |")
+    if "LCM_SELF_TEST" in lc["channels"]:
+        L += ["", "LCM_SELF_TEST is the LCM library's own udpm self test (a process that "
+              "joins the group checks that it hears itself), not project traffic."]
+    L += ["", "Inter-arrival times (n = messages - 1):", "", *hdr]
+    for ch, v in lc["channels"].items():
+        L.append(_stat_row(f"{ch} inter-arrival", v["inter_arrival_ns"]))
+    L.append("")
+    return L
+
+
+def render_markdown(s, run_dir, extras):
+    L = _md_system(s, run_dir) + _md_wake(s) + _md_budget(s)
+    if extras.get("bus_load") is not None:
+        L += _md_bus_load(extras["bus_load"])
+    if extras.get("candump"):
+        L += _md_candump(extras["candump"])
+    if extras.get("lcm_log"):
+        L += _md_lcm_log(extras["lcm_log"])
     L += ["Raw numbers: summary.json, histogram.csv, controller-hist.txt (cyclictest layout).", ""]
     return "\n".join(L)
-
 
 def write_report(out_dir, run_dir, cols, s, extras):
     """Writes report.md, summary.json, histogram.csv, controller-hist.txt and the PNGs."""
