@@ -248,62 +248,62 @@ class Frames:
         return sum(self.inj[(c, k)][key] for c in chs for k in kinds)
 
 
-def flip_rows(t, f):
+def flip_rows(tab, f):
     """Promise 1: bit flips, random and exhaustive, CAN and LCM."""
     tot, exh, exh1, exh_prof = f.tot, f.exh, f.exh1, f.exh_prof
     can = ["can_state", "can_cmd"]
     lcm = ["lcm_state", "lcm_cmd"]
     allc = can + lcm
     i12, d12 = tot(["flip1", "flip2"], allc, "injected"), tot(["flip1", "flip2"], allc, "detected")
-    t.row("1 1-2 bit flips rejected (random, CAN+LCM)", i12, d12, i12 - d12, "0 missed",
-          "yes" if i12 == d12 else "NO")
+    tab.row("1 1-2 bit flips rejected (random, CAN+LCM)", i12, d12, i12 - d12, "0 missed",
+           "yes" if i12 == d12 else "NO")
     e12 = exh[1][0] + exh[2][0]
     a12 = exh[1][1] + exh[2][1]
-    t.row(f"1 1-2 bit flips, exhaustive, 6 CAN frames (P{exh_prof})", e12, e12 - a12, a12,
-          "0 accepted", "yes" if a12 == 0 else "NO")
+    tab.row(f"1 1-2 bit flips, exhaustive, 6 CAN frames (P{exh_prof})", e12, e12 - a12, a12,
+           "0 accepted", "yes" if a12 == 0 else "NO")
     i3c, d3c = tot(["flip3"], can, "injected"), tot(["flip3"], can, "detected")
-    t.row(f"1 3-bit flips, exhaustive, 6 CAN frames (P{exh_prof})", exh[3][0], exh[3][0] - exh[3][1],
-          exh[3][1], "0 (CRC-8H2F: HD 4)", "yes" if exh[3][1] == 0 else "NO")
-    t.row(f"1 3-bit flips random CAN (P{exh_prof})", i3c, d3c, i3c - d3c, "0 missed (HD 4)",
-          "yes" if i3c == d3c else "NO")
+    tab.row(f"1 3-bit flips, exhaustive, 6 CAN frames (P{exh_prof})", exh[3][0], exh[3][0] - exh[3][1],
+           exh[3][1], "0 (CRC-8H2F: HD 4)", "yes" if exh[3][1] == 0 else "NO")
+    tab.row(f"1 3-bit flips random CAN (P{exh_prof})", i3c, d3c, i3c - d3c, "0 missed (HD 4)",
+           "yes" if i3c == d3c else "NO")
     e12p1 = exh1[1][1] + exh1[2][1]
-    t.row("  for comparison: E2E Profile 1 (J1850), 3-bit exh.", exh1[3][0],
-          exh1[3][0] - exh1[3][1], exh1[3][1], f"HD 3: {exh1[3][1] / exh1[3][0]:.2%} pass; 1-2 bit: "
-          f"{e12p1} pass", "INFO")
+    tab.row("  for comparison: E2E Profile 1 (J1850), 3-bit exh.", exh1[3][0],
+           exh1[3][0] - exh1[3][1], exh1[3][1], f"HD 3: {exh1[3][1] / exh1[3][0]:.2%} pass; 1-2 bit: "
+           f"{e12p1} pass", "INFO")
     i3l, d3l = tot(["flip3"], lcm, "injected"), tot(["flip3"], lcm, "detected")
-    t.row("1 3-bit flips random LCM (CRC-32)", i3l, d3l, i3l - d3l, "0 missed (HD>=5)",
-          "yes" if i3l == d3l else "NO")
+    tab.row("1 3-bit flips random LCM (CRC-32)", i3l, d3l, i3l - d3l, "0 missed (HD>=5)",
+           "yes" if i3l == d3l else "NO")
 
 
-def kind_rows(t, f):
+def kind_rows(tab, f):
     """Promise 1: the other corruptions, delays and losses; what reaches the law."""
     tot, inj, chans, corr = f.tot, f.inj, f.chans, f.corr
     can, lcm, allc = f.CAN, f.LCM, f.ALL
     imc, dmc = tot(["multibyte"], can, "injected"), tot(["multibyte"], can, "detected")
     iml, dml = tot(["multibyte"], lcm, "injected"), tot(["multibyte"], lcm, "detected")
-    t.row("1 multi-byte corruption LCM", iml, dml, iml - dml, "~2^-32 pass: 0 expected",
-          "yes" if iml == dml else "NO")
+    tab.row("1 multi-byte corruption LCM", iml, dml, iml - dml, "~2^-32 pass: 0 expected",
+           "yes" if iml == dml else "NO")
     for kind, label in (("truncate", "truncate / wrong length"), ("unknown_id", "unknown id"),
                         ("wrong_node", "wrong node / masquerade"), ("repeat", "repeat (stale ctr)"),
                         ("reorder", "reorder")):
         i, d = tot([kind], allc, "injected"), tot([kind], allc, "detected")
-        t.row(f"1 {label}", i, d, i - d, "0 missed", "yes" if i == d else "NO")
+        tab.row(f"1 {label}", i, d, i - d, "0 missed", "yes" if i == d else "NO")
     for c in allc:
         # can_state: the E2E counter wraps at 15, the controller's cmd_seq rule (state_fresh.h)
         # stops what it lets through
         i, d = inj[(c, "delay")]["injected"], inj[(c, "delay")]["detected"]
-        t.row(f"1 delay 2..30 msgs, {c}", i, d, i - d,
-              "0 stale used" + (" (cmd_seq rule)" if c == "can_state" else ""),
-              "yes" if i == d else "NO")
+        tab.row(f"1 delay 2..30 msgs, {c}", i, d, i - d,
+               "0 stale used" + (" (cmd_seq rule)" if c == "can_state" else ""),
+               "yes" if i == d else "NO")
     for kind in ("drop", "burst"):
         i, d = tot([kind], allc, "injected"), tot([kind], allc, "detected")
         cs = tot([kind], allc, "counter_seen")
-        t.row(f"1 {kind}: loss seen (seq gap; E2E ctr {cs})", i, d, i - d, "0 unseen",
-              "yes" if i == d else "NO")
+        tab.row(f"1 {kind}: loss seen (seq gap; E2E ctr {cs})", i, d, i - d, "0 unseen",
+               "yes" if i == d else "NO")
     reached = {c: chans[c]["corrupt_reached"] for c in allc}
     stale = {c: chans[c]["stale_reached"] for c in allc}
-    t.row("1 corrupted data reaching the law, LCM", corr, "-", reached["lcm_state"] +
-          reached["lcm_cmd"], "0", "yes" if reached["lcm_state"] + reached["lcm_cmd"] == 0 else "NO")
+    tab.row("1 corrupted data reaching the law, LCM", corr, "-", reached["lcm_state"] +
+           reached["lcm_cmd"], "0", "yes" if reached["lcm_state"] + reached["lcm_cmd"] == 0 else "NO")
     # Every corruption of the issue's list (1-3 bit flips, truncation, unknown id, wrong node) is
     # detected (rows above), so what reaches the law on CAN can only come from the multi-byte
     # overwrites CRC-8 could not see: the row is met when that holds, and says how many.
@@ -313,29 +313,29 @@ def kind_rows(t, f):
     can_reached = reached["can_state"] + reached["can_cmd"]
     # A rejected frame cannot reach the law, so with 0 undetected of the issue's kinds none of
     # what reached it came from them.
-    t.row("1 corrupted data reaching the law, CAN (issue's kinds)", corr - imc, "-",
-          0 if und_issue == 0 else f"<= {und_issue}", "0", "yes" if und_issue == 0 and
-          can_reached <= und_mb else "NO")
-    t.row("1 multi-byte overwrite CAN (beyond the issue's list)", imc, dmc,
-          f"{imc - dmc} passed E2E, {can_reached} reached the law", "~1/256 pass: any 8-bit CRC",
-          "LIMIT" if imc != dmc else "yes")
-    t.row("1 stale data reaching the law (all)", "-", "-", sum(stale.values()),
-          "0", "yes" if sum(stale.values()) == 0 else "NO")
+    tab.row("1 corrupted data reaching the law, CAN (issue's kinds)", corr - imc, "-",
+           0 if und_issue == 0 else f"<= {und_issue}", "0", "yes" if und_issue == 0 and
+           can_reached <= und_mb else "NO")
+    tab.row("1 multi-byte overwrite CAN (beyond the issue's list)", imc, dmc,
+           f"{imc - dmc} passed E2E, {can_reached} reached the law", "~1/256 pass: any 8-bit CRC",
+           "LIMIT" if imc != dmc else "yes")
+    tab.row("1 stale data reaching the law (all)", "-", "-", sum(stale.values()),
+           "0", "yes" if sum(stale.values()) == 0 else "NO")
 
 
 
-def loop_watchdog_rows(t, L):
+def loop_watchdog_rows(tab, L):
     """Promise 2 in process: the watchdog zeroes the output within N periods."""
     for d in L["watchdog"]:
         n, w = int(d["n"]), int(d["worst_periods"])
         ok = int(d["zeroed"]) == int(d["trials"]) - int(d["early"]) and 0 <= w <= n
         via = "" if d.get("link", "state_cut") == "state_cut" else \
             f", {d['link'].upper()} {float(d['p']):.0%} loss before"
-        t.row(f"2 watchdog zero output, in-process, N={n}{via}", d["trials"], d["zeroed"], f"{w} periods",
-              f"<= {n} periods", "yes" if ok else "NO")
+        tab.row(f"2 watchdog zero output, in-process, N={n}{via}", d["trials"], d["zeroed"], f"{w} periods",
+               f"<= {n} periods", "yes" if ok else "NO")
 
 
-def real_watchdog_rows(t, b, tmp, real_notes):
+def real_watchdog_rows(tab, b, tmp, real_notes):
     """Promise 2 with real processes: either one killed with SIGKILL."""
     for n_wd in (3, 3, 50):  # N=50 (make run's VM default) if jitter trips N=3 twice
         lat, note = real_sim_killed(b, os.path.join(tmp, f"simkill{n_wd}"), n_wd)
@@ -344,36 +344,36 @@ def real_watchdog_rows(t, b, tmp, real_notes):
             break
     # the controller cannot act in periods a late wake-up skipped: met when the periods it
     # ran without a fresh state are <= N (and the skipped ones are shown)
-    t.row(f"2 watchdog, real processes, sim kill -9, N={n_wd}", 1, 1 if lat is not None else 0,
-          f"{lat[0]} periods ({lat[1]} skipped by late wake-ups)" if lat is not None else "-",
-          f"<= {n_wd} periods (+ skipped)",
-          "yes" if lat is not None and lat[0] - lat[1] <= n_wd else
-          ("SKIP" if lat is None and "before the kill" in note else "NO"))
+    tab.row(f"2 watchdog, real processes, sim kill -9, N={n_wd}", 1, 1 if lat is not None else 0,
+           f"{lat[0]} periods ({lat[1]} skipped by late wake-ups)" if lat is not None else "-",
+           f"<= {n_wd} periods (+ skipped)",
+           "yes" if lat is not None and lat[0] - lat[1] <= n_wd else
+           ("SKIP" if lat is None and "before the kill" in note else "NO"))
     held, note = real_ctl_killed(b, os.path.join(tmp, "ctlkill"), 3)
     real_notes.append("controller killed: " + note)
-    t.row("2 sim safes plant, controller kill -9", 1, 1 if held is not None else 0,
-          f"{held} periods" if held is not None else "-", "<= 3+1 periods held",
-          "yes" if held is not None and held <= 4 else "NO")
+    tab.row("2 sim safes plant, controller kill -9", 1, 1 if held is not None else 0,
+           f"{held} periods" if held is not None else "-", "<= 3+1 periods held",
+           "yes" if held is not None and held <= 4 else "NO")
 
 
-def real_loss_rows(t, a, b, tmp, real_notes):
+def real_loss_rows(tab, a, b, tmp, real_notes):
     """Promise 3 with real processes: clean vs 5 % drop on both sides, p8_11_loss5."""
     clean = real_loss(b, os.path.join(tmp, "loss_clean"), None, a.real_loss_s)
     lossy = real_loss(b, os.path.join(tmp, "loss5"), f"drop:{LOSS_P}", a.real_loss_s)
     if clean is None or lossy is None:
-        t.row("3 real processes LCM, 5% drop both sides", 1, 0, "no log", "-", "NO")
+        tab.row("3 real processes LCM, 5% drop both sides", 1, 0, "no log", "-", "NO")
     else:
         g = [lossy["rms"][j] / clean["rms"][j] - 1.0 for j in (0, 1)]
         wd = lossy["watchdog_events"] or 0
         met = "yes" if wd == 0 and (clean["watchdog_events"] or 0) == 0 else \
             ("SKIP" if lossy["trip_cause"].startswith("jitter") or clean["trip_cycle"] is not
              None else "NO")
-        t.row(f"3 real processes LCM, 5% drop both sides, N={lossy['n']}, {a.real_loss_s:g} s",
-              lossy["rows"], f"{lossy['not_fresh_frac']:.1%} rows not fresh "
-              f"(clean {clean['not_fresh_frac']:.1%})",
-              f"RMS {g[0]:+.1%} / {g[1]:+.1%}; watchdog {wd} ({lossy['trip_cause']}); "
-              f"skipped {lossy['skipped']} (clean {clean['skipped']})",
-              "0 trips; growth reported", met)
+        tab.row(f"3 real processes LCM, 5% drop both sides, N={lossy['n']}, {a.real_loss_s:g} s",
+               lossy["rows"], f"{lossy['not_fresh_frac']:.1%} rows not fresh "
+               f"(clean {clean['not_fresh_frac']:.1%})",
+               f"RMS {g[0]:+.1%} / {g[1]:+.1%}; watchdog {wd} ({lossy['trip_cause']}); "
+               f"skipped {lossy['skipped']} (clean {clean['skipped']})",
+               "0 trips; growth reported", met)
         for name, d in (("clean", clean), ("5% drop", lossy)):
             real_notes.append(
                 f"real loss run, {name}: {d['rows']} cycles, RMS e {d['rms'][0]:.3g} / "
@@ -383,20 +383,20 @@ def real_loss_rows(t, a, b, tmp, real_notes):
                 f"{d['trip_cycle']} ({d['trip_cause']}), fault bits {d['fault']}")
 
 
-def real_rows(t, a, b, real_notes):
+def real_rows(tab, a, b, real_notes):
     """The real-process rows (as root, in a private network namespace), or a note why not."""
     if not a.no_real and os.geteuid() == 0 and shutil.which("unshare") and \
             os.access(f"{b}/bin/controller", os.X_OK) and os.access(f"{b}/bin/host_sim", os.X_OK):
         tmp = tempfile.mkdtemp(prefix="faults-")
-        real_watchdog_rows(t, b, tmp, real_notes)
-        real_loss_rows(t, a, b, tmp, real_notes)
+        real_watchdog_rows(tab, b, tmp, real_notes)
+        real_loss_rows(tab, a, b, tmp, real_notes)
         shutil.rmtree(tmp, ignore_errors=True)
     else:
         real_notes.append("real-process runs skipped (need root, unshare, bin/controller, "
                           "bin/host_sim; or --no-real)")
 
 
-def loss_transport_rows(t, L, loss, trr, nsel, tname, label):
+def loss_transport_rows(tab, L, loss, trr, nsel, tname, label):
     """Promise 3 on one transport: the loss scenario stable, N = 3 for comparison, the hold."""
     lsb = 2 * 3.141592653589793 / 65536  # one 16-bit absolute encoder LSB, rad
     ref = loss[(tname, 0.0, nsel)]
@@ -410,91 +410,91 @@ def loss_transport_rows(t, L, loss, trr, nsel, tname, label):
     # grow instead (during the motion |e| reaches 5e-3 .. 1.6e-2 rad)
     settle_bound = 5 * lsb
     ok = untripped == int(d["runs"]) and 0 <= float(d["settled_max"]) <= settle_bound
-    t.row(f"3 5% loss both ways, {label}, N={nsel}: stable", d["runs"], f"{untripped} untripped",
-          f"RMS {g[0]:+.1%} / {g[1]:+.1%}, max|e| {gm[0]:+.1%} / {gm[1]:+.1%}; settled "
-          f"{float(d['settled_max']):.2e} rad",
-          f"0 trips; settled <= {settle_bound:.2e} rad (5 LSB); growth reported",
-          "yes" if ok else "NO")
+    tab.row(f"3 5% loss both ways, {label}, N={nsel}: stable", d["runs"], f"{untripped} untripped",
+           f"RMS {g[0]:+.1%} / {g[1]:+.1%}, max|e| {gm[0]:+.1%} / {gm[1]:+.1%}; settled "
+           f"{float(d['settled_max']):.2e} rad",
+           f"0 trips; settled <= {settle_bound:.2e} rad (5 LSB); growth reported",
+           "yes" if ok else "NO")
     d3 = loss[(tname, LOSS_P, 3)]
     t = trr[tname]
     per_s = float(t["expected_n3"]) / float(t["seconds"])
-    t.row(f"3 info: same with N=3, {label} (why the scenario uses N={nsel})", d3["runs"],
-          f"{int(d3['runs']) - int(d3['tripped_runs'])} untripped",
-          f"{d3['tripped_runs']} runs tripped: would trip at {per_s:.3g}/s", "not a promise",
-          "INFO")
+    tab.row(f"3 info: same with N=3, {label} (why the scenario uses N={nsel})", d3["runs"],
+           f"{int(d3['runs']) - int(d3['tripped_runs'])} untripped",
+           f"{d3['tripped_runs']} runs tripped: would trip at {per_s:.3g}/s", "not a promise",
+           "INFO")
     # the hold: measured would-trip counts against the analytic rate; a disagreement beyond
     # 4 sigma (Poisson) + 1 means the model behind the choice of N is wrong: NO
     def agree(ev, ex):
         return abs(float(ev) - float(ex)) <= 4 * float(ex) ** 0.5 + 1
     m3, m5 = agree(t["events_n3"], t["expected_n3"]), agree(t["events_n5"], t["expected_n5"])
-    t.row(f"3 {label} {float(t['seconds']):.0f} s hold: runs of misses >= 3 / >= 5", t["periods"],
-          f"{t['events_n3']} / {t['events_n5']}", f"max run {t['max_run']} periods",
-          f"model {float(t['expected_n3']):.1f} / {float(t['expected_n5']):.2f} (+-4 sigma)",
-          "INFO" if m3 and m5 else "NO")
-    t.row(f"3 {label} hold: would-trip with N={nsel} (ctl / sim)", t["periods"],
-          f"{t['events_nsel']} / {t['sim_events_nsel']}",
-          f"model {float(t['rate_nsel_per_h']):.2g}/h / {float(t['sim_rate_nsel_per_h']):.2g}/h",
-          "0 measured, < 1e-4/h expected",
-          "yes" if t["events_nsel"] == "0" and t["sim_events_nsel"] == "0" and
-          float(t["rate_nsel_per_h"]) < 1e-4 and m3 and m5 else "NO")
+    tab.row(f"3 {label} {float(t['seconds']):.0f} s hold: runs of misses >= 3 / >= 5", t["periods"],
+           f"{t['events_n3']} / {t['events_n5']}", f"max run {t['max_run']} periods",
+           f"model {float(t['expected_n3']):.1f} / {float(t['expected_n5']):.2f} (+-4 sigma)",
+           "INFO" if m3 and m5 else "NO")
+    tab.row(f"3 {label} hold: would-trip with N={nsel} (ctl / sim)", t["periods"],
+           f"{t['events_nsel']} / {t['sim_events_nsel']}",
+           f"model {float(t['rate_nsel_per_h']):.2g}/h / {float(t['sim_rate_nsel_per_h']):.2g}/h",
+           "0 measured, < 1e-4/h expected",
+           "yes" if t["events_nsel"] == "0" and t["sim_events_nsel"] == "0" and
+           float(t["rate_nsel_per_h"]) < 1e-4 and m3 and m5 else "NO")
 
 
-def loss_rows(t, L):
+def loss_rows(tab, L):
     """Promise 3: the loss scenario (its own N, [controller] watchdog_periods), both transports."""
     nsel = int(L["loss_scenario"][0]["watchdog_periods"])
     loss = {(d["transport"], float(d["p"]), int(d["n"])): d for d in L["loss"]}
     trr = {d["transport"]: d for d in L["trip_rate"]}
     for tname, label in (("lcm", "LCM"), ("can", "CAN")):
-        loss_transport_rows(t, L, loss, trr, nsel, tname, label)
+        loss_transport_rows(tab, L, loss, trr, nsel, tname, label)
 
 
-def output_rows(t, L):
+def output_rows(tab, L):
     """Promise 4: no bad output, non-finite law states latched."""
     ep = L["every_period"][0]
-    t.row("4 no NaN/inf/over-limit output, every period", ep["periods"], "-",
-          int(ep["nonfinite_out"]) + int(ep["over_limit_out"]), "0", "yes" if
-          int(ep["nonfinite_out"]) + int(ep["over_limit_out"]) == 0 else "NO")
+    tab.row("4 no NaN/inf/over-limit output, every period", ep["periods"], "-",
+           int(ep["nonfinite_out"]) + int(ep["over_limit_out"]), "0", "yes" if
+           int(ep["nonfinite_out"]) + int(ep["over_limit_out"]) == 0 else "NO")
     nf = {k: int(v) for k, v in L["nonfinite"][0].items()}
-    t.row("4 NaN in law state -> latched, counted fault", nf["nan_trials"], nf["nan_latched"],
-          f"{nf['nan_trials'] - nf['nan_counted']} uncounted", "all latched+counted",
-          "yes" if nf["nan_trials"] == nf["nan_latched"] == nf["nan_counted"] else "NO")
+    tab.row("4 NaN in law state -> latched, counted fault", nf["nan_trials"], nf["nan_latched"],
+           f"{nf['nan_trials'] - nf['nan_counted']} uncounted", "all latched+counted",
+           "yes" if nf["nan_trials"] == nf["nan_latched"] == nf["nan_counted"] else "NO")
     inf_ok = nf["inf_latched"] + nf["inf_saturation_counted"]
-    t.row("4 +inf in law state -> fault or counted sat.", nf["inf_trials"], inf_ok,
-          f"{nf['inf_latched']} faults, {nf['inf_saturation_counted']} clamped",
-          "all counted, output finite", "yes" if inf_ok >= nf["inf_trials"] else "NO")
+    tab.row("4 +inf in law state -> fault or counted sat.", nf["inf_trials"], inf_ok,
+           f"{nf['inf_latched']} faults, {nf['inf_saturation_counted']} clamped",
+           "all counted, output finite", "yes" if inf_ok >= nf["inf_trials"] else "NO")
 
 
-def sensor_rows(t, L):
+def sensor_rows(tab, L):
     """Promises 4 and 5: encoder and plant input faults; latched until clear."""
     en = L["encoder"][0]
-    t.row("4 impossible encoder jump -> fault", en["jump_trials"], en["jump_latched"],
-          int(en["jump_trials"]) - int(en["jump_latched"]), "0 missed",
-          "yes" if en["jump_trials"] == en["jump_latched"] else "NO")
-    t.row("4 random encoder words (20 ms) -> fault", en["random_trials"], en["random_latched"],
-          int(en["random_trials"]) - int(en["random_latched"]), "0 missed",
-          "yes" if en["random_trials"] == en["random_latched"] else "NO")
+    tab.row("4 impossible encoder jump -> fault", en["jump_trials"], en["jump_latched"],
+           int(en["jump_trials"]) - int(en["jump_latched"]), "0 missed",
+           "yes" if en["jump_trials"] == en["jump_latched"] else "NO")
+    tab.row("4 random encoder words (20 ms) -> fault", en["random_trials"], en["random_latched"],
+           int(en["random_trials"]) - int(en["random_latched"]), "0 missed",
+           "yes" if en["random_trials"] == en["random_latched"] else "NO")
     sw = int(en["stuck_worst_periods"])
-    t.row("4 stuck encoder 200 ms -> abs/incr cross-check", en["stuck_trials"], en["stuck_latched"],
-          f"{sw} periods, max |e| {float(en['stuck_max_e']):.4f} rad",
-          f"all, <= M={en['xcheck_m']}+10 periods (tol {float(en['xcheck_tol_rad']):.2g} rad)",
-          "yes" if en["stuck_trials"] == en["stuck_latched"] and
-          0 <= sw <= int(en["xcheck_m"]) + 10 else "NO")
+    tab.row("4 stuck encoder 200 ms -> abs/incr cross-check", en["stuck_trials"], en["stuck_latched"],
+           f"{sw} periods, max |e| {float(en['stuck_max_e']):.4f} rad",
+           f"all, <= M={en['xcheck_m']}+10 periods (tol {float(en['xcheck_tol_rad']):.2g} rad)",
+           "yes" if en["stuck_trials"] == en["stuck_latched"] and
+           0 <= sw <= int(en["xcheck_m"]) + 10 else "NO")
     pl = L["plant"][0]
     nb = int(pl["bad_inputs"])
     pl_ok = int(pl["rejected"]) == int(pl["safed"]) == int(pl["state_finite"]) == nb
-    t.row("4 plant: NaN/inf/1e30/8388.6 V cmd rejected", nb, pl["rejected"],
-          f"{nb - int(pl['safed'])} not safed, {pl['non_finite_resets']} state resets",
-          "all rejected+safed", "yes" if pl_ok else "NO")
+    tab.row("4 plant: NaN/inf/1e30/8388.6 V cmd rejected", nb, pl["rejected"],
+           f"{nb - int(pl['safed'])} not safed, {pl['non_finite_resets']} state resets",
+           "all rejected+safed", "yes" if pl_ok else "NO")
     la = L["latch"][0]
     ok = (la["latched_periods"] == "999" and la["zero_periods"] == "999" and
           la["fault_after_clear"] == "0x0" and int(la["nonzero_after_clear"]) > 2900 and
           float(la["e_end"]) < 0.01 * float(la["e_at_clear"]))
-    t.row("5 latched until clear, then resumes", 1, 1,
-          f"latched {la['latched_periods']}/999, |e| {float(la['e_at_clear']):.3f}->"
-          f"{float(la['e_end']):.1e} rad", "999/999; |e| < 1% after", "yes" if ok else "NO")
+    tab.row("5 latched until clear, then resumes", 1, 1,
+           f"latched {la['latched_periods']}/999, |e| {float(la['e_at_clear']):.3f}->"
+           f"{float(la['e_end']):.1e} rad", "999/999; |e| < 1% after", "yes" if ok else "NO")
 
 
-def vm_rows(t, a, real_notes):
+def vm_rows(tab, a, real_notes):
     """The CAN bus rows of tests/integration/test_can_vm_inject.sh (--vm-results FILE)."""
     if not a.vm_results:
         real_notes.append("no CAN bus rows (injection over vcan0, vcan0 taken down): they come from "
@@ -505,29 +505,29 @@ def vm_rows(t, a, real_notes):
     vi, dn = vm["inject"], vm["down"]
     kinds = ("corrupt", "drop", "repeat", "reorder", "truncate", "unknown_id", "wrong_node")
     n_inj = sum(vi[k] for k in kinds)
-    t.row("1 CAN bus injection (VM), all 7 kinds, exact E2E", n_inj,
-          n_inj if vm["exact"] else "-", f"{len(vm['failures'])} mismatches; undetectable "
-          f"{vi['undetectable']}", "controller+bus counts exact", "yes" if vm["exact"] else "NO")
+    tab.row("1 CAN bus injection (VM), all 7 kinds, exact E2E", n_inj,
+           n_inj if vm["exact"] else "-", f"{len(vm['failures'])} mismatches; undetectable "
+           f"{vi['undetectable']}", "controller+bus counts exact", "yes" if vm["exact"] else "NO")
     ci = vm.get("cmd_inject")
     if ci:
         ckinds = kinds + ("delay",)
         n_ci = sum(ci.get(k, 0) for k in ckinds)
-        t.row("1 CAN command injection (VM), all 8 kinds, exact", n_ci,
-              n_ci if vm["exact"] else "-", f"{ci['commands_stale']} stale applied; undetectable "
-              f"{ci['undetectable']}", "simulator's counts exact, 0 applied", "yes" if vm["exact"]
-              and ci["undetectable"] == 0 else "NO")
+        tab.row("1 CAN command injection (VM), all 8 kinds, exact", n_ci,
+               n_ci if vm["exact"] else "-", f"{ci['commands_stale']} stale applied; undetectable "
+               f"{ci['undetectable']}", "simulator's counts exact, 0 applied", "yes" if vm["exact"]
+               and ci["undetectable"] == 0 else "NO")
     lat = dn["latency_periods"]
     n_wd = dn["watchdog_n"]
-    t.row(f"2 vcan0 down (VM): FAULT, N={n_wd}", 1, 1 if lat is not None else 0,
-          f"{lat} periods, {dn['controller_send_errors']} send errors counted",
-          f"<= {n_wd} periods (+ skipped)", "yes" if lat is not None and vm["exact"] else "NO")
-    t.row("2 vcan0 down (VM): sim safes plant", 1, 1 if dn["plant_held_periods"] is not None else 0,
-          f"held {dn['plant_held_periods']} periods", f"<= {n_wd}+1 (+ late-wake steps)",
-          "yes" if dn["plant_held_periods"] is not None and vm["exact"] else "NO")
+    tab.row(f"2 vcan0 down (VM): FAULT, N={n_wd}", 1, 1 if lat is not None else 0,
+           f"{lat} periods, {dn['controller_send_errors']} send errors counted",
+           f"<= {n_wd} periods (+ skipped)", "yes" if lat is not None and vm["exact"] else "NO")
+    tab.row("2 vcan0 down (VM): sim safes plant", 1, 1 if dn["plant_held_periods"] is not None else 0,
+           f"held {dn['plant_held_periods']} periods", f"<= {n_wd}+1 (+ late-wake steps)",
+           "yes" if dn["plant_held_periods"] is not None and vm["exact"] else "NO")
     real_notes.append(f"VM results from {a.vm_results} ({vm['mode']}, boot {vm['boot_s']} s)")
 
 
-def attack_rows(t, a, real_notes):
+def attack_rows(tab, a, real_notes):
     """Promise 6: the LCM attack suite's rows (--attack-results FILE)."""
     if not a.attack_results:
         return
@@ -554,16 +554,16 @@ def attack_rows(t, a, real_notes):
     }
     for case, fig in at.items():
         n, det, bound = expect[case]
-        t.row(f"6 attack (LCM, netns): {case}", n, det(fig), "see detected", bound,
-              "yes" if fig["ok"] else "NO")
+        tab.row(f"6 attack (LCM, netns): {case}", n, det(fig), "see detected", bound,
+               "yes" if fig["ok"] else "NO")
     real_notes.append(f"attack rows from {a.attack_results} (tests/integration/test_lcm_attack.sh)")
 
 
 
-def print_table(t, a, f, real_notes):
+def print_table(tab, a, f, real_notes):
     """The table, the frame campaign's classification per channel and the notes; returns 1 when
     a row is NO."""
-    rows, corr, chans, allc = t.rows, f.corr, f.chans, f.ALL
+    rows, corr, chans, allc = tab.rows, f.corr, f.chans, f.ALL
     exh_prof, crc3 = f.exh_prof, f.crc3
     hdr = ("promise", "injected", "detected", "worst case", "bound", "met?")
     w = [max(len(str(r[i])) for r in rows + [hdr]) for i in range(6)]
@@ -598,18 +598,18 @@ def main(argv=None):
     lp = kv_lines(run([f"{b}/faults/loop_campaign", "--scenario", SCENARIO, "--trials",
                        str(a.trials), "--loss-runs", str(a.loss_runs), "--hold-s", str(a.hold_s),
                        "--loss-scenario", LOSS_SCENARIO, "--loss-p", str(LOSS_P)]))
-    t, f = Table(), Frames(fr)
-    flip_rows(t, f)
-    kind_rows(t, f)
+    tab, f = Table(), Frames(fr)
+    flip_rows(tab, f)
+    kind_rows(tab, f)
     L = {}
     for name, d in lp:
         L.setdefault(name, []).append(d)
-    loop_watchdog_rows(t, L)
+    loop_watchdog_rows(tab, L)
     real_notes = []
-    real_rows(t, a, b, real_notes)
-    loss_rows(t, L)
-    output_rows(t, L)
-    sensor_rows(t, L)
-    vm_rows(t, a, real_notes)
-    attack_rows(t, a, real_notes)
-    return print_table(t, a, f, real_notes)
+    real_rows(tab, a, b, real_notes)
+    loss_rows(tab, L)
+    output_rows(tab, L)
+    sensor_rows(tab, L)
+    vm_rows(tab, a, real_notes)
+    attack_rows(tab, a, real_notes)
+    return print_table(tab, a, f, real_notes)
