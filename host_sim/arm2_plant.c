@@ -56,7 +56,7 @@ int arm2_plant_params_check(const arm2_plant_params_t *p)
  * instructions a call here, much of it saving and restoring the rounding mode). Table method:
  *   x = n pi/64 + y, |y| <= pi/128 (+ rounding), y = y0 + y1 (double-double)
  *   sin x = S cos y + C sin y,  cos x = C cos y - S sin y,  S + S_lo = sin(n pi/64), C = cos(...)
- * with S, C from host_sim/sincos_tab.h (hi + lo pairs, tools/gen_sincos_tab.py) and
+ * with S, C from host_sim/sincos_tab.h (hi + lo pairs, robot-bench gen-sincos-tab) and
  *   sin y = y0 + y1 + y0 z (s3 + z (s5 + z s7)),  cos y - 1 = z (c2 + z (c4 + z c6)),  z = y0^2
  * (Taylor; first omitted terms y^9/9! <= 4e-19 |y| and y^8/8! <= 3.3e-18: < 0.04 ulp). The big
  * terms S and C y0 are added last, everything smaller (S_lo, C_lo y0, S (cos y - 1), C (sin y - y0))

@@ -669,7 +669,7 @@ double fixq_gain_at_scale_to_f64(int32_t g_s, unsigned s)
 }
 
 /* ------------------------------------------------------------------ sin, cos
- * Constants from tools/gen_fixq_consts.py (exact rational arithmetic). */
+ * Constants from robot-bench gen-fixq-consts (exact rational arithmetic). */
 #define TWO_OVER_PI_U0_64 UINT64_C(11743562013128004906)
 /* sin(pi/2 f) = f * sum_k S[k] w^k, cos(pi/2 f) = sum_k C[k] w^k, w = f^2, Q3.60, |f| <= 1/2. */
 static const int64_t sin_coef_q60[7] = {

@@ -1,6 +1,6 @@
 /*
  * msgs/host/version.h - the version text of the C programs' --version (bin/controller, bin/host_sim,
- * bin/harness), worded as the Python tools' (tools/version.py): "PROG (robot-bench) VERSION".
+ * bin/harness), worded as the Python tools' (tools/robot_bench/version.py): "PROG (robot-bench) VERSION".
  *
  * VERSION is the build's: the Makefile writes $(BUILD)/gen/version/bench_version.h
  * (`#define BENCH_VERSION "..."`, from `git describe --always --dirty`, or the VERSION file of

@@ -1,6 +1,6 @@
 /*
  * tests/bench/bench_step.c - cost of one control step (app_step) of the controller a scenario
- * configures. Not a CMocka test (no test_ prefix): tools/bench.py builds and runs it.
+ * configures. Not a CMocka test (no test_ prefix): robot-bench bench builds and runs it.
  *
  *   bench_step --scenario F [--steps N] [--zero] [--no-timing]
  *

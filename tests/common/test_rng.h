@@ -9,7 +9,7 @@
  *     Used by tests/sim/test_arm2_plant.c, test_sim_fastpath.c, test_sincos_tab.c.
  *
  * Not for the plant's sensor noise (host_sim/sensors.h has its own xoshiro256**, checked against
- * tools/xoshiro_ref.py): these only choose test inputs. Cost: a few integer operations per draw.
+ * robot-bench xoshiro-ref): these only choose test inputs. Cost: a few integer operations per draw.
  */
 #ifndef TESTS_COMMON_TEST_RNG_H
 #define TESTS_COMMON_TEST_RNG_H

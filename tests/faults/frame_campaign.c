@@ -34,8 +34,8 @@
  * Also: exhaustive 1-, 2- and 3-bit error patterns over the 64 bits of each of the six CAN frame
  * types against the E2E check (a copy of a receiver expecting that frame).
  *
- * Output: "key value" lines (tools/faults.py turns them into the table). Exit 0 when it ran;
- * the judgement is made by tools/faults.py and tests/integration/test_faults_short.sh.
+ * Output: "key value" lines (robot-bench faults turns them into the table). Exit 0 when it ran;
+ * the judgement is made by robot-bench faults and tests/integration/test_faults_short.sh.
  */
 #include <lcm/lcm.h>
 #include <math.h>

@@ -23,7 +23,7 @@
  * Deterministic (seeded splitmix64). Every period of every run checks that the command leaving
  * the app is finite and within +-u_max of its joint (promise 4); violations are counted.
  *
- * Experiments (each prints "key value" lines for tools/faults.py):
+ * Experiments (each prints "key value" lines for robot-bench faults):
  *   watchdog   N in {3, 10}: trials with the state stream cut at a random time (after random 5 %
  *              loss before the cut): periods from the last valid state to the first all-zero
  *              output with APP_FAULT_WATCHDOG; worst case over the trials.
@@ -114,7 +114,7 @@ static int loop_init(loop_t *L, const char *scenario, unsigned wd_periods)
         return -1;
     }
     L->wd_periods = wd_periods;
-    cmd_latch_init(&L->sim, wd_periods); /* make run / tools/run.py give both processes the same N */
+    cmd_latch_init(&L->sim, wd_periods); /* make run / robot-bench run give both processes the same N */
     L->last_fresh_k = -1;
     L->wd_trip_k = -1;
     L->zero_k = -1;
@@ -278,7 +278,7 @@ static int exp_watchdog(const char *sc, unsigned n_wd, unsigned trials, test_rng
             continue;
         }
         if (L.zero_k < 0) {
-            continue; /* never zero: counted as a failure by tools/faults.py (worst = -1) */
+            continue; /* never zero: counted as a failure by robot-bench faults (worst = -1) */
         }
         tripped++;
         const int64_t lat = L.zero_k - L.last_fresh_k;

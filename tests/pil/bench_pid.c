@@ -1,6 +1,6 @@
 /* bench_pid: executed instructions of one PID step on the board (firmware/port/mps2_an386: QEMU
  * -M mps2-an386 or -M mps2-an385 with -icount shift=0, where one SysTick clock is 40 executed
- * instructions). tools/bench.py runs it (`make bench`, the pidstep/ rows; `make bench-check`).
+ * instructions). robot-bench bench runs it (`make bench`, the pidstep/ rows; `make bench-check`).
  *
  * Side by side, in one run, each measured the same way:
  *   incr_q31      the incremental (velocity-form) PID y[n] = y[n-1] + A0 x[n] + A1 x[n-1]

@@ -1,7 +1,7 @@
 /*
  * tests/pil/pil_replay.c - build/tests/pil/pil_replay: the closed-loop inputs and outputs of a
  * scenario from the in-process harness (tests/harness/harness.h, x86-64), as a script that a
- * replaying SLCAN peer (tools/pil_peer.py) plays to the bare-metal image. Not a CMocka test.
+ * replaying SLCAN peer (robot-bench pil-peer) plays to the bare-metal image. Not a CMocka test.
  *
  *   pil_replay --scenario F --periods N --out FILE
  *

@@ -824,7 +824,7 @@ static void test_p8_11_gain_sets(void **state)
     harness_run(a, a->duration_s);
     harness_run(b, b->duration_s);
     harness_run(ng, b->duration_s);
-    /* Absolute bounds of gains B (those of the run report, tools/run_report.py): half the RMS
+    /* Absolute bounds of gains B (those of the run report, robot-bench run-report): half the RMS
      * errors of gains A as measured when this bound was set, 6.0e-3 and 9.2e-3 rad, as fixed
      * numbers. The manual: tracking "considerably improved" with K_P = 6.25, K_V = 32 (X_R = 200
      * vs 50: the disturbance torques the feedforward leaves, mostly Coriolis, off-diagonal

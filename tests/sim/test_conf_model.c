@@ -10,7 +10,7 @@
  *
  * Run from the repository root (tools/run_tests.sh does): scenario paths are relative to it.
  * With H9_CSV_DIR set, the 8.14 test also writes H9_CSV_DIR/p8_14_m_hat.csv (t_s, m_hat_kg), a
- * debugging aid; the assertions do not depend on it. The figures (tools/plots.py, make plots)
+ * debugging aid; the assertions do not depend on it. The figures (robot-bench plots, make plots)
  * take the estimate from the harness log's m_load_hat_kg column instead. */
 #include <math.h>
 #include <setjmp.h>

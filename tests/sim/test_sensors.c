@@ -16,7 +16,7 @@
 #define TWO_PI 6.28318530717958647692
 
 /* ---------------------------------------------------------------- PRNG */
-/* Bit-exact against tools/xoshiro_ref.py (independent Python implementation). */
+/* Bit-exact against robot-bench xoshiro-ref (independent Python implementation). */
 static void test_rng_reference_values(void **state)
 {
     (void)state;

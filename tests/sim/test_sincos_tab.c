@@ -1,6 +1,6 @@
 /* The simulator's second-round hot-path helpers (white-box: includes host_sim/arm2_plant.c for its
  * static sincos_fast, sincos2_fast, tau_algebraic_pre / tau_algebraic_in).
- *  - sincos_tab (tools/gen_sincos_tab.py, exact rational arithmetic) against long double sinl
+ *  - sincos_tab (robot-bench gen-sincos-tab, exact rational arithmetic) against long double sinl
  *    of j pi/64, j in [0, 32] by the exact symmetries sin(pi - a) = sin a, sin(a + pi) = -sin a:
  *    hi within 0.5 ulp(hi) + 2^-61 of it (0.5 ulp: hi is the nearest double) and hi + lo within
  *    2^-61 (lo removes hi's rounding). 2^-61 covers the reference: pi rounded to long double

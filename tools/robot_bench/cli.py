@@ -35,7 +35,7 @@ SUBCOMMANDS = {
     "can-busload": ("can_busload", "bus-load figures of a candump -L log"),
     "gen-fuzz-corpus": ("gen_fuzz_corpus", "write the fuzzers' seed corpus"),
     "gen-fixq-consts": ("gen_fixq_consts", "print the exact constants of firmware/core/fixq.h"),
-    "gen-sincos-tab": ("gen_sincos_tab", "print firmware/core/sincos_tab.h"),
+    "gen-sincos-tab": ("gen_sincos_tab", "print host_sim/sincos_tab.h"),
     "xoshiro-ref": ("xoshiro_ref", "print the reference outputs of the xoshiro generator"),
 }
 

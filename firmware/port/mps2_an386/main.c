@@ -37,7 +37,7 @@
  *                      8), the float bits of q_d, q, qd, u per joint, the modes, and k = processor
  *                      clocks of cycle_step (SysTick, board_stamp; the readings' own cost removed)
  *   S key=value ...    end: every counter (cycle, codec, SLCAN, UART), the stack peak, the status
- * tools/pil_records.py turns them into ctl.csv (the Linux controller's columns and formats) and
+ * robot-bench pil-records turns them into ctl.csv (the Linux controller's columns and formats) and
  * pil-stats.json.
  *
  * Exit status (semihosting): 0 run completed; 1 no state within STARTUP_TIMEOUT_MS, or the
