@@ -268,10 +268,15 @@ PIL_FW_SRC := $(wildcard firmware/core/*.c firmware/app/*.c msgs/*.c)
 PIL_PORT_SRC := $(PIL_PORT)/board.c $(PIL_PORT)/startup.c $(PIL_PORT)/main.c
 pobj = $(patsubst %.c,$(PIL_DIR)/obj/%.o,$(1))
 PIL_OBJ := $(call pobj,$(PIL_FW_SRC) $(PIL_PORT_SRC)) $(if $(CAN_GEN_C),$(PIL_DIR)/obj/gen/can/robot.o)
-# The joint-laws-only image: the other law families replaced by laws_absent.c.
-PIL_ABSENT := ctl_ct_ff ctl_model_based ctl_interaction ctl_base ctl_current
-PIL_Q_OBJ := $(filter-out $(PIL_ABSENT:%=$(PIL_DIR)/obj/firmware/app/%.o),$(PIL_OBJ)) \
-             $(call pobj,$(PIL_PORT)/laws_absent.c)
+# The joint-laws-only Q16.16 image: every object compiled with its law list (-DAPP_LAWS_JOINT_Q,
+# firmware/app/app_laws.h: app_t holds only the joint state), linking the law files of that list
+# only; a kind not in it is refused by app_init (app_err_kind). A new law file is not named here.
+PIL_Q_LAWS := ctl_joint_indep ctl_joint_indep_q
+PIL_Q_SRC := $(filter-out firmware/app/ctl_%,$(PIL_FW_SRC)) firmware/app/ctl_common.c \
+             $(PIL_Q_LAWS:%=firmware/app/%.c) $(PIL_PORT_SRC)
+PIL_Q_DIR := $(PIL_DIR)/obj-joint-q
+PIL_Q_OBJ := $(patsubst %.c,$(PIL_Q_DIR)/%.o,$(PIL_Q_SRC)) \
+             $(if $(CAN_GEN_C),$(PIL_DIR)/obj/gen/can/robot.o)
 PIL_GEN := $(BUILD)/pil/bin/pil_gen_config
 PIL_NAME = $(basename $(notdir $(SCENARIO)))
 # The scenarios whose images `make pil-size` measures: the full image (every law linked) on a
@@ -282,6 +287,12 @@ PIL_SIZE_Q ?= p8_5_q
 $(PIL_DIR)/obj/%.o: %.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(PIL_CFLAGS) -c $< -o $@
+$(PIL_Q_DIR)/%.o: %.c | $(GEN_STAMP)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(PIL_CFLAGS) -DAPP_LAWS_JOINT_Q -c $< -o $@
+$(PIL_Q_DIR)/cfg/%.o: $(PIL_DIR)/gen/%_config.c
+	@mkdir -p $(@D)
+	$(ARM_CC) $(PIL_CFLAGS) -DAPP_LAWS_JOINT_Q -c $< -o $@
 $(PIL_DIR)/obj/gen/can/robot.o: $(BUILD)/gen/can/robot.c
 	@mkdir -p $(@D)
 	$(ARM_CC) $(filter-out -Werror,$(PIL_CFLAGS)) -c $< -o $@
@@ -296,13 +307,14 @@ $(PIL_DIR)/gen/%_config.c: scenarios/%.ini $(PIL_GEN)
 	$(PIL_GEN) $< $@
 $(PIL_DIR)/%.elf: $(PIL_DIR)/obj/cfg/%.o $(PIL_OBJ) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/$*.map -o $@ $(filter %.o,$^) -lm
-$(PIL_DIR)/size-joint-q.elf: $(PIL_DIR)/obj/cfg/$(PIL_SIZE_Q).o $(PIL_Q_OBJ) $(PIL_PORT)/mps2_an386.ld
+$(PIL_DIR)/size-joint-q.elf: $(PIL_Q_DIR)/cfg/$(PIL_SIZE_Q).o $(PIL_Q_OBJ) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/size-joint-q.map -o $@ $(filter %.o,$^) -lm
 # The PID step's own cost on the board (tests/pil/bench_pid.c; tools/bench.py's pidstep/ rows).
 $(PIL_DIR)/bench_pid.elf: $(call pobj,tests/pil/bench_pid.c firmware/core/pid_q16_16.c firmware/core/pid_f32.c \
                           firmware/core/fixq.c $(PIL_PORT)/board.c $(PIL_PORT)/startup.c) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -o $@ $(filter %.o,$^) -lm
 -include $(shell find $(PIL_DIR)/obj -name '*.d' 2>/dev/null)
+-include $(shell find $(PIL_Q_DIR) -name '*.d' 2>/dev/null)
 
 # Every scenario's generated configuration on the host against ctl_scenario_load_port.
 PIL_ALL_SCEN := $(wildcard scenarios/*.ini)

@@ -1,19 +1,29 @@
-/* The control application: sensing, trajectory, controller table, output checks (app.h). */
+/* The control application's dispatcher (app.h): the law table, configuration defaults and checks,
+ * lifecycle, the trajectory and the 1 kHz step (sensing: sense.c; laws: ctl_*.c). */
 #include "firmware/app/app.h"
 
 #include <math.h>
 #include <stddef.h>
 
-#include "firmware/app/app_ctl.h"
+#include "firmware/app/ctl_common.h"
 
-#define TWO_PI_F 6.28318530718f
-
-/* Controller table (crazyflie-style): index = app_ctl_kind_t, [arith]. NULL = not implemented
- * (no fixed-point twin of that law). Adding a law means filling its row. */
-typedef struct {
-    const char *name;
-    const app_ctl_vtable_t *vt[2]; /* [app_arith_f32], [app_arith_q16_16] */
-} ctl_row_t;
+/* Names of every kind, in every image (app_ctl_name). */
+static const char *const ctl_names[app_ctl_count] = {
+    [app_ctl_zero] = "zero",
+    [app_ctl_joint_pos_pi] = "joint_pos_pi",
+    [app_ctl_joint_pos_vel] = "joint_pos_vel",
+    [app_ctl_joint_pos_vel_acc] = "joint_pos_vel_acc",
+    [app_ctl_ct_ff] = "ct_ff",
+    [app_ctl_pd_gravity] = "pd_gravity",
+    [app_ctl_inverse_dynamics] = "inverse_dynamics",
+    [app_ctl_robust] = "robust",
+    [app_ctl_adaptive] = "adaptive",
+    [app_ctl_impedance] = "impedance",
+    [app_ctl_hybrid] = "hybrid",
+    [app_ctl_base_posture] = "base_posture",
+    [app_ctl_base_cartesian] = "base_cartesian",
+    [app_ctl_current_pi] = "current_pi",
+};
 
 static void zero_step(app_t *self, float u[APP_N_JOINTS])
 {
@@ -23,30 +33,55 @@ static void zero_step(app_t *self, float u[APP_N_JOINTS])
 }
 static const app_ctl_vtable_t zero_vt = {NULL, NULL, zero_step};
 
-static const ctl_row_t ctl_table[app_ctl_count] = {
-    [app_ctl_zero] = {"zero", {&zero_vt, &zero_vt}},
-    [app_ctl_joint_pos_pi] = {"joint_pos_pi",
-                              {&app_ctl_joint_pos_pi_f32, &app_ctl_joint_pos_pi_q16_16}},
-    [app_ctl_joint_pos_vel] = {"joint_pos_vel",
-                               {&app_ctl_joint_pos_vel_f32, &app_ctl_joint_pos_vel_q16_16}},
-    [app_ctl_joint_pos_vel_acc] = {"joint_pos_vel_acc",
-                                   {&app_ctl_joint_pos_vel_acc_f32,
-                                    &app_ctl_joint_pos_vel_acc_q16_16}},
-    [app_ctl_ct_ff] = {"ct_ff", {&app_ctl_ct_ff_f32, &app_ctl_ct_ff_q16_16}},
-    [app_ctl_pd_gravity] = {"pd_gravity", {&app_ctl_pd_gravity_f32, NULL}},
-    [app_ctl_inverse_dynamics] = {"inverse_dynamics", {&app_ctl_inverse_dynamics_f32, NULL}},
-    [app_ctl_robust] = {"robust", {&app_ctl_robust_f32, NULL}},
-    [app_ctl_adaptive] = {"adaptive", {&app_ctl_adaptive_f32, NULL}},
-    [app_ctl_impedance] = {"impedance", {&app_ctl_impedance_f32, NULL}},
-    [app_ctl_hybrid] = {"hybrid", {&app_ctl_hybrid_f32, NULL}},
-    [app_ctl_base_posture] = {"base_posture", {&app_ctl_base_posture_f32, NULL}},
-    [app_ctl_base_cartesian] = {"base_cartesian", {&app_ctl_base_cartesian_f32, NULL}},
-    [app_ctl_current_pi] = {"current_pi", {&app_ctl_current_pi_f32, NULL}},
+/* The law table (crazyflie-style): index = app_ctl_kind_t, [arith] = {float, Q16.16}. A row is
+ * there only when its family is in the image's law list (app_laws.h); NULL = not in this image
+ * (both NULL: app_err_kind) or no twin in that arithmetic (app_err_arith). Adding a law means
+ * adding its row here (and its file and header). */
+#if APP_LAWS_F32
+#define F32(vt) (&(vt))
+#else
+#define F32(vt) NULL
+#endif
+#if APP_LAWS_Q16_16
+#define Q16(vt) (&(vt))
+#else
+#define Q16(vt) NULL
+#endif
+static const app_ctl_vtable_t *const ctl_table[app_ctl_count][2] = {
+    [app_ctl_zero] = {F32(zero_vt), Q16(zero_vt)},
+#if APP_LAWS_JOINT
+    [app_ctl_joint_pos_pi] = {F32(app_ctl_joint_pos_pi_f32), Q16(app_ctl_joint_pos_pi_q16_16)},
+    [app_ctl_joint_pos_vel] = {F32(app_ctl_joint_pos_vel_f32), Q16(app_ctl_joint_pos_vel_q16_16)},
+    [app_ctl_joint_pos_vel_acc] = {F32(app_ctl_joint_pos_vel_acc_f32),
+                                   Q16(app_ctl_joint_pos_vel_acc_q16_16)},
+#endif
+#if APP_LAWS_CT_FF
+    [app_ctl_ct_ff] = {F32(app_ctl_ct_ff_f32), Q16(app_ctl_ct_ff_q16_16)},
+#endif
+#if APP_LAWS_MODEL_BASED
+    [app_ctl_pd_gravity] = {&app_ctl_pd_gravity_f32, NULL},
+    [app_ctl_inverse_dynamics] = {&app_ctl_inverse_dynamics_f32, NULL},
+    [app_ctl_robust] = {&app_ctl_robust_f32, NULL},
+    [app_ctl_adaptive] = {&app_ctl_adaptive_f32, NULL},
+#endif
+#if APP_LAWS_INTERACTION
+    [app_ctl_impedance] = {&app_ctl_impedance_f32, NULL},
+    [app_ctl_hybrid] = {&app_ctl_hybrid_f32, NULL},
+#endif
+#if APP_LAWS_BASE
+    [app_ctl_base_posture] = {&app_ctl_base_posture_f32, NULL},
+    [app_ctl_base_cartesian] = {&app_ctl_base_cartesian_f32, NULL},
+#endif
+#if APP_LAWS_CURRENT
+    [app_ctl_current_pi] = {&app_ctl_current_pi_f32, NULL},
+#endif
 };
+#undef F32
+#undef Q16
 
 const char *app_ctl_name(app_ctl_kind_t kind)
 {
-    return ((unsigned)kind < (unsigned)app_ctl_count) ? ctl_table[kind].name : "?";
+    return ((unsigned)kind < (unsigned)app_ctl_count) ? ctl_names[kind] : "?";
 }
 
 void app_config_default(app_config_t *cfg)
@@ -143,8 +178,6 @@ static app_status_t check_enc(const app_enc_cfg_t *e)
     return app_ok;
 }
 
-static app_status_t sense_init(app_t *self, unsigned j);
-
 app_status_t app_init(app_t *self, const app_config_t *cfg)
 {
     if (self == NULL || cfg == NULL) {
@@ -157,9 +190,12 @@ app_status_t app_init(app_t *self, const app_config_t *cfg)
     if (cfg->arith != app_arith_f32 && cfg->arith != app_arith_q16_16) {
         return app_err_arith;
     }
-    const app_ctl_vtable_t *vt = ctl_table[cfg->ctl].vt[cfg->arith];
-    if (vt == NULL) {
-        return (ctl_table[cfg->ctl].vt[app_arith_f32] == NULL) ? app_err_kind : app_err_arith;
+    const app_ctl_vtable_t *vt = ctl_table[cfg->ctl][cfg->arith];
+    if (vt == NULL) { /* no row: not in this image; a row without this twin: arithmetic */
+        return (ctl_table[cfg->ctl][app_arith_f32] == NULL &&
+                ctl_table[cfg->ctl][app_arith_q16_16] == NULL)
+                   ? app_err_kind
+                   : app_err_arith;
     }
     if (cfg->joint_mask > 3u || cfg->ff_decentralized > 1u) {
         return app_err_gain;
@@ -178,7 +214,9 @@ app_status_t app_init(app_t *self, const app_config_t *cfg)
     }
     self->cfg = *cfg;
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
-        const app_status_t st = sense_init(self, j); /* app_err_encoder or (q16_16) app_err_arith */
+        /* app_err_encoder or (q16_16) app_err_arith */
+        const app_status_t st = sense_init(&self->sense[j], &cfg->enc[j], cfg->traj[j].q_i_rad,
+                                           cfg->servo[j].gear, cfg->arith == app_arith_q16_16);
         if (st != app_ok) {
             return st;
         }
@@ -201,13 +239,7 @@ void app_reset(app_t *self)
         return;
     }
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
-        /* The blocks keep their configuration (and their never-cleared counters); the first
-         * sample after this restarts them (sense_joint). */
-        self->sense[j].started = 0u;
-        self->sense[j].q_rad = 0.0f;
-        self->sense[j].qd_rad_s = 0.0f;
-        self->sense[j].th_q16_16 = 0;
-        self->sense[j].thd_q16_16 = 0;
+        sense_restart(&self->sense[j]);
     }
     self->mon = (app_monitor_t){0};
     self->fault_bits = 0u;
@@ -243,278 +275,46 @@ void app_clear_fault(app_t *self)
     self->seq = seq;
 }
 
-/* ------------------------------------------------------------ sensing
- * The encoder and velocity blocks of firmware/core do the work; this layer adds the app's float
- * offset, the start-up turn selection, the velocity source and the fault latch. */
-static app_status_t sense_init_q(app_t *self, unsigned j, float rad_per_count);
-
-static app_status_t sense_init(app_t *self, unsigned j)
+/* ------------------------------------------------------------ sensing (sense.h)
+ * One joint's sample; the events become the fault latch and the counters. fixed: the Q16.16
+ * twin (the laws read sense[j].th_q16_16, thd_q16_16), else the float one, copied to mon. */
+static void sense_joint(app_t *self, unsigned j, const wire_state_t *in, int fixed)
 {
-    const app_enc_cfg_t *e = &self->cfg.enc[j];
     app_sense_t *s = &self->sense[j];
-    const enc_abs_cfg_t ec = {e->bits, 0u, e->dir, e->gear_enc, e->max_jump_counts};
-    if (enc_abs_f32_init(&s->enc, &ec) != enc_status_ok) {
-        return app_err_encoder;
-    }
-    s->q_offset_rad = (float)e->dir * e->offset_rad / e->gear_enc;
-    /* One count of the velocity source, rad of joint (signed by the counting direction). */
-    const float rad_per_count =
-        (e->vel_source == app_vel_incremental)
-            ? (float)e->incr_dir * TWO_PI_F / (e->incr_cpr * e->incr_gear)
-            : (float)e->dir * TWO_PI_F / (ldexpf(1.0f, (int)e->bits) * e->gear_enc);
-    const velest_diff_cfg_t vc = {APP_TS_S, rad_per_count, e->vel_filter_rad_s};
-    if (velest_diff_f32_init(&s->vel, &vc) != velest_status_ok) {
-        return app_err_encoder;
-    }
-    /* Cross-check bound (app.h): 4 absolute LSB + 2 incremental LSB unless configured. */
-    const float abs_lsb = TWO_PI_F / (ldexpf(1.0f, (int)e->bits) * e->gear_enc);
-    const float incr_lsb = TWO_PI_F / (e->incr_cpr * e->incr_gear);
-    s->xcheck_on = (uint8_t)(e->xcheck == app_xcheck_on ||
-                             (e->xcheck == app_xcheck_auto && e->vel_source == app_vel_incremental));
-    s->xcheck_m = e->xcheck_periods > 0u ? e->xcheck_periods : 3u;
-    s->xcheck_tol_rad = e->xcheck_tol_rad > 0.0f ? e->xcheck_tol_rad : 4.0f * abs_lsb + 2.0f * incr_lsb;
-    s->xcheck_rad_count = (float)e->incr_dir * incr_lsb;
-    s->started = 0u;
-    return (self->cfg.arith == app_arith_q16_16) ? sense_init_q(self, j, rad_per_count) : app_ok;
-}
-
-/* Q16.16 twin of the sensing (cfg.arith = q16_16): the same blocks' Q16.16 twins, scaled once at
- * init (double, init-time only) so that the 1 kHz path is integer from the encoder words to
- * theta = servo.gear q and thetadot. Returns app_err_arith if a scale leaves its fixed-point
- * range (theta offset or tolerance beyond Q16.16, block gear_ratio gear_enc / servo.gear outside
- * [1e-3, 1e5], one incremental count beyond 2^31 LSB of theta): never for the scenario files. */
-static app_status_t sense_init_q(app_t *self, unsigned j, float rad_per_count)
-{
     const app_enc_cfg_t *e = &self->cfg.enc[j];
-    const float gear = self->cfg.servo[j].gear;
-    app_sense_t *s = &self->sense[j];
-    const enc_abs_cfg_t ec = {e->bits, 0u, e->dir, e->gear_enc / gear, e->max_jump_counts};
-    const velest_diff_cfg_t vc = {APP_TS_S, rad_per_count * gear, e->vel_filter_rad_s};
-    if (enc_abs_q16_16_init(&s->enc_q, &ec) != enc_status_ok ||
-        velest_diff_q16_16_init(&s->vel_q, &vc) != velest_status_ok) {
-        return app_err_arith;
-    }
-    const double two_pi = 6.283185307179586477;
-    const double lsb = 65536.0; /* Q16.16 LSB per rad */
-    const double th_off = (double)gear * (double)e->dir * (double)e->offset_rad /
-                          (double)e->gear_enc * lsb;
-    const double tol = (double)s->xcheck_tol_rad * (double)gear * lsb;
-    if (!(fabs(th_off) < 2147483647.0) || !(tol < 2147483647.0)) {
-        return app_err_arith;
-    }
-    s->th_offset_q16_16 = (q16_16_t)floor(th_off + 0.5);
-    s->xcheck_tol_q16_16 = (int64_t)floor(tol + 0.5);
-    /* Start turn (sense_joint_q): the encoder position nearest q_i, in counts of the encoder
-     * (turns 2^bits + c): dir (q_i + q_offset) 2^bits gear_enc / (2 pi), with dir q_offset
-     * gear_enc = offset_rad. |q_i| <= 1e3, gear_enc <= 1e4: |N| < 2^37. */
-    s->start_counts = (int64_t)floor(((double)e->dir * (double)self->cfg.traj[j].q_i_rad *
-                                          (double)e->gear_enc +
-                                      (double)e->offset_rad) *
-                                         ldexp(1.0, (int)e->bits) / two_pi +
-                                     0.5);
-    s->xcheck_th_count = (fixq_gain_t){0, 0};
-    if (s->xcheck_on != 0u &&
-        !fixq_gain_from_f64((double)e->incr_dir * two_pi /
-                                ((double)e->incr_cpr * (double)e->incr_gear) * (double)gear * lsb,
-                            &s->xcheck_th_count)) {
-        return app_err_arith;
-    }
-    return app_ok;
-}
-
-/* b - a modulo 2^32 as a signed distance (no implementation-defined conversion). */
-static int64_t word_delta(uint32_t b, uint32_t a)
-{
-    const uint32_t d = b - a;
-    return (d <= (uint32_t)INT32_MAX) ? (int64_t)d : (int64_t)d - 4294967296LL;
-}
-
-/* M consecutive periods beyond tol latch the cross-check fault (app.h, app_xcheck_t). */
-static void xcheck_judge(app_t *self, app_sense_t *s, int beyond)
-{
-    if (beyond) {
-        if (s->xcheck_run < UINT32_MAX) {
-            s->xcheck_run++;
-        }
-        if (s->xcheck_run >= s->xcheck_m && (self->fault_bits & APP_FAULT_ENC_XCHECK) == 0u) {
-            self->fault_bits |= APP_FAULT_ENC_XCHECK;
-            app_count(&self->err.enc_xcheck);
-        }
+    const uint32_t n = self->held_periods + 1u; /* periods since the last state sensed */
+    unsigned ev;
+#if APP_LAWS_F32 && APP_LAWS_Q16_16
+    if (fixed) {
+        ev = sense_step_q16_16(s, e, in->enc_gray[j], (uint32_t)in->enc_incr_counts[j], n);
     } else {
-        s->xcheck_run = 0u;
+        ev = sense_step_f32(s, e, self->cfg.traj[j].q_i_rad, in->enc_gray[j],
+                            (uint32_t)in->enc_incr_counts[j], n);
+        self->mon.q_rad[j] = s->q_rad;
+        self->mon.qd_rad_s[j] = s->qd_rad_s;
     }
-}
-
-/* Encoder cross-check of one accepted sample (app.h, app_xcheck_t). start: the first sample. */
-static void xcheck_joint(app_t *self, unsigned j, const wire_state_t *in, int start)
-{
-    app_sense_t *s = &self->sense[j];
-    const uint32_t w = (uint32_t)in->enc_incr_counts[j];
-    if (start) {
-        s->xcheck_q0_rad = s->q_rad;
-        s->xcheck_last = w;
-        s->xcheck_counts = 0;
-        s->xcheck_run = 0u;
-        s->xcheck_e_rad = 0.0f;
+#elif APP_LAWS_Q16_16
+    (void)fixed;
+    ev = sense_step_q16_16(s, e, in->enc_gray[j], (uint32_t)in->enc_incr_counts[j], n);
+#else
+    (void)fixed;
+    ev = sense_step_f32(s, e, self->cfg.traj[j].q_i_rad, in->enc_gray[j],
+                        (uint32_t)in->enc_incr_counts[j], n);
+    self->mon.q_rad[j] = s->q_rad;
+    self->mon.qd_rad_s[j] = s->qd_rad_s;
+#endif
+    if (ev == 0u) {
         return;
     }
-    s->xcheck_counts += word_delta(w, s->xcheck_last); /* |sum| < 2^31 x 2^32 periods: no overflow */
-    s->xcheck_last = w;
-    const float q_incr = s->xcheck_q0_rad + (float)s->xcheck_counts * s->xcheck_rad_count;
-    s->xcheck_e_rad = s->q_rad - q_incr;
-    xcheck_judge(self, s, !(fabsf(s->xcheck_e_rad) <= s->xcheck_tol_rad)); /* NaN-safe */
-}
-
-/* Counter word of the velocity source: the incremental counter, or the unwrapped absolute count
- * turns * 2^bits + c modulo 2^32 (unsigned arithmetic: wraps, the block differences modulo 2^32). */
-static uint32_t vel_counts_core(const app_enc_cfg_t *e, const enc_abs_core_t *c,
-                                const wire_state_t *in, unsigned j)
-{
-    if (e->vel_source == app_vel_incremental) {
-        return (uint32_t)in->enc_incr_counts[j];
-    }
-    return ((uint32_t)c->turns << e->bits) + c->last_counts;
-}
-
-static uint32_t vel_counts(const app_t *self, unsigned j, const wire_state_t *in)
-{
-    return vel_counts_core(&self->cfg.enc[j], &self->sense[j].enc.core, in, j);
-}
-
-static void sense_joint(app_t *self, unsigned j, const wire_state_t *in)
-{
-    const app_enc_cfg_t *e = &self->cfg.enc[j];
-    app_sense_t *s = &self->sense[j];
-    if (s->started == 0u) {
-        /* First sample: an absolute single-turn encoder cannot tell its turn; choose the encoder
-         * turn that puts q nearest to the trajectory start (encoder.h: start turn by _reset). */
-        enc_abs_f32_reset(&s->enc, 0);
-        const float q1 = enc_abs_f32_step(&s->enc, in->enc_gray[j]) - s->q_offset_rad;
-        float turns = roundf((self->cfg.traj[j].q_i_rad - q1) * e->gear_enc /
-                             (TWO_PI_F * (float)e->dir));
-        turns = fminf(fmaxf(turns, -1e9f), 1e9f); /* |q_i| <= 1e3 rad, gear <= 1e4: < 2e6 */
-        if (turns < -0.5f || turns > 0.5f) {
-            enc_abs_f32_reset(&s->enc, (int32_t)turns);
-            (void)enc_abs_f32_step(&s->enc, in->enc_gray[j]);
-        }
-        s->q_rad = s->enc.angle_rad - s->q_offset_rad;
-        velest_diff_f32_reset(&s->vel, vel_counts(self, j, in), 0.0f);
-        s->qd_rad_s = velest_diff_f32_step(&s->vel, vel_counts(self, j, in)); /* 0: d = 0 */
-        s->started = 1u;
-        if (s->xcheck_on != 0u) {
-            xcheck_joint(self, j, in, 1);
-        }
-        return;
-    }
-    const uint32_t rejected = s->enc.core.err.jump + s->enc.core.err.turn_sat;
-    const float angle = enc_abs_f32_step(&s->enc, in->enc_gray[j]);
-    if (s->enc.core.err.jump + s->enc.core.err.turn_sat != rejected) {
-        /* Rejected sample (jump beyond max_jump_counts, or turn counter at the int32 limit): the
-         * block holds the last good angle; hold the velocity too (its counter reference stays the
-         * last good period) and latch the fault. */
+    if ((ev & SENSE_EV_REJECT) != 0u) {
         app_count(&self->err.enc_jump);
         self->fault_bits |= APP_FAULT_ENCODER;
-        return;
     }
-    s->q_rad = angle - s->q_offset_rad;
-    /* the state is held_periods + 1 periods newer than the last one sensed */
-    s->qd_rad_s = velest_diff_f32_step_n(&s->vel, vel_counts(self, j, in), self->held_periods + 1u);
-    if (s->xcheck_on != 0u) {
-        xcheck_joint(self, j, in, 0);
+    if ((ev & SENSE_EV_XCHECK) != 0u && (self->fault_bits & APP_FAULT_ENC_XCHECK) == 0u) {
+        self->fault_bits |= APP_FAULT_ENC_XCHECK;
+        app_count(&self->err.enc_xcheck);
     }
-}
-
-/* Q16.16 cross-check on theta (integer): theta_incr = theta_abs(start) + counts * (theta LSB per
- * count), the product rounded once to Q16.16 (<= 0.5 LSB); |theta_abs - theta_incr| > tol, with
- * tol = xcheck_tol_rad servo.gear in Q16.16, is the float path's test on q scaled by the gear.
- * Saturation (a count sum of > 2^31 LSB, i.e. an absurd disagreement) only makes |e| larger. */
-static void xcheck_joint_q(app_t *self, unsigned j, const wire_state_t *in, int start)
-{
-    app_sense_t *s = &self->sense[j];
-    const uint32_t w = (uint32_t)in->enc_incr_counts[j];
-    if (start) {
-        s->xcheck_th0_q16_16 = s->th_q16_16;
-        s->xcheck_last = w;
-        s->xcheck_counts = 0;
-        s->xcheck_run = 0u;
-        s->xcheck_e_q16_16 = 0;
-        return;
-    }
-    s->xcheck_counts += word_delta(w, s->xcheck_last); /* as the float path: no overflow */
-    s->xcheck_last = w;
-    const int64_t n = s->xcheck_counts;
-    const int32_t n32 = fixq_s32_from_u32((uint32_t)((uint64_t)n & 0xFFFFFFFFu));
-    int64_t e;
-    if ((int64_t)n32 == n) {
-        /* the product below 2^62 (fixq_mul_s32_gain), theta and theta_abs(start) int32: the sum
-         * and the difference stay below 2^63, no saturation possible */
-        e = (int64_t)s->th_q16_16 -
-            ((int64_t)s->xcheck_th0_q16_16 + fixq_mul_s32_gain(n32, s->xcheck_th_count));
-    } else {
-        const int64_t th_incr = fixq_add_s64_sat((int64_t)s->xcheck_th0_q16_16,
-                                                 q17_47_mul_gain_sat(n, s->xcheck_th_count));
-        /* th - th_incr, saturating (never negates INT64_MIN). */
-        e = fixq_add_s64_sat((int64_t)s->th_q16_16, (th_incr == INT64_MIN) ? INT64_MAX : -th_incr);
-    }
-    s->xcheck_e_q16_16 = e;
-    xcheck_judge(self, s, e > s->xcheck_tol_q16_16 || e < -s->xcheck_tol_q16_16);
-}
-
-/* round((start_counts - c) / 2^bits), ties away from zero, within +-1e9: the float path's start
- * turn roundf((q_i - q1) gear_enc / (2 pi dir)) in integers. |d| < 2^38, bits in 2..16. */
-static int32_t start_turns_q(int64_t start_counts, uint32_t c, unsigned bits)
-{
-    const int64_t d = start_counts - (int64_t)c;
-    const uint64_t m = (d < 0) ? (uint64_t)(-d) : (uint64_t)d;
-    uint64_t t = (m + (UINT64_C(1) << (bits - 1u))) >> bits;
-    if (t > 1000000000u) {
-        t = 1000000000u;
-    }
-    return (d < 0) ? -(int32_t)t : (int32_t)t;
-}
-
-/* theta = block angle - offset; any saturation of the sensing (block output, this subtraction,
- * the velocity block) is counted once per joint and period in err.q_overflow. */
-static void sense_joint_q(app_t *self, unsigned j, const wire_state_t *in)
-{
-    const app_enc_cfg_t *e = &self->cfg.enc[j];
-    app_sense_t *s = &self->sense[j];
-    const uint32_t n_sat = s->enc_q.core.err.out_sat + s->vel_q.err.sat;
-    bool sat = false;
-    if (s->started == 0u) {
-        enc_abs_q16_16_reset(&s->enc_q, 0);
-        (void)enc_abs_q16_16_step(&s->enc_q, in->enc_gray[j]);
-        const int32_t turns = start_turns_q(s->start_counts, s->enc_q.core.last_counts, e->bits);
-        if (turns != 0) {
-            enc_abs_q16_16_reset(&s->enc_q, turns);
-            (void)enc_abs_q16_16_step(&s->enc_q, in->enc_gray[j]);
-        }
-        s->th_q16_16 = fixq_sub_s32_sat(s->enc_q.angle_rad_q16_16, s->th_offset_q16_16, &sat);
-        const uint32_t c = vel_counts_core(e, &s->enc_q.core, in, j);
-        velest_diff_q16_16_reset(&s->vel_q, c, 0);
-        s->thd_q16_16 = velest_diff_q16_16_step(&s->vel_q, c); /* 0: d = 0 */
-        s->started = 1u;
-        if (s->xcheck_on != 0u) {
-            xcheck_joint_q(self, j, in, 1);
-        }
-    } else {
-        const uint32_t rejected = s->enc_q.core.err.jump + s->enc_q.core.err.turn_sat;
-        const q16_16_t angle = enc_abs_q16_16_step(&s->enc_q, in->enc_gray[j]);
-        if (s->enc_q.core.err.jump + s->enc_q.core.err.turn_sat != rejected) {
-            /* Rejected sample: hold theta and thetadot, latch (as sense_joint). */
-            app_count(&self->err.enc_jump);
-            self->fault_bits |= APP_FAULT_ENCODER;
-            return;
-        }
-        s->th_q16_16 = (s->th_offset_q16_16 == 0) ? angle
-                                                  : fixq_sub_s32_sat(angle, s->th_offset_q16_16, &sat);
-        s->thd_q16_16 = velest_diff_q16_16_step_n(&s->vel_q, vel_counts_core(e, &s->enc_q.core, in, j),
-                                                  self->held_periods + 1u);
-        if (s->xcheck_on != 0u) {
-            xcheck_joint_q(self, j, in, 0);
-        }
-    }
-    if (sat || s->enc_q.core.err.out_sat + s->vel_q.err.sat != n_sat) {
+    if ((ev & SENSE_EV_QSAT) != 0u) {
         app_count(&self->err.q_overflow);
     }
 }
@@ -562,16 +362,10 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
             self->mon.force_raw[j] = in->force_raw[j];
         }
     }
-    const int fixed = self->cfg.arith == app_arith_q16_16;
+    const int fixed = !APP_LAWS_F32 || self->cfg.arith == app_arith_q16_16;
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
         if (in != NULL) {
-            if (fixed) {
-                sense_joint_q(self, j, in); /* the laws read sense[j].th_q16_16, thd_q16_16 */
-            } else {
-                sense_joint(self, j, in);
-                self->mon.q_rad[j] = self->sense[j].q_rad;
-                self->mon.qd_rad_s[j] = self->sense[j].qd_rad_s;
-            }
+            sense_joint(self, j, in, fixed);
         }
         traj_sample(&self->cfg.traj[j], &self->trap[j], t_s, &self->mon.q_d_rad[j],
                     &self->mon.qd_d_rad_s[j], &self->mon.qdd_d_rad_s2[j]);

@@ -35,7 +35,10 @@
  * Outside the band the laws above, unchanged. */
 #include <math.h>
 
-#include "firmware/app/app_ctl.h"
+#include "firmware/app/ctl_base.h"
+
+#include "firmware/app/app.h"
+#include "firmware/app/ctl_common.h"
 
 #define PI_F 3.14159265358979f
 #define TWO_PI_F 6.28318530718f

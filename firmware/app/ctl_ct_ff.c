@@ -13,7 +13,10 @@
  * T_m was designed with (T_m = R_a I / (k_v k_t), k_m = G_v / k_v, I = b_nom / k_r^2), so only the
  * configuration-dependent remainder b_jj(q_d) - b_nom,j is fed forward; with ff = 0 the whole
  * diagonal term b_jj(q_d) is. */
-#include "firmware/app/app_ctl.h"
+#include "firmware/app/ctl_ct_ff.h"
+
+#include "firmware/app/app.h"
+#include "firmware/app/ctl_common.h"
 
 static app_status_t ct_ff_common_init(app_t *self)
 {
@@ -27,7 +30,7 @@ static app_status_t ct_ff_common_init(app_t *self)
               m->g_v > 0.0f && m->g_v < 1e3f)) {
             return app_err_model;
         }
-        self->cs.b_nom_kgm2[j] = s->gear * s->gear * s->tm_s * m->g_v * m->k_t_nm_a /
+        self->cs.ct_ff.b_nom_kgm2[j] = s->gear * s->gear * s->tm_s * m->g_v * m->k_t_nm_a /
                                  (m->r_a_ohm * s->km_rad_v_s);
     }
     /* The 8.5 servo: gain checks and its PI (in the twin of cfg.arith). */
@@ -42,7 +45,7 @@ static void ct_ff_voltage(app_t *self, float v_ff[APP_N_JOINTS])
     arm2_gravity_f32(&self->cs.arm, self->mon.q_d_rad, g_nm);
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
         const app_motor_cfg_t *m = &self->cfg.motor[j];
-        const float b_nom = (self->cfg.ff_decentralized != 0u) ? self->cs.b_nom_kgm2[j] : 0.0f;
+        const float b_nom = (self->cfg.ff_decentralized != 0u) ? self->cs.ct_ff.b_nom_kgm2[j] : 0.0f;
         const float tau = (b.m[j][j] - b_nom) * self->mon.qdd_d_rad_s2[j] + g_nm[j];
         v_ff[j] = m->r_a_ohm / (m->k_t_nm_a * m->g_v) * tau / self->cfg.servo[j].gear;
     }

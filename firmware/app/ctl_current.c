@@ -14,7 +14,10 @@
  * actuator). The current is read from analog channel 0 (app.h, app_cur_cfg_t). */
 #include <math.h>
 
-#include "firmware/app/app_ctl.h"
+#include "firmware/app/ctl_current.h"
+
+#include "firmware/app/app.h"
+#include "firmware/app/ctl_common.h"
 
 static int in_range(float x, float lo, float hi)
 {

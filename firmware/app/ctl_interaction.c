@@ -29,7 +29,10 @@
  * C qd + F_v qd + g + J^T h_e is output) and the period is counted in err.u_sat. */
 #include <math.h>
 
-#include "firmware/app/app_ctl.h"
+#include "firmware/app/ctl_interaction.h"
+
+#include "firmware/app/app.h"
+#include "firmware/app/ctl_common.h"
 
 static int in_range(float x, float lo, float hi)
 {

@@ -7,58 +7,10 @@
  * e_k pushes further out) and x itself kept within +/- u_max. */
 #include <math.h>
 
-#include "firmware/app/app_ctl.h"
+#include "firmware/app/ctl_joint_indep.h"
 
-void app_count(uint32_t *c)
-{
-    if (*c < UINT32_MAX) {
-        *c += 1u;
-    }
-}
-
-app_status_t app_pi_init(app_t *self, unsigned j, float k, float t_s)
-{
-    const float lim = self->cfg.servo[j].u_max;
-    pid_cfg_t c;
-    if (pid_cfg_textbook_pi(&c, k, t_s, APP_TS_S, -lim, lim) != pid_status_ok) {
-        return app_err_gain;
-    }
-    const pid_status_t st = (self->cfg.arith == app_arith_q16_16)
-                                ? pid_q16_16_init(&self->cs.q[j].pi, &c)
-                                : pid_f32_init(&self->cs.f[j].pi, &c);
-    return (st == pid_status_ok) ? app_ok : app_err_gain;
-}
-
-void app_servo_reset(app_t *self)
-{
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
-        if (self->cfg.arith == app_arith_q16_16) {
-            pid_q16_16_reset(&self->cs.q[j].pi, 0, 0, 0);
-            dfilt_q16_16_reset(&self->cs.q[j].acc, self->sense[j].thd_q16_16);
-        } else {
-            const float w = self->mon.qd_rad_s[j] * self->cfg.servo[j].gear;
-            pid_f32_reset(&self->cs.f[j].pi, 0.0f, 0.0f, 0.0f);
-            dfilt_f32_reset(&self->cs.f[j].acc, w);
-        }
-    }
-}
-
-float app_pi_f32_step(app_t *self, unsigned j, float e, float ff)
-{
-    if (!isfinite(e) || !isfinite(ff)) {
-        return NAN; /* the block would hold its output; the app wants the fault latched */
-    }
-    pid_f32_t *pi = &self->cs.f[j].pi;
-    const uint32_t n_out = pi->err.sat_output, n_int = pi->err.sat_integral;
-    const float u = pid_f32_step_ff(pi, e, 0.0f, ff);
-    if (pi->err.sat_output != n_out) {
-        app_count(&self->err.u_sat);
-    }
-    if (pi->err.sat_integral != n_int) {
-        app_count(&self->err.integ_hold);
-    }
-    return u;
-}
+#include "firmware/app/app.h"
+#include "firmware/app/ctl_common.h"
 
 static int controlled(const app_t *self, unsigned j)
 {
@@ -88,6 +40,7 @@ static app_status_t pos_pi_init(app_t *self)
     return app_ok;
 }
 
+#if APP_LAWS_F32
 static void pos_pi_step(app_t *self, float u[APP_N_JOINTS])
 {
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
@@ -101,6 +54,7 @@ static void pos_pi_step(app_t *self, float u[APP_N_JOINTS])
         u[j] = app_pi_f32_step(self, j, e, ff);
     }
 }
+#endif
 
 /* ------------------------------------------------------------ Problem 8.5 (+8.7)
  * Position P + velocity PI (Fig. 5.11), C_V(s) = K_V (1 + s T_V)/s, T_V = T_m:
@@ -109,6 +63,7 @@ static void pos_pi_step(app_t *self, float u[APP_N_JOINTS])
  * ff: decentralized feedforward of Fig. 8.13, manual Problem 8.7:
  * Theta'_r = (k_TP + s k_TV/K_P + s^2/(k_m K_P K_V)) Theta_d. Closed loop (manual 8.5):
  * W(s) = (1/k_TP) / (1 + s k_TV/(K_P k_TP) + s^2/(k_m K_P k_TP K_V)). */
+#if APP_LAWS_F32
 float app_servo_pos_vel_f32(app_t *self, unsigned j, float extra_v)
 {
     const app_servo_cfg_t *s = &self->cfg.servo[j];
@@ -119,6 +74,7 @@ float app_servo_pos_vel_f32(app_t *self, unsigned j, float extra_v)
                      ffk * g * self->mon.qdd_d_rad_s2[j] / (s->km_rad_v_s * s->kv);
     return app_pi_f32_step(self, j, ev, extra_v);
 }
+#endif
 
 app_status_t app_servo_pos_vel_f32_init(app_t *self)
 {
@@ -134,12 +90,14 @@ app_status_t app_servo_pos_vel_f32_init(app_t *self)
     return app_ok;
 }
 
+#if APP_LAWS_F32
 static void pos_vel_step(app_t *self, float u[APP_N_JOINTS])
 {
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
         u[j] = app_servo_pos_vel_f32(self, j, 0.0f);
     }
 }
+#endif
 
 /* ------------------------------------------------------------ Problem 8.6 (+8.7)
  * Position, velocity and acceleration feedback (Fig. 8.6), C_A(s) = K_A (1 + s T_A)/s, T_A = T_m.
@@ -162,9 +120,13 @@ static app_status_t pos_vel_acc_init(app_t *self)
         }
         /* dfilt checks k_f: 0 < k_f T_s <= pi/2, below the Nyquist frequency pi/T_s */
         const dfilt_cfg_t fc = {s->kf_rad_s, APP_TS_S};
+#if APP_LAWS_F32
         const dfilt_status_t fs = (self->cfg.arith == app_arith_q16_16)
                                       ? dfilt_q16_16_init(&self->cs.q[j].acc, &fc)
                                       : dfilt_f32_init(&self->cs.f[j].acc, &fc);
+#else
+        const dfilt_status_t fs = dfilt_q16_16_init(&self->cs.q[j].acc, &fc);
+#endif
         if (!(s->kp > 0.0f && s->kv > 0.0f && s->ka > 0.0f) || fs != dfilt_status_ok) {
             return app_err_gain;
         }
@@ -175,6 +137,7 @@ static app_status_t pos_vel_acc_init(app_t *self)
     return app_ok;
 }
 
+#if APP_LAWS_F32
 static void pos_vel_acc_step(app_t *self, float u[APP_N_JOINTS])
 {
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
@@ -192,6 +155,7 @@ static void pos_vel_acc_step(app_t *self, float u[APP_N_JOINTS])
         u[j] = app_pi_f32_step(self, j, ea, 0.0f);
     }
 }
+#endif
 
 /* The fixed twins (ctl_joint_indep_q.c) share these inits: range checks + the PI in its twin. */
 app_status_t app_joint_pos_pi_init(app_t *self)
@@ -204,8 +168,10 @@ app_status_t app_joint_pos_vel_acc_init(app_t *self)
     return pos_vel_acc_init(self);
 }
 
+#if APP_LAWS_F32
 const app_ctl_vtable_t app_ctl_joint_pos_pi_f32 = {pos_pi_init, app_servo_reset, pos_pi_step};
 const app_ctl_vtable_t app_ctl_joint_pos_vel_f32 = {app_servo_pos_vel_f32_init, app_servo_reset,
                                                     pos_vel_step};
 const app_ctl_vtable_t app_ctl_joint_pos_vel_acc_f32 = {pos_vel_acc_init, app_servo_reset,
                                                         pos_vel_acc_step};
+#endif

@@ -23,7 +23,10 @@
 #include <math.h>
 #include <string.h>
 
-#include "firmware/app/app_ctl.h"
+#include "firmware/app/ctl_joint_indep.h"
+
+#include "firmware/app/app.h"
+#include "firmware/app/ctl_common.h"
 
 static int controlled(const app_t *self, unsigned j)
 {
@@ -44,29 +47,6 @@ static int at_scale(const double *g, unsigned n, uint8_t *s, int32_t *const *out
         }
     }
     return 1;
-}
-
-q16_16_t app_pi_q16_16_step(app_t *self, unsigned j, q16_16_t e, q16_16_t ff)
-{
-    pid_q16_16_t *pi = &self->cs.q[j].pi;
-    const uint32_t n_out = pi->err.sat_output, n_int = pi->err.sat_integral,
-                   n_ar = pi->err.sat_arith;
-    const q16_16_t u = pid_q16_16_step_ff(pi, e, 0, ff);
-    /* all three read before any count (app_count cannot change them): one test when none moved */
-    const int d_out = pi->err.sat_output != n_out, d_int = pi->err.sat_integral != n_int,
-              d_ar = pi->err.sat_arith != n_ar;
-    if ((d_out | d_int | d_ar) != 0) {
-        if (d_out) {
-            app_count(&self->err.u_sat);
-        }
-        if (d_int) {
-            app_count(&self->err.integ_hold);
-        }
-        if (d_ar) {
-            app_count(&self->err.q_overflow);
-        }
-    }
-    return u;
 }
 
 /* The signals of joint j (theta side) in Q16.16. The measurements come from the app's Q16.16

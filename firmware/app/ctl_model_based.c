@@ -38,7 +38,10 @@
  *   there) and is held in [-M, M], M = 1e3 kg
  *   (a safety bound far from any real payload; holds counted in err.integ_hold).
  */
-#include "firmware/app/app_ctl.h"
+#include "firmware/app/ctl_model_based.h"
+
+#include "firmware/app/app.h"
+#include "firmware/app/ctl_common.h"
 
 #include <math.h>
 

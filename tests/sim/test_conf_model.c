@@ -22,7 +22,7 @@
 
 #include <cmocka.h>
 
-#include "firmware/app/app_ctl.h"
+#include "firmware/app/ctl_model_based.h"
 #include "firmware/port/linux/ctl_scenario.h"
 #include "host_sim/scenario.h"
 #include "tests/common/conf_util.h"

@@ -1,0 +1,45 @@
+/*
+ * firmware/app/ctl_base.h - differential-drive base regulators, Problems 11.16, 11.18 with the 11.17 odometry
+ * (ctl_base.c): their configuration, state and table entries.
+ */
+#ifndef FIRMWARE_APP_CTL_BASE_H
+#define FIRMWARE_APP_CTL_BASE_H
+
+#include "firmware/app/app_defs.h"
+#include "firmware/core/odom.h"
+
+/* Differential-drive base regulators (Problems 11.16, 11.18 with the odometry of 11.17;
+ * ctl_base.c). Joint 1 = left wheel, joint 2 = right wheel; output wheel speed set-points
+ * (wire_mode_velocity, rad/s; servo[j].u_max is the wheel-speed clamp). The regulators and the
+ * odometry run every ts_ticks periods of the 1 kHz tick (T_s = ts_ticks * 1 ms; 10: 0.01 s,
+ * 100: 0.1 s) and the wheel commands are held in between. Destination: the origin, theta = 0.
+ * Ranges (init, app_err_gain): r, d, counts_per_rev as odom_cfg_t; method euler|rk2|exact;
+ * ts_ticks in 1..1000; pose0 finite, |x|, |y| <= 1e3 m; k1, k2 in (0, 100], k3 in [0, 100]. */
+typedef struct {
+    float r_m;                 /* wheel radius */
+    float d_m;                 /* track */
+    uint32_t counts_per_rev;   /* wheel encoder counts per wheel turn */
+    uint8_t odom_method;       /* odom_method_t (firmware/core/odom.h) */
+    uint32_t ts_ticks;
+    float pose0[3];            /* known start posture x_m, y_m, theta_rad (odometry origin) */
+    float k1;                  /* 11.16: v gain (1/s); 11.18: k_1 (1/s) */
+    float k2;                  /* 11.16: w gain (1/s); 11.18: k_2 (1/s) */
+    float k3;                  /* 11.18: k_3 (dimensionless) */
+} app_base_cfg_t;
+
+/* State of the base regulators. */
+typedef struct {
+    odom_f32_t odom;
+    uint32_t tick;             /* 1 ms periods since reset */
+    float v_m_s;               /* unicycle command held over the T_s period */
+    float w_rad_s;
+    float w_wheel_rad_s[APP_N_JOINTS]; /* wheel set-points held (left, right) */
+    float rho_in_m;            /* goal band (ctl_base.c): entered below rho_in_m, left above */
+    float rho_out_m;           /*   rho_out_m; both from the odometry's resolution at init */
+    uint8_t at_goal;           /* 1: inside the goal band (v = 0; heading-only or stop) */
+} app_base_state_t;
+
+extern const app_ctl_vtable_t app_ctl_base_posture_f32;
+extern const app_ctl_vtable_t app_ctl_base_cartesian_f32;
+
+#endif /* FIRMWARE_APP_CTL_BASE_H */
