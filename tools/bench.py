@@ -175,12 +175,16 @@ def controller_table():
     """(kind, arith) pairs that app.c's table implements, in table order."""
     with open(os.path.join(TOP, "firmware/app/app.c")) as f:
         text = f.read()
+    # ctl_names: [app_ctl_X] = "name"; ctl_table rows: [app_ctl_X] = {f32 entry, q16_16 entry}
+    names = dict(re.findall(r'\[app_ctl_(\w+)\]\s*=\s*"(\w+)"', text))
     out = []
-    for m in re.finditer(r'\[app_ctl_(\w+)\]\s*=\s*\{"(\w+)",\s*\{([^}]*)\}', text):
-        vts = [v.strip() for v in m.group(3).split(",")]
+    for m in re.finditer(r'\[app_ctl_(\w+)\]\s*=\s*\{([^{}]*)\}', text):
+        if m.group(1) not in names:  # the declaration ctl_names[app_ctl_count] = {
+            continue
+        vts = [v.strip() for v in m.group(2).split(",")]
         for arith, vt in zip(("f32", "q16_16"), vts):
             if vt != "NULL":
-                out.append((m.group(2), arith))
+                out.append((names[m.group(1)], arith))
     return out
 
 

@@ -50,7 +50,7 @@ static int at_scale(const double *g, unsigned n, uint8_t *s, int32_t *const *out
 }
 
 /* The signals of joint j (theta side) in Q16.16. The measurements come from the app's Q16.16
- * sensing (app.c sense_joint_q: encoder words -> theta, thetadot, integer only); the float
+ * sensing (sense.c sense_step_q16_16: encoder words -> theta, thetadot, integer only); the float
  * measurements of the float path (self->mon.q_rad, qd_rad_s, self->sense[j].q_rad ...) are never
  * read here. The references come from the float trajectory generator (firmware/core/traj.h, a
  * reference generator sampled once per period): gear times the sample, converted once to Q16.16

@@ -84,7 +84,7 @@ static app_status_t sense_init_q(app_sense_t *s, const app_enc_cfg_t *e, float q
     }
     s->th_offset_q16_16 = (q16_16_t)floor(th_off + 0.5);
     s->xcheck_tol_q16_16 = (int64_t)floor(tol + 0.5);
-    /* Start turn (sense_joint_q): the encoder position nearest q_i, in counts of the encoder
+    /* Start turn (sense_step_q16_16): the encoder position nearest q_i, in counts of the encoder
      * (turns 2^bits + c): dir (q_i + q_offset) 2^bits gear_enc / (2 pi), with dir q_offset
      * gear_enc = offset_rad. |q_i| <= 1e3, gear_enc <= 1e4: |N| < 2^37. */
     s->start_counts = (int64_t)floor(((double)e->dir * (double)q_i_rad *

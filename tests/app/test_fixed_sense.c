@@ -1,5 +1,5 @@
 /* The Q16.16 arithmetic path of firmware/app (cfg.arith = q16_16) is integer from the encoder
- * words to the command (app.h app_sense_t Q16.16 twin, app.c sense_joint_q, the laws of
+ * words to the command (app.h app_sense_t Q16.16 twin, sense.c sense_step_q16_16, the laws of
  * ctl_joint_indep_q.c). Checks:
  *  1. white box, closed loop (tests/harness): every float field of the float sensing pipeline
  *     (the float encoder and velocity blocks, offsets, cross-check state, the float angles in

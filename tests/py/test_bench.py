@@ -34,11 +34,15 @@ BUILD = os.environ.get("BUILD_DIR", "build")
 def table_entries():
     with open(os.path.join(TOP, "firmware/app/app.c")) as f:
         text = f.read()
+    # ctl_names: [app_ctl_X] = "name"; ctl_table rows: [app_ctl_X] = {f32 entry, q16_16 entry}
+    names = dict(re.findall(r'\[app_ctl_(\w+)\]\s*=\s*"(\w+)"', text))
     out = []
-    for m in re.finditer(r'\[app_ctl_\w+\]\s*=\s*\{"(\w+)",\s*\{([^}]*)\}', text):
+    for m in re.finditer(r'\[app_ctl_(\w+)\]\s*=\s*\{([^{}]*)\}', text):
+        if m.group(1) not in names:  # the declaration ctl_names[app_ctl_count] = {
+            continue
         for arith, vt in zip(("f32", "q16_16"), m.group(2).split(",")):
             if vt.strip() != "NULL":
-                out.append(f"step/{m.group(1)}/{arith}")
+                out.append(f"step/{names[m.group(1)]}/{arith}")
     return out
 
 
