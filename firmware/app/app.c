@@ -284,25 +284,18 @@ static void sense_joint(app_t *self, unsigned j, const wire_state_t *in, int fix
     const app_enc_cfg_t *e = &self->cfg.enc[j];
     const uint32_t n = self->held_periods + 1u; /* periods since the last state sensed */
     unsigned ev;
-#if APP_LAWS_F32 && APP_LAWS_Q16_16
-    if (fixed) {
-        ev = sense_step_q16_16(s, e, in->enc_gray[j], (uint32_t)in->enc_incr_counts[j], n);
-    } else {
+#if APP_LAWS_F32
+    if (!fixed) {
         ev = sense_step_f32(s, e, self->cfg.traj[j].q_i_rad, in->enc_gray[j],
                             (uint32_t)in->enc_incr_counts[j], n);
         self->mon.q_rad[j] = s->q_rad;
         self->mon.qd_rad_s[j] = s->qd_rad_s;
-    }
-#elif APP_LAWS_Q16_16
-    (void)fixed;
-    ev = sense_step_q16_16(s, e, in->enc_gray[j], (uint32_t)in->enc_incr_counts[j], n);
-#else
-    (void)fixed;
-    ev = sense_step_f32(s, e, self->cfg.traj[j].q_i_rad, in->enc_gray[j],
-                        (uint32_t)in->enc_incr_counts[j], n);
-    self->mon.q_rad[j] = s->q_rad;
-    self->mon.qd_rad_s[j] = s->qd_rad_s;
+    } else
 #endif
+    {
+        (void)fixed;
+        ev = sense_step_q16_16(s, e, in->enc_gray[j], (uint32_t)in->enc_incr_counts[j], n);
+    }
     if (ev == 0u) {
         return;
     }
