@@ -184,6 +184,26 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LI
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
 
+# The joint-laws-only Q16.16 law list on the host (firmware/app/app_laws.h, -DAPP_LAWS_JOINT_Q):
+# firmware/ compiled with it, without the other families' files, for tests/app/test_laws_joint_q
+# (compiled with the same define: app_t's layout depends on it).
+FWQ_SRC := $(filter-out firmware/app/ctl_%,$(FW_SRC)) firmware/app/ctl_common.c \
+           firmware/app/ctl_joint_indep.c firmware/app/ctl_joint_indep_q.c
+FWQ_OBJ := $(patsubst %.c,$(BUILD)/obj-joint-q/%.o,$(FWQ_SRC))
+LIBFWQ := $(BUILD)/lib/libfw-joint-q.a
+$(BUILD)/obj-joint-q/firmware/%.o: firmware/%.c | $(GEN_STAMP)
+	@mkdir -p $(@D)
+	@$(say) CC $< [joint-q]
+	$(Q)$(CC) $(FW_CFLAGS) -DAPP_LAWS_JOINT_Q -c $< -o $@
+$(BUILD)/obj-joint-q/tests/%.o: tests/%.c | $(GEN_STAMP)
+	@mkdir -p $(@D)
+	@$(say) CC $< [joint-q]
+	$(Q)$(CC) $(HOST_CFLAGS) -DAPP_LAWS_JOINT_Q -c $< -o $@
+$(LIBFWQ): $(FWQ_OBJ) ; $(archive)
+$(BUILD)/tests/app/test_laws_joint_q: $(BUILD)/obj-joint-q/tests/app/test_laws_joint_q.o $(LIBFWQ) $(LIBMSGS)
+	$(call link,$(LDFLAGS),-lcmocka -lm)
+-include $(shell find $(BUILD)/obj-joint-q -name '*.d' 2>/dev/null)
+
 # ---------------------------------------------------------------- checks and tests
 # firmware/ and host_sim/ depend on msgs/, never on each other.
 check-layout:
