@@ -276,39 +276,42 @@ void app_clear_fault(app_t *self)
 }
 
 /* ------------------------------------------------------------ sensing (sense.h)
- * One joint's sample; the events become the fault latch and the counters. fixed: the Q16.16
- * twin (the laws read sense[j].th_q16_16, thd_q16_16), else the float one, copied to mon. */
-static void sense_joint(app_t *self, unsigned j, const wire_state_t *in, int fixed)
+ * One period of every joint; the events become the fault latch and the counters, joint by joint
+ * in joint order. fixed: the Q16.16 twin (the laws read sense[j].th_q16_16, thd_q16_16), else the
+ * float one, copied to mon. */
+static void sense_period(app_t *self, const wire_state_t *in, int fixed)
 {
-    app_sense_t *s = &self->sense[j];
-    const app_enc_cfg_t *e = &self->cfg.enc[j];
     const uint32_t n = self->held_periods + 1u; /* periods since the last state sensed */
     unsigned ev;
 #if APP_LAWS_F32
     if (!fixed) {
-        ev = sense_step_f32(s, e, self->cfg.traj[j].q_i_rad, in->enc_gray[j],
-                            (uint32_t)in->enc_incr_counts[j], n);
-        self->mon.q_rad[j] = s->q_rad;
-        self->mon.qd_rad_s[j] = s->qd_rad_s;
+        ev = sense_step_f32(self->sense, self->cfg.enc, in, n);
+        for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+            self->mon.q_rad[j] = self->sense[j].q_rad;
+            self->mon.qd_rad_s[j] = self->sense[j].qd_rad_s;
+        }
     } else
 #endif
     {
         (void)fixed;
-        ev = sense_step_q16_16(s, e, in->enc_gray[j], (uint32_t)in->enc_incr_counts[j], n);
+        ev = sense_step_q16_16(self->sense, self->cfg.enc, in, n);
     }
     if (ev == 0u) {
         return;
     }
-    if ((ev & SENSE_EV_REJECT) != 0u) {
-        app_count(&self->err.enc_jump);
-        self->fault_bits |= APP_FAULT_ENCODER;
-    }
-    if ((ev & SENSE_EV_XCHECK) != 0u && (self->fault_bits & APP_FAULT_ENC_XCHECK) == 0u) {
-        self->fault_bits |= APP_FAULT_ENC_XCHECK;
-        app_count(&self->err.enc_xcheck);
-    }
-    if ((ev & SENSE_EV_QSAT) != 0u) {
-        app_count(&self->err.q_overflow);
+    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+        const unsigned e = SENSE_EV_OF(ev, j);
+        if ((e & SENSE_EV_REJECT) != 0u) {
+            app_count(&self->err.enc_jump);
+            self->fault_bits |= APP_FAULT_ENCODER;
+        }
+        if ((e & SENSE_EV_XCHECK) != 0u && (self->fault_bits & APP_FAULT_ENC_XCHECK) == 0u) {
+            self->fault_bits |= APP_FAULT_ENC_XCHECK;
+            app_count(&self->err.enc_xcheck);
+        }
+        if ((e & SENSE_EV_QSAT) != 0u) {
+            app_count(&self->err.q_overflow);
+        }
     }
 }
 
@@ -356,10 +359,10 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
         }
     }
     const int fixed = !APP_LAWS_F32 || self->cfg.arith == app_arith_q16_16;
+    if (in != NULL) {
+        sense_period(self, in, fixed);
+    }
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
-        if (in != NULL) {
-            sense_joint(self, j, in, fixed);
-        }
         traj_sample(&self->cfg.traj[j], &self->trap[j], t_s, &self->mon.q_d_rad[j],
                     &self->mon.qd_d_rad_s[j], &self->mon.qdd_d_rad_s2[j]);
     }

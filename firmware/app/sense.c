@@ -21,6 +21,7 @@ app_status_t sense_init(app_sense_t *s, const app_enc_cfg_t *e, float q_i_rad, f
         return app_err_encoder;
     }
     s->q_offset_rad = (float)e->dir * e->offset_rad / e->gear_enc;
+    s->q_i_rad = q_i_rad;
 #endif
     /* One count of the velocity source, rad of joint (signed by the counting direction). */
     const float rad_per_count =
@@ -51,7 +52,6 @@ app_status_t sense_init(app_sense_t *s, const app_enc_cfg_t *e, float q_i_rad, f
     }
 #endif
 #if APP_LAWS_F32
-    (void)q_i_rad;
     (void)gear;
     return app_ok;
 #else
@@ -167,15 +167,15 @@ static unsigned xcheck_joint(app_sense_t *s, uint32_t w, int start)
     return xcheck_judge(s, !(fabsf(s->xcheck_e_rad) <= s->xcheck_tol_rad)); /* NaN-safe */
 }
 
-unsigned sense_step_f32(app_sense_t *s, const app_enc_cfg_t *e, float q_i_rad, uint16_t gray,
-                        uint32_t incr, uint32_t n_periods)
+static unsigned joint_f32(app_sense_t *s, const app_enc_cfg_t *e, uint16_t gray, uint32_t incr,
+                          uint32_t n_periods)
 {
     if (s->started == 0u) {
         /* First sample: an absolute single-turn encoder cannot tell its turn; choose the encoder
          * turn that puts q nearest to the trajectory start (encoder.h: start turn by _reset). */
         enc_abs_f32_reset(&s->enc, 0);
         const float q1 = enc_abs_f32_step(&s->enc, gray) - s->q_offset_rad;
-        float turns = roundf((q_i_rad - q1) * e->gear_enc / (TWO_PI_F * (float)e->dir));
+        float turns = roundf((s->q_i_rad - q1) * e->gear_enc / (TWO_PI_F * (float)e->dir));
         turns = fminf(fmaxf(turns, -1e9f), 1e9f); /* |q_i| <= 1e3 rad, gear <= 1e4: < 2e6 */
         if (turns < -0.5f || turns > 0.5f) {
             enc_abs_f32_reset(&s->enc, (int32_t)turns);
@@ -199,6 +199,17 @@ unsigned sense_step_f32(app_sense_t *s, const app_enc_cfg_t *e, float q_i_rad, u
     /* the state is n_periods periods newer than the last one sensed */
     s->qd_rad_s = velest_diff_f32_step_n(&s->vel, vel_counts_core(e, &s->enc.core, incr), n_periods);
     return (s->xcheck_on != 0u) ? xcheck_joint(s, incr, 0) : 0u;
+}
+
+unsigned sense_step_f32(app_sense_t s[APP_N_JOINTS], const app_enc_cfg_t e[APP_N_JOINTS],
+                        const wire_state_t *in, uint32_t n_periods)
+{
+    unsigned ev = 0u;
+    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+        ev |= joint_f32(&s[j], &e[j], in->enc_gray[j], (uint32_t)in->enc_incr_counts[j], n_periods)
+              << (SENSE_EV_BITS * j);
+    }
+    return ev;
 }
 #endif
 
@@ -252,8 +263,8 @@ static int32_t start_turns_q(int64_t start_counts, uint32_t c, unsigned bits)
 
 /* theta = block angle - offset; any saturation of the sensing (block output, this subtraction,
  * the velocity block) is reported once per call (SENSE_EV_QSAT). */
-unsigned sense_step_q16_16(app_sense_t *s, const app_enc_cfg_t *e, uint16_t gray, uint32_t incr,
-                           uint32_t n_periods)
+static unsigned joint_q16_16(app_sense_t *s, const app_enc_cfg_t *e, uint16_t gray, uint32_t incr,
+                             uint32_t n_periods)
 {
     const uint32_t n_sat = s->enc_q.core.err.out_sat + s->vel_q.err.sat;
     bool sat = false;
@@ -291,6 +302,18 @@ unsigned sense_step_q16_16(app_sense_t *s, const app_enc_cfg_t *e, uint16_t gray
     }
     if (sat || s->enc_q.core.err.out_sat + s->vel_q.err.sat != n_sat) {
         ev |= SENSE_EV_QSAT;
+    }
+    return ev;
+}
+
+unsigned sense_step_q16_16(app_sense_t s[APP_N_JOINTS], const app_enc_cfg_t e[APP_N_JOINTS],
+                           const wire_state_t *in, uint32_t n_periods)
+{
+    unsigned ev = 0u;
+    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+        ev |= joint_q16_16(&s[j], &e[j], in->enc_gray[j], (uint32_t)in->enc_incr_counts[j],
+                           n_periods)
+              << (SENSE_EV_BITS * j);
     }
     return ev;
 }

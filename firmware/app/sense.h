@@ -2,7 +2,7 @@
  * firmware/app/sense.h - the application's sensing of one joint: absolute Gray encoder -> joint
  * angle, velocity estimate, absolute vs incremental cross-check; float and Q16.16 twins.
  *
- * Per period (app_step, every T_s = APP_TS_S = 1 ms, one call per joint):
+ * Per period (app_step, every T_s = APP_TS_S = 1 ms, one call for every joint):
  *   1. decode the absolute Gray encoder (firmware/core/encoder.h, enc_abs_f32: Gray -> count ->
  *      multi-turn angle) to the joint angle q (rad); a jump larger than max_jump_counts in one
  *      period is rejected by the block (last good angle held, velocity held): SENSE_EV_REJECT;
@@ -35,6 +35,7 @@
 #include "firmware/core/encoder.h"
 #include "firmware/core/fixq.h"
 #include "firmware/core/velest.h"
+#include "msgs/wire.h"
 
 typedef enum {
     app_vel_absolute = 0,    /* difference of the unwrapped absolute angle */
@@ -89,6 +90,7 @@ typedef struct {
     enc_abs_f32_t enc;        /* Gray decode, multi-turn unwrap, jump rejection */
     velest_diff_f32_t vel;    /* backward difference + first-order low-pass */
     float q_offset_rad;       /* dir * offset_rad / gear_enc, subtracted from the block's angle */
+    float q_i_rad;            /* trajectory start: the first sample's turn is the one nearest */
     float q_rad;
     float qd_rad_s;
     float xcheck_rad_count;   /* joint rad per incremental count, signed by incr_dir */
@@ -120,13 +122,16 @@ typedef struct {
 #endif
 } app_sense_t;
 
-/* Events of one sense_step_* call (or-ed). */
+/* Events of one joint in one sense_step_* call (or-ed); joint j's are shifted by
+ * SENSE_EV_BITS * j in the returned word: SENSE_EV_OF(ev, j) extracts them. */
 #define SENSE_EV_REJECT 0x1u /* sample rejected by the encoder block (jump, turn counter limit) */
 #define SENSE_EV_XCHECK 0x2u /* cross-check beyond tol for >= M consecutive periods */
 #define SENSE_EV_QSAT 0x4u   /* Q16.16 twin: a saturation in the sensing this period */
+#define SENSE_EV_BITS 4u
+#define SENSE_EV_OF(ev, j) (((ev) >> (SENSE_EV_BITS * (j))) & 0xFu)
 
-/* Checks the blocks' configuration and sets up joint sensing from e (already range-checked by
- * app_init: app.c check_enc), the trajectory start q_i_rad (start turn), the servo gear
+/* Checks the blocks' configuration and sets up one joint's sensing from e (already range-checked
+ * by app_init: app.c check_enc), the trajectory start q_i_rad (start turn), the servo gear
  * (theta = gear q, Q16.16 twin) and the arithmetic (fixed != 0: Q16.16 twin set up too; in an
  * image without float laws only the twin). Returns app_ok, app_err_encoder (a block rejects its
  * configuration) or app_err_arith (a Q16.16 scale outside its range). Leaves s not started. */
@@ -137,18 +142,20 @@ app_status_t sense_init(app_sense_t *s, const app_enc_cfg_t *e, float q_i_rad, f
  * the rates read 0 until then. */
 void sense_restart(app_sense_t *s);
 
+/* One period of every joint (one call per period: the per-joint work inlines): in = the state
+ * (enc_gray[j] the absolute word, enc_incr_counts[j] the incremental counter modulo 2^32),
+ * n_periods = periods since the last sensed state (>= 1). Returns the events, SENSE_EV_OF(ev, j)
+ * for joint j; 0: none. */
 #if APP_LAWS_F32
-/* One float sample: gray = the absolute word, incr = the incremental counter word (modulo 2^32);
- * updates s->q_rad, s->qd_rad_s (held on a rejected sample). Returns SENSE_EV_*. */
-unsigned sense_step_f32(app_sense_t *s, const app_enc_cfg_t *e, float q_i_rad, uint16_t gray,
-                        uint32_t incr, uint32_t n_periods);
+/* Float: updates s[j].q_rad, s[j].qd_rad_s (held on a rejected sample). */
+unsigned sense_step_f32(app_sense_t s[APP_N_JOINTS], const app_enc_cfg_t e[APP_N_JOINTS],
+                        const wire_state_t *in, uint32_t n_periods);
 #endif
-
 #if APP_LAWS_Q16_16
-/* One Q16.16 sample (needs sense_init with fixed != 0): updates s->th_q16_16, s->thd_q16_16
- * (theta = gear q, rad, and its rate; held on a rejected sample). Returns SENSE_EV_*. */
-unsigned sense_step_q16_16(app_sense_t *s, const app_enc_cfg_t *e, uint16_t gray, uint32_t incr,
-                           uint32_t n_periods);
+/* Q16.16 (needs sense_init with fixed != 0): updates s[j].th_q16_16, s[j].thd_q16_16
+ * (theta = gear q, rad, and its rate; held on a rejected sample). */
+unsigned sense_step_q16_16(app_sense_t s[APP_N_JOINTS], const app_enc_cfg_t e[APP_N_JOINTS],
+                           const wire_state_t *in, uint32_t n_periods);
 #endif
 
 #endif /* FIRMWARE_APP_SENSE_H */

@@ -1,6 +1,8 @@
 /* The sensing module of firmware/app (sense.h) through its own API, without app_step: set-up
  * errors, the start turn, jump rejection (held angle), the velocity of both twins and the
- * periods it is spread over, the cross-check's M consecutive periods, restart.
+ * periods it is spread over, the cross-check's M consecutive periods, restart. One
+ * sense_step_* call senses both joints; here both get the same words (joint 1's events checked
+ * apart where its configuration differs).
  *
  * The encoder words are made here from a count by the Gray formula word = c ^ (c >> 1) (the
  * sensor's, host_sim/sensors.h), independent of the firmware's decoding. Default encoder
@@ -28,6 +30,30 @@ static uint16_t gray16(uint32_t c)
 {
     c &= 0xFFFFu;
     return (uint16_t)((c ^ (c >> 1)) & 0xFFFFu);
+}
+
+/* One period of both joints with the same words (joint 1 a copy of joint 0 unless its encoder
+ * configuration differs); returns the packed events (SENSE_EV_OF(ev, j)). */
+static unsigned step2(app_sense_t s[APP_N_JOINTS], const app_enc_cfg_t e[APP_N_JOINTS], int fixed,
+                      uint16_t gray, uint32_t incr, uint32_t n)
+{
+    wire_state_t in;
+    memset(&in, 0, sizeof in);
+    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+        in.enc_gray[j] = gray;
+        in.enc_incr_counts[j] = (int32_t)incr; /* < 2^31 in these tests */
+    }
+    return fixed ? sense_step_q16_16(s, e, &in, n) : sense_step_f32(s, e, &in, n);
+}
+
+/* Both joints set up alike (q_i, gear 1, arithmetic). */
+static void init2(app_sense_t s[APP_N_JOINTS], const app_enc_cfg_t e[APP_N_JOINTS], float q_i,
+                  int fixed)
+{
+    memset(s, 0, APP_N_JOINTS * sizeof s[0]);
+    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+        assert_int_equal(sense_init(&s[j], &e[j], q_i, 1.0f, fixed), app_ok);
+    }
 }
 
 static app_enc_cfg_t enc_default(void)
@@ -73,21 +99,21 @@ static void test_start_turn(void **state)
     (void)state;
     const double q_i = 3.0 * TWO_PI + 0.5;
     const uint32_t c = (uint32_t)floor(0.5 / ABS_LSB);
-    const app_enc_cfg_t e = enc_default();
+    const app_enc_cfg_t e[APP_N_JOINTS] = {enc_default(), enc_default()};
     for (int fixed = 0; fixed <= 1; ++fixed) {
-        app_sense_t s;
-        memset(&s, 0, sizeof s);
-        assert_int_equal(sense_init(&s, &e, (float)q_i, 1.0f, fixed), app_ok);
-        if (fixed) {
-            assert_int_equal(sense_step_q16_16(&s, &e, gray16(c), 0u, 1u), 0u);
-            assert_true(fabs((double)s.th_q16_16 * Q_LSB - q_i) <= ABS_LSB + 2.0 * Q_LSB);
-            assert_int_equal(s.thd_q16_16, 0);
-        } else {
-            assert_int_equal(sense_step_f32(&s, &e, (float)q_i, gray16(c), 0u, 1u), 0u);
-            assert_true(fabs((double)s.q_rad - q_i) <= ABS_LSB + 4e-6);
-            assert_true(fabs((double)s.qd_rad_s) <= 0.0);
+        app_sense_t s[APP_N_JOINTS];
+        init2(s, e, (float)q_i, fixed);
+        assert_int_equal(step2(s, e, fixed, gray16(c), 0u, 1u), 0u);
+        for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+            if (fixed) {
+                assert_true(fabs((double)s[j].th_q16_16 * Q_LSB - q_i) <= ABS_LSB + 2.0 * Q_LSB);
+                assert_int_equal(s[j].thd_q16_16, 0);
+            } else {
+                assert_true(fabs((double)s[j].q_rad - q_i) <= ABS_LSB + 4e-6);
+                assert_true(fabs((double)s[j].qd_rad_s) <= 0.0);
+            }
+            assert_int_equal(s[j].started, 1);
         }
-        assert_int_equal(s.started, 1);
     }
 }
 
@@ -97,33 +123,25 @@ static void test_start_turn(void **state)
 static void test_jump_rejected(void **state)
 {
     (void)state;
-    const app_enc_cfg_t e = enc_default();
+    const app_enc_cfg_t e[APP_N_JOINTS] = {enc_default(), enc_default()};
+    const unsigned both = SENSE_EV_REJECT | (SENSE_EV_REJECT << SENSE_EV_BITS);
     for (int fixed = 0; fixed <= 1; ++fixed) {
-        app_sense_t s;
-        memset(&s, 0, sizeof s);
-        assert_int_equal(sense_init(&s, &e, 0.0f, 1.0f, fixed), app_ok);
+        app_sense_t s[APP_N_JOINTS];
+        init2(s, e, 0.0f, fixed);
         const uint32_t c0 = 1000u;
-        unsigned ev = fixed ? sense_step_q16_16(&s, &e, gray16(c0), 0u, 1u)
-                            : sense_step_f32(&s, &e, 0.0f, gray16(c0), 0u, 1u);
-        assert_int_equal(ev, 0u);
-        ev = fixed ? sense_step_q16_16(&s, &e, gray16(c0 + 10u), 0u, 1u)
-                   : sense_step_f32(&s, &e, 0.0f, gray16(c0 + 10u), 0u, 1u);
-        assert_int_equal(ev, 0u);
-        const float q = s.q_rad, qd = s.qd_rad_s;
-        const q16_16_t th = s.th_q16_16, thd = s.thd_q16_16;
-        ev = fixed ? sense_step_q16_16(&s, &e, gray16(c0 + 10u + 4097u), 0u, 1u)
-                   : sense_step_f32(&s, &e, 0.0f, gray16(c0 + 10u + 4097u), 0u, 1u);
-        assert_int_equal(ev, SENSE_EV_REJECT);
+        assert_int_equal(step2(s, e, fixed, gray16(c0), 0u, 1u), 0u);
+        assert_int_equal(step2(s, e, fixed, gray16(c0 + 10u), 0u, 1u), 0u);
+        const float q = s[0].q_rad, qd = s[0].qd_rad_s;
+        const q16_16_t th = s[0].th_q16_16, thd = s[0].thd_q16_16;
+        assert_int_equal(step2(s, e, fixed, gray16(c0 + 10u + 4097u), 0u, 1u), both);
         if (fixed) {
-            assert_int_equal(s.th_q16_16, th);
-            assert_int_equal(s.thd_q16_16, thd);
+            assert_int_equal(s[0].th_q16_16, th);
+            assert_int_equal(s[0].thd_q16_16, thd);
         } else {
-            assert_memory_equal(&s.q_rad, &q, sizeof q);
-            assert_memory_equal(&s.qd_rad_s, &qd, sizeof qd);
+            assert_memory_equal(&s[0].q_rad, &q, sizeof q);
+            assert_memory_equal(&s[0].qd_rad_s, &qd, sizeof qd);
         }
-        ev = fixed ? sense_step_q16_16(&s, &e, gray16(c0 + 20u), 0u, 1u)
-                   : sense_step_f32(&s, &e, 0.0f, gray16(c0 + 20u), 0u, 1u);
-        assert_int_equal(ev, 0u);
+        assert_int_equal(step2(s, e, fixed, gray16(c0 + 20u), 0u, 1u), 0u);
     }
 }
 
@@ -134,20 +152,16 @@ static void test_jump_rejected(void **state)
 static void test_velocity(void **state)
 {
     (void)state;
-    const app_enc_cfg_t e = enc_default();
+    const app_enc_cfg_t e[APP_N_JOINTS] = {enc_default(), enc_default()};
     const double w = 10.0 * ABS_LSB / 1e-3;
     for (int fixed = 0; fixed <= 1; ++fixed) {
-        app_sense_t s;
-        memset(&s, 0, sizeof s);
-        assert_int_equal(sense_init(&s, &e, 0.0f, 1.0f, fixed), app_ok);
+        app_sense_t s[APP_N_JOINTS];
+        init2(s, e, 0.0f, fixed);
         for (uint32_t k = 0; k < 3u; ++k) {
             const uint32_t n = (k == 2u) ? 2u : 1u;
-            const uint16_t word = gray16(100u + 10u * k);
-            const unsigned ev = fixed ? sense_step_q16_16(&s, &e, word, 0u, n)
-                                      : sense_step_f32(&s, &e, 0.0f, word, 0u, n);
-            assert_int_equal(ev, 0u);
+            assert_int_equal(step2(s, e, fixed, gray16(100u + 10u * k), 0u, n), 0u);
         }
-        const double got = fixed ? (double)s.thd_q16_16 * Q_LSB : (double)s.qd_rad_s;
+        const double got = fixed ? (double)s[0].thd_q16_16 * Q_LSB : (double)s[0].qd_rad_s;
         if (fixed) {
             assert_true(fabs(got - w / 2.0) <= 2.0 * Q_LSB);
         } else {
@@ -164,23 +178,25 @@ static void test_velocity(void **state)
 static void test_xcheck_m_periods(void **state)
 {
     (void)state;
-    app_enc_cfg_t e = enc_default();
-    e.vel_source = app_vel_incremental;
-    e.xcheck = app_xcheck_on;
+    app_enc_cfg_t e[APP_N_JOINTS] = {enc_default(), enc_default()};
+    e[0].vel_source = app_vel_incremental;
+    e[0].xcheck = app_xcheck_on;
+    e[1].vel_source = app_vel_incremental;
+    e[1].xcheck = app_xcheck_off; /* joint 1: same words, no cross-check: never an event */
     for (int fixed = 0; fixed <= 1; ++fixed) {
-        app_sense_t s;
-        memset(&s, 0, sizeof s);
-        assert_int_equal(sense_init(&s, &e, 0.0f, 1.0f, fixed), app_ok);
-        assert_int_equal(s.xcheck_on, 1);
+        app_sense_t s[APP_N_JOINTS];
+        init2(s, e, 0.0f, fixed);
+        assert_int_equal(s[0].xcheck_on, 1);
+        assert_int_equal(s[1].xcheck_on, 0);
         for (int round = 0; round < 2; ++round) {
             for (uint32_t k = 0; k < 6u; ++k) {
-                const uint32_t incr = 100u * k;
-                const unsigned ev = fixed ? sense_step_q16_16(&s, &e, gray16(5u), incr, 1u)
-                                          : sense_step_f32(&s, &e, 0.0f, gray16(5u), incr, 1u);
-                assert_int_equal(ev, (k >= 3u) ? SENSE_EV_XCHECK : 0u);
+                const unsigned ev = step2(s, e, fixed, gray16(5u), 100u * k, 1u);
+                assert_int_equal(SENSE_EV_OF(ev, 0), (k >= 3u) ? SENSE_EV_XCHECK : 0u);
+                assert_int_equal(SENSE_EV_OF(ev, 1), 0u);
             }
-            sense_restart(&s);
-            assert_int_equal(s.started, 0);
+            sense_restart(&s[0]);
+            sense_restart(&s[1]);
+            assert_int_equal(s[0].started, 0);
         }
     }
 }
