@@ -5,8 +5,9 @@
  *
  * Pipeline of app_step, every period T_s = APP_TS_S = 1 ms:
  *   1. sensing (firmware/app/sense.h, one module with its own tests): decode the absolute Gray
- *      encoders (firmware/core/encoder.h, enc_abs_f32: Gray -> count -> multi-turn angle) to the joint angle q (rad); a jump larger than enc.max_jump_counts in one
- *      period is rejected by the block (last good angle held) and latches APP_FAULT_ENCODER here;
+ *      encoders (firmware/core/encoder.h, enc_abs_f32: Gray -> count -> multi-turn angle) to the
+ *      joint angle q (rad); a jump larger than enc.max_jump_counts in one period is rejected by
+ *      the block (last good angle held) and latches APP_FAULT_ENCODER here;
  *      where both encoders exist the absolute angle is cross-checked against the incremental
  *      counter (app_xcheck_t: a stuck word latches APP_FAULT_ENC_XCHECK);
  *   2. velocity estimate (firmware/core/velest.h, velest_diff_f32): backward difference of the
@@ -33,8 +34,9 @@
  * conversion of the Q16.16 output, then the clamp / finite check of step 5 on it) and the float
  * copies self->mon.q_rad, qd_rad_s for logging, written after the law (theta / gear).
  *
- * Ownership: app_t is ONE caller-owned struct holding all state, of static size; the port's main
- * (or the test harness) owns it. No heap, no stdio, no globals (STYLE.md 1, 8).
+ * Ownership: app_t is ONE caller-owned struct holding all state, of static size (the state
+ * blocks of the image's law families only: app_laws.h, docs/laws.md); the port's main (or the
+ * test harness) owns it. No heap, no stdio, no globals (STYLE.md 1, 8).
  *
  * Units and signs: docs/conventions.md. Angles rad, velocities rad/s, voltages V, torques N m.
  * The servo laws of Problems 8.4-8.7 and 8.11 act on the "drive shaft" angle
