@@ -38,6 +38,7 @@
 #include "firmware/app/ctl_base.h"
 
 #include "firmware/app/app.h"
+#include "firmware/app/app_keys.h"
 #include "firmware/app/ctl_common.h"
 
 #define PI_F 3.14159265358979f
@@ -151,3 +152,27 @@ static void cartesian_step(app_t *self, float u[APP_N_JOINTS])
 
 const app_ctl_vtable_t app_ctl_base_posture_f32 = {base_init, base_reset, posture_step};
 const app_ctl_vtable_t app_ctl_base_cartesian_f32 = {base_init, base_reset, cartesian_step};
+
+/* ------------------------------------------------------------ scenario keys (app_keys.h)
+ * [controller.base]: read by firmware/port/linux/ctl_scenario.c. */
+static const char *const odom_names[] = {"euler", "rk2", "exact", NULL};
+static const long odom_values[] = {odom_method_euler, odom_method_rk2, odom_method_exact};
+#define B "controller.base"
+static const app_key_t keys[] = {
+    /* [controller.base] (app_base_cfg_t, 11.16/11.18) */
+    APP_KEY_F(B, "r_m", base.r_m),
+    APP_KEY_F(B, "d_m", base.d_m),
+    APP_KEY_F(B, "x0_m", base.pose0[0]),
+    APP_KEY_F(B, "y0_m", base.pose0[1]),
+    APP_KEY_F(B, "theta0_rad", base.pose0[2]),
+    APP_KEY_F(B, "k1", base.k1),
+    APP_KEY_F(B, "k2", base.k2),
+    APP_KEY_F(B, "k3", base.k3),
+    {B, "counts_per_rev", app_key_int, 0, APP_KEY_FIELD(base.counts_per_rev), 0u, 0, 1, 1L << 30,
+     "(2^30)", NULL, NULL, "base.counts_per_rev", NULL},
+    APP_KEY_E(B, "odometry", base.odom_method, odom_names, odom_values),
+    {B, "ts_s", app_key_ticks, 0, APP_KEY_FIELD(base.ts_ticks), 0u, 0, 0, 0, NULL, NULL, NULL,
+     "base.ts_ticks", NULL},
+};
+#undef B
+const app_key_table_t app_keys_base = {keys, sizeof keys / sizeof keys[0]};

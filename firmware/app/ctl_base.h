@@ -1,11 +1,13 @@
 /*
- * firmware/app/ctl_base.h - differential-drive base regulators, Problems 11.16, 11.18 with the 11.17 odometry
+ * firmware/app/ctl_base.h - differential-drive base regulators, Problems 11.16, 11.18 with the
+ * 11.17 odometry
  * (ctl_base.c): their configuration, state and table entries.
  */
 #ifndef FIRMWARE_APP_CTL_BASE_H
 #define FIRMWARE_APP_CTL_BASE_H
 
 #include "firmware/app/app_defs.h"
+#include "firmware/app/app_keys.h"
 #include "firmware/core/odom.h"
 
 /* Differential-drive base regulators (Problems 11.16, 11.18 with the odometry of 11.17;
@@ -41,5 +43,8 @@ typedef struct {
 
 extern const app_ctl_vtable_t app_ctl_base_posture_f32;
 extern const app_ctl_vtable_t app_ctl_base_cartesian_f32;
+
+/* The scenario keys of the [controller.base] section (app_keys.h). */
+extern const app_key_table_t app_keys_base;
 
 #endif /* FIRMWARE_APP_CTL_BASE_H */

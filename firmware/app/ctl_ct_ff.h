@@ -1,5 +1,6 @@
 /*
- * firmware/app/ctl_ct_ff.h - Problem 8.11 computed-torque feedforward on the 8.5 joint servos (ctl_ct_ff.c): its motor data,
+ * firmware/app/ctl_ct_ff.h - Problem 8.11 computed-torque feedforward on the 8.5 joint servos
+ * (ctl_ct_ff.c): its motor data,
  * its state and its table entries. Uses the shared servo and arm blocks (ctl_common.h).
  */
 #ifndef FIRMWARE_APP_CTL_CT_FF_H

@@ -17,6 +17,7 @@
 #include "firmware/app/ctl_current.h"
 
 #include "firmware/app/app.h"
+#include "firmware/app/app_keys.h"
 #include "firmware/app/ctl_common.h"
 
 static int in_range(float x, float lo, float hi)
@@ -75,3 +76,19 @@ static void cur_step(app_t *self, float u[APP_N_JOINTS])
 }
 
 const app_ctl_vtable_t app_ctl_current_pi_f32 = {cur_init, cur_reset, cur_step};
+
+/* ------------------------------------------------------------ scenario keys (app_keys.h)
+ * [controller.current]: read by firmware/port/linux/ctl_scenario.c. */
+#define I "controller.current"
+static const app_key_t keys[] = {
+    /* [controller.current] (app_cur_cfg_t, 5.3) */
+    APP_KEY_F(I, "k_ci_1_s", cur.k_ci_1_s),
+    APP_KEY_F(I, "t_ci_s", cur.t_ci_s),
+    APP_KEY_F(I, "k_i_v_a", cur.k_i_v_a),
+    APP_KEY_F(I, "ts_s", cur.ts_s),
+    APP_KEY_F(I, "v_step_v", cur.v_step_v),
+    APP_KEY_F(I, "t_step_s", cur.t_step_s),
+    APP_KEY_F(I, "i_lsb_a", cur.i_lsb_a),
+};
+#undef I
+const app_key_table_t app_keys_current = {keys, sizeof keys / sizeof keys[0]};

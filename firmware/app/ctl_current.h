@@ -1,10 +1,12 @@
 /*
- * firmware/app/ctl_current.h - current loop of Problem 5.3 (ctl_current.c): its configuration, state and table entry.
+ * firmware/app/ctl_current.h - current loop of Problem 5.3 (ctl_current.c): its configuration,
+ * state and table entry.
  */
 #ifndef FIRMWARE_APP_CTL_CURRENT_H
 #define FIRMWARE_APP_CTL_CURRENT_H
 
 #include "firmware/app/app_defs.h"
+#include "firmware/app/app_keys.h"
 #include "firmware/core/pid.h"
 
 /* Current loop of Problem 5.3 (ctl_current.c): C_i(s) = K_I (1 + s T_I)/s on e = v'_c - k_i i_a,
@@ -35,5 +37,8 @@ typedef struct {
 } app_cur_state_t;
 
 extern const app_ctl_vtable_t app_ctl_current_pi_f32;
+
+/* The scenario keys of the [controller.current] section (app_keys.h). */
+extern const app_key_table_t app_keys_current;
 
 #endif /* FIRMWARE_APP_CTL_CURRENT_H */

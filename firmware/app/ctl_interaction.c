@@ -32,6 +32,7 @@
 #include "firmware/app/ctl_interaction.h"
 
 #include "firmware/app/app.h"
+#include "firmware/app/app_keys.h"
 #include "firmware/app/ctl_common.h"
 
 static int in_range(float x, float lo, float hi)
@@ -204,3 +205,35 @@ static void hybrid_step(app_t *self, float u[APP_N_JOINTS])
 
 const app_ctl_vtable_t app_ctl_impedance_f32 = {impedance_init, ix_reset, impedance_step};
 const app_ctl_vtable_t app_ctl_hybrid_f32 = {hybrid_init, ix_reset, hybrid_step};
+
+/* ------------------------------------------------------------ scenario keys (app_keys.h)
+ * [controller.interaction]: read by firmware/port/linux/ctl_scenario.c. */
+#define X "controller.interaction"
+static const app_key_t keys[] = {
+    /* [controller.interaction] (app_ix_cfg_t, 9.3/9.10): per-axis x_c, y_c; per-joint 1, 2 */
+    APP_KEY_F(X, "plane_angle_rad", ix.plane_angle_rad),
+    APP_KEY_F(X, "p0_x_m", ix.p0_m[0]),
+    APP_KEY_F(X, "p0_y_m", ix.p0_m[1]),
+    APP_KEY_F(X, "path_len_m", ix.path_len_m),
+    APP_KEY_F(X, "path_tf_s", ix.path_tf_s),
+    APP_KEY_F(X, "path_vel_m_s", ix.path_vel_m_s),
+    APP_KEY_F(X, "path_t0_s", ix.path_t0_s),
+    APP_KEY_F(X, "y_off_m", ix.y_off_m),
+    APP_KEY_F(X, "md_x_kg", ix.md_kg[0]),
+    APP_KEY_F(X, "md_y_kg", ix.md_kg[1]),
+    APP_KEY_F(X, "kd_x_n_s_m", ix.kd_n_s_m[0]),
+    APP_KEY_F(X, "kd_y_n_s_m", ix.kd_n_s_m[1]),
+    APP_KEY_F(X, "kp_x_n_m", ix.kp_n_m[0]),
+    APP_KEY_F(X, "kp_y_n_m", ix.kp_n_m[1]),
+    APP_KEY_F(X, "kp_nu_1_s", ix.kp_nu_1_s),
+    APP_KEY_F(X, "ki_nu_1_s2", ix.ki_nu_1_s2),
+    APP_KEY_F(X, "kd_lambda_1_s", ix.kd_lambda_1_s),
+    APP_KEY_F(X, "kp_lambda_1_s2", ix.kp_lambda_1_s2),
+    APP_KEY_F(X, "f_d_n", ix.f_d_n),
+    APP_KEY_F(X, "k_env_hat_n_m", ix.k_env_hat_n_m),
+    APP_KEY_F(X, "fv1_nm_s_rad", ix.fv_nm_s_rad[0]),
+    APP_KEY_F(X, "fv2_nm_s_rad", ix.fv_nm_s_rad[1]),
+    APP_KEY_F(X, "force_lsb_n", ix.force_lsb_n),
+};
+#undef X
+const app_key_table_t app_keys_interaction = {keys, sizeof keys / sizeof keys[0]};

@@ -1,11 +1,13 @@
 /*
- * firmware/app/ctl_interaction.h - interaction laws, Problems 9.3 impedance and 9.10 hybrid force/motion (ctl_interaction.c):
+ * firmware/app/ctl_interaction.h - interaction laws, Problems 9.3 impedance and 9.10 hybrid
+ * force/motion (ctl_interaction.c):
  * their configuration, state and table entries. Uses the shared arm block (ctl_common.h).
  */
 #ifndef FIRMWARE_APP_CTL_INTERACTION_H
 #define FIRMWARE_APP_CTL_INTERACTION_H
 
 #include "firmware/app/app_defs.h"
+#include "firmware/app/app_keys.h"
 #include "firmware/core/traj.h"
 
 /* Interaction laws (Problems 9.3 impedance, 9.10 hybrid force/motion; ctl_interaction.c). Output:
@@ -57,5 +59,8 @@ typedef struct {
 
 extern const app_ctl_vtable_t app_ctl_impedance_f32;
 extern const app_ctl_vtable_t app_ctl_hybrid_f32;
+
+/* The scenario keys of the [controller.interaction] section (app_keys.h). */
+extern const app_key_table_t app_keys_interaction;
 
 #endif /* FIRMWARE_APP_CTL_INTERACTION_H */

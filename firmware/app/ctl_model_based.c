@@ -41,6 +41,7 @@
 #include "firmware/app/ctl_model_based.h"
 
 #include "firmware/app/app.h"
+#include "firmware/app/app_keys.h"
 #include "firmware/app/ctl_common.h"
 
 #include <math.h>
@@ -243,3 +244,28 @@ const app_ctl_vtable_t app_ctl_inverse_dynamics_f32 = {inverse_dynamics_init, mb
                                                        inverse_dynamics_step};
 const app_ctl_vtable_t app_ctl_robust_f32 = {robust_init, mb_reset, robust_step};
 const app_ctl_vtable_t app_ctl_adaptive_f32 = {adaptive_init, mb_reset, adaptive_step};
+
+/* ------------------------------------------------------------ scenario keys (app_keys.h)
+ * [controller.model]: read by firmware/port/linux/ctl_scenario.c. */
+#define M "controller.model"
+static const app_key_t keys[] = {
+    /* [controller.model] (app_mb_cfg_t): "kp" sets both joints, "kp1"/"kp2" one */
+    APP_KEY_F(M, "rho_rad_s2", mb.rho_rad_s2),
+    APP_KEY_F(M, "eps", mb.eps),
+    APP_KEY_F(M, "p_lyap", mb.p_lyap),
+    APP_KEY_F(M, "k_pi", mb.k_pi),
+    APP_KEY_F(M, "kp1", mb.kp[0]),
+    APP_KEY_F(M, "kp2", mb.kp[1]),
+    APP_KEY_F(M, "kd1", mb.kd[0]),
+    APP_KEY_F(M, "kd2", mb.kd[1]),
+    APP_KEY_F(M, "lambda1_1_s", mb.lambda_1_s[0]),
+    APP_KEY_F(M, "lambda2_1_s", mb.lambda_1_s[1]),
+    APP_KEY_F(M, "fv1_nm_s_rad", mb.fv_nm_s_rad[0]),
+    APP_KEY_F(M, "fv2_nm_s_rad", mb.fv_nm_s_rad[1]),
+    APP_KEY_F2(M, "kp", mb.kp),
+    APP_KEY_F2(M, "kd", mb.kd),
+    APP_KEY_F2(M, "lambda_1_s", mb.lambda_1_s),
+    APP_KEY_F2(M, "fv_nm_s_rad", mb.fv_nm_s_rad),
+};
+#undef M
+const app_key_table_t app_keys_model_based = {keys, sizeof keys / sizeof keys[0]};

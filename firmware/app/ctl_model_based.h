@@ -1,11 +1,13 @@
 /*
- * firmware/app/ctl_model_based.h - model-based joint-space laws, Problems 8.10, 8.12, 8.13, 8.14 (ctl_model_based.c): their
+ * firmware/app/ctl_model_based.h - model-based joint-space laws, Problems 8.10, 8.12, 8.13, 8.14
+ * (ctl_model_based.c): their
  * configuration, state and table entries. Uses the shared arm block (ctl_common.h).
  */
 #ifndef FIRMWARE_APP_CTL_MODEL_BASED_H
 #define FIRMWARE_APP_CTL_MODEL_BASED_H
 
 #include "firmware/app/app_defs.h"
+#include "firmware/app/app_keys.h"
 #include "firmware/core/arm2.h"
 
 /* Model-based joint-space laws (Problems 8.10, 8.12, 8.13, 8.14; ctl_model_based.c, which lists
@@ -37,5 +39,8 @@ extern const app_ctl_vtable_t app_ctl_pd_gravity_f32;
 extern const app_ctl_vtable_t app_ctl_inverse_dynamics_f32;
 extern const app_ctl_vtable_t app_ctl_robust_f32;
 extern const app_ctl_vtable_t app_ctl_adaptive_f32;
+
+/* The scenario keys of the [controller.model] section (app_keys.h). */
+extern const app_key_table_t app_keys_model_based;
 
 #endif /* FIRMWARE_APP_CTL_MODEL_BASED_H */

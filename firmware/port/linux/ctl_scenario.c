@@ -1,7 +1,8 @@
-/* Controller sections of a scenario file -> app_config_t (ctl_scenario.h), driven by two const
- * tables: sections[] and entries[] (a new key is one row). The line level (reader, syntax check,
- * first error, escaping) and the number grammar are msgs/host/scenario_file.h, shared with
- * host_sim. */
+/* Controller sections of a scenario file -> app_config_t (ctl_scenario.h), driven by const
+ * tables: sections[] and the keys (a new key is one row): the shared keys here (entries[],
+ * traj_entries[]), each law family's own section in the law's file (firmware/app/app_keys.h).
+ * The line level (reader, syntax check, first error, escaping) and the number grammar are
+ * msgs/host/scenario_file.h, shared with host_sim. */
 #include "firmware/port/linux/ctl_scenario.h"
 
 #include <errno.h>
@@ -11,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "firmware/app/app_keys.h"
 #include "msgs/host/scenario_file.h"
 
 typedef struct {
@@ -49,53 +51,16 @@ static const section_t sections[] = {
     {"trajectory.joint2", "trajectory", 2u, NULL},
 };
 
-typedef enum {
-    v_f32,   /* float: a scenario number (msgs/host/scenario_file.h) within the float range */
-    v_int,   /* integer (strtol, base 10) in [lo, hi] */
-    v_sign,  /* integer +1 or -1 */
-    v_enum,  /* one of names (values[i] for names[i]); names NULL: the controller kinds */
-    v_ticks  /* seconds, a whole number of APP_TS_S ticks in 1..1000, stored as the count */
-} vtype_t;
-
-/* One key. The field is at offset in app_config_t (or, port = 1, in ctl_scenario_port_t),
- * size bytes (integers and enums); a per-joint key's joint 2 field is stride bytes after joint
- * 1's (stride 0: one field); both = 1 sets both joints' fields whatever the section. */
-typedef struct {
-    const char *group;
-    const char *key;
-    vtype_t type;
-    int port;
-    size_t offset;
-    size_t size;
-    size_t stride;
-    int both;
-    long lo, hi;              /* v_int */
-    const char *note;         /* v_int: said after the range in the error, or NULL */
-    const char *const *names; /* v_enum: NULL-terminated */
-    const long *values;       /* v_enum: NULL = the index */
-    /* The C name of the field (ctl_scenario_field_t): member, or with stride, member[j]suffix. */
-    const char *member;
-    const char *suffix;
-} entry_t;
-
-#define FIELD(member) offsetof(app_config_t, member), sizeof(((app_config_t *)0)->member)
-#define STRIDE(arr) (offsetof(app_config_t, arr[1]) - offsetof(app_config_t, arr[0]))
-/* a float in one struct, the servo/encoder/motor/trajectory of a joint, both joints at once */
-#define F(g, k, member) \
-    {g, k, v_f32, 0, FIELD(member), 0u, 0, 0, 0, NULL, NULL, NULL, #member, NULL}
-#define FJ(g, k, arr, field) \
-    {g, k, v_f32, 0, FIELD(arr[0].field), STRIDE(arr), 0, 0, 0, NULL, NULL, NULL, #arr, \
-     "." #field}
-#define F2(g, k, arr) \
-    {g, k, v_f32, 0, FIELD(arr[0]), STRIDE(arr), 1, 0, 0, NULL, NULL, NULL, #arr, ""}
-#define IJ(g, k, arr, field, lo, hi, note) \
-    {g, k, v_int, 0, FIELD(arr[0].field), STRIDE(arr), 0, lo, hi, note, NULL, NULL, #arr, \
-     "." #field}
-#define EJ(g, k, arr, field, names, values) \
-    {g, k, v_enum, 0, FIELD(arr[0].field), STRIDE(arr), 0, 0, 0, NULL, names, values, #arr, \
-     "." #field}
-#define E(g, k, member, names, values) \
-    {g, k, v_enum, 0, FIELD(member), 0u, 0, 0, 0, NULL, names, values, #member, NULL}
+typedef app_key_type_t vtype_t;
+typedef app_key_t entry_t;
+#define FIELD APP_KEY_FIELD
+#define STRIDE APP_KEY_STRIDE
+#define F APP_KEY_F
+#define FJ APP_KEY_FJ
+#define F2 APP_KEY_F2
+#define IJ APP_KEY_IJ
+#define EJ APP_KEY_EJ
+#define E APP_KEY_E
 
 static const char *const arith_names[] = {"float", "q16_16", NULL};
 static const long arith_values[] = {app_arith_f32, app_arith_q16_16};
@@ -108,26 +73,20 @@ static const char *const vel_names[] = {"absolute", "incremental", NULL};
 static const long vel_values[] = {app_vel_absolute, app_vel_incremental};
 static const char *const xcheck_names[] = {"auto", "on", "off", NULL};
 static const long xcheck_values[] = {app_xcheck_auto, app_xcheck_on, app_xcheck_off};
-static const char *const odom_names[] = {"euler", "rk2", "exact", NULL};
-static const long odom_values[] = {odom_method_euler, odom_method_rk2, odom_method_exact};
 static const char *const traj_names[] = {"hold", "step", "trapezoid", NULL};
 static const long traj_values[] = {app_traj_hold, app_traj_step, app_traj_trapezoid};
 
 #define C "controller"
 #define J "controller.joint"
 #define A "controller.arm"
-#define M "controller.model"
-#define X "controller.interaction"
-#define B "controller.base"
-#define I "controller.current"
 #define T "trajectory"
 static const entry_t entries[] = {
     /* kind: app_ctl_name's */
-    {C, "kind", v_enum, 0, FIELD(ctl), 0u, 0, 0, 0, NULL, NULL, NULL, "ctl", NULL},
+    {C, "kind", app_key_enum, 0, FIELD(ctl), 0u, 0, 0, 0, NULL, NULL, NULL, "ctl", NULL},
     E(C, "arithmetic", arith, arith_names, arith_values),
     E(C, "ff_decentralized", ff_decentralized, bool_names, bool_values),
     E(C, "joints", joint_mask, joints_names, joints_values),
-    {C, "watchdog_periods", v_int, 1, offsetof(ctl_scenario_port_t, watchdog_periods),
+    {C, "watchdog_periods", app_key_int, 1, offsetof(ctl_scenario_port_t, watchdog_periods),
      sizeof(unsigned), 0u, 0, 1, 10000, "(periods)", NULL, NULL, "watchdog_periods", NULL},
     /* the port's watchdog */
     /* [controller.jointN]: servo (Sect. 8.3), encoder decoding, motor data */
@@ -143,9 +102,9 @@ static const entry_t entries[] = {
     FJ(J, "r_a_ohm", motor, r_a_ohm), FJ(J, "k_t_nm_a", motor, k_t_nm_a),
     FJ(J, "g_v", motor, g_v),
     IJ(J, "enc_bits", enc, bits, 1, 16, NULL),
-    {J, "enc_dir", v_sign, 0, FIELD(enc[0].dir), STRIDE(enc), 0, 0, 0, NULL, NULL, NULL, "enc",
+    {J, "enc_dir", app_key_sign, 0, FIELD(enc[0].dir), STRIDE(enc), 0, 0, 0, NULL, NULL, NULL, "enc",
      ".dir"},
-    {J, "incr_dir", v_sign, 0, FIELD(enc[0].incr_dir), STRIDE(enc), 0, 0, 0, NULL, NULL, NULL, "enc",
+    {J, "incr_dir", app_key_sign, 0, FIELD(enc[0].incr_dir), STRIDE(enc), 0, 0, 0, NULL, NULL, NULL, "enc",
      ".incr_dir"},
     IJ(J, "enc_max_jump_counts", enc, max_jump_counts, 1, 32767, NULL),
     EJ(J, "vel_source", enc, vel_source, vel_names, vel_values),
@@ -158,38 +117,8 @@ static const entry_t entries[] = {
     F(A, "k_r2", arm.k_r2), F(A, "m_m1_kg", arm.m_m1_kg), F(A, "m_m2_kg", arm.m_m2_kg),
     F(A, "i_m1_kgm2", arm.i_m1_kgm2), F(A, "i_m2_kgm2", arm.i_m2_kgm2),
     F(A, "m_load_kg", arm.m_load_kg), F(A, "g_m_s2", arm.g_m_s2),
-    /* [controller.model] (app_mb_cfg_t): "kp" sets both joints, "kp1"/"kp2" one */
-    F(M, "rho_rad_s2", mb.rho_rad_s2), F(M, "eps", mb.eps), F(M, "p_lyap", mb.p_lyap),
-    F(M, "k_pi", mb.k_pi), F(M, "kp1", mb.kp[0]), F(M, "kp2", mb.kp[1]), F(M, "kd1", mb.kd[0]),
-    F(M, "kd2", mb.kd[1]), F(M, "lambda1_1_s", mb.lambda_1_s[0]),
-    F(M, "lambda2_1_s", mb.lambda_1_s[1]), F(M, "fv1_nm_s_rad", mb.fv_nm_s_rad[0]),
-    F(M, "fv2_nm_s_rad", mb.fv_nm_s_rad[1]), F2(M, "kp", mb.kp), F2(M, "kd", mb.kd),
-    F2(M, "lambda_1_s", mb.lambda_1_s), F2(M, "fv_nm_s_rad", mb.fv_nm_s_rad),
-    /* [controller.interaction] (app_ix_cfg_t, 9.3/9.10): per-axis x_c, y_c; per-joint 1, 2 */
-    F(X, "plane_angle_rad", ix.plane_angle_rad), F(X, "p0_x_m", ix.p0_m[0]),
-    F(X, "p0_y_m", ix.p0_m[1]), F(X, "path_len_m", ix.path_len_m),
-    F(X, "path_tf_s", ix.path_tf_s), F(X, "path_vel_m_s", ix.path_vel_m_s),
-    F(X, "path_t0_s", ix.path_t0_s), F(X, "y_off_m", ix.y_off_m), F(X, "md_x_kg", ix.md_kg[0]),
-    F(X, "md_y_kg", ix.md_kg[1]), F(X, "kd_x_n_s_m", ix.kd_n_s_m[0]),
-    F(X, "kd_y_n_s_m", ix.kd_n_s_m[1]), F(X, "kp_x_n_m", ix.kp_n_m[0]),
-    F(X, "kp_y_n_m", ix.kp_n_m[1]), F(X, "kp_nu_1_s", ix.kp_nu_1_s),
-    F(X, "ki_nu_1_s2", ix.ki_nu_1_s2), F(X, "kd_lambda_1_s", ix.kd_lambda_1_s),
-    F(X, "kp_lambda_1_s2", ix.kp_lambda_1_s2), F(X, "f_d_n", ix.f_d_n),
-    F(X, "k_env_hat_n_m", ix.k_env_hat_n_m), F(X, "fv1_nm_s_rad", ix.fv_nm_s_rad[0]),
-    F(X, "fv2_nm_s_rad", ix.fv_nm_s_rad[1]), F(X, "force_lsb_n", ix.force_lsb_n),
-    /* [controller.base] (app_base_cfg_t, 11.16/11.18) */
-    F(B, "r_m", base.r_m), F(B, "d_m", base.d_m), F(B, "x0_m", base.pose0[0]),
-    F(B, "y0_m", base.pose0[1]), F(B, "theta0_rad", base.pose0[2]), F(B, "k1", base.k1),
-    F(B, "k2", base.k2), F(B, "k3", base.k3),
-    {B, "counts_per_rev", v_int, 0, FIELD(base.counts_per_rev), 0u, 0, 1, 1L << 30, "(2^30)", NULL,
-     NULL, "base.counts_per_rev", NULL},
-    E(B, "odometry", base.odom_method, odom_names, odom_values),
-    {B, "ts_s", v_ticks, 0, FIELD(base.ts_ticks), 0u, 0, 0, 0, NULL, NULL, NULL, "base.ts_ticks",
-     NULL},
-    /* [controller.current] (app_cur_cfg_t, 5.3) */
-    F(I, "k_ci_1_s", cur.k_ci_1_s), F(I, "t_ci_s", cur.t_ci_s), F(I, "k_i_v_a", cur.k_i_v_a),
-    F(I, "ts_s", cur.ts_s), F(I, "v_step_v", cur.v_step_v), F(I, "t_step_s", cur.t_step_s),
-    F(I, "i_lsb_a", cur.i_lsb_a),
+};
+static const entry_t traj_entries[] = {
     /* [trajectory], [trajectory.jointN] (app_traj_cfg_t) */
     EJ(T, "kind", traj, kind, traj_names, traj_values), FJ(T, "q_i_rad", traj, q_i_rad),
     FJ(T, "q_f_rad", traj, q_f_rad), FJ(T, "t0_s", traj, t0_s), FJ(T, "tf_s", traj, tf_s),
@@ -198,13 +127,42 @@ static const entry_t entries[] = {
 #undef C
 #undef J
 #undef A
-#undef M
-#undef X
-#undef B
-#undef I
 #undef T
 #define N_SECTIONS (sizeof sections / sizeof sections[0])
-#define N_ENTRIES (sizeof entries / sizeof entries[0])
+
+/* Every key, in this order: the shared ones above, then each law family's own section, declared
+ * by the law (firmware/app/app_keys.h: ctl_<family>.c), then the trajectory. A family with its own
+ * section adds its table here and its row to sections[]. */
+static const app_key_table_t head_keys = {entries, sizeof entries / sizeof entries[0]};
+static const app_key_table_t traj_keys = {traj_entries,
+                                          sizeof traj_entries / sizeof traj_entries[0]};
+static const app_key_table_t *const key_tables[] = {
+    &head_keys, &app_keys_model_based, &app_keys_interaction, &app_keys_base, &app_keys_current,
+    &traj_keys,
+};
+#define N_TABLES (sizeof key_tables / sizeof key_tables[0])
+
+static size_t n_entries(void)
+{
+    size_t n = 0u;
+    for (size_t t = 0u; t < N_TABLES; ++t) {
+        n += key_tables[t]->n;
+    }
+    return n;
+}
+
+/* Key i of all the tables in order, NULL beyond the last. */
+static const entry_t *entry_at(size_t i)
+{
+    for (size_t t = 0u; t < N_TABLES; ++t) {
+        if (i < key_tables[t]->n) {
+            return &key_tables[t]->keys[i];
+        }
+        i -= key_tables[t]->n;
+    }
+    return NULL;
+}
+#define N_ENTRIES n_entries()
 
 /* Bytes of the `expected` texts built here: below scenario_file_fail's room (its header). */
 #define EXPECTED_LEN 260
@@ -298,14 +256,14 @@ static int parse_value(ctx_t *c, const entry_t *e, const char *section, const ch
     long x = 0;
     float f = 0.0f;
     switch (e->type) {
-    case v_f32:
+    case app_key_f32:
         if (parse_f32(value, &f, &why) == 0) {
             memcpy(bits, &f, sizeof f);
             return 0;
         }
         scenario_file_fail_why(&c->file, section, key, "a number (or A*pi/B)", value, why);
         return -1;
-    case v_int:
+    case app_key_int:
         if (parse_long(value, e->lo, e->hi, &x) == 0) {
             store_int(bits, e->size, x);
             return 0;
@@ -313,14 +271,14 @@ static int parse_value(ctx_t *c, const entry_t *e, const char *section, const ch
         (void)snprintf(expected, sizeof expected, "an integer in %ld..%ld%s%s", e->lo, e->hi,
                        e->note != NULL ? " " : "", e->note != NULL ? e->note : "");
         break;
-    case v_sign:
+    case app_key_sign:
         if (parse_long(value, -1, 1, &x) == 0 && x != 0) {
             store_int(bits, e->size, x);
             return 0;
         }
         (void)snprintf(expected, sizeof expected, "+1 or -1");
         break;
-    case v_enum: {
+    case app_key_enum: {
         const char *name;
         for (unsigned i = 0u; (name = enum_name(e, i, &x)) != NULL; ++i) {
             if (strcmp(value, name) == 0) {
@@ -331,7 +289,7 @@ static int parse_value(ctx_t *c, const entry_t *e, const char *section, const ch
         }
         break;
     }
-    case v_ticks:
+    case app_key_ticks:
     default: {
         /* A whole number of 1 ms ticks, 1..1000; the float of the key, as every float key. */
         const double ticks = parse_f32(value, &f, &why) == 0 ? (double)f / (double)APP_TS_S : -1.0;
@@ -354,7 +312,7 @@ static void set_entry(ctx_t *c, const entry_t *e, const section_t *sec, const ch
 {
     unsigned char bits[sizeof(double)];
     const unsigned joints = e->both ? 3u : e->stride > 0u ? sec->joints : 1u;
-    const size_t size = e->type == v_f32 ? sizeof(float) : e->size;
+    const size_t size = e->type == app_key_f32 ? sizeof(float) : e->size;
     char *base = e->port ? (char *)&c->port : (char *)c->cfg;
     if (parse_value(c, e, section, key, value, bits) != 0) {
         return;
@@ -374,8 +332,8 @@ static void unknown_key(ctx_t *c, const section_t *sec, const char *section, con
         return;
     }
     for (size_t i = 0u; i < N_ENTRIES; ++i) {
-        if (strcmp(entries[i].group, sec->group) == 0) {
-            join(expected, sizeof expected, ", ", entries[i].key);
+        if (strcmp(entry_at(i)->group, sec->group) == 0) {
+            join(expected, sizeof expected, ", ", entry_at(i)->key);
         }
     }
     {
@@ -398,8 +356,9 @@ static int handler(void *user, const char *section, const char *key, const char 
     if (sec != NULL) {
         const entry_t *e = NULL;
         for (size_t i = 0u; i < N_ENTRIES && e == NULL; ++i) {
-            if (strcmp(entries[i].group, sec->group) == 0 && strcmp(entries[i].key, key) == 0) {
-                e = &entries[i];
+            const entry_t *k = entry_at(i);
+            if (strcmp(k->group, sec->group) == 0 && strcmp(k->key, key) == 0) {
+                e = k;
             }
         }
         if (e != NULL) {
@@ -571,14 +530,14 @@ int ctl_scenario_field_get(size_t i, ctl_scenario_field_t *out)
     if (i >= N_ENTRIES || out == NULL) {
         return -1;
     }
-    const entry_t *e = &entries[i];
+    const entry_t *e = entry_at(i);
     out->member = e->member;
     out->suffix = e->stride > 0u ? e->suffix : NULL;
     out->port = e->port;
     out->offset = e->offset;
-    out->size = e->type == v_f32 ? sizeof(float) : e->size;
+    out->size = e->type == app_key_f32 ? sizeof(float) : e->size;
     out->stride = e->stride;
-    out->is_float = e->type == v_f32;
-    out->is_signed = e->type == v_sign;
+    out->is_float = e->type == app_key_f32;
+    out->is_signed = e->type == app_key_sign;
     return 0;
 }
