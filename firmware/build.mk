@@ -14,3 +14,17 @@ $(LIBPORT): $(PORT_OBJ) ; $(archive)
 BINS += $(if $(wildcard firmware/port/linux/main.c),$(BUILD)/bin/controller)
 $(BUILD)/bin/controller: $(BUILD)/obj/firmware/port/linux/main.o $(LIBPORT) $(LIBFW) $(LIBLINK) $(LIBMSGS)
 	$(call link,$(LDFLAGS),$(HOST_LIBS))
+
+# The joint-laws-only Q16.16 law list on the host (firmware/app/app_laws.h, -DAPP_LAWS_JOINT_Q):
+# firmware/ compiled with it, without the other families' files, for tests/app/test_laws_joint_q
+# (compiled with the same define: app_t's layout depends on it).
+FWQ_SRC := $(filter-out firmware/app/ctl_%,$(FW_SRC)) firmware/app/ctl_common.c \
+           firmware/app/ctl_joint_indep.c firmware/app/ctl_joint_indep_q.c
+FWQ_OBJ := $(patsubst %.c,$(BUILD)/obj-joint-q/%.o,$(FWQ_SRC))
+LIBFWQ := $(BUILD)/lib/libfw-joint-q.a
+$(BUILD)/obj-joint-q/firmware/%.o: firmware/%.c | $(GEN_STAMP)
+	@mkdir -p $(@D)
+	@$(say) CC $< [joint-q]
+	$(Q)$(CC) $(FW_CFLAGS) -DAPP_LAWS_JOINT_Q -c $< -o $@
+$(LIBFWQ): $(FWQ_OBJ) ; $(archive)
+-include $(shell find $(BUILD)/obj-joint-q/firmware -name '*.d' 2>/dev/null)

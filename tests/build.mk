@@ -19,3 +19,11 @@ TEST_EXTRA_test_sensors := $(LIBFW)    # the plant's encoders read back by the f
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $$(TEST_LIBS_$$(firstword $$(subst /, ,$$*))) \
                   $$(TEST_EXTRA_$$(notdir $$*))
 	$(call link,$(LDFLAGS),-lcmocka $(HOST_LIBS))
+# tests/app/test_laws_joint_q: compiled with the joint-laws-only list (firmware/build.mk LIBFWQ)
+$(BUILD)/obj-joint-q/tests/%.o: tests/%.c | $(GEN_STAMP)
+	@mkdir -p $(@D)
+	@$(say) CC $< [joint-q]
+	$(Q)$(CC) $(HOST_CFLAGS) -DAPP_LAWS_JOINT_Q -c $< -o $@
+$(BUILD)/tests/app/test_laws_joint_q: $(BUILD)/obj-joint-q/tests/app/test_laws_joint_q.o $(LIBFWQ) $(LIBMSGS)
+	$(call link,$(LDFLAGS),-lcmocka -lm)
+-include $(shell find $(BUILD)/obj-joint-q/tests -name '*.d' 2>/dev/null)
