@@ -9,7 +9,8 @@
 #                                                         link layer, and code both processes share)
 #   host_sim/*.c (but main.c)                          -> libsim.a
 #   tools/harness/*.c (but harness_main.c)             -> libharness.a (links firmware and plant)
-#   firmware/port/linux/*.c (but main.c)               -> libport.a (OS side of the controller)
+#   firmware/port/linux/*.c (but main.c), port/host/*.c -> libport.a (OS side of the controller, and
+#                                                         the scenario reader every port uses)
 #   firmware/port/linux/main.c                         -> bin/controller
 #   host_sim/main.c                                    -> bin/host_sim
 #   tools/harness/harness_main.c                       -> bin/harness

@@ -1,10 +1,14 @@
 # firmware/: the controller (included by the top-level Makefile).
 #   firmware/core/*.c firmware/app/*.c      -> libfw.a   (C99, no OS: FW_CFLAGS; cross-compiled)
-#   firmware/port/linux/*.c (but main.c)    -> libport.a (the OS side of the controller: POSIX)
+#   firmware/port/linux/*.c (but main.c)    -> libport.a (the OS side of the controller: POSIX),
+#   firmware/port/host/*.c                     with the host-side code every port uses: the scenario
+#                                              reader (the Linux controller at start, the bare-metal
+#                                              port's configuration generator at build time)
 #   firmware/port/linux/main.c              -> bin/controller
 # The bare-metal port (firmware/port/mps2_an386) is built by the Makefile's PIL section.
 FW_SRC   := $(wildcard firmware/core/*.c firmware/app/*.c)
-PORT_SRC := $(filter-out firmware/port/linux/main.c,$(wildcard firmware/port/linux/*.c))
+PORT_SRC := $(filter-out firmware/port/linux/main.c,$(wildcard firmware/port/linux/*.c)) \
+            $(wildcard firmware/port/host/*.c)
 FW_OBJ   := $(call obj,$(FW_SRC))
 PORT_OBJ := $(call obj,$(PORT_SRC))
 $(BUILD)/obj/firmware/%.o: firmware/%.c | $(GEN_STAMP)

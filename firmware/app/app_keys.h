@@ -1,7 +1,7 @@
 /*
  * firmware/app/app_keys.h - the scenario keys of a law, declared by the law: a const table of
  * key descriptors (plain data: the key, its type and range, where its field is in app_config_t),
- * walked by the port's scenario reader (firmware/port/linux/ctl_scenario.c, which holds the
+ * walked by the port's scenario reader (firmware/port/host/ctl_scenario.c, which holds the
  * keys every law shares: [controller], [controller.jointN], [controller.arm], [trajectory]).
  * A law family with its own section declares `const app_key_table_t app_keys_<family>` in its
  * header (ctl_model_based.h, ctl_interaction.h, ctl_base.h, ctl_current.h). No code; an image

@@ -154,7 +154,7 @@ const app_ctl_vtable_t app_ctl_base_posture_f32 = {base_init, base_reset, postur
 const app_ctl_vtable_t app_ctl_base_cartesian_f32 = {base_init, base_reset, cartesian_step};
 
 /* ------------------------------------------------------------ scenario keys (app_keys.h)
- * [controller.base]: read by firmware/port/linux/ctl_scenario.c. */
+ * [controller.base]: read by firmware/port/host/ctl_scenario.c. */
 static const char *const odom_names[] = {"euler", "rk2", "exact", NULL};
 static const long odom_values[] = {odom_method_euler, odom_method_rk2, odom_method_exact};
 #define B "controller.base"

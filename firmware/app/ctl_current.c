@@ -78,7 +78,7 @@ static void cur_step(app_t *self, float u[APP_N_JOINTS])
 const app_ctl_vtable_t app_ctl_current_pi_f32 = {cur_init, cur_reset, cur_step};
 
 /* ------------------------------------------------------------ scenario keys (app_keys.h)
- * [controller.current]: read by firmware/port/linux/ctl_scenario.c. */
+ * [controller.current]: read by firmware/port/host/ctl_scenario.c. */
 #define I "controller.current"
 static const app_key_t keys[] = {
     /* [controller.current] (app_cur_cfg_t, 5.3) */

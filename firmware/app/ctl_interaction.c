@@ -207,7 +207,7 @@ const app_ctl_vtable_t app_ctl_impedance_f32 = {impedance_init, ix_reset, impeda
 const app_ctl_vtable_t app_ctl_hybrid_f32 = {hybrid_init, ix_reset, hybrid_step};
 
 /* ------------------------------------------------------------ scenario keys (app_keys.h)
- * [controller.interaction]: read by firmware/port/linux/ctl_scenario.c. */
+ * [controller.interaction]: read by firmware/port/host/ctl_scenario.c. */
 #define X "controller.interaction"
 static const app_key_t keys[] = {
     /* [controller.interaction] (app_ix_cfg_t, 9.3/9.10): per-axis x_c, y_c; per-joint 1, 2 */

@@ -246,7 +246,7 @@ const app_ctl_vtable_t app_ctl_robust_f32 = {robust_init, mb_reset, robust_step}
 const app_ctl_vtable_t app_ctl_adaptive_f32 = {adaptive_init, mb_reset, adaptive_step};
 
 /* ------------------------------------------------------------ scenario keys (app_keys.h)
- * [controller.model]: read by firmware/port/linux/ctl_scenario.c. */
+ * [controller.model]: read by firmware/port/host/ctl_scenario.c. */
 #define M "controller.model"
 static const app_key_t keys[] = {
     /* [controller.model] (app_mb_cfg_t): "kp" sets both joints, "kp1"/"kp2" one */

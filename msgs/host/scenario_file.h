@@ -3,7 +3,7 @@
  * numbers, shared by its two readers.
  *
  * Why here: one scenario file configures both processes. host_sim/scenario.c reads the plant's
- * sections and firmware/port/linux/ctl_scenario.c the controller's, and both must agree on what
+ * sections and firmware/port/host/ctl_scenario.c the controller's, and both must agree on what
  * a line of the file is and report the same line error at the same line. firmware/ and host_sim/
  * never depend on each other, so the file format's shared part lives with the rest of what the two
  * sides share, in msgs/. Host (OS) code: it uses <stdio.h>; it is linked into libmsgslink.a, not

@@ -1,5 +1,5 @@
 /* Black-box tests of the control application (firmware/app/app.h) and of the controller-side
- * scenario parser (firmware/port/linux/ctl_scenario.h), without a plant: the wire_state_t is
+ * scenario parser (firmware/port/host/ctl_scenario.h), without a plant: the wire_state_t is
  * built here from chosen angles (Gray code by the independent formula g = b ^ (b >> 1)). */
 #include <math.h>
 #include <setjmp.h>
@@ -11,7 +11,7 @@
 #include <cmocka.h>
 
 #include "firmware/app/app.h"
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 
 #define TWO_PI 6.283185307179586
 #define LSB16 (TWO_PI / 65536.0)

@@ -15,7 +15,7 @@
 #include <cmocka.h>
 
 #include "firmware/app/app.h"
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 
 #define TWO_PI 6.283185307179586
 #define LSB16 (TWO_PI / 65536.0)

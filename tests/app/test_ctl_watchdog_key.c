@@ -1,6 +1,6 @@
 /*
  * tests/app/test_ctl_watchdog_key.c - the port's scenario key [controller] watchdog_periods
- * (firmware/port/linux/ctl_scenario.h, ctl_scenario_load_port): read into ctl_scenario_port_t,
+ * (firmware/port/host/ctl_scenario.h, ctl_scenario_load_port): read into ctl_scenario_port_t,
  * 0 when absent, range 1..10000 with ONE error line naming file, line, section and key
  * otherwise, and the shipped lossy-link scenario carries its chosen N. Exact checks: a parser's
  * output is an integer or a string, nothing to round.
@@ -13,7 +13,7 @@
 #include <cmocka.h>
 
 #include "firmware/app/app.h"
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 
 /* A scenario the app accepts (the law "zero" needs nothing else). */
 #define BASE "[controller]\nkind = zero\n"

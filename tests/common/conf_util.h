@@ -13,12 +13,12 @@
 
 #include <stdlib.h>
 
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 #include "host_sim/scenario.h"
 #include "tools/harness/harness.h"
 
 /* Both parts of scenario file path: the plant's (host_sim/scenario.h) into *sc, the controller's
- * (firmware/port/linux/ctl_scenario.h) into *ac, for a caller that patches them before
+ * (firmware/port/host/ctl_scenario.h) into *ac, for a caller that patches them before
  * conf_init. Fails the test if either loader rejects the file. */
 static inline void conf_load_cfg(const char *path, scenario_t *sc, app_config_t *ac)
 {

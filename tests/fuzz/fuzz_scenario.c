@@ -1,7 +1,7 @@
 /*
  * tests/fuzz/fuzz_scenario.c - libFuzzer target: scenario file bytes -> both scenario parsers,
  * the plant's (host_sim/scenario.h, scenario_load from a file) and the controller's
- * (firmware/port/linux/ctl_scenario.h, from a file and from a string).
+ * (firmware/port/host/ctl_scenario.h, from a file and from a string).
  *
  * Input: the file content, as is. It is written to one temporary file per process (the plant's
  * parser reads only files) and handed to ctl_scenario_load_string as a NUL-terminated copy.
@@ -23,7 +23,7 @@
 #include <unistd.h>
 
 #include "firmware/app/app.h"
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 #include "host_sim/plant.h"
 #include "host_sim/scenario.h"
 #include "tests/fuzz/fuzz_common.h"

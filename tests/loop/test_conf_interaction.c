@@ -18,7 +18,7 @@
 #include <cmocka.h>
 
 #include "firmware/core/arm2.h"
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 #include "host_sim/scenario.h"
 #include "tests/common/conf_util.h"
 #include "tools/harness/harness.h"

@@ -23,7 +23,7 @@
 #include <cmocka.h>
 
 #include "firmware/app/ctl_model_based.h"
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 #include "host_sim/scenario.h"
 #include "tests/common/conf_util.h"
 #include "tools/harness/harness.h"

@@ -1,6 +1,6 @@
 /* Tests of the scenario overrides (`--set SECTION.KEY=VALUE`): the split of the text
  * (msgs/host/scenario_file.h scenario_file_apply_sets), and, for both readers (host_sim/scenario.h
- * scenario_load_sets, firmware/port/linux/ctl_scenario.h ctl_scenario_load_sets), that an
+ * scenario_load_sets, firmware/port/host/ctl_scenario.h ctl_scenario_load_sets), that an
  * override means exactly what the line "KEY = VALUE" of [SECTION] appended to the file means:
  * the same value, and for a bad one the same error text after "[SECTION] KEY" (the override's
  * line starts "--set TEXT" instead of "FILE:LINE: [SECTION] KEY"). The reference for each case
@@ -18,7 +18,7 @@
 
 #include <cmocka.h>
 
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 #include "host_sim/scenario.h"
 #include "msgs/host/proc.h"
 #include "msgs/host/scenario_file.h"

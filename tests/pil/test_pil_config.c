@@ -16,7 +16,7 @@
 
 #include <cmocka.h>
 
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 #include "firmware/port/mps2_an386/pil_config.h"
 
 static void test_every_scenario_equal(void **state)

@@ -57,7 +57,7 @@
 #include "firmware/core/gray.h"
 #include "host_sim/cmd_latch.h"
 #include "host_sim/plant.h"
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 #include "firmware/app/cycle.h"
 #include "host_sim/plant_wire.h"
 #include "msgs/can_codec.h"

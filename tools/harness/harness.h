@@ -53,7 +53,7 @@ typedef struct {
 int harness_init(harness_t *h, const plant_config_t *pc, const app_config_t *ac);
 
 /* Loads both parts of a scenario file (plant: host_sim/scenario.h, controller:
- * firmware/port/linux/ctl_scenario.h) and inits. On error, writes one line to err and returns
+ * firmware/port/host/ctl_scenario.h) and inits. On error, writes one line to err and returns
  * -1 (file/syntax: the caller exits 2) or -2 (plant/app init). */
 int harness_load(harness_t *h, const char *path, char *err, size_t err_len);
 

@@ -34,7 +34,7 @@
 #include <unistd.h>
 
 #include "firmware/port/linux/ctl_run.h"
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 #include "msgs/host/rt.h"
 
 #define PERIOD_NS 1000000ULL          /* 1 kHz: APP_TS_S */

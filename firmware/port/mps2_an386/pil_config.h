@@ -2,7 +2,7 @@
  * firmware/port/mps2_an386/pil_config.h - the controller configuration of the bare-metal image,
  * generated at build time from one scenario file (`make pil-image SCENARIO=scenarios/X.ini`) by
  * pil_gen_config.c, a host program that loads the scenario with the Linux controller's own parser
- * (firmware/port/linux/ctl_scenario.h) and writes C source that reproduces what it loaded. The
+ * (firmware/port/host/ctl_scenario.h) and writes C source that reproduces what it loaded. The
  * image has no file system; the two ports cannot disagree on a scenario because there is one
  * parser.
  *

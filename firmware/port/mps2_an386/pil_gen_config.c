@@ -21,7 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 #include "firmware/port/mps2_an386/pil_config.h"
 #include "msgs/host/scenario_file.h"
 

@@ -3,7 +3,7 @@
  * traj_entries[]), each law family's own section in the law's file (firmware/app/app_keys.h).
  * The line level (reader, syntax check, first error, escaping) and the number grammar are
  * msgs/host/scenario_file.h, shared with host_sim. */
-#include "firmware/port/linux/ctl_scenario.h"
+#include "firmware/port/host/ctl_scenario.h"
 
 #include <errno.h>
 #include <ini.h>

@@ -1,5 +1,5 @@
 /*
- * firmware/port/linux/ctl_scenario.h - reads the controller-owned sections of a scenario INI file
+ * firmware/port/host/ctl_scenario.h - reads the controller-owned sections of a scenario INI file
  * into app_config_t (firmware/app/app.h). Host (POSIX) code; uses inih.
  *
  * Sections owned by the controller (docs/scenario-format.md, "Controller sections"):
