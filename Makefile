@@ -179,12 +179,18 @@ test: build/config.mk
 
 # ---------------------------------------------------------------- bare-metal Cortex-M4F
 ARM_CC := arm-none-eabi-gcc
-ARM_CFLAGS := -std=c99 $(WARN) -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os \
-              -ffunction-sections -fdata-sections -I. -isystem $(BUILD)/gen/can -MMD -MP
+# One definition of the Cortex-M build, used by make firmware-size (-Os, the symbol checks) and by
+# the PIL images below: the sources, the CPU of each board and the flags around them.
+CM_SRC := $(wildcard firmware/core/*.c firmware/app/*.c msgs/*.c)
+CM_CPU_M4F := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+CM_CPU_M3 := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
+# $(call cm_cflags,CPU_AND_OPT): the C flags of every Cortex-M object
+cm_cflags = -std=c99 $(WARN) $(1) -ffunction-sections -fdata-sections -I. -isystem $(BUILD)/gen/can \
+            -MMD -MP
+ARM_CFLAGS := $(call cm_cflags,$(CM_CPU_M4F) -Os)
 # header dependencies of the cross-compiled objects (a changed header rebuilds them)
 -include $(shell find $(BUILD)/arm -name '*.d' 2>/dev/null)
-ARM_SRC := $(wildcard firmware/core/*.c firmware/app/*.c msgs/*.c)
-ARM_OBJ := $(patsubst %.c,$(BUILD)/arm/%.o,$(ARM_SRC)) $(if $(CAN_GEN_C),$(BUILD)/arm/gen/can/robot.o)
+ARM_OBJ := $(patsubst %.c,$(BUILD)/arm/%.o,$(CM_SRC)) $(if $(CAN_GEN_C),$(BUILD)/arm/gen/can/robot.o)
 $(BUILD)/arm/%.o: %.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
 	@$(say) ARMCC $<
@@ -198,7 +204,8 @@ $(BUILD)/arm/gen/can/robot.o: $(BUILD)/gen/can/robot.c
 ARM_CMSIS_NAMES_OBJ := $(if $(wildcard tests/core/test_fixq_cmsis_names.c),$(BUILD)/arm/tests/core/test_fixq_cmsis_names.o)
 $(ARM_CMSIS_NAMES_OBJ): ARM_CFLAGS += -DFIXQ_TEST_CROSS_ONLY
 $(ARM_CMSIS_NAMES_OBJ): firmware/core/fixq.h tests/common/cmsis_types_decl.h
-firmware-size: $(ARM_OBJ) $(ARM_CMSIS_NAMES_OBJ)
+# the images' flash/RAM/stack too (pil-size), once msgs/slcan.c, the SLCAN codec they link, exists
+firmware-size: $(ARM_OBJ) $(ARM_CMSIS_NAMES_OBJ) $(if $(wildcard msgs/slcan.c),pil-size)
 	@bash tools/firmware_check.sh $(ARM_OBJ)
 
 # ---- processor in the loop (firmware/port/mps2_an386)
@@ -224,18 +231,17 @@ endif
 PIL_OPT ?= -O2
 ifeq ($(BOARD),an385)
 PIL_DIR := $(BUILD)/pil-an385
-PIL_CPU := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
+PIL_CPU := $(CM_CPU_M3)
 else
 PIL_DIR := $(BUILD)/pil
-PIL_CPU := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+PIL_CPU := $(CM_CPU_M4F)
 endif
 PIL_DIR := $(PIL_DIR)$(filter-out -O2,$(PIL_OPT))
 PIL_PORT := firmware/port/mps2_an386
-PIL_CFLAGS := -std=c99 $(WARN) $(PIL_CPU) $(PIL_OPT) \
-              -ffp-contract=off -ffunction-sections -fdata-sections -I. -isystem $(BUILD)/gen/can -MMD -MP
+PIL_CFLAGS := $(call cm_cflags,$(PIL_CPU) $(PIL_OPT) -ffp-contract=off)
 PIL_LDFLAGS := $(PIL_CPU) -nostartfiles --specs=nano.specs \
                -T $(PIL_PORT)/mps2_an386.ld -Wl,--gc-sections
-PIL_FW_SRC := $(wildcard firmware/core/*.c firmware/app/*.c msgs/*.c)
+PIL_FW_SRC := $(CM_SRC)
 PIL_PORT_SRC := $(PIL_PORT)/board.c $(PIL_PORT)/startup.c $(PIL_PORT)/main.c
 pobj = $(patsubst %.c,$(PIL_DIR)/obj/%.o,$(1))
 PIL_OBJ := $(call pobj,$(PIL_FW_SRC) $(PIL_PORT_SRC)) $(if $(CAN_GEN_C),$(PIL_DIR)/obj/gen/can/robot.o)
@@ -316,8 +322,6 @@ pil-size: $(PIL_DIR)/$(PIL_SIZE_FULL).elf $(PIL_DIR)/size-joint-q.elf $(BUILD)/b
 	@$(MAKE) --no-print-directory PIL_OPT=-Os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf $(BUILD)/pil-Os/size-joint-q.elf
 	@$(ROBOT_BENCH) pil-size --full $(PIL_DIR)/$(PIL_SIZE_FULL).elf --joint-q $(PIL_DIR)/size-joint-q.elf \
 	    --full-os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf --joint-q-os $(BUILD)/pil-Os/size-joint-q.elf
-# (only once msgs/slcan.c, the SLCAN codec the image links, is in the tree)
-firmware-size: $(if $(wildcard msgs/slcan.c),pil-size)
 
 # ---------------------------------------------------------------- timing reports
 # docs/timing-format.md. `make report RUN=out/<run>`: report of a run folder, with a fresh cyclictest
