@@ -70,7 +70,7 @@ stale() { # obj dep
   return 1
 }
 srcs=$(ls firmware/core/*.c firmware/app/*.c msgs/*.c msgs/link/*.c msgs/host/*.c 2>/dev/null
-       ls host_sim/*.c firmware/port/linux/*.c 2>/dev/null | grep -v '/main\.c$'
+       ls host_sim/*.c firmware/port/linux/*.c firmware/port/host/*.c 2>/dev/null | grep -v '/main\.c$'
        ls "$out"/gen/lcm/*.c "$out"/gen/can/*.c 2>/dev/null)
 objs=()
 skipped=()
