@@ -55,7 +55,8 @@ build/config.mk: tools/setup.sh tools/requirements.txt tools/pyproject.toml
 ROBOT_BENCH = $(dir $(VENV_PY))robot-bench
 
 CC := gcc
-# The strict set of ../shared/STYLE.md, met in full by firmware/, host_sim/, msgs/ and tests/.
+# The strict set of docs/conventions.md ("Blocks"), met in full by firmware/, host_sim/, msgs/,
+# tools/ and tests/.
 WARN := -Wall -Wextra -Werror -pedantic -Wconversion -Wsign-conversion -Wdouble-promotion \
         -Wfloat-equal -Wshadow -Wundef -Wcast-align -Wmissing-prototypes -Wstrict-prototypes -Wvla
 # Generated code (lcm-gen, cantools) is not ours to fix: built with -Wall only, not -Werror.

@@ -3,7 +3,7 @@
 #  - prints text/data/bss per object and in total (arm-none-eabi-size);
 #  - fails if any object references heap or stdio symbols;
 #  - fails if any object defines mutable static storage (.data/.bss symbols: no mutable globals,
-#    not even file-scope statics, by STYLE.md practice 1).
+#    not even file-scope statics, docs/conventions.md "Blocks").
 # Usage: tools/firmware_check.sh OBJ...
 set -euo pipefail
 [ $# -gt 0 ] || { echo "firmware-size: no firmware objects" >&2; exit 1; }

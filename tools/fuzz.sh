@@ -98,7 +98,7 @@ failed=0
 built=()
 for t in "${targets[@]}"; do
   # The target comes first on the line, so a white-box target that #includes a .c file
-  # (STYLE.md 10) takes that file's symbols from itself and the archive's copy is not pulled in.
+  # (docs/conventions.md, "Build layout") takes that file's symbols from itself and the archive's copy is not pulled in.
   if clang $BASE $STRICT $SAN -fsanitize=fuzzer ${FUZZ_CFLAGS_EXTRA:-} "tests/fuzz/$t.c" \
        "$out/lib/libfuzzdeps.a" $LCM_LIBS $INIH_LIBS -lm -o "$out/bin/$t" 2>"$out/bin/$t.err"; then
     built+=("$t")

@@ -36,7 +36,7 @@
  *
  * Ownership: app_t is ONE caller-owned struct holding all state, of static size (the state
  * blocks of the image's law families only: app_laws.h, docs/laws.md); the port's main (or the
- * test harness) owns it. No heap, no stdio, no globals (STYLE.md 1, 8).
+ * test harness) owns it. No heap, no stdio, no globals (docs/conventions.md, "Blocks").
  *
  * Units and signs: docs/conventions.md. Angles rad, velocities rad/s, voltages V, torques N m.
  * The servo laws of Problems 8.4-8.7 and 8.11 act on the "drive shaft" angle

@@ -2,8 +2,8 @@
  * tests/fuzz/fuzz_lcm_handlers.c - libFuzzer target: received LCM bytes -> the lcm-gen _decode
  * functions of msgs/lcm/ (every .lcm type) and the link layer's receive path (msgs/link/link.h over LCM).
  *
- * White-box (STYLE.md 10): the message handlers of the LCM backend (on_cmd, on_state) are static
- * in msgs/link/link_lcm.c, and the lcm_t a link publishes on is internal, so this file #includes
+ * White-box (docs/conventions.md, "Build layout"): the message handlers of the LCM backend
+ * (on_cmd, on_state) are static in msgs/link/link_lcm.c, and the lcm_t a link publishes on is internal, so this file #includes
  * link_lcm.c. The link is opened on LCM's in-process provider memq://, so the bytes travel the
  * real path: lcm_publish -> lcm_handle -> on_cmd/on_state (the raw received bytes: length,
  * decode, CRC-32 over them, E2E check) -> link_recv_cmd/link_recv_state. Only the lcm_impl_t

@@ -3,8 +3,8 @@
  * they arrive, and the bytes its send path produces. LCM runs over memq:// (in process, no
  * network): raw bytes published on the lcm_t of a link reach that link's own subscription.
  *
- * White-box (STYLE.md 10): the lcm_t a link publishes on is internal, so this file #includes
- * link_lcm.c (only the lcm_impl_t fields lcm and lay are read).
+ * White-box (docs/conventions.md, "Build layout"): the lcm_t a link publishes on is internal,
+ * so this file #includes link_lcm.c (only the lcm_impl_t fields lcm and lay are read).
  *
  * Every check is exact (counts and bytes). The CRC-32 reference is the bit-wise definition
  * (tests/common/crc32_ref.h), over the received bytes with the last 4 (the crc field: the .lcm
