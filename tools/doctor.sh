@@ -23,6 +23,7 @@ tools=(
   "make             build-essential     every build"
   "ar               build-essential     the static libraries (Makefile archive)"
   "readelf          build-essential     static-binary checks of the CAN VM tests (binutils)"
+  "nm               build-essential     tests/py/test_bench.py (the laws libfw.a links; binutils)"
   "pkg-config       pkg-config          glib and inih flags (tools/setup.sh)"
   "bash             bash                every script; the Makefile's SHELL"
   "arm-none-eabi-gcc gcc-arm-none-eabi  make firmware-size (Cortex-M4F cross-compile), make pil-image"

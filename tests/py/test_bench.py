@@ -32,17 +32,15 @@ BUILD = os.environ.get("BUILD_DIR", "build")
 
 
 def table_entries():
-    with open(os.path.join(TOP, "firmware/app/app.c")) as f:
-        text = f.read()
-    # ctl_names: [app_ctl_X] = "name"; ctl_table rows: [app_ctl_X] = {f32 entry, q16_16 entry}
-    names = dict(re.findall(r'\[app_ctl_(\w+)\]\s*=\s*"(\w+)"', text))
-    out = []
-    for m in re.finditer(r'\[app_ctl_(\w+)\]\s*=\s*\{([^{}]*)\}', text):
-        if m.group(1) not in names:  # the declaration ctl_names[app_ctl_count] = {
-            continue
-        for arith, vt in zip(("f32", "q16_16"), m.group(2).split(",")):
-            if vt.strip() != "NULL":
-                out.append(f"step/{names[m.group(1)]}/{arith}")
+    """step/<kind>/<arith> for every law the firmware library links, read from the built
+    build/lib/libfw.a's symbols (nm: each law exports app_ctl_<kind>_f32 / _q16_16) rather than
+    from app.c's table, which is what bench.py parses: a row the table parser drops shows here.
+    Plus the zero law (a static of app.c, both arithmetics)."""
+    r = subprocess.run(["nm", "--defined-only", os.path.join(TOP, BUILD, "lib", "libfw.a")],
+                       capture_output=True, text=True, check=True)
+    out = ["step/zero/f32", "step/zero/q16_16"]
+    for sym in sorted(set(re.findall(r" [RD] app_ctl_(\w+?)_(f32|q16_16)$", r.stdout, re.M))):
+        out.append(f"step/{sym[0]}/{sym[1]}")
     return out
 
 
@@ -67,7 +65,7 @@ def test_every_row_present(bench):
                               "wake/controller", "wake/cyclictest", "link/floor_paced/shared",
                               "link/full_stack/shared", "wake/controller/shared",
                               "wake/cyclictest/shared"] + PIDSTEP
-    assert len(table_entries()) >= 10  # the regex found the table (not vacuous)
+    assert len(table_entries()) >= 10  # the symbols were found (not vacuous)
     missing = [w for w in want if w not in ids]
     assert not missing, f"rows missing from bench.json: {missing}"
     assert len(ids) == len(set(ids)), "duplicate rows"
