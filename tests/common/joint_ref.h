@@ -78,6 +78,8 @@ typedef struct {
     int first;      /* 1 before the first sample: velocity 0 (no previous count) */
 } joint_ref_state_t;
 
+#define JOINT_REF_TWO_PI 6.283185307179586476925287
+
 static inline double joint_ref_quant(double v, double lsb)
 {
     return lsb > 0.0 ? floor(v / lsb) * lsb : v;
@@ -86,9 +88,9 @@ static inline double joint_ref_quant(double v, double lsb)
 /* One period k: sample, control law, plant over the period. Returns the voltage applied. */
 static inline double joint_ref_step(const joint_ref_cfg_t *c, joint_ref_state_t *s, long k)
 {
-    const double two_pi = 6.283185307179586476925287;
-    const double t = c->t, lsb_abs = c->abs_bits ? two_pi / ldexp(1.0, (int)c->abs_bits) : 0.0;
-    const double lsb_inc = c->incr_cpr > 0.0 ? two_pi / c->incr_cpr : 0.0;
+    const double t = c->t;
+    const double lsb_abs = c->abs_bits ? JOINT_REF_TWO_PI / ldexp(1.0, (int)c->abs_bits) : 0.0;
+    const double lsb_inc = c->incr_cpr > 0.0 ? JOINT_REF_TWO_PI / c->incr_cpr : 0.0;
     double r[3];
     joint_ref_traj(c, (double)k * t, r);
     const double thq = joint_ref_quant(s->th, lsb_abs);
@@ -134,7 +136,7 @@ static inline double joint_ref_step(const joint_ref_cfg_t *c, joint_ref_state_t 
 static inline void joint_ref_run(const joint_ref_cfg_t *c, size_t n, double *y)
 {
     joint_ref_state_t s = {c->q_i, 0.0, 0.0, 0.0, 0.0, 1};
-    s.cnt_prev = joint_ref_quant(c->q_i, c->incr_cpr > 0.0 ? 6.283185307179586 / c->incr_cpr : 0.0);
+    s.cnt_prev = joint_ref_quant(c->q_i, c->incr_cpr > 0.0 ? JOINT_REF_TWO_PI / c->incr_cpr : 0.0);
     for (size_t k = 0; k < n; ++k) {
         y[k] = s.th;
         (void)joint_ref_step(c, &s, (long)k);
