@@ -43,12 +43,9 @@ void plant_config_default(plant_config_t *cfg)
 }
 
 /* The kind table: index plant_kind_t, one row per kind (host_sim/plant_ops.h). */
-static const plant_ops_t *const plant_kinds[plant_kind_count] = {
-    [plant_kind_arm2] = &plant_ops_arm2,
-    [plant_kind_joint] = &plant_ops_joint,
-    [plant_kind_motor] = &plant_ops_motor,
-    [plant_kind_base] = &plant_ops_base,
-};
+#define KIND_ROW_(name) [plant_kind_##name] = &plant_ops_##name,
+static const plant_ops_t *const plant_kinds[plant_kind_count] = {PLANT_KINDS(KIND_ROW_)};
+#undef KIND_ROW_
 
 const plant_ops_t *plant_ops_of(plant_kind_t kind)
 {

@@ -45,13 +45,20 @@
  * (APP_U_LIMIT), never binding a valid controller; a CAN-saturated 8388.607 is beyond it. */
 #define PLANT_CMD_LIMIT_NONE 8000.0
 
+/* The plant kinds, one X(name) each: plant_kind_<name> is the kind, host_sim/plant_<name>.c its
+ * file defining plant_ops_<name> (host_sim/plant_ops.h). The order is the kinds' numbering. */
+#define PLANT_KINDS(X) \
+    X(arm2)  /* two-link arm (+ plane), torque or voltage drive */ \
+    X(joint) /* one joint drive M(s), voltage */ \
+    X(motor) /* DC servomotor, unloaded, voltage */ \
+    X(base)  /* differential-drive base, wheel speeds */
+
+#define PLANT_KIND_ENUM_(name) plant_kind_##name,
 typedef enum {
-    plant_kind_arm2 = 0,
-    plant_kind_joint = 1,
-    plant_kind_motor = 2,
-    plant_kind_base = 3,
+    PLANT_KINDS(PLANT_KIND_ENUM_)
     plant_kind_count /* number of kinds, not a kind */
 } plant_kind_t;
+#undef PLANT_KIND_ENUM_
 
 typedef enum {
     plant_in_off = 0,

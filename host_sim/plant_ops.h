@@ -9,12 +9,11 @@
  * caller-owned plant_t (nothing allocated, no mutable file-scope state).
  *
  * Adding a kind:
- *   1. a value plant_kind_<name> before plant_kind_count in plant_kind_t (host_sim/plant.h), and
- *      its input in plant.h's list of kinds;
+ *   1. one X(<name>) in PLANT_KINDS (host_sim/plant.h), and its input in plant.h's list of kinds;
  *   2. a new file host_sim/plant_<name>.c that defines `const plant_ops_t plant_ops_<name>` (every
- *      member but wire_force_raw is required) and the extern below;
- *   3. one row `[plant_kind_<name>] = &plant_ops_<name>,` in plant_kinds (plant.c)
- *      (tests/sim/test_plant_kinds.c checks that every kind has a complete row).
+ *      member but wire_force_raw is required). Its declaration below and its row in plant.c's
+ *      kind table come from PLANT_KINDS (tests/sim/test_plant_kinds.c checks that every kind has
+ *      a complete row).
  * Its parameters go into plant_config_t and the scenario reader's field table
  * (host_sim/scenario.c, docs/scenario-format.md); plant_kind_from_name finds it by name.
  */
@@ -60,12 +59,9 @@ struct plant_ops_s {
     void (*wire_force_raw)(plant_t *self, const plant_sensors_t *sens, int32_t raw[2]);
 };
 
-extern const plant_ops_t plant_ops_arm2;  /* plant_arm2.c: two-link arm (+ plane), torque or
-                                             voltage drive */
-extern const plant_ops_t plant_ops_joint; /* plant_joint.c: one joint drive M(s), voltage */
-extern const plant_ops_t plant_ops_motor; /* plant_motor.c: DC servomotor, unloaded, voltage */
-extern const plant_ops_t plant_ops_base;  /* plant_base.c: differential-drive base, wheel
-                                             speeds */
+#define PLANT_OPS_DECL_(name) extern const plant_ops_t plant_ops_##name;
+PLANT_KINDS(PLANT_OPS_DECL_)
+#undef PLANT_OPS_DECL_
 
 /* The operations table of kind; NULL for a value outside plant_kind_t. */
 const plant_ops_t *plant_ops_of(plant_kind_t kind);

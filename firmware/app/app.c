@@ -7,22 +7,12 @@
 
 #include "firmware/app/ctl_common.h"
 
-/* Names of every kind, in every image (app_ctl_name). */
+/* Names of every kind, in every image (app_ctl_name): the kind's own name (app_families.h). */
+#define NAME_(kind, f32, q16) [app_ctl_##kind] = #kind,
+#define NAMES_(F) APP_FAMILY_##F(NAME_, APP_FAM_NO2_, APP_FAM_NO2_, APP_FAM_NO1_)
 static const char *const ctl_names[app_ctl_count] = {
     [app_ctl_zero] = "zero",
-    [app_ctl_joint_pos_pi] = "joint_pos_pi",
-    [app_ctl_joint_pos_vel] = "joint_pos_vel",
-    [app_ctl_joint_pos_vel_acc] = "joint_pos_vel_acc",
-    [app_ctl_ct_ff] = "ct_ff",
-    [app_ctl_pd_gravity] = "pd_gravity",
-    [app_ctl_inverse_dynamics] = "inverse_dynamics",
-    [app_ctl_robust] = "robust",
-    [app_ctl_adaptive] = "adaptive",
-    [app_ctl_impedance] = "impedance",
-    [app_ctl_hybrid] = "hybrid",
-    [app_ctl_base_posture] = "base_posture",
-    [app_ctl_base_cartesian] = "base_cartesian",
-    [app_ctl_current_pi] = "current_pi",
+    APP_FAMILIES(NAMES_)
 };
 
 static void zero_step(app_t *self, float u[APP_N_JOINTS])
@@ -33,55 +23,29 @@ static void zero_step(app_t *self, float u[APP_N_JOINTS])
 }
 static const app_ctl_vtable_t zero_vt = {NULL, NULL, zero_step};
 
-/* The law table (crazyflie-style): index = app_ctl_kind_t, [arith] = {float, Q16.16}. A row is
- * there only when its family is in the image's law list (app_laws.h); NULL = not in this image
- * (both NULL: app_err_kind) or no twin in that arithmetic (app_err_arith). Adding a law means
- * adding its row here (and its file and header). */
-#if APP_LAWS_F32
-#define F32(vt) (&(vt))
-#else
-#define F32(vt) NULL
-#endif
-#if APP_LAWS_Q16_16
-#define Q16(vt) (&(vt))
-#else
-#define Q16(vt) NULL
-#endif
+/* The law table (crazyflie-style): index = app_ctl_kind_t, [arith] = {float, Q16.16}, one row
+ * per kind of the families the image links (app_families.h, app_laws.h); NULL = not in this image
+ * (both NULL: app_err_kind) or no twin in that arithmetic (app_err_arith). A law's row comes from
+ * its family's descriptor: adding a law is its K(...) there and its code in the family's file. */
+#define ROW_(kind, f32, q16)                                               \
+    [app_ctl_##kind] = {APP_VT(f32, APP_LAWS_F32, app_ctl_##kind##_f32), \
+                        APP_VT(q16, APP_LAWS_Q16_16, app_ctl_##kind##_q16_16)},
+#define ROWS_(F) \
+    APP_IF(APP_LAWS_##F, APP_FAMILY_##F(ROW_, APP_FAM_NO2_, APP_FAM_NO2_, APP_FAM_NO1_))
 static const app_ctl_vtable_t *const ctl_table[app_ctl_count][2] = {
-    [app_ctl_zero] = {F32(zero_vt), Q16(zero_vt)},
-#if APP_LAWS_JOINT
-    [app_ctl_joint_pos_pi] = {F32(app_ctl_joint_pos_pi_f32), Q16(app_ctl_joint_pos_pi_q16_16)},
-    [app_ctl_joint_pos_vel] = {F32(app_ctl_joint_pos_vel_f32), Q16(app_ctl_joint_pos_vel_q16_16)},
-    [app_ctl_joint_pos_vel_acc] = {F32(app_ctl_joint_pos_vel_acc_f32),
-                                   Q16(app_ctl_joint_pos_vel_acc_q16_16)},
-#endif
-#if APP_LAWS_CT_FF
-    [app_ctl_ct_ff] = {F32(app_ctl_ct_ff_f32), Q16(app_ctl_ct_ff_q16_16)},
-#endif
-#if APP_LAWS_MODEL_BASED
-    [app_ctl_pd_gravity] = {&app_ctl_pd_gravity_f32, NULL},
-    [app_ctl_inverse_dynamics] = {&app_ctl_inverse_dynamics_f32, NULL},
-    [app_ctl_robust] = {&app_ctl_robust_f32, NULL},
-    [app_ctl_adaptive] = {&app_ctl_adaptive_f32, NULL},
-#endif
-#if APP_LAWS_INTERACTION
-    [app_ctl_impedance] = {&app_ctl_impedance_f32, NULL},
-    [app_ctl_hybrid] = {&app_ctl_hybrid_f32, NULL},
-#endif
-#if APP_LAWS_BASE
-    [app_ctl_base_posture] = {&app_ctl_base_posture_f32, NULL},
-    [app_ctl_base_cartesian] = {&app_ctl_base_cartesian_f32, NULL},
-#endif
-#if APP_LAWS_CURRENT
-    [app_ctl_current_pi] = {&app_ctl_current_pi_f32, NULL},
-#endif
+    [app_ctl_zero] = {APP_VT(1, APP_LAWS_F32, zero_vt), APP_VT(1, APP_LAWS_Q16_16, zero_vt)},
+    APP_FAMILIES(ROWS_)
 };
-#undef F32
-#undef Q16
 
 const char *app_ctl_name(app_ctl_kind_t kind)
 {
     return ((unsigned)kind < (unsigned)app_ctl_count) ? ctl_names[kind] : "?";
+}
+
+int app_ctl_available(app_ctl_kind_t kind, app_arith_t arith)
+{
+    return (unsigned)kind < (unsigned)app_ctl_count && (unsigned)arith <= 1u &&
+           ctl_table[kind][arith] != NULL;
 }
 
 void app_config_default(app_config_t *cfg)

@@ -56,35 +56,20 @@
 #include <stdint.h>
 
 #include "firmware/app/app_defs.h"     /* APP_N_JOINTS, APP_TS_S, app_status_t, the law list */
-#include "firmware/app/ctl_base.h"     /* each law family: its configuration and state types */
+#include "firmware/app/app_families.h" /* the law families: kinds, configuration, state */
 #include "firmware/app/ctl_common.h"   /* the shared servo and arm blocks */
-#include "firmware/app/ctl_ct_ff.h"
-#include "firmware/app/ctl_current.h"
-#include "firmware/app/ctl_interaction.h"
-#include "firmware/app/ctl_joint_indep.h"
-#include "firmware/app/ctl_model_based.h"
 #include "firmware/app/sense.h"        /* the sensing: encoder configuration and state */
 #include "firmware/core/arm2.h"
 #include "firmware/core/traj.h"
 #include "msgs/wire.h"
 
-/* Controller kinds. The table in app.c maps each to {init, reset, step} (float and, where a
+/* Controller kinds: app_ctl_zero, then every family's kinds in the order of APP_FAMILIES
+ * (app_families.h; each family's header lists its kinds with the problem they solve). The same
+ * numbers in every image; the table in app.c maps each to {init, reset, step} (float and, where a
  * twin exists, Q16.16). */
 typedef enum {
     app_ctl_zero = 0,            /* outputs 0 with mode voltage (commissioning) */
-    app_ctl_joint_pos_pi,        /* Problem 8.4: position feedback, PI (Fig. 5.10) */
-    app_ctl_joint_pos_vel,       /* Problem 8.5: position P + velocity PI (Fig. 5.11) */
-    app_ctl_joint_pos_vel_acc,   /* Problem 8.6: position, velocity, acceleration feedback */
-    app_ctl_ct_ff,               /* Problem 8.11: computed-torque feedforward + P/velocity-PI */
-    app_ctl_pd_gravity,          /* Problem 8.10: PD + gravity compensation (torque) */
-    app_ctl_inverse_dynamics,    /* Problem 8.12: inverse dynamics (torque) */
-    app_ctl_robust,              /* Problem 8.13: robust, boundary layer (torque) */
-    app_ctl_adaptive,            /* Problem 8.14: Slotine-Li adaptive on m_L (torque) */
-    app_ctl_impedance,           /* Problem 9.3: impedance control (torque) */
-    app_ctl_hybrid,              /* Problem 9.10: hybrid force/motion (torque) */
-    app_ctl_base_posture,        /* Problem 11.18: posture regulator of the base */
-    app_ctl_base_cartesian,      /* Problem 11.16: Cartesian regulator of the base */
-    app_ctl_current_pi,          /* Problem 5.3: current loop PI (own period) */
+    APP_FAMILIES(APP_FAM_KINDS_)
     app_ctl_count
 } app_ctl_kind_t;
 
@@ -143,10 +128,7 @@ typedef struct {
     app_enc_cfg_t enc[APP_N_JOINTS];
     app_motor_cfg_t motor[APP_N_JOINTS];
     arm2_params_t arm;                 /* controller's arm estimate (ct_ff, model-based laws) */
-    app_mb_cfg_t mb;                   /* model-based laws 8.10, 8.12-8.14 */
-    app_ix_cfg_t ix;                   /* interaction laws 9.3, 9.10 */
-    app_base_cfg_t base;               /* mobile-base regulators 11.16, 11.18 */
-    app_cur_cfg_t cur;                 /* current loop 5.3 */
+    APP_FAMILIES(APP_FAM_CFG_)         /* the linked families' blocks (mb, ix, base, cur, ...) */
 } app_config_t;
 
 /* Counters of the 1 kHz path; never cleared by the firmware (saturate at UINT32_MAX). */
@@ -194,21 +176,7 @@ typedef struct {
 #if APP_LAWS_ARM
     arm2_f32_t arm;                  /* the controller's arm model (ctl_common.h) */
 #endif
-#if APP_LAWS_CT_FF
-    app_ct_ff_state_t ct_ff;
-#endif
-#if APP_LAWS_MODEL_BASED
-    app_mb_state_t mb;
-#endif
-#if APP_LAWS_INTERACTION
-    app_ix_state_t ix;
-#endif
-#if APP_LAWS_BASE
-    app_base_state_t base;
-#endif
-#if APP_LAWS_CURRENT
-    app_cur_state_t cur;
-#endif
+    APP_FAMILIES(APP_FAM_STATE_)     /* the linked families' blocks (ct_ff, mb, ix, ...) */
 } app_ctl_state_t;
 
 struct app_s {
@@ -265,5 +233,9 @@ void app_clear_fault(app_t *self);
 
 /* Name of a controller kind ("joint_pos_vel", ...), "?" when out of range. */
 const char *app_ctl_name(app_ctl_kind_t kind);
+
+/* 1 when this image's law table has kind in arith (app_init would not refuse it with
+ * app_err_kind or app_err_arith), else 0 (also for values out of range). */
+int app_ctl_available(app_ctl_kind_t kind, app_arith_t arith);
 
 #endif /* FIRMWARE_APP_APP_H */

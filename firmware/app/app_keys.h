@@ -3,9 +3,9 @@
  * key descriptors (plain data: the key, its type and range, where its field is in app_config_t),
  * walked by the port's scenario reader (firmware/port/host/ctl_scenario.c, which holds the
  * keys every law shares: [controller], [controller.jointN], [controller.arm], [trajectory]).
- * A law family with its own section declares `const app_key_table_t app_keys_<family>` in its
- * header (ctl_model_based.h, ctl_interaction.h, ctl_base.h, ctl_current.h). No code; an image
- * that reads no scenario file drops the tables (nothing references them).
+ * A law family with its own section names its `const app_key_table_t` in its descriptor's
+ * KEYS(...) (app_families.h; ctl_model_based.h, ctl_interaction.h, ctl_base.h, ctl_current.h).
+ * No code; an image that reads no scenario file drops the tables (nothing references them).
  */
 #ifndef FIRMWARE_APP_APP_KEYS_H
 #define FIRMWARE_APP_APP_KEYS_H
@@ -67,10 +67,18 @@ typedef struct {
     {g, k, app_key_enum, 0, APP_KEY_FIELD(member), 0u, 0, 0, 0, NULL, names, values, #member, \
      NULL}
 
-/* One family's keys: n rows of keys. */
+/* One family's keys: the family's flag (app_laws.h, as a string: a program that writes a
+ * configuration as C source guards the family's fields with it), its section of the scenario file
+ * (each key's group is the section's name), what the reader says is expected for a key not in it,
+ * and n rows of keys. APP_KEY_TABLE(FAMILY, section, unknown_key, keys) fills one. */
 typedef struct {
+    const char *guard;
+    const char *section;
+    const char *unknown_key;
     const app_key_t *keys;
     size_t n;
 } app_key_table_t;
+#define APP_KEY_TABLE(family, section, unknown_key, keys) \
+    {"APP_LAWS_" #family, section, unknown_key, keys, sizeof(keys) / sizeof((keys)[0])}
 
 #endif /* FIRMWARE_APP_APP_KEYS_H */

@@ -174,5 +174,6 @@ static const app_key_t keys[] = {
     {B, "ts_s", app_key_ticks, 0, APP_KEY_FIELD(base.ts_ticks), 0u, 0, 0, 0, NULL, NULL, NULL,
      "base.ts_ticks", NULL},
 };
+const app_key_table_t app_keys_base =
+    APP_KEY_TABLE(BASE, B, "a base-regulator key (docs/scenario-format.md)", keys);
 #undef B
-const app_key_table_t app_keys_base = {keys, sizeof keys / sizeof keys[0]};

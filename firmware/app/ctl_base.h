@@ -41,10 +41,16 @@ typedef struct {
     uint8_t at_goal;           /* 1: inside the goal band (v = 0; heading-only or stop) */
 } app_base_state_t;
 
-extern const app_ctl_vtable_t app_ctl_base_posture_f32;
-extern const app_ctl_vtable_t app_ctl_base_cartesian_f32;
+#ifndef APP_LAWS_BASE /* linked in this image (app_laws.h) */
+#define APP_LAWS_BASE APP_LAWS_ALL
+#endif
 
-/* The scenario keys of the [controller.base] section (app_keys.h). */
-extern const app_key_table_t app_keys_base;
+/* The family's descriptor (app_families.h). */
+#define APP_FAMILY_BASE(K, CFG, STATE, KEYS) \
+    K(base_posture, 1, 0) /* Problem 11.18: posture regulator of the base */ \
+    K(base_cartesian, 1, 0) /* Problem 11.16: Cartesian regulator of the base */ \
+    CFG(app_base_cfg_t, base) \
+    STATE(app_base_state_t, base) \
+    KEYS(app_keys_base)
 
 #endif /* FIRMWARE_APP_CTL_BASE_H */

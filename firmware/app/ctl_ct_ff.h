@@ -21,7 +21,13 @@ typedef struct {
     float b_nom_kgm2[APP_N_JOINTS];  /* joint-side inertia behind T_m (with the 8.7 feedforward) */
 } app_ct_ff_state_t;
 
-extern const app_ctl_vtable_t app_ctl_ct_ff_f32;
-extern const app_ctl_vtable_t app_ctl_ct_ff_q16_16;
+#ifndef APP_LAWS_CT_FF /* linked in this image (app_laws.h) */
+#define APP_LAWS_CT_FF APP_LAWS_ALL
+#endif
+
+/* The family's descriptor (app_families.h). */
+#define APP_FAMILY_CT_FF(K, CFG, STATE, KEYS) \
+    K(ct_ff, 1, 1) /* Problem 8.11: computed-torque feedforward + P/velocity-PI */ \
+    STATE(app_ct_ff_state_t, ct_ff)
 
 #endif /* FIRMWARE_APP_CTL_CT_FF_H */

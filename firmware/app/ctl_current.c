@@ -90,5 +90,6 @@ static const app_key_t keys[] = {
     APP_KEY_F(I, "t_step_s", cur.t_step_s),
     APP_KEY_F(I, "i_lsb_a", cur.i_lsb_a),
 };
+const app_key_table_t app_keys_current =
+    APP_KEY_TABLE(CURRENT, I, "a current-loop key (docs/scenario-format.md)", keys);
 #undef I
-const app_key_table_t app_keys_current = {keys, sizeof keys / sizeof keys[0]};

@@ -36,9 +36,15 @@ typedef struct {
     float v_ref_v;             /* monitor: v'_c of this period */
 } app_cur_state_t;
 
-extern const app_ctl_vtable_t app_ctl_current_pi_f32;
+#ifndef APP_LAWS_CURRENT /* linked in this image (app_laws.h) */
+#define APP_LAWS_CURRENT APP_LAWS_ALL
+#endif
 
-/* The scenario keys of the [controller.current] section (app_keys.h). */
-extern const app_key_table_t app_keys_current;
+/* The family's descriptor (app_families.h). */
+#define APP_FAMILY_CURRENT(K, CFG, STATE, KEYS) \
+    K(current_pi, 1, 0) /* Problem 5.3: current loop PI (own period) */ \
+    CFG(app_cur_cfg_t, cur) \
+    STATE(app_cur_state_t, cur) \
+    KEYS(app_keys_current)
 
 #endif /* FIRMWARE_APP_CTL_CURRENT_H */

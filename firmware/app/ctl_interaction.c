@@ -235,5 +235,6 @@ static const app_key_t keys[] = {
     APP_KEY_F(X, "fv2_nm_s_rad", ix.fv_nm_s_rad[1]),
     APP_KEY_F(X, "force_lsb_n", ix.force_lsb_n),
 };
+const app_key_table_t app_keys_interaction =
+    APP_KEY_TABLE(INTERACTION, X, "an interaction-law key (docs/scenario-format.md)", keys);
 #undef X
-const app_key_table_t app_keys_interaction = {keys, sizeof keys / sizeof keys[0]};

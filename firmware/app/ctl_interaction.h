@@ -57,10 +57,16 @@ typedef struct {
     float lambda_n;            /* monitor: force of the tip on the plane along y_c */
 } app_ix_state_t;
 
-extern const app_ctl_vtable_t app_ctl_impedance_f32;
-extern const app_ctl_vtable_t app_ctl_hybrid_f32;
+#ifndef APP_LAWS_INTERACTION /* linked in this image (app_laws.h) */
+#define APP_LAWS_INTERACTION APP_LAWS_ALL
+#endif
 
-/* The scenario keys of the [controller.interaction] section (app_keys.h). */
-extern const app_key_table_t app_keys_interaction;
+/* The family's descriptor (app_families.h). */
+#define APP_FAMILY_INTERACTION(K, CFG, STATE, KEYS) \
+    K(impedance, 1, 0) /* Problem 9.3: impedance control (torque) */ \
+    K(hybrid, 1, 0) /* Problem 9.10: hybrid force/motion (torque) */ \
+    CFG(app_ix_cfg_t, ix) \
+    STATE(app_ix_state_t, ix) \
+    KEYS(app_keys_interaction)
 
 #endif /* FIRMWARE_APP_CTL_INTERACTION_H */

@@ -267,5 +267,6 @@ static const app_key_t keys[] = {
     APP_KEY_F2(M, "lambda_1_s", mb.lambda_1_s),
     APP_KEY_F2(M, "fv_nm_s_rad", mb.fv_nm_s_rad),
 };
+const app_key_table_t app_keys_model_based =
+    APP_KEY_TABLE(MODEL_BASED, M, "a model-based law key (docs/scenario-format.md)", keys);
 #undef M
-const app_key_table_t app_keys_model_based = {keys, sizeof keys / sizeof keys[0]};

@@ -35,12 +35,18 @@ typedef struct {
     float zqd_1_s[APP_N_JOINTS];
 } app_mb_state_t;
 
-extern const app_ctl_vtable_t app_ctl_pd_gravity_f32;
-extern const app_ctl_vtable_t app_ctl_inverse_dynamics_f32;
-extern const app_ctl_vtable_t app_ctl_robust_f32;
-extern const app_ctl_vtable_t app_ctl_adaptive_f32;
+#ifndef APP_LAWS_MODEL_BASED /* linked in this image (app_laws.h) */
+#define APP_LAWS_MODEL_BASED APP_LAWS_ALL
+#endif
 
-/* The scenario keys of the [controller.model] section (app_keys.h). */
-extern const app_key_table_t app_keys_model_based;
+/* The family's descriptor (app_families.h). */
+#define APP_FAMILY_MODEL_BASED(K, CFG, STATE, KEYS) \
+    K(pd_gravity, 1, 0) /* Problem 8.10: PD + gravity compensation (torque) */ \
+    K(inverse_dynamics, 1, 0) /* Problem 8.12: inverse dynamics (torque) */ \
+    K(robust, 1, 0) /* Problem 8.13: robust, boundary layer (torque) */ \
+    K(adaptive, 1, 0) /* Problem 8.14: Slotine-Li adaptive on m_L (torque) */ \
+    CFG(app_mb_cfg_t, mb) \
+    STATE(app_mb_state_t, mb) \
+    KEYS(app_keys_model_based)
 
 #endif /* FIRMWARE_APP_CTL_MODEL_BASED_H */

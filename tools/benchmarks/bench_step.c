@@ -3,6 +3,8 @@
  * configures. Not a CMocka test (no test_ prefix): robot-bench bench builds and runs it.
  *
  *   bench_step --scenario F [--steps N] [--zero] [--no-timing]
+ *   bench_step --list      every kind x arithmetic of the law table (app_ctl_available), one
+ *                          "kind=NAME arith=f32|q16_16" line each, in kind order
  *
  * 1. Records N closed-loop periods with the in-process harness (tools/harness/harness.h: plant +
  *    app, deterministic), keeping the wire_state_t each app_step saw.
@@ -62,6 +64,7 @@ int main(int argc, char **argv)
                                          {"steps", required_argument, NULL, 'n'},
                                          {"zero", no_argument, NULL, 'z'},
                                          {"no-timing", no_argument, NULL, 't'},
+                                         {"list", no_argument, NULL, 'l'},
                                          {"help", no_argument, NULL, 'h'},
                                          {NULL, 0, NULL, 0}};
     const char *path = NULL;
@@ -73,14 +76,24 @@ int main(int argc, char **argv)
     app_config_t cfg;
     wire_cmd_t cmd;
     long long timer_ns;
-    while ((c = getopt_long(argc, argv, "s:n:zth", opts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, "s:n:ztlh", opts, NULL)) != -1) {
         switch (c) {
         case 's': path = optarg; break;
         case 'n': n = strtol(optarg, NULL, 10); break;
         case 'z': zero = 1; break;
         case 't': timing = 0; break;
+        case 'l':
+            for (int kind = 0; kind < (int)app_ctl_count; ++kind) {
+                for (int ar = 0; ar <= 1; ++ar) {
+                    if (app_ctl_available((app_ctl_kind_t)kind, (app_arith_t)ar)) {
+                        printf("kind=%s arith=%s\n", app_ctl_name((app_ctl_kind_t)kind),
+                               ar ? "q16_16" : "f32");
+                    }
+                }
+            }
+            return 0;
         default:
-            fputs("usage: bench_step --scenario F [--steps N] [--zero] [--no-timing]\n",
+            fputs("usage: bench_step --scenario F [--steps N] [--zero] [--no-timing] | --list\n",
                   c == 'h' ? stdout : stderr);
             return c == 'h' ? 0 : 2;
         }

@@ -3,8 +3,8 @@
     robot-bench bench [--build DIR] [--quick] [--out FILE] [--vm | --vm-only]
 
 Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not_measured"}):
-  step/<kind>/<arith>  app_step of every controller kind x arithmetic that firmware/app/app.c's
-                       table implements, configured by the first scenario that selects it
+  step/<kind>/<arith>  app_step of every controller kind x arithmetic that the law table
+                       implements (bench_step --list), configured by the first scenario that selects it
                        (zero: --zero on the first controller scenario):
                        instr = callgrind instructions per app_step, (Ir(N2) - Ir(N1)) / (N2 - N1)
                        with --toggle-collect=bench_replay (tools/benchmarks/bench_step.c replays the
@@ -107,7 +107,7 @@ import sys
 from robot_bench.timing import cyclictest as ctmod
 from robot_bench.timing import stats as tstats
 from robot_bench import options, run_pil
-from robot_bench.errors import call_captured
+from robot_bench.errors import ToolError, call_captured
 import csv
 
 NAME = "bench"  # the subcommand (robot_bench/cli.py)
@@ -172,21 +172,13 @@ def build(b):
 
 
 # ------------------------------------------------------------------ a. control step
-def controller_table():
-    """(kind, arith) pairs that app.c's table implements, in table order."""
-    with open(os.path.join(TOP, "firmware/app/app.c")) as f:
-        text = f.read()
-    # ctl_names: [app_ctl_X] = "name"; ctl_table rows: [app_ctl_X] = {f32 entry, q16_16 entry}
-    names = dict(re.findall(r'\[app_ctl_(\w+)\]\s*=\s*"(\w+)"', text))
-    out = []
-    for m in re.finditer(r'\[app_ctl_(\w+)\]\s*=\s*\{([^{}]*)\}', text):
-        if m.group(1) not in names:  # the declaration ctl_names[app_ctl_count] = {
-            continue
-        vts = [v.strip() for v in m.group(2).split(",")]
-        for arith, vt in zip(("f32", "q16_16"), vts):
-            if vt != "NULL":
-                out.append((names[m.group(1)], arith))
-    return out
+def controller_table(b):
+    """(kind, arith) pairs that the law table implements, in kind order (bench_step --list:
+    app_ctl_available over every kind of the image)."""
+    r = run([f"{b}/bin/bench_step", "--list"])
+    if r.returncode != 0:
+        raise ToolError("bench_step --list failed: " + (r.stderr.strip() or "no output"))
+    return [(kv["kind"], kv["arith"]) for kv in map(parse_kv, r.stdout.splitlines()) if kv]
 
 
 def scenario_kinds():
@@ -223,7 +215,7 @@ def bench_steps(b, quick, timing=True):
     bin_ = f"{b}/bin/bench_step"
     n1, n2 = (200, 600) if quick else (1000, 3000)
     n_time = 1000 if quick else 20000
-    table = controller_table()
+    table = controller_table(b)
     scen = scenario_kinds()
     rows = []
     for kind, arith in table:
@@ -274,7 +266,7 @@ def bench_pil(b, quick, step_rows, work, board="an386"):
     if shutil.which("qemu-system-arm") is None:
         return [row(f"{prefix}/" + k, section,
                     not_measured="qemu-system-arm not installed") for k in x86]
-    for kind, arith in controller_table():
+    for kind, arith in controller_table(b):
         rid = f"{prefix}/{kind}/{arith}"
         s = scen.get((kind, arith)) if kind != "zero" else None
         if s is None:
@@ -358,7 +350,8 @@ def arith_rows(rows):
     section = "instructions per step: float vs Q16.16"
     targets = (("x86", "step"), ("m4f", "pil"), ("m3", "pil_m3"))
     out = []
-    for kind, arith in controller_table():
+    table = [tuple(r["id"].split("/")[1:]) for r in rows if r["id"].startswith("step/")]
+    for kind, arith in table:
         v = {t: by_id.get(f"{p}/{kind}/{arith}") for t, p in targets}
         if arith == "q16_16":
             for t, p in targets:

@@ -39,13 +39,6 @@ static const section_t sections[] = {
     {"controller.joint2", "controller.joint", 2u,
      "a servo, encoder or motor key (docs/scenario-format.md)"},
     {"controller.arm", "controller.arm", 1u, "an arm2_params_t field (docs/scenario-format.md)"},
-    {"controller.model", "controller.model", 1u,
-     "a model-based law key (docs/scenario-format.md)"},
-    {"controller.interaction", "controller.interaction", 1u,
-     "an interaction-law key (docs/scenario-format.md)"},
-    {"controller.base", "controller.base", 1u, "a base-regulator key (docs/scenario-format.md)"},
-    {"controller.current", "controller.current", 1u,
-     "a current-loop key (docs/scenario-format.md)"},
     {"trajectory", "trajectory", 3u, NULL},
     {"trajectory.joint1", "trajectory", 1u, NULL},
     {"trajectory.joint2", "trajectory", 2u, NULL},
@@ -130,14 +123,19 @@ static const entry_t traj_entries[] = {
 #undef T
 #define N_SECTIONS (sizeof sections / sizeof sections[0])
 
-/* Every key, in this order: the shared ones above, then each law family's own section, declared
- * by the law (firmware/app/app_keys.h: ctl_<family>.c), then the trajectory. A family with its own
- * section adds its table here and its row to sections[]. */
-static const app_key_table_t head_keys = {entries, sizeof entries / sizeof entries[0]};
-static const app_key_table_t traj_keys = {traj_entries,
+/* Every key, in this order: the shared ones above, then each linked law family's own section,
+ * declared by the law (app_families.h KEYS(...), app_keys.h: the table in ctl_<family>.c), then the
+ * trajectory. */
+static const app_key_table_t head_keys = {NULL, NULL, NULL, entries,
+                                          sizeof entries / sizeof entries[0]};
+static const app_key_table_t traj_keys = {NULL, NULL, NULL, traj_entries,
                                           sizeof traj_entries / sizeof traj_entries[0]};
+#define FAM_TABLE_(table) &(table),
+#define FAM_TABLES_(F) \
+    APP_IF(APP_LAWS_##F, APP_FAMILY_##F(APP_FAM_NO3_, APP_FAM_NO2_, APP_FAM_NO2_, FAM_TABLE_))
 static const app_key_table_t *const key_tables[] = {
-    &head_keys, &app_keys_model_based, &app_keys_interaction, &app_keys_base, &app_keys_current,
+    &head_keys,
+    APP_FAMILIES(FAM_TABLES_)
     &traj_keys,
 };
 #define N_TABLES (sizeof key_tables / sizeof key_tables[0])
@@ -151,17 +149,21 @@ static size_t n_entries(void)
     return n;
 }
 
-/* Key i of all the tables in order, NULL beyond the last. */
-static const entry_t *entry_at(size_t i)
+/* Key i of all the tables in order, NULL beyond the last; *table (if not NULL): its table. */
+static const entry_t *entry_in(size_t i, const app_key_table_t **table)
 {
     for (size_t t = 0u; t < N_TABLES; ++t) {
         if (i < key_tables[t]->n) {
+            if (table != NULL) {
+                *table = key_tables[t];
+            }
             return &key_tables[t]->keys[i];
         }
         i -= key_tables[t]->n;
     }
     return NULL;
 }
+#define entry_at(i) entry_in((i), NULL)
 #define N_ENTRIES n_entries()
 
 /* Bytes of the `expected` texts built here: below scenario_file_fail's room (its header). */
@@ -353,6 +355,14 @@ static int handler(void *user, const char *section, const char *key, const char 
             sec = &sections[i];
         }
     }
+    section_t fam; /* a law family's own section (its key table's) */
+    for (size_t t = 0u; t < N_TABLES && sec == NULL; ++t) {
+        if (key_tables[t]->section != NULL && strcmp(key_tables[t]->section, section) == 0) {
+            fam = (section_t){key_tables[t]->section, key_tables[t]->section, 1u,
+                              key_tables[t]->unknown_key};
+            sec = &fam;
+        }
+    }
     if (sec != NULL) {
         const entry_t *e = NULL;
         for (size_t i = 0u; i < N_ENTRIES && e == NULL; ++i) {
@@ -530,7 +540,9 @@ int ctl_scenario_field_get(size_t i, ctl_scenario_field_t *out)
     if (i >= N_ENTRIES || out == NULL) {
         return -1;
     }
-    const entry_t *e = entry_at(i);
+    const app_key_table_t *t = NULL;
+    const entry_t *e = entry_in(i, &t);
+    out->guard = t->guard;
     out->member = e->member;
     out->suffix = e->stride > 0u ? e->suffix : NULL;
     out->port = e->port;

@@ -97,8 +97,11 @@ ctl_scenario_status_t ctl_scenario_load_string(const char *text, const char *nam
  * (size bytes) in app_config_t, or in ctl_scenario_port_t when port = 1; with a suffix (not NULL)
  * it is one field per joint, joint j's stride * j bytes further and named member[j]suffix, else
  * it is named member. Several keys may name one field. Integers are read as unsigned of their size
- * unless is_signed. ctl_scenario_field_get returns 0, or -1 (i out of range, out NULL). */
+ * unless is_signed. guard: NULL for a field of every image, else the flag (app_laws.h) of the
+ * law family that owns it (its block exists only in an image where that flag is 1).
+ * ctl_scenario_field_get returns 0, or -1 (i out of range, out NULL). */
 typedef struct {
+    const char *guard;
     const char *member;
     const char *suffix;
     int port;

@@ -79,6 +79,9 @@ static int emit(FILE *out, const char *path, const char *storage, const char *fn
         (void)ctl_scenario_field_get(i, &f);
         const unsigned char *base = f.port ? (const unsigned char *)&port : (const unsigned char *)&cfg;
         const unsigned joints = f.suffix != NULL ? (unsigned)APP_N_JOINTS : 1u;
+        if (f.guard != NULL) { /* a law family's field: only in an image that links it */
+            fprintf(out, "#if %s\n", f.guard);
+        }
         for (unsigned j = 0u; j < joints; ++j) {
             literal(&f, base + f.offset + j * f.stride, val, sizeof val);
             if (f.port) {
@@ -88,6 +91,9 @@ static int emit(FILE *out, const char *path, const char *storage, const char *fn
             } else {
                 fprintf(out, "    cfg->%s = %s;\n", f.member, val);
             }
+        }
+        if (f.guard != NULL) {
+            fprintf(out, "#endif\n");
         }
     }
     fprintf(out, "    port->n_periods = %.0fu;\n}\n", periods > 4e9 ? 4e9 : periods);
