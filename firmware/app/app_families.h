@@ -32,15 +32,18 @@
 #include "firmware/app/ctl_interaction.h"
 #include "firmware/app/ctl_joint_indep.h"
 #include "firmware/app/ctl_model_based.h"
+#include "firmware/app/ctl_op_space.h"
 
-/* The families, in the order of their kinds (kind numbers: app_ctl_zero, then these). */
+/* The families, in the order of their kinds (kind numbers: app_ctl_zero, then these; a new
+ * family goes last, so that the kinds before it keep their numbers). */
 #define APP_FAMILIES(X) \
     X(JOINT)            \
     X(CT_FF)            \
     X(MODEL_BASED)      \
     X(INTERACTION)      \
     X(BASE)             \
-    X(CURRENT)
+    X(CURRENT)          \
+    X(OP_SPACE)
 
 /* Parts a user of a descriptor leaves out. */
 #define APP_FAM_NO2_(a, b)

@@ -91,3 +91,32 @@ q16_16_t app_pi_q16_16_step(app_t *self, unsigned j, q16_16_t e, q16_16_t ff)
 }
 #endif
 #endif /* APP_LAWS_SERVO */
+
+#if APP_LAWS_ARM
+void app_arm_op_torque(app_t *self, const arm2_trig_f32_t *trig, const arm2_mat2_f32_t *j,
+                       const float jdqd[2], const float a[2], const float fv[2],
+                       const float h_e[2], float u[APP_N_JOINTS])
+{
+    const float *qd = self->mon.qd_rad_s;
+    const float det = j->m[0][0] * j->m[1][1] - j->m[0][1] * j->m[1][0];
+    float y[2] = {0.0f, 0.0f};
+    if (fabsf(det) >= 1e-6f) {
+        const float r0 = a[0] - jdqd[0];
+        const float r1 = a[1] - jdqd[1];
+        y[0] = (j->m[1][1] * r0 - j->m[0][1] * r1) / det;
+        y[1] = (-j->m[1][0] * r0 + j->m[0][0] * r1) / det;
+    } else {
+        app_count(&self->err.u_sat);
+    }
+    arm2_mat2_f32_t b;
+    arm2_mat2_f32_t cm;
+    float g[2];
+    arm2_inertia_trig_f32(&self->cs.arm, trig, &b);
+    arm2_coriolis_trig_f32(&self->cs.arm, trig, qd, &cm);
+    arm2_gravity_trig_f32(&self->cs.arm, trig, g);
+    for (unsigned i = 0; i < 2u; ++i) {
+        u[i] = b.m[i][0] * y[0] + b.m[i][1] * y[1] + cm.m[i][0] * qd[0] + cm.m[i][1] * qd[1] +
+               fv[i] * qd[i] + g[i] + j->m[0][i] * h_e[0] + j->m[1][i] * h_e[1];
+    }
+}
+#endif

@@ -88,4 +88,20 @@ q16_16_t app_pi_q16_16_step(app_t *self, unsigned j, q16_16_t e, q16_16_t ff);
 
 #endif
 
+#if APP_LAWS_ARM
+#include "firmware/core/arm2.h"
+
+/* Inverse dynamics in the operational space on the controller's arm model (app_t.cs.arm) at the
+ * measured q, qd (self->mon), with the commanded tip acceleration a (book Sect. 8.6.3 and 9.3):
+ *   u = B(q) J^-1(q) (a - Jdot qd) + C(q, qd) qd + F_v qd + g(q) + J^T(q) h_e
+ * trig, j and jdqd are this period's sines and cosines of q, J(q) and Jdot qd; fv the law's
+ * viscous friction estimate (N m s/rad), h_e the force of the tip on the environment (N; zero for
+ * free motion). Near a kinematic singularity (|det J| < 1e-6 m^2) the acceleration term is
+ * dropped (only C qd + F_v qd + g + J^T h_e) and the period is counted in err.u_sat. The law of
+ * 9.3/9.10 (ctl_interaction.c) and of 8.16 (ctl_op_space.c). */
+void app_arm_op_torque(app_t *self, const arm2_trig_f32_t *trig, const arm2_mat2_f32_t *j,
+                       const float jdqd[2], const float a[2], const float fv[2],
+                       const float h_e[2], float u[APP_N_JOINTS]);
+#endif
+
 #endif /* FIRMWARE_APP_CTL_COMMON_H */

@@ -136,32 +136,10 @@ static void ix_sense(app_t *self, ix_kin_t *k)
     s->lambda_n = dot2(k->h_e, s->yc);
 }
 
-/* tau = B J^-1 (a - Jdot qd) + C qd + F_v qd + g + J^T h_e (see top). */
+/* tau = B J^-1 (a - Jdot qd) + C qd + F_v qd + g + J^T h_e (see top; ctl_common.h). */
 static void ix_torque(app_t *self, const ix_kin_t *k, const float a[2], float u[APP_N_JOINTS])
 {
-    const float *qd = self->mon.qd_rad_s;
-    const arm2_mat2_f32_t *j = &k->j;
-    const float det = j->m[0][0] * j->m[1][1] - j->m[0][1] * j->m[1][0];
-    float y[2] = {0.0f, 0.0f};
-    if (fabsf(det) >= 1e-6f) {
-        const float r0 = a[0] - k->jdqd[0];
-        const float r1 = a[1] - k->jdqd[1];
-        y[0] = (j->m[1][1] * r0 - j->m[0][1] * r1) / det;
-        y[1] = (-j->m[1][0] * r0 + j->m[0][0] * r1) / det;
-    } else {
-        app_count(&self->err.u_sat);
-    }
-    arm2_mat2_f32_t b;
-    arm2_mat2_f32_t cm;
-    float g[2];
-    arm2_inertia_trig_f32(&self->cs.arm, &k->trig, &b);
-    arm2_coriolis_trig_f32(&self->cs.arm, &k->trig, qd, &cm);
-    arm2_gravity_trig_f32(&self->cs.arm, &k->trig, g);
-    for (unsigned i = 0; i < 2u; ++i) {
-        u[i] = b.m[i][0] * y[0] + b.m[i][1] * y[1] + cm.m[i][0] * qd[0] + cm.m[i][1] * qd[1] +
-               self->cfg.ix.fv_nm_s_rad[i] * qd[i] + g[i] + j->m[0][i] * k->h_e[0] +
-               j->m[1][i] * k->h_e[1];
-    }
+    app_arm_op_torque(self, &k->trig, &k->j, k->jdqd, a, self->cfg.ix.fv_nm_s_rad, k->h_e, u);
 }
 
 static void impedance_step(app_t *self, float u[APP_N_JOINTS])

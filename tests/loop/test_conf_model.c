@@ -25,6 +25,7 @@
 #include "firmware/app/ctl_model_based.h"
 #include "firmware/port/host/ctl_scenario.h"
 #include "host_sim/scenario.h"
+#include "tests/common/arm_book.h"
 #include "tests/common/conf_util.h"
 #include "tools/harness/harness.h"
 
@@ -108,31 +109,6 @@ static void print_run(const char *name, const run_t *r)
                   name, r->rms_e[0], r->rms_e[1], r->max_abs_e[0], r->max_abs_e[1],
                   r->mean_e_ss[0], r->mean_e_ss[1], r->max_abs_u[0], r->max_abs_u[1],
                   r->n_u_clamped);
-}
-
-/* Book inertia matrix of the two-link arm with payload m_L (textbook-data.md "Ch. 7", written
- * here independently of firmware/core/arm2.c): b11, b12, b22 in kg m^2. */
-static void book_inertia(const arm2_params_t *pf, double q2, double b[2][2])
-{
-    const double a1 = (double)pf->a1_m;
-    const double a2 = (double)pf->a2_m;
-    const double l1 = (double)pf->l1_m;
-    const double l2 = (double)pf->l2_m;
-    const double m1 = (double)pf->m_l1_kg;
-    const double m2 = (double)pf->m_l2_kg;
-    const double ml = (double)pf->m_load_kg;
-    const double kr1 = (double)pf->k_r1;
-    const double kr2 = (double)pf->k_r2;
-    const double im1 = (double)pf->i_m1_kgm2;
-    const double im2 = (double)pf->i_m2_kgm2;
-    const double j2 = (double)pf->i_l2_kgm2 + m2 * l2 * l2 + ml * a2 * a2;
-    const double s2 = m2 * l2 + ml * a2;
-    const double c2 = cos(q2);
-    b[0][0] = (double)pf->i_l1_kgm2 + m1 * l1 * l1 + kr1 * kr1 * im1 + im2 +
-              (double)pf->m_m2_kg * a1 * a1 + (m2 + ml) * a1 * a1 + j2 + 2.0 * a1 * c2 * s2;
-    b[0][1] = j2 + a1 * c2 * s2 + kr2 * im2;
-    b[1][0] = b[0][1];
-    b[1][1] = j2 + kr2 * kr2 * im2;
 }
 
 /* ------------------------------------------------------------------ Problem 8.10 */

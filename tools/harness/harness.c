@@ -55,7 +55,7 @@ void harness_log_header(harness_t *h)
                         "qd1_rad_s,qd2_rad_s,u1,u2,mode1,mode2,tau1_nm,tau2_nm,fault,"
                         "tip_x_m,tip_y_m,f_x_n,f_y_n,e_xc_m,e_yc_m,e_nu_ctl_m_s,lambda_n,"
                         "pose_x_m,pose_y_m,pose_th_rad,odo_x_m,odo_y_m,odo_th_rad,v_m_s,w_rad_s,"
-                        "i_a_a,v_ref_v,m_load_hat_kg,dq1_rad_s,dq2_rad_s,e_nu_true_m_s\n");
+                        "i_a_a,v_ref_v,m_load_hat_kg,dq1_rad_s,dq2_rad_s,e_nu_true_m_s,tip_d_x_m,tip_d_y_m\n");
     }
 }
 
@@ -81,6 +81,21 @@ static double e_nu_true(const harness_t *h)
                 (double)cs->ix.xc[i];
     }
     return (double)sp.qd_rad_s - v_xc;
+}
+
+/* The desired tip position of the laws that have one (9.3/9.10: their path; 8.15/8.16: their
+ * tip reference), base frame; zeros for the other laws. */
+static const float *tip_desired(const harness_t *h)
+{
+    static const float none[2] = {0.0f, 0.0f};
+    const app_ctl_kind_t k = h->app.cfg.ctl;
+    if (k == app_ctl_impedance || k == app_ctl_hybrid) {
+        return h->app.cs.ix.p_d_m;
+    }
+    if (k == app_ctl_op_pd_gravity || k == app_ctl_op_inverse_dynamics) {
+        return h->app.cs.op.p_d_m;
+    }
+    return none;
 }
 
 void harness_track(harness_t *h, double e[APP_N_JOINTS])
@@ -144,8 +159,10 @@ void harness_step(harness_t *h)
                 (double)cs->cur.v_ref_v);
         /* Appended columns (keep the ones above in place: tests compare them by name): the
          * model-based laws' payload estimate (8.14 adapts it) and the true joint speeds. */
-        fprintf(h->log, ",%.9g,%.9g,%.9g,%.9g\n", (double)cs->mb.m_load_hat_kg,
+        fprintf(h->log, ",%.9g,%.9g,%.9g,%.9g", (double)cs->mb.m_load_hat_kg,
                 h->sens.truth.dq_rad_s[0], h->sens.truth.dq_rad_s[1], e_nu_true(h));
+        const float *p_d = tip_desired(h);
+        fprintf(h->log, ",%.9g,%.9g\n", (double)p_d[0], (double)p_d[1]);
     }
     plant_step(&h->plant, &in);
     h->cycle++;

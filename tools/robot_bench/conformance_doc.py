@@ -13,6 +13,7 @@ conformance binaries of a build (from the repository root, as tools/run_tests.sh
 --log reads saved test output instead of running the binaries.
 """
 import argparse
+import glob
 import os
 import re
 import subprocess
@@ -24,10 +25,16 @@ LABEL = "conformance_doc"  # its error lines\' prefix
 TOP = options.TOP
 
 DOC = os.path.join(TOP, "docs", "conformance.md")
-# the CMocka binaries that print `measured:` lines
-BINARIES = ["tests/loop/test_conf_joint", "tests/loop/test_conf_current",
-            "tests/loop/test_conf_interaction", "tests/loop/test_conf_model",
-            "tests/loop/test_conf_base", "tests/sim/test_motor", "tests/core/test_odom"]
+# the CMocka binaries that print `measured:` lines: every closed-loop conformance test
+# (tests/loop/test_conf_*.c) and two unit tests with conformance rows
+CONF_SOURCES = "tests/loop/test_conf_*.c"
+EXTRA_BINARIES = ["tests/sim/test_motor", "tests/core/test_odom"]
+
+
+def binaries():
+    found = sorted(os.path.relpath(p, TOP)[:-2]
+                   for p in glob.glob(os.path.join(TOP, CONF_SOURCES)))
+    return found + EXTRA_BINARIES
 MEASURED = re.compile(r"^measured: (\S+) = (.+?)\s*$", re.M)
 MARK = re.compile(r"<!--m:([^>]+?)-->(.*?)<!--/m-->")
 
@@ -42,7 +49,7 @@ def collect(build, logs):
             except OSError as e:
                 die(f"cannot read {p}: {e.strerror}")
     else:
-        for b in BINARIES:
+        for b in binaries():
             exe = os.path.join(build, b)
             if not os.access(exe, os.X_OK):
                 die(f"{exe} is not built (make all)")

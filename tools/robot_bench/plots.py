@@ -156,6 +156,9 @@ DERIVED = {
     "f_n_plane_n": lambda L_: _f_on_plane(L_),
     "m_load_true_kg": lambda L: np.full_like(col(L, "t_s"), M_LOAD_KG),
     "f_d_9_10_n": lambda L: np.full_like(col(L, "t_s"), F_D_9_10_N),
+    # the tip error of the operational-space laws (8.15, 8.16): p_d - p, mm
+    "e_tip_x_mm": lambda L: 1e3 * (col(L, "tip_d_x_m") - col(L, "tip_x_m")),
+    "e_tip_y_mm": lambda L: 1e3 * (col(L, "tip_d_y_m") - col(L, "tip_y_m")),
 }
 
 
@@ -203,6 +206,15 @@ def _step_fig(problem, scen, law, wname, tf_text):
                 title="position error"),
               P("u (V)", [L("u1", "drive input u", "-", color="C3")], title="drive input")],
              (3, 1))
+
+
+def _tip_xy():
+    """The tip's x and y against their set-point (Figs. S8.20, S8.21: dashed desired, solid
+    actual)."""
+    return [P("tip x (m)", [L("tip_d_x_m", "desired", "--", color="k"),
+                            L("tip_x_m", "actual", "-", color="C0")], title="tip x"),
+            P("tip y (m)", [L("tip_d_y_m", "desired", "--", color="k"),
+                            L("tip_y_m", "actual", "-", color="C3")], title="tip y")]
 
 
 def _err_pair(runs_note):
@@ -325,6 +337,23 @@ FIGURES = {
                                L("m_load_true_kg", "true m_L = 10 kg", ":", color="k")],
                   title="load mass estimate")],
                (2, 1)),
+    "p8_15_posture1": F("Problem 8.15: operational-space PD control with gravity compensation, "
+                        "first posture (tip to [1.414 0])", "Fig. S8.20",
+                        [("p8_15_posture1", "posture 1")], _tip_xy(), (2, 1)),
+    "p8_15_posture2": F("Problem 8.15: operational-space PD control with gravity compensation, "
+                        "second posture (tip to [1 1], torque clamp binding at the start)",
+                        "Fig. S8.21", [("p8_15_posture2", "posture 2")], _tip_xy(), (2, 1)),
+    "p8_16": F("Problem 8.16: operational-space inverse dynamics control (K_P = 100, K_D = 16), "
+               "load mass non-compensated vs compensated",
+               "Figs. S8.22, S8.23 (tip path; tip errors, overlaid here)",
+               [("p8_16_nocomp", "non-compensated"), ("p8_16", "compensated")],
+               [P("tip x (m)", [L("tip_d_x_m", "desired", ":", color="k", run="p8_16"),
+                                L("tip_x_m", "{run}", "-")], title="tip x"),
+                P("tip y (m)", [L("tip_d_y_m", "desired", ":", color="k", run="p8_16"),
+                                L("tip_y_m", "{run}", "-")], title="tip y"),
+                P("p_d - p (mm)", [L("e_tip_x_mm", "x, {run}", "-"),
+                                   L("e_tip_y_mm", "y, {run}", "--")], title="tip error")],
+               (3, 1)),
     # -------------------------------------------------------------- Ch. 9
     "p9_3": F("Problem 9.3: impedance control against the compliant plane (k = 5000 N/m)",
               "Fig. S9.2 (top: base frame, bottom: rotated base frame)", [("p9_3", "p9_3")],
