@@ -291,6 +291,10 @@ $(PIL_DIR)/size-joint-q.elf: $(PIL_Q_DIR)/cfg/$(PIL_SIZE_Q).o $(PIL_Q_OBJ) $(PIL
 $(PIL_DIR)/bench_pid.elf: $(call pobj,tools/pil/bench_pid.c firmware/core/pid_q16_16.c firmware/core/pid_f32.c \
                           firmware/core/fixq.c $(PIL_PORT)/board.c $(PIL_PORT)/startup.c) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -o $@ $(filter %.o,$^) -lm
+# One sample of each trajectory generator on the board (tools/pil/bench_traj.c; the trajstep/ rows).
+$(PIL_DIR)/bench_traj.elf: $(call pobj,tools/pil/bench_traj.c firmware/core/traj.c $(PIL_PORT)/board.c \
+                           $(PIL_PORT)/startup.c) $(PIL_PORT)/mps2_an386.ld
+	$(ARM_CC) $(PIL_LDFLAGS) -o $@ $(filter %.o,$^) -lm
 -include $(shell find $(PIL_DIR)/obj -name '*.d' 2>/dev/null)
 -include $(shell find $(PIL_Q_DIR) -name '*.d' 2>/dev/null)
 

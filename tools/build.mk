@@ -4,7 +4,7 @@
 #   tools/harness/harness_main.c           -> bin/harness
 #   tools/benchmarks/*.c                   -> bin/<name> (make bench; built on demand)
 #   tools/pil/pil_replay.c                 -> bin/pil_replay (the PIL replay peer; on demand)
-# tools/faults/*.c (make faults), tools/pil/bench_pid.c (on the board) and tools/vm/harness_can.c
+# tools/faults/*.c (make faults), tools/pil/bench_pid.c and bench_traj.c (on the board) and tools/vm/harness_can.c
 # (static, for the VM) are built by their sections of the Makefile.
 LOOP_LIBS   := $(LIBHARNESS) $(LIBPORT) $(LIBSIM) $(LIBFW) $(LIBLINK) $(LIBMSGS)
 HARNESS_SRC := $(filter-out tools/harness/harness_main.c,$(wildcard tools/harness/*.c))

@@ -1,5 +1,6 @@
 /* Timing laws (firmware/core/traj.h): Problems 4.1, 4.6, eq. (4.8) with the cruise velocities of
- * Problem 8.11. References are the manual's printed coefficients and closed-form integrals. */
+ * Problem 8.11 (the other laws: test_traj_laws.c, test_traj_paths.c). References are the
+ * manual's printed coefficients and closed-form integrals. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -9,6 +10,7 @@
 #include <math.h>
 
 #include "firmware/core/traj.h"
+#include "tests/common/traj_check.h"
 
 #define PI_F 3.14159265358979f
 
@@ -165,6 +167,14 @@ static void test_trapezoid_vel_acc(void **state)
     assert_near((double)traj_trap_f32_eval(&tr, 1.0f).q_rad, (double)0.3f, 0.0);
 }
 
+static void eval_lspb(const void *ctx, float t, double out[3])
+{
+    const traj_point_f32_t p = traj_lspb_f32_eval((const traj_lspb_f32_t *)ctx, t);
+    out[0] = (double)p.q_rad;
+    out[1] = (double)p.qd_rad_s;
+    out[2] = (double)p.qdd_rad_s2;
+}
+
 /* Problem 4.6: via points q = 0, 2, 3 at t = 0, 2, 4 (set-up recovered from the printed
  * coefficients: a10 = q1 = 0, a20 = q2 = 2, a11 = (q2-q1)/dt = 1, a21 = (q3-q2)/dt = 0.5 with dt = 2 s;
  * b30 = q3 - 0.5 * 0.2/8 gives q3 = 3), null initial and final velocities, blends 0.2 s. The
@@ -208,6 +218,20 @@ static void test_lspb_problem_4_6(void **state)
         assert_true(fabs((double)(p.q_rad - prev.q_rad)) <= 1.0 * dt + 1e-6);
         assert_true(fabs((double)(p.qd_rad_s - prev.qd_rad_s)) <= 5.0 * dt + 1e-6);
         prev = p;
+    }
+    /* The same at each blend's two edges by one-sided differences (tests/common/traj_check.h,
+     * bound derived there; m: |qdd| <= 5, e_q = e_qd = 1e-5): q and qd continuous (order 1 within
+     * the bound), and the check finds the acceleration step 2 b_k2 (5, -2.5, -2.5 rad/s^2) that
+     * the method has there (order 2 far beyond its bound; m[2] = 1 is any bound of |qddd|, which
+     * is 0 on each side). */
+    const double m[3] = {1.0, 5.0, 1.0};
+    const double e_round[2] = {1e-5, 1e-5};
+    for (unsigned k = 0u; k < 3u; k++) {
+        for (int side = -1; side <= 1; side += 2) {
+            const float te = t[k] + (float)side * 0.1f;
+            assert_true(traj_check_knot(eval_lspb, &tr, te, 1, m, e_round) <= 1.0);
+            assert_true(traj_check_knot(eval_lspb, &tr, te, 2, m, e_round) > 10.0);
+        }
     }
     /* Overlapping blends and bad input. */
     const float big[3] = {0.2f, 4.0f, 0.2f}; /* 0.1 + 2.0 > 2 s apart */

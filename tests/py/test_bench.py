@@ -14,6 +14,9 @@ noisy; goals are printed by the tool, never asserted). The checks are structural
   - the bare-metal rows (pil/, pil_m3/: Thumb-2 instructions per step on the Cortex-M4F and
     the soft-float Cortex-M3 in QEMU; cost/: the side-by-side rows) measured for every kind but
     zero, with the x86 count beside them.
+  - the trajstep rows (one sample of each trajectory generator, x86 and in QEMU): every one
+    measured, and the Cortex-M4F's costliest sample under 300 instructions (the issue's goal: the
+    counts are exact, so this one figure is asserted).
 Runtime: ~2 min (valgrind on ~17 controller rows at 200/600 steps, then 2 x 17 images in QEMU,
 300 lockstep periods each).
 """
@@ -64,7 +67,7 @@ def test_every_row_present(bench):
                               "cycle/encode_decode", "cycle/logging", "link/floor", "link/full_stack",
                               "wake/controller", "wake/cyclictest", "link/floor_paced/shared",
                               "link/full_stack/shared", "wake/controller/shared",
-                              "wake/cyclictest/shared"] + PIDSTEP
+                              "wake/cyclictest/shared"] + PIDSTEP + TRAJSTEP
     assert len(table_entries()) >= 10  # the symbols were found (not vacuous)
     missing = [w for w in want if w not in ids]
     assert not missing, f"rows missing from bench.json: {missing}"
@@ -84,13 +87,17 @@ KEYS = {"step": ("instr", "median_ns", "p99_ns"),
         "pil": ("instr", "x86_instr", "ratio"),
         "pil_m3": ("instr", "x86_instr", "ratio"),
         "cost": ("x86", "m4f", "m3"),
-        "pidstep": ("instr",)}
+        "pidstep": ("instr",),
+        "trajstep": ("instr", "instr_worst")}
 # The bare-metal rows (QEMU) of a kind that no scenario configures on its own (zero) are not
 # measured, with a reason; so are all of them when qemu-system-arm is missing.
-QEMU_ROWS = ("pil/", "pil_m3/", "cost/", "pidstep/")
+QEMU_ROWS = ("pil/", "pil_m3/", "cost/", "pidstep/", "trajstep/m4f/", "trajstep/m3/")
 PIDSTEP = [f"pidstep/{t}/{v}" for t in ("m4f", "m3")
            for v in ("incr_q31", "q16_16_off", "q16_16_full", "q16_16_sat", "f32_off", "f32_full",
                      "f32_sat")]
+# every generator of firmware/core/traj.h (its traj_kind_t)
+TRAJ_GENS = ("quintic", "trapezoid", "lspb", "cosine", "via", "spline", "line", "arc")
+TRAJSTEP = [f"trajstep/{t}/{g}" for t in ("x86", "m4f", "m3") for g in TRAJ_GENS]
 
 
 def keys_of(rid):
@@ -151,3 +158,23 @@ def test_pid_step_method(bench):
             assert rows[f"pidstep/{t}/{a}_full"]["values"]["sat"] == 0, (t, a)
             v = rows[f"pidstep/{t}/{a}_sat"]["values"]
             assert v["sat"] == v["calls"], (t, a, v)
+
+
+def test_traj_sample_goal(bench):
+    """Every trajectory generator's sample costs under 300 Thumb-2 instructions on the Cortex-M4F
+    (the goal of its rows; the counts are exact, to 40 / 200 = 0.2 instructions). A sample costs
+    at least a call's worth of work (> 10 instructions) everywhere, and the worst configuration of
+    a multi-point law (TRAJ_MAX_VIA points, last segment: the longest search) costs more than the
+    mean sample over the manual's three points."""
+    doc, _ = bench
+    rows = {r["id"]: r for r in doc["rows"]}
+    targets = ("x86",) + (("m4f", "m3") if shutil.which("qemu-system-arm") else ())
+    for t in targets:
+        for g in TRAJ_GENS:
+            v = rows[f"trajstep/{t}/{g}"]["values"]
+            assert 10 < v["instr"] and 10 < v["instr_worst"], (t, g, v)
+            if t == "m4f":
+                assert v["instr_worst"] < 300, (g, v)
+        for g in ("lspb", "via", "spline"):
+            v = rows[f"trajstep/{t}/{g}"]["values"]
+            assert v["instr_worst"] > v["instr"], (t, g, v)

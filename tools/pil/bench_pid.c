@@ -29,6 +29,7 @@
 
 #include "firmware/core/pid.h"
 #include "firmware/port/mps2_an386/board.h"
+#include "tools/pil/bench_board.h"
 
 #define N_CALLS 200u
 #define N_REPS 5u
@@ -93,61 +94,16 @@ __attribute__((naked, noinline)) static float null_f_ff(pid_f32_t *s, float sp, 
     __asm__ volatile("bx lr");
 }
 
-static void put(const char *s)
-{
-    unsigned n = 0u;
-    while (s[n] != '\0') {
-        n++;
-    }
-    board_tx(s, n);
-}
-
-static void put_u32(uint32_t v)
-{
-    char b[11];
-    unsigned i = sizeof b;
-    do {
-        b[--i] = (char)('0' + v % 10u);
-        v /= 10u;
-    } while (v != 0u);
-    board_tx(&b[i], sizeof b - i);
-}
-
 static void report(const char *name, uint32_t clocks, uint32_t null_clocks, uint32_t sat)
 {
-    put("bench_pid ");
-    put(name);
-    put(" calls=");
-    put_u32(N_CALLS);
-    put(" clocks=");
-    put_u32(clocks);
-    put(" null_clocks=");
-    put_u32(null_clocks);
-    put(" reps=");
-    put_u32(N_REPS);
-    put(" sat=");
-    put_u32(sat);
-    put("\n");
-}
-
-static uint32_t less(uint32_t best, uint32_t c)
-{
-    return (c < best) ? c : best;
+    bench_report("bench_pid", name, N_CALLS, clocks, null_clocks, N_REPS);
+    bench_put(" sat=");
+    bench_put_u32(sat);
+    bench_put("\n");
 }
 
 /* The fewest clocks of N_REPS repetitions of N_CALLS evaluations of CALL (k: the call index). */
-#define MEASURE(out, CALL)                                                                         \
-    do {                                                                                           \
-        uint32_t best_ = UINT32_MAX;                                                               \
-        for (unsigned r_ = 0u; r_ < N_REPS; r_++) {                                                \
-            const uint32_t t0_ = board_stamp();                                                    \
-            for (unsigned k = 0u; k < N_CALLS; k++) {                                              \
-                sink = (CALL);                                                                     \
-            }                                                                                      \
-            best_ = less(best_, board_stamp_clocks(t0_, board_stamp()));                           \
-        }                                                                                          \
-        (out) = best_;                                                                             \
-    } while (0)
+#define MEASURE(out, CALL) BENCH_MEASURE(out, N_CALLS, N_REPS, sink = (CALL))
 
 int main(void)
 {
@@ -207,7 +163,7 @@ int main(void)
 #undef sink
     (void)sink_i; /* read once: the stores above are the calls' uses */
     (void)sink_f;
-    put("bench_pid end\n");
+    bench_put("bench_pid end\n");
     board_tx_flush();
     return 0;
 }

@@ -86,6 +86,15 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        anti-windup, feedforward, inside the limits), q16_16_sat (the same, every
                        call clamped: sat = calls), f32_off, f32_full, f32_sat; vs_incr_q31 = instr over
                        incr_q31's. Goal (m4f q16_16_off): instr <= 60, 3 x arm_pid_q31's 20.
+  trajstep/<target>/<gen>  (x86, m4f, m3) one sample (_eval) of each trajectory generator of
+                       firmware/core/traj.h, entry to return, on the cases of
+                       tools/benchmarks/traj_cases.h: instr = the mean sample over the manual's
+                       data (a sweep over the motion), instr_worst = the costliest sample (the
+                       largest configuration in its last segment, or the busiest branch). x86:
+                       tools/benchmarks/bench_traj.c under callgrind (one dump per measurement,
+                       the loop of an empty function of the same prototype subtracted); m4f, m3:
+                       tools/pil/bench_traj.c in QEMU -icount as the pidstep rows.
+                       Goal (m4f): instr_worst < 300 for every generator.
   cost/<kind>/<arith>  instructions per step side by side: x86 (the step row), m4f (pil), m3
                        (pil_m3); Q16.16 rows also <target>_vs_f32, Q16.16 over float there
                        (goals: at most 1.5 on the M4F, below 1 on the FPU-less M3).
@@ -148,7 +157,7 @@ def config_mk(name):
 
 
 def build(b):
-    targets = [f"{b}/bin/bench_step", f"{b}/bin/host_sim"]
+    targets = [f"{b}/bin/bench_step", f"{b}/bin/bench_traj", f"{b}/bin/host_sim"]
     if os.path.exists(os.path.join(TOP, "firmware/port/linux/main.c")):
         targets.append(f"{b}/bin/controller")
     log("building " + " ".join(targets))
@@ -307,25 +316,33 @@ PIDSTEP_RE = re.compile(r"^bench_pid (\S+) calls=(\d+) clocks=(\d+) null_clocks=
 PIDSTEP_BOARDS = {"an386": ("m4f", "mps2-an386", "pil"), "an385": ("m3", "mps2-an385", "pil-an385")}
 
 
-def bench_pidstep(b, board="an386"):
-    """pidstep/<target>/<variant>: tools/pil/bench_pid.c on the board in QEMU -icount shift=0.
-    instr = 40 (clocks - null_clocks) / calls + 1: the instructions of one step from entry to
-    return (the loop's calls of a one-instruction empty function subtracted, that instruction
-    added back; exact to 40 / calls). vs_incr_q31 = instr over the incremental form's, measured in
-    the same run."""
-    target, machine, pil_dir = PIDSTEP_BOARDS[board]
-    section = f"PID step alone ({target}, QEMU)"
-    names = ("incr_q31", "q16_16_off", "q16_16_full", "q16_16_sat", "f32_off", "f32_full", "f32_sat")
-    if shutil.which("qemu-system-arm") is None:
-        return [row(f"pidstep/{target}/{n}", section, not_measured="qemu-system-arm not installed")
-                for n in names]
-    elf = f"{b}/{pil_dir}/bench_pid.elf"
+def run_on_board(b, board, name):
+    """Builds {b}/<board's pil dir>/<name>.elf (make BOARD=board) and runs it in QEMU -icount
+    shift=0: (ok, UART0 output, one line saying why when not ok)."""
+    _, machine, pil_dir = PIDSTEP_BOARDS[board]
+    elf = f"{b}/{pil_dir}/{name}.elf"
     r = run(["make", "--no-print-directory", f"BUILD={b}", f"BOARD={board}", elf], timeout=600)
     out = ""
     if r.returncode == 0:
         r = run(["qemu-system-arm", "-M", machine, "-nographic", "-monitor", "none", "-kernel", elf,
                  "-semihosting-config", "enable=on,target=native", "-icount", "shift=0"], timeout=120)
         out = r.stdout
+    return r.returncode == 0, out, (r.stdout + r.stderr).strip()[-150:] or f"exit {r.returncode}"
+
+
+def bench_pidstep(b, board="an386"):
+    """pidstep/<target>/<variant>: tools/pil/bench_pid.c on the board in QEMU -icount shift=0.
+    instr = 40 (clocks - null_clocks) / calls + 1: the instructions of one step from entry to
+    return (the loop's calls of a one-instruction empty function subtracted, that instruction
+    added back; exact to 40 / calls). vs_incr_q31 = instr over the incremental form's, measured in
+    the same run."""
+    target = PIDSTEP_BOARDS[board][0]
+    section = f"PID step alone ({target}, QEMU)"
+    names = ("incr_q31", "q16_16_off", "q16_16_full", "q16_16_sat", "f32_off", "f32_full", "f32_sat")
+    if shutil.which("qemu-system-arm") is None:
+        return [row(f"pidstep/{target}/{n}", section, not_measured="qemu-system-arm not installed")
+                for n in names]
+    ok, out, why = run_on_board(b, board, "bench_pid")
     got = {}
     for line in out.splitlines():
         m = PIDSTEP_RE.match(line.strip())
@@ -333,11 +350,10 @@ def bench_pidstep(b, board="an386"):
             calls, clk, clk0 = int(m.group(2)), int(m.group(3)), int(m.group(4))
             got[m.group(1)] = {"instr": 40.0 * (clk - clk0) / calls + 1.0,
                                "sat": int(m.group(6)), "calls": calls * int(m.group(5))}
-    why = (r.stdout + r.stderr).strip()[-150:] or f"exit {r.returncode}"
     rows = []
     ref = got.get("incr_q31", {}).get("instr")
     for n in names:
-        if n not in got or r.returncode != 0:
+        if n not in got or not ok:
             rows.append(row(f"pidstep/{target}/{n}", section, not_measured=why))
             continue
         v = dict(got[n])
@@ -347,6 +363,74 @@ def bench_pidstep(b, board="an386"):
         rows.append(row(f"pidstep/{target}/{n}", section, v, goal=goal,
                         note="emulated: instruction count, not time"))
     return rows
+
+
+# the generators of tools/benchmarks/traj_cases.h (TRAJ_CASES), in its order
+TRAJ_GENS = ("quintic", "trapezoid", "lspb", "cosine", "via", "spline", "line", "arc")
+TRAJ_GOAL = "instr_worst < 300 (Cortex-M4F: every generator's sample)"
+TRAJSTEP_RE = re.compile(r"^bench_traj (\S+) (sweep|worst) calls=(\d+) clocks=(\d+) "
+                         r"null_clocks=(\d+) reps=\d+$")
+
+
+def traj_rows(target, section, got, why, goal=None):
+    """trajstep/<target>/<gen> from {(gen, stat): instr}: instr (the sweep's mean sample),
+    instr_worst (the costliest sample)."""
+    rows = []
+    for g in TRAJ_GENS:
+        if (g, "sweep") not in got or (g, "worst") not in got:
+            rows.append(row(f"trajstep/{target}/{g}", section, not_measured=why))
+            continue
+        rows.append(row(f"trajstep/{target}/{g}", section,
+                        {"instr": got[(g, "sweep")], "instr_worst": got[(g, "worst")]}, goal=goal))
+    return rows
+
+
+def bench_trajstep(b, board="an386"):
+    """trajstep/<target>/<gen> (m4f, m3): tools/pil/bench_traj.c on the board in QEMU -icount
+    shift=0, as bench_pidstep: instr = 40 (clocks - null_clocks) / calls + 1 per sample, from
+    entry to return (exact to 40 / calls = 0.2)."""
+    target = PIDSTEP_BOARDS[board][0]
+    section = f"trajectory sample ({target}, QEMU)"
+    goal = TRAJ_GOAL if board == "an386" else None
+    if shutil.which("qemu-system-arm") is None:
+        return traj_rows(target, section, {}, "qemu-system-arm not installed")
+    ok, out, why = run_on_board(b, board, "bench_traj")
+    got = {}
+    for line in out.splitlines():
+        m = TRAJSTEP_RE.match(line.strip()) if ok else None
+        if m:
+            calls, clk, clk0 = int(m.group(3)), int(m.group(4)), int(m.group(5))
+            got[(m.group(1), m.group(2))] = 40.0 * (clk - clk0) / calls + 1.0
+    return traj_rows(target, section, got, why, goal)
+
+
+def bench_trajstep_x86(b, work):
+    """trajstep/x86/<gen>: build/bin/bench_traj under callgrind, one dump per measurement
+    (--dump-before=bench_traj_mark: measurement k is dump 2k + 2, tools/benchmarks/bench_traj.c);
+    instr = (Ir - Ir of the same loop calling an empty function of the eval's prototype) / calls
+    + 1, from entry to return, exact."""
+    section = "trajectory sample (x86-64, callgrind)"
+    out = os.path.join(work, "trajstep.callgrind")
+    for f in glob.glob(out + "*"):
+        os.remove(f)
+    r = run(["valgrind", "--tool=callgrind", "--dump-before=bench_traj_mark",
+             f"--callgrind-out-file={out}", f"{b}/bin/bench_traj"], timeout=300)
+    if r.returncode != 0:
+        return traj_rows("x86", section, {}, (r.stderr.strip().splitlines() or ["failed"])[-1])
+    meas = []
+    for line in r.stdout.splitlines():  # bench_traj NAME STAT calls=N
+        f = line.split()
+        meas.append((f[1], f[2], int(f[3].split("=")[1])))
+    ir = {}
+    for k, (name, stat, _) in enumerate(meas):
+        with open(f"{out}.{2 * k + 2}") as fh:
+            ir[(name, stat)] = int(re.search(r"^totals:\s*(\d+)", fh.read(), re.M).group(1))
+    got = {}
+    for name, stat, calls in meas:
+        if stat != "null":
+            null = ir[("null_cart", "null")] if name in ("line", "arc") else ir[("null_1d", "null")]
+            got[(name, stat)] = (ir[(name, stat)] - null) / calls + 1.0
+    return traj_rows("x86", section, got, "bench_traj printed no measurement")
 
 
 def arith_rows(rows):
@@ -899,6 +983,8 @@ def main(argv=None):
         rows += bench_pil(a.build, a.quick, steps, work)
         rows += bench_pil(a.build, a.quick, steps, work, board="an385")
         rows += bench_pidstep(a.build) + bench_pidstep(a.build, board="an385")
+        rows += bench_trajstep_x86(a.build, work) + bench_trajstep(a.build)
+        rows += bench_trajstep(a.build, board="an385")
         rows += arith_rows(rows)
         rows += bench_sim(a.build, a.quick)
         rows += bench_cycle_parts(a.build, a.quick, work)

@@ -9,6 +9,9 @@ row: these counts repeat to the instruction, or within 0.2 % for the cycle rows,
   cycle/<part>         instr            callgrind instructions per lockstep controller cycle
   pidstep/<target>/<variant>  instr     Thumb-2 instructions of one PID step (tools/pil/bench_pid.c,
                                         QEMU -icount, M4F and M3; a few seconds)
+  trajstep/<target>/<gen>  instr, instr_worst  one sample of each trajectory generator: x86
+                                        callgrind (tools/benchmarks/bench_traj.c), M4F and M3
+                                        QEMU -icount (tools/pil/bench_traj.c); a few seconds
   pil/<kind>/<arith>   instr            Thumb-2 instructions per cycle_step (QEMU -icount), with
                                         --pil only (make bench-check PIL=1): 2-3 min
 and compares them with the committed baseline (default tools/bench-baseline.json).
@@ -35,7 +38,7 @@ from robot_bench import options
 NAME = "bench-check"  # the subcommand (robot_bench/cli.py)
 TOP = options.TOP
 
-ICOUNT_KEYS = ("instr", "instr_per_period")
+ICOUNT_KEYS = ("instr", "instr_per_period", "instr_worst")
 DEFAULT_BASELINE = os.path.join(TOP, "tools", "bench-baseline.json")
 
 
@@ -62,7 +65,7 @@ def environment():
 def measure(b, pil):
     """{row id: {key: count}} and {row id: reason} of the rows that could not be measured."""
     r = bench.run(["make", "--no-print-directory", "-j2", f"BUILD={b}", f"{b}/bin/bench_step",
-                   f"{b}/bin/host_sim", f"{b}/bin/controller"], timeout=900)
+                   f"{b}/bin/bench_traj", f"{b}/bin/host_sim", f"{b}/bin/controller"], timeout=900)
     if r.returncode != 0:
         sys.exit("bench-check: build failed: " + (r.stdout + r.stderr).strip().splitlines()[-1])
     with tempfile.TemporaryDirectory(prefix="bench-check-") as work:
@@ -70,6 +73,8 @@ def measure(b, pil):
         if pil:
             rows += bench.bench_pil(b, True, rows, work)
         rows += bench.bench_pidstep(b) + bench.bench_pidstep(b, board="an385")
+        rows += bench.bench_trajstep_x86(b, work) + bench.bench_trajstep(b)
+        rows += bench.bench_trajstep(b, board="an385")
         rows += bench.bench_sim(b, True)
         rows += bench.bench_cycle_parts(b, True, work)
     got, missing = {}, {}

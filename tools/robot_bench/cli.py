@@ -24,6 +24,7 @@ SUBCOMMANDS = {
     "bench": ("bench", "the benchmark suite (make bench)"),
     "bench-check": ("bench_check", "instruction counts against tools/bench-baseline.json (make bench-check, bench-baseline)"),
     "mutants": ("mutants", "the mutation campaign of tests/mutants/mutants.toml (make mutants, mutants-sample)"),
+    "torques": ("torques", "Problem 7.7: joint torques of the two-link arm along a trajectory with a tip force"),
     "conformance-doc": ("conformance_doc", "docs/conformance.md's measured figures from the tests' output"),
     "pil": ("run_pil", "processor in the loop: the firmware image in QEMU against a peer (make run-pil)"),
     "pil-size": ("pil_size", "the PIL images' flash, RAM and stack figures (make pil-size)"),
