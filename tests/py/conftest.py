@@ -48,3 +48,19 @@ def main_job(tmp_path_factory):
         assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
         return out
     return run
+
+
+@pytest.fixture(scope="session")
+def plan_cli():
+    """run(SUBCOMMAND, *ARGS) -> the CompletedProcess of `python -m robot_bench SUBCOMMAND --build
+    $BUILD_DIR ARGS...` from the repository root (the plan-* subcommands read a workspace's
+    numbers through BUILD/bin/host_sim: skipped when it is not built)."""
+    sim = os.path.join(TOP, BUILD, "bin", "host_sim")
+    if not os.access(sim, os.X_OK):
+        skip_or_fail(f"{sim} not built")
+
+    def run(name, *args):
+        return subprocess.run([sys.executable, "-m", "robot_bench", name, "--build", BUILD] +
+                              [str(x) for x in args], cwd=TOP, capture_output=True, text=True,
+                              timeout=300)
+    return run

@@ -11,12 +11,15 @@ noisy; goals are printed by the tool, never asserted). The checks are structural
   - instructions per step > 0 and < 1e6 (one app_step is O(1), a few hundred to a few thousand
     instructions; 1e6 would mean the difference of the two callgrind runs counted the plant);
   - simulator instructions per period within 1e3..1e6 (10 RK4 substeps of a 2-link arm).
+  - the planner rows (plan/: ours against OMPL) measured, unless the ompl package is missing,
+    where they must say so.
   - the bare-metal rows (pil/, pil_m3/: Thumb-2 instructions per step on the Cortex-M4F and
     the soft-float Cortex-M3 in QEMU; cost/: the side-by-side rows) measured for every kind but
     zero, with the x86 count beside them.
 Runtime: ~2 min (valgrind on ~17 controller rows at 200/600 steps, then 2 x 17 images in QEMU,
 300 lockstep periods each).
 """
+import importlib.util
 import json
 import math
 import os
@@ -64,7 +67,8 @@ def test_every_row_present(bench):
                               "cycle/encode_decode", "cycle/logging", "link/floor", "link/full_stack",
                               "wake/controller", "wake/cyclictest", "link/floor_paced/shared",
                               "link/full_stack/shared", "wake/controller/shared",
-                              "wake/cyclictest/shared"] + PIDSTEP
+                              "wake/cyclictest/shared", "plan/12.7_2R/prm",
+                              "plan/12.8_unicycle/rrt"] + PIDSTEP
     assert len(table_entries()) >= 10  # the symbols were found (not vacuous)
     missing = [w for w in want if w not in ids]
     assert not missing, f"rows missing from bench.json: {missing}"
@@ -84,7 +88,9 @@ KEYS = {"step": ("instr", "median_ns", "p99_ns"),
         "pil": ("instr", "x86_instr", "ratio"),
         "pil_m3": ("instr", "x86_instr", "ratio"),
         "cost": ("x86", "m4f", "m3"),
-        "pidstep": ("instr",)}
+        "pidstep": ("instr",),
+        "plan": ("ours_s", "ompl_s", "time_ratio", "ours_len", "ompl_len",
+                 "len_ratio")}
 # The bare-metal rows (QEMU) of a kind that no scenario configures on its own (zero) are not
 # measured, with a reason; so are all of them when qemu-system-arm is missing.
 QEMU_ROWS = ("pil/", "pil_m3/", "cost/", "pidstep/")
@@ -111,6 +117,9 @@ def test_every_row_has_numbers(bench):
         if r["id"].startswith(QEMU_ROWS) and (r["id"].split("/")[1] == "zero" or
                                                 shutil.which("qemu-system-arm") is None):
             assert r["not_measured"] and r["not_measured"].strip(), r
+            continue
+        if r["id"].startswith("plan/") and importlib.util.find_spec("ompl") is None:
+            assert r["not_measured"] and "ompl" in r["not_measured"], r
             continue
         assert r["not_measured"] is None, f"{r['id']}: {r['not_measured']}"
         for k in keys_of(r["id"]):

@@ -89,6 +89,10 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
   cost/<kind>/<arith>  instructions per step side by side: x86 (the step row), m4f (pil), m3
                        (pil_m3); Q16.16 rows also <target>_vs_f32, Q16.16 over float there
                        (goals: at most 1.5 on the M4F, below 1 on the FPU-less M3).
+  plan/12.7_2R/prm, plan/12.8_unicycle/rrt  our planners against OMPL 2.0.1's PRM and control-based
+                       RRT on the same workspaces, seeds and budgets (robot-bench plan-bench, which
+                       says how each side is set up): median planning time and path length of
+                       each, and ours / OMPL's (goals: time ratio <= 2, length ratio <= 1.1).
 Goals are printed next to the figures; nothing is asserted (machines are noisy).
 Output: --out, default out/bench-<UTC time>/bench.json (the run folder keeps the raw files).
 Quick mode (tests/py/test_bench.py): fewer steps, shorter runs, same rows.
@@ -106,7 +110,7 @@ import sys
 
 from robot_bench.timing import cyclictest as ctmod
 from robot_bench.timing import stats as tstats
-from robot_bench import options, run_pil
+from robot_bench import options, plan_bench, run_pil
 from robot_bench.errors import call_captured
 import csv
 
@@ -901,6 +905,7 @@ def main(argv=None):
         rows += bench_pidstep(a.build) + bench_pidstep(a.build, board="an385")
         rows += arith_rows(rows)
         rows += bench_sim(a.build, a.quick)
+        rows += plan_bench.rows(a.build, a.quick)
         rows += bench_cycle_parts(a.build, a.quick, work)
         rows += bench_link_wake(a.build, pp, work, a.quick)
         rows += bench_paced(a.build, pp, work, a.quick)
