@@ -101,7 +101,49 @@ static app_status_t check_servo(const app_servo_cfg_t *s)
     return ok ? app_ok : app_err_gain;
 }
 
-static app_status_t check_traj(const app_traj_cfg_t *t, traj_trap_f32_t *trap)
+#if APP_LAWS_TRAJ_POINTS
+/* The generator of a kind after the trapezoid (firmware/core/traj.h), rest to rest. */
+static traj_status_t traj_gen_init(const app_traj_cfg_t *t, traj_gen_f32_t *g)
+{
+    const traj_point_f32_t start = {t->q_i_rad, 0.0f, 0.0f};
+    const traj_point_f32_t end = {t->q_f_rad, 0.0f, 0.0f};
+    const traj_points_t pts = {t->n_pts, t->t_pts_s, t->q_pts_rad, 0.0f, 0.0f, 0.0f, 0.0f};
+    const float blend[APP_TRAJ_MAX_POINTS] = {t->blend_s, t->blend_s, t->blend_s, t->blend_s,
+                                              t->blend_s, t->blend_s, t->blend_s, t->blend_s};
+    const int multi = t->kind == app_traj_via || t->kind == app_traj_spline ||
+                      t->kind == app_traj_lspb;
+    if (multi && (t->n_pts < 2u || t->n_pts > APP_TRAJ_MAX_POINTS || fabsf(t->t_pts_s[0]) > 0.0f ||
+                  fabsf(t->q_pts_rad[0] - t->q_i_rad) > 0.0f)) {
+        return traj_status_bad_arg; /* the first point is the start: t = 0 from t0_s, q = q_i */
+    }
+    switch (t->kind) {
+    case app_traj_quintic:
+        g->kind = traj_kind_quintic;
+        return traj_quintic_f32_init(&g->u.quintic, start, end, t->tf_s);
+    case app_traj_cosine:
+        g->kind = traj_kind_cosine;
+        return traj_cosine_f32_init(&g->u.cosine, t->q_i_rad, t->q_f_rad, t->tf_s);
+    case app_traj_via:
+        g->kind = traj_kind_via;
+        return traj_via_f32_init(&g->u.via, &pts, traj_via_mean);
+    case app_traj_spline: {
+        /* virtual points at the midpoints of the first and the last interval (Solution 4.5) */
+        const unsigned n = t->n_pts < 2u ? 2u : t->n_pts;
+        g->kind = traj_kind_spline;
+        return traj_spline_f32_init(&g->u.spline, &pts, 0.5f * (t->t_pts_s[0] + t->t_pts_s[1]),
+                                    0.5f * (t->t_pts_s[n - 2u] + t->t_pts_s[n - 1u]));
+    }
+    case app_traj_lspb:
+        g->kind = traj_kind_lspb;
+        return traj_lspb_f32_init(&g->u.lspb, t->n_pts, t->t_pts_s, t->q_pts_rad, blend, 0.0f,
+                                  0.0f);
+    default:
+        return traj_status_bad_arg;
+    }
+}
+#endif
+
+static app_status_t check_traj(const app_traj_cfg_t *t, app_t *self, unsigned j)
 {
     if (!(in_range(t->q_i_rad, -1e3f, 1e3f) && in_range(t->q_f_rad, -1e3f, 1e3f) &&
           in_range(t->t0_s, 0.0f, 1e6f) && in_range(t->tf_s, 1e-3f, 1e4f) &&
@@ -115,14 +157,18 @@ static app_status_t check_traj(const app_traj_cfg_t *t, traj_trap_f32_t *trap)
     case app_traj_trapezoid:
         /* Book eq. (4.7) feasibility: |q_f - q_i|/t_f < |qd_c| <= 2 |q_f - q_i|/t_f. With
          * q_f = q_i the profile is constant and any qd_c is accepted (traj.h wants it > 0). */
-        return (traj_trap_f32_init_vel(trap, t->q_i_rad, t->q_f_rad, t->tf_s,
+        return (traj_trap_f32_init_vel(&self->trap[j], t->q_i_rad, t->q_f_rad, t->tf_s,
                                        (fabsf(t->q_f_rad - t->q_i_rad) <= 0.0f)
                                            ? 1.0f
                                            : t->qd_c_rad_s) == traj_status_ok)
                    ? app_ok
                    : app_err_traj;
     default:
+#if APP_LAWS_TRAJ_POINTS
+        return traj_gen_init(t, &self->gen[j]) == traj_status_ok ? app_ok : app_err_traj;
+#else
         return app_err_traj;
+#endif
     }
 }
 
@@ -167,7 +213,7 @@ app_status_t app_init(app_t *self, const app_config_t *cfg)
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
         app_status_t st = check_servo(&cfg->servo[j]);
         if (st == app_ok) {
-            st = check_traj(&cfg->traj[j], &self->trap[j]);
+            st = check_traj(&cfg->traj[j], self, j);
         }
         if (st == app_ok) {
             st = check_enc(&cfg->enc[j]);
@@ -280,22 +326,36 @@ static void sense_period(app_t *self, const wire_state_t *in, int fixed)
 }
 
 /* ------------------------------------------------------------ trajectory */
-/* hold / step here; trapezoid: book eq. (4.8) by firmware/core/traj.h, shifted by t0. */
-static void traj_sample(const app_traj_cfg_t *t, const traj_trap_f32_t *trap, float time_s,
-                        float *q, float *qd, float *qdd)
+/* hold / step here; trapezoid: book eq. (4.8) by firmware/core/traj.h, shifted by t0; the other
+ * kinds by their generator (traj_gen_f32_eval). */
+static void traj_sample(const app_t *self, unsigned j, float time_s, float *q, float *qd,
+                        float *qdd)
 {
+    const app_traj_cfg_t *t = &self->cfg.traj[j];
     const float tr = time_s - t->t0_s;
     *qd = 0.0f;
     *qdd = 0.0f;
-    if (t->kind == app_traj_hold || tr < 0.0f) {
+    /* before t0: q_i at rest, except for the generator kinds, whose motion may start before
+     * their first point (the lspb blend of Solution 4.6 spans t_1 - dt'/2 .. t_1 + dt'/2): their
+     * generator gives their start at rest itself */
+    if (t->kind == app_traj_hold ||
+        (tr < 0.0f && (t->kind == app_traj_step || t->kind == app_traj_trapezoid))) {
         *q = t->q_i_rad;
     } else if (t->kind == app_traj_step) {
         *q = t->q_f_rad;
     } else {
-        const traj_point_f32_t p = traj_trap_f32_eval(trap, tr);
-        *q = p.q_rad;
-        *qd = p.qd_rad_s;
-        *qdd = p.qdd_rad_s2;
+        traj_point_f32_t p[TRAJ_GEN_MAX_DIM];
+#if APP_LAWS_TRAJ_POINTS
+        if (t->kind != app_traj_trapezoid) {
+            traj_gen_f32_eval(&self->gen[j], tr, p);
+        } else
+#endif
+        {
+            p[0] = traj_trap_f32_eval(&self->trap[j], tr);
+        }
+        *q = p[0].q_rad;
+        *qd = p[0].qd_rad_s;
+        *qdd = p[0].qdd_rad_s2;
     }
 }
 
@@ -327,8 +387,8 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
         sense_period(self, in, fixed);
     }
     for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
-        traj_sample(&self->cfg.traj[j], &self->trap[j], t_s, &self->mon.q_d_rad[j],
-                    &self->mon.qd_d_rad_s[j], &self->mon.qdd_d_rad_s2[j]);
+        traj_sample(self, j, t_s, &self->mon.q_d_rad[j], &self->mon.qd_d_rad_s[j],
+                    &self->mon.qdd_d_rad_s2[j]);
     }
     float u[APP_N_JOINTS] = {0.0f, 0.0f};
     if (self->ctl->step != NULL) {

@@ -103,18 +103,37 @@ typedef struct {
 typedef enum {
     app_traj_hold = 0,       /* q_d = q_i for all t */
     app_traj_step = 1,       /* q_d = q_i for t < t0_s, q_f after (qd_d = qdd_d = 0) */
-    app_traj_trapezoid = 2   /* book eq. (4.8), cruise |qd_c| given, starts at t0_s, lasts tf_s */
+    app_traj_trapezoid = 2,  /* book eq. (4.8), cruise |qd_c| given, starts at t0_s, lasts tf_s */
+    app_traj_quintic = 3,    /* rest-to-rest quintic q_i -> q_f in tf_s (Problem 4.1) */
+    app_traj_cosine = 4,     /* raised-cosine timing law q_i -> q_f in tf_s (Problem 4.2) */
+    app_traj_via = 5,        /* quintics through the points, the manual's velocity and
+                                acceleration rule at the via points (Problem 4.3) */
+    app_traj_spline = 6,     /* cubic spline through the points with two virtual points at the
+                                midpoints of the first and the last interval (Problems 4.4, 4.5) */
+    app_traj_lspb = 7        /* linear segments with parabolic blends of blend_s at every point
+                                (Problem 4.6) */
 } app_traj_kind_t;
 
-/* Joint trajectory. Trapezoid feasibility (book eq. 4.7 condition):
- * |q_f - q_i| / tf < |qd_c| <= 2 |q_f - q_i| / tf; with q_f = q_i any qd_c is accepted (hold). */
+/* Points of the multi-point kinds (via, spline, lspb): at most APP_TRAJ_MAX_POINTS. */
+#define APP_TRAJ_MAX_POINTS TRAJ_MAX_VIA
+
+/* Joint trajectory, from t0_s on (before it: q_i at rest; after the motion: its end at rest).
+ * Trapezoid feasibility (book eq. 4.7 condition): |q_f - q_i| / tf < |qd_c| <= 2 |q_f - q_i| / tf;
+ * with q_f = q_i any qd_c is accepted (hold). The multi-point kinds go through the n_pts points
+ * (t_pts_s[k] from t0_s, strictly increasing, the first 0; q_pts_rad[k]) at rest at both ends;
+ * the kinds after the trapezoid exist in an image with APP_LAWS_TRAJ_POINTS (app_laws.h), else
+ * app_init refuses them with app_err_traj, as it does an infeasible or out-of-range one. */
 typedef struct {
     app_traj_kind_t kind;
     float q_i_rad;
     float q_f_rad;
     float t0_s;              /* start time, s, >= 0 */
-    float tf_s;              /* duration of the motion (trapezoid), s, > 0 */
+    float tf_s;              /* duration of the motion (trapezoid, quintic, cosine), s, > 0 */
     float qd_c_rad_s;        /* cruise velocity magnitude (trapezoid), rad/s */
+    unsigned n_pts;          /* via, spline, lspb: points, 2..APP_TRAJ_MAX_POINTS */
+    float t_pts_s[APP_TRAJ_MAX_POINTS];
+    float q_pts_rad[APP_TRAJ_MAX_POINTS];
+    float blend_s;           /* lspb: blend duration at every point, s, > 0 */
 } app_traj_cfg_t;
 
 /* Whole application configuration: plain data, filled by the port (ctl_scenario.h). */
@@ -185,6 +204,9 @@ struct app_s {
     app_ctl_state_t cs;
     app_sense_t sense[APP_N_JOINTS];
     traj_trap_f32_t trap[APP_N_JOINTS]; /* trapezoid generators (firmware/core/traj.h) */
+#if APP_LAWS_TRAJ_POINTS
+    traj_gen_f32_t gen[APP_N_JOINTS];   /* the other generators (quintic ... lspb) */
+#endif
     app_monitor_t mon;
     app_err_t err;
     uint32_t fault_bits;       /* APP_FAULT_* latched reasons, 0 = no fault */

@@ -28,12 +28,14 @@
 #define APP_LAWS_JOINT 1     /* ctl_joint_indep.c, ctl_joint_indep_q.c: 8.4-8.7 */
 #define APP_LAWS_SERVO 1     /* the shared joint servo block (ctl_common.h) */
 #define APP_LAWS_ARM 0       /* the shared arm model block (ctl_common.h) */
+#define APP_LAWS_TRAJ_POINTS 0 /* joint references beyond hold, step, trapezoid (app.h) */
 #else
 #define APP_LAWS_ALL 1
 #define APP_LAWS_F32 1
 #define APP_LAWS_Q16_16 1
 #define APP_LAWS_SERVO 1
 #define APP_LAWS_ARM 1
+#define APP_LAWS_TRAJ_POINTS 1
 #endif
 
 #if !APP_LAWS_F32 && !APP_LAWS_Q16_16

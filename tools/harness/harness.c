@@ -55,7 +55,8 @@ void harness_log_header(harness_t *h)
                         "qd1_rad_s,qd2_rad_s,u1,u2,mode1,mode2,tau1_nm,tau2_nm,fault,"
                         "tip_x_m,tip_y_m,f_x_n,f_y_n,e_xc_m,e_yc_m,e_nu_ctl_m_s,lambda_n,"
                         "pose_x_m,pose_y_m,pose_th_rad,odo_x_m,odo_y_m,odo_th_rad,v_m_s,w_rad_s,"
-                        "i_a_a,v_ref_v,m_load_hat_kg,dq1_rad_s,dq2_rad_s,e_nu_true_m_s,tip_d_x_m,tip_d_y_m\n");
+                        "i_a_a,v_ref_v,m_load_hat_kg,dq1_rad_s,dq2_rad_s,e_nu_true_m_s,tip_d_x_m,tip_d_y_m,"
+                        "qd_d1_rad_s,qd_d2_rad_s,qdd_d1_rad_s2,qdd_d2_rad_s2\n");
     }
 }
 
@@ -162,7 +163,9 @@ void harness_step(harness_t *h)
         fprintf(h->log, ",%.9g,%.9g,%.9g,%.9g", (double)cs->mb.m_load_hat_kg,
                 h->sens.truth.dq_rad_s[0], h->sens.truth.dq_rad_s[1], e_nu_true(h));
         const float *p_d = tip_desired(h);
-        fprintf(h->log, ",%.9g,%.9g\n", (double)p_d[0], (double)p_d[1]);
+        fprintf(h->log, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", (double)p_d[0], (double)p_d[1],
+                (double)m->qd_d_rad_s[0], (double)m->qd_d_rad_s[1], (double)m->qdd_d_rad_s2[0],
+                (double)m->qdd_d_rad_s2[1]);
     }
     plant_step(&h->plant, &in);
     h->cycle++;

@@ -29,6 +29,7 @@ printed, never asserted. Without the ompl package the rows say so (not measured)
 """
 import argparse
 import math
+import os
 import statistics
 import time
 
@@ -45,7 +46,9 @@ except ImportError:  # optional: its rows then say "not measured"
 
 NAME = "plan-bench"  # the subcommand (robot_bench/cli.py)
 SECTION = "planners vs OMPL 2.0.1 (median over seeds; ratio = ours / OMPL)"
-WORKSPACES = {"prm": "scenarios/planning/p12_7.ini", "rrt": "scenarios/planning/p12_8.ini"}
+# the repository's workspaces, wherever the command runs from
+WORKSPACES = {"prm": os.path.join(options.TOP, "scenarios", "planning", "p12_7.ini"),
+              "rrt": os.path.join(options.TOP, "scenarios", "planning", "p12_8.ini")}
 
 
 def seed_ompl():
@@ -59,7 +62,8 @@ def load(build):
     """The two problems as the planners read them: {"prm": (arm, p), "rrt": (uc, p)}."""
     out = {}
     for kind, module in (("prm", plan_prm), ("rrt", plan_rrt)):
-        a = argparse.Namespace(workspace=WORKSPACES[kind], build=build)
+        a = argparse.Namespace(workspace=WORKSPACES[kind],
+                               build=os.path.join(options.TOP, build))
         ws = command.open_workspace(a, kind, module.SCHEMA)
         got = module.problem(ws)
         out[kind] = got[:2]

@@ -208,6 +208,20 @@ def _step_fig(problem, scen, law, wname, tf_text):
              (3, 1))
 
 
+def _traj_fig(problem, scen, what, manual):
+    """The generator's position, velocity and acceleration on the controller (joint 1's
+    reference) and the joint following it (Figs. S4.1-S4.5)."""
+    return F(f"Problem {problem}: {what}, joint 1's reference on the bench", manual,
+             [(scen, scen)],
+             [P("q (rad)", [L("q_d1_rad", "reference q_d", "--", color="k"),
+                            L("q1_rad", "joint 1", "-", color="C0")], title="position"),
+              P("qd (rad/s)", [L("qd_d1_rad_s", "reference", "-", color="C0")],
+                title="velocity"),
+              P("qdd (rad/s^2)", [L("qdd_d1_rad_s2", "reference", "-", color="C3")],
+                title="acceleration")],
+             (3, 1))
+
+
 def _tip_xy():
     """The tip's x and y against their set-point (Figs. S8.20, S8.21: dashed desired, solid
     actual)."""
@@ -255,6 +269,14 @@ FIGURES = {
                   P("omega_m (rad/s)", [L("dq1_rad_s", "rotor speed", "-")],
                     title="velocity")],
                  (2, 1)),
+    # -------------------------------------------------------------- Ch. 4, on the arm
+    "p4_1": _traj_fig("4.1", "p4_1", "quintic q_i = 1, q_f = 4, t_f = 2", "Fig. S4.1"),
+    "p4_2": _traj_fig("4.2", "p4_2", "raised-cosine timing law, k = 1.5", "Fig. S4.2"),
+    "p4_3": _traj_fig("4.3", "p4_3", "two quintics through q = 0, 2, 3 at t = 0, 2, 4",
+                      "Fig. S4.3"),
+    "p4_5": _traj_fig("4.5", "p4_5", "cubic spline with virtual points at t = 1, 3", "Fig. S4.4"),
+    "p4_6": _traj_fig("4.6", "p4_6", "linear segments with parabolic blends (0.2 s)",
+                      "Fig. S4.5"),
     # -------------------------------------------------------------- Ch. 8, single joint
     "p8_4": _step_fig("8.4", "p8_4", "position PI (K_P = 0.0013, T_P = 72 s)", "w84_rad",
                       "(1+72s)/((1+5.161s+41.62s^2)(1+66.66s))"),

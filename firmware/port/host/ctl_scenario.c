@@ -66,8 +66,11 @@ static const char *const vel_names[] = {"absolute", "incremental", NULL};
 static const long vel_values[] = {app_vel_absolute, app_vel_incremental};
 static const char *const xcheck_names[] = {"auto", "on", "off", NULL};
 static const long xcheck_values[] = {app_xcheck_auto, app_xcheck_on, app_xcheck_off};
-static const char *const traj_names[] = {"hold", "step", "trapezoid", NULL};
-static const long traj_values[] = {app_traj_hold, app_traj_step, app_traj_trapezoid};
+static const char *const traj_names[] = {"hold",   "step",   "trapezoid", "quintic", "cosine",
+                                         "via",    "spline", "lspb",      NULL};
+static const long traj_values[] = {app_traj_hold,    app_traj_step,  app_traj_trapezoid,
+                                   app_traj_quintic, app_traj_cosine, app_traj_via,
+                                   app_traj_spline,  app_traj_lspb};
 
 #define C "controller"
 #define J "controller.joint"
@@ -116,7 +119,21 @@ static const entry_t traj_entries[] = {
     EJ(T, "kind", traj, kind, traj_names, traj_values), FJ(T, "q_i_rad", traj, q_i_rad),
     FJ(T, "q_f_rad", traj, q_f_rad), FJ(T, "t0_s", traj, t0_s), FJ(T, "tf_s", traj, tf_s),
     FJ(T, "qd_c_rad_s", traj, qd_c_rad_s),
+    /* the points of via, spline, lspb: point K's time (from t0_s) and position, K = 1..8 */
+    IJ(T, "points", traj, n_pts, 2, APP_TRAJ_MAX_POINTS, "(via, spline, lspb)"),
+    FJ(T, "blend_s", traj, blend_s),
+    FJ(T, "t_pt1_s", traj, t_pts_s[0]), FJ(T, "q_pt1_rad", traj, q_pts_rad[0]),
+    FJ(T, "t_pt2_s", traj, t_pts_s[1]), FJ(T, "q_pt2_rad", traj, q_pts_rad[1]),
+    FJ(T, "t_pt3_s", traj, t_pts_s[2]), FJ(T, "q_pt3_rad", traj, q_pts_rad[2]),
+    FJ(T, "t_pt4_s", traj, t_pts_s[3]), FJ(T, "q_pt4_rad", traj, q_pts_rad[3]),
+    FJ(T, "t_pt5_s", traj, t_pts_s[4]), FJ(T, "q_pt5_rad", traj, q_pts_rad[4]),
+    FJ(T, "t_pt6_s", traj, t_pts_s[5]), FJ(T, "q_pt6_rad", traj, q_pts_rad[5]),
+    FJ(T, "t_pt7_s", traj, t_pts_s[6]), FJ(T, "q_pt7_rad", traj, q_pts_rad[6]),
+    FJ(T, "t_pt8_s", traj, t_pts_s[7]), FJ(T, "q_pt8_rad", traj, q_pts_rad[7]),
 };
+#if APP_TRAJ_MAX_POINTS != 8
+#error "ctl_scenario.c: one t_ptK_s / q_ptK_rad pair per point, K = 1..APP_TRAJ_MAX_POINTS"
+#endif
 #undef C
 #undef J
 #undef A
