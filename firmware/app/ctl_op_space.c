@@ -95,7 +95,7 @@ static void op_sense(app_t *self, op_kin_t *k)
 {
     app_op_state_t *s = &self->cs.op;
     const float *qd = self->mon.qd_rad_s;
-    arm2_trig_f32(self->mon.q_rad, &k->trig);
+    arm2_trig_sum_f32(self->mon.q_rad, &k->trig); /* two sincosf, not three (arm2.h) */
     arm2_fk_trig_f32(&self->cs.arm, &k->trig, s->p_m);
     arm2_jacobian_trig_f32(&self->cs.arm, &k->trig, &k->j);
     op_reference(self, &k->ref);

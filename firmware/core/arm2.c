@@ -72,6 +72,22 @@ void arm2_trig_f32(const float q_rad[2], arm2_trig_f32_t *t)
     t->s12 = sinf(q12);
 }
 
+void arm2_trig_sum_f32(const float q_rad[2], arm2_trig_f32_t *t)
+{
+    const float q1 = q_rad[0];
+    const float q2 = q_rad[1];
+    const float c1 = cosf(q1);
+    const float s1 = sinf(q1);
+    const float c2 = cosf(q2);
+    const float s2 = sinf(q2);
+    t->c1 = c1;
+    t->s1 = s1;
+    t->c2 = c2;
+    t->s2 = s2;
+    t->c12 = c1 * c2 - s1 * s2;
+    t->s12 = s1 * c2 + c1 * s2;
+}
+
 /* The model's formulas, from the sines and cosines they need: the q forms compute only those,
  * the *_trig_f32 forms take them from arm2_trig_f32_t, so both return the same bits. */
 static void fk_sc(const arm2_f32_t *self, float c1, float s1, float c12, float s12, float p_m[2])

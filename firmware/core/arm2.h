@@ -132,6 +132,12 @@ void arm2_inverse_dynamics_f32(const arm2_f32_t *self, const float q_rad[2],
  * *_trig_f32 forms below (each is its q form above with t = arm2_trig_f32(q)). */
 void arm2_trig_f32(const float q_rad[2], arm2_trig_f32_t *t);
 
+/* The same with two sine-cosine pairs instead of three: s12 = s1 c2 + c1 s2 and
+ * c12 = c1 c2 - s1 s2 (the angle sum formulas; each within ~2 ulp of sinf / cosf of q1 + q2, not
+ * bit-equal to arm2_trig_f32). Cost on the Cortex-M4F: about one sincosf less (~130
+ * instructions). The operational-space laws 8.15 / 8.16 use it. */
+void arm2_trig_sum_f32(const float q_rad[2], arm2_trig_f32_t *t);
+
 void arm2_fk_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t, float p_m[2]);
 void arm2_jacobian_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t, arm2_mat2_f32_t *j);
 void arm2_jdot_qd_trig_f32(const arm2_f32_t *self, const arm2_trig_f32_t *t,

@@ -476,6 +476,35 @@ static void test_trig_forms_match_q_forms(void **state)
     }
 }
 
+/* arm2_trig_sum_f32: q1, q2 as arm2_trig_f32 (bit-equal: the same sinf / cosf), q1 + q2 from the
+ * sum formulas. Bound on the q12 pair against double sin / cos of the float sum q1 + q2 (as
+ * arm2_trig_f32 forms it): 6 FLT_EPSILON absolute. s12 = s1 c2 + c1 s2 carries the errors of its
+ * four factors, each of sinf / cosf within 1 ulp of 1 = FLT_EPSILON (newlib's and glibc's
+ * accuracy, taken at its largest), times factors <= 1: 4 FLT_EPSILON; and three roundings (two
+ * products, one sum) of <= FLT_EPSILON / 2: 1.5 FLT_EPSILON; total 5.5, rounded up. Over a grid of
+ * 201 x 201 angles in [-2 pi, 2 pi]. */
+static void test_trig_sum_form(void **state)
+{
+    (void)state;
+    double worst = 0.0;
+    for (int i = 0; i <= 200; ++i) {
+        for (int k = 0; k <= 200; ++k) {
+            const float q[2] = {(float)(-6.283185307 + 0.0628318531 * i),
+                                (float)(-6.283185307 + 0.0628318531 * k)};
+            arm2_trig_f32_t a, b;
+            arm2_trig_f32(q, &a);
+            arm2_trig_sum_f32(q, &b);
+            assert_true(fabsf(a.s1 - b.s1) <= 0.0f && fabsf(a.c1 - b.c1) <= 0.0f);
+            assert_true(fabsf(a.s2 - b.s2) <= 0.0f && fabsf(a.c2 - b.c2) <= 0.0f);
+            const double q12 = (double)(q[0] + q[1]);
+            worst = fmax(worst, fmax(fabs((double)b.s12 - sin(q12)), fabs((double)b.c12 - cos(q12))));
+        }
+    }
+    print_message("arm2_trig_sum_f32: worst |q12 pair - double| = %.3g (bound %.3g)\n", worst,
+                  6.0 * (double)FLT_EPSILON);
+    assert_true(worst <= 6.0 * (double)FLT_EPSILON);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -487,6 +516,7 @@ int main(void)
         cmocka_unit_test(test_regressor),
         cmocka_unit_test(test_kinematics_finite_differences),
         cmocka_unit_test(test_trig_forms_match_q_forms),
+        cmocka_unit_test(test_trig_sum_form),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

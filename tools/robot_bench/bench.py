@@ -195,9 +195,13 @@ def controller_table(b):
 
 
 def scenario_kinds():
-    """{(kind, arith): first scenario file selecting it}."""
+    """{(kind, arith): first scenario file selecting it}: in name order, but the chapter 4
+    scenarios (p4_*) last, since they borrow 8.12's law to show a reference generator, so that a
+    kind's row stays measured on the problem that defines the law."""
     found = {}
-    for path in sorted(glob.glob(os.path.join(TOP, "scenarios/*.ini"))):
+    paths = sorted(glob.glob(os.path.join(TOP, "scenarios/*.ini")),
+                   key=lambda p: (os.path.basename(p).startswith("p4_"), p))
+    for path in paths:
         cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"), strict=False)
         try:
             cp.read(path)

@@ -91,6 +91,15 @@ BOUNDS = {
     "p11_18_ts100": [("rho_end_m", 0.02, "T_s = 0.1 s still converges: rho bound 0.02 m "
                       "(test_conf_base)")],
 }
+_TIP_B = "the tip reaches its reference: last 0.5 s max |p_d - p| within 3 tip LSB " \
+         "(3 (a1 + a2) 2 pi / 2^16 = 0.58 mm, test_conf_op_space)"
+_P4_B = "joint 1 follows the chapter 4 generator: RMS e bound 1e-3 rad (test_conf_traj)"
+BOUNDS.update({
+    "p8_15_posture1": [("end_tip_e_m", 3 * 2.0 * LSB_RAD, _TIP_B)],
+    "p8_15_posture2": [("end_tip_e_m", 3 * 2.0 * LSB_RAD, _TIP_B)],
+    "p8_16": [("end_tip_e_m", 3 * 2.0 * LSB_RAD, _TIP_B)],
+    **{f"p4_{n}": [("rms_e1_rad", 1e-3, _P4_B)] for n in (1, 2, 3, 5, 6)},
+})
 # the steady force of the interaction scenarios, N (magnitude; docs/conformance.md)
 FORCE_GOAL_N = {"p9_3": 50.0, "p9_10": 50.0, "p9_10_est": 50.0}
 
@@ -136,6 +145,12 @@ def measures(tr, info):
         m["rho_end_m"] = float(math.hypot(p["x_m"][-1], p["y_m"][-1]))
         th = float(p["theta_rad"][-1])
         m["theta_end_rad"] = abs(th - 2.0 * math.pi * math.floor((th + math.pi) / (2.0 * math.pi)))
+    if info["kind"] == "arm2" and info.get("op_tip_end_m") is not None \
+            and info["ctl"].startswith("op_"):
+        last = p["t_s"] >= p["t_s"][-1] - 0.5
+        ex = info["op_tip_end_m"][0] - p["tip_x_m"][last]
+        ey = info["op_tip_end_m"][1] - p["tip_y_m"][last]
+        m["end_tip_e_m"] = float(np.max(np.hypot(ex, ey)))
     if info["kind"] == "arm2" and info["plane"]:
         a = info["plane_angle_rad"]
         yc = np.array([-math.sin(a), math.cos(a)])
@@ -427,6 +442,17 @@ def plant_lines(tr, info):
                      f"end {info['path_len_m']:g} m), along y_c {normal * 1e3:.3f} mm; force of "
                      f"the tip on the plane along y_c {f_on_plane:.2f} N (mean, last 0.5 s; "
                      f"{want})")
+        return lines
+    if info["ctl"].startswith("op_") and info.get("op_tip_end_m") is not None:
+        p = tr["plant_used"]
+        last = p["t_s"] >= p["t_s"][-1] - 0.5
+        e = np.hypot(info["op_tip_end_m"][0] - p["tip_x_m"][last],
+                     info["op_tip_end_m"][1] - p["tip_y_m"][last])
+        lines.append(f"tip at t = {p['t_s'][-1]:.3f} s: [{p['tip_x_m'][-1]:.5f} "
+                     f"{p['tip_y_m'][-1]:.5f}] m, its reference ends at "
+                     f"[{info['op_tip_end_m'][0]:g} {info['op_tip_end_m'][1]:g}] m: max |p_d - p| "
+                     f"{float(np.max(e)) * 1e3:.3f} mm over the last 0.5 s (the law tracks the "
+                     f"tip; the joint reference is not used)")
         return lines
     joints = info["joints"] or [1, 2]
     if info["kind"] in ("joint", "motor"):

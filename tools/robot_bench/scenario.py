@@ -16,6 +16,9 @@ SCENARIO_NUMBERS = {
     "path_len_m": ("controller.interaction.path_len_m", 0.0),
     "y_off_m": ("controller.interaction.y_off_m", 0.0),
     "f_d_n": ("controller.interaction.f_d_n", 0.0),
+    # the operational-space laws' tip reference (8.15, 8.16): its end point
+    "op_p0_x_m": ("controller.op.p0_x_m", 0.0), "op_p0_y_m": ("controller.op.p0_y_m", 0.0),
+    "op_p1_x_m": ("controller.op.p1_x_m", 0.0), "op_p1_y_m": ("controller.op.p1_y_m", 0.0),
 }
 
 
@@ -66,6 +69,11 @@ def scenario_info(path, sim_bin, sets=()):
     info["p0_m"] = (num["p0_x_m"], num["p0_y_m"])
     for k in ("path_len_m", "y_off_m", "f_d_n"):
         info[k] = num[k]
+    # where the operational-space laws' tip reference ends (hold: p0; line: p1; an arc's end is
+    # not computed here: None)
+    path = g("controller.op", "path", "hold")
+    info["op_tip_end_m"] = ((num["op_p0_x_m"], num["op_p0_y_m"]) if path == "hold" else
+                            (num["op_p1_x_m"], num["op_p1_y_m"]) if path == "line" else None)
     return info
 
 
