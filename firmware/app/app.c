@@ -326,8 +326,19 @@ static void sense_period(app_t *self, const wire_state_t *in, int fixed)
 }
 
 /* ------------------------------------------------------------ trajectory */
+#if APP_LAWS_TRAJ_POINTS
+/* A kind after the trapezoid: its generator (traj_gen_f32_eval, one coordinate). Kept out of
+ * traj_sample so that the common kinds' path stays short. */
+static traj_point_f32_t traj_gen_sample(const app_t *self, unsigned j, float tr)
+{
+    traj_point_f32_t p[TRAJ_GEN_MAX_DIM];
+    traj_gen_f32_eval(&self->gen[j], tr, p);
+    return p[0];
+}
+#endif
+
 /* hold / step here; trapezoid: book eq. (4.8) by firmware/core/traj.h, shifted by t0; the other
- * kinds by their generator (traj_gen_f32_eval). */
+ * kinds by their generator. */
 static void traj_sample(const app_t *self, unsigned j, float time_s, float *q, float *qd,
                         float *qdd)
 {
@@ -338,24 +349,21 @@ static void traj_sample(const app_t *self, unsigned j, float time_s, float *q, f
     /* before t0: q_i at rest, except for the generator kinds, whose motion may start before
      * their first point (the lspb blend of Solution 4.6 spans t_1 - dt'/2 .. t_1 + dt'/2): their
      * generator gives their start at rest itself */
-    if (t->kind == app_traj_hold ||
-        (tr < 0.0f && (t->kind == app_traj_step || t->kind == app_traj_trapezoid))) {
+    if (t->kind == app_traj_hold || (tr < 0.0f && t->kind <= app_traj_trapezoid)) {
         *q = t->q_i_rad;
     } else if (t->kind == app_traj_step) {
         *q = t->q_f_rad;
     } else {
-        traj_point_f32_t p[TRAJ_GEN_MAX_DIM];
 #if APP_LAWS_TRAJ_POINTS
-        if (t->kind != app_traj_trapezoid) {
-            traj_gen_f32_eval(&self->gen[j], tr, p);
-        } else
+        const traj_point_f32_t p = t->kind == app_traj_trapezoid
+                                       ? traj_trap_f32_eval(&self->trap[j], tr)
+                                       : traj_gen_sample(self, j, tr);
+#else
+        const traj_point_f32_t p = traj_trap_f32_eval(&self->trap[j], tr);
 #endif
-        {
-            p[0] = traj_trap_f32_eval(&self->trap[j], tr);
-        }
-        *q = p[0].q_rad;
-        *qd = p[0].qd_rad_s;
-        *qdd = p[0].qdd_rad_s2;
+        *q = p.q_rad;
+        *qd = p.qd_rad_s;
+        *qdd = p.qdd_rad_s2;
     }
 }
 
