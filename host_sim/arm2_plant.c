@@ -278,7 +278,7 @@ static void inertia_t(const arm2_plant_t *self, const trig_t *t, double j[2][2],
     const arm2_plant_params_t *p = &self->p;
     const double c2 = t->c2;
     int r, c;
-    /* Sect. 7.3.2, term by term as in textbook-data.md */
+    /* Sect. 7.3.2, term by term as in docs/book-data.md */
     b[0][0] = p->i_l1_kgm2 + p->m_l1_kg * p->l1_m * p->l1_m + p->k_r1 * p->k_r1 * p->i_m1_kgm2 +
               p->i_l2_kgm2 +
               p->m_l2_kg * (p->a1_m * p->a1_m + p->l2_m * p->l2_m + 2.0 * p->a1_m * p->l2_m * c2) +

@@ -1,6 +1,6 @@
 /* arm2_plant.h - the simulator's own two-link planar arm (double precision).
  *
- * Written from the book's full inertia matrix of Sect. 7.3.2 as given in textbook-data.md
+ * Written from the book's full inertia matrix of Sect. 7.3.2 as given in docs/book-data.md
  * (NOT from the minimal parameterization the controller uses), so that comparing the two is a
  * real check:
  *   b11 = I_l1 + m_l1 l1^2 + k_r1^2 I_m1 + I_l2 + m_l2 (a1^2 + l2^2 + 2 a1 l2 c2) + I_m2 + m_m2 a1^2
@@ -105,7 +105,7 @@ typedef struct {
 typedef void (*arm2_plant_tip_force_fn)(const void *ctx, const double p_m[2],
                                         const double v_m_s[2], double f_n[2]);
 
-/* Book data (textbook-data.md "Ch. 7"), no friction, m_L = 10 kg, g = 9.81. Never fails. */
+/* Book data (docs/book-data.md "Ch. 7"), no friction, m_L = 10 kg, g = 9.81. Never fails. */
 void arm2_plant_params_book(arm2_plant_params_t *p);
 
 /* Returns 0 when the ranges above hold (all finite), -1 otherwise (p may be NULL). */

@@ -82,7 +82,7 @@ typedef struct {
     int i_limited;       /* 1 when the current limit is active */
 } motor_out_t;
 
-/** Data of Problems 5.2/5.3 (textbook-data.md "Ch. 5"): R_a = 0.2, L_a = 2 mH, k_v = k_t = 0.2,
+/** Data of Problems 5.2/5.3 (docs/book-data.md "Ch. 5"): R_a = 0.2, L_a = 2 mH, k_v = k_t = 0.2,
  *  I_m = 0.0014, F_m = 0.01, G_v = 1, T_v = 0.1 ms, voltage drive, k_i = 0, no gear (k_r = 1),
  *  limits 1e9 (none). For Problem 5.3 set drive = motor_drive_current_pi, k_i_v_a = 1 (so
  *  G_v k_i = 1), k_ci_1_s = 21592, t_ci_s = 0.000416. Never fails. */

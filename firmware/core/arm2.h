@@ -53,7 +53,7 @@ typedef enum {
     arm2_err_param = 2  /* a parameter is negative, non-finite, or a length/mass is not > 0 */
 } arm2_status_t;
 
-/* Physical parameters (book Sect. 7.3.2 / textbook-data.md "Ch. 7"). All finite; lengths and
+/* Physical parameters (book Sect. 7.3.2 / docs/book-data.md "Ch. 7"). All finite; lengths and
  * link masses > 0; inertias, motor masses, payload >= 0; gear ratios > 0; g >= 0. */
 typedef struct {
     float a1_m, a2_m;           /* link lengths */

@@ -1,7 +1,7 @@
 /* Tests of firmware/core/arm2 (the controller's arm model, float).
  *
  * References are independent of the code under test: the book's b_ij written out term by term
- * from textbook-data.md "Ch. 7" in double (payload as a point mass through J^T J), the manual's
+ * from docs/book-data.md "Ch. 7" in double (payload as a point mass through J^T J), the manual's
  * S7.3 regressor as printed, Problem 7.6's configuration-invariant b_A11, finite differences.
  * Float bounds are stated as multiples of FLT_EPSILON times the sum of the magnitudes of the
  * terms (the rounding error of a sum of products of rounded factors is below a few eps of that
@@ -22,7 +22,7 @@
 
 #define N_RANDOM 1000
 
-/* Book data (textbook-data.md "Ch. 7", book data, unverified), kept in this one place. */
+/* Book data (docs/book-data.md "Ch. 7", book data, unverified), kept in this one place. */
 static arm2_params_t book_params(void)
 {
     arm2_params_t p;
@@ -80,7 +80,7 @@ static float urand(float lo, float hi) /* xorshift32, deterministic */
 #define D(x) ((double)(x))
 #define EPS64 (64.0 * (double)FLT_EPSILON)
 
-/* Independent double reference: book b_ij (textbook-data.md) without payload, plus the payload
+/* Independent double reference: book b_ij (docs/book-data.md) without payload, plus the payload
  * as a point mass m_L at the tip: B_L = m_L J^T J, g_L = m_L g J^T [0 1]^T. */
 static void ref_model(const arm2_params_t *p, const double q[2], double b[2][2], double g[2])
 {

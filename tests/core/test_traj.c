@@ -121,7 +121,7 @@ static void check_trapezoid(const traj_trap_f32_t *tr, double qd_c_abs)
 }
 
 /* Problem 8.11 uses trapezoids with cruise velocities 3pi/4 and pi/3 rad/s. End points and duration
- * are not printed (textbook-data.md: choose): joint 1 0 -> pi, joint 2 0 -> pi/2, t_f = 2 s, which
+ * are not printed (docs/book-data.md: choose): joint 1 0 -> pi, joint 2 0 -> pi/2, t_f = 2 s, which
  * give t_c = 2/3 s and t_c = 1/2 s by eq. (4.7) (checked to 1e-6 s, float rounding). */
 static void test_trapezoid_problem_8_11_cruise(void **state)
 {

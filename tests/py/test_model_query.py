@@ -16,7 +16,7 @@ TOP = pathlib.Path(__file__).resolve().parents[2]
 BIN = TOP / os.environ.get("BUILD_DIR", "build") / "bin" / "host_sim"
 SCEN = TOP / "scenarios" / "plant" / "p8_11.ini"
 
-# p8_11.ini's [arm2] values (book data of textbook-data.md "Ch. 7")
+# p8_11.ini's [arm2] values (book data of docs/book-data.md "Ch. 7")
 A1 = A2 = 1.0
 L1 = L2 = 0.5
 ML1 = ML2 = 50.0

@@ -1,5 +1,5 @@
 /* DC servomotor model (host_sim/motor.h) against Problems 5.1-5.3 of the manual and against
- * analytic solutions of the same linear equations. Data: textbook-data.md "Ch. 5" (k_t, I_m,
+ * analytic solutions of the same linear equations. Data: docs/book-data.md "Ch. 5" (k_t, I_m,
  * F_m, T_v are "book data, unverified"; they live in motor_params_problem_5_2 only). */
 #include <math.h>
 #include <setjmp.h>

@@ -20,7 +20,7 @@ usage:
 Library: load_csv(path) -> Log; render(name, {scenario: Log}, png) -> per-panel line stats;
 join_run(run_dir) -> Log (harness column names); run_figures(run_dir, scenario_name) (make run);
 FIGURES (the per-problem table), figure_for(scenario).
-Figures name the manual's figure (solutions-manual.md "Fig. S8.12" ...); every axis has its unit.
+Figures name the solutions manual's figure ("Fig. S8.12" ...); every axis has its unit.
 Style as in the manual: joint 1 solid, joint 2 dashed, references dotted; overlaid runs by colour.
 Exit status: 0 done, 1 a run or figure failed, 2 bad usage (unknown figure, missing column).
 """
@@ -92,7 +92,7 @@ def join_run(run_dir):
 # Problems 9.3/9.10: plane frame R_c = rot(pi/4) (manual), rest line through o_r = [1 0].
 PLANE_ANGLE_RAD = math.pi / 4.0
 PLANE_O_R_M = (1.0, 0.0)
-# Problem 8.14 (textbook-data.md "Ch. 7"): true payload m_L = 10 kg; 9.10: desired force -50 N.
+# Problem 8.14 (docs/book-data.md "Ch. 7"): true payload m_L = 10 kg; 9.10: desired force -50 N.
 M_LOAD_KG = 10.0
 F_D_9_10_N = -50.0
 # Manual closed-loop transfer functions W(s) (numerator, denominator, descending powers of s).
@@ -677,7 +677,7 @@ def plot_all(build, out, scen_dir, duration=None):
         f.write(f"Every `{scen_dir}/*.ini` and `{scen_dir}/plant/*.ini` run for its `[sim] duration_s`"
                 f"{f' (capped at {duration} s)' if duration else ''}: with a controller through "
                 "`bin/harness`, plant-only files through `host_sim run`; logs in `logs/`. "
-                "Manual figures: solutions-manual.md. Joint 1 solid, joint 2 dashed, "
+                "Manual figures: the solutions manual's. Joint 1 solid, joint 2 dashed, "
                 "references dotted; overlaid runs by colour.\n\n")
         f.write("| figure | scenarios | PNG | manual figure |\n|---|---|---|---|\n")
         f.write("\n".join(lines) + "\n")
