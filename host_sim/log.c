@@ -6,7 +6,7 @@
 static const char header[] =
     "t_s,q1_rad,q2_rad,dq1_rad_s,dq2_rad_s,tau1_nm,tau2_nm,u1,u2,ia1_a,ia2_a,tip_x_m,tip_y_m,"
     "f_x_n,f_y_n,x_m,y_m,theta_rad,enc1_gray,enc2_gray,incr1_counts,incr2_counts,"
-    "wheel_l_counts,wheel_r_counts,force_x_raw,force_y_raw";
+    "wheel_l_counts,wheel_r_counts,force_x_raw,force_y_raw,clearance_m";
 
 const char *log_header(void) { return header; }
 
@@ -30,7 +30,7 @@ size_t log_format_row(const plant_sensors_t *s, char *buf, size_t len)
     const int n = snprintf(
         buf, len,
         "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-        "%.17g,%.17g,%.17g,%.17g,%u,%u,%ld,%ld,%ld,%ld,%ld,%ld\n",
+        "%.17g,%.17g,%.17g,%.17g,%u,%u,%ld,%ld,%ld,%ld,%ld,%ld,%.17g\n",
         s->truth.t_s, s->truth.q_rad[0], s->truth.q_rad[1], s->truth.dq_rad_s[0],
         s->truth.dq_rad_s[1], s->truth.tau_nm[0], s->truth.tau_nm[1], s->truth.u[0],
         s->truth.u[1], s->truth.i_a_a[0], s->truth.i_a_a[1], s->truth.tip_m[0],
@@ -39,7 +39,8 @@ size_t log_format_row(const plant_sensors_t *s, char *buf, size_t len)
         (unsigned)(s->enc_gray[1] & 0xFFFFu), (long)plant_wire_counter_i32(s->enc_incr_counts[0]),
         (long)plant_wire_counter_i32(s->enc_incr_counts[1]),
         (long)plant_wire_counter_i32(s->wheel_counts[0]),
-        (long)plant_wire_counter_i32(s->wheel_counts[1]), (long)s->force_raw[0], (long)s->force_raw[1]);
+        (long)plant_wire_counter_i32(s->wheel_counts[1]), (long)s->force_raw[0], (long)s->force_raw[1],
+        s->truth.clearance_m);
     return (n < 0 || (size_t)n >= len) ? 0u : (size_t)n;
 }
 

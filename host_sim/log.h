@@ -4,7 +4,9 @@
  * Columns: t_s, q1_rad, q2_rad, dq1_rad_s, dq2_rad_s, tau1_nm, tau2_nm, u1, u2 (input held over
  * the period: V, N m or rad/s per the plant kind), ia1_a, ia2_a, tip_x_m, tip_y_m, f_x_n, f_y_n,
  * x_m, y_m, theta_rad, enc1_gray, enc2_gray, incr1_counts, incr2_counts, wheel_l_counts,
- * wheel_r_counts, force_x_raw, force_y_raw. Host-side only (stdio).
+ * wheel_r_counts, force_x_raw, force_y_raw, clearance_m (the true arm's or base's clearance to
+ * the obstacles of [plan] workspace, host_sim/obstacles.h; inf without one). Host-side only
+ * (stdio).
  * The encoder counters are logged as the wire carries them (host_sim/plant_wire.h): enc*_gray the
  * low 16 bits of the Gray word (0..65535), incr*_counts and wheel_*_counts the int32 two's
  * complement word of the free-running counter (one count below 0 is -1, not 4294967295).
@@ -24,7 +26,7 @@ typedef struct {
 
 /* path "-" is stdout. Writes the header. Returns 0 or -1 (errno set by fopen). */
 int log_open(simlog_t *self, const char *path);
-#define LOG_ROW_MAX 1024 /* bytes of one row, '\n' and NUL included (26 fields of <= 25 chars) */
+#define LOG_ROW_MAX 1024 /* bytes of one row, '\n' and NUL included (27 fields of <= 25 chars) */
 
 /* One row ('\n' included) into buf (len bytes, LOG_ROW_MAX is enough). Returns its length, 0
  * when it does not fit. */

@@ -132,7 +132,27 @@ void plant_reset(plant_t *self)
     self->t_s = 0.0;
     self->u[0] = 0.0;
     self->u[1] = 0.0;
+    self->clearance_min_m = INFINITY;
     sensors_rng_seed(&self->rng, self->cfg.seed);
+}
+
+/* The clearance of the true arm links (arm2: from the origin, the plant's a1, a2) or base disc
+ * to the workspace's obstacles (host_sim/obstacles.h); +inf without a workspace. */
+static double clearance(const plant_config_t *c, const plant_sensors_t *out)
+{
+    const obst_set_t *o = &c->obst;
+    if (o->robot == obst_robot_arm && c->kind == plant_kind_arm2) {
+        const double q1 = out->truth.q_rad[0], q12 = q1 + out->truth.q_rad[1];
+        const double x1 = c->arm.a1_m * cos(q1), y1 = c->arm.a1_m * sin(q1);
+        const double x2 = x1 + c->arm.a2_m * cos(q12), y2 = y1 + c->arm.a2_m * sin(q12);
+        return fmin(obst_clearance_segment(o, 0.0, 0.0, x1, y1, o->radius_m),
+                    obst_clearance_segment(o, x1, y1, x2, y2, o->radius_m));
+    }
+    if (o->robot == obst_robot_disc && c->kind == plant_kind_base) {
+        const double x = out->truth.pose[0], y = out->truth.pose[1];
+        return obst_clearance_segment(o, x, y, x, y, o->radius_m);
+    }
+    return INFINITY;
 }
 
 /* The drive's rating on one input v of mode want (prev: the input held in the last period; lim:
@@ -210,6 +230,8 @@ void plant_sense(plant_t *self, plant_sensors_t *out)
         out->force_raw[i] = sensors_force_counts(&c->force, f[i], &self->rng);
     }
     out->force_scale_n = c->force.lsb_n;
+    out->truth.clearance_m = clearance(c, out);
+    self->clearance_min_m = fmin(self->clearance_min_m, out->truth.clearance_m);
     if (c->rating.current_limit_a > 0.0 &&
         (fabs(out->truth.i_a_a[0]) >= 0.999 * c->motor.i_max_a ||
          fabs(out->truth.i_a_a[1]) >= 0.999 * c->motor.i_max_a) &&

@@ -34,6 +34,7 @@
 #include "host_sim/ddrive_plant.h"
 #include "host_sim/joint_tf.h"
 #include "host_sim/motor.h"
+#include "host_sim/obstacles.h"
 #include "host_sim/plane.h"
 #include "host_sim/rk4.h"
 #include "host_sim/sensors.h"
@@ -118,6 +119,8 @@ typedef struct {
                                      command's unit when one is stated (supply_v / g_v, or
                                      torque_limit_nm), else 8000 (docs/scenario-format.md) */
     plant_rating_t rating;        /* the drive's rating, all 0 by default (none) */
+    obst_set_t obst;              /* [plan] workspace: the obstacles as plant truth, the robot's
+                                     radius (host_sim/obstacles.h); robot none by default */
 } plant_config_t;
 
 typedef struct {
@@ -136,6 +139,8 @@ typedef struct {
         double tip_m[2];         /* arm2 tip position */
         double f_tip_n[2];       /* force of the environment on the tip */
         double pose[3];          /* base x_m, y_m, theta_rad */
+        double clearance_m;      /* of the arm's links or the base's disc to the workspace's
+                                    obstacles (host_sim/obstacles.h); +inf without any */
     } truth;
 } plant_sensors_t;
 
@@ -165,6 +170,7 @@ typedef struct {
     int arm4;                    /* arm2 with only mechanical states: arm2_plant_rk4 */
     sensors_rng_t rng;
     plant_err_t err;
+    double clearance_min_m;      /* smallest truth.clearance_m plant_sense saw since reset */
 } plant_t;
 
 /* Defaults: arm2 kind, book arm data, torque drive, Problem 5.2 motor, Problem 8.4 joint,

@@ -119,11 +119,12 @@ static const field_t fields[] = {
 };
 #define N_FIELDS (sizeof(fields) / sizeof(fields[0]))
 static const char *const sections = "[plant] [sim] [initial] [input] [arm2] [motor] [joint] "
-                                    "[base] [plane] [sensors] [drive] [faults]";
+                                    "[base] [plane] [sensors] [drive] [faults] [plan]";
 
 typedef struct {
     scenario_file_t file; /* the input, line syntax and first error (msgs/host/scenario_file.h) */
     scenario_t *s;
+    const char *path;     /* the scenario's: [plan] workspace is relative to its directory */
 } ctx_t;
 
 static int is_controller_section(const char *sec)
@@ -272,6 +273,26 @@ static int set_field(ctx_t *c, const field_t *f, const char *sec, const char *ke
     }
 }
 
+/* [plan] workspace: the planning workspace's obstacles as plant truth (host_sim/obstacles.h). */
+static int plan_key(ctx_t *c, const char *sec, const char *key, const char *value)
+{
+    char path[1024], why[SCENARIO_FILE_MSG_LEN];
+    if (strcmp(key, "file") == 0) {
+        return 1;
+    }
+    if (strcmp(key, "workspace") != 0) {
+        return fail(c, sec, key, "file or workspace", key);
+    }
+    if (value[0] == '\0' || scenario_file_path(c->path, value, path, sizeof path) != 0) {
+        return fail(c, sec, key, "a workspace file's path (relative to the scenario's directory)",
+                    value);
+    }
+    if (obst_load(path, &c->s->plant.obst, why, sizeof why) != 0) {
+        return fail(c, sec, key, why, value);
+    }
+    return 1;
+}
+
 static int handler(void *user, const char *sec, const char *key, const char *value)
 {
     ctx_t *c = (ctx_t *)user;
@@ -280,6 +301,9 @@ static int handler(void *user, const char *sec, const char *key, const char *val
     char got[160];
     if (is_controller_section(sec)) {
         return 1;
+    }
+    if (strcmp(sec, "plan") == 0) { /* file: the controller's; workspace: the obstacles */
+        return plan_key(c, sec, key, value);
     }
     if (strcmp(sec, LINK_FAULTS_SECTION) == 0) { /* both processes' section: link_faults.h */
         char fexp[300];
@@ -361,7 +385,15 @@ int scenario_load_sets(const char *path, const scenario_sets_t *sets, scenario_t
     ctx_t c;
     scenario_default(s);
     c.s = s;
+    c.path = path;
     if (read_file(path, sets, &c.file, handler, &c, err, err_len) != 0) {
+        return -1;
+    }
+    if (s->plant.obst.robot != obst_robot_none &&
+        (s->plant.obst.robot == obst_robot_arm) != (s->plant.kind == plant_kind_arm2)) {
+        snprintf(err, err_len, "%s:0: [plan] workspace: expected the workspace of this plant's "
+                 "robot (arm2: planar_arm, base: unicycle), got a %s", path,
+                 s->plant.obst.robot == obst_robot_arm ? "planar_arm" : "unicycle");
         return -1;
     }
     /* keys that set one value for both encoders / per-axis settings */

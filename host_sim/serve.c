@@ -290,6 +290,12 @@ static int write_stats(const serve_t *s)
             s->plant.cfg.rating.supply_v, s->plant.cfg.rating.current_limit_a,
             s->plant.cfg.rating.slew_v_per_s, s->plant.cfg.rating.torque_limit_nm,
             s->plant.cfg.cmd_limit);
+    /* [plan] workspace: the smallest true clearance of the run (null: no workspace) */
+    if (s->plant.cfg.obst.robot != obst_robot_none && isfinite(s->plant.clearance_min_m)) {
+        fprintf(f, " \"clearance_min_m\": %.9g,\n", s->plant.clearance_min_m);
+    } else {
+        fputs(" \"clearance_min_m\": null,\n", f);
+    }
     fprintf(f, " \"commands_jumped\": %" PRIu64 ", \"commands_interleaved\": %" PRIu64
                ", \"link_security\": {\"stale_seq\": %u, \"interleaved\": %u, \"bad_mac\": %u}}\n",
             lc->jumps, lc->interleaved, (unsigned)ls->stale_seq, (unsigned)ls->interleaved,

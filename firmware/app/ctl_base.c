@@ -55,14 +55,17 @@ static float wrap_pi(float x)
     return x - TWO_PI_F * floorf((x + PI_F) / TWO_PI_F);
 }
 
-static app_status_t base_init(app_t *self)
+/* The odometry and the wheel-speed output, shared by every base law; gains: 1 checks k1..k3
+ * (the regulators), 0 does not (the player has none). */
+static app_status_t base_init_common(app_t *self, int gains)
 {
     const app_base_cfg_t *b = &self->cfg.base;
     const odom_cfg_t oc = {b->r_m, b->d_m, b->counts_per_rev, (odom_method_t)b->odom_method};
     if (b->odom_method > (uint8_t)odom_method_exact || b->ts_ticks < 1u || b->ts_ticks > 1000u ||
         !in_range(b->pose0[0], -1e3f, 1e3f) || !in_range(b->pose0[1], -1e3f, 1e3f) ||
-        !in_range(b->pose0[2], -1e3f, 1e3f) || !in_range(b->k1, 1e-6f, 100.0f) ||
-        !in_range(b->k2, 1e-6f, 100.0f) || !in_range(b->k3, 0.0f, 100.0f)) {
+        !in_range(b->pose0[2], -1e3f, 1e3f) ||
+        (gains && (!in_range(b->k1, 1e-6f, 100.0f) || !in_range(b->k2, 1e-6f, 100.0f) ||
+                   !in_range(b->k3, 0.0f, 100.0f)))) {
         return app_err_gain;
     }
     if (odom_f32_init(&self->cs.base.odom, &oc) != odom_status_ok) {
@@ -73,6 +76,11 @@ static app_status_t base_init(app_t *self)
     self->cs.base.rho_out_m = 20.0f * s_m;
     self->cs.out_mode = (uint8_t)wire_mode_velocity;
     return app_ok;
+}
+
+static app_status_t base_init(app_t *self)
+{
+    return base_init_common(self, 1);
 }
 
 static void base_reset(app_t *self)
@@ -86,6 +94,8 @@ static void base_reset(app_t *self)
     s->w_wheel_rad_s[0] = 0.0f;
     s->w_wheel_rad_s[1] = 0.0f;
     s->at_goal = 0u;
+    s->prim = 0u;
+    s->prim_tick = 0u;
     odom_f32_reset(&s->odom, p0);
 }
 
@@ -150,8 +160,56 @@ static void cartesian_step(app_t *self, float u[APP_N_JOINTS])
     base_step_common(self, u, 0);
 }
 
+/* base_play (Problems 11.13, 12.8): the primitives of cfg.base.prims, each (v, w) held for its
+ * ticks, one after the other from reset, open loop; after the last, v = w = 0. The wheel
+ * set-points are those of (v, w) (Problem 11.9), set every tick, so a primitive starts and ends
+ * exactly at a tick (its duration is a whole number of them, checked by the port). The odometry
+ * runs as in the regulators, every ts_ticks, for the log only. */
+static app_status_t play_init(app_t *self)
+{
+    const app_base_cfg_t *b = &self->cfg.base;
+    if (b->n_prims < 1u || b->n_prims > APP_BASE_MAX_PRIMS) {
+        return app_err_traj;
+    }
+    for (uint32_t k = 0u; k < b->n_prims; ++k) {
+        const app_base_prim_t *p = &b->prims[k];
+        if (!in_range(p->v_m_s, -1e3f, 1e3f) || !in_range(p->w_rad_s, -1e3f, 1e3f) ||
+            p->ticks < 1u || p->ticks > APP_BASE_PRIM_MAX_TICKS) {
+            return app_err_traj;
+        }
+    }
+    return base_init_common(self, 0);
+}
+
+static void play_step(app_t *self, float u[APP_N_JOINTS])
+{
+    const app_base_cfg_t *b = &self->cfg.base;
+    app_base_state_t *s = &self->cs.base;
+    if (s->tick % b->ts_ticks == 0u) {
+        (void)odom_f32_step(&s->odom, (uint32_t)self->mon.wheel_counts[0],
+                            (uint32_t)self->mon.wheel_counts[1]);
+    }
+    s->tick++;
+    if (s->prim < b->n_prims) {
+        s->v_m_s = b->prims[s->prim].v_m_s;
+        s->w_rad_s = b->prims[s->prim].w_rad_s;
+        if (++s->prim_tick >= b->prims[s->prim].ticks) {
+            s->prim++;
+            s->prim_tick = 0u;
+        }
+    } else {
+        s->v_m_s = 0.0f;
+        s->w_rad_s = 0.0f;
+    }
+    odom_wheels_from_unicycle_f32(b->r_m, b->d_m, s->v_m_s, s->w_rad_s, &s->w_wheel_rad_s[0],
+                                  &s->w_wheel_rad_s[1]);
+    u[0] = s->w_wheel_rad_s[0];
+    u[1] = s->w_wheel_rad_s[1];
+}
+
 const app_ctl_vtable_t app_ctl_base_posture_f32 = {base_init, base_reset, posture_step};
 const app_ctl_vtable_t app_ctl_base_cartesian_f32 = {base_init, base_reset, cartesian_step};
+const app_ctl_vtable_t app_ctl_base_play_f32 = {play_init, base_reset, play_step};
 
 /* ------------------------------------------------------------ scenario keys (app_keys.h)
  * [controller.base]: read by firmware/port/host/ctl_scenario.c. */

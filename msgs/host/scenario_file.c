@@ -385,3 +385,17 @@ char *scenario_file_reader(char *str, int num, void *stream)
     memcpy(str, self->buf, len + 1u);
     return str;
 }
+
+int scenario_file_path(const char *scenario, const char *rel, char *out, size_t n)
+{
+    const char *slash = strrchr(scenario, '/');
+    const int dir = (rel[0] != '/' && slash != NULL) ? (int)(slash - scenario) + 1 : 0;
+    const int w = snprintf(out, n, "%.*s%s", dir, scenario, rel);
+    if (w < 0 || (size_t)w >= n) {
+        if (n > 0u) {
+            out[0] = '\0';
+        }
+        return -1;
+    }
+    return 0;
+}

@@ -177,4 +177,10 @@ const char *scenario_number_why(scenario_number_status_t st);
  * n > 0. Returns dst. Cost: O(src_len). */
 const char *scenario_file_escape(char *dst, size_t n, const char *src, size_t src_len);
 
+/* The path of a file a scenario names (the plan and the workspace of [plan]): rel itself when it
+ * is absolute or when scenario (the scenario's own path) has no '/', else rel relative to the
+ * directory of scenario ("scenarios/p12_7_play.ini" + "plans/p12_7.plan" ->
+ * "scenarios/plans/p12_7.plan"). Returns 0, or -1 when it does not fit n bytes (out then empty). */
+int scenario_file_path(const char *scenario, const char *rel, char *out, size_t n);
+
 #endif /* MSGS_HOST_SCENARIO_FILE_H */

@@ -49,7 +49,7 @@ static void test_other_families_refused(void **state)
     static const app_ctl_kind_t others[] = {
         app_ctl_ct_ff,     app_ctl_pd_gravity, app_ctl_inverse_dynamics, app_ctl_robust,
         app_ctl_adaptive,  app_ctl_impedance,  app_ctl_hybrid,           app_ctl_base_posture,
-        app_ctl_base_cartesian, app_ctl_current_pi,
+        app_ctl_base_cartesian, app_ctl_base_play, app_ctl_current_pi,
     };
     app_t a;
     app_config_t c;

@@ -12,7 +12,8 @@
 # maps plant sensors to the wire state on both sides (host_sim/plant_wire.h), same order of
 # operations, so there is no rounding difference that a tolerance would have to absorb):
 #   - controller: t_s, q_d, qm, qd, u, mode, fault of the harness log == ctl.csv;
-#   - plant: the harness's true q, tau, tip, tip force, base posture, armature current and t_s
+#   - plant: the harness's true q, tau, tip, tip force, base posture, armature current, the
+#     clearance to the obstacles of [plan] workspace (inf without one) and t_s
 #     (printed %.9g / %.6g) == plant.csv (printed %.17g, which round-trips the double) re-printed
 #     with the same format; same row count (one row per period);
 #   - the E2E counters show no rejected message (clean loopback).
@@ -90,7 +91,7 @@ for s in scenarios/*.ini tests/integration/scenarios/*.ini; do
     qd2_rad_s u1 u2 mode1 mode2 fault >"$d/cmp1" || why="controller: $(cat "$d/cmp1")"
   "$py" "$cmpcols" "$d/harness.csv" "$d/plant.csv" t_s:%.6g q1_rad:%.9g q2_rad:%.9g tau1_nm:%.9g \
     tau2_nm:%.9g tip_x_m:%.9g tip_y_m:%.9g f_x_n:%.9g f_y_n:%.9g pose_x_m=x_m:%.9g \
-    pose_y_m=y_m:%.9g pose_th_rad=theta_rad:%.9g i_a_a=ia1_a:%.9g >"$d/cmp2" ||
+    pose_y_m=y_m:%.9g pose_th_rad=theta_rad:%.9g i_a_a=ia1_a:%.9g clearance_m:%.9g >"$d/cmp2" ||
     why="${why:+$why; }plant: $(cat "$d/cmp2")"
   rows=$(($(wc -l <"$d/harness.csv") - 1))
   # one row per 1 ms period of the requested length (llround in all three programs)

@@ -127,7 +127,7 @@ static void test_bad_inputs(void **state)
                  "got 'mass'");
     expect_error("; x\n[armm]\nm = 3\n", 3,
                  "[armm] m: expected a section of [plant] [sim] [initial] [input] [arm2] "
-                 "[motor] [joint] [base] [plane] [sensors] [drive] [faults] or [controller*]/[trajectory*], "
+                 "[motor] [joint] [base] [plane] [sensors] [drive] [faults] [plan] or [controller*]/[trajectory*], "
                  "got '[armm]'");
     expect_error("[input]\nmode1 = current\n", 2,
                  "[input] mode1: expected one of off, voltage, torque, velocity, got 'current'");

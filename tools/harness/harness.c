@@ -56,7 +56,7 @@ void harness_log_header(harness_t *h)
                         "tip_x_m,tip_y_m,f_x_n,f_y_n,e_xc_m,e_yc_m,e_nu_ctl_m_s,lambda_n,"
                         "pose_x_m,pose_y_m,pose_th_rad,odo_x_m,odo_y_m,odo_th_rad,v_m_s,w_rad_s,"
                         "i_a_a,v_ref_v,m_load_hat_kg,dq1_rad_s,dq2_rad_s,e_nu_true_m_s,tip_d_x_m,tip_d_y_m,"
-                        "qd_d1_rad_s,qd_d2_rad_s,qdd_d1_rad_s2,qdd_d2_rad_s2\n");
+                        "qd_d1_rad_s,qd_d2_rad_s,qdd_d1_rad_s2,qdd_d2_rad_s2,clearance_m\n");
     }
 }
 
@@ -163,9 +163,9 @@ void harness_step(harness_t *h)
         fprintf(h->log, ",%.9g,%.9g,%.9g,%.9g", (double)cs->mb.m_load_hat_kg,
                 h->sens.truth.dq_rad_s[0], h->sens.truth.dq_rad_s[1], e_nu_true(h));
         const float *p_d = tip_desired(h);
-        fprintf(h->log, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", (double)p_d[0], (double)p_d[1],
+        fprintf(h->log, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", (double)p_d[0], (double)p_d[1],
                 (double)m->qd_d_rad_s[0], (double)m->qd_d_rad_s[1], (double)m->qdd_d_rad_s2[0],
-                (double)m->qdd_d_rad_s2[1]);
+                (double)m->qdd_d_rad_s2[1], h->sens.truth.clearance_m);
     }
     plant_step(&h->plant, &in);
     h->cycle++;
@@ -206,6 +206,10 @@ void harness_print_summary(const harness_t *h, FILE *out)
             (unsigned)e->u_sat, (unsigned)e->integ_hold, (unsigned)e->nonfinite,
             (unsigned)e->enc_jump, (unsigned)e->fault_periods, (unsigned)e->q_overflow,
             (unsigned)h->app.fault_bits);
+    if (h->plant.cfg.obst.robot != obst_robot_none) {
+        fprintf(out, "clearance: min %.6g m over the run (plant truth, %d obstacles)\n",
+                h->plant.clearance_min_m, h->plant.cfg.obst.n);
+    }
     fprintf(out, "plant: bad_input_mode %u, bad_input_value %u, non_finite %u, cmd_rejected %u\n",
             (unsigned)h->plant.err.bad_input_mode, (unsigned)h->plant.err.bad_input_value,
             (unsigned)h->plant.err.non_finite, (unsigned)h->plant.err.cmd_rejected);

@@ -78,7 +78,9 @@ int harness_load_sets(harness_t *h, const char *path, const scenario_sets_t *set
  * path's sdot_d minus the true tip velocity along x_c, the velocity error of the manual's
  * figures; 0 for other laws), tip_d_x_m, tip_d_y_m (the desired tip position of the laws with
  * one: 9.3/9.10 and 8.15/8.16; 0 for the others), qd_d1_rad_s, qd_d2_rad_s, qdd_d1_rad_s2,
- * qdd_d2_rad_s2 (the joint reference's velocity and acceleration of the period). t_s = cycle *
+ * qdd_d2_rad_s2 (the joint reference's velocity and acceleration of the period), clearance_m
+ * (the plant's true clearance to the obstacles of [plan] workspace, host_sim/obstacles.h; inf
+ * without one). t_s = cycle *
  * the plant's period_s.
  * Motor kind: analog channel 0 (wire_state_t.force_raw[0]) carries the armature current in
  * counts of [sensors] force_lsb_n amperes (the 5.3 current loop reads it). The sensors -> wire

@@ -13,12 +13,15 @@
 #include <string.h>
 
 #include "firmware/app/app_keys.h"
+#include "firmware/port/host/ctl_plan.h"
 #include "msgs/host/scenario_file.h"
 
 typedef struct {
     app_config_t *cfg;
     ctl_scenario_port_t port; /* the port's keys (ctl_scenario.h), copied out by finish() */
     scenario_file_t file; /* the input, line syntax and first error (msgs/host/scenario_file.h) */
+    const char *name;     /* the scenario's path: [plan] file is relative to its directory */
+    char plan[1024];      /* [plan] file, resolved ("" none), read by finish() after the lines */
 } ctx_t;
 
 /* The controller's sections. A group names the keys of entries[] a section takes; joints says
@@ -399,6 +402,17 @@ static int handler(void *user, const char *section, const char *key, const char 
         if (fr != LINK_FAULTS_OK) {
             set_err(c, section, key, fexp, fr == LINK_FAULTS_UNKNOWN_KEY ? key : value);
         }
+    } else if (strcmp(section, "plan") == 0) {
+        /* file: the controller's (ctl_plan.h, read after the lines); workspace: the plant's */
+        if (strcmp(key, "file") == 0) {
+            if (value[0] == '\0' ||
+                scenario_file_path(c->name, value, c->plan, sizeof c->plan) != 0) {
+                set_err(c, section, key, "a plan file's path (relative to the scenario's directory)",
+                        value);
+            }
+        } else if (strcmp(key, "workspace") != 0) {
+            set_err(c, section, key, "file or workspace", key);
+        }
     } else if (strcmp(section, "sim") == 0 && strcmp(key, "duration_s") == 0) {
         /* the plant's key, read here only as the port's default run length (the plant's reader
          * checks it and reports a bad value) */
@@ -433,6 +447,33 @@ const char *ctl_scenario_app_status_name(app_status_t st)
     }
 }
 
+/* The plan of [plan] file into cfg (ctl_plan.h): a waypoint plan needs a multi-point generator
+ * on both joints. 0, or -1 with one line in err. */
+static int load_plan(const ctx_t *c, const char *name, app_config_t *cfg, char *err,
+                     size_t err_len)
+{
+    char why[512] = "";
+    const int kind = ctl_plan_load(c->plan, cfg, why, sizeof why);
+    if (kind == 0) {
+        if (err != NULL && err_len > 0u) {
+            snprintf(err, err_len, "%s: [plan] file: %s", name, why);
+        }
+        return -1;
+    }
+    for (unsigned j = 0u; kind == ctl_plan_waypoints && j < APP_N_JOINTS; ++j) {
+        const app_traj_kind_t k = cfg->traj[j].kind;
+        if (k != app_traj_via && k != app_traj_spline && k != app_traj_lspb) {
+            if (err != NULL && err_len > 0u) {
+                snprintf(err, err_len, "%s: [trajectory] kind: expected via, spline or lspb on "
+                         "both joints for the waypoints of [plan] file %s, got joint %u's '%s'",
+                         name, c->plan, j + 1u, traj_names[k]);
+            }
+            return -1;
+        }
+    }
+    return 0;
+}
+
 /* After the file's lines (rc: ini_parse_stream's, -1 when it could not be read, with errno's
  * reason in open_errno): the overrides, then the checks. */
 static ctl_scenario_status_t finish(ctx_t *c, int rc, int open_errno, const char *name,
@@ -457,6 +498,9 @@ static ctl_scenario_status_t finish(ctx_t *c, int rc, int open_errno, const char
                 snprintf(err, err_len, "%s:%d: INI syntax error", name, rc);
             }
         }
+        return ctl_scenario_err_syntax;
+    }
+    if (c->plan[0] != '\0' && load_plan(c, name, cfg, err, err_len) != 0) {
         return ctl_scenario_err_syntax;
     }
     app_t *scratch = calloc(1u, sizeof *scratch);
@@ -484,6 +528,7 @@ ctl_scenario_status_t ctl_scenario_load_sets(const char *path, const scenario_se
     memset(&c, 0, sizeof c);
     app_config_default(cfg);
     c.cfg = cfg;
+    c.name = path;
     FILE *f = fopen(path, "r");
     if (f == NULL) {
         open_errno = errno;
@@ -524,6 +569,7 @@ ctl_scenario_status_t ctl_scenario_load_string_sets(const char *text, const char
     memset(&c, 0, sizeof c);
     app_config_default(cfg);
     c.cfg = cfg;
+    c.name = name;
     scenario_file_init_string(&c.file, text);
     const int rc = ini_parse_stream(scenario_file_reader, &c.file, handler, &c);
     const ctl_scenario_status_t st = finish(&c, rc, 0, name, sets, cfg, err, err_len);

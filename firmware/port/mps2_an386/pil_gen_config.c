@@ -58,6 +58,28 @@ static void literal(const ctl_scenario_field_t *f, const unsigned char *p, char 
     }
 }
 
+/* The primitives of a [plan] file (firmware/port/host/ctl_plan.h): no scenario key, so not in
+ * the key table; written under the base family's flag as its keys are. */
+static void emit_prims(FILE *out, const app_config_t *cfg)
+{
+#if APP_LAWS_BASE
+    if (cfg->base.n_prims == 0u) {
+        return;
+    }
+    fprintf(out, "#if APP_LAWS_BASE\n    cfg->base.n_prims = %luu;\n",
+            (unsigned long)cfg->base.n_prims);
+    for (uint32_t k = 0u; k < cfg->base.n_prims; ++k) {
+        const app_base_prim_t *p = &cfg->base.prims[k];
+        fprintf(out, "    cfg->base.prims[%lu] = (app_base_prim_t){%af, %af, %luu};\n",
+                (unsigned long)k, (double)p->v_m_s, (double)p->w_rad_s, (unsigned long)p->ticks);
+    }
+    fprintf(out, "#endif\n");
+#else
+    (void)out;
+    (void)cfg;
+#endif
+}
+
 /* The body of one scenario's function. 0, or 2 after one line on stderr. */
 static int emit(FILE *out, const char *path, const char *storage, const char *fn)
 {
@@ -96,6 +118,7 @@ static int emit(FILE *out, const char *path, const char *storage, const char *fn
             fprintf(out, "#endif\n");
         }
     }
+    emit_prims(out, &cfg);
     fprintf(out, "    port->n_periods = %.0fu;\n}\n", periods > 4e9 ? 4e9 : periods);
     return 0;
 }
