@@ -248,6 +248,12 @@ def _base_fig(problem, scen, manual, law):
              (3, 1))
 
 
+def _clearance():
+    """The true clearance to the workspace's obstacles ([plan] workspace, host_sim/obstacles.h)."""
+    return P("clearance (m)", [L("clearance_m", "true clearance to the obstacles", "-",
+                                 color="C2")], title="clearance (plant truth)")
+
+
 FIGURES = {
     # -------------------------------------------------------------- Ch. 5
     "p5_2": F("Problem 5.2: servomotor, unit step of v'_c (open loop, k_i = 0)",
@@ -410,6 +416,20 @@ FIGURES = {
                         "T_s = 0.01 s"),
     "p11_18_ts100": _base_fig("11.18", "p11_18_ts100", "Fig. S11.6", "posture regulator, Runge-Kutta "
                               "odometry, T_s = 0.1 s"),
+    # -------------------------------------------------------------- plans played (Ch. 11, 12)
+    "p11_13_play": _base_fig("11.13", "p11_13_play", "Fig. S11.1", "the parking plan's "
+                             "primitives played open loop (base_play)"),
+    "p12_7_play": F("Problem 12.7: the PRM path played through lspb on the torque arm",
+                    "Fig. S12.3 (the planned path: robot-bench plan-prm --plot)",
+                    [("p12_7_play", "p12_7_play")],
+                    [P("q (rad)", _joints_q(), title="joint reference and joints"),
+                     _clearance()],
+                    (2, 1)),
+    "p12_8_play": F("Problem 12.8: the RRT's primitives played open loop (base_play)",
+                    "Fig. S12.4 (the planned path: robot-bench plan-rrt --plot)",
+                    [("p12_8_play", "p12_8_play")],
+                    _base_fig("12.8", "p12_8_play", "", "")["panels"][:1] + [_clearance()],
+                    (2, 1)),
 }
 
 # Generic figures (any log with the columns): make run's joints.png / torques.png.

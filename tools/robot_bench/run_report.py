@@ -408,8 +408,9 @@ def plant_lines(tr, info):
         lines.append(f"base: distance to the origin {rho[0]:.4f} m at start -> {rho[-1]:.4f} m "
                      f"at t = {p['t_s'][-1]:.3f} s (true posture); final heading "
                      f"{wrap_pi(float(p['theta_rad'][-1])):+.4f} rad"
-                     + (" (11.18 drives it to 0)" if info["ctl"] == "base_posture" else
-                        " (11.16 regulates position only)"))
+                     + {"base_posture": " (11.18 drives it to 0)",
+                        "base_play": " (open loop: the plan's primitives, not a regulation)"}.get(
+                            info["ctl"], " (11.16 regulates position only)"))
         return lines
     if info["kind"] == "arm2" and info["plane"]:
         a = info["plane_angle_rad"]
@@ -455,6 +456,9 @@ def summary_text(run, tr, lat, cstats, sstats, info):
     if sstats:
         lines.append(f"simulator: {sstats.get('periods')} periods, safe events "
                      f"{sstats.get('safe_events')}, late wake-ups {sstats.get('late_wakeups')}")
+        if sstats.get("clearance_min_m") is not None:  # [plan] workspace: host_sim/obstacles.h
+            lines.append(f"clearance: min {sstats['clearance_min_m']:.4f} m to the obstacles of "
+                         f"[plan] workspace over the run (plant truth)")
         pe, sm, ps = sstats.get("plant_err", {}), cstats.get("second_master", {}), cstats.get("plant_status", {})
         lines.append(f"drive: saturated at its rating {pe.get('saturated')} periods, current-limited "
                      f"{pe.get('current_limited')}, commands rejected {pe.get('cmd_rejected')}; "
