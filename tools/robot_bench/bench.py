@@ -208,8 +208,10 @@ def scenario_kinds():
         kind = cp.get("controller", "kind", fallback="zero")
         arith = {"float": "f32", "q16_16": "q16_16"}.get(
             cp.get("controller", "arithmetic", fallback="float"), "?")
-        found.setdefault((kind, arith), os.path.relpath(path, TOP))
-    return found
+        found.setdefault((kind, arith), []).append(os.path.relpath(path, TOP))
+    # a plan's play (scenarios/*_play.ini) borrows its law (12.7: 8.12's inverse dynamics), so a
+    # kind stays measured on the problem that defines it when there is one (min keeps the first)
+    return {k: min(v, key=lambda p: p.endswith("_play.ini")) for k, v in found.items()}
 
 
 def callgrind_ir(cmd):
