@@ -200,6 +200,7 @@ int e2e_rx_init_profile(e2e_rx_t *self, e2e_profile_t profile, uint16_t data_id,
         self->count[i] = 0u;
     }
     self->lost = 0u;
+    self->conflicts = 0u;
     e2e_rx_reset(self);
     return rc;
 }
@@ -208,6 +209,9 @@ void e2e_rx_reset(e2e_rx_t *self)
 {
     self->last_counter = 0u;
     self->wait_first = 1u;
+    self->have_cand = 0u;
+    self->cand_counter = 0u;
+    self->have_last_data = 0u;
 }
 
 e2e_status_t e2e_rx_update(e2e_rx_t *self, int crc_ok, uint8_t counter)
@@ -234,23 +238,61 @@ e2e_status_t e2e_rx_update(e2e_rx_t *self, int crc_ok, uint8_t counter)
             self->lost = (self->lost <= UINT32_MAX - (delta - 1u)) ? self->lost + (delta - 1u)
                                                                     : UINT32_MAX;
         } else {
-            /* Re-synchronise: AUTOSAR P01 waits for a sync count here; we accept the new
-             * reference at once so one stale frame costs one rejected frame, not several. */
-            st = e2e_status_wrong_sequence;
-            self->last_counter = counter;
+            /* Out of the window: re-synchronise only on a confirmed candidate (e2e.h), so that
+             * one forged or stale frame never moves the reference. */
+            const unsigned cd = ((unsigned)counter + mod - self->cand_counter) % mod;
+            if (self->have_cand != 0u && cd >= 1u && cd <= self->max_delta_counter) {
+                st = e2e_status_ok_some_lost;
+                self->last_counter = counter;
+                self->have_cand = 0u;
+            } else {
+                st = e2e_status_wrong_sequence;
+                self->cand_counter = counter;
+                self->have_cand = 1u;
+            }
+        }
+        if (delta >= 1u && delta <= self->max_delta_counter) {
+            self->have_cand = 0u; /* the reference's stream is alive: the candidate is forgotten */
         }
     }
     self->count[st]++;
     return st;
 }
 
+/* A repeated counter: a conflict when the bytes differ from the usable frame of that counter. */
+static int frame_differs(const e2e_rx_t *self, const uint8_t *data, size_t len)
+{
+    size_t i;
+    if (self->have_last_data == 0u || len != self->last_len) {
+        return self->have_last_data != 0u;
+    }
+    for (i = 0u; i < len; i++) {
+        if (data[i] != self->last_data[i]) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
 static e2e_status_t check_as(e2e_rx_t *self, e2e_profile_t profile, const uint8_t *data, size_t len)
 {
+    e2e_status_t st;
+    size_t i;
     if (self->profile != (uint8_t)profile) {
         return e2e_rx_update(self, 0, 0u);
     }
-    return e2e_rx_update(self, e2e_frame_crc_ok(profile, self->data_id, data, len),
-                         len >= E2E_P01_MIN_LEN ? (uint8_t)(data[1] & 0x0Fu) : 0u);
+    st = e2e_rx_update(self, e2e_frame_crc_ok(profile, self->data_id, data, len),
+                       len >= E2E_P01_MIN_LEN ? (uint8_t)(data[1] & 0x0Fu) : 0u);
+    if (st == e2e_status_repeated && frame_differs(self, data, len)) {
+        self->conflicts = self->conflicts < UINT32_MAX ? self->conflicts + 1u : UINT32_MAX;
+    } else if (e2e_status_usable(st)) {
+        for (i = 0u; i < len; i++) { /* len is in [E2E_P01_MIN_LEN, E2E_P01_MAX_LEN] here */
+            self->last_data[i] = data[i];
+        }
+        self->last_len = (uint8_t)len;
+        self->have_last_data = 1u;
+    }
+    return st;
 }
 
 e2e_status_t e2e_p01_check(e2e_rx_t *self, const uint8_t *data, size_t len)

@@ -50,9 +50,23 @@
  *   repeated         delta == 0; state unchanged
  *   ok               delta == 1
  *   ok_some_lost     2 <= delta <= max_delta_counter (delta - 1 messages lost)
- *   wrong_sequence   delta > max_delta_counter (a message from the past, or too many lost);
- *                    the receiver re-synchronises on it, so the next one in order is ok again
+ *   wrong_sequence   delta > max_delta_counter (a message from the past, too many lost, or a
+ *                    forged frame); the reference stays, the message becomes the candidate
+ *   ok_some_lost     also: a message continuing the candidate by 1..max_delta_counter while
+ *                    not continuing the reference (a confirmed re-synchronisation: it becomes
+ *                    the reference)
  * Data may be used when the status is ok, ok_some_lost or initial (e2e_status_usable()).
+ *
+ * Re-synchronisation needs two messages in order (the candidate and one continuing it), and the
+ * reference is always tried first, so one well-formed frame with an out-of-window counter (a
+ * forged or a stale one) costs no genuine frame: the next genuine frame continues the reference
+ * and is ok (the candidate is forgotten). Immediate re-synchronisation on that one frame (the
+ * rule before) made the next genuine frame wrong_sequence: one forged frame, one genuine lost
+ * (tests/msgs/test_e2e.c, test_forged_frame_costs_no_genuine). A genuine re-start or a loss of
+ * more than max_delta_counter - 1 costs the same one message as before (the candidate). A
+ * forged frame INSIDE the window (the next counter, arriving before the genuine one) cannot be
+ * told from the genuine one by a CRC and a counter; e2e_check then counts the genuine one, which
+ * repeats its counter with other bytes, in conflicts (a second sender), not as a plain repeat.
  */
 #ifndef MSGS_E2E_H
 #define MSGS_E2E_H
@@ -101,6 +115,13 @@ typedef struct {
     uint8_t wait_first;        /**< 1 until the first valid message after init/reset */
     uint32_t count[E2E_STATUS_COUNT]; /**< messages per e2e_status_t; never cleared, wrap at 2^32 */
     uint32_t lost;             /**< messages inferred lost from ok_some_lost steps (saturates) */
+    uint8_t cand_counter;      /**< counter of the last wrong_sequence message (valid when have_cand) */
+    uint8_t have_cand;         /**< 1: a re-synchronisation candidate is pending */
+    uint8_t have_last_data;    /**< 1: last_data holds the last usable frame (e2e_check) */
+    uint8_t last_len;          /**< its length */
+    uint8_t last_data[E2E_P01_MAX_LEN]; /**< the last usable frame's bytes (e2e_check) */
+    uint32_t conflicts;        /**< e2e_check: repeated counters with other bytes than the usable
+                                    frame of that counter (two senders); in count[repeated] too */
 } e2e_rx_t;
 
 /**

@@ -293,14 +293,20 @@ static void test_counter_classification(void **state)
     assert_int_equal(send_counter(&rx, &tx, 8u), e2e_status_ok_some_lost); /* delta 2: 1 lost */
     assert_int_equal(send_counter(&rx, &tx, 11u), e2e_status_ok_some_lost); /* delta 3 = max */
     assert_int_equal(rx.lost, 3u);                                  /* 1 + 2 frames inferred lost */
-    assert_int_equal(send_counter(&rx, &tx, 10u), e2e_status_wrong_sequence); /* older: delta 14 */
-    assert_int_equal(send_counter(&rx, &tx, 11u), e2e_status_ok);   /* re-synchronised on 10 */
-    assert_int_equal(send_counter(&rx, &tx, 0u), e2e_status_wrong_sequence); /* delta 4 > max */
-    /* Wrap: 14 -> 0 is one step (mod 15), 13 -> 1 is three. */
-    assert_int_equal(send_counter(&rx, &tx, 14u), e2e_status_wrong_sequence); /* delta 14 */
-    assert_int_equal(send_counter(&rx, &tx, 0u), e2e_status_ok);
-    assert_int_equal(send_counter(&rx, &tx, 13u), e2e_status_wrong_sequence);
-    assert_int_equal(send_counter(&rx, &tx, 1u), e2e_status_ok_some_lost);
+    /* A frame from the past (delta 14) is dropped and becomes the candidate; the reference stays,
+     * so the next in-order frame is ok (with the old immediate re-synchronisation it was lost). */
+    assert_int_equal(send_counter(&rx, &tx, 10u), e2e_status_wrong_sequence);
+    assert_int_equal(send_counter(&rx, &tx, 12u), e2e_status_ok);
+    /* 4 lost (delta 5 > max): dropped as the candidate, the next one continues it: re-synchronised */
+    assert_int_equal(send_counter(&rx, &tx, 1u), e2e_status_wrong_sequence);
+    assert_int_equal(send_counter(&rx, &tx, 2u), e2e_status_ok_some_lost);
+    assert_int_equal(send_counter(&rx, &tx, 3u), e2e_status_ok);
+    /* Wrap: 14 -> 0 is one step (mod 15), 11 -> 14 three and 14 -> 1 two. */
+    assert_int_equal(send_counter(&rx, &tx, 14u), e2e_status_wrong_sequence); /* delta 11 */
+    assert_int_equal(send_counter(&rx, &tx, 0u), e2e_status_ok_some_lost);    /* confirms 14 */
+    assert_int_equal(send_counter(&rx, &tx, 11u), e2e_status_wrong_sequence);
+    assert_int_equal(send_counter(&rx, &tx, 14u), e2e_status_ok_some_lost);   /* confirms 11 */
+    assert_int_equal(send_counter(&rx, &tx, 1u), e2e_status_ok_some_lost);    /* 14 -> 1: 1 lost */
     /* A CRC error does not move the reference: the next in-order frame is ok. */
     tx.counter = 2u;
     (void)e2e_p01_protect(&tx, d, 8u);
@@ -317,7 +323,7 @@ static void test_counter_classification(void **state)
     assert_int_equal(rx.count[e2e_status_initial], 2u);
     assert_int_equal(rx.count[e2e_status_ok], 4u);
     assert_int_equal(rx.count[e2e_status_repeated], 1u);
-    assert_int_equal(rx.count[e2e_status_ok_some_lost], 3u);
+    assert_int_equal(rx.count[e2e_status_ok_some_lost], 6u);
     assert_int_equal(rx.count[e2e_status_wrong_sequence], 4u);
     assert_int_equal(rx.count[e2e_status_wrong_crc], 3u);
 }
@@ -357,13 +363,75 @@ static void test_p02_counter_mod_16(void **state)
     /* last was 99 % 16 = 3: 5 is delta 2 (ok_some_lost), 4 then delta 15 (wrong_sequence) */
     assert_int_equal(e2e_rx_update(&rx, 1, 5u), e2e_status_ok_some_lost);
     assert_int_equal(e2e_rx_update(&rx, 1, 4u), e2e_status_wrong_sequence);
-    assert_int_equal(e2e_rx_update(&rx, 1, 5u), e2e_status_ok);
-    assert_int_equal(e2e_rx_update(&rx, 1, 15u), e2e_status_wrong_sequence); /* delta 10 */
-    assert_int_equal(e2e_rx_update(&rx, 1, 0u), e2e_status_ok);              /* 15 -> 0 */
+    assert_int_equal(e2e_rx_update(&rx, 1, 6u), e2e_status_ok);              /* reference kept */
+    assert_int_equal(e2e_rx_update(&rx, 1, 15u), e2e_status_wrong_sequence); /* delta 9 */
+    assert_int_equal(e2e_rx_update(&rx, 1, 0u), e2e_status_ok_some_lost);    /* 15 -> 0 confirms */
     assert_int_equal(e2e_rx_update(&rx, 1, 16u), e2e_status_wrong_crc);      /* not a counter */
     assert_int_equal(e2e_counter_mod(e2e_profile_01), 15u);
     assert_int_equal(e2e_counter_mod(e2e_profile_02), 16u);
     assert_int_equal(e2e_counter_mod((e2e_profile_t)0), 0u);
+}
+
+/* Issue 27, part 2: one well-formed forged CAN frame (Profile 2, valid CRC, a counter outside the
+ * window) used to make the receiver re-synchronise on it, so the next genuine frame was
+ * wrong_sequence and dropped: one forged frame, one genuine frame lost. Now the reference is tried
+ * first and the forged counter is only a candidate: every genuine frame is used. All counts are
+ * exact (a deterministic sequence). */
+static void test_forged_frame_costs_no_genuine(void **state)
+{
+    e2e_rx_t rx;
+    e2e_tx_t tx, forger;
+    uint8_t d[8], f[8];
+    unsigned k;
+    (void)state;
+    (void)e2e_tx_init_profile(&tx, e2e_profile_02, 0x21u);
+    (void)e2e_tx_init_profile(&forger, e2e_profile_02, 0x21u);
+    (void)e2e_rx_init_profile(&rx, e2e_profile_02, 0x21u, 3u);
+    for (k = 0u; k < 3u; k++) { /* genuine 0, 1, 2 */
+        memset(d, (int)k, sizeof d);
+        assert_int_equal(e2e_protect(&tx, d, 8u), 0);
+        assert_int_equal(e2e_check(&rx, d, 8u), k == 0u ? e2e_status_initial : e2e_status_ok);
+    }
+    /* the forged frame: counter 10 (delta 8 > 3), its CRC valid for this data id */
+    memset(f, 0xA5, sizeof f);
+    forger.counter = 10u;
+    assert_int_equal(e2e_protect(&forger, f, 8u), 0);
+    assert_int_equal(e2e_frame_crc_ok(e2e_profile_02, 0x21u, f, 8u), 1);
+    assert_int_equal(e2e_check(&rx, f, 8u), e2e_status_wrong_sequence);
+    /* genuine 3 (was wrong_sequence: delta 9 from the forged 10) and 4: both ok */
+    for (k = 3u; k < 5u; k++) {
+        memset(d, (int)k, sizeof d);
+        assert_int_equal(e2e_protect(&tx, d, 8u), 0);
+        assert_int_equal(e2e_check(&rx, d, 8u), e2e_status_ok);
+    }
+    assert_int_equal(rx.count[e2e_status_ok], 4u);
+    assert_int_equal(rx.count[e2e_status_wrong_sequence], 1u);
+    /* A forged frame inside the window (the next counter, first): taken, it cannot be told apart
+     * by CRC and counter; the genuine one then repeats its counter with other bytes: a conflict
+     * (a second sender), while a true duplicate (the same bytes again) is a plain repeat. */
+    memset(f, 0x5A, sizeof f);
+    forger.counter = tx.counter;
+    assert_int_equal(e2e_protect(&forger, f, 8u), 0);
+    assert_int_equal(e2e_check(&rx, f, 8u), e2e_status_ok);
+    memset(d, 5, sizeof d);
+    assert_int_equal(e2e_protect(&tx, d, 8u), 0);
+    assert_int_equal(e2e_check(&rx, d, 8u), e2e_status_repeated);
+    assert_int_equal(rx.conflicts, 1u);
+    memset(d, 6, sizeof d);
+    assert_int_equal(e2e_protect(&tx, d, 8u), 0);
+    assert_int_equal(e2e_check(&rx, d, 8u), e2e_status_ok);
+    assert_int_equal(e2e_check(&rx, d, 8u), e2e_status_repeated); /* the same bytes twice */
+    assert_int_equal(rx.conflicts, 1u);
+    /* A genuine restart (the sender begins again at 12): the first frame is the candidate, the
+     * second confirms it, the third is ok: one frame dropped, as before the change. */
+    tx.counter = 12u;
+    for (k = 0u; k < 3u; k++) {
+        memset(d, (int)(20u + k), sizeof d);
+        assert_int_equal(e2e_protect(&tx, d, 8u), 0);
+        assert_int_equal(e2e_check(&rx, d, 8u), k == 0u   ? e2e_status_wrong_sequence
+                                                : k == 1u ? e2e_status_ok_some_lost
+                                                          : e2e_status_ok);
+    }
 }
 
 static void test_config_errors(void **state)
@@ -402,6 +470,7 @@ int main(void)
         cmocka_unit_test(test_counter_classification),
         cmocka_unit_test(test_sender_wraps_mod_15),
         cmocka_unit_test(test_p02_counter_mod_16),
+        cmocka_unit_test(test_forged_frame_costs_no_genuine),
         cmocka_unit_test(test_config_errors),
         cmocka_unit_test(test_crc32_table_equals_bitwise),
     };
