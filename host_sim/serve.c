@@ -59,6 +59,10 @@ typedef struct {
     uint64_t cmd_rx_ns;         /* link receive time of the newest command */
     uint64_t late_wakeups, extra_steps;
     uint64_t states_sent, send_errors;
+    /* the echo check (a second plant): the link's foreign_states at the last state, the periods
+     * WIRE_STATE_FOREIGN is still held, the states sent with it */
+    uint32_t foreign_seen, foreign_hold;
+    uint64_t foreign_flagged;
     inject_t inj;
     uint64_t period, n_periods;
 } serve_t;
@@ -129,6 +133,18 @@ static void sense_and_send(serve_t *s, int may_inject, uint16_t status)
     s->state.seq = (uint32_t)s->period;
     s->state.cmd_seq = cmd_latch_answer_seq(&s->latch);
     s->state.t_cmd_rx_ns = cmd_latch_have_cmd(&s->latch) ? s->cmd_rx_ns : 0u;
+    /* a state on our channel that we did not send (the link's echo check): flagged in our states
+     * for WIRE_FOREIGN_HOLD periods after the last one, so the controller latches its fault */
+    const uint32_t fs = link_get_stats(&s->link)->foreign_states;
+    if (fs != s->foreign_seen) {
+        s->foreign_seen = fs;
+        s->foreign_hold = WIRE_FOREIGN_HOLD;
+    }
+    if (s->foreign_hold > 0u) {
+        s->foreign_hold--;
+        status = (uint16_t)(status | WIRE_STATE_FOREIGN);
+        s->foreign_flagged++;
+    }
     s->state.status = status;
     send_state(s, may_inject);
 }
@@ -291,9 +307,10 @@ static int write_stats(const serve_t *s)
             s->plant.cfg.rating.slew_v_per_s, s->plant.cfg.rating.torque_limit_nm,
             s->plant.cfg.cmd_limit);
     fprintf(f, " \"commands_jumped\": %" PRIu64 ", \"commands_interleaved\": %" PRIu64
-               ", \"link_security\": {\"stale_seq\": %u, \"interleaved\": %u, \"bad_mac\": %u}}\n",
+               ", \"link_security\": {\"stale_seq\": %u, \"interleaved\": %u, \"bad_mac\": %u"
+               ", \"foreign_states\": %u, \"flagged_states\": %" PRIu64 "}}\n",
             lc->jumps, lc->interleaved, (unsigned)ls->stale_seq, (unsigned)ls->interleaved,
-            (unsigned)ls->bad_mac);
+            (unsigned)ls->bad_mac, (unsigned)ls->foreign_states, s->foreign_flagged);
     return fclose(f) == 0 ? 0 : -1;
 }
 

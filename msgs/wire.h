@@ -61,6 +61,10 @@ typedef struct {
 #define WIRE_STATE_LIMIT 0x0004u      /**< a joint is at a mechanical limit */
 #define WIRE_STATE_CONTACT 0x0008u    /**< the tip touches the environment (force sensor live) */
 #define WIRE_STATE_CMD_STALE 0x0010u  /**< no valid command within the plant's watchdog time */
+#define WIRE_STATE_FOREIGN 0x0020u    /**< the plant heard, within its last WIRE_FOREIGN_HOLD periods,
+                                           a state on its own channel that it did not send
+                                           (a second plant: its echo check) */
+#define WIRE_FOREIGN_HOLD 50u         /**< periods WIRE_STATE_FOREIGN is held after the last one */
 
 /**
  * Plant -> controller, once per control period, in answer to the latest valid command.

@@ -168,6 +168,7 @@ typedef struct {
 #define APP_FAULT_WATCHDOG 0x04u
 #define APP_FAULT_ENC_XCHECK 0x08u /* absolute and incremental encoders disagree (stuck encoder) */
 #define APP_FAULT_SECOND_MASTER 0x10u /* a command this controller did not send was on its bus */
+#define APP_FAULT_SECOND_PLANT 0x20u  /* a state no plant (or a second one) sent was on its bus */
 
 /* Everything the last step saw and computed, for logging (read-only for the caller). */
 typedef struct {

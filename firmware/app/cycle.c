@@ -45,6 +45,10 @@ static void count_plant_status(cycle_t *self, uint16_t status)
     if ((status & WIRE_STATE_FAULT) != 0u) {
         inc_sat(&self->err.plant_fault);
     }
+    if ((status & WIRE_STATE_FOREIGN) != 0u) {
+        inc_sat(&self->err.plant_foreign);
+        self->plant_flag_pending = 1u;
+    }
     self->plant_was_stale = stale;
 }
 
@@ -73,6 +77,30 @@ state_fresh_t cycle_offer_state(cycle_t *self, const wire_state_t *st)
     self->state_before_cmd = (uint8_t)!self->have_sent;
     self->fresh_since_step = 1u;
     return f;
+}
+
+/* Latches bit unless it is latched already; one count in *events per latch. 1 when latched now. */
+static int latch_once(app_t *app, uint32_t bit, uint32_t *events)
+{
+    if ((app->fault_bits & bit) != 0u) {
+        return 0;
+    }
+    app_latch_fault(app, bit);
+    inc_sat(events);
+    return 1;
+}
+
+/* A link's running count total of foreign messages (seen: its value at the previous call): when
+ * it grew, the growth goes into *count and bit latches (latch_once). 1 when latched now. */
+static int foreign_grew(app_t *app, uint32_t total, uint32_t *seen, uint32_t *count,
+                        uint32_t bit, uint32_t *events)
+{
+    if (total == *seen) {
+        return 0;
+    }
+    *count = add_sat(*count, total - *seen);
+    *seen = total;
+    return latch_once(app, bit, events);
 }
 
 /* missed grows by periods; latches the watchdog at N. Returns 1 when it latched now. */
@@ -117,6 +145,10 @@ void cycle_step(cycle_t *self, app_t *app, const cycle_in_t *in, wire_cmd_t *cmd
         inc_sat(&self->err.clears);
         self->state_unused = self->have_state; /* restart from the newest state */
     }
+    if (self->plant_flag_pending) {
+        self->plant_flag_pending = 0u;
+        (void)latch_once(app, APP_FAULT_SECOND_PLANT, &self->err.second_plant_events);
+    }
     const int held = self->have_state && !self->state_unused;
     if (held) {
         app_step_held(app, in->period, cmd);
@@ -151,17 +183,20 @@ void cycle_step(cycle_t *self, app_t *app, const cycle_in_t *in, wire_cmd_t *cmd
 
 int cycle_foreign_cmds(cycle_t *self, app_t *app, uint32_t total)
 {
-    if (self == NULL || app == NULL || total == self->foreign_seen) {
+    if (self == NULL || app == NULL) {
         return 0;
     }
-    self->err.foreign_cmds = add_sat(self->err.foreign_cmds, total - self->foreign_seen);
-    self->foreign_seen = total;
-    if ((app->fault_bits & APP_FAULT_SECOND_MASTER) != 0u) {
+    return foreign_grew(app, total, &self->foreign_seen, &self->err.foreign_cmds,
+                        APP_FAULT_SECOND_MASTER, &self->err.second_master_events);
+}
+
+int cycle_foreign_states(cycle_t *self, app_t *app, uint32_t total)
+{
+    if (self == NULL || app == NULL) {
         return 0;
     }
-    app_latch_fault(app, APP_FAULT_SECOND_MASTER);
-    inc_sat(&self->err.second_master_events);
-    return 1;
+    return foreign_grew(app, total, &self->foreign_states_seen, &self->err.foreign_states,
+                        APP_FAULT_SECOND_PLANT, &self->err.second_plant_events);
 }
 
 const wire_state_t *cycle_state(const cycle_t *self)

@@ -40,6 +40,15 @@
  * APP_FAULT_SECOND_MASTER latches (the period's command is already zero), counted once per latch in
  * err.second_master_events (it stays latched until a clear), every such command in
  * err.foreign_cmds.
+ * Second plant (cycle_foreign_states, before the period's cycle_step, and the plant's own flag):
+ * the link's running count of states that no plant, or a second one, sent (two different states
+ * for one sequence number or E2E counter, a second ordered state stream; link_stats_t), and any
+ * fresh state carrying WIRE_STATE_FOREIGN (the plant heard a state on its channel that it did not
+ * send: its echo check). Either latches APP_FAULT_SECOND_PLANT (the command of the period is zero,
+ * as for the second master; the flag's latch happens in the next cycle_step, before app_step),
+ * counted once per latch in err.second_plant_events, every such state in err.foreign_states,
+ * every flagged fresh state in err.plant_foreign. A clear while the plant still flags re-latches
+ * (the plant holds the flag WIRE_FOREIGN_HOLD periods after the last foreign state it heard).
  * Plant status (cycle_offer_state): every fresh state's WIRE_STATE_* bits are read and counted:
  * err.plant_cmd_stale (the plant judged our command stale or missing and safed itself),
  * err.plant_brake, err.plant_fault, and err.plant_safe_events (runs of fresh states with
@@ -105,6 +114,9 @@ typedef struct {
     uint32_t held_steps;        /* steps with app_step_held */
     uint32_t foreign_cmds;      /* commands another sender put on our channel */
     uint32_t second_master_events; /* latches of APP_FAULT_SECOND_MASTER */
+    uint32_t foreign_states;    /* states from a second plant the link counted */
+    uint32_t plant_foreign;     /* fresh states with WIRE_STATE_FOREIGN */
+    uint32_t second_plant_events; /* latches of APP_FAULT_SECOND_PLANT */
     uint32_t plant_cmd_stale;   /* fresh states with WIRE_STATE_CMD_STALE */
     uint32_t plant_brake;       /* ... with WIRE_STATE_BRAKE */
     uint32_t plant_fault;       /* ... with WIRE_STATE_FAULT */
@@ -121,6 +133,8 @@ typedef struct {
     uint8_t have_sent;          /* a command was written: last_cmd_seq is valid */
     uint32_t last_cmd_seq;
     uint32_t foreign_seen;      /* in.foreign_cmds at the previous step */
+    uint32_t foreign_states_seen; /* cycle_foreign_states' total at the previous call */
+    uint8_t plant_flag_pending; /* a fresh state carried WIRE_STATE_FOREIGN since the last step */
     uint8_t plant_was_stale;    /* the previous fresh state had WIRE_STATE_CMD_STALE */
     uint32_t missed;
     uint32_t steps;             /* cycle_step calls */
@@ -146,6 +160,11 @@ void cycle_step(cycle_t *self, app_t *app, const cycle_in_t *in, wire_cmd_t *cmd
  * When it grew since the previous call: latches APP_FAULT_SECOND_MASTER (above). Returns 1 when
  * it latched now, else 0. */
 int cycle_foreign_cmds(cycle_t *self, app_t *app, uint32_t total);
+
+/* total: the link's running count of states from a second plant (link_stats_t.conflicting_states
+ * + interleaved). When it grew since the previous call: latches APP_FAULT_SECOND_PLANT (above).
+ * Returns 1 when it latched now, else 0. */
+int cycle_foreign_states(cycle_t *self, app_t *app, uint32_t total);
 
 /* The newest fresh state, NULL before the first. */
 const wire_state_t *cycle_state(const cycle_t *self);

@@ -113,6 +113,16 @@ typedef struct {
                                              missing or wrong MAC; never delivered, not in e2e */
     uint32_t foreign_cmds;              /**< controller: commands on its own command channel (LCM)
                                              or ids (CAN) that it did not send: a second master */
+    uint32_t foreign_states;            /**< plant: states on its own state channel (LCM) or ids
+                                             (CAN) that it did not send: a second plant (its echo
+                                             check; LCM as foreign_cmds: (seq, CRC) sent within
+                                             the echo window) */
+    uint32_t conflicting_states;        /**< controller: well-formed states repeating the seq of
+                                             a recent usable one (LCM) or the E2E counter of the
+                                             last usable frame of an id (CAN) with other content:
+                                             two senders. The same content again (a duplicate, a
+                                             lockstep re-send with a new stamp and counter) is not
+                                             one. Also in rejected */
 } link_stats_t;
 
 /** A backend's operations table (internal: msgs/link/link_impl.h). */

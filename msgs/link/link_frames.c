@@ -119,6 +119,13 @@ static void count_put(link_t *self, can_codec_result_t r, const e2e_rx_t *rx, un
     if (r == can_codec_rejected) {
         self->stats.rejected++;
     }
+    if (self->role == link_role_controller) {
+        uint32_t conflicts = 0u;
+        for (k = 0u; k < n_rx; k++) {
+            conflicts += rx[k].conflicts;
+        }
+        self->stats.conflicting_states = conflicts;
+    }
 }
 
 /* A message kind's receiver as recv_msg sees it: put one frame into it (the codec's put). */
@@ -158,6 +165,12 @@ static link_result_t recv_msg(link_t *self, int64_t timeout_us, link_rx_info_t *
             /* a command frame the controller did not send (its own never come back): a second
              * master on the bus; one count per command (its joint-1 frame) */
             self->stats.foreign_cmds += f.id == CAN_CODEC_ID(1u, CAN_CODEC_CMD_CMD) ? 1u : 0u;
+            continue;
+        }
+        if (self->role == link_role_plant && can_codec_is_state_id(f.id)) {
+            /* a state frame the plant did not send (its own never come back): a second plant;
+             * one count per state (its joint-0 ENC frame) */
+            self->stats.foreign_states += f.id == CAN_CODEC_ID(1u, CAN_CODEC_CMD_ENC) ? 1u : 0u;
             continue;
         }
         r = put(fr, &f, rx_ns, msg, &st);

@@ -51,6 +51,10 @@ static const seq_guard_cfg_t lcm_seq_cfg = {1000u, 3u, 100u * 1000000u};
  * else (a replay): foreign. */
 #define LCM_ECHO_MAX_NS 500000000ull
 #define LCM_SENT_COPIES 4u /* distinct encodings of one seq remembered (first + 3 latest) */
+/* Usable states remembered by seq (controller role) to tell a second plant: a later well-formed
+ * state with one of these seqs and other content conflicts (16 periods: a forged state racing the
+ * genuine one is at most a few periods apart from it). */
+#define LCM_SEEN_RING 16u
 
 /* Where a message type's crc field sits in its LCM encoding. The generated encoders write the
  * 8-byte type fingerprint, then the fields in declaration order, big-endian; crc is the last
@@ -78,8 +82,14 @@ typedef struct {
     seq_guard_t guard;           /* freshness window on the received seq */
     int auth;                    /* 1: messages carry a MAC (key) */
     unsigned char key[crypto_auth_KEYBYTES];
-    lcm_subscription_t *own_sub; /* controller: its own command channel (a second master) */
-    uint32_t sent_seq[LCM_SENT_RING]; /* the commands sent, at seq % LCM_SENT_RING: seq, the CRC */
+    lcm_subscription_t *own_sub; /* its own channel: commands (controller: a second master),
+                                    states (plant: a second plant) */
+    unsigned own_id;             /* tx_cmd (controller) or tx_state (plant): the type it sends */
+    seq_guard_result_t last_guard; /* the freshness verdict of the last CRC-valid message */
+    uint32_t seen_seq[LCM_SEEN_RING]; /* controller: usable states at seq % LCM_SEEN_RING: seq, */
+    uint32_t seen_digest[LCM_SEEN_RING]; /* ... and the digest of their content (state_digest) */
+    uint8_t seen_have[LCM_SEEN_RING];
+    uint32_t sent_seq[LCM_SENT_RING]; /* the messages sent, at seq % LCM_SENT_RING: seq, the CRC */
     uint32_t sent_crc[LCM_SENT_RING][LCM_SENT_COPIES]; /* the CRCs it went out with: the first
                                           send, lockstep re-sends (new stamp), injected copies */
     uint8_t sent_have[LCM_SENT_RING];
@@ -287,6 +297,7 @@ static e2e_status_t check(lcm_impl_t *im, int crc_ok, int8_t counter, uint32_t s
     e2e_status_t st;
     if (crc_ok) {
         const seq_guard_result_t g = seq_guard_update_sent(&im->guard, seq, link_now_ns(), sent_ns);
+        im->last_guard = g;
         im->owner->stats.interleaved = im->guard.interleaved;
         if (g == seq_guard_old || g == seq_guard_jump) {
             im->owner->stats.stale_seq++;
@@ -342,7 +353,7 @@ static void copy_state(lcm_impl_t *im, const robot_joint_state_t *m)
  * decode_T (length and fingerprint, counted when refused), then the CRC-32 over those bytes
  * and the E2E check (check); a usable message is copied (COPY) and waits for wait_usable with
  * its arrival time and status. Nothing is printed. */
-#define DEFINE_HANDLER(NAME, T, ID, COPY)                                                          \
+#define DEFINE_HANDLER(NAME, T, ID, COPY, NOTE)                                                    \
     static void NAME(const lcm_recv_buf_t *rbuf, const char *channel, void *user)                  \
     {                                                                                              \
         lcm_impl_t *im = user;                                                                     \
@@ -354,6 +365,7 @@ static void copy_state(lcm_impl_t *im, const robot_joint_state_t *m)
         }                                                                                          \
         st = check(im, crc_of_encoding(&im->lay[ID], rbuf->data) == u32_of(m.crc), m.e2e_counter,  \
                    u32_of(m.seq), (uint64_t)m.t_send_ns);                                          \
+        NOTE(im, &m, st);                                                                          \
         if (!e2e_status_usable(st)) {                                                              \
             return;                                                                                \
         }                                                                                          \
@@ -362,43 +374,98 @@ static void copy_state(lcm_impl_t *im, const robot_joint_state_t *m)
         im->st = st;                                                                               \
         im->have = 1;                                                                              \
     }
-DEFINE_HANDLER(on_cmd, robot_joint_cmd_t, tx_cmd, copy_cmd)
-DEFINE_HANDLER(on_state, robot_joint_state_t, tx_state, copy_state)
-
-/* Controller: every command on its own channel, its own ones included (multicast loops them
- * back). A well-formed command (valid CRC; with #auth= a valid MAC, else it only counts in
- * bad_mac) whose (seq, CRC) is not one we sent (LCM_SENT_RING by seq), or is one of ours but
- * arrives more than LCM_ECHO_MAX_NS after we sent it (a replay), came from another sender:
- * counted in foreign_cmds (a second master). */
-static void on_own_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+/* A digest of a state's content: its encoding with the stamp t_send_ns, the E2E counter and
+ * the CRC zeroed (a lockstep re-send of a state changes exactly these). */
+static uint32_t state_digest(const lcm_impl_t *im, const robot_joint_state_t *m)
 {
-    lcm_impl_t *im = user;
-    robot_joint_cmd_t m;
-    unsigned i;
-    (void)channel;
-    if (!decode_robot_joint_cmd_t(im, &im->lay[tx_cmd], rbuf, &m)) {
-        return; /* with #auth=: a wrong MAC is counted in bad_mac, no master */
+    uint8_t enc[ENC_BUF_MAX];
+    robot_joint_state_t c = *m;
+    c.t_send_ns = 0;
+    c.e2e_counter = 0;
+    c.crc = 0;
+    if (robot_joint_state_t_encode(enc, 0, (int)im->lay[tx_state].size, &c) !=
+        (int)im->lay[tx_state].size) {
+        return 0u;
     }
-    if (crc_of_encoding(&im->lay[tx_cmd], rbuf->data) != u32_of(m.crc)) {
-        return; /* a corrupted message: a fault, judged by E2E where it is received */
+    return e2e_crc32(enc, im->lay[tx_state].size);
+}
+
+/* Controller: a second plant by content. A usable state is remembered by seq; a later CRC-valid
+ * state repeating (or behind) the reference whose seq is remembered with another digest is a
+ * second state for that seq: counted in conflicting_states. The same content again is not. */
+static void note_state(lcm_impl_t *im, const robot_joint_state_t *m, e2e_status_t st)
+{
+    const uint32_t seq = u32_of(m->seq);
+    const unsigned i = seq % LCM_SEEN_RING;
+    if (st == e2e_status_wrong_crc) {
+        return;
     }
-    i = u32_of(m.seq) % LCM_SENT_RING;
-    if (im->sent_have[i] && im->sent_seq[i] == u32_of(m.seq) &&
-        link_now_ns() - im->sent_ns[i] <= LCM_ECHO_MAX_NS) {
+    const uint32_t dg = state_digest(im, m);
+    if (e2e_status_usable(st)) {
+        im->seen_seq[i] = seq;
+        im->seen_digest[i] = dg;
+        im->seen_have[i] = 1u;
+    } else if ((im->last_guard == seq_guard_repeated || im->last_guard == seq_guard_old) &&
+               im->seen_have[i] && im->seen_seq[i] == seq && im->seen_digest[i] != dg) {
+        im->owner->stats.conflicting_states++;
+    }
+}
+
+static void note_cmd(lcm_impl_t *im, const robot_joint_cmd_t *m, e2e_status_t st)
+{
+    (void)im;
+    (void)m;
+    (void)st;
+}
+
+DEFINE_HANDLER(on_cmd, robot_joint_cmd_t, tx_cmd, copy_cmd, note_cmd)
+DEFINE_HANDLER(on_state, robot_joint_state_t, tx_state, copy_state, note_state)
+
+/* The echo check on the role's own channel (controller: commands, plant: states), every message
+ * of its own type there included its own ones (multicast loops them back). A well-formed message
+ * (valid CRC; with #auth= a valid MAC, else it only counts in bad_mac) whose (seq, CRC) is not one
+ * this link sent (LCM_SENT_RING by seq), or is one of its own but arrives more than
+ * LCM_ECHO_MAX_NS after it was sent (a replay), came from another sender: counted in foreign_cmds
+ * (a second master) or foreign_states (a second plant). */
+static void judge_own(lcm_impl_t *im, uint32_t seq, uint32_t crc)
+{
+    const unsigned i = seq % LCM_SENT_RING;
+    if (im->sent_have[i] && im->sent_seq[i] == seq && link_now_ns() - im->sent_ns[i] <= LCM_ECHO_MAX_NS) {
         const unsigned n = im->sent_n[i] < LCM_SENT_COPIES ? im->sent_n[i] : LCM_SENT_COPIES;
         for (unsigned k = 0; k < n; ++k) {
-            if (im->sent_crc[i][k] == u32_of(m.crc)) {
+            if (im->sent_crc[i][k] == crc) {
                 return; /* our own, echoed by the group within the echo window */
             }
         }
     }
-    im->owner->stats.foreign_cmds++;
+    if (im->owner->role == link_role_plant) {
+        im->owner->stats.foreign_states++;
+    } else {
+        im->owner->stats.foreign_cmds++;
+    }
 }
 
-/* Remembers a command about to be sent (its seq and the CRC in its encoding). */
+/* The handlers of the own channel: decode (a wrong MAC counts in bad_mac, no second sender), the
+ * CRC (a corrupted message is a fault, judged by E2E where it is received), then judge_own. */
+#define DEFINE_OWN_HANDLER(NAME, T, ID)                                                            \
+    static void NAME(const lcm_recv_buf_t *rbuf, const char *channel, void *user)                  \
+    {                                                                                              \
+        lcm_impl_t *im = user;                                                                     \
+        T m;                                                                                       \
+        (void)channel;                                                                             \
+        if (decode_##T(im, &im->lay[ID], rbuf, &m) &&                                              \
+            crc_of_encoding(&im->lay[ID], rbuf->data) == u32_of(m.crc)) {                          \
+            judge_own(im, u32_of(m.seq), u32_of(m.crc));                                           \
+        }                                                                                          \
+    }
+DEFINE_OWN_HANDLER(on_own_cmd, robot_joint_cmd_t, tx_cmd)
+DEFINE_OWN_HANDLER(on_own_state, robot_joint_state_t, tx_state)
+
+/* Remembers a message of the role's own type about to be sent (its seq and the CRC in its
+ * encoding). */
 static void remember_sent(lcm_impl_t *im, uint32_t seq, const uint8_t *enc)
 {
-    const uint8_t *p = &enc[im->lay[tx_cmd].crc_off];
+    const uint8_t *p = &enc[im->lay[im->own_id].crc_off];
     const uint32_t crc = (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | (uint32_t)p[3];
     const unsigned i = seq % LCM_SENT_RING;
     im->sent_ns[i] = link_now_ns();
@@ -545,14 +612,17 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
         return -1;
     }
     if (self->role == link_role_plant) {
+        im->own_id = tx_state;
         (void)e2e_rx_init(&im->rx, tx_cmd, LCM_MAX_DELTA);
         im->sub = lcm_subscribe(im->lcm, LINK_CHANNEL_CMD, on_cmd, im);
+        im->own_sub = lcm_subscribe(im->lcm, LINK_CHANNEL_STATE, on_own_state, im);
     } else {
+        im->own_id = tx_cmd;
         (void)e2e_rx_init(&im->rx, tx_state, LCM_MAX_DELTA);
         im->sub = lcm_subscribe(im->lcm, LINK_CHANNEL_STATE, on_state, im);
         im->own_sub = lcm_subscribe(im->lcm, LINK_CHANNEL_CMD, on_own_cmd, im);
     }
-    if (im->sub == NULL || (self->role == link_role_controller && im->own_sub == NULL)) {
+    if (im->sub == NULL || im->own_sub == NULL) {
         (void)snprintf(err, err_len, "lcm: cannot subscribe on provider '%s'", provider);
         lcm_destroy(im->lcm);
         free(im);
@@ -579,10 +649,16 @@ static int emit_unit(void *ctx, const link_inject_unit_t *u)
 {
     lcm_impl_t *im = ctx;
     robot_joint_cmd_t m;
-    /* what the injector sends (changed, delayed) is still this controller's command */
-    if (im->owner->role == link_role_controller && u->len >= im->lay[tx_cmd].size &&
-        robot_joint_cmd_t_decode(u->data, 0, (int)im->lay[tx_cmd].size, &m) == (int)im->lay[tx_cmd].size) {
-        remember_sent(im, u32_of(m.seq), u->data);
+    robot_joint_state_t ms;
+    const int size = (int)im->lay[im->own_id].size;
+    /* what the injector sends (changed, delayed) is still this link's own message */
+    if ((size_t)u->len >= (size_t)size) {
+        if (im->own_id == tx_cmd && robot_joint_cmd_t_decode(u->data, 0, size, &m) == size) {
+            remember_sent(im, u32_of(m.seq), u->data);
+        } else if (im->own_id == tx_state &&
+                   robot_joint_state_t_decode(u->data, 0, size, &ms) == size) {
+            remember_sent(im, u32_of(ms.seq), u->data);
+        }
     }
     const char *ch = im->owner->role == link_role_plant ? LINK_CHANNEL_STATE : LINK_CHANNEL_CMD;
     return lcm_publish(im->lcm, ch, u->data, u->len) == 0 ? 0 : -1;
@@ -654,8 +730,11 @@ static link_result_t send_state(link_t *self, const wire_state_t *s)
         m.force_raw[j] = s->force_raw[j];
     }
     m.status = i16_of(s->status);
-    return publish_encoded(self, LINK_CHANNEL_STATE, enc,
-                           encode_robot_joint_state_t(im, tx_state, &m, enc), 1);
+    const int n = encode_robot_joint_state_t(im, tx_state, &m, enc);
+    if (n > 0) {
+        remember_sent(im, s->seq, enc);
+    }
+    return publish_encoded(self, LINK_CHANNEL_STATE, enc, n, 1);
 }
 
 static int flush_inject(link_t *self)

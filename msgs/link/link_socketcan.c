@@ -92,26 +92,17 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
         (void)close(fd);
         return -1;
     }
-    /* Receive only the peer's frames; the controller also the command ids, to hear a second
-     * master (a raw socket never receives its own frames: CAN_RAW_RECV_OWN_MSGS is off, so every
-     * command frame it reads is another sender's: link_frames counts it in foreign_cmds). */
-    if (self->role == link_role_controller) {
-        flt[n].can_id = CAN_CODEC_ID(1u, CAN_CODEC_CMD_CMD);
-        flt[n++].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
-        flt[n].can_id = CAN_CODEC_ID(2u, CAN_CODEC_CMD_CMD);
-        flt[n++].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
-    }
-    if (self->role == link_role_plant) {
-        flt[n].can_id = CAN_CODEC_ID(1u, CAN_CODEC_CMD_CMD);
-        flt[n++].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
-        flt[n].can_id = CAN_CODEC_ID(2u, CAN_CODEC_CMD_CMD);
-        flt[n++].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
-    } else {
+    /* Receive the six frame ids of both directions: the peer's frames, and our own ids to hear a
+     * second sender (a raw socket never receives its own frames: CAN_RAW_RECV_OWN_MSGS is off, so
+     * every frame of our own ids that it reads is another sender's: link_frames counts it in
+     * foreign_cmds on the controller, a second master, and in foreign_states on the plant, a
+     * second plant). */
+    {
         unsigned node, k;
-        static const uint32_t cmds[2] = {CAN_CODEC_CMD_ENC, CAN_CODEC_CMD_AUX};
+        static const uint32_t kinds[3] = {CAN_CODEC_CMD_CMD, CAN_CODEC_CMD_ENC, CAN_CODEC_CMD_AUX};
         for (node = 1u; node <= 2u; node++) {
-            for (k = 0u; k < 2u; k++) {
-                flt[n].can_id = CAN_CODEC_ID(node, cmds[k]);
+            for (k = 0u; k < 3u; k++) {
+                flt[n].can_id = CAN_CODEC_ID(node, kinds[k]);
                 flt[n++].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
             }
         }

@@ -356,6 +356,66 @@ static void test_plant_safe_events(void **s)
     assert_int_equal(r.cyc.err.plant_cmd_stale, 4u);
 }
 
+/* Second plant, the link's count: the period after the count grew has a zero command (the port
+ * calls cycle_foreign_states before cycle_step), one event per latch, every state counted; a
+ * count that does not grow (a clean link: 0 throughout) latches nothing. Exact: integer logic. */
+static void test_second_plant_link_count(void **s)
+{
+    (void)s;
+    static rig_t r;
+    rig_init(&r, 1000u, 1);
+    for (int k = 0; k < 10; ++k) {
+        assert_int_equal(cycle_foreign_states(&r.cyc, &r.app, 0u), 0); /* clean: never moves */
+        step_answered(&r);
+        assert_true(live(&r));
+    }
+    assert_int_equal(r.cyc.err.second_plant_events, 0u);
+    assert_int_equal(cycle_foreign_states(&r.cyc, &r.app, 2u), 1);   /* two conflicting states */
+    step_answered(&r);
+    assert_false(live(&r));                        /* this very period's command is zero */
+    assert_true((r.rec.fault_bits & APP_FAULT_SECOND_PLANT) != 0u);
+    assert_int_equal(cycle_foreign_states(&r.cyc, &r.app, 5u), 0);   /* latched: no new event */
+    assert_int_equal(r.cyc.err.foreign_states, 5u);
+    assert_int_equal(r.cyc.err.second_plant_events, 1u);
+    step_answered(&r);
+    assert_false(live(&r));
+    step_n(&r, 1u, 1);                             /* a clear, the count still 5: stays clear */
+    assert_int_equal(cycle_foreign_states(&r.cyc, &r.app, 5u), 0);
+    step_answered(&r);
+    assert_true(live(&r));
+    assert_int_equal(cycle_foreign_states(&r.cyc, &r.app, 6u), 1);   /* grows again: latches again */
+    assert_int_equal(r.cyc.err.second_plant_events, 2u);
+    assert_int_equal(r.cyc.err.second_master_events, 0u);            /* the other direction apart */
+}
+
+/* Second plant, the plant's own echo check: a fresh state with WIRE_STATE_FOREIGN latches the fault
+ * in the step that uses it (its command is zero), counted per flagged state; a stale flagged
+ * state (not fresh) is ignored, as every status bit of a stale state is. Exact. */
+static void test_second_plant_flag(void **s)
+{
+    (void)s;
+    static rig_t r;
+    rig_init(&r, 1000u, 1);
+    step_answered(&r);
+    step_answered(&r);
+    assert_true(live(&r));
+    wire_state_t w = st(r.sim_seq, r.cyc.last_cmd_seq, r.period);  /* seq not newer: stale */
+    w.status = WIRE_STATE_FOREIGN;
+    assert_int_not_equal(cycle_offer_state(&r.cyc, &w), state_fresh_yes);
+    step(&r);
+    assert_true(live(&r));
+    assert_int_equal(r.cyc.err.plant_foreign, 0u);
+    w = st(++r.sim_seq, r.cyc.last_cmd_seq, r.period);
+    w.status = WIRE_STATE_FOREIGN;
+    assert_int_equal(cycle_offer_state(&r.cyc, &w), state_fresh_yes);
+    step(&r);
+    assert_false(live(&r));                        /* the step on the flagged state: zero */
+    assert_true((r.rec.fault_bits & APP_FAULT_SECOND_PLANT) != 0u);
+    assert_int_equal(r.cyc.err.second_plant_events, 1u);
+    assert_int_equal(r.cyc.err.plant_foreign, 1u);
+    assert_int_equal(r.cyc.err.foreign_states, 0u); /* the link's count is a separate figure */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -372,6 +432,8 @@ int main(void)
         cmocka_unit_test(test_idle_lockstep),
         cmocka_unit_test(test_config),
         cmocka_unit_test(test_plant_safe_events),
+        cmocka_unit_test(test_second_plant_link_count),
+        cmocka_unit_test(test_second_plant_flag),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

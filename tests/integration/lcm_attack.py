@@ -11,11 +11,16 @@ CASE (each starts after --after seconds, once it has heard the traffic):
   seq_jump_state one state with seq + 10^6 (right counter and cmd_seq)
   replay        captures N commands and N states as sent, and publishes them again (once each)
   stamps        N states answering the last command with t_cmd_rx_ns far beyond the run
+  forge_state   a second plant (issue 27): for --for S seconds (default 1.2) at --rate HZ
+                (default 500), the newest genuine state with +2000 counts on every encoder word
+                (incremental and Gray), the next seq and E2E counter, a valid CRC; prints
+                "forge_state sent N first_seq F" (F: the seq of the first forged state)
 With --key the forged messages carry a MAC under that key (crypto_auth is not in Python's
 standard library: HMAC-SHA-512 truncated to 32 bytes is crypto_auth's definition, then the link's
 16-byte truncation). Prints one line: CASE sent N.
 """
 import argparse
+import copy
 import hashlib
 import hmac
 import sys
@@ -33,6 +38,8 @@ def main():
     ap.add_argument("--key")
     ap.add_argument("--count", type=int, default=100)
     ap.add_argument("--after", type=float, default=1.0)
+    ap.add_argument("--for", dest="for_s", type=float, default=1.2)
+    ap.add_argument("--rate", type=float, default=500.0)
     a = ap.parse_args()
     sys.path.insert(0, a.gen_py)
     import lcm
@@ -42,8 +49,11 @@ def main():
     heard = {"cmd": None, "state": None}
     captured = {"ROBOT_CMD": [], "ROBOT_STATE": []}
     cap = a.case == "replay"
+    ours = set()  # the bytes this sender published: never taken as "the newest genuine state"
 
     def on(ch, data):
+        if bytes(data) in ours:
+            return
         n = len(data) - (MAC_LEN if key else 0)
         if ch == "ROBOT_CMD":
             heard["cmd"] = joint_cmd_t.decode(data[:n])
@@ -108,11 +118,52 @@ def main():
             lc.publish("ROBOT_STATE", seal(m))
             sent += 1
             time.sleep(0.005)
+    elif a.case == "forge_state":
+        first = forge_states(lc, heard, seal, next_of, ours, a.for_s, a.rate)
+        sent = len(first)
+        print(f"{a.case} sent {sent} first_seq {first[0] if first else -1}")
+        return 0
     else:
         print(f"lcm_attack: unknown case '{a.case}'", file=sys.stderr)
         return 2
     print(f"{a.case} sent {sent}")
     return 0
+
+
+def gray_add(g, d):
+    """The 16-bit Gray word of (the position g encodes + d counts), mod 2^16."""
+    b = g & 0xFFFF
+    shift = 1
+    while shift < 16:  # Gray -> binary
+        b ^= b >> shift
+        shift <<= 1
+    b = (b + d) & 0xFFFF
+    v = b ^ (b >> 1)
+    return v - 0x10000 if v & 0x8000 else v  # int16 on the wire
+
+
+def forge_states(lc, heard, seal, next_of, ours, for_s, rate):
+    """Publishes forged states for for_s seconds at rate Hz (forge_state above). Returns the
+    seqs sent, in order."""
+    seqs = []
+    period = 1.0 / rate
+    t_next = time.monotonic()
+    t_end = t_next + for_s
+    while time.monotonic() < t_end:
+        while True:  # hear everything up to the next send time
+            left = t_next - time.monotonic()
+            if left <= 0:
+                break
+            lc.handle_timeout(max(1, int(left * 1000)))
+        m = next_of(copy.deepcopy(heard["state"]))  # the genuine one stays as heard
+        m.enc_incr_counts = [c + 2000 for c in m.enc_incr_counts]
+        m.enc_gray = [gray_add(g, 2000) for g in m.enc_gray]
+        data = seal(m)
+        ours.add(data)
+        lc.publish("ROBOT_STATE", data)
+        seqs.append(m.seq)
+        t_next += period
+    return seqs
 
 
 if __name__ == "__main__":

@@ -27,6 +27,20 @@
 #   wrong_key      both ends with #auth=KEY, 100 forged commands under another key: bad_mac == 100 at
 #                  the simulator, cmd_rejected == 0, controller foreign_cmds == 0, fault bits 0
 #   auth_clean     #auth=KEY, nothing attacked: as clean, bad_mac 0 on both sides
+#   forge_state    a second plant (issue 27): the newest genuine state + 2000 counts on every
+#                  encoder word, the next seq and E2E counter, a valid CRC, 500 Hz for 1.2 s:
+#                  APP_FAULT_SECOND_PLANT (0x20) latched once, at most LATCH_MAX = 5 periods after
+#                  the period whose state seq reached the first forged seq (a few periods: the
+#                  forged state conflicts with the genuine one of its seq when the second of the
+#                  two arrives, within about a period, and the simulator's echo check flags its
+#                  next state), the forged states that reached the law (ctl.csv rows, before the
+#                  latch, whose measured angle is off the plant's true angle for that seq by
+#                  > 0.1 rad; 2000 counts are 0.19 rad) at most those periods, the armature
+#                  current peak while the command is live (before the latch) at most 1.5x the
+#                  clean run's (issue 27; after the latch the plant brakes on a zero command at
+#                  speed, its safe stop, printed in i_a_max_a); the simulator counts foreign states
+# clean also: no second-plant count moves (controller conflicting, interleaved, flagged states;
+# simulator foreign states).
 # ATTACK_CASES="a b" runs a subset; RESULTS=FILE writes {case: {figures..., "ok": bool}} (make faults).
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
@@ -38,7 +52,7 @@ py="$top/.venv/bin/python"; gen="$build/gen/py"
 umask 077
 od -An -tx1 -N32 /dev/urandom | tr -d ' \n' > "$work/key"; echo >> "$work/key"
 od -An -tx1 -N32 /dev/urandom | tr -d ' \n' > "$work/other.key"; echo >> "$work/other.key"
-cases=${ATTACK_CASES:-clean forge_cmd seq_jump_cmd seq_jump_state replay second_ctl stamps wrong_key auth_clean}
+cases=${ATTACK_CASES:-clean forge_cmd seq_jump_cmd seq_jump_state replay second_ctl stamps wrong_key auth_clean forge_state}
 
 run_case() { # run_case CASE: one run of both processes with the attack of CASE, in $work/CASE
   local c=$1 d=$work/$1 url=$URL akey=()
@@ -72,6 +86,37 @@ for c in $cases; do run_case "$c"; done
 import csv, json, sys
 w, results, cases = sys.argv[1], sys.argv[2], sys.argv[3:]
 out, bad = {}, []
+LATCH_MAX = 5  # periods (forge_state above)
+
+
+def second_plant(d, i_max):
+    """forge_state's figures from ctl.csv, plant.csv and the attacker's line."""
+    first_seq = int(open(f"{d}/attack.txt").read().split("first_seq")[1])
+    q_true, ia = {}, []
+    with open(f"{d}/plant.csv") as f:
+        for row in csv.DictReader(f):
+            q_true[round(float(row["t_s"]) * 1000)] = (float(row["q1_rad"]), float(row["q2_rad"]))
+            ia.append((float(row["t_s"]), max(abs(float(row["ia1_a"])), abs(float(row["ia2_a"])))))
+    rows = list(csv.DictReader(open(f"{d}/ctl.csv")))
+    latch = next((int(r["cycle"]) for r in rows if int(r["fault"]) & 0x20), None)
+    t_latch = next((float(r["t_s"]) for r in rows if int(r["fault"]) & 0x20), 1e9)
+    # the current while the command was live (before the latch); after it the plant brakes on a
+    # zero command at speed (its safe stop), a current set by the speed, not by a forged state
+    i_live = max([0.0] + [i for t, i in ia if t < t_latch])
+    start = next((int(r["cycle"]) for r in rows if int(r["state_seq"]) >= first_seq), None)
+    used = 0
+    for r in rows:
+        q = q_true.get(int(r["state_seq"]))
+        # while the output is live: once 0x20 is latched the command is zero whatever the state
+        if r["fresh"] == "1" and q and not int(r["fault"]) & 0x20 and max(abs(float(r["qm1_rad"]) - q[0]),
+                                           abs(float(r["qm2_rad"]) - q[1])) > 0.1:
+            used += 1
+    return {"first_forged_seq": first_seq, "latch_cycle": latch, "attack_cycle": start,
+            "periods_to_latch": None if latch is None or start is None else latch - start,
+            "forged_used": used, "i_live_a": round(i_live, 2)}
+
+
+clean_i = None
 for case in cases:
     d = f"{w}/{case}"
     c = json.load(open(f"{d}/controller-stats.json")); s = json.load(open(f"{d}/sim-stats.json"))
@@ -89,14 +134,24 @@ for case in cases:
            "sim_rejected": s["link"]["rejected"], "sim_bad_mac": sl["bad_mac"],
            "safe_events": s["safe_events"], "cmd_rejected": pe["cmd_rejected"],
            "saturated": pe["saturated"], "current_limited": pe["current_limited"],
-           "i_a_max_a": round(i_max, 2), "untrusted_stamps": c["untrusted_stamps"]}
+           "i_a_max_a": round(i_max, 2), "untrusted_stamps": c["untrusted_stamps"],
+           "sp_foreign_states": c["second_plant"]["foreign_states"],
+           "sp_conflicting": c["second_plant"]["conflicting"], "sp_interleaved": c["second_plant"]["interleaved"],
+           "sp_flagged": c["second_plant"]["plant_flagged"], "sp_latched": c["second_plant"]["events"],
+           "sim_foreign_states": sl["foreign_states"]}
+    if case == "clean":
+        clean_i = fig["i_a_max_a"]
+    if case == "forge_state":
+        fig.update(second_plant(d, i_max))
+        fig["i_vs_clean"] = None if not clean_i else round(fig["i_live_a"] / clean_i, 2)
     # clean: nothing of the security counters moves. Drive saturation and rejected commands are
     # printed, not judged here: on this shared host a 10-70 ms late wake-up lets the arm run on a
     # held command, and the catch-up can ask for more than the 1000 V rating (control quality
     # under host hiccups, not an attack; test_lcm_realtime.sh judges the tracking)
     clean = (fig["foreign_cmds"] == 0 and fig["fault_bits"] == 0 and fig["watchdog_events"] == 0 and
              fig["ctl_stale_seq"] == 0 and fig["sim_stale_seq"] == 0 and
-             fig["ctl_bad_mac"] == 0 and fig["sim_bad_mac"] == 0)
+             fig["ctl_bad_mac"] == 0 and fig["sim_bad_mac"] == 0 and fig["sp_foreign_states"] == 0 and
+             fig["sp_flagged"] == 0 and fig["sp_latched"] == 0 and fig["sim_foreign_states"] == 0)
     want = {
         "clean": clean,
         "auth_clean": clean,
@@ -120,6 +175,11 @@ for case in cases:
         # its stamps marked untrusted: none is trusted blindly, however the race with the
         # genuine answer went
         "stamps": fig["untrusted_stamps"] + fig["ctl_rejected"] >= 100 and fig["untrusted_stamps"] <= 100,
+        # the peak-current bound needs the clean run of the same invocation (ATTACK_CASES with clean)
+        "forge_state": fig["sp_latched"] == 1 and fig["fault_bits"] & 0x20 and fig["sim_foreign_states"] > 0
+                       and fig.get("periods_to_latch") is not None and fig["periods_to_latch"] <= LATCH_MAX
+                       and fig["forged_used"] <= max(fig["periods_to_latch"], 0)
+                       and (fig["i_vs_clean"] is None or fig["i_vs_clean"] <= 1.5),
         "wrong_key": fig["sim_bad_mac"] == 100 and fig["cmd_rejected"] == 0 and fig["foreign_cmds"] == 0
                      and fig["fault_bits"] == 0,
     }[case]

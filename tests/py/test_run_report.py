@@ -12,7 +12,9 @@ What is checked, against references that are not the code under test:
   - control_section judges against BOUNDS: the same synthetic run passes when its RMS is below
     the bound and FAILs when scaled above it; a scenario without a bound says "not judged";
   - write() puts the control result before the timing report and every figure once;
-  - plots.figure_title says which runs an overlay drew when fewer than its runs are given.
+  - plots.figure_title says which runs an overlay drew when fewer than its runs are given;
+  - a latched second plant (controller-stats.json second_plant.events) leads the summary and
+    report.md, before the control result; a clean run has no such line (exact: text).
 """
 import math
 import pathlib
@@ -87,6 +89,19 @@ def test_write_orders_result_first(tmp_path):
     assert md.index("## Control result") < md.index("## Run summary") < md.index("# Timing report")
     for png in ("joints.png", "torques.png", "latency_hist.png"):
         assert md.count(f"({png})") == 1, png
+
+
+def test_second_plant_leads_the_report(tmp_path):
+    cstats = {"second_plant": {"events": 1, "conflicting": 600, "interleaved": 1,
+                               "plant_flagged": 1249, "foreign_states": 601},
+              "second_master": {"events": 0, "foreign_cmds": 0}}
+    lines = run_report.security_lines(cstats, {"link_security": {"foreign_states": 601}})
+    assert len(lines) == 1 and lines[0].startswith("SECURITY: SECOND PLANT") and "0x20" in lines[0]
+    assert run_report.security_lines({"second_plant": {"events": 0}}, {}) == []
+    run_report.write(str(tmp_path), "scenarios/p8_11_gains_b.ini", "realtime", "lcm", "2",
+                     _tr(1e-3), INFO, lines + ["a summary line"], [])
+    md = (tmp_path / "report.md").read_text()
+    assert md.index("**SECURITY: SECOND PLANT") < md.index("## Control result")
 
 
 def test_overlay_title_names_what_it_drew():

@@ -272,6 +272,9 @@ def write(run, scenario, mode, transport, duration, tr, info, summary_lines, fig
     if problems:
         L += ["**INCOMPLETE RUN:** what follows is what was recorded; " + "; ".join(problems) + ".",
               ""]
+    L += [f"**{ln}**" for ln in summary_lines if ln.startswith(SECURITY)]  # a second sender leads
+    if any(ln.startswith(SECURITY) for ln in summary_lines):
+        L += [""]
     L += [f"Scenario `{scenario}`, mode {mode}, transport `{transport}`, duration asked "
           f"{duration} s, recorded {'n/a' if rec is None else f'{rec:g}'} s"
           f"{' (interrupted)' if interrupted else ''}.", ""]
@@ -464,8 +467,32 @@ def plant_lines(tr, info):
     return lines
 
 
+SECURITY = "SECURITY: "
+
+
+def security_lines(cstats, sstats):
+    """The second-sender alarms of a run (issue 27), first in the summary and in report.md: a
+    second plant (states no plant, or a second one, sent) and a second master (commands this
+    controller did not send), each when its fault latched."""
+    sp, sm = cstats.get("second_plant", {}), cstats.get("second_master", {})
+    lines = []
+    if sp.get("events"):
+        lines.append(f"{SECURITY}SECOND PLANT: states this controller's plant did not send reached "
+                     f"it; fault 0x20 latched {sp.get('events')} time(s), command zeroed "
+                     f"(conflicting states {sp.get('conflicting')}, interleaved stream "
+                     f"{sp.get('interleaved')}, states the plant flagged {sp.get('plant_flagged')}, "
+                     f"foreign states the simulator heard "
+                     f"{sstats.get('link_security', {}).get('foreign_states')})")
+    if sm.get("events"):
+        lines.append(f"{SECURITY}SECOND MASTER: commands this controller did not send were on its "
+                     f"bus; fault 0x10 latched {sm.get('events')} time(s) (foreign commands "
+                     f"{sm.get('foreign_cmds')})")
+    return lines
+
+
 def summary_text(run, tr, lat, cstats, sstats, info):
-    lines = [f"plant {kind_label(info)}, controller {info['ctl']}"] + plant_lines(tr, info)
+    lines = security_lines(cstats, sstats or {})
+    lines += [f"plant {kind_label(info)}, controller {info['ctl']}"] + plant_lines(tr, info)
     w, r = lat["wake_latency_ns"], lat["rtt_ns"]
     lines.append(f"wake-up latency p50 {us(w['p50'])}, p99 {us(w['p99'])}, max {us(w['max'])}")
     lines.append(f"round trip p50 {us(r['p50'])}, p99 {us(r['p99'])} ({r['n']} answered); "
@@ -474,7 +501,11 @@ def summary_text(run, tr, lat, cstats, sstats, info):
     lines.append(f"overruns {lat['overruns']}, skipped periods {lat['skipped']}, "
                  f"cycles {cstats.get('cycles')}")
     e2e = cstats.get("link", {}).get("e2e", {})
-    lines.append(f"faults: watchdog events {cstats.get('watchdog_events')}, fault bits "
+    sp = cstats.get("second_plant", {})
+    lines.append(f"faults: second plant latched {sp.get('events')} (foreign states "
+                 f"{sp.get('foreign_states')}, flagged by the plant {sp.get('plant_flagged')}), "
+                 f"second master latched {cstats.get('second_master', {}).get('events')}, "
+                 f"watchdog events {cstats.get('watchdog_events')}, fault bits "
                  f"0x{int(cstats.get('fault_bits', 0)):x}, app fault periods "
                  f"{cstats.get('app', {}).get('fault_periods')}; E2E rejected "
                  f"{cstats.get('link', {}).get('rejected')} ({', '.join(f'{k} {v}' for k, v in e2e.items())})")

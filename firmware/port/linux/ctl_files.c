@@ -183,6 +183,11 @@ static int write_stats(const ctl_t *c)
             (unsigned)ce->watchdog_events, c->cyc.first_trip_step, (unsigned)ce->clears,
             (unsigned)c->app.fault_bits);
     fprintf(f, " \"send_failure_runs\": %" PRIu64 ",\n", c->send_fail_runs);
+    const link_stats_t *ls = link_get_stats(&c->link);
+    fprintf(f, " \"second_plant\": {\"foreign_states\": %u, \"conflicting\": %u, \"interleaved\": %u, "
+               "\"plant_flagged\": %u, \"events\": %u},\n",
+            (unsigned)ce->foreign_states, (unsigned)ls->conflicting_states, (unsigned)ls->interleaved,
+            (unsigned)ce->plant_foreign, (unsigned)ce->second_plant_events);
     fprintf(f, " \"second_master\": {\"foreign_cmds\": %u, \"events\": %u}, \"plant_status\": "
                "{\"cmd_stale\": %u, \"brake\": %u, \"fault\": %u, \"safe_events\": %u},\n",
             (unsigned)ce->foreign_cmds, (unsigned)ce->second_master_events,

@@ -181,7 +181,9 @@ static void control_and_send(ctl_t *c, ctl_rec_t *r, uint32_t period, uint32_t e
     g_clear = 0;
     const wire_state_t *s = cycle_state(&c->cyc);
     r->state_age_ns = s != NULL ? (int64_t)(link_now_ns() - s->t_send_ns) : -1;
-    (void)cycle_foreign_cmds(&c->cyc, &c->app, link_get_stats(&c->link)->foreign_cmds);
+    const link_stats_t *ls = link_get_stats(&c->link);
+    (void)cycle_foreign_cmds(&c->cyc, &c->app, ls->foreign_cmds);
+    (void)cycle_foreign_states(&c->cyc, &c->app, ls->conflicting_states + ls->interleaved);
     cycle_step(&c->cyc, &c->app, &in, &c->last_cmd, &r->a);
     r->rtt_ns = r->up_ns = r->sim_ns = r->down_ns = -1;
     send_cmd(c, &c->last_cmd,
