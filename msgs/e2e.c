@@ -226,33 +226,35 @@ e2e_status_t e2e_rx_update(e2e_rx_t *self, int crc_ok, uint8_t counter)
         self->last_counter = counter;
     } else {
         /* Both in 0..mod-1, so counter + mod - last is in 1..2 mod - 1 and never wraps. */
-        unsigned delta = ((unsigned)counter + mod - self->last_counter) % mod;
-        if (delta == 0u) {
-            st = e2e_status_repeated;
-        } else if (delta == 1u) {
+        const unsigned delta = ((unsigned)counter + mod - self->last_counter) % mod;
+        const unsigned cd = ((unsigned)counter + mod - self->cand_counter) % mod;
+        if (delta == 1u) {
             st = e2e_status_ok;
             self->last_counter = counter;
-        } else if (delta <= self->max_delta_counter) {
+            self->have_cand = 0u; /* the reference's stream is alive: the candidate is forgotten */
+        } else if (delta >= 2u && delta <= self->max_delta_counter) {
             st = e2e_status_ok_some_lost;
             self->last_counter = counter;
+            self->have_cand = 0u;
             self->lost = (self->lost <= UINT32_MAX - (delta - 1u)) ? self->lost + (delta - 1u)
                                                                     : UINT32_MAX;
+        } else if (self->have_cand != 0u && cd >= 1u && cd <= self->max_delta_counter) {
+            /* Re-synchronise only on a confirmed candidate (e2e.h), so that one forged or stale
+             * frame never moves the reference. Tried before "repeated": a stale frame accepted
+             * inside the window (a counter that wrapped) can leave the reference one period
+             * ahead, and the genuine stream then meets it with delta 0 (the campaign's delayed
+             * message followed by a drop). */
+            st = e2e_status_ok_some_lost;
+            self->last_counter = counter;
+            self->have_cand = 0u;
+            self->lost = (self->lost <= UINT32_MAX - (cd - 1u)) ? self->lost + (cd - 1u)
+                                                                 : UINT32_MAX;
+        } else if (delta == 0u) {
+            st = e2e_status_repeated;
         } else {
-            /* Out of the window: re-synchronise only on a confirmed candidate (e2e.h), so that
-             * one forged or stale frame never moves the reference. */
-            const unsigned cd = ((unsigned)counter + mod - self->cand_counter) % mod;
-            if (self->have_cand != 0u && cd >= 1u && cd <= self->max_delta_counter) {
-                st = e2e_status_ok_some_lost;
-                self->last_counter = counter;
-                self->have_cand = 0u;
-            } else {
-                st = e2e_status_wrong_sequence;
-                self->cand_counter = counter;
-                self->have_cand = 1u;
-            }
-        }
-        if (delta >= 1u && delta <= self->max_delta_counter) {
-            self->have_cand = 0u; /* the reference's stream is alive: the candidate is forgotten */
+            st = e2e_status_wrong_sequence;
+            self->cand_counter = counter;
+            self->have_cand = 1u;
         }
     }
     self->count[st]++;
