@@ -11,8 +11,10 @@ The model (written from the documented rules, not from the C code):
     wrong_sequence and leaves the counter's reference alone (a reordered or delayed message
     never re-synchronises the counter); the same seq (a lockstep resend) goes on to the counter.
   E2E receiver (msgs/e2e.h, Profile 1 as used by LCM): counter mod 15, max delta 3; wrong_crc and
-    repeated leave the reference; ok / ok_some_lost / wrong_sequence take the new counter
-    (wrong_sequence re-synchronises at once).
+    repeated leave the reference; ok / ok_some_lost take the new counter; a counter outside the
+    window is wrong_sequence and becomes the candidate (the reference stays); a later counter
+    1..3 after the candidate and outside the reference's window re-synchronises on it
+    (ok_some_lost), checked before "repeated".
   Lockstep (firmware/port/linux/main.c, host_sim/serve.c): the sender's message k carries seq k;
     the receiver applies a usable message with a seq newer than the newest applied and answers it;
     a usable message with an OLDER seq is stale (counted, never applied, never answered: serve's
@@ -39,10 +41,17 @@ def classify(rx, crc_ok, ctr):
     if not crc_ok:
         return "wrong_crc"
     d = (ctr - rx["last"]) % MOD
+    if 1 <= d <= MAX_DELTA:
+        rx["last"], rx["cand"] = ctr, None
+        return "ok" if d == 1 else "ok_some_lost"
+    cand = rx.get("cand")
+    if cand is not None and 1 <= (ctr - cand) % MOD <= MAX_DELTA:
+        rx["last"], rx["cand"] = ctr, None
+        return "ok_some_lost"
     if d == 0:
         return "repeated"
-    rx["last"] = ctr
-    return "ok" if d == 1 else "ok_some_lost" if d <= MAX_DELTA else "wrong_sequence"
+    rx["cand"] = ctr
+    return "wrong_sequence"
 
 
 def one_event(kind, delay, seq_window=True):

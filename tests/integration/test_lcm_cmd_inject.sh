@@ -32,7 +32,7 @@ set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
 in_netns "$@"
 need_bins
-work=$(mktemp -d "${TMPDIR:-/tmp}/lcm_cmd_inj.XXXXXX"); trap 'rm -rf "$work"' EXIT
+work=$(mktemp -d "${TMPDIR:-/tmp}/lcm_cmd_inj.XXXXXX"); [ -n "${KEEP:-}" ] || trap "rm -rf $work" EXIT; echo "work: $work"
 py=$top/.venv/bin/python
 model=$top/tests/integration/lockstep_inject_model.py
 base=scenarios/p8_11_gains_b.ini

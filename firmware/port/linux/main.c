@@ -183,7 +183,11 @@ static void control_and_send(ctl_t *c, ctl_rec_t *r, uint32_t period, uint32_t e
     r->state_age_ns = s != NULL ? (int64_t)(link_now_ns() - s->t_send_ns) : -1;
     const link_stats_t *ls = link_get_stats(&c->link);
     (void)cycle_foreign_cmds(&c->cyc, &c->app, ls->foreign_cmds);
-    (void)cycle_foreign_states(&c->cyc, &c->app, ls->conflicting_states + ls->interleaved);
+    /* Conflicting states only: a state stream interleaved with ours (seq_guard's interleaved) is
+     * also what a genuine state delayed past newer ones looks like (link injection, a slow
+     * path), so it is counted and reported, not latched; a second plant's own stream is caught
+     * by the simulator's echo check (WIRE_STATE_FOREIGN) and, when it takes our seqs, here. */
+    (void)cycle_foreign_states(&c->cyc, &c->app, ls->conflicting_states);
     cycle_step(&c->cyc, &c->app, &in, &c->last_cmd, &r->a);
     r->rtt_ns = r->up_ns = r->sim_ns = r->down_ns = -1;
     send_cmd(c, &c->last_cmd,
