@@ -179,6 +179,16 @@ static void one_chunk(link_t *link, model_t *md, unsigned chan, const uint8_t *d
             md->wrong_length++;
         }
     }
+    if (md->plant && chan == 1u) {
+        /* the simulator decodes its own state channel too (the echo check for a second plant):
+         * a decode error is counted the same way (a valid foreign state: foreign_states) */
+        const size_t state_size = (size_t)robot_joint_state_t_encoded_size(&zs);
+        if (!starts_with_hash(d, n, __robot_joint_state_t_get_hash())) {
+            md->undecodable++;
+        } else if (!is_state || n != state_size) {
+            md->wrong_length++;
+        }
+    }
     if (our_chan && !starts_with_hash(d, n, our_hash)) {
         md->undecodable++;
     } else if (our_chan && (!decodes || n != our_size)) {
