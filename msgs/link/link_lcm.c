@@ -87,8 +87,10 @@ typedef struct {
     unsigned own_id;             /* tx_cmd (controller) or tx_state (plant): the type it sends */
     seq_guard_result_t last_guard; /* the freshness verdict of the last CRC-valid message */
     uint32_t seen_seq[LCM_SEEN_RING]; /* controller: usable states at seq % LCM_SEEN_RING: seq, */
-    uint32_t seen_digest[LCM_SEEN_RING]; /* ... and the digest of their content (state_digest) */
+    uint8_t seen_enc[LCM_SEEN_RING][ENC_BUF_MAX]; /* ... and their encoding as received */
     uint8_t seen_have[LCM_SEEN_RING];
+    uint8_t state_content[ENC_BUF_MAX]; /* 1 at the bytes of a state's encoding that are its
+                                           content: not t_send_ns, e2e_counter, crc (open) */
     uint32_t sent_seq[LCM_SENT_RING]; /* the messages sent, at seq % LCM_SENT_RING: seq, the CRC */
     uint32_t sent_crc[LCM_SENT_RING][LCM_SENT_COPIES]; /* the CRCs it went out with: the first
                                           send, lockstep re-sends (new stamp), injected copies */
@@ -365,7 +367,7 @@ static void copy_state(lcm_impl_t *im, const robot_joint_state_t *m)
         }                                                                                          \
         st = check(im, crc_of_encoding(&im->lay[ID], rbuf->data) == u32_of(m.crc), m.e2e_counter,  \
                    u32_of(m.seq), (uint64_t)m.t_send_ns);                                          \
-        NOTE(im, &m, st);                                                                          \
+        NOTE(im, &m, rbuf->data, st);                                                              \
         if (!e2e_status_usable(st)) {                                                              \
             return;                                                                                \
         }                                                                                          \
@@ -374,47 +376,64 @@ static void copy_state(lcm_impl_t *im, const robot_joint_state_t *m)
         im->st = st;                                                                               \
         im->have = 1;                                                                              \
     }
-/* A digest of a state's content: its encoding with the stamp t_send_ns, the E2E counter and
- * the CRC zeroed (a lockstep re-send of a state changes exactly these). */
-static uint32_t state_digest(const lcm_impl_t *im, const robot_joint_state_t *m)
+/* The content bytes of a state's encoding (state_content): the bytes that do not change when
+ * t_send_ns, e2e_counter and crc do (a lockstep re-send of a state changes exactly these), found
+ * by encoding a zeroed state and one with those three fields all ones. 0, or -1 if it cannot be
+ * encoded. */
+static int state_content_mask(lcm_impl_t *im)
 {
-    uint8_t enc[ENC_BUF_MAX];
-    robot_joint_state_t c = *m;
-    c.t_send_ns = 0;
-    c.e2e_counter = 0;
-    c.crc = 0;
-    if (robot_joint_state_t_encode(enc, 0, (int)im->lay[tx_state].size, &c) !=
-        (int)im->lay[tx_state].size) {
-        return 0u;
+    uint8_t a[ENC_BUF_MAX], b[ENC_BUF_MAX];
+    robot_joint_state_t z, o;
+    const int n = (int)im->lay[tx_state].size;
+    memset(&z, 0, sizeof z);
+    o = z;
+    o.t_send_ns = -1;
+    o.e2e_counter = -1;
+    o.crc = -1;
+    if (robot_joint_state_t_encode(a, 0, n, &z) != n || robot_joint_state_t_encode(b, 0, n, &o) != n) {
+        return -1;
     }
-    return e2e_crc32(enc, im->lay[tx_state].size);
+    for (int j = 0; j < n; ++j) {
+        im->state_content[j] = (uint8_t)(a[j] == b[j]);
+    }
+    return 0;
 }
 
-/* Controller: a second plant by content. A usable state is remembered by seq; a later CRC-valid
- * state repeating (or behind) the reference whose seq is remembered with another digest is a
- * second state for that seq: counted in conflicting_states. The same content again is not. */
-static void note_state(lcm_impl_t *im, const robot_joint_state_t *m, e2e_status_t st)
+/* Controller: a second plant by content. A usable state is remembered by seq (its encoding, a
+ * copy: cheaper per message than a digest); a later CRC-valid state repeating (or behind) the
+ * reference whose seq is remembered with other content bytes is a second state for that seq:
+ * counted in conflicting_states. The same content again is not. */
+static void note_state(lcm_impl_t *im, const robot_joint_state_t *m, const void *data,
+                       e2e_status_t st)
 {
     const uint32_t seq = u32_of(m->seq);
     const unsigned i = seq % LCM_SEEN_RING;
+    const size_t n = im->lay[tx_state].size;
     if (st == e2e_status_wrong_crc) {
         return;
     }
-    const uint32_t dg = state_digest(im, m);
     if (e2e_status_usable(st)) {
+        memcpy(im->seen_enc[i], data, n);
         im->seen_seq[i] = seq;
-        im->seen_digest[i] = dg;
         im->seen_have[i] = 1u;
     } else if ((im->last_guard == seq_guard_repeated || im->last_guard == seq_guard_old) &&
-               im->seen_have[i] && im->seen_seq[i] == seq && im->seen_digest[i] != dg) {
-        im->owner->stats.conflicting_states++;
+               im->seen_have[i] && im->seen_seq[i] == seq) {
+        const uint8_t *d = data;
+        for (size_t j = 0; j < n; ++j) {
+            if (im->state_content[j] && d[j] != im->seen_enc[i][j]) {
+                im->owner->stats.conflicting_states++;
+                return;
+            }
+        }
     }
 }
 
-static void note_cmd(lcm_impl_t *im, const robot_joint_cmd_t *m, e2e_status_t st)
+static void note_cmd(lcm_impl_t *im, const robot_joint_cmd_t *m, const void *data,
+                     e2e_status_t st)
 {
     (void)im;
     (void)m;
+    (void)data;
     (void)st;
 }
 
@@ -605,7 +624,7 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
     if (layout_of_robot_joint_cmd_t(&im->lay[tx_cmd]) != 0 ||
         layout_of_robot_joint_state_t(&im->lay[tx_state]) != 0 ||
         layout_of_robot_status_t(&im->lay[tx_status]) != 0 ||
-        layout_of_robot_timing_t(&im->lay[tx_timing]) != 0) {
+        layout_of_robot_timing_t(&im->lay[tx_timing]) != 0 || state_content_mask(im) != 0) {
         (void)snprintf(err, err_len, "lcm: a message type's encoding has no 4-byte crc field");
         lcm_destroy(im->lcm);
         free(im);
