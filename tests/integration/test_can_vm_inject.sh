@@ -16,7 +16,9 @@
 #      corrupt/truncate/wrong_node -> wrong_crc + ok_some_lost (the re-sent frame of that id)
 #      drop/unknown_id             -> ok_some_lost (unknown_id: the kernel filter drops it)
 #      repeat                      -> repeated
-#      reorder                     -> 2 ok_some_lost + wrong_sequence (resync on the old frame)
+#      reorder                     -> ok_some_lost + wrong_sequence (the old frame is only a
+#                                     re-synchronisation candidate: the next frame continues the
+#                                     reference, msgs/e2e.h)
 #    Checks, all EXACT (vcan loses nothing; an unplanned loss or extra frame fails the test):
 #      controller e2e per class as above; initial == 4 (one per state frame id); link.rejected ==
 #      corrupt+truncate+wrong_node+repeat+reorder; sum of e2e == state frames on the bus (candump)
@@ -139,7 +141,7 @@ need(i["emit_errors"] == 0, "emit errors")
 lossy = i["corrupt"] + i["drop"] + i["reorder"] + i["truncate"] + i["unknown_id"] + i["wrong_node"]
 exp = {"wrong_crc": i["corrupt"] + i["truncate"] + i["wrong_node"], "repeated": i["repeat"],
        "wrong_sequence": i["reorder"], "initial": 4,
-       "ok_some_lost": lossy - i["reorder"] + 2 * i["reorder"]}
+       "ok_some_lost": lossy}
 for k, v in exp.items():
     need(e[k] == v, f"controller e2e {k}: {e[k]} != {v}")
 need(l["rejected"] == i["corrupt"] + i["truncate"] + i["wrong_node"] + i["repeat"] + i["reorder"],

@@ -7,7 +7,8 @@ length must match, the signals must decode (cantools), byte 0 must be the E2E CR
 (2, the default: CRC-8H2F over [bytes 1..7, id low byte]; 1: CRC-8 SAE J1850 over [id low byte,
 id high byte, bytes 1..7]; tools/robot_bench/can_e2e_ref.py), and the counter (byte 1 bits 0-3) must follow
 the previous one of the same id by 1 (mod 16, or 15 in Profile 1); a step of
-2..max-delta is counted as ok_some_lost (frames lost), anything else as repeated/wrong_sequence.
+2..max-delta is counted as ok_some_lost (frames lost), anything else as repeated/wrong_sequence
+(an out-of-window counter is a re-synchronisation candidate, confirmed by the next frame).
 Classification as msgs/e2e.h. Prints a summary; exit 0 only if every frame decoded and every
 frame is initial/ok (ok_some_lost and errors make it exit 1). Error frames (id with the CAN_ERR
 flag and the bus-error class, as python-can reads them; other error classes have an id not in
@@ -38,20 +39,26 @@ def frame_ids(lines):
 
 
 def classify(last, counter, crc_ok, max_delta, profile=DEFAULT_PROFILE):
-    """Returns (status, new_last) as e2e_rx_update in msgs/e2e.c."""
+    """Returns (status, new_last) as e2e_rx_update in msgs/e2e.c, with last = None (no frame yet)
+    or (reference counter, candidate counter or None): a counter outside the reference's window
+    is wrong_sequence and becomes the candidate; one 1..max_delta after the candidate (and not in
+    the reference's window) re-synchronises on it (ok_some_lost), tried before "repeated"."""
     mod = COUNTER_MOD[profile]
     if not crc_ok or counter >= mod:
         return "wrong_crc", last
     if last is None:
-        return "initial", counter
-    delta = (counter - last) % mod
+        return "initial", (counter, None)
+    ref, cand = last
+    delta = (counter - ref) % mod
+    if delta == 1:
+        return "ok", (counter, None)
+    if 2 <= delta <= max_delta:
+        return "ok_some_lost", (counter, None)
+    if cand is not None and 1 <= (counter - cand) % mod <= max_delta:
+        return "ok_some_lost", (counter, None)
     if delta == 0:
         return "repeated", last
-    if delta == 1:
-        return "ok", counter
-    if delta <= max_delta:
-        return "ok_some_lost", counter
-    return "wrong_sequence", counter
+    return "wrong_sequence", (ref, counter)
 
 
 def check_log(lines, db, max_delta=3, verbose=False, out=sys.stdout, profile=DEFAULT_PROFILE):
