@@ -118,7 +118,7 @@ $(BUILD)/gen/%.o: $(BUILD)/gen/%.c ; $(call compile,$(GEN_CFLAGS))
 
 # ---------------------------------------------------------------- rules
 .SECONDARY:
-.PHONY: all test test-unit test-py check-layout firmware-size clean help report timing doctor
+.PHONY: all test test-unit test-long test-py check-layout firmware-size clean help report timing doctor
 all: $(BINS) $(TEST_BIN)
 
 $(GEN_STAMP): $(wildcard msgs/lcm/*.lcm) $(wildcard $(DBC)) build/config.mk
@@ -177,6 +177,14 @@ test: build/config.mk
 	@$(MAKE) --no-print-directory firmware-size
 	@$(MAKE) --no-print-directory SAN=1 all
 	@bash tools/run_tests.sh build build/san
+
+# The long tier: the integration scripts marked "# tier: long" (long, rarely broken: the fuzzers,
+# the endurance run), normal and sanitized; make test leaves them out and names them, CI runs both.
+test-long: build/config.mk
+	@bash tools/doctor.sh --quiet
+	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory SAN=1 all
+	@bash tools/run_tests.sh --long build build/san
 
 # ---------------------------------------------------------------- bare-metal Cortex-M4F
 ARM_CC := arm-none-eabi-gcc
@@ -545,6 +553,7 @@ help:
 	@echo "make doctor   check every external command the targets and tests use (names the Debian package)"
 	@echo "make test     every test (CI): doctor, layout, unit (CMocka), sanitizer build, Python, integration"
 	@echo "make test-unit  the fast tier: CMocka and pytest only (no integration scripts, no VM)"
+	@echo "make test-long  the long tier: the fuzzers and the endurance run (CI runs it after make test)"
 	@echo "make test-py  pytest on tests/py alone"
 	@echo "make check-layout  firmware/ and host_sim/ include only msgs/ and themselves"
 	@echo "make sweep SCENARIO=F GRID=\"KEY=V1,V2 ...\"  a scenario over a grid of overrides (harness), table + plots"

@@ -5,7 +5,7 @@
 # "failing:" (one line per failure), "skipped: N" (one line per skipped case: id [build]: reason)
 # and, on the lines right above the summary, "retried: N" (one line per extra attempt a test
 # needed: id [build]: why the attempt before failed). Both counts are printed even when 0.
-#   tools/run_tests.sh [--unit] BUILD_DIR [BUILD_DIR...]
+#   tools/run_tests.sh [--unit | --long] BUILD_DIR [BUILD_DIR...]
 # For each build dir: every CMocka binary under BUILD_DIR/tests/. Then, with the first build dir's
 # binaries: pytest on tests/py, every tests/integration/test_*.sh and robot-bench bench-check (make
 # bench-check, one case); the scripts marked
@@ -13,6 +13,10 @@
 # --unit (make test-unit, the fast tier): the CMocka binaries and pytest only, without the pytest
 # files that boot the CAN test VM (tests/py/test_*vm*.py) and without the integration scripts
 # (the summary says what the tier left out).
+# Tiers of the integration scripts: a script whose header has the line "# tier: long" (long, and
+# rarely broken: the fuzzers, the endurance run) is left out of the default run (make test, the
+# summary names it) and run by --long (make test-long: those scripts only, with their sanitizer
+# pass; .ci/run calls it after make test, so CI runs every script).
 # Counting (each case once: passed, failed or skipped):
 #   - CMocka: its own summaries ("[  PASSED  ] N", "[  FAILED  ] N", "[  SKIPPED ] N test(s)",
 #     the skipped cases by name); a binary that dies without a summary is one failed case;
@@ -40,9 +44,20 @@ top=$(cd "$(dirname "$0")/.." && pwd)
 root=$(cd "${RUN_TESTS_ROOT:-$top}" && pwd) || { echo "run_tests.sh: no such tree: $RUN_TESTS_ROOT" >&2; exit 2; }
 cd "$root"
 py=$top/.venv/bin/python
-unit=0
-if [ "${1:-}" = --unit ]; then unit=1; shift; fi
-[ $# -ge 1 ] || { echo "run_tests.sh: usage: $0 [--unit] BUILD_DIR [BUILD_DIR...]" >&2; exit 2; }
+unit=0; long=0
+if [ "${1:-}" = --unit ]; then unit=1; shift
+elif [ "${1:-}" = --long ]; then long=1; shift; fi
+[ $# -ge 1 ] || { echo "run_tests.sh: usage: $0 [--unit | --long] BUILD_DIR [BUILD_DIR...]" >&2; exit 2; }
+# the integration scripts of this run's tier (sorted); long_scripts: those of the long tier
+long_scripts=$(grep -l '^# tier: long' tests/integration/test_*.sh 2>/dev/null | sort)
+tier_scripts() { # [--sanitizer]: the scripts this tier runs (those marked "# sanitizer: yes")
+  local s
+  for s in $(ls tests/integration/test_*.sh 2>/dev/null | sort); do
+    [ "${1:-}" = --sanitizer ] && ! grep -q '^# sanitizer: yes' "$s" && continue
+    if grep -q '^# tier: long' "$s"; then [ "$long" -eq 1 ] && echo "$s"
+    else [ "$long" -eq 0 ] && echo "$s"; fi
+  done
+}
 export BUILD_DIR=$1
 ci=0; [ "${CI:-}" = true ] && ci=1
 log=$(mktemp -d)
@@ -109,6 +124,7 @@ count_cmocka() { # file -> sets p f s, and cases (the skipped cases' names, one 
 }
 
 for b in "$@"; do
+  [ "$long" -eq 1 ] && break   # the long tier: integration scripts only
   # one CMocka binary per source tests/<area>/test_*.c (a stale binary whose source is gone is not
   # run; a missing one is a failure)
   for src in $(ls tests/*/test_*.c 2>/dev/null | sort); do
@@ -136,7 +152,7 @@ done
 
 # ---------------------------------------------------------------- pytest
 vm_py=()
-if compgen -G "tests/py/test_*.py" >/dev/null; then
+if [ "$long" -eq 0 ] && compgen -G "tests/py/test_*.py" >/dev/null; then
   echo "=== pytest tests/py"
   out="$log/pytest.log"; xml="$log/pytest.xml"
   skip_vm=()
@@ -207,9 +223,11 @@ run_integration() { # script build_dir label ('' or the build dir of the sanitiz
   esac
 }
 if [ "$unit" -eq 0 ]; then   # --unit: no integration scripts
-  for s in $(ls tests/integration/test_*.sh 2>/dev/null | sort); do
+  for s in $(tier_scripts); do
     run_integration "$s" "$1" ""
   done
+fi
+if [ "$unit" -eq 0 ] && [ "$long" -eq 0 ]; then  # not in the long tier: these two cases
   # The regression guard (make bench-check): instruction counts against tools/bench-baseline.json,
   # with the first (non-sanitized) build's binaries; one case.
   if [ -f tools/robot_bench/bench_check.py ]; then
@@ -234,10 +252,12 @@ if [ "$unit" -eq 0 ]; then   # --unit: no integration scripts
     if [ "$rc" -ne 0 ]; then fail=$((fail + 1)); failed_names+=("mutants-sample (exit $rc)")
     else pass=$((pass + 1)); fi
   fi
+fi
+if [ "$unit" -eq 0 ]; then
   # Scripts marked "# sanitizer: yes" in their header run again with the binaries of the second
   # build dir (make test passes build/san: ASan + UBSan), so the process-level tests run sanitized.
   if [ $# -ge 2 ]; then
-    for s in $(grep -l '^# sanitizer: yes' tests/integration/test_*.sh 2>/dev/null | sort); do
+    for s in $(tier_scripts --sanitizer); do
       run_integration "$s" "$2" "$2"
     done
   fi
@@ -249,6 +269,8 @@ if [ "$unit" -eq 1 ]; then
   n_int=$(ls tests/integration/test_*.sh 2>/dev/null | wc -l)
   bc=; [ -f tools/robot_bench/bench_check.py ] && bc=", bench-check"
   echo "not in the --unit tier (make test runs them): $n_int integration scripts$bc${vm_py[*]:+, ${vm_py[*]}}"
+elif [ "$long" -eq 0 ] && [ -n "$long_scripts" ]; then
+  echo "not in this tier (make test-long runs them, and CI after make test): $(echo $long_scripts)"
 fi
 if [ "$ci" -eq 1 ]; then   # an allow-list entry that nothing needed: say so (keep the lists short)
   for a in allow_skip allow_retry; do

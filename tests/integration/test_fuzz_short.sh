@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# tier: long
 # Every libFuzzer target of tests/fuzz for a short time (FUZZ_SECONDS, default 15): how CI "runs
 # each fuzzer for a short time". Fails if any target fails to build or crashes (an ASan/UBSan/LSan
 # report, a violated invariant, a hang over 10 s).

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# tier: long
 # Short endurance run (docs/faults.md "Endurance"): tools/soak.sh for 60 s, controller + host_sim
 # serve over LCM in a private network namespace. Passes when the run completes (controller exit 0)
 # and both processes' RSS stays flat after the 5 s warm-up (growth <= 512 kB: every buffer is

@@ -71,12 +71,12 @@ def make_tree(tmp_path, scripts=None):
     return root, build
 
 
-def run(root, build, ci):
+def run(root, build, ci, tier=None):
     env = {k: v for k, v in os.environ.items() if k != "CI"}
     if ci:
         env["CI"] = "true"
     env["RUN_TESTS_ROOT"] = str(root)
-    r = subprocess.run(["bash", RUNNER, str(build)], capture_output=True, text=True, env=env,
+    r = subprocess.run(["bash", RUNNER] + ([tier] if tier else []) + [str(build)], capture_output=True, text=True, env=env,
                        timeout=300)
     return r.returncode, r.stdout.splitlines()
 
@@ -162,3 +162,24 @@ def test_skip_line_with_exit_0_and_an_entry_without_reason_fail(tmp_path):
     _, failing = section(lines, "failing:")
     assert any("test_lies.sh" in f and "exited 0" in f for f in failing), failing
     assert any("allow-retry.txt:1:" in f and "no reason" in f for f in failing), failing
+
+
+def test_long_tier_is_left_out_by_name_and_run_by_long(tmp_path):
+    # a script marked "# tier: long" is not run by the default run (make test), which names it,
+    # and is the only thing the --long run (make test-long) runs: each script runs in exactly one
+    # of the two, so CI, which calls both, runs every one
+    root, build = make_tree(tmp_path, scripts={
+        "test_ok.sh": "echo 'test_ok: PASS'\nexit 0\n",
+        "test_slow.sh": "# tier: long\necho 'test_slow: RAN'\nexit 0\n"})
+    rc, lines = run(root, build, ci=True)
+    # 2 CMocka + 1 pytest + test_ok passed; the CMocka and pytest skips are not allow-listed
+    assert lines[-1] == "tests: 4 passed, 2 failed, 0 skipped", lines[-20:]
+    assert not any("test_slow: RAN" in ln for ln in lines)
+    assert any(ln.startswith("not in this tier") and "tests/integration/test_slow.sh" in ln
+               for ln in lines), lines[-20:]
+    rc, lines = run(root, build, ci=True, tier="--long")
+    # only the long script: no CMocka, no pytest, no test_ok
+    assert lines[-1] == "tests: 1 passed, 0 failed, 0 skipped", lines[-20:]
+    assert rc == 0
+    assert any("test_slow: RAN" in ln for ln in lines)
+    assert not any("test_ok: PASS" in ln for ln in lines)
