@@ -31,6 +31,7 @@ void plant_wire_state(plant_t *plant, const plant_sensors_t *sens, wire_state_t 
     if (ops != NULL && ops->wire_force_raw != NULL) {
         ops->wire_force_raw(plant, sens, raw); /* the motor bench: channel 0 is i_a */
     }
+    out->n_joints = (uint8_t)WIRE_N_JOINTS;
     for (unsigned j = 0; j < WIRE_N_JOINTS; ++j) {
         out->enc_gray[j] = (uint16_t)(sens->enc_gray[j] & 0xFFFFu);
         out->enc_incr_counts[j] = plant_wire_counter_i32(sens->enc_incr_counts[j]);

@@ -21,7 +21,15 @@
 
 #include <stdint.h>
 
-/** Two actuated joints (an arm) or two driven wheels (a differential-drive base). */
+/**
+ * Joints per message: wire_cmd_t and wire_state_t carry n_joints joints, 1..WIRE_MAX_JOINTS, in
+ * arrays of WIRE_MAX_JOINTS (entries from n_joints on are 0 and never sent). The joint count is
+ * part of the contract: a link is opened for one count and refuses a message with another.
+ * WIRE_N_JOINTS is the count of the two-joint messages (an arm of two joints or a base of two
+ * wheels): their LCM types (joint_cmd_t, joint_state_t) and CAN frames (msgs/robot.dbc) are
+ * unchanged; other counts travel in their own types and frames (docs/wire.md).
+ */
+#define WIRE_MAX_JOINTS 4
 #define WIRE_N_JOINTS 2
 
 /** Command mode of one joint; the meaning of wire_cmd_t.u[j] follows from it. */
@@ -50,8 +58,9 @@ typedef enum {
 typedef struct {
     uint32_t seq;                     /**< command sequence number */
     uint64_t t_send_ns;               /**< CLOCK_MONOTONIC at send, ns */
-    uint8_t mode[WIRE_N_JOINTS];      /**< wire_mode_t per joint */
-    float u[WIRE_N_JOINTS];           /**< per-joint input, unit by mode[j]; |u| <= WIRE_U_MAX */
+    uint8_t n_joints;                 /**< joints carried, 1..WIRE_MAX_JOINTS */
+    uint8_t mode[WIRE_MAX_JOINTS];    /**< wire_mode_t per joint */
+    float u[WIRE_MAX_JOINTS];         /**< per-joint input, unit by mode[j]; |u| <= WIRE_U_MAX */
     uint8_t flags;                    /**< WIRE_CMD_FLAG_* bits */
 } wire_cmd_t;
 
@@ -76,10 +85,12 @@ typedef struct {
     uint32_t cmd_seq;                            /**< seq of the command this state answers */
     uint64_t t_cmd_rx_ns;                        /**< CLOCK_MONOTONIC when that command arrived */
     uint64_t t_send_ns;                          /**< CLOCK_MONOTONIC at send, ns */
-    uint16_t enc_gray[WIRE_N_JOINTS];            /**< absolute joint encoder, Gray-coded word */
-    int32_t enc_incr_counts[WIRE_N_JOINTS];      /**< motor-side incremental encoder, counts */
+    uint8_t n_joints;                            /**< joints carried, 1..WIRE_MAX_JOINTS */
+    uint16_t enc_gray[WIRE_MAX_JOINTS];          /**< absolute joint encoder, Gray-coded word */
+    int32_t enc_incr_counts[WIRE_MAX_JOINTS];    /**< motor-side incremental encoder, counts */
     int32_t wheel_counts[WIRE_N_JOINTS];         /**< wheel encoders (mobile base), counts */
-    int16_t force_raw[WIRE_N_JOINTS];            /**< tip force sensor x, y, ADC counts */
+    int16_t force_raw[WIRE_N_JOINTS];            /**< tip force sensor x, y (or the armature
+                                                      current), ADC counts */
     uint16_t status;                             /**< WIRE_STATE_* bits */
 } wire_state_t;
 

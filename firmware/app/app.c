@@ -375,6 +375,7 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
         return;
     }
     *out = (wire_cmd_t){0};
+    out->n_joints = (uint8_t)APP_N_JOINTS;
     if (self == NULL) {
         return;
     }
@@ -454,6 +455,7 @@ void app_step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t *o
     if (in == NULL) { /* documented: no state at all -> every joint off */
         if (out != NULL) {
             *out = (wire_cmd_t){0};
+            out->n_joints = (uint8_t)APP_N_JOINTS;
             if (self != NULL) {
                 out->seq = self->seq++;
             }
