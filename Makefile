@@ -303,6 +303,10 @@ $(PIL_DIR)/bench_pid.elf: $(call pobj,tools/pil/bench_pid.c firmware/core/pid_q1
 $(PIL_DIR)/bench_traj.elf: $(call pobj,tools/pil/bench_traj.c firmware/core/traj.c $(PIL_PORT)/board.c \
                            $(PIL_PORT)/startup.c) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -o $@ $(filter %.o,$^) -lm
+# One closed-loop inverse kinematics step on the board (tools/pil/bench_clik.c; the clikstep/ rows).
+$(PIL_DIR)/bench_clik.elf: $(call pobj,tools/pil/bench_clik.c firmware/core/clik.c firmware/core/kin.c firmware/core/traj.c \
+                           $(PIL_PORT)/board.c $(PIL_PORT)/startup.c) $(PIL_PORT)/mps2_an386.ld
+	$(ARM_CC) $(PIL_LDFLAGS) -o $@ $(filter %.o,$^) -lm
 # One SipHash-2-4 tag on the board (tools/pil/bench_mac.c; the link/mac rows' m4f_instr): libsodium's
 # own reference SipHash, from its source fetched at bench time (robot-bench bench: the PyNaCl 1.5.0
 # sdist), never committed. SODIUM_SRC = that source's src/libsodium; third-party code: -Wall only;

@@ -8,10 +8,33 @@ static const char header[] =
     "f_x_n,f_y_n,x_m,y_m,theta_rad,enc1_gray,enc2_gray,incr1_counts,incr2_counts,"
     "wheel_l_counts,wheel_r_counts,force_x_raw,force_y_raw,clearance_m";
 
+/* The columns after clearance_m of a kind with more than two joints (log.h). */
+static const char header_n[] = ",q%d_rad,dq%d_rad_s,u%d,enc%d_gray,incr%d_counts";
+static const char header_pose[] = ",tip_z_m,tip_phi_rad";
+
 const char *log_header(void) { return header; }
 
-int log_open(simlog_t *self, const char *path)
+size_t log_header_n(int n_joints, char *buf, size_t len)
 {
+    size_t at = 0u;
+    int n = snprintf(buf, len, "%s", header);
+    for (int j = 3; n >= 0 && (size_t)n < len - at && j <= n_joints && j <= PLANT_MAX_ACT; ++j) {
+        at += (size_t)n;
+        n = snprintf(buf + at, len - at, header_n, j, j, j, j, j);
+    }
+    if (n >= 0 && (size_t)n < len - at && n_joints > 2) {
+        at += (size_t)n;
+        n = snprintf(buf + at, len - at, "%s", header_pose);
+    }
+    return (n < 0 || (size_t)n >= len - at) ? 0u : at + (size_t)n;
+}
+
+int log_open(simlog_t *self, const char *path, int n_joints)
+{
+    char head[LOG_ROW_MAX];
+    if (log_header_n(n_joints, head, sizeof head) == 0u) {
+        return -1;
+    }
     if (path[0] == '-' && path[1] == '\0') {
         self->f = stdout;
         self->owns = 0;
@@ -22,7 +45,7 @@ int log_open(simlog_t *self, const char *path)
             return -1;
         }
     }
-    return fprintf(self->f, "%s\n", header) < 0 ? -1 : 0;
+    return fprintf(self->f, "%s\n", head) < 0 ? -1 : 0;
 }
 
 size_t log_format_row(const plant_sensors_t *s, char *buf, size_t len)
@@ -41,7 +64,29 @@ size_t log_format_row(const plant_sensors_t *s, char *buf, size_t len)
         (long)plant_wire_counter_i32(s->wheel_counts[0]),
         (long)plant_wire_counter_i32(s->wheel_counts[1]), (long)s->force_raw[0], (long)s->force_raw[1],
         s->truth.clearance_m);
-    return (n < 0 || (size_t)n >= len) ? 0u : (size_t)n;
+    if (n < 0 || (size_t)n >= len) {
+        return 0u;
+    }
+    size_t at = (size_t)n - 1u; /* before the '\n' */
+    for (int j = 2; j < s->n_joints && j < PLANT_MAX_ACT; ++j) {
+        const int m = snprintf(buf + at, len - at, ",%.17g,%.17g,%.17g,%u,%ld\n", s->truth.q_rad[j],
+                               s->truth.dq_rad_s[j], s->truth.u[j],
+                               (unsigned)(s->enc_gray[j] & 0xFFFFu),
+                               (long)plant_wire_counter_i32(s->enc_incr_counts[j]));
+        if (m < 0 || (size_t)m >= len - at) {
+            return 0u;
+        }
+        at += (size_t)m - 1u;
+    }
+    if (s->n_joints > 2) {
+        const int m = snprintf(buf + at, len - at, ",%.17g,%.17g\n", s->truth.tip_z_m,
+                               s->truth.tip_phi_rad);
+        if (m < 0 || (size_t)m >= len - at) {
+            return 0u;
+        }
+        at += (size_t)m - 1u;
+    }
+    return at + 1u;
 }
 
 int log_row(simlog_t *self, const plant_sensors_t *s)

@@ -5,8 +5,10 @@
  * the period: V, N m or rad/s per the plant kind), ia1_a, ia2_a, tip_x_m, tip_y_m, f_x_n, f_y_n,
  * x_m, y_m, theta_rad, enc1_gray, enc2_gray, incr1_counts, incr2_counts, wheel_l_counts,
  * wheel_r_counts, force_x_raw, force_y_raw, clearance_m (the true arm's or base's clearance to
- * the obstacles of [plan] workspace, host_sim/obstacles.h; inf without one). Host-side only
- * (stdio).
+ * the obstacles of [plan] workspace, host_sim/obstacles.h; inf without one); then, for a kind
+ * of more than two joints (planar3_kin, scara_kin), per joint j = 3 .. n: qj_rad, dqj_rad_s, uj,
+ * encj_gray, incrj_counts, and the pose's tip_z_m, tip_phi_rad (tip_x_m, tip_y_m are the
+ * columns above). Host-side only (stdio).
  * The encoder counters are logged as the wire carries them (host_sim/plant_wire.h): enc*_gray the
  * low 16 bits of the Gray word (0..65535), incr*_counts and wheel_*_counts the int32 two's
  * complement word of the free-running counter (one count below 0 is -1, not 4294967295).
@@ -24,9 +26,10 @@ typedef struct {
     int owns;  /* 1 when log_open opened the file */
 } simlog_t;
 
-/* path "-" is stdout. Writes the header. Returns 0 or -1 (errno set by fopen). */
-int log_open(simlog_t *self, const char *path);
-#define LOG_ROW_MAX 1024 /* bytes of one row, '\n' and NUL included (27 fields of <= 25 chars) */
+/* path "-" is stdout. Writes the header of a plant of n_joints joints (plant_sensors_t.n_joints,
+ * 2 for the two-joint kinds). Returns 0 or -1 (errno set by fopen). */
+int log_open(simlog_t *self, const char *path, int n_joints);
+#define LOG_ROW_MAX 1536 /* bytes of one row, '\n' and NUL included (39 fields of <= 25 chars) */
 
 /* One row ('\n' included) into buf (len bytes, LOG_ROW_MAX is enough). Returns its length, 0
  * when it does not fit. */
@@ -35,7 +38,10 @@ size_t log_format_row(const plant_sensors_t *s, char *buf, size_t len);
 int log_row(simlog_t *self, const plant_sensors_t *s);
 /* Flushes and closes. Returns 0, or -1 when a write failed. */
 int log_close(simlog_t *self);
-/* The header line (no newline), for documentation and tests. */
+/* The header line (no newline) of the two-joint kinds, for documentation and tests. */
 const char *log_header(void);
+/* The header line (no newline) of a kind of n_joints joints into buf; its length, 0 when it
+ * does not fit. */
+size_t log_header_n(int n_joints, char *buf, size_t len);
 
 #endif /* HOST_SIM_LOG_H */

@@ -19,7 +19,7 @@ void plant_config_default(plant_config_t *cfg)
     ddrive_params_default(&cfg->base);
     cfg->plane_enabled = 0;
     plane_params_problem_9_3(&cfg->plane);
-    for (i = 0; i < 2; ++i) {
+    for (i = 0; i < PLANT_MAX_ACT; ++i) {
         cfg->enc[i].bits = 16u;
         cfg->enc[i].offset_rad = 0.0;
         cfg->enc[i].dir = 1;
@@ -29,8 +29,15 @@ void plant_config_default(plant_config_t *cfg)
         cfg->incr[i].dir = 1;
         cfg->incr[i].gear = 1.0;
         cfg->incr[i].offset_counts = 0u;
-        cfg->wheel[i] = cfg->incr[i];
+        if (i < 2) {
+            cfg->wheel[i] = cfg->incr[i];
+        }
     }
+    for (i = 0; i < 3; ++i) {
+        cfg->planar_a_m[i] = 0.5; /* docs/scenario-format.md: the 3.21 arm of docs/kinematics.md */
+    }
+    cfg->scara_a_m[0] = 0.5;
+    cfg->scara_a_m[1] = 0.5;
     cfg->force.bias_n = 0.0;
     cfg->force.noise_std_n = 0.0;
     cfg->force.lsb_n = 0.01;
@@ -63,9 +70,9 @@ int plant_config_check(const plant_config_t *cfg)
           cfg->rating.slew_v_per_s >= 0.0 && cfg->rating.torque_limit_nm >= 0.0)) {
         return -1;
     }
-    for (i = 0; i < 2; ++i) {
+    for (i = 0; i < PLANT_MAX_ACT; ++i) {
         if (sensors_absenc_check(&cfg->enc[i]) != 0 || sensors_incenc_check(&cfg->incr[i]) != 0 ||
-            sensors_incenc_check(&cfg->wheel[i]) != 0 || !isfinite(cfg->q0_rad[i]) ||
+            (i < 2 && sensors_incenc_check(&cfg->wheel[i]) != 0) || !isfinite(cfg->q0_rad[i]) ||
             !isfinite(cfg->dq0_rad_s[i])) {
             return -1;
         }
@@ -89,6 +96,51 @@ void plant_rk4_substeps(plant_t *self, double h)
     int k;
     for (k = 0; k < self->cfg.substeps; ++k) {
         rk4_step(&self->rk, self->t_s + (double)k * h, h, self->x);
+    }
+}
+
+int plant_kin_check_lengths(const double *a_m, int n)
+{
+    for (int j = 0; j < n; ++j) {
+        if (!(isfinite(a_m[j]) && a_m[j] > 0.0)) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+plant_in_mode_t plant_kin_input_mode(const plant_config_t *cfg)
+{
+    (void)cfg;
+    return plant_in_velocity;
+}
+
+double plant_kin_rated_limit(const plant_config_t *cfg)
+{
+    (void)cfg;
+    return 0.0;
+}
+
+int plant_kin_init(plant_t *self)
+{
+    (void)self;
+    return 0;
+}
+
+void plant_kin_reset(plant_t *self)
+{
+    const int n = plant_ops_of(self->cfg.kind)->n_act;
+    for (int j = 0; j < n; ++j) {
+        self->x[j] = self->cfg.q0_rad[j];
+    }
+}
+
+void plant_kin_advance(plant_t *self, double h)
+{
+    const int n = plant_ops_of(self->cfg.kind)->n_act;
+    (void)h;
+    for (int j = 0; j < n; ++j) {
+        self->x[j] += self->cfg.period_s * self->u[j];
     }
 }
 
@@ -130,8 +182,7 @@ void plant_reset(plant_t *self)
     memset(self->x, 0, sizeof(self->x));
     plant_ops_of(self->cfg.kind)->reset(self);
     self->t_s = 0.0;
-    self->u[0] = 0.0;
-    self->u[1] = 0.0;
+    memset(self->u, 0, sizeof self->u);
     self->clearance_min_m = INFINITY;
     sensors_rng_seed(&self->rng, self->cfg.seed);
 }
@@ -147,6 +198,17 @@ static double clearance(const plant_config_t *c, const plant_sensors_t *out)
         const double x2 = x1 + c->arm.a2_m * cos(q12), y2 = y1 + c->arm.a2_m * sin(q12);
         return fmin(obst_clearance_segment(o, 0.0, 0.0, x1, y1, o->radius_m),
                     obst_clearance_segment(o, x1, y1, x2, y2, o->radius_m));
+    }
+    if (o->robot == obst_robot_arm && c->kind == plant_kind_planar3_kin) {
+        double x0 = 0.0, y0 = 0.0, th = 0.0, d = INFINITY;
+        for (int j = 0; j < 3; ++j) { /* link j from joint j to joint j + 1 */
+            th += out->truth.q_rad[j];
+            const double x1 = x0 + c->planar_a_m[j] * cos(th), y1 = y0 + c->planar_a_m[j] * sin(th);
+            d = fmin(d, obst_clearance_segment(o, x0, y0, x1, y1, o->radius_m));
+            x0 = x1;
+            y0 = y1;
+        }
+        return d;
     }
     if (o->robot == obst_robot_disc && c->kind == plant_kind_base) {
         const double x = out->truth.pose[0], y = out->truth.pose[1];
@@ -183,7 +245,7 @@ void plant_step(plant_t *self, const plant_input_t *in)
     const double lim = ops->rated_limit(&self->cfg);
     const double h = self->cfg.period_s / (double)self->cfg.substeps;
     int i, ok = 1, sat = 0;
-    for (i = 0; i < PLANT_N_ACT; ++i) {
+    for (i = 0; i < PLANT_MAX_ACT; ++i) {
         double v = 0.0;
         if (in != NULL && i < ops->n_act && in->act[i].mode != plant_in_off) {
             if (in->act[i].mode != want) {
@@ -216,18 +278,23 @@ void plant_step(plant_t *self, const plant_input_t *in)
 void plant_sense(plant_t *self, plant_sensors_t *out)
 {
     const plant_config_t *c = &self->cfg;
-    double ang[2] = {0.0, 0.0};
+    const plant_ops_t *ops = plant_ops_of(c->kind);
+    double ang[PLANT_MAX_ACT] = {0.0};
     double f[2] = {0.0, 0.0};
     int i;
     memset(out, 0, sizeof(*out));
+    out->n_joints = ops->n_joints;
     out->truth.t_s = self->t_s;
-    out->truth.u[0] = self->u[0];
-    out->truth.u[1] = self->u[1];
-    plant_ops_of(c->kind)->sense(self, out, ang, f);
-    for (i = 0; i < 2; ++i) {
+    memcpy(out->truth.u, self->u, sizeof out->truth.u);
+    ops->sense(self, out, ang, f);
+    /* joint i's encoders, then force axis i (i < 2): the noise draws of a two-joint kind in
+     * the order they always had */
+    for (i = 0; i < ops->n_joints; ++i) {
         out->enc_gray[i] = sensors_absenc_word(&c->enc[i], ang[i], &self->rng);
         out->enc_incr_counts[i] = sensors_incenc_counts(&c->incr[i], ang[i]);
-        out->force_raw[i] = sensors_force_counts(&c->force, f[i], &self->rng);
+        if (i < 2) {
+            out->force_raw[i] = sensors_force_counts(&c->force, f[i], &self->rng);
+        }
     }
     out->force_scale_n = c->force.lsb_n;
     out->truth.clearance_m = clearance(c, out);
@@ -238,6 +305,12 @@ void plant_sense(plant_t *self, plant_sensors_t *out)
         self->err.current_limited < UINT32_MAX) {
         self->err.current_limited++;
     }
+}
+
+int plant_kind_joints(plant_kind_t kind)
+{
+    const plant_ops_t *ops = plant_ops_of(kind);
+    return ops != NULL ? ops->n_joints : 0;
 }
 
 const char *plant_kind_name(plant_kind_t kind)

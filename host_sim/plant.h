@@ -14,6 +14,13 @@
  *   motor  act[0]: voltage (V), DC servomotor, unloaded (host_sim/motor.h, standalone)
  *   base   act[0], act[1]: velocity = left, right wheel speed commands (rad/s)
  *          (host_sim/ddrive_plant.h)
+ *   planar3_kin  act[0..2]: velocity = joint speeds (rad/s) of a three-link planar arm, the
+ *          controlled arm as an integrator q' = u (the manual's assumption for kinematic
+ *          control, Sect. 3.7); links a1..a3 ([planar3]); the tip, its angle and the links'
+ *          clearance to the workspace's obstacles as truth (host_sim/plant_planar3_kin.c)
+ *   scara_kin    act[0..3]: velocity = joint speeds (rad/s; joint 3 prismatic, m/s) of the
+ *          SCARA of Problem 2.13 as an integrator; links a1, a2 ([scara]); the pose
+ *          [p_x p_y p_z phi] as truth (host_sim/plant_scara_kin.c)
  * Each kind is one file host_sim/plant_<kind>.c with its operations table (host_sim/plant_ops.h
  * says how to add one); plant.c dispatches through a const table indexed by plant_kind_t.
  * mode off means a zero input. A mode the kind does not accept counts in err.bad_input_mode and
@@ -39,7 +46,7 @@
 #include "host_sim/rk4.h"
 #include "host_sim/sensors.h"
 
-#define PLANT_N_ACT 2
+#define PLANT_MAX_ACT 4 /* inputs and joints of the largest kind (the SCARA); WIRE_MAX_JOINTS */
 #define PLANT_MAX_NX 10 /* the largest state: arm2_plant_nx */
 #define PLANT_MAX_SUBSTEPS 10000
 /* The command limit when no rating is stated: the firmware's largest configurable |u|
@@ -52,7 +59,9 @@
     X(arm2)  /* two-link arm (+ plane), torque or voltage drive */ \
     X(joint) /* one joint drive M(s), voltage */ \
     X(motor) /* DC servomotor, unloaded, voltage */ \
-    X(base)  /* differential-drive base, wheel speeds */
+    X(base)  /* differential-drive base, wheel speeds */ \
+    X(planar3_kin) /* three-link planar arm, kinematic: joint velocities integrated */ \
+    X(scara_kin)   /* SCARA of Problem 2.13, kinematic: joint velocities integrated */
 
 #define PLANT_KIND_ENUM_(name) plant_kind_##name,
 typedef enum {
@@ -74,7 +83,7 @@ typedef struct {
 } plant_act_in_t;
 
 typedef struct {
-    plant_act_in_t act[PLANT_N_ACT];
+    plant_act_in_t act[PLANT_MAX_ACT];
 } plant_input_t;
 
 /* The drive's rating ([drive] in a scenario; docs/scenario-format.md): what the amplifier can
@@ -102,15 +111,18 @@ typedef struct {
     ddrive_params_t base;
     int plane_enabled;            /* arm2 only: the plane's force acts on the tip */
     plane_params_t plane;
-    sensors_absenc_t enc[2];      /* absolute encoders, joint (or motor/base wheel) i */
-    sensors_incenc_t incr[2];     /* incremental encoders on the joints */
+    sensors_absenc_t enc[PLANT_MAX_ACT];  /* absolute encoders, joint (or motor/base wheel) i */
+    sensors_incenc_t incr[PLANT_MAX_ACT]; /* incremental encoders on the joints */
     sensors_incenc_t wheel[2];    /* wheel encoders (base kind) */
     sensors_force_t force;        /* tip force sensor, both axes */
     uint64_t seed;                /* sensor noise PRNG seed */
     double period_s;              /* control period, > 0 (default 1e-3) */
     int substeps;                 /* RK4 substeps per period, 1..PLANT_MAX_SUBSTEPS (10) */
-    double q0_rad[2];             /* initial joint angles (motor: rotor angle in q0_rad[0]) */
-    double dq0_rad_s[2];          /* initial joint speeds (motor: rotor speed) */
+    double q0_rad[PLANT_MAX_ACT]; /* initial joint positions (motor: rotor angle in q0_rad[0];
+                                     the SCARA's prismatic joint 3: d3 in m) */
+    double dq0_rad_s[PLANT_MAX_ACT]; /* initial joint speeds (motor: rotor speed) */
+    double planar_a_m[3];         /* planar3_kin: link lengths a1..a3, m, > 0 */
+    double scara_a_m[2];          /* scara_kin: link lengths a1, a2, m, > 0 */
     double pose0[3];              /* initial base posture x_m, y_m, theta_rad */
     double cmd_limit;             /* largest |u| of a command the plant accepts, in the unit of
                                      its mode (V, N m, rad/s); beyond it (or NaN/inf) the whole
@@ -124,19 +136,23 @@ typedef struct {
 } plant_config_t;
 
 typedef struct {
-    uint32_t enc_gray[2];        /* Gray-coded absolute encoder words */
-    uint32_t enc_incr_counts[2]; /* free-running incremental counters (joints) */
+    int n_joints;                /* joints the encoders read and the wire carries (the kind's) */
+    uint32_t enc_gray[PLANT_MAX_ACT];        /* Gray-coded absolute encoder words */
+    uint32_t enc_incr_counts[PLANT_MAX_ACT]; /* free-running incremental counters (joints) */
     uint32_t wheel_counts[2];    /* free-running wheel counters (base: left, right) */
     int32_t force_raw[2];        /* force sensor counts, x and y, base frame */
     double force_scale_n;        /* N per count */
     struct {                     /* true state, for logging only */
         double t_s;
-        double q_rad[2];         /* arm2 joints; joint: theta; motor: rotor angle; base: wheels */
-        double dq_rad_s[2];
+        double q_rad[PLANT_MAX_ACT]; /* arm2 joints; joint: theta; motor: rotor angle; base:
+                                        wheels; planar3_kin, scara_kin: the joints (d3 in m) */
+        double dq_rad_s[PLANT_MAX_ACT];
         double tau_nm[2];        /* joint torques applied (motor: k_t i_a; joint/base: 0) */
         double i_a_a[2];         /* armature currents (voltage-driven arm, motor) */
-        double u[2];             /* inputs held over the last period */
-        double tip_m[2];         /* arm2 tip position */
+        double u[PLANT_MAX_ACT]; /* inputs held over the last period */
+        double tip_m[2];         /* arm2, planar3_kin, scara_kin: tip position x, y (base frame) */
+        double tip_z_m;          /* scara_kin: p_z = d3 (z_0 points down) */
+        double tip_phi_rad;      /* planar3_kin: q1 + q2 + q3; scara_kin: theta1 + theta2 + theta4 */
         double f_tip_n[2];       /* force of the environment on the tip */
         double pose[3];          /* base x_m, y_m, theta_rad */
         double clearance_m;      /* of the arm's links or the base's disc to the workspace's
@@ -164,7 +180,7 @@ typedef struct {
     double x_prev[PLANT_MAX_NX];
     int nx;
     double t_s;
-    double u[PLANT_N_ACT];       /* held inputs */
+    double u[PLANT_MAX_ACT];     /* held inputs */
     double scratch[RK4_SCRATCH_LEN(PLANT_MAX_NX)];
     rk4_t rk;
     int arm4;                    /* arm2 with only mechanical states: arm2_plant_rk4 */
@@ -192,6 +208,10 @@ void plant_step(plant_t *self, const plant_input_t *in);
 
 /* Sensor readings and true state at the current time. Draws noise from the plant's PRNG. */
 void plant_sense(plant_t *self, plant_sensors_t *out);
+
+/* The joints a kind's encoders read and the wire carries (2 for the two-joint and one-input
+ * kinds, 3 for planar3_kin, 4 for scara_kin); 0 for a value outside plant_kind_t. */
+int plant_kind_joints(plant_kind_t kind);
 
 /* Name <-> enum helpers for the scenario parser and the log; NULL/-1 for unknown. */
 const char *plant_kind_name(plant_kind_t kind);

@@ -115,7 +115,7 @@ static void tip_force(const plant_t *self, const double *x, double f[2])
 
 /* Joint angles and speeds, the torques applied, the tip and its force, the armature currents
  * (voltage drive); the encoders read the joint angles. */
-static void arm2_sense(const plant_t *self, plant_sensors_t *out, double ang[2], double f[2])
+static void arm2_sense(const plant_t *self, plant_sensors_t *out, double ang[PLANT_MAX_ACT], double f[2])
 {
     const double *x = self->x;
     const double q[2] = {x[arm2_plant_x_q1], x[arm2_plant_x_q2]};
@@ -143,6 +143,7 @@ const plant_ops_t plant_ops_arm2 = {
     .name = "arm2",
     .nx = arm2_plant_nx,
     .n_act = 2,
+    .n_joints = 2,
     .check = arm2_check,
     .input_mode = arm2_input_mode,
     .rated_limit = arm2_rated_limit,

@@ -55,7 +55,7 @@ static void base_reset(plant_t *self)
 }
 
 /* Wheel angles and speeds (left, right), the posture, and the wheel counters. */
-static void base_sense(const plant_t *self, plant_sensors_t *out, double ang[2], double f[2])
+static void base_sense(const plant_t *self, plant_sensors_t *out, double ang[PLANT_MAX_ACT], double f[2])
 {
     const double *x = self->x;
     int i;
@@ -78,6 +78,7 @@ const plant_ops_t plant_ops_base = {
     .name = "base",
     .nx = ddrive_nx,
     .n_act = 2,
+    .n_joints = 2,
     .check = base_check,
     .input_mode = base_input_mode,
     .rated_limit = base_rated_limit,

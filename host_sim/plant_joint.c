@@ -39,7 +39,7 @@ static void joint_reset(plant_t *self)
     self->x[joint_tf_x_omega] = self->cfg.dq0_rad_s[0];
 }
 
-static void joint_sense(const plant_t *self, plant_sensors_t *out, double ang[2], double f[2])
+static void joint_sense(const plant_t *self, plant_sensors_t *out, double ang[PLANT_MAX_ACT], double f[2])
 {
     const double *x = self->x;
     (void)f;
@@ -52,6 +52,7 @@ const plant_ops_t plant_ops_joint = {
     .name = "joint",
     .nx = joint_tf_nx,
     .n_act = 1,
+    .n_joints = 2,
     .check = joint_check,
     .input_mode = joint_input_mode,
     .rated_limit = joint_rated_limit,

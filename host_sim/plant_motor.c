@@ -41,7 +41,7 @@ static void motor_reset(plant_t *self)
 }
 
 /* Rotor angle and speed, the armature current and the motor torque k_t i_a. */
-static void motor_sense(const plant_t *self, plant_sensors_t *out, double ang[2], double f[2])
+static void motor_sense(const plant_t *self, plant_sensors_t *out, double ang[PLANT_MAX_ACT], double f[2])
 {
     const double *x = self->x;
     motor_out_t mo;
@@ -66,6 +66,7 @@ const plant_ops_t plant_ops_motor = {
     .name = "motor",
     .nx = motor_nx,
     .n_act = 1,
+    .n_joints = 2,
     .check = motor_check,
     .input_mode = motor_input_mode,
     .rated_limit = motor_rated_limit,

@@ -30,7 +30,9 @@ typedef struct plant_ops_s plant_ops_t;
 struct plant_ops_s {
     const char *name; /* the scenario's [plant] kind, plant_kind_name */
     int nx;           /* plant_t.nx, the state length checked for finiteness, <= PLANT_MAX_NX */
-    int n_act;        /* inputs the kind reads, act[0 .. n_act - 1], 1..PLANT_N_ACT */
+    int n_act;        /* inputs the kind reads, act[0 .. n_act - 1], 1..PLANT_MAX_ACT */
+    int n_joints;     /* joints its encoders read and the wire carries, 2..PLANT_MAX_ACT (2 for
+                         the kinds of one input: the two-joint messages, joint 2 idle) */
     /* The kind's own parameter checks (plant_config_check has checked the common ones: period,
      * substeps, cmd_limit, rating, encoders, initial joint state, force sensor). 0 or -1. */
     int (*check)(const plant_config_t *cfg);
@@ -49,9 +51,9 @@ struct plant_ops_s {
     void (*advance)(plant_t *self, double h);
     /* The kind's part of plant_sense at the current state: out->truth (t_s and u already set,
      * everything else zeroed), the kind's own counters (wheel_counts), the angles ang the
-     * absolute and incremental encoders read and the tip force f (N, base frame) the force
-     * sensor reads (both zeroed before). Draws no noise. */
-    void (*sense)(const plant_t *self, plant_sensors_t *out, double ang[2], double f[2]);
+     * absolute and incremental encoders read (n_joints of them) and the tip force f (N, base
+     * frame) the force sensor reads (both zeroed before). Draws no noise. */
+    void (*sense)(const plant_t *self, plant_sensors_t *out, double ang[PLANT_MAX_ACT], double f[2]);
     /* The counts the wire's two force_raw channels carry (plant_wire_state saturates them to
      * int16): raw holds sens->force_raw on entry, the kind may replace a channel (the motor's
      * armature current). NULL: the force sensor's counts as they are. May draw noise from
@@ -72,5 +74,17 @@ void plant_rk4_substeps(plant_t *self, double h);
 /* The default integrator set-up: self->rk over the first n states of self->x with f (ctx: self)
  * on self->scratch. 0 or -1. */
 int plant_rk4_init(plant_t *self, size_t n, rk4_deriv_fn f);
+
+/* The kinematic kinds' shared operations (planar3_kin, scara_kin): the state is the n = n_act
+ * joint positions x[0 .. n - 1], the input their velocities, held over the period.
+ * plant_kin_input_mode: velocity. plant_kin_rated_limit: 0 (no rating). plant_kin_init: nothing
+ * to set up, 0. plant_kin_reset: x = q0_rad. plant_kin_advance: x_j += T u_j, the exact solution
+ * of q' = u with u held over the period T = self->cfg.period_s (substeps do not change it). */
+int plant_kin_check_lengths(const double *a_m, int n); /* 0 when each a_m[i] is finite, > 0 */
+plant_in_mode_t plant_kin_input_mode(const plant_config_t *cfg);
+double plant_kin_rated_limit(const plant_config_t *cfg);
+int plant_kin_init(plant_t *self);
+void plant_kin_reset(plant_t *self);
+void plant_kin_advance(plant_t *self, double h);
 
 #endif /* HOST_SIM_PLANT_OPS_H */

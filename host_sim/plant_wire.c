@@ -6,7 +6,7 @@
 #include "host_sim/plant_ops.h"
 
 /* plant_wire_input copies modes by number and indexes both arrays with one loop. */
-typedef char plant_wire_same_actuators[(PLANT_N_ACT == WIRE_N_JOINTS) ? 1 : -1];
+typedef char plant_wire_same_actuators[(PLANT_MAX_ACT == WIRE_MAX_JOINTS) ? 1 : -1];
 typedef char plant_wire_same_modes[((int)plant_in_off == (int)wire_mode_off &&
                                     (int)plant_in_voltage == (int)wire_mode_voltage &&
                                     (int)plant_in_torque == (int)wire_mode_torque &&
@@ -31,10 +31,13 @@ void plant_wire_state(plant_t *plant, const plant_sensors_t *sens, wire_state_t 
     if (ops != NULL && ops->wire_force_raw != NULL) {
         ops->wire_force_raw(plant, sens, raw); /* the motor bench: channel 0 is i_a */
     }
-    out->n_joints = (uint8_t)WIRE_N_JOINTS;
-    for (unsigned j = 0; j < WIRE_N_JOINTS; ++j) {
+    const unsigned n = ops != NULL ? (unsigned)ops->n_joints : (unsigned)WIRE_N_JOINTS;
+    out->n_joints = (uint8_t)n;
+    for (unsigned j = 0; j < n; ++j) {
         out->enc_gray[j] = (uint16_t)(sens->enc_gray[j] & 0xFFFFu);
         out->enc_incr_counts[j] = plant_wire_counter_i32(sens->enc_incr_counts[j]);
+    }
+    for (unsigned j = 0; j < WIRE_N_JOINTS; ++j) { /* two wheels, two force axes */
         out->wheel_counts[j] = plant_wire_counter_i32(sens->wheel_counts[j]);
         out->force_raw[j] = sat_i16(raw[j]);
     }
@@ -43,7 +46,10 @@ void plant_wire_state(plant_t *plant, const plant_sensors_t *sens, wire_state_t 
 int plant_wire_input(plant_t *plant, const wire_cmd_t *cmd, plant_input_t *in)
 {
     int bad = 0;
-    for (unsigned j = 0; j < PLANT_N_ACT; ++j) {
+    const plant_ops_t *ops = plant_ops_of(plant->cfg.kind);
+    const unsigned n = ops != NULL ? (unsigned)ops->n_joints : (unsigned)WIRE_N_JOINTS;
+    plant_wire_input_off(in); /* the joints beyond the kind's: off */
+    for (unsigned j = 0; j < n; ++j) {
         in->act[j].mode = (plant_in_mode_t)cmd->mode[j];
         in->act[j].value = (double)cmd->u[j];
         /* !(|u| <= limit) is also true for NaN */
@@ -63,7 +69,7 @@ int plant_wire_input(plant_t *plant, const wire_cmd_t *cmd, plant_input_t *in)
 
 void plant_wire_input_off(plant_input_t *in)
 {
-    for (unsigned j = 0; j < PLANT_N_ACT; ++j) {
+    for (unsigned j = 0; j < PLANT_MAX_ACT; ++j) {
         in->act[j].mode = plant_in_off;
         in->act[j].value = 0.0;
     }

@@ -7,6 +7,8 @@
  * same words (bit for bit).
  *
  * Mapping (plant_wire_state):
+ *   n_joints           = the kind's joints (plant_ops.h n_joints: 2, planar3_kin 3, scara_kin 4);
+ *                        the encoder words of joints 0 .. n_joints - 1, the entries beyond left 0
  *   enc_gray[j]        = low 16 bits of the Gray-coded absolute encoder word
  *   enc_incr_counts[j] = the free-running incremental counter, as an int32 two's complement word
  *   wheel_counts[j]    = the free-running wheel counter, likewise
@@ -16,6 +18,7 @@
  *                    with its noise, bias and range, saturated to int16 (the Problem 5.3 current
  *                    loop in the firmware reads it: firmware/app/ctl_current.c); the kind's
  *                    wire_force_raw (host_sim/plant_ops.h, host_sim/plant_motor.c) says so.
+ * plant_wire_input reads the kind's n_joints joints of the command (the joints beyond: off).
  * seq, cmd_seq, t_cmd_rx_ns, t_send_ns and status are the caller's and are left untouched.
  *
  * Cost: a few dozen integer operations; motor kind: one more sensors_force_counts (one Gaussian

@@ -44,6 +44,10 @@ static const field_t fields[] = {
     F("initial", "q2_rad", t_double, plant.q0_rad[1], -BIG, BIG, 0),
     F("initial", "dq1_rad_s", t_double, plant.dq0_rad_s[0], -BIG, BIG, 0),
     F("initial", "dq2_rad_s", t_double, plant.dq0_rad_s[1], -BIG, BIG, 0),
+    F("initial", "q3_rad", t_double, plant.q0_rad[2], -BIG, BIG, 0),
+    F("initial", "q4_rad", t_double, plant.q0_rad[3], -BIG, BIG, 0),
+    F("initial", "dq3_rad_s", t_double, plant.dq0_rad_s[2], -BIG, BIG, 0),
+    F("initial", "dq4_rad_s", t_double, plant.dq0_rad_s[3], -BIG, BIG, 0),
     F("initial", "x_m", t_double, plant.pose0[0], -BIG, BIG, 0),
     F("initial", "y_m", t_double, plant.pose0[1], -BIG, BIG, 0),
     F("initial", "theta_rad", t_double, plant.pose0[2], -BIG, BIG, 0),
@@ -88,6 +92,11 @@ static const field_t fields[] = {
     F("joint", "t_m_s", t_double, plant.joint.t_m_s, 0, BIG, 1),
     F("joint", "k_tp_v_rad", t_double, plant.joint.k_tp_v_rad, 0, BIG, 1),
     F("joint", "k_tv_v_s_rad", t_double, plant.joint.k_tv_v_s_rad, 0, BIG, 1),
+    F("planar3", "a1_m", t_double, plant.planar_a_m[0], 0, BIG, 1),
+    F("planar3", "a2_m", t_double, plant.planar_a_m[1], 0, BIG, 1),
+    F("planar3", "a3_m", t_double, plant.planar_a_m[2], 0, BIG, 1),
+    F("scara", "a1_m", t_double, plant.scara_a_m[0], 0, BIG, 1),
+    F("scara", "a2_m", t_double, plant.scara_a_m[1], 0, BIG, 1),
     F("base", "r_m", t_double, plant.base.r_m, 0, BIG, 1),
     F("base", "d_m", t_double, plant.base.d_m, 0, BIG, 1),
     F("base", "tau_s", t_double, plant.base.tau_s, 0, BIG, 1),
@@ -105,12 +114,18 @@ static const field_t fields[] = {
     F("sensors", "enc_bits", t_int, plant.enc[0].bits, 1, 32, 0),
     F("sensors", "enc1_gear", t_double, plant.enc[0].gear, 0, BIG, 1),
     F("sensors", "enc2_gear", t_double, plant.enc[1].gear, 0, BIG, 1),
+    F("sensors", "enc3_gear", t_double, plant.enc[2].gear, 0, BIG, 1),
+    F("sensors", "enc4_gear", t_double, plant.enc[3].gear, 0, BIG, 1),
     F("sensors", "enc1_offset_rad", t_double, plant.enc[0].offset_rad, -BIG, BIG, 0),
     F("sensors", "enc2_offset_rad", t_double, plant.enc[1].offset_rad, -BIG, BIG, 0),
+    F("sensors", "enc3_offset_rad", t_double, plant.enc[2].offset_rad, -BIG, BIG, 0),
+    F("sensors", "enc4_offset_rad", t_double, plant.enc[3].offset_rad, -BIG, BIG, 0),
     F("sensors", "enc_noise_counts", t_double, plant.enc[0].noise_counts, 0, BIG, 0),
     F("sensors", "incr_cpr", t_double, plant.incr[0].cpr, 0, BIG, 1),
     F("sensors", "incr1_gear", t_double, plant.incr[0].gear, 0, BIG, 1),
     F("sensors", "incr2_gear", t_double, plant.incr[1].gear, 0, BIG, 1),
+    F("sensors", "incr3_gear", t_double, plant.incr[2].gear, 0, BIG, 1),
+    F("sensors", "incr4_gear", t_double, plant.incr[3].gear, 0, BIG, 1),
     F("sensors", "wheel_cpr", t_double, plant.wheel[0].cpr, 0, BIG, 1),
     F("sensors", "force_bias_n", t_double, plant.force.bias_n, -BIG, BIG, 0),
     F("sensors", "force_noise_n", t_double, plant.force.noise_std_n, 0, BIG, 0),
@@ -202,8 +217,9 @@ static int set_field(ctx_t *c, const field_t *f, const char *sec, const char *ke
         }
         if (f->offset == offsetof(scenario_t, plant.enc[0].bits)) {
             const unsigned u = (unsigned)l;
-            c->s->plant.enc[0].bits = u;
-            c->s->plant.enc[1].bits = u;
+            for (int j = 0; j < PLANT_MAX_ACT; ++j) {
+                c->s->plant.enc[j].bits = u;
+            }
         } else {
             const int i = (int)l;
             memcpy(base, &i, sizeof(i));
@@ -390,15 +406,18 @@ int scenario_load_sets(const char *path, const scenario_sets_t *sets, scenario_t
         return -1;
     }
     if (s->plant.obst.robot != obst_robot_none &&
-        (s->plant.obst.robot == obst_robot_arm) != (s->plant.kind == plant_kind_arm2)) {
+        (s->plant.obst.robot == obst_robot_arm) !=
+            (s->plant.kind == plant_kind_arm2 || s->plant.kind == plant_kind_planar3_kin)) {
         snprintf(err, err_len, "%s:0: [plan] workspace: expected the workspace of this plant's "
-                 "robot (arm2: planar_arm, base: unicycle), got a %s", path,
+                 "robot (arm2, planar3_kin: planar_arm; base: unicycle), got a %s", path,
                  s->plant.obst.robot == obst_robot_arm ? "planar_arm" : "unicycle");
         return -1;
     }
     /* keys that set one value for both encoders / per-axis settings */
-    s->plant.enc[1].noise_counts = s->plant.enc[0].noise_counts;
-    s->plant.incr[1].cpr = s->plant.incr[0].cpr;
+    for (int j = 1; j < PLANT_MAX_ACT; ++j) {
+        s->plant.enc[j].noise_counts = s->plant.enc[0].noise_counts;
+        s->plant.incr[j].cpr = s->plant.incr[0].cpr;
+    }
     s->plant.wheel[1].cpr = s->plant.wheel[0].cpr;
     plane_params_set_angle(&s->plant.plane, s->plant.plane.angle_rad);
     if (plant_config_check(&s->plant) != 0) {

@@ -53,7 +53,7 @@ typedef struct {
     plant_t plant;
     link_t link;
     recorder_t rec;             /* plant.csv, streamed (msgs/host/recorder.h) */
-    char header[512];
+    char header[LOG_ROW_MAX];
     wire_state_t state;
     /* command bookkeeping: the newest command, the watchdog and their counters */
     cmd_latch_t latch;
@@ -367,7 +367,10 @@ static int setup(serve_t *s, char *path, size_t path_len)
     }
     s->inj.on = a == 1;
     (void)snprintf(path, path_len, "%s/plant.csv", s->o.out_dir);
-    (void)snprintf(s->header, sizeof s->header, "%s\n", log_header());
+    const size_t hl = log_header_n(plant_kind_joints(s->sc.plant.kind), s->header,
+                                   sizeof s->header - 1u);
+    s->header[hl] = '\n';
+    s->header[hl + 1u] = '\0';
     const recorder_cfg_t rc = {.prog = PROG, .rec_size = sizeof(plant_sensors_t),
                                .capacity = RING_ROWS, .grace = 0u, .n_files = 1u,
                                .paths = {path}, .headers = {s->header}, .format = format_row};

@@ -15,13 +15,13 @@ static const char *const ctl_names[app_ctl_count] = {
     APP_FAMILIES(NAMES_)
 };
 
-static void zero_step(app_t *self, float u[APP_N_JOINTS])
+static void zero_step(app_t *self, float u[APP_MAX_JOINTS])
 {
-    (void)self;
-    u[0] = 0.0f;
-    u[1] = 0.0f;
+    for (unsigned j = 0; j < self->cfg.n_joints; ++j) {
+        u[j] = 0.0f;
+    }
 }
-static const app_ctl_vtable_t zero_vt = {NULL, NULL, zero_step};
+static const app_ctl_vtable_t zero_vt = {NULL, NULL, zero_step, 1u};
 
 /* The law table (crazyflie-style): index = app_ctl_kind_t, [arith] = {float, Q16.16}, one row
  * per kind of the families the image links (app_families.h, app_laws.h); NULL = not in this image
@@ -56,7 +56,8 @@ void app_config_default(app_config_t *cfg)
     *cfg = (app_config_t){0};
     cfg->ctl = app_ctl_zero;
     cfg->arith = app_arith_f32;
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    cfg->n_joints = (uint8_t)APP_N_JOINTS;
+    for (unsigned j = 0; j < APP_MAX_JOINTS; ++j) {
         app_servo_cfg_t *s = &cfg->servo[j];
         s->k_tp = 1.0f;
         s->k_tv = 1.0f;
@@ -207,10 +208,15 @@ app_status_t app_init(app_t *self, const app_config_t *cfg)
                    ? app_err_kind
                    : app_err_arith;
     }
-    if (cfg->joint_mask > 3u || cfg->ff_decentralized > 1u) {
+    if (cfg->n_joints < 1u || cfg->n_joints > APP_MAX_JOINTS ||
+        (vt->any_joints == 0u && cfg->n_joints != APP_N_JOINTS)) {
+        return app_err_joints;
+    }
+    const unsigned n = cfg->n_joints;
+    if ((cfg->joint_mask >> n) != 0u || cfg->ff_decentralized > 1u) {
         return app_err_gain;
     }
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    for (unsigned j = 0; j < n; ++j) {
         app_status_t st = check_servo(&cfg->servo[j]);
         if (st == app_ok) {
             st = check_traj(&cfg->traj[j], self, j);
@@ -223,7 +229,7 @@ app_status_t app_init(app_t *self, const app_config_t *cfg)
         }
     }
     self->cfg = *cfg;
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    for (unsigned j = 0; j < n; ++j) {
         /* app_err_encoder or (q16_16) app_err_arith */
         const app_status_t st = sense_init(&self->sense[j], &cfg->enc[j], cfg->traj[j].q_i_rad,
                                            cfg->servo[j].gear, cfg->arith == app_arith_q16_16);
@@ -248,7 +254,7 @@ void app_reset(app_t *self)
     if (self == NULL) {
         return;
     }
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    for (unsigned j = 0; j < self->cfg.n_joints; ++j) {
         sense_restart(&self->sense[j]);
     }
     self->mon = (app_monitor_t){0};
@@ -292,11 +298,12 @@ void app_clear_fault(app_t *self)
 static void sense_period(app_t *self, const wire_state_t *in, int fixed)
 {
     const uint32_t n = self->held_periods + 1u; /* periods since the last state sensed */
+    const unsigned nj = self->cfg.n_joints; /* a local: a uint8_t field is reloaded after stores */
     unsigned ev;
 #if APP_LAWS_F32
     if (!fixed) {
-        ev = sense_step_f32(self->sense, self->cfg.enc, in, n);
-        for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+        ev = sense_step_f32(self->sense, self->cfg.enc, nj, in, n);
+        for (unsigned j = 0; j < nj; ++j) {
             self->mon.q_rad[j] = self->sense[j].q_rad;
             self->mon.qd_rad_s[j] = self->sense[j].qd_rad_s;
         }
@@ -304,12 +311,12 @@ static void sense_period(app_t *self, const wire_state_t *in, int fixed)
 #endif
     {
         (void)fixed;
-        ev = sense_step_q16_16(self->sense, self->cfg.enc, in, n);
+        ev = sense_step_q16_16(self->sense, self->cfg.enc, nj, in, n);
     }
     if (ev == 0u) {
         return;
     }
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    for (unsigned j = 0; j < nj; ++j) {
         const unsigned e = SENSE_EV_OF(ev, j);
         if ((e & SENSE_EV_REJECT) != 0u) {
             app_count(&self->err.enc_jump);
@@ -368,6 +375,12 @@ static void traj_sample(const app_t *self, unsigned j, float time_s, float *q, f
 }
 
 /* ------------------------------------------------------------ the 1 kHz step */
+/* The joints of the commands: the configured count, two before a successful app_init. */
+static unsigned app_joints(const app_t *self)
+{
+    return self->cfg.n_joints != 0u ? self->cfg.n_joints : (unsigned)APP_N_JOINTS;
+}
+
 /* One period; in == NULL: no new state this period (app_step_held), sensing holds. */
 static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t *out)
 {
@@ -379,6 +392,8 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
     if (self == NULL) {
         return;
     }
+    const unsigned nj = app_joints(self);
+    out->n_joints = (uint8_t)nj;
     out->seq = self->seq++;
     if (self->ctl == NULL || (in == NULL && self->sense[0].started == 0u)) {
         return; /* not initialised, or no state yet since init / reset: every joint off */
@@ -386,7 +401,7 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
     const float t_s = (float)cycle * APP_TS_S;
     self->mon.t_s = t_s;
     if (in != NULL) {
-        for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+        for (unsigned j = 0; j < WIRE_N_JOINTS; ++j) { /* two wheels, two force axes */
             self->mon.wheel_counts[j] = in->wheel_counts[j];
             self->mon.force_raw[j] = in->force_raw[j];
         }
@@ -395,23 +410,23 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
     if (in != NULL) {
         sense_period(self, in, fixed);
     }
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    for (unsigned j = 0; j < nj; ++j) {
         traj_sample(self, j, t_s, &self->mon.q_d_rad[j], &self->mon.qd_d_rad_s[j],
                     &self->mon.qdd_d_rad_s2[j]);
     }
-    float u[APP_N_JOINTS] = {0.0f, 0.0f};
+    float u[APP_MAX_JOINTS] = {0.0f};
     if (self->ctl->step != NULL) {
         self->ctl->step(self, u);
     }
     if (fixed) {
         /* Logging copies only, written after the law so that no fixed law can read them. */
-        for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+        for (unsigned j = 0; j < nj; ++j) {
             const float g = self->cfg.servo[j].gear;
             self->mon.q_rad[j] = q16_16_to_f32(self->sense[j].th_q16_16) / g;
             self->mon.qd_rad_s[j] = q16_16_to_f32(self->sense[j].thd_q16_16) / g;
         }
     }
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    for (unsigned j = 0; j < nj; ++j) {
         if ((((unsigned)self->cfg.joint_mask >> j) & 1u) == 0u) {
             u[j] = 0.0f;
             self->mon.u[j] = 0.0f;
@@ -435,11 +450,12 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
     if (self->fault_bits != 0u) {
         /* Latched fault: zero armature voltage (dynamic braking) and ask for the brakes. */
         app_count(&self->err.fault_periods);
-        u[0] = 0.0f;
-        u[1] = 0.0f;
+        for (unsigned j = 0; j < nj; ++j) {
+            u[j] = 0.0f;
+        }
         out->flags = (uint8_t)WIRE_CMD_FLAG_BRAKE;
     }
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    for (unsigned j = 0; j < nj; ++j) {
         out->u[j] = u[j];
         self->mon.u[j] = u[j];
     }
@@ -455,7 +471,7 @@ void app_step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t *o
     if (in == NULL) { /* documented: no state at all -> every joint off */
         if (out != NULL) {
             *out = (wire_cmd_t){0};
-            out->n_joints = (uint8_t)APP_N_JOINTS;
+            out->n_joints = (uint8_t)(self != NULL ? app_joints(self) : APP_N_JOINTS);
             if (self != NULL) {
                 out->seq = self->seq++;
             }

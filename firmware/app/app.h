@@ -141,11 +141,12 @@ typedef struct {
     app_ctl_kind_t ctl;
     app_arith_t arith;
     uint8_t ff_decentralized;          /* 1: Problem 8.7 reference feedforward on the servo */
+    uint8_t n_joints;                  /* joints driven and on the wire, 1..APP_MAX_JOINTS (2) */
     uint8_t joint_mask;                /* bit j set: joint j is controlled; others mode off */
-    app_servo_cfg_t servo[APP_N_JOINTS];
-    app_traj_cfg_t traj[APP_N_JOINTS];
-    app_enc_cfg_t enc[APP_N_JOINTS];
-    app_motor_cfg_t motor[APP_N_JOINTS];
+    app_servo_cfg_t servo[APP_MAX_JOINTS];
+    app_traj_cfg_t traj[APP_MAX_JOINTS];
+    app_enc_cfg_t enc[APP_MAX_JOINTS];
+    app_motor_cfg_t motor[APP_MAX_JOINTS];
     arm2_params_t arm;                 /* controller's arm estimate (ct_ff, model-based laws) */
     APP_FAMILIES(APP_FAM_CFG_)         /* the linked families' blocks (mb, ix, base, cur, ...) */
 } app_config_t;
@@ -170,17 +171,29 @@ typedef struct {
 #define APP_FAULT_SECOND_MASTER 0x10u /* a command this controller did not send was on its bus */
 #define APP_FAULT_SECOND_PLANT 0x20u  /* a state no plant (or a second one) sent was on its bus */
 
+/* Task-space coordinates a law may report in the monitor: the SCARA's [p_x p_y p_z phi]. */
+#define APP_TASK_MAX 4u
+
 /* Everything the last step saw and computed, for logging (read-only for the caller). */
 typedef struct {
     float t_s;
-    float q_d_rad[APP_N_JOINTS];
-    float qd_d_rad_s[APP_N_JOINTS];
-    float qdd_d_rad_s2[APP_N_JOINTS];
-    float q_rad[APP_N_JOINTS];
-    float qd_rad_s[APP_N_JOINTS];
-    float u[APP_N_JOINTS];
+    float q_d_rad[APP_MAX_JOINTS];
+    float qd_d_rad_s[APP_MAX_JOINTS];
+    float qdd_d_rad_s2[APP_MAX_JOINTS];
+    float q_rad[APP_MAX_JOINTS];
+    float qd_rad_s[APP_MAX_JOINTS];
+    float u[APP_MAX_JOINTS];
     int32_t wheel_counts[APP_N_JOINTS]; /* raw inputs copied for the laws that need them */
     int16_t force_raw[APP_N_JOINTS];
+    /* A task-space reference generator's own view (the CLIK laws; 0 for the others): the
+     * desired task x_d, the task x(q_k) of its posture, e = x_d - x(q_k) (APP_TASK_MAX entries,
+     * the law's r of them set), the obstacle distance of its model (m, 0 without one) and its
+     * block's last status (0 ok) */
+    float task_d[APP_TASK_MAX];
+    float task[APP_TASK_MAX];
+    float task_e[APP_TASK_MAX];
+    float task_dist_m;
+    uint8_t task_status;
 } app_monitor_t;
 
 /* The law state of this image: one block per law family it links (app_laws.h), each of the
@@ -203,10 +216,10 @@ struct app_s {
     app_config_t cfg;
     const app_ctl_vtable_t *ctl;
     app_ctl_state_t cs;
-    app_sense_t sense[APP_N_JOINTS];
-    traj_trap_f32_t trap[APP_N_JOINTS]; /* trapezoid generators (firmware/core/traj.h) */
+    app_sense_t sense[APP_MAX_JOINTS];
+    traj_trap_f32_t trap[APP_MAX_JOINTS]; /* trapezoid generators (firmware/core/traj.h) */
 #if APP_LAWS_TRAJ_POINTS
-    traj_gen_f32_t gen[APP_N_JOINTS];   /* the other generators (quintic ... lspb) */
+    traj_gen_f32_t gen[APP_MAX_JOINTS];   /* the other generators (quintic ... lspb) */
 #endif
     app_monitor_t mon;
     app_err_t err;
@@ -215,7 +228,7 @@ struct app_s {
     uint32_t held_periods;     /* app_step_held periods since the last app_step (sensed state) */
 };
 
-/* Fills cfg with a safe default: app_ctl_zero, float, both joints off, 16-bit encoders on the
+/* Fills cfg with a safe default: app_ctl_zero, float, two joints (n_joints 2), both off, 16-bit encoders on the
  * joints, unit transducer constants, u_max 10 V, hold trajectories at 0. */
 void app_config_default(app_config_t *cfg);
 

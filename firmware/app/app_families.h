@@ -27,6 +27,7 @@
 #include "firmware/app/app_defs.h"
 #include "firmware/app/app_keys.h"
 #include "firmware/app/ctl_base.h"
+#include "firmware/app/ctl_clik.h"
 #include "firmware/app/ctl_ct_ff.h"
 #include "firmware/app/ctl_current.h"
 #include "firmware/app/ctl_interaction.h"
@@ -43,7 +44,8 @@
     X(INTERACTION)      \
     X(BASE)             \
     X(CURRENT)          \
-    X(OP_SPACE)
+    X(OP_SPACE)         \
+    X(CLIK)
 
 /* Parts a user of a descriptor leaves out. */
 #define APP_FAM_NO2_(a, b)

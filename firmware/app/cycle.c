@@ -172,7 +172,15 @@ void cycle_step(cycle_t *self, app_t *app, const cycle_in_t *in, wire_cmd_t *cmd
     rec->held = (uint8_t)held;
     rec->tripped = (uint8_t)tripped;
     rec->cleared = in->clear ? 1u : 0u;
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    rec->n_joints = app->cfg.n_joints;
+    for (unsigned i = 0; i < APP_TASK_MAX; ++i) {
+        rec->task_d[i] = app->mon.task_d[i];
+        rec->task[i] = app->mon.task[i];
+        rec->task_e[i] = app->mon.task_e[i];
+    }
+    rec->task_dist_m = app->mon.task_dist_m;
+    rec->task_status = app->mon.task_status;
+    for (unsigned j = 0; j < app->cfg.n_joints && j < APP_MAX_JOINTS; ++j) {
         rec->q_d_rad[j] = app->mon.q_d_rad[j];
         rec->q_rad[j] = app->mon.q_rad[j];
         rec->qd_rad_s[j] = app->mon.qd_rad_s[j];

@@ -96,11 +96,17 @@ typedef struct {
     uint8_t held;               /* 1: app_step_held (no new state to step on) */
     uint8_t tripped;            /* 1: the watchdog latched in this period */
     uint8_t cleared;            /* 1: the clear of in.clear was applied */
-    float q_d_rad[APP_N_JOINTS];  /* the app's monitor after the step (app_monitor_t) */
-    float q_rad[APP_N_JOINTS];
-    float qd_rad_s[APP_N_JOINTS];
-    float u[APP_N_JOINTS];        /* the command written */
-    uint8_t mode[APP_N_JOINTS];
+    uint8_t n_joints;           /* the app's joints: the entries below that are set */
+    float q_d_rad[APP_MAX_JOINTS];  /* the app's monitor after the step (app_monitor_t) */
+    float q_rad[APP_MAX_JOINTS];
+    float qd_rad_s[APP_MAX_JOINTS];
+    float u[APP_MAX_JOINTS];        /* the command written */
+    uint8_t mode[APP_MAX_JOINTS];
+    float task_d[APP_TASK_MAX];     /* the monitor's task-space view (app_monitor_t task_*) */
+    float task[APP_TASK_MAX];
+    float task_e[APP_TASK_MAX];
+    float task_dist_m;
+    uint8_t task_status;
 } cycle_rec_t;
 
 /* Counters since cycle_init; never cleared (saturating at UINT32_MAX). */

@@ -201,11 +201,11 @@ static unsigned joint_f32(app_sense_t *s, const app_enc_cfg_t *e, uint16_t gray,
     return (s->xcheck_on != 0u) ? xcheck_joint(s, incr, 0) : 0u;
 }
 
-unsigned sense_step_f32(app_sense_t s[APP_N_JOINTS], const app_enc_cfg_t e[APP_N_JOINTS],
-                        const wire_state_t *in, uint32_t n_periods)
+unsigned sense_step_f32(app_sense_t *s, const app_enc_cfg_t *e,
+                        unsigned n_joints, const wire_state_t *in, uint32_t n_periods)
 {
     unsigned ev = 0u;
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    for (unsigned j = 0; j < n_joints; ++j) { /* <= APP_MAX_JOINTS: app_init */
         ev |= joint_f32(&s[j], &e[j], in->enc_gray[j], (uint32_t)in->enc_incr_counts[j], n_periods)
               << (SENSE_EV_BITS * j);
     }
@@ -306,11 +306,11 @@ static unsigned joint_q16_16(app_sense_t *s, const app_enc_cfg_t *e, uint16_t gr
     return ev;
 }
 
-unsigned sense_step_q16_16(app_sense_t s[APP_N_JOINTS], const app_enc_cfg_t e[APP_N_JOINTS],
-                           const wire_state_t *in, uint32_t n_periods)
+unsigned sense_step_q16_16(app_sense_t *s, const app_enc_cfg_t *e,
+                           unsigned n_joints, const wire_state_t *in, uint32_t n_periods)
 {
     unsigned ev = 0u;
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    for (unsigned j = 0; j < n_joints; ++j) { /* <= APP_MAX_JOINTS: app_init */
         ev |= joint_q16_16(&s[j], &e[j], in->enc_gray[j], (uint32_t)in->enc_incr_counts[j],
                            n_periods)
               << (SENSE_EV_BITS * j);

@@ -144,18 +144,18 @@ void sense_restart(app_sense_t *s);
 
 /* One period of every joint (one call per period: the per-joint work inlines): in = the state
  * (enc_gray[j] the absolute word, enc_incr_counts[j] the incremental counter modulo 2^32),
- * n_periods = periods since the last sensed state (>= 1). Returns the events, SENSE_EV_OF(ev, j)
- * for joint j; 0: none. */
+ * n_periods = periods since the last sensed state (>= 1); joints 0 .. n_joints - 1
+ * (1..APP_MAX_JOINTS). Returns the events, SENSE_EV_OF(ev, j) for joint j; 0: none. */
 #if APP_LAWS_F32
 /* Float: updates s[j].q_rad, s[j].qd_rad_s (held on a rejected sample). */
-unsigned sense_step_f32(app_sense_t s[APP_N_JOINTS], const app_enc_cfg_t e[APP_N_JOINTS],
-                        const wire_state_t *in, uint32_t n_periods);
+unsigned sense_step_f32(app_sense_t *s, const app_enc_cfg_t *e,
+                        unsigned n_joints, const wire_state_t *in, uint32_t n_periods);
 #endif
 #if APP_LAWS_Q16_16
 /* Q16.16 (needs sense_init with fixed != 0): updates s[j].th_q16_16, s[j].thd_q16_16
  * (theta = gear q, rad, and its rate; held on a rejected sample). */
-unsigned sense_step_q16_16(app_sense_t s[APP_N_JOINTS], const app_enc_cfg_t e[APP_N_JOINTS],
-                           const wire_state_t *in, uint32_t n_periods);
+unsigned sense_step_q16_16(app_sense_t *s, const app_enc_cfg_t *e,
+                           unsigned n_joints, const wire_state_t *in, uint32_t n_periods);
 #endif
 
 #endif /* FIRMWARE_APP_SENSE_H */

@@ -211,6 +211,7 @@ clik_status_t clik_init_f32(clik_f32_t *self, const clik_cfg_t *cfg, const float
     self->r = row->r;
     for (unsigned i = 0u; i < KIN_MAX_JOINTS; i++) {
         self->q[i] = (i < n) ? q_0[i] : 0.0f;
+        self->q_c[i] = 0.0f;
     }
     self->err.singular = 0u;
     self->err.input = 0u;
@@ -228,6 +229,7 @@ clik_status_t clik_reset_f32(clik_f32_t *self, const float *q_0)
     }
     for (unsigned i = 0u; i < self->n; i++) {
         self->q[i] = q_0[i];
+        self->q_c[i] = 0.0f;
     }
     return clik_ok;
 }
@@ -263,7 +265,11 @@ clik_status_t clik_step_f32(clik_f32_t *self, const float *x_d, const float *xdo
     }
     for (unsigned i = 0u; i < self->n; i++) {
         if (st == clik_ok) {
-            self->q[i] += self->cfg.dt_s * out->qdot[i];
+            /* compensated (Kahan) sum: q_c carries the low part that q's rounding dropped */
+            const float y = self->cfg.dt_s * out->qdot[i] - self->q_c[i];
+            const float t = self->q[i] + y;
+            self->q_c[i] = (t - self->q[i]) - y;
+            self->q[i] = t;
         } else {
             out->qdot[i] = 0.0f;
         }

@@ -4,7 +4,8 @@
  * xdot_d(t) into joint positions q and velocities qdot, with the direct kinematics of
  * firmware/core/kin.h closing the loop on e = x_d - x(q). Problems 3.21 and 3.22 of the manual.
  *
- * Laws (K = diag(k_1 .. k_r) > 0, e_k = x_d,k - x(q_k), q_(k+1) = q_k + dt qdot_k: the manual's
+ * Laws (K = diag(k_1 .. k_r) > 0, e_k = x_d,k - x(q_k), q_(k+1) = q_k + dt qdot_k (a compensated
+ * sum, clik_f32_t.q_c): the manual's
  * block diagrams integrate qdot, Figs. S3.3, S3.6, S3.8):
  *   clik_planar_pinv      n-link planar arm (2 <= n <= KIN_MAX_JOINTS), task = the tip position
  *                         (r = 2), eq. (3.72) with the null-space velocity of (3.55):
@@ -88,6 +89,13 @@ typedef struct {
     unsigned n;              /* joints */
     unsigned r;              /* task dimension */
     float q[KIN_MAX_JOINTS]; /* the integrator's state q_k (rad; the SCARA's d3 in m) */
+    float q_c[KIN_MAX_JOINTS]; /* its compensation: q_(k+1) = q_k + dt qdot_k is a compensated
+                                  (Kahan) sum, so the posture does not drift by the rounding of
+                                  4000 float additions (up to 1e-4 rad in Problem 3.22, with q
+                                  near 1 rad and steps of 1e-3 rad: half an ulp each, biased by
+                                  the smooth motion); its error stays near one ulp of q plus the
+                                  products' rounding. A plant integrating the same velocities in
+                                  double follows it to ~1e-7 rad. */
     clik_err_t err;
 } clik_f32_t;
 

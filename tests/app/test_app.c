@@ -394,7 +394,7 @@ static void test_parser_errors(void **state)
                                               sizeof err),
                      ctl_scenario_err_syntax);
     assert_non_null(strstr(err, "z.ini:2: [controller] kind: expected "));
-    assert_int_equal(ctl_scenario_load_string("[controller.joint3]\nkp = 1\n", "w.ini", &c, err,
+    assert_int_equal(ctl_scenario_load_string("[controller.joint5]\nkp = 1\n", "w.ini", &c, err,
                                               sizeof err),
                      ctl_scenario_err_syntax);
     assert_non_null(strstr(err, "w.ini:2:"));

@@ -43,7 +43,7 @@ static unsigned step2(app_sense_t s[APP_N_JOINTS], const app_enc_cfg_t e[APP_N_J
         in.enc_gray[j] = gray;
         in.enc_incr_counts[j] = (int32_t)incr; /* < 2^31 in these tests */
     }
-    return fixed ? sense_step_q16_16(s, e, &in, n) : sense_step_f32(s, e, &in, n);
+    return fixed ? sense_step_q16_16(s, e, APP_N_JOINTS, &in, n) : sense_step_f32(s, e, APP_N_JOINTS, &in, n);
 }
 
 /* Both joints set up alike (q_i, gear 1, arithmetic). */

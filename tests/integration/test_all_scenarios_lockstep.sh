@@ -13,7 +13,8 @@
 # operations, so there is no rounding difference that a tolerance would have to absorb):
 #   - controller: t_s, q_d, qm, qd, u, mode, fault of the harness log == ctl.csv;
 #   - plant: the harness's true q, tau, tip, tip force, base posture, armature current, the
-#     clearance to the obstacles of [plan] workspace (inf without one) and t_s
+#     clearance to the obstacles of [plan] workspace (inf without one) and t_s; for an arm of more
+#     joints (3.21, 3.22) also joints 3 and 4 (controller and plant columns) and the pose's p_z, phi
 #     (printed %.9g / %.6g) == plant.csv (printed %.17g, which round-trips the double) re-printed
 #     with the same format; same row count (one row per period);
 #   - the E2E counters show no rejected message and no bad tag (clean loopback).
@@ -105,6 +106,21 @@ for s in scenarios/*.ini tests/integration/scenarios/*.ini; do
     tau2_nm:%.9g tip_x_m:%.9g tip_y_m:%.9g f_x_n:%.9g f_y_n:%.9g pose_x_m=x_m:%.9g \
     pose_y_m=y_m:%.9g pose_th_rad=theta_rad:%.9g i_a_a=ia1_a:%.9g clearance_m:%.9g >"$d/cmp2" ||
     why="${why:+$why; }plant: $(cat "$d/cmp2")"
+  # joints 3 and 4 of an arm of more joints (planar3_kin, scara_kin): their columns too
+  for j in 3 4; do
+    head -1 "$d/harness.csv" | tr ',' '\n' | grep -qx "q_d${j}_rad" || continue
+    "$py" "$cmpcols" "$d/harness.csv" "$d/ctl.csv" q_d${j}_rad qm${j}_rad qd${j}_rad_s u$j mode$j \
+      >"$d/cmp3" || why="${why:+$why; }controller joint $j: $(cat "$d/cmp3")"
+    "$py" "$cmpcols" "$d/harness.csv" "$d/plant.csv" q${j}_rad:%.9g >"$d/cmp4" ||
+      why="${why:+$why; }plant joint $j: $(cat "$d/cmp4")"
+  done
+  if head -1 "$d/harness.csv" | tr ',' '\n' | grep -qx tip_phi_rad; then
+    "$py" "$cmpcols" "$d/harness.csv" "$d/plant.csv" tip_z_m:%.9g tip_phi_rad:%.9g >"$d/cmp5" ||
+      why="${why:+$why; }plant pose: $(cat "$d/cmp5")"
+    "$py" "$cmpcols" "$d/harness.csv" "$d/ctl.csv" x_d1 x_d2 x_d3 x_d4 x_c1 x_c2 x_c3 x_c4 e_c1 \
+      e_c2 e_c3 e_c4 dist_c_m clik_status >"$d/cmp6" ||
+      why="${why:+$why; }controller task: $(cat "$d/cmp6")"
+  fi
   rows=$(($(wc -l <"$d/harness.csv") - 1))
   # one row per 1 ms period of the requested length (llround in all three programs)
   want=$("$py" -c "import sys; print(round(float(sys.argv[1]) / 1e-3))" "$len")

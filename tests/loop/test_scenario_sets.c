@@ -234,7 +234,7 @@ static void test_controller_errors(void **state)
         {"controller.joint1.enc_bits=17", "[controller.joint1]\nenc_bits = 17\n"},
         {"controller.joint1.vel_source=fast", "[controller.joint1]\nvel_source = fast\n"},
         {"controller.joint1.kpp=1", "[controller.joint1]\nkpp = 1\n"},
-        {"controller.joint3.kp=1", "[controller.joint3]\nkp = 1\n"},
+        {"controller.joint5.kp=1", "[controller.joint5]\nkp = 1\n"},
         {"controller.bogus.x=1", "[controller.bogus]\nx = 1\n"},
         {"controller.kind=no_such_law", "[controller]\nkind = no_such_law\n"},
         {"faults.inject_seed=abc", "[faults]\ninject_seed = abc\n"},

@@ -22,7 +22,8 @@ static int same(double a, double b)
  * its sizes fit plant_t, every required operation is set; nothing outside the enum has one. */
 static void test_every_kind_has_a_row(void **state)
 {
-    static const char *const names[plant_kind_count] = {"arm2", "joint", "motor", "base"};
+    static const char *const names[plant_kind_count] = {"arm2", "joint", "motor", "base",
+                                                        "planar3_kin", "scara_kin"};
     int k;
     (void)state;
     for (k = 0; k < (int)plant_kind_count; ++k) {
@@ -32,7 +33,10 @@ static void test_every_kind_has_a_row(void **state)
         assert_string_equal(plant_kind_name((plant_kind_t)k), names[k]);
         assert_int_equal(plant_kind_from_name(names[k]), k);
         assert_true(ops->nx >= 1 && ops->nx <= PLANT_MAX_NX);
-        assert_true(ops->n_act >= 1 && ops->n_act <= PLANT_N_ACT);
+        assert_true(ops->n_act >= 1 && ops->n_act <= PLANT_MAX_ACT);
+        /* the joints on the wire: 2 for the two-joint and one-input kinds, else n_act */
+        assert_true(ops->n_joints == (ops->n_act <= 2 ? 2 : ops->n_act));
+        assert_int_equal(plant_kind_joints((plant_kind_t)k), ops->n_joints);
         assert_non_null(ops->check);
         assert_non_null(ops->input_mode);
         assert_non_null(ops->rated_limit);
@@ -84,10 +88,10 @@ static void test_every_kind_through_the_table(void **state)
         assert_int_equal(p.nx, ops->nx);
         plant_sense(&p, &s);
         assert_true(same(s.truth.q_rad[0], 0.25));
-        assert_true(same(s.truth.q_rad[1], ops->n_act == 2 ? -0.5 : 0.0));
+        assert_true(same(s.truth.q_rad[1], ops->n_act >= 2 ? -0.5 : 0.0));
         memset(&in, 0, sizeof in);
         in.act[ops->n_act - 1].mode = wrong;
-        if (ops->n_act < PLANT_N_ACT) {
+        if (ops->n_act < PLANT_MAX_ACT) {
             in.act[ops->n_act].mode = wrong; /* not read */
         }
         plant_step(&p, &in);

@@ -181,7 +181,7 @@ static void test_input_mapping(void **state)
     assert_true(same(p->u[1], (double)-3.0e-7f));
 
     plant_wire_input_off(&in);
-    for (unsigned j = 0; j < PLANT_N_ACT; ++j) {
+    for (unsigned j = 0; j < PLANT_MAX_ACT; ++j) {
         assert_int_equal(in.act[j].mode, plant_in_off);
         assert_true(same(in.act[j].value, 0.0));
     }
@@ -201,7 +201,7 @@ static void test_input_range_check(void **state)
     const float bad[] = {8000.0005f, -1e30f, NAN, INFINITY, -INFINITY};
     uint32_t expect = 0;
     for (unsigned b = 0; b < sizeof bad / sizeof bad[0]; ++b) {
-        for (unsigned j = 0; j < PLANT_N_ACT; ++j) {
+        for (unsigned j = 0; j < (unsigned)plant_kind_joints(plant_kind_arm2); ++j) {
             wire_cmd_t c;
             memset(&c, 0, sizeof c);
             c.mode[0] = c.mode[1] = (uint8_t)wire_mode_torque;
@@ -211,7 +211,7 @@ static void test_input_range_check(void **state)
             assert_int_equal(plant_wire_input(p, &c, &in), 1);
             expect++;
             assert_int_equal(p->err.cmd_rejected, expect);
-            for (unsigned i = 0; i < PLANT_N_ACT; ++i) {
+            for (unsigned i = 0; i < PLANT_MAX_ACT; ++i) {
                 assert_int_equal(in.act[i].mode, plant_in_off);
                 assert_true(same(in.act[i].value, 0.0));
             }
@@ -226,6 +226,14 @@ static void test_input_range_check(void **state)
     assert_int_equal(plant_wire_input(p, &c, &in), 0);
     assert_int_equal(p->err.cmd_rejected, expect);
     assert_true(same(in.act[0].value, -8000.0));
+    /* a joint beyond the kind's (arm2: 2) is not read: a bad value there rejects nothing, and
+     * the input has it off */
+    c.mode[2] = (uint8_t)wire_mode_torque;
+    c.u[2] = NAN;
+    assert_int_equal(plant_wire_input(p, &c, &in), 0);
+    assert_int_equal(p->err.cmd_rejected, expect);
+    assert_int_equal(in.act[2].mode, plant_in_off);
+    c.mode[2] = (uint8_t)wire_mode_off;
     /* a tighter limit from the scenario key */
     p->cfg.cmd_limit = 24.0;
     c.u[0] = 24.5f;

@@ -11,8 +11,8 @@
 int harness_init(harness_t *h, const plant_config_t *pc, const app_config_t *ac)
 {
     memset(h, 0, sizeof *h);
-    if (plant_init(&h->plant, pc) != 0) {
-        return -1;
+    if (plant_init(&h->plant, pc) != 0 || plant_kind_joints(pc->kind) != (int)ac->n_joints) {
+        return -1; /* or the plant's joints are not the controller's */
     }
     const app_status_t st = app_init(&h->app, ac);
     if (st != app_ok) {
@@ -56,8 +56,39 @@ void harness_log_header(harness_t *h)
                         "tip_x_m,tip_y_m,f_x_n,f_y_n,e_xc_m,e_yc_m,e_nu_ctl_m_s,lambda_n,"
                         "pose_x_m,pose_y_m,pose_th_rad,odo_x_m,odo_y_m,odo_th_rad,v_m_s,w_rad_s,"
                         "i_a_a,v_ref_v,m_load_hat_kg,dq1_rad_s,dq2_rad_s,e_nu_true_m_s,tip_d_x_m,tip_d_y_m,"
-                        "qd_d1_rad_s,qd_d2_rad_s,qdd_d1_rad_s2,qdd_d2_rad_s2,clearance_m\n");
+                        "qd_d1_rad_s,qd_d2_rad_s,qdd_d1_rad_s2,qdd_d2_rad_s2,clearance_m");
+        for (unsigned j = 3u; j <= h->app.cfg.n_joints; ++j) {
+            fprintf(h->log, ",q_d%u_rad,q%u_rad,e%u_rad,qm%u_rad,qd%u_rad_s,u%u,mode%u,qd_d%u_rad_s",
+                    j, j, j, j, j, j, j, j);
+        }
+        if (h->app.cfg.n_joints > 2u) {
+            fprintf(h->log, ",tip_z_m,tip_phi_rad,x_d1,x_d2,x_d3,x_d4,x_c1,x_c2,x_c3,x_c4,"
+                            "e_c1,e_c2,e_c3,e_c4,dist_c_m,clik_status");
+        }
+        fputc('\n', h->log);
     }
+}
+
+/* The columns of a controller of more than two joints (harness.h), after clearance_m. */
+static void harness_log_more(harness_t *h, const double e[APP_MAX_JOINTS])
+{
+    const app_monitor_t *m = &h->app.mon;
+    for (unsigned j = 2u; j < h->app.cfg.n_joints; ++j) {
+        fprintf(h->log, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%.9g", (double)m->q_d_rad[j],
+                h->sens.truth.q_rad[j], e[j], (double)m->q_rad[j], (double)m->qd_rad_s[j],
+                (double)h->cmd.u[j], (unsigned)h->cmd.mode[j], (double)m->qd_d_rad_s[j]);
+    }
+    fprintf(h->log, ",%.9g,%.9g", h->sens.truth.tip_z_m, h->sens.truth.tip_phi_rad);
+    for (unsigned i = 0; i < APP_TASK_MAX; ++i) {
+        fprintf(h->log, ",%.9g", (double)m->task_d[i]);
+    }
+    for (unsigned i = 0; i < APP_TASK_MAX; ++i) {
+        fprintf(h->log, ",%.9g", (double)m->task[i]);
+    }
+    for (unsigned i = 0; i < APP_TASK_MAX; ++i) {
+        fprintf(h->log, ",%.9g", (double)m->task_e[i]);
+    }
+    fprintf(h->log, ",%.9g,%u", (double)m->task_dist_m, (unsigned)m->task_status);
 }
 
 /* The true velocity error along x_c of the interaction laws (9.3, 9.10): sdot_d of the law's path
@@ -99,16 +130,17 @@ static const float *tip_desired(const harness_t *h)
     return none;
 }
 
-void harness_track(harness_t *h, double e[APP_N_JOINTS])
+void harness_track(harness_t *h, double e[APP_MAX_JOINTS])
 {
     const app_monitor_t *m = &h->app.mon;
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    const unsigned n = h->app.cfg.n_joints;
+    for (unsigned j = 0; j < n; ++j) {
         e[j] = (double)m->q_d_rad[j] - h->sens.truth.q_rad[j];
     }
     if ((double)m->t_s >= h->stats_from_s) {
         harness_stats_t *st = &h->stats;
         st->periods++;
-        for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+        for (unsigned j = 0; j < n; ++j) {
             st->sum_sq_e[j] += e[j] * e[j];
             if (fabs(e[j]) > st->max_abs_e[j]) {
                 st->max_abs_e[j] = fabs(e[j]);
@@ -136,7 +168,7 @@ void harness_step(harness_t *h)
     (void)plant_wire_input(&h->plant, &h->cmd, &in); /* counted in plant.err.cmd_rejected */
 
     const app_monitor_t *m = &h->app.mon;
-    double e[APP_N_JOINTS];
+    double e[APP_MAX_JOINTS] = {0.0};
     harness_track(h, e);
     if (h->log != NULL) {
         fprintf(h->log, "%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%u,"
@@ -163,9 +195,13 @@ void harness_step(harness_t *h)
         fprintf(h->log, ",%.9g,%.9g,%.9g,%.9g", (double)cs->mb.m_load_hat_kg,
                 h->sens.truth.dq_rad_s[0], h->sens.truth.dq_rad_s[1], e_nu_true(h));
         const float *p_d = tip_desired(h);
-        fprintf(h->log, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", (double)p_d[0], (double)p_d[1],
+        fprintf(h->log, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", (double)p_d[0], (double)p_d[1],
                 (double)m->qd_d_rad_s[0], (double)m->qd_d_rad_s[1], (double)m->qdd_d_rad_s2[0],
                 (double)m->qdd_d_rad_s2[1], h->sens.truth.clearance_m);
+        if (h->app.cfg.n_joints > 2u) {
+            harness_log_more(h, e);
+        }
+        fputc('\n', h->log);
     }
     plant_step(&h->plant, &in);
     h->cycle++;
@@ -182,7 +218,7 @@ void harness_run(harness_t *h, double duration_s)
 
 double harness_rms_e(const harness_t *h, unsigned j)
 {
-    if (j >= APP_N_JOINTS || h->stats.periods == 0u) {
+    if (j >= h->app.cfg.n_joints || h->stats.periods == 0u) {
         return 0.0;
     }
     return sqrt(h->stats.sum_sq_e[j] / (double)h->stats.periods);
@@ -193,7 +229,7 @@ void harness_print_summary(const harness_t *h, FILE *out)
     const app_err_t *e = &h->app.err;
     fprintf(out, "controller %s, %u periods (%.3f s)\n", app_ctl_name(h->app.cfg.ctl),
             (unsigned)h->cycle, (double)h->cycle * h->plant.cfg.period_s);
-    for (unsigned j = 0; j < APP_N_JOINTS; ++j) {
+    for (unsigned j = 0; j < h->app.cfg.n_joints; ++j) {
         if ((((unsigned)h->app.cfg.joint_mask >> j) & 1u) == 0u) {
             continue;
         }

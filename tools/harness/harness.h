@@ -29,9 +29,9 @@
 
 typedef struct {
     uint32_t periods;
-    double sum_sq_e[APP_N_JOINTS];  /* rad^2 */
-    double max_abs_e[APP_N_JOINTS]; /* rad */
-    double max_abs_u[APP_N_JOINTS]; /* V (or the unit of the mode) */
+    double sum_sq_e[APP_MAX_JOINTS];  /* rad^2 */
+    double max_abs_e[APP_MAX_JOINTS]; /* rad */
+    double max_abs_u[APP_MAX_JOINTS]; /* V (or the unit of the mode) */
 } harness_stats_t;
 
 typedef struct {
@@ -93,7 +93,7 @@ void harness_log_header(harness_t *h);
  * reference time is >= stats_from_s, adds e and the app's output h->cmd.u to h->stats. Used by
  * harness_step and by loops that put something between app and plant (tools/vm/harness_can.c:
  * the CAN codec), so their statistics are the same. Cannot fail. */
-void harness_track(harness_t *h, double e[APP_N_JOINTS]);
+void harness_track(harness_t *h, double e[APP_MAX_JOINTS]);
 
 /* One closed-loop period (see top); logs one row if h->log. Cannot fail. */
 void harness_step(harness_t *h);

@@ -11,7 +11,10 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        same recorded closed-loop states, so the first N1 steps cancel exactly);
                        median_ns, p99_ns = clock_gettime around each step, timer overhead removed.
   sim/<scenario>       host_sim bench: real-time factor, ns per 1 ms period; callgrind
-                       instructions per period (difference of two durations / periods between).
+                       instructions per period (difference of two durations / periods between):
+                       plant/p8_11 (the voltage-driven arm), p8_12 (torque-driven), p3_21_obstacle
+                       (the kinematic three-link arm and its obstacle distance), p3_22_inverse
+                       (the kinematic SCARA); the kinematic plants' input is 0 (their [input]).
   cycle/<part>         instructions per lockstep cycle of build/bin/controller by part
                        (scenarios/p8_11_gains_b.ini against host_sim serve --mode lockstep, LCM
                        udpm in a private network namespace): callgrind over two run lengths,
@@ -107,11 +110,12 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        the loop of an empty function of the same prototype subtracted); m4f, m3:
                        tools/pil/bench_traj.c in QEMU -icount as the pidstep rows.
                        Goal (m4f): instr_worst < 300 for every generator.
-  clikstep/x86/<case>  one closed-loop inverse kinematics step (clik_step_f32) of Problems 3.21
-                       (321u, 321c: without and with the obstacle term) and 3.22 (322i, 322t:
-                       Jacobian inverse and transpose) on the set-up of docs/kinematics.md, the
-                       mean over the 4000 periods of each run: tools/benchmarks/bench_clik.c
-                       under callgrind as the trajstep rows. No goal.
+  clikstep/<target>/<case>  (x86, m4f, m3) one closed-loop inverse kinematics step
+                       (clik_step_f32) of Problems 3.21 (321u, 321c: without and with the obstacle
+                       term) and 3.22 (322i, 322t: Jacobian inverse and transpose) on the set-up
+                       of docs/kinematics.md, the mean over the 4000 periods of each run: x86
+                       tools/benchmarks/bench_clik.c under callgrind as the trajstep rows; m4f, m3
+                       tools/pil/bench_clik.c in QEMU -icount. No goal.
   cost/<kind>/<arith>  instructions per step side by side: x86 (the step row), m4f (pil), m3
                        (pil_m3); Q16.16 rows also <target>_vs_f32, Q16.16 over float there
                        (goals: at most 1.5 on the M4F, below 1 on the FPU-less M3).
@@ -493,6 +497,32 @@ def bench_clikstep_x86(b, work):
     return rows
 
 
+CLIKSTEP_RE = re.compile(r"^bench_clik (\S+) sweep calls=(\d+) clocks=(\d+) null_clocks=(\d+) "
+                         r"reps=\d+$")
+
+
+def bench_clikstep(b, board="an386"):
+    """clikstep/<target>/<case> (m4f, m3): tools/pil/bench_clik.c on the board in QEMU -icount
+    shift=0, as bench_trajstep: instr = 40 (clocks - null_clocks) / calls + 1 per step, the mean
+    over the 4000 periods of each case's run (each chunk of 10 steps the fewest of 3 repetitions
+    from the same block state; exact to 40 / 4000 = 0.01 per step)."""
+    target = PIDSTEP_BOARDS[board][0]
+    section = f"closed-loop inverse kinematics step ({target}, QEMU)"
+    if shutil.which("qemu-system-arm") is None:
+        return [row(f"clikstep/{target}/{c}", section, not_measured="qemu-system-arm not installed")
+                for c in CLIK_CASES]
+    ok, out, why = run_on_board(b, board, "bench_clik")
+    got = {}
+    for line in out.splitlines():
+        m = CLIKSTEP_RE.match(line.strip()) if ok else None
+        if m:
+            calls, clk, clk0 = int(m.group(2)), int(m.group(3)), int(m.group(4))
+            got[m.group(1)] = 40.0 * (clk - clk0) / calls + 1.0
+    return [row(f"clikstep/{target}/{c}", section, {"instr": got[c]},
+                note="emulated: instruction count, not time") if c in got else
+            row(f"clikstep/{target}/{c}", section, not_measured=why) for c in CLIK_CASES]
+
+
 MAC_TAGS = ("none", "siphash", "hmac")  # tools/benchmarks/bench_mac.c: no tag, #auth=, #auth_hmac=
 MAC_KINDS = ("cmd", "state")
 MAC_GOAL = "auth_instr <= 2000 (issue 27: x86 instructions the tag adds to one send + receive)"
@@ -636,7 +666,10 @@ def bench_sim(b, quick):
     rows = []
     dur = 2.0 if quick else 20.0
     d1, d2 = (0.1, 0.3) if quick else (0.1, 1.1)
-    for s in ("scenarios/plant/p8_11.ini", "scenarios/p8_12.ini"):
+    # the voltage-driven arm, the torque-driven arm, the kinematic three-link arm with its
+    # obstacle distance (3.21) and the kinematic SCARA (3.22)
+    for s in ("scenarios/plant/p8_11.ini", "scenarios/p8_12.ini", "scenarios/p3_21_obstacle.ini",
+              "scenarios/p3_22_inverse.ini"):
         rid = f"sim/{os.path.basename(s)[:-4]}"
         if not os.path.exists(os.path.join(TOP, s)):
             rows.append(row(rid, "simulator", not_measured=f"{s} missing"))
@@ -1156,6 +1189,7 @@ def main(argv=None):
         rows += bench_pidstep(a.build) + bench_pidstep(a.build, board="an385")
         rows += bench_trajstep_x86(a.build, work) + bench_trajstep(a.build)
         rows += bench_clikstep_x86(a.build, work)
+        rows += bench_clikstep(a.build) + bench_clikstep(a.build, board="an385")
         rows += bench_trajstep(a.build, board="an385")
         rows += arith_rows(rows)
         rows += bench_sim(a.build, a.quick)

@@ -12,8 +12,9 @@ row: these counts repeat to the instruction, or within 0.2 % for the cycle rows,
   trajstep/<target>/<gen>  instr, instr_worst  one sample of each trajectory generator: x86
                                         callgrind (tools/benchmarks/bench_traj.c), M4F and M3
                                         QEMU -icount (tools/pil/bench_traj.c); a few seconds
-  clikstep/x86/<case>  instr            one CLIK step of Problems 3.21 / 3.22 (callgrind,
-                                        tools/benchmarks/bench_clik.c)
+  clikstep/<target>/<case>  instr       one CLIK step of Problems 3.21 / 3.22: x86 callgrind
+                                        (tools/benchmarks/bench_clik.c), M4F and M3 QEMU -icount
+                                        (tools/pil/bench_clik.c); a few seconds
   link/mac/<kind>      instr, instr_link  the LCM SipHash-2-4 tag check alone, and the whole
                                         authenticated send + receive, per message (callgrind,
                                         tools/benchmarks/bench_mac.c; a few seconds)
@@ -81,6 +82,7 @@ def measure(b, pil):
         rows += bench.bench_trajstep_x86(b, work) + bench.bench_trajstep(b)
         rows += bench.bench_trajstep(b, board="an385")
         rows += bench.bench_clikstep_x86(b, work)
+        rows += bench.bench_clikstep(b) + bench.bench_clikstep(b, board="an385")
         rows += bench.bench_sim(b, True)
         rows += bench.bench_cycle_parts(b, True, work)
         rows += bench.bench_mac_rows(b, work, True)

@@ -79,10 +79,15 @@ def join_run(run_dir):
     out = {k: v[ok] for k, v in ctl.items()}
     rename = {"x_m": "pose_x_m", "y_m": "pose_y_m", "theta_rad": "pose_th_rad", "ia1_a": "i_a_a"}
     for k in ("q1_rad", "q2_rad", "dq1_rad_s", "dq2_rad_s", "tau1_nm", "tau2_nm", "ia1_a",
-              "tip_x_m", "tip_y_m", "f_x_n", "f_y_n", "x_m", "y_m", "theta_rad"):
+              "tip_x_m", "tip_y_m", "f_x_n", "f_y_n", "x_m", "y_m", "theta_rad", "q3_rad",
+              "q4_rad", "dq3_rad_s", "dq4_rad_s", "tip_z_m", "tip_phi_rad", "clearance_m"):
         if k in plant:
             out[rename.get(k, k)] = plant[k][r]
-    for j in (1, 2):
+    # the CLIK laws' joint velocity is their command (the harness logs it as qd_d)
+    for j in (1, 2, 3, 4):
+        if f"u{j}" in out and f"x_d1" in out:
+            out[f"qd_d{j}_rad_s"] = out[f"u{j}"]
+    for j in (1, 2, 3, 4):
         if f"q_d{j}_rad" in out and f"q{j}_rad" in out:
             out[f"e{j}_rad"] = out[f"q_d{j}_rad"] - out[f"q{j}_rad"]
     return Log(out, run_dir)
@@ -159,6 +164,12 @@ DERIVED = {
     # the tip error of the operational-space laws (8.15, 8.16): p_d - p, mm
     "e_tip_x_mm": lambda L: 1e3 * (col(L, "tip_d_x_m") - col(L, "tip_x_m")),
     "e_tip_y_mm": lambda L: 1e3 * (col(L, "tip_d_y_m") - col(L, "tip_y_m")),
+    # CLIK (3.21, 3.22): the norm of the true end-effector position error (the block's x_d minus
+    # the plant's tip: x, y and, for the SCARA, p_z) and the true orientation error phi_d - phi
+    "e_pos_norm_m": lambda L: np.sqrt((col(L, "x_d1") - col(L, "tip_x_m")) ** 2 +
+                                      (col(L, "x_d2") - col(L, "tip_y_m")) ** 2 +
+                                      (col(L, "x_d3") - col(L, "tip_z_m")) ** 2),
+    "e_phi_rad": lambda L: col(L, "x_d4") - col(L, "tip_phi_rad"),
 }
 
 
@@ -248,6 +259,22 @@ def _base_fig(problem, scen, manual, law):
              (3, 1))
 
 
+def _clik_fig(problem, scen, case, manual, joints, last):
+    """Figs. S3.4, S3.5, S3.7, S3.9: joint positions and velocities (the CLIK's qdot, the
+    command), the norm of the true position error, and the obstacle distance (3.21) or the
+    orientation error (3.22)."""
+    styles = ["-", "--", "-.", ":"]
+    q = [L(f"q{j}_rad", f"q{j}", styles[j - 1]) for j in range(1, joints + 1)]
+    qd = [L(f"qd_d{j}_rad_s", f"qdot{j}", styles[j - 1]) for j in range(1, joints + 1)]
+    return F(f"Problem {problem}: CLIK, {case}", manual, [(scen, scen)],
+             [P("q (rad; d3 m)", q, title="joint positions (plant)"),
+              P("qdot (rad/s; m/s)", qd, title="joint velocities (the CLIK's command)"),
+              P("||e_p|| (m)", [L("e_pos_norm_m", "||x_d - x|| (true tip)", "-", color="C0")],
+                title="norm of the end-effector position error"),
+              last],
+             (2, 2))
+
+
 def _clearance():
     """The true clearance to the workspace's obstacles ([plan] workspace, host_sim/obstacles.h)."""
     return P("clearance (m)", [L("clearance_m", "true clearance to the obstacles", "-",
@@ -275,6 +302,25 @@ FIGURES = {
                   P("omega_m (rad/s)", [L("dq1_rad_s", "rotor speed", "-")],
                     title="velocity")],
                  (2, 1)),
+    # -------------------------------------------------------------- Ch. 3, CLIK
+    "p3_21_unconstrained": _clik_fig(
+        "3.21", "p3_21_unconstrained", "three-link arm, Jacobian pseudo-inverse, unconstrained "
+        "(k_0 = 0)", "Fig. S3.4", 3,
+        P("distance (m)", [L("clearance_m", "distance from the obstacle (true)", "-",
+                             color="C2")], title="distance from the obstacle")),
+    "p3_21_obstacle": _clik_fig(
+        "3.21", "p3_21_obstacle", "three-link arm, Jacobian pseudo-inverse, constrained "
+        "(k_0 = 35)", "Fig. S3.5", 3,
+        P("distance (m)", [L("clearance_m", "distance from the obstacle (true)", "-",
+                             color="C2")], title="distance from the obstacle")),
+    "p3_22_inverse": _clik_fig(
+        "3.22", "p3_22_inverse", "SCARA, analytical Jacobian inverse", "Fig. S3.7", 4,
+        P("phi_d - phi (rad)", [L("e_phi_rad", "orientation error (true)", "-", color="C3")],
+          title="end-effector orientation error")),
+    "p3_22_transpose": _clik_fig(
+        "3.22", "p3_22_transpose", "SCARA, analytical Jacobian transpose", "Fig. S3.9", 4,
+        P("phi_d - phi (rad)", [L("e_phi_rad", "orientation error (true)", "-", color="C3")],
+          title="end-effector orientation error")),
     # -------------------------------------------------------------- Ch. 4, on the arm
     "p4_1": _traj_fig("4.1", "p4_1", "quintic q_i = 1, q_f = 4, t_f = 2", "Fig. S4.1"),
     "p4_2": _traj_fig("4.2", "p4_2", "raised-cosine timing law, k = 1.5", "Fig. S4.2"),
@@ -542,7 +588,7 @@ def render(spec, logs, png):
 
 def joints_figure(joints=(1, 2)):
     """GENERIC["joints"] restricted to some joints (a single-joint plant logs zeros for 2)."""
-    st = {1: "-", 2: "--"}
+    st = {1: "-", 2: "--", 3: "-.", 4: (0, (1, 1))}
     return F("joint positions: reference (dotted) and true; tracking error", "", [("log", "")],
              [P("q (rad)", [L(f"q_d{j}_rad", f"q_d{j}", ":", color=f"C{j - 1}") for j in joints]
                 + [L(f"q{j}_rad", f"q{j}", st[j], color=f"C{j - 1}") for j in joints],
@@ -609,6 +655,14 @@ def run_figures(run_dir, scenario, info=None):
     else:
         joints = [1] if kind in ("joint", "motor") else (info.get("joints") or [1, 2])
         first = ("joints", joints_figure(joints))
+    if kind in ("planar3_kin", "scara_kin"):  # kinematic: no torques, the command is qdot
+        render(first[1], d, os.path.join(run_dir, first[0] + ".png"))
+        written = [first[0] + ".png"]
+        name = figure_for(scenario)
+        if name is not None:
+            render(figure_spec(name), {scenario: d}, os.path.join(run_dir, name + ".png"))
+            written.append(name + ".png")
+        return written
     u_unit = {"base": "rad/s, wheel speed", "joint": "V", "motor": "V"}.get(
         kind, "V" if info.get("drive", "voltage") == "voltage" else "N m")
     written = []

@@ -94,6 +94,19 @@ BOUNDS = {
 _TIP_B = "the tip reaches its reference: last 0.5 s max |p_d - p| within 3 tip LSB " \
          "(3 (a1 + a2) 2 pi / 2^16 = 0.58 mm, test_conf_op_space)"
 _P4_B = "joint 1 follows the chapter 4 generator: RMS e bound 1e-3 rad (test_conf_traj)"
+# CLIK (3.21, 3.22) in a process run: the block integrates its own posture (kq = 0), so a period
+# the real-time loop skips leaves the plant up to T |qdot| (<= 1e-3 rad) from it, uncorrected;
+# the end bound allows a few such periods (lockstep and the harness: below 1e-5, test_conf_clik)
+_CLIK_END = "the error tends to zero: last 0.5 s max ||x_d - x|| bound 1e-3 (m, rad)"
+BOUNDS.update({
+    "p3_21_unconstrained": [("end_task_e", 1e-3, _CLIK_END),
+                            ("min_dist_m", -0.01, "the arm hits the obstacle: min distance "
+                             "< -0.01 m")],
+    "p3_21_obstacle": [("end_task_e", 1e-3, _CLIK_END),
+                       ("neg_min_dist_m", 0.0, "the arm keeps away: min distance > 0")],
+    "p3_22_inverse": [("end_task_e", 1e-3, _CLIK_END)],
+    "p3_22_transpose": [("end_task_e", 1e-3, _CLIK_END)],
+})
 BOUNDS.update({
     "p8_15_posture1": [("end_tip_e_m", 3 * 2.0 * LSB_RAD, _TIP_B)],
     "p8_15_posture2": [("end_tip_e_m", 3 * 2.0 * LSB_RAD, _TIP_B)],
@@ -157,7 +170,27 @@ def measures(tr, info):
         last = p["t_s"] >= p["t_s"][-1] - 0.5
         f = np.stack([p["f_x_n"][last], p["f_y_n"][last]], axis=1)
         m["force_n"] = float(np.mean(-(f @ yc)))
+    if info["kind"] in CLIK_KINDS:
+        e = clik_task_error(tr)
+        m["end_task_e"] = float(np.max(e[tr["t"] >= tr["t"][-1] - 0.5]))
+        m["max_task_e"] = float(np.max(e))
+        if np.isfinite(p["clearance_m"]).any():
+            m["min_dist_m"] = float(np.min(p["clearance_m"]))
+            m["neg_min_dist_m"] = -m["min_dist_m"]
     return m
+
+
+CLIK_KINDS = ("planar3_kin", "scara_kin")
+
+
+def clik_task_error(tr):
+    """||x_d - x_true|| per controller row: the CLIK law's desired task (ctl.csv x_d1..x_d4) at
+    the instant of the state it used against the plant's true tip (x, y; the SCARA's p_z and phi
+    too) at that state."""
+    c, p = tr["ctl"][tr["ok"]], tr["plant"][tr["rows"]]
+    true = [p["tip_x_m"], p["tip_y_m"], p["tip_z_m"], p["tip_phi_rad"]]
+    e2 = sum((c[f"x_d{i}"] - true[i - 1]) ** 2 for i in (1, 2, 3, 4))
+    return np.sqrt(e2)
 
 
 def step_start(qd):
@@ -364,7 +397,7 @@ def tracking(run):
     rows = np.array([index.get(int(s), -1) for s in seq])
     ok = rows >= 0
     out = {"t": ctl["t_s"][ok], "n": int(ok.sum()), "joints": []}
-    for j in (1, 2):
+    for j in (j for j in (1, 2, 3, 4) if f"q_d{j}_rad" in ctl.dtype.names):
         qd = ctl[f"q_d{j}_rad"][ok]
         q = plant[f"q{j}_rad"][rows[ok]]
         e = qd - q
@@ -372,6 +405,7 @@ def tracking(run):
                               "max_rad": float(np.max(np.abs(e))) if e.size else None,
                               "q_d": qd, "q": q, "e": e})
     out["plant"] = plant
+    out["ok"], out["rows"] = ok, rows[ok]
     # the rows up to the last state the controller acted on: after the controller stops, the
     # simulator runs on safed (zero input) until it gets SIGTERM
     out["plant_used"] = plant[:int(rows[ok].max()) + 1] if ok.any() else plant
@@ -458,6 +492,14 @@ def plant_lines(tr, info):
                      f"{float(np.max(e)) * 1e3:.3f} mm over the last 0.5 s (the law tracks the "
                      f"tip; the joint reference is not used)")
         return lines
+    if info["kind"] in CLIK_KINDS:
+        e = clik_task_error(tr)
+        t = tr["t"]
+        lines.append(f"task error ||x_d - x|| (true tip{', p_z, phi' if info['kind'] == 'scara_kin' else ''}): "
+                     f"max {float(np.max(e)):.3g} during the run, {float(np.max(e[t >= t[-1] - 0.5])):.3g} "
+                     f"over the last 0.5 s")
+        if np.isfinite(p["clearance_m"]).any():
+            lines.append(f"distance from the obstacle (true links): min {float(np.min(p['clearance_m'])):.4f} m")
     joints = info["joints"] or [1, 2]
     if info["kind"] in ("joint", "motor"):
         joints = [1]  # one actuator

@@ -63,7 +63,8 @@ def scenario_info(path, sim_bin, sets=()):
             "has_controller": cp.has_section("controller"), "overrides": list(sets),
             "watchdog_periods": g("controller", "watchdog_periods", ""),
             "ctl": g("controller", "kind", "zero"),
-            "joints": {"1": [1], "2": [2], "1,2": [1, 2], "both": [1, 2]}.get(
+            "joints": {"1": [1], "2": [2], "1,2": [1, 2], "both": [1, 2], "1,2,3": [1, 2, 3],
+                       "1,2,3,4": [1, 2, 3, 4]}.get(
                 g("controller", "joints", "none").replace(" ", ""), [])}
     info["plane_angle_rad"] = num["plane_angle_rad"]
     info["p0_m"] = (num["p0_x_m"], num["p0_y_m"])

@@ -41,10 +41,16 @@ static const section_t sections[] = {
      "a servo, encoder or motor key (docs/scenario-format.md)"},
     {"controller.joint2", "controller.joint", 2u,
      "a servo, encoder or motor key (docs/scenario-format.md)"},
+    {"controller.joint3", "controller.joint", 4u,
+     "a servo, encoder or motor key (docs/scenario-format.md)"},
+    {"controller.joint4", "controller.joint", 8u,
+     "a servo, encoder or motor key (docs/scenario-format.md)"},
     {"controller.arm", "controller.arm", 1u, "an arm2_params_t field (docs/scenario-format.md)"},
-    {"trajectory", "trajectory", 3u, NULL},
+    {"trajectory", "trajectory", 15u, NULL},
     {"trajectory.joint1", "trajectory", 1u, NULL},
     {"trajectory.joint2", "trajectory", 2u, NULL},
+    {"trajectory.joint3", "trajectory", 4u, NULL},
+    {"trajectory.joint4", "trajectory", 8u, NULL},
 };
 
 typedef app_key_type_t vtype_t;
@@ -63,8 +69,9 @@ static const long arith_values[] = {app_arith_f32, app_arith_q16_16};
 static const char *const bool_names[] = {"1", "true", "yes", "on", "0", "false", "no", "off",
                                          NULL};
 static const long bool_values[] = {1, 1, 1, 1, 0, 0, 0, 0};
-static const char *const joints_names[] = {"1", "2", "1,2", "both", "none", NULL};
-static const long joints_values[] = {1, 2, 3, 3, 0};
+static const char *const joints_names[] = {"1", "2", "1,2", "both", "none", "1,2,3", "1,2,3,4",
+                                           NULL};
+static const long joints_values[] = {1, 2, 3, 3, 0, 7, 15};
 static const char *const vel_names[] = {"absolute", "incremental", NULL};
 static const long vel_values[] = {app_vel_absolute, app_vel_incremental};
 static const char *const xcheck_names[] = {"auto", "on", "off", NULL};
@@ -85,6 +92,9 @@ static const entry_t entries[] = {
     E(C, "arithmetic", arith, arith_names, arith_values),
     E(C, "ff_decentralized", ff_decentralized, bool_names, bool_values),
     E(C, "joints", joint_mask, joints_names, joints_values),
+    /* joints driven and on the wire (app_config_t.n_joints; the law must drive that many) */
+    {C, "n_joints", app_key_int, 0, FIELD(n_joints), 0u, 0, 1, APP_MAX_JOINTS,
+     "(the two-joint laws: 2)", NULL, NULL, "n_joints", NULL},
     {C, "watchdog_periods", app_key_int, 1, offsetof(ctl_scenario_port_t, watchdog_periods),
      sizeof(unsigned), 0u, 0, 1, 10000, "(periods)", NULL, NULL, "watchdog_periods", NULL},
     /* the port's watchdog */
@@ -339,7 +349,7 @@ static void set_entry(ctx_t *c, const entry_t *e, const section_t *sec, const ch
     if (parse_value(c, e, section, key, value, bits) != 0) {
         return;
     }
-    for (unsigned j = 0u; j < APP_N_JOINTS; ++j) {
+    for (unsigned j = 0u; j < APP_MAX_JOINTS; ++j) {
         if (joints & (1u << j)) {
             memcpy(base + e->offset + j * e->stride, bits, size);
         }
@@ -421,9 +431,9 @@ static int handler(void *user, const char *section, const char *key, const char 
             c->port.duration_s = v;
         }
     } else if (strncmp(section, "controller.joint", 16) == 0) {
-        set_err(c, section, "(section)", "controller.joint1 or controller.joint2", section);
+        set_err(c, section, "(section)", "controller.joint1 .. controller.joint4", section);
     } else if (strncmp(section, "trajectory.joint", 16) == 0) {
-        set_err(c, section, "(section)", "trajectory.joint1 or trajectory.joint2", section);
+        set_err(c, section, "(section)", "trajectory.joint1 .. trajectory.joint4", section);
     } else if (strncmp(section, "controller.", 11) == 0 ||
                strncmp(section, "trajectory.", 11) == 0) {
         set_err(c, section, "(section)", "a known controller/trajectory section", section);
@@ -443,6 +453,7 @@ const char *ctl_scenario_app_status_name(app_status_t st)
     case app_err_encoder: return "encoder config out of range";
     case app_err_model: return "arm/motor model rejected";
     case app_err_arith: return "arithmetic not available for this controller";
+    case app_err_joints: return "n_joints not 1..4, or not the count this controller drives";
     default: return "?";
     }
 }
@@ -612,6 +623,7 @@ int ctl_scenario_field_get(size_t i, ctl_scenario_field_t *out)
     out->offset = e->offset;
     out->size = e->type == app_key_f32 ? sizeof(float) : e->size;
     out->stride = e->stride;
+    out->n_fields = e->stride == 0u ? 1u : e->both ? (unsigned)APP_N_JOINTS : (unsigned)APP_MAX_JOINTS;
     out->is_float = e->type == app_key_f32;
     out->is_signed = e->type == app_key_sign;
     return 0;

@@ -95,8 +95,9 @@ ctl_scenario_status_t ctl_scenario_load_string(const char *text, const char *nam
 /* The key table's fields, for a program that reproduces a loaded configuration as C source
  * (firmware/port/mps2_an386/pil_gen_config.c): field i of ctl_scenario_field_count() is at offset
  * (size bytes) in app_config_t, or in ctl_scenario_port_t when port = 1; with a suffix (not NULL)
- * it is one field per joint, joint j's stride * j bytes further and named member[j]suffix, else
- * it is named member. Several keys may name one field. Integers are read as unsigned of their size
+ * it is one field per joint, n_fields of them (APP_MAX_JOINTS for the joints' arrays, 2 for a
+ * law's two-entry array set by one key), joint j's stride * j bytes further and named
+ * member[j]suffix, else it is named member (n_fields 1). Several keys may name one field. Integers are read as unsigned of their size
  * unless is_signed. guard: NULL for a field of every image, else the flag (app_laws.h) of the
  * law family that owns it (its block exists only in an image where that flag is 1).
  * ctl_scenario_field_get returns 0, or -1 (i out of range, out NULL). */
@@ -106,6 +107,7 @@ typedef struct {
     const char *suffix;
     int port;
     size_t offset, size, stride;
+    unsigned n_fields;
     int is_float, is_signed;
 } ctl_scenario_field_t;
 size_t ctl_scenario_field_count(void);

@@ -69,14 +69,42 @@ static size_t format_row(void *user, unsigned k, const void *rec, size_t i, char
                     len);
     }
     /* Same expressions and formats as the harness log (tools/harness/harness.c). */
-    return clip(snprintf(buf, len, "%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%u,%u,%zu,%" PRId64
-                                   ",%u,%u\n",
+    size_t at = clip(snprintf(buf, len, "%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%u,%u,%zu,%" PRId64
+                                   ",%u,%u",
                          (double)a->period * 1e-3, (double)a->q_d_rad[0], (double)a->q_d_rad[1],
                          (double)a->q_rad[0], (double)a->q_rad[1], (double)a->qd_rad_s[0],
                          (double)a->qd_rad_s[1], (double)a->u[0], (double)a->u[1],
                          (unsigned)a->mode[0], (unsigned)a->mode[1], (unsigned)a->fault_bits, i,
                          seq_col(a->state_seq), (unsigned)a->fresh, (unsigned)a->missed),
                 len);
+    /* joints 3 .. n of a controller of more joints (ctl_header_more) */
+    for (unsigned j = 2u; at > 0u && j < a->n_joints && j < APP_MAX_JOINTS; ++j) {
+        const size_t m = clip(snprintf(buf + at, len - at, ",%.9g,%.9g,%.9g,%.9g,%u",
+                                       (double)a->q_d_rad[j], (double)a->q_rad[j],
+                                       (double)a->qd_rad_s[j], (double)a->u[j],
+                                       (unsigned)a->mode[j]),
+                              len - at);
+        at = m > 0u ? at + m : 0u;
+    }
+    if (at > 0u && a->n_joints > 2u) { /* the task-space view (the CLIK laws), as the harness's */
+        for (unsigned t = 0; at > 0u && t < 3u * APP_TASK_MAX; ++t) {
+            const float *v = t < APP_TASK_MAX ? a->task_d : t < 2u * APP_TASK_MAX ? a->task : a->task_e;
+            const size_t m = clip(snprintf(buf + at, len - at, ",%.9g", (double)v[t % APP_TASK_MAX]),
+                                  len - at);
+            at = m > 0u ? at + m : 0u;
+        }
+        const size_t m = at > 0u ? clip(snprintf(buf + at, len - at, ",%.9g,%u",
+                                                 (double)a->task_dist_m, (unsigned)a->task_status),
+                                        len - at)
+                                 : 0u;
+        at = m > 0u ? at + m : 0u;
+    }
+    if (at == 0u || at + 1u >= len) {
+        return 0u;
+    }
+    buf[at] = '\n';
+    buf[at + 1u] = '\0';
+    return at + 1u;
 }
 
 static int preempt_rt(const struct utsname *u)
@@ -279,9 +307,20 @@ int ctl_open_files(ctl_t *c)
     char err[1400], p0[1200], p1[1200];
     (void)snprintf(p0, sizeof p0, "%s/ctl.csv", c->o.out_dir);
     (void)snprintf(p1, sizeof p1, "%s/timing.csv", c->o.out_dir);
+    /* ctl.csv: the two-joint columns, then per joint 3 .. n (format_row) */
+    size_t at = (size_t)snprintf(c->ctl_header, sizeof c->ctl_header, "%s",
+                                 CTL_CSV_HEADER) - 1u; /* before its '\n' */
+    for (unsigned j = 3u; j <= c->app.cfg.n_joints && j <= APP_MAX_JOINTS; ++j) {
+        at += (size_t)snprintf(c->ctl_header + at, sizeof c->ctl_header - at,
+                               ",q_d%u_rad,qm%u_rad,qd%u_rad_s,u%u,mode%u", j, j, j, j, j);
+    }
+    (void)snprintf(c->ctl_header + at, sizeof c->ctl_header - at, "%s\n",
+                   c->app.cfg.n_joints > 2u ? ",x_d1,x_d2,x_d3,x_d4,x_c1,x_c2,x_c3,x_c4,e_c1,e_c2,"
+                                              "e_c3,e_c4,dist_c_m,clik_status"
+                                            : "");
     const recorder_cfg_t rc = {.prog = "controller", .rec_size = sizeof(ctl_rec_t),
                                .capacity = CTL_RING, .grace = CTL_GRACE, .n_files = 2u,
-                               .paths = {p0, p1}, .headers = {CTL_CSV_HEADER, TIMING_CSV_HEADER},
+                               .paths = {p0, p1}, .headers = {c->ctl_header, TIMING_CSV_HEADER},
                                .format = format_row, .user = c};
     if (recorder_open(&c->rec, &rc, err, sizeof err) != 0) {
         fprintf(stderr, "controller: %s\n", err);

@@ -67,6 +67,7 @@ typedef struct {
     char start_utc[32];
     double loadavg_start[3]; /* /proc/loadavg when the files were opened (timing-meta.json) */
     char out_buf[512];
+    char ctl_header[512];    /* ctl.csv's header (the joints of the app's configuration) */
     uint64_t t_start_ns;
     link_inject_t inj;       /* command-side fault injection */
     int inj_on;

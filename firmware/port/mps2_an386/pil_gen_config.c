@@ -100,7 +100,7 @@ static int emit(FILE *out, const char *path, const char *storage, const char *fn
         ctl_scenario_field_t f;
         (void)ctl_scenario_field_get(i, &f);
         const unsigned char *base = f.port ? (const unsigned char *)&port : (const unsigned char *)&cfg;
-        const unsigned joints = f.suffix != NULL ? (unsigned)APP_N_JOINTS : 1u;
+        const unsigned joints = f.suffix != NULL ? f.n_fields : 1u;
         if (f.guard != NULL) { /* a law family's field: only in an image that links it */
             fprintf(out, "#if %s\n", f.guard);
         }
