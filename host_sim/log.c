@@ -9,7 +9,7 @@ static const char header[] =
     "wheel_l_counts,wheel_r_counts,force_x_raw,force_y_raw,clearance_m";
 
 /* The columns after clearance_m of a kind with more than two joints (log.h). */
-static const char header_n[] = ",q%d_rad,dq%d_rad_s,u%d,enc%d_gray,incr%d_counts";
+static const char header_n[] = ",q%d_rad,dq%d_rad_s,u%d,enc%d_gray,incr%d_counts,tau%d_nm";
 static const char header_pose[] = ",tip_z_m,tip_phi_rad";
 
 const char *log_header(void) { return header; }
@@ -20,7 +20,7 @@ size_t log_header_n(int n_joints, char *buf, size_t len)
     int n = snprintf(buf, len, "%s", header);
     for (int j = 3; n >= 0 && (size_t)n < len - at && j <= n_joints && j <= PLANT_MAX_ACT; ++j) {
         at += (size_t)n;
-        n = snprintf(buf + at, len - at, header_n, j, j, j, j, j);
+        n = snprintf(buf + at, len - at, header_n, j, j, j, j, j, j);
     }
     if (n >= 0 && (size_t)n < len - at && n_joints > 2) {
         at += (size_t)n;
@@ -69,10 +69,11 @@ size_t log_format_row(const plant_sensors_t *s, char *buf, size_t len)
     }
     size_t at = (size_t)n - 1u; /* before the '\n' */
     for (int j = 2; j < s->n_joints && j < PLANT_MAX_ACT; ++j) {
-        const int m = snprintf(buf + at, len - at, ",%.17g,%.17g,%.17g,%u,%ld\n", s->truth.q_rad[j],
-                               s->truth.dq_rad_s[j], s->truth.u[j],
+        const int m = snprintf(buf + at, len - at, ",%.17g,%.17g,%.17g,%u,%ld,%.17g\n",
+                               s->truth.q_rad[j], s->truth.dq_rad_s[j], s->truth.u[j],
                                (unsigned)(s->enc_gray[j] & 0xFFFFu),
-                               (long)plant_wire_counter_i32(s->enc_incr_counts[j]));
+                               (long)plant_wire_counter_i32(s->enc_incr_counts[j]),
+                               s->truth.tau_nm[j]);
         if (m < 0 || (size_t)m >= len - at) {
             return 0u;
         }

@@ -6,8 +6,9 @@
  * x_m, y_m, theta_rad, enc1_gray, enc2_gray, incr1_counts, incr2_counts, wheel_l_counts,
  * wheel_r_counts, force_x_raw, force_y_raw, clearance_m (the true arm's or base's clearance to
  * the obstacles of [plan] workspace, host_sim/obstacles.h; inf without one); then, for a kind
- * of more than two joints (planar3_kin, scara_kin), per joint j = 3 .. n: qj_rad, dqj_rad_s, uj,
- * encj_gray, incrj_counts, and the pose's tip_z_m, tip_phi_rad (tip_x_m, tip_y_m are the
+ * of more than two joints (planar3_kin, scara_kin, scara), per joint j = 3 .. n: qj_rad,
+ * dqj_rad_s, uj, encj_gray, incrj_counts, tauj_nm (scara: joint 3's force, N; 0 for the kinematic
+ * kinds), and the pose's tip_z_m, tip_phi_rad (tip_x_m, tip_y_m are the
  * columns above). Host-side only (stdio).
  * The encoder counters are logged as the wire carries them (host_sim/plant_wire.h): enc*_gray the
  * low 16 bits of the Gray word (0..65535), incr*_counts and wheel_*_counts the int32 two's

@@ -31,6 +31,10 @@ static const char usage[] =
     "                            reference) -> rows 'di_a dw_m dtheta_m dv_amp dz_pi i_a c_m'\n"
     "                            (derivatives, then the current flowing, A, and the motor\n"
     "                            torque, N m) for the scenario's [motor], no load\n"
+    "  model scara --scenario F  rows 'q1 q2 d3 q4 dq1 dq2 dd3 dq4 tau1 tau2 f3 tau4' -> rows\n"
+    "                            'ddq1 ddq2 ddd3 ddq4 B11 B12 B14 B22 B24 B33 B44 g3': the SCARA\n"
+    "                            of Problem 7.3 (links 1, 2 of [arm2], the last link of\n"
+    "                            [scara]), friction excluded\n"
     "  run --scenario F [--log OUT.csv] [--duration S]\n"
     "                            open-loop run with the scenario's constant [input], CSV log\n"
     "                            (default stdout; columns in host_sim/log.h)\n"
@@ -170,6 +174,47 @@ static int cmd_model_arm2(const scenario_t *s)
         arm2_plant_gravity(&arm, v, g);
         printf("%.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", qdd[0], qdd[1], b[0][0], b[0][1],
                b[1][1], g[0], g[1]);
+    }
+    return ferror(stdout) ? 1 : 0;
+}
+
+/* rows 'q1 q2 d3 q4 dq1 dq2 dd3 dq4 tau1 tau2 f3 tau4' -> 'ddq1 ddq2 ddd3 ddq4 B11 B12 B14 B22
+ * B24 B33 B44 g3' (the scenario's [arm2] links 1, 2 and [scara] last link, friction excluded). */
+static int cmd_model_scara(const scenario_t *s)
+{
+    arm2_plant_params_t p = s->plant.arm;
+    scara_last_link_t last = s->plant.scara_last;
+    char line[1024];
+    long lineno = 0;
+    p.f_v_nm_s_rad[0] = 0.0;
+    p.f_v_nm_s_rad[1] = 0.0;
+    last.f_v3_n_s_m = 0.0;
+    last.f_v4_nm_s_rad = 0.0;
+    if (scara_plant_check(&p, &last) != 0) {
+        fputs("host_sim: invalid [arm2] or [scara] parameters\n", stderr);
+        return 2;
+    }
+    while (fgets(line, sizeof(line), stdin) != NULL) {
+        double v[12], qdd[4], b[4][4], h[4];
+        const double zero[4] = {0.0, 0.0, 0.0, 0.0};
+        char extra;
+        ++lineno;
+        if (strspn(line, " \t\r\n") == strlen(line) || line[0] == '#') {
+            continue;
+        }
+        if (sscanf(line, "%lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %c", &v[0], &v[1],
+                   &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9], &v[10], &v[11],
+                   &extra) != 12) {
+            fprintf(stderr, "host_sim model: stdin:%ld: expected 12 numbers 'q1 q2 d3 q4 dq1 dq2 "
+                    "dd3 dq4 tau1 tau2 f3 tau4'\n", lineno);
+            return 2;
+        }
+        scara_plant_accel(&p, &last, v, v + 4, v + 8, qdd);
+        scara_plant_inertia(&p, &last, v, b);
+        scara_plant_bias(&p, &last, v, zero, h);
+        printf("%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
+               qdd[0], qdd[1], qdd[2], qdd[3], b[0][0], b[0][1], b[0][3], b[1][1], b[1][3],
+               b[2][2], b[3][3], h[2]);
     }
     return ferror(stdout) ? 1 : 0;
 }
@@ -329,20 +374,25 @@ int main(int argc, char **argv)
         return 0;
     }
     if (strcmp(cmd, "model") == 0) {
-        if (argc < 3 || (strcmp(argv[2], "arm2") != 0 && strcmp(argv[2], "motor") != 0)) {
-            fprintf(stderr, "host_sim model: expected 'arm2' or 'motor' after 'model', got '%s' "
-                    "(see host_sim --help)\n", argc < 3 ? "" : argv[2]);
+        static const char *const models[] = {"arm2", "motor", "scara"};
+        static const char *const names[] = {"model arm2", "model motor", "model scara"};
+        int m = -1;
+        for (int i = 0; i < 3 && argc >= 3; ++i) {
+            m = strcmp(argv[2], models[i]) == 0 ? i : m;
+        }
+        if (m < 0) {
+            fprintf(stderr, "host_sim model: expected 'arm2', 'motor' or 'scara' after 'model', "
+                    "got '%s' (see host_sim --help)\n", argc < 3 ? "" : argv[2]);
             return 2;
         }
-        rc = parse_opts(strcmp(argv[2], "arm2") == 0 ? "model arm2" : "model motor", argc - 2,
-                        argv + 2, 0, &o);
+        rc = parse_opts(names[m], argc - 2, argv + 2, 0, &o);
         if (rc != 0) {
             return rc < 0 ? 0 : rc;
         }
         if ((rc = load(&o, &s)) != 0) {
             return rc;
         }
-        return strcmp(argv[2], "arm2") == 0 ? cmd_model_arm2(&s) : cmd_model_motor(&s);
+        return m == 0 ? cmd_model_arm2(&s) : m == 1 ? cmd_model_motor(&s) : cmd_model_scara(&s);
     }
     if (strcmp(cmd, "serve") == 0) {
         return serve_main(argc - 1, argv + 1);
@@ -362,10 +412,10 @@ int main(int argc, char **argv)
         return strcmp(cmd, "run") == 0 ? cmd_run(&s, &o) : cmd_bench(&s);
     }
     if (argc < 2) {
-        fputs("host_sim: no command given (want model arm2|model motor|run|serve|bench|values; "
+        fputs("host_sim: no command given (want model arm2|model motor|model scara|run|serve|bench|values; "
               "see host_sim --help)\n", stderr);
     } else {
-        fprintf(stderr, "host_sim: unknown command '%s' (want model arm2|model motor|run|serve|"
+        fprintf(stderr, "host_sim: unknown command '%s' (want model arm2|model motor|model scara|run|serve|"
                 "bench|values; see host_sim --help)\n", cmd);
     }
     return 2;

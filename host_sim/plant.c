@@ -38,6 +38,10 @@ void plant_config_default(plant_config_t *cfg)
     }
     cfg->scara_a_m[0] = 0.5;
     cfg->scara_a_m[1] = 0.5;
+    /* the dynamic SCARA's last link (docs/scenario-format.md [scara]: chosen, the manual gives
+     * symbols only) */
+    cfg->scara_last.m_l3_kg = 5.0;
+    cfg->scara_last.i_l4_kgm2 = 0.05;
     cfg->force.bias_n = 0.0;
     cfg->force.noise_std_n = 0.0;
     cfg->force.lsb_n = 0.01;

@@ -21,6 +21,10 @@
  *   scara_kin    act[0..3]: velocity = joint speeds (rad/s; joint 3 prismatic, m/s) of the
  *          SCARA of Problem 2.13 as an integrator; links a1, a2 ([scara]); the pose
  *          [p_x p_y p_z phi] as truth (host_sim/plant_scara_kin.c)
+ *   scara  act[0..3]: torque = joint torques (N m; joint 3 a force, N) of the SCARA of Problem
+ *          7.3 (host_sim/scara_plant.h): links 1 and 2 from [arm2] (Example 7.2's arm with its
+ *          motors, in a horizontal plane), the last link ([scara] m_l3_kg, i_l4_kgm2); RK4 over
+ *          q, qd; the pose as scara_kin's (host_sim/plant_scara.c)
  * Each kind is one file host_sim/plant_<kind>.c with its operations table (host_sim/plant_ops.h
  * says how to add one); plant.c dispatches through a const table indexed by plant_kind_t.
  * mode off means a zero input. A mode the kind does not accept counts in err.bad_input_mode and
@@ -44,10 +48,11 @@
 #include "host_sim/obstacles.h"
 #include "host_sim/plane.h"
 #include "host_sim/rk4.h"
+#include "host_sim/scara_plant.h"
 #include "host_sim/sensors.h"
 
 #define PLANT_MAX_ACT 4 /* inputs and joints of the largest kind (the SCARA); WIRE_MAX_JOINTS */
-#define PLANT_MAX_NX 10 /* the largest state: arm2_plant_nx */
+#define PLANT_MAX_NX 10 /* the largest state: arm2_plant_nx (scara: 8) */
 #define PLANT_MAX_SUBSTEPS 10000
 /* The command limit when no rating is stated: the firmware's largest configurable |u|
  * (APP_U_LIMIT), never binding a valid controller; a CAN-saturated 8388.607 is beyond it. */
@@ -61,7 +66,8 @@
     X(motor) /* DC servomotor, unloaded, voltage */ \
     X(base)  /* differential-drive base, wheel speeds */ \
     X(planar3_kin) /* three-link planar arm, kinematic: joint velocities integrated */ \
-    X(scara_kin)   /* SCARA of Problem 2.13, kinematic: joint velocities integrated */
+    X(scara_kin)   /* SCARA of Problem 2.13, kinematic: joint velocities integrated */ \
+    X(scara)       /* SCARA of Problem 7.3, dynamic: joint torques (joint 3 a force) */
 
 #define PLANT_KIND_ENUM_(name) plant_kind_##name,
 typedef enum {
@@ -123,6 +129,7 @@ typedef struct {
     double dq0_rad_s[PLANT_MAX_ACT]; /* initial joint speeds (motor: rotor speed) */
     double planar_a_m[3];         /* planar3_kin: link lengths a1..a3, m, > 0 */
     double scara_a_m[2];          /* scara_kin: link lengths a1, a2, m, > 0 */
+    scara_last_link_t scara_last; /* scara: the last link (links 1, 2: arm above) */
     double pose0[3];              /* initial base posture x_m, y_m, theta_rad */
     double cmd_limit;             /* largest |u| of a command the plant accepts, in the unit of
                                      its mode (V, N m, rad/s); beyond it (or NaN/inf) the whole
@@ -147,7 +154,8 @@ typedef struct {
         double q_rad[PLANT_MAX_ACT]; /* arm2 joints; joint: theta; motor: rotor angle; base:
                                         wheels; planar3_kin, scara_kin: the joints (d3 in m) */
         double dq_rad_s[PLANT_MAX_ACT];
-        double tau_nm[2];        /* joint torques applied (motor: k_t i_a; joint/base: 0) */
+        double tau_nm[PLANT_MAX_ACT]; /* joint torques applied (motor: k_t i_a; joint/base: 0;
+                                         scara: joint 3's force, N) */
         double i_a_a[2];         /* armature currents (voltage-driven arm, motor) */
         double u[PLANT_MAX_ACT]; /* inputs held over the last period */
         double tip_m[2];         /* arm2, planar3_kin, scara_kin: tip position x, y (base frame) */

@@ -28,10 +28,12 @@ static void scara_sense(const plant_t *self, plant_sensors_t *out, double ang[PL
         out->truth.dq_rad_s[j] = self->u[j];
         ang[j] = q[j];
     }
-    out->truth.tip_m[0] = a1 * cos(q[0]) + a2 * cos(q[0] + q[1]);
-    out->truth.tip_m[1] = a1 * sin(q[0]) + a2 * sin(q[0] + q[1]);
-    out->truth.tip_z_m = q[2];
-    out->truth.tip_phi_rad = q[0] + q[1] + q[3];
+    double x[4];
+    scara_plant_pose(a1, a2, q, x);
+    out->truth.tip_m[0] = x[0];
+    out->truth.tip_m[1] = x[1];
+    out->truth.tip_z_m = x[2];
+    out->truth.tip_phi_rad = x[3];
 }
 
 const plant_ops_t plant_ops_scara_kin = {

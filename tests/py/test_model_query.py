@@ -105,3 +105,77 @@ def test_run_writes_csv_header_and_rows(tmp_path):
     assert len(lines) == 1 + 11  # the initial row plus 10 periods of 1 ms
     t_last = float(lines[-1].split(",")[0])
     assert abs(t_last - 0.01) < 1e-12  # 10 periods of exactly 1e-3 s accumulated in double
+
+
+# ---- Problem 7.3: the SCARA (host_sim model scara), scenarios/plant/p7_3_scara.ini
+SCARA_SCEN = TOP / "scenarios" / "plant" / "p7_3_scara.ini"
+ML3, IL4 = 5.0, 0.05  # p7_3_scara.ini's [scara] (chosen: the file says why)
+
+
+def scara_bodies(q):
+    """(mass, J_P 3x4, inertia about the vertical, J_O row 1x4) of every body of the SCARA at q:
+    the two links and motors of the planar arm (the bodies above, in a horizontal plane: the
+    same Jacobians, a zero z row), and the last link, a point mass on the axis of joint 4 (the
+    tip (x, y) and d3 along z_0) turning with theta1 + theta2 + theta4."""
+    q1, q2 = q[0], q[1]
+    out = []
+    for m, jp2, i, jo2 in bodies(q[:2]):
+        jp = np.zeros((3, 4))
+        jp[:2, :2] = jp2
+        jo = np.zeros(4)
+        jo[:2] = jo2
+        out.append((m, jp, i, jo))
+    s1, c1 = np.sin(q1), np.cos(q1)
+    s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
+    jp3 = np.array([[-A1 * s1 - A2 * s12, -A2 * s12, 0.0, 0.0],
+                    [A1 * c1 + A2 * c12, A2 * c12, 0.0, 0.0],
+                    [0.0, 0.0, 1.0, 0.0]])
+    out.append((ML3, jp3, IL4, np.array([1.0, 1.0, 0.0, 1.0])))
+    return out
+
+
+def scara_inertia(q):
+    return sum(m * jp.T @ jp + i * np.outer(jo, jo) for m, jp, i, jo in scara_bodies(q))
+
+
+def scara_gravity(q):
+    g0 = np.array([0.0, 0.0, G])  # z_0 points down (the DH frames' axes): gravity along +z_0
+    return -sum(m * jp.T @ g0 for m, jp, _, _ in scara_bodies(q))
+
+
+def scara_coriolis_qd(q, qd, h=1e-6):
+    bdot = (scara_inertia(q + h * qd) - scara_inertia(q - h * qd)) / (2 * h)
+    dke = np.array([(qd @ scara_inertia(q + h * e) @ qd - qd @ scara_inertia(q - h * e) @ qd) /
+                    (2 * h) for e in np.eye(4)])
+    return bdot @ qd - 0.5 * dke
+
+
+def test_model_scara_matches_numpy():
+    rng = np.random.default_rng(11)
+    n = 200
+    rows = np.column_stack([rng.uniform(-3.2, 3.2, (n, 2)), rng.uniform(0.0, 0.5, (n, 1)),
+                            rng.uniform(-3.2, 3.2, (n, 1)), rng.uniform(-3, 3, (n, 4)),
+                            rng.uniform(-2000, 2000, (n, 2)), rng.uniform(-200, 200, (n, 1)),
+                            rng.uniform(-5, 5, (n, 1))])
+    inp = "\n".join(" ".join(repr(float(v)) for v in r) for r in rows) + "\n"
+    out = subprocess.run([str(BIN), "model", "scara", "--scenario", str(SCARA_SCEN)], input=inp,
+                         capture_output=True, text=True, check=True).stdout
+    got = np.array([[float(v) for v in line.split()] for line in out.splitlines()])
+    assert got.shape == (n, 12)
+    for r, g in zip(rows, got):
+        q, qd, tau = r[0:4], r[4:8], r[8:12]
+        b = scara_inertia(q)
+        gv = scara_gravity(q)
+        # B: the manual's b_ij (Solution 7.3) against the body sum, double rounding only
+        want_b = [b[0, 0], b[0, 1], b[0, 3], b[1, 1], b[1, 3], b[2, 2], b[3, 3]]
+        assert np.allclose(g[4:11], want_b, rtol=0, atol=1e-12 * b[0, 0])
+        # the zero pattern the manual states (b13 = b23 = b34 = 0) holds in the body model too
+        assert abs(b[0, 2]) + abs(b[1, 2]) + abs(b[2, 3]) == 0.0
+        # gravity on joint 3 only: -m_l3 g with z_0 down (the manual prints +m_l3 g: z_0 up)
+        assert abs(g[11] - gv[2]) <= 1e-12 * ML3 * G and np.allclose(gv[[0, 1, 3]], 0.0)
+        ddq = np.linalg.solve(b, tau - scara_coriolis_qd(q, qd) - gv)
+        # as the arm's: central differences of B (error ~ 1e-10 |B| |qd|^2) and rounding
+        # 1e-16 |B| / h, divided by B; the smallest eigenvalue is I_l4 (1 / (1/I_l4 + ...)) >=
+        # 0.04 kg m^2 here, so the bound is 1e-6 / 0.04 * 20 ~ 5e-4 rad/s^2 where the arm's was
+        # 1e-6 (a wrong Coriolis sign or a missing I_l4 coupling gives > 1)
+        assert np.allclose(g[0:4], ddq, rtol=0, atol=5e-4), (r, g[0:4], ddq)

@@ -23,7 +23,7 @@ static int same(double a, double b)
 static void test_every_kind_has_a_row(void **state)
 {
     static const char *const names[plant_kind_count] = {"arm2", "joint", "motor", "base",
-                                                        "planar3_kin", "scara_kin"};
+                                                        "planar3_kin", "scara_kin", "scara"};
     int k;
     (void)state;
     for (k = 0; k < (int)plant_kind_count; ++k) {

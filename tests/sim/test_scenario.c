@@ -115,7 +115,7 @@ static void test_bad_inputs(void **state)
 {
     (void)state;
     expect_error("[plant]\nkind = arm3\n", 2,
-                 "[plant] kind: expected one of arm2, joint, motor, base, planar3_kin, scara_kin, got 'arm3'");
+                 "[plant] kind: expected one of arm2, joint, motor, base, planar3_kin, scara_kin, scara, got 'arm3'");
     expect_error("[sim]\n\nsubsteps = 0\n", 3,
                  "[sim] substeps: expected an integer in [1, 10000], got '0'");
     expect_error("[arm2]\na1_m = 1\nm_l1_kg = -5\n", 3,
@@ -169,7 +169,7 @@ static void test_syntax_errors(void **state)
                  "[sim] period_s: expected a number in (0, 1], got '[x' (not a number)");
     /* control characters in echoed text are escaped: still one line */
     expect_error("[plant]\nkind = jo\rint\n", 2,
-                 "[plant] kind: expected one of arm2, joint, motor, base, planar3_kin, scara_kin, got 'jo\\rint'");
+                 "[plant] kind: expected one of arm2, joint, motor, base, planar3_kin, scara_kin, scara, got 'jo\\rint'");
     expect_error("[plant]\nki\x01nd\n", 2,
                  "expected '[section]', 'key = value' or a comment, got 'ki\\x01nd'");
     /* inih's 200-byte buffer holds 198 characters and the '\n': 199 is an error, not split */
