@@ -14,8 +14,9 @@ static const char header_pose[] = ",tip_z_m,tip_phi_rad";
 
 const char *log_header(void) { return header; }
 
-size_t log_header_n(int n_joints, char *buf, size_t len)
+size_t log_header_cfg(const plant_config_t *cfg, char *buf, size_t len)
 {
+    const int n_joints = plant_kind_joints(cfg->kind);
     size_t at = 0u;
     int n = snprintf(buf, len, "%s", header);
     for (int j = 3; n >= 0 && (size_t)n < len - at && j <= n_joints && j <= PLANT_MAX_ACT; ++j) {
@@ -26,13 +27,22 @@ size_t log_header_n(int n_joints, char *buf, size_t len)
         at += (size_t)n;
         n = snprintf(buf + at, len - at, "%s", header_pose);
     }
+    if (n >= 0 && (size_t)n < len - at && cfg->camera.enabled) {
+        at += (size_t)n;
+        n = snprintf(buf + at, len - at, ",cam_frame");
+        for (int i = 1; n >= 0 && (size_t)n < len - at && i <= cfg->camera.n_points; ++i) {
+            at += (size_t)n;
+            n = snprintf(buf + at, len - at, ",cam_s%d_x,cam_s%d_y,cam_s%d_status,cam_z%d_m", i, i,
+                         i, i);
+        }
+    }
     return (n < 0 || (size_t)n >= len - at) ? 0u : at + (size_t)n;
 }
 
-int log_open(simlog_t *self, const char *path, int n_joints)
+int log_open(simlog_t *self, const char *path, const plant_config_t *cfg)
 {
     char head[LOG_ROW_MAX];
-    if (log_header_n(n_joints, head, sizeof head) == 0u) {
+    if (log_header_cfg(cfg, head, sizeof head) == 0u) {
         return -1;
     }
     if (path[0] == '-' && path[1] == '\0') {
@@ -82,6 +92,22 @@ size_t log_format_row(const plant_sensors_t *s, char *buf, size_t len)
     if (s->n_joints > 2) {
         const int m = snprintf(buf + at, len - at, ",%.17g,%.17g\n", s->truth.tip_z_m,
                                s->truth.tip_phi_rad);
+        if (m < 0 || (size_t)m >= len - at) {
+            return 0u;
+        }
+        at += (size_t)m - 1u;
+    }
+    if (s->camera_points > 0) {
+        const int m = snprintf(buf + at, len - at, ",%u\n", (unsigned)s->camera.frame);
+        if (m < 0 || (size_t)m >= len - at) {
+            return 0u;
+        }
+        at += (size_t)m - 1u;
+    }
+    for (int i = 0; i < s->camera_points && i < CAMERA_MAX_POINTS; ++i) {
+        const int m = snprintf(buf + at, len - at, ",%.17g,%.17g,%u,%.17g\n", s->camera.s[i][0],
+                               s->camera.s[i][1], (unsigned)s->camera.status[i],
+                               s->camera.z_c_m[i]);
         if (m < 0 || (size_t)m >= len - at) {
             return 0u;
         }

@@ -265,7 +265,7 @@ static int cmd_run(const scenario_t *s, const opts_t *o)
         fputs("host_sim: plant_init failed\n", stderr);
         return 2;
     }
-    if (log_open(&log, o->log, plant_kind_joints(s->plant.kind)) != 0) {
+    if (log_open(&log, o->log, &s->plant) != 0) {
         fprintf(stderr, "%s: cannot write %s: %s\n", o->prog, o->log, strerror(errno));
         return 1;
     }

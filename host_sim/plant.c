@@ -42,6 +42,7 @@ void plant_config_default(plant_config_t *cfg)
      * symbols only) */
     cfg->scara_last.m_l3_kg = 5.0;
     cfg->scara_last.i_l4_kgm2 = 0.05;
+    camera_params_default(&cfg->camera);
     cfg->force.bias_n = 0.0;
     cfg->force.noise_std_n = 0.0;
     cfg->force.lsb_n = 0.01;
@@ -82,6 +83,12 @@ int plant_config_check(const plant_config_t *cfg)
         }
     }
     if (sensors_force_check(&cfg->force) != 0) {
+        return -1;
+    }
+    /* the camera rides on the SCARA's end effector (host_sim/camera.h) */
+    if (cfg->camera.enabled != 0 &&
+        (camera_params_check(&cfg->camera) != 0 ||
+         (cfg->kind != plant_kind_scara && cfg->kind != plant_kind_scara_kin))) {
         return -1;
     }
     ops = plant_ops_of(cfg->kind);
@@ -189,6 +196,7 @@ void plant_reset(plant_t *self)
     memset(self->u, 0, sizeof self->u);
     self->clearance_min_m = INFINITY;
     sensors_rng_seed(&self->rng, self->cfg.seed);
+    camera_reset(&self->cam, &self->cfg.camera);
 }
 
 /* The clearance of the true arm links (arm2: from the origin, the plant's a1, a2) or base disc
@@ -301,6 +309,12 @@ void plant_sense(plant_t *self, plant_sensors_t *out)
         }
     }
     out->force_scale_n = c->force.lsb_n;
+    if (c->camera.enabled) { /* after the encoders and the force sensor: their draws first */
+        const double x_ee[4] = {out->truth.tip_m[0], out->truth.tip_m[1], out->truth.tip_z_m,
+                                out->truth.tip_phi_rad};
+        camera_sense(&self->cam, x_ee, &self->rng, &out->camera);
+        out->camera_points = c->camera.n_points;
+    }
     out->truth.clearance_m = clearance(c, out);
     self->clearance_min_m = fmin(self->clearance_min_m, out->truth.clearance_m);
     if (c->rating.current_limit_a > 0.0 &&

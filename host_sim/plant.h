@@ -42,6 +42,7 @@
 #include <stdint.h>
 
 #include "host_sim/arm2_plant.h"
+#include "host_sim/camera.h"
 #include "host_sim/ddrive_plant.h"
 #include "host_sim/joint_tf.h"
 #include "host_sim/motor.h"
@@ -130,6 +131,7 @@ typedef struct {
     double planar_a_m[3];         /* planar3_kin: link lengths a1..a3, m, > 0 */
     double scara_a_m[2];          /* scara_kin: link lengths a1, a2, m, > 0 */
     scara_last_link_t scara_last; /* scara: the last link (links 1, 2: arm above) */
+    camera_params_t camera;       /* scara, scara_kin: the eye-in-hand camera ([camera]) */
     double pose0[3];              /* initial base posture x_m, y_m, theta_rad */
     double cmd_limit;             /* largest |u| of a command the plant accepts, in the unit of
                                      its mode (V, N m, rad/s); beyond it (or NaN/inf) the whole
@@ -166,6 +168,8 @@ typedef struct {
         double clearance_m;      /* of the arm's links or the base's disc to the workspace's
                                     obstacles (host_sim/obstacles.h); +inf without any */
     } truth;
+    int camera_points;           /* 0: no camera; else the points of camera below */
+    camera_image_t camera;       /* the camera's image of this period (host_sim/camera.h) */
 } plant_sensors_t;
 
 typedef struct {
@@ -195,6 +199,7 @@ typedef struct {
     sensors_rng_t rng;
     plant_err_t err;
     double clearance_min_m;      /* smallest truth.clearance_m plant_sense saw since reset */
+    camera_t cam;                /* the camera's state (cfg.camera.enabled) */
 } plant_t;
 
 /* Defaults: arm2 kind, book arm data, torque drive, Problem 5.2 motor, Problem 8.4 joint,

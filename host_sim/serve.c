@@ -367,8 +367,7 @@ static int setup(serve_t *s, char *path, size_t path_len)
     }
     s->inj.on = a == 1;
     (void)snprintf(path, path_len, "%s/plant.csv", s->o.out_dir);
-    const size_t hl = log_header_n(plant_kind_joints(s->sc.plant.kind), s->header,
-                                   sizeof s->header - 1u);
+    const size_t hl = log_header_cfg(&s->sc.plant, s->header, sizeof s->header - 1u);
     s->header[hl] = '\n';
     s->header[hl + 1u] = '\0';
     const recorder_cfg_t rc = {.prog = PROG, .rec_size = sizeof(plant_sensors_t),

@@ -204,7 +204,7 @@ int main(int argc, char **argv)
         fputs(LOG_HEADER "\n", log);
     }
     simlog_t plog;
-    if (plant_path != NULL && log_open(&plog, plant_path) != 0) {
+    if (plant_path != NULL && log_open(&plog, plant_path, &h.plant.cfg) != 0) {
         fprintf(stderr, "harness_can: cannot write %s\n", plant_path);
         return 2;
     }
