@@ -26,9 +26,9 @@ TOP = options.TOP
 
 DOC = os.path.join(TOP, "docs", "conformance.md")
 # the CMocka binaries that print `measured:` lines: every closed-loop conformance test
-# (tests/loop/test_conf_*.c) and two unit tests with conformance rows
+# (tests/loop/test_conf_*.c) and the unit tests with conformance rows
 CONF_SOURCES = "tests/loop/test_conf_*.c"
-EXTRA_BINARIES = ["tests/sim/test_motor", "tests/core/test_odom"]
+EXTRA_BINARIES = ["tests/sim/test_motor", "tests/core/test_odom", "tests/core/test_vis"]
 
 
 def binaries():
