@@ -269,6 +269,8 @@ PIL_NAME = $(basename $(notdir $(SCENARIO)))
 # float scenario, and the joint-laws-only image on a Q16.16 one.
 PIL_SIZE_FULL ?= p8_11_gains_b
 PIL_SIZE_Q ?= p8_5_q
+# ... and the full image configured for four joints (the flash/RAM table's four-joint row)
+PIL_SIZE_FOUR ?= p3_22_inverse
 
 $(PIL_DIR)/obj/%.o: %.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
@@ -348,9 +350,11 @@ run-pil: build/config.mk
 	@$(MAKE) --no-print-directory pil-image SCENARIO=$(SCENARIO) $(BUILD)/bin/host_sim
 	@$(ROBOT_BENCH) pil --build $(BUILD) --board $(BOARD) --scenario '$(SCENARIO)' --mode '$(or $(MODE),lockstep)' \
 	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)')
-pil-size: $(PIL_DIR)/$(PIL_SIZE_FULL).elf $(PIL_DIR)/size-joint-q.elf $(BUILD)/bin/pil_replay
+pil-size: $(PIL_DIR)/$(PIL_SIZE_FULL).elf $(PIL_DIR)/$(PIL_SIZE_FOUR).elf $(PIL_DIR)/size-joint-q.elf \
+          $(BUILD)/bin/pil_replay
 	@$(MAKE) --no-print-directory PIL_OPT=-Os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf $(BUILD)/pil-Os/size-joint-q.elf
 	@$(ROBOT_BENCH) pil-size --full $(PIL_DIR)/$(PIL_SIZE_FULL).elf --joint-q $(PIL_DIR)/size-joint-q.elf \
+	    --four $(PIL_DIR)/$(PIL_SIZE_FOUR).elf --four-scenario scenarios/$(PIL_SIZE_FOUR).ini \
 	    --full-os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf --joint-q-os $(BUILD)/pil-Os/size-joint-q.elf
 
 # ---------------------------------------------------------------- timing reports

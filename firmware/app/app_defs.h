@@ -16,7 +16,11 @@
  * app_config_t, app_t and the monitor have APP_MAX_JOINTS entries). The laws of the two-link
  * arm, the single joint, the motor and the base drive APP_N_JOINTS = 2 (a one-input plant's
  * joint 2 idle); a law for any count says so in its table row (app_ctl_vtable_t.any_joints). */
+#if defined(APP_MAX_JOINTS_IMAGE) /* an image whose laws drive fewer (app_laws.h) */
+#define APP_MAX_JOINTS APP_MAX_JOINTS_IMAGE
+#else
 #define APP_MAX_JOINTS WIRE_MAX_JOINTS
+#endif
 #define APP_N_JOINTS WIRE_N_JOINTS
 #define APP_TS_S 0.001f         /* control period, s (1 kHz, every simulation of the manual) */
 #define APP_U_LIMIT 8000.0f     /* largest |u| a config may ask for (below WIRE_U_MAX) */

@@ -6,7 +6,8 @@
  *   (no define)        every law, float and Q16.16: the host programs, the tests, the full
  *                      bare-metal image
  *   APP_LAWS_JOINT_Q   the Q16.16 joint laws only (Problems 8.4-8.7): `make pil-size`'s
- *                      build/pil/size-joint-q.elf; no float sensing and no float servo state
+ *                      build/pil/size-joint-q.elf; no float sensing and no float servo state;
+ *                      two joints at most (APP_MAX_JOINTS_IMAGE: the arrays of app_t for two)
  *
  * Each family's flag APP_LAWS_<FAMILY> is 0 or 1: an image define sets the flags of the families
  * it links and APP_LAWS_ALL 0; every flag it leaves out takes APP_LAWS_ALL (the family's header,
@@ -29,6 +30,7 @@
 #define APP_LAWS_SERVO 1     /* the shared joint servo block (ctl_common.h) */
 #define APP_LAWS_ARM 0       /* the shared arm model block (ctl_common.h) */
 #define APP_LAWS_TRAJ_POINTS 0 /* joint references beyond hold, step, trapezoid (app.h) */
+#define APP_MAX_JOINTS_IMAGE 2 /* the joint laws drive two joints: app_t's arrays of two */
 #else
 #define APP_LAWS_ALL 1
 #define APP_LAWS_F32 1

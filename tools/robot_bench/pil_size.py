@@ -3,13 +3,15 @@ their sections (arm-none-eabi-size -A of the linked ELF, the linker map's figure
 peak measured by painting (startup.c paints the stack, the image reports the highest byte ever
 written, board_stack_peak) in a short lockstep run against the replay peer (robot-bench pil).
 
-    robot-bench pil-size --full ELF --joint-q ELF [--full-os ELF --joint-q-os ELF] [--build B]
-                      [--periods N] [--json OUT]
+    robot-bench pil-size --full ELF --joint-q ELF [--four ELF] [--full-os ELF --joint-q-os ELF]
+                      [--build B] [--periods N] [--json OUT]
 
 flash = .text (code + rodata + vector table) + .ARM.exidx + .data (its load image);
 RAM = .data + .bss + the stack's measured peak (the reserved .stack region is printed beside).
 Goals (printed, not asserted): the full image <= 64 KB flash, <= 16 KB RAM; the image with only
 the joint laws <= 32 KB, <= 4 KB. Without qemu-system-arm the stack peak is "not measured".
+--four: the full image configured for four joints (Problem 3.22's p3_22_inverse: the same code and
+arrays, the CLIK law's stack), the row "full 4j" with the full image's goals.
 The scenario of an image is the one of its configuration: build/pil/<name>.elf, and
 size-joint-q.elf is built on PIL_SIZE_Q (p8_5_q). --full-os, --joint-q-os: the same two images
 built with -Os (make PIL_OPT=-Os: build/pil-Os/), the size a product would ship; the -O2 images
@@ -61,7 +63,10 @@ def main(argv=None):
     ap.add_argument("--joint-q", required=True)
     ap.add_argument("--full-os")
     ap.add_argument("--joint-q-os")
+    ap.add_argument("--four", help="the full image configured for four joints (its RAM: the "
+                    "same arrays, the CLIK law's stack)")
     ap.add_argument("--full-scenario", default="scenarios/p8_11_gains_b.ini")
+    ap.add_argument("--four-scenario", default="scenarios/p3_22_inverse.ini")
     ap.add_argument("--joint-q-scenario", default="scenarios/p8_5_q.ini")
     options.add_build(ap)
     ap.add_argument("--periods", type=int, default=500)
@@ -73,6 +78,8 @@ def main(argv=None):
     print(f"  {'image':<11} {'flash B':>8} {'data B':>7} {'bss B':>6} {'stack peak':>10} "
           f"{'(reserved)':>10} {'RAM B':>7}   goal flash/RAM")
     images = [("full", a.full, a.full_scenario), ("joint-q", a.joint_q, a.joint_q_scenario)]
+    if a.four:
+        images.insert(1, ("full 4j", a.four, a.four_scenario))
     images += [(n + " -Os", e, sc) for n, e, sc in (("full", a.full_os, a.full_scenario),
                                                      ("joint-q", a.joint_q_os, a.joint_q_scenario)) if e]
     for name, elf, scen in images:

@@ -108,6 +108,10 @@ static int emit(FILE *out, const char *path, const char *storage, const char *fn
             literal(&f, base + f.offset + j * f.stride, val, sizeof val);
             if (f.port) {
                 fprintf(out, "    port->%s = %s;\n", f.member, val);
+            } else if (f.suffix != NULL && j >= (unsigned)APP_N_JOINTS) {
+                /* a joint beyond two: only in an image with that many (APP_MAX_JOINTS_IMAGE) */
+                fprintf(out, "#if APP_MAX_JOINTS > %u\n    cfg->%s[%u]%s = %s;\n#endif\n", j,
+                        f.member, j, f.suffix, val);
             } else if (f.suffix != NULL) {
                 fprintf(out, "    cfg->%s[%u]%s = %s;\n", f.member, j, f.suffix, val);
             } else {
