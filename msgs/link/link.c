@@ -63,6 +63,12 @@ static const char *url_forms(char *buf, size_t n)
 
 int link_open(link_t *self, const char *url, link_role_t role, char *err, size_t err_len)
 {
+    return link_open_joints(self, url, role, WIRE_N_JOINTS, err, err_len);
+}
+
+int link_open_joints(link_t *self, const char *url, link_role_t role, unsigned n_joints, char *err,
+                     size_t err_len)
+{
     char forms[256];
     size_t i;
     memset(self, 0, sizeof *self);
@@ -70,6 +76,12 @@ int link_open(link_t *self, const char *url, link_role_t role, char *err, size_t
     if (err_len > 0u) {
         err[0] = '\0';
     }
+    if (n_joints < 1u || n_joints > (unsigned)WIRE_MAX_JOINTS) {
+        (void)snprintf(err, err_len, "link: %u joints: want 1..%u joints per message", n_joints,
+                       (unsigned)WIRE_MAX_JOINTS);
+        return -1;
+    }
+    self->n_joints = (uint8_t)n_joints;
     if (url == NULL) {
         (void)snprintf(err, err_len, "link: no URL (use %s)", url_forms(forms, sizeof forms));
         return -1;
@@ -95,9 +107,18 @@ int link_open(link_t *self, const char *url, link_role_t role, char *err, size_t
     return -1;
 }
 
+unsigned link_n_joints(const link_t *self)
+{
+    return self->ops != NULL ? self->n_joints : 0u;
+}
+
 link_result_t link_send_cmd(link_t *self, const wire_cmd_t *cmd)
 {
     if (self->role != link_role_controller || self->ops == NULL) {
+        return link_error;
+    }
+    if (cmd->n_joints != self->n_joints) {
+        self->stats.send_errors++;
         return link_error;
     }
     return self->ops->send_cmd(self, cmd);
@@ -106,6 +127,10 @@ link_result_t link_send_cmd(link_t *self, const wire_cmd_t *cmd)
 link_result_t link_send_state(link_t *self, const wire_state_t *state)
 {
     if (self->role != link_role_plant || self->ops == NULL) {
+        return link_error;
+    }
+    if (state->n_joints != self->n_joints) {
+        self->stats.send_errors++;
         return link_error;
     }
     return self->ops->send_state(self, state);
@@ -158,6 +183,7 @@ int link_set_inject(link_t *self, link_inject_t *inj)
 {
     if (self->ops == NULL ||
         (inj != NULL && (self->ops->no_inject ||
+                         (self->ops->unit_is_frame && self->n_joints != (uint8_t)WIRE_N_JOINTS) ||
                          (!self->ops->unit_is_frame && link_inject_uses_can_only(inj))))) {
         return -1;
     }
@@ -193,7 +219,8 @@ int link_seq_from_sender(const link_t *self)
 
 int link_takes_inject(const link_t *self)
 {
-    return self->ops != NULL && !self->ops->no_inject;
+    return self->ops != NULL && !self->ops->no_inject &&
+           !(self->ops->unit_is_frame && self->n_joints != (uint8_t)WIRE_N_JOINTS);
 }
 
 int link_unit_is_frame(const link_t *self)

@@ -146,6 +146,11 @@ typedef struct {
                                              two senders. The same content again (a duplicate, a
                                              lockstep re-send with a new stamp and counter) is not
                                              one. Also in rejected */
+    uint32_t wrong_joints;              /**< well-formed messages (valid CRC) of the role's kind
+                                             that carry another joint count than the link's
+                                             (link_open_joints): never delivered, not in
+                                             rejected or e2e (LCM: n_joints field; CAN FD: a
+                                             frame id of another count) */
 } link_stats_t;
 
 /** A backend's operations table (internal: msgs/link/link_impl.h). */
@@ -155,6 +160,7 @@ typedef struct link_ops_s link_ops_t;
 typedef struct {
     const link_ops_t *ops; /* the backend, NULL: not open */
     link_role_t role;
+    uint8_t n_joints;    /* joints per message, fixed at open (link_open_joints) */
     void *impl;          /* backend state, allocated by link_open */
     link_stats_t stats;
     link_inject_t *inject; /* caller-owned send-side injector (link_set_inject), NULL: none */
@@ -175,9 +181,33 @@ typedef struct {
  */
 int link_open(link_t *self, const char *url, link_role_t role, char *err, size_t err_len);
 
-/** Controller: send one command (CAN: 2 frames). */
+/**
+ * link_open for n_joints joints per command and state (link_open is this with WIRE_N_JOINTS):
+ * the joint count is part of the contract, fixed for the link's life. n_joints outside
+ * 1..WIRE_MAX_JOINTS is refused ("link: N joints: want 1..4"). What each transport carries
+ * (docs/wire.md "Joint count"):
+ *   lcm://        any count: 2 as robot.joint_cmd_t / joint_state_t (unchanged), others as
+ *                 robot.joint_cmd_n_t / joint_state_n_t on the same channels;
+ *   socketcan://  2 as the classic frames of msgs/robot.dbc, others as one CAN FD frame per
+ *                 message (msgs/robot_fd.dbc, msgs/can_fd_codec.h); an interface without CAN FD
+ *                 (MTU not CANFD_MTU) is refused with one line naming the classic bus load;
+ *   slcan://      2 only (SLCAN is classic CAN): another count is refused with one line naming
+ *                 the bus load its frames would need on classic CAN at 1 Mbit/s and 1 kHz;
+ *   canopen+...   2 only (two drives).
+ * Sends of a message whose n_joints differs from the link's return link_error (counted in
+ * send_errors, nothing sent); received messages of another count are dropped and counted in
+ * stats.wrong_joints. Every message received carries n_joints = the link's count, and the joint
+ * entries from n_joints on are 0.
+ */
+int link_open_joints(link_t *self, const char *url, link_role_t role, unsigned n_joints, char *err,
+                     size_t err_len);
+
+/** The joint count of an open link (0 when not open). */
+unsigned link_n_joints(const link_t *self);
+
+/** Controller: send one command (classic CAN: 2 frames; CAN FD: 1). */
 link_result_t link_send_cmd(link_t *self, const wire_cmd_t *cmd);
-/** Plant: send one state (CAN: 4 frames). */
+/** Plant: send one state (classic CAN: 4 frames; CAN FD: 1). */
 link_result_t link_send_state(link_t *self, const wire_state_t *state);
 /** Either role: heartbeat (LCM only; over CAN it is counted as sent and not transmitted). */
 link_result_t link_send_status(link_t *self, const wire_status_t *status);
@@ -221,7 +251,7 @@ const char *link_transport(const link_t *self);
 int link_seq_from_sender(const link_t *self);
 
 /** 1 when the link's sends can go through a fault injector (link_set_inject), 0 when not (the
- *  canopen+ links) or not open. */
+ *  canopen+ links, and the CAN FD links of a count other than 2: no injector for their frames yet) or not open. */
 int link_takes_inject(const link_t *self);
 
 /**

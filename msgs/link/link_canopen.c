@@ -121,12 +121,18 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
     if (parse_url(url_rest, inner_url, sizeof inner_url, nodes, err, err_len) != 0) {
         return -1;
     }
+    if (self->n_joints != (uint8_t)WIRE_N_JOINTS) {
+        (void)snprintf(err, err_len, "canopen: %u joints: this profile has %u drives (nodes=A,B)",
+                       (unsigned)self->n_joints, (unsigned)WIRE_N_JOINTS);
+        return -1;
+    }
     im = calloc(1u, sizeof *im);
     if (im == NULL) {
         (void)snprintf(err, err_len, "canopen: out of memory");
         return -1;
     }
     im->inner.role = link_role_plant;
+    im->inner.n_joints = (uint8_t)WIRE_N_JOINTS;
     io.send = drive_send;
     io.ctx = self;
     for (j = 0u; j < WIRE_N_JOINTS; j++) {
@@ -177,6 +183,7 @@ static void make_cmd(co_link_t *im, uint64_t rx_ns, wire_cmd_t *msg)
     memset(msg, 0, sizeof *msg);
     msg->seq = im->cmd_seq++;
     msg->t_send_ns = rx_ns; /* CANopen carries no send stamp: the SYNC's arrival */
+    msg->n_joints = (uint8_t)WIRE_N_JOINTS;
     for (j = 0u; j < WIRE_N_JOINTS; j++) {
         co_drive_output_t o;
         co_drive_output(&im->drive[j], &o);

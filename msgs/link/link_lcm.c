@@ -17,7 +17,9 @@
 
 #include "msgs/link/link_impl.h"
 #include "msgs/seq_guard.h"
+#include "robot_joint_cmd_n_t.h"
 #include "robot_joint_cmd_t.h"
+#include "robot_joint_state_n_t.h"
 #include "robot_joint_state_t.h"
 #include "robot_status_t.h"
 #include "robot_timing_t.h"
@@ -95,6 +97,8 @@ typedef struct {
     lcm_subscription_t *own_sub; /* its own channel: commands (controller: a second master),
                                     states (plant: a second plant) */
     unsigned own_id;             /* tx_cmd (controller) or tx_state (plant): the type it sends */
+    int (*own_seq)(const uint8_t *enc, int size, uint32_t *seq); /* the seq of an encoding of
+                                    the own type (seq_of_T of the link's joint count) */
     seq_guard_result_t last_guard; /* the freshness verdict of the last CRC-valid message */
     uint32_t seen_seq[LCM_SEEN_RING]; /* controller: usable states at seq % LCM_SEEN_RING: seq, */
     uint8_t seen_enc[LCM_SEEN_RING][ENC_BUF_MAX]; /* ... and their encoding as received */
@@ -298,12 +302,34 @@ static int has_fingerprint(const uint8_t *enc, size_t n, int64_t hash)
         (void)T##_decode_cleanup(m);                                                           \
         return 1;                                                                              \
     }
+/* seq_of_T: 1 and *seq when the size bytes at enc decode as a T (the injector's units), else 0. */
+#define DEFINE_SEQ_OF(T)                                                                       \
+    static int seq_of_##T(const uint8_t *enc, int size, uint32_t *seq)                         \
+    {                                                                                          \
+        T m;                                                                                   \
+        if (T##_decode(enc, 0, size, &m) != size) {                                            \
+            return 0;                                                                          \
+        }                                                                                      \
+        *seq = u32_of(m.seq);                                                                  \
+        return 1;                                                                              \
+    }
+/* The joint count a decoded message carries: the two-joint types have no field for it. */
+#define NJ_TWO(m) ((unsigned)WIRE_N_JOINTS)
+#define NJ_FIELD(m) ((unsigned)(uint8_t)(m).n_joints)
 DEFINE_CODEC(robot_joint_cmd_t)
 DEFINE_CODEC(robot_joint_state_t)
+DEFINE_CODEC(robot_joint_cmd_n_t)
+DEFINE_CODEC(robot_joint_state_n_t)
 DEFINE_CODEC(robot_status_t)
 DEFINE_CODEC(robot_timing_t)
 DEFINE_DECODE(robot_joint_cmd_t)
 DEFINE_DECODE(robot_joint_state_t)
+DEFINE_DECODE(robot_joint_cmd_n_t)
+DEFINE_DECODE(robot_joint_state_n_t)
+DEFINE_SEQ_OF(robot_joint_cmd_t)
+DEFINE_SEQ_OF(robot_joint_state_t)
+DEFINE_SEQ_OF(robot_joint_cmd_n_t)
+DEFINE_SEQ_OF(robot_joint_state_n_t)
 
 /* The E2E verdict on a received message: the CRC, then the seq's freshness window (an old or
  * too far ahead seq is wrong_sequence and leaves the counter's reference alone; an adopted
@@ -337,52 +363,66 @@ static e2e_status_t check(lcm_impl_t *im, int crc_ok, int8_t counter, uint32_t s
     return st;
 }
 
-/* The usable message's fields into im (a handler has checked its E2E protection). */
-static void copy_cmd(lcm_impl_t *im, const robot_joint_cmd_t *m)
-{
-    unsigned j;
-    im->cmd.seq = u32_of(m->seq);
-    im->cmd.t_send_ns = (uint64_t)m->t_send_ns;
-    for (j = 0u; j < (unsigned)WIRE_N_JOINTS; j++) {
-        im->cmd.mode[j] = (uint8_t)m->mode[j];
-        im->cmd.u[j] = m->u[j];
-    }
-    im->cmd.flags = (uint8_t)m->flags;
-}
-
-static void copy_state(lcm_impl_t *im, const robot_joint_state_t *m)
-{
-    unsigned j;
-    im->state.seq = u32_of(m->seq);
-    im->state.cmd_seq = u32_of(m->cmd_seq);
-    im->state.t_cmd_rx_ns = (uint64_t)m->t_cmd_rx_ns;
-    im->state.t_send_ns = (uint64_t)m->t_send_ns;
-    for (j = 0u; j < (unsigned)WIRE_N_JOINTS; j++) {
-        im->state.enc_gray[j] = (uint16_t)m->enc_gray[j];
-        im->state.enc_incr_counts[j] = m->enc_incr_counts[j];
-        im->state.wheel_counts[j] = m->wheel_counts[j];
-        im->state.force_raw[j] = m->force_raw[j];
-    }
-    im->state.status = (uint16_t)m->status;
-}
+/* The usable message's fields into im (a handler has checked its E2E protection and its joint
+ * count): the link's n_joints joints, the entries from there on 0. One macro serves the two-joint
+ * and the n-joint type of a direction (the same field names). */
+#define COPY_CMD(im, m)                                                                            \
+    do {                                                                                           \
+        unsigned j_;                                                                               \
+        memset(&(im)->cmd, 0, sizeof (im)->cmd);                                                   \
+        (im)->cmd.seq = u32_of((m)->seq);                                                          \
+        (im)->cmd.t_send_ns = (uint64_t)(m)->t_send_ns;                                            \
+        (im)->cmd.n_joints = (im)->owner->n_joints;                                                \
+        for (j_ = 0u; j_ < (im)->owner->n_joints; j_++) {                                          \
+            (im)->cmd.mode[j_] = (uint8_t)(m)->mode[j_];                                           \
+            (im)->cmd.u[j_] = (m)->u[j_];                                                          \
+        }                                                                                          \
+        (im)->cmd.flags = (uint8_t)(m)->flags;                                                     \
+    } while (0)
+#define COPY_STATE(im, m)                                                                          \
+    do {                                                                                           \
+        unsigned j_;                                                                               \
+        memset(&(im)->state, 0, sizeof (im)->state);                                               \
+        (im)->state.seq = u32_of((m)->seq);                                                        \
+        (im)->state.cmd_seq = u32_of((m)->cmd_seq);                                                \
+        (im)->state.t_cmd_rx_ns = (uint64_t)(m)->t_cmd_rx_ns;                                      \
+        (im)->state.t_send_ns = (uint64_t)(m)->t_send_ns;                                          \
+        (im)->state.n_joints = (im)->owner->n_joints;                                              \
+        for (j_ = 0u; j_ < (im)->owner->n_joints; j_++) {                                          \
+            (im)->state.enc_gray[j_] = (uint16_t)(m)->enc_gray[j_];                                \
+            (im)->state.enc_incr_counts[j_] = (m)->enc_incr_counts[j_];                            \
+        }                                                                                          \
+        for (j_ = 0u; j_ < (unsigned)WIRE_N_JOINTS; j_++) {                                        \
+            (im)->state.wheel_counts[j_] = (m)->wheel_counts[j_];                                  \
+            (im)->state.force_raw[j_] = (m)->force_raw[j_];                                        \
+        }                                                                                          \
+        (im)->state.status = (uint16_t)(m)->status;                                                \
+    } while (0)
 
 /* The raw LCM handler of message type T (on_cmd, on_state), given the bytes as they arrived:
- * decode_T (length and fingerprint, counted when refused), then the CRC-32 over those bytes
- * and the E2E check (check); a usable message is copied (COPY) and waits for wait_usable with
- * its arrival time and status. Nothing is printed. */
-#define DEFINE_HANDLER(NAME, T, ID, COPY, NOTE)                                                    \
+ * decode_T (length and fingerprint, counted when refused), then the CRC-32 over those bytes; a
+ * message with a valid CRC and another joint count than the link's (NJ) is counted in
+ * wrong_joints and goes no further (it touches no E2E or freshness state); then the E2E check
+ * (check); a usable message is copied (COPY) and waits for wait_usable with its arrival time and
+ * status. Nothing is printed. */
+#define DEFINE_HANDLER(NAME, T, ID, COPY, NOTE, NJ)                                                \
     static void NAME(const lcm_recv_buf_t *rbuf, const char *channel, void *user)                  \
     {                                                                                              \
         lcm_impl_t *im = user;                                                                     \
         T m;                                                                                       \
         e2e_status_t st;                                                                           \
+        int crc_ok;                                                                                \
         (void)channel;                                                                             \
         if (!decode_##T(im, &im->lay[ID], rbuf, &m)) {                                             \
             return;                                                                                \
         }                                                                                          \
-        st = check(im, crc_of_encoding(&im->lay[ID], rbuf->data) == u32_of(m.crc), m.e2e_counter,  \
-                   u32_of(m.seq), (uint64_t)m.t_send_ns);                                          \
-        NOTE(im, &m, rbuf->data, st);                                                              \
+        crc_ok = crc_of_encoding(&im->lay[ID], rbuf->data) == u32_of(m.crc);                       \
+        if (crc_ok && NJ(m) != im->owner->n_joints) {                                              \
+            im->owner->stats.wrong_joints++;                                                       \
+            return;                                                                                \
+        }                                                                                          \
+        st = check(im, crc_ok, m.e2e_counter, u32_of(m.seq), (uint64_t)m.t_send_ns);               \
+        NOTE(im, u32_of(m.seq), rbuf->data, st);                                                   \
         if (!e2e_status_usable(st)) {                                                              \
             return;                                                                                \
         }                                                                                          \
@@ -391,37 +431,38 @@ static void copy_state(lcm_impl_t *im, const robot_joint_state_t *m)
         im->st = st;                                                                               \
         im->have = 1;                                                                              \
     }
-/* The content bytes of a state's encoding (state_content): the bytes that do not change when
+/* The content bytes of a state's encoding (state_content_T): the bytes that do not change when
  * t_send_ns, e2e_counter and crc do (a lockstep re-send of a state changes exactly these), found
  * by encoding a zeroed state and one with those three fields all ones. 0, or -1 if it cannot be
  * encoded. */
-static int state_content_mask(lcm_impl_t *im)
-{
-    uint8_t a[ENC_BUF_MAX], b[ENC_BUF_MAX];
-    robot_joint_state_t z, o;
-    const int n = (int)im->lay[tx_state].size;
-    memset(&z, 0, sizeof z);
-    o = z;
-    o.t_send_ns = -1;
-    o.e2e_counter = -1;
-    o.crc = -1;
-    if (robot_joint_state_t_encode(a, 0, n, &z) != n || robot_joint_state_t_encode(b, 0, n, &o) != n) {
-        return -1;
+#define DEFINE_CONTENT_MASK(T)                                                                     \
+    static int state_content_##T(lcm_impl_t *im)                                                   \
+    {                                                                                              \
+        uint8_t a[ENC_BUF_MAX], b[ENC_BUF_MAX];                                                    \
+        T z, o;                                                                                    \
+        const int n = (int)im->lay[tx_state].size;                                                 \
+        memset(&z, 0, sizeof z);                                                                   \
+        o = z;                                                                                     \
+        o.t_send_ns = -1;                                                                          \
+        o.e2e_counter = -1;                                                                        \
+        o.crc = -1;                                                                                \
+        if (T##_encode(a, 0, n, &z) != n || T##_encode(b, 0, n, &o) != n) {                        \
+            return -1;                                                                             \
+        }                                                                                          \
+        for (int j = 0; j < n; ++j) {                                                              \
+            im->state_content[j] = (uint8_t)(a[j] == b[j]);                                        \
+        }                                                                                          \
+        return 0;                                                                                  \
     }
-    for (int j = 0; j < n; ++j) {
-        im->state_content[j] = (uint8_t)(a[j] == b[j]);
-    }
-    return 0;
-}
+DEFINE_CONTENT_MASK(robot_joint_state_t)
+DEFINE_CONTENT_MASK(robot_joint_state_n_t)
 
 /* Controller: a second plant by content. A usable state is remembered by seq (its encoding, a
  * copy: cheaper per message than a digest); a later CRC-valid state repeating (or behind) the
  * reference whose seq is remembered with other content bytes is a second state for that seq:
  * counted in conflicting_states. The same content again is not. */
-static void note_state(lcm_impl_t *im, const robot_joint_state_t *m, const void *data,
-                       e2e_status_t st)
+static void note_state(lcm_impl_t *im, uint32_t seq, const void *data, e2e_status_t st)
 {
-    const uint32_t seq = u32_of(m->seq);
     const unsigned i = seq % LCM_SEEN_RING;
     const size_t n = im->lay[tx_state].size;
     if (st == e2e_status_wrong_crc) {
@@ -443,17 +484,18 @@ static void note_state(lcm_impl_t *im, const robot_joint_state_t *m, const void 
     }
 }
 
-static void note_cmd(lcm_impl_t *im, const robot_joint_cmd_t *m, const void *data,
-                     e2e_status_t st)
+static void note_cmd(lcm_impl_t *im, uint32_t seq, const void *data, e2e_status_t st)
 {
     (void)im;
-    (void)m;
+    (void)seq;
     (void)data;
     (void)st;
 }
 
-DEFINE_HANDLER(on_cmd, robot_joint_cmd_t, tx_cmd, copy_cmd, note_cmd)
-DEFINE_HANDLER(on_state, robot_joint_state_t, tx_state, copy_state, note_state)
+DEFINE_HANDLER(on_cmd, robot_joint_cmd_t, tx_cmd, COPY_CMD, note_cmd, NJ_TWO)
+DEFINE_HANDLER(on_state, robot_joint_state_t, tx_state, COPY_STATE, note_state, NJ_TWO)
+DEFINE_HANDLER(on_cmd_n, robot_joint_cmd_n_t, tx_cmd, COPY_CMD, note_cmd, NJ_FIELD)
+DEFINE_HANDLER(on_state_n, robot_joint_state_n_t, tx_state, COPY_STATE, note_state, NJ_FIELD)
 
 /* The echo check on the role's own channel (controller: commands, plant: states), every message
  * of its own type there included its own ones (multicast loops them back). A well-formed message
@@ -494,6 +536,8 @@ static void judge_own(lcm_impl_t *im, uint32_t seq, uint32_t crc)
     }
 DEFINE_OWN_HANDLER(on_own_cmd, robot_joint_cmd_t, tx_cmd)
 DEFINE_OWN_HANDLER(on_own_state, robot_joint_state_t, tx_state)
+DEFINE_OWN_HANDLER(on_own_cmd_n, robot_joint_cmd_n_t, tx_cmd)
+DEFINE_OWN_HANDLER(on_own_state_n, robot_joint_state_n_t, tx_state)
 
 /* Remembers a message of the role's own type about to be sent (its seq and the CRC in its
  * encoding). */
@@ -652,10 +696,15 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
     e2e_tx_init(&im->tx[tx_state], tx_state);
     e2e_tx_init(&im->tx[tx_status], tx_status);
     e2e_tx_init(&im->tx[tx_timing], tx_timing);
-    if (layout_of_robot_joint_cmd_t(&im->lay[tx_cmd]) != 0 ||
-        layout_of_robot_joint_state_t(&im->lay[tx_state]) != 0 ||
+    /* two joints: joint_cmd_t / joint_state_t; another count: joint_cmd_n_t / joint_state_n_t */
+    const int two = self->n_joints == (uint8_t)WIRE_N_JOINTS;
+    if ((two ? layout_of_robot_joint_cmd_t(&im->lay[tx_cmd])
+             : layout_of_robot_joint_cmd_n_t(&im->lay[tx_cmd])) != 0 ||
+        (two ? layout_of_robot_joint_state_t(&im->lay[tx_state])
+             : layout_of_robot_joint_state_n_t(&im->lay[tx_state])) != 0 ||
         layout_of_robot_status_t(&im->lay[tx_status]) != 0 ||
-        layout_of_robot_timing_t(&im->lay[tx_timing]) != 0 || state_content_mask(im) != 0) {
+        layout_of_robot_timing_t(&im->lay[tx_timing]) != 0 ||
+        (two ? state_content_robot_joint_state_t(im) : state_content_robot_joint_state_n_t(im)) != 0) {
         (void)snprintf(err, err_len, "lcm: a message type's encoding has no 4-byte crc field");
         lcm_destroy(im->lcm);
         free(im);
@@ -663,14 +712,17 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
     }
     if (self->role == link_role_plant) {
         im->own_id = tx_state;
+        im->own_seq = two ? seq_of_robot_joint_state_t : seq_of_robot_joint_state_n_t;
         (void)e2e_rx_init(&im->rx, tx_cmd, LCM_MAX_DELTA);
-        im->sub = lcm_subscribe(im->lcm, LINK_CHANNEL_CMD, on_cmd, im);
-        im->own_sub = lcm_subscribe(im->lcm, LINK_CHANNEL_STATE, on_own_state, im);
+        im->sub = lcm_subscribe(im->lcm, LINK_CHANNEL_CMD, two ? on_cmd : on_cmd_n, im);
+        im->own_sub = lcm_subscribe(im->lcm, LINK_CHANNEL_STATE,
+                                    two ? on_own_state : on_own_state_n, im);
     } else {
         im->own_id = tx_cmd;
+        im->own_seq = two ? seq_of_robot_joint_cmd_t : seq_of_robot_joint_cmd_n_t;
         (void)e2e_rx_init(&im->rx, tx_state, LCM_MAX_DELTA);
-        im->sub = lcm_subscribe(im->lcm, LINK_CHANNEL_STATE, on_state, im);
-        im->own_sub = lcm_subscribe(im->lcm, LINK_CHANNEL_CMD, on_own_cmd, im);
+        im->sub = lcm_subscribe(im->lcm, LINK_CHANNEL_STATE, two ? on_state : on_state_n, im);
+        im->own_sub = lcm_subscribe(im->lcm, LINK_CHANNEL_CMD, two ? on_own_cmd : on_own_cmd_n, im);
     }
     if (im->sub == NULL || im->own_sub == NULL) {
         (void)snprintf(err, err_len, "lcm: cannot subscribe on provider '%s'", provider);
@@ -698,17 +750,11 @@ static link_result_t published(link_t *self, int rc)
 static int emit_unit(void *ctx, const link_inject_unit_t *u)
 {
     lcm_impl_t *im = ctx;
-    robot_joint_cmd_t m;
-    robot_joint_state_t ms;
+    uint32_t seq;
     const int size = (int)im->lay[im->own_id].size;
     /* what the injector sends (changed, delayed) is still this link's own message */
-    if ((size_t)u->len >= (size_t)size) {
-        if (im->own_id == tx_cmd && robot_joint_cmd_t_decode(u->data, 0, size, &m) == size) {
-            remember_sent(im, u32_of(m.seq), u->data);
-        } else if (im->own_id == tx_state &&
-                   robot_joint_state_t_decode(u->data, 0, size, &ms) == size) {
-            remember_sent(im, u32_of(ms.seq), u->data);
-        }
+    if ((size_t)u->len >= (size_t)size && im->own_seq(u->data, size, &seq)) {
+        remember_sent(im, seq, u->data);
     }
     const char *ch = im->owner->role == link_role_plant ? LINK_CHANNEL_STATE : LINK_CHANNEL_CMD;
     return lcm_publish(im->lcm, ch, u->data, u->len) == 0 ? 0 : -1;
@@ -741,21 +787,55 @@ static link_result_t publish_encoded(link_t *self, const char *channel, const ui
     return published(self, rc);
 }
 
+/* The fields of a command / state into the LCM type of the link's count (the same field names
+ * in the two-joint and the n-joint type): the first n joints, the rest stay 0. */
+#define FILL_CMD(m, c, n)                                                                          \
+    do {                                                                                           \
+        unsigned j_;                                                                               \
+        memset(&(m), 0, sizeof (m));                                                               \
+        (m).seq = i32_of((c)->seq);                                                                \
+        (m).t_send_ns = (int64_t)(c)->t_send_ns;                                                   \
+        for (j_ = 0u; j_ < (n); j_++) {                                                            \
+            (m).mode[j_] = (int8_t)(c)->mode[j_];                                                  \
+            (m).u[j_] = (c)->u[j_];                                                                \
+        }                                                                                          \
+        (m).flags = (int8_t)(c)->flags;                                                            \
+    } while (0)
+#define FILL_STATE(m, s, n)                                                                        \
+    do {                                                                                           \
+        unsigned j_;                                                                               \
+        memset(&(m), 0, sizeof (m));                                                               \
+        (m).seq = i32_of((s)->seq);                                                                \
+        (m).cmd_seq = i32_of((s)->cmd_seq);                                                        \
+        (m).t_cmd_rx_ns = (int64_t)(s)->t_cmd_rx_ns;                                               \
+        (m).t_send_ns = (int64_t)(s)->t_send_ns;                                                   \
+        for (j_ = 0u; j_ < (n); j_++) {                                                            \
+            (m).enc_gray[j_] = i16_of((s)->enc_gray[j_]);                                          \
+            (m).enc_incr_counts[j_] = (s)->enc_incr_counts[j_];                                    \
+        }                                                                                          \
+        for (j_ = 0u; j_ < (unsigned)WIRE_N_JOINTS; j_++) {                                        \
+            (m).wheel_counts[j_] = (s)->wheel_counts[j_];                                          \
+            (m).force_raw[j_] = (s)->force_raw[j_];                                                \
+        }                                                                                          \
+        (m).status = i16_of((s)->status);                                                          \
+    } while (0)
+
 static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
 {
     lcm_impl_t *im = self->impl;
-    robot_joint_cmd_t m;
     uint8_t enc[ENC_BUF_MAX];
-    unsigned j;
-    memset(&m, 0, sizeof m);
-    m.seq = i32_of(cmd->seq);
-    m.t_send_ns = (int64_t)cmd->t_send_ns;
-    for (j = 0u; j < (unsigned)WIRE_N_JOINTS; j++) {
-        m.mode[j] = (int8_t)cmd->mode[j];
-        m.u[j] = cmd->u[j];
+    const unsigned nj = self->n_joints;
+    int n;
+    if (nj == (unsigned)WIRE_N_JOINTS) {
+        robot_joint_cmd_t m;
+        FILL_CMD(m, cmd, nj);
+        n = encode_robot_joint_cmd_t(im, tx_cmd, &m, enc);
+    } else {
+        robot_joint_cmd_n_t m;
+        FILL_CMD(m, cmd, nj);
+        m.n_joints = (int8_t)nj;
+        n = encode_robot_joint_cmd_n_t(im, tx_cmd, &m, enc);
     }
-    m.flags = (int8_t)cmd->flags;
-    const int n = encode_robot_joint_cmd_t(im, tx_cmd, &m, enc);
     if (n > 0) {
         remember_sent(im, cmd->seq, enc);
     }
@@ -765,22 +845,19 @@ static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
 static link_result_t send_state(link_t *self, const wire_state_t *s)
 {
     lcm_impl_t *im = self->impl;
-    robot_joint_state_t m;
     uint8_t enc[ENC_BUF_MAX];
-    unsigned j;
-    memset(&m, 0, sizeof m);
-    m.seq = i32_of(s->seq);
-    m.cmd_seq = i32_of(s->cmd_seq);
-    m.t_cmd_rx_ns = (int64_t)s->t_cmd_rx_ns;
-    m.t_send_ns = (int64_t)s->t_send_ns;
-    for (j = 0u; j < (unsigned)WIRE_N_JOINTS; j++) {
-        m.enc_gray[j] = i16_of(s->enc_gray[j]);
-        m.enc_incr_counts[j] = s->enc_incr_counts[j];
-        m.wheel_counts[j] = s->wheel_counts[j];
-        m.force_raw[j] = s->force_raw[j];
+    const unsigned nj = self->n_joints;
+    int n;
+    if (nj == (unsigned)WIRE_N_JOINTS) {
+        robot_joint_state_t m;
+        FILL_STATE(m, s, nj);
+        n = encode_robot_joint_state_t(im, tx_state, &m, enc);
+    } else {
+        robot_joint_state_n_t m;
+        FILL_STATE(m, s, nj);
+        m.n_joints = (int8_t)nj;
+        n = encode_robot_joint_state_n_t(im, tx_state, &m, enc);
     }
-    m.status = i16_of(s->status);
-    const int n = encode_robot_joint_state_t(im, tx_state, &m, enc);
     if (n > 0) {
         remember_sent(im, s->seq, enc);
     }
