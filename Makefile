@@ -19,7 +19,8 @@
 #   tools/faults/*.c                                   -> faults/<name> (make faults)
 #
 # Generated code (never committed): msgs/lcm/<name>.lcm (package robot) -> gen/lcm/robot_<name>.[ch]
-# by lcm-gen; msgs/robot.dbc -> gen/can/robot.[ch] by cantools.
+# by lcm-gen; msgs/robot.dbc -> gen/can/robot.[ch] and msgs/robot_fd.dbc (the N-joint CAN FD
+# frames, written by robot-bench fd-dbc) -> gen/can/robot_fd.[ch] by cantools.
 #
 # SAN=1 builds everything with ASan + UBSan into build/san (make SAN=1 test).
 # Build lines are short (`CC firmware/app/app.c`); V=1 prints the full commands.
@@ -85,7 +86,9 @@ HOST_LIBS  := $(LCM_LIBS) $(INIH_LIBS) -lm
 LCM_TYPES := $(basename $(notdir $(wildcard msgs/lcm/*.lcm)))
 LCM_GEN_C := $(LCM_TYPES:%=$(BUILD)/gen/lcm/robot_%.c)
 DBC := msgs/robot.dbc
-CAN_GEN_C := $(if $(wildcard $(DBC)),$(BUILD)/gen/can/robot.c)
+DBC_FD := msgs/robot_fd.dbc
+CAN_GEN_C := $(if $(wildcard $(DBC)),$(BUILD)/gen/can/robot.c) \
+             $(if $(wildcard $(DBC_FD)),$(BUILD)/gen/can/robot_fd.c)
 
 obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
 # $(call compile,FLAGS): the object of the rule's source, with FLAGS.
@@ -121,15 +124,23 @@ $(BUILD)/gen/%.o: $(BUILD)/gen/%.c ; $(call compile,$(GEN_CFLAGS))
 .PHONY: all test test-unit test-long test-py check-layout firmware-size clean help report timing doctor
 all: $(BINS) $(TEST_BIN)
 
-$(GEN_STAMP): $(wildcard msgs/lcm/*.lcm) $(wildcard $(DBC)) build/config.mk
+$(GEN_STAMP): $(wildcard msgs/lcm/*.lcm) $(wildcard $(DBC) $(DBC_FD)) build/config.mk
 	@mkdir -p $(BUILD)/gen/lcm $(BUILD)/gen/can $(BUILD)/gen/py
 	@$(say) GEN "$(BUILD)/gen/lcm, gen/py (lcm-gen), gen/can (cantools)"
 	$(Q)$(if $(LCM_TYPES),$(LCM_GEN) -c --c-cpath $(BUILD)/gen/lcm --c-hpath $(BUILD)/gen/lcm \
 	    --python --ppath $(BUILD)/gen/py $(wildcard msgs/lcm/*.lcm))
-	$(Q)$(if $(CAN_GEN_C),cd $(BUILD)/gen/can && $(VENV_PY) -m cantools generate_c_source \
-	    --use-float $(abspath $(DBC)) >/dev/null)
+	$(Q)$(foreach d,$(wildcard $(DBC) $(DBC_FD)),(cd $(BUILD)/gen/can && $(VENV_PY) -m cantools \
+	    generate_c_source --use-float $(abspath $(d)) >/dev/null) &&) true
 	@touch $@
 $(LCM_GEN_C) $(CAN_GEN_C): $(GEN_STAMP)
+
+# The link layer's sources with what they need (msgs/, msgs/canopen/, msgs/link/, msgs/host/, the
+# generated CAN C and, unless LINK_NO_LCM=1, the generated LCM C), for the programs built outside
+# this Makefile (tools/fuzz.sh, tests/integration/test_link_lcm.sh and test_vcan_vm.sh, robot-bench
+# bench): `make -s BUILD=DIR print-link-src [LINK_NO_LCM=1]`, one list for all of them.
+.PHONY: print-link-src
+print-link-src:
+	@echo $(MSGS_SRC) $(LINK_SRC) $(CAN_GEN_C) $(if $(LINK_NO_LCM),,$(LCM_GEN_C))
 
 # --version of the C programs (msgs/host/version.h): `git describe --always --dirty`, or the
 # first line of a release tarball's VERSION file; the header is rewritten only when the text
@@ -199,12 +210,12 @@ cm_cflags = -std=c99 $(WARN) $(1) -ffunction-sections -fdata-sections -I. -isyst
 ARM_CFLAGS := $(call cm_cflags,$(CM_CPU_M4F) -Os)
 # header dependencies of the cross-compiled objects (a changed header rebuilds them)
 -include $(shell find $(BUILD)/arm -name '*.d' 2>/dev/null)
-ARM_OBJ := $(patsubst %.c,$(BUILD)/arm/%.o,$(CM_SRC)) $(if $(CAN_GEN_C),$(BUILD)/arm/gen/can/robot.o)
+ARM_OBJ := $(patsubst %.c,$(BUILD)/arm/%.o,$(CM_SRC)) $(CAN_GEN_C:$(BUILD)/gen/can/%.c=$(BUILD)/arm/gen/can/%.o)
 $(BUILD)/arm/%.o: %.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
 	@$(say) ARMCC $<
 	$(Q)$(ARM_CC) $(ARM_CFLAGS) -c $< -o $@
-$(BUILD)/arm/gen/can/robot.o: $(BUILD)/gen/can/robot.c
+$(BUILD)/arm/gen/can/%.o: $(BUILD)/gen/can/%.c
 	@mkdir -p $(@D)
 	@$(say) ARMCC $<
 	$(Q)$(ARM_CC) $(filter-out -Werror,$(ARM_CFLAGS)) -c $< -o $@
@@ -253,7 +264,7 @@ PIL_LDFLAGS := $(PIL_CPU) -nostartfiles --specs=nano.specs \
 PIL_FW_SRC := $(CM_SRC)
 PIL_PORT_SRC := $(PIL_PORT)/board.c $(PIL_PORT)/startup.c $(PIL_PORT)/main.c
 pobj = $(patsubst %.c,$(PIL_DIR)/obj/%.o,$(1))
-PIL_OBJ := $(call pobj,$(PIL_FW_SRC) $(PIL_PORT_SRC)) $(if $(CAN_GEN_C),$(PIL_DIR)/obj/gen/can/robot.o)
+PIL_OBJ := $(call pobj,$(PIL_FW_SRC) $(PIL_PORT_SRC)) $(CAN_GEN_C:$(BUILD)/gen/can/%.c=$(PIL_DIR)/obj/gen/can/%.o)
 # The joint-laws-only Q16.16 image: every object compiled with its law list (-DAPP_LAWS_JOINT_Q,
 # firmware/app/app_laws.h: app_t holds only the joint state), linking the law files of that list
 # only; a kind not in it is refused by app_init (app_err_kind). A new law file is not named here.
@@ -262,7 +273,7 @@ PIL_Q_SRC := $(filter-out firmware/app/ctl_%,$(PIL_FW_SRC)) firmware/app/ctl_com
              $(PIL_Q_LAWS:%=firmware/app/%.c) $(PIL_PORT_SRC)
 PIL_Q_DIR := $(PIL_DIR)/obj-joint-q
 PIL_Q_OBJ := $(patsubst %.c,$(PIL_Q_DIR)/%.o,$(PIL_Q_SRC)) \
-             $(if $(CAN_GEN_C),$(PIL_DIR)/obj/gen/can/robot.o)
+             $(CAN_GEN_C:$(BUILD)/gen/can/%.c=$(PIL_DIR)/obj/gen/can/%.o)
 PIL_GEN := $(BUILD)/pil/bin/pil_gen_config
 PIL_NAME = $(basename $(notdir $(SCENARIO)))
 # The scenarios whose images `make pil-size` measures: the full image (every law linked) on a
@@ -279,7 +290,7 @@ $(PIL_Q_DIR)/%.o: %.c | $(GEN_STAMP)
 $(PIL_Q_DIR)/cfg/%.o: $(PIL_DIR)/gen/%_config.c
 	@mkdir -p $(@D)
 	$(ARM_CC) $(PIL_CFLAGS) -DAPP_LAWS_JOINT_Q -c $< -o $@
-$(PIL_DIR)/obj/gen/can/robot.o: $(BUILD)/gen/can/robot.c
+$(PIL_DIR)/obj/gen/can/%.o: $(BUILD)/gen/can/%.c
 	@mkdir -p $(@D)
 	$(ARM_CC) $(filter-out -Werror,$(PIL_CFLAGS)) -c $< -o $@
 $(PIL_DIR)/obj/cfg/%.o: $(PIL_DIR)/gen/%_config.c

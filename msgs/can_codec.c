@@ -40,7 +40,7 @@ static e2e_status_t unrank(uint8_t r)
 }
 
 /* Low 16 bits of v as a two's-complement int16, without implementation-defined conversions. */
-static int16_t low16_s(int32_t v)
+int16_t can_codec_low16(int32_t v)
 {
     uint16_t u = (uint16_t)((uint32_t)v & 0xFFFFu);
     return u >= 0x8000u ? (int16_t)((int32_t)u - 65536) : (int16_t)u;
@@ -61,7 +61,7 @@ uint32_t can_codec_extend_u16(uint16_t low, uint32_t ref)
 
 int32_t can_codec_extend_s16(int16_t raw, int32_t ref)
 {
-    uint32_t d = ((uint32_t)(uint16_t)low16_s(raw) - (uint32_t)ref) & 0xFFFFu;
+    uint32_t d = ((uint32_t)(uint16_t)can_codec_low16(raw) - (uint32_t)ref) & 0xFFFFu;
     int64_t v = (int64_t)ref + (d <= 0x8000u ? (int64_t)d : (int64_t)d - 65536);
     return v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : (int32_t)v);
 }
@@ -174,8 +174,7 @@ int can_codec_state_rx_init_profile(can_codec_state_rx_t *self, e2e_profile_t pr
     return rc != 0 ? -1 : 0;
 }
 
-/* u -> raw int24 of the DBC scale, round to nearest (ties away from zero), saturating. */
-static int32_t u_to_raw(can_codec_err_t *err, float u)
+int32_t can_codec_u_to_raw(can_codec_err_t *err, float u)
 {
     float scale = robot_joint0_cmd_u_decode(1); /* one LSB, from the DBC */
     float q;
@@ -216,7 +215,7 @@ void can_codec_cmd_encode(can_codec_cmd_tx_t *self, const wire_cmd_t *cmd,
         m.mode = mode;
         m.flags = flags;
         m.seq = (uint16_t)(cmd->seq & 0xFFFFu);
-        m.u = u_to_raw(&self->err, cmd->u[j]);
+        m.u = can_codec_u_to_raw(&self->err, cmd->u[j]);
         m.t_send_us_part = (uint8_t)(j == 0u ? (t16 & 0xFFu) : (t16 >> 8));
         out[j].id = cmd_ids[j];
         out[j].dlc = CAN_CODEC_DLC;
@@ -254,11 +253,11 @@ void can_codec_state_encode(can_codec_state_tx_t *self, const wire_state_t *stat
         e.status_part = (uint8_t)((state->status >> (4u * j)) & 0x0Fu);
         e.cmd_seq = seq16;
         e.enc_gray = state->enc_gray[j];
-        e.enc_incr = low16_s(state->enc_incr_counts[j]);
+        e.enc_incr = can_codec_low16(state->enc_incr_counts[j]);
         a.crc = 0u;
         a.counter = 0u;
         a.cmd_seq_lo = (uint8_t)(seq16 & 0x0Fu);
-        a.wheel = low16_s(state->wheel_counts[j]);
+        a.wheel = can_codec_low16(state->wheel_counts[j]);
         a.force = state->force_raw[j];
         a.t_us_part = j == 0u ? (uint16_t)((state->t_send_ns / 1000u) & 0xFFFFu) : (uint16_t)delay_us;
         out[j].id = state_ids[j];
@@ -334,9 +333,10 @@ can_codec_result_t can_codec_cmd_put(can_codec_cmd_rx_t *self, const can_codec_f
     out->seq = self->have_last != 0u ? can_codec_extend_u16(self->seq16, self->last_seq) : self->seq16;
     out->t_send_ns = can_codec_extend_us16(
         (uint16_t)((unsigned)self->t_part[0] | ((unsigned)self->t_part[1] << 8)), rx_ns);
-    for (j = 0u; j < (unsigned)WIRE_N_JOINTS; j++) {
-        out->mode[j] = self->mode[j];
-        out->u[j] = robot_joint0_cmd_u_decode(self->u_raw[j]);
+    out->n_joints = (uint8_t)WIRE_N_JOINTS;
+    for (j = 0u; j < (unsigned)WIRE_MAX_JOINTS; j++) {
+        out->mode[j] = j < (unsigned)WIRE_N_JOINTS ? self->mode[j] : 0u;
+        out->u[j] = j < (unsigned)WIRE_N_JOINTS ? robot_joint0_cmd_u_decode(self->u_raw[j]) : 0.0f;
     }
     out->flags = (uint8_t)(self->flags[0] | self->flags[1]);
     self->last_seq = out->seq;
@@ -420,6 +420,11 @@ can_codec_result_t can_codec_state_put(can_codec_state_rx_t *self, const can_cod
     out->t_cmd_rx_ns = out->t_send_ns >= (uint64_t)self->t_part[1] * 1000u
                            ? out->t_send_ns - (uint64_t)self->t_part[1] * 1000u : 0u;
     out->status = (uint16_t)((unsigned)self->status_part[0] | ((unsigned)self->status_part[1] << 4));
+    out->n_joints = (uint8_t)WIRE_N_JOINTS;
+    for (j = (unsigned)WIRE_N_JOINTS; j < (unsigned)WIRE_MAX_JOINTS; j++) {
+        out->enc_gray[j] = 0u;
+        out->enc_incr_counts[j] = 0;
+    }
     for (j = 0u; j < (unsigned)WIRE_N_JOINTS; j++) {
         out->enc_gray[j] = self->gray[j];
         out->force_raw[j] = self->force[j];

@@ -69,7 +69,9 @@ typedef enum {
     can_codec_incomplete = 0, /**< frame accepted, message not complete yet */
     can_codec_complete = 1,   /**< frame accepted and a message was written to *out */
     can_codec_rejected = 2,   /**< E2E check failed (status says why) or bad dlc; frame dropped */
-    can_codec_not_ours = 3    /**< id is not one this receiver decodes; nothing changed */
+    can_codec_not_ours = 3,   /**< id is not one this receiver decodes; nothing changed */
+    can_codec_other_count = 4 /**< CAN FD (msgs/can_fd_codec.h): a well-formed frame of this
+                                   direction for another joint count; nothing changed */
 } can_codec_result_t;
 
 /** Error / event counters of a codec instance (never cleared; wrap at 2^32). */
@@ -176,7 +178,8 @@ void can_codec_state_encode(can_codec_state_tx_t *self, const wire_state_t *stat
 /**
  * Feed one received frame to a command receiver. rx_ns is the frame's receive time
  * (CLOCK_MONOTONIC ns, e.g. SO_TIMESTAMPNS), used to extend the 16-bit send stamp.
- * On can_codec_complete, *out holds the command and *status (if non-NULL) the worst E2E status of
+ * On can_codec_complete, *out holds the command (n_joints = WIRE_N_JOINTS, the entries from there
+ * on 0) and *status (if non-NULL) the worst E2E status of
  * its frames (ok, initial or ok_some_lost). On can_codec_rejected, *status is the E2E status
  * (wrong_crc, repeated, wrong_sequence). Frames of a command must arrive before any frame of the
  * next one; a partial command is discarded (err.incomplete) when a newer seq arrives.
@@ -195,6 +198,16 @@ can_codec_result_t can_codec_state_put(can_codec_state_rx_t *self, const can_cod
  * received (the very first one is taken as its low 16 bits). Cannot fail.
  */
 void can_codec_state_rx_set_cmd_seq_ref(can_codec_state_rx_t *self, uint32_t cmd_seq_ref);
+
+/**
+ * u -> the raw int24 of the DBC scale (0.001), rounded to nearest (ties away from zero): |u| above
+ * WIRE_U_MAX saturated, NaN sent as 0, each counted in err->saturated. The CAN FD frames
+ * (can_fd_codec.h) carry u the same way.
+ */
+int32_t can_codec_u_to_raw(can_codec_err_t *err, float u);
+
+/** The low 16 bits of v as a two's-complement int16 (what the frames carry of a count). */
+int16_t can_codec_low16(int32_t v);
 
 /** 1 if id is one of the CMD frame ids (what the plant listens to), else 0. */
 int can_codec_is_cmd_id(uint32_t id);

@@ -40,6 +40,7 @@ SUBCOMMANDS = {
     "can-decode": ("can_decode", "decode and check a candump -L log against msgs/robot.dbc"),
     "can-busload": ("can_busload", "bus-load figures of a candump -L log"),
     "canopen-dbc": ("canopen_dbc", "the DBC of the CANopen drives' profile, from their EDS (msgs/canopen/)"),
+    "fd-dbc": ("fd_dbc", "the CAN FD database of the N-joint messages (msgs/robot_fd.dbc)"),
     "gen-fuzz-corpus": ("gen_fuzz_corpus", "write the fuzzers' seed corpus"),
     "gen-fixq-consts": ("gen_fixq_consts", "print the exact constants of firmware/core/fixq.h"),
     "gen-sincos-tab": ("gen_sincos_tab", "print host_sim/sincos_tab.h"),

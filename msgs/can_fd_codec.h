@@ -1,0 +1,132 @@
+/*
+ * msgs/can_fd_codec.h - wire_cmd_t / wire_state_t of 1, 3 or 4 joints <-> one CAN FD frame each,
+ * with E2E protection as on the classic frames (msgs/can_codec.h: Profile 2 by default, the data
+ * id the low byte of the frame id), plus the bus-load arithmetic of both frame formats.
+ *
+ * Pure C99: no heap, no stdio, no OS, no mutable globals; cross-compiles for the firmware.
+ * The layouts, ids and scaling are those of msgs/robot_fd.dbc (written by `robot-bench fd-dbc`,
+ * the single source of truth); the bit packing is the cantools-generated robot_fd.c. The layout of
+ * n joints is the first bytes of the layout of WIRE_MAX_JOINTS joints (tests/py/test_fd_dbc.py), so
+ * every count is packed with the 4-joint message's generated code and sent as its first
+ * can_fd_state_len(n) / can_fd_cmd_len(n) bytes. Two joints travel in the classic frames of
+ * msgs/robot.dbc (can_codec.h), never here.
+ *
+ *   CMD_N<n>   id 0xC0 + n  controller -> plant  seq 32 bits, 16 bits of the send stamp (us),
+ *                                                flags, per joint mode and u (int24, 0.001)
+ *   STATE_N<n> id 0xD0 + n  plant -> controller  cmd_seq low 16, send stamp (16 bits, us), plant
+ *                                                delay (us, saturated), status 8 bits, wheel and
+ *                                                force words, per joint Gray word and incremental
+ *                                                counts mod 2^16
+ * The narrow fields cost what they cost on the classic frames (can_codec.h, docs/wire.md): the
+ * receiver extends the stamps, cmd_seq and the counts the same way and numbers the states it
+ * receives. A frame whose id is the other direction's, or this direction's for another joint
+ * count, is told apart (can_codec_not_ours, can_codec_other_count): the count is part of the id.
+ *
+ * The CRC-8H2F of Profile 2 detects every 1-bit and every odd-weight error of any frame and every
+ * 2-bit error within 127 bits, i.e. frames of up to 15 bytes (CMD_N1); the longer FD frames lose
+ * the all-2-bit guarantee of the classic ones (docs/wire.md "Joint count"). On a physical CAN FD
+ * bus the frame's own CRC-17/21 stands in front.
+ */
+#ifndef MSGS_CAN_FD_CODEC_H
+#define MSGS_CAN_FD_CODEC_H
+
+#include <stdint.h>
+
+#include "msgs/can_codec.h"
+#include "msgs/e2e.h"
+#include "msgs/wire.h"
+
+#define CAN_FD_MAX_LEN 64u /**< largest CAN FD data field, bytes */
+
+/** Data phase and arbitration bit rates the bus load is computed for, bit/s. */
+#define CAN_FD_NOMINAL_BPS 1000000u
+#define CAN_FD_DATA_BPS 5000000u
+
+/** One CAN FD data frame (standard 11-bit id, bit rate switch). */
+typedef struct {
+    uint32_t id;                   /**< 11-bit identifier */
+    uint8_t len;                   /**< data length: a CAN FD length (0..8, 12, ..., 64) */
+    uint8_t data[CAN_FD_MAX_LEN];
+} can_fd_frame_t;
+
+/** A sender of one direction (commands or states) for one joint count. */
+typedef struct {
+    e2e_tx_t e2e;
+    can_codec_err_t err;
+    uint8_t n_joints;
+} can_fd_tx_t;
+
+/** A receiver of one direction for one joint count. Fields other than e2e and err internal. */
+typedef struct {
+    e2e_rx_t e2e;
+    can_codec_err_t err;
+    uint32_t other_count;         /**< well-formed frames (valid CRC) of another joint count */
+    uint8_t n_joints;
+    uint8_t have_last;
+    uint8_t have_seq_ref;
+    uint32_t last_cmd_seq;
+    int32_t last_incr[WIRE_MAX_JOINTS];
+    int32_t last_wheel[WIRE_N_JOINTS];
+    uint32_t n_states;
+} can_fd_rx_t;
+
+/** 1 when n joints travel in CAN FD frames (1, 3, 4), else 0 (2: the classic frames). */
+int can_fd_carries(unsigned n_joints);
+
+/** Frame ids and lengths of n joints (0 when can_fd_carries(n) is 0). */
+uint32_t can_fd_cmd_id(unsigned n_joints);
+uint32_t can_fd_state_id(unsigned n_joints);
+unsigned can_fd_cmd_len(unsigned n_joints);
+unsigned can_fd_state_len(unsigned n_joints);
+
+/** The joint count of a CAN FD command / state frame id, 0 if id is none of them. */
+unsigned can_fd_cmd_count_of(uint32_t id);
+unsigned can_fd_state_count_of(uint32_t id);
+
+/** Sender and receiver inits: 0, or -1 for a count not carried in FD frames or an unknown
+ *  profile or max delta (as can_codec's inits; the struct is then unusable). */
+int can_fd_cmd_tx_init(can_fd_tx_t *self, unsigned n_joints, e2e_profile_t profile);
+int can_fd_state_tx_init(can_fd_tx_t *self, unsigned n_joints, e2e_profile_t profile);
+int can_fd_cmd_rx_init(can_fd_rx_t *self, unsigned n_joints, e2e_profile_t profile,
+                       uint8_t max_delta_counter);
+int can_fd_state_rx_init(can_fd_rx_t *self, unsigned n_joints, e2e_profile_t profile,
+                         uint8_t max_delta_counter);
+
+/** Encode the first n_joints joints of cmd (the sender's count) into one frame; cannot fail, the
+ *  value checks of can_codec_cmd_encode (saturation, bad fields) apply and count in err. */
+void can_fd_cmd_encode(can_fd_tx_t *self, const wire_cmd_t *cmd, can_fd_frame_t *out);
+/** The same for a state (seq is not sent, as on the classic frames). */
+void can_fd_state_encode(can_fd_tx_t *self, const wire_state_t *state, can_fd_frame_t *out);
+
+/**
+ * Feed one received frame. can_codec_complete: *out holds the message with n_joints = the
+ * receiver's count and the entries from there on 0, *status (non-NULL) its E2E status;
+ * can_codec_rejected: E2E or length failed, *status says which (wrong_crc for a length);
+ * can_codec_other_count: the id is this direction's for another joint count and its CRC is valid
+ * (counted in other_count, no E2E state touched); can_codec_not_ours: anything else.
+ */
+can_codec_result_t can_fd_cmd_put(can_fd_rx_t *self, const can_fd_frame_t *frame, uint64_t rx_ns,
+                                  wire_cmd_t *out, e2e_status_t *status);
+can_codec_result_t can_fd_state_put(can_fd_rx_t *self, const can_fd_frame_t *frame, uint64_t rx_ns,
+                                    wire_state_t *out, e2e_status_t *status);
+
+/** As can_codec_state_rx_set_cmd_seq_ref. */
+void can_fd_state_rx_set_cmd_seq_ref(can_fd_rx_t *self, uint32_t cmd_seq_ref);
+
+/**
+ * Bus time of one frame with an 11-bit id, in ns: classic CAN at CAN_FD_NOMINAL_BPS (dlc 0..8),
+ * or CAN FD with bit rate switch, CAN_FD_NOMINAL_BPS arbitration and CAN_FD_DATA_BPS data phase
+ * (len a CAN FD length). worst 0: no stuff bits; 1: worst-case dynamic bit stuffing (docs/wire.md
+ * "Joint count" gives the bit counts). Interframe space included.
+ */
+uint32_t can_classic_frame_ns(unsigned dlc, int worst);
+uint32_t can_fd_frame_ns(unsigned len, int worst);
+
+/** Bus time of one period's messages for n joints, ns: classic CAN (the two-joint frames of
+ *  robot.dbc for 2, and for another n what classic frames of this design would need: a CMD and an
+ *  ENC frame per joint and the two AUX frames) or CAN FD (one frame per message; for 2 the
+ *  classic frames, which is what 2 joints send). */
+uint32_t can_classic_period_ns(unsigned n_joints, int worst);
+uint32_t can_fd_period_ns(unsigned n_joints, int worst);
+
+#endif /* MSGS_CAN_FD_CODEC_H */

@@ -1,0 +1,103 @@
+"""The CAN FD database of the N-joint messages (msgs/robot_fd.dbc), generated so that its layout
+has one definition: the two-joint classic frames stay in msgs/robot.dbc, unchanged.
+
+    robot-bench fd-dbc [--out msgs/robot_fd.dbc]
+
+One CAN FD frame per message and per joint count N in FD_COUNTS (docs/wire.md "Joint count"),
+11-bit ids, little-endian signals, bit rate switch on (1 Mbit/s arbitration, 5 Mbit/s data):
+
+    CMD_N<N>    0xC0 + N  controller -> plant  CRC, COUNTER, FLAGS, SEQ (32 bits), T_SEND_US
+                                               (16 bits of the send stamp), per joint j: MODE_j
+                                               (8 bits), U_j (int24, 0.001 V / N m / rad/s)
+    STATE_N<N>  0xD0 + N  plant -> controller  CRC, COUNTER, STATUS (8 bits), CMD_SEQ (low 16),
+                                               T_SEND_US, PLANT_DELAY_US, WHEEL0/1, FORCE_X/Y
+                                               (16 bits each), per joint j: ENC_GRAY_j,
+                                               ENC_INCR_j (16 bits each)
+
+Byte 0 is the E2E CRC and byte 1 bits 0-3 the counter (Profile 2 by default; the data id is the
+low byte of the frame id, as on the classic frames). The frame's length is the smallest CAN FD
+length that holds the signals (the rest is zero and covered by the CRC). The layout of N joints
+is the first bytes of that of WIRE_MAX_JOINTS joints (tests/py/test_fd_dbc.py checks it), so
+the C codec (msgs/can_fd_codec.c) packs every count with the generated code of the largest one.
+The file is written the same every time; the test checks that the shipped one equals it.
+Exit 0, 2 on bad options.
+"""
+import cantools
+from cantools.database.can import Database, Message, Node, Signal
+from cantools.database.can.formats.dbc import DbcSpecifics
+from cantools.database.can.formats.dbc.dbc_attribute import DbcAttribute
+from cantools.database.can.formats.dbc.dbc_attribute_definition import DbcAttributeDefinition
+from cantools.database.conversion import BaseConversion
+
+from robot_bench import options
+
+NAME = "fd-dbc"  # the subcommand (robot_bench/cli.py)
+DEFAULT_OUT = f"{options.TOP}/msgs/robot_fd.dbc"
+FD_COUNTS = (1, 3, 4)  # joint counts carried in CAN FD frames; 2 has the classic frames
+MAX_JOINTS = 4  # WIRE_MAX_JOINTS (msgs/wire.h)
+CMD_ID_BASE = 0xC0
+STATE_ID_BASE = 0xD0
+CMD_HEAD = 8  # bytes before the first joint's fields
+STATE_HEAD = 17
+JOINT_BYTES = 4
+FD_LENGTHS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64)
+MODES = {0: "off", 1: "voltage", 2: "torque", 3: "velocity"}
+
+
+def fd_length(n):
+    """The smallest CAN FD data length of at least n bytes."""
+    return next(x for x in FD_LENGTHS if x >= n)
+
+
+def sig(name, start, length, signed=False, scale=1, unit=None, choices=None, receiver="PLANT"):
+    conv = BaseConversion.factory(scale=scale, offset=0, choices=choices, is_float=False)
+    lo = -(1 << (length - 1)) if signed else 0
+    hi = (1 << (length - 1)) - 1 if signed else (1 << length) - 1
+    return Signal(name, start, length, byte_order="little_endian", is_signed=signed, unit=unit,
+                  conversion=conv, minimum=lo * scale, maximum=hi * scale, receivers=[receiver])
+
+
+def cmd_message(n):
+    s = [sig("CRC", 0, 8), sig("COUNTER", 8, 4), sig("FLAGS", 12, 2), sig("SEQ", 16, 32),
+         sig("T_SEND_US", 48, 16, unit="us")]
+    for j in range(n):
+        b = 8 * (CMD_HEAD + JOINT_BYTES * j)
+        s += [sig(f"MODE_{j}", b, 8, choices=MODES), sig(f"U_{j}", b + 8, 24, True, 0.001)]
+    return Message(frame_id=CMD_ID_BASE + n, name=f"CMD_N{n}", is_fd=True, signals=s,
+                   length=fd_length(CMD_HEAD + JOINT_BYTES * n), senders=["CONTROLLER"],
+                   cycle_time=1, comment=f"command of {n} joints; U's unit is the one MODE gives it")
+
+
+def state_message(n):
+    r = {"receiver": "CONTROLLER"}
+    s = [sig("CRC", 0, 8, **r), sig("COUNTER", 8, 4, **r), sig("STATUS", 16, 8, **r),
+         sig("CMD_SEQ", 24, 16, **r), sig("T_SEND_US", 40, 16, unit="us", **r),
+         sig("PLANT_DELAY_US", 56, 16, unit="us", **r),
+         sig("WHEEL0", 72, 16, True, unit="counts", **r), sig("WHEEL1", 88, 16, True, unit="counts", **r),
+         sig("FORCE_X", 104, 16, True, unit="counts", **r),
+         sig("FORCE_Y", 120, 16, True, unit="counts", **r)]
+    for j in range(n):
+        b = 8 * (STATE_HEAD + JOINT_BYTES * j)
+        s += [sig(f"ENC_GRAY_{j}", b, 16, **r), sig(f"ENC_INCR_{j}", b + 16, 16, True, unit="counts", **r)]
+    return Message(frame_id=STATE_ID_BASE + n, name=f"STATE_N{n}", is_fd=True, signals=s,
+                   length=fd_length(STATE_HEAD + JOINT_BYTES * n), senders=["PLANT"],
+                   cycle_time=1, comment=f"state of {n} joints")
+
+
+def database():
+    msgs = [cmd_message(n) for n in FD_COUNTS] + [state_message(n) for n in FD_COUNTS]
+    # BusType "CAN FD": cantools then writes each message's VFrameFormat (StandardCAN_FD)
+    bus = DbcAttributeDefinition("BusType", default_value="CAN", type_name="STRING")
+    dbc = DbcSpecifics(attributes={"BusType": DbcAttribute("CAN FD", bus)},
+                       attribute_definitions={"BusType": bus})
+    return Database(messages=msgs, nodes=[Node("CONTROLLER"), Node("PLANT")], version="",
+                    dbc_specifics=dbc)
+
+
+def main(argv=None):
+    ap = options.parser(NAME, description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=DEFAULT_OUT, help="the DBC written (default the shipped one)")
+    a = ap.parse_args(argv)
+    with open(a.out, "w") as f:
+        f.write(database().as_dbc_string())
+    return 0
