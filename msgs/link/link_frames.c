@@ -3,16 +3,51 @@
 
 #include <errno.h>
 #include <poll.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
-void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, int fd, e2e_profile_t profile)
+int link_frames_check_joints(const link_t *self, int fd_capable, const char *what,
+                             const char *why_classic, char *err, size_t err_len)
+{
+    const unsigned n = self->n_joints != 0u ? self->n_joints : (unsigned)WIRE_N_JOINTS;
+    const uint32_t nom = can_classic_period_ns(n, 0), worst = can_classic_period_ns(n, 1);
+    if (n == (unsigned)WIRE_N_JOINTS || (fd_capable && can_fd_carries(n))) {
+        return 0;
+    }
+    if (worst <= 1000000u) {
+        (void)snprintf(err, err_len,
+                       "%s: %u joint%s: classic CAN carries 2 joints (msgs/robot.dbc; %u joint%s "
+                       "would fit, %u frames = %.1f %% of a 1 Mbit/s bus at 1 kHz worst case, but "
+                       "has no frames) and %s; use socketcan:// on a CAN FD interface, or lcm://",
+                       what, n, n == 1u ? "" : "s", n, n == 1u ? "" : "s", 2u * n + 2u,
+                       (double)worst / 1e4, why_classic);
+    } else {
+        (void)snprintf(err, err_len,
+                       "%s: %u joints need %u classic frames = %u bits per period (%u worst case) "
+                       "on classic CAN at 1 Mbit/s = %.1f %% (%.1f %%) of the bus at 1 kHz, and %s; "
+                       "use socketcan:// on a CAN FD interface, or lcm://",
+                       what, n, 2u * n + 2u, nom / 1000u, worst / 1000u, (double)nom / 1e4,
+                       (double)worst / 1e4, why_classic);
+    }
+    return -1;
+}
+
+void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, int fd, e2e_profile_t profile,
+                      unsigned n_joints)
 {
     memset(fr, 0, sizeof *fr);
     fr->io = io;
     fr->fd = fd;
     fr->e2e_profile = (uint8_t)profile;
+    fr->n_joints = (uint8_t)(n_joints != 0u ? n_joints : (unsigned)WIRE_N_JOINTS);
+    if (fr->n_joints != (uint8_t)WIRE_N_JOINTS) {
+        (void)can_fd_cmd_tx_init(&fr->fd_cmd_tx, fr->n_joints, profile);
+        (void)can_fd_state_tx_init(&fr->fd_state_tx, fr->n_joints, profile);
+        (void)can_fd_cmd_rx_init(&fr->fd_cmd_rx, fr->n_joints, profile, CAN_CODEC_MAX_DELTA_DEFAULT);
+        (void)can_fd_state_rx_init(&fr->fd_state_rx, fr->n_joints, profile, CAN_CODEC_MAX_DELTA_DEFAULT);
+    }
     (void)can_codec_cmd_tx_init_profile(&fr->cmd_tx, profile);
     (void)can_codec_state_tx_init_profile(&fr->state_tx, profile);
     (void)can_codec_cmd_rx_init_profile(&fr->cmd_rx, profile, CAN_CODEC_MAX_DELTA_DEFAULT);
@@ -78,10 +113,31 @@ int link_frames_flush_inject(link_t *self)
     return link_inject_flush(self->inject, emit_frame, self->impl);
 }
 
+/* One CAN FD frame (no injector on these links: link_set_inject refuses one). */
+static link_result_t send_fd(link_t *self, can_fd_tx_t *tx, const can_fd_frame_t *f, uint32_t sat0)
+{
+    link_frames_t *fr = self->impl;
+    self->stats.saturated += tx->err.saturated - sat0;
+    if (fr->io->write_fd(fr, f) != 0) {
+        self->stats.send_errors++;
+        return link_error;
+    }
+    self->stats.sent++;
+    return link_ok;
+}
+
 link_result_t link_frames_send_cmd(link_t *self, const wire_cmd_t *cmd)
 {
     link_frames_t *fr = self->impl;
     can_codec_frame_t f[CAN_CODEC_CMD_FRAMES];
+    if (fr->n_joints != (uint8_t)WIRE_N_JOINTS) {
+        can_fd_frame_t fd;
+        const uint32_t s0 = fr->fd_cmd_tx.err.saturated;
+        can_fd_cmd_encode(&fr->fd_cmd_tx, cmd, &fd);
+        fr->last_cmd_seq_sent = cmd->seq;
+        fr->have_sent = 1;
+        return send_fd(self, &fr->fd_cmd_tx, &fd, s0);
+    }
     uint32_t sat0 = fr->cmd_tx.err.saturated;
     can_codec_cmd_encode(&fr->cmd_tx, cmd, f);
     self->stats.saturated += fr->cmd_tx.err.saturated - sat0;
@@ -95,6 +151,12 @@ link_result_t link_frames_send_state(link_t *self, const wire_state_t *state)
     link_frames_t *fr = self->impl;
     can_codec_frame_t f[CAN_CODEC_STATE_FRAMES];
     uint32_t sat0 = fr->state_tx.err.saturated;
+    if (fr->n_joints != (uint8_t)WIRE_N_JOINTS) {
+        can_fd_frame_t fd;
+        const uint32_t s0 = fr->fd_state_tx.err.saturated;
+        can_fd_state_encode(&fr->fd_state_tx, state, &fd);
+        return send_fd(self, &fr->fd_state_tx, &fd, s0);
+    }
     can_codec_state_encode(&fr->state_tx, state, f);
     self->stats.saturated += fr->state_tx.err.saturated - sat0;
     return send_frames(self, f, CAN_CODEC_STATE_FRAMES);
@@ -188,10 +250,75 @@ static link_result_t recv_msg(link_t *self, int64_t timeout_us, link_rx_info_t *
     }
 }
 
+/* CAN FD: reads frames until the receiver rx (put) completes a message of the link's count.
+ * Frames of the role's own kind (any count) are another sender's (counted as on the classic
+ * frames), frames of another count counted in wrong_joints, everything else ignored. */
+typedef can_codec_result_t (*fd_put_fn_t)(can_fd_rx_t *rx, const can_fd_frame_t *f, uint64_t rx_ns,
+                                          void *msg, e2e_status_t *st);
+
+static can_codec_result_t fd_put_cmd(can_fd_rx_t *rx, const can_fd_frame_t *f, uint64_t rx_ns,
+                                     void *msg, e2e_status_t *st)
+{
+    return can_fd_cmd_put(rx, f, rx_ns, msg, st);
+}
+
+static can_codec_result_t fd_put_state(can_fd_rx_t *rx, const can_fd_frame_t *f, uint64_t rx_ns,
+                                       void *msg, e2e_status_t *st)
+{
+    return can_fd_state_put(rx, f, rx_ns, msg, st);
+}
+
+static link_result_t recv_fd(link_t *self, int64_t timeout_us, link_rx_info_t *info,
+                             can_fd_rx_t *rx, fd_put_fn_t put, void *msg)
+{
+    link_frames_t *fr = self->impl;
+    const uint64_t deadline = timeout_us >= 0 ? link_now_ns() + (uint64_t)timeout_us * 1000u : 0u;
+    const uint32_t rej0 = self->stats.rejected;
+    for (;;) {
+        can_fd_frame_t f;
+        uint64_t rx_ns = 0u;
+        e2e_status_t st = e2e_status_ok;
+        can_codec_result_t r;
+        const link_result_t lr = fr->io->read_fd(self, timeout_us, deadline, &f, &rx_ns);
+        if (lr != link_ok) {
+            return lr;
+        }
+        if (self->role == link_role_controller && can_fd_cmd_count_of(f.id) != 0u) {
+            self->stats.foreign_cmds++; /* a second master (our own frames never come back) */
+            continue;
+        }
+        if (self->role == link_role_plant && can_fd_state_count_of(f.id) != 0u) {
+            self->stats.foreign_states++; /* a second plant */
+            continue;
+        }
+        r = put(rx, &f, rx_ns, msg, &st);
+        if (r == can_codec_not_ours) {
+            continue;
+        }
+        if (r == can_codec_other_count) {
+            self->stats.wrong_joints++;
+            continue;
+        }
+        link_count_e2e(self, st);
+        if (r == can_codec_rejected) {
+            self->stats.rejected++;
+            continue;
+        }
+        info->rx_ns = rx_ns;
+        info->e2e = st;
+        info->rejected = self->stats.rejected - rej0;
+        self->stats.received++;
+        return link_ok;
+    }
+}
+
 link_result_t link_frames_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us,
                                    link_rx_info_t *info)
 {
     link_frames_t *fr = self->impl;
+    if (fr->n_joints != (uint8_t)WIRE_N_JOINTS) {
+        return recv_fd(self, timeout_us, info, &fr->fd_cmd_rx, fd_put_cmd, msg);
+    }
     return recv_msg(self, timeout_us, info, put_cmd, msg, fr->cmd_rx.e2e,
                     (unsigned)CAN_CODEC_CMD_FRAMES, &fr->cmd_rx.err.incomplete);
 }
@@ -200,6 +327,11 @@ link_result_t link_frames_recv_state(link_t *self, wire_state_t *msg, int64_t ti
                                      link_rx_info_t *info)
 {
     link_frames_t *fr = self->impl;
+    if (fr->n_joints != (uint8_t)WIRE_N_JOINTS) {
+        can_fd_state_rx_set_cmd_seq_ref(&fr->fd_state_rx,
+                                        fr->have_sent ? fr->last_cmd_seq_sent : UINT32_MAX);
+        return recv_fd(self, timeout_us, info, &fr->fd_state_rx, fd_put_state, msg);
+    }
     /* Before the first command, a state can only answer none: cmd_seq NO_SEQ (UINT32_MAX), 0xFFFF
      * on the wire. Unwrapped against UINT32_MAX it decodes as NO_SEQ again; without a reference
      * it decoded as 65535, which made every later state (cmd_seq 0, 1, ...) look older to the

@@ -17,6 +17,7 @@
 #define MSGS_LINK_LINK_FRAMES_H
 
 #include "msgs/can_codec.h"
+#include "msgs/can_fd_codec.h"
 #include "msgs/link/link_impl.h"
 
 typedef struct link_frames_s link_frames_t;
@@ -30,6 +31,11 @@ typedef struct {
      *  (timeout_us < 0: never), or link_error. Errors it survives it counts in self->stats. */
     link_result_t (*read)(link_t *self, int64_t timeout_us, uint64_t deadline_ns,
                           can_codec_frame_t *out, uint64_t *rx_ns);
+    /** CAN FD (NULL: the backend has none): one FD frame out, 0 or -1 as write. */
+    int (*write_fd)(link_frames_t *fr, const can_fd_frame_t *f);
+    /** CAN FD: the next frame in, classic or FD (a classic one with len = its dlc), as read. */
+    link_result_t (*read_fd)(link_t *self, int64_t timeout_us, uint64_t deadline_ns,
+                             can_fd_frame_t *out, uint64_t *rx_ns);
 } link_frames_io_t;
 
 /** Shared state of a frame backend; fields internal to link_frames.c. */
@@ -43,11 +49,29 @@ struct link_frames_s {
     uint32_t last_cmd_seq_sent;
     int have_sent;
     uint8_t e2e_profile; /* e2e_profile_t of every frame */
+    uint8_t n_joints;    /* the link's count: 2 the classic frames, else the CAN FD ones */
+    can_fd_tx_t fd_cmd_tx;
+    can_fd_rx_t fd_cmd_rx;
+    can_fd_tx_t fd_state_tx;
+    can_fd_rx_t fd_state_rx;
 };
 
-/** Codecs with E2E profile (CAN_CODEC_MAX_DELTA_DEFAULT on receive). Cannot fail for the
- *  profiles link_frames_e2e_option returns. */
-void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, int fd, e2e_profile_t profile);
+/** Codecs with E2E profile (CAN_CODEC_MAX_DELTA_DEFAULT on receive) for n_joints (checked by
+ *  link_frames_check_joints; 0 is taken as 2). Cannot fail for the profiles
+ *  link_frames_e2e_option returns. */
+void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, int fd, e2e_profile_t profile,
+                      unsigned n_joints);
+
+/**
+ * The joint count of a frame backend being opened (self->n_joints, link_open_joints): 0 when the
+ * backend carries it (2: the classic frames; another count when fd_capable, the backend's io has
+ * write_fd/read_fd and the bus takes CAN FD frames), else -1 with one line in err naming the bus
+ * load the count needs on classic CAN at 1 Mbit/s and 1 kHz (what: the transport's name, e.g.
+ * "slcan", and why_classic: why it is classic, e.g. "SLCAN has no CAN FD"). Call before
+ * link_frames_init; link_frames_init then sets the codecs up for that count.
+ */
+int link_frames_check_joints(const link_t *self, int fd_capable, const char *what,
+                             const char *why_classic, char *err, size_t err_len);
 
 /** opt "e2e=1" or "e2e=2" (up to its end or an '&'): 0 and *profile set; anything else -1. */
 int link_frames_e2e_option(const char *opt, e2e_profile_t *profile);

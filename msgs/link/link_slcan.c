@@ -43,7 +43,7 @@ typedef struct {
 static int write_frame(link_frames_t *fr, const can_codec_frame_t *f);
 static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadline,
                                 can_codec_frame_t *out, uint64_t *rx_ns);
-static const link_frames_io_t slcan_io = {write_frame, read_frame};
+static const link_frames_io_t slcan_io = {write_frame, read_frame, NULL, NULL};
 
 typedef enum { ep_tcp, ep_unix, ep_device } endpoint_t;
 
@@ -424,7 +424,8 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
     slcan_url_t u;
     slcan_impl_t *im;
     int fd, partial = 0;
-    if (parse_url(url_rest, &u, err, err_len) != 0) {
+    if (parse_url(url_rest, &u, err, err_len) != 0 ||
+        link_frames_check_joints(self, 0, "slcan", "SLCAN has no CAN FD", err, err_len) != 0) {
         return -1;
     }
     if (u.kind == ep_device) {
@@ -450,7 +451,7 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
         (void)close(fd);
         return -1;
     }
-    link_frames_init(&im->frames, &slcan_io, fd, u.profile);
+    link_frames_init(&im->frames, &slcan_io, fd, u.profile, (unsigned)WIRE_N_JOINTS);
     im->is_socket = u.kind != ep_device;
     slcan_rx_init(&im->rx);
     if (write_all(im, setup_lines, sizeof setup_lines - 1u, &partial) != 0) {

@@ -31,7 +31,10 @@ typedef struct {
 static int write_frame(link_frames_t *fr, const can_codec_frame_t *f);
 static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadline,
                                 can_codec_frame_t *out, uint64_t *rx_ns);
-static const link_frames_io_t can_io = {write_frame, read_frame};
+static int write_fd(link_frames_t *fr, const can_fd_frame_t *f);
+static link_result_t read_fd(link_t *self, int64_t timeout_us, uint64_t deadline,
+                             can_fd_frame_t *out, uint64_t *rx_ns);
+static const link_frames_io_t can_io = {write_frame, read_frame, write_fd, read_fd};
 
 /* "IFNAME" or "IFNAME?e2e=1|2" -> ifname (a NUL-terminated copy) and the E2E profile. */
 static int parse_can_url(const char *spec, char ifname[IFNAMSIZ], e2e_profile_t *profile, char *err,
@@ -66,6 +69,8 @@ static int open_can(link_t *self, const char *url_rest, int any_id, char *err, s
     struct ifreq ifr;
     struct sockaddr_can addr;
     struct can_filter flt[CAN_CODEC_STATE_FRAMES + CAN_CODEC_CMD_FRAMES];
+    const unsigned nj = self->n_joints != 0u ? self->n_joints : (unsigned)WIRE_N_JOINTS;
+    const int use_fd = !any_id && nj != (unsigned)WIRE_N_JOINTS;
     can_err_mask_t err_mask = CAN_ERR_MASK;
     int one = 1, fd;
     unsigned n = 0u;
@@ -93,6 +98,27 @@ static int open_can(link_t *self, const char *url_rest, int any_id, char *err, s
         (void)close(fd);
         return -1;
     }
+    if (use_fd) {
+        /* n joints other than 2 travel in CAN FD frames: the interface must take them (its MTU
+         * CANFD_MTU; a classic interface is refused with the bus load its frames would need) */
+        struct ifreq mtu;
+        memset(&mtu, 0, sizeof mtu);
+        memcpy(mtu.ifr_name, ifname, strlen(ifname) + 1u);
+        const int fd_ok = ioctl(fd, SIOCGIFMTU, &mtu) == 0 && mtu.ifr_mtu == (int)CANFD_MTU;
+        char why[96];
+        (void)snprintf(why, sizeof why, "%s is classic CAN (MTU %d, not CANFD_MTU %d)", ifname,
+                       mtu.ifr_mtu, (int)CANFD_MTU);
+        if (link_frames_check_joints(self, fd_ok, "socketcan", why, err, err_len) != 0) {
+            (void)close(fd);
+            return -1;
+        }
+        if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &one, sizeof one) != 0) {
+            (void)snprintf(err, err_len, "socketcan: CAN_RAW_FD_FRAMES on %s: %s", ifname,
+                           strerror(errno));
+            (void)close(fd);
+            return -1;
+        }
+    }
     /* Receive the six frame ids of both directions: the peer's frames, and our own ids to hear a
      * second sender (a raw socket never receives its own frames: CAN_RAW_RECV_OWN_MSGS is off, so
      * every frame of our own ids that it reads is another sender's: link_frames counts it in
@@ -101,6 +127,11 @@ static int open_can(link_t *self, const char *url_rest, int any_id, char *err, s
     if (any_id) {
         flt[n].can_id = 0u; /* standard data frames: the extended and remote bits clear */
         flt[n++].can_mask = CAN_EFF_FLAG | CAN_RTR_FLAG;
+    } else if (use_fd) {
+        /* the CAN FD ids of every count, both directions: 0xC0..0xDF (the counts' own ids,
+         * another count's are counted in wrong_joints, our own kind's are a second sender) */
+        flt[n].can_id = 0xC0u;
+        flt[n++].can_mask = 0x7E0u | CAN_EFF_FLAG | CAN_RTR_FLAG;
     } else {
         unsigned node, k;
         static const uint32_t kinds[3] = {CAN_CODEC_CMD_CMD, CAN_CODEC_CMD_ENC, CAN_CODEC_CMD_AUX};
@@ -132,7 +163,7 @@ static int open_can(link_t *self, const char *url_rest, int any_id, char *err, s
         (void)close(fd);
         return -1;
     }
-    link_frames_init(&im->frames, &can_io, fd, profile);
+    link_frames_init(&im->frames, &can_io, fd, profile, any_id ? (unsigned)WIRE_N_JOINTS : nj);
     self->impl = im;
     return 0;
 }
@@ -147,20 +178,28 @@ int link_socketcan_open_any_id(link_t *self, const char *url_rest, char *err, si
     return open_can(self, url_rest, 1, err, err_len);
 }
 
-/* One frame to the socket: 0 sent, -1 failed (errno: e.g. ENETDOWN while the interface is down). */
-static int write_frame(link_frames_t *fr, const can_codec_frame_t *f)
+/* The first mtu bytes of cf to the socket (CAN_MTU: a classic struct can_frame, whose layout is
+ * that of struct canfd_frame's first CAN_MTU bytes; CANFD_MTU: an FD frame): 0 sent, -1 failed
+ * (errno: e.g. ENETDOWN while the interface is down). */
+static int write_mtu(const link_frames_t *fr, const struct canfd_frame *cf, size_t mtu)
 {
     const can_impl_t *im = (const can_impl_t *)fr;
-    struct can_frame cf;
     ssize_t w;
+    do {
+        w = write(im->frames.fd, cf, mtu);
+    } while (w < 0 && errno == EINTR);
+    return w == (ssize_t)mtu ? 0 : -1;
+}
+
+/* One classic frame to the socket: 0 sent, -1 failed. */
+static int write_frame(link_frames_t *fr, const can_codec_frame_t *f)
+{
+    struct canfd_frame cf;
     memset(&cf, 0, sizeof cf);
     cf.can_id = f->id;
-    cf.can_dlc = f->dlc;
+    cf.len = f->dlc;
     memcpy(cf.data, f->data, f->dlc <= 8u ? f->dlc : 8u);
-    do {
-        w = write(im->frames.fd, &cf, sizeof cf);
-    } while (w < 0 && errno == EINTR);
-    return w == (ssize_t)sizeof cf ? 0 : -1;
+    return write_mtu(fr, &cf, CAN_MTU);
 }
 
 static uint64_t real_now_ns(void)
@@ -170,14 +209,27 @@ static uint64_t real_now_ns(void)
     return (uint64_t)rt.tv_sec * 1000000000u + (uint64_t)rt.tv_nsec;
 }
 
-/* One frame with its receive time on CLOCK_MONOTONIC. SO_TIMESTAMPNS stamps are CLOCK_REALTIME;
- * the offset between the two clocks is taken right after the read (error: the read latency). */
-static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadline,
-                                can_codec_frame_t *out, uint64_t *rx_ns)
+/* One CAN FD frame to the socket (CAN_RAW_FD_FRAMES on, bit rate switch): 0 sent, -1 failed. */
+static int write_fd(link_frames_t *fr, const can_fd_frame_t *f)
+{
+    struct canfd_frame cf;
+    memset(&cf, 0, sizeof cf);
+    cf.can_id = f->id;
+    cf.len = f->len <= CANFD_MAX_DLEN ? f->len : CANFD_MAX_DLEN;
+    cf.flags = CANFD_BRS;
+    memcpy(cf.data, f->data, cf.len);
+    return write_mtu(fr, &cf, CANFD_MTU);
+}
+
+/* One frame, classic (*size CAN_MTU) or FD (CANFD_MTU, only with CAN_RAW_FD_FRAMES on), with
+ * its receive time on CLOCK_MONOTONIC. SO_TIMESTAMPNS stamps are CLOCK_REALTIME; the offset
+ * between the two clocks is taken right after the read (error: the read latency). */
+static link_result_t read_any(link_t *self, int64_t timeout_us, uint64_t deadline,
+                              struct canfd_frame *out, size_t *size, uint64_t *rx_ns)
 {
     can_impl_t *im = self->impl;
     for (;;) {
-        struct can_frame cf;
+        struct canfd_frame cf;
         struct iovec iov;
         struct msghdr mh;
         struct cmsghdr *c;
@@ -189,7 +241,7 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
             return lr;
         }
         iov.iov_base = &cf;
-        iov.iov_len = sizeof cf;
+        iov.iov_len = sizeof cf; /* CANFD_MTU: a classic frame reads as CAN_MTU bytes */
         memset(&mh, 0, sizeof mh);
         mh.msg_iov = &iov;
         mh.msg_iovlen = 1;
@@ -206,7 +258,7 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
             self->stats.rx_errors++;
             continue;
         }
-        if (r != (ssize_t)sizeof cf) {
+        if (r != (ssize_t)CAN_MTU && r != (ssize_t)CANFD_MTU) {
             return link_error;
         }
         for (c = CMSG_FIRSTHDR(&mh); c != NULL; c = CMSG_NXTHDR(&mh, c)) {
@@ -241,11 +293,44 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
             self->stats.bus_errors++;
             continue;
         }
-        out->id = cf.can_id & CAN_SFF_MASK;
-        out->dlc = cf.can_dlc;
-        memcpy(out->data, cf.data, 8u);
+        *out = cf;
+        *size = (size_t)r;
         return link_ok;
     }
+}
+
+static link_result_t read_fd(link_t *self, int64_t timeout_us, uint64_t deadline,
+                             can_fd_frame_t *out, uint64_t *rx_ns)
+{
+    struct canfd_frame cf;
+    size_t size = 0u;
+    const link_result_t lr = read_any(self, timeout_us, deadline, &cf, &size, rx_ns);
+    if (lr != link_ok) {
+        return lr;
+    }
+    memset(out, 0, sizeof *out);
+    out->id = cf.can_id & CAN_SFF_MASK;
+    out->len = size == (size_t)CAN_MTU ? (cf.len <= 8u ? cf.len : 8u) : cf.len;
+    memcpy(out->data, cf.data, out->len);
+    return link_ok;
+}
+
+/* A classic frame: as read_fd (a classic link's socket never receives FD frames). */
+static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadline,
+                                can_codec_frame_t *out, uint64_t *rx_ns)
+{
+    can_fd_frame_t f;
+    const link_result_t lr = read_fd(self, timeout_us, deadline, &f, rx_ns);
+    if (lr != link_ok) {
+        return lr;
+    }
+    if (f.len > 8u) {
+        return link_error;
+    }
+    out->id = f.id;
+    out->dlc = f.len;
+    memcpy(out->data, f.data, 8u);
+    return link_ok;
 }
 
 /* Status and timing have no CAN frames: send_status/send_timing NULL (link.c counts them as sent).
