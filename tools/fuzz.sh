@@ -69,9 +69,9 @@ stale() { # obj dep
   done
   return 1
 }
-srcs=$(ls firmware/core/*.c firmware/app/*.c msgs/*.c msgs/canopen/*.c msgs/link/*.c msgs/host/*.c 2>/dev/null
-       ls host_sim/*.c firmware/port/linux/*.c firmware/port/host/*.c 2>/dev/null | grep -v '/main\.c$'
-       ls "$out"/gen/lcm/*.c "$out"/gen/can/*.c 2>/dev/null)
+srcs=$(ls firmware/core/*.c firmware/app/*.c 2>/dev/null
+       make --no-print-directory -s BUILD="$out" print-link-src | tr ' ' '\n'
+       ls host_sim/*.c firmware/port/linux/*.c firmware/port/host/*.c 2>/dev/null | grep -v '/main\.c$')
 objs=()
 skipped=()
 for s in $srcs; do

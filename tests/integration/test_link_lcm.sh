@@ -19,7 +19,7 @@ mkdir -p "$(dirname "$bin")"
 # shellcheck disable=SC2046
 gcc -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -g -Wall -Wextra -Werror \
     -I. -I"$B/gen/lcm" -I"$B/gen/can" $(cfg LCM_CFLAGS) \
-    tests/msgs/link_pingpong.c msgs/link/*.c msgs/host/*.c msgs/*.c msgs/canopen/*.c "$B"/gen/lcm/*.c "$B/gen/can/robot.c" \
+    tests/msgs/link_pingpong.c $(make --no-print-directory -s BUILD="$B" print-link-src) \
     -o "$bin" $(cfg LCM_LIBS) -lm
 
 url='lcm://udpm://239.255.76.67:7667?ttl=0'

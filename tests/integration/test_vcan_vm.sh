@@ -53,11 +53,11 @@ pingpong='' pp_src='' pp_url=1
 [ -f tests/msgs/link_pingpong.c ] && pp_src=tests/msgs/link_pingpong.c
 if [ -n "$pp_src" ] && compgen -G 'msgs/link/*.c' >/dev/null; then
   make --no-print-directory BUILD="$build" "$build/gen/.stamp" >/dev/null || fail "code generation failed"
-  gen_can=$(ls "$build"/gen/can/robot.c 2>/dev/null || true)
-  # shellcheck disable=SC2046,SC2086
+  # shellcheck disable=SC2046
   gcc -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -DLINK_NO_LCM -O2 -static -I. \
-    -I"$build/gen/can" -o "$bin/can_link_pingpong" "$pp_src" msgs/link/*.c msgs/host/*.c \
-    msgs/*.c msgs/canopen/*.c $gen_can -lm || fail "cannot build $pp_src statically"
+    -I"$build/gen/can" -o "$bin/can_link_pingpong" "$pp_src" \
+    $(make --no-print-directory -s BUILD="$build" print-link-src LINK_NO_LCM=1) -lm \
+    || fail "cannot build $pp_src statically"
   pingpong=$bin/can_link_pingpong
   files+=(--file "$pingpong:/work/can_link_pingpong")
 fi

@@ -182,14 +182,14 @@ def config_mk(name):
 
 def pingpong_sources(b, lcm):
     """tests/msgs/link_pingpong.c and what it links, relative to the top (as
-    tests/integration/test_link_lcm.sh builds it): the Makefile's LINK_SRC (msgs/link, msgs/host:
-    the link layer uses msgs/host/rt.c) and MSGS_SRC (msgs, msgs/canopen: the canopen+ backend's
-    drives), the generated CAN C and, with lcm, the generated LCM C."""
-    def rel(pattern):
-        return sorted(os.path.relpath(f, TOP) for f in glob.glob(os.path.join(TOP, pattern)))
-    src = ["tests/msgs/link_pingpong.c"] + rel("msgs/link/*.c") + rel("msgs/host/*.c") + \
-        rel("msgs/*.c") + rel("msgs/canopen/*.c")
-    return src + (rel(os.path.join(b, "gen/lcm/*.c")) if lcm else []) + [f"{b}/gen/can/robot.c"]
+    tests/integration/test_link_lcm.sh builds it): the Makefile's one list of the link layer's
+    sources (`make print-link-src`: msgs, msgs/canopen, msgs/link, msgs/host, the generated CAN C
+    and, with lcm, the generated LCM C)."""
+    r = run(["make", "--no-print-directory", "-s", f"BUILD={b}", "print-link-src"] +
+            ([] if lcm else ["LINK_NO_LCM=1"]))
+    if r.returncode != 0:
+        sys.exit(f"bench: make print-link-src failed: {r.stderr.strip()[-300:]}")
+    return ["tests/msgs/link_pingpong.c"] + r.stdout.split()
 
 
 def build(b):
