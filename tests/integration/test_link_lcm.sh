@@ -4,6 +4,8 @@
 #  1. a namespace with lo up, multicast on and a 224.0.0.0/4 route: 2000 exchanges must all be
 #     E2E ok with the right contents, plus the repeated/corrupted fault injection; prints RTT
 #     p50/p99 (no bound on RTT: this is a shared 2-core host, the figure is reported, not judged);
+#     then 500 exchanges for each other joint count (1, 3, 4: joint_cmd_n_t / joint_state_n_t),
+#     every field and every E2E status checked the same way;
 #  2. a namespace with lo up but no multicast route: opening must fail with exit 2 and a message
 #     naming both commands that fix it;
 #  3. an unknown URL scheme and socketcan:// on this kernel fail with exit 2 and a clear message.
@@ -25,6 +27,13 @@ gcc -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -O2 -g -Wall -Wextra -W
 url='lcm://udpm://239.255.76.67:7667?ttl=0'
 echo "--- ping-pong over $url (private netns with a loopback multicast route)"
 unshare -n bash -c "ip link set lo up multicast on && ip route add 224.0.0.0/4 dev lo && '$bin' '$url' 2000"
+
+# Every other joint count (link_open_joints; joint_cmd_n_t / joint_state_n_t on the same channels):
+# 500 exchanges each, every field checked by the ping-pong, every state E2E ok.
+for j in 1 3 4; do
+  echo "--- ping-pong over $url, $j joints"
+  unshare -n bash -c "ip link set lo up multicast on && ip route add 224.0.0.0/4 dev lo && '$bin' '$url' 500 --joints $j"
+done
 
 echo "--- no multicast route"
 set +e

@@ -2,7 +2,7 @@
  * tests/msgs/link_pingpong.c - command/state ping-pong through the link layer (msgs/link/link.h).
  * Built and run by tests/integration/test_link_lcm.sh inside a private network namespace.
  *
- *   link_pingpong URL N [--period-us P] [--priority P] [--cpu N] [--plant-cpu N]
+ *   link_pingpong URL N [--period-us P] [--priority P] [--cpu N] [--plant-cpu N] [--joints J]
  *                                fork a plant; N measured exchanges; print RTT p50/p99
  *       --period-us P            paced: exchange k starts at the absolute deadline t0 + k P
  *                                (rt_sleep_until), both processes idle in between, as the full
@@ -10,13 +10,16 @@
  *       --priority P             SCHED_FIFO priority of the controller side (rt_setup, with
  *                                mlockall), 0 = don't ask (default 0)
  *       --cpu N, --plant-cpu N   pin the controller side / the plant to CPU N (rt_pin_cpu)
- *   link_pingpong --open URL     just open as controller: print the error line and exit 2 on failure
+ *       --joints J               both links opened for J joints (link_open_joints, 1..4; default
+ *                                2: link_open), every message carrying J joints
+ *   link_pingpong --open URL [J] just open as controller (for J joints, default 2): print the
+ *                                error line and exit 2 on failure
  *
  * Checks (exit 1 on any failure):
  *  - every state answers the command just sent (cmd_seq) and carries the values the plant derives
  *    from that command (exact: integers, and float u passed through unchanged on LCM);
  *  - every measured exchange has E2E status ok and nothing was rejected;
- *  - (lcm:// only) fault injection: after the exchanges the controller publishes one repeated and
+ *  - (lcm:// with 2 joints only) fault injection: after the exchanges the controller publishes one repeated and
  *    one corrupted command straight through LCM; the plant must count exactly one repeated and one
  *    wrong_crc, and get the next real command as usable.
  */
@@ -38,6 +41,8 @@
 #define STOP_FLAGS 0x03u
 #define WARMUP_TRIES 400
 
+static unsigned n_joints = WIRE_N_JOINTS; /* --joints: set once in main before the fork */
+
 static float u_of(uint32_t seq, unsigned j)
 {
     return (float)(int32_t)(seq % 2001u) * 0.5f - 500.0f + (float)j; /* exact in float */
@@ -48,7 +53,8 @@ static void make_cmd(wire_cmd_t *c, uint32_t seq, uint8_t flags)
     unsigned j;
     memset(c, 0, sizeof *c);
     c->seq = seq;
-    for (j = 0u; j < WIRE_N_JOINTS; j++) {
+    c->n_joints = (uint8_t)n_joints;
+    for (j = 0u; j < n_joints; j++) {
         c->mode[j] = (uint8_t)((seq + j) % 4u);
         c->u[j] = u_of(seq, j);
     }
@@ -59,7 +65,15 @@ static void make_cmd(wire_cmd_t *c, uint32_t seq, uint8_t flags)
 static int cmd_ok(const wire_cmd_t *c)
 {
     unsigned j;
-    for (j = 0u; j < WIRE_N_JOINTS; j++) {
+    if (c->n_joints != n_joints) {
+        return 0;
+    }
+    for (j = n_joints; j < WIRE_MAX_JOINTS; j++) {
+        if (c->mode[j] != 0u || c->u[j] > 0.0f || c->u[j] < 0.0f) {
+            return 0;
+        }
+    }
+    for (j = 0u; j < n_joints; j++) {
         float d = c->u[j] - u_of(c->seq, j);
         if (c->mode[j] != (uint8_t)((c->seq + j) % 4u) || d > 0.0005f || d < -0.0005f) {
             return 0;
@@ -73,7 +87,7 @@ static int plant(const char *url, int expect_faults)
     link_t l;
     char err[256];
     unsigned bad = 0u;
-    if (link_open(&l, url, link_role_plant, err, sizeof err) != 0) {
+    if (link_open_joints(&l, url, link_role_plant, n_joints, err, sizeof err) != 0) {
         fprintf(stderr, "plant: %s\n", err);
         return 2;
     }
@@ -110,9 +124,12 @@ static int plant(const char *url, int expect_faults)
         s.seq = c.seq + 7u;
         s.cmd_seq = c.seq;
         s.t_cmd_rx_ns = info.rx_ns;
+        s.n_joints = (uint8_t)n_joints;
+        for (j = 0u; j < n_joints; j++) {
+            s.enc_gray[j] = (uint16_t)((c.seq ^ (c.seq >> 1)) + j);
+            s.enc_incr_counts[j] = (int32_t)(c.seq % 30000u) * (j % 2u == 0u ? 1 : -1);
+        }
         for (j = 0u; j < WIRE_N_JOINTS; j++) {
-            s.enc_gray[j] = (uint16_t)(c.seq ^ (c.seq >> 1));
-            s.enc_incr_counts[j] = (int32_t)(c.seq % 30000u) * (j == 0u ? 1 : -1);
             s.wheel_counts[j] = (int32_t)(c.seq % 1000u);
             s.force_raw[j] = (int16_t)(c.seq % 2000u);
         }
@@ -126,8 +143,15 @@ static int plant(const char *url, int expect_faults)
 
 static int state_ok(const wire_state_t *s, uint32_t seq)
 {
-    return s->cmd_seq == seq && s->enc_gray[1] == (uint16_t)(seq ^ (seq >> 1)) &&
-           s->enc_incr_counts[1] == -(int32_t)(seq % 30000u) &&
+    unsigned j;
+    for (j = 0u; j < WIRE_MAX_JOINTS; j++) {
+        const int used = j < n_joints;
+        if (s->enc_gray[j] != (used ? (uint16_t)((seq ^ (seq >> 1)) + j) : 0u) ||
+            s->enc_incr_counts[j] != (used ? (int32_t)(seq % 30000u) * (j % 2u == 0u ? 1 : -1) : 0)) {
+            return 0;
+        }
+    }
+    return s->cmd_seq == seq && s->n_joints == n_joints &&
            s->wheel_counts[0] == (int32_t)(seq % 1000u) && s->force_raw[1] == (int16_t)(seq % 2000u) &&
            s->status == (uint16_t)(seq & 0x1Fu) && s->t_send_ns >= s->t_cmd_rx_ns;
 }
@@ -181,10 +205,11 @@ int main(int argc, char **argv)
     uint32_t seq = 0u;
     pid_t pid;
     int status = 0, fail = 0, is_lcm, a;
-    long period_us = 0, prio = 0, cpu = -1, plant_cpu = -1;
+    long period_us = 0, prio = 0, cpu = -1, plant_cpu = -1, joints = WIRE_N_JOINTS;
     uint64_t deadline;
-    if (argc == 3 && strcmp(argv[1], "--open") == 0) {
-        if (link_open(&l, argv[2], link_role_controller, err, sizeof err) != 0) {
+    if ((argc == 3 || argc == 4) && strcmp(argv[1], "--open") == 0) {
+        const unsigned nj = argc == 4 ? (unsigned)strtoul(argv[3], NULL, 10) : WIRE_N_JOINTS;
+        if (link_open_joints(&l, argv[2], link_role_controller, nj, err, sizeof err) != 0) {
             printf("%s\n", err);
             return 2;
         }
@@ -199,17 +224,19 @@ int main(int argc, char **argv)
                     : strcmp(argv[a], "--priority") == 0 ? &prio
                     : strcmp(argv[a], "--cpu") == 0     ? &cpu
                     : strcmp(argv[a], "--plant-cpu") == 0 ? &plant_cpu
+                    : strcmp(argv[a], "--joints") == 0  ? &joints
                                                          : NULL;
         if (dst == NULL || end == argv[a + 1] || *end != '\0' || v < 0 || v > 1000000) {
             break;
         }
         *dst = v;
     }
-    if (argc < 3 || a != argc) {
+    if (argc < 3 || a != argc || joints < 1 || joints > WIRE_MAX_JOINTS) {
         fprintf(stderr, "usage: %s URL N [--period-us P] [--priority P] [--cpu N] [--plant-cpu N]"
-                        " | --open URL\n", argv[0]);
+                        " [--joints 1..4] | --open URL [JOINTS]\n", argv[0]);
         return 2;
     }
+    n_joints = (unsigned)joints;
     url = argv[1];
     n = (unsigned)strtoul(argv[2], NULL, 10);
     is_lcm = strncmp(url, "lcm://", 6u) == 0;
@@ -220,9 +247,9 @@ int main(int argc, char **argv)
         if (plant_cpu >= 0 && rt_pin_cpu((int)plant_cpu) != 0) {
             fprintf(stderr, "plant: CPU %ld affinity refused\n", plant_cpu);
         }
-        _exit(plant(url, is_lcm));
+        _exit(plant(url, is_lcm && n_joints == WIRE_N_JOINTS));
     }
-    if (link_open(&l, url, link_role_controller, err, sizeof err) != 0) {
+    if (link_open_joints(&l, url, link_role_controller, n_joints, err, sizeof err) != 0) {
         printf("%s\n", err);
         (void)waitpid(pid, &status, 0);
         return 2;
@@ -285,7 +312,7 @@ int main(int argc, char **argv)
         rtt[ok++] = info.rx_ns - c.t_send_ns;
     }
 #ifndef LINK_NO_LCM
-    if (is_lcm) {
+    if (is_lcm && n_joints == WIRE_N_JOINTS) {
         const char *provider = url[6] != '\0' ? url + 6 : LINK_DEFAULT_LCM_URL;
         /* The plant's last valid counter is that of command seq-1, i.e. (seq-1) mod 15. */
         int8_t last = (int8_t)((seq - 1u) % 15u);
@@ -308,8 +335,8 @@ int main(int argc, char **argv)
     }
     qsort(rtt, ok, sizeof *rtt, cmp_u64);
     if (ok > 0u) {
-        printf("link_pingpong %s%s: %u/%u ok after %u warm-up, rtt p50 %.1f us, p99 %.1f us, max %.1f us\n",
-               url, period_us > 0 ? " (paced)" : "", ok, n, warm, (double)rtt[ok / 2u] / 1e3, (double)rtt[(ok * 99u) / 100u] / 1e3,
+        printf("link_pingpong %s%s, %u joints: %u/%u ok after %u warm-up, rtt p50 %.1f us, p99 %.1f us, max %.1f us\n",
+               url, period_us > 0 ? " (paced)" : "", n_joints, ok, n, warm, (double)rtt[ok / 2u] / 1e3, (double)rtt[(ok * 99u) / 100u] / 1e3,
                (double)rtt[ok - 1u] / 1e3);
     }
     if (ok != n) {

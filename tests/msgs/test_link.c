@@ -97,6 +97,7 @@ static void test_lcm_accessors_and_roles(void **state)
     char err[256];
     msgs_t m;
     memset(&m, 0, sizeof m);
+    m.c.n_joints = m.s.n_joints = WIRE_N_JOINTS; /* the link's count (link_open: 2) */
 
     assert_int_equal(link_open(&l, "lcm://memq://", link_role_controller, err, sizeof err), 0);
     assert_string_equal(err, "");

@@ -151,6 +151,7 @@ static void boot_sdo_cycles_and_tpdos(void **state)
     FILE *mem;
     uint64_t t0;
     memset(&s, 0, sizeof s);
+    s.n_joints = WIRE_N_JOINTS; /* the link's count (link_open: 2) */
     expect_line(f, "C");
     expect_line(f, "S8");
     expect_line(f, "O");

@@ -231,6 +231,7 @@ static void test_controller_link_commands(void **state)
     for (uint32_t k = 0; k < 10u; ++k) {
         wire_cmd_t c;
         memset(&c, 0, sizeof c);
+        c.n_joints = WIRE_N_JOINTS; /* the link's count (link_open: 2) */
         c.seq = k;
         inj.may_inject = 1;
         assert_int_equal(link_send_cmd(&l, &c), link_ok);
@@ -252,6 +253,7 @@ static void test_controller_link_commands(void **state)
     {
         wire_cmd_t c;
         memset(&c, 0, sizeof c);
+        c.n_joints = WIRE_N_JOINTS;
         inj.may_inject = 1;
         assert_int_equal(link_send_cmd(&l, &c), link_ok);
     }

@@ -105,6 +105,7 @@ static void test_sent_tag_is_the_reference(void **state)
             wire_cmd_t w;
             uint8_t tag[16];
             memset(&w, 0, sizeof w);
+            w.n_joints = WIRE_N_JOINTS; /* the link's count (link_open: 2) */
             w.seq = 100u + i;
             w.u[0] = (float)i;
             assert_int_equal(link_send_cmd(&l, &w), link_ok);

@@ -137,6 +137,7 @@ static void test_sent_bytes_carry_their_crc(void **state)
         wire_cmd_t w;
         robot_joint_cmd_t m;
         memset(&w, 0, sizeof w);
+        w.n_joints = WIRE_N_JOINTS; /* the link's count (link_open: 2) */
         w.seq = 0xFFFFFFF0u + i;
         w.t_send_ns = 1000u * i;
         w.mode[0] = 3;

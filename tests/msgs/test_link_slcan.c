@@ -71,6 +71,7 @@ static wire_state_t some_state(void)
 {
     wire_state_t s;
     memset(&s, 0, sizeof s);
+    s.n_joints = WIRE_N_JOINTS; /* the link's count (link_open: 2) */
     s.cmd_seq = 5u;
     s.enc_gray[0] = 0x1234u;
     s.enc_gray[1] = 0x0FEDu;
@@ -215,6 +216,7 @@ static void test_unix_controller_e2e1(void **state)
 
     wire_cmd_t c;
     memset(&c, 0, sizeof c);
+    c.n_joints = WIRE_N_JOINTS;
     c.seq = 3u;
     c.mode[1] = wire_mode_torque;
     c.u[1] = 2.0f;

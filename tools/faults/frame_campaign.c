@@ -97,6 +97,7 @@ static uint64_t state_t_send(uint32_t k)
 static void make_state(uint32_t k, wire_state_t *s)
 {
     memset(s, 0, sizeof *s);
+    s->n_joints = WIRE_N_JOINTS;
     s->seq = k;
     s->cmd_seq = k;
     s->t_send_ns = state_t_send(k);
@@ -114,6 +115,7 @@ static void make_state(uint32_t k, wire_state_t *s)
 static void make_cmd(uint32_t k, wire_cmd_t *c)
 {
     memset(c, 0, sizeof *c);
+    c->n_joints = WIRE_N_JOINTS;
     c->seq = k;
     c->t_send_ns = T0_NS + (uint64_t)k * 1000000u;
     for (unsigned j = 0; j < WIRE_N_JOINTS; ++j) {
