@@ -273,7 +273,9 @@ can_codec_result_t can_fd_cmd_put(can_fd_rx_t *self, const can_fd_frame_t *frame
         out->n_joints = self->n_joints;
         out->flags = m.flags;
         for (j = 0u; j < self->n_joints; j++) {
-            out->mode[j] = mode[j];
+            /* the field has 8 bits: a mode beyond wire_mode_t (never sent) arrives as off */
+            out->mode[j] = mode[j] < WIRE_MODE_COUNT ? mode[j] : (uint8_t)wire_mode_off;
+            self->err.bad_field += mode[j] < WIRE_MODE_COUNT ? 0u : 1u;
             out->u[j] = robot_fd_cmd_n4_u_0_decode(u[j]);
         }
     }

@@ -101,7 +101,9 @@ void can_fd_state_encode(can_fd_tx_t *self, const wire_state_t *state, can_fd_fr
 /**
  * Feed one received frame. can_codec_complete: *out holds the message with n_joints = the
  * receiver's count and the entries from there on 0, *status (non-NULL) its E2E status;
- * can_codec_rejected: E2E or length failed, *status says which (wrong_crc for a length);
+ * can_codec_rejected: E2E or length failed, *status says which (wrong_crc for a length); a
+ * command's mode above 3 (its field has 8 bits; no sender sends one) is delivered as off and
+ * counted in err.bad_field;
  * can_codec_other_count: the id is this direction's for another joint count and its CRC is valid
  * (counted in other_count, no E2E state touched); can_codec_not_ours: anything else.
  */
