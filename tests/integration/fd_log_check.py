@@ -1,0 +1,115 @@
+"""Checks a `candump -L` log of a CAN FD ping-pong (tests/msgs/link_pingpong.c --joints J over
+socketcan:// on a CAN FD vcan) against msgs/robot_fd.dbc and prints its bus load.
+
+    fd_log_check.py LOG --joints J [--json OUT]
+
+Every line must be a CAN FD frame (candump's `ID##F DATA`, F with the bit rate switch flag) of the
+J-joint CMD or STATE message, and decode with cantools from the generated database alone; its
+E2E CRC (Profile 2: CRC-8H2F over bytes 1.. then the id's low byte) must match and its counter
+step by 1 mod 16 per id; and its values must be the ones the ping-pong sends for the command's
+seq (link_pingpong.c: mode (seq + j) % 4, u (seq % 2001) * 0.5 - 500 + j within half an LSB of
+0.001, the state's Gray word (seq ^ seq >> 1) + j, incremental counts (seq % 30000) times +1 / -1
+by joint parity mod 2^16, wheel seq % 1000, force seq % 2000, status seq & 0x1F). A state's seq is
+its CMD_SEQ (the run has fewer than 65536 exchanges).
+
+Bus load (what the frames would take on a real bus at 1 Mbit/s arbitration + 5 Mbit/s data, per
+exchange = one control period at 1 kHz): the frames counted in the log, each with the bit counts of
+docs/wire.md "Joint count" for its length (nominal and worst-case stuffing); vcan has no bit rate.
+Exit 0, or 1 with one line naming the first failure.
+"""
+import argparse
+import json
+import re
+import sys
+
+import cantools
+
+from robot_bench.can_e2e_ref import p02_crc
+
+LINE = re.compile(r"^\((\d+\.\d+)\) (\S+) ([0-9A-F]{3})##([0-9A-F])([0-9A-F]*)$")
+CANFD_BRS = 0x1
+
+
+def fd_frame_ns(n, worst):
+    """Bus time of one CAN FD frame with BRS and n data bytes, ns (docs/wire.md "Joint count")."""
+    crc, fixed = (17, 6) if n <= 16 else (21, 7)
+    nominal = 30 + (4 if worst else 0)
+    data = 5 + 8 * n + 4 + crc + fixed + ((5 + 8 * n + 3) // 4 if worst else 0)
+    return nominal * 1000 + data * 200
+
+
+def expect_cmd(seq, j):
+    return (seq + j) % 4, (seq % 2001) * 0.5 - 500.0 + j
+
+
+def check(path, joints):
+    db = cantools.database.load_file("msgs/robot_fd.dbc")
+    cmd = db.get_message_by_name(f"CMD_N{joints}")
+    state = db.get_message_by_name(f"STATE_N{joints}")
+    last = {}
+    counts = {cmd.frame_id: 0, state.frame_id: 0}
+    ns = [0, 0]
+    for ln in open(path):
+        m = LINE.match(ln.strip())
+        if not m:
+            raise SystemExit(f"not a CAN FD candump -L line: {ln.strip()!r}")
+        fid, flags, data = int(m.group(3), 16), int(m.group(4), 16), bytes.fromhex(m.group(5))
+        if fid not in counts:
+            raise SystemExit(f"frame id 0x{fid:03X} is not the {joints}-joint CMD or STATE")
+        if not flags & CANFD_BRS:
+            raise SystemExit(f"0x{fid:03X}: no bit rate switch flag")
+        sig = db.decode_message(fid, data, decode_choices=False)  # raises on a bad length
+        if data[0] != p02_crc(fid, data):
+            raise SystemExit(f"0x{fid:03X}: E2E CRC 0x{data[0]:02X}, want 0x{p02_crc(fid, data):02X}")
+        if fid in last and sig["COUNTER"] != (last[fid] + 1) % 16:
+            raise SystemExit(f"0x{fid:03X}: counter {sig['COUNTER']} after {last[fid]}")
+        last[fid] = sig["COUNTER"]
+        if fid == cmd.frame_id:
+            seq = sig["SEQ"]
+            for j in range(joints):
+                mode, u = expect_cmd(seq, j)
+                if sig[f"MODE_{j}"] != mode or abs(sig[f"U_{j}"] - u) > 0.0005:
+                    raise SystemExit(f"command {seq} joint {j}: {sig[f'MODE_{j}']}, {sig[f'U_{j}']}")
+        else:
+            seq = sig["CMD_SEQ"]
+            want = {"STATUS": seq & 0x1F, "WHEEL0": seq % 1000, "FORCE_Y": seq % 2000}
+            for j in range(joints):
+                want[f"ENC_GRAY_{j}"] = ((seq ^ (seq >> 1)) + j) & 0xFFFF
+                v = ((seq % 30000) * (1 if j % 2 == 0 else -1)) & 0xFFFF
+                want[f"ENC_INCR_{j}"] = v - 65536 if v >= 32768 else v
+            bad = {k: (sig[k], v) for k, v in want.items() if sig[k] != v}
+            if bad:
+                raise SystemExit(f"state {seq}: {bad}")
+        counts[fid] += 1
+        ns[0] += fd_frame_ns(len(data), False)
+        ns[1] += fd_frame_ns(len(data), True)
+    periods = counts[cmd.frame_id]
+    if periods == 0 or counts[state.frame_id] == 0:
+        raise SystemExit("no ping-pong frames on the bus")
+    return {"joints": joints, "frames": sum(counts.values()), "commands": periods,
+            "states": counts[state.frame_id], "cmd_len": cmd.length, "state_len": state.length,
+            "ns_per_period": {"nominal": ns[0] / periods, "worst": ns[1] / periods},
+            "load_pct_at_1khz": {"nominal": ns[0] / periods / 1e4, "worst": ns[1] / periods / 1e4}}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("log")
+    ap.add_argument("--joints", type=int, required=True)
+    ap.add_argument("--json")
+    a = ap.parse_args()
+    res = check(a.log, a.joints)
+    print(f"fd_log_check: {a.joints} joints: {res['frames']} frames ({res['commands']} CMD_N{a.joints} of "
+          f"{res['cmd_len']} bytes, {res['states']} STATE_N{a.joints} of {res['state_len']} bytes), every one "
+          f"decoded with msgs/robot_fd.dbc, CRC, counter and values as sent; per period "
+          f"{res['ns_per_period']['nominal'] / 1e3:.1f} us nominal, {res['ns_per_period']['worst'] / 1e3:.1f} us "
+          f"worst = {res['load_pct_at_1khz']['nominal']:.1f} % / {res['load_pct_at_1khz']['worst']:.1f} % of a "
+          f"1 + 5 Mbit/s CAN FD bus at 1 kHz")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(res, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,132 @@
+#!/usr/bin/env bash
+# The N-joint wire over real SocketCAN in CAN FD (msgs/robot_fd.dbc, msgs/can_fd_codec.h), in the
+# CAN test VM (tools/vm/run.sh; natively where the host kernel has vcan), and the bus load per joint
+# count measured there as test_vcan_vm.sh / test_can_vm_run.sh measure the two-joint one.
+#
+# In the guest, on vcan0 (a vcan interface takes CAN FD frames: MTU CANFD_MTU = 72):
+#   - for J = 1, 3, 4 and 2: `candump -L` logs the bus while tests/msgs/link_pingpong.c (static,
+#     -DLINK_NO_LCM, built from `make print-link-src LINK_NO_LCM=1`) runs EXCHANGES exchanges
+#     paced at 1 kHz over socketcan://vcan0 --joints J: it must PASS (every command and state
+#     checked field by field, every state E2E ok, nothing rejected);
+#   - on vcan1 set to classic CAN (mtu 16), opening 4 joints must fail (exit 2) with the one line
+#     naming the classic bus load (msgs/link/link_frames.c).
+# On the host:
+#   - the J = 1, 3, 4 logs: every frame a CAN FD frame of the J-joint CMD or STATE message that
+#     decodes with cantools from msgs/robot_fd.dbc, with a valid E2E CRC, counter +1 mod 16 per id,
+#     and the values the ping-pong sent (tests/integration/fd_log_check.py); at least EXCHANGES
+#     frames of each message (warm-up and the stop command come on top);
+#   - the J = 2 log: only the classic 8-byte frames of msgs/robot.dbc (2 joints never use FD);
+#   - the refusal line: exact.
+# Figures printed per J: the frames per period and their bus load at 1 Mbit/s + 5 Mbit/s
+# (nominal, worst-case stuffing), and the ping-pong's rtt (TCG VM: a figure, not judged).
+# Environment: BUILD_DIR (default build), EXCHANGES (default 300), VCAN_FORCE_VM=1.
+set -euo pipefail
+. "$(dirname "$0")/vm_lib.sh"
+exchanges=${EXCHANGES:-300}
+
+bin=$build/vm
+mkdir -p "$bin"
+make --no-print-directory BUILD="$build" "$build/gen/.stamp" >/dev/null || fail "code generation failed"
+# shellcheck disable=SC2046
+gcc -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -DLINK_NO_LCM -O2 -static -I. \
+  -I"$build/gen/can" -o "$bin/fd_link_pingpong" tests/msgs/link_pingpong.c \
+  $(make --no-print-directory -s BUILD="$build" print-link-src LINK_NO_LCM=1) -lm \
+  || fail "cannot build tests/msgs/link_pingpong.c statically"
+
+cat > "$work/guest.sh" <<'GUEST'
+set -u
+D=${D:-/work}
+rc=0
+echo "MTU_VCAN0=$(cat /sys/class/net/$IFACE/mtu)" > "$OUT/fd.env"
+for j in 1 3 4 2; do
+  candump -L -r 1048576 "$IFACE" > "$OUT/candump_j$j.log" &
+  cpid=$!
+  i=0
+  until grep -v 'no entry' /proc/net/can/rcvlist_all 2>/dev/null | grep -qw "$IFACE"; do
+    i=$((i + 1)); [ "$i" -le 200 ] || { echo "candump did not start"; exit 1; }; sleep 0.05
+  done
+  "$D/fd_link_pingpong" "socketcan://$IFACE" "$EXCHANGES" --joints "$j" --period-us 1000 \
+    > "$OUT/pingpong_j$j.txt" 2>&1
+  r=$?
+  cat "$OUT/pingpong_j$j.txt"
+  sleep 0.5
+  kill -INT "$cpid"
+  wait "$cpid"
+  echo "PINGPONG_RC_J$j=$r" >> "$OUT/fd.env"
+  [ "$r" -eq 0 ] || rc=1
+done
+ip link add dev vcan1 type vcan && ip link set vcan1 mtu 16 && ip link set up vcan1
+"$D/fd_link_pingpong" --open socketcan://vcan1 4 > "$OUT/refusal.txt" 2>&1
+echo "REFUSAL_RC=$?" >> "$OUT/fd.env"
+ip link del dev vcan1
+exit "$rc"
+GUEST
+
+out=$work/out
+mkdir -p "$out"
+if vm_try_native vcanfd; then
+  echo "$name: host kernel has vcan: running natively on $native_if"
+  mode=native
+  D=$work/d; mkdir -p "$D"
+  cp "$bin/fd_link_pingpong" "$D/"
+  set +e
+  D=$D OUT=$out IFACE=$native_if EXCHANGES=$exchanges sh "$work/guest.sh" | tee "$work/run.log"
+  rc=${PIPESTATUS[0]}
+  set -e
+else
+  mode=vm
+  vm_need_vm
+  set +e
+  tools/vm/run.sh --file "$bin/fd_link_pingpong:/work/fd_link_pingpong" --script "$work/guest.sh" \
+    --out "$out" --timeout 300 --env IFACE=vcan0 --env EXCHANGES="$exchanges" 2>&1 | tee "$work/run.log"
+  rc=${PIPESTATUS[0]}
+  set -e
+fi
+[ -s "$out/fd.env" ] || fail "no results came back ($mode, exit $rc)"
+# shellcheck disable=SC1090,SC1091
+. "$out/fd.env"
+[ "$MTU_VCAN0" -eq 72 ] || fail "the vcan interface has MTU $MTU_VCAN0, not CANFD_MTU 72"
+for j in 1 3 4 2; do
+  v=PINGPONG_RC_J$j
+  [ "${!v:-x}" = 0 ] && grep -q 'link_pingpong: PASS' "$out/pingpong_j$j.txt" \
+    || fail "ping-pong with $j joints failed: $(tail -3 "$out/pingpong_j$j.txt" 2>/dev/null)"
+done
+[ "$rc" -eq 0 ] || fail "guest script exited $rc ($mode)"
+
+iface1=vcan1
+want="socketcan: 4 joints need 10 classic frames = 1110 bits per period (1350 worst case) on classic CAN at 1 Mbit/s = 111.0 % (135.0 %) of the bus at 1 kHz, and $iface1 is classic CAN (MTU 16, not CANFD_MTU 72); use socketcan:// on a CAN FD interface, or lcm://"
+[ "$REFUSAL_RC" -eq 2 ] || fail "opening 4 joints on a classic vcan exited $REFUSAL_RC, want 2"
+[ "$(cat "$out/refusal.txt")" = "$want" ] || fail "refusal line: $(cat "$out/refusal.txt")"
+echo "$name: classic vcan1, 4 joints refused: $want"
+
+for j in 1 3 4; do
+  PYTHONPATH=$top/tools${PYTHONPATH:+:$PYTHONPATH} "$py" tests/integration/fd_log_check.py \
+    "$out/candump_j$j.log" --joints "$j" --json "$out/bus_load_j$j.json" \
+    || fail "the $j-joint log does not check out"
+  "$py" - "$out/bus_load_j$j.json" "$exchanges" <<'PY' || fail "fewer frames than exchanges ($j joints)"
+import json, sys
+r = json.load(open(sys.argv[1]))
+sys.exit(0 if r["commands"] >= int(sys.argv[2]) and r["states"] >= int(sys.argv[2]) else 1)
+PY
+done
+"$py" - "$out/candump_j2.log" <<'PY' || fail "the 2-joint log is not the classic frames of msgs/robot.dbc"
+import re, sys
+import cantools
+db = cantools.database.load_file("msgs/robot.dbc")
+n = 0
+for ln in open(sys.argv[1]):
+    m = re.match(r"^\(\d+\.\d+\) \S+ ([0-9A-F]{3})#([0-9A-F]{16})$", ln.strip())
+    if not m:
+        sys.exit("not a classic 8-byte frame: %r" % ln)
+    db.decode_message(int(m.group(1), 16), bytes.fromhex(m.group(2)))
+    n += 1
+print("2 joints: %d classic frames, every one a msgs/robot.dbc message" % n)
+sys.exit(0 if n > 0 else 1)
+PY
+
+vm_times "$work/run.log"
+echo "$name: mode=$mode boot_s=${boot:-n/a} guest_script_s=${script_s:-n/a}"
+for j in 1 3 4 2; do
+  echo "$name: $j joints: $(grep -m1 'rtt' "$out/pingpong_j$j.txt" || true)"
+done
+echo "$name: PASS"
