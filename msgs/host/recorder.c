@@ -209,3 +209,50 @@ int recorder_close(recorder_t *self)
     self->ring = NULL;
     return rc;
 }
+
+/* One column name: name as it is, or with its "%u" replaced by joint (joint > 0). -1 if it does
+ * not fit in len - pos bytes (with the NUL) or has a '%' other than one "%u". */
+static int put_name(char *buf, size_t len, size_t *pos, const char *name, unsigned joint)
+{
+    const char *pct = strchr(name, '%');
+    int w;
+    if (pct != NULL && (pct[1] != 'u' || strchr(pct + 2, '%') != NULL)) {
+        return -1;
+    }
+    w = pct == NULL ? snprintf(buf + *pos, len - *pos, "%s", name)
+                    : snprintf(buf + *pos, len - *pos, "%.*s%u%s", (int)(pct - name), name, joint,
+                               pct + 2);
+    if (w < 0 || (size_t)w >= len - *pos) {
+        return -1;
+    }
+    *pos += (size_t)w;
+    return 0;
+}
+
+size_t recorder_header(char *buf, size_t len, const char *const *cols, unsigned n_joints)
+{
+    size_t pos = 0u;
+    unsigned k, j;
+    if (len == 0u) {
+        return 0u;
+    }
+    buf[0] = '\0';
+    if (n_joints < 1u || n_joints > RECORDER_MAX_JOINTS) {
+        return 0u;
+    }
+    for (k = 0u; cols[k] != NULL; k++) {
+        const unsigned reps = strchr(cols[k], '%') != NULL ? n_joints : 1u;
+        for (j = 1u; j <= reps; j++) {
+            if ((pos > 0u && put_name(buf, len, &pos, ",", 0u) != 0) ||
+                put_name(buf, len, &pos, cols[k], j) != 0) {
+                buf[0] = '\0';
+                return 0u;
+            }
+        }
+    }
+    if (put_name(buf, len, &pos, "\n", 0u) != 0) {
+        buf[0] = '\0';
+        return 0u;
+    }
+    return pos;
+}

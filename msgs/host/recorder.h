@@ -96,4 +96,15 @@ uint64_t recorder_count(const recorder_t *self);
  * open or is closed. Frees the ring. */
 int recorder_close(recorder_t *self);
 
+/* The header line of a per-period CSV file for n_joints joints (ctl.csv, plant.csv, the
+ * harness's log: the files of the link messages' values): cols is a NULL-terminated list of
+ * column names; a name holding "%u" (once, nothing else after a '%') is a per-joint column,
+ * written once per joint with the joint's number 1..n_joints in place of the %u, the others
+ * once, all joined by ','; then '\n'. With n_joints = 2 a file's names give its two-joint header
+ * unchanged ("q%u_rad" -> "q1_rad,q2_rad"). Returns the length written (NUL-terminated), or 0
+ * with buf "" when it does not fit in len, n_joints is outside 1..RECORDER_MAX_JOINTS or a name
+ * has another '%'. No heap; O(total length). */
+#define RECORDER_MAX_JOINTS 4u /* WIRE_MAX_JOINTS (msgs/wire.h) */
+size_t recorder_header(char *buf, size_t len, const char *const *cols, unsigned n_joints);
+
 #endif /* MSGS_HOST_RECORDER_H */
