@@ -103,6 +103,43 @@ def can_corpus(out):
           struct.pack("<HB8sH", 0x0021, 0, b"\x00" * 8, 1))
 
 
+# ------------------------------------------------------------------ fuzz_can_fd_rx
+def can_fd_corpus(out):
+    """Per joint count: the CMD and STATE frames of the ping-pong, packed by cantools from
+    msgs/robot_fd.dbc (Profile 2), and one of another count and a corrupted one."""
+    db = cantools.database.load_file(os.path.join(TOP, "msgs", "robot_fd.dbc"))
+    ids = [0xC1, 0xC3, 0xC4, 0xD1, 0xD3, 0xD4]  # the id selector order of fuzz_can_fd_rx.c
+    d = os.path.join(out, "fuzz_can_fd_rx")
+    for sel, n in enumerate((1, 3, 4)):
+        counters = {i: 0 for i in ids}
+
+        def frame(name, sig, corrupt=False):
+            msg = db.get_message_by_name(name)
+            vals = {x.name: 0 for x in msg.signals}
+            vals.update(sig, CRC=0, COUNTER=counters[msg.frame_id])
+            counters[msg.frame_id] = (counters[msg.frame_id] + 1) % 16
+            data = bytearray(msg.encode(vals, scaling=True, strict=False))
+            data[0] = p02_crc(msg.frame_id, bytes(data))
+            if corrupt:
+                data[4] ^= 0x01
+            return struct.pack("<BB64sH", 0x80 | ids.index(msg.frame_id), len(data),
+                               bytes(data).ljust(64, b"\0"), 100)
+
+        body = b""
+        for seq in range(3):
+            body += frame(f"CMD_N{n}", dict(SEQ=seq, T_SEND_US=seq * 1000, FLAGS=seq % 4,
+                                           **{f"MODE_{j}": (seq + j) % 4 for j in range(n)},
+                                           **{f"U_{j}": seq - 0.5 * j for j in range(n)}))
+            body += frame(f"STATE_N{n}", dict(CMD_SEQ=seq, T_SEND_US=seq * 1000 + 500,
+                                             PLANT_DELAY_US=40, STATUS=seq,
+                                             **{f"ENC_GRAY_{j}": 0x1234 + j for j in range(n)},
+                                             **{f"ENC_INCR_{j}": 100 * seq - j for j in range(n)}))
+        other = (4, 1, 3)[sel]
+        body += frame(f"CMD_N{other}", dict(SEQ=9))
+        body += frame(f"STATE_N{n}", dict(CMD_SEQ=3), corrupt=True)
+        write(os.path.join(d, f"joints_{n}"), struct.pack("<BBBQ", sel, 0, 2, 10_000_000_000) + body)
+
+
 # ------------------------------------------------------------------ fuzz_lcm_handlers
 def lcm_corpus(out, gen_py):
     robot = options.lcm_types(gen_py)
@@ -242,6 +279,7 @@ def main(argv=None):
     ap.add_argument("--out", default=os.path.join(TOP, "tests", "fuzz", "corpus"))
     a = ap.parse_args(argv)
     can_corpus(a.out)
+    can_fd_corpus(a.out)
     lcm_corpus(a.out, a.gen_py)
     gray_corpus(a.out)
     scenario_corpus(a.out)
