@@ -184,7 +184,8 @@ int link_open(link_t *self, const char *url, link_role_t role, char *err, size_t
 /**
  * link_open for n_joints joints per command and state (link_open is this with WIRE_N_JOINTS):
  * the joint count is part of the contract, fixed for the link's life. n_joints outside
- * 1..WIRE_MAX_JOINTS is refused ("link: N joints: want 1..4"). What each transport carries
+ * 1..WIRE_MAX_JOINTS is refused ("link: N joints: want 1..4 joints per message"). What each
+ * transport carries
  * (docs/wire.md "Joint count"):
  *   lcm://        any count: 2 as robot.joint_cmd_t / joint_state_t (unchanged), others as
  *                 robot.joint_cmd_n_t / joint_state_n_t on the same channels;
@@ -251,7 +252,8 @@ const char *link_transport(const link_t *self);
 int link_seq_from_sender(const link_t *self);
 
 /** 1 when the link's sends can go through a fault injector (link_set_inject), 0 when not (the
- *  canopen+ links, and the CAN FD links of a count other than 2: no injector for their frames yet) or not open. */
+ *  canopen+ links, and the CAN FD links of a count other than 2: no injector for their frames
+ *  yet) or not open. */
 int link_takes_inject(const link_t *self);
 
 /**

@@ -2,9 +2,10 @@
  * msgs/link/link_frames.h - internal: what the CAN-frame backends (socketcan://, slcan://) share.
  * Not for users of the link.
  *
- * A frame backend moves classic CAN frames (msgs/can_codec.h) one at a time; everything above the
- * frame is here, so both carry the same frames with the same E2E protection and the same
- * counters: the four codec instances, a message sent as its frames (one injector unit per frame,
+ * A frame backend moves classic CAN frames (msgs/can_codec.h) one at a time, and where its io has
+ * write_fd/read_fd (socketcan://) CAN FD frames (msgs/can_fd_codec.h) for a joint count other
+ * than 2; everything above the frame is here, so both carry the same frames with the same E2E
+ * protection and the same counters: the four codec instances (and the FD ones), a message sent as its frames (one injector unit per frame,
  * msgs/link/link_inject.h), received frames assembled into messages with the per-frame E2E counts
  * in the link stats, the controller's cmd_seq reference for the states, and the `e2e=` URL option.
  *
