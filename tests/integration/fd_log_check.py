@@ -13,8 +13,10 @@ by joint parity mod 2^16, wheel seq % 1000, force seq % 2000, status seq & 0x1F)
 its CMD_SEQ (the run has fewer than 65536 exchanges).
 
 Bus load (what the frames would take on a real bus at 1 Mbit/s arbitration + 5 Mbit/s data, per
-exchange = one control period at 1 kHz): the frames counted in the log, each with the bit counts of
-docs/wire.md "Joint count" for its length (nominal and worst-case stuffing); vcan has no bit rate.
+exchange = one control period at 1 kHz): robot-bench can-busload's CAN FD analysis of the log
+(robot_bench/can_busload.py analyse_fd: every frame rebuilt bit by bit, its dynamic stuff bits
+counted exactly, nominal and worst case beside), over the log's commands as the periods, as the
+two-joint measurement of test_can_vm_run.sh does with the classic frames; vcan has no bit rate.
 Exit 0, or 1 with one line naming the first failure.
 """
 import argparse
@@ -24,18 +26,11 @@ import sys
 
 import cantools
 
+from robot_bench import can_busload
 from robot_bench.can_e2e_ref import p02_crc
 
 LINE = re.compile(r"^\((\d+\.\d+)\) (\S+) ([0-9A-F]{3})##([0-9A-F])([0-9A-F]*)$")
 CANFD_BRS = 0x1
-
-
-def fd_frame_ns(n, worst):
-    """Bus time of one CAN FD frame with BRS and n data bytes, ns (docs/wire.md "Joint count")."""
-    crc, fixed = (17, 6) if n <= 16 else (21, 7)
-    nominal = 30 + (4 if worst else 0)
-    data = 5 + 8 * n + 4 + crc + fixed + ((5 + 8 * n + 3) // 4 if worst else 0)
-    return nominal * 1000 + data * 200
 
 
 def expect_cmd(seq, j):
@@ -48,8 +43,8 @@ def check(path, joints):
     state = db.get_message_by_name(f"STATE_N{joints}")
     last = {}
     counts = {cmd.frame_id: 0, state.frame_id: 0}
-    ns = [0, 0]
-    for ln in open(path):
+    lines = open(path).read().splitlines()
+    for ln in lines:
         m = LINE.match(ln.strip())
         if not m:
             raise SystemExit(f"not a CAN FD candump -L line: {ln.strip()!r}")
@@ -81,15 +76,15 @@ def check(path, joints):
             if bad:
                 raise SystemExit(f"state {seq}: {bad}")
         counts[fid] += 1
-        ns[0] += fd_frame_ns(len(data), False)
-        ns[1] += fd_frame_ns(len(data), True)
     periods = counts[cmd.frame_id]
     if periods == 0 or counts[state.frame_id] == 0:
         raise SystemExit("no ping-pong frames on the bus")
+    bl = can_busload.analyse_fd(lines, periods=periods)
+    if bl["out_of_bounds"]:
+        raise SystemExit(f"{bl['out_of_bounds']} frames outside nominal <= exact <= worst")
     return {"joints": joints, "frames": sum(counts.values()), "commands": periods,
             "states": counts[state.frame_id], "cmd_len": cmd.length, "state_len": state.length,
-            "ns_per_period": {"nominal": ns[0] / periods, "worst": ns[1] / periods},
-            "load_pct_at_1khz": {"nominal": ns[0] / periods / 1e4, "worst": ns[1] / periods / 1e4}}
+            "ns_per_period": bl["ns_per_period"], "load_pct_at_1khz": bl["load_pct_at_rate"]}
 
 
 def main():
@@ -102,9 +97,10 @@ def main():
     print(f"fd_log_check: {a.joints} joints: {res['frames']} frames ({res['commands']} CMD_N{a.joints} of "
           f"{res['cmd_len']} bytes, {res['states']} STATE_N{a.joints} of {res['state_len']} bytes), every one "
           f"decoded with msgs/robot_fd.dbc, CRC, counter and values as sent; per period "
-          f"{res['ns_per_period']['nominal'] / 1e3:.1f} us nominal, {res['ns_per_period']['worst'] / 1e3:.1f} us "
-          f"worst = {res['load_pct_at_1khz']['nominal']:.1f} % / {res['load_pct_at_1khz']['worst']:.1f} % of a "
-          f"1 + 5 Mbit/s CAN FD bus at 1 kHz")
+          f"{res['ns_per_period']['exact'] / 1e3:.1f} us exact stuffing (nominal "
+          f"{res['ns_per_period']['nominal'] / 1e3:.1f}, worst {res['ns_per_period']['worst'] / 1e3:.1f}) = "
+          f"{res['load_pct_at_1khz']['exact']:.1f} % (nominal {res['load_pct_at_1khz']['nominal']:.1f} %, "
+          f"worst {res['load_pct_at_1khz']['worst']:.1f} %) of a 1 + 5 Mbit/s CAN FD bus at 1 kHz")
     if a.json:
         with open(a.json, "w") as f:
             json.dump(res, f, indent=1)

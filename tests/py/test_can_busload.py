@@ -102,3 +102,41 @@ def test_analyse_rejects_garbage():
         except ValueError:
             continue
         raise AssertionError(f"accepted {bad!r}")
+
+
+def test_fd_frame_by_hand():
+    # id 0, 12 zero bytes, CAN FD with BRS: SOF + id 11 + RRS + IDE are 14 zeros (stuff after the
+    # 5th and the 10th: 2 stuff bits before BRS, nominal rate), then FDF 1 res 0 BRS 1 ESI 0, DLC
+    # 9 = 1001, then 96 zeros (a stuff bit after every 5: 19, data rate). Nominal: 30 bits at
+    # 1 us + (5 + 96 + 4 + 17 + 6 = 128) bits at 0.2 us = 55.6 us (docs/wire.md); worst 4 us +
+    # ceil(101 / 4) = 26 data bits more. Exact to the ns.
+    assert cb.fd_frame_ns(0, bytes(12)) == (55600.0, 55600.0 + 2000.0 + 19 * 200.0, 64800.0)
+
+
+def test_fd_nominal_and_bounds():
+    # the nominal times of docs/wire.md's table (per frame: 12, 24, 48 bytes) and, for random
+    # frames of every FD length, nominal <= exact <= worst (the bound msgs/can_fd_codec.c uses)
+    assert [cb.fd_frame_ns(0xC1, bytes(n))[0] for n in (12, 24, 48)] == [55600.0, 75800.0, 114200.0]
+    rng = random.Random(7)
+    for _ in range(3000):
+        n = rng.choice(cb.FD_LENGTHS)
+        nom, exact, worst = cb.fd_frame_ns(rng.getrandbits(11), bytes(rng.getrandbits(8) for _ in range(n)))
+        assert nom <= exact <= worst
+
+
+def test_analyse_fd_log():
+    # two frames a period (an FD command of 24 bytes, a state of 48) over 2 periods: the sums are
+    # the frames' own times; a classic line is refused
+    log = ["(1.000000) vcan0 0C4##1" + "00" * 24, "(1.000100) vcan0 0D4##1" + "55" * 48,
+           "(1.001000) vcan0 0C4##1" + "00" * 24, "(1.001100) vcan0 0D4##1" + "55" * 48]
+    res = cb.analyse_fd(log, periods=2)
+    c, s = cb.fd_frame_ns(0xC4, bytes(24)), cb.fd_frame_ns(0xD4, bytes([0x55] * 48))
+    assert res["frames"] == 4 and res["out_of_bounds"] == 0
+    assert res["ns_per_period"]["exact"] == c[1] + s[1]
+    assert abs(res["load_pct_at_rate"]["nominal"] - (c[0] + s[0]) / 1e4) < 1e-9
+    try:
+        cb.analyse_fd(["(1.0) vcan0 021#0011223344556677"])
+    except ValueError:
+        pass
+    else:
+        raise AssertionError("a classic frame passed as CAN FD")

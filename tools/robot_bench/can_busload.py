@@ -20,6 +20,10 @@ Reported:
   * the load over the log's own time span (first to last frame): on vcan under an emulated CPU the
     exchange runs slower than 1 kHz, so this is lower and only says what the VM achieved.
 A vcan interface has no bitrate: every load is what the same frames WOULD take on a real bus.
+CAN FD logs (`ID##F DATA` lines, the N-joint frames of msgs/robot_fd.dbc): analyse_fd and
+fd_frame_ns (1 Mbit/s arbitration + 5 Mbit/s data, bit rate switch; exact dynamic stuffing of each
+frame between the bounds of docs/wire.md "Joint count"), used by tests/integration/fd_log_check.py;
+the command line takes classic logs.
 
 --json writes bus_load.json (docs/timing-format.md: at least bitrate_bps and load_pct; load_pct
 is the exact-stuffing load per control period). Exit 0, or 1 on a line that is not candump -L,
@@ -91,6 +95,88 @@ def frame_bits(frame_id, data, extended=False):
     nominal = len(stuffable) + TAIL_BITS
     worst = nominal + (len(stuffable) - 1) // 4
     return nominal, nominal + stuff_count(stuffable), worst
+
+
+FD_LENGTHS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64)  # by DLC code
+FD_LINE = re.compile(r"^\((?P<t>\d+\.\d+)\)\s+(?P<ifname>\S+)\s+(?P<id>[0-9A-Fa-f]{3})##(?P<flags>[0-9A-Fa-f])"
+                     r"(?P<data>[0-9A-Fa-f]*)\s*$")
+FD_ARB_BITS = 17  # SOF, id 11, RRS, IDE, FDF, res, BRS: at the nominal rate
+FD_TAIL_BITS = 13  # CRC delimiter, ACK slot + delimiter, EOF 7, intermission 3: nominal rate
+
+
+def stuff_positions(bits):
+    """Indices i of bits after which a transmitter inserts a stuff bit (5 equal bits, stuffed
+    ones counting)."""
+    out, run_bit, run = [], None, 0
+    for i, b in enumerate(bits):
+        if b == run_bit:
+            run += 1
+        else:
+            run_bit, run = b, 1
+        if run == 5:
+            out.append(i)
+            run_bit, run = 1 - b, 1
+    return out
+
+
+def fd_frame_ns(frame_id, data, nominal_bps=1_000_000, data_bps=5_000_000):
+    """(nominal, exact, worst-case) bus time in ns of a CAN FD data frame with an 11-bit id and bit
+    rate switch (ISO 11898-1:2015): at the nominal rate SOF, id, RRS, IDE, FDF, res, BRS and the
+    tail (CRC delimiter, ACK, ACK delimiter, EOF, intermission); at the data rate ESI, DLC, the
+    data, the stuff count (4), the CRC (17 bits up to 16 bytes, else 21) and its fixed stuff bits
+    (one before the stuff count, one after every 4 bits: 6 or 7). Dynamic stuff bits (SOF to the
+    end of the data): exact from the bits as sent, each at the rate of the bit it follows (after
+    BRS: the data rate); the worst case 4 at the nominal rate and ceil((5 + 8 n) / 4) at the data
+    rate (msgs/can_fd_codec.c's bound, docs/wire.md)."""
+    n = len(data)
+    dlc = FD_LENGTHS.index(n)
+    head = [0] + int_bits(frame_id, 11) + [0, 0, 1, 0, 1]  # SOF, id, RRS, IDE, FDF, res, BRS
+    stuffable = head + [0] + int_bits(dlc, 4) + bytes_to_bits(data)  # ESI 0 (error active)
+    crc, fixed = (17, 6) if n <= 16 else (21, 7)
+    t_nom, t_data = 1e9 / nominal_bps, 1e9 / data_bps
+    base_nom = FD_ARB_BITS + FD_TAIL_BITS
+    base_data = 5 + 8 * n + 4 + crc + fixed
+    nominal = base_nom * t_nom + base_data * t_data
+    pos = stuff_positions(stuffable)
+    stuff_nom = sum(1 for i in pos if i < FD_ARB_BITS - 1)
+    exact = nominal + stuff_nom * t_nom + (len(pos) - stuff_nom) * t_data
+    worst = nominal + 4 * t_nom + ((5 + 8 * n + 3) // 4) * t_data
+    return nominal, exact, worst
+
+
+def analyse_fd(lines, nominal_bps=1_000_000, data_bps=5_000_000, periods=None, period_s=1e-3):
+    """Summary of a candump -L log of CAN FD frames (`ID##F DATA`, 11-bit ids): bus time per
+    period nominal / exact / worst (fd_frame_ns) and the load it gives. Raises ValueError on a
+    line that is not such a frame."""
+    frames = 0
+    sums = [0.0, 0.0, 0.0]
+    out_of_bounds = 0
+    for lineno, raw in enumerate(lines, 1):
+        raw = raw.strip()
+        if not raw:
+            continue
+        m = FD_LINE.match(raw)
+        if not m:
+            raise ValueError(f"line {lineno}: not a CAN FD candump -L data frame: {raw!r}")
+        data = bytes.fromhex(m["data"])
+        if len(data) not in FD_LENGTHS:
+            raise ValueError(f"line {lineno}: {len(data)} data bytes (not a CAN FD length)")
+        t = fd_frame_ns(int(m["id"], 16), data, nominal_bps, data_bps)
+        if not t[0] <= t[1] <= t[2]:
+            out_of_bounds += 1
+        sums = [a + b for a, b in zip(sums, t)]
+        frames += 1
+    if frames == 0:
+        raise ValueError("no frames")
+    res = {"frames": frames, "nominal_bps": nominal_bps, "data_bps": data_bps,
+           "ns_nominal": sums[0], "ns_exact": sums[1], "ns_worst": sums[2],
+           "out_of_bounds": out_of_bounds}
+    if periods:
+        res["periods"] = periods
+        res["ns_per_period"] = {k: v / periods for k, v in zip(("nominal", "exact", "worst"), sums)}
+        res["load_pct_at_rate"] = {k: 100.0 * v * 1e-9 / period_s
+                                   for k, v in res["ns_per_period"].items()}
+    return res
 
 
 def analyse(lines, bitrate_bps=1_000_000, periods=None, period_s=1e-3):
