@@ -288,8 +288,9 @@ static int write_stats(const serve_t *s)
     fprintf(f, " \"safe_events\": %" PRIu64 ", \"safe_periods\": %" PRIu64 ", \"late_wakeups\": %" PRIu64
                ", \"extra_steps\": %" PRIu64 ",\n",
             lc->safe_events, lc->safe_periods, s->late_wakeups, s->extra_steps);
-    fprintf(f, " \"link\": {\"sent\": %u, \"received\": %u, \"rejected\": %u, \"e2e\": {", (unsigned)ls->sent,
-            (unsigned)ls->received, (unsigned)ls->rejected);
+    fprintf(f, " \"link\": {\"sent\": %u, \"received\": %u, \"rejected\": %u, \"wrong_joints\": %u, "
+               "\"e2e\": {", (unsigned)ls->sent, (unsigned)ls->received, (unsigned)ls->rejected,
+            (unsigned)ls->wrong_joints);
     for (int k = 0; k < E2E_STATUS_COUNT; ++k) {
         fprintf(f, "%s\"%s\": %u", k ? ", " : "", e2e_status_name((e2e_status_t)k), (unsigned)ls->e2e[k]);
     }
@@ -351,7 +352,9 @@ static int setup(serve_t *s, char *path, size_t path_len)
     if (proc_make_out_dir(PROG, s->o.out_dir) != 0) {
         return 2;
     }
-    if (link_open(&s->link, s->o.link_url, link_role_plant, err, sizeof err) != 0) {
+    /* the joint count is the plant kind's (the controller's must agree: msgs/link/link.h) */
+    if (link_open_joints(&s->link, s->o.link_url, link_role_plant,
+                         (unsigned)plant_kind_joints(s->sc.plant.kind), err, sizeof err) != 0) {
         fprintf(stderr, PROG ": %s\n", err);
         return 2;
     }

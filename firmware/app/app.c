@@ -400,6 +400,7 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
     }
     const float t_s = (float)cycle * APP_TS_S;
     self->mon.t_s = t_s;
+    self->mon.cycle = cycle;
     if (in != NULL) {
         for (unsigned j = 0; j < WIRE_N_JOINTS; ++j) { /* two wheels, two force axes */
             self->mon.wheel_counts[j] = in->wheel_counts[j];

@@ -177,6 +177,7 @@ typedef struct {
 /* Everything the last step saw and computed, for logging (read-only for the caller). */
 typedef struct {
     float t_s;
+    uint32_t cycle;                     /* the period index of the step (t_s = cycle T_s) */
     float q_d_rad[APP_MAX_JOINTS];
     float qd_d_rad_s[APP_MAX_JOINTS];
     float qdd_d_rad_s2[APP_MAX_JOINTS];

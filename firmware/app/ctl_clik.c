@@ -16,6 +16,17 @@
  * scenarios: docs/kinematics.md). A period the block holds (singular J, non-finite input) sends
  * u = 0 and counts in the block's err.
  * The monitor's q_d / qd_d are the block's q_k / qdot_k (the joint reference it generates).
+ * Skipped periods: the block is the reference of a plant that integrates whatever command it
+ * holds, so it must integrate every period too. A step n periods after the last one (the port
+ * skipped n - 1 periods, e.g. a late wake-up in real time) first steps the block for the missed
+ * periods (x_d at their times), then for this one; the plant held the last command over them,
+ * so the two differ by T |u_k - u_(k-1)| ~ T^2 |qdd| per missed period instead of T |u|. At most
+ * APP_CLIK_MAX_CATCHUP periods are caught up (counted in catch_up); a longer jump or one backwards
+ * steps once (counted in gaps).
+ * Restart: after app_init the block starts at the start posture (the plant's, to its double
+ * rounding); after a reset that follows steps (a fault clear: app_clear_fault) at the measured
+ * posture, so the arm is not sent back to the start (bumpless, as the other laws restart from the
+ * current measurement).
  *
  *   clik_pinv       n_joints = 3 planar arm (a1..a3), r = 2: eq. (3.72) with the null-space term
  *                   (3.55) of gain k0 on the distance from the obstacle (Solution 3.9);
@@ -119,6 +130,23 @@ static void clik_law_reset(app_t *self)
     }
     s->dist_m = 0.0f;
     s->status = (uint8_t)clik_ok;
+    s->started = 0u;
+    s->last_cycle = 0u;
+}
+
+/* x_d and xdot_d at the law's time of period cycle. */
+static void desired(const app_t *self, uint32_t cycle, float x_d[CLIK_MAX_TASK],
+                    float xdot_d[CLIK_MAX_TASK])
+{
+    const app_clik_cfg_t *c = &self->cfg.clik;
+    const app_clik_state_t *s = &self->cs.clik;
+    const traj_point_f32_t sp =
+        traj_harmonic_f32_eval(&s->law, (float)cycle * APP_TS_S - c->t0_s);
+    for (unsigned i = 0; i < s->blk.r; ++i) {
+        const float d = c->x1[i] - c->x0[i];
+        x_d[i] = c->x0[i] + sp.q_rad * d;
+        xdot_d[i] = sp.qd_rad_s * d;
+    }
 }
 
 static void clik_law_step(app_t *self, float u[APP_MAX_JOINTS])
@@ -126,18 +154,35 @@ static void clik_law_step(app_t *self, float u[APP_MAX_JOINTS])
     const app_clik_cfg_t *c = &self->cfg.clik;
     app_clik_state_t *s = &self->cs.clik;
     const unsigned n = s->blk.n, r = s->blk.r;
-    const traj_point_f32_t sp = traj_harmonic_f32_eval(&s->law, self->mon.t_s - c->t0_s);
+    const uint32_t cycle = self->mon.cycle;
     float xdot_d[CLIK_MAX_TASK];
-    for (unsigned i = 0; i < r; ++i) {
-        const float d = c->x1[i] - c->x0[i];
-        s->x_d[i] = c->x0[i] + sp.q_rad * d;
-        xdot_d[i] = sp.qd_rad_s * d;
+    clik_out_f32_t out;
+    /* the periods the port skipped since the last step (the header): the block steps for them */
+    const uint32_t gap = s->started ? cycle - s->last_cycle : 1u;
+    if (gap - 1u >= APP_CLIK_MAX_CATCHUP) { /* 0 (a repeat or backwards) or too long */
+        s->gaps += (s->started && s->gaps < UINT32_MAX) ? 1u : 0u;
+    } else {
+        for (uint32_t k = gap - 1u; k > 0u; --k) {
+            desired(self, cycle - k, s->x_d, xdot_d);
+            (void)clik_step_f32(&s->blk, s->x_d, xdot_d, &out); /* a hold is counted in blk.err */
+            s->catch_up += s->catch_up < UINT32_MAX ? 1u : 0u;
+        }
     }
+    if (!s->started && s->ran) { /* restarted by a clear: from where the arm is */
+        float q_m[KIN_MAX_JOINTS];
+        for (unsigned j = 0; j < n; ++j) {
+            q_m[j] = self->mon.q_rad[j];
+        }
+        (void)clik_reset_f32(&s->blk, q_m); /* a non-finite measurement keeps the block's q */
+    }
+    s->started = 1u;
+    s->ran = 1u;
+    s->last_cycle = cycle;
+    desired(self, cycle, s->x_d, xdot_d);
     float q_k[KIN_MAX_JOINTS];
     for (unsigned j = 0; j < n; ++j) {
         q_k[j] = s->blk.q[j];
     }
-    clik_out_f32_t out;
     const clik_status_t st = clik_step_f32(&s->blk, s->x_d, xdot_d, &out);
     s->status = (uint8_t)st;
     for (unsigned i = 0; i < r; ++i) {

@@ -48,7 +48,17 @@ typedef struct {
     float e[CLIK_MAX_TASK];       /* monitor: e_k = x_d - x(q_k) */
     float dist_m;                 /* monitor: the obstacle distance w(q_k) (0 without one) */
     uint8_t status;               /* monitor: the last clik_status_t */
+    uint8_t started;              /* a step ran since the reset */
+    uint8_t ran;                  /* a step ran since the init (kept by a reset) */
+    uint32_t last_cycle;          /* the period of the last step */
+    uint32_t catch_up;            /* counter: periods the block stepped for without a step of the
+                                     law (the port skipped them: a late wake-up) */
+    uint32_t gaps;                /* counter: period jumps beyond APP_CLIK_MAX_CATCHUP (or back) */
 } app_clik_state_t;
+
+/* The most periods one step catches up on (a skipped run of the port's periods); beyond it the
+ * block steps once and the jump is counted in gaps. */
+#define APP_CLIK_MAX_CATCHUP 50u
 
 #ifndef APP_LAWS_CLIK /* linked in this image (app_laws.h) */
 #define APP_LAWS_CLIK APP_LAWS_ALL

@@ -1,7 +1,7 @@
 """Checks a `candump -L` log of a CAN FD ping-pong (tests/msgs/link_pingpong.c --joints J over
 socketcan:// on a CAN FD vcan) against msgs/robot_fd.dbc and prints its bus load.
 
-    fd_log_check.py LOG --joints J [--json OUT]
+    fd_log_check.py LOG --joints J [--json OUT] [--run DIR]
 
 Every line must be a CAN FD frame (candump's `ID##F DATA`, F with the bit rate switch flag) of the
 J-joint CMD or STATE message, and decode with cantools from the generated database alone; its
@@ -11,6 +11,10 @@ seq (link_pingpong.c: mode (seq + j) % 4, u (seq % 2001) * 0.5 - 500 + j within 
 0.001, the state's Gray word (seq ^ seq >> 1) + j, incremental counts (seq % 30000) times +1 / -1
 by joint parity mod 2^16, wheel seq % 1000, force seq % 2000, status seq & 0x1F). A state's seq is
 its CMD_SEQ (the run has fewer than 65536 exchanges).
+--run DIR: the log of a controller run instead (DIR its run folder: ctl.csv, timing.csv); every
+command frame's modes and u are then the ones the controller recorded for that command (the row of
+timing.csv whose cmd_seq is the frame's SEQ), u within half the frame's LSB of 0.001; the states
+are checked by their CRC and counter only (their words are the plant's).
 
 Bus load (what the frames would take on a real bus at 1 Mbit/s arbitration + 5 Mbit/s data, per
 exchange = one control period at 1 kHz): robot-bench can-busload's CAN FD analysis of the log
@@ -37,7 +41,22 @@ def expect_cmd(seq, j):
     return (seq + j) % 4, (seq % 2001) * 0.5 - 500.0 + j
 
 
-def check(path, joints):
+def run_commands(run_dir, joints):
+    """{cmd_seq: (modes, us)} of a controller run folder (ctl.csv and timing.csv, row by row)."""
+    import csv
+    with open(f"{run_dir}/ctl.csv") as f:
+        ctl = list(csv.DictReader(f))
+    with open(f"{run_dir}/timing.csv") as f:
+        tim = list(csv.DictReader(f))
+    out = {}
+    for c, t in zip(ctl, tim):
+        out[int(t["cmd_seq"])] = ([int(c[f"mode{j + 1}"]) for j in range(joints)],
+                                  [float(c[f"u{j + 1}"]) for j in range(joints)])
+    return out
+
+
+def check(path, joints, run_dir=None):
+    sent = run_commands(run_dir, joints) if run_dir else None
     db = cantools.database.load_file("msgs/robot_fd.dbc")
     cmd = db.get_message_by_name(f"CMD_N{joints}")
     state = db.get_message_by_name(f"STATE_N{joints}")
@@ -59,7 +78,18 @@ def check(path, joints):
         if fid in last and sig["COUNTER"] != (last[fid] + 1) % 16:
             raise SystemExit(f"0x{fid:03X}: counter {sig['COUNTER']} after {last[fid]}")
         last[fid] = sig["COUNTER"]
-        if fid == cmd.frame_id:
+        if fid == cmd.frame_id and sent is not None:
+            seq = sig["SEQ"]
+            if seq not in sent:
+                raise SystemExit(f"command {seq} is not in the run's timing.csv")
+            modes, us = sent[seq]
+            for j in range(joints):
+                if sig[f"MODE_{j}"] != modes[j] or abs(sig[f"U_{j}"] - us[j]) > 0.0005 + 1e-9 * abs(us[j]):
+                    raise SystemExit(f"command {seq} joint {j}: {sig[f'MODE_{j}']}, {sig[f'U_{j}']} "
+                                     f"on the bus, {modes[j]}, {us[j]} recorded")
+        elif sent is not None:
+            pass  # the plant's words: CRC and counter checked above
+        elif fid == cmd.frame_id:
             seq = sig["SEQ"]
             for j in range(joints):
                 mode, u = expect_cmd(seq, j)
@@ -78,7 +108,7 @@ def check(path, joints):
         counts[fid] += 1
     periods = counts[cmd.frame_id]
     if periods == 0 or counts[state.frame_id] == 0:
-        raise SystemExit("no ping-pong frames on the bus")
+        raise SystemExit("no frames of the message pair on the bus")
     bl = can_busload.analyse_fd(lines, periods=periods)
     if bl["out_of_bounds"]:
         raise SystemExit(f"{bl['out_of_bounds']} frames outside nominal <= exact <= worst")
@@ -92,8 +122,10 @@ def main():
     ap.add_argument("log")
     ap.add_argument("--joints", type=int, required=True)
     ap.add_argument("--json")
+    ap.add_argument("--run", help="a controller run's folder: check its commands, not the "
+                    "ping-pong's")
     a = ap.parse_args()
-    res = check(a.log, a.joints)
+    res = check(a.log, a.joints, a.run)
     print(f"fd_log_check: {a.joints} joints: {res['frames']} frames ({res['commands']} CMD_N{a.joints} of "
           f"{res['cmd_len']} bytes, {res['states']} STATE_N{a.joints} of {res['state_len']} bytes), every one "
           f"decoded with msgs/robot_fd.dbc, CRC, counter and values as sent; per period "

@@ -9,20 +9,32 @@
 #     paced at 1 kHz over socketcan://vcan0 --joints J: it must PASS (every command and state
 #     checked field by field, every state E2E ok, nothing rejected);
 #   - on vcan1 set to classic CAN (mtu 16), opening 4 joints must fail (exit 2) with the one line
-#     naming the classic bus load (msgs/link/link_frames.c).
+#     naming the classic bus load (msgs/link/link_frames.c);
+#   - a four-joint run: bin/controller and `bin/host_sim serve` (static, CAN-only: make
+#     static-can) run Problem 3.22 (scenarios/p3_22_inverse.ini, the SCARA, 4 joints) in lockstep
+#     for RUN_S s over socketcan://vcan0 in CAN FD while candump logs the bus.
 # On the host:
 #   - the J = 1, 3, 4 logs: every frame a CAN FD frame of the J-joint CMD or STATE message that
 #     decodes with cantools from msgs/robot_fd.dbc, with a valid E2E CRC, counter +1 mod 16 per id,
 #     and the values the ping-pong sent (tests/integration/fd_log_check.py); at least EXCHANGES
 #     frames of each message (warm-up and the stop command come on top);
 #   - the J = 2 log: only the classic 8-byte frames of msgs/robot.dbc (2 joints never use FD);
-#   - the refusal line: exact.
+#   - the refusal line: exact;
+#   - the four-joint run: both programs exit 0; every frame on the bus a CMD_N4 or STATE_N4 that
+#     decodes with cantools from msgs/robot_fd.dbc, CRC and counter right, every command's modes and
+#     u those the controller recorded for it (within the frame's 0.0005, half its LSB); and the
+#     plant's joints at the end equal the in-process run's (bin/harness on the host, no codec)
+#     within the codec's rounding integrated: the kinematic plant integrates u rounded to 0.001
+#     (|error| <= 0.0005 per period), so after N periods |q_vm - q| <= N T 0.0005 (1e-3 rad at 2 s).
 # Figures printed per J: the frames per period and their bus load at 1 Mbit/s + 5 Mbit/s
 # (nominal, worst-case stuffing), and the ping-pong's rtt (TCG VM: a figure, not judged).
-# Environment: BUILD_DIR (default build), EXCHANGES (default 300), VCAN_FORCE_VM=1.
+# Environment: BUILD_DIR (default build), EXCHANGES (default 300), RUN_S (default 2),
+# VCAN_FORCE_VM=1.
 set -euo pipefail
 . "$(dirname "$0")/vm_lib.sh"
 exchanges=${EXCHANGES:-300}
+run_s=${RUN_S:-2}
+run_scen=p3_22_inverse
 
 bin=$build/vm
 mkdir -p "$bin"
@@ -32,6 +44,9 @@ gcc -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -DLINK_NO_LCM -O2 -stat
   -I"$build/gen/can" -o "$bin/fd_link_pingpong" tests/msgs/link_pingpong.c \
   $(make --no-print-directory -s BUILD="$build" print-link-src LINK_NO_LCM=1) -lm \
   || fail "cannot build tests/msgs/link_pingpong.c statically"
+make --no-print-directory BUILD="$build" static-can "$build/bin/harness" >"$work/build.log" 2>&1 || {
+  tail -20 "$work/build.log"; fail "make static-can $build/bin/harness failed"; }
+cp "$build/static/bin/controller" "$build/static/bin/host_sim" "$bin/"
 
 cat > "$work/guest.sh" <<'GUEST'
 set -u
@@ -55,6 +70,25 @@ for j in 1 3 4 2; do
   echo "PINGPONG_RC_J$j=$r" >> "$OUT/fd.env"
   [ "$r" -eq 0 ] || rc=1
 done
+# the four-joint run (Problem 3.22) in lockstep, the bus logged
+candump -L -r 1048576 "$IFACE" > "$OUT/candump_run.log" &
+cpid=$!
+i=0
+until grep -v 'no entry' /proc/net/can/rcvlist_all 2>/dev/null | grep -qw "$IFACE"; do
+  i=$((i + 1)); [ "$i" -le 200 ] || { echo "candump did not start"; exit 1; }; sleep 0.05
+done
+mkdir -p "$OUT/run"
+"$D/host_sim" serve --scenario "$D/$RUN_SCEN.ini" --link "socketcan://$IFACE" --mode lockstep \
+  --duration "$RUN_S" --out "$OUT/run" --quiet > "$OUT/run_sim.txt" 2>&1 &
+spid=$!
+"$D/controller" --scenario "$D/$RUN_SCEN.ini" --link "socketcan://$IFACE" --mode lockstep \
+  --duration "$RUN_S" --out "$OUT/run" --quiet > "$OUT/run_ctl.txt" 2>&1
+echo "RUN_CTL_RC=$?" >> "$OUT/fd.env"
+wait "$spid"
+echo "RUN_SIM_RC=$?" >> "$OUT/fd.env"
+sleep 0.3
+kill -INT "$cpid"
+wait "$cpid"
 ip link add dev vcan1 type vcan && ip link set vcan1 mtu 16 && ip link set up vcan1
 "$D/fd_link_pingpong" --open socketcan://vcan1 4 > "$OUT/refusal.txt" 2>&1
 echo "REFUSAL_RC=$?" >> "$OUT/fd.env"
@@ -68,17 +102,21 @@ if vm_try_native vcanfd; then
   echo "$name: host kernel has vcan: running natively on $native_if"
   mode=native
   D=$work/d; mkdir -p "$D"
-  cp "$bin/fd_link_pingpong" "$D/"
+  cp "$bin/fd_link_pingpong" "$bin/controller" "$bin/host_sim" "scenarios/$run_scen.ini" "$D/"
   set +e
-  D=$D OUT=$out IFACE=$native_if EXCHANGES=$exchanges sh "$work/guest.sh" | tee "$work/run.log"
+  D=$D OUT=$out IFACE=$native_if EXCHANGES=$exchanges RUN_S=$run_s RUN_SCEN=$run_scen \
+    sh "$work/guest.sh" | tee "$work/run.log"
   rc=${PIPESTATUS[0]}
   set -e
 else
   mode=vm
   vm_need_vm
   set +e
-  tools/vm/run.sh --file "$bin/fd_link_pingpong:/work/fd_link_pingpong" --script "$work/guest.sh" \
-    --out "$out" --timeout 300 --env IFACE=vcan0 --env EXCHANGES="$exchanges" 2>&1 | tee "$work/run.log"
+  tools/vm/run.sh --file "$bin/fd_link_pingpong:/work/fd_link_pingpong" \
+    --file "$bin/controller:/work/controller" --file "$bin/host_sim:/work/host_sim" \
+    --file "scenarios/$run_scen.ini:/work/$run_scen.ini" --script "$work/guest.sh" \
+    --out "$out" --timeout 300 --env IFACE=vcan0 --env EXCHANGES="$exchanges" \
+    --env RUN_S="$run_s" --env RUN_SCEN="$run_scen" 2>&1 | tee "$work/run.log"
   rc=${PIPESTATUS[0]}
   set -e
 fi
@@ -123,6 +161,30 @@ for ln in open(sys.argv[1]):
 print("2 joints: %d classic frames, every one a msgs/robot.dbc message" % n)
 sys.exit(0 if n > 0 else 1)
 PY
+
+# the four-joint run: exits, the bus against the database and the controller's record, the plant
+# against the in-process run
+[ "${RUN_CTL_RC:-x}" = 0 ] || fail "the 4-joint run's controller exited ${RUN_CTL_RC:-?}: $(tail -2 "$out/run_ctl.txt")"
+[ "${RUN_SIM_RC:-x}" = 0 ] || fail "the 4-joint run's host_sim exited ${RUN_SIM_RC:-?}: $(tail -2 "$out/run_sim.txt")"
+PYTHONPATH=$top/tools${PYTHONPATH:+:$PYTHONPATH} "$py" tests/integration/fd_log_check.py \
+  "$out/candump_run.log" --joints 4 --run "$out/run" --json "$out/bus_load_run.json" \
+  || fail "the 4-joint run's bus log does not check out"
+"$build/bin/harness" --scenario "scenarios/$run_scen.ini" --duration "$run_s" --log "$work/ref.csv" \
+  --quiet || fail "bin/harness on $run_scen exited $?"
+"$py" - "$out/run/plant.csv" "$work/ref.csv" "$run_s" <<'PY' || fail "the 4-joint run's plant is not the in-process one's"
+import csv, sys
+vm = list(csv.DictReader(open(sys.argv[1])))
+ref = list(csv.DictReader(open(sys.argv[2])))
+n = round(float(sys.argv[3]) / 1e-3)
+bound = n * 1e-3 * 0.0005  # the codec's rounding of u, integrated (the script's header)
+row_vm = next(r for r in vm if round(float(r["t_s"]) / 1e-3) == n - 1)
+row_ref = ref[n - 1]
+worst = max(abs(float(row_vm[f"q{j}_rad"]) - float(row_ref[f"q{j}_rad"])) for j in (1, 2, 3, 4))
+print(f"4-joint run over CAN FD: the plant's joints at {n - 1} periods within {worst:.3g} of the "
+      f"in-process run's (bound {bound:.3g})")
+sys.exit(0 if worst <= bound else 1)
+PY
+echo "$name: 4 joints, $run_scen over CAN FD in lockstep: $("$py" -c "import json; r = json.load(open('$out/bus_load_run.json')); print(r['frames'], 'frames,', r['commands'], 'commands; bus load at 1 kHz', r['load_pct_at_1khz'])")"
 
 vm_times "$work/run.log"
 echo "$name: mode=$mode boot_s=${boot:-n/a} guest_script_s=${script_s:-n/a}"

@@ -39,6 +39,7 @@
 
 #include "firmware/app/app.h"
 #include "tests/common/conf_util.h"
+#include "host_sim/plant_wire.h"
 #include "tools/harness/harness.h"
 
 #define PI 3.141592653589793
@@ -181,6 +182,66 @@ static void test_p3_22_inverse_and_transpose(void **state)
     assert_int_equal(inv.fault_bits | tra.fault_bits, 0);
 }
 
+/* One period the port skips (a late wake-up): the plant integrates the command it holds, the
+ * controller does not step (harness.h's step without the controller's part). */
+static void skip_period(harness_t *h)
+{
+    plant_sense(&h->plant, &h->sens);
+    plant_input_t in;
+    (void)plant_wire_input(&h->plant, &h->cmd, &in); /* the command held from the last period */
+    plant_step(&h->plant, &in);
+    h->cycle++;
+}
+
+/* Skipped periods in real time: the block steps for them (ctl_clik.c), so the plant, which kept
+ * integrating the held command, stays with it. 3.22 inverse with one period skipped every 150 ms
+ * of the motion (13 skips): after each the plant and the block differ by T |u_k - u_(k-1)| =
+ * T^2 |qdd| <= 1e-6 x 5 rad/s^2 (the joints' largest acceleration along the harmonic path) per
+ * skip, 6.5e-5 rad in all, ~1e-4 m at the tip with ||J|| <= 1.5: bound 2e-4 (m, rad) on the true
+ * end error; a block that did not catch up would be T |u| <= 1.6e-3 rad off per skip (~2e-2 in
+ * all), a hundred times more. Then a fault clear: the block restarts from the measured posture,
+ * so the first command after it stays at the velocity scale of the motion (|u| < 2 rad/s, the
+ * run's largest is 1.63), where a restart at the start posture would command (q_0 - q) / T. */
+static void test_skipped_periods_and_clear(void **state)
+{
+    (void)state;
+    harness_t *h = conf_load("scenarios/p3_22_inverse.ini");
+    const long n = lround(h->duration_s / (double)APP_TS_S);
+    unsigned skips = 0u;
+    for (long k = 0; k < n; ++k) {
+        if (k > 0 && k <= 2000 && k % 150 == 0) {
+            skip_period(h);
+            skips++;
+            continue;
+        }
+        harness_step(h);
+    }
+    assert_int_equal(skips, 13u);
+    assert_int_equal(h->app.cs.clik.catch_up, 13u);
+    assert_int_equal(h->app.cs.clik.gaps, 0u);
+    const double x1[4] = {0.0, 0.8, 0.5, PI / 2.0};
+    const double xt[4] = {h->sens.truth.tip_m[0], h->sens.truth.tip_m[1], h->sens.truth.tip_z_m,
+                          h->sens.truth.tip_phi_rad};
+    double e2 = 0.0;
+    for (unsigned i = 0; i < 4u; ++i) {
+        e2 += (x1[i] - xt[i]) * (x1[i] - xt[i]);
+    }
+    print_message("clik: 3.22 inverse with %u skipped periods: end error %.3g\n", skips, sqrt(e2));
+    assert_true(sqrt(e2) < 2e-4);
+    /* a fault and its clear (the port's cycle_clear path: app_clear_fault), then one period */
+    app_latch_fault(&h->app, APP_FAULT_WATCHDOG);
+    harness_step(h);
+    app_clear_fault(&h->app);
+    harness_step(h);
+    double umax = 0.0;
+    for (unsigned j = 0; j < 4u; ++j) {
+        umax = fmax(umax, fabs((double)h->cmd.u[j]));
+    }
+    print_message("clik: after the clear u = [%g %g %g %g], q_m = [%g %g %g %g], blk = [%g %g %g %g]\n", (double)h->cmd.u[0], (double)h->cmd.u[1], (double)h->cmd.u[2], (double)h->cmd.u[3], (double)h->app.mon.q_rad[0], (double)h->app.mon.q_rad[1], (double)h->app.mon.q_rad[2], (double)h->app.mon.q_rad[3], (double)h->app.cs.clik.blk.q[0], (double)h->app.cs.clik.blk.q[1], (double)h->app.cs.clik.blk.q[2], (double)h->app.cs.clik.blk.q[3]);
+    assert_true(umax < 2.0);
+    free(h);
+}
+
 /* The joint count is the law's: a two-joint law refused with three joints, the CLIK laws refused
  * on a count their kinematics do not have, each with app_err_joints. */
 static void test_joint_count_refused(void **state)
@@ -216,6 +277,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_p3_21_obstacle_avoidance),
         cmocka_unit_test(test_p3_22_inverse_and_transpose),
+        cmocka_unit_test(test_skipped_periods_and_clear),
         cmocka_unit_test(test_joint_count_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -154,6 +154,8 @@ DERIVED = {
     "w85_rad": _step_ref(W_8_5),
     "e1_mrad": lambda L: 1e3 * col(L, "e1_rad"),
     "e2_mrad": lambda L: 1e3 * col(L, "e2_rad"),
+    "e3_mrad": lambda L: 1e3 * col(L, "e3_rad"),
+    "e4_mrad": lambda L: 1e3 * col(L, "e4_rad"),
     # armature current: harness log i_a_a, plant log ia1_a
     "i_arm_a": lambda L: col(L, "i_a_a") if "i_a_a" in L else col(L, "ia1_a"),
     "tip_xc_m": lambda L_: _tip_c(L_, 0),
@@ -321,6 +323,17 @@ FIGURES = {
         "3.22", "p3_22_transpose", "SCARA, analytical Jacobian transpose", "Fig. S3.9", 4,
         P("phi_d - phi (rad)", [L("e_phi_rad", "orientation error (true)", "-", color="C3")],
           title="end-effector orientation error")),
+    # -------------------------------------------------------------- Ch. 7, the SCARA
+    "p7_3_scara": F("Problem 7.3: the SCARA's dynamics, 100 N m on joint 1, joint 3 held against "
+                    "gravity, joint 4 free", "no figure in the manual (the model of Solution 7.3)",
+                    [("p7_3_scara", "p7_3_scara")],
+                    [P("q (rad; d3 m)", [L("q1_rad", "theta1", "-"), L("q2_rad", "theta2", "--"),
+                                         L("q3_rad", "d3", "-."), L("q4_rad", "theta4", ":")],
+                       title="joint positions"),
+                     P("phi (rad)", [L("tip_phi_rad", "phi = theta1 + theta2 + theta4", "-",
+                                       color="C3")],
+                       title="the last link's absolute angle (no torque on joint 4: constant)")],
+                    (2, 1), "plant-only scenario: host_sim run with its [input]"),
     # -------------------------------------------------------------- Ch. 4, on the arm
     "p4_1": _traj_fig("4.1", "p4_1", "quintic q_i = 1, q_f = 4, t_f = 2", "Fig. S4.1"),
     "p4_2": _traj_fig("4.2", "p4_2", "raised-cosine timing law, k = 1.5", "Fig. S4.2"),

@@ -171,7 +171,7 @@ def measures(tr, info):
         f = np.stack([p["f_x_n"][last], p["f_y_n"][last]], axis=1)
         m["force_n"] = float(np.mean(-(f @ yc)))
     if info["kind"] in CLIK_KINDS:
-        e = clik_task_error(tr)
+        e = clik_task_error(tr, info)
         m["end_task_e"] = float(np.max(e[tr["t"] >= tr["t"][-1] - 0.5]))
         m["max_task_e"] = float(np.max(e))
         if np.isfinite(p["clearance_m"]).any():
@@ -183,13 +183,14 @@ def measures(tr, info):
 CLIK_KINDS = ("planar3_kin", "scara_kin")
 
 
-def clik_task_error(tr):
-    """||x_d - x_true|| per controller row: the CLIK law's desired task (ctl.csv x_d1..x_d4) at
-    the instant of the state it used against the plant's true tip (x, y; the SCARA's p_z and phi
-    too) at that state."""
+def clik_task_error(tr, info):
+    """||x_d - x_true|| per controller row: the CLIK law's desired task (ctl.csv x_d1..) at the
+    instant of the state it used against the plant's true tip at that state: x, y (the planar
+    arm's task), and the SCARA's p_z and phi too."""
     c, p = tr["ctl"][tr["ok"]], tr["plant"][tr["rows"]]
     true = [p["tip_x_m"], p["tip_y_m"], p["tip_z_m"], p["tip_phi_rad"]]
-    e2 = sum((c[f"x_d{i}"] - true[i - 1]) ** 2 for i in (1, 2, 3, 4))
+    r = 4 if info["kind"] in ("scara_kin", "scara") else 2
+    e2 = sum((c[f"x_d{i}"] - true[i - 1]) ** 2 for i in range(1, r + 1))
     return np.sqrt(e2)
 
 
@@ -493,7 +494,7 @@ def plant_lines(tr, info):
                      f"tip; the joint reference is not used)")
         return lines
     if info["kind"] in CLIK_KINDS:
-        e = clik_task_error(tr)
+        e = clik_task_error(tr, info)
         t = tr["t"]
         lines.append(f"task error ||x_d - x|| (true tip{', p_z, phi' if info['kind'] == 'scara_kin' else ''}): "
                      f"max {float(np.max(e)):.3g} during the run, {float(np.max(e[t >= t[-1] - 0.5])):.3g} "

@@ -175,12 +175,12 @@ static void write_link_json(FILE *f, const link_stats_t *ls)
     fprintf(f, " \"link\": {\"sent\": %u, \"send_errors\": %u, \"received\": %u, \"rejected\": %u, "
                "\"incomplete\": %u, \"bus_errors\": %u, \"saturated\": %u, \"rx_errors\": %u, "
                "\"undecodable\": %u, \"wrong_length\": %u, \"stale_seq\": %u, \"bad_mac\": %u, "
-               "\"foreign_cmds\": %u, \"e2e\": {",
+               "\"foreign_cmds\": %u, \"wrong_joints\": %u, \"e2e\": {",
             (unsigned)ls->sent, (unsigned)ls->send_errors, (unsigned)ls->received,
             (unsigned)ls->rejected, (unsigned)ls->incomplete, (unsigned)ls->bus_errors,
             (unsigned)ls->saturated, (unsigned)ls->rx_errors, (unsigned)ls->undecodable,
             (unsigned)ls->wrong_length, (unsigned)ls->stale_seq, (unsigned)ls->bad_mac,
-            (unsigned)ls->foreign_cmds);
+            (unsigned)ls->foreign_cmds, (unsigned)ls->wrong_joints);
     for (int s = 0; s < E2E_STATUS_COUNT; ++s) {
         fprintf(f, "%s\"%s\": %u", s ? ", " : "", e2e_status_name((e2e_status_t)s),
                 (unsigned)ls->e2e[s]);

@@ -377,7 +377,9 @@ static int setup(ctl_t *c)
     } else if (proc_make_out_dir(PROG, c->o.out_dir) != 0) {
         return 2;
     }
-    if (link_open(&c->link, c->o.link_url, link_role_controller, err, sizeof err) != 0) {
+    /* the joint count is the configuration's (the plant's must agree: msgs/link/link.h) */
+    if (link_open_joints(&c->link, c->o.link_url, link_role_controller, c->app.cfg.n_joints, err,
+                         sizeof err) != 0) {
         fprintf(stderr, PROG ": %s\n", err);
         return 2;
     }
