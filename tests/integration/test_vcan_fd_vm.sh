@@ -52,14 +52,18 @@ cat > "$work/guest.sh" <<'GUEST'
 set -u
 D=${D:-/work}
 rc=0
-echo "MTU_VCAN0=$(cat /sys/class/net/$IFACE/mtu)" > "$OUT/fd.env"
-for j in 1 3 4 2; do
-  candump -L -r 1048576 "$IFACE" > "$OUT/candump_j$j.log" &
+# candump -L of $IFACE into $1, in the background (cpid), once it listens
+dump_start() {
+  candump -L -r 1048576 "$IFACE" > "$1" &
   cpid=$!
   i=0
   until grep -v 'no entry' /proc/net/can/rcvlist_all 2>/dev/null | grep -qw "$IFACE"; do
     i=$((i + 1)); [ "$i" -le 200 ] || { echo "candump did not start"; exit 1; }; sleep 0.05
   done
+}
+echo "MTU_VCAN0=$(cat /sys/class/net/$IFACE/mtu)" > "$OUT/fd.env"
+for j in 1 3 4 2; do
+  dump_start "$OUT/candump_j$j.log"
   "$D/fd_link_pingpong" "socketcan://$IFACE" "$EXCHANGES" --joints "$j" --period-us 1000 \
     > "$OUT/pingpong_j$j.txt" 2>&1
   r=$?
@@ -71,12 +75,7 @@ for j in 1 3 4 2; do
   [ "$r" -eq 0 ] || rc=1
 done
 # the four-joint run (Problem 3.22) in lockstep, the bus logged
-candump -L -r 1048576 "$IFACE" > "$OUT/candump_run.log" &
-cpid=$!
-i=0
-until grep -v 'no entry' /proc/net/can/rcvlist_all 2>/dev/null | grep -qw "$IFACE"; do
-  i=$((i + 1)); [ "$i" -le 200 ] || { echo "candump did not start"; exit 1; }; sleep 0.05
-done
+dump_start "$OUT/candump_run.log"
 mkdir -p "$OUT/run"
 "$D/host_sim" serve --scenario "$D/$RUN_SCEN.ini" --link "socketcan://$IFACE" --mode lockstep \
   --duration "$RUN_S" --out "$OUT/run" --quiet > "$OUT/run_sim.txt" 2>&1 &

@@ -118,7 +118,7 @@ static void step_can(harness_t *h, can_hop_t *c, simlog_t *plog)
     plant_input_t in;
     (void)plant_wire_input(&h->plant, &c->cmd_plant, &in); /* serve's path, range check included */
     const app_monitor_t *m = &h->app.mon;
-    double e[APP_N_JOINTS];
+    double e[APP_MAX_JOINTS] = {0.0};
     harness_track(h, e); /* the statistics of harness_step, on the app's u before the codec */
     if (h->log != NULL) {
         fprintf(h->log, "%.3f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%u,"
