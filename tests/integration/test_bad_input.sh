@@ -176,7 +176,8 @@ set_ctl_cases() { # prog label argv...
   local prog=$1 l=$2; shift 2
   check "$prog" "${l}--set bad controller number" "$prog: --set controller.joint1.kp=abc: expected a number|got 'abc' (not a number)" -- "$@" --set controller.joint1.kp=abc
   check "$prog" "${l}--set unknown controller key" "--set controller.joint1.kpp=1|'kpp'" -- "$@" --set controller.joint1.kpp=1
-  check "$prog" "${l}--set unknown controller section" "--set controller.joint3.kp=1|controller.joint1 or controller.joint2" -- "$@" --set controller.joint3.kp=1
+  check "$prog" "${l}--set unknown controller section" "--set controller.joint5.kp=1|controller.joint1 .. controller.joint4" -- "$@" --set controller.joint5.kp=1
+  check "$prog" "${l}--set a joint the controller does not drive" "[controller.joint3]: the controller drives 2 joints" -- "$@" --set controller.joint3.kp=1
   check "$prog" "${l}--set bad controller kind" "--set controller.kind=no_such_law|no_such_law" -- "$@" --set controller.kind=no_such_law
   check "$prog" "${l}--set rejected gain" "p8_5.ini: [controller]|gain" -- "$@" --set controller.joint1.kp=-25
   check "$prog" "${l}--set later error wins over none" "--set controller.joint1.kv=x" -- "$@" --set controller.joint1.kp=6.25 --set controller.joint1.kv=x

@@ -22,6 +22,8 @@ typedef struct {
     scenario_file_t file; /* the input, line syntax and first error (msgs/host/scenario_file.h) */
     const char *name;     /* the scenario's path: [plan] file is relative to its directory */
     char plan[1024];      /* [plan] file, resolved ("" none), read by finish() after the lines */
+    unsigned joint_sections; /* bit j: a [controller.joint<j+1>] or [trajectory.joint<j+1>] key */
+    char joint_section[40];  /* the first such section of the highest joint, for the error */
 } ctx_t;
 
 /* The controller's sections. A group names the keys of entries[] a section takes; joints says
@@ -349,6 +351,11 @@ static void set_entry(ctx_t *c, const entry_t *e, const section_t *sec, const ch
     if (parse_value(c, e, section, key, value, bits) != 0) {
         return;
     }
+    if (e->stride > 0u && !e->both && sec->joints != 0u && (sec->joints & (sec->joints - 1u)) == 0u &&
+        sec->joints > c->joint_sections) { /* one joint's section: checked against n_joints */
+        c->joint_sections |= sec->joints;
+        (void)snprintf(c->joint_section, sizeof c->joint_section, "%s", section);
+    }
     for (unsigned j = 0u; j < APP_MAX_JOINTS; ++j) {
         if (joints & (1u << j)) {
             memcpy(base + e->offset + j * e->stride, bits, size);
@@ -513,6 +520,15 @@ static ctl_scenario_status_t finish(ctx_t *c, int rc, int open_errno, const char
     }
     if (c->plan[0] != '\0' && load_plan(c, name, cfg, err, err_len) != 0) {
         return ctl_scenario_err_syntax;
+    }
+    /* a joint's section beyond the joints the controller drives: its keys would not be used */
+    if ((c->joint_sections >> cfg->n_joints) != 0u) {
+        if (err != NULL && err_len > 0u) {
+            snprintf(err, err_len, "%s: [%s]: the controller drives %u joints ([controller] "
+                     "n_joints = %u): this section's keys would not be used", name,
+                     c->joint_section, (unsigned)cfg->n_joints, (unsigned)cfg->n_joints);
+        }
+        return ctl_scenario_err_config;
     }
     app_t *scratch = calloc(1u, sizeof *scratch);
     if (scratch == NULL) {
