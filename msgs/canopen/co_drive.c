@@ -713,6 +713,11 @@ void co_drive_set_actual(co_drive_t *self, int32_t position, int32_t velocity, i
     self->plant_fault = (uint8_t)(plant_fault != 0);
 }
 
+void co_drive_set_additional(co_drive_t *self, int32_t position)
+{
+    self->v.additional_position = position;
+}
+
 void co_drive_send_tpdos(co_drive_t *self, uint64_t now_us)
 {
     unsigned k;

@@ -131,6 +131,7 @@ typedef struct {
     int16_t torque_actual;                     /* 0x6077 */
     uint8_t ip_value;                          /* 0x60C2 sub 1 */
     int8_t ip_index;                           /* 0x60C2 sub 2 */
+    int32_t additional_position;               /* 0x60E4 sub 1: the joint's absolute encoder */
 } co_drive_vars_t;
 
 /** Counters since co_drive_init; never cleared (not by NMT resets either; wrap at 2^32). */
@@ -243,6 +244,11 @@ void co_drive_tick(co_drive_t *self, uint64_t now_us);
  *  the plant's fault (non-zero: a latched plant fault; its rising edge faults the drive, EMCY
  *  0x5000). */
 void co_drive_set_actual(co_drive_t *self, int32_t position, int32_t velocity, int plant_fault);
+
+/** The additional position actual value 0x60E4 sub 1 (CiA 402's second feedback): the bench
+ *  puts the joint's absolute encoder there, its count (the Gray word decoded, 0..2^bits - 1),
+ *  beside the motor-side increments of 0x6064 (docs/canopen.md). */
+void co_drive_set_additional(co_drive_t *self, int32_t position);
 
 /** Sends the TPDOs the last SYNC marked due, with the values of now. */
 void co_drive_send_tpdos(co_drive_t *self, uint64_t now_us);

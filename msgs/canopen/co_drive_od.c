@@ -162,6 +162,11 @@ static const co_od_entry_t table[] = {
       "Interpolation time period value", "Interpolation time period", NULL),
     E(0x60C2u, 2u, CO_OBJ_RECORD, co_type_i8, RW, ip_index, -6, 0, -3, "Interpolation time index",
       "Interpolation time period", NULL),
+    K(0x60E4u, 0u, CO_OBJ_ARRAY, co_type_u8, 1u, 0u, 1, "Highest sub-index supported",
+      "Additional position actual value"),
+    E(0x60E4u, 1u, CO_OBJ_ARRAY, co_type_i32, RO | PDO, additional_position, INT32_MIN,
+      INT32_MAX, 0, "Additional position actual value 1", "Additional position actual value",
+      NULL),
     K(0x6502u, 0u, CO_OBJ_VAR, co_type_u32, 4u, 0u, 0x00000200, "Supported drive modes",
       "Supported drive modes"),
 };

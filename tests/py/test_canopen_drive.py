@@ -8,7 +8,7 @@ lower bound that no delay can break and an upper bound 5 s wide.
 
 Tests and their bounds:
   - the EDS is bin/co_eds's output (the drive's table) byte for byte, and python canopen imports it
-    with no warning and no log record at WARNING or above; 47 objects;
+    with no warning and no log record at WARNING or above; 48 objects;
   - start-up as a master does it (reset communication, boot-up of both, identity and 0x6502 checks,
     configuration, PDO remap by SDO in pre-operational, NMT start, BaseNode402 to operation enabled
     in CST): every object of the EDS read by SDO equals its EDS default (live values: their state),
@@ -307,7 +307,7 @@ def test_eds_is_the_tables_and_loads_without_warnings(bins, caplog):
         od = canopen.import_od(EDS, 1)
     assert [str(x.message) for x in w] == []
     assert [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING] == []
-    assert len(od) == 47
+    assert len(od) == 48  # 47 + 0x60E4, the additional position (the joint encoder)
     assert od[0x1400][1].default == 0x201 and od[0x1800][1].default == 0x40000181
 
 
