@@ -37,13 +37,32 @@
  *                      error); a receive stamps a frame with CLOCK_MONOTONIC right after the read
  *                      that brought its '\r'. When the peer closes the stream, receives time out
  *                      as on a silent bus (the callers' watchdogs see it) and sends fail.
- *   canopen+socketcan://IFNAME[?nodes=A,B]
- *   canopen+slcan://tcp:HOST:PORT|unix:PATH|DEVICE[?nodes=A,B&listen=1&wait_s=N]
- *                      the plant as CiA 402 drives in cyclic synchronous torque mode, node A
- *                      joint 0 and node B joint 1 (default 1,2), over the frames of socketcan://
- *                      (every standard data frame received) or slcan:// (its options), with the
- *                      CANopen profile's frames (docs/canopen.md, msgs/canopen/co_drive.h)
- *                      instead of the bench's codec and E2E; the plant's role only. A receive
+ *   canopen+socketcan://IFNAME[?nodes=A,B&rated_nm=R]
+ *   canopen+slcan://tcp:HOST:PORT|unix:PATH|DEVICE[?nodes=A,B&rated_nm=R&listen=1&wait_s=N]
+ *                      CiA 402 drives in cyclic synchronous torque mode, node A joint 0 and
+ *                      node B joint 1 (default 1,2), over the frames of socketcan:// (every
+ *                      standard data frame received) or slcan:// (its options), with the
+ *                      CANopen profile's frames (docs/canopen.md) instead of the bench's codec
+ *                      and E2E.
+ *                      Controller's role: the CANopen master (msgs/canopen/co_master.h). Its
+ *                      start-up (NMT reset, boot-up of both, SDO configuration, NMT start, the
+ *                      enable sequence, SYNC every 1 ms) runs inside the first receives, bounded
+ *                      by the master's timeouts (boot-up 2 s, each SDO 0.5 s, enable 1 s); a
+ *                      failure prints one line "canopen: start-up failed: ..." on stderr and the
+ *                      receive returns link_error. A send before it ended is link_error. A send
+ *                      writes each drive's target torque (mode torque: u x 10^6 / 0x6076
+ *                      thousandths, rounded, limited to +-32767 and counted in saturated; mode
+ *                      off 0; another mode 0, counted), a fault reset when the command has
+ *                      WIRE_CMD_FLAG_CLEAR_FAULT, then the RPDOs and the SYNC. A receive returns
+ *                      one state per SYNC once every drive's two TPDOs are in: seq numbered by
+ *                      the link, cmd_seq the SYNC's command, t_cmd_rx_ns the SYNC's send, t_send_ns
+ *                      the last TPDO's arrival, enc_incr_counts 0x6064, enc_gray the Gray word of
+ *                      0x60E4 sub 1 (the joint's absolute count), status WIRE_STATE_FAULT while a
+ *                      drive's fault is latched; force and wheel words 0. stats.drive_faults
+ *                      counts the master's fault events. rated_nm=R: 0x6076 in N m (default 200:
+ *                      0.2 N m steps up to +-6553.4 N m; the master's option only). Close sends
+ *                      NMT pre-operational to both.
+ *                      Plant's role (host_sim serve): the drives (msgs/canopen/co_drive.h). A receive
  *                      returns a command at each SYNC every drive takes as a cycle: per joint
  *                      torque (mode 2, u = 0x6071 limited to 0x6072 x 0x6076, N m) while its
  *                      drive is NMT operational, operation enabled and in CST, else off; flags
@@ -55,8 +74,9 @@
  *                      per period x 1000 (0x606C, counts/s), and sends the TPDOs the last SYNC
  *                      made due. Frames of the drives that have no answer to wait for
  *                      (heartbeat, EMCY, SDO) go out at once; the drives' clocks tick while a
- *                      receive waits (at least every 1 ms). Status and timing are not sent; no
- *                      fault injection.
+ *                      receive waits (at least every 1 ms). A send also gives each drive the
+ *                      Gray word of enc_gray decoded as 0x60E4 sub 1. Status and timing are not
+ *                      sent; no fault injection.
  * Channels (LCM) and frames (CAN): docs/wire.md.
  *
  * Roles: the controller sends commands (and status/timing) and receives states; the plant sends
@@ -146,6 +166,10 @@ typedef struct {
                                              two senders. The same content again (a duplicate, a
                                              lockstep re-send with a new stamp and counter) is not
                                              one. Also in rejected */
+    uint32_t drive_faults;              /**< controller over canopen+: fault events of the drives
+                                             (msgs/canopen/co_master.h: a statusword fault, an
+                                             EMCY, a lost heartbeat, a drive that left NMT
+                                             operational); the controller latches on its growth */
 } link_stats_t;
 
 /** A backend's operations table (internal: msgs/link/link_impl.h). */

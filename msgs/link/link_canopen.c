@@ -3,8 +3,9 @@
  * socketcan:// or slcan:// (link_frames.h), without the bench's codec or E2E:
  *   canopen+socketcan://IFNAME[?nodes=A,B]
  *   canopen+slcan://tcp:HOST:PORT|unix:PATH|DEVICE[?nodes=A,B&listen=1&wait_s=N]
- * (link.h has the forms, docs/canopen.md the profile). The plant's side only: a master (the
- * controller's side) is not part of this backend. */
+ * (link.h has the forms, docs/canopen.md the profile). The plant's role: the drives; the
+ * controller's role: the CANopen master (msgs/canopen/co_master.h), whose start-up runs inside the
+ * first receives. */
 #include "msgs/link/link_canopen.h"
 
 #include <stddef.h>
@@ -13,15 +14,27 @@
 #include <string.h>
 
 #include "msgs/canopen/co_drive.h"
+#include "msgs/canopen/co_master.h"
 #include "msgs/link/link_frames.h"
 
 #define CO_LINK_SLICE_US 1000 /* longest wait for a frame before the drives' clocks are ticked */
 #define CO_LINK_NODES_DEFAULT_0 1u
 #define CO_LINK_NODES_DEFAULT_1 2u
+/* The master's 0x6076 (mN m): 200 N m, so 0x6071 has 0.2 N m steps and reaches +-6553.4 N m
+ * (the torque arm scenarios peak below 4000 N m; the drive's own default, 100 N m, stops at
+ * +-3276.7 N m). URL option rated_nm=N. */
+#define CO_LINK_RATED_MNM_DEFAULT 200000u
 
 typedef struct {
-    link_t inner;                       /* the frame transport, opened in the plant role */
-    co_drive_t drive[WIRE_N_JOINTS];    /* joint j is node nodes[j] */
+    link_t inner;                       /* the frame transport, opened in the link's role */
+    co_drive_t drive[WIRE_N_JOINTS];    /* plant: joint j is node nodes[j] */
+    co_master_t master;                 /* controller: drive j is node nodes[j] */
+    int failed_said;                    /* controller: the start-up's failure line was printed */
+    uint32_t last_cmd_seq;              /* controller: the command of the last SYNC */
+    uint64_t sync_ns;                   /* ... when that SYNC went out */
+    int synced, delivered;              /* a SYNC went out; its state was returned */
+    uint64_t last_rx_ns;                /* the newest TPDO's arrival */
+    uint32_t state_seq;                 /* states returned */
     uint8_t nodes[WIRE_N_JOINTS];
     uint32_t cmd_seq;                   /* commands yielded (one per SYNC cycle) */
     int32_t last_pos[WIRE_N_JOINTS];
@@ -66,12 +79,13 @@ static int parse_nodes(const char *o, uint8_t nodes[WIRE_N_JOINTS])
 /* Splits url_rest (socketcan://... or slcan://..., with a query) into the transport's URL without
  * this backend's options (into buf) and the node ids. 0, or -1 with err. */
 static int parse_url(const char *url_rest, char *buf, size_t n, uint8_t nodes[WIRE_N_JOINTS],
-                     char *err, size_t err_len)
+                     uint32_t *rated_mnm, char *err, size_t err_len)
 {
     const char *q = strchr(url_rest, '?');
     size_t len = q != NULL ? (size_t)(q - url_rest) : strlen(url_rest);
     nodes[0] = CO_LINK_NODES_DEFAULT_0;
     nodes[1] = CO_LINK_NODES_DEFAULT_1;
+    *rated_mnm = 0u; /* not given */
     if (len + 1u > n) {
         (void)snprintf(err, err_len, "canopen: URL too long: canopen+%s", url_rest);
         return -1;
@@ -88,6 +102,16 @@ static int parse_url(const char *url_rest, char *buf, size_t n, uint8_t nodes[WI
                                (int)(k < 40u ? k : 40u), o, url_rest);
                 return -1;
             }
+        } else if (strncmp(o, "rated_nm=", 9u) == 0) {
+            char *end = NULL;
+            const double v = strtod(o + 9, &end);
+            if (end == o + 9 || (*end != '\0' && *end != '&') || !(v >= 0.001 && v <= 100000.0)) {
+                (void)snprintf(err, err_len, "canopen: bad '%.*s' in 'canopen+%s' (want rated_nm=N: "
+                               "0x6076 in N m, 0.001..100000)", (int)(k < 40u ? k : 40u), o,
+                               url_rest);
+                return -1;
+            }
+            *rated_mnm = (uint32_t)(v * 1000.0 + 0.5);
         } else if (strncmp(o, "e2e=", 4u) == 0) {
             (void)snprintf(err, err_len, "canopen: '%.*s' in 'canopen+%s': CANopen frames carry no "
                            "E2E (docs/canopen.md says what protects them)", (int)(k < 40u ? k : 40u),
@@ -104,6 +128,36 @@ static int parse_url(const char *url_rest, char *buf, size_t n, uint8_t nodes[WI
     return 0;
 }
 
+/* The master's frames go straight to the transport, as the drives' (drive_send). */
+static int master_send(void *ctx, const co_frame_t *f)
+{
+    return drive_send(ctx, f);
+}
+
+/* The controller's master: drive j is node nodes[j], the defaults of co_master_cfg_default
+ * (period 1 ms = APP_TS_S, docs/canopen.md "The master"). 0, or -1 with err. */
+static int master_init(link_t *self, co_link_t *im, uint32_t rated_mnm, char *err, size_t err_len)
+{
+    co_master_cfg_t cfg;
+    co_master_io_t io;
+    unsigned j;
+    co_master_cfg_default(&cfg);
+    cfg.n_drives = WIRE_N_JOINTS;
+    cfg.rated_torque_mnm = rated_mnm != 0u ? rated_mnm : CO_LINK_RATED_MNM_DEFAULT;
+    for (j = 0u; j < WIRE_N_JOINTS; j++) {
+        cfg.node[j] = im->nodes[j];
+    }
+    io.send = master_send;
+    io.ctx = self;
+    if (co_master_init(&im->master, &cfg, &io) != 0) {
+        (void)snprintf(err, err_len, "canopen: the master refuses nodes %u,%u (distinct ids 1..127, "
+                       "not the master's own %u)", (unsigned)im->nodes[0], (unsigned)im->nodes[1],
+                       (unsigned)cfg.master_node);
+        return -1;
+    }
+    return 0;
+}
+
 static int open_link(link_t *self, const char *url_rest, char *err, size_t err_len)
 {
     char inner_url[512];
@@ -112,13 +166,13 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
     int rc;
     unsigned j;
     uint8_t nodes[WIRE_N_JOINTS];
-    if (self->role != link_role_plant) {
-        (void)snprintf(err, err_len, "canopen: canopen+%s: only the plant (host_sim serve) speaks "
-                       "this link; the controller's CANopen master is not part of this build",
-                       url_rest);
+    uint32_t rated_mnm = 0u;
+    if (parse_url(url_rest, inner_url, sizeof inner_url, nodes, &rated_mnm, err, err_len) != 0) {
         return -1;
     }
-    if (parse_url(url_rest, inner_url, sizeof inner_url, nodes, err, err_len) != 0) {
+    if (self->role == link_role_plant && rated_mnm != 0u) {
+        (void)snprintf(err, err_len, "canopen: rated_nm= in 'canopen+%s' is the master's: the "
+                       "controller writes 0x6076 by SDO", url_rest);
         return -1;
     }
     im = calloc(1u, sizeof *im);
@@ -126,17 +180,22 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
         (void)snprintf(err, err_len, "canopen: out of memory");
         return -1;
     }
-    im->inner.role = link_role_plant;
+    im->inner.role = self->role;
     io.send = drive_send;
     io.ctx = self;
     for (j = 0u; j < WIRE_N_JOINTS; j++) {
         im->nodes[j] = nodes[j];
-        if (co_drive_init(&im->drive[j], nodes[j], &io) != 0) { /* the node ids are checked */
+        if (self->role == link_role_plant &&
+            co_drive_init(&im->drive[j], nodes[j], &io) != 0) { /* the node ids are checked */
             (void)snprintf(err, err_len, "canopen: the drive's dictionary table is refused by "
                            "co_od_check (msgs/canopen/co_drive_od.c)");
             free(im);
             return -1;
         }
+    }
+    if (self->role == link_role_controller && master_init(self, im, rated_mnm, err, err_len) != 0) {
+        free(im);
+        return -1;
     }
     if (strncmp(inner_url, "slcan://", 8u) == 0) {
         rc = link_ops_slcan.open(&im->inner, inner_url + 8, err, err_len);
@@ -155,6 +214,10 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
         return -1;
     }
     self->impl = im;
+    if (self->role == link_role_controller) { /* the start-up runs in the receives */
+        co_master_start(&im->master, link_now_ns() / 1000u);
+        return 0;
+    }
     for (j = 0u; j < WIRE_N_JOINTS; j++) { /* on the bus: the boot-up frames */
         co_drive_boot(&im->drive[j], link_now_ns() / 1000u);
     }
@@ -175,6 +238,7 @@ static void make_cmd(co_link_t *im, uint64_t rx_ns, wire_cmd_t *msg)
 {
     unsigned j;
     memset(msg, 0, sizeof *msg);
+    msg->n_joints = WIRE_N_JOINTS;
     msg->seq = im->cmd_seq++;
     msg->t_send_ns = rx_ns; /* CANopen carries no send stamp: the SYNC's arrival */
     for (j = 0u; j < WIRE_N_JOINTS; j++) {
@@ -192,37 +256,56 @@ static void make_cmd(co_link_t *im, uint64_t rx_ns, wire_cmd_t *msg)
     }
 }
 
+/* The next frame within at most CO_LINK_SLICE_US and the caller's deadline (timeout_us < 0:
+ * none): link_ok with *f, link_timeout when the slice passed without one (the caller ticks its
+ * nodes and judges its deadline), link_error. */
+static link_result_t next_frame(link_t *self, int64_t timeout_us, uint64_t deadline,
+                                can_codec_frame_t *f, uint64_t *rx_ns)
+{
+    co_link_t *im = self->impl;
+    const uint64_t now = link_now_ns();
+    int64_t slice = CO_LINK_SLICE_US;
+    link_result_t lr;
+    if (timeout_us >= 0) {
+        const int64_t left = now >= deadline ? 0 : (int64_t)((deadline - now) / 1000u);
+        slice = left < slice ? left : slice;
+    }
+    lr = link_frames_read_raw(&im->inner, slice, now + (uint64_t)slice * 1000u, f, rx_ns);
+    self->stats.rx_errors = im->inner.stats.rx_errors;
+    self->stats.bus_errors = im->inner.stats.bus_errors;
+    if (lr == link_ok) {
+        im->counts.frames_received++;
+    }
+    return lr;
+}
+
+/* The end of the caller's wait: 1 when timeout_us >= 0 and deadline has passed. */
+static int past(int64_t timeout_us, uint64_t deadline)
+{
+    return timeout_us >= 0 && link_now_ns() >= deadline;
+}
+
 /* Frames to the drives until a SYNC every drive takes as a cycle; ticks them between frames. */
 static link_result_t recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeout_us,
                               link_rx_info_t *info)
 {
     co_link_t *im = self->impl;
-    const uint64_t t0 = link_now_ns();
-    const uint64_t deadline = timeout_us >= 0 ? t0 + (uint64_t)timeout_us * 1000u : 0u;
+    const uint64_t deadline = timeout_us >= 0 ? link_now_ns() + (uint64_t)timeout_us * 1000u : 0u;
     for (;;) {
         can_codec_frame_t f;
-        uint64_t rx_ns = 0u, now = link_now_ns();
-        int64_t slice = CO_LINK_SLICE_US;
-        link_result_t lr;
+        uint64_t rx_ns = 0u;
         unsigned j, syncs = 0u, refused = 0u;
-        if (timeout_us >= 0) {
-            const int64_t left = now >= deadline ? 0 : (int64_t)((deadline - now) / 1000u);
-            slice = left < slice ? left : slice;
-        }
-        lr = link_frames_read_raw(&im->inner, slice, now + (uint64_t)slice * 1000u, &f, &rx_ns);
-        self->stats.rx_errors = im->inner.stats.rx_errors;
-        self->stats.bus_errors = im->inner.stats.bus_errors;
+        const link_result_t lr = next_frame(self, timeout_us, deadline, &f, &rx_ns);
         if (lr == link_error) {
             return link_error;
         }
         if (lr == link_timeout) {
             tick_all(im);
-            if (timeout_us >= 0 && link_now_ns() >= deadline) {
+            if (past(timeout_us, deadline)) {
                 return link_timeout;
             }
             continue;
         }
-        im->counts.frames_received++;
         for (j = 0u; j < WIRE_N_JOINTS; j++) {
             const co_drive_rx_t r = co_drive_rx(&im->drive[j], &f, rx_ns / 1000u);
             syncs += r == co_drive_rx_sync;
@@ -255,6 +338,22 @@ static int32_t sat_i32(int64_t v)
     return (int32_t)(v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : v));
 }
 
+/* The joint's absolute encoder travels as its count in 0x60E4 sub 1 (a drive reports positions,
+ * not Gray words); the controller's sensing takes the Gray word back (docs/canopen.md). */
+static uint16_t gray_to_bin16(uint16_t g)
+{
+    unsigned b = g, s;
+    for (s = 1u; s < 16u; s <<= 1) {
+        b ^= b >> s;
+    }
+    return (uint16_t)b;
+}
+
+static uint16_t bin_to_gray16(uint32_t b)
+{
+    return (uint16_t)((b ^ (b >> 1)) & 0xFFFFu);
+}
+
 /* The state sampled: the drives' actual values (0x6064 the motor-side incremental counts, 0x606C
  * their change per period times 1000 per second) and the TPDOs due. */
 static link_result_t send_state(link_t *self, const wire_state_t *state)
@@ -270,6 +369,7 @@ static link_result_t send_state(link_t *self, const wire_state_t *state)
         const int32_t vel = sat_i32(periods != 0u ? d * 1000 / (int64_t)periods : 0);
         const uint32_t sent0 = co_drive_counts(&im->drive[j])->tpdos_sent;
         co_drive_set_actual(&im->drive[j], pos, vel, (state->status & WIRE_STATE_FAULT) != 0u);
+        co_drive_set_additional(&im->drive[j], (int32_t)gray_to_bin16(state->enc_gray[j]));
         co_drive_send_tpdos(&im->drive[j], now_us);
         tpdos += co_drive_counts(&im->drive[j])->tpdos_sent - sent0;
         im->last_pos[j] = pos;
@@ -285,21 +385,163 @@ static link_result_t send_state(link_t *self, const wire_state_t *state)
     return link_ok;
 }
 
-static link_result_t no_cmd(link_t *self, const wire_cmd_t *cmd)
+/* ------------------------------------------------------------------ the controller's master */
+/* The master's start-up failure as one line on stderr, once (the receive then fails). */
+static void say_failure(co_link_t *im)
 {
-    (void)self;
-    (void)cmd;
-    return link_error;
+    const co_master_failure_t *fl = co_master_failure(&im->master);
+    const co_master_cfg_t *c = &im->master.cfg;
+    if (im->failed_said) {
+        return;
+    }
+    im->failed_said = 1;
+    fprintf(stderr, "canopen: start-up failed: %s, node %u (joint %u)",
+            co_master_fail_name((co_master_fail_t)fl->what), (unsigned)fl->node,
+            (unsigned)fl->drive);
+    if (fl->index != 0u) {
+        fprintf(stderr, ", object 0x%04X sub %u", (unsigned)fl->index, (unsigned)fl->sub);
+    }
+    switch ((co_master_fail_t)fl->what) {
+    case co_master_fail_boot_timeout:
+        fprintf(stderr, ": no boot-up within %.1f s of the NMT reset\n", c->boot_timeout_us * 1e-6);
+        break;
+    case co_master_fail_sdo_timeout:
+        fprintf(stderr, ": no SDO answer within %.1f s\n", c->sdo_timeout_us * 1e-6);
+        break;
+    case co_master_fail_enable_timeout:
+        fprintf(stderr, ": not operation enabled within %.1f s of NMT start (statusword 0x%04X)\n",
+                c->enable_timeout_us * 1e-6, (unsigned)fl->value);
+        break;
+    case co_master_fail_fault:
+        fprintf(stderr, ": fault bits 0x%02X (1 statusword fault, 2 EMCY 0x%04X, 4 heartbeat "
+                        "lost, 8 left operational)\n",
+                (unsigned)fl->value, (unsigned)im->master.d[fl->drive].last_emcy);
+        break;
+    default:
+        fprintf(stderr, ": 0x%08X\n", (unsigned)fl->value);
+        break;
+    }
 }
 
-static link_result_t no_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
-                              link_rx_info_t *info)
+/* Thousandths of the rated torque for u N m, rounded, limited to +-0x6072. */
+static int16_t torque_permille(const co_master_cfg_t *c, float u, uint32_t *saturated)
 {
-    (void)self;
-    (void)msg;
-    (void)timeout_us;
-    (void)info;
-    return link_error;
+    const double p = (double)u * 1e6 / (double)c->rated_torque_mnm;
+    const double lim = (double)c->max_torque_permille;
+    if (!(p <= lim && p >= -lim)) {
+        (*saturated)++;
+        return (int16_t)(p > 0.0 ? c->max_torque_permille : -(int)c->max_torque_permille);
+    }
+    return (int16_t)(p < 0.0 ? p - 0.5 : p + 0.5);
+}
+
+/* A command: the drives' target torques (a joint in another mode than torque: 0, counted), a
+ * clear's fault reset, then the RPDOs and the SYNC. Before the start-up ends: link_error. */
+static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
+{
+    co_link_t *im = self->impl;
+    const uint64_t now = link_now_ns();
+    const uint32_t errors0 = self->stats.send_errors;
+    unsigned j;
+    if (co_master_phase(&im->master) != co_master_running) {
+        im->counts.cmds_refused++;
+        return link_error;
+    }
+    for (j = 0u; j < WIRE_N_JOINTS; j++) {
+        int16_t p = 0;
+        if (cmd->mode[j] == (uint8_t)wire_mode_torque) {
+            p = torque_permille(&im->master.cfg, cmd->u[j], &self->stats.saturated);
+        } else if (cmd->mode[j] != (uint8_t)wire_mode_off) {
+            im->counts.not_torque++;
+        }
+        co_master_set_torque(&im->master, j, p);
+    }
+    if ((cmd->flags & WIRE_CMD_FLAG_CLEAR_FAULT) != 0u) {
+        co_master_clear_faults(&im->master);
+    }
+    (void)co_master_sync(&im->master, now / 1000u);
+    im->last_cmd_seq = cmd->seq;
+    im->sync_ns = now;
+    im->synced = 1;
+    im->delivered = 0;
+    if (self->stats.send_errors != errors0) {
+        return link_error;
+    }
+    self->stats.sent++;
+    return link_ok;
+}
+
+/* The state of the last SYNC's TPDOs: 0x6064 the motor-side increments, 0x60E4 sub 1 the joint's
+ * absolute count (as its Gray word), WIRE_STATE_FAULT while a drive's fault is latched. */
+static void make_state(co_link_t *im, wire_state_t *st)
+{
+    unsigned j;
+    memset(st, 0, sizeof *st);
+    st->seq = im->state_seq++;
+    st->cmd_seq = im->last_cmd_seq;
+    st->t_cmd_rx_ns = im->sync_ns;
+    st->t_send_ns = im->last_rx_ns;
+    st->n_joints = WIRE_N_JOINTS;
+    for (j = 0u; j < WIRE_N_JOINTS; j++) {
+        const co_master_drive_t *d = co_master_drive(&im->master, j);
+        st->enc_incr_counts[j] = d->position;
+        st->enc_gray[j] = bin_to_gray16((uint32_t)d->additional);
+    }
+    if (co_master_faults(&im->master) != 0u) {
+        st->status |= WIRE_STATE_FAULT;
+    }
+}
+
+/* Frames to the master until every drive's TPDOs of the last SYNC are in. While the start-up
+ * runs (co_master.h; its own timeouts bound it), the enable phase SYNCs every 1 ms. */
+static link_result_t recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
+                                link_rx_info_t *info)
+{
+    co_link_t *im = self->impl;
+    co_master_t *m = &im->master;
+    const uint64_t deadline = timeout_us >= 0 ? link_now_ns() + (uint64_t)timeout_us * 1000u : 0u;
+    for (;;) {
+        can_codec_frame_t f;
+        uint64_t rx_ns = 0u;
+        link_result_t lr;
+        const co_master_phase_t ph = co_master_phase(m);
+        if (ph == co_master_failed) {
+            say_failure(im);
+            return link_error;
+        }
+        if (ph == co_master_enabling && link_now_ns() >= im->sync_ns + 1000000u) {
+            im->sync_ns = link_now_ns();
+            (void)co_master_sync(m, im->sync_ns / 1000u);
+            im->synced = co_master_phase(m) == co_master_running; /* its TPDOs: the first state */
+            im->delivered = 0;
+        }
+        if (im->synced && !im->delivered && co_master_cycle_complete(m)) {
+            make_state(im, msg);
+            im->delivered = 1;
+            info->rx_ns = im->last_rx_ns;
+            info->e2e = e2e_status_ok;
+            info->rejected = 0u;
+            self->stats.received++;
+            return link_ok;
+        }
+        lr = next_frame(self, timeout_us, deadline, &f, &rx_ns);
+        if (lr == link_error) {
+            return link_error;
+        }
+        if (lr == link_ok) {
+            co_master_rx(m, &f, rx_ns / 1000u);
+            im->last_rx_ns = rx_ns;
+        } else {
+            co_master_tick(m, link_now_ns() / 1000u);
+        }
+        if (im->counts.fault_events != co_master_counts(m)->fault_events) {
+            im->counts.fault_events = co_master_counts(m)->fault_events;
+            self->stats.drive_faults = im->counts.fault_events;
+        }
+        if (lr == link_timeout && past(timeout_us, deadline)) {
+            return link_timeout;
+        }
+    }
 }
 
 static int no_flush(link_t *self)
@@ -313,6 +555,14 @@ static void close_link(link_t *self)
     co_link_t *im = self->impl;
     if (im == NULL) {
         return;
+    }
+    if (self->role == link_role_controller && co_master_phase(&im->master) == co_master_running) {
+        unsigned j; /* the drives to pre-operational: off from their next SYNC */
+        for (j = 0u; j < WIRE_N_JOINTS; j++) {
+            co_frame_t f;
+            co_frame_nmt(&f, (uint8_t)co_nmt_cs_preop, im->nodes[j]);
+            (void)drive_send(self, &f);
+        }
     }
     link_close(&im->inner);
     free(im);
@@ -386,6 +636,51 @@ static void write_drive_json(FILE *f, const co_drive_t *d)
     fprintf(f, ", \"other\": %u}}}", (unsigned)sc->abort_kind[CO_SDO_AB_KINDS]);
 }
 
+/* Every uint32_t counter of co_master_counts_t but the failure kinds, by name. */
+#define MC(f) {#f, offsetof(co_master_counts_t, f)}
+static const struct {
+    const char *name;
+    size_t off;
+} master_counters[] = {
+    MC(frames), MC(not_ours), MC(frames_sent), MC(send_errors), MC(boot_ups), MC(heartbeats),
+    MC(hb_timeouts), MC(sdo_requests), MC(sdo_aborts), MC(sdo_timeouts), MC(sdo_bad_answers),
+    MC(syncs), MC(rpdos), MC(tpdos), MC(tpdo_bad_len), MC(emcy), MC(emcy_resets),
+    MC(fault_events), MC(fault_resets), MC(clears), MC(failures)};
+
+static const char *const phase_names[] = {"idle", "booting", "configuring", "enabling", "running",
+                                          "failed"};
+
+/* The controller's "canopen" object: the master (link_canopen.h). */
+static void write_master_json(FILE *f, const co_link_t *im)
+{
+    const co_master_t *m = &im->master;
+    const co_master_counts_t *c = co_master_counts(m);
+    unsigned k;
+    fprintf(f, "{\"role\": \"master\", \"nodes\": [%u, %u], \"phase\": \"%s\", "
+               "\"startup_us\": %llu, \"failure\": \"%s\", \"frames_received\": %u, "
+               "\"frames_sent\": %u, \"cmds_refused\": %u, \"not_torque\": %u",
+            (unsigned)im->nodes[0], (unsigned)im->nodes[1], phase_names[co_master_phase(m)],
+            (unsigned long long)co_master_startup_us(m),
+            co_master_fail_name((co_master_fail_t)co_master_failure(m)->what),
+            (unsigned)im->counts.frames_received, (unsigned)im->counts.frames_sent,
+            (unsigned)im->counts.cmds_refused, (unsigned)im->counts.not_torque);
+    for (k = 0u; k < sizeof master_counters / sizeof master_counters[0]; k++) {
+        uint32_t x;
+        memcpy(&x, (const unsigned char *)c + master_counters[k].off, sizeof x);
+        fprintf(f, ", \"%s\": %u", master_counters[k].name, (unsigned)x);
+    }
+    fputs(", \"drives\": [", f);
+    for (k = 0u; k < WIRE_N_JOINTS; k++) {
+        const co_master_drive_t *d = co_master_drive(m, k);
+        fprintf(f, "%s{\"node\": %u, \"nmt\": \"%s\", \"state\": \"%s\", \"statusword\": %u, "
+                   "\"faults\": %u, \"last_emcy\": %u}",
+                k ? ", " : "", (unsigned)d->node, nmt_name((co_nmt_state_t)d->nmt),
+                state_names[co402_state_of(d->statusword)], (unsigned)d->statusword,
+                (unsigned)d->faults, (unsigned)d->last_emcy);
+    }
+    fputs("]}", f);
+}
+
 void link_canopen_write_json(FILE *f, const link_t *self)
 {
     const co_link_t *im;
@@ -394,6 +689,10 @@ void link_canopen_write_json(FILE *f, const link_t *self)
         return;
     }
     im = self->impl;
+    if (self->role == link_role_controller) {
+        write_master_json(f, im);
+        return;
+    }
     fprintf(f, "{\"nodes\": [%u, %u], \"frames_received\": %u, \"frames_sent\": %u, "
                "\"cycles\": %u, \"syncs_not_cycles\": %u, \"drives\": [",
             (unsigned)im->nodes[0], (unsigned)im->nodes[1], (unsigned)im->counts.frames_received,
@@ -416,12 +715,12 @@ const link_ops_t link_ops_canopen = {
     .unit_is_frame = 0,
     .no_inject = 1,
     .open = open_link,
-    .send_cmd = no_cmd,
+    .send_cmd = send_cmd,
     .send_state = send_state,
     .send_status = NULL,
     .send_timing = NULL,
     .recv_cmd = recv_cmd,
-    .recv_state = no_state,
+    .recv_state = recv_state,
     .flush_inject = no_flush,
     .close = close_link,
 };

@@ -136,9 +136,18 @@ static void url_refusals(void **state)
         assert_non_null(strstr(err, bad[k].part));
         assert_string_equal(link_transport(&l), "none");
     }
-    assert_int_equal(link_open(&l, "canopen+slcan://tcp:127.0.0.1:1", link_role_controller, err,
-                               sizeof err), -1);
-    assert_non_null(strstr(err, "only the plant (host_sim serve) speaks this link"));
+    /* rated_nm= is the master's: refused for the plant, out of range refused for both */
+    assert_int_equal(link_open(&l, "canopen+slcan://tcp:127.0.0.1:1?rated_nm=200", link_role_plant,
+                               err, sizeof err), -1);
+    assert_non_null(strstr(err, "rated_nm= in 'canopen+slcan://tcp:127.0.0.1:1?rated_nm=200' is "
+                                "the master's"));
+    assert_int_equal(link_open(&l, "canopen+slcan://tcp:127.0.0.1:1?rated_nm=0", link_role_controller,
+                               err, sizeof err), -1);
+    assert_non_null(strstr(err, "bad 'rated_nm=0'"));
+    /* the controller's role opens the transport as the plant's does (nobody listens on port 1) */
+    assert_int_equal(link_open(&l, "canopen+slcan://tcp:127.0.0.1:1?wait_s=0", link_role_controller,
+                               err, sizeof err), -1);
+    assert_non_null(strstr(err, "slcan:"));
 }
 
 static void boot_sdo_cycles_and_tpdos(void **state)
