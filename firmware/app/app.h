@@ -169,6 +169,8 @@ typedef struct {
 #define APP_FAULT_ENC_XCHECK 0x08u /* absolute and incremental encoders disagree (stuck encoder) */
 #define APP_FAULT_SECOND_MASTER 0x10u /* a command this controller did not send was on its bus */
 #define APP_FAULT_SECOND_PLANT 0x20u  /* a state no plant (or a second one) sent was on its bus */
+#define APP_FAULT_DRIVE 0x40u         /* a drive reported a fault (CANopen: statusword fault, EMCY,
+                                         heartbeat lost; cycle_drive_faults) */
 
 /* Everything the last step saw and computed, for logging (read-only for the caller). */
 typedef struct {

@@ -90,8 +90,8 @@ static int latch_once(app_t *app, uint32_t bit, uint32_t *events)
     return 1;
 }
 
-/* A link's running count total of foreign messages (seen: its value at the previous call): when
- * it grew, the growth goes into *count and bit latches (latch_once). 1 when latched now. */
+/* A link's running count total of foreign messages or drive faults (seen: its value at the
+ * previous call): when it grew, the growth goes into *count and bit latches (latch_once). 1 when latched now. */
 static int foreign_grew(app_t *app, uint32_t total, uint32_t *seen, uint32_t *count,
                         uint32_t bit, uint32_t *events)
 {
@@ -157,6 +157,9 @@ void cycle_step(cycle_t *self, app_t *app, const cycle_in_t *in, wire_cmd_t *cmd
         app_step(app, self->have_state ? &self->state : NULL, in->period, cmd);
         self->state_unused = 0u;
     }
+    if (in->clear) {
+        cmd->flags |= WIRE_CMD_FLAG_CLEAR_FAULT; /* the drives' (and the plant's) faults too */
+    }
     self->have_sent = 1u;
     self->last_cmd_seq = cmd->seq;
     self->steps = add_sat(self->steps, 1u);
@@ -197,6 +200,15 @@ int cycle_foreign_states(cycle_t *self, app_t *app, uint32_t total)
     }
     return foreign_grew(app, total, &self->foreign_states_seen, &self->err.foreign_states,
                         APP_FAULT_SECOND_PLANT, &self->err.second_plant_events);
+}
+
+int cycle_drive_faults(cycle_t *self, app_t *app, uint32_t total)
+{
+    if (self == NULL || app == NULL) {
+        return 0;
+    }
+    return foreign_grew(app, total, &self->drive_faults_seen, &self->err.drive_faults,
+                        APP_FAULT_DRIVE, &self->err.drive_fault_events);
 }
 
 const wire_state_t *cycle_state(const cycle_t *self)

@@ -49,6 +49,13 @@
  * counted once per latch in err.second_plant_events, every such state in err.foreign_states,
  * every flagged fresh state in err.plant_foreign. A clear while the plant still flags re-latches
  * (the plant holds the flag WIRE_FOREIGN_HOLD periods after the last foreign state it heard).
+ * Drive faults (cycle_drive_faults, before the period's cycle_step): the link's running count of
+ * fault events its drives reported (link_stats_t.drive_faults: over CANopen a drive's statusword
+ * in fault, an EMCY, a lost heartbeat, a drive that left NMT operational). When it grows,
+ * APP_FAULT_DRIVE latches (the period's command is already zero), counted once per latch in
+ * err.drive_fault_events, every event in err.drive_faults. A clear (in.clear) also sets
+ * WIRE_CMD_FLAG_CLEAR_FAULT in that period's command: the link's request to reset the drives'
+ * (and the plant's) faults.
  * Plant status (cycle_offer_state): every fresh state's WIRE_STATE_* bits are read and counted:
  * err.plant_cmd_stale (the plant judged our command stale or missing and safed itself),
  * err.plant_brake, err.plant_fault, and err.plant_safe_events (runs of fresh states with
@@ -121,6 +128,8 @@ typedef struct {
     uint32_t plant_brake;       /* ... with WIRE_STATE_BRAKE */
     uint32_t plant_fault;       /* ... with WIRE_STATE_FAULT */
     uint32_t plant_safe_events; /* runs of WIRE_STATE_CMD_STALE after a state without it */
+    uint32_t drive_faults;      /* fault events the link's drives reported */
+    uint32_t drive_fault_events; /* latches of APP_FAULT_DRIVE */
 } cycle_err_t;
 
 typedef struct {
@@ -134,6 +143,7 @@ typedef struct {
     uint32_t last_cmd_seq;
     uint32_t foreign_seen;      /* in.foreign_cmds at the previous step */
     uint32_t foreign_states_seen; /* cycle_foreign_states' total at the previous call */
+    uint32_t drive_faults_seen; /* cycle_drive_faults' total at the previous call */
     uint8_t plant_flag_pending; /* a fresh state carried WIRE_STATE_FOREIGN since the last step */
     uint8_t plant_was_stale;    /* the previous fresh state had WIRE_STATE_CMD_STALE */
     uint32_t missed;
@@ -165,6 +175,11 @@ int cycle_foreign_cmds(cycle_t *self, app_t *app, uint32_t total);
  * + interleaved). When it grew since the previous call: latches APP_FAULT_SECOND_PLANT (above).
  * Returns 1 when it latched now, else 0. */
 int cycle_foreign_states(cycle_t *self, app_t *app, uint32_t total);
+
+/* total: the link's running count of drive fault events (link_stats_t.drive_faults). When it
+ * grew since the previous call: latches APP_FAULT_DRIVE (above). Returns 1 when it latched now,
+ * else 0. */
+int cycle_drive_faults(cycle_t *self, app_t *app, uint32_t total);
 
 /* The newest fresh state, NULL before the first. */
 const wire_state_t *cycle_state(const cycle_t *self);

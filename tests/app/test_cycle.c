@@ -388,6 +388,36 @@ static void test_second_plant_link_count(void **s)
     assert_int_equal(r.cyc.err.second_master_events, 0u);            /* the other direction apart */
 }
 
+/* Drive faults (a canopen+ link's count of its drives' fault events): the growth latches
+ * APP_FAULT_DRIVE in that period (its command zero), once per latch, every event counted; a
+ * clear's command carries WIRE_CMD_FLAG_CLEAR_FAULT (the link's fault reset), the next does not.
+ * Exact. */
+static void test_drive_faults(void **s)
+{
+    (void)s;
+    static rig_t r;
+    rig_init(&r, 1000u, 0);
+    for (int k = 0; k < 5; ++k) {
+        assert_int_equal(cycle_drive_faults(&r.cyc, &r.app, 0u), 0);
+        step_answered(&r);
+        assert_true(live(&r));
+        assert_int_equal(r.cmd.flags & WIRE_CMD_FLAG_CLEAR_FAULT, 0u);
+    }
+    assert_int_equal(cycle_drive_faults(&r.cyc, &r.app, 2u), 1); /* EMCY + statusword fault */
+    step_answered(&r);
+    assert_false(live(&r));
+    assert_int_equal(r.rec.fault_bits, APP_FAULT_DRIVE);
+    assert_int_equal(cycle_drive_faults(&r.cyc, &r.app, 3u), 0); /* latched: no new latch */
+    assert_int_equal(r.cyc.err.drive_faults, 3u);
+    assert_int_equal(r.cyc.err.drive_fault_events, 1u);
+    step_n(&r, 1u, 1);
+    assert_int_equal(r.cmd.flags & WIRE_CMD_FLAG_CLEAR_FAULT, WIRE_CMD_FLAG_CLEAR_FAULT);
+    step_answered(&r);
+    assert_true(live(&r));
+    assert_int_equal(r.cmd.flags & WIRE_CMD_FLAG_CLEAR_FAULT, 0u);
+    assert_int_equal(r.cyc.err.second_plant_events + r.cyc.err.second_master_events, 0u);
+}
+
 /* Second plant, the plant's own echo check: a fresh state with WIRE_STATE_FOREIGN latches the fault
  * in the step that uses it (its command is zero), counted per flagged state; a stale flagged
  * state (not fresh) is ignored, as every status bit of a stale state is. Exact. */
@@ -434,6 +464,7 @@ int main(void)
         cmocka_unit_test(test_plant_safe_events),
         cmocka_unit_test(test_second_plant_link_count),
         cmocka_unit_test(test_second_plant_flag),
+        cmocka_unit_test(test_drive_faults),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -9,6 +9,8 @@
 #include <sys/utsname.h>
 #include <unistd.h>
 
+#include "msgs/link/link_canopen.h"
+
 static FILE *open_out(const ctl_t *c, const char *name)
 {
     char path[1200];
@@ -193,6 +195,13 @@ static int write_stats(const ctl_t *c)
             (unsigned)ce->foreign_cmds, (unsigned)ce->second_master_events,
             (unsigned)ce->plant_cmd_stale, (unsigned)ce->plant_brake, (unsigned)ce->plant_fault,
             (unsigned)ce->plant_safe_events);
+    fprintf(f, " \"drive_faults\": {\"events\": %u, \"latches\": %u},\n",
+            (unsigned)ce->drive_faults, (unsigned)ce->drive_fault_events);
+    if (link_is_canopen(&c->link)) { /* the master's counters (docs/canopen.md) */
+        fputs(" \"canopen\": ", f);
+        link_canopen_write_json(f, &c->link);
+        fputs(",\n", f);
+    }
     fputs(" \"inject\": ", f); /* the commands sent: same shape as sim-stats.json's (states) */
     link_inject_write_json(f, c->inj_on ? &c->inj : NULL, link_unit_is_frame(&c->link));
     fputs(",\n", f);

@@ -188,6 +188,7 @@ static void control_and_send(ctl_t *c, ctl_rec_t *r, uint32_t period, uint32_t e
      * path), so it is counted and reported, not latched; a second plant's own stream is caught
      * by the simulator's echo check (WIRE_STATE_FOREIGN) and, when it takes our seqs, here. */
     (void)cycle_foreign_states(&c->cyc, &c->app, ls->conflicting_states);
+    (void)cycle_drive_faults(&c->cyc, &c->app, ls->drive_faults); /* canopen+: docs/canopen.md */
     cycle_step(&c->cyc, &c->app, &in, &c->last_cmd, &r->a);
     r->rtt_ns = r->up_ns = r->sim_ns = r->down_ns = -1;
     send_cmd(c, &c->last_cmd,
