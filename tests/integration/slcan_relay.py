@@ -14,7 +14,9 @@ garbage starts a line and cuts no frame), one block of garbage is inserted, bloc
   3: a line with bytes above 0x7F,
   4: an unknown command ("Q"),
   5: 10,000 pseudo-random bytes (random.Random(seed)), then '\\r' to end their last line;
-and further N repeat the cycle. --record DIR writes the bytes each side sent, before any garbage,
+and further N repeat the cycle. --line-to-plant N LINE inserts LINE + '\\r' (e.g. an SLCAN frame
+line, "t6018..." a frame of a third node) into the bytes to the plant right after its N-th '\\r'
+(not garbage: not in the counts below). --record DIR writes the bytes each side sent, before any garbage,
 to DIR/to_controller.slcan and DIR/to_plant.slcan (a reference capture for robot-bench pil-client).
 The relay stops when both peers closed, and writes STATS_JSON:
 per direction ("to_controller", "to_plant") the bytes forwarded, the garbage lines injected (the
@@ -54,8 +56,11 @@ def surely_malformed(segment):
 
 
 class Direction:
-    def __init__(self, name, at, rnd, record):
-        self.name, self.at, self.rnd = name, sorted(at), rnd
+    def __init__(self, name, at, rnd, record, lines=()):
+        """at: the '\\r' counts after which garbage goes in; lines: (count, bytes) inserted as
+        they are."""
+        self.name, self.rnd = name, rnd
+        self.at = sorted([(n, None) for n in at] + list(lines))
         self.record = open(os.path.join(record, name + ".slcan"), "wb") if record else None
         self.crs = 0
         self.block = 0
@@ -70,7 +75,7 @@ class Direction:
         out = bytearray()
         start = 0
         while self.at and start < len(data):
-            need = self.at[0] - self.crs  # '\r's still to pass before the next block
+            need = self.at[0][0] - self.crs  # '\r's still to pass before the next block
             pos = start
             for _ in range(need):
                 pos = data.find(b"\r", pos) + 1
@@ -80,7 +85,11 @@ class Direction:
                 break
             out += data[start:pos]
             self.crs += need
-            self.at.pop(0)
+            _, line = self.at.pop(0)
+            if line is not None:
+                out += line + b"\r"
+                start = pos
+                continue
             g = garbage_block(self.block, self.rnd)
             self.block += 1
             segs = g.split(b"\r")[:-1]
@@ -100,10 +109,13 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     ports_file, stats_file = argv[1], argv[2]
-    at, seed, record, i = [], 1, None, 3
+    at, seed, record, i, to_plant = [], 1, None, 3, []
     while i < len(argv):
         if argv[i] == "--garbage-at":
             at.append(int(argv[i + 1]))
+        elif argv[i] == "--line-to-plant" and i + 2 < len(argv):
+            to_plant.append((int(argv[i + 1]), argv[i + 2].encode("ascii")))
+            i += 1
         elif argv[i] == "--seed":
             seed = int(argv[i + 1])
         elif argv[i] == "--record":
@@ -137,7 +149,7 @@ def main(argv):
             s.close()
     plant, ctl = conns
     dirs = {plant: (ctl, Direction("to_controller", at, random.Random(seed), record)),
-            ctl: (plant, Direction("to_plant", at, random.Random(seed + 1), record))}
+            ctl: (plant, Direction("to_plant", at, random.Random(seed + 1), record, to_plant))}
     open_ = {plant, ctl}
     while open_:
         r, _, _ = select.select(list(open_), [], [], 120)
@@ -145,7 +157,10 @@ def main(argv):
             print("slcan_relay: FAIL: no traffic for 120 s")
             return 1
         for s in r:
-            data = s.recv(65536)
+            try:
+                data = s.recv(65536)
+            except ConnectionResetError:  # a peer that closed with bytes unread: closed
+                data = b""
             dst, d = dirs[s]
             if not data:
                 open_.discard(s)
