@@ -210,8 +210,25 @@ void co_master_start(co_master_t *self, uint64_t now_us)
         self->d[k].node = node;
     }
     enter(self, co_master_booting);
+    self->reset_us = now_us;
     for (k = 0u; k < self->cfg.n_drives; k++) {
         send_nmt(self, (uint8_t)co_nmt_cs_reset_comm, self->d[k].node);
+    }
+}
+
+/* Booting: the NMT reset again to every node whose boot-up has not come, every
+ * CO_MASTER_BOOT_RETRY_US. */
+static void boot_retry(co_master_t *self)
+{
+    unsigned k;
+    if (self->now_us - self->reset_us < CO_MASTER_BOOT_RETRY_US) {
+        return;
+    }
+    self->reset_us = self->now_us;
+    for (k = 0u; k < self->cfg.n_drives; k++) {
+        if (!self->d[k].booted) {
+            send_nmt(self, (uint8_t)co_nmt_cs_reset_comm, self->d[k].node);
+        }
     }
 }
 
@@ -292,6 +309,8 @@ static void all_configured(co_master_t *self)
     }
     for (k = 0u; k < self->cfg.n_drives; k++) {
         send_nmt(self, (uint8_t)co_nmt_cs_start, self->d[k].node);
+        self->d[k].start_pending = 1u;
+        self->d[k].start_us = self->now_us;
         self->d[k].reset_req = 1u; /* a drive found in fault takes one reset */
     }
     enter(self, co_master_enabling);
@@ -444,9 +463,12 @@ static void heartbeat(co_master_t *self, unsigned k, const co_frame_t *f)
     d->hb_seen = 1u;
     d->hb_last_us = self->now_us;
     d->nmt = st;
-    if (self->phase == (uint8_t)co_master_running && st != (uint8_t)co_nmt_operational &&
-        !d->need_start) {
-        latch(self, k, CO_MASTER_F_NMT);
+    if (st == (uint8_t)co_nmt_operational) {
+        d->start_pending = 0u;
+    } else if (self->phase == (uint8_t)co_master_running && !d->need_start &&
+               (!d->start_pending ||
+                self->now_us - d->start_us >= (uint64_t)self->cfg.drive_hb_timeout_ms * 1000u)) {
+        latch(self, k, CO_MASTER_F_NMT); /* not a heartbeat sent before our NMT start arrived */
     }
 }
 
@@ -484,9 +506,10 @@ static void tpdo(co_master_t *self, unsigned k, int second, const co_frame_t *f)
     d->torque_actual = (int16_t)co_get_u16(f->data + 2);
     d->position = (int32_t)co_get_u32(f->data + 4);
     d->tpdo1 = 1u;
-    {
+    {   /* while enabling, a drive found in fault takes its one reset (controlword) instead */
         const co402_state_t s = co402_state_of(d->statusword);
-        if (s == co402_fault || s == co402_fault_reaction) {
+        if ((s == co402_fault || s == co402_fault_reaction) &&
+            self->phase == (uint8_t)co_master_running) {
             latch(self, k, CO_MASTER_F_FAULT);
         }
     }
@@ -569,6 +592,9 @@ void co_master_tick(co_master_t *self, uint64_t now_us)
             latch(self, k, CO_MASTER_F_HEARTBEAT);
         }
     }
+    if (self->phase == (uint8_t)co_master_booting) {
+        boot_retry(self); /* after the timeout's check: none at the timeout itself */
+    }
 }
 
 /* ------------------------------------------------------------------ the cycle */
@@ -587,8 +613,11 @@ static uint16_t controlword(co_master_t *self, co_master_drive_t *d)
     case co402_disabled:
     case co402_not_ready:
         return CW_SHUTDOWN;
+    case co402_enabled:
+        d->reset_req = 0u; /* no fault to reset: a later one waits for a clear */
+        return CW_ENABLE;
     default:
-        return CW_ENABLE; /* ready, switched on, enabled; quick stop settles by itself */
+        return CW_ENABLE; /* ready, switched on; quick stop settles by itself */
     }
 }
 
@@ -629,6 +658,8 @@ int co_master_sync(co_master_t *self, uint64_t now_us)
         co_master_drive_t *d = &self->d[k];
         if (d->need_start) {
             d->need_start = 0u;
+            d->start_pending = 1u;
+            d->start_us = self->now_us;
             send_nmt(self, (uint8_t)co_nmt_cs_start, d->node);
         }
         d->controlword = controlword(self, d);

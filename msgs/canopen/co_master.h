@@ -14,8 +14,10 @@
  * enable phase on.
  *
  * Start-up (co_master_start), every stage bounded in time:
- *   1. booting: NMT reset communication to each node (0x000 [0x82, node]); wait for the boot-up
- *      of every node (0x700 + node, [0x00]) within cfg.boot_timeout_us of the start.
+ *   1. booting: NMT reset communication to each node (0x000 [0x82, node]), again to a node
+ *      whose boot-up has not come every CO_MASTER_BOOT_RETRY_US (a node that was not listening
+ *      yet); wait for the boot-up of every node (0x700 + node, [0x00]) within
+ *      cfg.boot_timeout_us of the start.
  *   2. configuring, every drive in parallel, one SDO request at a time per drive (expedited
  *      only, 1..4 bytes; each answer within cfg.sdo_timeout_us, else the master sends the abort
  *      0x05040000 and fails): reads 0x1000 (low word 0x0192: CiA 402), 0x1018 sub 1 and 2
@@ -47,11 +49,13 @@
  *
  * Faults (per drive, latched in co_master_drive_t.faults until co_master_clear_faults; each new
  * latch of a bit is one fault event, counts.fault_events, the number a controller watches):
- *   CO_MASTER_F_FAULT      TPDO1's statusword shows fault reaction active or fault
+ *   CO_MASTER_F_FAULT      TPDO1's statusword shows fault reaction active or fault (while
+ *                          running; while enabling a drive in fault gets one fault reset)
  *   CO_MASTER_F_EMCY       an EMCY (0x80 + node) with an error code other than 0x0000
  *   CO_MASTER_F_HEARTBEAT  no heartbeat of the drive for cfg.drive_hb_timeout_ms (monitoring
  *                          starts at its first heartbeat that is not a boot-up)
- *   CO_MASTER_F_NMT        a heartbeat or boot-up showing the drive left operational
+ *   CO_MASTER_F_NMT        a heartbeat or boot-up showing the drive left operational (the
+ *                          heartbeats within drive_hb_timeout_ms of an NMT start excepted)
  * co_master_clear_faults clears the bits and re-enables: a drive in fault gets one fault reset
  * (0x80) at the next SYNC, then the enable sequence as at start-up (an NMT start first when it
  * left operational).
@@ -69,6 +73,7 @@
 
 #define CO_MASTER_MAX_DRIVES 4u    /**< drives one master handles */
 #define CO_MASTER_N_STEPS 38u      /**< SDO transfers of one drive's configuration */
+#define CO_MASTER_BOOT_RETRY_US 500000u /**< NMT reset again to a node not booted after this */
 
 /* co_master_drive_t.faults bits */
 #define CO_MASTER_F_FAULT 0x01u
@@ -180,6 +185,9 @@ typedef struct {
     uint8_t hb_seen;           /**< a heartbeat (not a boot-up) came: monitored */
     uint8_t nmt;               /**< its last heartbeat's state */
     uint8_t need_start;        /**< send NMT start at the next sync (after a clear) */
+    uint8_t start_pending;     /**< NMT start sent, no operational heartbeat since (its
+                                    heartbeats of another state count only after
+                                    drive_hb_timeout_ms) */
     uint8_t reset_req;         /**< one fault reset (0x80) still to send */
     uint8_t tpdo1, tpdo2;      /**< arrived since the last SYNC */
     uint8_t faults;            /**< CO_MASTER_F_* latched */
@@ -193,6 +201,7 @@ typedef struct {
     uint16_t last_emcy;        /**< the last EMCY code other than 0 */
     uint64_t sdo_sent_us;
     uint64_t hb_last_us;
+    uint64_t start_us;         /**< the last NMT start */
 } co_master_drive_t;
 
 /** Caller-owned master; fields internal: read them through the functions. */
@@ -206,6 +215,7 @@ typedef struct {
     uint64_t start_us;         /* co_master_start */
     uint64_t running_us;       /* when running began */
     uint64_t hb_next_us;
+    uint64_t reset_us;         /* the last NMT reset of the boot phase */
     co_master_drive_t d[CO_MASTER_MAX_DRIVES];
     co_master_failure_t fail;
     co_master_counts_t counts;

@@ -443,6 +443,16 @@ static void boot_timeout(void **state)
     assert_true(x->now - t0 >= x->cfg.boot_timeout_us);
     assert_true(x->now - t0 <= x->cfg.boot_timeout_us + STEP_US);
     assert_int_equal(co_master_counts(&x->m)->sdo_requests, 0u); /* no SDO before both booted */
+    {   /* the reset again to node 2 only, every 0.5 s of the 2 s: at 0, 0.5, 1, 1.5 s */
+        unsigned i, to[3] = {0u, 0u, 0u};
+        for (i = 0u; i < x->nlog; i++) {
+            if (x->log[i].id == CO_COB_NMT && x->log[i].data[0] == co_nmt_cs_reset_comm) {
+                to[x->log[i].data[1] <= 2u ? x->log[i].data[1] : 0u]++;
+            }
+        }
+        assert_int_equal(to[1], 1u);
+        assert_int_equal(to[2], x->cfg.boot_timeout_us / CO_MASTER_BOOT_RETRY_US);
+    }
 }
 
 static void enable_timeout(void **state)
@@ -579,6 +589,48 @@ static void fault_during_startup_fails(void **state)
     assert_int_equal(co_master_failure(&x->m)->value, CO_MASTER_F_EMCY);
 }
 
+/* A drive already in fault when the master starts (a fault from before: NMT reset communication
+ * leaves the 402 state) takes one fault reset while enabling, and the start-up ends running:
+ * 2 SYNCs more than from switch on disabled (the reset, then the drive's TPDO of switch on
+ * disabled), 5 in all; no fault event (a fault the master found, not one it saw happen). */
+static void drive_in_fault_before_start_is_reset(void **state)
+{
+    fx_t *x = *state;
+    boot_drives(x);
+    simulated_fault(x, 0x2310u);
+    pump(x);
+    co_master_start(&x->m, x->now);
+    pump(x);
+    assert_int_equal(run_until(x, co_master_running, 100000u), co_master_running);
+    assert_int_equal(co_drive_counts(&x->d[0])->fault_resets, 1u);
+    assert_int_equal(co_master_counts(&x->m)->fault_resets, 1u);
+    assert_int_equal(co_master_counts(&x->m)->fault_events, 0u);
+    assert_int_equal(co_master_counts(&x->m)->syncs, 5u);
+    assert_int_equal(co_drive_state(&x->d[0]), co402_enabled);
+}
+
+/* A clear while no drive is in fault leaves no fault reset pending: a fault after it latches and
+ * stays (20 SYNCs, no 0x80). */
+static void clear_without_fault_arms_no_reset(void **state)
+{
+    fx_t *x = *state;
+    unsigned k;
+    start_up(x);
+    co_master_clear_faults(&x->m);
+    for (k = 0u; k < 3u; k++) {
+        assert_int_equal(co_master_sync(&x->m, x->now), 1);
+        pump(x);
+    }
+    simulated_fault(x, 0x2310u);
+    for (k = 0u; k < 20u; k++) {
+        assert_int_equal(co_master_sync(&x->m, x->now), 1);
+        pump(x);
+    }
+    assert_int_equal(co_drive_state(&x->d[0]), co402_fault);
+    assert_int_equal(co_master_counts(&x->m)->fault_resets, 0u);
+    assert_int_equal(co_master_drive(&x->m, 0u)->faults, CO_MASTER_F_EMCY | CO_MASTER_F_FAULT);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -597,6 +649,8 @@ int main(void)
         cmocka_unit_test_setup(heartbeat_loss, setup),
         cmocka_unit_test_setup(emcy_fault_latch_and_reset, setup),
         cmocka_unit_test_setup(fault_during_startup_fails, setup),
+        cmocka_unit_test_setup(drive_in_fault_before_start_is_reset, setup),
+        cmocka_unit_test_setup(clear_without_fault_arms_no_reset, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
