@@ -492,8 +492,17 @@ static void make_state(co_link_t *im, wire_state_t *st)
     }
 }
 
+/* The enable phase's next SYNC: 1 ms after the last, once the drives' TPDOs of the last are in
+ * (the controlwords follow their statuswords), or 10 ms after it without them. */
+static int enable_sync_due(const co_link_t *im)
+{
+    const uint64_t now = link_now_ns();
+    return now >= im->sync_ns + 1000000u &&
+           (co_master_cycle_complete(&im->master) || now >= im->sync_ns + 10000000u);
+}
+
 /* Frames to the master until every drive's TPDOs of the last SYNC are in. While the start-up
- * runs (co_master.h; its own timeouts bound it), the enable phase SYNCs every 1 ms. */
+ * runs (co_master.h; its own timeouts bound it), the enable phase SYNCs (enable_sync_due). */
 static link_result_t recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
                                 link_rx_info_t *info)
 {
@@ -509,7 +518,7 @@ static link_result_t recv_state(link_t *self, wire_state_t *msg, int64_t timeout
             say_failure(im);
             return link_error;
         }
-        if (ph == co_master_enabling && link_now_ns() >= im->sync_ns + 1000000u) {
+        if (ph == co_master_enabling && enable_sync_due(im)) {
             im->sync_ns = link_now_ns();
             (void)co_master_sync(m, im->sync_ns / 1000u);
             im->synced = co_master_phase(m) == co_master_running; /* its TPDOs: the first state */

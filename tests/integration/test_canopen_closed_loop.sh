@@ -8,10 +8,12 @@
 # Checks, the clean run:
 #   - both programs exit 0, 2500 cycles, fault bits 0, no drive fault event, master running;
 #   - the start-up (NMT reset to both drives enabled) within 1 s (the master's enable timeout;
-#     measured ~10 ms), the master's counters exact per cycle: SYNCs = cycles + 3 (the CiA 402
-#     enable sequence: shutdown, enable operation, the SYNC that sees both enabled; no lockstep
-#     re-send), RPDOs = 2 x SYNCs, TPDOs in [4 x SYNCs - 4, 4 x SYNCs] (the last command's
-#     answer is not awaited), no SDO abort, timeout or bad answer;
+#     measured ~10 ms), the master's counters exact per cycle: SYNCs = cycles + n0, n0 the
+#     start-up's SYNCs, 3 (the CiA 402 enable sequence: shutdown, enable operation, the SYNC that
+#     sees both enabled) and up to 10 when a drive's TPDOs took over 10 ms (the link's next
+#     enable SYNC waits that long for them); no lockstep re-send; RPDOs = 2 x SYNCs, TPDOs in
+#     [4 x SYNCs - 4, 4 x SYNCs] (the last command's answer is not awaited), no SDO abort,
+#     timeout or bad answer;
 #   - bus frames per cycle (both directions, the controller's counts) in [7, 7.5]: 7 per cycle
 #     (SYNC, 2 RPDO1, 2 TPDO1, 2 TPDO2) plus the heartbeats (3 nodes at 10 ms of wall time) and
 #     the start-up's ~170 frames over 2500 cycles;
@@ -27,6 +29,7 @@
 # off (mode 0) from the cycle the fault lands in to the end, the controller latches
 # APP_FAULT_DRIVE (0x40) exactly one cycle later (its command zero from there to the end, no
 # other fault bit), the master counts 2 fault events (EMCY, statusword fault) on drive 1 only.
+# KEEP=1 keeps the work folder (its path printed).
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
 need_bins
@@ -36,6 +39,7 @@ work=$(mktemp -d "${TMPDIR:-/tmp}/canopen_loop.XXXXXX")
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; rm -rf "$work"; }
 trap cleanup EXIT
+[ -n "${KEEP:-}" ] && trap - EXIT && echo "work: $work"
 sc=scenarios/p8_12.ini
 
 # run_pair DIR [relay options]: relay, host_sim serve, controller; both stats files written.
@@ -78,7 +82,8 @@ need(c["drive_faults"]["events"] == 0, f"drive fault events {c['drive_faults']}"
 need(co["phase"] == "running", f"master phase {co['phase']}")
 need(0 < co["startup_us"] < 1000000, f"start-up {co['startup_us']} us")
 syncs = co["syncs"]
-need(syncs == c["cycles"] + 3 and c["lockstep_resends"] == 0,
+n0 = syncs - c["cycles"]
+need(3 <= n0 <= 10 and c["lockstep_resends"] == 0,
      f"SYNCs {syncs}, cycles {c['cycles']}, re-sends {c['lockstep_resends']}")
 need(co["rpdos"] == 2 * syncs, f"RPDOs {co['rpdos']} != 2 x {syncs}")
 need(4 * syncs - 4 <= co["tpdos"] <= 4 * syncs, f"TPDOs {co['tpdos']} for {syncs} SYNCs")
@@ -101,9 +106,10 @@ for j in range(2):
 plant = list(csv.DictReader(open(f"{d}/sim/plant.csv")))
 href = list(csv.DictReader(open(ref)))
 dev = max(abs(float(p[f"q{j}_rad"]) - float(h[f"q{j}_rad"]))
-          for p, h in zip(plant[3:], href) for j in (1, 2))  # row 3 + k: the state of cycle k
+          for p, h in zip(plant[n0:], href) for j in (1, 2))  # row n0 + k: the state of cycle k
 need(dev <= 2e-3, f"plant q off the harness's by {dev:.3g} rad")
-print(f"test_canopen_closed_loop: start-up {co['startup_us'] / 1000:.1f} ms, {fpc:.3f} frames per "
+print(f"test_canopen_closed_loop: start-up {co['startup_us'] / 1000:.1f} ms in {n0} SYNCs, "
+      f"{fpc:.3f} frames per "
       f"cycle, joint RMS {got[0][0]:.3g} {got[1][0]:.3g} rad (harness {want[0][0]:.3g} "
       f"{want[1][0]:.3g}), plant within {dev:.2g} rad of the harness's")
 if bad:
@@ -127,6 +133,7 @@ def need(ok, what):
         bad.append(what)
 need(c["fault_bits"] == 0x40, f"fault bits 0x{c['fault_bits']:x} != 0x40 (APP_FAULT_DRIVE)")
 need(c["drive_faults"] == {"events": 2, "latches": 1}, f"drive faults {c['drive_faults']}")
+need(3 <= co["syncs"] - c["cycles"] <= 10, f"start-up SYNCs {co['syncs'] - c['cycles']}")
 need(co["drives"][0]["faults"] == 3 and co["drives"][1]["faults"] == 0,
      f"master faults {[x['faults'] for x in co['drives']]}")
 need(co["drives"][0]["last_emcy"] == 0x2310, f"last EMCY 0x{co['drives'][0]['last_emcy']:04x}")
@@ -138,13 +145,14 @@ need(drv[0]["faults"] >= 1 and drv[0]["fault_resets"] == 0, f"drive 1 faults {dr
      f"resets {drv[0]['fault_resets']}")
 plant = list(csv.DictReader(open(f"{d}/sim/plant.csv")))
 ctl = list(csv.DictReader(open(f"{d}/ctl/ctl.csv")))
-# plant.csv: row 3 + k holds the state command k is computed from (the controller's qm matches it
-# to one encoder LSB), row 4 + k the input u of command k (rows 0..3: u = 0, t = 0 and the 3
-# enabling SYNCs); the first row with joint 1 off
-off = [i for i, r in enumerate(plant) if i >= 4 and float(r["u1"]) == 0.0]
+# plant.csv: row n0 + k holds the state command k is computed from (the controller's qm matches
+# it to one encoder LSB), row n0 + 1 + k the input u of command k (rows 0..n0: u = 0, t = 0 and
+# the n0 start-up SYNCs, n0 as in the clean run's check); the first row with joint 1 off
+n0 = co["syncs"] - c["cycles"]
+off = [i for i, r in enumerate(plant) if i > n0 and float(r["u1"]) == 0.0]
 need(off != [], "the plant's input never went off")
 if off:
-    k = off[0] - 4  # the command (cycle) whose SYNC the fault landed before
+    k = off[0] - n0 - 1  # the command (cycle) whose SYNC the fault landed before
     need(off == list(range(off[0], len(plant))), "the plant's joint 1 input came back on")
     need(800 < k < 2000, f"fault at cycle {k}, not near the 4000th line")
     lat = [i for i, r in enumerate(ctl) if int(r["fault"]) != 0]
