@@ -4,7 +4,7 @@ usage: robot-bench run [--build DIR] [--scenario F] [--transport T] [--mode M] [
                     [--out DIR] [--watchdog-periods N] [--netns auto|host] [--baseline 1|0]
                     [--lcm-log 1|0] [--mcap 1|0] [--auth 1|0] [--set SECTION.KEY=VALUE]...
                     [--cpu N] [--sim-cpu N]
-(`make run SCENARIO=... TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0 MODE=realtime|lockstep
+(`make run SCENARIO=... TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0|canopen+slcan MODE=realtime|lockstep
 DURATION=S WATCHDOG=N LCMLOG=1 AUTH=1 CPU=N SIM_CPU=N` passes these; --cpu pins the controller
 (and so the cyclictest baseline, which runs on the controller's CPU), --sim-cpu the simulator; the default duration is the scenario's [sim]
 duration_s. Watchdog N: --watchdog-periods given -> both processes; else the scenario's
@@ -64,6 +64,7 @@ import os
 import secrets
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -113,7 +114,19 @@ def resolve_transport(t):
                 f"ip link set {ifname} up; this host's kernel may have no CAN at all: "
                 f"see docs/vcan-vm.md)")
         return t
-    die(f"unknown TRANSPORT '{t}' (use lcm, lcm://PROVIDER or socketcan://IFNAME)")
+    if t == "canopen+slcan":  # CiA 402 over SLCAN lines on a local TCP port (docs/canopen.md)
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            return f"canopen+slcan://tcp:127.0.0.1:{s.getsockname()[1]}?wait_s=20"
+    if t.startswith("canopen+socketcan://"):
+        return "canopen+" + resolve_transport(t[len("canopen+"):])
+    die(f"unknown TRANSPORT '{t}' (use lcm, lcm://PROVIDER, socketcan://IFNAME, canopen+slcan or "
+        "canopen+socketcan://IFNAME)")
+
+
+def sim_url(url):
+    """The simulator's URL: over canopen+slcan:// it listens and the controller connects."""
+    return url + "&listen=1" if url.startswith("canopen+slcan://") else url
 
 
 def has_mcast_route():
@@ -294,16 +307,17 @@ def process_commands(a, bins, scenario, url, run, duration, info):
     the simulator (which skips the controller's sections) gets the same N; else 50 for both
     (this VM's wake-ups of 10-70 ms would trip the controller's own default of 3)."""
     ctl_bin, sim_bin, _ = bins
-    common = ["--scenario", scenario, "--link", url, "--mode", a.mode, "--out", run] + \
-        set_args(a.set)
+    common = ["--scenario", scenario, "--mode", a.mode, "--out", run] + set_args(a.set)
     wd_file = info["watchdog_periods"]
     wd = a.watchdog_periods or wd_file or "50"
     ctl_wd = [] if (not a.watchdog_periods and wd_file) else ["--watchdog-periods", wd]
-    ctl_cmd = [ctl_bin] + common + ctl_wd + ["--duration", duration] + \
+    ctl_cmd = [ctl_bin, "--link", url] + common + ctl_wd + ["--duration", duration] + \
         (["--cpu", a.cpu] if a.cpu else [])
-    # The simulator runs until stopped in real time; in lockstep it stops after the same length.
-    sim_cmd = [sim_bin, "serve"] + common + ["--watchdog-periods", wd] + \
-        (["--duration", duration] if a.mode == "lockstep" else [])
+    # The simulator runs until stopped in real time; in lockstep it stops after the same length,
+    # but over CANopen, whose start-up SYNCs step it too: there it is stopped as in real time.
+    sim_cmd = [sim_bin, "serve", "--link", sim_url(url)] + common + ["--watchdog-periods", wd] + \
+        (["--duration", duration] if a.mode == "lockstep" and not url.startswith("canopen+")
+         else [])
     sim_cmd += ["--quiet"] + (["--cpu", a.sim_cpu] if a.sim_cpu else [])
     return ctl_cmd, sim_cmd
 
