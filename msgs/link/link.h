@@ -54,8 +54,9 @@
  *                      thousandths, rounded, limited to +-32767 and counted in saturated; mode
  *                      off 0; another mode 0, counted), a fault reset when the command has
  *                      WIRE_CMD_FLAG_CLEAR_FAULT, then the RPDOs and the SYNC. A receive returns
- *                      one state per SYNC once every drive's two TPDOs are in: seq numbered by
- *                      the link, cmd_seq the SYNC's command, t_cmd_rx_ns the SYNC's send, t_send_ns
+ *                      one state per SYNC once every drive's two TPDOs are in: seq the SYNC's
+ *                      number since the start-up (1, 2, ...: in lockstep the plant's period, as
+ *                      its plant.csv rows count them), cmd_seq the SYNC's command, t_cmd_rx_ns the SYNC's send, t_send_ns
  *                      the last TPDO's arrival, enc_incr_counts 0x6064, enc_gray the Gray word of
  *                      0x60E4 sub 1 (the joint's absolute count), status WIRE_STATE_FAULT while a
  *                      drive's fault is latched; force and wheel words 0. stats.drive_faults

@@ -34,7 +34,8 @@ typedef struct {
     uint64_t sync_ns;                   /* ... when that SYNC went out */
     int synced, delivered;              /* a SYNC went out; its state was returned */
     uint64_t last_rx_ns;                /* the newest TPDO's arrival */
-    uint32_t state_seq;                 /* states returned */
+    uint32_t sync_no;                   /* controller: the master's SYNCs so far, the last one's
+                                           number (the state's seq) */
     uint8_t nodes[WIRE_N_JOINTS];
     uint32_t cmd_seq;                   /* commands yielded (one per SYNC cycle) */
     int32_t last_pos[WIRE_N_JOINTS];
@@ -460,6 +461,7 @@ static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
         co_master_clear_faults(&im->master);
     }
     (void)co_master_sync(&im->master, now / 1000u);
+    im->sync_no = co_master_counts(&im->master)->syncs;
     im->last_cmd_seq = cmd->seq;
     im->sync_ns = now;
     im->synced = 1;
@@ -471,13 +473,14 @@ static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
     return link_ok;
 }
 
-/* The state of the last SYNC's TPDOs: 0x6064 the motor-side increments, 0x60E4 sub 1 the joint's
+/* The state of the last SYNC's TPDOs: seq the SYNC's number (from 1), 0x6064 the motor-side
+ * increments, 0x60E4 sub 1 the joint's
  * absolute count (as its Gray word), WIRE_STATE_FAULT while a drive's fault is latched. */
 static void make_state(co_link_t *im, wire_state_t *st)
 {
     unsigned j;
     memset(st, 0, sizeof *st);
-    st->seq = im->state_seq++;
+    st->seq = im->sync_no; /* the SYNC's number: in lockstep the plant's period */
     st->cmd_seq = im->last_cmd_seq;
     st->t_cmd_rx_ns = im->sync_ns;
     st->t_send_ns = im->last_rx_ns;
@@ -521,6 +524,7 @@ static link_result_t recv_state(link_t *self, wire_state_t *msg, int64_t timeout
         if (ph == co_master_enabling && enable_sync_due(im)) {
             im->sync_ns = link_now_ns();
             (void)co_master_sync(m, im->sync_ns / 1000u);
+            im->sync_no = co_master_counts(m)->syncs;
             im->synced = co_master_phase(m) == co_master_running; /* its TPDOs: the first state */
             im->delivered = 0;
         }

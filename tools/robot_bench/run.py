@@ -314,10 +314,11 @@ def process_commands(a, bins, scenario, url, run, duration, info):
     ctl_cmd = [ctl_bin, "--link", url] + common + ctl_wd + ["--duration", duration] + \
         (["--cpu", a.cpu] if a.cpu else [])
     # The simulator runs until stopped in real time; in lockstep it stops after the same length,
-    # but over CANopen, whose start-up SYNCs step it too: there it is stopped as in real time.
+    # but over CANopen, whose start-up SYNCs step it too, it gets 1 s more and is stopped after
+    # the controller.
+    sim_len = duration if not url.startswith("canopen+") else f"{float(duration) + 1.0:g}"
     sim_cmd = [sim_bin, "serve", "--link", sim_url(url)] + common + ["--watchdog-periods", wd] + \
-        (["--duration", duration] if a.mode == "lockstep" and not url.startswith("canopen+")
-         else [])
+        (["--duration", sim_len] if a.mode == "lockstep" else [])
     sim_cmd += ["--quiet"] + (["--cpu", a.sim_cpu] if a.sim_cpu else [])
     return ctl_cmd, sim_cmd
 
