@@ -104,6 +104,29 @@ def test_second_plant_leads_the_report(tmp_path):
     assert md.index("**SECURITY: SECOND PLANT") < md.index("## Control result")
 
 
+def test_canopen_lines():
+    """Over canopen+: the drive fault first, then the master's and the drives' counters, each value
+    where the stats put it; nothing for a run without the "canopen" object."""
+    drive = {"node": 1, "nmt": "operational", "state": "fault", "error_code": 0x2310, "syncs": 7,
+             "rpdos": 6, "tpdos_sent": 14, "emcy_sent": 1, "faults": 1, "hb_timeouts": 0,
+             "rpdo_timeouts": 0}
+    cstats = {"drive_faults": {"events": 2, "latches": 1},
+              "canopen": {"phase": "running", "failure": "no failure", "startup_us": 12345,
+                          "syncs": 7, "rpdos": 14, "tpdos": 28, "tpdo_bad_len": 0,
+                          "sdo_requests": 76, "sdo_aborts": 0, "sdo_timeouts": 0,
+                          "heartbeats": 9, "hb_timeouts": 0, "emcy": 1, "fault_events": 2,
+                          "fault_resets": 0,
+                          "drives": [{"node": 1, "state": "fault", "faults": 3, "last_emcy": 0x2310}]}}
+    lines = run_report.canopen_lines(cstats, {"canopen": {"drives": [drive]}})
+    assert lines[0].startswith("DRIVE FAULT: the CANopen drives reported 2 fault event(s); fault "
+                               "0x40 latched 1 time(s)")
+    assert "start-up 12.3 ms; SYNC 7, RPDO 14, TPDO 28" in lines[1]
+    assert "node 1 fault (faults 0x3, last EMCY 0x2310)" in lines[1]
+    assert lines[2].startswith("CANopen drive node 1 (simulator): operational, fault, error 0x2310; "
+                               "SYNC 7, RPDO 6, TPDO 14, EMCY 1, faults 1")
+    assert run_report.canopen_lines({"fault_bits": 0}, {}) == []
+
+
 def test_overlay_title_names_what_it_drew():
     spec = plots.FIGURES["p8_11_gains"]
     one = plots.figure_title(spec, [("p8_11_gains_b", "gains B")])

@@ -491,8 +491,37 @@ def security_lines(cstats, sstats):
     return lines
 
 
+def canopen_lines(cstats, sstats):
+    """Over canopen+ links (docs/canopen.md): a drive fault that latched the controller (fault
+    0x40) first, then the master's counters (controller-stats.json "canopen") and the simulated
+    drives' (sim-stats.json "canopen"). Nothing on the other links."""
+    co, lines = cstats.get("canopen"), []
+    if not co:
+        return lines
+    df = cstats.get("drive_faults", {})
+    if df.get("latches"):
+        lines.append(f"DRIVE FAULT: the CANopen drives reported {df.get('events')} fault event(s); "
+                     f"fault 0x40 latched {df.get('latches')} time(s), command zeroed")
+    drives = ", ".join(f"node {d['node']} {d['state']} (faults 0x{d['faults']:x}, last EMCY "
+                       f"0x{d['last_emcy']:04x})" for d in co.get("drives", []))
+    lines.append(f"CANopen master: {co.get('phase')} ({co.get('failure')}), start-up "
+                 f"{co.get('startup_us', 0) / 1000:.1f} ms; SYNC {co.get('syncs')}, RPDO "
+                 f"{co.get('rpdos')}, TPDO {co.get('tpdos')} (wrong length "
+                 f"{co.get('tpdo_bad_len')}), SDO {co.get('sdo_requests')} (aborts "
+                 f"{co.get('sdo_aborts')}, timeouts {co.get('sdo_timeouts')}), heartbeats "
+                 f"{co.get('heartbeats')} (lost {co.get('hb_timeouts')}), EMCY {co.get('emcy')}, "
+                 f"fault events {co.get('fault_events')}, resets {co.get('fault_resets')}; {drives}")
+    for d in (sstats.get("canopen") or {}).get("drives", []):
+        lines.append(f"CANopen drive node {d['node']} (simulator): {d['nmt']}, {d['state']}, "
+                     f"error 0x{d['error_code']:04x}; SYNC {d['syncs']}, RPDO {d['rpdos']}, TPDO "
+                     f"{d['tpdos_sent']}, EMCY {d['emcy_sent']}, faults {d['faults']}, "
+                     f"heartbeat timeouts {d['hb_timeouts']}, RPDO timeouts {d['rpdo_timeouts']}")
+    return lines
+
+
 def summary_text(run, tr, lat, cstats, sstats, info):
     lines = security_lines(cstats, sstats or {})
+    lines += canopen_lines(cstats, sstats or {})
     lines += [f"plant {kind_label(info)}, controller {info['ctl']}"] + plant_lines(tr, info)
     w, r = lat["wake_latency_ns"], lat["rtt_ns"]
     lines.append(f"wake-up latency p50 {us(w['p50'])}, p99 {us(w['p99'])}, max {us(w['max'])}")
