@@ -22,13 +22,18 @@
 #     200 N m: 0.2 N m) and the ~3 periods the arm hangs without torque while the drives are
 #     enabled move it (measured: joint 1 RMS 3.0e-4 vs 2.6e-4 rad, joint 2 9.8e-5 vs 9.3e-5);
 #     the plant's own log (plant.csv q vs the harness's q) within 2e-3 rad at every period.
-# The fault case: the relay puts one frame of a third node on the bus to the drives after the
+# The fault case (CLEAR=1: 8 s, the clear once the fault shows in ctl.csv): the relay puts one
+# frame of a third node on the bus to the drives after the
 # controller's 4000th line (about cycle 1300): an SDO download of 0x2000 = 0x2310 to node 1 (the
 # drive's simulated fault). Checked: the drive faults (EMCY 0x2310 seen by the master, drive 1 in
 # fault and drive 2 enabled in the master's last TPDOs, no fault reset), the plant's input is
 # off (mode 0) from the cycle the fault lands in to the end, the controller latches
-# APP_FAULT_DRIVE (0x40) exactly one cycle later (its command zero from there to the end, no
+# APP_FAULT_DRIVE (0x40) exactly one cycle later (its command zero from there to the clear, no
 # other fault bit), the master counts 2 fault events (EMCY, statusword fault) on drive 1 only.
+# The clear (SIGUSR1, cycle c): one fault reset (0x80) with command c, shutdown with c + 1,
+# enable operation with c + 2: the plant's input is off up to command c + 1 and on again from
+# c + 2, EXACT (the enable sequence, as at start-up); at the end fault bits 0, one clear, both
+# drives enabled with no latched fault, one fault reset in the drive's counters.
 # KEEP=1 keeps the work folder (its path printed).
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
@@ -43,8 +48,10 @@ trap cleanup EXIT
 sc=scenarios/p8_12.ini
 
 # run_pair DIR [relay options]: relay, host_sim serve, controller; both stats files written.
+# CLEAR=1: the controller runs 8 s and gets SIGUSR1 (the clear) once ctl.csv shows a fault.
 run_pair() {
   local d=$1; shift
+  local len=(); [ -n "${CLEAR:-}" ] && len=(--duration 8)
   mkdir -p "$d"
   "$py" "$relay" "$d/ports" "$d/relay.json" "$@" >"$d/relay.out" 2>&1 &
   local rp=$!; pids+=("$rp")
@@ -56,7 +63,16 @@ run_pair() {
     --link "canopen+slcan://tcp:127.0.0.1:$port_plant" --out "$d/sim" --quiet 2>"$d/sim.err" &
   local sp=$!; pids+=("$sp")
   "$B/controller" --scenario "$sc" --mode lockstep --link "canopen+slcan://tcp:127.0.0.1:$port_ctl" \
-    --out "$d/ctl" --quiet 2>"$d/ctl.err" || fail "$d: controller exit $?: $(tail -3 "$d/ctl.err")"
+    --out "$d/ctl" --quiet "${len[@]}" 2>"$d/ctl.err" &
+  local cp=$!; pids+=("$cp")
+  if [ -n "${CLEAR:-}" ]; then # ctl.csv is streamed every 100 ms: its fault column is the 12th
+    for _ in $(seq 400); do
+      awk -F, 'NR > 1 && $12 != 0 { f = 1 } END { exit !f }' "$d/ctl/ctl.csv" 2>/dev/null && break
+      sleep 0.05
+    done
+    kill -USR1 "$cp"
+  fi
+  wait "$cp" || fail "$d: controller exit $?: $(tail -3 "$d/ctl.err")"
   sleep 0.2 # the plant reads the master's last frames (NMT pre-operational)
   kill -INT "$sp"
   wait "$sp" || fail "$d: host_sim serve exit $?: $(tail -3 "$d/sim.err")"
@@ -119,7 +135,7 @@ EOF
 
 # the fault case: 0x2000 = 0x2310 to node 1 by SDO (t601 8 2B 00 20 00 10 23 00 00: SLCAN t6018 + the 8 bytes)
 t0=$(date +%s%N)
-run_pair "$work/fault" --line-to-plant 4000 t60182B00200010230000
+CLEAR=1 run_pair "$work/fault" --line-to-plant 4000 t60182B00200010230000
 echo "test_canopen_closed_loop: fault run $(wall_s "$t0") s"
 "$py" - "$work/fault" <<'EOF' || fail "fault run: see the line above"
 import csv, json, sys
@@ -131,18 +147,20 @@ bad = []
 def need(ok, what):
     if not ok:
         bad.append(what)
-need(c["fault_bits"] == 0x40, f"fault bits 0x{c['fault_bits']:x} != 0x40 (APP_FAULT_DRIVE)")
+need(c["fault_bits"] == 0 and c["fault_clears"] == 1,
+     f"at the end fault bits 0x{c['fault_bits']:x}, clears {c['fault_clears']} (want 0, 1)")
+need(co["fault_resets"] == 1 and co["clears"] == 1 and drv[0]["fault_resets"] == 1,
+     f"fault resets {co['fault_resets']} / {drv[0]['fault_resets']}, clears {co['clears']}")
 need(c["drive_faults"] == {"events": 2, "latches": 1}, f"drive faults {c['drive_faults']}")
 need(3 <= co["syncs"] - c["cycles"] <= 10, f"start-up SYNCs {co['syncs'] - c['cycles']}")
-need(co["drives"][0]["faults"] == 3 and co["drives"][1]["faults"] == 0,
-     f"master faults {[x['faults'] for x in co['drives']]}")
+need(co["drives"][0]["faults"] == 0 and co["drives"][1]["faults"] == 0,
+     f"master faults {[x['faults'] for x in co['drives']]} after the clear")
 need(co["drives"][0]["last_emcy"] == 0x2310, f"last EMCY 0x{co['drives'][0]['last_emcy']:04x}")
 # the drives as the master saw them at its last TPDOs (after the controller left, the drives
 # lose its heartbeat and fault too: sim-stats.json's end states are not the run's)
-need(co["drives"][0]["state"] == "fault" and co["drives"][1]["state"] == "operation enabled",
+need(all(x["state"] == "operation enabled" for x in co["drives"]),
      f"drive states {[x['state'] for x in co['drives']]}")
-need(drv[0]["faults"] >= 1 and drv[0]["fault_resets"] == 0, f"drive 1 faults {drv[0]['faults']}, "
-     f"resets {drv[0]['fault_resets']}")
+need(drv[0]["faults"] >= 1, f"drive 1 faults {drv[0]['faults']}")
 plant = list(csv.DictReader(open(f"{d}/sim/plant.csv")))
 ctl = list(csv.DictReader(open(f"{d}/ctl/ctl.csv")))
 # plant.csv: row n0 + k holds the state command k is computed from (the controller's qm matches
@@ -153,14 +171,21 @@ off = [i for i, r in enumerate(plant) if i > n0 and float(r["u1"]) == 0.0]
 need(off != [], "the plant's input never went off")
 if off:
     k = off[0] - n0 - 1  # the command (cycle) whose SYNC the fault landed before
-    need(off == list(range(off[0], len(plant))), "the plant's joint 1 input came back on")
     need(800 < k < 2000, f"fault at cycle {k}, not near the 4000th line")
     lat = [i for i, r in enumerate(ctl) if int(r["fault"]) != 0]
-    need(lat and lat[0] == k + 1, f"controller latched at {lat[:1]}, want {k + 1}")
-    need(all(float(r["u1"]) == 0 and float(r["u2"]) == 0 for r in ctl[k + 1:]),
-         "a non-zero command after the latch")
+    need(lat != [] and lat[0] == k + 1, f"controller latched at {lat[:1]}, want {k + 1}")
+    clr = next((i for i in range(lat[0], len(ctl)) if int(ctl[i]["fault"]) == 0), None) if lat else None
+    need(clr is not None, "no clear applied")
+    if lat and clr is not None:
+        need(all(float(r["u1"]) == 0 and float(r["u2"]) == 0 for r in ctl[lat[0]:clr]),
+             "a non-zero command between the latch and the clear")
+        u = [float(r["u1"]) for r in plant]
+        back = n0 + 1 + clr + 2  # the plant's row of command clr + 2
+        need(all(v == 0 for v in u[off[0]:back]) and back < len(u) and u[back] != 0,
+             f"joint 1's input: off from row {off[0]}, want on again from row {back} exactly")
     print(f"test_canopen_closed_loop: the drive faulted at cycle {k}, the plant off from it, the "
-          f"controller latched at cycle {lat[0] if lat else None}")
+          f"controller latched at cycle {lat[0] if lat else None}, cleared at {clr}, the plant's "
+          f"input on again 2 cycles later")
 if bad:
     print("fault run: " + "; ".join(bad))
     sys.exit(1)
