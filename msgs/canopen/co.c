@@ -78,6 +78,20 @@ void co_frame_sdo_abort(co_frame_t *f, uint32_t cob, uint16_t index, uint8_t sub
     co_put_u32(f->data + 4, code);
 }
 
+uint16_t co_gray16_to_count(uint16_t gray)
+{
+    unsigned b = gray, s;
+    for (s = 1u; s < 16u; s <<= 1) {
+        b ^= b >> s;
+    }
+    return (uint16_t)b;
+}
+
+uint16_t co_count_to_gray16(uint32_t count)
+{
+    return (uint16_t)((count ^ (count >> 1)) & 0xFFFFu);
+}
+
 void co_frame_nmt(co_frame_t *f, uint8_t cs, uint8_t node)
 {
     memset(f, 0, sizeof *f);

@@ -133,4 +133,9 @@ void co_frame_sdo_abort(co_frame_t *f, uint32_t cob, uint16_t index, uint8_t sub
 /** NMT command cs to node (0: every node): id 0, dlc 2. */
 void co_frame_nmt(co_frame_t *f, uint8_t cs, uint8_t node);
 
+/** A 16-bit absolute encoder's Gray word and its count (binary), both ways: a drive reports the
+ *  count (0x60E4), the bench's wire carries the word (wire_state_t.enc_gray). */
+uint16_t co_gray16_to_count(uint16_t gray);
+uint16_t co_count_to_gray16(uint32_t count);
+
 #endif /* MSGS_CANOPEN_CO_H */

@@ -747,6 +747,50 @@ uint64_t co_master_startup_us(const co_master_t *self)
     return self->phase == (uint8_t)co_master_running ? self->running_us - self->start_us : 0u;
 }
 
+/* Thousandths of the rated torque for u N m, rounded to nearest, limited to +-max. */
+static int16_t permille(const co_master_cfg_t *c, float u, uint32_t *saturated)
+{
+    const double p = (double)u * 1e6 / (double)c->rated_torque_mnm;
+    const double lim = (double)c->max_torque_permille;
+    if (!(p <= lim && p >= -lim)) { /* NaN too: limited */
+        (*saturated)++;
+        return (int16_t)(p > 0.0 ? (int)c->max_torque_permille : -(int)c->max_torque_permille);
+    }
+    return (int16_t)(p < 0.0 ? p - 0.5 : p + 0.5);
+}
+
+void co_master_set_command(co_master_t *self, const wire_cmd_t *cmd, uint32_t *saturated,
+                           uint32_t *not_torque)
+{
+    unsigned k;
+    for (k = 0u; k < self->cfg.n_drives; k++) {
+        int16_t p = 0;
+        if (cmd->mode[k] == (uint8_t)wire_mode_torque) {
+            p = permille(&self->cfg, cmd->u[k], saturated);
+        } else if (cmd->mode[k] != (uint8_t)wire_mode_off) {
+            (*not_torque)++;
+        }
+        self->d[k].target = p;
+    }
+    if ((cmd->flags & WIRE_CMD_FLAG_CLEAR_FAULT) != 0u) {
+        co_master_clear_faults(self);
+    }
+}
+
+void co_master_get_state(const co_master_t *self, wire_state_t *st)
+{
+    unsigned k;
+    memset(st, 0, sizeof *st);
+    st->n_joints = self->cfg.n_drives;
+    for (k = 0u; k < self->cfg.n_drives; k++) {
+        st->enc_incr_counts[k] = self->d[k].position;
+        st->enc_gray[k] = co_count_to_gray16((uint32_t)self->d[k].additional);
+    }
+    if (co_master_faults(self) != 0u) {
+        st->status |= WIRE_STATE_FAULT;
+    }
+}
+
 const char *co_master_fail_name(co_master_fail_t what)
 {
     return (unsigned)what < CO_MASTER_N_FAILS ? fail_names[what] : "unknown failure";

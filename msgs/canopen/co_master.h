@@ -70,6 +70,7 @@
 
 #include "msgs/canopen/co.h"
 #include "msgs/canopen/co_402.h"
+#include "msgs/wire.h"
 
 #define CO_MASTER_MAX_DRIVES 4u    /**< drives one master handles */
 #define CO_MASTER_N_STEPS 38u      /**< SDO transfers of one drive's configuration */
@@ -261,6 +262,22 @@ const co_master_counts_t *co_master_counts(const co_master_t *self);
 uint8_t co_master_faults(const co_master_t *self);
 /** us from co_master_start to running (0 while not running). */
 uint64_t co_master_startup_us(const co_master_t *self);
+
+/**
+ * The bench's command as the drives' next targets (drive k is joint k): mode torque: round(u x
+ * 10^6 / rated_torque_mnm) thousandths, limited to +-max_torque_permille (each limited joint
+ * counted in *saturated); mode off: 0; any other mode: 0, counted in *not_torque (CST has no such
+ * input). WIRE_CMD_FLAG_CLEAR_FAULT: co_master_clear_faults first. Used from the next sync.
+ */
+void co_master_set_command(co_master_t *self, const wire_cmd_t *cmd, uint32_t *saturated,
+                           uint32_t *not_torque);
+
+/**
+ * The drives' last TPDOs as the bench's state (joint k is drive k): n_joints, enc_incr_counts =
+ * 0x6064, enc_gray = the Gray word of 0x60E4 sub 1's low 16 bits, status WIRE_STATE_FAULT while a
+ * fault is latched; every other field 0 (seq, cmd_seq and the stamps are the caller's).
+ */
+void co_master_get_state(const co_master_t *self, wire_state_t *st);
 
 /** A short name of a failure kind ("boot-up timeout", ...), for the caller's line. */
 const char *co_master_fail_name(co_master_fail_t what);

@@ -339,22 +339,6 @@ static int32_t sat_i32(int64_t v)
     return (int32_t)(v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : v));
 }
 
-/* The joint's absolute encoder travels as its count in 0x60E4 sub 1 (a drive reports positions,
- * not Gray words); the controller's sensing takes the Gray word back (docs/canopen.md). */
-static uint16_t gray_to_bin16(uint16_t g)
-{
-    unsigned b = g, s;
-    for (s = 1u; s < 16u; s <<= 1) {
-        b ^= b >> s;
-    }
-    return (uint16_t)b;
-}
-
-static uint16_t bin_to_gray16(uint32_t b)
-{
-    return (uint16_t)((b ^ (b >> 1)) & 0xFFFFu);
-}
-
 /* The state sampled: the drives' actual values (0x6064 the motor-side incremental counts, 0x606C
  * their change per period times 1000 per second) and the TPDOs due. */
 static link_result_t send_state(link_t *self, const wire_state_t *state)
@@ -370,7 +354,9 @@ static link_result_t send_state(link_t *self, const wire_state_t *state)
         const int32_t vel = sat_i32(periods != 0u ? d * 1000 / (int64_t)periods : 0);
         const uint32_t sent0 = co_drive_counts(&im->drive[j])->tpdos_sent;
         co_drive_set_actual(&im->drive[j], pos, vel, (state->status & WIRE_STATE_FAULT) != 0u);
-        co_drive_set_additional(&im->drive[j], (int32_t)gray_to_bin16(state->enc_gray[j]));
+        /* the joint's absolute encoder as its count (a drive reports positions, not Gray
+         * words); the master's side takes the word back (co_master_get_state) */
+        co_drive_set_additional(&im->drive[j], (int32_t)co_gray16_to_count(state->enc_gray[j]));
         co_drive_send_tpdos(&im->drive[j], now_us);
         tpdos += co_drive_counts(&im->drive[j])->tpdos_sent - sent0;
         im->last_pos[j] = pos;
@@ -424,18 +410,6 @@ static void say_failure(co_link_t *im)
     }
 }
 
-/* Thousandths of the rated torque for u N m, rounded, limited to +-0x6072. */
-static int16_t torque_permille(const co_master_cfg_t *c, float u, uint32_t *saturated)
-{
-    const double p = (double)u * 1e6 / (double)c->rated_torque_mnm;
-    const double lim = (double)c->max_torque_permille;
-    if (!(p <= lim && p >= -lim)) {
-        (*saturated)++;
-        return (int16_t)(p > 0.0 ? c->max_torque_permille : -(int)c->max_torque_permille);
-    }
-    return (int16_t)(p < 0.0 ? p - 0.5 : p + 0.5);
-}
-
 /* A command: the drives' target torques (a joint in another mode than torque: 0, counted), a
  * clear's fault reset, then the RPDOs and the SYNC. Before the start-up ends: link_error. */
 static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
@@ -443,23 +417,11 @@ static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
     co_link_t *im = self->impl;
     const uint64_t now = link_now_ns();
     const uint32_t errors0 = self->stats.send_errors;
-    unsigned j;
     if (co_master_phase(&im->master) != co_master_running) {
         im->counts.cmds_refused++;
         return link_error;
     }
-    for (j = 0u; j < WIRE_N_JOINTS; j++) {
-        int16_t p = 0;
-        if (cmd->mode[j] == (uint8_t)wire_mode_torque) {
-            p = torque_permille(&im->master.cfg, cmd->u[j], &self->stats.saturated);
-        } else if (cmd->mode[j] != (uint8_t)wire_mode_off) {
-            im->counts.not_torque++;
-        }
-        co_master_set_torque(&im->master, j, p);
-    }
-    if ((cmd->flags & WIRE_CMD_FLAG_CLEAR_FAULT) != 0u) {
-        co_master_clear_faults(&im->master);
-    }
+    co_master_set_command(&im->master, cmd, &self->stats.saturated, &im->counts.not_torque);
     (void)co_master_sync(&im->master, now / 1000u);
     im->sync_no = co_master_counts(&im->master)->syncs;
     im->last_cmd_seq = cmd->seq;
@@ -478,21 +440,11 @@ static link_result_t send_cmd(link_t *self, const wire_cmd_t *cmd)
  * absolute count (as its Gray word), WIRE_STATE_FAULT while a drive's fault is latched. */
 static void make_state(co_link_t *im, wire_state_t *st)
 {
-    unsigned j;
-    memset(st, 0, sizeof *st);
+    co_master_get_state(&im->master, st);
     st->seq = im->sync_no; /* the SYNC's number: in lockstep the plant's period */
     st->cmd_seq = im->last_cmd_seq;
     st->t_cmd_rx_ns = im->sync_ns;
     st->t_send_ns = im->last_rx_ns;
-    st->n_joints = WIRE_N_JOINTS;
-    for (j = 0u; j < WIRE_N_JOINTS; j++) {
-        const co_master_drive_t *d = co_master_drive(&im->master, j);
-        st->enc_incr_counts[j] = d->position;
-        st->enc_gray[j] = bin_to_gray16((uint32_t)d->additional);
-    }
-    if (co_master_faults(&im->master) != 0u) {
-        st->status |= WIRE_STATE_FAULT;
-    }
 }
 
 /* The enable phase's next SYNC: 1 ms after the last, once the drives' TPDOs of the last are in

@@ -325,6 +325,55 @@ static void cyclic_torque_and_feedback(void **state)
     assert_int_equal(co_master_faults(&x->m), 0u);
 }
 
+/* The bench's command and state through the master: u N m -> round(u x 10^6 / 0x6076)
+ * thousandths (0x6076 = 100 N m here, so u x 10: 123.25, exact in binary, -> 1232.5 -> 1233, the
+ * tie away from zero; -0.04 -> 0), limited at 32767 and counted, a voltage mode 0 and counted;
+ * the state's words are the TPDO values (0x6064; 0x60E4's count as its Gray word
+ * g = b ^ (b >> 1)). Exact. */
+static void wire_command_and_state(void **state)
+{
+    fx_t *x = *state;
+    wire_cmd_t c;
+    wire_state_t s;
+    uint32_t sat = 0u, nt = 0u;
+    co_drive_output_t o;
+    start_up(x);
+    memset(&c, 0, sizeof c);
+    c.mode[0] = (uint8_t)wire_mode_torque;
+    c.u[0] = 123.25f;
+    c.mode[1] = (uint8_t)wire_mode_torque;
+    c.u[1] = -0.04f;
+    co_master_set_command(&x->m, &c, &sat, &nt);
+    x->pos[0] = 4096;
+    x->pos[1] = -7;
+    assert_int_equal(co_master_sync(&x->m, x->now), 1);
+    pump(x);
+    co_drive_output(&x->d[0], &o);
+    assert_int_equal(o.torque_permille, 1233);
+    co_drive_output(&x->d[1], &o);
+    assert_int_equal(o.torque_permille, 0);
+    assert_int_equal(sat + nt, 0u);
+    co_master_get_state(&x->m, &s);
+    assert_int_equal(s.n_joints, 2u);
+    assert_int_equal(s.enc_incr_counts[0], 4096);
+    assert_int_equal(s.enc_incr_counts[1], -7);
+    assert_int_equal(s.enc_gray[0], (1000 + 4096) ^ ((1000 + 4096) >> 1)); /* pump's 0x60E4 */
+    assert_int_equal(s.enc_gray[1], (993 ^ (993 >> 1)) & 0xFFFF);
+    assert_int_equal(s.status, 0u);
+    c.u[0] = 5000.0f;             /* 50000 thousandths: limited */
+    c.mode[1] = (uint8_t)wire_mode_voltage;
+    c.u[1] = 3.0f;
+    co_master_set_command(&x->m, &c, &sat, &nt);
+    assert_int_equal(co_master_sync(&x->m, x->now), 1);
+    pump(x);
+    co_drive_output(&x->d[0], &o);
+    assert_int_equal(o.torque_permille, 32767);
+    co_drive_output(&x->d[1], &o);
+    assert_int_equal(o.torque_permille, 0);
+    assert_int_equal(sat, 1u);
+    assert_int_equal(nt, 1u);
+}
+
 /* ------------------------------------------------------------------ refusals */
 static void expect_fail(fx_t *x, co_master_fail_t what, uint16_t index, uint8_t sub,
                         uint32_t value)
@@ -636,6 +685,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(startup_order_and_objects, setup),
         cmocka_unit_test_setup(cyclic_torque_and_feedback, setup),
+        cmocka_unit_test_setup(wire_command_and_state, setup),
         cmocka_unit_test_setup(identity_refused, setup),
         cmocka_unit_test_setup(device_type_refused, setup),
         cmocka_unit_test_setup(no_cst_refused, setup),

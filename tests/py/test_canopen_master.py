@@ -190,13 +190,14 @@ def run(tmp_path_factory):
     yield {"rc": ctl.returncode, "err": err, "out": out, "drives": drives, "frames": frames}
     try:
         net.disconnect()
-    except (can.CanError, OSError):
-        pass  # the controller closed its end first: python-can's closing "C\r" finds no peer
+    except (can.CanError, OSError):  # the controller closed its end first: python-can's
+        bus.serialPortOrig.close()    # closing "C\r" found no peer, and left its socket open
 
 
 def test_run_completes_without_faults(run):
     assert run["rc"] == 0, run["err"]
-    st = json.load(open(os.path.join(run["out"], "controller-stats.json")))
+    with open(os.path.join(run["out"], "controller-stats.json")) as f:
+        st = json.load(f)
     co = st["canopen"]
     assert st["cycles"] == CYCLES and st["fault_bits"] == 0 and st["lockstep_resends"] == 0
     assert st["drive_faults"]["events"] == 0 and co["phase"] == "running"
@@ -242,7 +243,8 @@ def test_cycle_rpdos_are_the_commands(run):
     for a, b in zip(syncs, syncs[1:]):  # one RPDO1 per node before each SYNC
         ids = sorted(f[0] for f in fr[a + 1:b] if f[0] in (0x201, 0x202))
         assert ids == [0x201, 0x202]
-    rows = list(csv.DictReader(open(os.path.join(run["out"], "ctl.csv"))))
+    with open(os.path.join(run["out"], "ctl.csv")) as f:
+        rows = list(csv.DictReader(f))
     assert len(rows) == CYCLES
     for n in (1, 2):
         got = [struct.unpack_from("<h", f[1], 2)[0] for f in fr if f[0] == 0x200 + n][-CYCLES:]
