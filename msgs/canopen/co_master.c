@@ -94,7 +94,7 @@ void co_master_cfg_default(co_master_cfg_t *cfg)
     cfg->vendor_id = 0u;
     cfg->product_code = 0x402u;
     cfg->max_torque_permille = 32767u;
-    cfg->rated_torque_mnm = 100000u;
+    cfg->rated_torque_mnm = 200000u;
     cfg->boot_timeout_us = 2000000u;
     cfg->sdo_timeout_us = 500000u;
     cfg->enable_timeout_us = 1000000u;
@@ -682,8 +682,18 @@ int co_master_sync(co_master_t *self, uint64_t now_us)
         f.data[0] = self->sync_counter;
     }
     self->counts.syncs++;
+    self->sync_us = self->now_us;
     send(self, &f);
     return 1;
+}
+
+int co_master_enable_sync_due(const co_master_t *self, uint64_t now_us)
+{
+    const uint64_t dt = now_us > self->sync_us ? now_us - self->sync_us : 0u;
+    if (self->phase != (uint8_t)co_master_enabling || dt < self->cfg.period_us) {
+        return 0;
+    }
+    return co_master_cycle_complete(self) || dt >= 10u * (uint64_t)self->cfg.period_us;
 }
 
 int co_master_cycle_complete(const co_master_t *self)

@@ -106,7 +106,10 @@ typedef struct {
     uint32_t vendor_id;                   /**< expected 0x1018 sub 1 (0) */
     uint32_t product_code;                /**< expected 0x1018 sub 2 (0x402) */
     uint16_t max_torque_permille;         /**< 0x6072, 0..32767 (32767) */
-    uint32_t rated_torque_mnm;            /**< 0x6076, 1..10^8 (100000) */
+    uint32_t rated_torque_mnm;            /**< 0x6076, 1..10^8 (200000: 0x6071 steps of
+                                               0.2 N m up to +-6553.4 N m; the torque arm
+                                               scenarios peak below 4000 N m, the drive's own
+                                               100 N m would clip them at 3276.7) */
     uint32_t boot_timeout_us;             /**< from start to every boot-up (2 s) */
     uint32_t sdo_timeout_us;              /**< per SDO request (500 ms) */
     uint32_t enable_timeout_us;           /**< NMT start to every drive enabled (1 s) */
@@ -217,6 +220,7 @@ typedef struct {
     uint64_t running_us;       /* when running began */
     uint64_t hb_next_us;
     uint64_t reset_us;         /* the last NMT reset of the boot phase */
+    uint64_t sync_us;          /* the last SYNC */
     co_master_drive_t d[CO_MASTER_MAX_DRIVES];
     co_master_failure_t fail;
     co_master_counts_t counts;
@@ -246,6 +250,11 @@ void co_master_set_torque(co_master_t *self, unsigned k, int16_t permille);
 /** One period (enabling and running; nothing in the other phases): every drive's RPDO1, then
  *  the SYNC. Returns 1 when it sent them, else 0. */
 int co_master_sync(co_master_t *self, uint64_t now_us);
+
+/** Enabling: 1 when the next co_master_sync is due at now_us: a period after the last SYNC once
+ *  every drive's TPDOs of it are in (the controlwords follow fresh statuswords), or 10 periods
+ *  after it without them; 0 in the other phases. */
+int co_master_enable_sync_due(const co_master_t *self, uint64_t now_us);
 
 /** 1 when every drive's TPDO1 and TPDO2 came since the last sync. */
 int co_master_cycle_complete(const co_master_t *self);

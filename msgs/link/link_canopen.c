@@ -20,10 +20,6 @@
 #define CO_LINK_SLICE_US 1000 /* longest wait for a frame before the drives' clocks are ticked */
 #define CO_LINK_NODES_DEFAULT_0 1u
 #define CO_LINK_NODES_DEFAULT_1 2u
-/* The master's 0x6076 (mN m): 200 N m, so 0x6071 has 0.2 N m steps and reaches +-6553.4 N m
- * (the torque arm scenarios peak below 4000 N m; the drive's own default, 100 N m, stops at
- * +-3276.7 N m). URL option rated_nm=N. */
-#define CO_LINK_RATED_MNM_DEFAULT 200000u
 
 typedef struct {
     link_t inner;                       /* the frame transport, opened in the link's role */
@@ -144,7 +140,9 @@ static int master_init(link_t *self, co_link_t *im, uint32_t rated_mnm, char *er
     unsigned j;
     co_master_cfg_default(&cfg);
     cfg.n_drives = WIRE_N_JOINTS;
-    cfg.rated_torque_mnm = rated_mnm != 0u ? rated_mnm : CO_LINK_RATED_MNM_DEFAULT;
+    if (rated_mnm != 0u) { /* else co_master_cfg_default's 200 N m */
+        cfg.rated_torque_mnm = rated_mnm;
+    }
     for (j = 0u; j < WIRE_N_JOINTS; j++) {
         cfg.node[j] = im->nodes[j];
     }
@@ -447,17 +445,9 @@ static void make_state(co_link_t *im, wire_state_t *st)
     st->t_send_ns = im->last_rx_ns;
 }
 
-/* The enable phase's next SYNC: 1 ms after the last, once the drives' TPDOs of the last are in
- * (the controlwords follow their statuswords), or 10 ms after it without them. */
-static int enable_sync_due(const co_link_t *im)
-{
-    const uint64_t now = link_now_ns();
-    return now >= im->sync_ns + 1000000u &&
-           (co_master_cycle_complete(&im->master) || now >= im->sync_ns + 10000000u);
-}
-
 /* Frames to the master until every drive's TPDOs of the last SYNC are in. While the start-up
- * runs (co_master.h; its own timeouts bound it), the enable phase SYNCs (enable_sync_due). */
+ * runs (co_master.h; its own timeouts bound it), the enable phase SYNCs when
+ * co_master_enable_sync_due. */
 static link_result_t recv_state(link_t *self, wire_state_t *msg, int64_t timeout_us,
                                 link_rx_info_t *info)
 {
@@ -473,7 +463,7 @@ static link_result_t recv_state(link_t *self, wire_state_t *msg, int64_t timeout
             say_failure(im);
             return link_error;
         }
-        if (ph == co_master_enabling && enable_sync_due(im)) {
+        if (co_master_enable_sync_due(m, link_now_ns() / 1000u)) {
             im->sync_ns = link_now_ns();
             (void)co_master_sync(m, im->sync_ns / 1000u);
             im->sync_no = co_master_counts(m)->syncs;

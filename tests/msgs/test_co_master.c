@@ -326,10 +326,10 @@ static void cyclic_torque_and_feedback(void **state)
 }
 
 /* The bench's command and state through the master: u N m -> round(u x 10^6 / 0x6076)
- * thousandths (0x6076 = 100 N m here, so u x 10: 123.25, exact in binary, -> 1232.5 -> 1233, the
- * tie away from zero; -0.04 -> 0), limited at 32767 and counted, a voltage mode 0 and counted;
- * the state's words are the TPDO values (0x6064; 0x60E4's count as its Gray word
- * g = b ^ (b >> 1)). Exact. */
+ * thousandths (0x6076 = 200 N m, the default, so u x 5: 12.5, exact in binary, -> 62.5 -> 63, the
+ * tie away from zero; -0.04 -> -0.2 -> 0; 7000 -> 35000, limited at 32767 and counted), a voltage
+ * mode 0 and counted; the state's words are the TPDO values (0x6064; 0x60E4's count as its Gray
+ * word g = b ^ (b >> 1)). Exact. */
 static void wire_command_and_state(void **state)
 {
     fx_t *x = *state;
@@ -340,7 +340,7 @@ static void wire_command_and_state(void **state)
     start_up(x);
     memset(&c, 0, sizeof c);
     c.mode[0] = (uint8_t)wire_mode_torque;
-    c.u[0] = 123.25f;
+    c.u[0] = 12.5f;
     c.mode[1] = (uint8_t)wire_mode_torque;
     c.u[1] = -0.04f;
     co_master_set_command(&x->m, &c, &sat, &nt);
@@ -349,7 +349,7 @@ static void wire_command_and_state(void **state)
     assert_int_equal(co_master_sync(&x->m, x->now), 1);
     pump(x);
     co_drive_output(&x->d[0], &o);
-    assert_int_equal(o.torque_permille, 1233);
+    assert_int_equal(o.torque_permille, 63);
     co_drive_output(&x->d[1], &o);
     assert_int_equal(o.torque_permille, 0);
     assert_int_equal(sat + nt, 0u);
@@ -360,7 +360,7 @@ static void wire_command_and_state(void **state)
     assert_int_equal(s.enc_gray[0], (1000 + 4096) ^ ((1000 + 4096) >> 1)); /* pump's 0x60E4 */
     assert_int_equal(s.enc_gray[1], (993 ^ (993 >> 1)) & 0xFFFF);
     assert_int_equal(s.status, 0u);
-    c.u[0] = 5000.0f;             /* 50000 thousandths: limited */
+    c.u[0] = 7000.0f;             /* 35000 thousandths: limited */
     c.mode[1] = (uint8_t)wire_mode_voltage;
     c.u[1] = 3.0f;
     co_master_set_command(&x->m, &c, &sat, &nt);
