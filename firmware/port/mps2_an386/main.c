@@ -11,6 +11,14 @@
  *   periods=N               run length in periods (default: the scenario's [sim] duration_s;
  *                           0: until the watchdog stops the run)
  *   watchdog=N              watchdog periods (default: the scenario's, else 3)
+ *   profile=canopen         the CANopen master (msgs/canopen/co_master.h) to two CiA 402
+ *                           drives, nodes 1 and 2 (`host_sim serve --link canopen+slcan://...`),
+ *                           instead of the bench's own frames; lockstep only (docs/canopen.md).
+ *                           The start-up (NMT reset, SDO configuration, NMT start, the enable
+ *                           sequence) runs before the first cycle, on the SysTick clock; a
+ *                           failure ends the run (exit 1, the S line's co_fail, co_node,
+ *                           co_index, co_value); a drive's fault event latches APP_FAULT_DRIVE
+ *                           (cycle_drive_faults), as in the Linux controller.
  *
  * Modes:
  *   lockstep  cycle k steps with the state that answers command k-1, sends command k and waits
@@ -52,6 +60,7 @@
 #include "firmware/port/mps2_an386/board.h"
 #include "firmware/port/mps2_an386/pil_config.h"
 #include "msgs/can_codec.h"
+#include "msgs/canopen/co_master.h"
 #include "msgs/slcan.h"
 
 #define LOCKSTEP_RESEND_MS 100u   /* as the Linux controller's lockstep */
@@ -80,6 +89,12 @@ typedef struct {
     uint32_t clk_overhead;       /* clocks of two back-to-back board_stamp readings */
     uint64_t clk_sum;
     uint32_t clk_min, clk_max;
+    /* profile=canopen */
+    uint8_t canopen;
+    uint8_t co_synced, co_delivered; /* a SYNC went out; its state was offered */
+    uint32_t co_sync_no;         /* the SYNC's number: the state's seq */
+    uint64_t co_sync_ns, co_rx_ns;
+    co_master_t co;
 } pil_t;
 
 static pil_t g; /* the port's one struct of mutable state (an ISR never touches it) */
@@ -212,9 +227,67 @@ static void adapter_cmd(pil_t *s, const char *l)
     tx_str(ok);
 }
 
+/* The master's clock: the tick count, us (monotonic; board_clocks may step back by a tick). */
+static uint64_t co_now_us(void)
+{
+    return (uint64_t)board_ms() * 1000u;
+}
+
+/* The master's frames as SLCAN lines (co_master_io_t). */
+static int co_send(void *ctx, const co_frame_t *f)
+{
+    pil_t *s = ctx;
+    char buf[SLCAN_FRAME_CHARS + 1u];
+    if (!s->bus_open) {
+        s->closed_drops++;
+        return -1;
+    }
+    board_tx(buf, slcan_encode(f, buf, sizeof buf));
+    return 0;
+}
+
+/* A SYNC (and the RPDOs before it) of the master. */
+static void co_sync(pil_t *s)
+{
+    (void)co_master_sync(&s->co, co_now_us());
+    s->co_sync_no = co_master_counts(&s->co)->syncs;
+    s->co_sync_ns = now_ns();
+    s->co_synced = co_master_phase(&s->co) == co_master_running; /* its TPDOs: a state */
+    s->co_delivered = 0u;
+}
+
+/* Every drive's TPDOs of the last SYNC in: the state, offered once (as the Linux link's). */
+static void co_offer_state(pil_t *s)
+{
+    wire_state_t st;
+    if (!s->co_synced || s->co_delivered || !co_master_cycle_complete(&s->co)) {
+        return;
+    }
+    s->co_delivered = 1u;
+    co_master_get_state(&s->co, &st);
+    st.seq = s->co_sync_no;
+    st.cmd_seq = s->have_sent ? s->last_cmd.seq : UINT32_MAX;
+    st.t_cmd_rx_ns = s->co_sync_ns;
+    st.t_send_ns = s->co_rx_ns;
+    s->states_rx++;
+    (void)cycle_offer_state(&s->cyc, &st);
+    if (s->have_sent) {
+        s->answered = 1u;
+        s->answer_of = st.cmd_seq;
+    }
+}
+
 static void send_cmd(pil_t *s)
 {
     can_codec_frame_t f[CAN_CODEC_CMD_FRAMES];
+    if (s->canopen) {
+        uint32_t sat = 0u, nt = 0u;
+        s->last_cmd.t_send_ns = now_ns();
+        co_master_set_command(&s->co, &s->last_cmd, &sat, &nt);
+        s->have_sent = 1u;
+        co_sync(s);
+        return;
+    }
     char buf[SLCAN_FRAME_CHARS + 1u];
     s->last_cmd.t_send_ns = now_ns();
     can_codec_cmd_encode(&s->cmd_tx, &s->last_cmd, f);
@@ -234,6 +307,12 @@ static void take_frame(pil_t *s, const can_codec_frame_t *f)
 {
     if (!s->bus_open) {
         s->closed_drops++;
+        return;
+    }
+    if (s->canopen) {
+        co_master_rx(&s->co, f, co_now_us());
+        s->co_rx_ns = now_ns();
+        co_offer_state(s);
         return;
     }
     if (!can_codec_is_state_id(f->id)) {
@@ -261,6 +340,12 @@ static void take_frame(pil_t *s, const can_codec_frame_t *f)
 static void pump(pil_t *s)
 {
     uint8_t b;
+    if (s->canopen) { /* the master's time: its heartbeat, timeouts, the enable SYNCs */
+        co_master_tick(&s->co, co_now_us());
+        if (co_master_enable_sync_due(&s->co, co_now_us())) {
+            co_sync(s);
+        }
+    }
     while (board_rx(&b)) {
         can_codec_frame_t f;
         const slcan_ev_t ev = slcan_rx_put(&s->slcan, b, &f);
@@ -311,6 +396,9 @@ static void control_and_send(pil_t *s, uint32_t period, uint32_t elapsed)
 {
     const cycle_in_t in = {period, elapsed, 0u};
     cycle_rec_t r;
+    if (s->canopen) { /* a drive's fault event latches the controller (cycle.h) */
+        (void)cycle_drive_faults(&s->cyc, &s->app, co_master_counts(&s->co)->fault_events);
+    }
     const uint32_t t0 = board_stamp();
     cycle_step(&s->cyc, &s->app, &in, &s->last_cmd, &r);
     const uint32_t d = board_stamp_clocks(t0, board_stamp());
@@ -330,7 +418,8 @@ static int wait_first_state(pil_t *s)
 {
     const uint32_t t0 = board_ms();
     while (s->cyc.err.states_offered == 0u) {
-        if (board_ms() - t0 >= STARTUP_TIMEOUT_MS) {
+        if (board_ms() - t0 >= STARTUP_TIMEOUT_MS ||
+            (s->canopen && co_master_phase(&s->co) == co_master_failed)) {
             return -1;
         }
         pump(s);
@@ -413,6 +502,7 @@ static void banner(const pil_t *s)
     put_s(&l, "I scenario=");
     put_s(&l, pil_scenario_name);
     put_s(&l, s->lockstep ? " mode=lockstep" : " mode=systick");
+    put_s(&l, s->canopen ? " profile=canopen" : " profile=bench");
     put_kv(&l, "periods", s->n_periods);
     put_kv(&l, "watchdog", s->watchdog);
     put_kv(&l, "ctl", (uint64_t)s->app.cfg.ctl);
@@ -476,6 +566,25 @@ static void summary(const pil_t *s, int status)
     put_kv(&l, "app_u_sat", s->app.err.u_sat);
     put_kv(&l, "app_q_overflow", s->app.err.q_overflow);
     put_kv(&l, "app_nonfinite", s->app.err.nonfinite);
+    if (s->canopen) {
+        const co_master_counts_t *c = co_master_counts(&s->co);
+        const co_master_failure_t *fl = co_master_failure(&s->co);
+        rec_end(&l);
+        put_s(&l, "S");
+        put_kv(&l, "co_phase", (uint64_t)co_master_phase(&s->co));
+        put_kv(&l, "co_startup_us", co_master_startup_us(&s->co));
+        put_kv(&l, "co_fail", fl->what);
+        put_kv(&l, "co_node", fl->node);
+        put_kv(&l, "co_index", fl->index);
+        put_kv(&l, "co_value", fl->value);
+        put_kv(&l, "co_syncs", c->syncs);
+        put_kv(&l, "co_rpdos", c->rpdos);
+        put_kv(&l, "co_tpdos", c->tpdos);
+        put_kv(&l, "co_sdo_requests", c->sdo_requests);
+        put_kv(&l, "co_heartbeats", c->heartbeats);
+        put_kv(&l, "co_fault_events", c->fault_events);
+        put_kv(&l, "co_faults", co_master_faults(&s->co));
+    }
     put_s(&l, " end=1");
     rec_end(&l);
 }
@@ -490,6 +599,7 @@ static __attribute__((noinline)) int setup(pil_t *s)
     (void)board_cmdline(cmd, sizeof cmd);
     pil_config_get(&cfg, &s->port);
     s->lockstep = strstr(cmd, "mode=systick") == NULL;
+    s->canopen = strstr(cmd, "profile=canopen") != NULL;
     s->n_periods = opt_u32(cmd, "periods", s->port.n_periods);
     s->watchdog = opt_u32(cmd, "watchdog", s->port.watchdog_periods > 0u ? s->port.watchdog_periods
                                                                           : CYCLE_WATCHDOG_DEFAULT);
@@ -506,6 +616,18 @@ static __attribute__((noinline)) int setup(pil_t *s)
     can_codec_cmd_tx_init(&s->cmd_tx);
     (void)can_codec_state_rx_init(&s->state_rx, CAN_CODEC_MAX_DELTA_DEFAULT);
     s->watchdog = s->cyc.cfg.watchdog_periods;
+    if (s->canopen) {
+        co_master_cfg_t mc;
+        const co_master_io_t io = {co_send, s};
+        co_master_cfg_default(&mc);
+        mc.n_drives = 2u;
+        mc.node[0] = 1u;
+        mc.node[1] = 2u;
+        if (!s->lockstep || co_master_init(&s->co, &mc, &io) != 0) {
+            return 0; /* the CANopen master runs in lockstep only */
+        }
+        co_master_start(&s->co, co_now_us());
+    }
     return init_ok;
 }
 
