@@ -34,6 +34,15 @@
 # enable operation with c + 2: the plant's input is off up to command c + 1 and on again from
 # c + 2, EXACT (the enable sequence, as at start-up); at the end fault bits 0, one clear, both
 # drives enabled with no latched fault, one fault reset in the drive's counters.
+# The other torque-driven arm scenarios (8.10, 8.12 without compensation, 8.13, 8.14, 8.15, 8.16,
+# the chapter 4 generators p4_1..p4_6; not the contact ones, 9.x: this profile carries no force
+# sensor, docs/canopen.md), each once over canopen+slcan:// in lockstep:
+# exit 0, no fault bit, no torque limited at 0x6072, and the controller's tracking (q_d - qm, RMS
+# per joint) within 1.5x the harness's plus 1e-4 rad (about one absolute-encoder LSB, 9.6e-5 rad:
+# the start-up's sag and the torque steps' floor, which dominates where the harness's error is
+# micro-radians: p4_1's joint 2). 0x6076 = 200 N m but for the two whose laws command more than
+# 6553 N m (p8_13 at its 8000 N m clamp, p8_15_posture2): rated_nm=400 (0.4 N m steps). p8_13
+# gets a factor 2 (measured 0.82 and 1.70: its law is sensitive to the step at the clamp).
 # KEEP=1 keeps the work folder (its path printed).
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
@@ -62,7 +71,8 @@ run_pair() {
   "$B/host_sim" serve --scenario "$sc" --mode lockstep --duration 3600 \
     --link "canopen+slcan://tcp:127.0.0.1:$port_plant" --out "$d/sim" --quiet 2>"$d/sim.err" &
   local sp=$!; pids+=("$sp")
-  "$B/controller" --scenario "$sc" --mode lockstep --link "canopen+slcan://tcp:127.0.0.1:$port_ctl" \
+  "$B/controller" --scenario "$sc" --mode lockstep \
+    --link "canopen+slcan://tcp:127.0.0.1:$port_ctl${URL_OPTS:-}" \
     --out "$d/ctl" --quiet "${len[@]}" 2>"$d/ctl.err" &
   local cp=$!; pids+=("$cp")
   if [ -n "${CLEAR:-}" ]; then # ctl.csv is streamed every 100 ms: its fault column is the 12th
@@ -190,4 +200,34 @@ if bad:
     print("fault run: " + "; ".join(bad))
     sys.exit(1)
 EOF
+# the other torque-driven arm scenarios: name[:rated_nm[:factor]]
+t0=$(date +%s%N)
+for spec in p8_10_posture1 p8_10_posture2 p8_12_nocomp p8_13:400:2.0 p8_14 p8_15_posture1 \
+    p8_15_posture2:400 p8_16 p8_16_nocomp p4_1 p4_2 p4_3 p4_5 p4_6; do
+  IFS=: read -r name rated factor <<<"$spec"
+  opts=; [ -n "$rated" ] && opts="?rated_nm=$rated"
+  sc=scenarios/$name.ini
+  "$B/harness" --scenario "$sc" --log "$work/$name.ref.csv" --quiet || fail "$name: harness exit $?"
+  URL_OPTS=$opts run_pair "$work/$name"
+  "$py" - "$work/$name" "$work/$name.ref.csv" "$name" "${factor:-1.5}" <<'EOF' || fail "$name: see the line above"
+import csv, json, math, sys
+d, ref, name, factor = sys.argv[1], sys.argv[2], sys.argv[3], float(sys.argv[4])
+with open(f"{d}/ctl/controller-stats.json") as f:
+    c = json.load(f)
+def track(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return [math.sqrt(sum((float(r[f"q_d{j}_rad"]) - float(r[f"qm{j}_rad"])) ** 2 for r in rows)
+                      / len(rows)) for j in (1, 2)]
+got, want = track(f"{d}/ctl/ctl.csv"), track(ref)
+bad = [] if c["fault_bits"] == 0 and c["link"]["saturated"] == 0 else [
+    f"fault bits 0x{c['fault_bits']:x}, limited torques {c['link']['saturated']}"]
+bad += [f"joint {j + 1} RMS {got[j]:.3g} over {factor} x {want[j]:.3g} + 1e-4"
+        for j in range(2) if got[j] > factor * want[j] + 1e-4]
+print(f"test_canopen_closed_loop: {name}: RMS {got[0]:.3g} {got[1]:.3g} rad, harness {want[0]:.3g} "
+      f"{want[1]:.3g}" + ("; " + "; ".join(bad) if bad else ""))
+sys.exit(1 if bad else 0)
+EOF
+done
+echo "test_canopen_closed_loop: the other scenarios $(wall_s "$t0") s"
 echo "test_canopen_closed_loop: PASS"
