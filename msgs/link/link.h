@@ -37,8 +37,9 @@
  *                      error); a receive stamps a frame with CLOCK_MONOTONIC right after the read
  *                      that brought its '\r'. When the peer closes the stream, receives time out
  *                      as on a silent bus (the callers' watchdogs see it) and sends fail.
- *   canopen+socketcan://IFNAME[?nodes=A,B&rated_nm=R]
- *   canopen+slcan://tcp:HOST:PORT|unix:PATH|DEVICE[?nodes=A,B&rated_nm=R&listen=1&wait_s=N]
+ *   canopen+socketcan://IFNAME[?nodes=A,B&rated_nm=R&hb_timeout_ms=T]
+ *   canopen+slcan://tcp:HOST:PORT|unix:PATH|DEVICE[?nodes=A,B&rated_nm=R&hb_timeout_ms=T&
+ *                      listen=1&wait_s=N]
  *                      CiA 402 drives in cyclic synchronous torque mode, node A joint 0 and
  *                      node B joint 1 (default 1,2), over the frames of socketcan:// (every
  *                      standard data frame received) or slcan:// (its options), with the
@@ -61,7 +62,9 @@
  *                      0x60E4 sub 1 (the joint's absolute count), status WIRE_STATE_FAULT while a
  *                      drive's fault is latched; force and wheel words 0. stats.drive_faults
  *                      counts the master's fault events. rated_nm=R: 0x6076 in N m (default 200:
- *                      0.2 N m steps up to +-6553.4 N m; the master's option only). Close sends
+ *                      0.2 N m steps up to +-6553.4 N m), hb_timeout_ms=T: the master's watch of
+ *                      the drives' heartbeats (default 50; 11..65535); both the master's
+ *                      options only. Close sends
  *                      NMT pre-operational to both.
  *                      Plant's role (host_sim serve): the drives (msgs/canopen/co_drive.h). A receive
  *                      returns a command at each SYNC every drive takes as a cycle: per joint

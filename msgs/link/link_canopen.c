@@ -75,14 +75,33 @@ static int parse_nodes(const char *o, uint8_t nodes[WIRE_N_JOINTS])
 
 /* Splits url_rest (socketcan://... or slcan://..., with a query) into the transport's URL without
  * this backend's options (into buf) and the node ids. 0, or -1 with err. */
+/* The master's URL options (0: not given, co_master_cfg_default's). */
+typedef struct {
+    uint32_t rated_mnm;     /* rated_nm=R: 0x6076 */
+    uint16_t hb_timeout_ms; /* hb_timeout_ms=T: the master's watch of the drives' heartbeats */
+} co_link_opts_t;
+
+/* "KEY=V" of a master option: V in [lo, hi] (up to '&' or the end) into *v. 0, or -1. */
+static int master_opt(const char *v, double lo, double hi, double *out)
+{
+    char *end = NULL;
+    const double x = strtod(v, &end);
+    if (end == v || (*end != '\0' && *end != '&') || !(x >= lo && x <= hi)) {
+        return -1;
+    }
+    *out = x;
+    return 0;
+}
+
 static int parse_url(const char *url_rest, char *buf, size_t n, uint8_t nodes[WIRE_N_JOINTS],
-                     uint32_t *rated_mnm, char *err, size_t err_len)
+                     co_link_opts_t *mo, char *err, size_t err_len)
 {
     const char *q = strchr(url_rest, '?');
     size_t len = q != NULL ? (size_t)(q - url_rest) : strlen(url_rest);
     nodes[0] = CO_LINK_NODES_DEFAULT_0;
     nodes[1] = CO_LINK_NODES_DEFAULT_1;
-    *rated_mnm = 0u; /* not given */
+    mo->rated_mnm = 0u; /* not given */
+    mo->hb_timeout_ms = 0u;
     if (len + 1u > n) {
         (void)snprintf(err, err_len, "canopen: URL too long: canopen+%s", url_rest);
         return -1;
@@ -99,16 +118,22 @@ static int parse_url(const char *url_rest, char *buf, size_t n, uint8_t nodes[WI
                                (int)(k < 40u ? k : 40u), o, url_rest);
                 return -1;
             }
-        } else if (strncmp(o, "rated_nm=", 9u) == 0) {
-            char *end = NULL;
-            const double v = strtod(o + 9, &end);
-            if (end == o + 9 || (*end != '\0' && *end != '&') || !(v >= 0.001 && v <= 100000.0)) {
-                (void)snprintf(err, err_len, "canopen: bad '%.*s' in 'canopen+%s' (want rated_nm=N: "
-                               "0x6076 in N m, 0.001..100000)", (int)(k < 40u ? k : 40u), o,
-                               url_rest);
+        } else if (strncmp(o, "rated_nm=", 9u) == 0 || strncmp(o, "hb_timeout_ms=", 14u) == 0) {
+            const int rated = o[0] == 'r';
+            double v = 0.0;
+            if (master_opt(o + (rated ? 9 : 14), rated ? 0.001 : 11.0, rated ? 100000.0 : 65535.0,
+                           &v) != 0) {
+                (void)snprintf(err, err_len, "canopen: bad '%.*s' in 'canopen+%s' (want %s)",
+                               (int)(k < 40u ? k : 40u), o, url_rest,
+                               rated ? "rated_nm=N: 0x6076 in N m, 0.001..100000"
+                                     : "hb_timeout_ms=T: 11..65535, over the drives' 10 ms heartbeat");
                 return -1;
             }
-            *rated_mnm = (uint32_t)(v * 1000.0 + 0.5);
+            if (rated) {
+                mo->rated_mnm = (uint32_t)(v * 1000.0 + 0.5);
+            } else {
+                mo->hb_timeout_ms = (uint16_t)v;
+            }
         } else if (strncmp(o, "e2e=", 4u) == 0) {
             (void)snprintf(err, err_len, "canopen: '%.*s' in 'canopen+%s': CANopen frames carry no "
                            "E2E (docs/canopen.md says what protects them)", (int)(k < 40u ? k : 40u),
@@ -133,15 +158,19 @@ static int master_send(void *ctx, const co_frame_t *f)
 
 /* The controller's master: drive j is node nodes[j], the defaults of co_master_cfg_default
  * (period 1 ms = APP_TS_S, docs/canopen.md "The master"). 0, or -1 with err. */
-static int master_init(link_t *self, co_link_t *im, uint32_t rated_mnm, char *err, size_t err_len)
+static int master_init(link_t *self, co_link_t *im, const co_link_opts_t *mo, char *err,
+                       size_t err_len)
 {
     co_master_cfg_t cfg;
     co_master_io_t io;
     unsigned j;
     co_master_cfg_default(&cfg);
     cfg.n_drives = WIRE_N_JOINTS;
-    if (rated_mnm != 0u) { /* else co_master_cfg_default's 200 N m */
-        cfg.rated_torque_mnm = rated_mnm;
+    if (mo->rated_mnm != 0u) { /* else co_master_cfg_default's 200 N m */
+        cfg.rated_torque_mnm = mo->rated_mnm;
+    }
+    if (mo->hb_timeout_ms != 0u) { /* else 50 ms */
+        cfg.drive_hb_timeout_ms = mo->hb_timeout_ms;
     }
     for (j = 0u; j < WIRE_N_JOINTS; j++) {
         cfg.node[j] = im->nodes[j];
@@ -165,13 +194,14 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
     int rc;
     unsigned j;
     uint8_t nodes[WIRE_N_JOINTS];
-    uint32_t rated_mnm = 0u;
-    if (parse_url(url_rest, inner_url, sizeof inner_url, nodes, &rated_mnm, err, err_len) != 0) {
+    co_link_opts_t mo;
+    if (parse_url(url_rest, inner_url, sizeof inner_url, nodes, &mo, err, err_len) != 0) {
         return -1;
     }
-    if (self->role == link_role_plant && rated_mnm != 0u) {
-        (void)snprintf(err, err_len, "canopen: rated_nm= in 'canopen+%s' is the master's: the "
-                       "controller writes 0x6076 by SDO", url_rest);
+    if (self->role == link_role_plant && (mo.rated_mnm != 0u || mo.hb_timeout_ms != 0u)) {
+        (void)snprintf(err, err_len, "canopen: rated_nm= and hb_timeout_ms= in 'canopen+%s' are the "
+                       "master's: the controller writes 0x6076 by SDO and watches the heartbeats",
+                       url_rest);
         return -1;
     }
     im = calloc(1u, sizeof *im);
@@ -192,7 +222,7 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
             return -1;
         }
     }
-    if (self->role == link_role_controller && master_init(self, im, rated_mnm, err, err_len) != 0) {
+    if (self->role == link_role_controller && master_init(self, im, &mo, err, err_len) != 0) {
         free(im);
         return -1;
     }

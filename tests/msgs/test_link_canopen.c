@@ -139,8 +139,11 @@ static void url_refusals(void **state)
     /* rated_nm= is the master's: refused for the plant, out of range refused for both */
     assert_int_equal(link_open(&l, "canopen+slcan://tcp:127.0.0.1:1?rated_nm=200", link_role_plant,
                                err, sizeof err), -1);
-    assert_non_null(strstr(err, "rated_nm= in 'canopen+slcan://tcp:127.0.0.1:1?rated_nm=200' is "
-                                "the master's"));
+    assert_non_null(strstr(err, "rated_nm= and hb_timeout_ms= in "
+                                "'canopen+slcan://tcp:127.0.0.1:1?rated_nm=200' are the master's"));
+    assert_int_equal(link_open(&l, "canopen+slcan://tcp:127.0.0.1:1?hb_timeout_ms=10",
+                               link_role_controller, err, sizeof err), -1);
+    assert_non_null(strstr(err, "bad 'hb_timeout_ms=10'"));
     assert_int_equal(link_open(&l, "canopen+slcan://tcp:127.0.0.1:1?rated_nm=0", link_role_controller,
                                err, sizeof err), -1);
     assert_non_null(strstr(err, "bad 'rated_nm=0'"));

@@ -52,6 +52,9 @@ EDS = os.path.join(TOP, "msgs", "canopen", "robot_drive.eds")
 SCENARIO = "scenarios/p8_12.ini"
 CYCLES = 300
 RATED_MNM = 200000  # the master's 0x6076 (link.h: rated_nm default 200)
+# The master's watch of the LocalNodes' 10 ms heartbeats: python-can's sender thread may stall
+# beyond the default 50 ms on a loaded machine, which would be this test's fault, not the master's
+HB_TIMEOUT_MS = 1000
 
 # CiA 402 statusword patterns (with bit 9 remote; operation enabled with bit 12, CST followed)
 SW = {"disabled": 0x0240, "ready": 0x0221, "switched_on": 0x0233, "enabled": 0x1237,
@@ -171,7 +174,7 @@ def run(tmp_path_factory):
     ctl = subprocess.Popen(
         [os.path.join(B, "controller"), "--scenario", SCENARIO, "--mode", "lockstep",
          "--duration", str(CYCLES / 1000), "--out", out, "--quiet", "--link",
-         f"canopen+slcan://tcp:127.0.0.1:{port}?listen=1&wait_s=20"],
+         f"canopen+slcan://tcp:127.0.0.1:{port}?listen=1&wait_s=20&hb_timeout_ms={HB_TIMEOUT_MS}"],
         cwd=TOP, stderr=subprocess.PIPE, text=True)
     bus = pil_client.open_bus(f"socket://127.0.0.1:{port}", 20.0)
     net = canopen.Network(bus)
