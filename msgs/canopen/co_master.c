@@ -693,7 +693,7 @@ int co_master_enable_sync_due(const co_master_t *self, uint64_t now_us)
     if (self->phase != (uint8_t)co_master_enabling || dt < self->cfg.period_us) {
         return 0;
     }
-    return co_master_cycle_complete(self) || dt >= 10u * (uint64_t)self->cfg.period_us;
+    return co_master_cycle_complete(self) || dt >= CO_MASTER_ENABLE_WAIT_US;
 }
 
 int co_master_cycle_complete(const co_master_t *self)

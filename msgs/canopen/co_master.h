@@ -75,6 +75,7 @@
 #define CO_MASTER_MAX_DRIVES 4u    /**< drives one master handles */
 #define CO_MASTER_N_STEPS 38u      /**< SDO transfers of one drive's configuration */
 #define CO_MASTER_BOOT_RETRY_US 500000u /**< NMT reset again to a node not booted after this */
+#define CO_MASTER_ENABLE_WAIT_US 100000u /**< enabling: the longest wait for a SYNC's TPDOs */
 
 /* co_master_drive_t.faults bits */
 #define CO_MASTER_F_FAULT 0x01u
@@ -252,8 +253,10 @@ void co_master_set_torque(co_master_t *self, unsigned k, int16_t permille);
 int co_master_sync(co_master_t *self, uint64_t now_us);
 
 /** Enabling: 1 when the next co_master_sync is due at now_us: a period after the last SYNC once
- *  every drive's TPDOs of it are in (the controlwords follow fresh statuswords), or 10 periods
- *  after it without them; 0 in the other phases. */
+ *  every drive's TPDOs of it are in (the controlwords follow fresh statuswords, so the start-up
+ *  takes 3 SYNCs however slow the bus), or CO_MASTER_ENABLE_WAIT_US after it without them (a
+ *  lost TPDO; the drives' RPDO deadlines run on SYNCs, not on this wait); 0 in the other
+ *  phases. */
 int co_master_enable_sync_due(const co_master_t *self, uint64_t now_us);
 
 /** 1 when every drive's TPDO1 and TPDO2 came since the last sync. */

@@ -11,8 +11,8 @@
 #   - the start-up (NMT reset to both drives enabled) within 1 s (the master's enable timeout;
 #     measured ~10 ms), the master's counters exact per cycle: SYNCs = cycles + n0, n0 the
 #     start-up's SYNCs, 3 (the CiA 402 enable sequence: shutdown, enable operation, the SYNC that
-#     sees both enabled) and up to 10 when a drive's TPDOs took over 10 ms (the link's next
-#     enable SYNC waits that long for them); no lockstep re-send; RPDOs = 2 x SYNCs, TPDOs in
+#     sees both enabled; each enable SYNC waits for the drives' TPDOs of the one before, up to
+#     100 ms: more SYNCs only if a TPDO took longer, allowed up to 10); no lockstep re-send; RPDOs = 2 x SYNCs, TPDOs in
 #     [4 x SYNCs - 4, 4 x SYNCs] (the last command's answer is not awaited), no SDO abort,
 #     timeout or bad answer;
 #   - bus frames per cycle (both directions, the controller's counts) in [7, 7.5]: 7 per cycle

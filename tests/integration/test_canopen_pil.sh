@@ -9,9 +9,10 @@
 # Checks, and why:
 #   - the image's end line: status 0, every cycle run, the master running with no start-up
 #     failure, no drive fault event, fault bits 0; the start-up's SYNCs n0 = SYNCs - cycles in
-#     [3, 10] for both controllers (3: the CiA 402 enable sequence; more when a drive's TPDOs took
-#     longer than an enable period), printed with the start-up time (the image's on its SysTick
-#     clock, virtual time under -icount);
+#     [3, 10] for both controllers (3: the CiA 402 enable sequence; more only when a drive's TPDOs
+#     took over 100 ms), printed with the start-up time (the image's on its SysTick clock,
+#     virtual time under -icount); the image watches heartbeats with 2 s (its clock is not the
+#     host's);
 #   - every quantized measurement the controllers read (plant.csv's Gray words and incremental
 #     counts from row n0 on, the state of cycle 0) identical between the two runs in every
 #     period, EXACT: both controllers saw the same inputs (the plant is the same x86-64 program);

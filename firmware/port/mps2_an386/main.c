@@ -623,6 +623,10 @@ static __attribute__((noinline)) int setup(pil_t *s)
         mc.n_drives = 2u;
         mc.node[0] = 1u;
         mc.node[1] = 2u;
+        /* the heartbeats cross clocks here: the image's is QEMU's virtual time (-icount), the
+         * drives' the host's; 2 s each way instead of 50 ms (a lost peer is still caught) */
+        mc.drive_hb_consumer_ms = 2000u;
+        mc.drive_hb_timeout_ms = 2000u;
         if (!s->lockstep || co_master_init(&s->co, &mc, &io) != 0) {
             return 0; /* the CANopen master runs in lockstep only */
         }
