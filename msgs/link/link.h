@@ -62,9 +62,9 @@
  *                      0x60E4 sub 1 (the joint's absolute count), status WIRE_STATE_FAULT while a
  *                      drive's fault is latched; force and wheel words 0. stats.drive_faults
  *                      counts the master's fault events. rated_nm=R: 0x6076 in N m (default 200:
- *                      0.2 N m steps up to +-6553.4 N m), hb_timeout_ms=T: the master's watch of
- *                      the drives' heartbeats (default 50; 11..65535); both the master's
- *                      options only. Close sends
+ *                      0.2 N m steps up to +-6553.4 N m), hb_timeout_ms=T: the heartbeat watch both
+ *                      ways, the master's of the drives and the drives' of the master (0x1016;
+ *                      default 50 ms; 11..65535); both the master's options only. Close sends
  *                      NMT pre-operational to both.
  *                      Plant's role (host_sim serve): the drives (msgs/canopen/co_drive.h). A receive
  *                      returns a command at each SYNC every drive takes as a cycle: per joint

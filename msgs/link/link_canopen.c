@@ -78,7 +78,7 @@ static int parse_nodes(const char *o, uint8_t nodes[WIRE_N_JOINTS])
 /* The master's URL options (0: not given, co_master_cfg_default's). */
 typedef struct {
     uint32_t rated_mnm;     /* rated_nm=R: 0x6076 */
-    uint16_t hb_timeout_ms; /* hb_timeout_ms=T: the master's watch of the drives' heartbeats */
+    uint16_t hb_timeout_ms; /* hb_timeout_ms=T: the heartbeat watch both ways (master, 0x1016) */
 } co_link_opts_t;
 
 /* "KEY=V" of a master option: V in [lo, hi] (up to '&' or the end) into *v. 0, or -1. */
@@ -169,8 +169,9 @@ static int master_init(link_t *self, co_link_t *im, const co_link_opts_t *mo, ch
     if (mo->rated_mnm != 0u) { /* else co_master_cfg_default's 200 N m */
         cfg.rated_torque_mnm = mo->rated_mnm;
     }
-    if (mo->hb_timeout_ms != 0u) { /* else 50 ms */
+    if (mo->hb_timeout_ms != 0u) { /* else 50 ms, both ways */
         cfg.drive_hb_timeout_ms = mo->hb_timeout_ms;
+        cfg.drive_hb_consumer_ms = mo->hb_timeout_ms;
     }
     for (j = 0u; j < WIRE_N_JOINTS; j++) {
         cfg.node[j] = im->nodes[j];

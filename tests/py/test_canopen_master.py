@@ -13,7 +13,8 @@ SYNC, so the counts below are exact whatever the machine's load). Checked:
   - the controller exits 0 after 300 cycles with no fault bit, no drive fault event, no SDO abort,
     timeout or bad answer, no lockstep re-send;
   - the master's SDO writes, read from each LocalNode's dictionary: the values docs/canopen.md
-    gives for the master's configuration and PDO layout (0x6060 = 10, heartbeats, 0x6007, 0x1029,
+    gives for the master's configuration and PDO layout (0x6060 = 10, heartbeats: 0x1017 10 ms,
+    0x1016 = the master's node 127 and the URL's hb_timeout_ms, 0x6007, 0x1029,
     0x605A, 0x6072, 0x6076 = 200 N m, 0x60C2 = {1, -3}, 0x1400 sub 5 = 20, RPDO1, TPDO1, TPDO2);
   - the order on the bus, per node: NMT reset before its first SDO request, NMT start after its
     last, the first SYNC after both starts; the controlwords of the enable sequence 0x06 then
@@ -52,8 +53,9 @@ EDS = os.path.join(TOP, "msgs", "canopen", "robot_drive.eds")
 SCENARIO = "scenarios/p8_12.ini"
 CYCLES = 300
 RATED_MNM = 200000  # the master's 0x6076 (link.h: rated_nm default 200)
-# The master's watch of the LocalNodes' 10 ms heartbeats: python-can's sender thread may stall
-# beyond the default 50 ms on a loaded machine, which would be this test's fault, not the master's
+# The master's watch of the LocalNodes' 10 ms heartbeats (and 0x1016, which a LocalNode keeps
+# without acting on it): python-can's sender thread may stall beyond the default 50 ms on a loaded
+# machine, which would be this test's fault, not the master's
 HB_TIMEOUT_MS = 1000
 
 # CiA 402 statusword patterns (with bit 9 remote; operation enabled with bit 12, CST followed)
@@ -214,7 +216,7 @@ def test_sdo_writes_in_the_localnodes(run):
     for d in run["drives"]:
         n = d.id
         assert d.sdo(0x6060) == 10
-        assert d.sdo(0x1017) == 10 and d.sdo(0x1016, 1) == (0x7F << 16) | 50
+        assert d.sdo(0x1017) == 10 and d.sdo(0x1016, 1) == (0x7F << 16) | HB_TIMEOUT_MS
         assert d.sdo(0x6007) == 1 and d.sdo(0x1029, 1) == 0 and d.sdo(0x605A) == 2
         assert d.sdo(0x6072) == 32767 and d.sdo(0x6076) == RATED_MNM
         assert d.sdo(0x60C2, 1) == 1 and d.sdo(0x60C2, 2) == -3

@@ -5,7 +5,8 @@
 #   candump -d -L $IFACE > $OUT/candump.log   (started first, drained and stopped last)
 #   host_sim serve --link canopen+socketcan://$IFACE --mode lockstep ... --out $OUT/sim
 #   controller     --link canopen+socketcan://$IFACE --mode lockstep ... --out $OUT/ctl
-# and $OUT/job.env with the exit statuses. The simulator gets --duration 3600 and SIGINT once the
+# and $OUT/job.env with the exit statuses. Heartbeats are watched with 1 s both ways
+# (hb_timeout_ms): on the 1-vCPU TCG guest a process may wait longer than 50 ms for the CPU. The simulator gets --duration 3600 and SIGINT once the
 # controller has finished (the start-up's SYNCs step it too).
 # Environment: SCENARIO, IFACE (vcan0), BIN (the static binaries, default /work), SCEN_DIR
 # (default /work/scenarios), OUT. Exit status: 0 if both programs exited 0.
@@ -21,7 +22,7 @@ dump_start "$OUT/candump.log"
   --link "canopen+socketcan://$IFACE" --out "$OUT/sim" 2> "$OUT/sim.err" &
 sp=$!
 "$BIN/controller" --scenario "$sc" --mode lockstep --quiet --startup-timeout 20 \
-  --link "canopen+socketcan://$IFACE" --out "$OUT/ctl" 2> "$OUT/ctl.err"
+  --link "canopen+socketcan://$IFACE?hb_timeout_ms=1000" --out "$OUT/ctl" 2> "$OUT/ctl.err"
 crc=$?
 sleep 0.3
 kill -INT "$sp"
