@@ -14,6 +14,17 @@
  *   motor  act[0]: voltage (V), DC servomotor, unloaded (host_sim/motor.h, standalone)
  *   base   act[0], act[1]: velocity = left, right wheel speed commands (rad/s)
  *          (host_sim/ddrive_plant.h)
+ *   planar3_kin  act[0..2]: velocity = joint speeds (rad/s) of a three-link planar arm, the
+ *          controlled arm as an integrator q' = u (the manual's assumption for kinematic
+ *          control, Sect. 3.7); links a1..a3 ([planar3]); the tip, its angle and the links'
+ *          clearance to the workspace's obstacles as truth (host_sim/plant_planar3_kin.c)
+ *   scara_kin    act[0..3]: velocity = joint speeds (rad/s; joint 3 prismatic, m/s) of the
+ *          SCARA of Problem 2.13 as an integrator; links a1, a2 ([scara]); the pose
+ *          [p_x p_y p_z phi] as truth (host_sim/plant_scara_kin.c)
+ *   scara  act[0..3]: torque = joint torques (N m; joint 3 a force, N) of the SCARA of Problem
+ *          7.3 (host_sim/scara_plant.h): links 1 and 2 from [arm2] (Example 7.2's arm with its
+ *          motors, in a horizontal plane), the last link ([scara] m_l3_kg, i_l4_kgm2); RK4 over
+ *          q, qd; the pose as scara_kin's (host_sim/plant_scara.c)
  * Each kind is one file host_sim/plant_<kind>.c with its operations table (host_sim/plant_ops.h
  * says how to add one); plant.c dispatches through a const table indexed by plant_kind_t.
  * mode off means a zero input. A mode the kind does not accept counts in err.bad_input_mode and
@@ -31,16 +42,18 @@
 #include <stdint.h>
 
 #include "host_sim/arm2_plant.h"
+#include "host_sim/camera.h"
 #include "host_sim/ddrive_plant.h"
 #include "host_sim/joint_tf.h"
 #include "host_sim/motor.h"
 #include "host_sim/obstacles.h"
 #include "host_sim/plane.h"
 #include "host_sim/rk4.h"
+#include "host_sim/scara_plant.h"
 #include "host_sim/sensors.h"
 
-#define PLANT_N_ACT 2
-#define PLANT_MAX_NX 10 /* the largest state: arm2_plant_nx */
+#define PLANT_MAX_ACT 4 /* inputs and joints of the largest kind (the SCARA); WIRE_MAX_JOINTS */
+#define PLANT_MAX_NX 10 /* the largest state: arm2_plant_nx (scara: 8) */
 #define PLANT_MAX_SUBSTEPS 10000
 /* The command limit when no rating is stated: the firmware's largest configurable |u|
  * (APP_U_LIMIT), never binding a valid controller; a CAN-saturated 8388.607 is beyond it. */
@@ -52,7 +65,10 @@
     X(arm2)  /* two-link arm (+ plane), torque or voltage drive */ \
     X(joint) /* one joint drive M(s), voltage */ \
     X(motor) /* DC servomotor, unloaded, voltage */ \
-    X(base)  /* differential-drive base, wheel speeds */
+    X(base)  /* differential-drive base, wheel speeds */ \
+    X(planar3_kin) /* three-link planar arm, kinematic: joint velocities integrated */ \
+    X(scara_kin)   /* SCARA of Problem 2.13, kinematic: joint velocities integrated */ \
+    X(scara)       /* SCARA of Problem 7.3, dynamic: joint torques (joint 3 a force) */
 
 #define PLANT_KIND_ENUM_(name) plant_kind_##name,
 typedef enum {
@@ -74,7 +90,7 @@ typedef struct {
 } plant_act_in_t;
 
 typedef struct {
-    plant_act_in_t act[PLANT_N_ACT];
+    plant_act_in_t act[PLANT_MAX_ACT];
 } plant_input_t;
 
 /* The drive's rating ([drive] in a scenario; docs/scenario-format.md): what the amplifier can
@@ -102,15 +118,20 @@ typedef struct {
     ddrive_params_t base;
     int plane_enabled;            /* arm2 only: the plane's force acts on the tip */
     plane_params_t plane;
-    sensors_absenc_t enc[2];      /* absolute encoders, joint (or motor/base wheel) i */
-    sensors_incenc_t incr[2];     /* incremental encoders on the joints */
+    sensors_absenc_t enc[PLANT_MAX_ACT];  /* absolute encoders, joint (or motor/base wheel) i */
+    sensors_incenc_t incr[PLANT_MAX_ACT]; /* incremental encoders on the joints */
     sensors_incenc_t wheel[2];    /* wheel encoders (base kind) */
     sensors_force_t force;        /* tip force sensor, both axes */
     uint64_t seed;                /* sensor noise PRNG seed */
     double period_s;              /* control period, > 0 (default 1e-3) */
     int substeps;                 /* RK4 substeps per period, 1..PLANT_MAX_SUBSTEPS (10) */
-    double q0_rad[2];             /* initial joint angles (motor: rotor angle in q0_rad[0]) */
-    double dq0_rad_s[2];          /* initial joint speeds (motor: rotor speed) */
+    double q0_rad[PLANT_MAX_ACT]; /* initial joint positions (motor: rotor angle in q0_rad[0];
+                                     the SCARA's prismatic joint 3: d3 in m) */
+    double dq0_rad_s[PLANT_MAX_ACT]; /* initial joint speeds (motor: rotor speed) */
+    double planar_a_m[3];         /* planar3_kin: link lengths a1..a3, m, > 0 */
+    double scara_a_m[2];          /* scara_kin: link lengths a1, a2, m, > 0 */
+    scara_last_link_t scara_last; /* scara: the last link (links 1, 2: arm above) */
+    camera_params_t camera;       /* scara, scara_kin: the eye-in-hand camera ([camera]) */
     double pose0[3];              /* initial base posture x_m, y_m, theta_rad */
     double cmd_limit;             /* largest |u| of a command the plant accepts, in the unit of
                                      its mode (V, N m, rad/s); beyond it (or NaN/inf) the whole
@@ -124,24 +145,31 @@ typedef struct {
 } plant_config_t;
 
 typedef struct {
-    uint32_t enc_gray[2];        /* Gray-coded absolute encoder words */
-    uint32_t enc_incr_counts[2]; /* free-running incremental counters (joints) */
+    int n_joints;                /* joints the encoders read and the wire carries (the kind's) */
+    uint32_t enc_gray[PLANT_MAX_ACT];        /* Gray-coded absolute encoder words */
+    uint32_t enc_incr_counts[PLANT_MAX_ACT]; /* free-running incremental counters (joints) */
     uint32_t wheel_counts[2];    /* free-running wheel counters (base: left, right) */
     int32_t force_raw[2];        /* force sensor counts, x and y, base frame */
     double force_scale_n;        /* N per count */
     struct {                     /* true state, for logging only */
         double t_s;
-        double q_rad[2];         /* arm2 joints; joint: theta; motor: rotor angle; base: wheels */
-        double dq_rad_s[2];
-        double tau_nm[2];        /* joint torques applied (motor: k_t i_a; joint/base: 0) */
+        double q_rad[PLANT_MAX_ACT]; /* arm2 joints; joint: theta; motor: rotor angle; base:
+                                        wheels; planar3_kin, scara_kin: the joints (d3 in m) */
+        double dq_rad_s[PLANT_MAX_ACT];
+        double tau_nm[PLANT_MAX_ACT]; /* joint torques applied (motor: k_t i_a; joint/base: 0;
+                                         scara: joint 3's force, N) */
         double i_a_a[2];         /* armature currents (voltage-driven arm, motor) */
-        double u[2];             /* inputs held over the last period */
-        double tip_m[2];         /* arm2 tip position */
+        double u[PLANT_MAX_ACT]; /* inputs held over the last period */
+        double tip_m[2];         /* arm2, planar3_kin, scara_kin: tip position x, y (base frame) */
+        double tip_z_m;          /* scara_kin: p_z = d3 (z_0 points down) */
+        double tip_phi_rad;      /* planar3_kin: q1 + q2 + q3; scara_kin: theta1 + theta2 + theta4 */
         double f_tip_n[2];       /* force of the environment on the tip */
         double pose[3];          /* base x_m, y_m, theta_rad */
         double clearance_m;      /* of the arm's links or the base's disc to the workspace's
                                     obstacles (host_sim/obstacles.h); +inf without any */
     } truth;
+    int camera_points;           /* 0: no camera; else the points of camera below */
+    camera_image_t camera;       /* the camera's image of this period (host_sim/camera.h) */
 } plant_sensors_t;
 
 typedef struct {
@@ -164,13 +192,14 @@ typedef struct {
     double x_prev[PLANT_MAX_NX];
     int nx;
     double t_s;
-    double u[PLANT_N_ACT];       /* held inputs */
+    double u[PLANT_MAX_ACT];     /* held inputs */
     double scratch[RK4_SCRATCH_LEN(PLANT_MAX_NX)];
     rk4_t rk;
     int arm4;                    /* arm2 with only mechanical states: arm2_plant_rk4 */
     sensors_rng_t rng;
     plant_err_t err;
     double clearance_min_m;      /* smallest truth.clearance_m plant_sense saw since reset */
+    camera_t cam;                /* the camera's state (cfg.camera.enabled) */
 } plant_t;
 
 /* Defaults: arm2 kind, book arm data, torque drive, Problem 5.2 motor, Problem 8.4 joint,
@@ -192,6 +221,10 @@ void plant_step(plant_t *self, const plant_input_t *in);
 
 /* Sensor readings and true state at the current time. Draws noise from the plant's PRNG. */
 void plant_sense(plant_t *self, plant_sensors_t *out);
+
+/* The joints a kind's encoders read and the wire carries (2 for the two-joint and one-input
+ * kinds, 3 for planar3_kin, 4 for scara_kin); 0 for a value outside plant_kind_t. */
+int plant_kind_joints(plant_kind_t kind);
 
 /* Name <-> enum helpers for the scenario parser and the log; NULL/-1 for unknown. */
 const char *plant_kind_name(plant_kind_t kind);

@@ -44,6 +44,10 @@ static const field_t fields[] = {
     F("initial", "q2_rad", t_double, plant.q0_rad[1], -BIG, BIG, 0),
     F("initial", "dq1_rad_s", t_double, plant.dq0_rad_s[0], -BIG, BIG, 0),
     F("initial", "dq2_rad_s", t_double, plant.dq0_rad_s[1], -BIG, BIG, 0),
+    F("initial", "q3_rad", t_double, plant.q0_rad[2], -BIG, BIG, 0),
+    F("initial", "q4_rad", t_double, plant.q0_rad[3], -BIG, BIG, 0),
+    F("initial", "dq3_rad_s", t_double, plant.dq0_rad_s[2], -BIG, BIG, 0),
+    F("initial", "dq4_rad_s", t_double, plant.dq0_rad_s[3], -BIG, BIG, 0),
     F("initial", "x_m", t_double, plant.pose0[0], -BIG, BIG, 0),
     F("initial", "y_m", t_double, plant.pose0[1], -BIG, BIG, 0),
     F("initial", "theta_rad", t_double, plant.pose0[2], -BIG, BIG, 0),
@@ -51,6 +55,10 @@ static const field_t fields[] = {
     F("input", "value1", t_double, input.act[0].value, -BIG, BIG, 0),
     F("input", "mode2", t_mode, input.act[1].mode, 0, 0, 0),
     F("input", "value2", t_double, input.act[1].value, -BIG, BIG, 0),
+    F("input", "mode3", t_mode, input.act[2].mode, 0, 0, 0),
+    F("input", "value3", t_double, input.act[2].value, -BIG, BIG, 0),
+    F("input", "mode4", t_mode, input.act[3].mode, 0, 0, 0),
+    F("input", "value4", t_double, input.act[3].value, -BIG, BIG, 0),
     F("arm2", "a1_m", t_double, plant.arm.a1_m, 0, BIG, 1),
     F("arm2", "a2_m", t_double, plant.arm.a2_m, 0, BIG, 1),
     F("arm2", "l1_m", t_double, plant.arm.l1_m, 0, BIG, 0),
@@ -88,12 +96,52 @@ static const field_t fields[] = {
     F("joint", "t_m_s", t_double, plant.joint.t_m_s, 0, BIG, 1),
     F("joint", "k_tp_v_rad", t_double, plant.joint.k_tp_v_rad, 0, BIG, 1),
     F("joint", "k_tv_v_s_rad", t_double, plant.joint.k_tv_v_s_rad, 0, BIG, 1),
+    F("planar3", "a1_m", t_double, plant.planar_a_m[0], 0, BIG, 1),
+    F("planar3", "a2_m", t_double, plant.planar_a_m[1], 0, BIG, 1),
+    F("planar3", "a3_m", t_double, plant.planar_a_m[2], 0, BIG, 1),
+    F("scara", "a1_m", t_double, plant.scara_a_m[0], 0, BIG, 1),
+    F("scara", "a2_m", t_double, plant.scara_a_m[1], 0, BIG, 1),
+    F("scara", "m_l3_kg", t_double, plant.scara_last.m_l3_kg, 0, BIG, 1),
+    F("scara", "i_l4_kgm2", t_double, plant.scara_last.i_l4_kgm2, 0, BIG, 1),
+    F("scara", "f_v3_n_s_m", t_double, plant.scara_last.f_v3_n_s_m, 0, BIG, 0),
+    F("scara", "f_v4_nm_s_rad", t_double, plant.scara_last.f_v4_nm_s_rad, 0, BIG, 0),
     F("base", "r_m", t_double, plant.base.r_m, 0, BIG, 1),
     F("base", "d_m", t_double, plant.base.d_m, 0, BIG, 1),
     F("base", "tau_s", t_double, plant.base.tau_s, 0, BIG, 1),
     F("base", "w_max_rad_s", t_double, plant.base.w_max_rad_s, 0, BIG, 1),
     F("base", "slip_l", t_double, plant.base.slip_l, 0, 0.999999, 0),
     F("base", "slip_r", t_double, plant.base.slip_r, 0, 0.999999, 0),
+    F("camera", "enabled", t_bool, plant.camera.enabled, 0, 0, 0),
+    F("camera", "points", t_int, plant.camera.n_points, 1, CAMERA_MAX_POINTS, 0),
+    F("camera", "p1_x_m", t_double, plant.camera.p_obj_m[0][0], -BIG, BIG, 0),
+    F("camera", "p1_y_m", t_double, plant.camera.p_obj_m[0][1], -BIG, BIG, 0),
+    F("camera", "p1_z_m", t_double, plant.camera.p_obj_m[0][2], -BIG, BIG, 0),
+    F("camera", "p2_x_m", t_double, plant.camera.p_obj_m[1][0], -BIG, BIG, 0),
+    F("camera", "p2_y_m", t_double, plant.camera.p_obj_m[1][1], -BIG, BIG, 0),
+    F("camera", "p2_z_m", t_double, plant.camera.p_obj_m[1][2], -BIG, BIG, 0),
+    F("camera", "p3_x_m", t_double, plant.camera.p_obj_m[2][0], -BIG, BIG, 0),
+    F("camera", "p3_y_m", t_double, plant.camera.p_obj_m[2][1], -BIG, BIG, 0),
+    F("camera", "p3_z_m", t_double, plant.camera.p_obj_m[2][2], -BIG, BIG, 0),
+    F("camera", "p4_x_m", t_double, plant.camera.p_obj_m[3][0], -BIG, BIG, 0),
+    F("camera", "p4_y_m", t_double, plant.camera.p_obj_m[3][1], -BIG, BIG, 0),
+    F("camera", "p4_z_m", t_double, plant.camera.p_obj_m[3][2], -BIG, BIG, 0),
+    F("camera", "obj_x_m", t_double, plant.camera.obj_pose[0], -BIG, BIG, 0),
+    F("camera", "obj_y_m", t_double, plant.camera.obj_pose[1], -BIG, BIG, 0),
+    F("camera", "obj_z_m", t_double, plant.camera.obj_pose[2], -BIG, BIG, 0),
+    F("camera", "obj_phi_rad", t_double, plant.camera.obj_pose[3], -BIG, BIG, 0),
+    F("camera", "mount_x_m", t_double, plant.camera.mount[0], -BIG, BIG, 0),
+    F("camera", "mount_y_m", t_double, plant.camera.mount[1], -BIG, BIG, 0),
+    F("camera", "mount_z_m", t_double, plant.camera.mount[2], -BIG, BIG, 0),
+    F("camera", "mount_phi_rad", t_double, plant.camera.mount[3], -BIG, BIG, 0),
+    F("camera", "f_px", t_double, plant.camera.f_px, 0, BIG, 0),
+    F("camera", "u0_px", t_double, plant.camera.u0_px, -BIG, BIG, 0),
+    F("camera", "v0_px", t_double, plant.camera.v0_px, -BIG, BIG, 0),
+    F("camera", "width_px", t_int, plant.camera.width_px, 0, 100000, 0),
+    F("camera", "height_px", t_int, plant.camera.height_px, 0, 100000, 0),
+    F("camera", "quantize", t_bool, plant.camera.quantize, 0, 0, 0),
+    F("camera", "noise_px", t_double, plant.camera.noise_px, 0, BIG, 0),
+    F("camera", "frame_periods", t_int, plant.camera.frame_periods, 1, 100000, 0),
+    F("camera", "z_min_m", t_double, plant.camera.z_min_m, 0, BIG, 1),
     F("plane", "o_r_x_m", t_double, plant.plane.o_r_m[0], -BIG, BIG, 0),
     F("plane", "o_r_y_m", t_double, plant.plane.o_r_m[1], -BIG, BIG, 0),
     F("plane", "angle_rad", t_double, plant.plane.angle_rad, -BIG, BIG, 0),
@@ -105,12 +153,18 @@ static const field_t fields[] = {
     F("sensors", "enc_bits", t_int, plant.enc[0].bits, 1, 32, 0),
     F("sensors", "enc1_gear", t_double, plant.enc[0].gear, 0, BIG, 1),
     F("sensors", "enc2_gear", t_double, plant.enc[1].gear, 0, BIG, 1),
+    F("sensors", "enc3_gear", t_double, plant.enc[2].gear, 0, BIG, 1),
+    F("sensors", "enc4_gear", t_double, plant.enc[3].gear, 0, BIG, 1),
     F("sensors", "enc1_offset_rad", t_double, plant.enc[0].offset_rad, -BIG, BIG, 0),
     F("sensors", "enc2_offset_rad", t_double, plant.enc[1].offset_rad, -BIG, BIG, 0),
+    F("sensors", "enc3_offset_rad", t_double, plant.enc[2].offset_rad, -BIG, BIG, 0),
+    F("sensors", "enc4_offset_rad", t_double, plant.enc[3].offset_rad, -BIG, BIG, 0),
     F("sensors", "enc_noise_counts", t_double, plant.enc[0].noise_counts, 0, BIG, 0),
     F("sensors", "incr_cpr", t_double, plant.incr[0].cpr, 0, BIG, 1),
     F("sensors", "incr1_gear", t_double, plant.incr[0].gear, 0, BIG, 1),
     F("sensors", "incr2_gear", t_double, plant.incr[1].gear, 0, BIG, 1),
+    F("sensors", "incr3_gear", t_double, plant.incr[2].gear, 0, BIG, 1),
+    F("sensors", "incr4_gear", t_double, plant.incr[3].gear, 0, BIG, 1),
     F("sensors", "wheel_cpr", t_double, plant.wheel[0].cpr, 0, BIG, 1),
     F("sensors", "force_bias_n", t_double, plant.force.bias_n, -BIG, BIG, 0),
     F("sensors", "force_noise_n", t_double, plant.force.noise_std_n, 0, BIG, 0),
@@ -202,8 +256,9 @@ static int set_field(ctx_t *c, const field_t *f, const char *sec, const char *ke
         }
         if (f->offset == offsetof(scenario_t, plant.enc[0].bits)) {
             const unsigned u = (unsigned)l;
-            c->s->plant.enc[0].bits = u;
-            c->s->plant.enc[1].bits = u;
+            for (int j = 0; j < PLANT_MAX_ACT; ++j) {
+                c->s->plant.enc[j].bits = u;
+            }
         } else {
             const int i = (int)l;
             memcpy(base, &i, sizeof(i));
@@ -390,15 +445,18 @@ int scenario_load_sets(const char *path, const scenario_sets_t *sets, scenario_t
         return -1;
     }
     if (s->plant.obst.robot != obst_robot_none &&
-        (s->plant.obst.robot == obst_robot_arm) != (s->plant.kind == plant_kind_arm2)) {
+        (s->plant.obst.robot == obst_robot_arm) !=
+            (s->plant.kind == plant_kind_arm2 || s->plant.kind == plant_kind_planar3_kin)) {
         snprintf(err, err_len, "%s:0: [plan] workspace: expected the workspace of this plant's "
-                 "robot (arm2: planar_arm, base: unicycle), got a %s", path,
+                 "robot (arm2, planar3_kin: planar_arm; base: unicycle), got a %s", path,
                  s->plant.obst.robot == obst_robot_arm ? "planar_arm" : "unicycle");
         return -1;
     }
     /* keys that set one value for both encoders / per-axis settings */
-    s->plant.enc[1].noise_counts = s->plant.enc[0].noise_counts;
-    s->plant.incr[1].cpr = s->plant.incr[0].cpr;
+    for (int j = 1; j < PLANT_MAX_ACT; ++j) {
+        s->plant.enc[j].noise_counts = s->plant.enc[0].noise_counts;
+        s->plant.incr[j].cpr = s->plant.incr[0].cpr;
+    }
     s->plant.wheel[1].cpr = s->plant.wheel[0].cpr;
     plane_params_set_angle(&s->plant.plane, s->plant.plane.angle_rad);
     if (plant_config_check(&s->plant) != 0) {

@@ -53,7 +53,7 @@ typedef struct {
     plant_t plant;
     link_t link;
     recorder_t rec;             /* plant.csv, streamed (msgs/host/recorder.h) */
-    char header[512];
+    char header[LOG_ROW_MAX];
     wire_state_t state;
     /* command bookkeeping: the newest command, the watchdog and their counters */
     cmd_latch_t latch;
@@ -288,8 +288,9 @@ static int write_stats(const serve_t *s)
     fprintf(f, " \"safe_events\": %" PRIu64 ", \"safe_periods\": %" PRIu64 ", \"late_wakeups\": %" PRIu64
                ", \"extra_steps\": %" PRIu64 ",\n",
             lc->safe_events, lc->safe_periods, s->late_wakeups, s->extra_steps);
-    fprintf(f, " \"link\": {\"sent\": %u, \"received\": %u, \"rejected\": %u, \"e2e\": {", (unsigned)ls->sent,
-            (unsigned)ls->received, (unsigned)ls->rejected);
+    fprintf(f, " \"link\": {\"sent\": %u, \"received\": %u, \"rejected\": %u, \"wrong_joints\": %u, "
+               "\"e2e\": {", (unsigned)ls->sent, (unsigned)ls->received, (unsigned)ls->rejected,
+            (unsigned)ls->wrong_joints);
     for (int k = 0; k < E2E_STATUS_COUNT; ++k) {
         fprintf(f, "%s\"%s\": %u", k ? ", " : "", e2e_status_name((e2e_status_t)k), (unsigned)ls->e2e[k]);
     }
@@ -351,7 +352,9 @@ static int setup(serve_t *s, char *path, size_t path_len)
     if (proc_make_out_dir(PROG, s->o.out_dir) != 0) {
         return 2;
     }
-    if (link_open(&s->link, s->o.link_url, link_role_plant, err, sizeof err) != 0) {
+    /* the joint count is the plant kind's (the controller's must agree: msgs/link/link.h) */
+    if (link_open_joints(&s->link, s->o.link_url, link_role_plant,
+                         (unsigned)plant_kind_joints(s->sc.plant.kind), err, sizeof err) != 0) {
         fprintf(stderr, PROG ": %s\n", err);
         return 2;
     }
@@ -367,7 +370,9 @@ static int setup(serve_t *s, char *path, size_t path_len)
     }
     s->inj.on = a == 1;
     (void)snprintf(path, path_len, "%s/plant.csv", s->o.out_dir);
-    (void)snprintf(s->header, sizeof s->header, "%s\n", log_header());
+    const size_t hl = log_header_cfg(&s->sc.plant, s->header, sizeof s->header - 1u);
+    s->header[hl] = '\n';
+    s->header[hl + 1u] = '\0';
     const recorder_cfg_t rc = {.prog = PROG, .rec_size = sizeof(plant_sensors_t),
                                .capacity = RING_ROWS, .grace = 0u, .n_files = 1u,
                                .paths = {path}, .headers = {s->header}, .format = format_row};

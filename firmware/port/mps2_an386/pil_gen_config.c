@@ -100,7 +100,7 @@ static int emit(FILE *out, const char *path, const char *storage, const char *fn
         ctl_scenario_field_t f;
         (void)ctl_scenario_field_get(i, &f);
         const unsigned char *base = f.port ? (const unsigned char *)&port : (const unsigned char *)&cfg;
-        const unsigned joints = f.suffix != NULL ? (unsigned)APP_N_JOINTS : 1u;
+        const unsigned joints = f.suffix != NULL ? f.n_fields : 1u;
         if (f.guard != NULL) { /* a law family's field: only in an image that links it */
             fprintf(out, "#if %s\n", f.guard);
         }
@@ -108,6 +108,10 @@ static int emit(FILE *out, const char *path, const char *storage, const char *fn
             literal(&f, base + f.offset + j * f.stride, val, sizeof val);
             if (f.port) {
                 fprintf(out, "    port->%s = %s;\n", f.member, val);
+            } else if (f.suffix != NULL && j >= (unsigned)APP_N_JOINTS) {
+                /* a joint beyond two: only in an image with that many (APP_MAX_JOINTS_IMAGE) */
+                fprintf(out, "#if APP_MAX_JOINTS > %u\n    cfg->%s[%u]%s = %s;\n#endif\n", j,
+                        f.member, j, f.suffix, val);
             } else if (f.suffix != NULL) {
                 fprintf(out, "    cfg->%s[%u]%s = %s;\n", f.member, j, f.suffix, val);
             } else {
