@@ -8,7 +8,8 @@ replaces host_sim: it re-encodes the captured states itself (cantools + its own 
 CRCs) and answers each command with the state that answered the same seq. Bounds, all exact
 (lockstep is deterministic; nothing is lost on loopback TCP):
   - the commands it receives equal the captured ones, every signal but the CRC and the 8-bit send
-    stamp (which depend on time), in the same number;
+    stamp (which depend on time), in the same number; after a lockstep re-send (no answer within
+    100 ms: this client on a loaded host) the E2E counter too, which the re-send advanced;
   - every command frame passes its E2E check (CRC, counter step 1 per id), and the controller
     rejected none of the client's state frames: both ends encode the same bits;
   - the controller's app columns of ctl.csv equal those of the reference run;
@@ -168,8 +169,17 @@ def test_client_drives_controller(bins, tmp_path, sc):
     assert cw.e2e_errors == 0
     assert stats["link"]["rejected"] == 0 and stats["link"]["e2e"]["wrong_crc"] == 0
     assert len(got) == len(expect)
+    # a lockstep re-send (the controller heard no answer within 100 ms: this python client on a
+    # loaded host) sends the command again with the next E2E counter, so the counters of the
+    # commands after it are shifted; without a re-send they must be equal as well (exact), with
+    # one every signal but the counter is compared (the counter's step is E2E-checked above)
+    resent = stats["lockstep_resends"]
     for k, (x, y) in enumerate(zip(got, expect)):
-        assert pil_client.strip_time(x) == y, f"command {k}"
+        x = pil_client.strip_time(x)
+        if resent:
+            x = [{s: v for s, v in f.items() if s != "COUNTER"} for f in x]
+            y = [{s: v for s, v in f.items() if s != "COUNTER"} for f in y]
+        assert x == y, f"command {k} ({resent} lockstep re-sends)"
     assert read_cols(f"{d}/ctl.csv") == read_cols(str(tmp_path / "ref" / "ctl.csv"))
 
 
