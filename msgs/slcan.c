@@ -57,6 +57,12 @@ void slcan_rx_init(slcan_rx_t *self)
         self->line[i] = '\0';
     }
     reset_line(self);
+    self->fd_brs = 0u;
+    self->fd.id = 0u;
+    self->fd.len = 0u;
+    for (i = 0u; i < CAN_FD_MAX_LEN; i++) {
+        self->fd.data[i] = 0u;
+    }
     self->err.lines = 0u;
     self->err.frames = 0u;
     self->err.too_long = 0u;
@@ -68,29 +74,55 @@ void slcan_rx_init(slcan_rx_t *self)
     self->err.cmds = 0u;
     self->err.acks = 0u;
     self->err.naks = 0u;
+    self->err.fd_frames = 0u;
 }
 
-/* A frame line t/T/r/R of len characters (slcan.h: its checks in the order they apply). The
- * counter to raise on a defect, or NULL for a good frame (then *out is filled). */
-static uint32_t *decode_frame(slcan_rx_t *self, const char *s, unsigned len, can_codec_frame_t *out)
+/* Data bytes of a CAN FD DLC 0..15 (ISO 11898-1: 0..8, then 12, 16, 20, 24, 32, 48, 64). */
+static const uint8_t fd_dlc_len[16] = {0u, 1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u, 12u, 16u, 20u, 24u, 32u, 48u, 64u};
+
+/* The DLC of a CAN FD length, or -1 when len is none. */
+static int fd_dlc_of(unsigned len)
 {
-    const int ext = s[0] == 'T' || s[0] == 'R';
+    int d;
+    for (d = 0; d < 16; d++) {
+        if (fd_dlc_len[d] == len) {
+            return d;
+        }
+    }
+    return -1;
+}
+
+/* 1 for the first character of a frame line: classic t T r R, CAN FD d D b B. */
+static int is_frame_kind(char c)
+{
+    return c == 't' || c == 'T' || c == 'r' || c == 'R' || c == 'd' || c == 'D' || c == 'b' ||
+           c == 'B';
+}
+
+/* A frame line of len characters (slcan.h: its checks in the order they apply), decoded into
+ * *out with its data length in out->len (zeros after it). The counter to raise on a defect or on
+ * an extended/remote frame, or NULL for a delivered standard data frame. */
+static uint32_t *decode_frame(slcan_rx_t *self, const char *s, unsigned len, can_fd_frame_t *out)
+{
+    const int ext = s[0] == 'T' || s[0] == 'R' || s[0] == 'D' || s[0] == 'B';
     const int rtr = s[0] == 'r' || s[0] == 'R';
+    const int fd = s[0] == 'd' || s[0] == 'D' || s[0] == 'b' || s[0] == 'B';
     const unsigned id_digits = ext ? 8u : 3u;
     const unsigned head = 1u + id_digits + 1u; /* kind, id, dlc */
     uint32_t id = 0u, dlc = 0u;
-    unsigned i;
+    unsigned i, n_data;
     if (len < head) {
         return &self->err.bad_len;
     }
     if (hex_n(s + 1, id_digits, &id) != 0 || hex_n(s + 1 + id_digits, 1u, &dlc) != 0) {
         return &self->err.bad_hex;
     }
-    if (dlc > 8u || id > (ext ? SLCAN_EXT_ID_MAX : SLCAN_STD_ID_MAX) ||
-        len != head + (rtr ? 0u : 2u * dlc)) {
+    n_data = rtr ? 0u : (fd ? fd_dlc_len[dlc] : (unsigned)dlc);
+    if ((!fd && dlc > 8u) || id > (ext ? SLCAN_EXT_ID_MAX : SLCAN_STD_ID_MAX) ||
+        len != head + 2u * n_data) {
         return &self->err.bad_len;
     }
-    for (i = 0u; i < (rtr ? 0u : dlc); i++) {
+    for (i = 0u; i < n_data; i++) {
         uint32_t b;
         if (hex_n(s + head + 2u * i, 2u, &b) != 0) {
             return &self->err.bad_hex;
@@ -100,11 +132,11 @@ static uint32_t *decode_frame(slcan_rx_t *self, const char *s, unsigned len, can
     if (ext || rtr) {
         return &self->err.ext_or_rtr;
     }
-    for (; i < 8u; i++) {
+    for (; i < CAN_FD_MAX_LEN; i++) {
         out->data[i] = 0u;
     }
     out->id = id;
-    out->dlc = (uint8_t)dlc;
+    out->len = (uint8_t)n_data;
     return NULL;
 }
 
@@ -141,15 +173,26 @@ static slcan_ev_t decode_line(slcan_rx_t *self, can_codec_frame_t *out)
 {
     const char *s = self->line;
     const unsigned len = self->len;
-    if (s[0] == 't' || s[0] == 'T' || s[0] == 'r' || s[0] == 'R') {
-        can_codec_frame_t f;
+    if (is_frame_kind(s[0])) {
+        can_fd_frame_t f;
         uint32_t *bad = decode_frame(self, s, len, &f);
+        unsigned i;
         if (bad != NULL) {
             inc(bad);
             return slcan_ev_none;
         }
+        if (s[0] == 'd' || s[0] == 'b') {
+            self->fd = f;
+            self->fd_brs = (uint8_t)(s[0] == 'b');
+            inc(&self->err.fd_frames);
+            return slcan_ev_fd_frame;
+        }
         if (out != NULL) {
-            *out = f;
+            out->id = f.id;
+            out->dlc = f.len;
+            for (i = 0u; i < 8u; i++) {
+                out->data[i] = f.data[i];
+            }
         }
         inc(&self->err.frames);
         return slcan_ev_frame;
@@ -210,25 +253,53 @@ const char *slcan_rx_line(const slcan_rx_t *self)
     return self->line;
 }
 
-size_t slcan_encode(const can_codec_frame_t *f, char *buf, size_t n)
+static const char hex_digits[16] = {'0', '1', '2', '3', '4', '5', '6', '7',
+                                   '8', '9', 'A', 'B', 'C', 'D', 'E', 'F'};
+
+/* Writes kind, the 3-digit id, the dlc digit, len data bytes, '\r' and a NUL into buf (the
+ * caller checked that 5 + 2 len + 2 characters fit). The line's length without the NUL. */
+static size_t encode_line(char kind, uint32_t id, unsigned dlc, const uint8_t *data, unsigned len,
+                          char *buf)
 {
-    static const char digits[16] = {'0', '1', '2', '3', '4', '5', '6', '7',
-                                    '8', '9', 'A', 'B', 'C', 'D', 'E', 'F'};
     size_t k = 0u;
     unsigned i;
-    if (f->id > SLCAN_STD_ID_MAX || f->dlc > 8u || n < 5u + 2u * (size_t)f->dlc + 2u) {
-        return 0u;
-    }
-    buf[k++] = 't';
-    buf[k++] = digits[(f->id >> 8) & 0xFu];
-    buf[k++] = digits[(f->id >> 4) & 0xFu];
-    buf[k++] = digits[f->id & 0xFu];
-    buf[k++] = digits[f->dlc];
-    for (i = 0u; i < f->dlc; i++) {
-        buf[k++] = digits[(unsigned)f->data[i] >> 4];
-        buf[k++] = digits[f->data[i] & 0xFu];
+    buf[k++] = kind;
+    buf[k++] = hex_digits[(id >> 8) & 0xFu];
+    buf[k++] = hex_digits[(id >> 4) & 0xFu];
+    buf[k++] = hex_digits[id & 0xFu];
+    buf[k++] = hex_digits[dlc & 0xFu];
+    for (i = 0u; i < len; i++) {
+        buf[k++] = hex_digits[(unsigned)data[i] >> 4];
+        buf[k++] = hex_digits[data[i] & 0xFu];
     }
     buf[k++] = '\r';
     buf[k] = '\0';
     return k;
+}
+
+size_t slcan_encode(const can_codec_frame_t *f, char *buf, size_t n)
+{
+    if (f->id > SLCAN_STD_ID_MAX || f->dlc > 8u || n < 5u + 2u * (size_t)f->dlc + 2u) {
+        return 0u;
+    }
+    return encode_line('t', f->id, f->dlc, f->data, f->dlc, buf);
+}
+
+const can_fd_frame_t *slcan_rx_fd(const slcan_rx_t *self)
+{
+    return &self->fd;
+}
+
+int slcan_rx_fd_brs(const slcan_rx_t *self)
+{
+    return self->fd_brs != 0u;
+}
+
+size_t slcan_encode_fd(const can_fd_frame_t *f, int brs, char *buf, size_t n)
+{
+    const int dlc = fd_dlc_of(f->len);
+    if (f->id > SLCAN_STD_ID_MAX || dlc < 0 || n < 5u + 2u * (size_t)f->len + 2u) {
+        return 0u;
+    }
+    return encode_line(brs ? 'b' : 'd', f->id, (unsigned)dlc, f->data, f->len, buf);
 }

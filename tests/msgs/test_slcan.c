@@ -1,8 +1,9 @@
 /*
  * tests/msgs/test_slcan.c - the SLCAN line codec (msgs/slcan.h).
  *
- * Round trips of every dlc and the id extremes, one line written out by hand from the Lawicel
- * format, then every malformed class of the header, each with the EXACT counters it must leave
+ * Round trips of every dlc and the id extremes, classic and CAN FD (every one of the 16 FD DLCs,
+ * with and without bit rate switch), lines written out by hand from the Lawicel format and from
+ * python-can's slcan interface ('d'/'b' lines), then every malformed class of the header, each with the EXACT counters it must leave
  * (the whole slcan_err_t is compared, so a line counted twice or in the wrong class fails), '\n'
  * tolerance, the adapter command lines and answers, and a burst of 10,000 pseudo-random bytes
  * followed by a valid frame. Every bound is exact: the codec is deterministic and counts lines.
@@ -57,13 +58,14 @@ static void assert_err_equal(const slcan_err_t *a, const slcan_err_t *b)
     assert_int_equal(a->cmds, b->cmds);
     assert_int_equal(a->acks, b->acks);
     assert_int_equal(a->naks, b->naks);
+    assert_int_equal(a->fd_frames, b->fd_frames);
 }
 
-/* The header's invariant: every line ended by '\r' counts in exactly one of nine counters. */
+/* The header's invariant: every line ended by '\r' counts in exactly one of ten counters. */
 static void assert_lines_partitioned(const slcan_err_t *e)
 {
-    const uint64_t sum = (uint64_t)e->frames + e->too_long + e->bad_char + e->bad_hex + e->bad_len +
-                         e->unknown + e->ext_or_rtr + e->cmds + e->acks;
+    const uint64_t sum = (uint64_t)e->frames + e->fd_frames + e->too_long + e->bad_char +
+                         e->bad_hex + e->bad_len + e->unknown + e->ext_or_rtr + e->cmds + e->acks;
     assert_int_equal(sum, e->lines);
 }
 
@@ -134,6 +136,142 @@ static void test_line_by_hand(void **state)
     assert_int_equal(g.data[1], 0x0Cu);
 }
 
+/* The 16 CAN FD data lengths, by DLC (ISO 11898-1), written out here from the standard. */
+static const unsigned fd_lens[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64};
+
+/* Feeds n bytes; the event of the last byte, FD frames counted in *n_fd. */
+static slcan_ev_t feed_fd(slcan_rx_t *rx, const char *s, size_t n, unsigned *n_fd)
+{
+    slcan_ev_t ev = slcan_ev_none;
+    for (size_t i = 0u; i < n; i++) {
+        ev = slcan_rx_put(rx, (uint8_t)s[i], NULL);
+        *n_fd += ev == slcan_ev_fd_frame;
+    }
+    return ev;
+}
+
+/* Every CAN FD DLC 0..F with ids 0, 0x400, 0x7FF, with and without bit rate switch: encode ->
+ * parse gives the same id, length, data and brs; the line is 5 + 2 len + 1 characters, its first
+ * 'b' (brs) or 'd', its DLC digit the DLC, never more than SLCAN_FD_FRAME_CHARS; the data bytes
+ * after len of the frame delivered are 0. */
+static void test_fd_round_trip(void **state)
+{
+    static const uint32_t ids[] = {0u, 0x400u, 0x7FFu};
+    static const char hex[] = "0123456789ABCDEF";
+    (void)state;
+    for (unsigned k = 0u; k < sizeof ids / sizeof ids[0]; k++) {
+        for (unsigned dlc = 0u; dlc < 16u; dlc++) {
+            for (int brs = 0; brs <= 1; brs++) {
+                slcan_rx_t rx;
+                can_fd_frame_t f;
+                char buf[SLCAN_FD_FRAME_CHARS + 1u];
+                unsigned n_fd = 0u;
+                memset(&f, 0, sizeof f);
+                f.id = ids[k];
+                f.len = (uint8_t)fd_lens[dlc];
+                for (unsigned i = 0u; i < f.len; i++) {
+                    f.data[i] = (uint8_t)(0xA5u ^ (29u * i + 7u * k + dlc));
+                }
+                const size_t n = slcan_encode_fd(&f, brs, buf, sizeof buf);
+                assert_int_equal(n, 5u + 2u * f.len + 1u);
+                assert_true(n <= SLCAN_FD_FRAME_CHARS);
+                assert_int_equal(buf[0], brs ? 'b' : 'd');
+                assert_int_equal(buf[4], hex[dlc]);
+                assert_int_equal(buf[n - 1u], '\r');
+                assert_int_equal(buf[n], '\0');
+                slcan_rx_init(&rx);
+                memset(rx.fd.data, 0xEE, sizeof rx.fd.data); /* must be overwritten with zeros */
+                assert_int_equal(feed_fd(&rx, buf, n, &n_fd), slcan_ev_fd_frame);
+                assert_int_equal(n_fd, 1u);
+                const can_fd_frame_t *g = slcan_rx_fd(&rx);
+                assert_int_equal(g->id, f.id);
+                assert_int_equal(g->len, f.len);
+                assert_memory_equal(g->data, f.data, sizeof f.data);
+                assert_int_equal(slcan_rx_fd_brs(&rx), brs);
+                assert_int_equal(rx.err.lines, 1u);
+                assert_int_equal(rx.err.fd_frames, 1u);
+                assert_int_equal(rx.err.frames, 0u);
+                assert_lines_partitioned(&rx.err);
+            }
+        }
+    }
+}
+
+/* Lines as python-can 4.6.1's slcan interface writes them (its send(): "b%03X%X" + data.hex()
+ * upper, the DLC digit len2dlc(len)): a 24-byte frame 0x0C4 with bit rate switch 00 01 .. 17 is
+ * "b0C4C000102...17\r" (DLC C = 24 bytes); 12 bytes of AB on 0x7FF without is "d7FF9AB..AB\r".
+ * The lower-case form of a line parses to the same frame (python-can reads either). */
+static void test_fd_line_by_hand(void **state)
+{
+    can_fd_frame_t f;
+    slcan_rx_t rx;
+    char buf[SLCAN_FD_FRAME_CHARS + 1u];
+    unsigned n_fd = 0u;
+    (void)state;
+    memset(&f, 0, sizeof f);
+    f.id = 0x0C4u;
+    f.len = 24u;
+    for (unsigned i = 0u; i < 24u; i++) {
+        f.data[i] = (uint8_t)i;
+    }
+    assert_int_equal(slcan_encode_fd(&f, 1, buf, sizeof buf), 54u);
+    assert_string_equal(buf, "b0C4C000102030405060708090A0B0C0D0E0F1011121314151617\r");
+    memset(&f, 0, sizeof f);
+    f.id = 0x7FFu;
+    f.len = 12u;
+    memset(f.data, 0xAB, 12u);
+    assert_int_equal(slcan_encode_fd(&f, 0, buf, sizeof buf), 30u);
+    assert_string_equal(buf, "d7FF9ABABABABABABABABABABABAB\r");
+    slcan_rx_init(&rx);
+    assert_int_equal(feed_fd(&rx, "b0c4900112233445566778899aabb\r", 30u, &n_fd), slcan_ev_fd_frame);
+    assert_int_equal(slcan_rx_fd(&rx)->id, 0x0C4u);
+    assert_int_equal(slcan_rx_fd(&rx)->len, 12u);
+    assert_int_equal(slcan_rx_fd(&rx)->data[11], 0xBBu);
+    assert_int_equal(slcan_rx_fd_brs(&rx), 1);
+    /* a classic frame between FD frames leaves the FD frame alone and counts apart */
+    assert_int_equal(feed_str(&rx, "t0211AA\r"), slcan_ev_frame);
+    assert_int_equal(slcan_rx_fd(&rx)->data[11], 0xBBu);
+    assert_int_equal(feed_fd(&rx, "d0C10\r", 6u, &n_fd), slcan_ev_fd_frame);
+    assert_int_equal(slcan_rx_fd(&rx)->len, 0u);
+    assert_int_equal(slcan_rx_fd(&rx)->data[0], 0u);
+    assert_int_equal(slcan_rx_fd_brs(&rx), 0);
+    assert_int_equal(n_fd, 2u);
+    assert_int_equal(rx.err.fd_frames, 2u);
+    assert_int_equal(rx.err.frames, 1u);
+    assert_lines_partitioned(&rx.err);
+}
+
+/* slcan_encode_fd refuses (0, nothing written) an id above 0x7FF, every length that is no CAN FD
+ * length (9..11, 13, 63, 65 and all others of 0..255 outside the table), and a buffer one byte
+ * short of the line plus its NUL; the exact size works. */
+static void test_fd_encode_refuses(void **state)
+{
+    can_fd_frame_t f;
+    char buf[SLCAN_FD_FRAME_CHARS + 1u];
+    (void)state;
+    memset(&f, 0, sizeof f);
+    memset(buf, 'x', sizeof buf);
+    f.id = 0x800u;
+    f.len = 8u;
+    assert_int_equal(slcan_encode_fd(&f, 1, buf, sizeof buf), 0u);
+    f.id = 0x7FFu;
+    for (unsigned len = 0u; len < 256u; len++) {
+        int is_fd = 0;
+        for (unsigned d = 0u; d < 16u; d++) {
+            is_fd |= fd_lens[d] == len;
+        }
+        f.len = (uint8_t)len;
+        if (!is_fd) {
+            assert_int_equal(slcan_encode_fd(&f, 1, buf, sizeof buf), 0u);
+        }
+    }
+    assert_int_equal(buf[0], 'x');
+    f.len = 64u;
+    assert_int_equal(slcan_encode_fd(&f, 0, buf, SLCAN_FD_FRAME_CHARS), 0u);
+    assert_int_equal(buf[0], 'x');
+    assert_int_equal(slcan_encode_fd(&f, 0, buf, SLCAN_FD_FRAME_CHARS + 1u), SLCAN_FD_FRAME_CHARS);
+}
+
 /* slcan_encode refuses (0, nothing written) an id above 0x7FF, a dlc above 8 and a buffer one
  * byte short of the line plus its NUL; the exact size works. */
 static void test_encode_refuses(void **state)
@@ -167,16 +305,16 @@ typedef struct {
     size_t counter; /* offsetof(slcan_err_t, ...) */
 } bad_case_t;
 
+#define A50 "AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA"
 #define ERR_AT(e, off) (*(uint32_t *)(void *)((char *)(e) + (off)))
 
 static void test_malformed_classes(void **state)
 {
     static const bad_case_t cases[] = {
-        /* too long (test_line_bound has the exact boundary), counted once */
-        {"AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA\r", 0u,
-         offsetof(slcan_err_t, too_long)},
+        /* too long (test_line_bound has the exact boundary), counted once: 150 characters */
+        {A50 A50 A50 "\r", 0u, offsetof(slcan_err_t, too_long)},
         /* a long line with a bad byte too: too_long comes first */
-        {"t12380011223344556677\x01\x80\x80\x80\x80\x80\x80\x80\x80\x80\x80\r", 0u,
+        {"t12380011223344556677\x01\x80\x80\x80\x80\x80\x80\x80\x80\x80\x80" A50 A50 A50 "\r", 0u,
          offsetof(slcan_err_t, too_long)},
         /* bytes above 0x7E, DEL, control characters, '\a' inside a line */
         {"t1231\x80" "0\r", 0u, offsetof(slcan_err_t, bad_char)},
@@ -222,6 +360,23 @@ static void test_malformed_classes(void **state)
         {"M0000000G\r", 0u, offsetof(slcan_err_t, unknown)},
         {"Z2\r", 0u, offsetof(slcan_err_t, unknown)},
         {"zz\r", 0u, offsetof(slcan_err_t, unknown)},
+        /* CAN FD lines: the same checks, the DLC digit 0..F naming 0..8, 12, .., 64 bytes */
+        {"d\r", 0u, offsetof(slcan_err_t, bad_len)},
+        {"b123\r", 0u, offsetof(slcan_err_t, bad_len)},
+        {"d12G0\r", 0u, offsetof(slcan_err_t, bad_hex)},
+        {"b123G\r", 0u, offsetof(slcan_err_t, bad_hex)},
+        {"b8000\r", 0u, offsetof(slcan_err_t, bad_len)},                    /* id above 0x7FF */
+        {"d1239" "0011223344556677889900\r", 0u, offsetof(slcan_err_t, bad_len)}, /* 11 of 12 */
+        {"d1239" "00112233445566778899001122\r", 0u, offsetof(slcan_err_t, bad_len)}, /* 13 */
+        {"b1239" "001122334455667788990G\r", 0u, offsetof(slcan_err_t, bad_len)}, /* length first */
+        {"b1239" "0011223344556677889900G1\r", 0u, offsetof(slcan_err_t, bad_hex)},
+        {"b1231\r", 0u, offsetof(slcan_err_t, bad_len)},
+        {"bFFF0\r", 0u, offsetof(slcan_err_t, bad_len)},
+        {"D1FFFFFFF0\r", 0u, offsetof(slcan_err_t, ext_or_rtr)},               /* extended FD */
+        {"B1FFFFFFF1AB\r", 0u, offsetof(slcan_err_t, ext_or_rtr)},
+        {"B200000000\r", 0u, offsetof(slcan_err_t, bad_len)},
+        {"D0000000G0\r", 0u, offsetof(slcan_err_t, bad_hex)},
+        {"B0000000090011\r", 0u, offsetof(slcan_err_t, bad_len)},
     };
     (void)state;
     for (unsigned k = 0u; k < sizeof cases / sizeof cases[0]; k++) {
@@ -266,6 +421,14 @@ static void test_line_bound(void **state)
     assert_int_equal(rx.err.too_long, 2u);
     assert_int_equal(rx.err.lines, 3u);
     assert_int_equal(feed_str(&rx, "t0210\r"), slcan_ev_frame);
+    /* the longest legal line, an extended CAN FD frame of 64 bytes (138 characters), is a line */
+    memset(buf, '0', sizeof buf);
+    buf[0] = 'B';
+    buf[9] = 'F';
+    buf[138] = '\r';
+    (void)feed(&rx, buf, 139u, NULL, NULL);
+    assert_int_equal(rx.err.ext_or_rtr, 1u);
+    assert_int_equal(rx.err.too_long, 2u);
 }
 
 /* '\n' anywhere is ignored: "\r\n", "\n\r" and a '\n' inside a line change nothing. */
@@ -360,6 +523,18 @@ static void test_noise_then_frame(void **state)
         frames_equal(&f, &g);
         assert_int_equal(rx.err.lines, n_cr + 2u);
         assert_lines_partitioned(&rx.err);
+        {
+            can_fd_frame_t h;
+            char line[SLCAN_FD_FRAME_CHARS + 1u];
+            unsigned n_fd = 0u;
+            memset(&h, 0, sizeof h);
+            h.id = 0x0D4u;
+            h.len = 48u;
+            memset(h.data, 0x5C, 48u);
+            const size_t m = slcan_encode_fd(&h, 1, line, sizeof line);
+            assert_int_equal(feed_fd(&rx, line, m, &n_fd), slcan_ev_fd_frame);
+            assert_memory_equal(slcan_rx_fd(&rx)->data, h.data, sizeof h.data);
+        }
         assert_true(rx.err.too_long > 0u); /* noise lines average 256 bytes: most are too long */
     }
 }
@@ -383,6 +558,9 @@ int main(void)
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_line_by_hand),
         cmocka_unit_test(test_encode_refuses),
+        cmocka_unit_test(test_fd_round_trip),
+        cmocka_unit_test(test_fd_line_by_hand),
+        cmocka_unit_test(test_fd_encode_refuses),
         cmocka_unit_test(test_malformed_classes),
         cmocka_unit_test(test_line_bound),
         cmocka_unit_test(test_newline_tolerance),

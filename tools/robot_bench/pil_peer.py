@@ -79,7 +79,7 @@ def read_script(path):
 # One malformed line of each class, and the counter of msgs/slcan.h each one raises (the first
 # defect in the header's order decides).
 GARBAGE_LINES = (
-    (b"t" + b"1" * 60, "slcan_too_long"),                  # 61 characters > SLCAN_LINE_MAX
+    (b"t" + b"1" * 150, "slcan_too_long"),                 # 151 characters > SLCAN_LINE_MAX
     (b"t0298ZZ00FFFF00000000", "slcan_bad_hex"),           # right length, data "ZZ"
     (b"t02180011", "slcan_bad_len"),                       # dlc 8, 2 data bytes
     (b"Y123", "slcan_unknown"),                            # no such command
@@ -87,7 +87,7 @@ GARBAGE_LINES = (
     (b"T0000029880011223344556677", "slcan_ext_or_rtr"),   # an extended frame (not delivered)
     (b"r0210", "slcan_ext_or_rtr"),                        # a remote frame (not delivered)
 )
-SLCAN_LINE_MAX = 30  # msgs/slcan.h
+SLCAN_LINE_MAX = 140  # msgs/slcan.h
 
 
 def burst(rng, n):
