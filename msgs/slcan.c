@@ -303,3 +303,14 @@ size_t slcan_encode_fd(const can_fd_frame_t *f, int brs, char *buf, size_t n)
     }
     return encode_line(brs ? 'b' : 'd', f->id, (unsigned)dlc, f->data, f->len, buf);
 }
+
+unsigned slcan_period_chars(unsigned n_joints)
+{
+    if (n_joints == (unsigned)WIRE_N_JOINTS) {
+        return (unsigned)(CAN_CODEC_CMD_FRAMES + CAN_CODEC_STATE_FRAMES) * SLCAN_FRAME_CHARS;
+    }
+    if (!can_fd_carries(n_joints)) {
+        return 0u;
+    }
+    return 2u * 6u + 2u * (can_fd_cmd_len(n_joints) + can_fd_state_len(n_joints));
+}

@@ -119,4 +119,10 @@ int slcan_rx_fd_brs(const slcan_rx_t *self);
  * Upper-case hex. */
 size_t slcan_encode_fd(const can_fd_frame_t *f, int brs, char *buf, size_t n);
 
+/* Characters (each 10 bits on an 8N1 UART) of one period's lines for n_joints joints, the command
+ * and the state together: 2 joints the classic frames of msgs/robot.dbc (2 + 4 lines of
+ * SLCAN_FRAME_CHARS = 132), 1, 3, 4 one 'b' line each way of the CAN FD frames of
+ * msgs/robot_fd.dbc (5 + 2 len + 1 characters each: 84, 116, 156); 0 for another count. */
+unsigned slcan_period_chars(unsigned n_joints);
+
 #endif /* MSGS_SLCAN_H */

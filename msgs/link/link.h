@@ -28,9 +28,14 @@
  *   slcan://unix:PATH  the same over a Unix stream socket
  *   slcan://DEVICE     the same over a serial device or pty (DEVICE is its path, e.g.
  *                      slcan:///dev/ttyACM0), set to raw mode; the line speed is left as it is
+ *                      unless baud= sets it
  *   options of slcan:// after '?', joined by '&': e2e=1|2 (as socketcan://), listen=1 (tcp:, unix:
  *                      listen and accept one peer within wait_s instead of connecting: the side a
- *                      board or QEMU plays), wait_s=N (0..3600)
+ *                      board or QEMU plays), wait_s=N (0..3600), baud=B (DEVICE only: one of
+ *                      9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 921600, 1000000,
+ *                      1500000, 2000000, 3000000, 4000000; a count whose lines per period do not
+ *                      fit that line at 1 kHz, slcan_period_chars x 10 bits, is refused at open
+ *                      with one line naming the rate it needs)
  *                      On open the adapter set-up "C\r", "S8\r" (1 Mbit/s), "O\r" is sent; the
  *                      peer's answers ('\r', '\a') and any command lines are read and ignored.
  *                      Lines go out whole (a write waits up to 100 ms for room, then counts a send
@@ -142,9 +147,9 @@ typedef struct {
     uint32_t saturated;                 /**< CAN: values saturated by the codec on send */
     uint32_t rx_errors;                 /**< socketcan: socket errors a receive call survived:
                                              ENETDOWN (the interface went down; the call keeps
-                                             waiting). slcan: malformed lines dropped (msgs/slcan.h
+                                             waiting). slcan: lines dropped: malformed (msgs/slcan.h
                                              too_long + bad_char + bad_hex + bad_len + unknown +
-                                             ext_or_rtr) */
+                                             ext_or_rtr) and, on a two-joint link, CAN FD lines */
     uint32_t undecodable;               /**< LCM: messages on the role's channel that are not its
                                              type (no fingerprint of it) or do not decode; never
                                              delivered, not in rejected or e2e */
@@ -220,8 +225,9 @@ int link_open(link_t *self, const char *url, link_role_t role, char *err, size_t
  *   socketcan://  2 as the classic frames of msgs/robot.dbc, others as one CAN FD frame per
  *                 message (msgs/robot_fd.dbc, msgs/can_fd_codec.h); an interface without CAN FD
  *                 (MTU not CANFD_MTU) is refused with one line naming the classic bus load;
- *   slcan://      2 only (SLCAN is classic CAN): another count is refused with one line naming
- *                 the bus load its frames would need on classic CAN at 1 Mbit/s and 1 kHz;
+ *   slcan://      2 as the classic frames in 't' lines (unchanged), others as one CAN FD frame
+ *                 per message in a 'b' line (msgs/slcan.h); a baud= line too slow for the count
+ *                 is refused with one line;
  *   canopen+...   2 only (two drives).
  * Sends of a message whose n_joints differs from the link's return link_error (counted in
  * send_errors, nothing sent); received messages of another count are dropped and counted in

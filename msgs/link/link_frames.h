@@ -68,8 +68,8 @@ void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, int fd, e2e
  * backend carries it (2: the classic frames; another count when fd_capable, the backend's io has
  * write_fd/read_fd and the bus takes CAN FD frames), else -1 with one line in err naming the bus
  * load the count needs on classic CAN at 1 Mbit/s and 1 kHz (what: the transport's name, e.g.
- * "slcan", and why_classic: why it is classic, e.g. "SLCAN has no CAN FD"). Call before
- * link_frames_init; link_frames_init then sets the codecs up for that count.
+ * "socketcan", and why_classic: why it is classic, e.g. "vcan1 is classic CAN (MTU 16, ...)").
+ * Call before link_frames_init; link_frames_init then sets the codecs up for that count.
  */
 int link_frames_check_joints(const link_t *self, int fd_capable, const char *what,
                              const char *why_classic, char *err, size_t err_len);

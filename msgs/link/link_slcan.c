@@ -1,7 +1,8 @@
 /* msgs/link/link_slcan.c - the serial-line CAN backend of link.h: the frames and E2E protection
- * of socketcan:// (msgs/link/link_frames.h) as SLCAN lines (msgs/slcan.h) over a byte stream:
- * link_ops_slcan, slcan://tcp:HOST:PORT | unix:PATH | DEVICE [?e2e=1|2&listen=1&wait_s=N]
- * (link.h has the URL forms, docs/wire.md the line format). */
+ * of socketcan:// (msgs/link/link_frames.h) as SLCAN lines (msgs/slcan.h) over a byte stream,
+ * classic frames for 2 joints and CAN FD 'b' lines for 1, 3, 4: link_ops_slcan,
+ * slcan://tcp:HOST:PORT | unix:PATH | DEVICE [?e2e=1|2&listen=1&wait_s=N&baud=B]
+ * (link.h has the URL forms, docs/wire.md the line format and what a period costs). */
 #include <errno.h>
 #include <fcntl.h>
 #include <arpa/inet.h>
@@ -25,6 +26,20 @@
 #define SLCAN_RETRY_MS 50          /* between two connect attempts */
 #define SLCAN_WRITE_MS 100         /* longest wait for room to write one line, then a send error */
 #define SLCAN_RX_BUF 512u
+#define SLCAN_PERIOD_HZ 1000u      /* the bench's period, for the fit of a baud= line */
+#define SLCAN_BITS_PER_CHAR 10u    /* 8N1: start, 8 data, stop */
+#define SLCAN_TX_CHARS (1u + SLCAN_FD_FRAME_CHARS + 1u) /* a '\r' ending a broken line, the
+                                                          longest line, its NUL */
+
+/* The line speeds baud= takes (termios constants of Linux). */
+static const struct {
+    unsigned baud;
+    speed_t speed;
+} baud_table[] = {{9600u, B9600},       {19200u, B19200},     {38400u, B38400},
+                  {57600u, B57600},     {115200u, B115200},   {230400u, B230400},
+                  {460800u, B460800},   {500000u, B500000},   {921600u, B921600},
+                  {1000000u, B1000000}, {1500000u, B1500000}, {2000000u, B2000000},
+                  {3000000u, B3000000}, {4000000u, B4000000}};
 
 /* What an adapter needs before it passes frames: close, 1 Mbit/s, open (Lawicel). */
 static const char setup_lines[] = "C\rS8\rO\r";
@@ -34,6 +49,7 @@ typedef struct {
     int is_socket;        /* send() with MSG_NOSIGNAL (a closed peer is an error, not SIGPIPE) */
     int hung_up;          /* the peer closed: reads time out from now on (a silent bus) */
     int line_broken;      /* a write stopped inside a line: the next one starts with '\r' */
+    uint32_t fd_dropped;  /* CAN FD lines read on a two-joint (classic) link */
     slcan_rx_t rx;
     uint8_t buf[SLCAN_RX_BUF]; /* bytes read, not parsed yet: buf[head..tail) */
     size_t head, tail;
@@ -43,7 +59,10 @@ typedef struct {
 static int write_frame(link_frames_t *fr, const can_codec_frame_t *f);
 static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadline,
                                 can_codec_frame_t *out, uint64_t *rx_ns);
-static const link_frames_io_t slcan_io = {write_frame, read_frame, NULL, NULL};
+static int write_fd(link_frames_t *fr, const can_fd_frame_t *f);
+static link_result_t read_fd(link_t *self, int64_t timeout_us, uint64_t deadline,
+                             can_fd_frame_t *out, uint64_t *rx_ns);
+static const link_frames_io_t slcan_io = {write_frame, read_frame, write_fd, read_fd};
 
 typedef enum { ep_tcp, ep_unix, ep_device } endpoint_t;
 
@@ -53,12 +72,13 @@ typedef struct {
     e2e_profile_t profile;
     int listen;
     unsigned wait_s;
+    unsigned baud;        /* baud= (DEVICE only): the line speed set, 0 left as it is */
 } slcan_url_t;
 
 static int bad_url(const char *url_rest, const char *why, char *err, size_t err_len)
 {
     (void)snprintf(err, err_len, "slcan: %s in 'slcan://%s' (use slcan://tcp:HOST:PORT, "
-                   "slcan://unix:PATH or slcan://DEVICE, options ?e2e=1|2&listen=1&wait_s=N)",
+                   "slcan://unix:PATH or slcan://DEVICE, options ?e2e=1|2&listen=1&wait_s=N&baud=B)",
                    why, url_rest);
     return -1;
 }
@@ -73,6 +93,19 @@ static int parse_option(const char *o, slcan_url_t *u)
         (o[8] == '\0' || o[8] == '&')) {
         u->listen = o[7] == '1';
         return 0;
+    }
+    if (strncmp(o, "baud=", 5u) == 0) {
+        char *end = NULL;
+        const unsigned long v = strtoul(o + 5, &end, 10);
+        size_t i;
+        for (i = 0u; end != o + 5 && (*end == '\0' || *end == '&') &&
+                     i < sizeof baud_table / sizeof baud_table[0]; i++) {
+            if (baud_table[i].baud == v) {
+                u->baud = baud_table[i].baud;
+                return 0;
+            }
+        }
+        return -1;
     }
     if (strncmp(o, "wait_s=", 7u) == 0) {
         char *end = NULL;
@@ -123,7 +156,31 @@ static int parse_url(const char *url_rest, slcan_url_t *u, char *err, size_t err
     if (u->listen && u->kind == ep_device) {
         return bad_url(url_rest, "listen=1 is for tcp: and unix:", err, err_len);
     }
+    if (u->baud != 0u && u->kind != ep_device) {
+        return bad_url(url_rest, "baud= is for a DEVICE", err, err_len);
+    }
     return 0;
+}
+
+/* A line of baud= must carry one period's lines (the state and the command that answers it
+ * follow each other within the period) at SLCAN_PERIOD_HZ; 0, or -1 with one line in err. */
+static int check_line_rate(const link_t *self, const slcan_url_t *u, char *err, size_t err_len)
+{
+    const unsigned n = self->n_joints != 0u ? self->n_joints : (unsigned)WIRE_N_JOINTS;
+    const unsigned chars = slcan_period_chars(n);
+    const uint64_t need_bps = (uint64_t)chars * SLCAN_BITS_PER_CHAR * SLCAN_PERIOD_HZ;
+    if (u->baud == 0u || need_bps <= u->baud) {
+        return 0;
+    }
+    (void)snprintf(err, err_len,
+                   "slcan: %u joint%s need %u characters per period (command and state lines, %u "
+                   "bits each) = %.2f Mbit/s at 1 kHz, and %s at %u baud carries %.1f %% of that "
+                   "(%.2f ms per period); use a faster line, a USB adapter (no line rate), "
+                   "slcan://tcp:, or lcm://",
+                   n, n == 1u ? "" : "s", chars, SLCAN_BITS_PER_CHAR, (double)need_bps / 1e6,
+                   u->where, u->baud, 100.0 * (double)u->baud / (double)need_bps,
+                   1e3 * (double)chars * SLCAN_BITS_PER_CHAR / (double)u->baud);
+    return -1;
 }
 
 /* Waits up to the deadline for fd to be ready for events; 1 ready, 0 time up, -1 error. */
@@ -314,6 +371,15 @@ static int open_device(const slcan_url_t *u, char *err, size_t err_len)
         }
         cfmakeraw(&t);
         t.c_cflag |= CLOCAL | CREAD;
+        for (size_t i = 0u; u->baud != 0u && i < sizeof baud_table / sizeof baud_table[0]; i++) {
+            if (baud_table[i].baud == u->baud && (cfsetispeed(&t, baud_table[i].speed) != 0 ||
+                                                  cfsetospeed(&t, baud_table[i].speed) != 0)) {
+                (void)snprintf(err, err_len, "slcan: %s: cannot set %u baud: %s", u->where,
+                               u->baud, strerror(errno));
+                (void)close(fd);
+                return -1;
+            }
+        }
         t.c_cc[VMIN] = 0;
         t.c_cc[VTIME] = 0;
         if (tcsetattr(fd, TCSANOW, &t) != 0) {
@@ -354,22 +420,15 @@ static int write_all(slcan_impl_t *im, const char *p, size_t n, int *partial)
     return 0;
 }
 
-/* One frame as one SLCAN line. A line cut short by a failure is ended by a '\r' before the next
- * one, so the peer drops only the broken line. */
-static int write_frame(link_frames_t *fr, const can_codec_frame_t *f)
+/* One encoded line (at line + 1, n characters; line[0] is free for a '\r') out whole. A line cut
+ * short by a failure is ended by a '\r' before the next one, so the peer drops only the broken
+ * line. */
+static int write_line(slcan_impl_t *im, char *line, size_t n)
 {
-    slcan_impl_t *im = (slcan_impl_t *)fr;
-    char line[1u + SLCAN_FRAME_CHARS + 1u];
-    size_t n;
     int partial = 0;
-    if (im->line_broken) {
-        line[0] = '\r';
-    }
-    n = slcan_encode(f, line + im->line_broken, sizeof line - 1u);
-    if (n == 0u) {
-        return -1; /* an injected dlc above 8: no line can carry it */
-    }
-    if (write_all(im, line, n + (size_t)im->line_broken, &partial) != 0) {
+    const size_t start = im->line_broken ? 0u : 1u;
+    line[0] = '\r';
+    if (write_all(im, line + start, n + 1u - start, &partial) != 0) {
         im->line_broken = partial ? 1 : im->line_broken;
         return -1;
     }
@@ -377,30 +436,66 @@ static int write_frame(link_frames_t *fr, const can_codec_frame_t *f)
     return 0;
 }
 
-/* Malformed lines so far (slcan.h's classes other than frames, commands and answers). */
-static uint32_t malformed(const slcan_err_t *e)
+/* One classic frame as one 't' line. */
+static int write_frame(link_frames_t *fr, const can_codec_frame_t *f)
 {
-    return e->too_long + e->bad_char + e->bad_hex + e->bad_len + e->unknown + e->ext_or_rtr;
+    char line[SLCAN_TX_CHARS];
+    const size_t n = slcan_encode(f, line + 1, sizeof line - 1u);
+    if (n == 0u) {
+        return -1; /* an injected dlc above 8: no line can carry it */
+    }
+    return write_line((slcan_impl_t *)fr, line, n);
 }
 
-/* The next frame from the stream: parses what was read, reads more when that is used up. The
- * stamp of a frame is the time of the read that brought its '\r'. */
-static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadline,
-                                can_codec_frame_t *out, uint64_t *rx_ns)
+/* One CAN FD frame as one 'b' line (the bus is modelled with bit rate switch, as socketcan://). */
+static int write_fd(link_frames_t *fr, const can_fd_frame_t *f)
+{
+    char line[SLCAN_TX_CHARS];
+    const size_t n = slcan_encode_fd(f, 1, line + 1, sizeof line - 1u);
+    if (n == 0u) {
+        return -1;
+    }
+    return write_line((slcan_impl_t *)fr, line, n);
+}
+
+/* Lines dropped so far: slcan.h's malformed classes (not frames, commands, answers) and the FD
+ * lines a two-joint link cannot use. */
+static uint32_t rx_errors(const slcan_impl_t *im)
+{
+    const slcan_err_t *e = &im->rx.err;
+    return e->too_long + e->bad_char + e->bad_hex + e->bad_len + e->unknown + e->ext_or_rtr +
+           im->fd_dropped;
+}
+
+/* The next frame line from the stream, classic (*is_fd 0: out->len its dlc, zeros after it) or
+ * CAN FD: parses what was read, reads more when that is used up. The stamp of a frame is the
+ * time of the read that brought its '\r'. */
+static link_result_t next_frame(link_t *self, int64_t timeout_us, uint64_t deadline,
+                                can_fd_frame_t *out, int *is_fd, uint64_t *rx_ns)
 {
     slcan_impl_t *im = self->impl;
     for (;;) {
         link_result_t lr;
         ssize_t r;
         while (im->head < im->tail) {
-            const slcan_ev_t ev = slcan_rx_put(&im->rx, im->buf[im->head++], out);
-            if (ev == slcan_ev_frame) {
-                self->stats.rx_errors = malformed(&im->rx.err);
+            can_codec_frame_t f;
+            const slcan_ev_t ev = slcan_rx_put(&im->rx, im->buf[im->head++], &f);
+            if (ev == slcan_ev_frame || ev == slcan_ev_fd_frame) {
+                if (ev == slcan_ev_fd_frame) {
+                    *out = *slcan_rx_fd(&im->rx);
+                } else {
+                    memset(out, 0, sizeof *out);
+                    out->id = f.id;
+                    out->len = f.dlc;
+                    memcpy(out->data, f.data, sizeof f.data);
+                }
+                *is_fd = ev == slcan_ev_fd_frame;
+                self->stats.rx_errors = rx_errors(im);
                 *rx_ns = im->buf_rx_ns;
                 return link_ok;
             }
         }
-        self->stats.rx_errors = malformed(&im->rx.err);
+        self->stats.rx_errors = rx_errors(im);
         lr = link_frames_wait_readable(im->hung_up ? -1 : im->frames.fd, timeout_us, deadline);
         if (lr != link_ok) {
             return lr;
@@ -418,6 +513,38 @@ static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadl
     }
 }
 
+/* The next classic frame; FD lines are dropped and counted (fd_dropped: a peer of another count). */
+static link_result_t read_frame(link_t *self, int64_t timeout_us, uint64_t deadline,
+                                can_codec_frame_t *out, uint64_t *rx_ns)
+{
+    slcan_impl_t *im = self->impl;
+    for (;;) {
+        can_fd_frame_t f;
+        int is_fd = 0;
+        const link_result_t lr = next_frame(self, timeout_us, deadline, &f, &is_fd, rx_ns);
+        if (lr != link_ok || !is_fd) {
+            if (lr == link_ok) {
+                out->id = f.id;
+                out->dlc = f.len;
+                memcpy(out->data, f.data, sizeof out->data);
+            }
+            return lr;
+        }
+        if (im->fd_dropped != UINT32_MAX) {
+            im->fd_dropped++;
+        }
+        self->stats.rx_errors = rx_errors(im);
+    }
+}
+
+/* The next frame, classic or FD (link_frames.h: the FD links' receive). */
+static link_result_t read_fd(link_t *self, int64_t timeout_us, uint64_t deadline,
+                             can_fd_frame_t *out, uint64_t *rx_ns)
+{
+    int is_fd = 0;
+    return next_frame(self, timeout_us, deadline, out, &is_fd, rx_ns);
+}
+
 /* url_rest: tcp:HOST:PORT | unix:PATH | DEVICE, then ?e2e=1|2, listen=1, wait_s=N joined by &. */
 static int open_link(link_t *self, const char *url_rest, char *err, size_t err_len)
 {
@@ -425,7 +552,8 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
     slcan_impl_t *im;
     int fd, partial = 0;
     if (parse_url(url_rest, &u, err, err_len) != 0 ||
-        link_frames_check_joints(self, 0, "slcan", "SLCAN has no CAN FD", err, err_len) != 0) {
+        link_frames_check_joints(self, 1, "slcan", "", err, err_len) != 0 ||
+        check_line_rate(self, &u, err, err_len) != 0) {
         return -1;
     }
     if (u.kind == ep_device) {
@@ -451,7 +579,7 @@ static int open_link(link_t *self, const char *url_rest, char *err, size_t err_l
         (void)close(fd);
         return -1;
     }
-    link_frames_init(&im->frames, &slcan_io, fd, u.profile, (unsigned)WIRE_N_JOINTS);
+    link_frames_init(&im->frames, &slcan_io, fd, u.profile, self->n_joints);
     im->is_socket = u.kind != ep_device;
     slcan_rx_init(&im->rx);
     if (write_all(im, setup_lines, sizeof setup_lines - 1u, &partial) != 0) {

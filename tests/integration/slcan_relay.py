@@ -8,7 +8,7 @@ PORTS_FILE; `host_sim serve --link slcan://tcp:127.0.0.1:PORT_PLANT` and `contro
 slcan://tcp:127.0.0.1:PORT_CONTROLLER` connect (either first). Bytes are forwarded unchanged both
 ways. In each direction, right after the N-th '\\r' forwarded for each N of --garbage-at (so the
 garbage starts a line and cuts no frame), one block of garbage is inserted, block k of:
-  0: an overlong line (100 x 'A'),
+  0: an overlong line (150 x 'A': longer than SLCAN_LINE_MAX, 140),
   1: a frame with a bad hex digit ("t02G8" + 16 hex),
   2: a frame whose length disagrees with its dlc,
   3: a line with bytes above 0x7F,
@@ -38,7 +38,7 @@ BLOCKS = 6
 def garbage_block(k, rnd):
     k %= BLOCKS
     if k == 0:
-        return b"A" * 100 + b"\r"
+        return b"A" * 150 + b"\r"
     if k == 1:
         return b"t02G80011223344556677\r"
     if k == 2:

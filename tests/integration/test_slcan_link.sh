@@ -26,6 +26,7 @@
 # and not a link error.
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
+source "$(dirname "$0")/slcan_lib.sh"
 need_bins
 san=; case $(basename "$build") in *san*) san=SAN=1 ;; esac
 make --no-print-directory BUILD="$build" $san "$B/harness_can" >/dev/null || fail "cannot build $B/harness_can"
@@ -45,20 +46,7 @@ for sc in p8_11_gains_b p8_11_gains_b_q p8_6_q; do
   d=$work/$sc; mkdir -p "$d"
   "$B/harness_can" --scenario "$s" --log "$d/ref.csv" --plant-log "$d/ref_plant.csv" --quiet ||
     fail "$sc: harness_can exit $?"
-  "$py" "$relay" "$d/ports" "$d/relay.json" "${at[@]}" --seed 7 >"$d/relay.out" 2>&1 &
-  rp=$!; pids+=("$rp")
-  for _ in $(seq 100); do [ -s "$d/ports" ] && break; sleep 0.05; done
-  [ -s "$d/ports" ] || fail "$sc: the relay wrote no ports: $(cat "$d/relay.out")"
-  read -r port_plant port_ctl <"$d/ports"
-  "$B/host_sim" serve --scenario "$s" --mode lockstep --link "slcan://tcp:127.0.0.1:$port_plant" \
-    --out "$d" --quiet 2>"$d/sim.err" &
-  sp=$!; pids+=("$sp")
-  t0=$(date +%s.%N)
-  "$B/controller" --scenario "$s" --mode lockstep --link "slcan://tcp:127.0.0.1:$port_ctl" \
-    --out "$d" --quiet 2>"$d/ctl.err" || fail "$sc: controller exit $?: $(tail -3 "$d/ctl.err")"
-  wait "$sp" || fail "$sc: host_sim serve exit $?: $(tail -3 "$d/sim.err")"
-  wait "$rp" || fail "$sc: relay exit $?: $(cat "$d/relay.out")"
-  t1=$(date +%s.%N)
+  slcan_lockstep "$d" "$s" "${at[@]}" --seed 7
   cmp -s "$d/plant.csv" "$d/ref_plant.csv" ||
     fail "$sc: plant.csv differs from harness_can's plant log: $(cmp "$d/plant.csv" "$d/ref_plant.csv" 2>&1 | head -1)"
   "$py" "$cmpcols" "$d/ref.csv" "$d/ctl.csv" t_s:%.3f q_d1_rad q_d2_rad qm1_rad qm2_rad qd1_rad_s \
@@ -86,7 +74,7 @@ sys.exit(0 if ok else 1)
 EOF
   echo "$sc: $rows periods identical to harness_can (controller outputs + plant) over slcan://tcp" \
        "with garbage, lockstep resends $(json "$d/controller-stats.json" 'd["lockstep_resends"]')," \
-       "wall $(echo "$t1 - $t0" | bc) s"
+       "wall $slcan_wall_s s"
   n=$((n + 1))
 done
 [ "$n" -gt 0 ] || fail "no scenario found"

@@ -308,10 +308,16 @@ static void test_auth_count(void **state)
     (void)unlink(path);
 }
 
-/* The frame transports refuse what classic CAN cannot carry, at open, with one line naming the
- * bus load (figures: docs/wire.md "Joint count", classic frames of 111 bits nominal and 135
- * worst case each, 2 n + 2 of them per period): slcan:// for every count but 2 (checked before
- * any connection is tried: the path does not exist), canopen+ for every count but 2. */
+/* The frame transports refuse at open, with one line, what their bus cannot carry. slcan://
+ * carries every count (CAN FD 'b' lines for 1, 3, 4), but a DEVICE with baud= must carry one
+ * period's lines at 1 kHz, 10 bits a character: a command and a state line of 'b' + 3 id digits
+ * + 1 DLC digit + 2 x len hex digits + '\r', len the CAN FD frame's (docs/wire.md: 24 + 48 bytes
+ * for 4 joints = 54 + 102 characters; 20 + 32 for 3 = 46 + 70; 12 + 24 for 1 = 30 + 54), the 6
+ * classic lines of 22 characters for 2. So 4 joints need 1.56 Mbit/s (115200 baud: 7.4 %, 156
+ * x 10 / 115200 = 13.54 ms a period), 2 joints 1.32 (at 1 Mbaud 75.8 %, 1.32 ms), 3 joints 1.16
+ * (86.2 %, 1.16 ms), and 1 joint (0.84 Mbit/s) fits a 1 Mbaud line: that open gets as far as the
+ * device (which does not exist). Checked before any device is opened; canopen+ for every count
+ * but 2. */
 static void test_frame_transport_refusals(void **state)
 {
     static const struct {
@@ -319,18 +325,25 @@ static void test_frame_transport_refusals(void **state)
         unsigned n;
         const char *want;
     } cases[] = {
-        {"slcan://unix:/nonexistent/x", 4u,
-         "slcan: 4 joints need 10 classic frames = 1110 bits per period (1350 worst case) on "
-         "classic CAN at 1 Mbit/s = 111.0 % (135.0 %) of the bus at 1 kHz, and SLCAN has no CAN "
-         "FD; use socketcan:// on a CAN FD interface, or lcm://"},
-        {"slcan://unix:/nonexistent/x", 3u,
-         "slcan: 3 joints need 8 classic frames = 888 bits per period (1080 worst case) on "
-         "classic CAN at 1 Mbit/s = 88.8 % (108.0 %) of the bus at 1 kHz, and SLCAN has no CAN "
-         "FD; use socketcan:// on a CAN FD interface, or lcm://"},
-        {"slcan://unix:/nonexistent/x", 1u,
-         "slcan: 1 joint: classic CAN carries 2 joints (msgs/robot.dbc; 1 joint would fit, 4 "
-         "frames = 54.0 % of a 1 Mbit/s bus at 1 kHz worst case, but has no frames) and SLCAN "
-         "has no CAN FD; use socketcan:// on a CAN FD interface, or lcm://"},
+        {"slcan:///nonexistent/x?baud=115200", 4u,
+         "slcan: 4 joints need 156 characters per period (command and state lines, 10 bits each) "
+         "= 1.56 Mbit/s at 1 kHz, and /nonexistent/x at 115200 baud carries 7.4 % of that (13.54 "
+         "ms per period); use a faster line, a USB adapter (no line rate), slcan://tcp:, or "
+         "lcm://"},
+        {"slcan:///nonexistent/x?baud=1000000", 2u,
+         "slcan: 2 joints need 132 characters per period (command and state lines, 10 bits each) "
+         "= 1.32 Mbit/s at 1 kHz, and /nonexistent/x at 1000000 baud carries 75.8 % of that (1.32 "
+         "ms per period); use a faster line, a USB adapter (no line rate), slcan://tcp:, or "
+         "lcm://"},
+        {"slcan:///nonexistent/x?baud=1000000", 3u,
+         "slcan: 3 joints need 116 characters per period (command and state lines, 10 bits each) "
+         "= 1.16 Mbit/s at 1 kHz, and /nonexistent/x at 1000000 baud carries 86.2 % of that (1.16 "
+         "ms per period); use a faster line, a USB adapter (no line rate), slcan://tcp:, or "
+         "lcm://"},
+        {"slcan:///nonexistent/x?baud=1000000", 1u,
+         "slcan: cannot open /nonexistent/x: No such file or directory"},
+        {"slcan:///nonexistent/x?baud=2000000", 4u,
+         "slcan: cannot open /nonexistent/x: No such file or directory"},
         {"canopen+slcan://unix:/nonexistent/x", 3u,
          "canopen: 3 joints: this profile has 2 drives (nodes=A,B)"},
     };

@@ -1,6 +1,7 @@
 /*
  * tests/msgs/test_link_slcan.c - the slcan:// backend (msgs/link/link_slcan.c) over a pty, a Unix
- * socket and TCP on 127.0.0.1, with this test as the other end of the byte stream.
+ * socket and TCP on 127.0.0.1, with this test as the other end of the byte stream; two joints in
+ * the classic frames, four in CAN FD 'b' lines.
  *
  * The far end decodes and encodes with the codecs directly (msgs/slcan.h, msgs/can_codec.h), so a
  * message that crosses equals what those codecs make of it; the set-up lines are the ones link.h
@@ -27,6 +28,7 @@
 #include <cmocka.h>
 
 #include "msgs/can_codec.h"
+#include "msgs/can_fd_codec.h"
 #include "msgs/link/link.h"
 #include "msgs/slcan.h"
 
@@ -159,7 +161,8 @@ static void test_pty_plant(void **state)
         const size_t half = n / 2u; /* the first frame line */
         const char pre[] = "AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA\rt02G8\r\r\a";
         const char mid[] = "t021\x81\rz\r";
-        const char post[] = "Q\r";
+        /* an FD line (a peer of another count) on this two-joint link: dropped, an rx error */
+        const char post[] = "Q\rb0C4C000000000000000000000000000000000000000000000000\r";
         const uint64_t t0 = link_now_ns();
         c.t_send_ns = t0;
         write_str(m, pre, sizeof pre - 1u);
@@ -176,7 +179,7 @@ static void test_pty_plant(void **state)
         assert_int_equal(link_get_stats(&l)->received, 1u);
         /* "Q" after the command is parsed by the next receive */
         assert_int_equal(link_recv_cmd(&l, &got, 20000, &info), link_timeout);
-        assert_int_equal(link_get_stats(&l)->rx_errors, 4u);
+        assert_int_equal(link_get_stats(&l)->rx_errors, 5u);
         assert_int_equal(link_get_stats(&l)->rejected, 0u);
     }
 
@@ -190,6 +193,90 @@ static void test_pty_plant(void **state)
         assert_int_equal(link_recv_cmd(&l, &got, 0, NULL), link_timeout);
     }
     link_close(&l);
+}
+
+/* Four joints, plant over a pty set to 2 Mbaud: a state goes out as ONE 'b' line of 5 + 2 x 48 + 1 = 102
+ * characters (STATE_N4 is 48 bytes, docs/wire.md) that the FD codec decodes to it; a command of
+ * four joints comes in as a 'd' line (python-can writes 'd' without bit rate switch) among a
+ * classic frame line of the two-joint command (not ours: ignored, no error), a CAN FD command of
+ * three joints with a valid CRC (counted in wrong_joints) and one malformed FD line (an rx
+ * error), and is delivered with its four joints. */
+static void test_pty_plant_fd(void **state)
+{
+    char url[128], buf[512], err[256];
+    link_t l;
+    (void)state;
+    const int m = open_pty(url, sizeof url);
+    strcat(url, "?baud=2000000"); /* 4 joints need 1.56 Mbit/s: a 2 Mbaud line carries them */
+    assert_int_equal(link_open_joints(&l, url, link_role_plant, 4u, err, sizeof err), 0);
+    assert_int_equal(read_n(m, buf, strlen(SETUP)), strlen(SETUP));
+
+    wire_state_t s = some_state();
+    s.n_joints = 4u;
+    s.enc_gray[3] = 0x7777u;
+    s.enc_incr_counts[2] = -1234;
+    assert_int_equal(link_send_state(&l, &s), link_ok);
+    assert_int_equal(read_n(m, buf, 102u), 102u);
+    assert_int_equal(buf[0], 'b');
+    assert_int_equal(buf[101], '\r');
+    {
+        slcan_rx_t rx;
+        can_fd_rx_t srx;
+        wire_state_t got;
+        unsigned i;
+        slcan_ev_t ev = slcan_ev_none;
+        slcan_rx_init(&rx);
+        assert_int_equal(can_fd_state_rx_init(&srx, 4u, e2e_profile_02, CAN_CODEC_MAX_DELTA_DEFAULT), 0);
+        can_fd_state_rx_set_cmd_seq_ref(&srx, 5u);
+        for (i = 0u; i < 102u; i++) {
+            ev = slcan_rx_put(&rx, (uint8_t)buf[i], NULL);
+        }
+        assert_int_equal(ev, slcan_ev_fd_frame);
+        assert_int_equal(slcan_rx_fd_brs(&rx), 1);
+        assert_int_equal(slcan_rx_fd(&rx)->len, 48u);
+        assert_int_equal(can_fd_state_put(&srx, slcan_rx_fd(&rx), link_now_ns(), &got, NULL),
+                         can_codec_complete);
+        assert_int_equal(got.n_joints, 4u);
+        assert_int_equal(got.cmd_seq, 5u);
+        assert_int_equal(got.enc_gray[3], 0x7777u);
+        assert_int_equal(got.enc_incr_counts[2], -1234);
+    }
+    {
+        can_fd_tx_t tx4, tx3;
+        can_codec_cmd_tx_t tx2;
+        can_fd_frame_t f4, f3;
+        wire_cmd_t c, got;
+        link_rx_info_t info;
+        char line[SLCAN_FD_FRAME_CHARS + 1u];
+        memset(&c, 0, sizeof c);
+        c.n_joints = 3u;
+        c.seq = 41u;
+        (void)can_fd_cmd_tx_init(&tx3, 3u, e2e_profile_02);
+        can_fd_cmd_encode(&tx3, &c, &f3);
+        write_str(m, line, slcan_encode_fd(&f3, 1, line, sizeof line));
+        c.n_joints = WIRE_N_JOINTS;
+        can_codec_cmd_tx_init(&tx2);
+        write_str(m, buf, cmd_lines(&tx2, &c, buf, sizeof buf));
+        write_str(m, "b0C49001122\r", 12u);
+        c.n_joints = 4u;
+        c.seq = 42u;
+        c.mode[3] = wire_mode_velocity;
+        c.u[3] = -0.125f;
+        (void)can_fd_cmd_tx_init(&tx4, 4u, e2e_profile_02);
+        can_fd_cmd_encode(&tx4, &c, &f4);
+        write_str(m, line, slcan_encode_fd(&f4, 0, line, sizeof line));
+        assert_int_equal(line[0], 'd');
+        assert_int_equal(link_recv_cmd(&l, &got, 1000000, &info), link_ok);
+        assert_int_equal(got.n_joints, 4u);
+        assert_int_equal(got.seq, 42u);
+        assert_int_equal(got.mode[3], wire_mode_velocity);
+        assert_true(got.u[3] > -0.1255f && got.u[3] < -0.1245f); /* 0.001 DBC grid */
+        assert_int_equal(link_get_stats(&l)->wrong_joints, 1u);
+        assert_int_equal(link_get_stats(&l)->rx_errors, 1u);
+        assert_int_equal(link_get_stats(&l)->received, 1u);
+    }
+    link_close(&l);
+    (void)close(m);
 }
 
 /* Controller over a Unix socket (the link connects, this test accepts): commands go out as 2 lines
@@ -295,6 +382,8 @@ static void test_url_errors(void **state)
         {"slcan://tcp:127.0.0.1:1?e2e=3", "unknown option 'e2e=3'"},
         {"slcan://tcp:127.0.0.1:1?e2e=1&wait_s=x", "unknown option 'wait_s=x'"},
         {"slcan:///dev/null?listen=1", "listen=1 is for tcp: and unix:"},
+        {"slcan:///dev/null?baud=12345", "unknown option 'baud=12345'"},
+        {"slcan://tcp:127.0.0.1:1?baud=115200", "baud= is for a DEVICE"},
     };
     char err[320], want[320];
     link_t l;
@@ -303,7 +392,7 @@ static void test_url_errors(void **state)
         assert_int_equal(link_open(&l, cases[k].url, link_role_plant, err, sizeof err), -1);
         (void)snprintf(want, sizeof want,
                        "slcan: %s in '%s' (use slcan://tcp:HOST:PORT, slcan://unix:PATH or "
-                       "slcan://DEVICE, options ?e2e=1|2&listen=1&wait_s=N)",
+                       "slcan://DEVICE, options ?e2e=1|2&listen=1&wait_s=N&baud=B)",
                        cases[k].why, cases[k].url);
         assert_string_equal(err, want);
         assert_string_equal(link_transport(&l), "none");
@@ -321,6 +410,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_pty_plant),
+        cmocka_unit_test(test_pty_plant_fd),
         cmocka_unit_test(test_unix_controller_e2e1),
         cmocka_unit_test(test_tcp_connect),
         cmocka_unit_test(test_url_errors),

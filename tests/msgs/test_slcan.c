@@ -241,6 +241,20 @@ static void test_fd_line_by_hand(void **state)
     assert_lines_partitioned(&rx.err);
 }
 
+/* Characters of one period, recounted from the line format and the frame lengths of
+ * docs/wire.md: 2 joints 2 + 4 classic lines of "tIIIL" + 16 hex + '\r' = 22; 1, 3, 4 joints one
+ * 'b' line each way of 5 + 2 len + 1 with len (CMD, STATE) = (12, 24), (20, 32), (24, 48). */
+static void test_period_chars(void **state)
+{
+    (void)state;
+    assert_int_equal(slcan_period_chars(2u), 6u * 22u);
+    assert_int_equal(slcan_period_chars(1u), (6u + 24u) + (6u + 48u));
+    assert_int_equal(slcan_period_chars(3u), (6u + 40u) + (6u + 64u));
+    assert_int_equal(slcan_period_chars(4u), (6u + 48u) + (6u + 96u));
+    assert_int_equal(slcan_period_chars(0u), 0u);
+    assert_int_equal(slcan_period_chars(5u), 0u);
+}
+
 /* slcan_encode_fd refuses (0, nothing written) an id above 0x7FF, every length that is no CAN FD
  * length (9..11, 13, 63, 65 and all others of 0..255 outside the table), and a buffer one byte
  * short of the line plus its NUL; the exact size works. */
@@ -561,6 +575,7 @@ int main(void)
         cmocka_unit_test(test_fd_round_trip),
         cmocka_unit_test(test_fd_line_by_hand),
         cmocka_unit_test(test_fd_encode_refuses),
+        cmocka_unit_test(test_period_chars),
         cmocka_unit_test(test_malformed_classes),
         cmocka_unit_test(test_line_bound),
         cmocka_unit_test(test_newline_tolerance),
