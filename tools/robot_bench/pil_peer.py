@@ -5,9 +5,11 @@ side over QEMU's `-serial tcp:...,server`, standard library only.
                       [--summary OUT.json]
 
 Opens the "adapter" as python-can's slcan interface does (C, S8, V, O; checks the answers), then
-plays FILE (tools/pil/pil_replay.c: per period the 4 state frames as SLCAN lines): state 0 at
-once, state k + 1 after both command frames of command k (CMD ids 0x021, 0x041, SEQ = k mod 2^16)
-have arrived; a repeated command (the image's lockstep re-send) is counted, not answered.
+plays FILE (tools/pil/pil_replay.c: per period the 4 state frames as SLCAN lines, or for 1, 3, 4
+joints the one CAN FD state frame as a 'b' line): state 0 at once, state k + 1 after both command
+frames of command k (CMD ids 0x021, 0x041), or the one FD command frame (0xC1, 0xC3, 0xC4), with
+SEQ = k mod 2^16 have arrived; a repeated command (the image's lockstep re-send) is counted, not
+answered.
 --stop-after K: after answering command K - 1, stop answering (the watchdog test); keep reading
 until the image closes the connection. --garbage: before every 50th state (k = 25, 75, ...), bad
 input the image must count and drop (GARBAGE_LINES: one line of each malformed class), once a
@@ -31,6 +33,7 @@ NAME = "pil-peer"  # the subcommand (robot_bench/cli.py)
 LABEL = "pil_peer"  # its error lines' prefix
 
 CMD_IDS = (0x021, 0x041)
+FD_CMD_IDS = (0x0C1, 0x0C3, 0x0C4)  # msgs/robot_fd.dbc: CMD_N1, CMD_N3, CMD_N4
 
 
 class Peer:
@@ -71,7 +74,7 @@ def read_script(path):
             ln = ln.strip()
             if ln.startswith("P "):
                 periods.append({"ref": ln.split()[2:], "frames": []})
-            elif ln.startswith("t"):
+            elif ln.startswith(("t", "b")):
                 periods[-1]["frames"].append(ln)
     return periods
 
@@ -186,7 +189,9 @@ def send_state(p, a, script, k, rng, summ):
         exp["closed_drops"] += len(script[k]["frames"])
         exp["slcan_frames"] += len(script[k]["frames"])
     data += frames
-    exp["slcan_frames"] += len(script[k]["frames"])
+    for f in script[k]["frames"]:
+        key = "slcan_fd_frames" if f.startswith("b") else "slcan_frames"
+        exp[key] = exp.get(key, 0) + 1
     summ["garbage_bytes"] += len(data) - len(frames)
     exp["slcan_lines"] += data.count(b"\r")
     p.send(data)
@@ -199,7 +204,7 @@ def count_resends(p, summ):
         if ln is None:
             summ["eof"] = True
             return
-        if ln.startswith(b"t021"):
+        if ln.startswith((b"t021", b"b0C")):
             summ["resends"] += 1
 
 
@@ -213,18 +218,19 @@ def serve(p, a, script, n, rng, summ):
         if ln is None:
             summ["eof"] = True
             break
-        if not ln.startswith(b"t") or len(ln) < 10:
+        if not ln.startswith((b"t", b"b")) or len(ln) < 14:
             continue
         fid = int(ln[1:4], 16)
-        if fid not in CMD_IDS:
+        if fid not in CMD_IDS + FD_CMD_IDS:
             continue
-        seq16 = int(ln[11:13], 16) << 8 | int(ln[9:11], 16)  # SEQ: data bytes 2, 3 (LE)
+        # SEQ: data bytes 2, 3 (LE), the low bits of the seq on both frame formats
+        seq16 = int(ln[11:13], 16) << 8 | int(ln[9:11], 16)
         if seq16 != k & 0xFFFF:
             if (seq16 - k) & 0xFFFF > 0x8000:
-                summ["resends"] += fid == CMD_IDS[0]
+                summ["resends"] += fid in (CMD_IDS[0],) + FD_CMD_IDS
             continue
         seen.add(fid)
-        if len(seen) < 2:
+        if len(seen) < (1 if fid in FD_CMD_IDS else 2):
             continue
         seen = set()
         summ["answered"] += 1

@@ -17,7 +17,10 @@ Peers:
             played by robot-bench pil-peer; compare.json says how many commands were bit-identical
             to the harness app's.
 Run folder (default out/<scenario>-pil-<UTC time>/): records.txt (the raw record channel),
-ctl.csv and pil-stats.json (robot-bench pil-records), qemu.log, the peer's files, report.md.
+ctl.csv and pil-stats.json (robot-bench pil-records), qemu.log, the peer's files, report.md:
+with the host_sim peer it opens with the control result of `make run`'s report (robot-bench
+run-report's figures against the scenario's bounds: pass, FAIL or not judged), then the image's
+figures.
 Ctrl-C stops QEMU and the peer and still writes what was recorded.
 Exit status: QEMU's (the image's: 0 completed, 1 watchdog or no state, 3 fault), 1 when the peer
 failed, 2 usage.
@@ -32,8 +35,9 @@ import subprocess
 import sys
 import time
 
-from robot_bench import options, pil_records
+from robot_bench import options, pil_records, run_report
 from robot_bench.errors import die
+from robot_bench.scenario import scenario_info
 
 NAME = "pil"  # the subcommand (robot_bench/cli.py)
 LABEL = "run_pil"  # its error lines' prefix
@@ -79,9 +83,20 @@ def sim_duration(scenario, build):
         return None
 
 
-def report(run, a, rc, peer_rc, stats, comp):
+def control_result(run, a, build):
+    """(markdown lines, verdict) of run_report's control section for the plant's and the image's
+    records in run (the host_sim peer only: the replay has no plant)."""
+    if a.peer != "host_sim" or not os.path.exists(os.path.join(run, "plant.csv")):
+        return [], "not judged"
+    info = scenario_info(a.scenario, os.path.join(build, "bin/host_sim"))
+    lines, verdict = run_report.control_section(a.name, run_report.tracking(run), info)
+    return lines, verdict
+
+
+def report(run, a, rc, peer_rc, stats, comp, control=()):
     st = stats.get("stats", {})
-    lines = [f"# Processor in the loop: {a.name}", "",
+    lines = [f"# Processor in the loop: {a.name}", ""] + list(control) + \
+        (["## The image", ""] if control else []) + [
              "What ran: the controller image (firmware/core, firmware/app, msgs and "
              "firmware/port/mps2_an386) built for " + ("Cortex-M4F (arm-none-eabi-gcc, hard float, "
              "fpv4-sp-d16) on QEMU's emulated `mps2-an386` board (Cortex-M4 with FPU" if a.board == "an386"
@@ -224,9 +239,10 @@ def main(argv=None):
                          preexec_fn=die_with_parent)
     rc, peer_rc = wait_both(q, p, a.timeout)
     recs, stats, comp = decode_records(run, comp_script)
-    report(run, a, rc, peer_rc, stats, comp)
-    print(f"run_pil: image exit {rc}, peer exit {peer_rc}, {len(recs)} cycles -> {run}",
-          file=sys.stderr)
+    control, verdict = control_result(run, a, build) if recs else ([], "not judged")
+    report(run, a, rc, peer_rc, stats, comp, control)
+    print(f"run_pil: image exit {rc}, peer exit {peer_rc}, {len(recs)} cycles, control result "
+          f"{verdict} -> {run}", file=sys.stderr)
     if peer_rc not in (0, None) and rc == 0:
         return 1
     return rc if rc is not None else 1

@@ -208,6 +208,8 @@ def step_start(qd):
 
 
 def _fmt(key, v):
+    if key.endswith("_task_e"):  # ||x_d - x|| over m and rad together
+        return f"{v:.3g} (m, rad)"
     if key.endswith("_rad"):
         return f"{v * 1e3:.3f} mrad"
     if key.endswith("_m"):

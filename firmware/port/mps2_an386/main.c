@@ -3,7 +3,9 @@
  * (processor in the loop): the shell around the cycle runtime (firmware/app/cycle.h) and the
  * control application (app.h), the same two modules the Linux controller drives
  * (firmware/port/linux/main.c, the reference shell), with the CAN frames of msgs/can_codec.h
- * (E2E Profile 2) carried as SLCAN lines (msgs/slcan.h) on UART0.
+ * (E2E Profile 2) carried as SLCAN lines (msgs/slcan.h) on UART0: two joints in the classic
+ * frames ('t' lines), 1, 3 or 4 joints (the scenario's n_joints) in one CAN FD frame per message
+ * (msgs/can_fd_codec.h, a 'b' line each way), as the Linux controller's slcan:// link.
  *
  * Configuration: pil_config_get (generated from the scenario at build time, pil_config.h).
  * Options: the semihosting command line (QEMU -semihosting-config ...,arg=...), words
@@ -22,7 +24,7 @@
  *
  * Modes:
  *   lockstep  cycle k steps with the state that answers command k-1, sends command k and waits
- *             for its answer (the 4 state frames), re-sending the command every
+ *             for its answer (the 4 state frames, or the one FD frame), re-sending the command every
  *             LOCKSTEP_RESEND_MS of SysTick time; each such wait is one period without a fresh
  *             state for the watchdog (cycle_idle), so N waits latch it and stop the run (exit 1),
  *             as the Linux controller's lockstep. Deterministic: the judged mode.
@@ -35,15 +37,21 @@
  * The UART speaks to an SLCAN host as an adapter would: O, C, Sn, sxxyy, V, v, N, F, Z0, M, m, X
  * are answered ('\r' OK, '\a' error; V "V1013", v "v1013", N "N0001", F "F00"); the bus is open
  * from reset (an adapter in auto-start mode), C closes it (frames then dropped and counted), O
- * opens it. Received frames: the 4 state ids (can_codec_is_state_id) go to the state receiver,
- * others are counted and dropped; malformed lines are counted by the SLCAN receiver.
+ * opens it. Received frames: the state ids of the image's joint count (can_codec_is_state_id, or
+ * the FD STATE frame of its count) go to the state receiver, others are counted and dropped
+ * (not_ours; a valid FD state of another count: wrong_joints); malformed lines are counted by the
+ * SLCAN receiver.
  *
  * Records (UART1, the second -serial of QEMU; one ASCII line each, '\n'-terminated, hex fields):
- *   I key=value ...    start: scenario, mode, periods, watchdog
+ *   I key=value ...    start: scenario, mode, periods, watchdog (and joints=N when N is not 2)
  *   R p c s m f F d0 d1 q0 q1 v0 v1 u0 u1 m0 m1 k   one per cycle (cycle_rec_t): period, cmd_seq,
  *                      state_seq, missed, fault_bits, flags (fresh 1, held 2, tripped 4, cleared
  *                      8), the float bits of q_d, q, qd, u per joint, the modes, and k = processor
- *                      clocks of cycle_step (SysTick, board_stamp; the readings' own cost removed)
+ *                      clocks of cycle_step (SysTick, board_stamp; the readings' own cost removed).
+ *                      Per joint: two joints for 1 or 2 (joint 2 of 1 zero, as the Linux
+ *                      controller's ctl.csv), N for N > 2, and then, before k, the task-space view
+ *                      of the CLIK laws (the float bits of x_d, x(q_k), e, APP_TASK_MAX each, and
+ *                      of the obstacle distance, then the status), as ctl.csv's columns
  *   S key=value ...    end: every counter (cycle, codec, SLCAN, UART), the stack peak, the status
  * robot-bench pil-records turns them into ctl.csv (the Linux controller's columns and formats) and
  * pil-stats.json.
@@ -60,12 +68,17 @@
 #include "firmware/port/mps2_an386/board.h"
 #include "firmware/port/mps2_an386/pil_config.h"
 #include "msgs/can_codec.h"
+#include "msgs/can_fd_codec.h"
 #include "msgs/canopen/co_master.h"
 #include "msgs/slcan.h"
 
 #define LOCKSTEP_RESEND_MS 100u   /* as the Linux controller's lockstep */
 #define STARTUP_TIMEOUT_MS 30000u /* no state within this: exit 1 */
 #define NS_PER_CLOCK (1000000000u / BOARD_CPU_HZ)
+/* The CAN FD frames of 1, 3, 4 joints: linked in an image whose application drives more than two
+ * joints; the joint-laws-only image (APP_MAX_JOINTS 2, app_laws.h) stays without the FD codec
+ * and refuses a one-joint configuration at start (exit 1). */
+#define PIL_FD (APP_MAX_JOINTS > APP_N_JOINTS)
 
 /* Everything the loop owns: the one mutable struct of the port's main (static storage). */
 typedef struct {
@@ -75,6 +88,9 @@ typedef struct {
     slcan_rx_t slcan;
     can_codec_state_rx_t state_rx;
     can_codec_cmd_tx_t cmd_tx;
+    can_fd_rx_t fd_state_rx;     /* n_joints other than 2: the CAN FD frames */
+    can_fd_tx_t fd_cmd_tx;
+    uint8_t fd;                  /* 1: the joint count travels in CAN FD frames */
     wire_cmd_t last_cmd;
     uint8_t lockstep;
     uint8_t bus_open;
@@ -84,7 +100,7 @@ typedef struct {
     uint32_t answer_of;          /* lockstep: the cmd_seq whose answer arrived (pump) */
     uint8_t answered;
     /* counters */
-    uint32_t states_rx, rejected, not_ours, closed_drops, cmd_bad, resends;
+    uint32_t states_rx, rejected, not_ours, wrong_joints, closed_drops, cmd_bad, resends;
     uint32_t deadline_misses, skipped, cycles;
     uint32_t clk_overhead;       /* clocks of two back-to-back board_stamp readings */
     uint64_t clk_sum;
@@ -277,6 +293,21 @@ static void co_offer_state(pil_t *s)
     }
 }
 
+/* The command of n_joints other than 2: one CAN FD frame, one 'b' line (bit rate switch, as the
+ * Linux link sends it). noinline: its line buffer stays out of send_cmd's frame. */
+static __attribute__((noinline)) void send_cmd_fd(pil_t *s)
+{
+    can_fd_frame_t f;
+    char buf[SLCAN_FD_FRAME_CHARS + 1u];
+    can_fd_cmd_encode(&s->fd_cmd_tx, &s->last_cmd, &f);
+    s->have_sent = 1u;
+    if (!s->bus_open) {
+        s->closed_drops++;
+        return;
+    }
+    board_tx(buf, slcan_encode_fd(&f, 1, buf, sizeof buf));
+}
+
 static void send_cmd(pil_t *s)
 {
     can_codec_frame_t f[CAN_CODEC_CMD_FRAMES];
@@ -290,6 +321,10 @@ static void send_cmd(pil_t *s)
     }
     char buf[SLCAN_FRAME_CHARS + 1u];
     s->last_cmd.t_send_ns = now_ns();
+    if (PIL_FD && s->fd) {
+        send_cmd_fd(s);
+        return;
+    }
     can_codec_cmd_encode(&s->cmd_tx, &s->last_cmd, f);
     s->have_sent = 1u;
     if (!s->bus_open) {
@@ -299,6 +334,18 @@ static void send_cmd(pil_t *s)
     for (unsigned k = 0u; k < CAN_CODEC_CMD_FRAMES; ++k) {
         const size_t n = slcan_encode(&f[k], buf, sizeof buf);
         board_tx(buf, n);
+    }
+}
+
+/* A state received (either codec): offered to the cycle runtime; the lockstep's
+ * answer when it answers the last command. */
+static void take_state(pil_t *s, const wire_state_t *st)
+{
+    s->states_rx++;
+    (void)cycle_offer_state(&s->cyc, st);
+    if (s->have_sent && st->cmd_seq == s->last_cmd.seq) {
+        s->answered = 1u;
+        s->answer_of = st->cmd_seq;
     }
 }
 
@@ -315,7 +362,7 @@ static void take_frame(pil_t *s, const can_codec_frame_t *f)
         co_offer_state(s);
         return;
     }
-    if (!can_codec_is_state_id(f->id)) {
+    if (s->fd || !can_codec_is_state_id(f->id)) {
         s->not_ours++;
         return;
     }
@@ -327,12 +374,32 @@ static void take_frame(pil_t *s, const can_codec_frame_t *f)
     if (r == can_codec_rejected) {
         s->rejected++;
     } else if (r == can_codec_complete) {
-        s->states_rx++;
-        (void)cycle_offer_state(&s->cyc, &st);
-        if (s->have_sent && st.cmd_seq == s->last_cmd.seq) {
-            s->answered = 1u;
-            s->answer_of = st.cmd_seq;
-        }
+        take_state(s, &st);
+    }
+}
+
+/* One received CAN FD frame (the link_frames.c rules of an FD link). */
+static void take_fd_frame(pil_t *s, const can_fd_frame_t *f)
+{
+    if (!s->bus_open) {
+        s->closed_drops++;
+        return;
+    }
+    if (!s->fd || s->canopen) {
+        s->not_ours++;
+        return;
+    }
+    can_fd_state_rx_set_cmd_seq_ref(&s->fd_state_rx, s->have_sent ? s->last_cmd.seq : UINT32_MAX);
+    wire_state_t st;
+    const can_codec_result_t r = can_fd_state_put(&s->fd_state_rx, f, now_ns(), &st, NULL);
+    if (r == can_codec_rejected) {
+        s->rejected++;
+    } else if (r == can_codec_other_count) {
+        s->wrong_joints++;
+    } else if (r == can_codec_not_ours) {
+        s->not_ours++;
+    } else if (r == can_codec_complete) {
+        take_state(s, &st);
     }
 }
 
@@ -351,6 +418,8 @@ static void pump(pil_t *s)
         const slcan_ev_t ev = slcan_rx_put(&s->slcan, b, &f);
         if (ev == slcan_ev_frame) {
             take_frame(s, &f);
+        } else if (PIL_FD && ev == slcan_ev_fd_frame) {
+            take_fd_frame(s, slcan_rx_fd(&s->slcan));
         } else if (ev == slcan_ev_cmd) {
             adapter_cmd(s, slcan_rx_line(&s->slcan));
         }
@@ -371,21 +440,29 @@ static void record(const cycle_rec_t *r, uint32_t clocks)
         put_s(&l, " ");
         put_hex(&l, ints[k]);
     }
-    for (unsigned j = 0u; j < APP_N_JOINTS; ++j) {
-        put_f(&l, r->q_d_rad[j]);
+    /* two joints for 1 and 2 (as ctl.csv), else the app's count */
+    const unsigned nj = r->n_joints > APP_N_JOINTS && r->n_joints <= APP_MAX_JOINTS ? r->n_joints
+                                                                                    : APP_N_JOINTS;
+    const float *const arr[4] = {r->q_d_rad, r->q_rad, r->qd_rad_s, r->u};
+    for (unsigned a = 0u; a < 4u; ++a) {
+        for (unsigned j = 0u; j < nj; ++j) {
+            put_f(&l, arr[a][j]);
+        }
     }
-    for (unsigned j = 0u; j < APP_N_JOINTS; ++j) {
-        put_f(&l, r->q_rad[j]);
-    }
-    for (unsigned j = 0u; j < APP_N_JOINTS; ++j) {
-        put_f(&l, r->qd_rad_s[j]);
-    }
-    for (unsigned j = 0u; j < APP_N_JOINTS; ++j) {
-        put_f(&l, r->u[j]);
-    }
-    for (unsigned j = 0u; j < APP_N_JOINTS; ++j) {
+    for (unsigned j = 0u; j < nj; ++j) {
         put_s(&l, " ");
         put_hex(&l, r->mode[j]);
+    }
+    if (nj > APP_N_JOINTS) { /* the task-space view, as ctl.csv's x_d, x_c, e_c, dist, status */
+        const float *const task[3] = {r->task_d, r->task, r->task_e};
+        for (unsigned a = 0u; a < 3u; ++a) {
+            for (unsigned i = 0u; i < APP_TASK_MAX; ++i) {
+                put_f(&l, task[a][i]);
+            }
+        }
+        put_f(&l, r->task_dist_m);
+        put_s(&l, " ");
+        put_hex(&l, r->task_status);
     }
     put_s(&l, " ");
     put_hex(&l, clocks);
@@ -505,6 +582,9 @@ static void banner(const pil_t *s)
     put_s(&l, s->canopen ? " profile=canopen" : " profile=bench");
     put_kv(&l, "periods", s->n_periods);
     put_kv(&l, "watchdog", s->watchdog);
+    if (s->app.cfg.n_joints != APP_N_JOINTS) {
+        put_kv(&l, "joints", s->app.cfg.n_joints);
+    }
     put_kv(&l, "ctl", (uint64_t)s->app.cfg.ctl);
     put_kv(&l, "arith", (uint64_t)s->app.cfg.arith);
     put_kv(&l, "clk_overhead", s->clk_overhead);
@@ -534,6 +614,9 @@ static void summary(const pil_t *s, int status)
     put_kv(&l, "deadline_misses", s->deadline_misses);
     put_kv(&l, "skipped", s->skipped);
     put_kv(&l, "not_ours", s->not_ours);
+    if (s->fd) {
+        put_kv(&l, "wrong_joints", s->wrong_joints);
+    }
     put_kv(&l, "closed_drops", s->closed_drops);
     put_kv(&l, "adapter_errors", s->cmd_bad);
     put_kv(&l, "clk_sum", s->clk_sum);
@@ -556,6 +639,9 @@ static void summary(const pil_t *s, int status)
     put_s(&l, "S");
     put_kv(&l, "slcan_acks", e->acks);
     put_kv(&l, "slcan_naks", e->naks);
+    if (s->fd) {
+        put_kv(&l, "slcan_fd_frames", e->fd_frames);
+    }
     rec_end(&l);
     put_s(&l, "S");
     put_kv(&l, "uart_rx_bytes", u->rx_bytes);
@@ -615,8 +701,18 @@ static __attribute__((noinline)) int setup(pil_t *s)
     slcan_rx_init(&s->slcan);
     can_codec_cmd_tx_init(&s->cmd_tx);
     (void)can_codec_state_rx_init(&s->state_rx, CAN_CODEC_MAX_DELTA_DEFAULT);
+    s->fd = (uint8_t)(cfg.n_joints != APP_N_JOINTS);
+    if (s->fd &&
+        (!PIL_FD || can_fd_cmd_tx_init(&s->fd_cmd_tx, cfg.n_joints, CAN_CODEC_E2E_DEFAULT) != 0 ||
+         can_fd_state_rx_init(&s->fd_state_rx, cfg.n_joints, CAN_CODEC_E2E_DEFAULT,
+                              CAN_CODEC_MAX_DELTA_DEFAULT) != 0)) {
+        return 0;
+    }
     s->watchdog = s->cyc.cfg.watchdog_periods;
     if (s->canopen) {
+        if (cfg.n_joints != APP_N_JOINTS) {
+            return 0; /* two CiA 402 drives */
+        }
         co_master_cfg_t mc;
         const co_master_io_t io = {co_send, s};
         co_master_cfg_default(&mc);
