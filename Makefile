@@ -190,7 +190,8 @@ test: build/config.mk
 	@bash tools/run_tests.sh build build/san
 
 # The long tier: the integration scripts marked "# tier: long" (long, rarely broken: the fuzzers,
-# the endurance run), normal and sanitized; make test leaves them out and names them, CI runs both.
+# the endurance run, the image's replay), normal and sanitized, and the sanitized passes of the scripts
+# marked "# sanitizer: long"; make test leaves them out and names them, CI runs both.
 test-long: build/config.mk
 	@bash tools/doctor.sh --quiet
 	@$(MAKE) --no-print-directory all

@@ -16,7 +16,9 @@
 # Tiers of the integration scripts: a script whose header has the line "# tier: long" (long, and
 # rarely broken: the fuzzers, the endurance run) is left out of the default run (make test, the
 # summary names it) and run by --long (make test-long: those scripts only, with their sanitizer
-# pass; .ci/run calls it after make test, so CI runs every script).
+# pass; .ci/run calls it after make test, so CI runs every script). A script whose header has
+# "# sanitizer: long" instead of "# sanitizer: yes" runs in its tier with the first build dir and
+# its sanitized pass in the long tier (a long pass whose plain pass already guards make test).
 # Counting (each case once: passed, failed or skipped):
 #   - CMocka: its own summaries ("[  PASSED  ] N", "[  FAILED  ] N", "[  SKIPPED ] N test(s)",
 #     the skipped cases by name); a binary that dies without a summary is one failed case;
@@ -50,14 +52,20 @@ elif [ "${1:-}" = --long ]; then long=1; shift; fi
 [ $# -ge 1 ] || { echo "run_tests.sh: usage: $0 [--unit | --long] BUILD_DIR [BUILD_DIR...]" >&2; exit 2; }
 # the integration scripts of this run's tier (sorted); long_scripts: those of the long tier
 long_scripts=$(grep -l '^# tier: long' tests/integration/test_*.sh 2>/dev/null | sort)
-tier_scripts() { # [--sanitizer]: the scripts this tier runs (those marked "# sanitizer: yes")
+tier_scripts() { # [--sanitizer]: the scripts this tier runs (--sanitizer: their sanitized passes)
   local s
   for s in $(ls tests/integration/test_*.sh 2>/dev/null | sort); do
-    [ "${1:-}" = --sanitizer ] && ! grep -q '^# sanitizer: yes' "$s" && continue
+    if [ "${1:-}" = --sanitizer ]; then
+      # "# sanitizer: long": the sanitized pass runs in the long tier, the plain one in the script's
+      if grep -q '^# sanitizer: long' "$s"; then [ "$long" -eq 1 ] && echo "$s"; continue; fi
+      grep -q '^# sanitizer: yes' "$s" || continue
+    fi
     if grep -q '^# tier: long' "$s"; then [ "$long" -eq 1 ] && echo "$s"
     else [ "$long" -eq 0 ] && echo "$s"; fi
   done
 }
+# the sanitized passes the long tier runs for scripts of the default one
+long_san=$(grep -l '^# sanitizer: long' tests/integration/test_*.sh 2>/dev/null | sort)
 export BUILD_DIR=$1
 ci=0; [ "${CI:-}" = true ] && ci=1
 log=$(mktemp -d)
@@ -269,8 +277,8 @@ if [ "$unit" -eq 1 ]; then
   n_int=$(ls tests/integration/test_*.sh 2>/dev/null | wc -l)
   bc=; [ -f tools/robot_bench/bench_check.py ] && bc=", bench-check"
   echo "not in the --unit tier (make test runs them): $n_int integration scripts$bc${vm_py[*]:+, ${vm_py[*]}}"
-elif [ "$long" -eq 0 ] && [ -n "$long_scripts" ]; then
-  echo "not in this tier (make test-long runs them, and CI after make test): $(echo $long_scripts)"
+elif [ "$long" -eq 0 ] && [ -n "$long_scripts$long_san" ]; then
+  echo "not in this tier (make test-long runs them, and CI after make test): $(echo $long_scripts)${long_san:+; the sanitized passes of $(echo $long_san)}"
 fi
 if [ "$ci" -eq 1 ]; then   # an allow-list entry that nothing needed: say so (keep the lists short)
   for a in allow_skip allow_retry; do

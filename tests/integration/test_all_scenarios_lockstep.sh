@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# sanitizer: yes (tools/run_tests.sh runs it again with the ASan + UBSan binaries)
+# sanitizer: long (make test-long runs it again with the ASan + UBSan binaries: 45-66 s, and the
+# plain pass here checks the same outputs bit for bit in make test)
 # Every runnable scenario, lockstep over LCM == the in-process harness, bit for bit.
 #
 # For EVERY scenarios/*.ini (top level: each one has a [controller] section; plant data sets live

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# tier: long (87 s: the image against the harness, every command bit for bit; test_pil_closed_loop runs the image closed loop in make test)
 # The bare-metal Cortex-M4F image (firmware/port/mps2_an386) in QEMU (-M mps2-an386, -icount
 # shift=0) against the in-process harness (x86-64), on identical inputs: robot-bench pil --peer
 # replay plays the harness's closed-loop states of the scenario (tools/pil/pil_replay.c) over SLCAN

@@ -71,13 +71,14 @@ def make_tree(tmp_path, scripts=None):
     return root, build
 
 
-def run(root, build, ci, tier=None):
+def run(root, build, ci, tier=None, san=None):
     env = {k: v for k, v in os.environ.items() if k != "CI"}
     if ci:
         env["CI"] = "true"
     env["RUN_TESTS_ROOT"] = str(root)
-    r = subprocess.run(["bash", RUNNER] + ([tier] if tier else []) + [str(build)], capture_output=True, text=True, env=env,
-                       timeout=300)
+    builds = [str(build)] + ([str(san)] if san else [])
+    r = subprocess.run(["bash", RUNNER] + ([tier] if tier else []) + builds, capture_output=True,
+                       text=True, env=env, timeout=300)
     return r.returncode, r.stdout.splitlines()
 
 
@@ -183,3 +184,24 @@ def test_long_tier_is_left_out_by_name_and_run_by_long(tmp_path):
     assert rc == 0
     assert any("test_slow: RAN" in ln for ln in lines)
     assert not any("test_ok: PASS" in ln for ln in lines)
+
+
+def test_sanitizer_long_runs_its_plain_pass_in_make_test_and_its_sanitized_one_in_long(tmp_path):
+    # "# sanitizer: long": the plain pass (first build dir) in the default run, the sanitized
+    # pass (second build dir) only in --long; "# sanitizer: yes" keeps both passes in the default
+    # run. Each pass prints the build dir it got, so every pass is seen exactly where it ran.
+    body = 'echo "$(basename "$0" .sh): RAN in $(basename "$BUILD_DIR")"\nexit 0\n'
+    root, build = make_tree(tmp_path, scripts={
+        "test_both.sh": "# sanitizer: yes\n" + body,
+        "test_split.sh": "# sanitizer: long\n" + body})
+    san = tmp_path / "san"
+    san.mkdir()
+    rc, lines = run(root, build, ci=False, san=san)
+    ran = sorted(ln for ln in lines if ": RAN in " in ln)
+    assert ran == ["test_both: RAN in build", "test_both: RAN in san", "test_split: RAN in build"], ran
+    assert any(ln.startswith("not in this tier") and "sanitized passes of tests/integration/test_split.sh"
+               in ln for ln in lines), lines[-20:]
+    rc, lines = run(root, build, ci=False, tier="--long", san=san)
+    ran = sorted(ln for ln in lines if ": RAN in " in ln)
+    assert ran == ["test_split: RAN in san"], ran
+    assert lines[-1] == "tests: 1 passed, 0 failed, 0 skipped", lines[-20:]
