@@ -274,6 +274,7 @@ void plant_step(plant_t *self, const plant_input_t *in)
     if (sat && self->err.saturated < UINT32_MAX) {
         self->err.saturated++;
     }
+    self->brake = in != NULL && in->brake != 0;
     memcpy(self->x_prev, self->x, sizeof(self->x));
     ops->advance(self, h);
     /* time from the period count would drift less, but t advances by exactly one period */

@@ -91,6 +91,9 @@ typedef struct {
 
 typedef struct {
     plant_act_in_t act[PLANT_MAX_ACT];
+    int brake; /* 1: the holding brakes are asked for (the command's WIRE_CMD_FLAG_BRAKE, or no
+                  valid command: plant_wire.h); only the dynamic SCARA has brakes (its joint 3
+                  hangs against gravity): they hold every joint still, an ideal brake */
 } plant_input_t;
 
 /* The drive's rating ([drive] in a scenario; docs/scenario-format.md): what the amplifier can
@@ -193,6 +196,7 @@ typedef struct {
     int nx;
     double t_s;
     double u[PLANT_MAX_ACT];     /* held inputs */
+    int brake;                   /* the last period's plant_input_t.brake */
     double scratch[RK4_SCRATCH_LEN(PLANT_MAX_NX)];
     rk4_t rk;
     int arm4;                    /* arm2 with only mechanical states: arm2_plant_rk4 */

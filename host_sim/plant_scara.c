@@ -3,7 +3,7 @@
  * force, N), the rating's torque_limit_nm its limit. Links 1 and 2 (lengths, masses, inertias,
  * gears, motors, friction) are [arm2]'s, the last link [scara]'s m_l3_kg, i_l4_kgm2 and friction;
  * [scara] a1_m, a2_m are scara_kin's only. RK4 over q, qd with the input held. Truth: q, qd, the
- * torques applied and the pose [p_x p_y p_z phi] as scara_kin's. The encoders read the joints
+ * torques applied and the pose [p_x p_y p_z phi] as scara_kin's. Holding brakes: scara_advance. The encoders read the joints
  * (joint 3 through its gear, as scara_kin). Operations table: host_sim/plant_ops.h. */
 #include "host_sim/plant_ops.h"
 
@@ -34,6 +34,21 @@ static void scara_deriv(void *ctx, double t_s, const double *x, double *dx)
         dx[j] = x[4 + j];
     }
     scara_plant_accel(&self->cfg.arm, &self->cfg.scara_last, x, x + 4, self->u, dx + 4);
+}
+
+/* The holding brakes (plant_input_t.brake, asked for with WIRE_CMD_FLAG_BRAKE or when no valid
+ * command arrives): every joint held where it is, its velocity 0 within the period (an ideal
+ * brake: its torque is not modelled; the controller's latched faults ask for it, so a torque-
+ * driven joint 3 does not drop under gravity when its command goes to zero). Otherwise RK4. */
+static void scara_advance(plant_t *self, double h)
+{
+    if (self->brake) {
+        for (int j = 0; j < 4; ++j) {
+            self->x[4 + j] = 0.0;
+        }
+        return;
+    }
+    plant_rk4_substeps(self, h);
 }
 
 static int scara_init(plant_t *self)
@@ -79,7 +94,7 @@ const plant_ops_t plant_ops_scara = {
     .rated_limit = scara_rated_limit,
     .init = scara_init,
     .reset = scara_reset,
-    .advance = plant_rk4_substeps,
+    .advance = scara_advance,
     .sense = scara_sense,
     .wire_force_raw = NULL,
 };

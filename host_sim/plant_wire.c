@@ -14,6 +14,14 @@ typedef char plant_wire_same_modes[((int)plant_in_off == (int)wire_mode_off &&
                                        ? 1
                                        : -1];
 
+/* plant_wire_state copies the camera's point statuses by number. */
+typedef char plant_wire_same_points[(CAMERA_MAX_POINTS == WIRE_MAX_POINTS &&
+                                     CAMERA_PT_OK == WIRE_PT_OK &&
+                                     CAMERA_PT_BEHIND == WIRE_PT_BEHIND &&
+                                     CAMERA_PT_OUTSIDE == WIRE_PT_OUTSIDE)
+                                        ? 1
+                                        : -1];
+
 int32_t plant_wire_counter_i32(uint32_t w)
 {
     return (w <= (uint32_t)INT32_MAX) ? (int32_t)w : -(int32_t)(~w) - 1;
@@ -41,6 +49,18 @@ void plant_wire_state(plant_t *plant, const plant_sensors_t *sens, wire_state_t 
         out->wheel_counts[j] = plant_wire_counter_i32(sens->wheel_counts[j]);
         out->force_raw[j] = sat_i16(raw[j]);
     }
+    out->img = (wire_image_t){0};
+    if (sens->camera_points > 0) { /* the camera's image: its coordinates as floats */
+        const unsigned np = sens->camera_points < WIRE_MAX_POINTS ? (unsigned)sens->camera_points
+                                                                    : (unsigned)WIRE_MAX_POINTS;
+        out->img.n_points = (uint8_t)np;
+        out->img.frame = sens->camera.frame;
+        for (unsigned i = 0; i < np; ++i) {
+            out->img.pt_status[i] = sens->camera.status[i];
+            out->img.xy[i][0] = (float)sens->camera.s[i][0];
+            out->img.xy[i][1] = (float)sens->camera.s[i][1];
+        }
+    }
 }
 
 int plant_wire_input(plant_t *plant, const wire_cmd_t *cmd, plant_input_t *in)
@@ -49,6 +69,7 @@ int plant_wire_input(plant_t *plant, const wire_cmd_t *cmd, plant_input_t *in)
     const plant_ops_t *ops = plant_ops_of(plant->cfg.kind);
     const unsigned n = ops != NULL ? (unsigned)ops->n_joints : (unsigned)WIRE_N_JOINTS;
     plant_wire_input_off(in); /* the joints beyond the kind's: off */
+    in->brake = (cmd->flags & WIRE_CMD_FLAG_BRAKE) != 0u;
     for (unsigned j = 0; j < n; ++j) {
         in->act[j].mode = (plant_in_mode_t)cmd->mode[j];
         in->act[j].value = (double)cmd->u[j];
@@ -69,6 +90,7 @@ int plant_wire_input(plant_t *plant, const wire_cmd_t *cmd, plant_input_t *in)
 
 void plant_wire_input_off(plant_input_t *in)
 {
+    in->brake = 1; /* no valid command: the plant is safed */
     for (unsigned j = 0; j < PLANT_MAX_ACT; ++j) {
         in->act[j].mode = plant_in_off;
         in->act[j].value = 0.0;

@@ -18,6 +18,11 @@
  *                    with its noise, bias and range, saturated to int16 (the Problem 5.3 current
  *                    loop in the firmware reads it: firmware/app/ctl_current.c); the kind's
  *                    wire_force_raw (host_sim/plant_ops.h, host_sim/plant_motor.c) says so.
+ *   img                = the camera's image (plant kinds with a [camera]: n_points of them,
+ *                        its frame number, per point its status and X, Y rounded to float; the
+ *                        camera reports 0 for a point whose status is not ok), else all 0
+ * plant_wire_input sets brake from the command's WIRE_CMD_FLAG_BRAKE; plant_wire_input_off (no
+ * valid command, or a refused one) sets it too: the plant is safed.
  * plant_wire_input reads the kind's n_joints joints of the command (the joints beyond: off).
  * seq, cmd_seq, t_cmd_rx_ns, t_send_ns and status are the caller's and are left untouched.
  *

@@ -76,6 +76,30 @@ typedef struct {
 #define WIRE_FOREIGN_HOLD 50u         /**< periods WIRE_STATE_FOREIGN is held after the last one */
 
 /**
+ * The image of an eye-in-hand camera (the SCARA's, Chapter 10; host_sim/camera.h), carried in
+ * wire_state_t.img, n_points 0 without one. The n-joint state types carry it (LCM
+ * joint_state_n_t, docs/wire.md); the two-joint ones and the CAN frames have no room for it,
+ * and a link refuses to send a state with points it cannot carry (counted in send_errors).
+ * Per point its normalized image coordinates (X = x_c / z_c, Y = y_c / z_c, what the camera
+ * reports after its pixel rounding) or, when its status is not WIRE_PT_OK, 0 in their place:
+ * a point behind the camera or outside the image is never a number.
+ * frame numbers the images (+1 per new image, wrapping at 2^32); a camera slower than the period
+ * repeats its last image with the same frame.
+ */
+#define WIRE_MAX_POINTS 4
+#define WIRE_PT_OK 0u      /**< imaged: xy valid */
+#define WIRE_PT_BEHIND 1u  /**< behind the camera (or nearer than its minimum depth) */
+#define WIRE_PT_OUTSIDE 2u /**< in front but outside the image */
+#define WIRE_PT_STATUS_MAX 2u
+
+typedef struct {
+    uint8_t n_points;                    /**< 0: no camera; else 1..WIRE_MAX_POINTS */
+    uint8_t pt_status[WIRE_MAX_POINTS];  /**< WIRE_PT_* per point (0 beyond n_points) */
+    uint32_t frame;                      /**< image number */
+    float xy[WIRE_MAX_POINTS][2];        /**< X, Y per point (0 where the status is not ok) */
+} wire_image_t;
+
+/**
  * Plant -> controller, once per control period, in answer to the latest valid command.
  * Raw sensor words, as the firmware would read them from the hardware: decoding (Gray to binary,
  * counts to radians, ADC to newtons) is the controller's job.
@@ -92,6 +116,7 @@ typedef struct {
     int16_t force_raw[WIRE_N_JOINTS];            /**< tip force sensor x, y (or the armature
                                                       current), ADC counts */
     uint16_t status;                             /**< WIRE_STATE_* bits */
+    wire_image_t img;                            /**< the camera's image (n_points 0: none) */
 } wire_state_t;
 
 /** Heartbeat / status, 10 Hz from either process. Fault bits are the sender's own. */

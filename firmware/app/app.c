@@ -21,7 +21,7 @@ static void zero_step(app_t *self, float u[APP_MAX_JOINTS])
         u[j] = 0.0f;
     }
 }
-static const app_ctl_vtable_t zero_vt = {NULL, NULL, zero_step, 1u};
+static const app_ctl_vtable_t zero_vt = {NULL, NULL, zero_step, 1u, NULL};
 
 /* The law table (crazyflie-style): index = app_ctl_kind_t, [arith] = {float, Q16.16}, one row
  * per kind of the families the image links (app_families.h, app_laws.h); NULL = not in this image
@@ -57,6 +57,7 @@ void app_config_default(app_config_t *cfg)
     cfg->ctl = app_ctl_zero;
     cfg->arith = app_arith_f32;
     cfg->n_joints = (uint8_t)APP_N_JOINTS;
+    cfg->law_ticks = 1u;
     for (unsigned j = 0; j < APP_MAX_JOINTS; ++j) {
         app_servo_cfg_t *s = &cfg->servo[j];
         s->k_tp = 1.0f;
@@ -213,7 +214,8 @@ app_status_t app_init(app_t *self, const app_config_t *cfg)
         return app_err_joints;
     }
     const unsigned n = cfg->n_joints;
-    if ((cfg->joint_mask >> n) != 0u || cfg->ff_decentralized > 1u) {
+    if ((cfg->joint_mask >> n) != 0u || cfg->ff_decentralized > 1u || cfg->law_ticks < 1u ||
+        cfg->law_ticks > APP_MAX_LAW_TICKS) {
         return app_err_gain;
     }
     for (unsigned j = 0; j < n; ++j) {
@@ -258,6 +260,12 @@ void app_reset(app_t *self)
         sense_restart(&self->sense[j]);
     }
     self->mon = (app_monitor_t){0};
+    self->img = (wire_image_t){0};
+    self->img_periods = 0u;
+    self->cs.law_ran = 0u;
+    for (unsigned j = 0; j < APP_MAX_JOINTS; ++j) {
+        self->cs.u_law[j] = 0.0f;
+    }
     self->fault_bits = 0u;
     self->seq = 0u;
     self->held_periods = 0u;
@@ -406,6 +414,12 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
             self->mon.wheel_counts[j] = in->wheel_counts[j];
             self->mon.force_raw[j] = in->force_raw[j];
         }
+        const int new_frame = in->img.n_points != self->img.n_points ||
+                              in->img.frame != self->img.frame || self->sense[0].started == 0u;
+        self->img = in->img;
+        self->img_periods = new_frame ? 0u : self->img_periods + (self->img_periods < UINT32_MAX);
+    } else if (self->img_periods < UINT32_MAX) {
+        self->img_periods++;
     }
     const int fixed = !APP_LAWS_F32 || self->cfg.arith == app_arith_q16_16;
     if (in != NULL) {
@@ -416,8 +430,29 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
                     &self->mon.qdd_d_rad_s2[j]);
     }
     float u[APP_MAX_JOINTS] = {0.0f};
-    if (self->ctl->step != NULL) {
-        self->ctl->step(self, u);
+    /* Multi-rate (cfg.law_ticks = k): the law's fast part every period; its step at the periods
+     * whose index is a multiple of k (t = 0, k T_s, 2k T_s, ...: the manual's discrete-time
+     * controller at 4 ms on the 1 ms tick) and at the first period after app_init / app_reset /
+     * app_clear_fault, whatever its index (so that a command exists); in between, its last
+     * command is held (zero-order hold; the trajectory is still sampled every period). The clamp, the finite check and the fault gate below run every period on the held value,
+     * so a fault stops the output at the next period, not at the next law step. */
+    if (self->ctl->fast != NULL) {
+        self->ctl->fast(self);
+    }
+    const uint32_t k = self->cfg.law_ticks;
+    self->mon.law_step = (uint8_t)(k <= 1u || self->cs.law_ran == 0u || cycle % k == 0u);
+    if (self->mon.law_step) {
+        if (self->ctl->step != NULL) {
+            self->ctl->step(self, u);
+        }
+        self->cs.law_ran = 1u;
+        for (unsigned j = 0; j < nj; ++j) {
+            self->cs.u_law[j] = u[j];
+        }
+    } else {
+        for (unsigned j = 0; j < nj; ++j) {
+            u[j] = self->cs.u_law[j];
+        }
     }
     if (fixed) {
         /* Logging copies only, written after the law so that no fixed law can read them. */

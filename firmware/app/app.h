@@ -143,6 +143,9 @@ typedef struct {
     uint8_t ff_decentralized;          /* 1: Problem 8.7 reference feedforward on the servo */
     uint8_t n_joints;                  /* joints driven and on the wire, 1..APP_MAX_JOINTS (2) */
     uint8_t joint_mask;                /* bit j set: joint j is controlled; others mode off */
+    uint16_t law_ticks;                /* the law runs every law_ticks periods, 1..APP_MAX_LAW_TICKS
+                                          (1: every period; app.c "Multi-rate"): its command is
+                                          held between its steps, its fast part runs every period */
     app_servo_cfg_t servo[APP_MAX_JOINTS];
     app_traj_cfg_t traj[APP_MAX_JOINTS];
     app_enc_cfg_t enc[APP_MAX_JOINTS];
@@ -170,8 +173,14 @@ typedef struct {
 #define APP_FAULT_ENC_XCHECK 0x08u /* absolute and incremental encoders disagree (stuck encoder) */
 #define APP_FAULT_SECOND_MASTER 0x10u /* a command this controller did not send was on its bus */
 #define APP_FAULT_SECOND_PLANT 0x20u  /* a state no plant (or a second one) sent was on its bus */
+#define APP_FAULT_IMAGE 0x80u         /* a camera point the law needs is behind the camera or
+                                         outside the image, or no image arrived (the visual laws,
+                                         ctl_vis.c) */
 #define APP_FAULT_DRIVE 0x40u         /* a drive reported a fault (CANopen: statusword fault, EMCY,
                                          heartbeat lost; cycle_drive_faults) */
+
+/* The largest cfg.law_ticks: a law every second at the 1 kHz period. */
+#define APP_MAX_LAW_TICKS 1000u
 
 /* Task-space coordinates a law may report in the monitor: the SCARA's [p_x p_y p_z phi]. */
 #define APP_TASK_MAX 4u
@@ -197,12 +206,16 @@ typedef struct {
     float task_e[APP_TASK_MAX];
     float task_dist_m;
     uint8_t task_status;
+    uint8_t law_step;                   /* 1: the law stepped this period; 0: its command held
+                                           (cfg.law_ticks > 1) */
 } app_monitor_t;
 
 /* The law state of this image: one block per law family it links (app_laws.h), each of the
  * family's own type (its header); a family's block is absent from an image without it. */
 typedef struct {
     uint8_t out_mode;                /* wire_mode_t of u: app_init sets voltage, a law may change */
+    uint8_t law_ran;                 /* the law stepped since the reset (multi-rate) */
+    float u_law[APP_MAX_JOINTS];     /* its last command, held between its steps */
 #if APP_LAWS_SERVO && APP_LAWS_F32
     app_servo_f32_t f[APP_N_JOINTS]; /* the joint servos (ctl_common.h): 8.4-8.7, 8.11 */
 #endif
@@ -225,6 +238,8 @@ struct app_s {
     traj_gen_f32_t gen[APP_MAX_JOINTS];   /* the other generators (quintic ... lspb) */
 #endif
     app_monitor_t mon;
+    wire_image_t img;          /* the camera's last image (wire_state_t.img; n_points 0: none) */
+    uint32_t img_periods;      /* periods since img arrived with a new frame number */
     app_err_t err;
     uint32_t fault_bits;       /* APP_FAULT_* latched reasons, 0 = no fault */
     uint32_t seq;              /* command sequence counter */

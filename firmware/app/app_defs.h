@@ -47,12 +47,16 @@ typedef struct app_s app_t;
  * checks and may reject law-specific values (NULL: nothing to check); reset zeroes the law's
  * state (NULL: none); step writes u[j] for every joint (j < n_joints) and cannot fail.
  * any_joints: 0, the law drives APP_N_JOINTS joints (app_init refuses another n_joints with
- * app_err_joints); 1, any count its init accepts. */
+ * app_err_joints); 1, any count its init accepts.
+ * fast (NULL: none): the law's part that runs every period when the law itself runs every
+ * cfg.law_ticks periods (a multi-rate law: an estimator at the period, the law at k T_s; app.c
+ * "Multi-rate"); it runs before step, after the sensing. */
 typedef struct {
     app_status_t (*init)(app_t *self);
     void (*reset)(app_t *self);
     void (*step)(app_t *self, float u[APP_MAX_JOINTS]);
     uint8_t any_joints;
+    void (*fast)(app_t *self);
 } app_ctl_vtable_t;
 
 #endif /* FIRMWARE_APP_APP_DEFS_H */

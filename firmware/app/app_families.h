@@ -34,6 +34,7 @@
 #include "firmware/app/ctl_joint_indep.h"
 #include "firmware/app/ctl_model_based.h"
 #include "firmware/app/ctl_op_space.h"
+#include "firmware/app/ctl_vis.h"
 
 /* The families, in the order of their kinds (kind numbers: app_ctl_zero, then these; a new
  * family goes last, so that the kinds before it keep their numbers). */
@@ -45,7 +46,8 @@
     X(BASE)             \
     X(CURRENT)          \
     X(OP_SPACE)         \
-    X(CLIK)
+    X(CLIK)             \
+    X(VIS)
 
 /* Parts a user of a descriptor leaves out. */
 #define APP_FAM_NO2_(a, b)

@@ -207,9 +207,9 @@ static void play_step(app_t *self, float u[APP_N_JOINTS])
     u[1] = s->w_wheel_rad_s[1];
 }
 
-const app_ctl_vtable_t app_ctl_base_posture_f32 = {base_init, base_reset, posture_step, 0u};
-const app_ctl_vtable_t app_ctl_base_cartesian_f32 = {base_init, base_reset, cartesian_step, 0u};
-const app_ctl_vtable_t app_ctl_base_play_f32 = {play_init, base_reset, play_step, 0u};
+const app_ctl_vtable_t app_ctl_base_posture_f32 = {base_init, base_reset, posture_step, 0u, NULL};
+const app_ctl_vtable_t app_ctl_base_cartesian_f32 = {base_init, base_reset, cartesian_step, 0u, NULL};
+const app_ctl_vtable_t app_ctl_base_play_f32 = {play_init, base_reset, play_step, 0u, NULL};
 
 /* ------------------------------------------------------------ scenario keys (app_keys.h)
  * [controller.base]: read by firmware/port/host/ctl_scenario.c. */

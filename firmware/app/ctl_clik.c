@@ -206,11 +206,11 @@ static void clik_law_step(app_t *self, float u[APP_MAX_JOINTS])
     }
 }
 
-const app_ctl_vtable_t app_ctl_clik_pinv_f32 = {clik_law_init, clik_law_reset, clik_law_step, 1u};
+const app_ctl_vtable_t app_ctl_clik_pinv_f32 = {clik_law_init, clik_law_reset, clik_law_step, 1u, NULL};
 const app_ctl_vtable_t app_ctl_clik_inverse_f32 = {clik_law_init, clik_law_reset, clik_law_step,
-                                                   1u};
+                                                   1u, NULL};
 const app_ctl_vtable_t app_ctl_clik_transpose_f32 = {clik_law_init, clik_law_reset, clik_law_step,
-                                                     1u};
+                                                     1u, NULL};
 
 /* ------------------------------------------------------------ scenario keys (app_keys.h)
  * [controller.clik]: read by firmware/port/host/ctl_scenario.c. */

@@ -80,5 +80,5 @@ static void ct_ff_q_step(app_t *self, float u[APP_N_JOINTS])
     }
 }
 
-const app_ctl_vtable_t app_ctl_ct_ff_f32 = {ct_ff_init, app_servo_reset, ct_ff_step, 0u};
-const app_ctl_vtable_t app_ctl_ct_ff_q16_16 = {ct_ff_q_init, app_servo_reset, ct_ff_q_step, 0u};
+const app_ctl_vtable_t app_ctl_ct_ff_f32 = {ct_ff_init, app_servo_reset, ct_ff_step, 0u, NULL};
+const app_ctl_vtable_t app_ctl_ct_ff_q16_16 = {ct_ff_q_init, app_servo_reset, ct_ff_q_step, 0u, NULL};

@@ -75,7 +75,7 @@ static void cur_step(app_t *self, float u[APP_N_JOINTS])
     u[1] = 0.0f;
 }
 
-const app_ctl_vtable_t app_ctl_current_pi_f32 = {cur_init, cur_reset, cur_step, 0u};
+const app_ctl_vtable_t app_ctl_current_pi_f32 = {cur_init, cur_reset, cur_step, 0u, NULL};
 
 /* ------------------------------------------------------------ scenario keys (app_keys.h)
  * [controller.current]: read by firmware/port/host/ctl_scenario.c. */

@@ -181,8 +181,8 @@ static void hybrid_step(app_t *self, float u[APP_N_JOINTS])
     ix_torque(self, &k, a, u);
 }
 
-const app_ctl_vtable_t app_ctl_impedance_f32 = {impedance_init, ix_reset, impedance_step, 0u};
-const app_ctl_vtable_t app_ctl_hybrid_f32 = {hybrid_init, ix_reset, hybrid_step, 0u};
+const app_ctl_vtable_t app_ctl_impedance_f32 = {impedance_init, ix_reset, impedance_step, 0u, NULL};
+const app_ctl_vtable_t app_ctl_hybrid_f32 = {hybrid_init, ix_reset, hybrid_step, 0u, NULL};
 
 /* ------------------------------------------------------------ scenario keys (app_keys.h)
  * [controller.interaction]: read by firmware/port/host/ctl_scenario.c. */

@@ -169,9 +169,9 @@ app_status_t app_joint_pos_vel_acc_init(app_t *self)
 }
 
 #if APP_LAWS_F32
-const app_ctl_vtable_t app_ctl_joint_pos_pi_f32 = {pos_pi_init, app_servo_reset, pos_pi_step, 0u};
+const app_ctl_vtable_t app_ctl_joint_pos_pi_f32 = {pos_pi_init, app_servo_reset, pos_pi_step, 0u, NULL};
 const app_ctl_vtable_t app_ctl_joint_pos_vel_f32 = {app_servo_pos_vel_f32_init, app_servo_reset,
-                                                    pos_vel_step, 0u};
+                                                    pos_vel_step, 0u, NULL};
 const app_ctl_vtable_t app_ctl_joint_pos_vel_acc_f32 = {pos_vel_acc_init, app_servo_reset,
-                                                        pos_vel_acc_step, 0u};
+                                                        pos_vel_acc_step, 0u, NULL};
 #endif

@@ -274,8 +274,8 @@ static void pos_vel_acc_q_step(app_t *self, float u[APP_N_JOINTS])
 }
 
 const app_ctl_vtable_t app_ctl_joint_pos_pi_q16_16 = {pos_pi_q_init, app_servo_reset,
-                                                      pos_pi_q_step, 0u};
+                                                      pos_pi_q_step, 0u, NULL};
 const app_ctl_vtable_t app_ctl_joint_pos_vel_q16_16 = {app_servo_q16_16_init, app_servo_reset,
-                                                       pos_vel_q_step, 0u};
+                                                       pos_vel_q_step, 0u, NULL};
 const app_ctl_vtable_t app_ctl_joint_pos_vel_acc_q16_16 = {pos_vel_acc_q_init, app_servo_reset,
-                                                           pos_vel_acc_q_step, 0u};
+                                                           pos_vel_acc_q_step, 0u, NULL};

@@ -239,11 +239,11 @@ static void adaptive_step(app_t *self, float u[APP_N_JOINTS])
     s->m_load_hat_kg = m;
 }
 
-const app_ctl_vtable_t app_ctl_pd_gravity_f32 = {pd_gravity_init, mb_reset, pd_gravity_step, 0u};
+const app_ctl_vtable_t app_ctl_pd_gravity_f32 = {pd_gravity_init, mb_reset, pd_gravity_step, 0u, NULL};
 const app_ctl_vtable_t app_ctl_inverse_dynamics_f32 = {inverse_dynamics_init, mb_reset,
-                                                       inverse_dynamics_step, 0u};
-const app_ctl_vtable_t app_ctl_robust_f32 = {robust_init, mb_reset, robust_step, 0u};
-const app_ctl_vtable_t app_ctl_adaptive_f32 = {adaptive_init, mb_reset, adaptive_step, 0u};
+                                                       inverse_dynamics_step, 0u, NULL};
+const app_ctl_vtable_t app_ctl_robust_f32 = {robust_init, mb_reset, robust_step, 0u, NULL};
+const app_ctl_vtable_t app_ctl_adaptive_f32 = {adaptive_init, mb_reset, adaptive_step, 0u, NULL};
 
 /* ------------------------------------------------------------ scenario keys (app_keys.h)
  * [controller.model]: read by firmware/port/host/ctl_scenario.c. */

@@ -138,9 +138,9 @@ static void op_inverse_dynamics_step(app_t *self, float u[APP_N_JOINTS])
     app_arm_op_torque(self, &k.trig, &k.j, jdqd, a, c->fv_nm_s_rad, no_force, u);
 }
 
-const app_ctl_vtable_t app_ctl_op_pd_gravity_f32 = {op_init, NULL, op_pd_gravity_step, 0u};
+const app_ctl_vtable_t app_ctl_op_pd_gravity_f32 = {op_init, NULL, op_pd_gravity_step, 0u, NULL};
 const app_ctl_vtable_t app_ctl_op_inverse_dynamics_f32 = {op_init, NULL,
-                                                          op_inverse_dynamics_step, 0u};
+                                                          op_inverse_dynamics_step, 0u, NULL};
 
 /* ------------------------------------------------------------ scenario keys (app_keys.h)
  * [controller.op]: read by firmware/port/host/ctl_scenario.c. "kp" / "kd" set both axes. */

@@ -164,3 +164,32 @@ vis_status_t vis_est_step_f32(vis_est_f32_t *self, const float s[VIS_NS])
     self->x[3] += self->cfg.dt_s * (-wz);
     return vis_ok;
 }
+
+float vis_wrap_pi_f32(float a)
+{
+    return a > PI_F ? a - 2.0f * PI_F : a <= -PI_F ? a + 2.0f * PI_F : a;
+}
+
+void vis_cam_jacobian_f32(float phi, const kin_mat_f32_t *ja, float jc[VIS_NS][VIS_NS])
+{
+    const float c = cosf(phi), s = sinf(phi);
+    for (unsigned j = 0; j < VIS_NS; ++j) {
+        jc[0][j] = c * ja->m[0][j] + s * ja->m[1][j]; /* R_z(phi)^T p' */
+        jc[1][j] = -s * ja->m[0][j] + c * ja->m[1][j];
+        jc[2][j] = ja->m[2][j];
+        jc[3][j] = ja->m[3][j];
+    }
+}
+
+void vis_gamma_f32(const float o[3], float g[VIS_NS][VIS_NS])
+{
+    const float r[VIS_NS][VIS_NS] = {{-1.0f, 0.0f, 0.0f, o[1]},
+                                     {0.0f, -1.0f, 0.0f, -o[0]},
+                                     {0.0f, 0.0f, -1.0f, 0.0f},
+                                     {0.0f, 0.0f, 0.0f, -1.0f}};
+    for (unsigned i = 0; i < VIS_NS; ++i) {
+        for (unsigned j = 0; j < VIS_NS; ++j) {
+            g[i][j] = r[i][j];
+        }
+    }
+}

@@ -29,6 +29,8 @@
 
 #include <stdint.h>
 
+#include "firmware/core/kin.h"
+
 #define VIS_NS 4u /* features and pose coordinates */
 
 typedef enum {
@@ -84,5 +86,22 @@ vis_status_t vis_est_init_f32(vis_est_f32_t *self, const vis_est_cfg_t *cfg, con
 
 /* One estimator step on the measured features s (of cfg.kind). */
 vis_status_t vis_est_step_f32(vis_est_f32_t *self, const float s[VIS_NS]);
+
+/* ----------------------------------------------------------------- the servo laws' pieces
+ * (Problems 10.8-10.11, firmware/app/ctl_vis.c). The camera frame is the end effector's of a
+ * 4-DOF arm whose analytical Jacobian J_A maps qdot to [p' phi'] in the base frame (the SCARA of
+ * kin.h: z_0 and the optical axis z_c point down, phi about them). */
+
+/* The angle a wrapped to (-pi, pi] (a finite; |a| < 3 pi). */
+float vis_wrap_pi_f32(float a);
+
+/* The camera's Jacobian J_c (4 x 4) from the arm's analytical one ja (4 x 4, kin.h) at its yaw
+ * phi: v = J_c qdot with v = [R_z(phi)^T p'; phi'] the camera's velocity in its own frame (the
+ * v of the interaction matrices and of Gamma): J_c = diag(R_z(phi)^T, 1) J_A. */
+void vis_cam_jacobian_f32(float phi, const kin_mat_f32_t *ja, float jc[VIS_NS][VIS_NS]);
+
+/* Gamma(o) (4 x 4) of the relative pose's rate x' = Gamma(o) v (the object fixed, the camera
+ * moving with v): Gamma = [-I s_3(o); 0 -1], s_3(o) = [o_y -o_x 0]; o = x[0..2]. */
+void vis_gamma_f32(const float o[3], float g[VIS_NS][VIS_NS]);
 
 #endif /* FIRMWARE_CORE_VIS_H */

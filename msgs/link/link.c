@@ -129,8 +129,11 @@ link_result_t link_send_state(link_t *self, const wire_state_t *state)
     if (self->role != link_role_plant || self->ops == NULL) {
         return link_error;
     }
-    if (state->n_joints != self->n_joints) {
-        self->stats.send_errors++;
+    if (state->n_joints != self->n_joints ||
+        (state->img.n_points != 0u &&
+         (!self->ops->images || self->n_joints == (uint8_t)WIRE_N_JOINTS ||
+          state->img.n_points > (uint8_t)WIRE_MAX_POINTS))) {
+        self->stats.send_errors++; /* another count, or an image this link cannot carry */
         return link_error;
     }
     return self->ops->send_state(self, state);

@@ -33,6 +33,8 @@ struct link_ops_s {
                                  CAN-only injection kinds are then allowed), 0 a whole message */
     int no_inject;          /**< 1: its sends never go through an injector (link_set_inject
                                  refuses one; link_takes_inject 0) */
+    int images;             /**< 1: its n-joint states carry the camera image (wire_image_t);
+                                 0: a state with points is refused (send_errors) */
     /** Open on the URL after the scheme (role already in self->role); 0, or -1 with a one-line
      *  reason in err and self->impl untouched. */
     int (*open)(link_t *self, const char *url_rest, char *err, size_t err_len);

@@ -495,7 +495,23 @@ static void note_cmd(lcm_impl_t *im, uint32_t seq, const void *data, e2e_status_
 DEFINE_HANDLER(on_cmd, robot_joint_cmd_t, tx_cmd, COPY_CMD, note_cmd, NJ_TWO)
 DEFINE_HANDLER(on_state, robot_joint_state_t, tx_state, COPY_STATE, note_state, NJ_TWO)
 DEFINE_HANDLER(on_cmd_n, robot_joint_cmd_n_t, tx_cmd, COPY_CMD, note_cmd, NJ_FIELD)
-DEFINE_HANDLER(on_state_n, robot_joint_state_n_t, tx_state, COPY_STATE, note_state, NJ_FIELD)
+/* The n-joint state: COPY_STATE and the camera's image (wire_image_t; the points from n_points
+ * on and a count beyond WIRE_MAX_POINTS are dropped: n_points saturates at the maximum). */
+#define COPY_STATE_N(im, m)                                                                        \
+    do {                                                                                           \
+        unsigned p_;                                                                               \
+        COPY_STATE(im, m);                                                                         \
+        (im)->state.img.n_points =                                                                 \
+            (uint8_t)((m)->n_points < 0 ? 0 : (m)->n_points > WIRE_MAX_POINTS ? WIRE_MAX_POINTS    \
+                                                                                 : (m)->n_points); \
+        (im)->state.img.frame = u32_of((m)->frame);                                                \
+        for (p_ = 0u; p_ < (im)->state.img.n_points; p_++) {                                       \
+            (im)->state.img.pt_status[p_] = (uint8_t)(m)->pt_status[p_];                           \
+            (im)->state.img.xy[p_][0] = (m)->img_xy[2u * p_];                                      \
+            (im)->state.img.xy[p_][1] = (m)->img_xy[2u * p_ + 1u];                                 \
+        }                                                                                          \
+    } while (0)
+DEFINE_HANDLER(on_state_n, robot_joint_state_n_t, tx_state, COPY_STATE_N, note_state, NJ_FIELD)
 
 /* The echo check on the role's own channel (controller: commands, plant: states), every message
  * of its own type there included its own ones (multicast loops them back). A well-formed message
@@ -856,6 +872,13 @@ static link_result_t send_state(link_t *self, const wire_state_t *s)
         robot_joint_state_n_t m;
         FILL_STATE(m, s, nj);
         m.n_joints = (int8_t)nj;
+        m.n_points = (int8_t)s->img.n_points; /* <= WIRE_MAX_POINTS: link_send_state */
+        m.frame = i32_of(s->img.frame);
+        for (unsigned p = 0u; p < s->img.n_points; ++p) {
+            m.pt_status[p] = (int8_t)s->img.pt_status[p];
+            m.img_xy[2u * p] = s->img.xy[p][0];
+            m.img_xy[2u * p + 1u] = s->img.xy[p][1];
+        }
         n = encode_robot_joint_state_n_t(im, tx_state, &m, enc);
     }
     if (n > 0) {
@@ -991,6 +1014,7 @@ const link_ops_t link_ops_lcm = {
     .transport = "lcm",
     .seq_from_sender = 1,
     .unit_is_frame = 0,
+    .images = 1,
     .open = open_link,
     .send_cmd = send_cmd,
     .send_state = send_state,

@@ -120,6 +120,61 @@ static void test_step_held(void **state)
     assert_int_equal(cmd.mode[0], wire_mode_voltage);
 }
 
+/* Multi-rate (cfg.law_ticks = k, app.c): the same position-velocity law at k = 4 against k = 1
+ * on the same states. Expected, by the dispatcher's rule: at a period whose index is a multiple
+ * of 4 (and at the first period after init or a clear, whatever its index) the k = 4 law computes
+ * what the k = 1 law computes then (bit for bit: the same state, the same law; the law's own
+ * integrator runs only at its steps, so only the first step is compared bit for bit, later ones
+ * differ); in the three periods after, its command is the last one held bit for bit while the
+ * k = 1 command moves (a ramp of the encoder, so its error changes every period); the fault gate
+ * still acts at once between law steps (a watchdog latched at a held period zeroes that period's
+ * command). law_ticks 0 and APP_MAX_LAW_TICKS + 1 are refused. */
+static void test_multi_rate(void **state)
+{
+    (void)state;
+    app_t a, b;
+    app_config_t c;
+    wire_state_t s;
+    wire_cmd_t ca, cb;
+    cfg_pos_vel(&c);
+    assert_int_equal(app_init(&b, &c), app_ok);
+    c.law_ticks = 4u;
+    assert_int_equal(app_init(&a, &c), app_ok);
+    float held = 0.0f;
+    unsigned moved = 0u;
+    for (uint32_t k = 2u; k <= 21u; ++k) { /* starts at 2: the first step is off the grid */
+        make_state_counts(&s, 7u * k);
+        app_step(&a, &s, k, &ca);
+        app_step(&b, &s, k, &cb);
+        if (k == 2u) {
+            assert_int_equal(a.mon.law_step, 1u);
+            assert_memory_equal(&ca.u[0], &cb.u[0], sizeof ca.u[0]);
+        } else if (k % 4u == 0u) {
+            assert_int_equal(a.mon.law_step, 1u);
+        } else {
+            assert_int_equal(a.mon.law_step, 0u);
+            assert_memory_equal(&ca.u[0], &held, sizeof held);
+            moved += memcmp(&cb.u[0], &held, sizeof held) != 0;
+        }
+        assert_int_equal(ca.mode[0], wire_mode_voltage);
+        held = ca.u[0];
+    }
+    assert_true(moved >= 10u); /* the every-period law did move where the other held */
+    app_watchdog_expired(&a);   /* between law steps: period 22 holds, the gate still zeroes it */
+    make_state_counts(&s, 7u * 22u);
+    app_step(&a, &s, 22u, &ca);
+    assert_int_equal(a.mon.law_step, 0u);
+    assert_float_equal(ca.u[0], 0.0f, 0.0f);
+    app_clear_fault(&a); /* the first period after a clear steps the law, off the grid */
+    make_state_counts(&s, 7u * 23u);
+    app_step(&a, &s, 23u, &ca);
+    assert_int_equal(a.mon.law_step, 1u);
+    c.law_ticks = 0u;
+    assert_int_equal(app_init(&a, &c), app_err_gain);
+    c.law_ticks = (uint16_t)(APP_MAX_LAW_TICKS + 1u);
+    assert_int_equal(app_init(&a, &c), app_err_gain);
+}
+
 static void test_init_rejects(void **state)
 {
     (void)state;
@@ -476,6 +531,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_init_rejects),
         cmocka_unit_test(test_step_held),
+        cmocka_unit_test(test_multi_rate),
         cmocka_unit_test(test_pos_vel_law),
         cmocka_unit_test(test_q16_twin_matches_float),
         cmocka_unit_test(test_encoder_unwrap),

@@ -78,10 +78,14 @@ static void test_joint_arith(void **state)
     }
 }
 
+/* The joint image's law state is the two Q16.16 servos and the dispatcher's own fields: out_mode
+ * and the multi-rate hold (law_ran, u_law[APP_MAX_JOINTS]: 2 floats), with padding: at most 8 +
+ * 2 x 4 bytes more than the servos. A float servo or another family's block would add hundreds. */
 static void test_state_blocks(void **state)
 {
     (void)state;
-    assert_true(sizeof(app_ctl_state_t) <= 2u * sizeof(app_servo_q16_16_t) + 8u);
+    assert_true(sizeof(app_ctl_state_t) <= 2u * sizeof(app_servo_q16_16_t) + 8u +
+                                               APP_MAX_JOINTS * sizeof(float));
 }
 
 static void test_one_period(void **state)

@@ -20,27 +20,9 @@ import pytest
 
 import clik_oracle as o
 from conftest import BUILD, TOP, skip_or_fail
+from scenario_ini import SCEN, load, value
 
 HARNESS = os.path.join(TOP, BUILD, "bin", "harness")
-SCEN = os.path.join(TOP, "scenarios")
-
-
-def value(text):
-    """A scenario number: a float, pi, A*pi, pi/B or A*pi/B (docs/scenario-format.md)."""
-    t = text.split(";")[0].strip()
-    if "pi" not in t:
-        return float(t)
-    a, _, b = t.partition("pi")
-    a = a.rstrip("*") or "1"
-    a = -1.0 if a == "-" else float(a)
-    return a * math.pi / (float(b.lstrip("/")) if b else 1.0)
-
-
-def load(name):
-    c = configparser.ConfigParser(inline_comment_prefixes=(";",), strict=False)
-    c.optionxform = str
-    c.read(os.path.join(SCEN, name + ".ini"))
-    return c
 
 
 def q_initial(c, n):

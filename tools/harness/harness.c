@@ -65,6 +65,10 @@ void harness_log_header(harness_t *h)
             fprintf(h->log, ",tip_z_m,tip_phi_rad,x_d1,x_d2,x_d3,x_d4,x_c1,x_c2,x_c3,x_c4,"
                             "e_c1,e_c2,e_c3,e_c4,dist_c_m,clik_status");
         }
+        const int np = h->plant.cfg.camera.enabled ? h->plant.cfg.camera.n_points : 0;
+        for (int i = 1; i <= np; ++i) { /* the camera's image, as it sends it */
+            fprintf(h->log, ",cam_s%d_x,cam_s%d_y,cam_s%d_status", i, i, i);
+        }
         fputc('\n', h->log);
     }
 }
@@ -89,6 +93,11 @@ static void harness_log_more(harness_t *h, const double e[APP_MAX_JOINTS])
         fprintf(h->log, ",%.9g", (double)m->task_e[i]);
     }
     fprintf(h->log, ",%.9g,%u", (double)m->task_dist_m, (unsigned)m->task_status);
+    const int np = h->plant.cfg.camera.enabled ? h->plant.cfg.camera.n_points : 0;
+    for (int i = 0; i < np && i < CAMERA_MAX_POINTS; ++i) {
+        fprintf(h->log, ",%.9g,%.9g,%u", h->sens.camera.s[i][0], h->sens.camera.s[i][1],
+                (unsigned)h->sens.camera.status[i]);
+    }
 }
 
 /* The true velocity error along x_c of the interaction laws (9.3, 9.10): sdot_d of the law's path

@@ -80,8 +80,12 @@ int harness_load_sets(harness_t *h, const char *path, const scenario_sets_t *set
  * one: 9.3/9.10 and 8.15/8.16; 0 for the others), qd_d1_rad_s, qd_d2_rad_s, qdd_d1_rad_s2,
  * qdd_d2_rad_s2 (the joint reference's velocity and acceleration of the period), clearance_m
  * (the plant's true clearance to the obstacles of [plan] workspace, host_sim/obstacles.h; inf
- * without one). t_s = cycle *
- * the plant's period_s.
+ * without one). A controller of more than two joints adds, per joint from 3 on, q_dJ_rad, qJ_rad,
+ * eJ_rad, qmJ_rad, qdJ_rad_s, uJ, modeJ, qd_dJ_rad_s, then tip_z_m, tip_phi_rad (the pose's p_z,
+ * phi) and its task-space monitor (app_monitor_t): x_d1..4 (task_d), x_c1..4 (task), e_c1..4
+ * (task_e), dist_c_m, clik_status (task_status); with a [camera], per point cam_sI_x, cam_sI_y,
+ * cam_sI_status (the image the camera sends that period, as plant.csv names it). t_s = cycle * the
+ * plant's period_s.
  * Motor kind: analog channel 0 (wire_state_t.force_raw[0]) carries the armature current in
  * counts of [sensors] force_lsb_n amperes (the 5.3 current loop reads it). The sensors -> wire
  * state and command -> plant input mappings are host_sim/plant_wire.h, shared with `host_sim

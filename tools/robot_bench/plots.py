@@ -80,7 +80,8 @@ def join_run(run_dir):
     rename = {"x_m": "pose_x_m", "y_m": "pose_y_m", "theta_rad": "pose_th_rad", "ia1_a": "i_a_a"}
     for k in ("q1_rad", "q2_rad", "dq1_rad_s", "dq2_rad_s", "tau1_nm", "tau2_nm", "ia1_a",
               "tip_x_m", "tip_y_m", "f_x_n", "f_y_n", "x_m", "y_m", "theta_rad", "q3_rad",
-              "q4_rad", "dq3_rad_s", "dq4_rad_s", "tip_z_m", "tip_phi_rad", "clearance_m"):
+              "q4_rad", "dq3_rad_s", "dq4_rad_s", "tip_z_m", "tip_phi_rad", "clearance_m",
+              "cam_s1_x", "cam_s1_y", "cam_s2_x", "cam_s2_y"):
         if k in plant:
             out[rename.get(k, k)] = plant[k][r]
     # the CLIK laws' joint velocity is their command (the harness logs it as qd_d)
@@ -277,6 +278,32 @@ def _clik_fig(problem, scen, case, manual, joints, last):
              (2, 2))
 
 
+def _vis_fig(problem, scen, what, manual, feats):
+    """Figs. S10.8-S10.18: the camera's pose over time (the plant's truth: the camera is the end
+    effector's frame), the law's features (image-based) or the estimate (position-based) over
+    time, and the two points' paths on the image plane (what the camera sent)."""
+    pose = [P("camera position (m)", [L("tip_x_m", "x", "-", color="C0"),
+                                      L("tip_y_m", "y", "--", color="C1"),
+                                      L("tip_z_m", "z (down)", "-.", color="C2")],
+              title="camera frame position"),
+            P("camera orientation (rad)", [L("tip_phi_rad", "phi", "-", color="C3")],
+              title="camera frame orientation")]
+    fl = [L(f"x_c{i}", n, s) for i, (n, s) in enumerate(zip(feats, ["-", "--", "-.", ":"]), 1)]
+    img = P("Y (normalized)", [L("cam_s1_y", "P1", "-", x="cam_s1_x", color="C0"),
+                               L("cam_s2_y", "P2", "--", x="cam_s2_x", color="C3")],
+            title="feature points on the image plane", x="cam_s1_x", xlabel="X (normalized)",
+            equal=True)
+    return F(f"Problem {problem}: {what}", manual, [(scen, scen)],
+             pose + [P("features (normalized; rad)" if feats[0] != "o_x" else
+                       "estimate (m; rad)", fl, title="features" if feats[0] != "o_x"
+                       else "the estimate x^_c,o"), img], (2, 2))
+
+
+SEG = ["x_m", "y_m", "length", "alpha"]
+PTS = ["X1", "Y1", "X2", "Y2"]
+EST = ["o_x", "o_y", "o_z", "phi"]
+
+
 def _clearance():
     """The true clearance to the workspace's obstacles ([plan] workspace, host_sim/obstacles.h)."""
     return P("clearance (m)", [L("clearance_m", "true clearance to the obstacles", "-",
@@ -334,6 +361,38 @@ FIGURES = {
                                        color="C3")],
                        title="the last link's absolute angle (no torque on joint 4: constant)")],
                     (2, 1), "plant-only scenario: host_sim run with its [input]"),
+    # -------------------------------------------------------------- Ch. 10, the camera
+    "p10_4": F("Problem 10.4: pose estimation from two points (K_s = 160 I_4), the camera held",
+               "no figure in the manual", [("p10_4", "p10_4")],
+               [P("estimate (m; rad)", [L(f"x_c{i}", n, s) for i, (n, s) in
+                                        enumerate(zip(EST, ["-", "--", "-.", ":"]), 1)],
+                  title="the estimate x^_c,o", xlim=(0.0, 0.1)),
+                P("feature error (normalized)", [L(f"e_c{i}", n, s) for i, (n, s) in
+                                                 enumerate(zip(PTS, ["-", "--", "-.", ":"]), 1)],
+                  title="e_s = s - s^", xlim=(0.0, 0.1))],
+               (2, 1)),
+    "p10_5": F("Problem 10.5: pose estimation from the segment (K_s = 160 I_4), the camera held",
+               "no figure in the manual", [("p10_5", "p10_5")],
+               [P("estimate (m; rad)", [L(f"x_c{i}", n, s) for i, (n, s) in
+                                        enumerate(zip(EST, ["-", "--", "-.", ":"]), 1)],
+                  title="the estimate x^_c,o", xlim=(0.0, 0.1)),
+                P("feature error (normalized; rad)",
+                  [L(f"e_c{i}", n, s) for i, (n, s) in
+                   enumerate(zip(SEG, ["-", "--", "-.", ":"]), 1)],
+                  title="e_s = s - s^", xlim=(0.0, 0.1))],
+               (2, 1)),
+    "p10_8": _vis_fig("10.8", "p10_8", "position-based visual servoing, PD with gravity "
+                      "compensation", "Figs. S10.8, S10.9", EST),
+    "p10_9": _vis_fig("10.9", "p10_9", "resolved-velocity position-based visual servoing",
+                      "Figs. S10.11, S10.12", EST),
+    "p10_10": _vis_fig("10.10", "p10_10", "image-based visual servoing, PD with gravity "
+                       "compensation, segment", "Figs. S10.14, S10.15", SEG),
+    "p10_10_points": _vis_fig("10.10 (baseline)", "p10_10_points", "the same law on two "
+                              "points: the camera retreat", "no figure in the manual", PTS),
+    "p10_11": _vis_fig("10.11", "p10_11", "resolved-velocity image-based visual servoing, "
+                       "segment", "Figs. S10.17, S10.18", SEG),
+    "p10_11_points": _vis_fig("10.11 (baseline)", "p10_11_points", "the same law on two "
+                              "points: the camera retreat", "no figure in the manual", PTS),
     # -------------------------------------------------------------- Ch. 4, on the arm
     "p4_1": _traj_fig("4.1", "p4_1", "quintic q_i = 1, q_f = 4, t_f = 2", "Fig. S4.1"),
     "p4_2": _traj_fig("4.2", "p4_2", "raised-cosine timing law, k = 1.5", "Fig. S4.2"),
@@ -576,7 +635,10 @@ def render(spec, logs, png):
                     if ln["marker"]:
                         kw.update(marker=ln["marker"], markersize=3.0,
                                   markevery=ln["every"] or 1)
-                    ax.plot(x, y, ln["ls"], **kw)
+                    if isinstance(ln["ls"], str):
+                        ax.plot(x, y, ln["ls"], **kw)
+                    else:  # a dash pattern (offset, (on, off)) is a linestyle, not a format
+                        ax.plot(x, y, linestyle=ln["ls"], **kw)
             if panel["xlim"]:
                 ax.set_xlim(*panel["xlim"])
             if panel["equal"]:

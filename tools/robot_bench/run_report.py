@@ -107,6 +107,20 @@ BOUNDS.update({
     "p3_22_inverse": [("end_task_e", 1e-3, _CLIK_END)],
     "p3_22_transpose": [("end_task_e", 1e-3, _CLIK_END)],
 })
+# the visual servos (Chapter 10): the true relative pose at the end, and the camera retreat
+# (test_conf_vis: 2e-3 m or rad, 20 counts of the 16-bit encoders; retreat at most 1e-3 m in
+# 10.11, at least 0.1 m in its point baseline)
+_VIS_END = "the relative pose reaches x_d,o: max |x_c,o - x_d,o| at the end, bound 2e-3 (m, rad)"
+_VIS_EST = "the estimate reaches the true pose: max |x^ - x_c,o| at the end, bound 1e-4 (m, rad)"
+BOUNDS.update({
+    **{n: [("end_pose_e", 2e-3, _VIS_END)] for n in
+       ("p10_8", "p10_9", "p10_10", "p10_10_points", "p10_11_points")},
+    "p10_11": [("end_pose_e", 2e-3, _VIS_END),
+               ("retreat_m", 1e-3, "no camera retreat: the camera's distance to the object never "
+                "exceeds the larger of its start and z_d by more than 1e-3 m")],
+    "p10_4": [("end_est_e", 1e-4, _VIS_EST)],
+    "p10_5": [("end_est_e", 1e-4, _VIS_EST)],
+})
 BOUNDS.update({
     "p8_15_posture1": [("end_tip_e_m", 3 * 2.0 * LSB_RAD, _TIP_B)],
     "p8_15_posture2": [("end_tip_e_m", 3 * 2.0 * LSB_RAD, _TIP_B)],
@@ -170,7 +184,9 @@ def measures(tr, info):
         last = p["t_s"] >= p["t_s"][-1] - 0.5
         f = np.stack([p["f_x_n"][last], p["f_y_n"][last]], axis=1)
         m["force_n"] = float(np.mean(-(f @ yc)))
-    if info["kind"] in CLIK_KINDS:
+    if info.get("ctl", "").startswith("vis_"):
+        m.update(vis_measures(tr, info))
+    elif info["kind"] in CLIK_KINDS:
         e = clik_task_error(tr, info)
         m["end_task_e"] = float(np.max(e[tr["t"] >= tr["t"][-1] - 0.5]))
         m["max_task_e"] = float(np.max(e))
@@ -181,6 +197,38 @@ def measures(tr, info):
 
 
 CLIK_KINDS = ("planar3_kin", "scara_kin")
+
+
+def relative_pose(x, obj):
+    """The object's pose relative to the camera of pose x = [x y z phi] (z down, the end
+    effector's frame): [R_z(phi)^T (o - p), phi_o - phi] wrapped (docs/camera.md)."""
+    dx, dy = obj[0] - x[0], obj[1] - x[1]
+    c, s = np.cos(x[3]), np.sin(x[3])
+    dphi = obj[3] - x[3]
+    return np.array([c * dx + s * dy, -s * dx + c * dy, obj[2] - x[2],
+                     dphi - 2.0 * np.pi * np.floor((dphi + np.pi) / (2.0 * np.pi))])
+
+
+def vis_measures(tr, info):
+    """The visual servos' figures from the plant's truth: end_pose_e (the true relative pose's
+    largest error against x_d,o in the last row), retreat_m (the largest rise of the camera's
+    distance to the object plane above the larger of its start and z_d, 0 if none), and for the
+    estimator alone end_est_e (the controller's estimate, ctl.csv x_c1..4, against the truth)."""
+    p = tr["plant_used"]
+    x = np.array([p["tip_x_m"], p["tip_y_m"], p["tip_z_m"], p["tip_phi_rad"]])
+    rel = relative_pose(x[:, -1], info["obj_pose"])
+    e = rel - np.array(info["x_do"])
+    e[3] = e[3] - 2.0 * np.pi * np.floor((e[3] + np.pi) / (2.0 * np.pi))
+    depth = info["obj_pose"][2] - x[2]
+    m = {"end_pose_e": float(np.max(np.abs(e))),
+         "retreat_m": max(0.0, float(np.max(depth) - max(depth[0], info["x_do"][2])))}
+    if info["ctl"] == "vis_estimate":
+        c = tr["ctl"][tr["ok"]]
+        est = np.array([c[f"x_c{i}"][-1] for i in range(1, 5)])
+        d = est - relative_pose(x[:, -1], info["obj_pose"])
+        d[3] = d[3] - 2.0 * np.pi * np.floor((d[3] + np.pi) / (2.0 * np.pi))
+        m["end_est_e"] = float(np.max(np.abs(d)))
+    return m
 
 
 def clik_task_error(tr, info):
@@ -208,6 +256,8 @@ def step_start(qd):
 
 
 def _fmt(key, v):
+    if key.endswith("_e"):   # metres and radians together
+        return f"{v:.3g} (m, rad)"
     if key.endswith("_rad"):
         return f"{v * 1e3:.3f} mrad"
     if key.endswith("_m"):
@@ -493,7 +543,14 @@ def plant_lines(tr, info):
                      f"{float(np.max(e)) * 1e3:.3f} mm over the last 0.5 s (the law tracks the "
                      f"tip; the joint reference is not used)")
         return lines
-    if info["kind"] in CLIK_KINDS:
+    if info.get("ctl", "").startswith("vis_"):
+        m = vis_measures(tr, info)
+        lines.append(f"camera (the end effector) at t = {p['t_s'][-1]:.3f} s: [{p['tip_x_m'][-1]:.5f} "
+                     f"{p['tip_y_m'][-1]:.5f} {p['tip_z_m'][-1]:.5f} {p['tip_phi_rad'][-1]:.5f}]; "
+                     f"max |x_c,o - x_d,o| {m['end_pose_e']:.3g} (m, rad); camera retreat "
+                     f"{m['retreat_m']:.4f} m" + (f"; estimate error {m['end_est_e']:.3g}"
+                                                 if "end_est_e" in m else ""))
+    elif info["kind"] in CLIK_KINDS:
         e = clik_task_error(tr, info)
         t = tr["t"]
         lines.append(f"task error ||x_d - x|| (true tip{', p_z, phi' if info['kind'] == 'scara_kin' else ''}): "

@@ -19,6 +19,11 @@ SCENARIO_NUMBERS = {
     # the operational-space laws' tip reference (8.15, 8.16): its end point
     "op_p0_x_m": ("controller.op.p0_x_m", 0.0), "op_p0_y_m": ("controller.op.p0_y_m", 0.0),
     "op_p1_x_m": ("controller.op.p1_x_m", 0.0), "op_p1_y_m": ("controller.op.p1_y_m", 0.0),
+    # the visual servos (Chapter 10): the object's pose in the base frame and the desired
+    # relative pose x_d,o (the camera is the end effector's frame: docs/camera.md)
+    **{f"obj_{i}": (f"camera.obj_{k}", 0.0) for i, k in enumerate(
+        ("x_m", "y_m", "z_m", "phi_rad"))},
+    **{f"x_do_{i}": (f"controller.vis.x_do_{i + 1}", 0.0) for i in range(4)},
 }
 
 
@@ -75,6 +80,8 @@ def scenario_info(path, sim_bin, sets=()):
     path = g("controller.op", "path", "hold")
     info["op_tip_end_m"] = ((num["op_p0_x_m"], num["op_p0_y_m"]) if path == "hold" else
                             (num["op_p1_x_m"], num["op_p1_y_m"]) if path == "line" else None)
+    info["obj_pose"] = [num[f"obj_{i}"] for i in range(4)]
+    info["x_do"] = [num[f"x_do_{i}"] for i in range(4)]
     return info
 
 

@@ -97,6 +97,9 @@ static const entry_t entries[] = {
     /* joints driven and on the wire (app_config_t.n_joints; the law must drive that many) */
     {C, "n_joints", app_key_int, 0, FIELD(n_joints), 0u, 0, 1, APP_MAX_JOINTS,
      "(the two-joint laws: 2)", NULL, NULL, "n_joints", NULL},
+    /* the law every law_ticks periods (app_config_t.law_ticks: multi-rate, its command held) */
+    {C, "law_ticks", app_key_int, 0, FIELD(law_ticks), 0u, 0, 1, APP_MAX_LAW_TICKS,
+     "(periods of the 1 ms tick)", NULL, NULL, "law_ticks", NULL},
     {C, "watchdog_periods", app_key_int, 1, offsetof(ctl_scenario_port_t, watchdog_periods),
      sizeof(unsigned), 0u, 0, 1, 10000, "(periods)", NULL, NULL, "watchdog_periods", NULL},
     /* the port's watchdog */
