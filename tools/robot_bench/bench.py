@@ -14,7 +14,9 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        instructions per period (difference of two durations / periods between):
                        plant/p8_11 (the voltage-driven arm), p8_12 (torque-driven), p3_21_obstacle
                        (the kinematic three-link arm and its obstacle distance), p3_22_inverse
-                       (the kinematic SCARA); the kinematic plants' input is 0 (their [input]).
+                       (the kinematic SCARA), p10_11 (the kinematic SCARA with its camera: the
+                       camera's cost is the difference from p3_22_inverse), p10_10 (the dynamic
+                       SCARA of 7.3 with its camera); the plants' input is their [input] (0).
   cycle/<part>         instructions per lockstep cycle of build/bin/controller by part
                        (scenarios/p8_11_gains_b.ini against host_sim serve --mode lockstep, LCM
                        udpm in a private network namespace): callgrind over two run lengths,
@@ -667,9 +669,11 @@ def bench_sim(b, quick):
     dur = 2.0 if quick else 20.0
     d1, d2 = (0.1, 0.3) if quick else (0.1, 1.1)
     # the voltage-driven arm, the torque-driven arm, the kinematic three-link arm with its
-    # obstacle distance (3.21) and the kinematic SCARA (3.22)
+    # obstacle distance (3.21), the kinematic SCARA (3.22), and the SCARA with its camera,
+    # kinematic (10.11) and with 7.3's dynamics (10.10): the camera's cost per period is the
+    # difference of p10_11 and p3_22_inverse
     for s in ("scenarios/plant/p8_11.ini", "scenarios/p8_12.ini", "scenarios/p3_21_obstacle.ini",
-              "scenarios/p3_22_inverse.ini"):
+              "scenarios/p3_22_inverse.ini", "scenarios/p10_11.ini", "scenarios/p10_10.ini"):
         rid = f"sim/{os.path.basename(s)[:-4]}"
         if not os.path.exists(os.path.join(TOP, s)):
             rows.append(row(rid, "simulator", not_measured=f"{s} missing"))
