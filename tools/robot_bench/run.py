@@ -439,8 +439,13 @@ def run_problems(run, ctl_rc, sim_rc, interrupted, duration_s):
     if os.path.isfile(os.path.join(run, "ctl.csv")):
         with open(os.path.join(run, "ctl.csv"), "rb") as fh:
             rows = max(0, fh.read().count(b"\n") - 1)
-    if not interrupted and duration_s > 0 and rows < round(duration_s * 1000) - 50:
-        out.append(f"recorded {rows / 1000:.3f} s of the {duration_s:g} s asked")
+    # a period the controller skipped (it woke too late for it: skipped_periods, reported with
+    # the timing) has no row by design; what is missing beyond those and 50 rows was lost
+    skipped = load_json(os.path.join(run, "controller-stats.json")).get("skipped_periods", 0)
+    skipped = skipped if isinstance(skipped, int) and skipped >= 0 else 0
+    if not interrupted and duration_s > 0 and rows + skipped < round(duration_s * 1000) - 50:
+        out.append(f"recorded {rows / 1000:.3f} s of the {duration_s:g} s asked"
+                   + (f" ({skipped} periods skipped)" if skipped else ""))
     return out
 
 
