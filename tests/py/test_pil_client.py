@@ -29,6 +29,9 @@ channel socket://127.0.0.1:PORT and the states of the same reference run (the Li
     for some angles; the replay test measures |du| <= 6.1e-5 N m): the commands equal but for
     the torque U, whose raw value (0.001 N m per step) differs by at most 1 in a period, since a
     difference far below one step can cross at most one rounding boundary; E2E as above.
+Four joints (Problem 3.22, p3_22_inverse): the same client with msgs/robot_fd.dbc's CAN FD frames
+(python-can's 'b' lines) drives the Linux controller (commands and app columns EXACT, as above)
+and the image (the four U_j within 1 raw step, as the float scenario above).
 Skipped (one line) only when qemu-system-arm is missing and CI is not set.
 """
 import json
@@ -98,28 +101,28 @@ def reference_run(scenario, d):
     return f"{d}/to_controller.slcan", f"{d}/to_plant.slcan"
 
 
-def reference(scenario, d):
+def reference(scenario, d, joints=2):
     """reference_run's captures decoded: (states to the controller, commands to the plant)."""
     to_ctl, to_plant = reference_run(scenario, d)
-    wire = pil_client.Wire()
+    wire = pil_client.Wire(joints=joints)
     with open(to_ctl, "rb") as f:
         states = pil_client.reference_states(wire, f.read())
     with open(to_plant, "rb") as f:
         return states, pil_client.reference_commands(wire, f.read())
 
 
-def read_cols(path):
+def read_cols(path, cols=APP_COLS):
     with open(path) as f:
         rows = [line.rstrip("\n").split(",") for line in f]
-    idx = [rows[0].index(c) for c in APP_COLS]
+    idx = [rows[0].index(c) for c in cols]
     return [[r[i] for i in idx] for r in rows[1:]]
 
 
-def client_run(scenario, d, states, corrupt_at=None, forge_at=None):
+def client_run(scenario, d, states, corrupt_at=None, forge_at=None, joints=2):
     """The controller listening, this client as its plant; (commands, wire, controller stats)."""
     port = free_port()
     ctl = controller(scenario, f"slcan://tcp:127.0.0.1:{port}?listen=1&wait_s=20", d)
-    wire = pil_client.Wire()
+    wire = pil_client.Wire(joints=joints)
     bus = pil_client.open_bus(f"socket://127.0.0.1:{port}", 10.0)
     client = pil_client.Client(bus, wire)
     if corrupt_at is not None:
@@ -215,7 +218,7 @@ def qemu():
         pytest.skip("qemu-system-arm not installed")
 
 
-def image_run(scenario, d, states, periods):
+def image_run(scenario, d, states, periods, joints=2):
     """The image in QEMU, this client as its plant; (commands, wire, the image's S counters,
     its ctl.csv path)."""
     name = os.path.splitext(os.path.basename(scenario))[0]
@@ -228,7 +231,7 @@ def image_run(scenario, d, states, periods):
                                           f"{d}/records.txt", periods=periods),
                          cwd=TOP, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
-        wire = pil_client.Wire()
+        wire = pil_client.Wire(joints=joints)
         bus = pil_client.open_bus(f"socket://127.0.0.1:{port}", 10.0)
         try:
             got = pil_client.replay(pil_client.Client(bus, wire), states, periods, 30.0)
@@ -266,6 +269,58 @@ def test_client_drives_image(bins, qemu, tmp_path, sc):
         assert read_cols(ctl_csv) == read_cols(str(tmp_path / "ref" / "ctl.csv"))
 
 
+# Four joints (Problem 3.22, the SCARA): one CAN FD frame each way, python-can's 'b' lines
+FOUR = "scenarios/p3_22_inverse.ini"
+APP_COLS_4 = APP_COLS + ("q_d3_rad", "qm3_rad", "u3", "mode3", "q_d4_rad", "qm4_rad", "u4", "mode4",
+                         "x_c1", "x_c2", "x_c3", "x_c4")
+
+
+def drop_counter(cmds):
+    return [[{s: v for s, v in f.items() if s != "COUNTER"} for f in c] for c in cmds]
+
+
+def test_client_drives_four_joint_controller(bins, tmp_path):
+    """As test_client_drives_controller for 3.22 over the FD lines (msgs/robot_fd.dbc CMD_N4,
+    STATE_N4): python-can sends 'b' lines (is_fd, bitrate_switch) and reads the controller's;
+    the same exact bounds (a re-send shifts the E2E counter only)."""
+    states, expect = reference(FOUR, str(tmp_path / "ref"), joints=4)
+    assert len(expect) == 500 and len(expect[0]) == 1  # one FD frame per command
+    d = str(tmp_path / "client")
+    got, cw, stats = client_run(FOUR, d, states, joints=4)
+    assert cw.e2e_errors == 0
+    assert stats["link"]["rejected"] == 0 and stats["link"]["e2e"]["wrong_crc"] == 0
+    assert stats["link"]["wrong_joints"] == 0
+    got = [pil_client.strip_time(c) for c in got]
+    if stats["lockstep_resends"]:
+        got, expect = drop_counter(got), drop_counter(expect)
+    assert got == expect
+    assert read_cols(f"{d}/ctl.csv", APP_COLS_4) == read_cols(str(tmp_path / "ref" / "ctl.csv"),
+                                                              APP_COLS_4)
+
+
+def test_client_drives_four_joint_image(bins, qemu, tmp_path):
+    """The same client and states against the image configured for 3.22: every command equal to
+    the Linux controller's but the four U_j, whose raw values (0.001 per step) differ by at most
+    1: the image's u differs from the host's only through newlib's sinf/cosf against glibc's
+    (test_pil_clik.sh: |du| <= 3.9e-3 bound, 2.4e-4 measured, far below one step, so at most one
+    rounding boundary is crossed... a difference of several steps would fail)."""
+    states, expect = reference(FOUR, str(tmp_path / "ref"), joints=4)
+    got, cw, st, _ = image_run(FOUR, str(tmp_path / "image"), states, len(expect), joints=4)
+    assert cw.e2e_errors == 0
+    assert st["e2e_rejected"] == 0 and st["watchdog_events"] == 0 and st["wrong_joints"] == 0
+    assert len(got) == len(expect) == 500
+    for k, (x, y) in enumerate(zip(drop_counter([pil_client.strip_time(c) for c in got]),
+                                   drop_counter(expect))):
+        for j in range(4):
+            assert abs(x[0][f"U_{j}"] - y[0][f"U_{j}"]) <= 1, f"command {k}: U_{j}"
+            x[0][f"U_{j}"] = y[0][f"U_{j}"]
+        assert x == y, f"command {k}"
+
+
 def test_parse_slcan_skips_non_frames():
     data = b"C\rS8\rO\r\rt0212AB0C\r\nV\rT1234567810\rt7FF0\r"
     assert pil_client.parse_slcan(data) == [(0x021, b"\xab\x0c"), (0x7FF, b"")]
+    # CAN FD lines: the DLC digit 9 is 12 bytes (ISO 11898-1), 'b' and 'd' alike
+    fd = b"b0C4900112233445566778899AABB\rd0C10\rD1FFFFFFF0\r"
+    assert pil_client.parse_slcan(fd) == [(0x0C4, bytes.fromhex("00112233445566778899AABB")),
+                                          (0x0C1, b"")]

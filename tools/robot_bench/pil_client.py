@@ -1,12 +1,14 @@
 """An independent SLCAN client of the controller: the plant's side of the wire, written only from
-msgs/robot.dbc (cantools), the Python E2E reference (tools/robot_bench/can_e2e_ref.py) and python-can's
+msgs/robot.dbc (cantools; for 1, 3, 4 joints msgs/robot_fd.dbc's CAN FD frames, sent and read as
+python-can's FD lines), the Python E2E reference (tools/robot_bench/can_e2e_ref.py) and python-can's
 `slcan` interface, so a controller that it can drive speaks the standard wire, not a private
 dialect. Used against the Linux controller (`controller --link slcan://tcp:HOST:PORT?listen=1`)
 and against the bare-metal image under QEMU (`-serial tcp:HOST:PORT,server`): both listen, this
 client connects with channel socket://HOST:PORT.
 
     robot-bench pil-client --channel socket://127.0.0.1:PORT \\
-        --states to_controller.slcan [--expect to_plant.slcan] [--e2e 1|2] [--timeout S]
+        --states to_controller.slcan [--expect to_plant.slcan] [--e2e 1|2] [--joints N]
+        [--timeout S]
 
 Replay: the plant's states of a reference run (an SLCAN byte capture, e.g. the --record output of
 tests/integration/slcan_relay.py) are decoded with cantools, re-encoded with cantools and this
@@ -31,28 +33,36 @@ NAME = "pil-client"  # the subcommand (robot_bench/cli.py)
 TOP = options.TOP
 
 DBC = os.path.join(TOP, "msgs", "robot.dbc")
+FD_DBC = os.path.join(TOP, "msgs", "robot_fd.dbc")
 STATE_FRAMES = ("JOINT0_ENC", "JOINT1_ENC", "JOINT0_AUX", "JOINT1_AUX")  # the order sent
 CMD_FRAMES = ("JOINT0_CMD", "JOINT1_CMD")
 NO_SEQ16 = 0xFFFF  # cmd_seq of the state sent before any command
-TIME_SIGNALS = ("CRC", "T_SEND_US_PART")  # differ between two runs of the same commands
+# differ between two runs of the same commands (classic: T_SEND_US_PART, CAN FD: T_SEND_US)
+TIME_SIGNALS = ("CRC", "T_SEND_US_PART", "T_SEND_US")
 
 
 def parse_slcan(data):
-    """(id, data bytes) of every standard data frame line "tIIILDD..\\r" of a byte capture; other
-    lines (adapter commands, answers) are skipped."""
+    """(id, data bytes) of every standard data frame line of a byte capture: classic
+    "tIIILDD..\\r" and CAN FD "bIIIL.."/"dIIIL.." (L the FD DLC digit); other lines (adapter
+    commands, answers) are skipped."""
     out = []
     for line in data.replace(b"\n", b"").split(b"\r"):
-        if len(line) >= 5 and line[:1] == b"t":
+        if len(line) >= 5 and line[:1] in (b"t", b"b", b"d"):
             dlc = int(line[4:5], 16)
-            out.append((int(line[1:4], 16), bytes.fromhex(line[5:5 + 2 * dlc].decode())))
+            n = can.util.dlc2len(dlc) if line[:1] != b"t" else dlc
+            out.append((int(line[1:4], 16), bytes.fromhex(line[5:5 + 2 * n].decode())))
     return out
 
 
 class Wire:
     """cantools encoding/decoding of the DBC frames with E2E protection (one counter per id)."""
 
-    def __init__(self, profile=2, dbc=DBC):
-        self.db = cantools.database.load_file(dbc)
+    def __init__(self, profile=2, joints=2):
+        """joints 2: robot.dbc's classic frames; 1, 3, 4: robot_fd.dbc's CMD_N<n> / STATE_N<n>."""
+        self.fd = joints != 2
+        self.db = cantools.database.load_file(FD_DBC if self.fd else DBC)
+        self.state_frames = (f"STATE_N{joints}",) if self.fd else STATE_FRAMES
+        self.cmd_frames = (f"CMD_N{joints}",) if self.fd else CMD_FRAMES
         self.profile = profile
         self.tx_counter = {}
         self.rx_counter = {}
@@ -79,7 +89,8 @@ class Wire:
     def check(self, frame_id, data):
         """E2E check of a received frame: right CRC and its counter one after the previous one of
         its id (the first frame of an id sets the reference). False counts an E2E error."""
-        ok = len(data) == 8 and CRC[self.profile](frame_id, data) == data[0]
+        ok = (len(data) == self.db.get_message_by_frame_id(frame_id).length and
+              CRC[self.profile](frame_id, data) == data[0])
         c = data[1] & 0xF if data else -1
         prev = self.rx_counter.get(frame_id)
         if ok and prev is not None and c != (prev + 1) % COUNTER_MOD[self.profile]:
@@ -93,7 +104,7 @@ class Wire:
 def reference_states(wire, capture):
     """cmd_seq (16 bits) -> the 4 frames' raw signals of the first state answering it, from the
     plant's side of a capture (frames in the order of STATE_FRAMES)."""
-    ids = [wire.msg(n).frame_id for n in STATE_FRAMES]
+    ids = [wire.msg(n).frame_id for n in wire.state_frames]
     frames = [(i, d) for i, d in parse_slcan(capture) if i in ids]
     states = {}
     for k in range(0, len(frames) - len(ids) + 1, len(ids)):
@@ -108,11 +119,11 @@ def reference_states(wire, capture):
 def reference_commands(wire, capture):
     """The commands of the controller's side of a capture: per command the raw signals of its 2
     frames without TIME_SIGNALS."""
-    ids = [wire.msg(n).frame_id for n in CMD_FRAMES]
+    ids = [wire.msg(n).frame_id for n in wire.cmd_frames]
     frames = [(i, d) for i, d in parse_slcan(capture) if i in ids]
     out = []
-    for k in range(0, len(frames) - 1, 2):
-        cmd = strip_time([wire.decode_raw(i, d) for i, d in frames[k:k + 2]])
+    for k in range(0, len(frames) - len(ids) + 1, len(ids)):
+        cmd = strip_time([wire.decode_raw(i, d) for i, d in frames[k:k + len(ids)]])
         if not out or out[-1][0]["SEQ"] != cmd[0]["SEQ"]:  # a lockstep re-send counts once
             out.append(cmd)
     return out
@@ -147,13 +158,14 @@ class Client:
 
     def __init__(self, bus, wire):
         self.bus, self.wire = bus, wire
-        self.cmd_ids = [wire.msg(n).frame_id for n in CMD_FRAMES]
+        self.cmd_ids = [wire.msg(n).frame_id for n in wire.cmd_frames]
 
     def send_state(self, raw_frames):
-        for name, raw in zip(STATE_FRAMES, raw_frames):
+        for name, raw in zip(self.wire.state_frames, raw_frames):
             fid, data = self.wire.encode(name, {k: v for k, v in raw.items()
                                                 if k not in ("CRC", "COUNTER")})
-            self.bus.send(can.Message(arbitration_id=fid, data=data, is_extended_id=False))
+            self.bus.send(can.Message(arbitration_id=fid, data=data, is_extended_id=False,
+                                      is_fd=self.wire.fd, bitrate_switch=self.wire.fd))
 
     def recv_cmd(self, timeout_s):
         """The next command (raw signals of both frames), or None after timeout_s or when the
@@ -174,8 +186,8 @@ class Client:
             if parts and next(iter(parts.values()))["SEQ"] != raw["SEQ"]:
                 parts = {}  # a partial command superseded by a newer one
             parts[self.cmd_ids.index(m.arbitration_id)] = raw
-            if len(parts) == 2:
-                return [parts[0], parts[1]]
+            if len(parts) == len(self.cmd_ids):
+                return [parts[i] for i in range(len(self.cmd_ids))]
         return None
 
 
@@ -190,11 +202,12 @@ def replay(client, states, n_max, timeout_s):
         cmd = client.recv_cmd(timeout_s)
         if cmd is None:
             break
+        seq16 = cmd[0]["SEQ"] & 0xFFFF  # the states' CMD_SEQ: 16 bits (the FD SEQ has 32)
         if got and got[-1][0]["SEQ"] == cmd[0]["SEQ"]:
-            client.send_state(states[cmd[0]["SEQ"]])  # a re-send: our answer was late
+            client.send_state(states[seq16])  # a re-send: our answer was late
             continue
         got.append(cmd)
-        answer = states.get(cmd[0]["SEQ"])
+        answer = states.get(seq16)
         if answer is None:
             break  # the reference run never answered this seq: its last command
         client.send_state(answer)
@@ -207,9 +220,11 @@ def main(argv=None):
     ap.add_argument("--states", required=True, help="SLCAN capture of the plant's side")
     ap.add_argument("--expect", help="SLCAN capture of the controller's side to compare with")
     ap.add_argument("--e2e", type=int, choices=(1, 2), default=2)
+    ap.add_argument("--joints", type=int, choices=(1, 2, 3, 4), default=2,
+                    help="the run's joint count: 2 the classic frames, else the CAN FD ones")
     ap.add_argument("--timeout", type=float, default=5.0, help="s, connect and per command")
     a = ap.parse_args(argv)
-    wire = Wire(a.e2e)
+    wire = Wire(a.e2e, a.joints)
     with open(a.states, "rb") as f:
         states = reference_states(wire, f.read())
     expect = None
