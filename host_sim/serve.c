@@ -358,6 +358,13 @@ static int setup(serve_t *s, char *path, size_t path_len)
         fprintf(stderr, PROG ": %s\n", err);
         return 2;
     }
+    if (s->sc.plant.camera.enabled && !link_carries_images(&s->link)) { /* no state would go out */
+        fprintf(stderr, PROG ": %s: %s cannot carry the camera's image (%d points on every state: "
+                        "a %s link has no room for it); use lcm://\n", s->o.scenario,
+                s->o.link_url, s->sc.plant.camera.n_points, link_transport(&s->link));
+        link_close(&s->link);
+        return 2;
+    }
     /* [faults] of the scenario (msgs/link/link_faults.h); an option overrides its key */
     int from_file = 0;
     const int a = link_faults_attach(&s->link, &s->inj.li, &s->o.inj, &s->sc.faults,

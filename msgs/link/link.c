@@ -231,6 +231,11 @@ int link_unit_is_frame(const link_t *self)
     return self->ops != NULL && self->ops->unit_is_frame;
 }
 
+int link_carries_images(const link_t *self)
+{
+    return self->ops != NULL && self->ops->images && self->n_joints != (uint8_t)WIRE_N_JOINTS;
+}
+
 void link_close(link_t *self)
 {
     if (self->ops != NULL) {

@@ -290,6 +290,11 @@ int link_seq_from_sender(const link_t *self);
  *  yet) or not open. */
 int link_takes_inject(const link_t *self);
 
+/** 1 when the link's states carry the camera's image (wire_state_t.img: lcm:// of a count other
+ *  than 2), 0 when not (the CAN and SLCAN frames have no room for it: link_send_state refuses a
+ *  state with points) or not open. A plant with a camera asks before its first period. */
+int link_carries_images(const link_t *self);
+
 /**
  * 1 when the fault injector's unit is a CAN frame (socketcan://, slcan://; the CAN-only kinds are
  * allowed),

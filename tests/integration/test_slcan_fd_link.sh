@@ -26,6 +26,7 @@
 #   - no frame rejected by E2E; each receiver's rx_errors between the relay's count of its
 #     surely malformed garbage lines and the count of all garbage lines it inserted (as
 #     test_slcan_link.sh), EXACT at both ends.
+#   - a plant with a camera (10.4) is refused at start by host_sim serve, one line, exit 2.
 # Printed: the characters per period and what a lockstep period cost in wall time over TCP.
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
@@ -97,4 +98,19 @@ sys.exit(0 if ok else 1)
 EOF
   n=$((n + 1))
 done
+# A plant with a camera (Problem 10.4: the SCARA's image on every state) cannot go over SLCAN,
+# whose frames have no room for the image: host_sim serve refuses at start, one line, exit 2
+# (EXACT), instead of sending no state at all.
+d=$work/camera; mkdir -p "$d"
+"$py" "$relay" "$d/ports" "$d/relay.json" >"$d/relay.out" 2>&1 &
+pids+=("$!")
+for _ in $(seq 100); do [ -s "$d/ports" ] && break; sleep 0.05; done
+read -r port_plant _ <"$d/ports"
+rc=0
+"$B/host_sim" serve --scenario scenarios/p10_4.ini --mode lockstep \
+  --link "slcan://tcp:127.0.0.1:$port_plant" --out "$d" --quiet 2>"$d/sim.err" || rc=$?
+want="host_sim serve: scenarios/p10_4.ini: slcan://tcp:127.0.0.1:$port_plant cannot carry the camera's image (2 points on every state: a slcan link has no room for it); use lcm://"
+[ "$rc" -eq 2 ] && [ "$(cat "$d/sim.err")" = "$want" ] ||
+  fail "camera over slcan: exit $rc, '$(cat "$d/sim.err")', want exit 2 and '$want'"
+echo "camera over slcan: refused at start with one line"
 echo "test_slcan_fd_link: PASS ($n scenarios)"
