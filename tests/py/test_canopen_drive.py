@@ -76,6 +76,10 @@ SCENARIO = "scenarios/p8_12.ini"  # the two-link arm, torque drive
 WAIT_S = 5.0      # the longest wait for an answer that must come
 MASTER = 0x7F     # the master's node id (its heartbeat 0x77F)
 RATED_NM = 100.0  # 0x6076 default, 100000 mN m
+# CANOPEN_SOCKETCAN=IF: the same tests over real SocketCAN (python-can's socketcan interface on IF,
+# host_sim serve --link canopen+socketcan://IF) with the binaries already in BUILD/bin (no make):
+# how tests/integration/test_canopen_py_vm.sh runs them in the CAN test VM.
+SOCKETCAN = os.environ.get("CANOPEN_SOCKETCAN", "")
 
 
 def free_port():
@@ -86,7 +90,8 @@ def free_port():
 
 @pytest.fixture(scope="module")
 def bins():
-    make_bins("host_sim", "co_eds")
+    if not SOCKETCAN:
+        make_bins("host_sim", "co_eds")
 
 
 class Tap:
@@ -150,12 +155,16 @@ class Drives:
     def __init__(self, out, log=None):
         port = free_port()
         self.out = out
+        link = (f"canopen+socketcan://{SOCKETCAN}" if SOCKETCAN else
+                f"canopen+slcan://tcp:127.0.0.1:{port}?listen=1&wait_s=20")
         self.sim = subprocess.Popen(
             [os.path.join(B, "host_sim"), "serve", "--scenario", SCENARIO, "--mode", "lockstep",
              "--duration", "3600", "--set", "arm2.g_m_s2=0", "--out", out, "--quiet", "--link",
-             f"canopen+slcan://tcp:127.0.0.1:{port}?listen=1&wait_s=20"], cwd=TOP,
-            stderr=subprocess.PIPE, text=True)
-        self.bus = pil_client.open_bus(f"socket://127.0.0.1:{port}", 20.0)
+             link], cwd=TOP, stderr=subprocess.PIPE, text=True)
+        if SOCKETCAN:
+            self.bus = can.Bus(interface="socketcan", channel=SOCKETCAN)
+        else:
+            self.bus = pil_client.open_bus(f"socket://127.0.0.1:{port}", 20.0)
         self.log = None
         if log is not None:  # every frame both ways, candump -L
             self.log = LockedLog(log)
@@ -182,10 +191,19 @@ class Drives:
 
     # ---------------------------------------------------------------- start-up
     def boot(self):
-        m = self.tap.mark()
-        self.net.nmt.send_command(0x82)  # reset communication, every node
-        assert self.tap.wait(lambda: all(any(d == b"\x00" for _, d, _ in self.tap.of(0x700 + i, m))
-                                         for i in (1, 2))), "no boot-up from both drives"
+        """NMT reset communication until both drives answer with their boot-up: once over SLCAN
+        (host_sim has accepted the connection), again every second over SocketCAN (the simulator
+        may not have bound its socket yet when the first goes out), WAIT_S in all."""
+        deadline = time.monotonic() + WAIT_S
+        while True:
+            m = self.tap.mark()
+            self.net.nmt.send_command(0x82)  # reset communication, every node
+            left = deadline - time.monotonic()
+            got = self.tap.wait(lambda: all(any(d == b"\x00" for _, d, _ in self.tap.of(0x700 + i, m))
+                                            for i in (1, 2)), min(left, 1.0) if SOCKETCAN else left)
+            if got or time.monotonic() >= deadline:
+                break
+        assert got, "no boot-up from both drives"
 
     def enable(self, sdo_writes=()):
         """The start-up: the writes (index, sub, value) on both nodes, the mapping read back, NMT
