@@ -11,7 +11,7 @@ docs/canopen.md). The "plant" is at rest: 0x6064 and 0x60E4 sub 1 stay 0.
 The controller runs Problem 8.12 in lockstep for 300 cycles (a cycle waits for the TPDOs of its
 SYNC, so the counts below are exact whatever the machine's load). Checked:
   - the controller exits 0 after 300 cycles with no fault bit, no drive fault event, no SDO abort,
-    timeout or bad answer, no lockstep re-send;
+    timeout or bad answer;
   - the master's SDO writes, read from each LocalNode's dictionary: the values docs/canopen.md
     gives for the master's configuration and PDO layout (0x6060 = 10, heartbeats: 0x1017 10 ms,
     0x1016 = the master's node 127 and the URL's hb_timeout_ms, 0x6007, 0x1029,
@@ -22,7 +22,10 @@ SYNC, so the counts below are exact whatever the machine's load). Checked:
   - the cycle: one RPDO1 per node between two SYNCs, every SYNC; the target torques of the last
     300 RPDOs per node are the controller's commands (ctl.csv u1, u2) in thousandths of 200 N m,
     rounded to the nearest (within 0.5 + 1e-3 of u x 10^6 / 0x6076: ctl.csv's u is the float
-    printed to 9 digits);
+    printed to 9 digits). A lockstep re-send (the controller heard no TPDO within 100 ms: these
+    python LocalNodes on a loaded host) is a SYNC and RPDOs again with the same command, so with R
+    re-sends the last 300 + R RPDOs are the 300 commands with exactly R of them repeated at once
+    (`commands_with_resends`); with none, the 300 are the commands one for one (exact as before);
   - the heartbeat: the master's 0x77F (every 10 ms: at least 10 in a run of more than 100 ms of
     lockstep cycles and start-up), state operational.
 """
@@ -88,8 +91,8 @@ def cia402_next(state, cw, prev_cw):
 class Drive:
     """One LocalNode and its glue."""
 
-    def __init__(self, net, node_id):
-        self.id, self.net = node_id, net
+    def __init__(self, net, node_id, slow_sync=None):
+        self.id, self.net, self.slow_sync, self.syncs = node_id, net, slow_sync, 0
         self.node = canopen.LocalNode(node_id, EDS)
         net.add_node(self.node)
         self.lock = threading.Lock()
@@ -134,6 +137,9 @@ class Drive:
     def on_sync(self, can_id, data, ts):
         if self.node.nmt.state != "OPERATIONAL":
             return
+        self.syncs += 1
+        if self.syncs == self.slow_sync:  # this answer 150 ms late: past the 100 ms re-send
+            time.sleep(0.15)
         with self.lock:
             if self.pending is not None:  # synchronous RPDO: applied at the SYNC
                 cw = self.pending.get((0x6040, 0), self.cw)
@@ -168,8 +174,11 @@ class Tap:
             self.frames.append((can_id, bytes(data), time.monotonic()))
 
 
-@pytest.fixture(scope="module")
-def run(tmp_path_factory):
+# The run twice: the LocalNodes answering as fast as python does, and once with node 1's answer to
+# the 100th SYNC 150 ms late, which forces at least one lockstep re-send (the path a loaded host
+# takes by chance).
+@pytest.fixture(scope="module", params=[None, 100], ids=["prompt", "one_answer_late"])
+def run(tmp_path_factory, request):
     make_bins("controller")
     out = str(tmp_path_factory.mktemp("master") / "ctl")
     port = free_port()
@@ -182,7 +191,7 @@ def run(tmp_path_factory):
     net = canopen.Network(bus)
     net.connect()
     tap = Tap(net, [0x000, 0x080, 0x201, 0x202, 0x601, 0x602, 0x77F])
-    drives = [Drive(net, i) for i in (1, 2)]
+    drives = [Drive(net, i, request.param if i == 1 else None) for i in (1, 2)]
     try:
         _, err = ctl.communicate(timeout=60)
     finally:
@@ -192,7 +201,8 @@ def run(tmp_path_factory):
         frames = list(tap.frames)
     for d in drives:
         d.node.nmt.stop_heartbeat()
-    yield {"rc": ctl.returncode, "err": err, "out": out, "drives": drives, "frames": frames}
+    yield {"rc": ctl.returncode, "err": err, "out": out, "drives": drives, "frames": frames,
+           "late": request.param is not None}
     try:
         net.disconnect()
     except (can.CanError, OSError):  # the controller closed its end first: python-can's
@@ -204,7 +214,9 @@ def test_run_completes_without_faults(run):
     with open(os.path.join(run["out"], "controller-stats.json")) as f:
         st = json.load(f)
     co = st["canopen"]
-    assert st["cycles"] == CYCLES and st["fault_bits"] == 0 and st["lockstep_resends"] == 0
+    assert st["cycles"] == CYCLES and st["fault_bits"] == 0
+    if run["late"]:  # 150 ms without an answer: at least one re-send
+        assert st["lockstep_resends"] >= 1
     assert st["drive_faults"]["events"] == 0 and co["phase"] == "running"
     assert co["sdo_aborts"] == co["sdo_timeouts"] == co["sdo_bad_answers"] == 0
     # measured, not bounded: it includes the NMT reset again at 0.5 s when the LocalNodes
@@ -251,11 +263,44 @@ def test_cycle_rpdos_are_the_commands(run):
     with open(os.path.join(run["out"], "ctl.csv")) as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == CYCLES
+    with open(os.path.join(run["out"], "controller-stats.json")) as f:
+        resent = json.load(f)["lockstep_resends"]
     for n in (1, 2):
-        got = [struct.unpack_from("<h", f[1], 2)[0] for f in fr if f[0] == 0x200 + n][-CYCLES:]
+        got = [struct.unpack_from("<h", f[1], 2)[0] for f in fr if f[0] == 0x200 + n]
         want = [float(r[f"u{n}"]) * 1e6 / RATED_MNM for r in rows]
-        assert max(abs(g - w) for g, w in zip(got, want)) <= 0.5 + 1e-3
+        assert commands_with_resends(got[-(CYCLES + resent):], want, resent), \
+            f"node {n}: the RPDOs are not the commands ({resent} lockstep re-sends)"
         assert any(g != 0 for g in got)  # the law does command torque here
+
+
+def commands_with_resends(got, want, resent):
+    """True when got (thousandths) is want (the commands, thousandths as floats) in order, each
+    rounded to the nearest (within 0.5 + 1e-3), with exactly `resent` entries a repeat of the one
+    before (a re-send repeats the last command; where equal values follow each other it does not
+    matter which of them is the repeat, so taking the next command first is enough)."""
+    def near(g, w):
+        return abs(g - w) <= 0.5 + 1e-3
+    i = repeats = 0
+    for k, g in enumerate(got):
+        if i < len(want) and near(g, want[i]):
+            i += 1
+        elif k > 0 and i > 0 and g == got[k - 1] and repeats < resent:
+            repeats += 1
+        else:
+            return False
+    return i == len(want) and repeats == resent
+
+
+def test_commands_with_resends_is_exact():
+    """The comparison above can fail: a wrong value, a missing command, a repeat not counted."""
+    want = [10.2, 20.0, -3.4]
+    assert commands_with_resends([10, 20, -3], want, 0)
+    assert commands_with_resends([10, 10, 20, -3], want, 1)
+    assert commands_with_resends([10, 20, 20, -3, -3], want, 2)
+    assert not commands_with_resends([10, 20, -3], want, 1)     # a re-send counted, none seen
+    assert not commands_with_resends([10, 10, 20, -3], want, 0)  # a repeat, no re-send counted
+    assert not commands_with_resends([10, 21, -3], want, 0)      # a wrong value
+    assert not commands_with_resends([10, -3, -3], want, 1)      # a command missing
 
 
 def test_master_heartbeat(run):
