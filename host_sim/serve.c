@@ -228,6 +228,14 @@ static int loop_realtime(serve_t *s)
                 s->cmd_rx_ns = info.rx_ns;
             }
         }
+        /* CiA 402 drives hold the arm (their brake) until the master's first SYNC: the start-up
+         * by SDO takes tens of periods here (a drive answers once per period), and the arm hanging
+         * free meanwhile would start every run far from its reference; in lockstep the plant does
+         * not step without SYNC either (docs/canopen.md) */
+        if (link_is_canopen(&s->link) && !cmd_latch_have_cmd(&s->latch)) {
+            next += PERIOD_NS;
+            continue;
+        }
         /* late wake-up: the plant's physics still advance every period that passed, and the
          * watchdog counts them all (the catch-up steps reuse this wake-up's input) */
         const uint64_t t = link_now_ns();

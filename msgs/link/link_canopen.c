@@ -21,6 +21,13 @@
 #define CO_LINK_NODES_DEFAULT_0 1u
 #define CO_LINK_NODES_DEFAULT_1 2u
 
+/* plant: a run of SYNCs whose TPDOs were sampled at consecutive plant periods, SYNC number
+ * sync0 + i at period period0 + i for i < n (the report pairs the controller's rows, numbered by
+ * SYNC, with plant.csv's by it) */
+typedef struct {
+    uint32_t sync0, period0, n;
+} co_sync_run_t;
+
 typedef struct {
     link_t inner;                       /* the frame transport, opened in the link's role */
     co_drive_t drive[WIRE_N_JOINTS];    /* plant: joint j is node nodes[j] */
@@ -37,6 +44,9 @@ typedef struct {
     int32_t last_pos[WIRE_N_JOINTS];
     uint32_t last_state_seq;
     int have_pos;
+    co_sync_run_t *runs;                /* plant: the SYNC -> period runs so far (heap, grown) */
+    size_t n_runs, cap_runs;
+    uint32_t runs_lost;                 /* plant: samples not recorded (no memory) */
     link_canopen_counts_t counts;
 } co_link_t;
 
@@ -374,6 +384,31 @@ static int32_t sat_i32(int64_t v)
     return (int32_t)(v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : v));
 }
 
+/* SYNC number sync (drive 0's SYNCs so far, the master's numbering on a bus that lost none)
+ * answered with the state of plant period period: extends the last run or starts one. */
+static void note_sync_period(co_link_t *im, uint32_t sync, uint32_t period)
+{
+    co_sync_run_t *r = im->n_runs ? &im->runs[im->n_runs - 1u] : NULL;
+    if (r != NULL && sync - r->sync0 == r->n && period - r->period0 == r->n) {
+        r->n++;
+        return;
+    }
+    if (im->n_runs == im->cap_runs) {
+        const size_t cap = im->cap_runs ? 2u * im->cap_runs : 64u;
+        co_sync_run_t *p = realloc(im->runs, cap * sizeof *p);
+        if (p == NULL) {
+            im->runs_lost++;
+            return;
+        }
+        im->runs = p;
+        im->cap_runs = cap;
+    }
+    im->runs[im->n_runs].sync0 = sync;
+    im->runs[im->n_runs].period0 = period;
+    im->runs[im->n_runs].n = 1u;
+    im->n_runs++;
+}
+
 /* The state sampled: the drives' actual values (0x6064 the motor-side incremental counts, 0x606C
  * their change per period times 1000 per second) and the TPDOs due. */
 static link_result_t send_state(link_t *self, const wire_state_t *state)
@@ -403,6 +438,7 @@ static link_result_t send_state(link_t *self, const wire_state_t *state)
     }
     if (tpdos != 0u) {
         self->stats.sent++; /* a state answered on the bus */
+        note_sync_period(im, co_drive_counts(&im->drive[0])->syncs, state->seq);
     }
     return link_ok;
 }
@@ -557,6 +593,7 @@ static void close_link(link_t *self)
         }
     }
     link_close(&im->inner);
+    free(im->runs);
     free(im);
 }
 
@@ -693,6 +730,11 @@ void link_canopen_write_json(FILE *f, const link_t *self)
     for (j = 0u; j < WIRE_N_JOINTS; j++) {
         fputs(j ? ",\n   " : "\n   ", f);
         write_drive_json(f, &im->drive[j]);
+    }
+    fprintf(f, "],\n  \"sync_periods_lost\": %u, \"sync_periods\": [", (unsigned)im->runs_lost);
+    for (j = 0u; j < im->n_runs; j++) {
+        fprintf(f, "%s[%u, %u, %u]", j ? ", " : "", (unsigned)im->runs[j].sync0,
+                (unsigned)im->runs[j].period0, (unsigned)im->runs[j].n);
     }
     fputs("]}", f);
 }

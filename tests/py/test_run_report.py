@@ -132,3 +132,36 @@ def test_overlay_title_names_what_it_drew():
     one = plots.figure_title(spec, [("p8_11_gains_b", "gains B")])
     assert "drawn here: gains B only" in one
     assert "drawn here" not in plots.figure_title(spec, spec["runs"])
+
+
+def test_tracking_pairs_canopen_states_by_the_drives_sync_periods(tmp_path):
+    """Over CANopen a state's seq is the SYNC's number; in real time the drives answer SYNC k with
+    the state of a later plant period (here: SYNCs 1, 2 at periods 1, 2; SYNC 3 at 4; from SYNC 4
+    on at k + 2, as sim-stats.json "canopen" "sync_periods" records). The plant's q1 = 1e-3 x
+    period and the controller's reference is the q of its state's period, so the tracking error
+    with the right pairing is 0 exactly (the same numbers subtracted); pairing by state_seq as if
+    it were the period (the bench's own links) gives 2e-3 rad from SYNC 4 on, which the test
+    would see. Without the "canopen" object the pairing stays state_seq = period (exact)."""
+    n = 50
+    with open(tmp_path / "plant.csv", "w") as f:
+        f.write("t_s,q1_rad,q2_rad\n")
+        for p in range(n + 3):
+            f.write(f"{p * 1e-3:.3f},{p * 1e-3:.6f},0\n")
+    period_of = {1: 1, 2: 2, 3: 4}
+    period_of.update({k: k + 2 for k in range(4, n)})
+    with open(tmp_path / "ctl.csv", "w") as f:
+        f.write("t_s,q_d1_rad,q_d2_rad,state_seq\n")
+        for c, k in enumerate(range(1, n)):
+            f.write(f"{c * 1e-3:.3f},{period_of[k] * 1e-3:.6f},0,{k}\n")
+    (tmp_path / "sim-stats.json").write_text(
+        '{"canopen": {"sync_periods": [[1, 1, 2], [3, 4, 1], [4, 6, %d]]}}' % (n - 4))
+    tr = run_report.tracking(str(tmp_path))
+    assert tr["n"] == n - 1
+    assert tr["joints"][0]["rms_rad"] == 0.0 and tr["joints"][0]["max_rad"] == 0.0
+    (tmp_path / "sim-stats.json").write_text('{"canopen": {}}')  # the old pairing: seq = period
+    old = run_report.tracking(str(tmp_path))
+    assert abs(old["joints"][0]["max_rad"] - 2e-3) < 1e-9
+    seq = np.array([1, 3, 4, 60])
+    assert list(run_report.state_periods(seq, {})) == [1, 3, 4, 60]
+    runs = {"canopen": {"sync_periods": [[1, 1, 2], [3, 4, 1], [4, 6, 10]]}}
+    assert list(run_report.state_periods(seq, runs)) == [1, 4, 6, -1]  # 60: no run covers it

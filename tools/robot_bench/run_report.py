@@ -384,6 +384,23 @@ def read_csv(path):
     return read_run_csv(path)
 
 
+def state_periods(seq, sstats):
+    """The plant period of each state the controller took, from its state_seq: the period itself
+    on the bench's own links; over CANopen the SYNC's number, which the simulator's drives record
+    against the period whose state their TPDOs carried (sim-stats.json "canopen"
+    "sync_periods": runs [sync0, period0, n]). In lockstep the two are equal; in real time a
+    SYNC is answered at the simulator's next period, so the numbers part. A SYNC no run covers
+    is -1 (no row)."""
+    runs = ((sstats or {}).get("canopen") or {}).get("sync_periods")
+    if runs is None:
+        return seq
+    out = np.full(len(seq), -1, dtype=np.int64)
+    for s0, p0, n in runs:
+        inside = (seq >= s0) & (seq < s0 + n)
+        out[inside] = seq[inside] - s0 + p0
+    return out
+
+
 def tracking(run):
     """Per joint RMS and max |e| (rad), and the arrays for the plots."""
     ctl = read_csv(os.path.join(run, "ctl.csv"))
@@ -394,7 +411,8 @@ def tracking(run):
     plant = np.atleast_1d(plant)
     period = np.rint(plant["t_s"] / 1e-3).astype(np.int64)
     index = {int(p): i for i, p in enumerate(period)}
-    seq = ctl["state_seq"].astype(np.int64)
+    seq = state_periods(ctl["state_seq"].astype(np.int64),
+                        load_json(os.path.join(run, "sim-stats.json")))
     rows = np.array([index.get(int(s), -1) for s in seq])
     ok = rows >= 0
     out = {"t": ctl["t_s"][ok], "n": int(ok.sum()), "joints": []}
