@@ -16,7 +16,9 @@
 #     frames are 4 x SYNCs (EXACT: vcan loses nothing, candump drained; the master itself took
 #     all but at most the last SYNC's 4, whose answer the lockstep run does not await), and the
 #     cyclic frames' nominal bits per SYNC (47 + 8 x data bytes each) are 649, EXACT (the master's
-#     layout, docs/canopen.md); the heartbeats (0x701, 0x702, 0x77F) are counted and printed.
+#     layout, docs/canopen.md); the heartbeats (0x701, 0x702, 0x77F) are counted and printed;
+#   - every frame of the candump log decodes with msgs/canopen/robot_drive_master.dbc (cantools:
+#     robot-bench canopen-dbc --decode; its id in the DBC, its length the message's).
 # Figures: VM boot time, the start-up time, frames and bits per cycle.
 # Environment: BUILD_DIR (default build), VCAN_FORCE_VM=1 (the VM even where the host has vcan),
 # VM_TIMEOUT (default 600 s). A missing prerequisite is a skip (vm_lib.sh: one line, exit 77).
@@ -32,28 +34,20 @@ done
 
 # the reference on the host: the same pair over canopen+slcan://
 ref=$work/ref
-mkdir -p "$ref"
-port=$("$py" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-"$build/bin/host_sim" serve --scenario "scenarios/$sc.ini" --mode lockstep --duration 3600 --quiet \
-  --link "canopen+slcan://tcp:127.0.0.1:$port?listen=1&wait_s=20" --out "$ref/sim" 2>"$ref/sim.err" &
-sp=$!
-"$build/bin/controller" --scenario "scenarios/$sc.ini" --mode lockstep --quiet \
-  --link "canopen+slcan://tcp:127.0.0.1:$port?wait_s=20" --out "$ref/ctl" 2>"$ref/ctl.err" ||
-  fail "the host's reference run: controller exit $?: $(tail -1 "$ref/ctl.err")"
-sleep 0.2; kill -INT "$sp"; wait "$sp" || fail "the host's reference run: host_sim exit $?"
+canopen_host_pair "$sc" "$ref/sim" "$ref/ctl"
 
 out=$work/out
 mkdir -p "$out"
 if vm_try_native vcanco; then
   echo "$name: host kernel has vcan: running natively on $native_if"
-  SCENARIO=$sc IFACE=$native_if BIN=$sbin SCEN_DIR=scenarios OUT=$out sh tools/vm/canopen_guest.sh \
+  JOBS=$sc IFACE=$native_if BIN=$sbin SCEN_DIR=scenarios OUT=$out sh tools/vm/canopen_guest.sh \
     >"$work/run.log" 2>&1 || { cat "$work/run.log"; fail "the guest script failed"; }
 else
   vm_need_vm
   set +e
   tools/vm/run.sh --file "$sbin/controller" --file "$sbin/host_sim" \
     --file "scenarios/$sc.ini:/work/scenarios/$sc.ini" --script tools/vm/canopen_guest.sh \
-    --out "$out" --timeout "${VM_TIMEOUT:-600}" --out-size 128M --env "SCENARIO=$sc" \
+    --out "$out" --timeout "${VM_TIMEOUT:-600}" --out-size 128M --env "JOBS=$sc" \
     --env IFACE=vcan0 >"$work/run.log" 2>&1
   rc=$?
   set -e
@@ -62,31 +56,31 @@ else
   echo "$name: VM boot ${boot:-?} s, guest script ${script_s:-?} s"
 fi
 
-"$py" - "$out" "$ref" <<'PY' || fail "see the line above"
+"$py" - "$out/$sc/run" "$out/$sc/candump.log" "$ref" <<'PY' || fail "see the line above"
 import csv, json, sys
-out, ref = sys.argv[1], sys.argv[2]
+run, log, ref = sys.argv[1], sys.argv[2], sys.argv[3]
 def rd(path):
     with open(path) as f:
         return list(csv.DictReader(f))
-with open(f"{out}/ctl/controller-stats.json") as f:
+with open(f"{run}/controller-stats.json") as f:
     c = json.load(f)
 co, bad = c["canopen"], []
 if not (c["cycles"] == 2500 and c["fault_bits"] == 0 and c["drive_faults"]["events"] == 0):
     bad.append(f"cycles {c['cycles']}, fault bits 0x{c['fault_bits']:x}, {c['drive_faults']}")
 cols = ["q_d1_rad", "q_d2_rad", "qm1_rad", "qm2_rad", "qd1_rad_s", "qd2_rad_s", "u1", "u2",
         "mode1", "mode2", "fault"]
-a, b = rd(f"{out}/ctl/ctl.csv"), rd(f"{ref}/ctl/ctl.csv")
+a, b = rd(f"{run}/ctl.csv"), rd(f"{ref}/ctl/ctl.csv")
 diff = next((k for k, (x, y) in enumerate(zip(a, b)) if any(x[k2] != y[k2] for k2 in cols)), None)
 if len(a) != len(b) or diff is not None:
     bad.append(f"ctl.csv differs from the slcan run: rows {len(a)}/{len(b)}, first at row {diff}")
 meas = ["enc1_gray", "enc2_gray", "incr1_counts", "incr2_counts"]
-pa, pb = rd(f"{out}/sim/plant.csv"), rd(f"{ref}/sim/plant.csv")
+pa, pb = rd(f"{run}/plant.csv"), rd(f"{ref}/sim/plant.csv")
 n = min(len(pa), len(pb))
 moved = next((k for k in range(n) if any(pa[k][m] != pb[k][m] for m in meas)), None)
 if moved is not None or n < 2500:
     bad.append(f"plant.csv measurements differ at row {moved} ({n} rows)")
 count, bits, hb = {}, {}, 0
-with open(f"{out}/candump.log") as f:
+with open(log) as f:
     for line in f:
         w = line.split()
         if len(w) < 3 or "#" not in w[2]:
@@ -115,4 +109,7 @@ print(f"test_canopen_vm: start-up {co['startup_us'] / 1000:.1f} ms, {c['cycles']
       + ("; " + "; ".join(bad) if bad else ""))
 sys.exit(1 if bad else 0)
 PY
+# the whole log decodes with the DBC generated for the master's layout (cantools)
+"$py" -m robot_bench canopen-dbc --decode "$out/$sc/candump.log" --dbc msgs/canopen/robot_drive_master.dbc |
+  sed "s/^/$name: /" || fail "the candump log does not decode with robot_drive_master.dbc"
 echo "$name: PASS"

@@ -1,6 +1,6 @@
 # tests/integration/vm_lib.sh - shared by the SocketCAN tests that run natively where the host
 # kernel has vcan and otherwise in the CAN test VM (tools/vm/run.sh): test_vcan_vm.sh,
-# test_can_vm_run.sh, test_can_vm_inject.sh. Sourced, not a test itself (as lcm_lib.sh).
+# test_can_vm_run.sh, test_can_vm_inject.sh, the canopen ones. Sourced, not a test itself (as lcm_lib.sh).
 # Sets: top (the repository root; the caller is cd'ed there), build (BUILD_DIR, default build),
 # name (the calling script without .sh, the prefix of its messages), work (a fresh directory,
 # removed at exit, with the native vcan interface if one was made), py (.venv's python, or
@@ -48,4 +48,18 @@ is_static() { # is_static FILE: status 0 when FILE is an ELF executable without 
   h=$(readelf -lW "$1" 2>&1) || fail "readelf -l $1: $h"
   grep -q 'Elf file type is' <<<"$h" || fail "$1: not an ELF executable ($h)"
   ! grep -q 'Requesting program interpreter' <<<"$h"
+}
+canopen_host_pair() { # canopen_host_pair SCENARIO SIM_OUT CTL_OUT: host_sim serve (two CiA 402
+  # drives) and the controller (their master) over canopen+slcan:// on a free local TCP port, in
+  # lockstep, on the host: the reference the VM's runs are compared with; a failure is one line
+  local port sp
+  port=$("$py" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+  mkdir -p "$2" "$3"
+  "$build/bin/host_sim" serve --scenario "scenarios/$1.ini" --mode lockstep --duration 3600 --quiet \
+    --link "canopen+slcan://tcp:127.0.0.1:$port?listen=1&wait_s=20" --out "$2" 2>"$2/sim.err" &
+  sp=$!
+  "$build/bin/controller" --scenario "scenarios/$1.ini" --mode lockstep --quiet \
+    --link "canopen+slcan://tcp:127.0.0.1:$port?wait_s=20" --out "$3" 2>"$3/ctl.err" ||
+    fail "$1 on the host over canopen+slcan: controller exit $?: $(tail -1 "$3/ctl.err")"
+  sleep 0.2; kill -INT "$sp"; wait "$sp" || fail "$1 on the host over canopen+slcan: host_sim exit $?"
 }

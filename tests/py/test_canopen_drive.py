@@ -1,14 +1,17 @@
 """host_sim serve as two CiA 402 drives (canopen+slcan://, msgs/canopen/co_drive.h) against python
 `canopen` 2.4.1 as the master, code the bench did not write: its BaseNode402 with the shipped EDS,
 its SDO client and PDO maps, over python-can's `slcan` interface on socket://127.0.0.1:PORT (host_sim
-listens: ?listen=1). The simulator runs in lockstep (one plant period per SYNC cycle), so every
-period count below is EXACT whatever the machine's load; waits for an answer are generous (5 s)
+listens: ?listen=1), or with CANOPEN_SOCKETCAN=IF over python-can's socketcan interface on IF
+(tests/integration/test_canopen_py_vm.sh, in the CAN test VM). The simulator runs in lockstep
+(one plant period per SYNC cycle), so every period count below is EXACT whatever the machine's load; waits for an answer are generous (5 s)
 and fail only when the answer never comes. Wall-clock bounds appear once (the heartbeat), as a
 lower bound that no delay can break and an upper bound 5 s wide.
 
 Tests and their bounds:
   - the EDS is bin/co_eds's output (the drive's table) byte for byte, and python canopen imports it
-    with no warning and no log record at WARNING or above; 48 objects;
+    with no warning and no log record at WARNING or above; 48 objects; both DBCs are the
+    generator's output, and its --decode fails a log with a frame of the wrong length or an id
+    the DBC lacks;
   - start-up as a master does it (reset communication, boot-up of both, identity and 0x6502 checks,
     configuration, PDO remap by SDO in pre-operational, NMT start, BaseNode402 to operation enabled
     in CST): every object of the EDS read by SDO equals its EDS default (live values: their state),
@@ -72,6 +75,7 @@ BUILD = os.environ.get("BUILD_DIR", "build")
 B = os.path.join(TOP, BUILD, "bin")
 EDS = os.path.join(TOP, "msgs", "canopen", "robot_drive.eds")
 DBC = os.path.join(TOP, "msgs", "canopen", "robot_drive.dbc")
+DBC_MASTER = os.path.join(TOP, "msgs", "canopen", "robot_drive_master.dbc")
 SCENARIO = "scenarios/p8_12.ini"  # the two-link arm, torque drive
 WAIT_S = 5.0      # the longest wait for an answer that must come
 MASTER = 0x7F     # the master's node id (its heartbeat 0x77F)
@@ -330,10 +334,19 @@ def test_eds_is_the_tables_and_loads_without_warnings(bins, caplog):
 
 
 def test_dbc_is_generated_from_the_eds(tmp_path):
-    out = str(tmp_path / "x.dbc")
-    assert canopen_dbc.main(["--out", out]) == 0
-    with open(out) as f, open(DBC) as g:
-        assert f.read() == g.read(), "msgs/canopen/robot_drive.dbc is stale: robot-bench canopen-dbc"
+    """Both shipped DBCs are the generator's output (the EDS's default mapping, and the bench
+    master's layout, which differs in TPDO2), and a log with a frame the DBC lacks fails --decode."""
+    for layout, shipped in (("eds", DBC), ("master", DBC_MASTER)):
+        out = str(tmp_path / f"{layout}.dbc")
+        assert canopen_dbc.main(["--out", out, "--layout", layout]) == 0
+        with open(out) as f, open(shipped) as g:
+            assert f.read() == g.read(), f"{shipped} is stale: robot-bench canopen-dbc --layout {layout}"
+    log = tmp_path / "x.log"
+    log.write_text("(1.0) can0 080#\n(1.1) can0 282#1100000022000000\n(1.2) can0 77F#05\n")
+    assert canopen_dbc.main(["--decode", str(log), "--dbc", DBC_MASTER]) == 0
+    assert canopen_dbc.main(["--decode", str(log), "--dbc", DBC]) == 1  # TPDO2 is 4 bytes there
+    log.write_text("(1.0) can0 7FE#05\n")
+    assert canopen_dbc.main(["--decode", str(log), "--dbc", DBC_MASTER]) == 1  # not in the DBC
 
 
 def read_every_object(n):
