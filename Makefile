@@ -236,7 +236,10 @@ firmware-size: $(ARM_OBJ) $(ARM_CMSIS_NAMES_OBJ) $(if $(wildcard msgs/slcan.c),p
 # (firmware/port/mps2_an386/pil_config.h) by the host program pil_gen_config.
 #   make pil-image SCENARIO=scenarios/X.ini   -> $(BUILD)/pil/X.elf and X.map
 #   make run-pil SCENARIO=scenarios/X.ini [MODE=lockstep|systick] [DURATION=S] [WATCHDOG=N]
-#                                             -> out/<X>-pil-<UTC time>/ (robot-bench pil)
+#                [TRANSPORT=slcan|canopen+slcan[?rated_nm=R]]
+#                                             -> out/<X>-pil-<UTC time>/ (robot-bench pil;
+#                                             canopen+slcan: the image as CANopen master of
+#                                             host_sim's CiA 402 drives, lockstep only)
 #   make pil-size                             flash/RAM/stack of the full image and of the image
 #                                             with only the joint laws, at -O2 and at -Os (part
 #                                             of firmware-size)
@@ -360,7 +363,8 @@ run-pil: build/config.mk
 	@test -n "$(SCENARIO)" || { echo "usage: make run-pil SCENARIO=scenarios/X.ini [BOARD=an386|an385]" >&2; exit 2; }
 	@$(MAKE) --no-print-directory pil-image SCENARIO=$(SCENARIO) $(BUILD)/bin/host_sim
 	@$(ROBOT_BENCH) pil --build $(BUILD) --board $(BOARD) --scenario '$(SCENARIO)' --mode '$(or $(MODE),lockstep)' \
-	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)')
+	    $(if $(DURATION),--duration '$(DURATION)') $(if $(WATCHDOG),--watchdog-periods '$(WATCHDOG)') \
+	    $(if $(TRANSPORT),--transport '$(TRANSPORT)')
 pil-size: $(PIL_DIR)/$(PIL_SIZE_FULL).elf $(PIL_DIR)/$(PIL_SIZE_FOUR).elf $(PIL_DIR)/size-joint-q.elf \
           $(BUILD)/bin/pil_replay
 	@$(MAKE) --no-print-directory PIL_OPT=-Os $(BUILD)/pil-Os/$(PIL_SIZE_FULL).elf $(BUILD)/pil-Os/size-joint-q.elf
@@ -451,12 +455,14 @@ $(BUILD)/bin/harness_can: $(BUILD)/obj/tools/vm/harness_can.o $(LIBHARNESS) $(LI
 
 # `make run-can-vm`: `make run TRANSPORT=socketcan://vcan0` on a host without vcan: the same
 # scenario over real SocketCAN in the CAN test VM, run folder in out/<scenario>-can-vm-<UTC time>/
-# (tools/run_can_vm.sh). Same variables as make run: SCENARIO, MODE (realtime), DURATION, WATCHDOG.
+# (tools/run_can_vm.sh). Same variables as make run: SCENARIO, MODE (realtime), DURATION, WATCHDOG;
+# TRANSPORT=canopen+socketcan[?rated_nm=R]: the controller as CANopen master of the simulator's
+# CiA 402 drives (docs/canopen.md), default socketcan (the bench's own frames).
 .PHONY: run-can-vm
 run-can-vm: build/config.mk
 	@bash tools/run_can_vm.sh --build $(BUILD) $(if $(SCENARIO),--scenario '$(SCENARIO)') \
 	    --mode '$(or $(MODE),realtime)' $(if $(DURATION),--duration '$(DURATION)') \
-	    --watchdog-periods '$(or $(WATCHDOG),50)'
+	    --watchdog-periods '$(or $(WATCHDOG),50)' $(if $(TRANSPORT),--transport '$(TRANSPORT)')
 
 # ---------------------------------------------------------------- the main job (robot-bench run)
 # make run [SCENARIO=scenarios/F.ini] [TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0]
@@ -589,9 +595,11 @@ help:
 	@echo "make bench-sim  host_sim speed on the p8_11 arm: real-time factor, ns and instructions per period"
 	@echo "make static-can  static CAN-only controller, host_sim, harness_can in \$$(BUILD)/static/bin (VM)"
 	@echo "make run-can-vm  make run over real SocketCAN in the VM (no vcan here), out/<scenario>-can-vm-<time>"
+	@echo "               TRANSPORT=canopen+socketcan: the controller as CANopen master of CiA 402 drives"
 	@echo "               SCENARIO MODE DURATION WATCHDOG as make run"
 	@echo "make pil-image SCENARIO=F  the bare-metal Cortex-M4F image with F's configuration: build/pil/<name>.elf"
 	@echo "make run-pil SCENARIO=F  that image in QEMU (mps2-an386) against host_sim serve over slcan://, out/<run>/"
+	@echo "               TRANSPORT=canopen+slcan: the image as CANopen master (lockstep only)"
 	@echo "make pil-size  flash / RAM / painted stack peak of the full and the Q16.16-joint-only images"
 	@echo "make canopen-eds  rewrite msgs/canopen/robot_drive.eds from the drive's table (bin/co_eds; docs/canopen.md)"
 	@echo "make faults  fault-injection campaign, one table of promises (docs/faults.md); VM=0: without the CAN VM rows"

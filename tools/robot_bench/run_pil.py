@@ -4,6 +4,7 @@ SLCAN on QEMU's first serial port (TCP), its records from the second into the ru
     robot-bench pil --scenario scenarios/X.ini [--build B] [--board an386|an385] [--mode lockstep|systick]
                      [--duration S | --periods N] [--watchdog-periods N] [--out DIR]
                      [--peer host_sim|replay] [--garbage] [--stop-after K]
+                     [--transport slcan|canopen+slcan[?rated_nm=R]]
 
 QEMU: -M mps2-an386 (--board an385: -M mps2-an385, the soft-float Cortex-M3 build in
 build/pil-an385/) -nographic -kernel ELF -serial tcp:127.0.0.1:PORT,server=on,wait=on,nodelay=on
@@ -16,6 +17,11 @@ Peers:
   replay    bin/pil_replay (the in-process harness's states and commands of the scenario)
             played by robot-bench pil-peer; compare.json says how many commands were bit-identical
             to the harness app's.
+--transport canopen+slcan: the image as CANopen master (semihosting arg profile=canopen, and
+rated_nm=R from the option) of `host_sim serve --link canopen+slcan://...` as two CiA 402 drives
+(docs/canopen.md), lockstep and the host_sim peer only: the image's SysTick mode and the replay
+peer speak the bench's own frames (refused with one line). The simulator then runs until SIGINT
+0.2 s after QEMU's exit (the start-up's enable SYNCs step it too).
 Run folder (default out/<scenario>-pil-<UTC time>/): records.txt (the raw record channel),
 ctl.csv and pil-stats.json (robot-bench pil-records), qemu.log, the peer's files, report.md.
 Ctrl-C stops QEMU and the peer and still writes what was recorded.
@@ -58,12 +64,15 @@ def die_with_parent():
     ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
 
 
-def qemu_cmd(elf, port, records, mode="lockstep", periods=0, watchdog=None, machine="mps2-an386"):
+def qemu_cmd(elf, port, records, mode="lockstep", periods=0, watchdog=None, machine="mps2-an386",
+             profile=()):
     """The QEMU command line of the module docstring: the image's SLCAN UART listens on
-    127.0.0.1:port (the guest starts when a peer connects), its records go to the file records."""
+    127.0.0.1:port (the guest starts when a peer connects), its records go to the file records;
+    profile: the CANopen words (profile=canopen, rated_nm=R)."""
     sh = f"enable=on,target=native,arg=mode={mode},arg=periods={periods}"
     if watchdog:
         sh += f",arg=watchdog={watchdog}"
+    sh += "".join(f",arg={w}" for w in profile)
     return ["qemu-system-arm", "-M", machine, "-nographic", "-monitor", "none", "-kernel", elf,
             "-serial", f"tcp:127.0.0.1:{port},server=on,wait=on,nodelay=on",
             "-serial", "file:" + records, "-semihosting-config", sh, "-icount", "shift=0"]
@@ -108,6 +117,11 @@ def report(run, a, rc, peer_rc, stats, comp):
              f"- cycle_step cost: {stats.get('clocks_mean', 0) * 40:.0f} instructions per period "
              f"(mean of {stats.get('cycles_recorded', 0)}), stack peak {st.get('stack_peak', 'n/a')} "
              f"of {st.get('stack_size', 'n/a')} bytes"]
+    if a.profile:
+        lines.append(f"- CANopen master ({', '.join(a.profile)}): phase {st.get('co_phase', 'n/a')} "
+                     f"(4 running), start-up {st.get('co_startup_us', 'n/a')} us of virtual time, "
+                     f"failure {st.get('co_fail', 'n/a')}, SYNCs {st.get('co_syncs', 'n/a')}, "
+                     f"fault events {st.get('co_fault_events', 'n/a')}")
     if comp:
         lines.append(f"- against the in-process harness (x86-64): {comp['identical']}/"
                      f"{comp['compared']} commands bit-identical, max |du| {comp['max_abs_du']:.3g}, "
@@ -131,18 +145,48 @@ def parse_args(argv):
     ap.add_argument("--timeout", type=float, default=3600.0)
     ap.add_argument("--board", choices=tuple(BOARDS), default="an386")
     ap.add_argument("--elf", help="another image of the same scenario (default build/pil/<scenario>.elf)")
+    ap.add_argument("--transport", default="slcan")
     a = ap.parse_args(argv)
     a.name = os.path.splitext(os.path.basename(a.scenario))[0]
+    a.profile = canopen_words(a)
     return a
+
+
+def canopen_words(a):
+    """The image's semihosting words for --transport (none for the bench's own slcan frames), or
+    one refusal line naming why."""
+    scheme, _, query = a.transport.partition("?")
+    if scheme == "slcan" and not query:
+        return ()
+    if scheme != "canopen+slcan":
+        die(f"--transport {a.transport}: slcan or canopen+slcan[?rated_nm=R] (the image's UART "
+            "carries SLCAN lines)", 2)
+    if a.mode == "systick":
+        die("--transport canopen+slcan runs in lockstep only: the image's SysTick loop takes the "
+            "bench's own state frames, and the master's cycle (SYNC, then the TPDOs of that SYNC) "
+            "is driven from its lockstep loop", 2)
+    if a.peer != "host_sim":
+        die("--transport canopen+slcan needs --peer host_sim: the replay peer plays the bench's "
+            "own frames", 2)
+    words = ["profile=canopen"]
+    for kv in filter(None, query.split("&")):
+        k, _, v = kv.partition("=")
+        if k != "rated_nm" or not v.isdigit() or not 1 <= int(v) <= 100000:
+            die(f"--transport {a.transport}: the one option is rated_nm=R, R in 1..100000 N m", 2)
+        words.append(f"rated_nm={v}")
+    return tuple(words)
 
 
 def peer_command(a, build, run, port):
     """The peer's command line: host_sim serve, or the replay peer of pil_replay's script.
     Returns (command, the replay script or None); None for the command when pil_replay failed."""
     if a.peer == "host_sim":
+        link, periods = f"slcan://tcp:127.0.0.1:{port}", a.periods
+        if a.profile:  # until stopped after the image (wait_both): the start-up steps it too
+            link, periods = f"canopen+slcan://tcp:127.0.0.1:{port}", 3600000
         return [os.path.join(build, "bin/host_sim"), "serve", "--scenario", a.scenario, "--mode",
-                "lockstep", "--link", f"slcan://tcp:127.0.0.1:{port}", "--duration",
-                "%g" % (a.periods / 1000.0), "--out", run, "--quiet"], None
+                "lockstep", "--link", link, "--duration", "%g" % (periods / 1000.0), "--out", run,
+                "--quiet"], None
     comp_script = os.path.join(run, "replay.txt")
     r = subprocess.run([os.path.join(build, "bin/pil_replay"), "--scenario", a.scenario,
                         "--periods", str(a.periods), "--out", comp_script])
@@ -157,11 +201,14 @@ def peer_command(a, build, run, port):
     return pcmd, comp_script
 
 
-def wait_both(q, p, timeout):
-    """Waits for QEMU (TIMEOUT s), then the peer; Ctrl-C or the timeout stops both. Returns
-    (image status, peer status)."""
+def wait_both(q, p, timeout, stop_peer=False):
+    """Waits for QEMU (TIMEOUT s), then the peer (stop_peer: SIGINT to it 0.2 s after QEMU's
+    exit, its end); Ctrl-C or the timeout stops both. Returns (image status, peer status)."""
     try:
         rc = q.wait(timeout=timeout)
+        if stop_peer and p.poll() is None:
+            time.sleep(0.2)  # the plant reads the master's last frames
+            p.send_signal(signal.SIGINT)
         try:
             peer_rc = p.wait(timeout=10)
         except subprocess.TimeoutExpired:
@@ -210,7 +257,7 @@ def main(argv=None):
     os.makedirs(run, exist_ok=True)
     port = free_port()
     qcmd = qemu_cmd(elf, port, os.path.join(run, "records.txt"), a.mode, a.periods, a.watchdog_periods,
-                    BOARDS[a.board][0])
+                    BOARDS[a.board][0], a.profile)
     qlog = open(os.path.join(run, "qemu.log"), "w")
     q = subprocess.Popen(qcmd, stdout=qlog, stderr=subprocess.STDOUT, start_new_session=True,
                          preexec_fn=die_with_parent)
@@ -222,7 +269,7 @@ def main(argv=None):
     plog = open(os.path.join(run, "peer.log"), "w")
     p = subprocess.Popen(pcmd, stdout=plog, stderr=subprocess.STDOUT, start_new_session=True,
                          preexec_fn=die_with_parent)
-    rc, peer_rc = wait_both(q, p, a.timeout)
+    rc, peer_rc = wait_both(q, p, a.timeout, stop_peer=bool(a.profile))
     recs, stats, comp = decode_records(run, comp_script)
     report(run, a, rc, peer_rc, stats, comp)
     print(f"run_pil: image exit {rc}, peer exit {peer_rc}, {len(recs)} cycles -> {run}",

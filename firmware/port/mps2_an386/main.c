@@ -19,6 +19,8 @@
  *                           failure ends the run (exit 1, the S line's co_fail, co_node,
  *                           co_index, co_value); a drive's fault event latches APP_FAULT_DRIVE
  *                           (cycle_drive_faults), as in the Linux controller.
+ *   rated_nm=R              with profile=canopen: the 0x6076 the master writes, N m (default
+ *                           200; 1..100000, as the Linux link's rated_nm=)
  *
  * Modes:
  *   lockstep  cycle k steps with the state that answers command k-1, sends command k and waits
@@ -627,6 +629,10 @@ static __attribute__((noinline)) int setup(pil_t *s)
          * drives' the host's; 2 s each way instead of 50 ms (a lost peer is still caught) */
         mc.drive_hb_consumer_ms = 2000u;
         mc.drive_hb_timeout_ms = 2000u;
+        {
+            const uint32_t rated_nm = opt_u32(cmd, "rated_nm", mc.rated_torque_mnm / 1000u);
+            mc.rated_torque_mnm = rated_nm <= 100000u ? rated_nm * 1000u : 0u; /* 0: refused */
+        }
         if (!s->lockstep || co_master_init(&s->co, &mc, &io) != 0) {
             return 0; /* the CANopen master runs in lockstep only */
         }
