@@ -23,6 +23,12 @@
 #     200 N m: 0.2 N m) and the ~3 periods the arm hangs without torque while the drives are
 #     enabled move it (measured: joint 1 RMS 3.0e-4 vs 2.6e-4 rad, joint 2 9.8e-5 vs 9.3e-5);
 #     the plant's own log (plant.csv q vs the harness's q) within 2e-3 rad at every period.
+# Real time (robot-bench run --transport canopen+slcan --mode realtime, as make run TRANSPORT=
+# canopen+slcan): exit 0, no fault, and the run report's control result pass: Problem 8.12's bound
+# (RMS e <= 1e-3 rad per joint, test_conf_model) on the true tracking, paired by the drives'
+# sync_periods (a state comes back at the simulator's next 1 ms period; the arm is held until the
+# first SYNC, docs/canopen.md); measured 0.36 and 0.10 mrad here. Under load a late wake-up costs
+# a period's staleness, which that bound has room for (run_report.BOUNDS).
 # The fault case (CLEAR=1: 8 s, the clear once the fault shows in ctl.csv): the relay puts one
 # frame of a third node on the bus to the drives after the
 # controller's 4000th line (about cycle 1300): an SDO download of 0x2000 = 0x2310 to node 1 (the
@@ -35,15 +41,16 @@
 # enable operation with c + 2: the plant's input is off up to command c + 1 and on again from
 # c + 2, EXACT (the enable sequence, as at start-up); at the end fault bits 0, one clear, both
 # drives enabled with no latched fault, one fault reset in the drive's counters.
-# The other torque-driven arm scenarios (8.10, 8.12 without compensation, 8.13, 8.14, 8.15, 8.16,
-# the chapter 4 generators p4_1..p4_6; not the contact ones, 9.x: this profile carries no force
-# sensor, docs/canopen.md), each once over canopen+slcan:// in lockstep:
-# exit 0, no fault bit, no torque limited at 0x6072, and the controller's tracking (q_d - qm, RMS
-# per joint) within 1.5x the harness's plus 1e-4 rad (about one absolute-encoder LSB, 9.6e-5 rad:
-# the start-up's sag and the torque steps' floor, which dominates where the harness's error is
-# micro-radians: p4_1's joint 2). 0x6076 = 200 N m but for the two whose laws command more than
-# 6553 N m (p8_13 at its 8000 N m clamp, p8_15_posture2): rated_nm=400 (0.4 N m steps). p8_13
-# gets a factor 2 (measured 0.82 and 1.70: its law is sensitive to the step at the clamp).
+# Conformance over the profile: every torque-driven arm scenario (8.10, 8.12 with and without
+# compensation, 8.13, 8.14, the operational-space 8.15 and 8.16, the chapter 4 generators
+# p4_1..p4_6; not the contact ones, 9.x: this profile carries no force sensor, docs/canopen.md),
+# each once over canopen+slcan:// and once over the bench's own CAN database (slcan://, robot.dbc)
+# in lockstep: exit 0, no fault bit, no torque limited at 0x6072, and the run report's figures
+# (true tracking: plant.csv against q_d, paired by the drives' sync_periods) within the
+# scenario's conformance bound (run_report.BOUNDS; tests/integration/canopen_conf.py, which also
+# prints the RMS difference of the joint angles against the robot.dbc run). 0x6076 = 200 N m
+# (0.2 N m steps) but for the two whose laws command more than 6553 N m (p8_13 at its 8000 N m
+# clamp, p8_15_posture2): rated_nm=400 (0.4 N m steps).
 # KEEP=1 keeps the work folder (its path printed).
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
@@ -58,6 +65,7 @@ trap cleanup EXIT
 sc=scenarios/p8_12.ini
 
 # run_pair DIR [relay options]: relay, host_sim serve, controller; both stats files written.
+# SCHEME=slcan: the bench's own CAN frames instead of the profile's.
 # CLEAR=1: the controller runs 8 s and gets SIGUSR1 (the clear) once ctl.csv shows a fault.
 run_pair() {
   local d=$1; shift
@@ -70,10 +78,10 @@ run_pair() {
   local port_plant port_ctl
   read -r port_plant port_ctl <"$d/ports"
   "$B/host_sim" serve --scenario "$sc" --mode lockstep --duration 3600 \
-    --link "canopen+slcan://tcp:127.0.0.1:$port_plant" --out "$d/sim" --quiet 2>"$d/sim.err" &
+    --link "${SCHEME:-canopen+slcan}://tcp:127.0.0.1:$port_plant" --out "$d/sim" --quiet 2>"$d/sim.err" &
   local sp=$!; pids+=("$sp")
   "$B/controller" --scenario "$sc" --mode lockstep \
-    --link "canopen+slcan://tcp:127.0.0.1:$port_ctl${URL_OPTS:-}" \
+    --link "${SCHEME:-canopen+slcan}://tcp:127.0.0.1:$port_ctl${URL_OPTS:-}" \
     --out "$d/ctl" --quiet "${len[@]}" 2>"$d/ctl.err" &
   local cp=$!; pids+=("$cp")
   if [ -n "${CLEAR:-}" ]; then # ctl.csv is streamed every 100 ms: its fault column is the 12th
@@ -201,34 +209,48 @@ if bad:
     print("fault run: " + "; ".join(bad))
     sys.exit(1)
 EOF
-# the other torque-driven arm scenarios: name[:rated_nm[:factor]]
+# real time, as make run does it (robot-bench run --transport canopen+slcan --mode realtime):
+# the report's control result over the profile, its tracking figure pairing ctl.csv's rows (the
+# SYNC's number) with the plant periods the drives answered them at (sim-stats.json canopen
+# sync_periods)
 t0=$(date +%s%N)
-for spec in p8_10_posture1 p8_10_posture2 p8_12_nocomp p8_13:400:2.0 p8_14 p8_15_posture1 \
+"$py" -m robot_bench run --build "$build" --scenario scenarios/p8_12.ini --transport canopen+slcan \
+  --mode realtime --baseline 0 --out "$work/rt" >"$work/rt.out" 2>&1 ||
+  fail "real time: robot-bench run exit $?: $(tail -3 "$work/rt.out")"
+echo "test_canopen_closed_loop: real time $(wall_s "$t0") s: $(grep -E '^joint [12]:' "$work/rt.out" | tr '\n' ' ')"
+"$py" - "$work/rt" <<'EOF' || fail "real time: see the line above"
+import json, sys
+c = json.load(open(f"{sys.argv[1]}/controller-stats.json"))
+runs = json.load(open(f"{sys.argv[1]}/sim-stats.json"))["canopen"]["sync_periods"]
+print(f"test_canopen_closed_loop: real time: SYNC -> plant period runs {runs[:4]}"
+      f"{' ...' if len(runs) > 4 else ''} ({len(runs)} runs)")
+bad = [] if c["fault_bits"] == 0 and c["drive_faults"]["events"] == 0 else [
+    f"fault bits 0x{c['fault_bits']:x}, drive faults {c['drive_faults']}"]
+if bad:
+    sys.exit("real time: " + "; ".join(bad))
+EOF
+grep -q '^control result: pass' "$work/rt.out" ||
+  fail "real time over canopen+slcan: $(grep -E '^control result|^joint' "$work/rt.out" | tr '\n' ' ')"
+
+# conformance over the profile, every torque-driven arm scenario: name[:rated_nm]
+t0=$(date +%s%N)
+for spec in p8_10_posture1 p8_10_posture2 p8_12 p8_12_nocomp p8_13:400 p8_14 p8_15_posture1 \
     p8_15_posture2:400 p8_16 p8_16_nocomp p4_1 p4_2 p4_3 p4_5 p4_6; do
-  IFS=: read -r name rated factor <<<"$spec"
+  IFS=: read -r name rated <<<"$spec"
   opts=; [ -n "$rated" ] && opts="?rated_nm=$rated"
   sc=scenarios/$name.ini
-  "$B/harness" --scenario "$sc" --log "$work/$name.ref.csv" --quiet || fail "$name: harness exit $?"
   URL_OPTS=$opts run_pair "$work/$name"
-  "$py" - "$work/$name" "$work/$name.ref.csv" "$name" "${factor:-1.5}" <<'EOF' || fail "$name: see the line above"
-import csv, json, math, sys
-d, ref, name, factor = sys.argv[1], sys.argv[2], sys.argv[3], float(sys.argv[4])
-with open(f"{d}/ctl/controller-stats.json") as f:
+  SCHEME=slcan run_pair "$work/$name.dbc"
+  "$py" - "$work/$name" <<'EOF' || fail "$name: see the line above"
+import json, sys
+with open(f"{sys.argv[1]}/ctl/controller-stats.json") as f:
     c = json.load(f)
-def track(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return [math.sqrt(sum((float(r[f"q_d{j}_rad"]) - float(r[f"qm{j}_rad"])) ** 2 for r in rows)
-                      / len(rows)) for j in (1, 2)]
-got, want = track(f"{d}/ctl/ctl.csv"), track(ref)
-bad = [] if c["fault_bits"] == 0 and c["link"]["saturated"] == 0 else [
-    f"fault bits 0x{c['fault_bits']:x}, limited torques {c['link']['saturated']}"]
-bad += [f"joint {j + 1} RMS {got[j]:.3g} over {factor} x {want[j]:.3g} + 1e-4"
-        for j in range(2) if got[j] > factor * want[j] + 1e-4]
-print(f"test_canopen_closed_loop: {name}: RMS {got[0]:.3g} {got[1]:.3g} rad, harness {want[0]:.3g} "
-      f"{want[1]:.3g}" + ("; " + "; ".join(bad) if bad else ""))
-sys.exit(1 if bad else 0)
+if c["fault_bits"] != 0 or c["link"]["saturated"] != 0:
+    sys.exit(f"fault bits 0x{c['fault_bits']:x}, limited torques {c['link']['saturated']}")
 EOF
+  "$py" tests/integration/canopen_conf.py "$name" "$work/$name/ctl" "$work/$name/sim" \
+    "$work/$name.dbc/ctl" "$work/$name.dbc/sim" | sed 's/^/test_canopen_closed_loop: /' ||
+    fail "$name: see the line above"
 done
-echo "test_canopen_closed_loop: the other scenarios $(wall_s "$t0") s"
+echo "test_canopen_closed_loop: the scenarios over CiA 402 and robot.dbc $(wall_s "$t0") s"
 echo "test_canopen_closed_loop: PASS"
