@@ -12,7 +12,7 @@
 # Checks: every bound is the test file's own, each stated in its docstring (per-cycle counts exact
 # in lockstep, the RPDO deadline to the cycle, the heartbeat's EMCY no sooner than its consumer
 # time, every object of the EDS read and written by SDO, the candump log decoded whole with the
-# DBC and its bus load exact); here: pytest exits 0 with 6 passed, none skipped or failed.
+# DBC and its bus load exact); here: pytest exits 0 with 7 passed, none skipped or failed.
 # Figures printed: VM boot time, guest script time, the tests' own figures (start-up time to
 # operation enabled, bus load, positions).
 # Environment: BUILD_DIR (default build), VCAN_FORCE_VM=1 (the VM even where the host has vcan),
@@ -23,7 +23,7 @@ make --no-print-directory BUILD="$build" static-can >"$work/build.log" 2>&1 ||
   { tail -20 "$work/build.log"; fail "make static-can failed"; }
 sim=$build/static/bin/host_sim
 is_static "$sim" || fail "$sim is not static (it has a program interpreter)"
-want=6  # the tests of test_canopen_drive.py that use the bus (all but the two file checks)
+want=7  # the tests of test_canopen_drive.py that use the bus (all but the two file checks)
 out=$work/out
 mkdir -p "$out"
 if vm_try_native vcanpy; then

@@ -40,6 +40,8 @@ Tests and their bounds:
     switch on disabled), a drive fault by SDO on node 2 (EMCY 0x2310, fault reaction active, fault,
     0x603F), fault reset and the enable sequence (EMCY "no error"), node 1 unaffected: the plant's
     input in each of those 9 cycles, and the transitions 11..15 counted once each;
+  - a second master: its SYNC repeating our counter (0x1019 = 240) is no cycle, counted, the plant
+    not stepped; its NMT stop is obeyed (no PDO after it, the plant's input off);
   - bad input: malformed SDOs (dlc 3, ccs 7, block download, toggle, timeout), unknown index and
     sub-index, wrong length, read-only, write-only, value range, mapping in operational, RPDOs of 3
     and 5 bytes (EMCY 0x8210, 0x8220), a SYNC with a byte (EMCY 0x8240, no cycle), NMT for nodes 3
@@ -613,6 +615,48 @@ def test_bad_input_is_answered_counted_and_never_moves_the_plant(drives):
     u = d.plant_u()
     assert len(u) == cycles + 1  # one plant period per accepted SYNC, none for the bad one
     assert all(u[c] == (15.0, -15.0) for c in range(c0 + 1, cycles + 1))
+
+
+def test_a_second_master_is_answered_counted_and_never_moves_the_plant(drives):
+    """A second master on the bus, after our master set the SYNC counter (0x1019 = 240 by SDO in
+    operational: allowed while 0x1006 = 0): its SYNC repeating our last counter (a replay, or a
+    second producer echoing it) is no cycle, counted in sync_repeated, the plant not stepped
+    (EXACT in lockstep: one plant period per accepted SYNC), our next SYNC with the next counter
+    is a cycle as usual; its NMT stop to every node is obeyed, as the profile says: no PDO after
+    it, and the next SYNC is a cycle with the plant's input off (counted in syncs_stopped). What the profile does not catch (a
+    second master's RPDO with other targets, or its own counter sequence) is docs/canopen.md's
+    "What protects this wire" table, not tested as protected."""
+    d = drives()
+    d.boot()
+    d.enable()
+    for n in d.nodes:
+        n.sdo[0x1019].raw = 240
+    c0 = d.cycles()
+    T = (120, -120)
+    for k in (1, 2):
+        d.step(T, sync=bytes([k]))
+    d.net.send_message(0x80, b"\x02")   # the second master: counter 2 again
+    d.settle()
+    assert d.cycles() == c0 + 2         # no TPDO answered it
+    r = d.step(T, sync=b"\x03")
+    assert r[0][1] == 120 and r[1][1] == -120
+    cycles = d.cycles()
+    m = d.tap.mark()
+    d.net.send_message(0x000, b"\x02\x00")  # the second master: NMT stop, every node
+    for n in d.nodes:
+        n.rpdo[1].transmit()
+    d.net.send_message(0x80, b"\x04")
+    d.settle()
+    assert not any(d.tap.of(i, m) for i in (0x181, 0x182, 0x281, 0x282))  # stopped: no PDO
+    st = d.stop()
+    co = st["canopen"]
+    assert co["cycles"] == cycles + 1 and co["syncs_not_cycles"] == 1
+    for n in co["drives"]:
+        assert n["sync_repeated"] == 1 and n["syncs_stopped"] == 1 and n["nmt"] == "stopped"
+    u = d.plant_u()
+    assert len(u) == cycles + 2  # one plant period per accepted SYNC: none for the replay
+    assert all(u[c] == (12.0, -12.0) for c in range(c0 + 1, cycles + 1))
+    assert u[cycles + 1] == (0.0, 0.0)  # the SYNC after the stop: input off
 
 
 def test_quick_stop_fault_and_fault_reset_through_the_pdos(drives):

@@ -23,6 +23,7 @@ not decode, or the log a line that is no frame (candump -d's DROPCOUNT: frames l
 """
 import re
 
+import can
 import canopen
 import cantools
 from cantools.database.can import Database, Message, Signal
@@ -30,7 +31,6 @@ from cantools.database.conversion import NamedSignalConversion
 
 from robot_bench import options
 from robot_bench.errors import ToolError
-from robot_bench.timing.buslogs import iter_candump
 
 NAME = "canopen-dbc"  # the subcommand (robot_bench/cli.py)
 DEFAULT_EDS = f"{options.TOP}/msgs/canopen/robot_drive.eds"
@@ -134,28 +134,28 @@ def parse_nodes(text):
 
 
 def decode_log(log, dbc):
-    """(frames per message name, the problems: [line text]) of a candump -L log against dbc."""
+    """(frames per message name, the problems: [text]) of a candump -L log against dbc: its frames
+    as python-can reads them, and candump -d's DROPCOUNT lines (frames the log lost)."""
     db = cantools.database.load_file(dbc)
     per, bad = {}, []
     with open(log, encoding="utf-8", errors="replace") as f:
-        for lineno, msg, dropped, err in iter_candump(f):
-            if msg is None:
-                bad.append(f"line {lineno}: " + (err or f"{dropped} frames dropped by candump"))
-                continue
-            try:
-                m = db.get_message_by_frame_id(msg.arbitration_id)
-            except KeyError:
-                bad.append(f"line {lineno}: id 0x{msg.arbitration_id:X}: not in the DBC")
-                continue
-            if len(msg.data) != m.length:
-                bad.append(f"line {lineno}: {m.name}: {len(msg.data)} bytes, the DBC's {m.length}")
-                continue
-            try:
-                m.decode(bytes(msg.data))
-            except (ValueError, cantools.database.errors.DecodeError) as exc:
-                bad.append(f"line {lineno}: id 0x{msg.arbitration_id:X} {bytes(msg.data).hex()}: {exc}")
-                continue
-            per[m.name] = per.get(m.name, 0) + 1
+        bad += [f"line {k}: {ln.strip()}" for k, ln in enumerate(f, 1) if "DROPCOUNT" in ln]
+    frames = [m for m in can.CanutilsLogReader(log)] if not bad else []
+    for k, msg in enumerate(frames, 1):
+        try:
+            m = db.get_message_by_frame_id(msg.arbitration_id)
+        except KeyError:
+            bad.append(f"frame {k}: id 0x{msg.arbitration_id:X}: not in the DBC")
+            continue
+        if len(msg.data) != m.length:
+            bad.append(f"frame {k}: {m.name}: {len(msg.data)} bytes, the DBC's {m.length}")
+            continue
+        try:
+            m.decode(bytes(msg.data))
+        except (ValueError, cantools.database.errors.DecodeError) as exc:
+            bad.append(f"frame {k}: id 0x{msg.arbitration_id:X} {bytes(msg.data).hex()}: {exc}")
+            continue
+        per[m.name] = per.get(m.name, 0) + 1
     return per, bad
 
 
@@ -172,7 +172,7 @@ def main(argv=None):
     if a.decode:
         try:
             per, bad = decode_log(a.decode, a.dbc)
-        except OSError as exc:
+        except (OSError, ValueError) as exc:  # unreadable, or a line python-can cannot read
             raise ToolError(f"{a.decode}: {exc}", 1)
         print(f"canopen-dbc: {a.decode}: {sum(per.values())} frames decoded with {a.dbc} ("
               + ", ".join(f"{k} {v}" for k, v in sorted(per.items())) + ")"
