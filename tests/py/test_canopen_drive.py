@@ -1,14 +1,17 @@
 """host_sim serve as two CiA 402 drives (canopen+slcan://, msgs/canopen/co_drive.h) against python
 `canopen` 2.4.1 as the master, code the bench did not write: its BaseNode402 with the shipped EDS,
 its SDO client and PDO maps, over python-can's `slcan` interface on socket://127.0.0.1:PORT (host_sim
-listens: ?listen=1). The simulator runs in lockstep (one plant period per SYNC cycle), so every
-period count below is EXACT whatever the machine's load; waits for an answer are generous (5 s)
+listens: ?listen=1), or with CANOPEN_SOCKETCAN=IF over python-can's socketcan interface on IF
+(tests/integration/test_canopen_py_vm.sh, in the CAN test VM). The simulator runs in lockstep
+(one plant period per SYNC cycle), so every period count below is EXACT whatever the machine's load; waits for an answer are generous (5 s)
 and fail only when the answer never comes. Wall-clock bounds appear once (the heartbeat), as a
 lower bound that no delay can break and an upper bound 5 s wide.
 
 Tests and their bounds:
   - the EDS is bin/co_eds's output (the drive's table) byte for byte, and python canopen imports it
-    with no warning and no log record at WARNING or above; 48 objects;
+    with no warning and no log record at WARNING or above; 48 objects; both DBCs are the
+    generator's output, and its --decode fails a log with a frame of the wrong length or an id
+    the DBC lacks;
   - start-up as a master does it (reset communication, boot-up of both, identity and 0x6502 checks,
     configuration, PDO remap by SDO in pre-operational, NMT start, BaseNode402 to operation enabled
     in CST): every object of the EDS read by SDO equals its EDS default (live values: their state),
@@ -37,6 +40,8 @@ Tests and their bounds:
     switch on disabled), a drive fault by SDO on node 2 (EMCY 0x2310, fault reaction active, fault,
     0x603F), fault reset and the enable sequence (EMCY "no error"), node 1 unaffected: the plant's
     input in each of those 9 cycles, and the transitions 11..15 counted once each;
+  - a second master: its SYNC repeating our counter (0x1019 = 240) is no cycle, counted, the plant
+    not stepped; its NMT stop is obeyed (no PDO after it, the plant's input off);
   - bad input: malformed SDOs (dlc 3, ccs 7, block download, toggle, timeout), unknown index and
     sub-index, wrong length, read-only, write-only, value range, mapping in operational, RPDOs of 3
     and 5 bytes (EMCY 0x8210, 0x8220), a SYNC with a byte (EMCY 0x8240, no cycle), NMT for nodes 3
@@ -72,10 +77,15 @@ BUILD = os.environ.get("BUILD_DIR", "build")
 B = os.path.join(TOP, BUILD, "bin")
 EDS = os.path.join(TOP, "msgs", "canopen", "robot_drive.eds")
 DBC = os.path.join(TOP, "msgs", "canopen", "robot_drive.dbc")
+DBC_MASTER = os.path.join(TOP, "msgs", "canopen", "robot_drive_master.dbc")
 SCENARIO = "scenarios/p8_12.ini"  # the two-link arm, torque drive
 WAIT_S = 5.0      # the longest wait for an answer that must come
 MASTER = 0x7F     # the master's node id (its heartbeat 0x77F)
 RATED_NM = 100.0  # 0x6076 default, 100000 mN m
+# CANOPEN_SOCKETCAN=IF: the same tests over real SocketCAN (python-can's socketcan interface on IF,
+# host_sim serve --link canopen+socketcan://IF) with the binaries already in BUILD/bin (no make):
+# how tests/integration/test_canopen_py_vm.sh runs them in the CAN test VM.
+SOCKETCAN = os.environ.get("CANOPEN_SOCKETCAN", "")
 
 
 def free_port():
@@ -86,7 +96,8 @@ def free_port():
 
 @pytest.fixture(scope="module")
 def bins():
-    make_bins("host_sim", "co_eds")
+    if not SOCKETCAN:
+        make_bins("host_sim", "co_eds")
 
 
 class Tap:
@@ -150,12 +161,16 @@ class Drives:
     def __init__(self, out, log=None):
         port = free_port()
         self.out = out
+        link = (f"canopen+socketcan://{SOCKETCAN}" if SOCKETCAN else
+                f"canopen+slcan://tcp:127.0.0.1:{port}?listen=1&wait_s=20")
         self.sim = subprocess.Popen(
             [os.path.join(B, "host_sim"), "serve", "--scenario", SCENARIO, "--mode", "lockstep",
              "--duration", "3600", "--set", "arm2.g_m_s2=0", "--out", out, "--quiet", "--link",
-             f"canopen+slcan://tcp:127.0.0.1:{port}?listen=1&wait_s=20"], cwd=TOP,
-            stderr=subprocess.PIPE, text=True)
-        self.bus = pil_client.open_bus(f"socket://127.0.0.1:{port}", 20.0)
+             link], cwd=TOP, stderr=subprocess.PIPE, text=True)
+        if SOCKETCAN:
+            self.bus = can.Bus(interface="socketcan", channel=SOCKETCAN)
+        else:
+            self.bus = pil_client.open_bus(f"socket://127.0.0.1:{port}", 20.0)
         self.log = None
         if log is not None:  # every frame both ways, candump -L
             self.log = LockedLog(log)
@@ -182,10 +197,19 @@ class Drives:
 
     # ---------------------------------------------------------------- start-up
     def boot(self):
-        m = self.tap.mark()
-        self.net.nmt.send_command(0x82)  # reset communication, every node
-        assert self.tap.wait(lambda: all(any(d == b"\x00" for _, d, _ in self.tap.of(0x700 + i, m))
-                                         for i in (1, 2))), "no boot-up from both drives"
+        """NMT reset communication until both drives answer with their boot-up: once over SLCAN
+        (host_sim has accepted the connection), again every second over SocketCAN (the simulator
+        may not have bound its socket yet when the first goes out), WAIT_S in all."""
+        deadline = time.monotonic() + WAIT_S
+        while True:
+            m = self.tap.mark()
+            self.net.nmt.send_command(0x82)  # reset communication, every node
+            left = deadline - time.monotonic()
+            got = self.tap.wait(lambda: all(any(d == b"\x00" for _, d, _ in self.tap.of(0x700 + i, m))
+                                            for i in (1, 2)), min(left, 1.0) if SOCKETCAN else left)
+            if got or time.monotonic() >= deadline:
+                break
+        assert got, "no boot-up from both drives"
 
     def enable(self, sdo_writes=()):
         """The start-up: the writes (index, sub, value) on both nodes, the mapping read back, NMT
@@ -312,10 +336,19 @@ def test_eds_is_the_tables_and_loads_without_warnings(bins, caplog):
 
 
 def test_dbc_is_generated_from_the_eds(tmp_path):
-    out = str(tmp_path / "x.dbc")
-    assert canopen_dbc.main(["--out", out]) == 0
-    with open(out) as f, open(DBC) as g:
-        assert f.read() == g.read(), "msgs/canopen/robot_drive.dbc is stale: robot-bench canopen-dbc"
+    """Both shipped DBCs are the generator's output (the EDS's default mapping, and the bench
+    master's layout, which differs in TPDO2), and a log with a frame the DBC lacks fails --decode."""
+    for layout, shipped in (("eds", DBC), ("master", DBC_MASTER)):
+        out = str(tmp_path / f"{layout}.dbc")
+        assert canopen_dbc.main(["--out", out, "--layout", layout]) == 0
+        with open(out) as f, open(shipped) as g:
+            assert f.read() == g.read(), f"{shipped} is stale: robot-bench canopen-dbc --layout {layout}"
+    log = tmp_path / "x.log"
+    log.write_text("(1.0) can0 080#\n(1.1) can0 282#1100000022000000\n(1.2) can0 77F#05\n")
+    assert canopen_dbc.main(["--decode", str(log), "--dbc", DBC_MASTER]) == 0
+    assert canopen_dbc.main(["--decode", str(log), "--dbc", DBC]) == 1  # TPDO2 is 4 bytes there
+    log.write_text("(1.0) can0 7FE#05\n")
+    assert canopen_dbc.main(["--decode", str(log), "--dbc", DBC_MASTER]) == 1  # not in the DBC
 
 
 def read_every_object(n):
@@ -582,6 +615,48 @@ def test_bad_input_is_answered_counted_and_never_moves_the_plant(drives):
     u = d.plant_u()
     assert len(u) == cycles + 1  # one plant period per accepted SYNC, none for the bad one
     assert all(u[c] == (15.0, -15.0) for c in range(c0 + 1, cycles + 1))
+
+
+def test_a_second_master_is_answered_counted_and_never_moves_the_plant(drives):
+    """A second master on the bus, after our master set the SYNC counter (0x1019 = 240 by SDO in
+    operational: allowed while 0x1006 = 0): its SYNC repeating our last counter (a replay, or a
+    second producer echoing it) is no cycle, counted in sync_repeated, the plant not stepped
+    (EXACT in lockstep: one plant period per accepted SYNC), our next SYNC with the next counter
+    is a cycle as usual; its NMT stop to every node is obeyed, as the profile says: no PDO after
+    it, and the next SYNC is a cycle with the plant's input off (counted in syncs_stopped). What the profile does not catch (a
+    second master's RPDO with other targets, or its own counter sequence) is docs/canopen.md's
+    "What protects this wire" table, not tested as protected."""
+    d = drives()
+    d.boot()
+    d.enable()
+    for n in d.nodes:
+        n.sdo[0x1019].raw = 240
+    c0 = d.cycles()
+    T = (120, -120)
+    for k in (1, 2):
+        d.step(T, sync=bytes([k]))
+    d.net.send_message(0x80, b"\x02")   # the second master: counter 2 again
+    d.settle()
+    assert d.cycles() == c0 + 2         # no TPDO answered it
+    r = d.step(T, sync=b"\x03")
+    assert r[0][1] == 120 and r[1][1] == -120
+    cycles = d.cycles()
+    m = d.tap.mark()
+    d.net.send_message(0x000, b"\x02\x00")  # the second master: NMT stop, every node
+    for n in d.nodes:
+        n.rpdo[1].transmit()
+    d.net.send_message(0x80, b"\x04")
+    d.settle()
+    assert not any(d.tap.of(i, m) for i in (0x181, 0x182, 0x281, 0x282))  # stopped: no PDO
+    st = d.stop()
+    co = st["canopen"]
+    assert co["cycles"] == cycles + 1 and co["syncs_not_cycles"] == 1
+    for n in co["drives"]:
+        assert n["sync_repeated"] == 1 and n["syncs_stopped"] == 1 and n["nmt"] == "stopped"
+    u = d.plant_u()
+    assert len(u) == cycles + 2  # one plant period per accepted SYNC: none for the replay
+    assert all(u[c] == (12.0, -12.0) for c in range(c0 + 1, cycles + 1))
+    assert u[cycles + 1] == (0.0, 0.0)  # the SYNC after the stop: input off
 
 
 def test_quick_stop_fault_and_fault_reset_through_the_pdos(drives):
