@@ -416,7 +416,8 @@ STATIC_DIR := $(BUILD)/static
 STATIC_CFLAGS := -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(WARN) $(OPT) $(INC) \
                  $(INIH_CFLAGS) -DLINK_NO_LCM -MMD -MP
 sobj = $(patsubst %.c,$(STATIC_DIR)/obj/%.o,$(1))
-STATIC_LIBS := $(INIH_LIBS) -lm
+# libsodium: the CAN tag (#auth=, msgs/link/link_auth.c) is in the link layer of every build
+STATIC_LIBS := $(INIH_LIBS) $(or $(SODIUM_LIBS),-lsodium) -lm
 STATIC_BINS := $(if $(wildcard firmware/port/linux/main.c),$(STATIC_DIR)/bin/controller) \
                $(if $(wildcard host_sim/main.c),$(STATIC_DIR)/bin/host_sim) \
                $(if $(wildcard tools/vm/harness_can.c),$(STATIC_DIR)/bin/harness_can)

@@ -70,8 +70,10 @@ typedef enum {
     can_codec_complete = 1,   /**< frame accepted and a message was written to *out */
     can_codec_rejected = 2,   /**< E2E check failed (status says why) or bad dlc; frame dropped */
     can_codec_not_ours = 3,   /**< id is not one this receiver decodes; nothing changed */
-    can_codec_other_count = 4 /**< CAN FD (msgs/can_fd_codec.h): a well-formed frame of this
+    can_codec_other_count = 4, /**< CAN FD (msgs/can_fd_codec.h): a well-formed frame of this
                                    direction for another joint count; nothing changed */
+    can_codec_bad_mac = 5      /**< CAN FD, authenticated receiver: a frame of its kind with a
+                                   wrong or missing MAC; counted in bad_mac, nothing else changed */
 } can_codec_result_t;
 
 /** Error / event counters of a codec instance (never cleared; wrap at 2^32). */

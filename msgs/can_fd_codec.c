@@ -13,109 +13,159 @@ typedef char check_fd_ids[(ROBOT_FD_CMD_N1_FRAME_ID == 0xC1u && ROBOT_FD_CMD_N3_
                            ROBOT_FD_STATE_N4_FRAME_ID == 0xD4u) ? 1 : -1];
 typedef char check_fd_max[(WIRE_MAX_JOINTS == 4 && ROBOT_FD_STATE_N4_LENGTH <= CAN_FD_MAX_LEN) ? 1 : -1];
 
-/* Per joint count 0..WIRE_MAX_JOINTS: ids and lengths (0: not carried in FD frames). */
-static const uint32_t cmd_ids[WIRE_MAX_JOINTS + 1] = {0u, ROBOT_FD_CMD_N1_FRAME_ID, 0u,
-                                                      ROBOT_FD_CMD_N3_FRAME_ID, ROBOT_FD_CMD_N4_FRAME_ID};
-static const uint32_t state_ids[WIRE_MAX_JOINTS + 1] = {0u, ROBOT_FD_STATE_N1_FRAME_ID, 0u,
-                                                        ROBOT_FD_STATE_N3_FRAME_ID,
-                                                        ROBOT_FD_STATE_N4_FRAME_ID};
-static const uint8_t cmd_lens[WIRE_MAX_JOINTS + 1] = {0u, ROBOT_FD_CMD_N1_LENGTH, 0u,
-                                                      ROBOT_FD_CMD_N3_LENGTH, ROBOT_FD_CMD_N4_LENGTH};
-static const uint8_t state_lens[WIRE_MAX_JOINTS + 1] = {0u, ROBOT_FD_STATE_N1_LENGTH, 0u,
-                                                        ROBOT_FD_STATE_N3_LENGTH,
-                                                        ROBOT_FD_STATE_N4_LENGTH};
+typedef char check_fd_auth_ids[(ROBOT_FD_CMD_A1_FRAME_ID == 0xE1u && ROBOT_FD_CMD_A4_FRAME_ID == 0xE4u &&
+                                ROBOT_FD_STATE_A1_FRAME_ID == 0xF1u &&
+                                ROBOT_FD_STATE_A4_FRAME_ID == 0xF4u &&
+                                ROBOT_FD_STATE_A4_LENGTH <= CAN_FD_MAX_LEN) ? 1 : -1];
+
+/* Per kind (0 commands, 1 states) and joint count 0..WIRE_MAX_JOINTS: ids and lengths (0: not
+ * carried), unauthenticated [0] and authenticated [1]. */
+static const uint32_t ids[2][2][WIRE_MAX_JOINTS + 1] = {
+    {{0u, ROBOT_FD_CMD_N1_FRAME_ID, 0u, ROBOT_FD_CMD_N3_FRAME_ID, ROBOT_FD_CMD_N4_FRAME_ID},
+     {0u, ROBOT_FD_STATE_N1_FRAME_ID, 0u, ROBOT_FD_STATE_N3_FRAME_ID, ROBOT_FD_STATE_N4_FRAME_ID}},
+    {{0u, ROBOT_FD_CMD_A1_FRAME_ID, ROBOT_FD_CMD_A2_FRAME_ID, ROBOT_FD_CMD_A3_FRAME_ID,
+      ROBOT_FD_CMD_A4_FRAME_ID},
+     {0u, ROBOT_FD_STATE_A1_FRAME_ID, ROBOT_FD_STATE_A2_FRAME_ID, ROBOT_FD_STATE_A3_FRAME_ID,
+      ROBOT_FD_STATE_A4_FRAME_ID}}};
+static const uint8_t lens[2][2][WIRE_MAX_JOINTS + 1] = {
+    {{0u, ROBOT_FD_CMD_N1_LENGTH, 0u, ROBOT_FD_CMD_N3_LENGTH, ROBOT_FD_CMD_N4_LENGTH},
+     {0u, ROBOT_FD_STATE_N1_LENGTH, 0u, ROBOT_FD_STATE_N3_LENGTH, ROBOT_FD_STATE_N4_LENGTH}},
+    {{0u, ROBOT_FD_CMD_A1_LENGTH, ROBOT_FD_CMD_A2_LENGTH, ROBOT_FD_CMD_A3_LENGTH,
+      ROBOT_FD_CMD_A4_LENGTH},
+     {0u, ROBOT_FD_STATE_A1_LENGTH, ROBOT_FD_STATE_A2_LENGTH, ROBOT_FD_STATE_A3_LENGTH,
+      ROBOT_FD_STATE_A4_LENGTH}}};
+
+enum { kind_cmd = 0, kind_state = 1 };
+
+/* The MAC fits after the signals of every authenticated frame (fd_dbc.py: the smallest CAN FD
+ * length of signals + CAN_FD_TAG_LEN). */
+typedef char check_fd_auth_room[(ROBOT_FD_CMD_A1_LENGTH >= 12u + CAN_FD_TAG_LEN &&
+                                 ROBOT_FD_CMD_A2_LENGTH >= 16u + CAN_FD_TAG_LEN &&
+                                 ROBOT_FD_CMD_A3_LENGTH >= 20u + CAN_FD_TAG_LEN &&
+                                 ROBOT_FD_CMD_A4_LENGTH >= 24u + CAN_FD_TAG_LEN &&
+                                 ROBOT_FD_STATE_A1_LENGTH >= 21u + CAN_FD_TAG_LEN &&
+                                 ROBOT_FD_STATE_A2_LENGTH >= 25u + CAN_FD_TAG_LEN &&
+                                 ROBOT_FD_STATE_A3_LENGTH >= 29u + CAN_FD_TAG_LEN &&
+                                 ROBOT_FD_STATE_A4_LENGTH >= 33u + CAN_FD_TAG_LEN) ? 1 : -1];
+
+static uint32_t id_of(int auth, int kind, unsigned n)
+{
+    return n <= (unsigned)WIRE_MAX_JOINTS ? ids[auth != 0][kind][n] : 0u;
+}
+
+static unsigned len_of(int auth, int kind, unsigned n)
+{
+    return id_of(auth, kind, n) != 0u ? lens[auth != 0][kind][n] : 0u;
+}
 
 int can_fd_carries(unsigned n_joints)
 {
-    return n_joints <= (unsigned)WIRE_MAX_JOINTS && cmd_ids[n_joints] != 0u;
+    return id_of(0, kind_cmd, n_joints) != 0u;
 }
 
-uint32_t can_fd_cmd_id(unsigned n_joints)
-{
-    return can_fd_carries(n_joints) ? cmd_ids[n_joints] : 0u;
-}
+uint32_t can_fd_cmd_id(unsigned n_joints) { return id_of(0, kind_cmd, n_joints); }
+uint32_t can_fd_state_id(unsigned n_joints) { return id_of(0, kind_state, n_joints); }
+unsigned can_fd_cmd_len(unsigned n_joints) { return len_of(0, kind_cmd, n_joints); }
+unsigned can_fd_state_len(unsigned n_joints) { return len_of(0, kind_state, n_joints); }
+uint32_t can_fd_auth_cmd_id(unsigned n_joints) { return id_of(1, kind_cmd, n_joints); }
+uint32_t can_fd_auth_state_id(unsigned n_joints) { return id_of(1, kind_state, n_joints); }
+unsigned can_fd_auth_cmd_len(unsigned n_joints) { return len_of(1, kind_cmd, n_joints); }
+unsigned can_fd_auth_state_len(unsigned n_joints) { return len_of(1, kind_state, n_joints); }
 
-uint32_t can_fd_state_id(unsigned n_joints)
-{
-    return can_fd_carries(n_joints) ? state_ids[n_joints] : 0u;
-}
-
-unsigned can_fd_cmd_len(unsigned n_joints)
-{
-    return can_fd_carries(n_joints) ? cmd_lens[n_joints] : 0u;
-}
-
-unsigned can_fd_state_len(unsigned n_joints)
-{
-    return can_fd_carries(n_joints) ? state_lens[n_joints] : 0u;
-}
-
-static unsigned count_of(const uint32_t *ids, uint32_t id)
+static unsigned count_of(int auth, int kind, uint32_t id)
 {
     unsigned n;
     for (n = 1u; n <= (unsigned)WIRE_MAX_JOINTS; n++) {
-        if (ids[n] != 0u && ids[n] == id) {
+        if (id_of(auth, kind, n) != 0u && id_of(auth, kind, n) == id) {
             return n;
         }
     }
     return 0u;
 }
 
-unsigned can_fd_cmd_count_of(uint32_t id)
-{
-    return count_of(cmd_ids, id);
-}
-
-unsigned can_fd_state_count_of(uint32_t id)
-{
-    return count_of(state_ids, id);
-}
+unsigned can_fd_cmd_count_of(uint32_t id) { return count_of(0, kind_cmd, id); }
+unsigned can_fd_state_count_of(uint32_t id) { return count_of(0, kind_state, id); }
+unsigned can_fd_auth_cmd_count_of(uint32_t id) { return count_of(1, kind_cmd, id); }
+unsigned can_fd_auth_state_count_of(uint32_t id) { return count_of(1, kind_state, id); }
 
 static void err_zero(can_codec_err_t *err)
 {
     memset(err, 0, sizeof *err);
 }
 
-static int tx_init(can_fd_tx_t *self, unsigned n, uint32_t id, e2e_profile_t profile)
+static int tx_init(can_fd_tx_t *self, unsigned n, int kind, e2e_profile_t profile,
+                   const can_fd_mac_t *mac)
 {
+    const uint32_t id = id_of(mac != NULL, kind, n);
     err_zero(&self->err);
     self->n_joints = (uint8_t)n;
-    return (e2e_tx_init_profile(&self->e2e, profile, (uint16_t)id) != 0 || !can_fd_carries(n)) ? -1 : 0;
+    self->mac = mac;
+    return (e2e_tx_init_profile(&self->e2e, profile, (uint16_t)id) != 0 || id == 0u ||
+            (mac != NULL && mac->mac64 == NULL)) ? -1 : 0;
 }
 
-static int rx_init(can_fd_rx_t *self, unsigned n, uint32_t id, e2e_profile_t profile, uint8_t max_delta)
+static int rx_init(can_fd_rx_t *self, unsigned n, int kind, e2e_profile_t profile, uint8_t max_delta,
+                   const can_fd_mac_t *mac)
 {
+    const uint32_t id = id_of(mac != NULL, kind, n);
     memset(self, 0, sizeof *self);
     self->n_joints = (uint8_t)n;
-    return (e2e_rx_init_profile(&self->e2e, profile, (uint16_t)id, max_delta) != 0 ||
-            !can_fd_carries(n)) ? -1 : 0;
+    self->state = (uint8_t)kind;
+    self->mac = mac;
+    return (e2e_rx_init_profile(&self->e2e, profile, (uint16_t)id, max_delta) != 0 || id == 0u ||
+            (mac != NULL && mac->mac64 == NULL)) ? -1 : 0;
 }
 
 int can_fd_cmd_tx_init(can_fd_tx_t *self, unsigned n_joints, e2e_profile_t profile)
 {
-    return tx_init(self, n_joints, can_fd_cmd_id(n_joints), profile);
+    return tx_init(self, n_joints, kind_cmd, profile, NULL);
 }
 
 int can_fd_state_tx_init(can_fd_tx_t *self, unsigned n_joints, e2e_profile_t profile)
 {
-    return tx_init(self, n_joints, can_fd_state_id(n_joints), profile);
+    return tx_init(self, n_joints, kind_state, profile, NULL);
 }
 
 int can_fd_cmd_rx_init(can_fd_rx_t *self, unsigned n_joints, e2e_profile_t profile,
                        uint8_t max_delta_counter)
 {
-    return rx_init(self, n_joints, can_fd_cmd_id(n_joints), profile, max_delta_counter);
+    return rx_init(self, n_joints, kind_cmd, profile, max_delta_counter, NULL);
 }
 
 int can_fd_state_rx_init(can_fd_rx_t *self, unsigned n_joints, e2e_profile_t profile,
                          uint8_t max_delta_counter)
 {
-    return rx_init(self, n_joints, can_fd_state_id(n_joints), profile, max_delta_counter);
+    return rx_init(self, n_joints, kind_state, profile, max_delta_counter, NULL);
+}
+
+int can_fd_cmd_tx_init_auth(can_fd_tx_t *self, unsigned n_joints, e2e_profile_t profile,
+                            const can_fd_mac_t *mac)
+{
+    return tx_init(self, n_joints, kind_cmd, profile, mac);
+}
+
+int can_fd_state_tx_init_auth(can_fd_tx_t *self, unsigned n_joints, e2e_profile_t profile,
+                              const can_fd_mac_t *mac)
+{
+    return tx_init(self, n_joints, kind_state, profile, mac);
+}
+
+int can_fd_cmd_rx_init_auth(can_fd_rx_t *self, unsigned n_joints, e2e_profile_t profile,
+                            uint8_t max_delta_counter, const can_fd_mac_t *mac)
+{
+    return rx_init(self, n_joints, kind_cmd, profile, max_delta_counter, mac);
+}
+
+int can_fd_state_rx_init_auth(can_fd_rx_t *self, unsigned n_joints, e2e_profile_t profile,
+                              uint8_t max_delta_counter, const can_fd_mac_t *mac)
+{
+    return rx_init(self, n_joints, kind_state, profile, max_delta_counter, mac);
 }
 
 /* E2E over a frame longer than a classic one, as e2e_p01/p02_protect and _check do over 8 bytes:
  * the CRC of the profile over (data id, bytes 1..len-1) (Profile 1: id low, id high first;
- * Profile 2: DataIDList[counter], the id's low byte, last), the counter in byte 1 bits 0-3. */
+ * Profile 2: DataIDList[counter], the id's low byte, last), the counter in byte 1 bits 0-3.
+ * len: the bytes covered (an authenticated frame's length less its MAC). */
 static uint8_t fd_crc(e2e_profile_t profile, uint16_t data_id, const uint8_t *data, unsigned len)
 {
     uint8_t buf[CAN_FD_MAX_LEN + 2u];
@@ -131,16 +181,113 @@ static uint8_t fd_crc(e2e_profile_t profile, uint16_t data_id, const uint8_t *da
     return e2e_crc8_h2f(buf, len);
 }
 
+/* The bytes the CRC covers in a frame of this id and length (the MAC excluded). */
+static unsigned crc_span(uint32_t id, unsigned len)
+{
+    const int auth = count_of(1, kind_cmd, id) != 0u || count_of(1, kind_state, id) != 0u;
+    return auth ? len - CAN_FD_TAG_LEN : len;
+}
+
 static void protect(e2e_tx_t *e2e, can_fd_frame_t *f)
 {
     const uint8_t counter = e2e_tx_next_counter(e2e);
     f->data[1] = (uint8_t)((f->data[1] & 0xF0u) | (counter & 0x0Fu));
-    f->data[0] = fd_crc((e2e_profile_t)e2e->profile, e2e->data_id, f->data, f->len);
+    f->data[0] = fd_crc((e2e_profile_t)e2e->profile, e2e->data_id, f->data, crc_span(f->id, f->len));
 }
 
 static int crc_ok(e2e_profile_t profile, uint32_t id, const can_fd_frame_t *f, unsigned len)
 {
-    return f->len == len && len >= 2u && fd_crc(profile, (uint16_t)id, f->data, len) == f->data[0];
+    return f->len == len && len >= 2u &&
+           fd_crc(profile, (uint16_t)id, f->data, crc_span(id, len)) == f->data[0];
+}
+
+int can_fd_frame_crc_ok(e2e_profile_t profile, const can_fd_frame_t *f)
+{
+    int auth, kind;
+    for (auth = 0; auth < 2; auth++) {
+        for (kind = kind_cmd; kind <= kind_state; kind++) {
+            const unsigned n = count_of(auth, kind, f->id);
+            if (n != 0u) {
+                return crc_ok(profile, f->id, f, len_of(auth, kind, n));
+            }
+        }
+    }
+    return 0;
+}
+
+/* The freshness value of an authenticated frame (can_fd_codec.h): a command's seq (bytes 2..5),
+ * a state's cmd_seq (low 16 bits in bytes 3..4) extended against ref when have_ref. */
+static uint32_t freshness(int kind, const can_fd_frame_t *f, uint32_t ref, int have_ref)
+{
+    if (kind == kind_cmd) {
+        return (uint32_t)f->data[2] | ((uint32_t)f->data[3] << 8) | ((uint32_t)f->data[4] << 16) |
+               ((uint32_t)f->data[5] << 24);
+    }
+    {
+        const uint16_t low = (uint16_t)((unsigned)f->data[3] | ((unsigned)f->data[4] << 8));
+        return have_ref ? can_codec_extend_u16(low, ref) : low;
+    }
+}
+
+/* The full MAC of f (its length set, the MAC bytes excluded) with freshness value fv. */
+static void mac_of(const can_fd_mac_t *mac, const can_fd_frame_t *f, uint32_t fv,
+                   uint8_t out[CAN_FD_MAC_LEN])
+{
+    uint8_t buf[3u + CAN_FD_MAX_LEN + 4u];
+    const unsigned n = f->len - CAN_FD_TAG_LEN;
+    buf[0] = (uint8_t)(f->id & 0xFFu);
+    buf[1] = (uint8_t)((f->id >> 8) & 0x07u);
+    buf[2] = f->len;
+    memcpy(&buf[3], f->data, n);
+    buf[3u + n] = (uint8_t)(fv & 0xFFu);
+    buf[4u + n] = (uint8_t)((fv >> 8) & 0xFFu);
+    buf[5u + n] = (uint8_t)((fv >> 16) & 0xFFu);
+    buf[6u + n] = (uint8_t)(fv >> 24);
+    mac->mac64(mac->key, buf, (size_t)n + 7u, out);
+}
+
+/* 1 when f's last CAN_FD_TAG_LEN bytes are the truncated MAC for fv; the comparison takes the same
+ * time whatever the bytes (no early exit). */
+static int mac_matches(const can_fd_mac_t *mac, const can_fd_frame_t *f, uint32_t fv)
+{
+    uint8_t full[CAN_FD_MAC_LEN];
+    unsigned k, diff = 0u;
+    mac_of(mac, f, fv, full);
+    for (k = 0u; k < CAN_FD_TAG_LEN; k++) {
+        diff |= (unsigned)(full[k] ^ f->data[f->len - CAN_FD_TAG_LEN + k]);
+    }
+    return diff == 0u;
+}
+
+int can_fd_tag_ok(const can_fd_mac_t *mac, const can_fd_frame_t *f, uint32_t seq_ref)
+{
+    int kind;
+    for (kind = kind_cmd; kind <= kind_state; kind++) {
+        const unsigned n = count_of(1, kind, f->id);
+        if (n != 0u) {
+            return mac != NULL && f->len == len_of(1, kind, n) &&
+                   mac_matches(mac, f, freshness(kind, f, seq_ref, 1));
+        }
+    }
+    return 0;
+}
+
+/* The sender's last step: E2E, then the MAC over it (fv the message's freshness value). */
+static void seal(can_fd_tx_t *self, can_fd_frame_t *f, uint32_t fv)
+{
+    protect(&self->e2e, f);
+    if (self->mac != NULL) {
+        uint8_t full[CAN_FD_MAC_LEN];
+        mac_of(self->mac, f, fv, full);
+        memcpy(&f->data[f->len - CAN_FD_TAG_LEN], full, CAN_FD_TAG_LEN);
+    }
+}
+
+/* Bytes of the signals of n joints (the 4-joint layout's first bytes; fd_dbc.py CMD_HEAD,
+ * STATE_HEAD, JOINT_BYTES): the rest of a frame is zero, the MAC excepted. */
+static unsigned payload_len(int kind, unsigned n)
+{
+    return (kind == kind_cmd ? 8u : 17u) + 4u * n;
 }
 
 void can_fd_cmd_encode(can_fd_tx_t *self, const wire_cmd_t *cmd, can_fd_frame_t *out)
@@ -168,10 +315,11 @@ void can_fd_cmd_encode(can_fd_tx_t *self, const wire_cmd_t *cmd, can_fd_frame_t 
     }
     memset(out, 0, sizeof *out);
     (void)robot_fd_cmd_n4_pack(out->data, &m, sizeof out->data);
-    out->id = can_fd_cmd_id(self->n_joints);
-    out->len = (uint8_t)can_fd_cmd_len(self->n_joints);
-    memset(&out->data[out->len], 0, CAN_FD_MAX_LEN - out->len);
-    protect(&self->e2e, out);
+    out->id = id_of(self->mac != NULL, kind_cmd, self->n_joints);
+    out->len = (uint8_t)len_of(self->mac != NULL, kind_cmd, self->n_joints);
+    memset(&out->data[payload_len(kind_cmd, self->n_joints)], 0,
+           CAN_FD_MAX_LEN - payload_len(kind_cmd, self->n_joints));
+    seal(self, out, cmd->seq);
 }
 
 void can_fd_state_encode(can_fd_tx_t *self, const wire_state_t *state, can_fd_frame_t *out)
@@ -206,10 +354,11 @@ void can_fd_state_encode(can_fd_tx_t *self, const wire_state_t *state, can_fd_fr
     }
     memset(out, 0, sizeof *out);
     (void)robot_fd_state_n4_pack(out->data, &m, sizeof out->data);
-    out->id = can_fd_state_id(self->n_joints);
-    out->len = (uint8_t)can_fd_state_len(self->n_joints);
-    memset(&out->data[out->len], 0, CAN_FD_MAX_LEN - out->len);
-    protect(&self->e2e, out);
+    out->id = id_of(self->mac != NULL, kind_state, self->n_joints);
+    out->len = (uint8_t)len_of(self->mac != NULL, kind_state, self->n_joints);
+    memset(&out->data[payload_len(kind_state, self->n_joints)], 0,
+           CAN_FD_MAX_LEN - payload_len(kind_state, self->n_joints));
+    seal(self, out, state->cmd_seq);
 }
 
 void can_fd_state_rx_set_cmd_seq_ref(can_fd_rx_t *self, uint32_t cmd_seq_ref)
@@ -218,38 +367,65 @@ void can_fd_state_rx_set_cmd_seq_ref(can_fd_rx_t *self, uint32_t cmd_seq_ref)
     self->have_seq_ref = 1u;
 }
 
-/* The checks both directions make before unpacking: whose frame, its length and E2E. The frame's
- * bytes from its length on are taken as 0 (its layout is the 4-joint one's first bytes). */
-static can_codec_result_t judge(can_fd_rx_t *self, const uint32_t *ids, const uint8_t *lens,
-                                const can_fd_frame_t *frame, uint8_t *buf, e2e_status_t *status)
+/* A repeated counter with other bytes than the last usable frame: a second sender. */
+static int frame_differs(const can_fd_rx_t *self, const can_fd_frame_t *f)
 {
-    const unsigned other = count_of(ids, frame->id);
+    return self->have_last_frame != 0u &&
+           (f->len != self->last_len || memcmp(f->data, self->last_data, f->len) != 0);
+}
+
+/* The checks both directions make before unpacking: whose frame, its length, its MAC
+ * (authenticated) and E2E. The frame's bytes from the end of its signals on are taken as 0 (its
+ * layout is the 4-joint one's first bytes). */
+static can_codec_result_t judge(can_fd_rx_t *self, const can_fd_frame_t *frame, uint8_t *buf,
+                                e2e_status_t *status)
+{
+    const int kind = self->state != 0u ? kind_state : kind_cmd;
+    const int auth = self->mac != NULL;
+    const unsigned other = count_of(auth, kind, frame->id);
+    const unsigned len = len_of(auth, kind, self->n_joints);
     e2e_status_t st;
     if (other == 0u) {
+        if (auth && count_of(0, kind, frame->id) != 0u) {
+            self->bad_mac++; /* an unauthenticated frame of its kind: no MAC */
+            return can_codec_bad_mac;
+        }
         return can_codec_not_ours;
     }
     if (other != self->n_joints) {
-        if (!crc_ok((e2e_profile_t)self->e2e.profile, frame->id, frame, lens[other])) {
+        if (!crc_ok((e2e_profile_t)self->e2e.profile, frame->id, frame, len_of(auth, kind, other))) {
             return can_codec_not_ours;
         }
         self->other_count++;
         return can_codec_other_count;
     }
-    if (frame->len != lens[other] || frame->len < 2u) {
+    if (auth && (frame->len != len ||
+                 !mac_matches(self->mac, frame, freshness(kind, frame, self->last_cmd_seq,
+                                                          self->have_seq_ref != 0u)))) {
+        self->bad_mac++;
+        return can_codec_bad_mac;
+    }
+    if (frame->len != len || frame->len < 2u) {
         st = e2e_rx_update(&self->e2e, 0, 0u);
     } else {
-        st = e2e_rx_update(&self->e2e, crc_ok((e2e_profile_t)self->e2e.profile, frame->id, frame,
-                                              lens[other]), (uint8_t)(frame->data[1] & 0x0Fu));
+        st = e2e_rx_update(&self->e2e, crc_ok((e2e_profile_t)self->e2e.profile, frame->id, frame, len),
+                           (uint8_t)(frame->data[1] & 0x0Fu));
     }
     if (status != NULL) {
         *status = st;
+    }
+    if (st == e2e_status_repeated && frame_differs(self, frame)) {
+        self->conflicts = self->conflicts < UINT32_MAX ? self->conflicts + 1u : UINT32_MAX;
     }
     if (!e2e_status_usable(st)) {
         self->err.rejected++;
         return can_codec_rejected;
     }
+    memcpy(self->last_data, frame->data, frame->len);
+    self->last_len = frame->len;
+    self->have_last_frame = 1u;
     memset(buf, 0, CAN_FD_MAX_LEN);
-    memcpy(buf, frame->data, frame->len);
+    memcpy(buf, frame->data, payload_len(kind, self->n_joints));
     return can_codec_complete;
 }
 
@@ -258,7 +434,7 @@ can_codec_result_t can_fd_cmd_put(can_fd_rx_t *self, const can_fd_frame_t *frame
 {
     struct robot_fd_cmd_n4_t m;
     uint8_t buf[CAN_FD_MAX_LEN];
-    const can_codec_result_t r = judge(self, cmd_ids, cmd_lens, frame, buf, status);
+    const can_codec_result_t r = judge(self, frame, buf, status);
     if (r != can_codec_complete) {
         return r;
     }
@@ -278,6 +454,8 @@ can_codec_result_t can_fd_cmd_put(can_fd_rx_t *self, const can_fd_frame_t *frame
             self->err.bad_field += mode[j] < WIRE_MODE_COUNT ? 0u : 1u;
             out->u[j] = robot_fd_cmd_n4_u_0_decode(u[j]);
         }
+        self->last_cmd_seq = out->seq; /* the plant's full counter (can_fd_tag_ok's seq_ref) */
+        self->have_seq_ref = 1u;
     }
     self->err.complete++;
     return can_codec_complete;
@@ -288,7 +466,7 @@ can_codec_result_t can_fd_state_put(can_fd_rx_t *self, const can_fd_frame_t *fra
 {
     struct robot_fd_state_n4_t m;
     uint8_t buf[CAN_FD_MAX_LEN];
-    const can_codec_result_t r = judge(self, state_ids, state_lens, frame, buf, status);
+    const can_codec_result_t r = judge(self, frame, buf, status);
     if (r != can_codec_complete) {
         return r;
     }
@@ -355,6 +533,12 @@ uint32_t can_classic_period_ns(unsigned n_joints, int worst)
 {
     /* a CMD and an ENC frame per joint, the two AUX frames (wheels, force, stamps) */
     return (2u * n_joints + 2u) * can_classic_frame_ns(CAN_CODEC_DLC, worst);
+}
+
+uint32_t can_fd_auth_period_ns(unsigned n_joints, int worst)
+{
+    return can_fd_frame_ns(len_of(1, kind_cmd, n_joints), worst) +
+           can_fd_frame_ns(len_of(1, kind_state, n_joints), worst);
 }
 
 uint32_t can_fd_period_ns(unsigned n_joints, int worst)

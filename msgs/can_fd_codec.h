@@ -22,6 +22,26 @@
  * receives. A frame whose id is the other direction's, or this direction's for another joint
  * count, is told apart (can_codec_not_ours, can_codec_other_count): the count is part of the id.
  *
+ * Authenticated frames (CAN_FD_TAG_LEN, can_fd_mac_t; docs/wire.md "Authentication (CAN FD)"), as
+ * AUTOSAR SecOC secures a PDU: CMD_A<n> (id 0xE0 + n) and STATE_A<n> (0xF0 + n) for every count
+ * 1..4, two joints included, carry the signals of the unauthenticated frame (the first bytes of
+ * the 4-joint layout), zeros up to the MAC, and in their last CAN_FD_TAG_LEN bytes the MAC
+ * truncated: the first CAN_FD_TAG_LEN bytes of the 64-bit MAC of
+ *     id (2 bytes, little-endian) | len (1 byte) | data[0 .. len - CAN_FD_TAG_LEN) | FV (4 bytes LE)
+ * The freshness value FV is 32 bits: a command's seq (carried whole); a state's cmd_seq, of which
+ * the frame carries the low 16 bits and which the receiver extends against its own full counter
+ * (the seq of its last command: can_fd_state_rx_set_cmd_seq_ref) as SecOC extends a truncated
+ * freshness value, so a state recorded more than 32768 commands ago fails the MAC. The E2E CRC
+ * covers bytes 1 .. len - CAN_FD_TAG_LEN - 1 and is computed before the MAC, so the MAC covers
+ * it. The receiver checks length, MAC (constant time), then E2E: a frame with a wrong or missing
+ * MAC (an unauthenticated frame of its kind) is can_codec_bad_mac, counted in bad_mac and touches
+ * no E2E or extension state. The codec holds no key and no cryptography: the MAC is the caller's
+ * function (the link layer's is SipHash-2-4 from libsodium, msgs/link/link_auth.h).
+ *
+ * Second sender: a receiver keeps its last usable frame; a frame repeating that E2E counter with
+ * other bytes is counted in conflicts (two senders, as e2e_check does on the classic frames), the
+ * same bytes again stay a plain repeat.
+ *
  * The CRC-8H2F of Profile 2 detects every 1-bit and every odd-weight error of any frame and every
  * 2-bit error within 127 bits, i.e. frames of up to 15 bytes (CMD_N1); the longer FD frames lose
  * the all-2-bit guarantee of the classic ones (docs/wire.md "Joint count"). On a physical CAN FD
@@ -38,6 +58,12 @@
 
 #define CAN_FD_MAX_LEN 64u /**< largest CAN FD data field, bytes */
 
+/** Bytes of the truncated MAC at the end of an authenticated frame: 48 bits (docs/wire.md gives
+ *  the forgery odds and why this length). */
+#define CAN_FD_TAG_LEN 6u
+/** Bytes of the full MAC a can_fd_mac_t computes. */
+#define CAN_FD_MAC_LEN 8u
+
 /** Data phase and arbitration bit rates the bus load is computed for, bit/s. */
 #define CAN_FD_NOMINAL_BPS 1000000u
 #define CAN_FD_DATA_BPS 5000000u
@@ -49,11 +75,19 @@ typedef struct {
     uint8_t data[CAN_FD_MAX_LEN];
 } can_fd_frame_t;
 
+/** The MAC of authenticated frames, caller-owned (it must outlive the codec instances using it):
+ *  mac64 writes the CAN_FD_MAC_LEN-byte MAC of msg[0..n) under key to out; it cannot fail. */
+typedef struct {
+    void (*mac64)(const void *key, const uint8_t *msg, size_t n, uint8_t out[CAN_FD_MAC_LEN]);
+    const void *key;
+} can_fd_mac_t;
+
 /** A sender of one direction (commands or states) for one joint count. */
 typedef struct {
     e2e_tx_t e2e;
     can_codec_err_t err;
     uint8_t n_joints;
+    const can_fd_mac_t *mac;      /**< NULL: unauthenticated frames */
 } can_fd_tx_t;
 
 /** A receiver of one direction for one joint count. Fields other than e2e and err internal. */
@@ -61,6 +95,12 @@ typedef struct {
     e2e_rx_t e2e;
     can_codec_err_t err;
     uint32_t other_count;         /**< well-formed frames (valid CRC) of another joint count */
+    uint32_t bad_mac;             /**< authenticated: frames of its kind and count with a wrong
+                                       MAC, or without one (an unauthenticated frame) */
+    uint32_t conflicts;           /**< frames repeating the last usable frame's counter with
+                                       other bytes (a second sender); in e2e.count[repeated] too */
+    const can_fd_mac_t *mac;      /* NULL: unauthenticated frames */
+    uint8_t state;                /* 1: a state receiver, 0: commands */
     uint8_t n_joints;
     uint8_t have_last;
     uint8_t have_seq_ref;
@@ -68,6 +108,9 @@ typedef struct {
     int32_t last_incr[WIRE_MAX_JOINTS];
     int32_t last_wheel[WIRE_N_JOINTS];
     uint32_t n_states;
+    uint8_t have_last_frame;
+    uint8_t last_len;
+    uint8_t last_data[CAN_FD_MAX_LEN]; /* the last usable frame (the conflict check) */
 } can_fd_rx_t;
 
 /** 1 when n joints travel in CAN FD frames (1, 3, 4), else 0 (2: the classic frames). */
@@ -83,6 +126,15 @@ unsigned can_fd_state_len(unsigned n_joints);
 unsigned can_fd_cmd_count_of(uint32_t id);
 unsigned can_fd_state_count_of(uint32_t id);
 
+/** Ids and lengths of the authenticated frames of n joints, 1..WIRE_MAX_JOINTS (else 0). */
+uint32_t can_fd_auth_cmd_id(unsigned n_joints);
+uint32_t can_fd_auth_state_id(unsigned n_joints);
+unsigned can_fd_auth_cmd_len(unsigned n_joints);
+unsigned can_fd_auth_state_len(unsigned n_joints);
+/** The joint count of an authenticated command / state frame id, 0 if id is none of them. */
+unsigned can_fd_auth_cmd_count_of(uint32_t id);
+unsigned can_fd_auth_state_count_of(uint32_t id);
+
 /** Sender and receiver inits: 0, or -1 for a count not carried in FD frames or an unknown
  *  profile or max delta (as can_codec's inits; the struct is then unusable). */
 int can_fd_cmd_tx_init(can_fd_tx_t *self, unsigned n_joints, e2e_profile_t profile);
@@ -91,6 +143,31 @@ int can_fd_cmd_rx_init(can_fd_rx_t *self, unsigned n_joints, e2e_profile_t profi
                        uint8_t max_delta_counter);
 int can_fd_state_rx_init(can_fd_rx_t *self, unsigned n_joints, e2e_profile_t profile,
                          uint8_t max_delta_counter);
+/** The same for authenticated frames (mac non-NULL; every count 1..WIRE_MAX_JOINTS, 2 too): the
+ *  instance then sends / takes only the CMD_A / STATE_A frames. mac NULL: as the inits above. */
+int can_fd_cmd_tx_init_auth(can_fd_tx_t *self, unsigned n_joints, e2e_profile_t profile,
+                            const can_fd_mac_t *mac);
+int can_fd_state_tx_init_auth(can_fd_tx_t *self, unsigned n_joints, e2e_profile_t profile,
+                              const can_fd_mac_t *mac);
+int can_fd_cmd_rx_init_auth(can_fd_rx_t *self, unsigned n_joints, e2e_profile_t profile,
+                            uint8_t max_delta_counter, const can_fd_mac_t *mac);
+int can_fd_state_rx_init_auth(can_fd_rx_t *self, unsigned n_joints, e2e_profile_t profile,
+                              uint8_t max_delta_counter, const can_fd_mac_t *mac);
+
+/**
+ * 1 when f is an authenticated frame (CMD_A / STATE_A of any count, its length) whose MAC is
+ * mac's for its freshness value: a command's seq from the frame, a state's cmd_seq extended
+ * against seq_ref (the receiver's full counter: the controller's last command seq; the plant's
+ * last command received). Else 0. Constant time in the MAC bytes. For the frames a node hears
+ * of its own kind (another sender's, link_frames.c): only a genuinely tagged one is a second
+ * sender.
+ */
+int can_fd_tag_ok(const can_fd_mac_t *mac, const can_fd_frame_t *f, uint32_t seq_ref);
+
+/** 1 when f's E2E CRC (profile, data id = f->id's low byte) is valid for one of our CAN FD ids
+ *  at its length (authenticated: over the bytes before the MAC), else 0 (the fault injector's
+ *  "undetectable" count). */
+int can_fd_frame_crc_ok(e2e_profile_t profile, const can_fd_frame_t *f);
 
 /** Encode the first n_joints joints of cmd (the sender's count) into one frame; cannot fail, the
  *  value checks of can_codec_cmd_encode (saturation, bad fields) apply and count in err. */
@@ -102,6 +179,9 @@ void can_fd_state_encode(can_fd_tx_t *self, const wire_state_t *state, can_fd_fr
  * Feed one received frame. can_codec_complete: *out holds the message with n_joints = the
  * receiver's count and the entries from there on 0, *status (non-NULL) its E2E status;
  * can_codec_rejected: E2E or length failed, *status says which (wrong_crc for a length); a
+ * frame repeating the last usable counter with other bytes also counts in conflicts;
+ * can_codec_bad_mac (authenticated receiver): a frame of its kind and count with a wrong MAC, or
+ * an unauthenticated frame of its kind (any count), counted in bad_mac, no E2E state touched; a
  * command's mode above 3 (its field has 8 bits; no sender sends one) is delivered as off and
  * counted in err.bad_field;
  * can_codec_other_count: the id is this direction's for another joint count and its CRC is valid
@@ -130,5 +210,7 @@ uint32_t can_fd_frame_ns(unsigned len, int worst);
  *  classic frames, which is what 2 joints send). */
 uint32_t can_classic_period_ns(unsigned n_joints, int worst);
 uint32_t can_fd_period_ns(unsigned n_joints, int worst);
+/** The same for the authenticated frames (CMD_A + STATE_A of n joints, 1..WIRE_MAX_JOINTS). */
+uint32_t can_fd_auth_period_ns(unsigned n_joints, int worst);
 
 #endif /* MSGS_CAN_FD_CODEC_H */

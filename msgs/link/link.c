@@ -5,6 +5,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "msgs/link/link_frames.h"
 #include "msgs/link/link_impl.h"
 
 /* The backends of this build, tried in order on the URL's scheme. A new backend: one line here
@@ -66,6 +67,61 @@ int link_open(link_t *self, const char *url, link_role_t role, char *err, size_t
     return link_open_joints(self, url, role, WIRE_N_JOINTS, err, err_len);
 }
 
+static int open_backend(link_t *self, const link_ops_t *ops, const char *rest, char *err,
+                        size_t err_len)
+{
+    if (ops->open(self, rest, err, err_len) != 0) {
+        return -1;
+    }
+    self->ops = ops;
+    return 0;
+}
+
+/* The CAN tag's own SipHash key (msgs/link/link_auth.h: one key per use; the LCM tag's label is
+ * link_lcm.c's). */
+static const char can_key_label[] = "robot-bench can siphash24 key";
+
+/* A frame backend's open with "#auth=KEYFILE" stripped from rest: the key is read before the
+ * backend opens (a bad key file costs no connection), the backend sees auth_open, and its frames
+ * are authenticated once it is open. */
+static int open_frames(link_t *self, const link_ops_t *ops, const char *rest, char *err,
+                       size_t err_len)
+{
+    char spec[512], what[32];
+    unsigned char key[LINK_AUTH_KEY_BYTES], sip[LINK_AUTH_SIP_BYTES];
+    size_t before = 0u;
+    const char *keyfile = link_auth_fragment(rest, &before);
+    int rc;
+    if (keyfile == NULL) {
+        return open_backend(self, ops, rest, err, err_len);
+    }
+    (void)snprintf(what, sizeof what, "%.*s", (int)(strlen(ops->scheme) - 3u), ops->scheme);
+    if (before >= sizeof spec) {
+        (void)snprintf(err, err_len, "%s: URL longer than %zu bytes before #auth=", what,
+                       sizeof spec - 1u);
+        return -1;
+    }
+    memcpy(spec, rest, before);
+    spec[before] = '\0';
+    if (link_auth_load_key(what, keyfile, key, err, err_len) != 0) {
+        return -1;
+    }
+    rc = link_auth_derive(key, can_key_label, sip);
+    link_auth_wipe(key, sizeof key);
+    if (rc != 0) {
+        (void)snprintf(err, err_len, "%s: auth: cannot derive the SipHash key", what);
+        return -1;
+    }
+    self->auth_open = 1u;
+    rc = open_backend(self, ops, spec, err, err_len);
+    self->auth_open = 0u;
+    if (rc == 0) {
+        link_frames_enable_auth(self, sip);
+    }
+    link_auth_wipe(sip, sizeof sip);
+    return rc;
+}
+
 int link_open_joints(link_t *self, const char *url, link_role_t role, unsigned n_joints, char *err,
                      size_t err_len)
 {
@@ -89,11 +145,8 @@ int link_open_joints(link_t *self, const char *url, link_role_t role, unsigned n
     for (i = 0u; i < LINK_N_BACKENDS; i++) {
         const link_ops_t *ops = link_backends[i];
         if (has_prefix(url, ops->scheme)) {
-            if (ops->open(self, url + strlen(ops->scheme), err, err_len) != 0) {
-                return -1;
-            }
-            self->ops = ops;
-            return 0;
+            return ops->frames_auth ? open_frames(self, ops, url + strlen(ops->scheme), err, err_len)
+                                    : open_backend(self, ops, url + strlen(ops->scheme), err, err_len);
         }
     }
     for (i = 0u; i < sizeof link_left_out / sizeof link_left_out[0]; i++) {
@@ -183,7 +236,6 @@ int link_set_inject(link_t *self, link_inject_t *inj)
 {
     if (self->ops == NULL ||
         (inj != NULL && (self->ops->no_inject ||
-                         (self->ops->unit_is_frame && self->n_joints != (uint8_t)WIRE_N_JOINTS) ||
                          (!self->ops->unit_is_frame && link_inject_uses_can_only(inj))))) {
         return -1;
     }
@@ -219,8 +271,7 @@ int link_seq_from_sender(const link_t *self)
 
 int link_takes_inject(const link_t *self)
 {
-    return self->ops != NULL && !self->ops->no_inject &&
-           !(self->ops->unit_is_frame && self->n_joints != (uint8_t)WIRE_N_JOINTS);
+    return self->ops != NULL && !self->ops->no_inject;
 }
 
 int link_unit_is_frame(const link_t *self)

@@ -20,6 +20,12 @@
  *                      the frame ids of the peer, error frames enabled, SO_TIMESTAMPNS stamps;
  *                      frames protected with E2E Profile 2 (msgs/e2e.h says why)
  *   socketcan://<if>?e2e=1   the same with E2E Profile 1 (CRC-8 SAE J1850); both ends must agree
+ *   socketcan://<if>[?e2e=..]#auth=<keyfile>, slcan://...#auth=<keyfile>   every message
+ *                      authenticated, as on LCM (the same key file rules, msgs/link/link_auth.h):
+ *                      every count, 2 joints too, travels in the authenticated CAN FD frames
+ *                      CMD_A<n> / STATE_A<n> (msgs/can_fd_codec.h: a 48-bit SipHash-2-4 tag
+ *                      over id, data and the freshness value); a bus without CAN FD is refused
+ *                      at open with one line
  *   slcan://tcp:HOST:PORT  the socketcan:// frames, same E2E, as SLCAN lines (msgs/slcan.h) over a
  *                      TCP connection (e.g. QEMU's -serial tcp:HOST:PORT,server; HOST a numeric
  *                      IPv4 or IPv6 address, [v6] too, or localhost); connect attempts
@@ -156,8 +162,11 @@ typedef struct {
                                              confirmed); also in e2e wrong_sequence */
     uint32_t interleaved;               /**< LCM: of stale_seq, messages continuing another
                                              ordered stream (msgs/seq_guard.h): a second sender */
-    uint32_t bad_mac;                   /**< LCM with #auth=: messages of the role's type with a
-                                             missing or wrong MAC; never delivered, not in e2e */
+    uint32_t bad_mac;                   /**< with #auth= (LCM, socketcan://, slcan://): messages
+                                             (LCM) or frames (CAN FD) of the role's kind with a
+                                             missing or wrong MAC, and on CAN the frames of its own
+                                             kind another node sent with a wrong MAC; never
+                                             delivered, not in e2e or rejected */
     uint32_t foreign_cmds;              /**< controller: commands on its own command channel (LCM)
                                              or ids (CAN) that it did not send: a second master */
     uint32_t foreign_states;            /**< plant: states on its own state channel (LCM) or ids
@@ -192,6 +201,7 @@ typedef struct {
     void *impl;          /* backend state, allocated by link_open */
     link_stats_t stats;
     link_inject_t *inject; /* caller-owned send-side injector (link_set_inject), NULL: none */
+    uint8_t auth_open;   /* during a frame backend's open: 1 the URL had "#auth=" */
 } link_t;
 
 /**
@@ -256,7 +266,7 @@ link_result_t link_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_u
  * Route every message of this role sent from now on through the injector inj
  * (msgs/link/link_inject.h; caller-owned, must outlive the link; NULL detaches): the plant's
  * states, the controller's commands (status and timing never). LCM: one unit per message; CAN:
- * one unit per frame (a state 4, a command 2). Returns 0, or -1 (nothing attached) if the link is
+ * one unit per frame (classic: a state 4, a command 2; CAN FD: 1). Returns 0, or -1 (nothing attached) if the link is
  * not open, takes no injector (link_takes_inject) or inj uses a CAN-only kind on an LCM link. Send errors still count in
  * stats.send_errors.
  */
@@ -280,8 +290,8 @@ const char *link_transport(const link_t *self);
 int link_seq_from_sender(const link_t *self);
 
 /** 1 when the link's sends can go through a fault injector (link_set_inject), 0 when not (the
- *  canopen+ links, and the CAN FD links of a count other than 2: no injector for their frames
- *  yet) or not open. */
+ *  canopen+ links) or not open. On CAN FD links (a count other than 2, or #auth=) the unit is the
+ *  message's one FD frame. */
 int link_takes_inject(const link_t *self);
 
 /**

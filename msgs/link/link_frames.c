@@ -13,6 +13,14 @@ int link_frames_check_joints(const link_t *self, int fd_capable, const char *wha
 {
     const unsigned n = self->n_joints != 0u ? self->n_joints : (unsigned)WIRE_N_JOINTS;
     const uint32_t nom = can_classic_period_ns(n, 0), worst = can_classic_period_ns(n, 1);
+    if (self->auth_open != 0u) {
+        if (fd_capable) {
+            return 0;
+        }
+        (void)snprintf(err, err_len, "%s: #auth= needs CAN FD frames (the tag does not fit in a "
+                       "classic frame's 8 bytes), and %s", what, why_classic);
+        return -1;
+    }
     if (n == (unsigned)WIRE_N_JOINTS || (fd_capable && can_fd_carries(n))) {
         return 0;
     }
@@ -42,7 +50,8 @@ void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, int fd, e2e
     fr->fd = fd;
     fr->e2e_profile = (uint8_t)profile;
     fr->n_joints = (uint8_t)(n_joints != 0u ? n_joints : (unsigned)WIRE_N_JOINTS);
-    if (fr->n_joints != (uint8_t)WIRE_N_JOINTS) {
+    fr->fd_frames = (uint8_t)(fr->n_joints != (uint8_t)WIRE_N_JOINTS);
+    if (fr->fd_frames) {
         (void)can_fd_cmd_tx_init(&fr->fd_cmd_tx, fr->n_joints, profile);
         (void)can_fd_state_tx_init(&fr->fd_state_tx, fr->n_joints, profile);
         (void)can_fd_cmd_rx_init(&fr->fd_cmd_rx, fr->n_joints, profile, CAN_CODEC_MAX_DELTA_DEFAULT);
@@ -52,6 +61,23 @@ void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, int fd, e2e
     (void)can_codec_state_tx_init_profile(&fr->state_tx, profile);
     (void)can_codec_cmd_rx_init_profile(&fr->cmd_rx, profile, CAN_CODEC_MAX_DELTA_DEFAULT);
     (void)can_codec_state_rx_init_profile(&fr->state_rx, profile, CAN_CODEC_MAX_DELTA_DEFAULT);
+}
+
+void link_frames_enable_auth(link_t *self, const unsigned char sip_key[LINK_AUTH_SIP_BYTES])
+{
+    link_frames_t *fr = self->impl;
+    const e2e_profile_t profile = (e2e_profile_t)fr->e2e_profile;
+    memcpy(fr->sip_key, sip_key, sizeof fr->sip_key);
+    fr->mac.mac64 = link_auth_siphash;
+    fr->mac.key = fr->sip_key;
+    fr->fd_frames = 1u;
+    fr->auth = 1u;
+    (void)can_fd_cmd_tx_init_auth(&fr->fd_cmd_tx, fr->n_joints, profile, &fr->mac);
+    (void)can_fd_state_tx_init_auth(&fr->fd_state_tx, fr->n_joints, profile, &fr->mac);
+    (void)can_fd_cmd_rx_init_auth(&fr->fd_cmd_rx, fr->n_joints, profile, CAN_CODEC_MAX_DELTA_DEFAULT,
+                                  &fr->mac);
+    (void)can_fd_state_rx_init_auth(&fr->fd_state_rx, fr->n_joints, profile,
+                                    CAN_CODEC_MAX_DELTA_DEFAULT, &fr->mac);
 }
 
 int link_frames_e2e_option(const char *opt, e2e_profile_t *profile)
@@ -64,14 +90,25 @@ int link_frames_e2e_option(const char *opt, e2e_profile_t *profile)
     return 0;
 }
 
+/* The injector's transmit call: a classic frame, or on a CAN FD link an FD frame. */
 static int emit_frame(void *ctx, const link_inject_unit_t *u)
 {
     link_frames_t *fr = ctx;
-    can_codec_frame_t f;
-    f.id = u->id;
-    f.dlc = (uint8_t)u->len;
-    memcpy(f.data, u->data, 8u);
-    return fr->io->write(fr, &f);
+    if (fr->fd_frames) {
+        can_fd_frame_t f;
+        memset(&f, 0, sizeof f);
+        f.id = u->id;
+        f.len = (uint8_t)(u->len <= CAN_FD_MAX_LEN ? u->len : CAN_FD_MAX_LEN);
+        memcpy(f.data, u->data, f.len);
+        return fr->io->write_fd(fr, &f);
+    }
+    {
+        can_codec_frame_t f;
+        f.id = u->id;
+        f.dlc = (uint8_t)u->len;
+        memcpy(f.data, u->data, 8u);
+        return fr->io->write(fr, &f);
+    }
 }
 
 /* A message's frames; with an injector (link_inject.h) each frame is one unit. A failed write
@@ -113,12 +150,26 @@ int link_frames_flush_inject(link_t *self)
     return link_inject_flush(self->inject, emit_frame, self->impl);
 }
 
-/* One CAN FD frame (no injector on these links: link_set_inject refuses one). */
+/* One CAN FD frame; with an injector, one unit (link_inject.h). */
 static link_result_t send_fd(link_t *self, can_fd_tx_t *tx, const can_fd_frame_t *f, uint32_t sat0)
 {
     link_frames_t *fr = self->impl;
+    int rc;
     self->stats.saturated += tx->err.saturated - sat0;
-    if (fr->io->write_fd(fr, f) != 0) {
+    if (self->inject != NULL) {
+        link_inject_unit_t u;
+        memset(&u, 0, sizeof u);
+        u.id = f->id;
+        u.len = f->len;
+        u.e2e_profile = fr->e2e_profile;
+        memcpy(u.data, f->data, f->len);
+        link_inject_begin(self->inject, 1u);
+        rc = link_inject_put(self->inject, &u, emit_frame, fr);
+        rc = rc == 0 ? link_inject_end(self->inject, emit_frame, fr) : rc;
+    } else {
+        rc = fr->io->write_fd(fr, f);
+    }
+    if (rc != 0) {
         self->stats.send_errors++;
         return link_error;
     }
@@ -130,7 +181,7 @@ link_result_t link_frames_send_cmd(link_t *self, const wire_cmd_t *cmd)
 {
     link_frames_t *fr = self->impl;
     can_codec_frame_t f[CAN_CODEC_CMD_FRAMES];
-    if (fr->n_joints != (uint8_t)WIRE_N_JOINTS) {
+    if (fr->fd_frames) {
         can_fd_frame_t fd;
         const uint32_t s0 = fr->fd_cmd_tx.err.saturated;
         can_fd_cmd_encode(&fr->fd_cmd_tx, cmd, &fd);
@@ -151,7 +202,7 @@ link_result_t link_frames_send_state(link_t *self, const wire_state_t *state)
     link_frames_t *fr = self->impl;
     can_codec_frame_t f[CAN_CODEC_STATE_FRAMES];
     uint32_t sat0 = fr->state_tx.err.saturated;
-    if (fr->n_joints != (uint8_t)WIRE_N_JOINTS) {
+    if (fr->fd_frames) {
         can_fd_frame_t fd;
         const uint32_t s0 = fr->fd_state_tx.err.saturated;
         can_fd_state_encode(&fr->fd_state_tx, state, &fd);
@@ -268,6 +319,34 @@ static can_codec_result_t fd_put_state(can_fd_rx_t *rx, const can_fd_frame_t *f,
     return can_fd_state_put(rx, f, rx_ns, msg, st);
 }
 
+/* A frame of the role's own kind (any count) is another sender's: our own never come back. On an
+ * authenticated link only a genuinely tagged one is (a second master or plant); one with a wrong
+ * or no tag counts in bad_mac. 1 when f is of the role's own kind. */
+static int own_kind(link_t *self, const can_fd_frame_t *f)
+{
+    link_frames_t *fr = self->impl;
+    const int ctl = self->role == link_role_controller;
+    const unsigned plain = ctl ? can_fd_cmd_count_of(f->id) : can_fd_state_count_of(f->id);
+    const unsigned tagged = ctl ? can_fd_auth_cmd_count_of(f->id) : can_fd_auth_state_count_of(f->id);
+    uint32_t *const foreign = ctl ? &self->stats.foreign_cmds : &self->stats.foreign_states;
+    if (!fr->auth) {
+        *foreign += plain != 0u ? 1u : 0u;
+        return plain != 0u;
+    }
+    if (plain == 0u && tagged == 0u) {
+        return 0;
+    }
+    /* the freshness reference: the controller's last command (a command carries its seq whole);
+     * the plant's last command received */
+    if (tagged != 0u && can_fd_tag_ok(&fr->mac, f, ctl ? fr->last_cmd_seq_sent
+                                                       : fr->fd_cmd_rx.last_cmd_seq)) {
+        (*foreign)++;
+    } else {
+        self->stats.bad_mac++;
+    }
+    return 1;
+}
+
 static link_result_t recv_fd(link_t *self, int64_t timeout_us, link_rx_info_t *info,
                              can_fd_rx_t *rx, fd_put_fn_t put, void *msg)
 {
@@ -283,12 +362,7 @@ static link_result_t recv_fd(link_t *self, int64_t timeout_us, link_rx_info_t *i
         if (lr != link_ok) {
             return lr;
         }
-        if (self->role == link_role_controller && can_fd_cmd_count_of(f.id) != 0u) {
-            self->stats.foreign_cmds++; /* a second master (our own frames never come back) */
-            continue;
-        }
-        if (self->role == link_role_plant && can_fd_state_count_of(f.id) != 0u) {
-            self->stats.foreign_states++; /* a second plant */
+        if (own_kind(self, &f)) {
             continue;
         }
         r = put(rx, &f, rx_ns, msg, &st);
@@ -299,7 +373,14 @@ static link_result_t recv_fd(link_t *self, int64_t timeout_us, link_rx_info_t *i
             self->stats.wrong_joints++;
             continue;
         }
+        if (r == can_codec_bad_mac) {
+            self->stats.bad_mac++;
+            continue;
+        }
         link_count_e2e(self, st);
+        if (self->role == link_role_controller) {
+            self->stats.conflicting_states = rx->conflicts; /* a second plant (can_fd_codec.h) */
+        }
         if (r == can_codec_rejected) {
             self->stats.rejected++;
             continue;
@@ -316,7 +397,7 @@ link_result_t link_frames_recv_cmd(link_t *self, wire_cmd_t *msg, int64_t timeou
                                    link_rx_info_t *info)
 {
     link_frames_t *fr = self->impl;
-    if (fr->n_joints != (uint8_t)WIRE_N_JOINTS) {
+    if (fr->fd_frames) {
         return recv_fd(self, timeout_us, info, &fr->fd_cmd_rx, fd_put_cmd, msg);
     }
     return recv_msg(self, timeout_us, info, put_cmd, msg, fr->cmd_rx.e2e,
@@ -327,7 +408,7 @@ link_result_t link_frames_recv_state(link_t *self, wire_state_t *msg, int64_t ti
                                      link_rx_info_t *info)
 {
     link_frames_t *fr = self->impl;
-    if (fr->n_joints != (uint8_t)WIRE_N_JOINTS) {
+    if (fr->fd_frames) {
         can_fd_state_rx_set_cmd_seq_ref(&fr->fd_state_rx,
                                         fr->have_sent ? fr->last_cmd_seq_sent : UINT32_MAX);
         return recv_fd(self, timeout_us, info, &fr->fd_state_rx, fd_put_state, msg);
@@ -389,6 +470,7 @@ void link_frames_close(link_t *self)
     if (fr == NULL) {
         return;
     }
+    link_auth_wipe(fr->sip_key, sizeof fr->sip_key);
     (void)close(fr->fd);
     free(self->impl);
 }

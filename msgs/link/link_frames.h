@@ -19,6 +19,7 @@
 
 #include "msgs/can_codec.h"
 #include "msgs/can_fd_codec.h"
+#include "msgs/link/link_auth.h"
 #include "msgs/link/link_impl.h"
 
 typedef struct link_frames_s link_frames_t;
@@ -50,7 +51,11 @@ struct link_frames_s {
     uint32_t last_cmd_seq_sent;
     int have_sent;
     uint8_t e2e_profile; /* e2e_profile_t of every frame */
-    uint8_t n_joints;    /* the link's count: 2 the classic frames, else the CAN FD ones */
+    uint8_t n_joints;    /* the link's count */
+    uint8_t fd_frames;   /* 1: CAN FD frames (a count other than 2, or authenticated) */
+    uint8_t auth;        /* 1: the authenticated CAN FD frames (#auth=, link_frames_enable_auth) */
+    unsigned char sip_key[LINK_AUTH_SIP_BYTES]; /* the CAN tag's SipHash key (auth) */
+    can_fd_mac_t mac;    /* link_auth_siphash under sip_key (auth) */
     can_fd_tx_t fd_cmd_tx;
     can_fd_rx_t fd_cmd_rx;
     can_fd_tx_t fd_state_tx;
@@ -68,11 +73,22 @@ void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, int fd, e2e
  * backend carries it (2: the classic frames; another count when fd_capable, the backend's io has
  * write_fd/read_fd and the bus takes CAN FD frames), else -1 with one line in err naming the bus
  * load the count needs on classic CAN at 1 Mbit/s and 1 kHz (what: the transport's name, e.g.
- * "slcan", and why_classic: why it is classic, e.g. "SLCAN has no CAN FD"). Call before
- * link_frames_init; link_frames_init then sets the codecs up for that count.
+ * "slcan", and why_classic: why it is classic, e.g. "SLCAN has no CAN FD"). An authenticated
+ * link (self->auth_open, "#auth=") needs CAN FD for every count: without fd_capable, -1 with
+ * "WHAT: #auth= needs CAN FD frames (the tag does not fit in a classic frame's 8 bytes), and
+ * WHY_CLASSIC". Call before link_frames_init; link_frames_init then sets the codecs up for that
+ * count.
  */
 int link_frames_check_joints(const link_t *self, int fd_capable, const char *what,
                              const char *why_classic, char *err, size_t err_len);
+
+/**
+ * Authenticated frames from now on (link.c calls it right after the backend's open when the URL
+ * had "#auth=KEYFILE"; link_frames_check_joints has then required CAN FD): the FD codecs are set
+ * up again for the CMD_A / STATE_A frames of the link's count (msgs/can_fd_codec.h) with a MAC of
+ * SipHash-2-4 under sip_key (copied; the caller wipes its own).
+ */
+void link_frames_enable_auth(link_t *self, const unsigned char sip_key[LINK_AUTH_SIP_BYTES]);
 
 /** opt "e2e=1" or "e2e=2" (up to its end or an '&'): 0 and *profile set; anything else -1. */
 int link_frames_e2e_option(const char *opt, e2e_profile_t *profile);

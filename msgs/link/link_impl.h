@@ -33,6 +33,10 @@ struct link_ops_s {
                                  CAN-only injection kinds are then allowed), 0 a whole message */
     int no_inject;          /**< 1: its sends never go through an injector (link_set_inject
                                  refuses one; link_takes_inject 0) */
+    int frames_auth;        /**< 1: a frame backend (link_frames.h) whose URL may end in
+                                 "#auth=KEYFILE": link.c strips it, loads the key before open
+                                 (self->auth_open 1 during open) and calls
+                                 link_frames_enable_auth after it */
     /** Open on the URL after the scheme (role already in self->role); 0, or -1 with a one-line
      *  reason in err and self->impl untouched. */
     int (*open)(link_t *self, const char *url_rest, char *err, size_t err_len);

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "msgs/can_fd_codec.h"
 #include "msgs/e2e.h"
 #include "msgs/host/scenario_file.h"
 
@@ -162,9 +163,39 @@ static int emit1(link_inject_t *self, const link_inject_unit_t *u, link_inject_e
     return 0;
 }
 
-/* Would a CAN receiver's E2E check (the frame's profile, data id = its id) accept its CRC? */
+/* The id of the same kind of CAN FD frame (command or state, plain or authenticated) for the next
+ * joint count that has one, or 0 when id is no CAN FD frame of ours. */
+static uint32_t fd_other_count_id(uint32_t id)
+{
+    static unsigned (*const count_of[4])(uint32_t) = {can_fd_cmd_count_of, can_fd_state_count_of,
+                                                      can_fd_auth_cmd_count_of,
+                                                      can_fd_auth_state_count_of};
+    static uint32_t (*const id_of[4])(unsigned) = {can_fd_cmd_id, can_fd_state_id, can_fd_auth_cmd_id,
+                                                   can_fd_auth_state_id};
+    unsigned k, m;
+    for (k = 0u; k < 4u; k++) {
+        const unsigned n = count_of[k](id);
+        for (m = n % 4u + 1u; n != 0u && m != n; m = m % 4u + 1u) {
+            if (id_of[k](m) != 0u) {
+                return id_of[k](m);
+            }
+        }
+    }
+    return 0u;
+}
+
+/* Would a CAN receiver's E2E check (the frame's profile, data id = its id) accept its CRC? A CAN FD
+ * unit (longer than 8 bytes, or an id of msgs/robot_fd.dbc) is judged as can_fd_codec judges it. */
 static int can_crc_matches(const link_inject_unit_t *u)
 {
+    if (u->len > 8u || fd_other_count_id(u->id) != 0u) {
+        can_fd_frame_t f;
+        memset(&f, 0, sizeof f);
+        f.id = u->id;
+        f.len = (uint8_t)(u->len <= CAN_FD_MAX_LEN ? u->len : CAN_FD_MAX_LEN);
+        memcpy(f.data, u->data, f.len);
+        return can_fd_frame_crc_ok((e2e_profile_t)u->e2e_profile, &f);
+    }
     return e2e_frame_crc_ok((e2e_profile_t)u->e2e_profile, (uint16_t)(u->id & 0xFFFFu), u->data,
                             u->len);
 }
@@ -210,7 +241,9 @@ int link_inject_put(link_inject_t *self, const link_inject_unit_t *unit, link_in
         break;
     case link_inj_wrong_node: {
         const uint32_t node = (u.id & NODE_BITS) >> NODE_SHIFT;
-        u.id = (u.id & ~(uint32_t)NODE_BITS) | ((node == 1u ? 2u : 1u) << NODE_SHIFT);
+        const uint32_t fd_id = fd_other_count_id(u.id);
+        u.id = fd_id != 0u ? fd_id
+                           : (u.id & ~(uint32_t)NODE_BITS) | ((node == 1u ? 2u : 1u) << NODE_SHIFT);
         break;
     }
     default: break;

@@ -32,6 +32,12 @@
  *                filter drops it and its own id misses one frame.
  *   wrong_node   CAN only: sent under the same frame's id of the other node (node 1 <-> 2): it
  *                passes the receiver's filter and fails the CRC, whose data id is the CAN id.
+ *                A CAN FD frame (msgs/can_fd_codec.h) has no node: it is sent under the id of
+ *                the same kind for the next joint count, which the receiver takes for another
+ *                count's frame and drops as not its own (a valid CRC there: wrong_joints).
+ * CAN FD links (a count other than 2, or #auth=): a message is one frame, so one unit; corrupt
+ * flips bits anywhere in the frame's len bytes (an authenticated frame's MAC too), truncate
+ * sends 0..7 of its bytes.
  * CAN-only kinds on an LCM link are refused by link_set_inject (returns -1).
  *
  * Undetectable events (counted, never hidden): a CAN corrupt/truncate/wrong_node unit whose
@@ -49,7 +55,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
-/** Largest unit (an encoded LCM state is ~70 bytes; a CAN frame 8). */
+/** Largest unit (an encoded LCM state is ~70 bytes; a CAN frame 8, a CAN FD frame up to 64). */
 #define LINK_INJECT_MAX_UNIT 256u
 
 /** delay: the unit is sent after this many newer messages, default and range. */

@@ -9,12 +9,12 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <lcm/lcm.h>
 #include <sodium.h>
 
+#include "msgs/link/link_auth.h"
 #include "msgs/link/link_impl.h"
 #include "msgs/seq_guard.h"
 #include "robot_joint_cmd_n_t.h"
@@ -571,45 +571,14 @@ static void remember_sent(lcm_impl_t *im, uint32_t seq, const uint8_t *enc)
 static const char sip_key_label[] = "robot-bench lcm siphash24 key";
 
 /* "#auth=KEYFILE" / "#auth_hmac=KEYFILE" at the end of the URL (kind: mac_siphash, mac_hmac):
- * the key, read from a file of mode 0600 (no access for group and others) holding 64 hex digits
- * (one line) or 32 raw bytes. Returns 0, or -1 with a one-line reason. */
+ * the key file's key (msgs/link/link_auth.h: mode 0600, 64 hex digits or 32 bytes) and the
+ * SipHash key derived from it. Returns 0, or -1 with a one-line reason. */
 static int load_key(lcm_impl_t *im, const char *path, int kind, char *err, size_t err_len)
 {
-    struct stat sb;
-    char buf[80];
-    size_t n, bin_len = 0u;
-    FILE *f;
-    if (sodium_init() < 0) {
-        (void)snprintf(err, err_len, "lcm: auth: libsodium cannot start");
+    if (link_auth_load_key("lcm", path, im->key, err, err_len) != 0) {
         return -1;
     }
-    if (stat(path, &sb) != 0) {
-        (void)snprintf(err, err_len, "lcm: auth key %s: %s", path, strerror(errno));
-        return -1;
-    }
-    if (!S_ISREG(sb.st_mode) || (sb.st_mode & 077u) != 0u) {
-        (void)snprintf(err, err_len, "lcm: auth key %s: mode %03o, must be 0600 (chmod 600 %s)",
-                       path, (unsigned)(sb.st_mode & 0777u), path);
-        return -1;
-    }
-    f = fopen(path, "rb");
-    if (f == NULL) {
-        (void)snprintf(err, err_len, "lcm: auth key %s: %s", path, strerror(errno));
-        return -1;
-    }
-    n = fread(buf, 1u, sizeof buf, f);
-    (void)fclose(f);
-    if (n == crypto_auth_KEYBYTES) {
-        memcpy(im->key, buf, n);
-    } else if (n < 2u * crypto_auth_KEYBYTES ||
-               sodium_hex2bin(im->key, sizeof im->key, buf, n, "\n", &bin_len, NULL) != 0 ||
-               bin_len != crypto_auth_KEYBYTES) {
-        (void)snprintf(err, err_len, "lcm: auth key %s: want 64 hex digits or 32 bytes", path);
-        return -1;
-    }
-    sodium_memzero(buf, sizeof buf);
-    if (crypto_generichash(im->sip_key, sizeof im->sip_key, (const unsigned char *)sip_key_label,
-                           sizeof sip_key_label - 1u, im->key, sizeof im->key) != 0) {
+    if (link_auth_derive(im->key, sip_key_label, im->sip_key) != 0) {
         (void)snprintf(err, err_len, "lcm: auth: cannot derive the SipHash key");
         return -1;
     }

@@ -1,5 +1,6 @@
 /* msgs/link/link_socketcan.c - the Linux SocketCAN backend of link.h (frames: msgs/can_codec.h):
- * link_ops_socketcan, socketcan://IFNAME[?e2e=1|2] (link_impl.h). */
+ * link_ops_socketcan, socketcan://IFNAME[?e2e=1|2][#auth=KEYFILE] (link_impl.h; the fragment is
+ * link.c's). */
 #include <errno.h>
 #include <net/if.h>
 #include <stdio.h>
@@ -70,7 +71,7 @@ static int open_can(link_t *self, const char *url_rest, int any_id, char *err, s
     struct sockaddr_can addr;
     struct can_filter flt[CAN_CODEC_STATE_FRAMES + CAN_CODEC_CMD_FRAMES];
     const unsigned nj = self->n_joints != 0u ? self->n_joints : (unsigned)WIRE_N_JOINTS;
-    const int use_fd = !any_id && nj != (unsigned)WIRE_N_JOINTS;
+    const int use_fd = !any_id && (nj != (unsigned)WIRE_N_JOINTS || self->auth_open != 0u);
     can_err_mask_t err_mask = CAN_ERR_MASK;
     int one = 1, fd;
     unsigned n = 0u;
@@ -99,8 +100,9 @@ static int open_can(link_t *self, const char *url_rest, int any_id, char *err, s
         return -1;
     }
     if (use_fd) {
-        /* n joints other than 2 travel in CAN FD frames: the interface must take them (its MTU
-         * CANFD_MTU; a classic interface is refused with the bus load its frames would need) */
+        /* n joints other than 2, and every count with #auth=, travel in CAN FD frames: the
+         * interface must take them (its MTU CANFD_MTU; a classic interface is refused with the
+         * bus load its frames would need, or the authentication's need of FD) */
         struct ifreq mtu;
         memset(&mtu, 0, sizeof mtu);
         memcpy(mtu.ifr_name, ifname, strlen(ifname) + 1u);
@@ -128,10 +130,11 @@ static int open_can(link_t *self, const char *url_rest, int any_id, char *err, s
         flt[n].can_id = 0u; /* standard data frames: the extended and remote bits clear */
         flt[n++].can_mask = CAN_EFF_FLAG | CAN_RTR_FLAG;
     } else if (use_fd) {
-        /* the CAN FD ids of every count, both directions: 0xC0..0xDF (the counts' own ids,
-         * another count's are counted in wrong_joints, our own kind's are a second sender) */
+        /* the CAN FD ids of every count, both directions, plain and authenticated: 0xC0..0xFF
+         * (the counts' own ids, another count's are counted in wrong_joints, our own kind's are
+         * a second sender, the other kind's a missing MAC on an authenticated link) */
         flt[n].can_id = 0xC0u;
-        flt[n++].can_mask = 0x7E0u | CAN_EFF_FLAG | CAN_RTR_FLAG;
+        flt[n++].can_mask = 0x7C0u | CAN_EFF_FLAG | CAN_RTR_FLAG;
     } else {
         unsigned node, k;
         static const uint32_t kinds[3] = {CAN_CODEC_CMD_CMD, CAN_CODEC_CMD_ENC, CAN_CODEC_CMD_AUX};
@@ -341,6 +344,7 @@ const link_ops_t link_ops_socketcan = {
     .transport = "can",
     .seq_from_sender = 0,
     .unit_is_frame = 1,
+    .frames_auth = 1,
     .open = open_link,
     .send_cmd = link_frames_send_cmd,
     .send_state = link_frames_send_state,

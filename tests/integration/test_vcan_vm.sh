@@ -56,7 +56,7 @@ if [ -n "$pp_src" ] && compgen -G 'msgs/link/*.c' >/dev/null; then
   # shellcheck disable=SC2046
   gcc -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -DLINK_NO_LCM -O2 -static -I. \
     -I"$build/gen/can" -o "$bin/can_link_pingpong" "$pp_src" \
-    $(make --no-print-directory -s BUILD="$build" print-link-src LINK_NO_LCM=1) -lm \
+    $(make --no-print-directory -s BUILD="$build" print-link-src LINK_NO_LCM=1) -lsodium -lm \
     || fail "cannot build $pp_src statically"
   pingpong=$bin/can_link_pingpong
   files+=(--file "$pingpong:/work/can_link_pingpong")

@@ -4,7 +4,7 @@
  *
  * One frame layout pinned by hand from the DBC's bit positions, the CRC recomputed here from its
  * definition (CRC-8H2F over bytes 1..len-1 then the data id, docs/wire.md), round trips of every
- * count, the joint count told apart by the frame id, E2E through the codec, and the bus time of
+ * count (and of the authenticated frames of 1..4 joints), the joint count told apart by the frame id, E2E through the codec, and the bus time of
  * the frames counted field by field from ISO 11898-1. Every bound is stated where it is used.
  */
 #include <stdarg.h>
@@ -15,6 +15,8 @@
 #include <math.h>
 #include <float.h>
 #include <cmocka.h>
+
+#include <sodium.h>
 
 #include "msgs/can_fd_codec.h"
 
@@ -135,73 +137,101 @@ static void make_state(wire_state_t *s, unsigned n, uint32_t i)
  * state (< 32768: the unwrap's limit) come back whole after the first (taken mod 2^16), the
  * stamps within 1 us (the wire's resolution) with the receiver 100 us after the send; the E2E
  * status is initial, then ok. */
+static void round_trip(unsigned n, const can_fd_mac_t *mac)
+{
+    can_fd_tx_t ct, st;
+    can_fd_rx_t cr, sr;
+    uint32_t i;
+    assert_int_equal(can_fd_cmd_tx_init_auth(&ct, n, e2e_profile_02, mac), 0);
+    assert_int_equal(can_fd_state_tx_init_auth(&st, n, e2e_profile_02, mac), 0);
+    assert_int_equal(can_fd_cmd_rx_init_auth(&cr, n, e2e_profile_02, 3u, mac), 0);
+    assert_int_equal(can_fd_state_rx_init_auth(&sr, n, e2e_profile_02, 3u, mac), 0);
+    can_fd_state_rx_set_cmd_seq_ref(&sr, 65529u);
+    for (i = 0u; i < 40u; i++) {
+        wire_cmd_t c, cg;
+        wire_state_t s, sg;
+        can_fd_frame_t f;
+        e2e_status_t es = e2e_status_wrong_crc;
+        unsigned j;
+        make_cmd(&c, n, i);
+        can_fd_cmd_encode(&ct, &c, &f);
+        assert_int_equal(f.len, mac != NULL ? can_fd_auth_cmd_len(n) : can_fd_cmd_len(n));
+        assert_int_equal(can_fd_cmd_put(&cr, &f, c.t_send_ns + 100000u, &cg, &es), can_codec_complete);
+        assert_int_equal(es, i == 0u ? e2e_status_initial : e2e_status_ok);
+        assert_int_equal(cg.seq, c.seq);
+        assert_int_equal(cg.n_joints, n);
+        assert_int_equal(cg.flags, c.flags);
+        assert_true(cg.t_send_ns == c.t_send_ns); /* whole us */
+        for (j = 0u; j < WIRE_MAX_JOINTS; j++) {
+            if (j < n) {
+                assert_int_equal(cg.mode[j], c.mode[j]);
+                assert_true(fabsf(cg.u[j] - c.u[j]) <= u_bound(c.u[j]));
+            } else {
+                assert_int_equal(cg.mode[j], 0u);
+                assert_true(fabsf(cg.u[j]) <= 0.0f);
+            }
+        }
+        make_state(&s, n, i);
+        can_fd_state_encode(&st, &s, &f);
+        assert_int_equal(f.len, mac != NULL ? can_fd_auth_state_len(n) : can_fd_state_len(n));
+        assert_int_equal(can_fd_state_put(&sr, &f, s.t_send_ns + 100000u, &sg, &es), can_codec_complete);
+        assert_int_equal(es, i == 0u ? e2e_status_initial : e2e_status_ok);
+        assert_int_equal(sg.seq, i); /* numbered by the receiver */
+        assert_int_equal(sg.cmd_seq, s.cmd_seq);
+        assert_true(sg.t_send_ns == s.t_send_ns && sg.t_cmd_rx_ns == s.t_cmd_rx_ns);
+        assert_int_equal(sg.n_joints, n);
+        assert_int_equal(sg.status, s.status);
+        assert_int_equal(sg.force_raw[0], s.force_raw[0]);
+        assert_int_equal(sg.force_raw[1], s.force_raw[1]);
+        /* the first state's counts are taken mod 2^16 (sign-extended), as on the classic
+         * frames: -70000 arrives as -4464, and the later ones keep that offset of 65536 */
+        assert_int_equal(sg.wheel_counts[0], s.wheel_counts[0]);
+        assert_int_equal(sg.wheel_counts[1], s.wheel_counts[1] + 65536);
+        for (j = 0u; j < WIRE_MAX_JOINTS; j++) {
+            if (j < n) {
+                assert_int_equal(sg.enc_gray[j], s.enc_gray[j]);
+                assert_int_equal(sg.enc_incr_counts[j], s.enc_incr_counts[j]);
+            } else {
+                assert_int_equal(sg.enc_gray[j], 0u);
+                assert_int_equal(sg.enc_incr_counts[j], 0);
+            }
+        }
+    }
+    assert_int_equal(cr.err.complete, 40u);
+    assert_int_equal(sr.err.complete, 40u);
+    assert_int_equal(cr.e2e.count[e2e_status_ok], 39u);
+    assert_int_equal(cr.bad_mac + sr.bad_mac, 0u);
+}
+
 static void test_round_trip_every_count(void **state)
 {
     unsigned k;
     (void)state;
     for (k = 0u; k < 3u; k++) {
-        const unsigned n = counts[k];
-        can_fd_tx_t ct, st;
-        can_fd_rx_t cr, sr;
-        uint32_t i;
-        assert_int_equal(can_fd_cmd_tx_init(&ct, n, e2e_profile_02), 0);
-        assert_int_equal(can_fd_state_tx_init(&st, n, e2e_profile_02), 0);
-        assert_int_equal(can_fd_cmd_rx_init(&cr, n, e2e_profile_02, 3u), 0);
-        assert_int_equal(can_fd_state_rx_init(&sr, n, e2e_profile_02, 3u), 0);
-        can_fd_state_rx_set_cmd_seq_ref(&sr, 65529u);
-        for (i = 0u; i < 40u; i++) {
-            wire_cmd_t c, cg;
-            wire_state_t s, sg;
-            can_fd_frame_t f;
-            e2e_status_t es = e2e_status_wrong_crc;
-            unsigned j;
-            make_cmd(&c, n, i);
-            can_fd_cmd_encode(&ct, &c, &f);
-            assert_int_equal(f.len, can_fd_cmd_len(n));
-            assert_int_equal(can_fd_cmd_put(&cr, &f, c.t_send_ns + 100000u, &cg, &es), can_codec_complete);
-            assert_int_equal(es, i == 0u ? e2e_status_initial : e2e_status_ok);
-            assert_int_equal(cg.seq, c.seq);
-            assert_int_equal(cg.n_joints, n);
-            assert_int_equal(cg.flags, c.flags);
-            assert_true(cg.t_send_ns == c.t_send_ns); /* whole us */
-            for (j = 0u; j < WIRE_MAX_JOINTS; j++) {
-                if (j < n) {
-                    assert_int_equal(cg.mode[j], c.mode[j]);
-                    assert_true(fabsf(cg.u[j] - c.u[j]) <= u_bound(c.u[j]));
-                } else {
-                    assert_int_equal(cg.mode[j], 0u);
-                    assert_true(fabsf(cg.u[j]) <= 0.0f);
-                }
-            }
-            make_state(&s, n, i);
-            can_fd_state_encode(&st, &s, &f);
-            assert_int_equal(f.len, can_fd_state_len(n));
-            assert_int_equal(can_fd_state_put(&sr, &f, s.t_send_ns + 100000u, &sg, &es), can_codec_complete);
-            assert_int_equal(es, i == 0u ? e2e_status_initial : e2e_status_ok);
-            assert_int_equal(sg.seq, i); /* numbered by the receiver */
-            assert_int_equal(sg.cmd_seq, s.cmd_seq);
-            assert_true(sg.t_send_ns == s.t_send_ns && sg.t_cmd_rx_ns == s.t_cmd_rx_ns);
-            assert_int_equal(sg.n_joints, n);
-            assert_int_equal(sg.status, s.status);
-            assert_int_equal(sg.force_raw[0], s.force_raw[0]);
-            assert_int_equal(sg.force_raw[1], s.force_raw[1]);
-            /* the first state's counts are taken mod 2^16 (sign-extended), as on the classic
-             * frames: -70000 arrives as -4464, and the later ones keep that offset of 65536 */
-            assert_int_equal(sg.wheel_counts[0], s.wheel_counts[0]);
-            assert_int_equal(sg.wheel_counts[1], s.wheel_counts[1] + 65536);
-            for (j = 0u; j < WIRE_MAX_JOINTS; j++) {
-                if (j < n) {
-                    assert_int_equal(sg.enc_gray[j], s.enc_gray[j]);
-                    assert_int_equal(sg.enc_incr_counts[j], s.enc_incr_counts[j]);
-                } else {
-                    assert_int_equal(sg.enc_gray[j], 0u);
-                    assert_int_equal(sg.enc_incr_counts[j], 0);
-                }
-            }
-        }
-        assert_int_equal(cr.err.complete, 40u);
-        assert_int_equal(sr.err.complete, 40u);
-        assert_int_equal(cr.e2e.count[e2e_status_ok], 39u);
+        round_trip(counts[k], NULL);
+    }
+}
+
+/* The MAC of the authenticated frames: SipHash-2-4 (libsodium), as the link layer gives it. */
+static unsigned char sip_key[crypto_shorthash_KEYBYTES];
+
+static void sip(const void *key, const uint8_t *msg, size_t n, uint8_t out[CAN_FD_MAC_LEN])
+{
+    (void)crypto_shorthash(out, msg, (unsigned long long)n, key);
+}
+
+/* The same round trip in the authenticated frames of every count 1..4 (two joints too, which
+ * have no unauthenticated FD frame): the same fields come back within the same bounds, and no
+ * frame fails its MAC (the frames' own checks: tests/msgs/test_can_fd_auth.c). */
+static void test_round_trip_authenticated(void **state)
+{
+    const can_fd_mac_t mac = {sip, sip_key};
+    unsigned n;
+    (void)state;
+    assert_true(sodium_init() >= 0);
+    memset(sip_key, 0x3C, sizeof sip_key);
+    for (n = 1u; n <= 4u; n++) {
+        round_trip(n, &mac);
     }
 }
 
@@ -359,6 +389,7 @@ int main(void)
         cmocka_unit_test(test_ids_and_lengths),
         cmocka_unit_test(test_cmd_layout),
         cmocka_unit_test(test_round_trip_every_count),
+        cmocka_unit_test(test_round_trip_authenticated),
         cmocka_unit_test(test_other_count),
         cmocka_unit_test(test_e2e),
         cmocka_unit_test(test_value_checks),

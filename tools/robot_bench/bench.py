@@ -1060,7 +1060,7 @@ def build_vm(b):
     os.makedirs(os.path.join(TOP, os.path.dirname(pp)), exist_ok=True)
     src = pingpong_sources(b, lcm=False)
     r = run(["gcc", "-std=c99", "-D_POSIX_C_SOURCE=200809L", "-D_DEFAULT_SOURCE", "-DLINK_NO_LCM",
-             "-O2", "-static", "-I.", f"-I{b}/gen/can", "-o", pp] + src + ["-lm"])
+             "-O2", "-static", "-I.", f"-I{b}/gen/can", "-o", pp] + src + ["-lsodium", "-lm"])
     if r.returncode != 0:
         return None, None, "link_pingpong -static did not build: " + r.stderr.strip()[-200:]
     return f"{b}/static/bin", pp, None

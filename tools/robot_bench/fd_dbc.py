@@ -14,11 +14,20 @@ One CAN FD frame per message and per joint count N in FD_COUNTS (docs/wire.md "J
                                                (16 bits each), per joint j: ENC_GRAY_j,
                                                ENC_INCR_j (16 bits each)
 
+Authenticated (`#auth=KEYFILE`, docs/wire.md "Authentication (CAN FD)"), every count N in
+AUTH_COUNTS has a frame of its own, the same signals followed by a truncated MAC:
+
+    CMD_A<N>    0xE0 + N  controller -> plant  the signals of CMD_N<N> (the first bytes of
+                                               CMD_N4's layout), MAC (the last TAG_BYTES bytes)
+    STATE_A<N>  0xF0 + N  plant -> controller  the signals of STATE_N<N>, MAC (the last TAG_BYTES)
+
 Byte 0 is the E2E CRC and byte 1 bits 0-3 the counter (Profile 2 by default; the data id is the
 low byte of the frame id, as on the classic frames). The frame's length is the smallest CAN FD
 length that holds the signals (the rest is zero and covered by the CRC). The layout of N joints
 is the first bytes of that of WIRE_MAX_JOINTS joints (tests/py/test_fd_dbc.py checks it), so
 the C codec (msgs/can_fd_codec.c) packs every count with the generated code of the largest one.
+In an authenticated frame the CRC covers the bytes before the MAC; the bytes between the last
+signal and the MAC are zero.
 The file is written the same every time; the test checks that the shipped one equals it.
 Exit 0, 2 on bad options.
 """
@@ -37,6 +46,10 @@ FD_COUNTS = (1, 3, 4)  # joint counts carried in CAN FD frames; 2 has the classi
 MAX_JOINTS = 4  # WIRE_MAX_JOINTS (msgs/wire.h)
 CMD_ID_BASE = 0xC0
 STATE_ID_BASE = 0xD0
+AUTH_COUNTS = (1, 2, 3, 4)  # joint counts with an authenticated frame (2 included: no classic MAC)
+CMD_AUTH_ID_BASE = 0xE0
+STATE_AUTH_ID_BASE = 0xF0
+TAG_BYTES = 6  # CAN_FD_TAG_LEN (msgs/can_fd_codec.h): SipHash-2-4 truncated to 48 bits
 CMD_HEAD = 8  # bytes before the first joint's fields
 STATE_HEAD = 17
 JOINT_BYTES = 4
@@ -57,18 +70,32 @@ def sig(name, start, length, signed=False, scale=1, unit=None, choices=None, rec
                   conversion=conv, minimum=lo * scale, maximum=hi * scale, receivers=[receiver])
 
 
-def cmd_message(n):
+def message(kind, n, signals, payload, auth, sender, receiver, what):
+    """The FD message of kind "CMD" or "STATE" for n joints from its signals (payload bytes): the
+    plain one (<kind>_N<n>), or with auth its authenticated twin (<kind>_A<n>, the MAC in its
+    last TAG_BYTES)."""
+    plain_base, auth_base = (CMD_ID_BASE, CMD_AUTH_ID_BASE) if kind == "CMD" else \
+        (STATE_ID_BASE, STATE_AUTH_ID_BASE)
+    length = fd_length(payload + (TAG_BYTES if auth else 0))
+    if auth:
+        signals = signals + [sig("MAC", 8 * (length - TAG_BYTES), 8 * TAG_BYTES, receiver=receiver)]
+    return Message(frame_id=(auth_base if auth else plain_base) + n,
+                   name=f"{kind}_{'A' if auth else 'N'}{n}", is_fd=True, signals=signals,
+                   length=length, senders=[sender], cycle_time=1,
+                   comment=f"{'authenticated ' if auth else ''}{what.format(n=n)}")
+
+
+def cmd_message(n, auth=False):
     s = [sig("CRC", 0, 8), sig("COUNTER", 8, 4), sig("FLAGS", 12, 2), sig("SEQ", 16, 32),
          sig("T_SEND_US", 48, 16, unit="us")]
     for j in range(n):
         b = 8 * (CMD_HEAD + JOINT_BYTES * j)
         s += [sig(f"MODE_{j}", b, 8, choices=MODES), sig(f"U_{j}", b + 8, 24, True, 0.001)]
-    return Message(frame_id=CMD_ID_BASE + n, name=f"CMD_N{n}", is_fd=True, signals=s,
-                   length=fd_length(CMD_HEAD + JOINT_BYTES * n), senders=["CONTROLLER"],
-                   cycle_time=1, comment=f"command of {n} joints; U's unit is the one MODE gives it")
+    return message("CMD", n, s, CMD_HEAD + JOINT_BYTES * n, auth, "CONTROLLER", "PLANT",
+                   "command of {n} joints; U's unit is the one MODE gives it")
 
 
-def state_message(n):
+def state_message(n, auth=False):
     r = {"receiver": "CONTROLLER"}
     s = [sig("CRC", 0, 8, **r), sig("COUNTER", 8, 4, **r), sig("STATUS", 16, 8, **r),
          sig("CMD_SEQ", 24, 16, **r), sig("T_SEND_US", 40, 16, unit="us", **r),
@@ -79,13 +106,14 @@ def state_message(n):
     for j in range(n):
         b = 8 * (STATE_HEAD + JOINT_BYTES * j)
         s += [sig(f"ENC_GRAY_{j}", b, 16, **r), sig(f"ENC_INCR_{j}", b + 16, 16, True, unit="counts", **r)]
-    return Message(frame_id=STATE_ID_BASE + n, name=f"STATE_N{n}", is_fd=True, signals=s,
-                   length=fd_length(STATE_HEAD + JOINT_BYTES * n), senders=["PLANT"],
-                   cycle_time=1, comment=f"state of {n} joints")
+    return message("STATE", n, s, STATE_HEAD + JOINT_BYTES * n, auth, "PLANT", "CONTROLLER",
+                   "state of {n} joints")
 
 
 def database():
     msgs = [cmd_message(n) for n in FD_COUNTS] + [state_message(n) for n in FD_COUNTS]
+    msgs += [cmd_message(n, auth=True) for n in AUTH_COUNTS]
+    msgs += [state_message(n, auth=True) for n in AUTH_COUNTS]
     # BusType "CAN FD": cantools then writes each message's VFrameFormat (StandardCAN_FD)
     bus = DbcAttributeDefinition("BusType", default_value="CAN", type_name="STRING")
     dbc = DbcSpecifics(attributes={"BusType": DbcAttribute("CAN FD", bus)},
