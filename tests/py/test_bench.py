@@ -72,7 +72,8 @@ def test_every_row_present(bench):
                               "wake/controller", "wake/cyclictest", "link/floor_paced/shared",
                               "link/full_stack/shared", "wake/controller/shared",
                               "wake/cyclictest/shared", "plan/12.7_2R/prm",
-                              "plan/12.8_unicycle/rrt", "link/mac/cmd", "link/mac/state"] + \
+                              "plan/12.8_unicycle/rrt", "link/mac/cmd", "link/mac/state",
+                              "link/mac/can_cmd", "link/mac/can_state"] + \
         PIDSTEP + TRAJSTEP + CLIKSTEP
     assert len(table_entries()) >= 10  # the symbols were found (not vacuous)
     missing = [w for w in want if w not in ids]
@@ -96,6 +97,8 @@ KEYS = {"step": ("instr", "median_ns", "p99_ns"),
         "pidstep": ("instr",),
         "link/mac": ("instr", "hmac_instr", "instr_link", "hmac_instr_link", "none_instr_link",
                      "auth_instr", "hmac_auth_instr"),
+        "link/mac/can_cmd": ("instr", "instr_link", "none_instr_link", "auth_instr"),
+        "link/mac/can_state": ("instr", "instr_link", "none_instr_link", "auth_instr"),
         "trajstep": ("instr", "instr_worst"),
         "clikstep": ("instr",),
         "plan": ("ours_s", "ompl_s", "time_ratio", "ours_len", "ompl_len",
@@ -165,6 +168,19 @@ def test_mac_rows_before_after(bench):
         assert 0 < v["auth_instr"] <= 2000, v
         assert v["hmac_auth_instr"] >= 10 * v["auth_instr"], v
         assert v["instr_link"] > v["none_instr_link"], v
+
+
+def test_can_mac_rows(bench):
+    """link/mac/can_<kind>: the CAN tag check of two joints costs at most 2,000 x86 instructions
+    (one SipHash-2-4 of 25 / 33 bytes: measured about 415 / 490), and the authenticated FD frame's
+    send + receive at most 2,000 more than the classic frames two joints send without a tag (the
+    tag made and checked, 2 x the check, plus the longer CRC; measured +997 for the command and
+    -717 for the state, one FD frame instead of four classic ones)."""
+    doc, _ = bench
+    for k in ("can_cmd", "can_state"):
+        v = next(r for r in doc["rows"] if r["id"] == f"link/mac/{k}")["values"]
+        assert 0 < v["instr"] <= 2000, v
+        assert v["auth_instr"] <= 2000 and v["instr_link"] > v["instr"], v
 
 
 def test_pid_step_method(bench):

@@ -1,7 +1,8 @@
 /* bench_mac: executed instructions of one SipHash-2-4 tag on the board (firmware/port/mps2_an386:
  * QEMU -M mps2-an386 -icount shift=0), the tag of the LCM link's #auth= (msgs/link/link_lcm.c,
  * docs/wire.md "Authentication") over the two encodings it authenticates: cmd (36 bytes,
- * robot_joint_cmd_t) and state (63 bytes, robot_joint_state_t). The function is libsodium's own
+ * robot_joint_cmd_t) and state (63 bytes, robot_joint_state_t), and the CAN tag's MAC inputs of
+ * two joints (msgs/can_fd_codec.h): can_cmd (25 bytes, CMD_A2) and can_state (33, STATE_A2). The function is libsodium's own
  * reference SipHash-2-4 (crypto_shorthash_siphash24, crypto_shorthash/siphash24/ref), compiled
  * for the Cortex-M4F from libsodium's source, which is fetched at bench time (robot-bench bench:
  * the PyNaCl 1.5.0 sdist) and never committed (Makefile: SODIUM_SRC). As tools/pil/bench_pid.c:
@@ -38,8 +39,8 @@ __attribute__((naked, noinline)) static int null_tag(unsigned char *out, const u
 
 int main(void)
 {
-    static const unsigned sizes[2] = {36u, 63u};
-    static const char *const names[2] = {"cmd", "state"};
+    static const unsigned sizes[4] = {36u, 63u, 25u, 33u};
+    static const char *const names[4] = {"cmd", "state", "can_cmd", "can_state"};
     unsigned char msg[64], key[16], tag[8];
     volatile int sink = 0;
     board_init();
@@ -49,7 +50,7 @@ int main(void)
     for (unsigned i = 0u; i < sizeof key; i++) {
         key[i] = (unsigned char)(i * 13u + 1u);
     }
-    for (unsigned s = 0u; s < 2u; s++) {
+    for (unsigned s = 0u; s < 4u; s++) {
         uint32_t n0 = 0u, n1 = 0u;
         BENCH_MEASURE(n0, N_CALLS, N_REPS, sink = null_tag(tag, msg, sizes[s], key));
         BENCH_MEASURE(n1, N_CALLS, N_REPS, sink = crypto_shorthash_siphash24(tag, msg, sizes[s], key));

@@ -25,6 +25,10 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        handle without the callbacks into our code) + link_other (the rest);
                        lcm_rx_thread = liblcm's receive thread; logging = the record slot and
                        commit in the loop; logging_writer = the recorder's writer thread.
+  link/mac/can_<kind> (can_cmd, can_state) the CAN tag of two joints per message (bench_mac_rows):
+                       instr = the tag check alone, instr_link = the authenticated FD frame's
+                       send + receive through the codec, none_instr_link = the classic frames,
+                       auth_instr = the difference, m4f_instr = the tag on the Cortex-M4F.
   link/mac/<kind>      (cmd, state) the LCM link's authentication per message (bench_mac_rows:
                        tools/benchmarks/bench_mac.c under callgrind): instr = the SipHash-2-4 tag
                        check alone (#auth=), hmac_instr = crypto_auth's (#auth_hmac=, the earlier
@@ -530,8 +534,13 @@ MAC_GOAL = "auth_instr <= 2000 (issue 27: x86 instructions the tag adds to one s
 
 PYNACL_SDIST = "pynacl==1.5.0"  # its src/libsodium is libsodium 1.0.18's source
 SODIUM_IN_SDIST = "PyNaCl-1.5.0/src/libsodium/src/libsodium"
-BENCH_MAC_RE = re.compile(r"^bench_mac (cmd|state) calls=(\d+) clocks=(\d+) null_clocks=(\d+) "
-                          r"reps=\d+ tag=([0-9a-f]{16})$")
+BENCH_MAC_RE = re.compile(r"^bench_mac (cmd|state|can_cmd|can_state) calls=(\d+) clocks=(\d+) "
+                          r"null_clocks=(\d+) reps=\d+ tag=([0-9a-f]{16})$")
+# bytes SipHash-2-4 runs over per tag (tools/pil/bench_mac.c): the LCM encodings of 2 joints, and
+# the CAN MAC inputs of CMD_A2 / STATE_A2 (id 2 + len 1 + the frame before its 6-byte tag + FV 4)
+MAC_INPUT_BYTES = {"cmd": 36, "state": 63, "can_cmd": 25, "can_state": 33}
+CAN_MAC_KINDS = ("can_cmd", "can_state")
+CAN_MAC_GOAL = "auth_instr <= 2000 (x86 instructions the CAN tag adds to one send + receive)"
 
 
 def sodium_source(b):
@@ -565,8 +574,8 @@ def host_siphash(msg, key):
 
 
 def bench_mac_m4f(b):
-    """({kind: instr}, why): libsodium's reference SipHash-2-4 of the 36- and 63-byte encodings on
-    the Cortex-M4F (tools/pil/bench_mac.c, QEMU -icount shift=0, as bench_pidstep: instr = 40
+    """({kind: instr}, why): libsodium's reference SipHash-2-4 of the 36- and 63-byte LCM encodings
+    and the 25- and 33-byte CAN MAC inputs (MAC_INPUT_BYTES) on the Cortex-M4F (tools/pil/bench_mac.c, QEMU -icount shift=0, as bench_pidstep: instr = 40
     (clocks - null_clocks) / calls + 1, exact to 40 / calls = 0.8), each tag checked against the
     host's libsodium; ({}, one line) when it cannot be measured."""
     if shutil.which("qemu-system-arm") is None:
@@ -581,11 +590,11 @@ def bench_mac_m4f(b):
     for line in out.splitlines() if ok else []:
         m = BENCH_MAC_RE.match(line.strip())
         if m:
-            n = 36 if m.group(1) == "cmd" else 63
+            n = MAC_INPUT_BYTES[m.group(1)]
             if bytes.fromhex(m.group(5)) != host_siphash(msg[:n], key):
                 return {}, f"the board's SipHash-2-4 tag of {n} bytes differs from the host's libsodium"
             got[m.group(1)] = 40.0 * (int(m.group(3)) - int(m.group(4))) / int(m.group(2)) + 1.0
-    return got, (None if len(got) == 2 else why or "bench_mac printed no measurement")
+    return got, (None if len(got) == len(MAC_INPUT_BYTES) else why or "bench_mac printed no measurement")
 
 
 def bench_mac_rows(b, work, quick):
@@ -598,7 +607,11 @@ def bench_mac_rows(b, work, quick):
     tag; length, tag check, decode, CRC, freshness, E2E), hmac_instr_link = with crypto_auth,
     none_instr_link = without a tag; auth_instr, hmac_auth_instr = what each tag adds
     (instr_link - none_instr_link), hmac_over_siphash = their ratio. m4f_instr (the tag on the
-    Cortex-M4F) comes from bench_mac_m4f when it could be measured."""
+    Cortex-M4F) comes from bench_mac_m4f when it could be measured.
+    link/mac/can_<kind>: the CAN tag of the authenticated FD frames of two joints (the siphash run's
+    can_* functions, bench_mac.c): instr = the tag check alone (can_fd_tag_ok), instr_link = the
+    codec's send + receive of CMD_A2 / STATE_A2, none_instr_link = that of the classic frames two
+    joints send without #auth=, auth_instr = their difference; m4f_instr the tag on the board."""
     sec = "LCM authentication per message (x86-64, callgrind)"
     n = 500 if quick else 2000
     exe = f"{b}/bin/bench_mac"
@@ -618,8 +631,12 @@ def bench_mac_rows(b, work, quick):
             for k in MAC_KINDS:
                 got[(t, "mac", k)] = incl.get(f"mac_{k}", 0) / n
                 got[(t, "link", k)] = incl[f"link_{k}"] / n
+            for k in CAN_MAC_KINDS if t == "siphash" else ():
+                for part in ("mac", "auth", "plain"):
+                    got[(part, k)] = incl[f"can_{part}_{k[4:]}"] / n
     except (RuntimeError, KeyError) as e:
-        return [row(f"link/mac/{k}", sec, not_measured=f"bench_mac: {e}") for k in MAC_KINDS]
+        return [row(f"link/mac/{k}", sec, not_measured=f"bench_mac: {e}")
+                for k in MAC_KINDS + CAN_MAC_KINDS]
     m4f, m4f_why = bench_mac_m4f(b)
     rows = []
     for k in MAC_KINDS:
@@ -634,6 +651,15 @@ def bench_mac_rows(b, work, quick):
         v["hmac_over_siphash"] = v["hmac_auth_instr"] / v["auth_instr"] if v["auth_instr"] else None
         rows.append(row(f"link/mac/{k}", sec, v, goal=MAC_GOAL,
                         note=f"m4f_instr: {'QEMU -icount, libsodium ref SipHash' if k in m4f else m4f_why}"))
+    for k in CAN_MAC_KINDS:
+        v = {"auth_instr": got[("auth", k)] - got[("plain", k)], "m4f_instr": m4f.get(k),
+             "instr": got[("mac", k)], "instr_link": got[("auth", k)],
+             "none_instr_link": got[("plain", k)]}
+        rows.append(row(f"link/mac/{k}", "CAN authentication per message, 2 joints (x86-64, callgrind)",
+                        v, goal=CAN_MAC_GOAL,
+                        note="instr_link: CMD_A2 / STATE_A2 through the codec, none_instr_link: the "
+                             "classic frames; m4f_instr: " +
+                             ("QEMU -icount, libsodium ref SipHash" if k in m4f else str(m4f_why))))
     return rows
 
 

@@ -17,7 +17,9 @@ row: these counts repeat to the instruction, or within 0.2 % for the cycle rows,
                                         (tools/pil/bench_clik.c); a few seconds
   link/mac/<kind>      instr, instr_link  the LCM SipHash-2-4 tag check alone, and the whole
                                         authenticated send + receive, per message (callgrind,
-                                        tools/benchmarks/bench_mac.c; a few seconds)
+                                        tools/benchmarks/bench_mac.c; a few seconds); can_cmd,
+                                        can_state: the same for the CAN tag of two joints (the
+                                        tag check, the codec's send + receive of CMD_A2/STATE_A2)
   pil/<kind>/<arith>   instr            Thumb-2 instructions per cycle_step (QEMU -icount), with
                                         --pil only (make bench-check PIL=1): 2-3 min
 and compares them with the committed baseline (default tools/bench-baseline.json).
