@@ -460,13 +460,14 @@ run-can-vm: build/config.mk
 	    --watchdog-periods '$(or $(WATCHDOG),50)'
 
 # ---------------------------------------------------------------- the main job (robot-bench run)
-# make run [SCENARIO=scenarios/F.ini] [TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0]
+# make run [SCENARIO=scenarios/F.ini] [TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0|slcan]
 #          [MODE=realtime|lockstep] [DURATION=S] [WATCHDOG=N periods for both processes; default:
 #          the scenario's [controller] watchdog_periods, else 50: this VM's wake-ups of 10-70 ms
 #          would trip the controller's own default of 3]
 #          [LCMLOG=1: lcm-logger records the LCM traffic into the run folder, lcm.log]
 #          [MCAP=1: the run folder also as run.mcap (robot-bench mcap: Foxglove, PlotJuggler)]
-#          [AUTH=1: every LCM message authenticated (SipHash-2-4 tag) under a key made for the run]
+#          [AUTH=1: every message authenticated (SipHash-2-4 tag; lcm://, socketcan://, slcan) under a
+#          key made for the run]
 #          [SET="SECTION.KEY=VALUE ...": scenario overrides for both processes (--set)]
 #          [CPU=N: the controller pinned to CPU N (--cpu), and the cyclictest baseline with it]
 #          [SIM_CPU=N: the simulator pinned to CPU N]
@@ -560,12 +561,12 @@ clean:
 
 help:
 	@echo "make run      the main job: simulator + controller over LCM, Problem 8.11, report in out/<run>/"
-	@echo "               SCENARIO=scenarios/X.ini TRANSPORT=lcm|lcm://PROVIDER|socketcan://IF"
+	@echo "               SCENARIO=scenarios/X.ini TRANSPORT=lcm|lcm://PROVIDER|socketcan://IF|slcan"
 	@echo "               MODE=realtime|lockstep DURATION=S WATCHDOG=N NETNS=auto|host BASELINE=1|0"
 	@echo "               (WATCHDOG default: the scenario's [controller] watchdog_periods, else 50)"
 	@echo "               LCMLOG=1 (lcm-logger records the run's LCM traffic: RUN/lcm.log, in the report)"
 	@echo "               MCAP=1 (also RUN/run.mcap, for Foxglove Studio and PlotJuggler)"
-	@echo "               AUTH=1 (every LCM message authenticated under a key made for the run)"
+	@echo "               AUTH=1 (every message authenticated under a key made for the run: LCM, CAN)"
 	@echo "               SET=\"controller.joint1.kp=6.25 ...\" (scenario overrides, both processes)"
 	@echo "make mcap RUN=out/<run>  export a run folder to RUN/run.mcap (robot-bench mcap)"
 	@echo "make          build everything (binaries in build/bin, tests in build/tests)"

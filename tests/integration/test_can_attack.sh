@@ -47,6 +47,24 @@
 #                words disagree, so 0x01 and 0x08 follow; the first faulted row must hold 0x20)
 #   second_ctl   a second controller on the bus for 1 s: the first hears its commands
 #                (foreign_cmds >= 1) and latches 0x10 once
+# Authenticated (#auth=KEY on both ends: two joints in the CAN FD frames CMD_A2 / STATE_A2 with
+# a 48-bit SipHash-2-4 tag, docs/wire.md "Authentication (CAN FD)"; the bus forwards FD lines and
+# its attacker forges those frames, slcan_bus.py --auth):
+#   auth_clean   nothing attacked: as clean (bad_mac 0 on both sides)
+#   forged_tag   forge_cmd's 100 commands with 6 random bytes as the tag (no key): every one refused
+#                by the MAC at the simulator (sim bad_mac == 100 EXACT) and, heard on its own bus,
+#                at the controller (ctl bad_mac == 100 EXACT: a command with a wrong tag is no second
+#                master), foreign_cmds 0, no fault, no genuine frame refused (sim rejected 0)
+#   wrong_key    the same 100 commands tagged under another key: the same outcome, EXACT
+#   auth_forge_state  forge_state's attack (1.2 s x 500 Hz) with random tags: every forged state
+#                refused by the MAC at the controller and at the simulator (both bad_mac ==
+#                forged states sent, EXACT), none reaches the law (forged_used 0), no fault, the
+#                simulator counts no foreign state, no genuine frame refused (ctl rejected 0)
+#   stolen_key   the positive control of the three above: forge_cmd's commands tagged under the
+#                run's own key (the attacker's tag, written in Python from its definition, is the
+#                C code's): the controller takes each for a second master's (foreign_cmds == 100,
+#                bad_mac 0 on both sides, 0x10 latched once): the refusals above are the MAC's,
+#                not a malformed frame's
 # ATTACK_CASES="a b" runs a subset (forge_state's current bound needs clean in the same run);
 # RESULTS=FILE writes {case: {figures..., "ok": bool}} (robot-bench faults reads it for make faults).
 set -euo pipefail
@@ -58,25 +76,34 @@ cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; [ -n 
 trap cleanup EXIT
 s=scenarios/p8_11_gains_b.ini
 py="$top/.venv/bin/python"
-cases=${ATTACK_CASES:-clean forge_cmd forge_state race_state replay second_sim second_ctl}
+cases=${ATTACK_CASES:-clean forge_cmd forge_state race_state replay second_sim second_ctl auth_clean forged_tag wrong_key auth_forge_state stolen_key}
+(umask 077; od -An -tx1 -N32 /dev/urandom | tr -d ' \n' > "$work/key"; echo >> "$work/key"
+ od -An -tx1 -N32 /dev/urandom | tr -d ' \n' > "$work/other.key"; echo >> "$work/other.key")
 
 run_case() { # run_case CASE: one run of both processes on the bus, with the attack of CASE
-  local c=$1 d=$work/$1 attack=none
+  local c=$1 d=$work/$1 attack=none auth="" bus_auth=()
   rm -rf "$d"  # an earlier attempt's files
   mkdir -p "$d"
-  case $c in forge_cmd|forge_state|race_state|replay) attack=$c ;; esac
+  case $c in
+    forge_cmd|forge_state|race_state|replay) attack=$c ;;
+    forged_tag) attack=forge_cmd ;;
+    wrong_key) attack=forge_cmd; bus_auth=(--key "$work/other.key") ;;
+    stolen_key) attack=forge_cmd; bus_auth=(--key "$work/key") ;;
+    auth_forge_state) attack=forge_state ;;
+  esac
+  case $c in auth_*|forged_tag|wrong_key|stolen_key) auth="#auth=$work/key"; bus_auth+=(--auth) ;; esac
   "$py" tests/integration/slcan_bus.py "$d/ports" "$d/bus.json" --ports 3 --attack "$attack" \
-    > "$d/bus.out" 2>&1 &
+    "${bus_auth[@]}" > "$d/bus.out" 2>&1 &
   local bp=$! t
   pids+=("$bp")
   for t in $(seq 100); do [ -s "$d/ports" ] && break; sleep 0.05; done
   [ -s "$d/ports" ] || fail "$c: slcan_bus.py did not start: $(head -c 300 "$d/bus.out")"
   local pp pc px; read -r pp pc px < "$d/ports"
-  "$B/controller" --scenario "$s" --link "slcan://tcp:127.0.0.1:$pc" --duration 3.5 \
+  "$B/controller" --scenario "$s" --link "slcan://tcp:127.0.0.1:$pc$auth" --duration 3.5 \
     --watchdog-periods 1000 --out "$d" --quiet &
   local cp=$!
   sleep 0.05
-  "$B/host_sim" serve --scenario "$s" --link "slcan://tcp:127.0.0.1:$pp" --out "$d" --duration 3 \
+  "$B/host_sim" serve --scenario "$s" --link "slcan://tcp:127.0.0.1:$pp$auth" --out "$d" --duration 3 \
     --quiet --watchdog-periods 50 &
   local sp=$!
   case $c in
@@ -111,13 +138,17 @@ def judge(case):
     fig = figures(d)
     bus = json.load(open(f"{d}/bus.json"))
     fig["forged_sent"] = bus["sent_msgs"]
-    if case in ("forge_state", "race_state"):
+    if case in ("forge_state", "race_state", "auth_forge_state"):
         fig["first_cmd_seq"] = bus["first_cmd_seq"]
         fig.update(second_plant(d, first_cycle=bus["first_cmd_seq"]))
         versus_clean(fig, w, cases)  # the clean run's peak over the same window
     # 0x20 latched once, and first: no other fault before it (a second simulator's frames mixed
     # with the first's also make encoder words disagree, 0x01/0x08, but only after the latch)
     latched_plant = fig["sp_latched"] == 1 and fig["fault_bits"] & 0x20 and fig["first_fault"] & 0x20
+    # 100 forged commands, each refused by the MAC where it arrives (the simulator, and the
+    # controller on its own bus), none a second master's, no fault, no genuine frame refused
+    refused_cmds = (fig["sim_bad_mac"] == 100 and fig["ctl_bad_mac"] == 100 and fig["foreign_cmds"] == 0
+                    and fig["fault_bits"] == 0 and fig["sim_rejected"] == 0)
     want = {
         "clean": clean_of(fig),
         "forge_cmd": fig["foreign_cmds"] == 100 and fig["latched"] == 1 and fig["fault_bits"] & 0x10
@@ -133,9 +164,20 @@ def judge(case):
                   and fig["latched"] == 1 and fig["i_a_max_a"] <= 100.0,
         "second_sim": latched_plant and fig["sim_foreign_states"] >= 1 and fig["i_a_max_a"] <= 100.0,
         "second_ctl": fig["foreign_cmds"] >= 1 and fig["latched"] == 1 and fig["fault_bits"] & 0x10,
+        "auth_clean": clean_of(fig),
+        "forged_tag": refused_cmds,
+        "wrong_key": refused_cmds,
+        "auth_forge_state": fig.get("forged_sent", 0) > 0 and fig["ctl_bad_mac"] == fig["forged_sent"]
+                            and fig["sim_bad_mac"] == fig["forged_sent"] and fig["sim_foreign_states"] == 0
+                            and fig["fault_bits"] == 0 and fig["sp_latched"] == 0
+                            and fig.get("forged_used") == 0 and fig["ctl_rejected"] == 0,
+        "stolen_key": fig["foreign_cmds"] == 100 and fig["latched"] == 1 and fig["fault_bits"] & 0x10
+                      and fig["sim_bad_mac"] == 0 and fig["ctl_bad_mac"] == 0,
     }[case]
     # the live current, judged apart (attack_figures.verdicts: a failure of it alone is retried)
     current = fig.get("i_live_a") is None or fig["i_live_a"] <= 100.0
+    if case in ("forged_tag", "wrong_key"):  # as on LCM: a forged 7999 V command would count here
+        current = fig["cmd_rejected"] == 0
     return fig, want, current
 
 

@@ -47,10 +47,7 @@ for sc in p8_11_gains_b p8_11_gains_b_q p8_6_q; do
   "$B/harness_can" --scenario "$s" --log "$d/ref.csv" --plant-log "$d/ref_plant.csv" --quiet ||
     fail "$sc: harness_can exit $?"
   slcan_lockstep "$d" "$s" "${at[@]}" --seed 7
-  cmp -s "$d/plant.csv" "$d/ref_plant.csv" ||
-    fail "$sc: plant.csv differs from harness_can's plant log: $(cmp "$d/plant.csv" "$d/ref_plant.csv" 2>&1 | head -1)"
-  "$py" "$cmpcols" "$d/ref.csv" "$d/ctl.csv" t_s:%.3f q_d1_rad q_d2_rad qm1_rad qm2_rad qd1_rad_s \
-    qd2_rad_s u1 u2 mode1 mode2 fault >"$d/cmp" || fail "$sc: ctl.csv differs from harness_can: $(cat "$d/cmp")"
+  slcan_same_as_harness_can "$d" "$sc"
   rows=$(($(wc -l <"$d/ref.csv") - 1))
   [ "$rows" -gt 1000 ] || fail "$sc: only $rows rows"
   rej=$(json "$d/controller-stats.json" 'd["link"]["rejected"] + d["link"]["e2e"]["wrong_crc"]')
@@ -80,10 +77,7 @@ done
 [ "$n" -gt 0 ] || fail "no scenario found"
 
 d=$work/hangup; mkdir -p "$d"; s=scenarios/p8_11_gains_b.ini
-"$py" "$relay" "$d/ports" "$d/relay.json" >"$d/relay.out" 2>&1 &
-rp=$!; pids+=("$rp")
-for _ in $(seq 100); do [ -s "$d/ports" ] && break; sleep 0.05; done
-read -r port_plant port_ctl <"$d/ports"
+slcan_relay_start "$d" hang-up
 "$B/host_sim" serve --scenario "$s" --mode lockstep --duration 0.3 \
   --link "slcan://tcp:127.0.0.1:$port_plant" --out "$d" --quiet 2>"$d/sim.err" &
 sp=$!; pids+=("$sp")

@@ -132,8 +132,6 @@ Output: --out, default out/bench-<UTC time>/bench.json (the run folder keeps the
 Quick mode (tests/py/test_bench.py): fewer steps, shorter runs, same rows.
 """
 import configparser
-import ctypes
-import ctypes.util
 import datetime
 import glob
 import json
@@ -147,7 +145,7 @@ import tarfile
 
 from robot_bench.timing import cyclictest as ctmod
 from robot_bench.timing import stats as tstats
-from robot_bench import options, plan_bench, run_pil
+from robot_bench import can_auth_ref, options, plan_bench, run_pil
 from robot_bench.errors import ToolError, call_captured
 import csv
 
@@ -565,14 +563,6 @@ def sodium_source(b):
     return src, None
 
 
-def host_siphash(msg, key):
-    """The host libsodium's crypto_shorthash (SipHash-2-4) of msg under key: 8 bytes."""
-    so = ctypes.CDLL(ctypes.util.find_library("sodium") or "libsodium.so.23")
-    out = ctypes.create_string_buffer(8)
-    so.crypto_shorthash(out, msg, ctypes.c_ulonglong(len(msg)), key)
-    return out.raw
-
-
 def bench_mac_m4f(b):
     """({kind: instr}, why): libsodium's reference SipHash-2-4 of the 36- and 63-byte LCM encodings
     and the 25- and 33-byte CAN MAC inputs (MAC_INPUT_BYTES) on the Cortex-M4F (tools/pil/bench_mac.c, QEMU -icount shift=0, as bench_pidstep: instr = 40
@@ -591,7 +581,7 @@ def bench_mac_m4f(b):
         m = BENCH_MAC_RE.match(line.strip())
         if m:
             n = MAC_INPUT_BYTES[m.group(1)]
-            if bytes.fromhex(m.group(5)) != host_siphash(msg[:n], key):
+            if bytes.fromhex(m.group(5)) != can_auth_ref.siphash24(msg[:n], key):
                 return {}, f"the board's SipHash-2-4 tag of {n} bytes differs from the host's libsodium"
             got[m.group(1)] = 40.0 * (int(m.group(3)) - int(m.group(4))) / int(m.group(2)) + 1.0
     return got, (None if len(got) == len(MAC_INPUT_BYTES) else why or "bench_mac printed no measurement")

@@ -569,6 +569,9 @@ ATTACK_EXPECT = {
     "auth_hmac_clean": ("-", lambda f: "-", "nothing counted, no fault"),
     "forge_state": ("1.2 s x 500 Hz", _sp, "latched <= 5 periods, forged used <= those, i <= 1.5x clean"),
     "race_state": ("1.2 s x 500 Hz", _sp, "latched <= 5 periods, 0 forged used"),
+    "stolen_key": (100, lambda f: f"foreign {f['foreign_cmds']}, latched {f['latched']}, bad_mac "
+                   f"{f['sim_bad_mac']}+{f['ctl_bad_mac']}", "CAN: tags under the run's key taken "
+                   "as genuine: second master latched"),
     "auth_forge_state": ("1.2 s x 500 Hz", lambda f: f"ctl bad_mac {f['ctl_bad_mac']} of "
                          f"{f.get('forged_sent')}, fault 0x{f['fault_bits']:02x}, "
                          f"{f.get('forged_used')} forged used", "all refused by the MAC, no fault"),

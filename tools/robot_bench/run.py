@@ -4,7 +4,7 @@ usage: robot-bench run [--build DIR] [--scenario F] [--transport T] [--mode M] [
                     [--out DIR] [--watchdog-periods N] [--netns auto|host] [--baseline 1|0]
                     [--lcm-log 1|0] [--mcap 1|0] [--auth 1|0] [--set SECTION.KEY=VALUE]...
                     [--cpu N] [--sim-cpu N]
-(`make run SCENARIO=... TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0|canopen+slcan MODE=realtime|lockstep
+(`make run SCENARIO=... TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0|slcan|canopen+slcan MODE=realtime|lockstep
 DURATION=S WATCHDOG=N LCMLOG=1 AUTH=1 CPU=N SIM_CPU=N` passes these; --cpu pins the controller
 (and so the cyclictest baseline, which runs on the controller's CPU), --sim-cpu the simulator; the default duration is the scenario's [sim]
 duration_s. Watchdog N: --watchdog-periods given -> both processes; else the scenario's
@@ -36,8 +36,9 @@ Ctrl-C stops both processes (they get the SIGINT too) and the files still get wr
 states, commands, plant truth, timing, faults, and with LCMLOG=1 every LCM channel), for Foxglove
 Studio and PlotJuggler.
 
---auth 1 (AUTH=1, LCM only): every message authenticated (docs/wire.md "Authentication": an
-8-byte SipHash-2-4 tag): a fresh random key for this run is written to out/<run>/auth.key (mode
+--auth 1 (AUTH=1; lcm://, socketcan://, slcan): every message authenticated (docs/wire.md
+"Authentication": an 8-byte SipHash-2-4 tag on LCM; on CAN every message in an authenticated CAN
+FD frame with a 6-byte one, two joints too): a fresh random key for this run is written to out/<run>/auth.key (mode
 0600, created exclusively), both processes get the URL with #auth=<that file>, and the file is
 removed once both have stopped (the key lives for one run). A TRANSPORT that already names a key
 (#auth=KEYFILE) is used as given instead.
@@ -114,19 +115,23 @@ def resolve_transport(t):
                 f"ip link set {ifname} up; this host's kernel may have no CAN at all: "
                 f"see docs/vcan-vm.md)")
         return t
-    if t == "canopen+slcan":  # CiA 402 over SLCAN lines on a local TCP port (docs/canopen.md)
+    if t in ("slcan", "canopen+slcan"):  # SLCAN lines on a local TCP port (docs/wire.md, canopen.md)
         with socket.socket() as s:
             s.bind(("127.0.0.1", 0))
-            return f"canopen+slcan://tcp:127.0.0.1:{s.getsockname()[1]}?wait_s=20"
+            return f"{t}://tcp:127.0.0.1:{s.getsockname()[1]}?wait_s=20"
     if t.startswith("canopen+socketcan://"):
         return "canopen+" + resolve_transport(t[len("canopen+"):])
-    die(f"unknown TRANSPORT '{t}' (use lcm, lcm://PROVIDER, socketcan://IFNAME, canopen+slcan or "
-        "canopen+socketcan://IFNAME)")
+    die(f"unknown TRANSPORT '{t}' (use lcm, lcm://PROVIDER, socketcan://IFNAME, slcan, canopen+slcan "
+        "or canopen+socketcan://IFNAME)")
 
 
 def sim_url(url):
-    """The simulator's URL: over canopen+slcan:// it listens and the controller connects."""
-    return url + "&listen=1" if url.startswith("canopen+slcan://") else url
+    """The simulator's URL: over slcan:// and canopen+slcan:// it listens and the controller
+    connects (the option goes before the link's own "#auth=KEYFILE", which ends the URL)."""
+    if not url.startswith(("slcan://", "canopen+slcan://")):
+        return url
+    base, hash_, frag = url.partition("#")
+    return base + "&listen=1" + hash_ + frag
 
 
 def has_mcast_route():
@@ -230,7 +235,7 @@ def parse_args(argv):
     ap.add_argument("--mcap", default="0",
                     help="1: export the run folder to RUN/run.mcap (robot-bench mcap); 0: don't")
     ap.add_argument("--auth", default="0",
-                    help="1: authenticate every LCM message under a key made for this run; 0: don't")
+                    help="1: authenticate every message (LCM, CAN) under a key made for this run; 0: don't")
     ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="scenario override for both processes (repeatable)")
     ap.add_argument("--cpu", default="", help="pin the controller to this CPU (--cpu N)")
@@ -252,9 +257,9 @@ def check_options(a):
             "(CAN: make run-can-vm logs the bus with candump)")
     if a.auth not in ("0", "1"):
         die(f"AUTH={a.auth}: expected 1 or 0")
-    if a.auth == "1" and not url.startswith("lcm://"):
-        die(f"AUTH=1 authenticates LCM messages, but TRANSPORT is {url} (a classic CAN frame has "
-            "no room for a tag: docs/security.md)")
+    if a.auth == "1" and not url.startswith(("lcm://", "socketcan://", "slcan://")):
+        die(f"AUTH=1 authenticates lcm://, socketcan:// and slcan:// links, but TRANSPORT is {url} "
+            "(the CANopen profile's frames carry no tag: docs/security.md)")
     if a.netns not in ("auto", "host"):
         die(f"NETNS={a.netns}: expected auto or host")
     if a.duration:

@@ -413,9 +413,16 @@ static int run(ctl_t *c)
         return 1;
     }
     if (first != 0 && !g_stop) {
-        fprintf(stderr, PROG ": no state from the simulator within %.1f s on %s "
-                        "(is `host_sim serve` running on the same link?)\n",
-                c->startup_timeout_s, c->o.link_url);
+        const uint32_t bad = link_get_stats(&c->link)->bad_mac;
+        if (bad != 0u) { /* states came, none with our tag: another key (or none) at the other end */
+            fprintf(stderr, PROG ": no state from the simulator within %.1f s on %s: %u refused for "
+                            "a wrong MAC (do both ends use the same #auth= key?)\n",
+                    c->startup_timeout_s, c->o.link_url, (unsigned)bad);
+        } else {
+            fprintf(stderr, PROG ": no state from the simulator within %.1f s on %s "
+                            "(is `host_sim serve` running on the same link?)\n",
+                    c->startup_timeout_s, c->o.link_url);
+        }
         return 1;
     }
     if (g_stop) {
