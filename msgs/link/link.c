@@ -36,6 +36,31 @@ uint64_t link_now_ns(void)
     return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
 }
 
+static uint64_t real_now_ns(void)
+{
+    struct timespec rt;
+    (void)clock_gettime(CLOCK_REALTIME, &rt);
+    return (uint64_t)rt.tv_sec * 1000000000u + (uint64_t)rt.tv_nsec;
+}
+
+uint64_t link_realtime_to_mono_ns(uint64_t real_ns)
+{
+    uint64_t best = UINT64_MAX, off = 0u, mono = 0u;
+    for (int i = 0; i < 4 && best > 20000u; ++i) {
+        const uint64_t r1 = real_now_ns(), m = link_now_ns(), r2 = real_now_ns();
+        if (r2 >= r1 && r2 - r1 < best && r1 >= m) {
+            best = r2 - r1;
+            off = r1 + (r2 - r1) / 2u - m;
+            mono = m;
+        }
+    }
+    if (mono == 0u) {
+        mono = link_now_ns();
+    }
+    return (real_ns != 0u && best != UINT64_MAX && real_ns >= off && real_ns - off <= mono)
+               ? real_ns - off : mono;
+}
+
 void link_count_e2e(link_t *self, e2e_status_t st)
 {
     if ((unsigned)st < (unsigned)E2E_STATUS_COUNT) {

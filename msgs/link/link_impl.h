@@ -64,6 +64,13 @@ extern const link_ops_t link_ops_canopen;    /* link_canopen.c: canopen+socketca
  * frame received instead of the bench's six ids (for canopen+socketcan://). 0 or -1 with err. */
 int link_socketcan_open_any_id(link_t *self, const char *url_rest, char *err, size_t err_len);
 
+/* A CLOCK_REALTIME time stamp (ns; a kernel receive stamp) on CLOCK_MONOTONIC, through the offset
+ * between the two clocks taken now from the narrowest of up to 4 realtime-monotonic-realtime
+ * sandwiches (error: half that window, under 10 us once a try is that narrow; a stall between two
+ * clock reads, a preemption or a descheduled vCPU, would otherwise shift the stamp by the whole
+ * stall). A stamp of 0, or one that would fall after now, gives now (the read time). */
+uint64_t link_realtime_to_mono_ns(uint64_t real_ns);
+
 /* Count one E2E classification in the link stats. */
 void link_count_e2e(link_t *self, e2e_status_t st);
 

@@ -58,7 +58,9 @@ enum { mac_none = 0, mac_siphash = 1, mac_hmac = 2 };
 
 /* Our own command's echo arrives within this (the loop's wake-up lag, 10-70 ms on a stock
  * kernel, with margin): a copy of one of our commands arriving later was sent again by someone
- * else (a replay): foreign. */
+ * else (a replay): foreign. "Arrives" is liblcm's receive stamp of the message (recv_utime:
+ * taken when its receive thread reads the datagram, CLOCK_REALTIME), not the time this link
+ * handles it: a loop that reads its own echo late (a stalled wake-up) does not make it foreign. */
 #define LCM_ECHO_MAX_NS 500000000ull
 #define LCM_SENT_COPIES 4u /* distinct encodings of one seq remembered (first + 3 latest) */
 /* Usable states remembered by seq (controller role) to tell a second plant: a later well-formed
@@ -502,11 +504,14 @@ DEFINE_HANDLER(on_state_n, robot_joint_state_n_t, tx_state, COPY_STATE, note_sta
  * (valid CRC; with #auth= a valid MAC, else it only counts in bad_mac) whose (seq, CRC) is not one
  * this link sent (LCM_SENT_RING by seq), or is one of its own but arrives more than
  * LCM_ECHO_MAX_NS after it was sent (a replay), came from another sender: counted in foreign_cmds
- * (a second master) or foreign_states (a second plant). */
-static void judge_own(lcm_impl_t *im, uint32_t seq, uint32_t crc)
+ * (a second master) or foreign_states (a second plant). rx_ns: when it arrived (CLOCK_MONOTONIC,
+ * from liblcm's receive stamp; an arrival stamped before the send, by the 1 us resolution, is
+ * taken as at the send). */
+static void judge_own(lcm_impl_t *im, uint32_t seq, uint32_t crc, uint64_t rx_ns)
 {
     const unsigned i = seq % LCM_SENT_RING;
-    if (im->sent_have[i] && im->sent_seq[i] == seq && link_now_ns() - im->sent_ns[i] <= LCM_ECHO_MAX_NS) {
+    const uint64_t age = rx_ns > im->sent_ns[i] ? rx_ns - im->sent_ns[i] : 0u;
+    if (im->sent_have[i] && im->sent_seq[i] == seq && age <= LCM_ECHO_MAX_NS) {
         const unsigned n = im->sent_n[i] < LCM_SENT_COPIES ? im->sent_n[i] : LCM_SENT_COPIES;
         for (unsigned k = 0; k < n; ++k) {
             if (im->sent_crc[i][k] == crc) {
@@ -521,6 +526,13 @@ static void judge_own(lcm_impl_t *im, uint32_t seq, uint32_t crc)
     }
 }
 
+/* When a message arrived, CLOCK_MONOTONIC: liblcm's recv_utime (CLOCK_REALTIME us) converted;
+ * the time now when it has none. */
+static uint64_t arrival_ns(const lcm_recv_buf_t *rbuf)
+{
+    return link_realtime_to_mono_ns(rbuf->recv_utime > 0 ? (uint64_t)rbuf->recv_utime * 1000u : 0u);
+}
+
 /* The handlers of the own channel: decode (a wrong MAC counts in bad_mac, no second sender), the
  * CRC (a corrupted message is a fault, judged by E2E where it is received), then judge_own. */
 #define DEFINE_OWN_HANDLER(NAME, T, ID)                                                            \
@@ -531,7 +543,7 @@ static void judge_own(lcm_impl_t *im, uint32_t seq, uint32_t crc)
         (void)channel;                                                                             \
         if (decode_##T(im, &im->lay[ID], rbuf, &m) &&                                              \
             crc_of_encoding(&im->lay[ID], rbuf->data) == u32_of(m.crc)) {                          \
-            judge_own(im, u32_of(m.seq), u32_of(m.crc));                                           \
+            judge_own(im, u32_of(m.seq), u32_of(m.crc), arrival_ns(rbuf));                         \
         }                                                                                          \
     }
 DEFINE_OWN_HANDLER(on_own_cmd, robot_joint_cmd_t, tx_cmd)

@@ -205,13 +205,6 @@ static int write_frame(link_frames_t *fr, const can_codec_frame_t *f)
     return write_mtu(fr, &cf, CAN_MTU);
 }
 
-static uint64_t real_now_ns(void)
-{
-    struct timespec rt;
-    (void)clock_gettime(CLOCK_REALTIME, &rt);
-    return (uint64_t)rt.tv_sec * 1000000000u + (uint64_t)rt.tv_nsec;
-}
-
 /* One CAN FD frame to the socket (CAN_RAW_FD_FRAMES on, bit rate switch): 0 sent, -1 failed. */
 static int write_fd(link_frames_t *fr, const can_fd_frame_t *f)
 {
@@ -225,8 +218,8 @@ static int write_fd(link_frames_t *fr, const can_fd_frame_t *f)
 }
 
 /* One frame, classic (*size CAN_MTU) or FD (CANFD_MTU, only with CAN_RAW_FD_FRAMES on), with
- * its receive time on CLOCK_MONOTONIC. SO_TIMESTAMPNS stamps are CLOCK_REALTIME; the offset
- * between the two clocks is taken right after the read (error: the read latency). */
+ * its receive time on CLOCK_MONOTONIC: the kernel's SO_TIMESTAMPNS stamp (CLOCK_REALTIME)
+ * converted right after the read (link_realtime_to_mono_ns). */
 static link_result_t read_any(link_t *self, int64_t timeout_us, uint64_t deadline,
                               struct canfd_frame *out, size_t *size, uint64_t *rx_ns)
 {
@@ -271,27 +264,7 @@ static link_result_t read_any(link_t *self, int64_t timeout_us, uint64_t deadlin
                 stamp_real = (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
             }
         }
-        {
-            /* Offset CLOCK_REALTIME - CLOCK_MONOTONIC from a realtime-monotonic-realtime
-             * sandwich, the narrowest of up to 4 tries: a stall between two clock reads (a
-             * preemption, or a VM's vCPU descheduled) would otherwise shift the stamp by the
-             * whole stall. Error: half the window (< 10 us once a try is that narrow). */
-            uint64_t best = UINT64_MAX, off = 0u, mono = 0u;
-            for (int i = 0; i < 4 && best > 20000u; ++i) {
-                const uint64_t r1 = real_now_ns(), m = link_now_ns(), r2 = real_now_ns();
-                if (r2 >= r1 && r2 - r1 < best && r1 >= m) {
-                    best = r2 - r1;
-                    off = r1 + (r2 - r1) / 2u - m;
-                    mono = m;
-                }
-            }
-            if (mono == 0u) {
-                mono = link_now_ns();
-            }
-            *rx_ns = (stamp_real != 0u && best != UINT64_MAX && stamp_real >= off &&
-                      stamp_real - off <= mono)
-                         ? stamp_real - off : mono;
-        }
+        *rx_ns = link_realtime_to_mono_ns(stamp_real);
         if ((cf.can_id & CAN_ERR_FLAG) != 0u) {
             self->stats.bus_errors++;
             continue;

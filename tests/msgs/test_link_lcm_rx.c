@@ -16,6 +16,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <stdint.h>
+#include <time.h>
 #include <cmocka.h>
 
 #include "msgs/link/link_lcm.c"
@@ -232,12 +233,68 @@ static void test_received_bytes_judged_as_they_arrived(void **state)
     link_close(&l);
 }
 
+/* CLOCK_REALTIME microseconds of the CLOCK_MONOTONIC time mono_ns (as liblcm stamps recv_utime). */
+static int64_t real_us_of(uint64_t mono_ns)
+{
+    struct timespec rt;
+    const uint64_t m = link_now_ns();
+    (void)clock_gettime(CLOCK_REALTIME, &rt);
+    return ((int64_t)rt.tv_sec * 1000000000 + rt.tv_nsec - (int64_t)(m - mono_ns)) / 1000;
+}
+
+/* The echo window (LCM_ECHO_MAX_NS, 500 ms) is judged against when the echo arrived, liblcm's
+ * receive stamp, not when the link reads it: our own command, sent 600 ms ago, stamped 100 ms
+ * after its send and read only now, is ours (foreign_cmds 0); the same bytes stamped now (600 ms
+ * after the send: a replay) are foreign (1), and so are they without a stamp (recv_utime 0: the
+ * read time, now). The bound between 100 and 600 ms leaves 400 ms for the clock conversion's
+ * error (under 10 us) and this test's own run time. */
+static void test_echo_window_on_the_receive_stamp(void **state)
+{
+    link_t l;
+    char err[256];
+    capture_t cap;
+    lcm_impl_t *im;
+    lcm_subscription_t *sub;
+    lcm_recv_buf_t rb;
+    wire_cmd_t w;
+    unsigned i;
+    (void)state;
+    memset(&cap, 0, sizeof cap);
+    assert_int_equal(link_open(&l, "lcm://memq://", link_role_controller, err, sizeof err), 0);
+    im = l.impl;
+    sub = lcm_subscribe(im->lcm, LINK_CHANNEL_CMD, on_capture, &cap);
+    memset(&w, 0, sizeof w);
+    w.n_joints = WIRE_N_JOINTS;
+    w.seq = 42u;
+    assert_int_equal(link_send_cmd(&l, &w), link_ok);
+    assert_int_equal(lcm_handle(im->lcm), 0); /* the capture, and the link's own echo check */
+    assert_int_equal(cap.count, 1u);
+    assert_int_equal(l.stats.foreign_cmds, 0u);
+    i = w.seq % LCM_SENT_RING;
+    im->sent_ns[i] = link_now_ns() - 600000000u; /* as if sent 600 ms ago */
+    memset(&rb, 0, sizeof rb);
+    rb.data = cap.data;
+    rb.data_size = (uint32_t)cap.n;
+    rb.recv_utime = real_us_of(im->sent_ns[i] + 100000000u);
+    on_own_cmd(&rb, LINK_CHANNEL_CMD, im);
+    assert_int_equal(l.stats.foreign_cmds, 0u);
+    rb.recv_utime = real_us_of(link_now_ns());
+    on_own_cmd(&rb, LINK_CHANNEL_CMD, im);
+    assert_int_equal(l.stats.foreign_cmds, 1u);
+    rb.recv_utime = 0;
+    on_own_cmd(&rb, LINK_CHANNEL_CMD, im);
+    assert_int_equal(l.stats.foreign_cmds, 2u);
+    (void)lcm_unsubscribe(im->lcm, sub);
+    link_close(&l);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_layouts),
         cmocka_unit_test(test_sent_bytes_carry_their_crc),
         cmocka_unit_test(test_received_bytes_judged_as_they_arrived),
+        cmocka_unit_test(test_echo_window_on_the_receive_stamp),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
