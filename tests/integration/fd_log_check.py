@@ -1,7 +1,7 @@
 """Checks a `candump -L` log of a CAN FD ping-pong (tests/msgs/link_pingpong.c --joints J over
 socketcan:// on a CAN FD vcan) against msgs/robot_fd.dbc and prints its bus load.
 
-    fd_log_check.py LOG --joints J [--json OUT] [--run DIR]
+    fd_log_check.py LOG --joints J [--json OUT] [--run DIR] [--key FILE]
 
 Every line must be a CAN FD frame (candump's `ID##F DATA`, F with the bit rate switch flag) of the
 J-joint CMD or STATE message, and decode with cantools from the generated database alone; its
@@ -11,6 +11,10 @@ seq (link_pingpong.c: mode (seq + j) % 4, u (seq % 2001) * 0.5 - 500 + j within 
 0.001, the state's Gray word (seq ^ seq >> 1) + j, incremental counts (seq % 30000) times +1 / -1
 by joint parity mod 2^16, wheel seq % 1000, force seq % 2000, status seq & 0x1F). A state's seq is
 its CMD_SEQ (the run has fewer than 65536 exchanges).
+--key FILE: the run was authenticated under this key file (#auth=FILE): the frames are the
+authenticated CMD_A<J> / STATE_A<J> (J = 2 too), the CRC covers the bytes before the 6-byte tag,
+and every tag must be the one tools/robot_bench/can_auth_ref.py computes from the key (freshness:
+a command's SEQ; a state's CMD_SEQ extended against the last command's SEQ).
 --run DIR: the log of a controller run instead (DIR its run folder: ctl.csv, timing.csv); every
 command frame's modes and u are then the ones the controller recorded for that command (the row of
 timing.csv whose cmd_seq is the frame's SEQ), u within half the frame's LSB of 0.001; the states
@@ -30,7 +34,7 @@ import sys
 
 import cantools
 
-from robot_bench import can_busload
+from robot_bench import can_auth_ref, can_busload
 from robot_bench.can_e2e_ref import p02_crc
 
 LINE = re.compile(r"^\((\d+\.\d+)\) (\S+) ([0-9A-F]{3})##([0-9A-F])([0-9A-F]*)$")
@@ -55,12 +59,21 @@ def run_commands(run_dir, joints):
     return out
 
 
-def check(path, joints, run_dir=None):
+def extend16(low, ref):
+    """The 32-bit value nearest ref whose low 16 bits are low (can_codec_extend_u16)."""
+    d = (low - ref) & 0xFFFF
+    return (ref + d if d <= 0x8000 else ref - (0x10000 - d)) & 0xFFFFFFFF
+
+
+def check(path, joints, run_dir=None, key=None):
     sent = run_commands(run_dir, joints) if run_dir else None
     db = cantools.database.load_file("msgs/robot_fd.dbc")
-    cmd = db.get_message_by_name(f"CMD_N{joints}")
-    state = db.get_message_by_name(f"STATE_N{joints}")
-    last = {}
+    kind = "A" if key else "N"
+    cmd = db.get_message_by_name(f"CMD_{kind}{joints}")
+    state = db.get_message_by_name(f"STATE_{kind}{joints}")
+    sip = can_auth_ref.can_sip_key(can_auth_ref.read_key_file(key)) if key else None
+    tag = can_auth_ref.TAG_BYTES if key else 0
+    last, last_seq = {}, 0
     counts = {cmd.frame_id: 0, state.frame_id: 0}
     lines = open(path).read().splitlines()
     for ln in lines:
@@ -73,8 +86,14 @@ def check(path, joints, run_dir=None):
         if not flags & CANFD_BRS:
             raise SystemExit(f"0x{fid:03X}: no bit rate switch flag")
         sig = db.decode_message(fid, data, decode_choices=False)  # raises on a bad length
-        if data[0] != p02_crc(fid, data):
-            raise SystemExit(f"0x{fid:03X}: E2E CRC 0x{data[0]:02X}, want 0x{p02_crc(fid, data):02X}")
+        crc = p02_crc(fid, data[:len(data) - tag])
+        if data[0] != crc:
+            raise SystemExit(f"0x{fid:03X}: E2E CRC 0x{data[0]:02X}, want 0x{crc:02X}")
+        if sip is not None:
+            fv = sig["SEQ"] if fid == cmd.frame_id else extend16(sig["CMD_SEQ"], last_seq)
+            if data[-tag:] != can_auth_ref.can_tag(sip, fid, data, fv):
+                raise SystemExit(f"0x{fid:03X}: the tag is not the key's for freshness value {fv}")
+            last_seq = sig["SEQ"] if fid == cmd.frame_id else last_seq
         if fid in last and sig["COUNTER"] != (last[fid] + 1) % 16:
             raise SystemExit(f"0x{fid:03X}: counter {sig['COUNTER']} after {last[fid]}")
         last[fid] = sig["COUNTER"]
@@ -124,11 +143,13 @@ def main():
     ap.add_argument("--json")
     ap.add_argument("--run", help="a controller run's folder: check its commands, not the "
                     "ping-pong's")
+    ap.add_argument("--key", help="the key file of an authenticated run: CMD_A/STATE_A, tags checked")
     a = ap.parse_args()
-    res = check(a.log, a.joints, a.run)
-    print(f"fd_log_check: {a.joints} joints: {res['frames']} frames ({res['commands']} CMD_N{a.joints} of "
-          f"{res['cmd_len']} bytes, {res['states']} STATE_N{a.joints} of {res['state_len']} bytes), every one "
-          f"decoded with msgs/robot_fd.dbc, CRC, counter and values as sent; per period "
+    res = check(a.log, a.joints, a.run, a.key)
+    k = "A" if a.key else "N"
+    print(f"fd_log_check: {a.joints} joints: {res['frames']} frames ({res['commands']} CMD_{k}{a.joints} of "
+          f"{res['cmd_len']} bytes, {res['states']} STATE_{k}{a.joints} of {res['state_len']} bytes), every one "
+          f"decoded with msgs/robot_fd.dbc, CRC, counter{', tag' if a.key else ''} and values as sent; per period "
           f"{res['ns_per_period']['exact'] / 1e3:.1f} us exact stuffing (nominal "
           f"{res['ns_per_period']['nominal'] / 1e3:.1f}, worst {res['ns_per_period']['worst'] / 1e3:.1f}) = "
           f"{res['load_pct_at_1khz']['exact']:.1f} % (nominal {res['load_pct_at_1khz']['nominal']:.1f} %, "

@@ -38,12 +38,7 @@ run_scen=p3_22_inverse
 
 bin=$build/vm
 mkdir -p "$bin"
-make --no-print-directory BUILD="$build" "$build/gen/.stamp" >/dev/null || fail "code generation failed"
-# shellcheck disable=SC2046
-gcc -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -DLINK_NO_LCM -O2 -static -I. \
-  -I"$build/gen/can" -o "$bin/fd_link_pingpong" tests/msgs/link_pingpong.c \
-  $(make --no-print-directory -s BUILD="$build" print-link-src LINK_NO_LCM=1) -lsodium -lm \
-  || fail "cannot build tests/msgs/link_pingpong.c statically"
+vm_build_pingpong "$bin/fd_link_pingpong"
 make --no-print-directory BUILD="$build" static-can "$build/bin/harness" >"$work/build.log" 2>&1 || {
   tail -20 "$work/build.log"; fail "make static-can $build/bin/harness failed"; }
 cp "$build/static/bin/controller" "$build/static/bin/host_sim" "$bin/"

@@ -36,6 +36,16 @@ vm_need_vm() { # the VM's prerequisites (qemu, a kernel fetched or cached), else
   command -v qemu-system-x86_64 >/dev/null || skip "qemu-system-x86_64 missing (tools/setup.sh installs it)"
   tools/vm/fetch_kernel.sh >/dev/null || skip "no kernel for the VM (no network and nothing cached)"
 }
+vm_build_pingpong() { # vm_build_pingpong OUT: tests/msgs/link_pingpong.c static, CAN only
+  # (-DLINK_NO_LCM; the link layer's sources from `make print-link-src LINK_NO_LCM=1`; libsodium
+  # for the CAN tag of #auth=) into OUT, after the code generation; fails with one line
+  make --no-print-directory BUILD="$build" "$build/gen/.stamp" >/dev/null || fail "code generation failed"
+  # shellcheck disable=SC2046
+  gcc -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -DLINK_NO_LCM -O2 -static -I. \
+    -I"$build/gen/can" -o "$1" tests/msgs/link_pingpong.c \
+    $(make --no-print-directory -s BUILD="$build" print-link-src LINK_NO_LCM=1) -lsodium -lm \
+    || fail "cannot build tests/msgs/link_pingpong.c statically"
+}
 vm_times() { # sets boot and script_s (s) from the run log tools/vm/run.sh wrote (empty natively)
   boot=$(sed -nE 's/^vm: guest up after ([0-9.]+) s.*/\1/p' "$1" | head -1)
   script_s=$(sed -nE 's/^vm: guest script exited [0-9]+ after ([0-9.]+) s.*/\1/p' "$1" | head -1)
