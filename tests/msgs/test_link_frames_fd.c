@@ -15,6 +15,9 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <stdint.h>
+#include <stdio.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <cmocka.h>
 
 #include <sodium.h>
@@ -319,6 +322,50 @@ static void test_inject_fd(void **state)
     assert_int_equal(inj.published, 2000u - inj.count[link_inj_drop] + inj.count[link_inj_repeat]);
 }
 
+/* A key file of content text and mode in a fresh temporary path (the caller unlinks it). */
+static void key_file(char path[64], const char *text, mode_t mode)
+{
+    int fd;
+    memcpy(path, "/tmp/test_link_frames_fd.XXXXXX", 32u);
+    fd = mkstemp(path);
+    assert_true(fd >= 0);
+    assert_int_equal(write(fd, text, strlen(text)), (ssize_t)strlen(text));
+    assert_int_equal(fchmod(fd, mode), 0);
+    (void)close(fd);
+}
+
+/* "#auth=KEYFILE" on the frame backends: the key file is read with LCM's rules before the
+ * backend opens anything, each refusal one line prefixed by the transport (the exact lines of
+ * msgs/link/link_auth.h): a file the group can read, a short key, a missing file; the link is not
+ * open after a refusal. */
+static void test_auth_key_rules(void **state)
+{
+    static const char good[] = "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff\n";
+    char k644[64], kshort[64], want[256], err[256], url[160];
+    link_t l;
+    (void)state;
+    key_file(k644, good, 0644);
+    key_file(kshort, "0011223344\n", 0600);
+    (void)snprintf(url, sizeof url, "slcan://tcp:127.0.0.1:9?wait_s=0#auth=%s", k644);
+    assert_int_equal(link_open(&l, url, link_role_controller, err, sizeof err), -1);
+    (void)snprintf(want, sizeof want, "slcan: auth key %s: mode 644, must be 0600 (chmod 600 %s)", k644, k644);
+    assert_string_equal(err, want);
+    assert_int_equal(link_n_joints(&l), 0u);
+    (void)snprintf(url, sizeof url, "socketcan://vcan0#auth=%s", k644);
+    assert_int_equal(link_open(&l, url, link_role_plant, err, sizeof err), -1);
+    (void)snprintf(want, sizeof want, "socketcan: auth key %s: mode 644, must be 0600 (chmod 600 %s)", k644, k644);
+    assert_string_equal(err, want);
+    (void)snprintf(url, sizeof url, "socketcan://vcan0?e2e=1#auth=%s", kshort);
+    assert_int_equal(link_open(&l, url, link_role_plant, err, sizeof err), -1);
+    (void)snprintf(want, sizeof want, "socketcan: auth key %s: want 64 hex digits or 32 bytes", kshort);
+    assert_string_equal(err, want);
+    assert_int_equal(link_open(&l, "slcan://tcp:127.0.0.1:9#auth=/nonexistent/key", link_role_plant,
+                               err, sizeof err), -1);
+    assert_string_equal(err, "slcan: auth key /nonexistent/key: No such file or directory");
+    (void)unlink(k644);
+    (void)unlink(kshort);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -327,6 +374,7 @@ int main(void)
         cmocka_unit_test(test_own_kind),
         cmocka_unit_test(test_conflicting_states),
         cmocka_unit_test(test_inject_fd),
+        cmocka_unit_test(test_auth_key_rules),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

@@ -538,8 +538,9 @@ def _sp(f):
 
 
 def _mac(f):
-    """A refused-tag case's detected figures."""
-    return f"bad_mac {f['sim_bad_mac']}, cmd_rejected {f['cmd_rejected']}"
+    """A refused-tag case's detected figures (bad_mac: simulator + controller; on CAN the
+    controller hears the forged commands on its own bus too)."""
+    return f"bad_mac {f['sim_bad_mac']}+{f['ctl_bad_mac']}, cmd_rejected {f['cmd_rejected']}"
 
 
 # case: (injected, what is detected, the expected outcome) -- docs/security.md; the figures of
