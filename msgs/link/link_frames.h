@@ -3,11 +3,15 @@
  * Not for users of the link.
  *
  * A frame backend moves classic CAN frames (msgs/can_codec.h) one at a time, and where its io has
- * write_fd/read_fd (socketcan://) CAN FD frames (msgs/can_fd_codec.h) for a joint count other
- * than 2; everything above the frame is here, so both carry the same frames with the same E2E
- * protection and the same counters: the four codec instances (and the FD ones), a message sent as its frames (one injector unit per frame,
- * msgs/link/link_inject.h), received frames assembled into messages with the per-frame E2E counts
- * in the link stats, the controller's cmd_seq reference for the states, and the `e2e=` URL option.
+ * write_fd/read_fd CAN FD frames (msgs/can_fd_codec.h) for a joint count other than 2, and for
+ * every count on an authenticated link ("#auth=", link_frames_enable_auth: the CMD_A / STATE_A
+ * frames and their tag); everything above the frame is here, so both carry the same frames with
+ * the same E2E protection and the same counters: the four codec instances (and the FD ones), a
+ * message sent as its frames (one injector unit per frame, msgs/link/link_inject.h), received
+ * frames assembled into messages with the per-frame E2E counts in the link stats, the frames of
+ * the role's own kind another node sent (foreign_cmds, foreign_states; bad_mac on an
+ * authenticated link when their tag is wrong), the controller's cmd_seq reference for the
+ * states, and the `e2e=` URL option.
  *
  * Use: the backend's impl struct (link_t.impl) has a link_frames_t as its FIRST member,
  * initialised by link_frames_init with the backend's frame I/O and its one file descriptor; the impl

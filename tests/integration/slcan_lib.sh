@@ -4,7 +4,8 @@
 # DIR/relay.json), `host_sim serve` and `controller` in lockstep on the scenario file, outputs in
 # DIR; fails with one line unless all three exit 0. Needs $py, $relay and the pids array (the
 # caller's cleanup kills what is left); sets slcan_wall_s to the controller's wall time.
-# slcan_tail (optional): appended to both URLs, e.g. "#auth=KEYFILE".
+# slcan_tail (optional): appended to both URLs, e.g. "#auth=KEYFILE"; slcan_args (optional
+# array): more options for both programs, e.g. (--duration 1).
 
 # slcan_relay_start DIR NAME [RELAY-OPTION...]: the relay in the background (rp, in pids), its
 # two ports read into port_plant and port_ctl; fails with one line naming NAME when it wrote none.
@@ -34,11 +35,11 @@ slcan_lockstep() {
   sc=$(basename "$s" .ini)
   slcan_relay_start "$d" "$sc" "$@"
   "$B/host_sim" serve --scenario "$s" --mode lockstep --link "slcan://tcp:127.0.0.1:$port_plant${slcan_tail:-}" \
-    --out "$d" --quiet 2>"$d/sim.err" &
+    ${slcan_args[@]+"${slcan_args[@]}"} --out "$d" --quiet 2>"$d/sim.err" &
   sp=$!; pids+=("$sp")
   t0=$(date +%s%N)
   "$B/controller" --scenario "$s" --mode lockstep --link "slcan://tcp:127.0.0.1:$port_ctl${slcan_tail:-}" \
-    --out "$d" --quiet 2>"$d/ctl.err" || fail "$sc: controller exit $?: $(tail -3 "$d/ctl.err")"
+    ${slcan_args[@]+"${slcan_args[@]}"} --out "$d" --quiet 2>"$d/ctl.err" || fail "$sc: controller exit $?: $(tail -3 "$d/ctl.err")"
   wait "$sp" || fail "$sc: host_sim serve exit $?: $(tail -3 "$d/sim.err")"
   wait "$rp" || fail "$sc: relay exit $?: $(cat "$d/relay.out")"
   slcan_wall_s=$(wall_s "$t0")

@@ -17,6 +17,10 @@
 #     len 32 (STATE_A2) to the controller and 24 (CMD_A2) to the plant, EXACT (no classic frame);
 #   - no frame refused by its MAC (bad_mac 0) or by E2E (rejected 0) at either end, EXACT; each
 #     receiver's rx_errors within the relay's bounds of its garbage (as test_slcan_link.sh).
+# Then every arm scenario (a [plant] of kind arm2) without a [faults] section (a scenario that
+# injects losses, p8_11_loss5, is not meant to equal a lossless loop), the first ARM_S seconds
+# (default 1: CI time), the same way without garbage: plant.csv byte-identical to harness_can's,
+# the controller's columns string-identical, bad_mac 0 at both ends, EXACT.
 # And once, the plant under another key (wrong_key; p8_11_gains_b): the simulator's start-up
 # states (it publishes until a controller answers) are each refused by the controller's MAC and
 # counted (1 <= ctl bad_mac <= the states the simulator sent: those sent before the controller
@@ -78,6 +82,26 @@ PY
 done
 [ "$n" -gt 0 ] || fail "no scenario found"
 
+arm_s=${ARM_S:-1}
+slcan_args=(--duration "$arm_s")
+m=0
+for s in $(grep -l '^kind *= *arm2' scenarios/*.ini); do
+  grep -q '^\[faults\]' "$s" && continue
+  sc=$(basename "$s" .ini)
+  d=$work/arm_$sc; mkdir -p "$d"
+  "$B/harness_can" --scenario "$s" --duration "$arm_s" --log "$d/ref.csv" --plant-log "$d/ref_plant.csv" \
+    --quiet || fail "$sc: harness_can exit $?"
+  slcan_lockstep "$d" "$s"
+  slcan_same_as_harness_can "$d" "$sc"
+  bad=$(json "$d/controller-stats.json" 'd["link"]["bad_mac"] + d["link"]["rejected"]')
+  bad=$((bad + $(json "$d/sim-stats.json" 'd["link_security"]["bad_mac"] + d["link"]["rejected"]')))
+  [ "$bad" -eq 0 ] || fail "$sc: $bad frames refused (MAC or E2E)"
+  m=$((m + 1))
+done
+[ "$m" -gt 10 ] || fail "only $m arm scenarios found"
+unset slcan_args
+echo "every arm scenario ($m, ${arm_s} s each): identical to harness_can over authenticated slcan://tcp"
+
 d=$work/wrong_key; mkdir -p "$d"; s=scenarios/p8_11_gains_b.ini
 slcan_relay_start "$d" wrong_key
 "$B/host_sim" serve --scenario "$s" --mode lockstep --duration 0.3 \
@@ -101,4 +125,4 @@ print(f"wrong_key: the simulator sent {sent} states, the controller refused {bad
       f"{c['link']['received']}, sent {c['link']['sent']} commands; fault bits 0x{c['fault_bits']:02x}")
 sys.exit(0 if ok else 1)
 PY
-echo "test_slcan_auth_link: PASS ($n scenarios, wrong key refused)"
+echo "test_slcan_auth_link: PASS ($n scenarios with garbage, $m arm scenarios, wrong key refused)"

@@ -20,7 +20,9 @@
 #     frames (a raw socket never returns its own, so every state frame it reads is another node's:
 #     sim foreign_states >= 1), flags its own states, and the controller latches
 #     APP_FAULT_SECOND_PLANT (0x20) once (second_plant events == 1), first among its faults (the
-#     first faulted row of ctl.csv has 0x20).
+#     first faulted row of ctl.csv has 0x20);
+#   - and on vcan1 set to classic CAN (mtu 16), opening 2 joints with #auth= must fail (exit 2) with
+#     the one line saying the tag needs CAN FD frames, EXACT.
 # Guest side: tools/vm/can_auth_guest.sh. Environment: BUILD_DIR (default build), EXCHANGES
 # (default 300), VCAN_FORCE_VM=1.
 set -euo pipefail
@@ -88,6 +90,10 @@ for j in (1, 2, 3, 4):
     ok = ok and enough and r["ns_per_period"]["exact"] <= r["ns_per_period"]["worst"]
 sys.exit(0 if ok else 1)
 PY
+want="socketcan: #auth= needs CAN FD frames (the tag does not fit in a classic frame's 8 bytes), and vcan1 is classic CAN (MTU 16, not CANFD_MTU 72)"
+[ "${REFUSAL_RC:-x}" = 2 ] || fail "#auth= on a classic vcan exited ${REFUSAL_RC:-?}, want 2"
+[ "$(cat "$out/refusal.txt")" = "$want" ] || fail "refusal line: $(cat "$out/refusal.txt")"
+echo "$name: classic vcan1 with #auth=: $want"
 [ "${SP_CTL_RC:-x}" != x ] || fail "the second-plant run did not finish"
 "$py" - "$out" <<'PY' || fail "the second plant over real SocketCAN: see above"
 import csv, json, sys

@@ -97,8 +97,10 @@ KEYS = {"step": ("instr", "median_ns", "p99_ns"),
         "pidstep": ("instr",),
         "link/mac": ("instr", "hmac_instr", "instr_link", "hmac_instr_link", "none_instr_link",
                      "auth_instr", "hmac_auth_instr"),
-        "link/mac/can_cmd": ("instr", "instr_link", "none_instr_link", "auth_instr"),
-        "link/mac/can_state": ("instr", "instr_link", "none_instr_link", "auth_instr"),
+        # (auth_instr not here: every key here must be > 0, and the authenticated two-joint state
+        # costs less than the four classic frames it replaces: test_can_mac_rows bounds it)
+        "link/mac/can_cmd": ("instr", "instr_link", "none_instr_link"),
+        "link/mac/can_state": ("instr", "instr_link", "none_instr_link"),
         "trajstep": ("instr", "instr_worst"),
         "clikstep": ("instr",),
         "plan": ("ours_s", "ompl_s", "time_ratio", "ours_len", "ompl_len",

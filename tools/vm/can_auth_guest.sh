@@ -6,8 +6,10 @@
 #     runs (its output in $OUT/pingpong_jJ.txt);
 #   - the second plant: host_sim serve and controller in lockstep on $D/$SCEN.ini for 1.5 s over
 #     socketcan://$IFACE (outputs in $OUT/sp), and 0.5 s in a second host_sim serve for 0.3 s
-#     ($OUT/sp2).
-# $OUT/auth.env: PINGPONG_RC_J1..4, SP2_RC, SP_CTL_RC, SP_SIM_RC. Exit status: 0 if every
+#     ($OUT/sp2);
+#   - on vcan1 set to classic CAN (mtu 16): opening 2 joints with #auth= (its output in
+#     $OUT/refusal.txt: the one line saying the tag needs CAN FD frames).
+# $OUT/auth.env: PINGPONG_RC_J1..4, SP2_RC, SP_CTL_RC, SP_SIM_RC, REFUSAL_RC. Exit status: 0 if every
 # ping-pong passed. Environment: D (default /work), OUT, IFACE, EXCHANGES, SCEN.
 set -u
 D=${D:-/work}
@@ -41,4 +43,8 @@ wait "$cpid"
 echo "SP_CTL_RC=$?" >> "$OUT/auth.env"
 wait "$spid"
 echo "SP_SIM_RC=$?" >> "$OUT/auth.env"
+ip link add dev vcan1 type vcan && ip link set vcan1 mtu 16 && ip link set up vcan1
+"$D/fd_link_pingpong" --open "socketcan://vcan1#auth=$D/key" 2 > "$OUT/refusal.txt" 2>&1
+echo "REFUSAL_RC=$?" >> "$OUT/auth.env"
+ip link del dev vcan1
 exit "$rc"
