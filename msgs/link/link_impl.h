@@ -37,6 +37,8 @@ struct link_ops_s {
                                  "#auth=KEYFILE": link.c strips it, loads the key before open
                                  (self->auth_open 1 during open) and calls
                                  link_frames_enable_auth after it */
+    int images;             /**< 1: its n-joint states carry the camera image (wire_image_t);
+                                 0: a state with points is refused (send_errors) */
     /** Open on the URL after the scheme (role already in self->role); 0, or -1 with a one-line
      *  reason in err and self->impl untouched. */
     int (*open)(link_t *self, const char *url_rest, char *err, size_t err_len);
