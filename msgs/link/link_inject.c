@@ -185,9 +185,15 @@ static uint32_t fd_other_count_id(uint32_t id)
 }
 
 /* Would a CAN receiver's E2E check (the frame's profile, data id = its id) accept its CRC? A CAN FD
- * unit (longer than 8 bytes, or an id of msgs/robot_fd.dbc) is judged as can_fd_codec judges it. */
+ * unit (longer than 8 bytes, or an id of msgs/robot_fd.dbc) is judged as can_fd_codec judges it.
+ * An authenticated frame (CMD_A / STATE_A) never: its receiver checks the MAC first, over every
+ * byte but the MAC's own and against them, and a changed frame passes it with probability 2^-48
+ * (msgs/can_fd_codec.h), whatever its CRC. */
 static int can_crc_matches(const link_inject_unit_t *u)
 {
+    if (can_fd_auth_cmd_count_of(u->id) != 0u || can_fd_auth_state_count_of(u->id) != 0u) {
+        return 0;
+    }
     if (u->len > 8u || fd_other_count_id(u->id) != 0u) {
         can_fd_frame_t f;
         memset(&f, 0, sizeof f);

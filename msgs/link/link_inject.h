@@ -37,7 +37,8 @@
  *                count's frame and drops as not its own (a valid CRC there: wrong_joints).
  * CAN FD links (a count other than 2, or #auth=): a message is one frame, so one unit; corrupt
  * flips bits anywhere in the frame's len bytes (an authenticated frame's MAC too), truncate
- * sends 0..7 of its bytes.
+ * sends 0..7 of its bytes. An authenticated frame's change is never counted undetectable: its
+ * MAC refuses it (but with probability 2^-48), whether or not its CRC still matches.
  * CAN-only kinds on an LCM link are refused by link_set_inject (returns -1).
  *
  * Undetectable events (counted, never hidden): a CAN corrupt/truncate/wrong_node unit whose

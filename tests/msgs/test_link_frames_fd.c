@@ -288,7 +288,8 @@ static void test_conflicting_states(void **state)
 
 /* The fault injector on FD frames (one unit per message), 2000 authenticated states with
  * corrupt, drop and repeat at 0.1 each (seed fixed, cooldown 2): every corrupted frame is
- * refused by the MAC (bad_mac = corrupt events: the MAC covers every byte), every drop is a
+ * refused by the MAC (bad_mac = corrupt events: the MAC covers every byte; none counted
+ * undetectable by the injector), every drop is a
  * message the controller never gets, every repeat a counted E2E repeat; received = sent - drop -
  * corrupt exactly. */
 static void test_inject_fd(void **state)
@@ -316,10 +317,43 @@ static void test_inject_fd(void **state)
     assert_true(inj.count[link_inj_corrupt] > 100u && inj.count[link_inj_drop] > 100u &&
                 inj.count[link_inj_repeat] > 100u);
     assert_int_equal(b.ctl.stats.bad_mac, inj.count[link_inj_corrupt]);
+    assert_int_equal(inj.undetectable, 0u); /* the MAC catches every corruption */
     assert_int_equal(got, 2000u - inj.count[link_inj_drop] - inj.count[link_inj_corrupt]);
     assert_int_equal(b.ctl.stats.e2e[e2e_status_repeated], inj.count[link_inj_repeat]);
     assert_int_equal(b.ctl.stats.conflicting_states, 0u);
     assert_int_equal(inj.published, 2000u - inj.count[link_inj_drop] + inj.count[link_inj_repeat]);
+}
+
+/* The same injector on plain FD frames (3 joints, 32-byte states, no MAC), corrupt only at 0.2:
+ * every corrupted frame whose CRC-8H2F still matches (the injector's undetectable count: 2-bit
+ * errors beyond 127 bits can pass, docs/wire.md) is delivered, every other one refused as
+ * wrong_crc, so received = sent - (corrupt - undetectable) and wrong_crc = corrupt -
+ * undetectable, EXACT (cooldown 2: a loss is never longer than the 2 in a row E2E accepts). */
+static void test_inject_fd_plain(void **state)
+{
+    bus_t b;
+    link_inject_t inj;
+    double p[LINK_INJ_KINDS] = {0};
+    uint32_t i, got = 0u;
+    (void)state;
+    bus_open(&b, 3u, NULL);
+    p[link_inj_corrupt] = 0.2;
+    link_inject_init(&inj, p, 777u, 2u); /* 2 clean after each: never more than E2E's 2 lost in a row */
+    inj.may_inject = 1;
+    b.plant.inject = &inj;
+    for (i = 0u; i < 2000u; i++) {
+        wire_state_t s, gs;
+        link_rx_info_t info;
+        make_state(&s, 3u, 0u);
+        can_fd_state_rx_set_cmd_seq_ref(&b.ci.frames.fd_state_rx, 0u);
+        assert_int_equal(link_frames_send_state(&b.plant, &s), link_ok);
+        while (link_frames_recv_state(&b.ctl, &gs, 0, &info) == link_ok) {
+            got++;
+        }
+    }
+    assert_true(inj.count[link_inj_corrupt] > 100u);
+    assert_int_equal(got, 2000u - (inj.count[link_inj_corrupt] - inj.undetectable));
+    assert_int_equal(b.ctl.stats.e2e[e2e_status_wrong_crc], inj.count[link_inj_corrupt] - inj.undetectable);
 }
 
 /* A key file of content text and mode in a fresh temporary path (the caller unlinks it). */
@@ -374,6 +408,7 @@ int main(void)
         cmocka_unit_test(test_own_kind),
         cmocka_unit_test(test_conflicting_states),
         cmocka_unit_test(test_inject_fd),
+        cmocka_unit_test(test_inject_fd_plain),
         cmocka_unit_test(test_auth_key_rules),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
