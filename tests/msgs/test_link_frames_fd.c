@@ -286,6 +286,27 @@ static void test_conflicting_states(void **state)
     assert_int_equal(b.ctl.stats.e2e[e2e_status_repeated], 2u);
 }
 
+/* n states of nj joints sent by the plant through the injector inj (attached here, every message
+ * may start an event), each followed by the controller's receives until none is left: the
+ * states it got. */
+static uint32_t send_through(bus_t *b, unsigned nj, link_inject_t *inj, uint32_t n)
+{
+    uint32_t i, got = 0u;
+    inj->may_inject = 1;
+    b->plant.inject = inj;
+    for (i = 0u; i < n; i++) {
+        wire_state_t s, gs;
+        link_rx_info_t info;
+        make_state(&s, nj, 0u);
+        can_fd_state_rx_set_cmd_seq_ref(&b->ci.frames.fd_state_rx, 0u);
+        assert_int_equal(link_frames_send_state(&b->plant, &s), link_ok);
+        while (link_frames_recv_state(&b->ctl, &gs, 0, &info) == link_ok) {
+            got++;
+        }
+    }
+    return got;
+}
+
 /* The fault injector on FD frames (one unit per message), 2000 authenticated states with
  * corrupt, drop and repeat at 0.1 each (seed fixed, cooldown 2): every corrupted frame is
  * refused by the MAC (bad_mac = corrupt events: the MAC covers every byte; none counted
@@ -297,23 +318,12 @@ static void test_inject_fd(void **state)
     bus_t b;
     link_inject_t inj;
     double p[LINK_INJ_KINDS] = {0};
-    uint32_t i, got = 0u;
+    uint32_t got;
     (void)state;
     bus_open(&b, 2u, sip_key);
     p[link_inj_corrupt] = p[link_inj_drop] = p[link_inj_repeat] = 0.1;
     link_inject_init(&inj, p, 12345u, 2u);
-    inj.may_inject = 1;
-    b.plant.inject = &inj;
-    for (i = 0u; i < 2000u; i++) {
-        wire_state_t s, gs;
-        link_rx_info_t info;
-        make_state(&s, 2u, 0u);
-        can_fd_state_rx_set_cmd_seq_ref(&b.ci.frames.fd_state_rx, 0u);
-        assert_int_equal(link_frames_send_state(&b.plant, &s), link_ok);
-        while (link_frames_recv_state(&b.ctl, &gs, 0, &info) == link_ok) {
-            got++;
-        }
-    }
+    got = send_through(&b, 2u, &inj, 2000u);
     assert_true(inj.count[link_inj_corrupt] > 100u && inj.count[link_inj_drop] > 100u &&
                 inj.count[link_inj_repeat] > 100u);
     assert_int_equal(b.ctl.stats.bad_mac, inj.count[link_inj_corrupt]);
@@ -334,23 +344,12 @@ static void test_inject_fd_plain(void **state)
     bus_t b;
     link_inject_t inj;
     double p[LINK_INJ_KINDS] = {0};
-    uint32_t i, got = 0u;
+    uint32_t got;
     (void)state;
     bus_open(&b, 3u, NULL);
     p[link_inj_corrupt] = 0.2;
     link_inject_init(&inj, p, 777u, 2u); /* 2 clean after each: never more than E2E's 2 lost in a row */
-    inj.may_inject = 1;
-    b.plant.inject = &inj;
-    for (i = 0u; i < 2000u; i++) {
-        wire_state_t s, gs;
-        link_rx_info_t info;
-        make_state(&s, 3u, 0u);
-        can_fd_state_rx_set_cmd_seq_ref(&b.ci.frames.fd_state_rx, 0u);
-        assert_int_equal(link_frames_send_state(&b.plant, &s), link_ok);
-        while (link_frames_recv_state(&b.ctl, &gs, 0, &info) == link_ok) {
-            got++;
-        }
-    }
+    got = send_through(&b, 3u, &inj, 2000u);
     assert_true(inj.count[link_inj_corrupt] > 100u);
     assert_int_equal(got, 2000u - (inj.count[link_inj_corrupt] - inj.undetectable));
     assert_int_equal(b.ctl.stats.e2e[e2e_status_wrong_crc], inj.count[link_inj_corrupt] - inj.undetectable);
