@@ -421,7 +421,8 @@ STATIC_DIR := $(BUILD)/static
 STATIC_CFLAGS := -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(WARN) $(OPT) $(INC) \
                  $(INIH_CFLAGS) -DLINK_NO_LCM -MMD -MP
 sobj = $(patsubst %.c,$(STATIC_DIR)/obj/%.o,$(1))
-STATIC_LIBS := $(INIH_LIBS) -lm
+# libsodium: the CAN tag (#auth=, msgs/link/link_auth.c) is in the link layer of every build
+STATIC_LIBS := $(INIH_LIBS) $(or $(SODIUM_LIBS),-lsodium) -lm
 STATIC_BINS := $(if $(wildcard firmware/port/linux/main.c),$(STATIC_DIR)/bin/controller) \
                $(if $(wildcard host_sim/main.c),$(STATIC_DIR)/bin/host_sim) \
                $(if $(wildcard tools/vm/harness_can.c),$(STATIC_DIR)/bin/harness_can)
@@ -466,13 +467,14 @@ run-can-vm: build/config.mk
 	    --watchdog-periods '$(or $(WATCHDOG),50)' $(if $(TRANSPORT),--transport '$(TRANSPORT)')
 
 # ---------------------------------------------------------------- the main job (robot-bench run)
-# make run [SCENARIO=scenarios/F.ini] [TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0]
+# make run [SCENARIO=scenarios/F.ini] [TRANSPORT=lcm|lcm://PROVIDER|socketcan://vcan0|slcan]
 #          [MODE=realtime|lockstep] [DURATION=S] [WATCHDOG=N periods for both processes; default:
 #          the scenario's [controller] watchdog_periods, else 50: this VM's wake-ups of 10-70 ms
 #          would trip the controller's own default of 3]
 #          [LCMLOG=1: lcm-logger records the LCM traffic into the run folder, lcm.log]
 #          [MCAP=1: the run folder also as run.mcap (robot-bench mcap: Foxglove, PlotJuggler)]
-#          [AUTH=1: every LCM message authenticated (SipHash-2-4 tag) under a key made for the run]
+#          [AUTH=1: every message authenticated (SipHash-2-4 tag; lcm://, socketcan://, slcan) under a
+#          key made for the run]
 #          [SET="SECTION.KEY=VALUE ...": scenario overrides for both processes (--set)]
 #          [CPU=N: the controller pinned to CPU N (--cpu), and the cyclictest baseline with it]
 #          [SIM_CPU=N: the simulator pinned to CPU N]
@@ -566,12 +568,12 @@ clean:
 
 help:
 	@echo "make run      the main job: simulator + controller over LCM, Problem 8.11, report in out/<run>/"
-	@echo "               SCENARIO=scenarios/X.ini TRANSPORT=lcm|lcm://PROVIDER|socketcan://IF"
+	@echo "               SCENARIO=scenarios/X.ini TRANSPORT=lcm|lcm://PROVIDER|socketcan://IF|slcan"
 	@echo "               MODE=realtime|lockstep DURATION=S WATCHDOG=N NETNS=auto|host BASELINE=1|0"
 	@echo "               (WATCHDOG default: the scenario's [controller] watchdog_periods, else 50)"
 	@echo "               LCMLOG=1 (lcm-logger records the run's LCM traffic: RUN/lcm.log, in the report)"
 	@echo "               MCAP=1 (also RUN/run.mcap, for Foxglove Studio and PlotJuggler)"
-	@echo "               AUTH=1 (every LCM message authenticated under a key made for the run)"
+	@echo "               AUTH=1 (every message authenticated under a key made for the run: LCM, CAN)"
 	@echo "               SET=\"controller.joint1.kp=6.25 ...\" (scenario overrides, both processes)"
 	@echo "make mcap RUN=out/<run>  export a run folder to RUN/run.mcap (robot-bench mcap)"
 	@echo "make          build everything (binaries in build/bin, tests in build/tests)"

@@ -20,6 +20,12 @@
  *                      the frame ids of the peer, error frames enabled, SO_TIMESTAMPNS stamps;
  *                      frames protected with E2E Profile 2 (msgs/e2e.h says why)
  *   socketcan://<if>?e2e=1   the same with E2E Profile 1 (CRC-8 SAE J1850); both ends must agree
+ *   socketcan://<if>[?e2e=..]#auth=<keyfile>, slcan://...#auth=<keyfile>   every message
+ *                      authenticated, as on LCM (the same key file rules, msgs/link/link_auth.h):
+ *                      every count, 2 joints too, travels in the authenticated CAN FD frames
+ *                      CMD_A<n> / STATE_A<n> (msgs/can_fd_codec.h: a 48-bit SipHash-2-4 tag
+ *                      over id, data and the freshness value); a bus without CAN FD is refused
+ *                      at open with one line
  *   slcan://tcp:HOST:PORT  the socketcan:// frames, same E2E, as SLCAN lines (msgs/slcan.h) over a
  *                      TCP connection (e.g. QEMU's -serial tcp:HOST:PORT,server; HOST a numeric
  *                      IPv4 or IPv6 address, [v6] too, or localhost); connect attempts
@@ -28,9 +34,14 @@
  *   slcan://unix:PATH  the same over a Unix stream socket
  *   slcan://DEVICE     the same over a serial device or pty (DEVICE is its path, e.g.
  *                      slcan:///dev/ttyACM0), set to raw mode; the line speed is left as it is
+ *                      unless baud= sets it
  *   options of slcan:// after '?', joined by '&': e2e=1|2 (as socketcan://), listen=1 (tcp:, unix:
  *                      listen and accept one peer within wait_s instead of connecting: the side a
- *                      board or QEMU plays), wait_s=N (0..3600)
+ *                      board or QEMU plays), wait_s=N (0..3600), baud=B (DEVICE only: one of
+ *                      9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 921600, 1000000,
+ *                      1500000, 2000000, 3000000, 4000000; a count whose lines per period do not
+ *                      fit that line at 1 kHz, slcan_period_chars x 10 bits, is refused at open
+ *                      with one line naming the rate it needs)
  *                      On open the adapter set-up "C\r", "S8\r" (1 Mbit/s), "O\r" is sent; the
  *                      peer's answers ('\r', '\a') and any command lines are read and ignored.
  *                      Lines go out whole (a write waits up to 100 ms for room, then counts a send
@@ -142,9 +153,9 @@ typedef struct {
     uint32_t saturated;                 /**< CAN: values saturated by the codec on send */
     uint32_t rx_errors;                 /**< socketcan: socket errors a receive call survived:
                                              ENETDOWN (the interface went down; the call keeps
-                                             waiting). slcan: malformed lines dropped (msgs/slcan.h
+                                             waiting). slcan: lines dropped: malformed (msgs/slcan.h
                                              too_long + bad_char + bad_hex + bad_len + unknown +
-                                             ext_or_rtr) */
+                                             ext_or_rtr) and, on a two-joint link, CAN FD lines */
     uint32_t undecodable;               /**< LCM: messages on the role's channel that are not its
                                              type (no fingerprint of it) or do not decode; never
                                              delivered, not in rejected or e2e */
@@ -156,8 +167,11 @@ typedef struct {
                                              confirmed); also in e2e wrong_sequence */
     uint32_t interleaved;               /**< LCM: of stale_seq, messages continuing another
                                              ordered stream (msgs/seq_guard.h): a second sender */
-    uint32_t bad_mac;                   /**< LCM with #auth=: messages of the role's type with a
-                                             missing or wrong MAC; never delivered, not in e2e */
+    uint32_t bad_mac;                   /**< with #auth= (LCM, socketcan://, slcan://): messages
+                                             (LCM) or frames (CAN FD) of the role's kind with a
+                                             missing or wrong MAC, and on CAN the frames of its own
+                                             kind another node sent with a wrong MAC; never
+                                             delivered, not in e2e or rejected */
     uint32_t foreign_cmds;              /**< controller: commands on its own command channel (LCM)
                                              or ids (CAN) that it did not send: a second master */
     uint32_t foreign_states;            /**< plant: states on its own state channel (LCM) or ids
@@ -192,6 +206,7 @@ typedef struct {
     void *impl;          /* backend state, allocated by link_open */
     link_stats_t stats;
     link_inject_t *inject; /* caller-owned send-side injector (link_set_inject), NULL: none */
+    uint8_t auth_open;   /* during a frame backend's open: 1 the URL had "#auth=" */
 } link_t;
 
 /**
@@ -220,8 +235,9 @@ int link_open(link_t *self, const char *url, link_role_t role, char *err, size_t
  *   socketcan://  2 as the classic frames of msgs/robot.dbc, others as one CAN FD frame per
  *                 message (msgs/robot_fd.dbc, msgs/can_fd_codec.h); an interface without CAN FD
  *                 (MTU not CANFD_MTU) is refused with one line naming the classic bus load;
- *   slcan://      2 only (SLCAN is classic CAN): another count is refused with one line naming
- *                 the bus load its frames would need on classic CAN at 1 Mbit/s and 1 kHz;
+ *   slcan://      2 as the classic frames in 't' lines (unchanged), others as one CAN FD frame
+ *                 per message in a 'b' line (msgs/slcan.h); a baud= line too slow for the count
+ *                 is refused with one line;
  *   canopen+...   2 only (two drives).
  * Sends of a message whose n_joints differs from the link's return link_error (counted in
  * send_errors, nothing sent); received messages of another count are dropped and counted in
@@ -256,7 +272,7 @@ link_result_t link_recv_state(link_t *self, wire_state_t *msg, int64_t timeout_u
  * Route every message of this role sent from now on through the injector inj
  * (msgs/link/link_inject.h; caller-owned, must outlive the link; NULL detaches): the plant's
  * states, the controller's commands (status and timing never). LCM: one unit per message; CAN:
- * one unit per frame (a state 4, a command 2). Returns 0, or -1 (nothing attached) if the link is
+ * one unit per frame (classic: a state 4, a command 2; CAN FD: 1). Returns 0, or -1 (nothing attached) if the link is
  * not open, takes no injector (link_takes_inject) or inj uses a CAN-only kind on an LCM link. Send errors still count in
  * stats.send_errors.
  */
@@ -280,8 +296,8 @@ const char *link_transport(const link_t *self);
 int link_seq_from_sender(const link_t *self);
 
 /** 1 when the link's sends can go through a fault injector (link_set_inject), 0 when not (the
- *  canopen+ links, and the CAN FD links of a count other than 2: no injector for their frames
- *  yet) or not open. */
+ *  canopen+ links) or not open. On CAN FD links (a count other than 2, or #auth=) the unit is the
+ *  message's one FD frame. */
 int link_takes_inject(const link_t *self);
 
 /**

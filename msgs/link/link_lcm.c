@@ -9,12 +9,12 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <lcm/lcm.h>
 #include <sodium.h>
 
+#include "msgs/link/link_auth.h"
 #include "msgs/link/link_impl.h"
 #include "msgs/seq_guard.h"
 #include "robot_joint_cmd_n_t.h"
@@ -58,7 +58,9 @@ enum { mac_none = 0, mac_siphash = 1, mac_hmac = 2 };
 
 /* Our own command's echo arrives within this (the loop's wake-up lag, 10-70 ms on a stock
  * kernel, with margin): a copy of one of our commands arriving later was sent again by someone
- * else (a replay): foreign. */
+ * else (a replay): foreign. "Arrives" is liblcm's receive stamp of the message (recv_utime:
+ * taken when its receive thread reads the datagram, CLOCK_REALTIME), not the time this link
+ * handles it: a loop that reads its own echo late (a stalled wake-up) does not make it foreign. */
 #define LCM_ECHO_MAX_NS 500000000ull
 #define LCM_SENT_COPIES 4u /* distinct encodings of one seq remembered (first + 3 latest) */
 /* Usable states remembered by seq (controller role) to tell a second plant: a later well-formed
@@ -518,11 +520,14 @@ DEFINE_HANDLER(on_state_n, robot_joint_state_n_t, tx_state, COPY_STATE_N, note_s
  * (valid CRC; with #auth= a valid MAC, else it only counts in bad_mac) whose (seq, CRC) is not one
  * this link sent (LCM_SENT_RING by seq), or is one of its own but arrives more than
  * LCM_ECHO_MAX_NS after it was sent (a replay), came from another sender: counted in foreign_cmds
- * (a second master) or foreign_states (a second plant). */
-static void judge_own(lcm_impl_t *im, uint32_t seq, uint32_t crc)
+ * (a second master) or foreign_states (a second plant). rx_ns: when it arrived (CLOCK_MONOTONIC,
+ * from liblcm's receive stamp; an arrival stamped before the send, by the 1 us resolution, is
+ * taken as at the send). */
+static void judge_own(lcm_impl_t *im, uint32_t seq, uint32_t crc, uint64_t rx_ns)
 {
     const unsigned i = seq % LCM_SENT_RING;
-    if (im->sent_have[i] && im->sent_seq[i] == seq && link_now_ns() - im->sent_ns[i] <= LCM_ECHO_MAX_NS) {
+    const uint64_t age = rx_ns > im->sent_ns[i] ? rx_ns - im->sent_ns[i] : 0u;
+    if (im->sent_have[i] && im->sent_seq[i] == seq && age <= LCM_ECHO_MAX_NS) {
         const unsigned n = im->sent_n[i] < LCM_SENT_COPIES ? im->sent_n[i] : LCM_SENT_COPIES;
         for (unsigned k = 0; k < n; ++k) {
             if (im->sent_crc[i][k] == crc) {
@@ -537,6 +542,13 @@ static void judge_own(lcm_impl_t *im, uint32_t seq, uint32_t crc)
     }
 }
 
+/* When a message arrived, CLOCK_MONOTONIC: liblcm's recv_utime (CLOCK_REALTIME us) converted;
+ * the time now when it has none. */
+static uint64_t arrival_ns(const lcm_recv_buf_t *rbuf)
+{
+    return link_realtime_to_mono_ns(rbuf->recv_utime > 0 ? (uint64_t)rbuf->recv_utime * 1000u : 0u);
+}
+
 /* The handlers of the own channel: decode (a wrong MAC counts in bad_mac, no second sender), the
  * CRC (a corrupted message is a fault, judged by E2E where it is received), then judge_own. */
 #define DEFINE_OWN_HANDLER(NAME, T, ID)                                                            \
@@ -547,7 +559,7 @@ static void judge_own(lcm_impl_t *im, uint32_t seq, uint32_t crc)
         (void)channel;                                                                             \
         if (decode_##T(im, &im->lay[ID], rbuf, &m) &&                                              \
             crc_of_encoding(&im->lay[ID], rbuf->data) == u32_of(m.crc)) {                          \
-            judge_own(im, u32_of(m.seq), u32_of(m.crc));                                           \
+            judge_own(im, u32_of(m.seq), u32_of(m.crc), arrival_ns(rbuf));                         \
         }                                                                                          \
     }
 DEFINE_OWN_HANDLER(on_own_cmd, robot_joint_cmd_t, tx_cmd)
@@ -587,45 +599,14 @@ static void remember_sent(lcm_impl_t *im, uint32_t seq, const uint8_t *enc)
 static const char sip_key_label[] = "robot-bench lcm siphash24 key";
 
 /* "#auth=KEYFILE" / "#auth_hmac=KEYFILE" at the end of the URL (kind: mac_siphash, mac_hmac):
- * the key, read from a file of mode 0600 (no access for group and others) holding 64 hex digits
- * (one line) or 32 raw bytes. Returns 0, or -1 with a one-line reason. */
+ * the key file's key (msgs/link/link_auth.h: mode 0600, 64 hex digits or 32 bytes) and the
+ * SipHash key derived from it. Returns 0, or -1 with a one-line reason. */
 static int load_key(lcm_impl_t *im, const char *path, int kind, char *err, size_t err_len)
 {
-    struct stat sb;
-    char buf[80];
-    size_t n, bin_len = 0u;
-    FILE *f;
-    if (sodium_init() < 0) {
-        (void)snprintf(err, err_len, "lcm: auth: libsodium cannot start");
+    if (link_auth_load_key("lcm", path, im->key, err, err_len) != 0) {
         return -1;
     }
-    if (stat(path, &sb) != 0) {
-        (void)snprintf(err, err_len, "lcm: auth key %s: %s", path, strerror(errno));
-        return -1;
-    }
-    if (!S_ISREG(sb.st_mode) || (sb.st_mode & 077u) != 0u) {
-        (void)snprintf(err, err_len, "lcm: auth key %s: mode %03o, must be 0600 (chmod 600 %s)",
-                       path, (unsigned)(sb.st_mode & 0777u), path);
-        return -1;
-    }
-    f = fopen(path, "rb");
-    if (f == NULL) {
-        (void)snprintf(err, err_len, "lcm: auth key %s: %s", path, strerror(errno));
-        return -1;
-    }
-    n = fread(buf, 1u, sizeof buf, f);
-    (void)fclose(f);
-    if (n == crypto_auth_KEYBYTES) {
-        memcpy(im->key, buf, n);
-    } else if (n < 2u * crypto_auth_KEYBYTES ||
-               sodium_hex2bin(im->key, sizeof im->key, buf, n, "\n", &bin_len, NULL) != 0 ||
-               bin_len != crypto_auth_KEYBYTES) {
-        (void)snprintf(err, err_len, "lcm: auth key %s: want 64 hex digits or 32 bytes", path);
-        return -1;
-    }
-    sodium_memzero(buf, sizeof buf);
-    if (crypto_generichash(im->sip_key, sizeof im->sip_key, (const unsigned char *)sip_key_label,
-                           sizeof sip_key_label - 1u, im->key, sizeof im->key) != 0) {
+    if (link_auth_derive(im->key, sip_key_label, im->sip_key) != 0) {
         (void)snprintf(err, err_len, "lcm: auth: cannot derive the SipHash key");
         return -1;
     }

@@ -26,6 +26,7 @@
 # and not a link error.
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
+source "$(dirname "$0")/slcan_lib.sh"
 need_bins
 san=; case $(basename "$build") in *san*) san=SAN=1 ;; esac
 make --no-print-directory BUILD="$build" $san "$B/harness_can" >/dev/null || fail "cannot build $B/harness_can"
@@ -45,24 +46,8 @@ for sc in p8_11_gains_b p8_11_gains_b_q p8_6_q; do
   d=$work/$sc; mkdir -p "$d"
   "$B/harness_can" --scenario "$s" --log "$d/ref.csv" --plant-log "$d/ref_plant.csv" --quiet ||
     fail "$sc: harness_can exit $?"
-  "$py" "$relay" "$d/ports" "$d/relay.json" "${at[@]}" --seed 7 >"$d/relay.out" 2>&1 &
-  rp=$!; pids+=("$rp")
-  for _ in $(seq 100); do [ -s "$d/ports" ] && break; sleep 0.05; done
-  [ -s "$d/ports" ] || fail "$sc: the relay wrote no ports: $(cat "$d/relay.out")"
-  read -r port_plant port_ctl <"$d/ports"
-  "$B/host_sim" serve --scenario "$s" --mode lockstep --link "slcan://tcp:127.0.0.1:$port_plant" \
-    --out "$d" --quiet 2>"$d/sim.err" &
-  sp=$!; pids+=("$sp")
-  t0=$(date +%s.%N)
-  "$B/controller" --scenario "$s" --mode lockstep --link "slcan://tcp:127.0.0.1:$port_ctl" \
-    --out "$d" --quiet 2>"$d/ctl.err" || fail "$sc: controller exit $?: $(tail -3 "$d/ctl.err")"
-  wait "$sp" || fail "$sc: host_sim serve exit $?: $(tail -3 "$d/sim.err")"
-  wait "$rp" || fail "$sc: relay exit $?: $(cat "$d/relay.out")"
-  t1=$(date +%s.%N)
-  cmp -s "$d/plant.csv" "$d/ref_plant.csv" ||
-    fail "$sc: plant.csv differs from harness_can's plant log: $(cmp "$d/plant.csv" "$d/ref_plant.csv" 2>&1 | head -1)"
-  "$py" "$cmpcols" "$d/ref.csv" "$d/ctl.csv" t_s:%.3f q_d1_rad q_d2_rad qm1_rad qm2_rad qd1_rad_s \
-    qd2_rad_s u1 u2 mode1 mode2 fault >"$d/cmp" || fail "$sc: ctl.csv differs from harness_can: $(cat "$d/cmp")"
+  slcan_lockstep "$d" "$s" "${at[@]}" --seed 7
+  slcan_same_as_harness_can "$d" "$sc"
   rows=$(($(wc -l <"$d/ref.csv") - 1))
   [ "$rows" -gt 1000 ] || fail "$sc: only $rows rows"
   rej=$(json "$d/controller-stats.json" 'd["link"]["rejected"] + d["link"]["e2e"]["wrong_crc"]')
@@ -86,16 +71,13 @@ sys.exit(0 if ok else 1)
 EOF
   echo "$sc: $rows periods identical to harness_can (controller outputs + plant) over slcan://tcp" \
        "with garbage, lockstep resends $(json "$d/controller-stats.json" 'd["lockstep_resends"]')," \
-       "wall $(echo "$t1 - $t0" | bc) s"
+       "wall $slcan_wall_s s"
   n=$((n + 1))
 done
 [ "$n" -gt 0 ] || fail "no scenario found"
 
 d=$work/hangup; mkdir -p "$d"; s=scenarios/p8_11_gains_b.ini
-"$py" "$relay" "$d/ports" "$d/relay.json" >"$d/relay.out" 2>&1 &
-rp=$!; pids+=("$rp")
-for _ in $(seq 100); do [ -s "$d/ports" ] && break; sleep 0.05; done
-read -r port_plant port_ctl <"$d/ports"
+slcan_relay_start "$d" hang-up
 "$B/host_sim" serve --scenario "$s" --mode lockstep --duration 0.3 \
   --link "slcan://tcp:127.0.0.1:$port_plant" --out "$d" --quiet 2>"$d/sim.err" &
 sp=$!; pids+=("$sp")
