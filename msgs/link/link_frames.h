@@ -3,11 +3,15 @@
  * Not for users of the link.
  *
  * A frame backend moves classic CAN frames (msgs/can_codec.h) one at a time, and where its io has
- * write_fd/read_fd (socketcan://) CAN FD frames (msgs/can_fd_codec.h) for a joint count other
- * than 2; everything above the frame is here, so both carry the same frames with the same E2E
- * protection and the same counters: the four codec instances (and the FD ones), a message sent as its frames (one injector unit per frame,
- * msgs/link/link_inject.h), received frames assembled into messages with the per-frame E2E counts
- * in the link stats, the controller's cmd_seq reference for the states, and the `e2e=` URL option.
+ * write_fd/read_fd CAN FD frames (msgs/can_fd_codec.h) for a joint count other than 2, and for
+ * every count on an authenticated link ("#auth=", link_frames_enable_auth: the CMD_A / STATE_A
+ * frames and their tag); everything above the frame is here, so both carry the same frames with
+ * the same E2E protection and the same counters: the four codec instances (and the FD ones), a
+ * message sent as its frames (one injector unit per frame, msgs/link/link_inject.h), received
+ * frames assembled into messages with the per-frame E2E counts in the link stats, the frames of
+ * the role's own kind another node sent (foreign_cmds, foreign_states; bad_mac on an
+ * authenticated link when their tag is wrong), the controller's cmd_seq reference for the
+ * states, and the `e2e=` URL option.
  *
  * Use: the backend's impl struct (link_t.impl) has a link_frames_t as its FIRST member,
  * initialised by link_frames_init with the backend's frame I/O and its one file descriptor; the impl
@@ -19,6 +23,7 @@
 
 #include "msgs/can_codec.h"
 #include "msgs/can_fd_codec.h"
+#include "msgs/link/link_auth.h"
 #include "msgs/link/link_impl.h"
 
 typedef struct link_frames_s link_frames_t;
@@ -50,7 +55,11 @@ struct link_frames_s {
     uint32_t last_cmd_seq_sent;
     int have_sent;
     uint8_t e2e_profile; /* e2e_profile_t of every frame */
-    uint8_t n_joints;    /* the link's count: 2 the classic frames, else the CAN FD ones */
+    uint8_t n_joints;    /* the link's count */
+    uint8_t fd_frames;   /* 1: CAN FD frames (a count other than 2, or authenticated) */
+    uint8_t auth;        /* 1: the authenticated CAN FD frames (#auth=, link_frames_enable_auth) */
+    unsigned char sip_key[LINK_AUTH_SIP_BYTES]; /* the CAN tag's SipHash key (auth) */
+    can_fd_mac_t mac;    /* link_auth_siphash under sip_key (auth) */
     can_fd_tx_t fd_cmd_tx;
     can_fd_rx_t fd_cmd_rx;
     can_fd_tx_t fd_state_tx;
@@ -69,10 +78,21 @@ void link_frames_init(link_frames_t *fr, const link_frames_io_t *io, int fd, e2e
  * write_fd/read_fd and the bus takes CAN FD frames), else -1 with one line in err naming the bus
  * load the count needs on classic CAN at 1 Mbit/s and 1 kHz (what: the transport's name, e.g.
  * "socketcan", and why_classic: why it is classic, e.g. "vcan1 is classic CAN (MTU 16, ...)").
- * Call before link_frames_init; link_frames_init then sets the codecs up for that count.
+ * An authenticated link (self->auth_open, "#auth=") needs CAN FD for every count: without
+ * fd_capable, -1 with "WHAT: #auth= needs CAN FD frames (the tag does not fit in a classic
+ * frame's 8 bytes), and WHY_CLASSIC". Call before link_frames_init; link_frames_init then sets
+ * the codecs up for that count.
  */
 int link_frames_check_joints(const link_t *self, int fd_capable, const char *what,
                              const char *why_classic, char *err, size_t err_len);
+
+/**
+ * Authenticated frames from now on (link.c calls it right after the backend's open when the URL
+ * had "#auth=KEYFILE"; link_frames_check_joints has then required CAN FD): the FD codecs are set
+ * up again for the CMD_A / STATE_A frames of the link's count (msgs/can_fd_codec.h) with a MAC of
+ * SipHash-2-4 under sip_key (copied; the caller wipes its own).
+ */
+void link_frames_enable_auth(link_t *self, const unsigned char sip_key[LINK_AUTH_SIP_BYTES]);
 
 /** opt "e2e=1" or "e2e=2" (up to its end or an '&'): 0 and *profile set; anything else -1. */
 int link_frames_e2e_option(const char *opt, e2e_profile_t *profile);
