@@ -314,3 +314,11 @@ unsigned slcan_period_chars(unsigned n_joints)
     }
     return 2u * 6u + 2u * (can_fd_cmd_len(n_joints) + can_fd_state_len(n_joints));
 }
+
+unsigned slcan_period_chars_auth(unsigned n_joints)
+{
+    if (n_joints < 1u || n_joints > (unsigned)WIRE_MAX_JOINTS) {
+        return 0u;
+    }
+    return 2u * 6u + 2u * (can_fd_auth_cmd_len(n_joints) + can_fd_auth_state_len(n_joints));
+}

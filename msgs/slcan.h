@@ -125,4 +125,9 @@ size_t slcan_encode_fd(const can_fd_frame_t *f, int brs, char *buf, size_t n);
  * msgs/robot_fd.dbc (5 + 2 len + 1 characters each: 84, 116, 156); 0 for another count. */
 unsigned slcan_period_chars(unsigned n_joints);
 
+/* The same with #auth= (docs/wire.md "Authentication (CAN FD)"): every count, two included, one
+ * 'b' line each way of the authenticated frames CMD_A<n> / STATE_A<n> (6 + 2 len characters:
+ * 116, 124, 172, 172 for 1..4 joints); 0 for another count. */
+unsigned slcan_period_chars_auth(unsigned n_joints);
+
 #endif /* MSGS_SLCAN_H */

@@ -167,7 +167,8 @@ static int parse_url(const char *url_rest, slcan_url_t *u, char *err, size_t err
 static int check_line_rate(const link_t *self, const slcan_url_t *u, char *err, size_t err_len)
 {
     const unsigned n = self->n_joints != 0u ? self->n_joints : (unsigned)WIRE_N_JOINTS;
-    const unsigned chars = slcan_period_chars(n);
+    /* with #auth= every count travels in the authenticated FD frames (link.c: auth_open) */
+    const unsigned chars = self->auth_open ? slcan_period_chars_auth(n) : slcan_period_chars(n);
     const uint64_t need_bps = (uint64_t)chars * SLCAN_BITS_PER_CHAR * SLCAN_PERIOD_HZ;
     if (u->baud == 0u || need_bps <= u->baud) {
         return 0;

@@ -357,6 +357,27 @@ static void test_frame_transport_refusals(void **state)
                                           sizeof err), -1);
         assert_string_equal(err, cases[k].want);
     }
+    /* #auth=: the authenticated frames are longer (docs/wire.md: CMD_A1 20 + STATE_A1 32 bytes
+     * = 46 + 70 characters), so 1 joint needs 1.16 Mbit/s and no longer fits the 1 Mbaud line
+     * it fits without a tag (the case above) */
+    {
+        char path[64], url[160];
+        (void)snprintf(path, sizeof path, "/tmp/test_link_joints_key.XXXXXX");
+        const int fd = mkstemp(path);
+        assert_true(fd >= 0);
+        assert_int_equal(write(fd, "000102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f",
+                               64u), 64);
+        assert_int_equal(fchmod(fd, 0600), 0);
+        assert_int_equal(close(fd), 0);
+        (void)snprintf(url, sizeof url, "slcan:///nonexistent/x?baud=1000000#auth=%s", path);
+        assert_int_equal(link_open_joints(&l, url, link_role_plant, 1u, err, sizeof err), -1);
+        assert_string_equal(err,
+            "slcan: 1 joint need 116 characters per period (command and state lines, 10 bits "
+            "each) = 1.16 Mbit/s at 1 kHz, and /nonexistent/x at 1000000 baud carries 86.2 % of "
+            "that (1.16 ms per period); use a faster line, a USB adapter (no line rate), "
+            "slcan://tcp:, or lcm://");
+        (void)unlink(path);
+    }
     /* two joints still get to the connection attempt (and its own error) */
     assert_int_equal(link_open_joints(&l, "slcan://unix:/nonexistent/x?wait_s=0", link_role_plant, 2u,
                                       err, sizeof err), -1);

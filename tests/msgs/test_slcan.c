@@ -253,6 +253,14 @@ static void test_period_chars(void **state)
     assert_int_equal(slcan_period_chars(4u), (6u + 48u) + (6u + 96u));
     assert_int_equal(slcan_period_chars(0u), 0u);
     assert_int_equal(slcan_period_chars(5u), 0u);
+    /* with #auth=: the authenticated frames' lengths (CMD_A, STATE_A) = (20, 32), (24, 32),
+     * (32, 48), (32, 48) for 1..4 joints, two joints included */
+    assert_int_equal(slcan_period_chars_auth(1u), (6u + 40u) + (6u + 64u));
+    assert_int_equal(slcan_period_chars_auth(2u), (6u + 48u) + (6u + 64u));
+    assert_int_equal(slcan_period_chars_auth(3u), (6u + 64u) + (6u + 96u));
+    assert_int_equal(slcan_period_chars_auth(4u), (6u + 64u) + (6u + 96u));
+    assert_int_equal(slcan_period_chars_auth(0u), 0u);
+    assert_int_equal(slcan_period_chars_auth(5u), 0u);
 }
 
 /* slcan_encode_fd refuses (0, nothing written) an id above 0x7FF, every length that is no CAN FD
