@@ -174,6 +174,11 @@ int can_codec_state_rx_init_profile(can_codec_state_rx_t *self, e2e_profile_t pr
     return rc != 0 ? -1 : 0;
 }
 
+float can_codec_raw_to_u(int32_t raw)
+{
+    return (float)((double)raw / 1000.0); /* the DBC's 0.001 (test_can_codec checks it) */
+}
+
 int32_t can_codec_u_to_raw(can_codec_err_t *err, float u)
 {
     float scale = robot_joint0_cmd_u_decode(1); /* one LSB, from the DBC */
@@ -336,7 +341,7 @@ can_codec_result_t can_codec_cmd_put(can_codec_cmd_rx_t *self, const can_codec_f
     out->n_joints = (uint8_t)WIRE_N_JOINTS;
     for (j = 0u; j < (unsigned)WIRE_MAX_JOINTS; j++) {
         out->mode[j] = j < (unsigned)WIRE_N_JOINTS ? self->mode[j] : 0u;
-        out->u[j] = j < (unsigned)WIRE_N_JOINTS ? robot_joint0_cmd_u_decode(self->u_raw[j]) : 0.0f;
+        out->u[j] = j < (unsigned)WIRE_N_JOINTS ? can_codec_raw_to_u(self->u_raw[j]) : 0.0f;
     }
     out->flags = (uint8_t)(self->flags[0] | self->flags[1]);
     self->last_seq = out->seq;

@@ -208,6 +208,13 @@ void can_codec_state_rx_set_cmd_seq_ref(can_codec_state_rx_t *self, uint32_t cmd
  */
 int32_t can_codec_u_to_raw(can_codec_err_t *err, float u);
 
+/* The u of a raw signal value: raw x 0.001 (the DBC's scale, checked in can_codec.c) rounded ONCE
+ * to the nearest float, as (float)(raw / 1000.0). The generated decoder computes
+ * (float)raw * 0.001f in float, two roundings: 8000000 gives 8000.0005 there, one ulp above a
+ * rating of 8000 N m, and the plant refused every command at the clamp (Problem 8.13 over CAN).
+ * Both codecs (classic and FD) decode u with it. */
+float can_codec_raw_to_u(int32_t raw);
+
 /** The low 16 bits of v as a two's-complement int16 (what the frames carry of a count). */
 int16_t can_codec_low16(int32_t v);
 

@@ -452,7 +452,7 @@ can_codec_result_t can_fd_cmd_put(can_fd_rx_t *self, const can_fd_frame_t *frame
             /* the field has 8 bits: a mode beyond wire_mode_t (never sent) arrives as off */
             out->mode[j] = mode[j] < WIRE_MODE_COUNT ? mode[j] : (uint8_t)wire_mode_off;
             self->err.bad_field += mode[j] < WIRE_MODE_COUNT ? 0u : 1u;
-            out->u[j] = robot_fd_cmd_n4_u_0_decode(u[j]);
+            out->u[j] = can_codec_raw_to_u(u[j]); /* the DBC's 0.001, rounded once */
         }
         self->last_cmd_seq = out->seq; /* the plant's full counter (can_fd_tag_ok's seq_ref) */
         self->have_seq_ref = 1u;

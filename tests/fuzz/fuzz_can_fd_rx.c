@@ -17,8 +17,8 @@
  *     neither touches the E2E counts;
  *   - for the receiver's own id: the status equals that of a shadow e2e_rx_t fed this file's CRC
  *     verdict (wrong_crc whatever the counter for a wrong length), complete iff it is usable;
- *   - a completed command: n_joints the count, mode <= 3, flags <= 3, u exactly the int24 of the
- *     frame times the DBC's 0.001 (float), the joints beyond the count 0, t_send_ns <= rx_ns and
+ *   - a completed command: n_joints the count, mode <= 3, flags <= 3, u exactly the float nearest
+ *     the int24 of the frame times the DBC's 0.001 (rounded once: fuzz_dec_u), the joints beyond the count 0, t_send_ns <= rx_ns and
  *     within 65.536 ms of it (the 16-bit stamp's reach), the seq the frame's;
  *   - a completed state: n_joints the count, status <= 0xFF, the Gray words the frame's, the
  *     joints beyond the count 0, t_cmd_rx_ns <= t_send_ns <= rx_ns.
@@ -119,7 +119,7 @@ static void check_cmd(can_fd_rx_t *rx, e2e_rx_t *shadow, int p1, const can_fd_fr
         FUZZ_CHECK(out.t_send_ns <= rx_ns && rx_ns - out.t_send_ns < 65536000u, "cmd stamp reach");
         for (j = 0u; j < WIRE_MAX_JOINTS; j++) {
             if (j < n) {
-                const float want = (float)int24_at(&f->data[9u + 4u * j]) * 0.001f;
+                const float want = fuzz_dec_u(int24_at(&f->data[9u + 4u * j]));
                 FUZZ_CHECK(out.mode[j] <= 3u, "cmd mode");
                 FUZZ_CHECK(memcmp(&out.u[j], &want, sizeof want) == 0, "cmd u exact");
             } else {

@@ -21,7 +21,8 @@
  *     message's frames, so there it is at least as severe), and a frame is accepted iff that
  *     status is usable;
  *   - err.rejected / err.complete count exactly the rejected / completed results;
- *   - a completed command: mode <= 3, flags <= 3, each u is exactly (float)raw * 0.001f of the
+ *   - a completed command: mode <= 3, flags <= 3, each u is exactly the float nearest raw / 1000
+ *     (strtof of its decimal text, rounded once: can_codec_raw_to_u) of the
  *     int24 of that joint's last accepted frame (so finite and |u| <= 8388.608), seq mod 2^16 and
  *     the 16-bit send stamp equal the frames', t_send_ns <= rx_ns and rx_ns - t_send_ns < 65.536 ms
  *     (the documented reach of the 16-bit stamp), t_send_ns a whole microsecond;
@@ -141,7 +142,7 @@ static void check_cmd(const ctx_t *c, const wire_cmd_t *o, uint64_t rx_ns)
         const uint8_t *f = c->last[j];
         FUZZ_CHECK(o->mode[j] <= 3u, "mode is a wire_mode_t");
         FUZZ_CHECK(o->mode[j] == ((f[1] >> 4) & 3u), "mode from bits 12..13");
-        FUZZ_CHECK(f32_bits(o->u[j]) == f32_bits((float)s24(f + 4) * 0.001f), "u = raw int24 * 0.001");
+        FUZZ_CHECK(f32_bits(o->u[j]) == f32_bits(fuzz_dec_u(s24(f + 4))), "u = raw int24 / 1000, rounded once");
         FUZZ_CHECK(o->u[j] <= 8388.608f && o->u[j] >= -8388.608f, "|u| within the DBC range");
     }
     FUZZ_CHECK(o->flags <= 3u, "flags within WIRE_CMD_FLAGS_MASK");

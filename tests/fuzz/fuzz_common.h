@@ -64,6 +64,17 @@ static inline uint64_t fuzz_u64(fuzz_in_t *in)
     return lo | ((uint64_t)fuzz_u32(in) << 32);
 }
 
+/* The CAN signal u of a raw int24 as the DBC defines it (raw x 0.001), rounded once to the
+ * nearest float: strtof of the decimal text, C's correctly rounded conversion, independent of
+ * the codec's arithmetic (msgs/can_codec.h can_codec_raw_to_u). */
+static inline float fuzz_dec_u(int32_t raw)
+{
+    char text[32];
+    const long mag = raw < 0 ? -(long)raw : (long)raw;
+    (void)snprintf(text, sizeof text, "%s%ld.%03ld", raw < 0 ? "-" : "", mag / 1000L, mag % 1000L);
+    return strtof(text, NULL);
+}
+
 /* Test hook of tests/integration/test_fuzz_short.sh: a target built with -DFUZZ_SELFTEST_CRASH
  * aborts on any input starting with "CRSH", so the script can check that a crash fails the run. */
 #ifdef FUZZ_SELFTEST_CRASH

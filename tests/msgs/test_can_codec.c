@@ -9,12 +9,15 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <math.h>
 #include <float.h>
 #include <cmocka.h>
 
 #include "msgs/can_codec.h"
+#include "robot.h" /* the generated decoder of msgs/robot.dbc, for its scale */
 
 #define LSB 0.001f /* DBC scale of U */
 
@@ -71,6 +74,36 @@ static void test_cmd_layout(void **state)
     memcpy(&crc_in[2], &expect[1], 7u);
     assert_int_equal(f[0].data[0], e2e_crc8_j1850(crc_in, 9u));
     assert_int_equal(can_codec_cmd_tx_init_profile(&tx1, (e2e_profile_t)9), -1);
+}
+
+/* u decoded from its raw int24 is the float nearest raw / 1000, rounded once: checked against
+ * strtof of the decimal text "raw/1000" (C's correctly rounded conversion, independent of the
+ * codec's arithmetic) for every raw in +-2^17 around 0 and around the rating 8000 N m and the
+ * int24 limits. The DBC's scale is 0.001 (its generated decoder gives 1000 raw = 1.0f). The
+ * clamp of the torque laws, u = 8000, comes back as exactly 8000 (a plant rated 8000 N m would
+ * otherwise refuse it: the generated (float)raw * 0.001f gives 8000.0005). */
+static void test_u_decoded_rounded_once(void **state)
+{
+    static const int32_t centres[] = {0, 8000000, -8000000, 8388607 - 131072, -8388608 + 131072};
+    char text[32];
+    (void)state;
+    assert_true(fabsf(robot_joint0_cmd_u_decode(1000) - 1.0f) <= 0.0f);
+    for (size_t c = 0u; c < sizeof centres / sizeof centres[0]; c++) {
+        for (int32_t d = -131072; d <= 131072; d++) {
+            const int32_t raw = centres[c] + d;
+            const int32_t mag = raw < 0 ? -raw : raw;
+            (void)snprintf(text, sizeof text, "%s%ld.%03ld", raw < 0 ? "-" : "", (long)(mag / 1000),
+                           (long)(mag % 1000));
+            const float want = strtof(text, NULL), got = can_codec_raw_to_u(raw);
+            if (memcmp(&want, &got, sizeof want) != 0) {
+                fail_msg("raw %ld: decoded %.9g, want %.9g (%s)", (long)raw, (double)got,
+                         (double)want, text);
+            }
+        }
+    }
+    can_codec_err_t err = {0};
+    assert_true(fabsf(can_codec_raw_to_u(can_codec_u_to_raw(&err, 8000.0f)) - 8000.0f) <= 0.0f);
+    assert_true(fabsf(can_codec_raw_to_u(can_codec_u_to_raw(&err, -8000.0f)) + 8000.0f) <= 0.0f);
 }
 
 static void test_cmd_round_trip_extremes(void **state)
@@ -318,6 +351,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_cmd_layout),
+        cmocka_unit_test(test_u_decoded_rounded_once),
         cmocka_unit_test(test_cmd_round_trip_extremes),
         cmocka_unit_test(test_cmd_saturation),
         cmocka_unit_test(test_cmd_seq_unwrap),
