@@ -266,7 +266,7 @@ PIL_CFLAGS := $(call cm_cflags,$(PIL_CPU) $(PIL_OPT) -ffp-contract=off)
 PIL_LDFLAGS := $(PIL_CPU) -nostartfiles --specs=nano.specs \
                -T $(PIL_PORT)/mps2_an386.ld -Wl,--gc-sections
 PIL_FW_SRC := $(CM_SRC)
-PIL_PORT_SRC := $(PIL_PORT)/board.c $(PIL_PORT)/startup.c $(PIL_PORT)/main.c
+PIL_PORT_SRC := $(PIL_PORT)/board.c $(PIL_PORT)/startup.c $(PIL_PORT)/main.c $(PIL_PORT)/meter.c
 pobj = $(patsubst %.c,$(PIL_DIR)/obj/%.o,$(1))
 PIL_OBJ := $(call pobj,$(PIL_FW_SRC) $(PIL_PORT_SRC)) $(CAN_GEN_C:$(BUILD)/gen/can/%.c=$(PIL_DIR)/obj/gen/can/%.o)
 # The joint-laws-only Q16.16 image: every object compiled with its law list (-DAPP_LAWS_JOINT_Q,
@@ -310,6 +310,17 @@ $(PIL_DIR)/gen/%_config.c: scenarios/%.ini $(PIL_GEN)
 	$(PIL_GEN) $< $@
 $(PIL_DIR)/%.elf: $(PIL_DIR)/obj/cfg/%.o $(PIL_OBJ) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/$*.map -o $@ $(filter %.o,$^) -lm
+# The metered image (robot-bench pil --meter; the mcu/ rows of make bench): the same objects but
+# the port's board, main and meter compiled with -DPIL_METER=1 (firmware/port/mps2_an386/meter.h:
+# the whole period by part in the records' M lines).
+PIL_METER_SRC := $(PIL_PORT)/board.c $(PIL_PORT)/main.c $(PIL_PORT)/meter.c
+PIL_METER_OBJ := $(filter-out $(call pobj,$(PIL_METER_SRC)),$(PIL_OBJ)) \
+                 $(patsubst %.c,$(PIL_DIR)/obj-meter/%.o,$(PIL_METER_SRC))
+$(PIL_DIR)/obj-meter/%.o: %.c | $(GEN_STAMP)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(PIL_CFLAGS) -DPIL_METER=1 -c $< -o $@
+$(PIL_DIR)/%-meter.elf: $(PIL_DIR)/obj/cfg/%.o $(PIL_METER_OBJ) $(PIL_PORT)/mps2_an386.ld
+	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/$*-meter.map -o $@ $(filter %.o,$^) -lm
 $(PIL_DIR)/size-joint-q.elf: $(PIL_Q_DIR)/cfg/$(PIL_SIZE_Q).o $(PIL_Q_OBJ) $(PIL_PORT)/mps2_an386.ld
 	$(ARM_CC) $(PIL_LDFLAGS) -Wl,-Map=$(PIL_DIR)/size-joint-q.map -o $@ $(filter %.o,$^) -lm
 # The PID step's own cost on the board (tools/pil/bench_pid.c; robot-bench bench's pidstep/ rows).

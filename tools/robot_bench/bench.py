@@ -96,6 +96,14 @@ Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not
                        the mean far closer);
                        x86_instr = the step row's callgrind count beside it, ratio = instr /
                        x86_instr. zero: not measured (no scenario configures it without --zero).
+  mcu/<profile>/<part>  the bare-metal image's whole period by part (robot-bench pil --meter, the
+                       metered image <scenario>-meter.elf against host_sim serve, lockstep):
+                       can2 (p8_12, two joints in classic frames), canfd4 (p3_22_inverse, four
+                       joints in CAN FD lines), canopen (p8_12, the CANopen master); parts wait,
+                       slcan_rx, can_rx, cycle, can_tx, slcan_tx, records and the handlers
+                       isr_uart_rx, isr_uart_tx, isr_tick: instr (instr_mean where QEMU's byte
+                       delivery sets the count) per period; mcu/<profile>/sum the parts' sum,
+                       the whole, the load of a 168 MHz Cortex-M4F at 1 kHz (robot_bench.pil_meter).
   pil_m3/<kind>/<arith>  the same on the FPU-less Cortex-M3 build (make BOARD=an385: QEMU
                        -M mps2-an385, -mcpu=cortex-m3 -mfloat-abi=soft: float is libgcc's
                        software float).
@@ -147,7 +155,7 @@ import tarfile
 
 from robot_bench.timing import cyclictest as ctmod
 from robot_bench.timing import stats as tstats
-from robot_bench import can_auth_ref, options, plan_bench, run_pil
+from robot_bench import can_auth_ref, options, pil_meter, plan_bench, run_pil
 from robot_bench.errors import ToolError, call_captured
 import csv
 
@@ -306,6 +314,14 @@ def bench_steps(b, quick, timing=True):
 
 
 # ------------------------------------------------------------------ a'. control step on the target
+def bench_mcu(b, quick, work):
+    """mcu/<profile>/<part>: the whole period by part on the image (robot_bench.pil_meter)."""
+    if shutil.which("qemu-system-arm") is None:
+        return [row(f"mcu/{p}/sum", "whole period by part (Cortex-M4F, QEMU)",
+                    not_measured="qemu-system-arm not installed") for p in pil_meter.PROFILES]
+    return pil_meter.bench_rows(b, quick, work, row, run)
+
+
 # make BOARD=..., the row prefix and the section of each bare-metal build (robot-bench pil --board)
 PIL_BOARDS = {"an386": ("pil", "control step (Cortex-M4F, QEMU)"),
               "an385": ("pil_m3", "control step (Cortex-M3 soft float, QEMU)")}
@@ -1206,6 +1222,7 @@ def main(argv=None):
         steps = list(rows)
         rows += bench_pil(a.build, a.quick, steps, work)
         rows += bench_pil(a.build, a.quick, steps, work, board="an385")
+        rows += bench_mcu(a.build, a.quick, work)
         rows += bench_pidstep(a.build) + bench_pidstep(a.build, board="an385")
         rows += bench_trajstep_x86(a.build, work) + bench_trajstep(a.build)
         rows += bench_clikstep_x86(a.build, work)

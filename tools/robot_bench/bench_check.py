@@ -22,6 +22,9 @@ row: these counts repeat to the instruction, or within 0.2 % for the cycle rows,
                                         tag check, the codec's send + receive of CMD_A2/STATE_A2)
   pil/<kind>/<arith>   instr            Thumb-2 instructions per cycle_step (QEMU -icount), with
                                         --pil only (make bench-check PIL=1): 2-3 min
+  mcu/<profile>/<part> instr            the image's whole period by part (robot_bench.pil_meter),
+                                        with --pil only: the parts that repeat within about 1 %
+                                        (instr_mean parts and the sum are printed, not judged)
 and compares them with the committed baseline (default tools/bench-baseline.json).
 Fails (exit 1) when a figure grew by more than --limit (default 0.10 = 10 %) over its baseline,
 or when a baseline row is no longer measured at all (the row's code is gone: write a new
@@ -80,6 +83,7 @@ def measure(b, pil):
         rows = bench.bench_steps(b, True, timing=False)
         if pil:
             rows += bench.bench_pil(b, True, rows, work)
+            rows += bench.bench_mcu(b, True, work)
         rows += bench.bench_pidstep(b) + bench.bench_pidstep(b, board="an385")
         rows += bench.bench_trajstep_x86(b, work) + bench.bench_trajstep(b)
         rows += bench.bench_trajstep(b, board="an385")

@@ -64,7 +64,7 @@ def parse(path):
             continue
         if w[0] == "I":
             info.update(kv.split("=", 1) for kv in w[1:] if "=" in kv)
-        elif w[0] == "S":
+        elif w[0] in ("S", "M"):  # M: the meter's parts (meter=1), counters as S
             stats.update((k, int(v)) for k, v in (kv.split("=", 1) for kv in w[1:] if "=" in kv))
         elif w[0] == "R" and len(w) == record_words(int(info.get("joints", 2))):
             recs.append(parse_record(w, int(info.get("joints", 2))))

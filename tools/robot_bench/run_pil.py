@@ -4,7 +4,7 @@ SLCAN on QEMU's first serial port (TCP), its records from the second into the ru
     robot-bench pil --scenario scenarios/X.ini [--build B] [--board an386|an385] [--mode lockstep|systick]
                      [--duration S | --periods N] [--watchdog-periods N] [--out DIR]
                      [--peer host_sim|replay] [--garbage] [--stop-after K]
-                     [--transport slcan|canopen+slcan[?rated_nm=R]]
+                     [--transport slcan|canopen+slcan[?rated_nm=R]] [--meter]
 
 QEMU: -M mps2-an386 (--board an385: -M mps2-an385, the soft-float Cortex-M3 build in
 build/pil-an385/) -nographic -kernel ELF -serial tcp:127.0.0.1:PORT,server=on,wait=on,nodelay=on
@@ -22,6 +22,9 @@ rated_nm=R from the option) of `host_sim serve --link canopen+slcan://...` as tw
 (docs/canopen.md), lockstep and the host_sim peer only: the image's SysTick mode and the replay
 peer speak the bench's own frames (refused with one line). The simulator then runs until SIGINT
 0.2 s after QEMU's exit (the start-up's enable SYNCs step it too).
+--meter: the metered image build/pil/<scenario>-meter.elf (PIL_METER, firmware/port/mps2_an386/
+meter.h): the whole period by part, in the records' M lines, into pil-stats.json's stats as
+mcu_* (robot-bench bench's mcu/ rows read them); the R lines are those of the image without it.
 Run folder (default out/<scenario>-pil-<UTC time>/): records.txt (the raw record channel),
 ctl.csv and pil-stats.json (robot-bench pil-records), qemu.log, the peer's files, report.md:
 with the host_sim peer it opens with the control result of `make run`'s report (robot-bench
@@ -161,6 +164,8 @@ def parse_args(argv):
     ap.add_argument("--board", choices=tuple(BOARDS), default="an386")
     ap.add_argument("--elf", help="another image of the same scenario (default build/pil/<scenario>.elf)")
     ap.add_argument("--transport", default="slcan")
+    ap.add_argument("--meter", action="store_true",
+                    help="the metered image <scenario>-meter.elf: the whole period by part")
     a = ap.parse_args(argv)
     a.name = os.path.splitext(os.path.basename(a.scenario))[0]
     a.profile = canopen_words(a)
@@ -259,7 +264,8 @@ def decode_records(run, comp_script):
 def main(argv=None):
     a = parse_args(argv)
     build = os.path.join(TOP, a.build)
-    elf = a.elf or os.path.join(build, BOARDS[a.board][1], a.name + ".elf")
+    elf = a.elf or os.path.join(build, BOARDS[a.board][1],
+                                a.name + ("-meter" if a.meter else "") + ".elf")
     if not os.path.exists(elf):
         die(f"{elf} not built (make pil-image BOARD={a.board} SCENARIO={a.scenario})")
     if a.periods is None:

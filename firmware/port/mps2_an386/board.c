@@ -49,6 +49,9 @@ static volatile uint32_t g_tx_head; /* written by the main loop */
 static volatile uint32_t g_tx_tail; /* written by the TX ISR */
 static volatile uint32_t g_tx_busy; /* a byte is in the UART's transmit buffer */
 static volatile board_uart_stats_t g_stats;
+#if PIL_METER
+static volatile board_meter_t g_meter; /* written by the handlers and board_wait */
+#endif
 
 extern uint32_t _sstack[], _estack[]; /* the stack region (mps2_an386.ld) */
 
@@ -68,14 +71,32 @@ static void sat_inc(volatile uint32_t *c)
     }
 }
 
+#if PIL_METER
+/* A metered handler's body: its clocks (the counter at entry and exit; a handler is far shorter
+ * than a tick) into g_meter. */
+static void isr_end(unsigned k, uint32_t t0)
+{
+    const uint32_t d = board_stamp_clocks(t0, SYST_CVR);
+    g_meter.isr[k] = g_meter.isr[k] + d;
+    g_meter.isr_total = g_meter.isr_total + d;
+    g_meter.isr_entries[k] = g_meter.isr_entries[k] + 1u;
+}
+#define ISR_BEGIN const uint32_t t0 = SYST_CVR
+#define ISR_END(k) isr_end((k), t0)
+#else
+#define ISR_BEGIN (void)0
+#define ISR_END(k) (void)0
+#endif
+
 void SysTick_Handler(void);
 void SysTick_Handler(void)
 {
+    ISR_BEGIN;
     g_ms = g_ms + 1u;
+    ISR_END(board_isr_tick);
 }
 
-void uart0_rx_handler(void);
-void uart0_rx_handler(void)
+static void uart0_rx_body(void)
 {
     UART_INTSTATUS(UART0_BASE) = UART_INT_RX;
     if (UART_STATE(UART0_BASE) & UART_STATE_RXOVR) {
@@ -95,8 +116,15 @@ void uart0_rx_handler(void)
     }
 }
 
-void uart0_tx_handler(void);
-void uart0_tx_handler(void)
+void uart0_rx_handler(void);
+void uart0_rx_handler(void)
+{
+    ISR_BEGIN;
+    uart0_rx_body();
+    ISR_END(board_isr_uart_rx);
+}
+
+static void uart0_tx_body(void)
 {
     UART_INTSTATUS(UART0_BASE) = UART_INT_TX;
     const uint32_t t = g_tx_tail;
@@ -107,6 +135,14 @@ void uart0_tx_handler(void)
     } else if (t == g_tx_head) {
         g_tx_busy = 0u;
     }
+}
+
+void uart0_tx_handler(void);
+void uart0_tx_handler(void)
+{
+    ISR_BEGIN;
+    uart0_tx_body();
+    ISR_END(board_isr_uart_tx);
 }
 
 void board_init(void)
@@ -151,10 +187,66 @@ uint32_t board_stamp_clocks(uint32_t a, uint32_t b)
     return b <= a ? a - b : a + TICK_LOAD - b; /* counts down; reloads TICK_LOAD - 1 after 0 */
 }
 
-void board_wait(void)
+static void wfi(void)
 {
     __asm__ volatile("wfi" ::: "memory");
 }
+
+#if !PIL_METER
+void board_wait(void)
+{
+    wfi();
+}
+#else
+static uint32_t primask_off(void)
+{
+    uint32_t primask;
+    __asm__ volatile("mrs %0, primask" : "=r"(primask));
+    irq_off();
+    return primask;
+}
+
+static void primask_restore(uint32_t primask)
+{
+    if ((primask & 1u) == 0u) {
+        irq_on();
+    }
+}
+
+/* The sleep's own span is no one's: the clocks awake up to it are carried to the next take, the
+ * handlers inside it are counted apart (isr_asleep), and the account resumes at the wake-up. */
+void board_wait(void)
+{
+    uint32_t pm = primask_off();
+    const uint32_t s0 = SYST_CVR;
+    const uint32_t i0 = g_meter.isr_total;
+    g_meter.carried = g_meter.carried + board_stamp_clocks(g_meter.origin, s0);
+    primask_restore(pm);
+    wfi();
+    pm = primask_off();
+    g_meter.origin = SYST_CVR;
+    g_meter.isr_asleep = g_meter.isr_asleep + (g_meter.isr_total - i0);
+    g_meter.sleeps = g_meter.sleeps + 1u;
+    primask_restore(pm);
+}
+
+void board_meter_take(board_meter_now_t *t)
+{
+    const uint32_t pm = primask_off();
+    const uint32_t now = SYST_CVR;
+    t->awake = g_meter.carried + board_stamp_clocks(g_meter.origin, now);
+    g_meter.carried = 0u;
+    g_meter.origin = now;
+    t->isr_total = g_meter.isr_total;
+    t->isr_asleep = g_meter.isr_asleep;
+    primask_restore(pm);
+}
+
+const board_meter_t *board_meter(void)
+{
+    return (const board_meter_t *)&g_meter;
+}
+#endif /* PIL_METER */
 
 int board_rx(uint8_t *b)
 {

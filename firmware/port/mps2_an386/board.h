@@ -63,8 +63,39 @@ uint64_t board_clocks(void);
 uint32_t board_stamp(void);
 uint32_t board_stamp_clocks(uint32_t a, uint32_t b);
 
-/* Sleeps until the next interrupt (WFI). */
+/* Sleeps until the next interrupt (WFI). In the metered image (PIL_METER 1) it also keeps the
+ * meter's account of the clocks awake (board_meter_take). */
 void board_wait(void);
+
+/* The metered image (PIL_METER 1: build/pil/<scenario>-meter.elf, meter.h): clocks spent in each
+ * interrupt handler's body (SysTick counter readings at its entry and exit), their entries, and
+ * the sleeps. Every figure comes from differences of two counter readings less than one tick
+ * apart, exact to one clock as board_stamp_clocks (the 1 ms tick count is never used: QEMU can
+ * show the counter reloaded before the tick's interrupt is pending). Sums modulo 2^32 (readers
+ * take differences over less than 2^32 clocks, 171 s). The image without it has none of this. */
+#ifndef PIL_METER
+#define PIL_METER 0
+#endif
+enum { board_isr_uart_rx, board_isr_uart_tx, board_isr_tick, board_isr_n };
+typedef struct {
+    uint32_t isr[board_isr_n];     /* clocks in the handlers' bodies */
+    uint32_t isr_entries[board_isr_n];
+    uint32_t isr_total;            /* the sum of isr[] */
+    uint32_t isr_asleep;           /* the part of isr_total spent inside board_wait's sleeps */
+    uint32_t sleeps;               /* board_wait calls */
+    uint32_t origin;               /* the counter at the last take or wake-up */
+    uint32_t carried;              /* clocks awake between the last take and the last sleep */
+} board_meter_t;
+
+/* One take (interrupts masked): the clocks awake since the last take (the sleeps' time out, the
+ * handlers that ran while awake in), and isr_total, isr_asleep at that instant. The first take
+ * starts the account. Each interval awake must be shorter than one tick (1 ms). */
+typedef struct {
+    uint32_t awake, isr_total, isr_asleep;
+} board_meter_now_t;
+void board_meter_take(board_meter_now_t *t);
+
+const board_meter_t *board_meter(void);
 
 /* Next received byte of UART0 into *b: 1, or 0 when the ring is empty. Never blocks. */
 int board_rx(uint8_t *b);

@@ -55,6 +55,10 @@
  *                      of the CLIK laws (the float bits of x_d, x(q_k), e, APP_TASK_MAX each, and
  *                      of the obstacle distance, then the status), as ctl.csv's columns
  *   S key=value ...    end: every counter (cycle, codec, SLCAN, UART), the stack peak, the status
+ *   M key=value ...    end, in the metered image only (PIL_METER, meter.h; before the S lines):
+ *                      mcu_<part>=clocks and mcu_<part>_visits of each part and handler from the
+ *                      first cycle to the end, mcu_whole (that span less its sleeps), mcu_sleeps,
+ *                      mcu_cal_clocks / mcu_cal_marks (one mark's cost); the R lines unchanged
  * robot-bench pil-records turns them into ctl.csv (the Linux controller's columns and formats) and
  * pil-stats.json.
  *
@@ -68,6 +72,7 @@
 #include "firmware/app/app.h"
 #include "firmware/app/cycle.h"
 #include "firmware/port/mps2_an386/board.h"
+#include "firmware/port/mps2_an386/meter.h"
 #include "firmware/port/mps2_an386/pil_config.h"
 #include "msgs/can_codec.h"
 #include "msgs/can_fd_codec.h"
@@ -113,6 +118,7 @@ typedef struct {
     uint32_t co_sync_no;         /* the SYNC's number: the state's seq */
     uint64_t co_sync_ns, co_rx_ns;
     co_master_t co;
+    meter_t meter;               /* the period by part (the metered image, meter.h) */
 } pil_t;
 
 static pil_t g; /* the port's one struct of mutable state (an ISR never touches it) */
@@ -260,7 +266,9 @@ static int co_send(void *ctx, const co_frame_t *f)
         s->closed_drops++;
         return -1;
     }
+    const meter_part_t prev = meter_to(&s->meter, meter_slcan_tx);
     board_tx(buf, slcan_encode(f, buf, sizeof buf));
+    (void)meter_to(&s->meter, prev);
     return 0;
 }
 
@@ -307,10 +315,11 @@ static __attribute__((noinline)) void send_cmd_fd(pil_t *s)
         s->closed_drops++;
         return;
     }
+    (void)meter_to(&s->meter, meter_slcan_tx);
     board_tx(buf, slcan_encode_fd(&f, 1, buf, sizeof buf));
 }
 
-static void send_cmd(pil_t *s)
+static void send_cmd_parts(pil_t *s)
 {
     can_codec_frame_t f[CAN_CODEC_CMD_FRAMES];
     if (s->canopen) {
@@ -333,10 +342,19 @@ static void send_cmd(pil_t *s)
         s->closed_drops++;
         return;
     }
+    (void)meter_to(&s->meter, meter_slcan_tx);
     for (unsigned k = 0u; k < CAN_CODEC_CMD_FRAMES; ++k) {
         const size_t n = slcan_encode(&f[k], buf, sizeof buf);
         board_tx(buf, n);
     }
+}
+
+/* The command out: its encoding (can_tx), its lines (slcan_tx), then the part that called. */
+static void send_cmd(pil_t *s)
+{
+    const meter_part_t prev = meter_to(&s->meter, meter_can_tx);
+    send_cmd_parts(s);
+    (void)meter_to(&s->meter, prev);
 }
 
 /* A state received (either codec): offered to the cycle runtime; the lockstep's
@@ -409,23 +427,35 @@ static void take_fd_frame(pil_t *s, const can_fd_frame_t *f)
 static void pump(pil_t *s)
 {
     uint8_t b;
+    const meter_part_t prev = meter_part(&s->meter);
     if (s->canopen) { /* the master's time: its heartbeat, timeouts, the enable SYNCs */
+        (void)meter_to(&s->meter, meter_can_rx);
         co_master_tick(&s->co, co_now_us());
         if (co_master_enable_sync_due(&s->co, co_now_us())) {
             co_sync(s);
         }
+        (void)meter_to(&s->meter, prev);
     }
-    while (board_rx(&b)) {
+    if (!board_rx(&b)) {
+        return; /* nothing received: the caller's part (no mark) */
+    }
+    (void)meter_to(&s->meter, meter_slcan_rx);
+    do {
         can_codec_frame_t f;
         const slcan_ev_t ev = slcan_rx_put(&s->slcan, b, &f);
         if (ev == slcan_ev_frame) {
+            (void)meter_to(&s->meter, meter_can_rx);
             take_frame(s, &f);
+            (void)meter_to(&s->meter, meter_slcan_rx);
         } else if (PIL_FD && ev == slcan_ev_fd_frame) {
+            (void)meter_to(&s->meter, meter_can_rx);
             take_fd_frame(s, slcan_rx_fd(&s->slcan));
+            (void)meter_to(&s->meter, meter_slcan_rx);
         } else if (ev == slcan_ev_cmd) {
             adapter_cmd(s, slcan_rx_line(&s->slcan));
         }
-    }
+    } while (board_rx(&b));
+    (void)meter_to(&s->meter, prev);
 }
 
 /* ------------------------------------------------------------------ one period */
@@ -475,6 +505,7 @@ static void control_and_send(pil_t *s, uint32_t period, uint32_t elapsed)
 {
     const cycle_in_t in = {period, elapsed, 0u};
     cycle_rec_t r;
+    const meter_part_t prev = meter_to(&s->meter, meter_cycle);
     if (s->canopen) { /* a drive's fault event latches the controller (cycle.h) */
         (void)cycle_drive_faults(&s->cyc, &s->app, co_master_counts(&s->co)->fault_events);
     }
@@ -488,7 +519,9 @@ static void control_and_send(pil_t *s, uint32_t period, uint32_t elapsed)
     s->answered = 0u;
     send_cmd(s);
     s->cycles++;
+    (void)meter_to(&s->meter, meter_records);
     record(&r, clk);
+    (void)meter_to(&s->meter, prev);
 }
 
 /* ------------------------------------------------------------------ the loops */
@@ -531,6 +564,7 @@ static int lockstep_wait(pil_t *s)
 
 static int loop_lockstep(pil_t *s)
 {
+    meter_start(&s->meter, meter_wait);
     for (uint32_t k = 0u; s->n_periods == 0u || k < s->n_periods; ++k) {
         control_and_send(s, k, 1u);
         if (s->n_periods != 0u && k + 1u == s->n_periods) {
@@ -547,6 +581,7 @@ static int loop_systick(pil_t *s)
 {
     uint32_t period = 0u, skip = 0u;
     uint32_t next = board_ms() + 1u;
+    meter_start(&s->meter, meter_wait);
     while (s->n_periods == 0u || period < s->n_periods) {
         while ((int32_t)(board_ms() - next) < 0) {
             pump(s);
@@ -677,6 +712,44 @@ static void summary(const pil_t *s, int status)
     rec_end(&l);
 }
 
+#if PIL_METER
+/* One part's M line: "M mcu_<name>=clocks mcu_<name>_visits=n". */
+static void meter_line(line_t *l, const char *name, uint64_t clocks, uint32_t visits)
+{
+    put_s(l, "M mcu_");
+    put_s(l, name);
+    put_s(l, "=");
+    put_dec(l, clocks);
+    put_s(l, " mcu_");
+    put_s(l, name);
+    put_s(l, "_visits=");
+    put_dec(l, visits);
+    rec_end(l);
+}
+
+/* The M lines (meter.h); the span ends here, after the last period. */
+static void meter_report(pil_t *s)
+{
+    meter_span_t sp;
+    line_t l;
+    l.n = 0u;
+    meter_stop(&s->meter, &sp);
+    put_s(&l, "M");
+    put_kv(&l, "mcu_periods", s->cycles);
+    put_kv(&l, "mcu_whole", sp.whole);
+    put_kv(&l, "mcu_sleeps", sp.sleeps);
+    put_kv(&l, "mcu_cal_clocks", s->meter.cal_clocks);
+    put_kv(&l, "mcu_cal_marks", METER_CAL_MARKS);
+    rec_end(&l);
+    for (unsigned p = 0u; p < (unsigned)meter_n_parts; ++p) {
+        meter_line(&l, meter_part_name((meter_part_t)p), s->meter.clocks[p], s->meter.visits[p]);
+    }
+    for (unsigned k = 0u; k < board_isr_n; ++k) {
+        meter_line(&l, meter_isr_name(k), sp.isr[k], sp.isr_entries[k]);
+    }
+}
+#endif
+
 /* Options, configuration and init. noinline: its frame (the configuration, app_config_t, and the
  * command line: most of the start-up's stack) is released before the loop runs, so the stack
  * peak is the larger of the two chains, not their sum. 1 when the application initialised. */
@@ -693,6 +766,7 @@ static __attribute__((noinline)) int setup(pil_t *s)
                                                                           : CYCLE_WATCHDOG_DEFAULT);
     s->bus_open = 1u;
     s->clk_min = UINT32_MAX;
+    meter_init(&s->meter);
     {
         const uint32_t a = board_stamp();
         s->clk_overhead = board_stamp_clocks(a, board_stamp());
@@ -747,6 +821,9 @@ int main(void)
     if (init_ok && wait_first_state(s) == 0) {
         status = s->lockstep ? loop_lockstep(s) : loop_systick(s);
     }
+#if PIL_METER
+    meter_report(s);
+#endif
     board_tx_flush();
     summary(s, status);
     return status;
