@@ -174,7 +174,7 @@ def main(argv=None):
         print("bench-check: note: baseline measured with a different " +
               ", ".join(f"{k} ({benv.get(k)!s} here {env[k]!s})" for k in diff))
     if not a.pil:
-        base = {k: v for k, v in base.items() if not k.startswith("pil/")}
+        base = {k: v for k, v in base.items() if not k.startswith(("pil/", "mcu/"))}
     got, missing = measure(a.build, a.pil)
     fails, notes = compare(base, got, missing, a.limit)
     n = sum(len(v) for v in got.values())

@@ -15,7 +15,8 @@ mcu/<profile>/sum: instr_mean = the parts' sum, whole = the span's instructions 
 end, the sleeps out, the marks removed), load_pct = sum / 168,000 x 100 (a 168 MHz Cortex-M4F at
 1 kHz, one instruction per cycle, no flash wait states: QEMU models neither timing),
 load_pct_no_records = the same without the records (the bench's own channel, no product has it),
-idle_instr = 168,000 - sum, mark_instr = one mark's cost.
+idle_instr = 168,000 - sum, mark_instr = one mark's cost, closure_clocks = the whole's clocks less
+the parts' (0: closure_clocks).
 One SysTick count is 40 instructions (25 MHz counter, one instruction per virtual ns); every
 reading is exact to one count, the sums telescope, so the whole is exact to one count over the
 run and the parts to one count per visit, their means per period far closer.
@@ -37,6 +38,13 @@ PROFILES = {"can2": ("scenarios/p8_12.ini", "slcan", set()),
             "canopen": ("scenarios/p8_12.ini", "canopen+slcan", {"can_rx"})}
 
 
+def closure_clocks(stats):
+    """The whole's clocks less every part's (the loop's and the handlers'): 0 when the meter
+    lost no interval and counted none twice. Each reading is exact to one clock, so anything
+    else is a fault of the accounting, never of the resolution."""
+    return stats["mcu_whole"] - sum(stats[f"mcu_{p}"] for p in MAIN_PARTS + ISR_PARTS)
+
+
 def parts(stats):
     """{part: (instructions per period, visits per period)} and the sum row's values from a
     metered run's stats (pil_records.parse: mcu_* keys). Raises KeyError without them."""
@@ -55,7 +63,8 @@ def parts(stats):
     rec = out["records"][0]
     summary = {"instr_mean": total, "whole": whole, "load_pct": 100.0 * total / BUDGET_INSTR,
                "load_pct_no_records": 100.0 * (total - rec) / BUDGET_INSTR,
-               "idle_instr": BUDGET_INSTR - total, "mark_instr": mark, "periods": n}
+               "idle_instr": BUDGET_INSTR - total, "mark_instr": mark, "periods": n,
+               "closure_clocks": closure_clocks(stats)}
     return out, summary
 
 
