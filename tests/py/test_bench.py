@@ -74,7 +74,7 @@ def test_every_row_present(bench):
                               "wake/cyclictest/shared", "plan/12.7_2R/prm",
                               "plan/12.8_unicycle/rrt", "link/mac/cmd", "link/mac/state",
                               "link/mac/can_cmd", "link/mac/can_state"] + \
-        PIDSTEP + TRAJSTEP + CLIKSTEP
+        PIDSTEP + TRAJSTEP + CLIKSTEP + MCU
     assert len(table_entries()) >= 10  # the symbols were found (not vacuous)
     missing = [w for w in want if w not in ids]
     assert not missing, f"rows missing from bench.json: {missing}"
@@ -103,11 +103,18 @@ KEYS = {"step": ("instr", "median_ns", "p99_ns"),
         "link/mac/can_state": ("instr", "instr_link", "none_instr_link"),
         "trajstep": ("instr", "instr_worst"),
         "clikstep": ("instr",),
+        "mcu": ("visits",),
         "plan": ("ours_s", "ompl_s", "time_ratio", "ours_len", "ompl_len",
                  "len_ratio")}
 # The bare-metal rows (QEMU) of a kind that no scenario configures on its own (zero) are not
 # measured, with a reason; so are all of them when qemu-system-arm is missing.
-QEMU_ROWS = ("pil/", "pil_m3/", "cost/", "pidstep/", "trajstep/m4f/", "trajstep/m3/")
+QEMU_ROWS = ("pil/", "pil_m3/", "cost/", "pidstep/", "trajstep/m4f/", "trajstep/m3/", "mcu/")
+# the whole period by part (robot_bench.pil_meter): one sum row per profile, and its keys
+MCU_PROFILES = ("can2", "canfd4", "canopen")
+MCU = [f"mcu/{p}/{part}" for p in MCU_PROFILES for part in
+       ("sum", "isr_uart_rx", "slcan_rx", "can_rx", "cycle", "can_tx", "slcan_tx", "records")]
+KEYS.update({f"mcu/{p}/sum": ("instr_mean", "whole", "load_pct", "idle_instr", "mark_instr")
+             for p in MCU_PROFILES})
 PIDSTEP = [f"pidstep/{t}/{v}" for t in ("m4f", "m3")
            for v in ("incr_q31", "q16_16_off", "q16_16_full", "q16_16_sat", "f32_off", "f32_full",
                      "f32_sat")]
@@ -225,3 +232,23 @@ def test_traj_sample_goal(bench):
         for g in ("lspb", "via", "spline"):
             v = rows[f"trajstep/{t}/{g}"]["values"]
             assert v["instr_worst"] > v["instr"], (t, g, v)
+
+
+def test_mcu_parts_sum_to_the_whole(bench):
+    """The whole period by part: the parts' clocks sum to the whole's exactly (closure_clocks 0:
+    each reading is exact to one SysTick count, so a lost or doubly counted interval shows as at
+    least one), the instructions per period within one count over the run (40 / periods), and
+    the load is the sum over 168,000 (a 168 MHz Cortex-M4F at 1 kHz). Skipped with the QEMU rows."""
+    doc, _ = bench
+    rows = {r["id"]: r for r in doc["rows"]}
+    for p in MCU_PROFILES:
+        r = rows[f"mcu/{p}/sum"]
+        if r["not_measured"]:
+            assert shutil.which("qemu-system-arm") is None, r
+            continue
+        v = r["values"]
+        parts = [rows[i]["values"] for i in rows if i.startswith(f"mcu/{p}/") and i != r["id"]]
+        total = sum(x.get("instr", x.get("instr_mean")) for x in parts)
+        assert v["closure_clocks"] == 0, r
+        assert abs(total - v["whole"]) <= 40.0 / v["periods"], (p, total, v["whole"])
+        assert abs(v["load_pct"] - 100.0 * v["instr_mean"] / 168000.0) < 1e-9, r
