@@ -118,8 +118,17 @@ typedef struct {
     uint32_t co_sync_no;         /* the SYNC's number: the state's seq */
     uint64_t co_sync_ns, co_rx_ns;
     co_master_t co;
-    meter_t meter;               /* the period by part (the metered image, meter.h) */
+#if PIL_METER
+    meter_t meter;               /* the period by part (meter.h) */
+#endif
 } pil_t;
+
+/* The meter of the metered image; without it, none (meter.h's marks are then empty). */
+#if PIL_METER
+#define METER(s) (&(s)->meter)
+#else
+#define METER(s) ((meter_t *)NULL)
+#endif
 
 static pil_t g; /* the port's one struct of mutable state (an ISR never touches it) */
 
@@ -266,9 +275,9 @@ static int co_send(void *ctx, const co_frame_t *f)
         s->closed_drops++;
         return -1;
     }
-    const meter_part_t prev = meter_to(&s->meter, meter_slcan_tx);
+    const meter_part_t prev = meter_to(METER(s), meter_slcan_tx);
     board_tx(buf, slcan_encode(f, buf, sizeof buf));
-    (void)meter_to(&s->meter, prev);
+    (void)meter_to(METER(s), prev);
     return 0;
 }
 
@@ -315,7 +324,7 @@ static __attribute__((noinline)) void send_cmd_fd(pil_t *s)
         s->closed_drops++;
         return;
     }
-    (void)meter_to(&s->meter, meter_slcan_tx);
+    (void)meter_to(METER(s), meter_slcan_tx);
     board_tx(buf, slcan_encode_fd(&f, 1, buf, sizeof buf));
 }
 
@@ -342,7 +351,7 @@ static void send_cmd_parts(pil_t *s)
         s->closed_drops++;
         return;
     }
-    (void)meter_to(&s->meter, meter_slcan_tx);
+    (void)meter_to(METER(s), meter_slcan_tx);
     for (unsigned k = 0u; k < CAN_CODEC_CMD_FRAMES; ++k) {
         const size_t n = slcan_encode(&f[k], buf, sizeof buf);
         board_tx(buf, n);
@@ -352,9 +361,9 @@ static void send_cmd_parts(pil_t *s)
 /* The command out: its encoding (can_tx), its lines (slcan_tx), then the part that called. */
 static void send_cmd(pil_t *s)
 {
-    const meter_part_t prev = meter_to(&s->meter, meter_can_tx);
+    const meter_part_t prev = meter_to(METER(s), meter_can_tx);
     send_cmd_parts(s);
-    (void)meter_to(&s->meter, prev);
+    (void)meter_to(METER(s), prev);
 }
 
 /* A state received (either codec): offered to the cycle runtime; the lockstep's
@@ -427,35 +436,35 @@ static void take_fd_frame(pil_t *s, const can_fd_frame_t *f)
 static void pump(pil_t *s)
 {
     uint8_t b;
-    const meter_part_t prev = meter_part(&s->meter);
+    const meter_part_t prev = meter_part(METER(s));
     if (s->canopen) { /* the master's time: its heartbeat, timeouts, the enable SYNCs */
-        (void)meter_to(&s->meter, meter_can_rx);
+        (void)meter_to(METER(s), meter_can_rx);
         co_master_tick(&s->co, co_now_us());
         if (co_master_enable_sync_due(&s->co, co_now_us())) {
             co_sync(s);
         }
-        (void)meter_to(&s->meter, prev);
+        (void)meter_to(METER(s), prev);
     }
     if (!board_rx(&b)) {
         return; /* nothing received: the caller's part (no mark) */
     }
-    (void)meter_to(&s->meter, meter_slcan_rx);
+    (void)meter_to(METER(s), meter_slcan_rx);
     do {
         can_codec_frame_t f;
         const slcan_ev_t ev = slcan_rx_put(&s->slcan, b, &f);
         if (ev == slcan_ev_frame) {
-            (void)meter_to(&s->meter, meter_can_rx);
+            (void)meter_to(METER(s), meter_can_rx);
             take_frame(s, &f);
-            (void)meter_to(&s->meter, meter_slcan_rx);
+            (void)meter_to(METER(s), meter_slcan_rx);
         } else if (PIL_FD && ev == slcan_ev_fd_frame) {
-            (void)meter_to(&s->meter, meter_can_rx);
+            (void)meter_to(METER(s), meter_can_rx);
             take_fd_frame(s, slcan_rx_fd(&s->slcan));
-            (void)meter_to(&s->meter, meter_slcan_rx);
+            (void)meter_to(METER(s), meter_slcan_rx);
         } else if (ev == slcan_ev_cmd) {
             adapter_cmd(s, slcan_rx_line(&s->slcan));
         }
     } while (board_rx(&b));
-    (void)meter_to(&s->meter, prev);
+    (void)meter_to(METER(s), prev);
 }
 
 /* ------------------------------------------------------------------ one period */
@@ -505,7 +514,7 @@ static void control_and_send(pil_t *s, uint32_t period, uint32_t elapsed)
 {
     const cycle_in_t in = {period, elapsed, 0u};
     cycle_rec_t r;
-    const meter_part_t prev = meter_to(&s->meter, meter_cycle);
+    const meter_part_t prev = meter_to(METER(s), meter_cycle);
     if (s->canopen) { /* a drive's fault event latches the controller (cycle.h) */
         (void)cycle_drive_faults(&s->cyc, &s->app, co_master_counts(&s->co)->fault_events);
     }
@@ -519,9 +528,9 @@ static void control_and_send(pil_t *s, uint32_t period, uint32_t elapsed)
     s->answered = 0u;
     send_cmd(s);
     s->cycles++;
-    (void)meter_to(&s->meter, meter_records);
+    (void)meter_to(METER(s), meter_records);
     record(&r, clk);
-    (void)meter_to(&s->meter, prev);
+    (void)meter_to(METER(s), prev);
 }
 
 /* ------------------------------------------------------------------ the loops */
@@ -564,7 +573,7 @@ static int lockstep_wait(pil_t *s)
 
 static int loop_lockstep(pil_t *s)
 {
-    meter_start(&s->meter, meter_wait);
+    meter_start(METER(s), meter_wait);
     for (uint32_t k = 0u; s->n_periods == 0u || k < s->n_periods; ++k) {
         control_and_send(s, k, 1u);
         if (s->n_periods != 0u && k + 1u == s->n_periods) {
@@ -581,7 +590,7 @@ static int loop_systick(pil_t *s)
 {
     uint32_t period = 0u, skip = 0u;
     uint32_t next = board_ms() + 1u;
-    meter_start(&s->meter, meter_wait);
+    meter_start(METER(s), meter_wait);
     while (s->n_periods == 0u || period < s->n_periods) {
         while ((int32_t)(board_ms() - next) < 0) {
             pump(s);
@@ -766,7 +775,7 @@ static __attribute__((noinline)) int setup(pil_t *s)
                                                                           : CYCLE_WATCHDOG_DEFAULT);
     s->bus_open = 1u;
     s->clk_min = UINT32_MAX;
-    meter_init(&s->meter);
+    meter_init(METER(s));
     {
         const uint32_t a = board_stamp();
         s->clk_overhead = board_stamp_clocks(a, board_stamp());
