@@ -35,7 +35,9 @@ VARIABLE = {"wait", "records", "isr_uart_rx", "isr_tick"}
 # profile: (scenario, run_pil transport, parts also variable there)
 PROFILES = {"can2": ("scenarios/p8_12.ini", "slcan", set()),
             "canfd4": ("scenarios/p3_22_inverse.ini", "slcan", set()),
-            "canopen": ("scenarios/p8_12.ini", "canopen+slcan", {"can_rx"})}
+            # the drives' heartbeats come on the host's clock: their lines vary the SLCAN parts
+            "canopen": ("scenarios/p8_12.ini", "canopen+slcan",
+                        {"can_rx", "slcan_rx", "slcan_tx", "isr_uart_tx"})}
 
 
 def closure_clocks(stats):
