@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# sanitizer: yes (tools/run_tests.sh runs it again with the ASan + UBSan binaries)
+# sanitizer: long (make test-long runs it again with the ASan + UBSan binaries; the plain pass here
+# checks the same runs and bounds)
 # The closed loop over CANopen CiA 402 (docs/canopen.md): `controller --link canopen+slcan://...`
 # (the master, msgs/canopen/co_master.h) against `host_sim serve --link canopen+slcan://...` (two
 # drives, msgs/canopen/co_drive.h), both in lockstep, through tests/integration/slcan_relay.py

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# tier: long (48 s: a VM boot; the same python canopen bus tests run over SLCAN in make test,
+# tests/py/test_canopen_drive.py)
 # python canopen as the master of the simulated CiA 402 drives over REAL SocketCAN: the tests of
 # tests/py/test_canopen_drive.py (python canopen 2.4.1's BaseNode402 with the shipped EDS, over
 # SLCAN-over-TCP in `make test-unit`) run again with CANOPEN_SOCKETCAN=vcan0, that is python-can's

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# sanitizer: yes (tools/run_tests.sh runs it again with the ASan + UBSan binaries)
+# sanitizer: long (make test-long runs it again with the ASan + UBSan binaries; the plain pass here
+# already checks every scenario bit for bit)
 # Authenticated CAN (#auth=KEYFILE, docs/wire.md "Authentication (CAN FD)") in lockstep over
 # slcan:// equals the in-process loop with the CAN codec bit for bit, with garbage in the byte
 # stream; a wrong key is refused and counted, never latched. No VM: `host_sim serve --mode
