@@ -18,24 +18,35 @@ typedef char check_fd_auth_ids[(ROBOT_FD_CMD_A1_FRAME_ID == 0xE1u && ROBOT_FD_CM
                                 ROBOT_FD_STATE_A4_FRAME_ID == 0xF4u &&
                                 ROBOT_FD_STATE_A4_LENGTH <= CAN_FD_MAX_LEN) ? 1 : -1];
 
-/* Per kind (0 commands, 1 states) and joint count 0..WIRE_MAX_JOINTS: ids and lengths (0: not
- * carried), unauthenticated [0] and authenticated [1]. */
-static const uint32_t ids[2][2][WIRE_MAX_JOINTS + 1] = {
+typedef char check_fd_image_ids[(ROBOT_FD_STATE_V1_FRAME_ID == (ROBOT_FD_STATE_N1_FRAME_ID | 0x08u) &&
+                                 ROBOT_FD_STATE_V4_FRAME_ID == (ROBOT_FD_STATE_N4_FRAME_ID | 0x08u) &&
+                                 ROBOT_FD_STATE_AV1_FRAME_ID == (ROBOT_FD_STATE_A1_FRAME_ID | 0x08u) &&
+                                 ROBOT_FD_STATE_AV4_FRAME_ID == (ROBOT_FD_STATE_A4_FRAME_ID | 0x08u) &&
+                                 ROBOT_FD_STATE_AV4_LENGTH <= CAN_FD_MAX_LEN &&
+                                 WIRE_MAX_POINTS == 4) ? 1 : -1];
+
+/* Per kind (0 commands, 1 states, 2 states with the camera's image) and joint count
+ * 0..WIRE_MAX_JOINTS: ids and lengths (0: not carried), unauthenticated [0] and authenticated [1]. */
+static const uint32_t ids[2][3][WIRE_MAX_JOINTS + 1] = {
     {{0u, ROBOT_FD_CMD_N1_FRAME_ID, 0u, ROBOT_FD_CMD_N3_FRAME_ID, ROBOT_FD_CMD_N4_FRAME_ID},
-     {0u, ROBOT_FD_STATE_N1_FRAME_ID, 0u, ROBOT_FD_STATE_N3_FRAME_ID, ROBOT_FD_STATE_N4_FRAME_ID}},
+     {0u, ROBOT_FD_STATE_N1_FRAME_ID, 0u, ROBOT_FD_STATE_N3_FRAME_ID, ROBOT_FD_STATE_N4_FRAME_ID},
+     {0u, ROBOT_FD_STATE_V1_FRAME_ID, 0u, ROBOT_FD_STATE_V3_FRAME_ID, ROBOT_FD_STATE_V4_FRAME_ID}},
     {{0u, ROBOT_FD_CMD_A1_FRAME_ID, ROBOT_FD_CMD_A2_FRAME_ID, ROBOT_FD_CMD_A3_FRAME_ID,
       ROBOT_FD_CMD_A4_FRAME_ID},
      {0u, ROBOT_FD_STATE_A1_FRAME_ID, ROBOT_FD_STATE_A2_FRAME_ID, ROBOT_FD_STATE_A3_FRAME_ID,
-      ROBOT_FD_STATE_A4_FRAME_ID}}};
-static const uint8_t lens[2][2][WIRE_MAX_JOINTS + 1] = {
+      ROBOT_FD_STATE_A4_FRAME_ID},
+     {0u, ROBOT_FD_STATE_AV1_FRAME_ID, 0u, ROBOT_FD_STATE_AV3_FRAME_ID, ROBOT_FD_STATE_AV4_FRAME_ID}}};
+static const uint8_t lens[2][3][WIRE_MAX_JOINTS + 1] = {
     {{0u, ROBOT_FD_CMD_N1_LENGTH, 0u, ROBOT_FD_CMD_N3_LENGTH, ROBOT_FD_CMD_N4_LENGTH},
-     {0u, ROBOT_FD_STATE_N1_LENGTH, 0u, ROBOT_FD_STATE_N3_LENGTH, ROBOT_FD_STATE_N4_LENGTH}},
+     {0u, ROBOT_FD_STATE_N1_LENGTH, 0u, ROBOT_FD_STATE_N3_LENGTH, ROBOT_FD_STATE_N4_LENGTH},
+     {0u, ROBOT_FD_STATE_V1_LENGTH, 0u, ROBOT_FD_STATE_V3_LENGTH, ROBOT_FD_STATE_V4_LENGTH}},
     {{0u, ROBOT_FD_CMD_A1_LENGTH, ROBOT_FD_CMD_A2_LENGTH, ROBOT_FD_CMD_A3_LENGTH,
       ROBOT_FD_CMD_A4_LENGTH},
      {0u, ROBOT_FD_STATE_A1_LENGTH, ROBOT_FD_STATE_A2_LENGTH, ROBOT_FD_STATE_A3_LENGTH,
-      ROBOT_FD_STATE_A4_LENGTH}}};
+      ROBOT_FD_STATE_A4_LENGTH},
+     {0u, ROBOT_FD_STATE_AV1_LENGTH, 0u, ROBOT_FD_STATE_AV3_LENGTH, ROBOT_FD_STATE_AV4_LENGTH}}};
 
-enum { kind_cmd = 0, kind_state = 1 };
+enum { kind_cmd = 0, kind_state = 1, kind_image = 2 };
 
 /* The MAC fits after the signals of every authenticated frame (fd_dbc.py: the smallest CAN FD
  * length of signals + CAN_FD_TAG_LEN). */
@@ -52,6 +63,9 @@ static uint32_t id_of(int auth, int kind, unsigned n)
 {
     return n <= (unsigned)WIRE_MAX_JOINTS ? ids[auth != 0][kind][n] : 0u;
 }
+
+/* The kind of an id among a receiver's kinds: a state receiver takes both state frames. */
+static int kind_of_state(int auth, uint32_t id);
 
 static unsigned len_of(int auth, int kind, unsigned n)
 {
@@ -83,10 +97,27 @@ static unsigned count_of(int auth, int kind, uint32_t id)
     return 0u;
 }
 
+static int kind_of_state(int auth, uint32_t id)
+{
+    return count_of(auth, kind_image, id) != 0u ? kind_image : kind_state;
+}
+
+/* The joint count of a state id, with the camera's image or without. */
+static unsigned state_count_of(int auth, uint32_t id)
+{
+    return count_of(auth, kind_of_state(auth, id), id);
+}
+
 unsigned can_fd_cmd_count_of(uint32_t id) { return count_of(0, kind_cmd, id); }
-unsigned can_fd_state_count_of(uint32_t id) { return count_of(0, kind_state, id); }
+unsigned can_fd_state_count_of(uint32_t id) { return state_count_of(0, id); }
 unsigned can_fd_auth_cmd_count_of(uint32_t id) { return count_of(1, kind_cmd, id); }
-unsigned can_fd_auth_state_count_of(uint32_t id) { return count_of(1, kind_state, id); }
+unsigned can_fd_auth_state_count_of(uint32_t id) { return state_count_of(1, id); }
+int can_fd_is_image_state(uint32_t id)
+{
+    return count_of(0, kind_image, id) != 0u || count_of(1, kind_image, id) != 0u;
+}
+uint32_t can_fd_image_state_id(unsigned n_joints, int auth) { return id_of(auth, kind_image, n_joints); }
+unsigned can_fd_image_state_len(unsigned n_joints, int auth) { return len_of(auth, kind_image, n_joints); }
 
 static void err_zero(can_codec_err_t *err)
 {
@@ -184,7 +215,7 @@ static uint8_t fd_crc(e2e_profile_t profile, uint16_t data_id, const uint8_t *da
 /* The bytes the CRC covers in a frame of this id and length (the MAC excluded). */
 static unsigned crc_span(uint32_t id, unsigned len)
 {
-    const int auth = count_of(1, kind_cmd, id) != 0u || count_of(1, kind_state, id) != 0u;
+    const int auth = count_of(1, kind_cmd, id) != 0u || state_count_of(1, id) != 0u;
     return auth ? len - CAN_FD_TAG_LEN : len;
 }
 
@@ -192,7 +223,8 @@ static void protect(e2e_tx_t *e2e, can_fd_frame_t *f)
 {
     const uint8_t counter = e2e_tx_next_counter(e2e);
     f->data[1] = (uint8_t)((f->data[1] & 0xF0u) | (counter & 0x0Fu));
-    f->data[0] = fd_crc((e2e_profile_t)e2e->profile, e2e->data_id, f->data, crc_span(f->id, f->len));
+    /* the data id is the frame's id (e2e->data_id is the plain state's; the camera variant has its own) */
+    f->data[0] = fd_crc((e2e_profile_t)e2e->profile, (uint16_t)f->id, f->data, crc_span(f->id, f->len));
 }
 
 static int crc_ok(e2e_profile_t profile, uint32_t id, const can_fd_frame_t *f, unsigned len)
@@ -205,7 +237,7 @@ int can_fd_frame_crc_ok(e2e_profile_t profile, const can_fd_frame_t *f)
 {
     int auth, kind;
     for (auth = 0; auth < 2; auth++) {
-        for (kind = kind_cmd; kind <= kind_state; kind++) {
+        for (kind = kind_cmd; kind <= kind_image; kind++) {
             const unsigned n = count_of(auth, kind, f->id);
             if (n != 0u) {
                 return crc_ok(profile, f->id, f, len_of(auth, kind, n));
@@ -262,7 +294,7 @@ static int mac_matches(const can_fd_mac_t *mac, const can_fd_frame_t *f, uint32_
 int can_fd_tag_ok(const can_fd_mac_t *mac, const can_fd_frame_t *f, uint32_t seq_ref)
 {
     int kind;
-    for (kind = kind_cmd; kind <= kind_state; kind++) {
+    for (kind = kind_cmd; kind <= kind_image; kind++) {
         const unsigned n = count_of(1, kind, f->id);
         if (n != 0u) {
             return mac != NULL && f->len == len_of(1, kind, n) &&
@@ -287,7 +319,7 @@ static void seal(can_fd_tx_t *self, can_fd_frame_t *f, uint32_t fv)
  * STATE_HEAD, JOINT_BYTES): the rest of a frame is zero, the MAC excepted. */
 static unsigned payload_len(int kind, unsigned n)
 {
-    return (kind == kind_cmd ? 8u : 17u) + 4u * n;
+    return (kind == kind_cmd ? 8u : (kind == kind_state ? 17u : 39u)) + 4u * n;
 }
 
 void can_fd_cmd_encode(can_fd_tx_t *self, const wire_cmd_t *cmd, can_fd_frame_t *out)
@@ -322,6 +354,69 @@ void can_fd_cmd_encode(can_fd_tx_t *self, const wire_cmd_t *cmd, can_fd_frame_t 
     seal(self, out, cmd->seq);
 }
 
+/* The header and joint fields STATE_N4 and STATE_V4 share (the same names in both generated
+ * structs): one copy for both directions. */
+#define STATE_FIELDS_COPY(dst, src)                                                              \
+    do {                                                                                         \
+        (dst)->crc = (src)->crc; (dst)->counter = (src)->counter; (dst)->status = (src)->status; \
+        (dst)->cmd_seq = (src)->cmd_seq; (dst)->t_send_us = (src)->t_send_us;                    \
+        (dst)->plant_delay_us = (src)->plant_delay_us; (dst)->wheel0 = (src)->wheel0;            \
+        (dst)->wheel1 = (src)->wheel1; (dst)->force_x = (src)->force_x;                          \
+        (dst)->force_y = (src)->force_y; (dst)->enc_gray_0 = (src)->enc_gray_0;                  \
+        (dst)->enc_incr_0 = (src)->enc_incr_0; (dst)->enc_gray_1 = (src)->enc_gray_1;            \
+        (dst)->enc_incr_1 = (src)->enc_incr_1; (dst)->enc_gray_2 = (src)->enc_gray_2;            \
+        (dst)->enc_incr_2 = (src)->enc_incr_2; (dst)->enc_gray_3 = (src)->enc_gray_3;            \
+        (dst)->enc_incr_3 = (src)->enc_incr_3;                                                   \
+    } while (0)
+
+/* A normalized coordinate in Q1.15 (CAN_FD_XY_LSB), rounded to nearest, ties away from zero: 0,
+ * or -1 when x is not in [-1, 1) (NaN included). x * 2^15 is exact in float, so the only error is
+ * the rounding's half LSB. */
+static int xy_to_raw(float x, int16_t *raw)
+{
+    float q;
+    if (!(x >= -1.0f && x < 1.0f)) {
+        return -1;
+    }
+    q = x * 32768.0f;
+    q = q >= 0.0f ? q + 0.5f : q - 0.5f;
+    *raw = q >= 32767.0f ? (int16_t)32767 : (int16_t)q;
+    return 0;
+}
+
+/* The camera's image into STATE_V4's fields. A point the frame cannot carry as it is (a status
+ * beyond WIRE_PT_STATUS_MAX: bad_field; a coordinate outside [-1, 1) or not finite: saturated)
+ * travels as outside with 0 in its place, never as a number; more than WIRE_MAX_POINTS points
+ * (bad_field) travel as the first WIRE_MAX_POINTS. */
+static void image_encode(can_codec_err_t *err, const wire_image_t *img, struct robot_fd_state_v4_t *v)
+{
+    uint8_t *const st[WIRE_MAX_POINTS] = {&v->pt_status_0, &v->pt_status_1, &v->pt_status_2,
+                                          &v->pt_status_3};
+    int16_t *const x[WIRE_MAX_POINTS] = {&v->x_0, &v->x_1, &v->x_2, &v->x_3};
+    int16_t *const y[WIRE_MAX_POINTS] = {&v->y_0, &v->y_1, &v->y_2, &v->y_3};
+    unsigned i;
+    v->n_points = img->n_points <= (uint8_t)WIRE_MAX_POINTS ? img->n_points : (uint8_t)WIRE_MAX_POINTS;
+    err->bad_field += img->n_points <= (uint8_t)WIRE_MAX_POINTS ? 0u : 1u;
+    v->frame = img->frame;
+    for (i = 0u; i < v->n_points; i++) {
+        uint8_t s = img->pt_status[i];
+        int16_t rx = 0, ry = 0;
+        if (s > WIRE_PT_STATUS_MAX) {
+            err->bad_field++;
+            s = (uint8_t)WIRE_PT_OUTSIDE;
+        } else if (s == WIRE_PT_OK &&
+                   (xy_to_raw(img->xy[i][0], &rx) != 0 || xy_to_raw(img->xy[i][1], &ry) != 0)) {
+            err->saturated++;
+            s = (uint8_t)WIRE_PT_OUTSIDE;
+            rx = 0;
+            ry = 0;
+        }
+        *st[i] = s;
+        *x[i] = rx;
+        *y[i] = ry;
+    }
+}
+
 void can_fd_state_encode(can_fd_tx_t *self, const wire_state_t *state, can_fd_frame_t *out)
 {
     struct robot_fd_state_n4_t m;
@@ -331,6 +426,8 @@ void can_fd_state_encode(can_fd_tx_t *self, const wire_state_t *state, can_fd_fr
                                             &m.enc_incr_3};
     uint64_t delay_us = state->t_send_ns >= state->t_cmd_rx_ns
                             ? (state->t_send_ns - state->t_cmd_rx_ns) / 1000u : 0u;
+    const int kind = state->img.n_points != 0u && id_of(0, kind_image, self->n_joints) != 0u
+                         ? kind_image : kind_state;
     unsigned j;
     memset(&m, 0, sizeof m);
     if ((state->status & 0xFF00u) != 0u) {
@@ -353,11 +450,19 @@ void can_fd_state_encode(can_fd_tx_t *self, const wire_state_t *state, can_fd_fr
         *incr[j] = can_codec_low16(state->enc_incr_counts[j]);
     }
     memset(out, 0, sizeof *out);
-    (void)robot_fd_state_n4_pack(out->data, &m, sizeof out->data);
-    out->id = id_of(self->mac != NULL, kind_state, self->n_joints);
-    out->len = (uint8_t)len_of(self->mac != NULL, kind_state, self->n_joints);
-    memset(&out->data[payload_len(kind_state, self->n_joints)], 0,
-           CAN_FD_MAX_LEN - payload_len(kind_state, self->n_joints));
+    if (kind == kind_image) {
+        struct robot_fd_state_v4_t v;
+        memset(&v, 0, sizeof v);
+        STATE_FIELDS_COPY(&v, &m);
+        image_encode(&self->err, &state->img, &v);
+        (void)robot_fd_state_v4_pack(out->data, &v, sizeof out->data);
+    } else {
+        (void)robot_fd_state_n4_pack(out->data, &m, sizeof out->data);
+    }
+    out->id = id_of(self->mac != NULL, kind, self->n_joints);
+    out->len = (uint8_t)len_of(self->mac != NULL, kind, self->n_joints);
+    memset(&out->data[payload_len(kind, self->n_joints)], 0,
+           CAN_FD_MAX_LEN - payload_len(kind, self->n_joints));
     seal(self, out, state->cmd_seq);
 }
 
@@ -378,15 +483,17 @@ static int frame_differs(const can_fd_rx_t *self, const can_fd_frame_t *f)
  * (authenticated) and E2E. The frame's bytes from the end of its signals on are taken as 0 (its
  * layout is the 4-joint one's first bytes). */
 static can_codec_result_t judge(can_fd_rx_t *self, const can_fd_frame_t *frame, uint8_t *buf,
-                                e2e_status_t *status)
+                                e2e_status_t *status, int *kind_out)
 {
-    const int kind = self->state != 0u ? kind_state : kind_cmd;
     const int auth = self->mac != NULL;
+    const int kind = self->state != 0u ? kind_of_state(auth, frame->id) : kind_cmd;
     const unsigned other = count_of(auth, kind, frame->id);
     const unsigned len = len_of(auth, kind, self->n_joints);
     e2e_status_t st;
+    *kind_out = kind;
     if (other == 0u) {
-        if (auth && count_of(0, kind, frame->id) != 0u) {
+        if (auth && (self->state != 0u ? state_count_of(0, frame->id)
+                                       : count_of(0, kind_cmd, frame->id)) != 0u) {
             self->bad_mac++; /* an unauthenticated frame of its kind: no MAC */
             return can_codec_bad_mac;
         }
@@ -434,7 +541,8 @@ can_codec_result_t can_fd_cmd_put(can_fd_rx_t *self, const can_fd_frame_t *frame
 {
     struct robot_fd_cmd_n4_t m;
     uint8_t buf[CAN_FD_MAX_LEN];
-    const can_codec_result_t r = judge(self, frame, buf, status);
+    int kind;
+    const can_codec_result_t r = judge(self, frame, buf, status, &kind);
     if (r != can_codec_complete) {
         return r;
     }
@@ -461,16 +569,57 @@ can_codec_result_t can_fd_cmd_put(can_fd_rx_t *self, const can_fd_frame_t *frame
     return can_codec_complete;
 }
 
+/* STATE_V4's image fields into img: 0, or -1 when they are not an image a sender of ours sends
+ * (more than WIRE_MAX_POINTS points, a status beyond WIRE_PT_STATUS_MAX, a status or a
+ * coordinate other than 0 beyond n_points, a coordinate other than 0 on a point not imaged). */
+static int image_decode(const struct robot_fd_state_v4_t *v, wire_image_t *img)
+{
+    const uint8_t st[WIRE_MAX_POINTS] = {v->pt_status_0, v->pt_status_1, v->pt_status_2, v->pt_status_3};
+    const int16_t x[WIRE_MAX_POINTS] = {v->x_0, v->x_1, v->x_2, v->x_3};
+    const int16_t y[WIRE_MAX_POINTS] = {v->y_0, v->y_1, v->y_2, v->y_3};
+    unsigned i;
+    if (v->n_points > (uint8_t)WIRE_MAX_POINTS) {
+        return -1;
+    }
+    for (i = 0u; i < (unsigned)WIRE_MAX_POINTS; i++) {
+        const int in = i < (unsigned)v->n_points;
+        if ((in && st[i] > WIRE_PT_STATUS_MAX) || (!in && st[i] != 0u) ||
+            ((!in || st[i] != WIRE_PT_OK) && (x[i] != 0 || y[i] != 0))) {
+            return -1;
+        }
+        img->pt_status[i] = st[i];
+        img->xy[i][0] = (float)x[i] * CAN_FD_XY_LSB; /* exact: a 16-bit integer times 2^-15 */
+        img->xy[i][1] = (float)y[i] * CAN_FD_XY_LSB;
+    }
+    img->n_points = v->n_points;
+    img->frame = v->frame;
+    return 0;
+}
+
 can_codec_result_t can_fd_state_put(can_fd_rx_t *self, const can_fd_frame_t *frame, uint64_t rx_ns,
                                     wire_state_t *out, e2e_status_t *status)
 {
     struct robot_fd_state_n4_t m;
     uint8_t buf[CAN_FD_MAX_LEN];
-    const can_codec_result_t r = judge(self, frame, buf, status);
+    wire_image_t img;
+    int kind;
+    const can_codec_result_t r = judge(self, frame, buf, status, &kind);
     if (r != can_codec_complete) {
         return r;
     }
-    (void)robot_fd_state_n4_unpack(&m, buf, CAN_FD_MAX_LEN);
+    memset(&img, 0, sizeof img);
+    if (kind == kind_image) {
+        struct robot_fd_state_v4_t v;
+        (void)robot_fd_state_v4_unpack(&v, buf, CAN_FD_MAX_LEN);
+        if (image_decode(&v, &img) != 0) {
+            self->err.bad_field++;
+            self->err.rejected++;
+            return can_codec_rejected;
+        }
+        STATE_FIELDS_COPY(&m, &v);
+    } else {
+        (void)robot_fd_state_n4_unpack(&m, buf, CAN_FD_MAX_LEN);
+    }
     {
         const uint16_t gray[WIRE_MAX_JOINTS] = {m.enc_gray_0, m.enc_gray_1, m.enc_gray_2, m.enc_gray_3};
         const int16_t incr[WIRE_MAX_JOINTS] = {m.enc_incr_0, m.enc_incr_1, m.enc_incr_2, m.enc_incr_3};
@@ -498,6 +647,7 @@ can_codec_result_t can_fd_state_put(can_fd_rx_t *self, const can_fd_frame_t *fra
                                           ? can_codec_extend_s16(incr[j], self->last_incr[j]) : incr[j];
             self->last_incr[j] = out->enc_incr_counts[j];
         }
+        out->img = img;
         self->last_cmd_seq = out->cmd_seq;
         self->have_seq_ref = 1u;
         self->have_last = 1u;
@@ -539,6 +689,12 @@ uint32_t can_fd_auth_period_ns(unsigned n_joints, int worst)
 {
     return can_fd_frame_ns(len_of(1, kind_cmd, n_joints), worst) +
            can_fd_frame_ns(len_of(1, kind_state, n_joints), worst);
+}
+
+uint32_t can_fd_image_period_ns(unsigned n_joints, int auth, int worst)
+{
+    return can_fd_frame_ns(len_of(auth, kind_cmd, n_joints), worst) +
+           can_fd_frame_ns(len_of(auth, kind_image, n_joints), worst);
 }
 
 uint32_t can_fd_period_ns(unsigned n_joints, int worst)

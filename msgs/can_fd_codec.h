@@ -38,6 +38,22 @@
  * no E2E or extension state. The codec holds no key and no cryptography: the MAC is the caller's
  * function (the link layer's is SipHash-2-4 from libsodium, msgs/link/link_auth.h).
  *
+ * The camera's image (wire_state_t.img, docs/camera.md): a state with points (img.n_points > 0)
+ * of 1, 3 or 4 joints travels in the camera variant of its frame, STATE_V<n> (id 0xD8 + n; with
+ * authentication STATE_AV<n>, 0xF8 + n): the header of STATE_N<n> (bytes 0..16), the image
+ * (bytes 17..38: n_points 3 bits, a 2-bit status per point, the frame number 32 bits, then per
+ * point X, Y in Q1.15, CAN_FD_XY_LSB = 2^-15, rounded to nearest, ties away from zero: the round
+ * trip is within half an LSB, 1.53e-5), then the joints from byte 39. Its E2E data id is its own
+ * id; its counter is the state sender's one counter, so a receiver takes both frames of its count
+ * as one sequence. A state without points travels in STATE_N<n> / STATE_A<n> byte for byte as
+ * before. A point the frame cannot carry as it is travels as outside with 0 in its place, never as
+ * a number: a coordinate outside [-1, 1) (45 degrees off the optical axis) or not finite (counted
+ * in err.saturated), a status beyond WIRE_PT_STATUS_MAX (err.bad_field); more than
+ * WIRE_MAX_POINTS points send the first WIRE_MAX_POINTS (err.bad_field). A received frame whose
+ * image no sender of ours sends (n_points above WIRE_MAX_POINTS, a status 3, a status or a
+ * coordinate beyond n_points, a coordinate on a point not imaged) is refused (can_codec_rejected,
+ * counted in err.bad_field and err.rejected) after its E2E check.
+ *
  * Second sender: a receiver keeps its last usable frame; a frame repeating that E2E counter with
  * other bytes is counted in conflicts (two senders, as e2e_check does on the classic frames), the
  * same bytes again stay a plain repeat.
@@ -63,6 +79,9 @@
 #define CAN_FD_TAG_LEN 6u
 /** Bytes of the full MAC a can_fd_mac_t computes. */
 #define CAN_FD_MAC_LEN 8u
+
+/** A normalized image coordinate's LSB in the camera frames: 2^-15 (Q1.15). */
+#define CAN_FD_XY_LSB (1.0f / 32768.0f)
 
 /** Data phase and arbitration bit rates the bus load is computed for, bit/s. */
 #define CAN_FD_NOMINAL_BPS 1000000u
@@ -122,7 +141,15 @@ uint32_t can_fd_state_id(unsigned n_joints);
 unsigned can_fd_cmd_len(unsigned n_joints);
 unsigned can_fd_state_len(unsigned n_joints);
 
-/** The joint count of a CAN FD command / state frame id, 0 if id is none of them. */
+/** The camera variant of the state of n joints (1, 3, 4; else 0), auth 0 STATE_V<n> or 1
+ *  STATE_AV<n>: its id and length. */
+uint32_t can_fd_image_state_id(unsigned n_joints, int auth);
+unsigned can_fd_image_state_len(unsigned n_joints, int auth);
+/** 1 when id is a camera state frame's (STATE_V<n>, STATE_AV<n>), else 0. */
+int can_fd_is_image_state(uint32_t id);
+
+/** The joint count of a CAN FD command / state frame id (a state's: with the camera's image or
+ *  without), 0 if id is none of them. */
 unsigned can_fd_cmd_count_of(uint32_t id);
 unsigned can_fd_state_count_of(uint32_t id);
 
@@ -131,7 +158,8 @@ uint32_t can_fd_auth_cmd_id(unsigned n_joints);
 uint32_t can_fd_auth_state_id(unsigned n_joints);
 unsigned can_fd_auth_cmd_len(unsigned n_joints);
 unsigned can_fd_auth_state_len(unsigned n_joints);
-/** The joint count of an authenticated command / state frame id, 0 if id is none of them. */
+/** The joint count of an authenticated command / state frame id (STATE_AV<n> too), 0 if id is
+ *  none of them. */
 unsigned can_fd_auth_cmd_count_of(uint32_t id);
 unsigned can_fd_auth_state_count_of(uint32_t id);
 
@@ -212,5 +240,8 @@ uint32_t can_classic_period_ns(unsigned n_joints, int worst);
 uint32_t can_fd_period_ns(unsigned n_joints, int worst);
 /** The same for the authenticated frames (CMD_A + STATE_A of n joints, 1..WIRE_MAX_JOINTS). */
 uint32_t can_fd_auth_period_ns(unsigned n_joints, int worst);
+/** The same with the camera's image: CMD_N + STATE_V (auth 0) or CMD_A + STATE_AV (auth 1) of
+ *  n joints (1, 3, 4). */
+uint32_t can_fd_image_period_ns(unsigned n_joints, int auth, int worst);
 
 #endif /* MSGS_CAN_FD_CODEC_H */

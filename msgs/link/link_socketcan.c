@@ -317,6 +317,7 @@ const link_ops_t link_ops_socketcan = {
     .transport = "can",
     .seq_from_sender = 0,
     .unit_is_frame = 1,
+    .images = 1,
     .frames_auth = 1,
     .open = open_link,
     .send_cmd = link_frames_send_cmd,

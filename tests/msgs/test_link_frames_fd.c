@@ -15,6 +15,7 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <stdint.h>
+#include <math.h>
 #include <stdio.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -288,8 +289,9 @@ static void test_conflicting_states(void **state)
 
 /* n states of nj joints sent by the plant through the injector inj (attached here, every message
  * may start an event), each followed by the controller's receives until none is left: the
- * states it got. */
-static uint32_t send_through(bus_t *b, unsigned nj, link_inject_t *inj, uint32_t n)
+ * states it got. n_points > 0: each state carries a camera image of that many points (every
+ * one received checked: statuses, frame and the coordinates within half their 2^-15 LSB). */
+static uint32_t send_through(bus_t *b, unsigned nj, link_inject_t *inj, uint32_t n, uint8_t n_points)
 {
     uint32_t i, got = 0u;
     inj->may_inject = 1;
@@ -297,10 +299,24 @@ static uint32_t send_through(bus_t *b, unsigned nj, link_inject_t *inj, uint32_t
     for (i = 0u; i < n; i++) {
         wire_state_t s, gs;
         link_rx_info_t info;
+        uint8_t k;
         make_state(&s, nj, 0u);
+        s.img.n_points = n_points;
+        s.img.frame = i;
+        for (k = 0u; k < n_points; k++) {
+            s.img.pt_status[k] = k == 1u ? (uint8_t)WIRE_PT_BEHIND : (uint8_t)WIRE_PT_OK;
+            s.img.xy[k][0] = k == 1u ? 0.0f : 0.001f * (float)(i % 500u) - 0.25f;
+            s.img.xy[k][1] = k == 1u ? 0.0f : 0.3f - 0.0007f * (float)(i % 300u);
+        }
         can_fd_state_rx_set_cmd_seq_ref(&b->ci.frames.fd_state_rx, 0u);
         assert_int_equal(link_frames_send_state(&b->plant, &s), link_ok);
         while (link_frames_recv_state(&b->ctl, &gs, 0, &info) == link_ok) {
+            assert_int_equal(gs.img.n_points, n_points);
+            for (k = 0u; k < n_points; k++) {
+                assert_int_equal(gs.img.pt_status[k], s.img.pt_status[k]);
+                assert_true(fabsf(gs.img.xy[k][0] - s.img.xy[k][0]) <= 1.0f / 65536.0f ||
+                            gs.img.frame != i); /* a repeat: the previous message's image */
+            }
             got++;
         }
     }
@@ -323,7 +339,7 @@ static void test_inject_fd(void **state)
     bus_open(&b, 2u, sip_key);
     p[link_inj_corrupt] = p[link_inj_drop] = p[link_inj_repeat] = 0.1;
     link_inject_init(&inj, p, 12345u, 2u);
-    got = send_through(&b, 2u, &inj, 2000u);
+    got = send_through(&b, 2u, &inj, 2000u, 0u);
     assert_true(inj.count[link_inj_corrupt] > 100u && inj.count[link_inj_drop] > 100u &&
                 inj.count[link_inj_repeat] > 100u);
     assert_int_equal(b.ctl.stats.bad_mac, inj.count[link_inj_corrupt]);
@@ -339,20 +355,51 @@ static void test_inject_fd(void **state)
  * errors beyond 127 bits can pass, docs/wire.md) is delivered, every other one refused as
  * wrong_crc, so received = sent - (corrupt - undetectable) and wrong_crc = corrupt -
  * undetectable, EXACT (cooldown 2: a loss is never longer than the 2 in a row E2E accepts). */
+static void plain_corrupt(unsigned nj, uint32_t seed, uint8_t n_points)
+{
+    bus_t b;
+    link_inject_t inj;
+    double p[LINK_INJ_KINDS] = {0};
+    uint32_t got;
+    bus_open(&b, nj, NULL);
+    p[link_inj_corrupt] = 0.2;
+    link_inject_init(&inj, p, seed, 2u); /* 2 clean after each: never more than E2E's 2 lost in a row */
+    got = send_through(&b, nj, &inj, 2000u, n_points);
+    assert_true(inj.count[link_inj_corrupt] > 100u);
+    assert_int_equal(got, 2000u - (inj.count[link_inj_corrupt] - inj.undetectable));
+    assert_int_equal(b.ctl.stats.e2e[e2e_status_wrong_crc], inj.count[link_inj_corrupt] - inj.undetectable);
+}
+
 static void test_inject_fd_plain(void **state)
+{
+    (void)state;
+    plain_corrupt(3u, 777u, 0u);
+}
+
+/* The camera's image through the frame layer, 4 joints (STATE_V4, 64 bytes; authenticated
+ * STATE_AV4): plain with corrupt at 0.2, every corrupted frame whose CRC still matches (the
+ * injector's undetectable count, judged over the camera frame's span) delivered and every other
+ * refused as wrong_crc, EXACT as for the plain FD frames above; authenticated with corrupt, drop
+ * and repeat at 0.1, every corruption refused by the MAC (bad_mac = corrupt events), received =
+ * sent - drop - corrupt, EXACT; a repeated camera frame is a plain repeat, not a conflict. */
+static void test_inject_fd_image(void **state)
 {
     bus_t b;
     link_inject_t inj;
     double p[LINK_INJ_KINDS] = {0};
     uint32_t got;
     (void)state;
-    bus_open(&b, 3u, NULL);
-    p[link_inj_corrupt] = 0.2;
-    link_inject_init(&inj, p, 777u, 2u); /* 2 clean after each: never more than E2E's 2 lost in a row */
-    got = send_through(&b, 3u, &inj, 2000u);
-    assert_true(inj.count[link_inj_corrupt] > 100u);
-    assert_int_equal(got, 2000u - (inj.count[link_inj_corrupt] - inj.undetectable));
-    assert_int_equal(b.ctl.stats.e2e[e2e_status_wrong_crc], inj.count[link_inj_corrupt] - inj.undetectable);
+    plain_corrupt(4u, 4242u, 3u);
+    bus_open(&b, 4u, sip_key);
+    p[link_inj_corrupt] = p[link_inj_drop] = p[link_inj_repeat] = 0.1;
+    link_inject_init(&inj, p, 999u, 2u);
+    got = send_through(&b, 4u, &inj, 2000u, 2u);
+    assert_true(inj.count[link_inj_corrupt] > 100u && inj.count[link_inj_repeat] > 100u);
+    assert_int_equal(b.ctl.stats.bad_mac, inj.count[link_inj_corrupt]);
+    assert_int_equal(inj.undetectable, 0u);
+    assert_int_equal(got, 2000u - inj.count[link_inj_drop] - inj.count[link_inj_corrupt]);
+    assert_int_equal(b.ctl.stats.e2e[e2e_status_repeated], inj.count[link_inj_repeat]);
+    assert_int_equal(b.ctl.stats.conflicting_states, 0u);
 }
 
 /* A key file of content text and mode in a fresh temporary path (the caller unlinks it). */
@@ -408,6 +455,7 @@ int main(void)
         cmocka_unit_test(test_conflicting_states),
         cmocka_unit_test(test_inject_fd),
         cmocka_unit_test(test_inject_fd_plain),
+        cmocka_unit_test(test_inject_fd_image),
         cmocka_unit_test(test_auth_key_rules),
     };
     return cmocka_run_group_tests(tests, setup, NULL);

@@ -21,6 +21,17 @@ AUTH_COUNTS has a frame of its own, the same signals followed by a truncated MAC
                                                CMD_N4's layout), MAC (the last TAG_BYTES bytes)
     STATE_A<N>  0xF0 + N  plant -> controller  the signals of STATE_N<N>, MAC (the last TAG_BYTES)
 
+With the camera's image (wire_image_t, docs/camera.md), a state of N joints in IMAGE_COUNTS travels
+in the camera variant of its frame instead (plain and authenticated; docs/wire.md "The camera's
+image in the CAN FD frames"):
+
+    STATE_V<N>  0xD8 + N  plant -> controller  the header of STATE_N<N> (bytes 0..16), the image
+                                               (bytes 17..38: N_POINTS, PT_STATUS_0..3 2 bits each
+                                               with the value table ok/behind/outside, FRAME 32
+                                               bits, X_i, Y_i int16 of 2^-15), then per joint j
+                                               ENC_GRAY_j, ENC_INCR_j from byte 39
+    STATE_AV<N> 0xF8 + N  plant -> controller  the signals of STATE_V<N>, MAC (the last TAG_BYTES)
+
 Byte 0 is the E2E CRC and byte 1 bits 0-3 the counter (Profile 2 by default; the data id is the
 low byte of the frame id, as on the classic frames). The frame's length is the smallest CAN FD
 length that holds the signals (the rest is zero and covered by the CRC). The layout of N joints
@@ -52,6 +63,12 @@ STATE_AUTH_ID_BASE = 0xF0
 TAG_BYTES = 6  # CAN_FD_TAG_LEN (msgs/can_fd_codec.h): SipHash-2-4 truncated to 48 bits
 CMD_HEAD = 8  # bytes before the first joint's fields
 STATE_HEAD = 17
+IMAGE_COUNTS = (1, 3, 4)  # joint counts with a camera variant (the n-joint states: 2 has none)
+IMAGE_ID_BIT = 0x08  # STATE_V<N> = STATE_N<N> | 0x08, STATE_AV<N> = STATE_A<N> | 0x08
+IMAGE_BYTES = 22  # n_points, the statuses, frame, 4 x (X, Y) int16
+MAX_POINTS = 4  # WIRE_MAX_POINTS (msgs/wire.h)
+XY_SCALE = 2.0 ** -15  # a normalized coordinate's quantum (Q1.15: [-1, 1 - 2^-15])
+PT_STATUS = {0: "ok", 1: "behind", 2: "outside"}  # WIRE_PT_* (msgs/wire.h)
 JOINT_BYTES = 4
 FD_LENGTHS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64)
 MODES = {0: "off", 1: "voltage", 2: "torque", 3: "velocity"}
@@ -70,17 +87,18 @@ def sig(name, start, length, signed=False, scale=1, unit=None, choices=None, rec
                   conversion=conv, minimum=lo * scale, maximum=hi * scale, receivers=[receiver])
 
 
-def message(kind, n, signals, payload, auth, sender, receiver, what):
+def message(kind, n, signals, payload, auth, sender, receiver, what, image=False):
     """The FD message of kind "CMD" or "STATE" for n joints from its signals (payload bytes): the
     plain one (<kind>_N<n>), or with auth its authenticated twin (<kind>_A<n>, the MAC in its
-    last TAG_BYTES)."""
+    last TAG_BYTES); image: the camera variant of the state (STATE_V<n>, STATE_AV<n>)."""
     plain_base, auth_base = (CMD_ID_BASE, CMD_AUTH_ID_BASE) if kind == "CMD" else \
         (STATE_ID_BASE, STATE_AUTH_ID_BASE)
     length = fd_length(payload + (TAG_BYTES if auth else 0))
     if auth:
         signals = signals + [sig("MAC", 8 * (length - TAG_BYTES), 8 * TAG_BYTES, receiver=receiver)]
-    return Message(frame_id=(auth_base if auth else plain_base) + n,
-                   name=f"{kind}_{'A' if auth else 'N'}{n}", is_fd=True, signals=signals,
+    tag = ("A" if auth else "") + ("V" if image else "") or "N"
+    return Message(frame_id=(auth_base if auth else plain_base) + n + (IMAGE_ID_BIT if image else 0),
+                   name=f"{kind}_{tag}{n}", is_fd=True, signals=signals,
                    length=length, senders=[sender], cycle_time=1,
                    comment=f"{'authenticated ' if auth else ''}{what.format(n=n)}")
 
@@ -95,25 +113,41 @@ def cmd_message(n, auth=False):
                    "command of {n} joints; U's unit is the one MODE gives it")
 
 
-def state_message(n, auth=False):
+def image_signals(r):
+    """The camera's image, bytes STATE_HEAD .. STATE_HEAD + IMAGE_BYTES of a STATE_V frame."""
+    b = 8 * STATE_HEAD
+    s = [sig("N_POINTS", b, 3, **r)]
+    s += [sig(f"PT_STATUS_{i}", b + 8 + 2 * i, 2, choices=PT_STATUS, **r) for i in range(MAX_POINTS)]
+    s += [sig("FRAME", b + 16, 32, **r)]
+    for i in range(MAX_POINTS):
+        s += [sig(f"X_{i}", b + 48 + 32 * i, 16, True, XY_SCALE, **r),
+              sig(f"Y_{i}", b + 64 + 32 * i, 16, True, XY_SCALE, **r)]
+    return s
+
+
+def state_message(n, auth=False, image=False):
     r = {"receiver": "CONTROLLER"}
+    head = STATE_HEAD + (IMAGE_BYTES if image else 0)
     s = [sig("CRC", 0, 8, **r), sig("COUNTER", 8, 4, **r), sig("STATUS", 16, 8, **r),
          sig("CMD_SEQ", 24, 16, **r), sig("T_SEND_US", 40, 16, unit="us", **r),
          sig("PLANT_DELAY_US", 56, 16, unit="us", **r),
          sig("WHEEL0", 72, 16, True, unit="counts", **r), sig("WHEEL1", 88, 16, True, unit="counts", **r),
          sig("FORCE_X", 104, 16, True, unit="counts", **r),
          sig("FORCE_Y", 120, 16, True, unit="counts", **r)]
+    s += image_signals(r) if image else []
     for j in range(n):
-        b = 8 * (STATE_HEAD + JOINT_BYTES * j)
+        b = 8 * (head + JOINT_BYTES * j)
         s += [sig(f"ENC_GRAY_{j}", b, 16, **r), sig(f"ENC_INCR_{j}", b + 16, 16, True, unit="counts", **r)]
-    return message("STATE", n, s, STATE_HEAD + JOINT_BYTES * n, auth, "PLANT", "CONTROLLER",
-                   "state of {n} joints")
+    return message("STATE", n, s, head + JOINT_BYTES * n, auth, "PLANT", "CONTROLLER",
+                   "state of {n} joints" + (" with the camera's image" if image else ""), image)
 
 
 def database():
     msgs = [cmd_message(n) for n in FD_COUNTS] + [state_message(n) for n in FD_COUNTS]
     msgs += [cmd_message(n, auth=True) for n in AUTH_COUNTS]
     msgs += [state_message(n, auth=True) for n in AUTH_COUNTS]
+    msgs += [state_message(n, image=True) for n in IMAGE_COUNTS]
+    msgs += [state_message(n, auth=True, image=True) for n in IMAGE_COUNTS]
     # BusType "CAN FD": cantools then writes each message's VFrameFormat (StandardCAN_FD)
     bus = DbcAttributeDefinition("BusType", default_value="CAN", type_name="STRING")
     dbc = DbcSpecifics(attributes={"BusType": DbcAttribute("CAN FD", bus)},
