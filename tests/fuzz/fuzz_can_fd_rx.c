@@ -5,8 +5,9 @@
  *
  * Input: [count sel u8][profile u8][max_delta u8][rx_ns u64], then frames until the input ends:
  *   [id sel u8][len u8][data 64 bytes][dt_us u16]
- * count sel picks 1, 3 or 4 joints; id sel with bit 7 set picks one of the six FD ids (bits 0..2
- * mod 6), otherwise the id is 0xC0 + (id sel & 0x3F) (every count's ids and their neighbours).
+ * count sel picks 1, 3 or 4 joints; id sel with bit 7 set picks one of the nine FD ids (bits 0..3
+ * mod 9: commands, states, the camera's states), otherwise the id is 0xC0 + (id sel & 0x3F)
+ * (every count's ids and their neighbours).
  * len is used raw (0..255: malformed when above 64 or not the frame's length). The receive time
  * advances by dt_us per frame. Every frame is fed to both receivers.
  *
@@ -21,7 +22,12 @@
  *     frame times the DBC's 0.001 (float), the joints beyond the count 0, t_send_ns <= rx_ns and
  *     within 65.536 ms of it (the 16-bit stamp's reach), the seq the frame's;
  *   - a completed state: n_joints the count, status <= 0xFF, the Gray words the frame's, the
- *     joints beyond the count 0, t_cmd_rx_ns <= t_send_ns <= rx_ns.
+ *     joints beyond the count 0, t_cmd_rx_ns <= t_send_ns <= rx_ns;
+ *   - the camera's states (STATE_V<n>, 0xD8 + n: the joints from byte 39): complete iff usable and
+ *     the image one a sender of ours sends (this file's reading of can_fd_codec.h's rules:
+ *     n_points <= 4, a status <= 2 on the points, 0 and no coordinates beyond them, coordinates
+ *     only on ok points), then the image the frame's: statuses, frame, each coordinate exactly
+ *     its int16 times 2^-15; a plain state delivers no image.
  */
 #include <string.h>
 
@@ -30,9 +36,10 @@
 #include "tests/fuzz/fuzz_common.h"
 
 static const unsigned counts[3] = {1u, 3u, 4u};
-static const uint32_t fd_ids[6] = {0xC1u, 0xC3u, 0xC4u, 0xD1u, 0xD3u, 0xD4u};
+static const uint32_t fd_ids[9] = {0xC1u, 0xC3u, 0xC4u, 0xD1u, 0xD3u, 0xD4u, 0xD9u, 0xDBu, 0xDCu};
 static const unsigned cmd_len[5] = {0u, 12u, 0u, 20u, 24u};   /* msgs/robot_fd.dbc */
 static const unsigned state_len[5] = {0u, 24u, 0u, 32u, 48u};
+static const unsigned image_len[5] = {0u, 48u, 0u, 64u, 64u};
 
 static uint8_t ref_crc8(const uint8_t *d, size_t n, unsigned poly)
 {
@@ -129,15 +136,61 @@ static void check_cmd(can_fd_rx_t *rx, e2e_rx_t *shadow, int p1, const can_fd_fr
     }
 }
 
+static int16_t s16_at(const uint8_t *d)
+{
+    const unsigned v = (unsigned)d[0] | (unsigned)d[1] << 8;
+    return (int16_t)(v >= 0x8000u ? (int)v - 0x10000 : (int)v);
+}
+
+/* The image bytes 17..38 of a camera frame: 1 when a sender of ours could have sent them. */
+static int ref_image_ok(const uint8_t *d)
+{
+    const unsigned np = d[17] & 0x07u;
+    unsigned i;
+    if (np > 4u) {
+        return 0;
+    }
+    for (i = 0u; i < 4u; i++) {
+        const unsigned st = (d[18] >> (2u * i)) & 0x03u;
+        const int has_xy = s16_at(&d[23u + 4u * i]) != 0 || s16_at(&d[25u + 4u * i]) != 0;
+        if ((i < np && st > 2u) || (i >= np && st != 0u) || ((i >= np || st != 0u) && has_xy)) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void check_image(const wire_state_t *out, const uint8_t *d, int camera)
+{
+    unsigned i;
+    if (!camera) {
+        FUZZ_CHECK(out->img.n_points == 0u && out->img.frame == 0u, "plain state: no image");
+        return;
+    }
+    FUZZ_CHECK(out->img.n_points == (d[17] & 0x07u), "image points");
+    FUZZ_CHECK(out->img.frame == ((uint32_t)d[19] | (uint32_t)d[20] << 8 | (uint32_t)d[21] << 16 |
+                                  (uint32_t)d[22] << 24), "image frame");
+    for (i = 0u; i < 4u; i++) {
+        const float x = (float)s16_at(&d[23u + 4u * i]) / 32768.0f;
+        const float y = (float)s16_at(&d[25u + 4u * i]) / 32768.0f;
+        FUZZ_CHECK(out->img.pt_status[i] == ((d[18] >> (2u * i)) & 0x03u), "image status");
+        FUZZ_CHECK(memcmp(&out->img.xy[i][0], &x, sizeof x) == 0 &&
+                   memcmp(&out->img.xy[i][1], &y, sizeof y) == 0, "image xy exact");
+    }
+}
+
 static void check_state(can_fd_rx_t *rx, e2e_rx_t *shadow, int p1, const can_fd_frame_t *f,
                         uint64_t rx_ns)
 {
-    const unsigned n = rx->n_joints, other = count_in(f->id, 0xD0u);
+    const unsigned n = rx->n_joints, cam = count_in(f->id, 0xD8u);
+    const unsigned other = cam != 0u ? cam : count_in(f->id, 0xD0u);
+    const unsigned *const lens = cam != 0u ? image_len : state_len;
+    const unsigned at = cam != 0u ? 39u : 17u;
     const uint32_t before = e2e_sum(&rx->e2e);
     wire_state_t out;
     e2e_status_t st = e2e_status_ok;
     const can_codec_result_t r = can_fd_state_put(rx, f, rx_ns, &out, &st);
-    if (other == 0u || (other != n && !ref_crc_ok(p1, f->id, f->data, f->len, state_len[other]))) {
+    if (other == 0u || (other != n && !ref_crc_ok(p1, f->id, f->data, f->len, lens[other]))) {
         FUZZ_CHECK(r == can_codec_not_ours && e2e_sum(&rx->e2e) == before, "state not ours");
         return;
     }
@@ -146,20 +199,23 @@ static void check_state(can_fd_rx_t *rx, e2e_rx_t *shadow, int p1, const can_fd_
         return;
     }
     {
-        const int ok = ref_crc_ok(p1, f->id, f->data, f->len, state_len[n]);
+        const int ok = ref_crc_ok(p1, f->id, f->data, f->len, lens[n]);
         const e2e_status_t want = e2e_rx_update(shadow, ok, ok ? (uint8_t)(f->data[1] & 0x0Fu) : 0u);
         FUZZ_CHECK(st == want, "state status equals the shadow's");
-        FUZZ_CHECK((r == can_codec_complete) == (e2e_status_usable(want) != 0), "state complete iff usable");
+        FUZZ_CHECK((r == can_codec_complete) ==
+                       (e2e_status_usable(want) != 0 && (cam == 0u || ref_image_ok(f->data))),
+                   "state complete iff usable (and its image ours)");
     }
     if (r == can_codec_complete) {
         unsigned j;
         FUZZ_CHECK(out.n_joints == n && out.status <= 0xFFu, "state header");
         FUZZ_CHECK(out.t_cmd_rx_ns <= out.t_send_ns && out.t_send_ns <= rx_ns, "state stamps");
         for (j = 0u; j < WIRE_MAX_JOINTS; j++) {
-            const uint16_t g = (uint16_t)(f->data[17u + 4u * j] | f->data[18u + 4u * j] << 8);
+            const uint16_t g = (uint16_t)(f->data[at + 4u * j] | f->data[at + 1u + 4u * j] << 8);
             FUZZ_CHECK(j < n ? out.enc_gray[j] == g : (out.enc_gray[j] == 0u && out.enc_incr_counts[j] == 0),
                        "state joints");
         }
+        check_image(&out, f->data, cam != 0u);
     }
 }
 
@@ -183,7 +239,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         const uint8_t sel = fuzz_u8(&in);
         unsigned k;
         memset(&f, 0, sizeof f);
-        f.id = (sel & 0x80u) != 0u ? fd_ids[(sel & 0x07u) % 6u] : 0xC0u + (sel & 0x3Fu);
+        f.id = (sel & 0x80u) != 0u ? fd_ids[(sel & 0x0Fu) % 9u] : 0xC0u + (sel & 0x3Fu);
         f.len = fuzz_u8(&in);
         for (k = 0u; k < CAN_FD_MAX_LEN; k++) {
             f.data[k] = fuzz_u8(&in);

@@ -15,6 +15,10 @@ its CMD_SEQ (the run has fewer than 65536 exchanges).
 authenticated CMD_A<J> / STATE_A<J> (J = 2 too), the CRC covers the bytes before the 6-byte tag,
 and every tag must be the one tools/robot_bench/can_auth_ref.py computes from the key (freshness:
 a command's SEQ; a state's CMD_SEQ extended against the last command's SEQ).
+--image: the states are the camera's (STATE_V<J>, or STATE_AV<J> with --key; msgs/robot_fd.dbc);
+with --run, every state's image is the one the plant logged for its FRAME number (DIR/plant.csv:
+cam_frame, cam_sI_x, cam_sI_y, cam_sI_status): N_POINTS and every status exact, each coordinate
+within 2^-16 (half its Q1.15 LSB) + 2^-25 (the wire's float of plant.csv's double, |x| < 1).
 --run DIR: the log of a controller run instead (DIR its run folder: ctl.csv, timing.csv); every
 command frame's modes and u are then the ones the controller recorded for that command (the row of
 timing.csv whose cmd_seq is the frame's SEQ), u within half the frame's LSB of 0.001; the states
@@ -59,18 +63,45 @@ def run_commands(run_dir, joints):
     return out
 
 
+XY_BOUND = 2.0 ** -16 + 2.0 ** -25  # --image: half the Q1.15 LSB, plus the double's float
+
+
+def plant_images(run_dir):
+    """{frame: [(status, x, y) per point]} of the run's plant.csv."""
+    import csv
+    with open(f"{run_dir}/plant.csv") as f:
+        rows = list(csv.DictReader(f))
+    n = sum(1 for k in rows[0] if re.fullmatch(r"cam_s\d+_x", k))
+    return {int(r["cam_frame"]): [(int(r[f"cam_s{i}_status"]), float(r[f"cam_s{i}_x"]),
+                                   float(r[f"cam_s{i}_y"])) for i in range(1, n + 1)] for r in rows}
+
+
+def check_image(sig, images):
+    """The image of a camera state frame against the plant's log (--image --run)."""
+    want = images.get(sig["FRAME"])
+    if want is None:
+        raise SystemExit(f"image frame {sig['FRAME']} is not in the run's plant.csv")
+    if sig["N_POINTS"] != len(want):
+        raise SystemExit(f"image frame {sig['FRAME']}: {sig['N_POINTS']} points, {len(want)} logged")
+    for i, (st, x, y) in enumerate(want):
+        got = (sig[f"PT_STATUS_{i}"], sig[f"X_{i}"], sig[f"Y_{i}"])
+        if got[0] != st or abs(got[1] - x) > XY_BOUND or abs(got[2] - y) > XY_BOUND:
+            raise SystemExit(f"image frame {sig['FRAME']} point {i}: {got} on the bus, {(st, x, y)} logged")
+
+
 def extend16(low, ref):
     """The 32-bit value nearest ref whose low 16 bits are low (can_codec_extend_u16)."""
     d = (low - ref) & 0xFFFF
     return (ref + d if d <= 0x8000 else ref - (0x10000 - d)) & 0xFFFFFFFF
 
 
-def check(path, joints, run_dir=None, key=None):
+def check(path, joints, run_dir=None, key=None, image=False):
     sent = run_commands(run_dir, joints) if run_dir else None
+    images = plant_images(run_dir) if image and run_dir else None
     db = cantools.database.load_file("msgs/robot_fd.dbc")
     kind = "A" if key else "N"
     cmd = db.get_message_by_name(f"CMD_{kind}{joints}")
-    state = db.get_message_by_name(f"STATE_{kind}{joints}")
+    state = db.get_message_by_name(f"STATE_{'A' if key else ''}{'V' if image else kind}{joints}")
     sip = can_auth_ref.can_sip_key(can_auth_ref.read_key_file(key)) if key else None
     tag = can_auth_ref.TAG_BYTES if key else 0
     last, last_seq = {}, 0
@@ -107,7 +138,8 @@ def check(path, joints, run_dir=None, key=None):
                     raise SystemExit(f"command {seq} joint {j}: {sig[f'MODE_{j}']}, {sig[f'U_{j}']} "
                                      f"on the bus, {modes[j]}, {us[j]} recorded")
         elif sent is not None:
-            pass  # the plant's words: CRC and counter checked above
+            if images is not None:
+                check_image(sig, images)  # the plant's words: CRC and counter checked above
         elif fid == cmd.frame_id:
             seq = sig["SEQ"]
             for j in range(joints):
@@ -144,11 +176,13 @@ def main():
     ap.add_argument("--run", help="a controller run's folder: check its commands, not the "
                     "ping-pong's")
     ap.add_argument("--key", help="the key file of an authenticated run: CMD_A/STATE_A, tags checked")
+    ap.add_argument("--image", action="store_true", help="the camera's states (STATE_V, STATE_AV)")
     a = ap.parse_args()
-    res = check(a.log, a.joints, a.run, a.key)
+    res = check(a.log, a.joints, a.run, a.key, a.image)
     k = "A" if a.key else "N"
+    ks = ("A" if a.key else "") + ("V" if a.image else k)
     print(f"fd_log_check: {a.joints} joints: {res['frames']} frames ({res['commands']} CMD_{k}{a.joints} of "
-          f"{res['cmd_len']} bytes, {res['states']} STATE_{k}{a.joints} of {res['state_len']} bytes), every one "
+          f"{res['cmd_len']} bytes, {res['states']} STATE_{ks}{a.joints} of {res['state_len']} bytes), every one "
           f"decoded with msgs/robot_fd.dbc, CRC, counter{', tag' if a.key else ''} and values as sent; per period "
           f"{res['ns_per_period']['exact'] / 1e3:.1f} us exact stuffing (nominal "
           f"{res['ns_per_period']['nominal'] / 1e3:.1f}, worst {res['ns_per_period']['worst'] / 1e3:.1f}) = "

@@ -26,7 +26,15 @@
 #   - no frame rejected by E2E; each receiver's rx_errors between the relay's count of its
 #     surely malformed garbage lines and the count of all garbage lines it inserted (as
 #     test_slcan_link.sh), EXACT at both ends.
-#   - a plant with a camera (10.4) is refused at start by host_sim serve, one line, exit 2.
+# For Problem 10.11 (scenarios/p10_11.ini: the SCARA with its camera, vis_ibvs_rv, 8 s), whose
+# states travel in STATE_V4 (64 bytes: the image with the joints) and whose law closes the loop
+# through the image, so the plant's answer reaches u:
+#   - the same exact line counts (STATE_V4: 134 characters to the controller, CMD_N4 54 to the
+#     plant), no frame rejected, rx_errors within the garbage bounds, every program exits 0;
+#   - the camera pose of the plant within the bound tests/integration/vis_can_check.py derives
+#     from the codec's rounding of u (0.0005) and of the image (2^-16 per coordinate) through the
+#     law's contraction, against bin/harness, and the scenario's report bounds (end pose error
+#     2e-3, retreat 1e-3 m) on the CAN run.
 # Printed: the characters per period and what a lockstep period cost in wall time over TCP.
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
@@ -42,42 +50,50 @@ trap cleanup EXIT
 at=(); for n in 300 600 900 1200 1500 1800 2100 2400 2700 3000 3300 3600; do at+=(--garbage-at "$n"); done
 n=0
 # scenario, joints, CMD and STATE length of robot_fd.dbc (docs/wire.md)
-for spec in "p3_22_inverse 4 24 48" "p3_21_obstacle 3 20 32"; do
-  read -r sc nj cmd_len state_len <<<"$spec"
+# scenario, joints, CMD and STATE length of robot_fd.dbc (docs/wire.md), clik or vis
+for spec in "p3_22_inverse 4 24 48 clik" "p3_21_obstacle 3 20 32 clik" "p10_11 4 24 64 vis"; do
+  read -r sc nj cmd_len state_len law <<<"$spec"
   s=scenarios/$sc.ini
   d=$work/$sc; mkdir -p "$d"
   "$B/harness" --scenario "$s" --log "$d/ref.csv" --quiet || fail "$sc: harness exit $?"
   slcan_lockstep "$d" "$s" "${at[@]}" --seed 11
-  cols="t_s fault"
-  for j in $(seq "$nj"); do cols="$cols u$j mode$j q_d${j}_rad x_c$j e_c$j"; done
-  for j in 1 2 3 4; do cols="$cols x_d$j"; done
-  # shellcheck disable=SC2086
-  "$py" "$cmpcols" "$d/ref.csv" "$d/ctl.csv" $cols >"$d/cmp" ||
-    fail "$sc: ctl.csv differs from the harness: $(cat "$d/cmp")"
+  if [ "$law" = vis ]; then
+    PYTHONPATH=$top/tools:$top/tests/py "$py" "$top/tests/integration/vis_can_check.py" \
+      "$d/ref.csv" "$d/plant.csv" --name "$sc" || fail "$sc: see above"
+  else
+    cols="t_s fault"
+    for j in $(seq "$nj"); do cols="$cols u$j mode$j q_d${j}_rad x_c$j e_c$j"; done
+    for j in 1 2 3 4; do cols="$cols x_d$j"; done
+    # shellcheck disable=SC2086
+    "$py" "$cmpcols" "$d/ref.csv" "$d/ctl.csv" $cols >"$d/cmp" ||
+      fail "$sc: ctl.csv differs from the harness: $(cat "$d/cmp")"
+  fi
   rej=$(json "$d/controller-stats.json" 'd["link"]["rejected"] + d["link"]["e2e"]["wrong_crc"]')
   [ "$rej" -eq 0 ] || fail "$sc: $rej frames rejected by E2E"
   rej=$(json "$d/sim-stats.json" 'd["link"]["rejected"]')
   [ "$rej" -eq 0 ] || fail "$sc: host_sim rejected $rej frames"
-  "$py" - "$d" "$sc" "$nj" "$cmd_len" "$state_len" "$slcan_wall_s" <<'EOF' || fail "$sc: see above"
+  "$py" - "$d" "$sc" "$nj" "$cmd_len" "$state_len" "$slcan_wall_s" "$law" <<'EOF' || fail "$sc: see above"
 import csv, json, sys
 d, sc, nj, cmd_len, state_len, wall = sys.argv[1], sys.argv[2], *map(int, sys.argv[3:6]), float(sys.argv[6])
+law = sys.argv[7]
 T, HALF_LSB = 1e-3, 0.0005
 ref = list(csv.DictReader(open(f"{d}/ref.csv")))
 plant = list(csv.DictReader(open(f"{d}/plant.csv")))
 ok = len(ref) == len(plant) and len(ref) > 1000
 worst, worst_at = 0.0, None
-for k, (a, b) in enumerate(zip(ref, plant)):
+for k, (a, b) in enumerate(zip(ref, plant) if law == "clik" else []):  # vis: vis_can_check.py
     for j in range(1, nj + 1):
         qa, qb = float(a[f"q{j}_rad"]), float(b[f"q{j}_rad"])
         bound = k * T * HALF_LSB + 5e-9 * abs(qb) + 1e-300
         if abs(qa - qb) / bound > worst:
             worst, worst_at = abs(qa - qb) / bound, (k, j, abs(qa - qb), bound)
 ok = ok and worst <= 1.0
-k, j, dq, bound = worst_at
-print(f"{sc}: plant joints vs harness: largest share of the bound {worst:.3f} (row {k}, joint {j}: "
-      f"|dq| {dq:.3g} <= {bound:.3g}); max |dq| at the end "
-      + ", ".join(f"{abs(float(ref[-1][f'q{i}_rad']) - float(plant[-1][f'q{i}_rad'])):.2g}" for i in range(1, nj + 1))
-      + ("" if worst <= 1.0 else "  <-- OUTSIDE the bound"))
+if worst_at is not None:
+    k, j, dq, bound = worst_at
+    print(f"{sc}: plant joints vs harness: largest share of the bound {worst:.3f} (row {k}, joint {j}: "
+          f"|dq| {dq:.3g} <= {bound:.3g}); max |dq| at the end "
+          + ", ".join(f"{abs(float(ref[-1][f'q{i}_rad']) - float(plant[-1][f'q{i}_rad'])):.2g}" for i in range(1, nj + 1))
+          + ("" if worst <= 1.0 else "  <-- OUTSIDE the bound"))
 periods = len(ref)
 relay = json.load(open(f"{d}/relay.json"))
 chars = {"to_controller": 5 + 2 * state_len + 1, "to_plant": 5 + 2 * cmd_len + 1}
@@ -98,19 +114,4 @@ sys.exit(0 if ok else 1)
 EOF
   n=$((n + 1))
 done
-# A plant with a camera (Problem 10.4: the SCARA's image on every state) cannot go over SLCAN,
-# whose frames have no room for the image: host_sim serve refuses at start, one line, exit 2
-# (EXACT), instead of sending no state at all.
-d=$work/camera; mkdir -p "$d"
-"$py" "$relay" "$d/ports" "$d/relay.json" >"$d/relay.out" 2>&1 &
-pids+=("$!")
-for _ in $(seq 100); do [ -s "$d/ports" ] && break; sleep 0.05; done
-read -r port_plant _ <"$d/ports"
-rc=0
-"$B/host_sim" serve --scenario scenarios/p10_4.ini --mode lockstep \
-  --link "slcan://tcp:127.0.0.1:$port_plant" --out "$d" --quiet 2>"$d/sim.err" || rc=$?
-want="host_sim serve: scenarios/p10_4.ini: slcan://tcp:127.0.0.1:$port_plant cannot carry the camera's image (2 points on every state: a slcan link has no room for it); use lcm://"
-[ "$rc" -eq 2 ] && [ "$(cat "$d/sim.err")" = "$want" ] ||
-  fail "camera over slcan: exit $rc, '$(cat "$d/sim.err")', want exit 2 and '$want'"
-echo "camera over slcan: refused at start with one line"
 echo "test_slcan_fd_link: PASS ($n scenarios)"

@@ -12,7 +12,10 @@
 #     naming the classic bus load (msgs/link/link_frames.c);
 #   - a four-joint run: bin/controller and `bin/host_sim serve` (static, CAN-only: make
 #     static-can) run Problem 3.22 (scenarios/p3_22_inverse.ini, the SCARA, 4 joints) in lockstep
-#     for RUN_S s over socketcan://vcan0 in CAN FD while candump logs the bus.
+#     for RUN_S s over socketcan://vcan0 in CAN FD while candump logs the bus;
+#   - the camera run: the same two programs run Problem 10.11 (scenarios/p10_11.ini: the SCARA
+#     with its eye-in-hand camera, vis_ibvs_rv) whole (8 s) in lockstep, candump logging the bus:
+#     its states carry the image in STATE_V4.
 # On the host:
 #   - the J = 1, 3, 4 logs: every frame a CAN FD frame of the J-joint CMD or STATE message that
 #     decodes with cantools from msgs/robot_fd.dbc, with a valid E2E CRC, counter +1 mod 16 per id,
@@ -25,7 +28,15 @@
 #     u those the controller recorded for it (within the frame's 0.0005, half its LSB); and the
 #     plant's joints at the end equal the in-process run's (bin/harness on the host, no codec)
 #     within the codec's rounding integrated: the kinematic plant integrates u rounded to 0.001
-#     (|error| <= 0.0005 per period), so after N periods |q_vm - q| <= N T 0.0005 (1e-3 rad at 2 s).
+#     (|error| <= 0.0005 per period), so after N periods |q_vm - q| <= N T 0.0005 (1e-3 rad at 2 s);
+#   - the camera run: both programs exit 0; every frame a CMD_N4 or STATE_V4 that decodes with
+#     cantools, CRC and counter right, every command's u the controller's record within 0.0005,
+#     every state's image the one the plant logged for its frame number (statuses exact, each
+#     coordinate within 2^-16, half the Q1.15 LSB, + 2^-25: fd_log_check.py --image); the camera
+#     pose of the VM run's plant against bin/harness within the bound
+#     tests/integration/vis_can_check.py derives from the codec's rounding of u and of the image
+#     through the law's contraction (the law closes the loop through the image, so the plant's
+#     answer reaches u), and the scenario's report bounds (end pose error 2e-3, retreat 1e-3 m).
 # Figures printed per J: the frames per period and their bus load at 1 Mbit/s + 5 Mbit/s
 # (nominal, worst-case stuffing), and the ping-pong's rtt (TCG VM: a figure, not judged).
 # Environment: BUILD_DIR (default build), EXCHANGES (default 300), RUN_S (default 2),
@@ -35,6 +46,7 @@ set -euo pipefail
 exchanges=${EXCHANGES:-300}
 run_s=${RUN_S:-2}
 run_scen=p3_22_inverse
+vis_scen=p10_11
 
 bin=$build/vm
 mkdir -p "$bin"
@@ -83,6 +95,20 @@ echo "RUN_SIM_RC=$?" >> "$OUT/fd.env"
 sleep 0.3
 kill -INT "$cpid"
 wait "$cpid"
+# the camera run (Problem 10.11, whole) in lockstep, the bus logged
+dump_start "$OUT/candump_vis.log"
+mkdir -p "$OUT/vis"
+"$D/host_sim" serve --scenario "$D/$VIS_SCEN.ini" --link "socketcan://$IFACE" --mode lockstep \
+  --out "$OUT/vis" --quiet > "$OUT/vis_sim.txt" 2>&1 &
+spid=$!
+"$D/controller" --scenario "$D/$VIS_SCEN.ini" --link "socketcan://$IFACE" --mode lockstep \
+  --out "$OUT/vis" --quiet > "$OUT/vis_ctl.txt" 2>&1
+echo "VIS_CTL_RC=$?" >> "$OUT/fd.env"
+wait "$spid"
+echo "VIS_SIM_RC=$?" >> "$OUT/fd.env"
+sleep 0.3
+kill -INT "$cpid"
+wait "$cpid"
 ip link add dev vcan1 type vcan && ip link set vcan1 mtu 16 && ip link set up vcan1
 "$D/fd_link_pingpong" --open socketcan://vcan1 4 > "$OUT/refusal.txt" 2>&1
 echo "REFUSAL_RC=$?" >> "$OUT/fd.env"
@@ -96,9 +122,10 @@ if vm_try_native vcanfd; then
   echo "$name: host kernel has vcan: running natively on $native_if"
   mode=native
   D=$work/d; mkdir -p "$D"
-  cp "$bin/fd_link_pingpong" "$bin/controller" "$bin/host_sim" "scenarios/$run_scen.ini" "$D/"
+  cp "$bin/fd_link_pingpong" "$bin/controller" "$bin/host_sim" "scenarios/$run_scen.ini" \
+    "scenarios/$vis_scen.ini" "$D/"
   set +e
-  D=$D OUT=$out IFACE=$native_if EXCHANGES=$exchanges RUN_S=$run_s RUN_SCEN=$run_scen \
+  D=$D OUT=$out IFACE=$native_if EXCHANGES=$exchanges RUN_S=$run_s RUN_SCEN=$run_scen VIS_SCEN=$vis_scen \
     sh "$work/guest.sh" | tee "$work/run.log"
   rc=${PIPESTATUS[0]}
   set -e
@@ -108,9 +135,10 @@ else
   set +e
   tools/vm/run.sh --file "$bin/fd_link_pingpong:/work/fd_link_pingpong" \
     --file "$bin/controller:/work/controller" --file "$bin/host_sim:/work/host_sim" \
-    --file "scenarios/$run_scen.ini:/work/$run_scen.ini" --script "$work/guest.sh" \
-    --out "$out" --timeout 300 --env IFACE=vcan0 --env EXCHANGES="$exchanges" \
-    --env RUN_S="$run_s" --env RUN_SCEN="$run_scen" 2>&1 | tee "$work/run.log"
+    --file "scenarios/$run_scen.ini:/work/$run_scen.ini" \
+    --file "scenarios/$vis_scen.ini:/work/$vis_scen.ini" --script "$work/guest.sh" \
+    --out "$out" --timeout 400 --env IFACE=vcan0 --env EXCHANGES="$exchanges" \
+    --env RUN_S="$run_s" --env RUN_SCEN="$run_scen" --env VIS_SCEN="$vis_scen" 2>&1 | tee "$work/run.log"
   rc=${PIPESTATUS[0]}
   set -e
 fi
@@ -179,6 +207,18 @@ print(f"4-joint run over CAN FD: the plant's joints at {n - 1} periods within {w
 sys.exit(0 if worst <= bound else 1)
 PY
 echo "$name: 4 joints, $run_scen over CAN FD in lockstep: $("$py" -c "import json; r = json.load(open('$out/bus_load_run.json')); print(r['frames'], 'frames,', r['commands'], 'commands; bus load at 1 kHz', r['load_pct_at_1khz'])")"
+
+# the camera run: exits, the bus (the image too) against the database and the records, the
+# camera pose against the in-process run
+[ "${VIS_CTL_RC:-x}" = 0 ] || fail "the camera run's controller exited ${VIS_CTL_RC:-?}: $(tail -2 "$out/vis_ctl.txt")"
+[ "${VIS_SIM_RC:-x}" = 0 ] || fail "the camera run's host_sim exited ${VIS_SIM_RC:-?}: $(tail -2 "$out/vis_sim.txt")"
+PYTHONPATH=$top/tools${PYTHONPATH:+:$PYTHONPATH} "$py" tests/integration/fd_log_check.py \
+  "$out/candump_vis.log" --joints 4 --image --run "$out/vis" --json "$out/bus_load_vis.json" \
+  || fail "the camera run's bus log does not check out"
+"$build/bin/harness" --scenario "scenarios/$vis_scen.ini" --log "$work/ref_vis.csv" --quiet ||
+  fail "bin/harness on $vis_scen exited $?"
+PYTHONPATH=$top/tools:$top/tests/py "$py" tests/integration/vis_can_check.py "$work/ref_vis.csv" \
+  "$out/vis/plant.csv" --name "$vis_scen over socketcan" || fail "the camera run's plant: see above"
 
 vm_times "$work/run.log"
 echo "$name: mode=$mode boot_s=${boot:-n/a} guest_script_s=${script_s:-n/a}"
