@@ -39,21 +39,7 @@
 # Skips (one line, exit 77: pil_lib.sh) only when qemu-system-arm is missing.
 source "$(dirname "$0")/pil_lib.sh"
 
-s=p3_22_inverse
-make --no-print-directory BUILD="$build" "$build/bin/host_sim" "$build/bin/harness" \
-  "$build/pil/$s.elf" >"$work/build.log" 2>&1 || {
-  tail -20 "$work/build.log"; echo "FAIL: building the image failed"; exit 1; }
-d=$work/$s
-t0=$(date +%s%N)
-"$py" -m robot_bench pil --build "$build" --scenario "scenarios/$s.ini" --out "$d" --timeout 900 \
-  >"$work/$s.log" 2>&1
-rc=$?
-wall=$(( ($(date +%s%N) - t0) / 1000000 ))
-"$build/bin/harness" --scenario "scenarios/$s.ini" --log "$d/ref.csv" --quiet >"$work/ref.log" 2>&1 ||
-  { bad "$s: harness exit $?: $(tail -1 "$work/ref.log")"; pil_summary; exit; }
-if [ "$rc" != 0 ] || [ ! -f "$d/ctl.csv" ]; then
-  bad "$s: run_pil exit $rc: $(tail -1 "$work/$s.log")"; pil_summary; exit
-fi
+pil_run_whole p3_22_inverse
 res=$(PYTHONPATH=tools "$py" - "$d" "$build" "$wall" <<'PY'
 import csv, json, math, sys
 import numpy as np
