@@ -124,6 +124,18 @@ def test_fd_nominal_and_bounds():
         assert nom <= exact <= worst
 
 
+def test_camera_rows_of_the_table():
+    """docs/wire.md's computed camera rows (1 + 5 Mbit/s, nominal / worst, us per period): the
+    command and the camera state frame (STATE_V<n>: 48, 64, 64 bytes; CMD_N<n> 12, 20, 24), from
+    this file's bit-by-bit frame model, which shares no code with msgs/can_fd_codec.c's
+    can_fd_image_period_ns; nominal and worst do not depend on the bytes (exact to the ns)."""
+    table = {1: (12, 48, 169.8, 202.6), 3: (20, 64, 209.2, 251.6), 4: (24, 64, 215.6, 259.6)}
+    for n, (cmd, state, nom, worst) in table.items():
+        t = [cb.fd_frame_ns(0xC0 + n, bytes(cmd)), cb.fd_frame_ns(0xD8 + n, bytes(state))]
+        assert round((t[0][0] + t[1][0]) / 1e3, 1) == nom
+        assert round((t[0][2] + t[1][2]) / 1e3, 1) == worst
+
+
 def test_analyse_fd_log():
     # two frames a period (an FD command of 24 bytes, a state of 48) over 2 periods: the sums are
     # the frames' own times; a classic line is refused
