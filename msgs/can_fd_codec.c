@@ -64,9 +64,6 @@ static uint32_t id_of(int auth, int kind, unsigned n)
     return n <= (unsigned)WIRE_MAX_JOINTS ? ids[auth != 0][kind][n] : 0u;
 }
 
-/* The kind of an id among a receiver's kinds: a state receiver takes both state frames. */
-static int kind_of_state(int auth, uint32_t id);
-
 static unsigned len_of(int auth, int kind, unsigned n)
 {
     return id_of(auth, kind, n) != 0u ? lens[auth != 0][kind][n] : 0u;
@@ -97,6 +94,8 @@ static unsigned count_of(int auth, int kind, uint32_t id)
     return 0u;
 }
 
+/* The kind of a state id: the camera's (kind_image) or the plain one (kind_state, also for an id
+ * that is neither); a state receiver takes both. */
 static int kind_of_state(int auth, uint32_t id)
 {
     return count_of(auth, kind_image, id) != 0u ? kind_image : kind_state;
