@@ -34,7 +34,9 @@
 #   - the camera pose of the plant within the bound tests/integration/vis_can_check.py derives
 #     from the codec's rounding of u (0.0005) and of the image (2^-16 per coordinate) through the
 #     law's contraction, against bin/harness, and the scenario's report bounds (end pose error
-#     2e-3, retreat 1e-3 m) on the CAN run.
+#     2e-3, retreat 1e-3 m) on the CAN run;
+#   - and once authenticated (#auth=KEYFILE: STATE_AV4 of 64 bytes, 134 characters, CMD_A4 of 32,
+#     70 characters), with the same checks and the same bound.
 # Printed: the characters per period and what a lockstep period cost in wall time over TCP.
 set -euo pipefail
 source "$(dirname "$0")/lcm_lib.sh"
@@ -50,16 +52,19 @@ trap cleanup EXIT
 at=(); for n in 300 600 900 1200 1500 1800 2100 2400 2700 3000 3300 3600; do at+=(--garbage-at "$n"); done
 n=0
 # scenario, joints, CMD and STATE length of robot_fd.dbc (docs/wire.md)
-# scenario, joints, CMD and STATE length of robot_fd.dbc (docs/wire.md), clik or vis
-for spec in "p3_22_inverse 4 24 48 clik" "p3_21_obstacle 3 20 32 clik" "p10_11 4 24 64 vis"; do
-  read -r sc nj cmd_len state_len law <<<"$spec"
+(umask 077; od -An -tx1 -N32 /dev/urandom | tr -d ' \n' > "$work/key"; echo >> "$work/key")
+# scenario, joints, CMD and STATE length of robot_fd.dbc (docs/wire.md), clik or vis, plain or auth
+for spec in "p3_22_inverse 4 24 48 clik plain" "p3_21_obstacle 3 20 32 clik plain" \
+    "p10_11 4 24 64 vis plain" "p10_11 4 32 64 vis auth"; do
+  read -r sc nj cmd_len state_len law auth <<<"$spec"
+  slcan_tail=''; [ "$auth" = auth ] && slcan_tail="#auth=$work/key"
   s=scenarios/$sc.ini
-  d=$work/$sc; mkdir -p "$d"
+  d=$work/$sc-$auth; mkdir -p "$d"
   "$B/harness" --scenario "$s" --log "$d/ref.csv" --quiet || fail "$sc: harness exit $?"
   slcan_lockstep "$d" "$s" "${at[@]}" --seed 11
   if [ "$law" = vis ]; then
     PYTHONPATH=$top/tools:$top/tests/py "$py" "$top/tests/integration/vis_can_check.py" \
-      "$d/ref.csv" "$d/plant.csv" --name "$sc" || fail "$sc: see above"
+      "$d/ref.csv" "$d/plant.csv" --name "$sc ($auth)" || fail "$sc ($auth): see above"
   else
     cols="t_s fault"
     for j in $(seq "$nj"); do cols="$cols u$j mode$j q_d${j}_rad x_c$j e_c$j"; done
