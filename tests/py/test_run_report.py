@@ -165,3 +165,17 @@ def test_tracking_pairs_canopen_states_by_the_drives_sync_periods(tmp_path):
     assert list(run_report.state_periods(seq, {})) == [1, 3, 4, 60]
     runs = {"canopen": {"sync_periods": [[1, 1, 2], [3, 4, 1], [4, 6, 10]]}}
     assert list(run_report.state_periods(seq, runs)) == [1, 4, 6, -1]  # 60: no run covers it
+
+
+def test_fault_bits_are_named_as_app_h_defines_them():
+    # the names follow firmware/app/app.h's APP_FAULT_* bits, read from the header itself, so a
+    # new bit without a name (or a renumbered one) fails here
+    import re
+    with open(TOP / "firmware" / "app" / "app.h") as f:
+        bits = {int(v, 16): n for n, v in re.findall(r"#define APP_FAULT_(\w+) (0x[0-9a-fA-F]+)u",
+                                                     f.read())}
+    assert set(bits) == set(run_report.FAULT_NAMES), (bits, run_report.FAULT_NAMES)
+    assert run_report.fault_names(0) == ""
+    assert run_report.fault_names(0x80).startswith(" (image: a camera point behind")
+    assert run_report.fault_names(0x30) == " (second master, second plant)"
+    assert run_report.fault_names(0x100) == " (0x100)"

@@ -586,6 +586,19 @@ def plant_lines(tr, info):
     return lines
 
 
+# The controller's latched fault bits (firmware/app/app.h APP_FAULT_*), named in the summary.
+FAULT_NAMES = {0x01: "encoder", 0x02: "non-finite output", 0x04: "watchdog",
+               0x08: "encoder cross-check", 0x10: "second master", 0x20: "second plant",
+               0x40: "drive fault", 0x80: "image: a camera point behind the camera or outside "
+               "the image, or no new image"}
+
+
+def fault_names(bits):
+    """' (name, name)' for the set bits of a fault word, '' for none; an unknown bit by its hex."""
+    names = [FAULT_NAMES.get(1 << k, f"0x{1 << k:x}") for k in range(32) if bits >> k & 1]
+    return f" ({', '.join(names)})" if names else ""
+
+
 SECURITY = "SECURITY: "
 
 
@@ -650,11 +663,12 @@ def summary_text(run, tr, lat, cstats, sstats, info):
                  f"cycles {cstats.get('cycles')}")
     e2e = cstats.get("link", {}).get("e2e", {})
     sp = cstats.get("second_plant", {})
+    bits = int(cstats.get("fault_bits", 0) or 0)
     lines.append(f"faults: second plant latched {sp.get('events')} (foreign states "
                  f"{sp.get('foreign_states')}, flagged by the plant {sp.get('plant_flagged')}), "
                  f"second master latched {cstats.get('second_master', {}).get('events')}, "
                  f"watchdog events {cstats.get('watchdog_events')}, fault bits "
-                 f"0x{int(cstats.get('fault_bits', 0)):x}, app fault periods "
+                 f"0x{bits:x}{fault_names(bits)}, app fault periods "
                  f"{cstats.get('app', {}).get('fault_periods')}; E2E rejected "
                  f"{cstats.get('link', {}).get('rejected')} ({', '.join(f'{k} {v}' for k, v in e2e.items())})")
     if sstats:
