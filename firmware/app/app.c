@@ -414,11 +414,15 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
             self->mon.wheel_counts[j] = in->wheel_counts[j];
             self->mon.force_raw[j] = in->force_raw[j];
         }
-        const int new_frame = in->img.n_points != self->img.n_points ||
-                              in->img.frame != self->img.frame || self->sense[0].started == 0u;
-        self->img = in->img;
-        self->img_periods = new_frame ? 0u : self->img_periods + (self->img_periods < UINT32_MAX);
-    } else if (self->img_periods < UINT32_MAX) {
+        if (in->img.n_points != 0u || self->img.n_points != 0u) { /* a camera (none: no copy) */
+            const int new_frame = in->img.n_points != self->img.n_points ||
+                                  in->img.frame != self->img.frame ||
+                                  self->sense[0].started == 0u;
+            self->img = in->img;
+            self->img_periods =
+                new_frame ? 0u : self->img_periods + (self->img_periods < UINT32_MAX);
+        }
+    } else if (self->img.n_points != 0u && self->img_periods < UINT32_MAX) {
         self->img_periods++;
     }
     const int fixed = !APP_LAWS_F32 || self->cfg.arith == app_arith_q16_16;
@@ -440,8 +444,13 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
         self->ctl->fast(self);
     }
     const uint32_t k = self->cfg.law_ticks;
-    self->mon.law_step = (uint8_t)(k <= 1u || self->cs.law_ran == 0u || cycle % k == 0u);
-    if (self->mon.law_step) {
+    if (k <= 1u) { /* every period: nothing to hold */
+        self->mon.law_step = 1u;
+        if (self->ctl->step != NULL) {
+            self->ctl->step(self, u);
+        }
+    } else if (self->cs.law_ran == 0u || cycle % k == 0u) {
+        self->mon.law_step = 1u;
         if (self->ctl->step != NULL) {
             self->ctl->step(self, u);
         }
@@ -450,6 +459,7 @@ static void step(app_t *self, const wire_state_t *in, uint32_t cycle, wire_cmd_t
             self->cs.u_law[j] = u[j];
         }
     } else {
+        self->mon.law_step = 0u;
         for (unsigned j = 0; j < nj; ++j) {
             u[j] = self->cs.u_law[j];
         }

@@ -101,7 +101,9 @@ def check(path, joints, run_dir=None, key=None, image=False):
     db = cantools.database.load_file("msgs/robot_fd.dbc")
     kind = "A" if key else "N"
     cmd = db.get_message_by_name(f"CMD_{kind}{joints}")
-    state = db.get_message_by_name(f"STATE_{'A' if key else ''}{'V' if image else kind}{joints}")
+    # STATE_N<n> / STATE_A<n> (auth), and with the camera STATE_V<n> / STATE_AV<n>
+    state = db.get_message_by_name(
+        f"STATE_{('AV' if key else 'V') if image else kind}{joints}")
     sip = can_auth_ref.can_sip_key(can_auth_ref.read_key_file(key)) if key else None
     tag = can_auth_ref.TAG_BYTES if key else 0
     last, last_seq = {}, 0
@@ -180,7 +182,7 @@ def main():
     a = ap.parse_args()
     res = check(a.log, a.joints, a.run, a.key, a.image)
     k = "A" if a.key else "N"
-    ks = ("A" if a.key else "") + ("V" if a.image else k)
+    ks = (("AV" if a.key else "V") if a.image else k)  # the state frame's name, as in check()
     print(f"fd_log_check: {a.joints} joints: {res['frames']} frames ({res['commands']} CMD_{k}{a.joints} of "
           f"{res['cmd_len']} bytes, {res['states']} STATE_{ks}{a.joints} of {res['state_len']} bytes), every one "
           f"decoded with msgs/robot_fd.dbc, CRC, counter{', tag' if a.key else ''} and values as sent; per period "

@@ -17,7 +17,7 @@
 #     harness_can's plant log (%.17g of the true plant state), EXACT. The plant is the same x86-64
 #     program on both sides, so equal commands give equal states by induction: one differing bit
 #     anywhere shows.
-#   float scenarios p8_11_gains_b, p9_10 (the arm model's sinf/cosf: newlib on the image, glibc on
+#   float scenario p8_11_gains_b (the arm model's sinf/cosf: newlib on the image, glibc on
 #     the host, one ulp apart for some arguments): the image's u may differ by a few ulps
 #     (test_pil_replay.sh: at most 9 ulps of 805 N m on identical inputs). Most such differences
 #     vanish in the wire's rounding to 0.001 N m; one that crosses a rounding boundary sends the
@@ -30,13 +30,19 @@
 #     The periods whose wire command differed (a rounding crossing) are counted and printed. If
 #     a crossing ever moves a count, (1) fails and says so: the drift is then no longer below
 #     one count and the comparison must be restated, not loosened silently.
+#   Restated for p9_10 (2026-12-24): a crossing in its first second moved the stiff contact's
+#     force reading by a count (force_y_raw at period 486, after the CAN codec's u decoding was
+#     made exact): from then on the two controllers read different inputs, so the closed loop no
+#     longer compares arithmetic. p9_10 is compared on identical inputs by
+#     tests/integration/test_pil_replay.sh (16 ulps, make test-long); here p8_11_gains_b keeps
+#     the float case with newlib's sinf/cosf, whose drift stays below a count.
 # Skips (one line, exit 77: pil_lib.sh) only when qemu-system-arm is missing (a failure under
 # CI=true: tools/run_tests.sh).
 source "$(dirname "$0")/pil_lib.sh"
 
 dur=${PIL_CL_DURATION:-1.0}
 exact=(p8_4_q p8_5_q p8_6_q p8_5)
-bounded=(p8_11_gains_b p9_10)
+bounded=(p8_11_gains_b)
 targets=("$build/bin/host_sim" "$build/bin/harness_can")
 for s in "${exact[@]}" "${bounded[@]}"; do targets+=("$build/pil/$s.elf"); done
 make --no-print-directory BUILD="$build" "${targets[@]}" >"$work/build.log" 2>&1 || {

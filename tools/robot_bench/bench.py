@@ -5,7 +5,7 @@
 Rows (JSON "rows": each {"id", "section", "values": {name: number}, "goal", "not_measured"}):
   step/<kind>/<arith>  app_step of every controller kind x arithmetic that the law table
                        implements (bench_step --list), configured by the first scenario that selects it
-                       (zero: --zero on the first controller scenario):
+                       (zero: --zero on the first two-joint controller scenario):
                        instr = callgrind instructions per app_step, (Ir(N2) - Ir(N1)) / (N2 - N1)
                        with --toggle-collect=bench_replay (tools/benchmarks/bench_step.c replays the
                        same recorded closed-loop states, so the first N1 steps cancel exactly);
@@ -262,6 +262,15 @@ def scenario_kinds():
     return {k: min(v, key=lambda p: p.endswith("_play.ini")) for k, v in found.items()}
 
 
+def two_joint(path):
+    """1 when the scenario's controller drives two joints ([controller] n_joints absent or 2): the
+    zero row keeps measuring the two-joint sensing and dispatch, whatever the file names sort
+    first (a four-joint camera scenario would add its sensing and its image)."""
+    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"), strict=False)
+    cp.read(os.path.join(TOP, path))
+    return cp.get("controller", "n_joints", fallback="2").strip() == "2"
+
+
 def callgrind_ir(cmd):
     r = run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null"] + cmd, timeout=900)
     m = re.search(r"Collected\s*:\s*([\d,]+)", r.stderr)
@@ -283,8 +292,8 @@ def bench_steps(b, quick, timing=True):
     rows = []
     for kind, arith in table:
         rid = f"step/{kind}/{arith}"
-        if kind == "zero":  # the zero law on the first scenario of that arithmetic
-            s = next((f for (k, ar), f in scen.items() if ar == arith), None)
+        if kind == "zero":  # the zero law on the first two-joint scenario of that arithmetic
+            s = next((f for (k, ar), f in scen.items() if ar == arith and two_joint(f)), None)
             extra = ["--zero"]
         else:
             s, extra = scen.get((kind, arith)), []
